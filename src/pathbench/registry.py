@@ -1,0 +1,324 @@
+"""Plugin discovery and lookup by name.
+
+Plugins come from two sources into one registry:
+
+* the workspace's plugin folders (``problems/`` and ``algorithms/`` by
+  default), each package or module in them loaded by path under a private
+  module prefix, never as a top-level ``problems`` or ``algorithms`` module;
+* the entry-point groups ``pathbench.problems`` and ``pathbench.algorithms``
+  of installed packages.
+
+A plugin module declares what it offers in a ``register(registry)`` function;
+importing it changes no shared state. The workspace root is the first folder,
+upward from the current directory, whose ``pyproject.toml`` has a
+``[tool.pathbench]`` table, unless given explicitly (``workspace=`` or the
+``PATHBENCH_WORKSPACE`` environment variable).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import importlib.metadata
+import importlib.util
+import inspect
+import os
+import sys
+import tomllib
+import types
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .errors import PathbenchError, UnknownNameError, ValidationError, check_known_keys
+
+__all__ = [
+    "PluginEntry",
+    "Registry",
+    "PluginLoadError",
+    "DuplicatePluginError",
+    "find_workspace",
+    "discover",
+    "get_registry",
+]
+
+KINDS = ("problem", "algorithm")
+ENTRY_POINT_GROUPS = {"problem": "pathbench.problems", "algorithm": "pathbench.algorithms"}
+DEFAULT_PLUGIN_DIRS = ("problems", "algorithms")
+WORKSPACE_ENV = "PATHBENCH_WORKSPACE"
+
+
+class PluginLoadError(PathbenchError):
+    """A plugin module could not be imported or registered."""
+
+
+class DuplicatePluginError(PathbenchError):
+    """Two plugins offer the same name."""
+
+
+@dataclass(frozen=True)
+class PluginEntry:
+    """One named plugin: how to build it, what it is, and where it came from."""
+
+    kind: str
+    name: str
+    factory: Callable[..., Any]
+    description: str
+    source: str
+
+    def parameter_names(self) -> list[str] | None:
+        """The keyword parameters the factory accepts, or None if it takes ``**kwargs``."""
+        target = self.factory
+        if inspect.isclass(target) and hasattr(target, "parameter_names"):
+            return list(target.parameter_names())
+        sig = inspect.signature(target)
+        if any(p.kind is p.VAR_KEYWORD for p in sig.parameters.values()):
+            return None
+        return [
+            p.name
+            for p in sig.parameters.values()
+            if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD) and p.name != "self"
+        ]
+
+    def build(self, **params):
+        """Build the plugin; unknown parameters are refused with the closest known one."""
+        known = self.parameter_names()
+        if known is not None:
+            reasons = check_known_keys(
+                params, known, what=f"parameter of {self.kind} {self.name!r}", where=self.name
+            )
+            if reasons:
+                raise ValidationError(reasons)
+        try:
+            return self.factory(**params)
+        except (ValidationError, UnknownNameError):
+            raise
+        except (TypeError, ValueError) as exc:
+            raise ValidationError(f"{self.name}: {exc}") from exc
+
+
+def _first_line(doc: str | None) -> str:
+    doc = inspect.cleandoc(doc or "")
+    return doc.splitlines()[0] if doc else ""
+
+
+class Registry:
+    """Named problems and algorithms, plus readers of scenario files."""
+
+    def __init__(self, workspace: Path | None = None):
+        self.workspace = workspace
+        self._entries: dict[str, dict[str, PluginEntry]] = {k: {} for k in KINDS}
+        self._scenario_readers: list[tuple[Callable[[Path], Any], str]] = []
+        self._source = "<direct>"
+
+    # -- registration (called from plugins' register functions) -----------
+    @contextlib.contextmanager
+    def _loading(self, source: str) -> Iterator[None]:
+        previous, self._source = self._source, source
+        try:
+            yield
+        finally:
+            self._source = previous
+
+    def _add(self, kind: str, name: str, factory, description: str | None):
+        if not isinstance(name, str) or not name:
+            raise PluginLoadError(f"{self._source}: a {kind} needs a non-empty name")
+        if not callable(factory):
+            raise PluginLoadError(f"{self._source}: {kind} {name!r} has no callable factory")
+        existing = self._entries[kind].get(name)
+        if existing is not None:
+            raise DuplicatePluginError(
+                f"two {kind}s named {name!r}: one from {existing.source}, one from {self._source}"
+            )
+        description = description or _first_line(getattr(factory, "__doc__", None))
+        self._entries[kind][name] = PluginEntry(kind, name, factory, description, self._source)
+
+    def add_problem(self, name: str, factory: Callable[..., Any], *, description=None) -> None:
+        """Offer a problem under ``name``; ``factory(**overrides)`` builds it."""
+        self._add("problem", name, factory, description)
+
+    def add_algorithm(self, name: str, factory: Callable[..., Any], *, description=None) -> None:
+        """Offer an algorithm under ``name``; ``factory(**params)`` builds it."""
+        self._add("algorithm", name, factory, description)
+
+    def add_scenario_reader(self, reader: Callable[[Path], Any]) -> None:
+        """Offer a reader of scenario files.
+
+        ``reader(path)`` returns a problem built from the file, returns None
+        when the file is not of its format, and raises
+        :class:`~pathbench.errors.ValidationError` when it is but is invalid.
+        """
+        self._scenario_readers.append((reader, self._source))
+
+    # -- lookup ------------------------------------------------------------
+    def entries(self, kind: str) -> list[PluginEntry]:
+        return [self._entries[kind][n] for n in sorted(self._entries[kind])]
+
+    def names(self, kind: str) -> list[str]:
+        return sorted(self._entries[kind])
+
+    def entry(self, kind: str, name: str, *, where: str = "") -> PluginEntry:
+        try:
+            return self._entries[kind][name]
+        except KeyError:
+            raise UnknownNameError(kind, name, self._entries[kind], where=where) from None
+
+    def load_problem(self, name: str, **overrides):
+        """Build a problem by registered name, or from a scenario file's path."""
+        if name not in self._entries["problem"] and name.endswith(".toml") and Path(name).is_file():
+            problem = self.read_scenario(Path(name))
+            if overrides:
+                raise ValidationError(f"{name}: overrides are not accepted for a scenario file")
+            return problem
+        return self.entry("problem", name).build(**overrides)
+
+    def load_algorithm(self, name: str, **params):
+        """Build an algorithm by registered name with the given parameters."""
+        return self.entry("algorithm", name).build(**params)
+
+    def read_scenario(self, path: Path):
+        """The problem a scenario file describes, from the first reader that knows its format."""
+        path = Path(path)
+        if not path.is_file():
+            raise ValidationError(f"{path}: no such file")
+        for reader, _source in self._scenario_readers:
+            problem = reader(path)
+            if problem is not None:
+                return problem
+        raise ValidationError(f"{path}: no problem plugin reads this kind of scenario file")
+
+
+# -- discovery -------------------------------------------------------------
+
+
+def _workspace_table(pyproject: Path) -> dict | None:
+    try:
+        with pyproject.open("rb") as fh:
+            data = tomllib.load(fh)
+    except (OSError, tomllib.TOMLDecodeError):
+        return None
+    tool = data.get("tool", {})
+    table = tool.get("pathbench") if isinstance(tool, dict) else None
+    return table if isinstance(table, dict) else None
+
+
+def find_workspace(start: Path | None = None) -> Path | None:
+    """The workspace root: ``$PATHBENCH_WORKSPACE``, or upward from ``start`` (the cwd)."""
+    env = os.environ.get(WORKSPACE_ENV)
+    if env and start is None:
+        root = Path(env).resolve()
+        if not root.is_dir():
+            raise PathbenchError(f"{WORKSPACE_ENV}={env}: not a folder")
+        return root
+    here = Path(start or Path.cwd()).resolve()
+    for folder in (here, *here.parents):
+        candidate = folder / "pyproject.toml"
+        if candidate.is_file() and _workspace_table(candidate) is not None:
+            return folder
+    return None
+
+
+def _private_prefix(root: Path) -> str:
+    digest = hashlib.sha1(str(root).encode()).hexdigest()[:10]
+    return f"_pathbench_ws_{digest}"
+
+
+def _ensure_package(name: str, path: Path | None) -> None:
+    if name in sys.modules:
+        return
+    module = types.ModuleType(name)
+    module.__path__ = [str(path)] if path else []
+    sys.modules[name] = module
+
+
+def _import_by_path(module_name: str, path: Path) -> types.ModuleType:
+    if module_name in sys.modules:
+        return sys.modules[module_name]
+    if path.is_dir():
+        spec = importlib.util.spec_from_file_location(
+            module_name, path / "__init__.py", submodule_search_locations=[str(path)]
+        )
+    else:
+        spec = importlib.util.spec_from_file_location(module_name, path)
+    if spec is None or spec.loader is None:
+        raise PluginLoadError(f"{path}: cannot be imported")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[module_name] = module
+    try:
+        spec.loader.exec_module(module)
+    except Exception as exc:
+        del sys.modules[module_name]
+        raise PluginLoadError(f"{path}: import failed: {type(exc).__name__}: {exc}") from exc
+    return module
+
+
+def _call_register(module, registry: Registry, source: str) -> None:
+    register = getattr(module, "register", None)
+    if register is None:
+        # A package without register() (a helper package) offers nothing.
+        return
+    with registry._loading(source):
+        try:
+            register(registry)
+        except (DuplicatePluginError, PluginLoadError):
+            raise
+        except Exception as exc:
+            raise PluginLoadError(f"{source}: register() failed: {type(exc).__name__}: {exc}") from exc
+
+
+def _workspace_plugins(root: Path) -> list[tuple[str, Path]]:
+    table = _workspace_table(root / "pyproject.toml") or {}
+    dirs = table.get("plugin_dirs", list(DEFAULT_PLUGIN_DIRS))
+    found = []
+    for rel in dirs:
+        folder = (root / rel).resolve()
+        if not folder.is_dir():
+            continue
+        for item in sorted(folder.iterdir()):
+            if item.name.startswith(("_", ".")):
+                continue
+            if item.is_dir() and (item / "__init__.py").is_file():
+                found.append((rel, item))
+            elif item.is_file() and item.suffix == ".py":
+                found.append((rel, item))
+    return found
+
+
+def discover(workspace: Path | None = None, *, entry_points: bool = True) -> Registry:
+    """A new registry with every plugin of the workspace and of installed packages."""
+    root = Path(workspace).resolve() if workspace is not None else find_workspace()
+    registry = Registry(root)
+    if root is not None:
+        prefix = _private_prefix(root)
+        _ensure_package(prefix, None)
+        for rel, path in _workspace_plugins(root):
+            group = f"{prefix}.{rel.replace('/', '_')}"
+            _ensure_package(group, path.parent)
+            module = _import_by_path(f"{group}.{path.stem}", path)
+            _call_register(module, registry, f"workspace {path}")
+    if entry_points:
+        for kind in KINDS:
+            for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUPS[kind]):
+                source = f"entry point {ep.name} = {ep.value} ({ep.group})"
+                try:
+                    target = ep.load()
+                except Exception as exc:
+                    raise PluginLoadError(f"{source}: {type(exc).__name__}: {exc}") from exc
+                if isinstance(target, types.ModuleType):
+                    _call_register(target, registry, source)
+                else:
+                    with registry._loading(source):
+                        target(registry)
+    return registry
+
+
+_CACHE: dict[Path | None, Registry] = {}
+
+
+def get_registry(workspace: Path | str | None = None) -> Registry:
+    """The registry of a workspace (found from the cwd when not given), built once per process."""
+    root = Path(workspace).resolve() if workspace is not None else find_workspace()
+    if root not in _CACHE:
+        _CACHE[root] = discover(root)
+    return _CACHE[root]
