@@ -88,7 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     try:  # TEMPORARY while the study and report packages land
         from .study import cli as study_cli
-    except ModuleNotFoundError:
+    except ImportError:
         study_cli = None
     if study_cli is not None:
         p = sub.add_parser("run", help="run a study (parallel, resumable)")
@@ -97,7 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     try:  # TEMPORARY
         from .report import cli as report_cli
-    except ModuleNotFoundError:
+    except ImportError:
         report_cli = None
     if report_cli is not None:
         p = sub.add_parser("report", help="tables and figures of a study's results")
