@@ -1,0 +1,106 @@
+"""Robot path planning among obstacles and danger sources (Gong, Zhang & Zhang 2011).
+
+Registers one problem per ``scenarios/*.toml`` file (named by the file's
+stem, e.g. ``paper-exp1``) and a reader of path-planning scenario files.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .model import DangerSources, PathPlanningProblem
+from .scenario import DEFAULTS, DangerSource, Scenario, is_scenario_data, parse_scenario, read_toml
+from .scenario import read_scenario as _read_scenario_file
+
+__all__ = [
+    "DEFAULTS",
+    "DangerSource",
+    "DangerSources",
+    "PathPlanningProblem",
+    "Scenario",
+    "SCENARIO_DIR",
+    "build_problem",
+    "load_scenario",
+    "read_scenario_file",
+    "register",
+]
+
+SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+
+
+def load_scenario(
+    path,
+    *,
+    lines=None,
+    rows=None,
+    y_bounds=None,
+    beta=None,
+    d_min=None,
+    d_max=None,
+    start=None,
+    target=None,
+) -> PathPlanningProblem:
+    """The problem of a scenario TOML file, with optional overrides (None keeps the file's value).
+
+    ``lines`` is m, ``rows`` is n + 1, ``d_min`` and ``d_max`` apply to every
+    danger source. Raises :class:`pathbench.ValidationError` with every reason
+    the file or the overrides are invalid.
+    """
+    overrides = dict(lines=lines, rows=rows, y_bounds=y_bounds, beta=beta,
+                     d_min=d_min, d_max=d_max, start=start, target=target)
+    return PathPlanningProblem(_read_scenario_file(path, **overrides))
+
+
+def build_problem(data: dict, *, origin: str = "<scenario>", **overrides) -> PathPlanningProblem:
+    """The problem of scenario data given as a dict (the TOML structure), validated."""
+    scenario = parse_scenario(data, origin=origin, default_name=origin, overrides=overrides)
+    return PathPlanningProblem(scenario)
+
+
+def read_scenario_file(path) -> PathPlanningProblem | None:
+    """Scenario reader: the problem of a path-planning TOML file, or None for other files."""
+    path = Path(path)
+    if path.suffix.lower() != ".toml":
+        return None
+    data = read_toml(path)
+    if not is_scenario_data(data):
+        return None
+    return load_scenario(path)
+
+
+def _first_comment(path: Path) -> str:
+    try:
+        for line in path.read_text(encoding="utf-8").splitlines():
+            if line.startswith("#"):
+                return line.lstrip("# ").strip()
+            if line.strip():
+                break
+    except OSError:
+        pass
+    return f"path planning scenario {path.stem}"
+
+
+def _factory_for(path: Path):
+    def factory(
+        *,
+        lines=None,
+        rows=None,
+        y_bounds=None,
+        beta=None,
+        d_min=None,
+        d_max=None,
+        start=None,
+        target=None,
+    ) -> PathPlanningProblem:
+        return load_scenario(path, lines=lines, rows=rows, y_bounds=y_bounds, beta=beta,
+                             d_min=d_min, d_max=d_max, start=start, target=target)
+
+    factory.__doc__ = f"The path-planning problem of {path.name}, with optional overrides."
+    return factory
+
+
+def register(registry) -> None:
+    """Offer every bundled scenario as a problem, and read path-planning scenario files."""
+    for path in sorted(SCENARIO_DIR.glob("*.toml")):
+        registry.add_problem(path.stem, _factory_for(path), description=_first_comment(path))
+    registry.add_scenario_reader(read_scenario_file)

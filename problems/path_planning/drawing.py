@@ -1,0 +1,73 @@
+"""A map of a path-planning scenario on a matplotlib Axes (world coordinates).
+
+Only the Axes passed in is touched; no pyplot state is used.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.collections import LineCollection
+from matplotlib.patches import Circle
+from matplotlib.patches import Polygon as PolygonPatch
+
+__all__ = ["draw_problem"]
+
+
+def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
+    """Obstacles, danger sources with their d_min and d_max rings, S, T, optional grid and paths."""
+    for k, vertices in enumerate(problem.obstacles_world):
+        ax.add_patch(
+            PolygonPatch(
+                vertices, closed=True, facecolor="0.6", edgecolor="0.2", linewidth=0.8,
+                label="obstacle" if k == 0 else None, zorder=1,
+            )
+        )
+    positions, d_min, d_max = problem.sources
+    for j in range(len(positions)):
+        # Radii differ per source, so each pair of rings is its own patch.
+        ax.add_patch(Circle(positions[j], d_min[j], facecolor="tab:red", alpha=0.25,
+                            edgecolor="tab:red", label="d_min" if j == 0 else None, zorder=2))
+        ax.add_patch(Circle(positions[j], d_max[j], fill=False, edgecolor="tab:red",
+                            linestyle="--", linewidth=0.8, label="d_max" if j == 0 else None, zorder=2))
+    if len(positions):
+        ax.plot(positions[:, 0], positions[:, 1], "x", color="tab:red", label="danger source", zorder=3)
+
+    if grid:
+        ax.add_collection(LineCollection(_grid_segments(problem), colors="0.8", linewidths=0.4, zorder=0))
+
+    if X is not None:
+        paths = problem.to_world(np.atleast_2d(np.asarray(X, dtype=float)))
+        style = {"color": "tab:blue", "linewidth": 1.2, "alpha": 0.8, "zorder": 4}
+        style.update(path_kwargs or {})
+        ax.add_collection(LineCollection(list(paths), label="path", **style))
+
+    ax.plot(*problem.start, "o", color="tab:green", markersize=7, label="S", zorder=5)
+    ax.plot(*problem.target, "*", color="tab:purple", markersize=10, label="T", zorder=5)
+    ax.annotate("S", problem.start, textcoords="offset points", xytext=(-10, -12))
+    ax.annotate("T", problem.target, textcoords="offset points", xytext=(4, -12))
+
+    # Frame the band of the grid and everything drawn.
+    corners = problem.frame.to_world(
+        np.array([[0.0, y] for y in problem.y_bounds] + [[problem.length, y] for y in problem.y_bounds])
+    )
+    extents = [corners] + list(problem.obstacles_world)
+    if len(positions):
+        extents.append(positions - d_max[:, None])
+        extents.append(positions + d_max[:, None])
+    allpts = np.vstack(extents)
+    pad = 0.03 * float(np.ptp(allpts, axis=0).max())
+    ax.set_xlim(allpts[:, 0].min() - pad, allpts[:, 0].max() + pad)
+    ax.set_ylim(allpts[:, 1].min() - pad, allpts[:, 1].max() + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_title(problem.name)
+    return ax
+
+
+def _grid_segments(problem) -> np.ndarray:
+    """The column lines and row lines of the grid, as world segments ``(k, 2, 2)``."""
+    low, up = problem.y_bounds
+    verticals = [[[x, low], [x, up]] for x in problem.x_lines]
+    horizontals = [[[0.0, y], [problem.length, y]] for y in problem.y_edges]
+    return problem.frame.to_world(np.array(verticals + horizontals, dtype=float))

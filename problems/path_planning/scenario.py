@@ -1,0 +1,414 @@
+"""Path-planning scenarios: the TOML format, its validation, and overrides.
+
+A scenario file looks like::
+
+    name = "paper-exp1"
+    start = [0.0, 0.0]
+    target = [100.0, 0.0]
+
+    [grid]
+    lines = 9                 # m, inner vertical lines
+    rows = 100                # n + 1, rows between y_low and y_up
+    y_bounds = [-50.0, 50.0]  # in the S-T frame
+
+    [danger]
+    beta = 3.0
+
+    [[danger.sources]]
+    at = [40.0, -9.6]
+    d_min = 5.0
+    d_max = 15.0
+
+    [[obstacles]]
+    vertices = [[20.0, 14.0], [20.2, -10.0], [29.9, -9.8]]
+
+``start`` and ``target`` are required; the other values default to
+:data:`DEFAULTS`. Every reason a file is invalid is collected and raised at
+once as a :class:`pathbench.ValidationError` whose lines name the file, the
+field and the index (``paper.toml: obstacles[2].vertices: polygon self-intersects``).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+
+from pathbench.errors import ValidationError, check_known_keys
+
+from .geometry import polygon_defects
+
+__all__ = [
+    "DEFAULTS",
+    "OVERRIDES",
+    "DangerSource",
+    "Scenario",
+    "read_toml",
+    "is_scenario_data",
+    "parse_scenario",
+    "read_scenario",
+]
+
+# The values the paper leaves out (MODEL.md, "Defaults"): all assumed.
+DEFAULTS: dict[str, Any] = {
+    "lines": 9,
+    "rows": 100,
+    "y_bounds": (-50.0, 50.0),
+    "beta": 3.0,
+    "d_min": 5.0,
+    "d_max": 15.0,
+}
+
+# Keyword overrides accepted by the factories, and the field each replaces.
+OVERRIDES = {
+    "lines": "grid.lines",
+    "rows": "grid.rows",
+    "y_bounds": "grid.y_bounds",
+    "beta": "danger.beta",
+    "d_min": "danger.sources[*].d_min",
+    "d_max": "danger.sources[*].d_max",
+    "start": "start",
+    "target": "target",
+}
+
+TOP_KEYS = ("name", "description", "start", "target", "grid", "danger", "obstacles")
+GRID_KEYS = ("lines", "rows", "y_bounds")
+DANGER_KEYS = ("beta", "sources")
+SOURCE_KEYS = ("at", "d_min", "d_max")
+OBSTACLE_KEYS = ("vertices",)
+# Top-level keys by which a TOML file is recognised as a path-planning scenario.
+CHARACTERISTIC_KEYS = ("start", "target", "grid", "obstacles")
+
+
+@dataclass(frozen=True)
+class DangerSource:
+    """A point danger source in world coordinates with its two radii."""
+
+    at: tuple[float, float]
+    d_min: float
+    d_max: float
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario, in world coordinates.
+
+    ``origin`` names where it came from (a file name) and prefixes every
+    error message about it. ``rows`` is n + 1 and ``lines`` is m.
+    """
+
+    name: str
+    origin: str
+    start: tuple[float, float]
+    target: tuple[float, float]
+    lines: int = DEFAULTS["lines"]
+    rows: int = DEFAULTS["rows"]
+    y_bounds: tuple[float, float] = DEFAULTS["y_bounds"]
+    beta: float = DEFAULTS["beta"]
+    sources: tuple[DangerSource, ...] = ()
+    obstacles: tuple[tuple[tuple[float, float], ...], ...] = ()
+    description: str = ""
+    overridden: tuple[str, ...] = field(default=())
+
+    def field_label(self, name: str) -> str:
+        """How a field is named in messages, marking values that came from an override."""
+        return f"{name} (override)" if name in self.overridden else name
+
+    def as_parameters(self) -> dict[str, Any]:
+        """The scenario as plain, JSON-ready values."""
+        return {
+            "name": self.name,
+            "origin": self.origin,
+            "start": list(self.start),
+            "target": list(self.target),
+            "lines": self.lines,
+            "rows": self.rows,
+            "y_bounds": list(self.y_bounds),
+            "beta": self.beta,
+            "sources": [
+                {"at": list(s.at), "d_min": s.d_min, "d_max": s.d_max} for s in self.sources
+            ],
+            "obstacles": [[list(v) for v in poly] for poly in self.obstacles],
+        }
+
+
+class _Reasons:
+    """Collects messages about one origin, each naming a field."""
+
+    def __init__(self, origin: str):
+        self.origin = origin
+        self.items: list[str] = []
+
+    def add(self, where: str, message: str) -> None:
+        self.items.append(f"{self.origin}: {where}: {message}")
+
+    def keys(self, table: dict, known, where: str, what: str) -> None:
+        label = f"{self.origin}: {where}" if where else self.origin
+        self.items.extend(check_known_keys(table, known, what=what, where=label))
+
+    def raise_if_any(self) -> None:
+        if self.items:
+            raise ValidationError(self.items)
+
+
+def _describe(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _number(value, where: str, reasons: _Reasons) -> float | None:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        reasons.add(where, f"must be a number, got {_describe(value)}")
+        return None
+    value = float(value)
+    if not math.isfinite(value):
+        reasons.add(where, f"must be finite, got {value}")
+        return None
+    return value
+
+
+def _integer(value, where: str, reasons: _Reasons, minimum: int, meaning: str) -> int | None:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        reasons.add(where, f"must be an integer, got {_describe(value)}")
+        return None
+    if value < minimum:
+        reasons.add(where, f"must be at least {minimum} ({meaning}), got {value}")
+        return None
+    return int(value)
+
+
+def _point(value, where: str, reasons: _Reasons) -> tuple[float, float] | None:
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, list | tuple) or len(value) != 2:
+        reasons.add(where, f"must be a point [x, y], got {_describe(value)}")
+        return None
+    x = _number(value[0], f"{where}[0]", reasons)
+    y = _number(value[1], f"{where}[1]", reasons)
+    return None if x is None or y is None else (x, y)
+
+
+def _table(value, where: str, reasons: _Reasons) -> dict | None:
+    if not isinstance(value, dict):
+        reasons.add(where, f"must be a table, got {_describe(value)}")
+        return None
+    return value
+
+
+def _tables(value, where: str, reasons: _Reasons) -> list[dict]:
+    if not isinstance(value, list):
+        reasons.add(where, f"must be an array of tables, got {_describe(value)}")
+        return []
+    out = []
+    for i, item in enumerate(value):
+        table = _table(item, f"{where}[{i}]", reasons)
+        out.append(table if table is not None else {})
+    return out
+
+
+def _vertices(value, where: str, reasons: _Reasons):
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, list | tuple):
+        reasons.add(where, f"must be a list of [x, y] points, got {_describe(value)}")
+        return None
+    before = len(reasons.items)
+    points = [_point(v, f"{where}[{i}]", reasons) for i, v in enumerate(value)]
+    if len(reasons.items) > before:
+        return None
+    for defect in polygon_defects(np.asarray(points, dtype=float).reshape(-1, 2)):
+        reasons.add(where, defect)
+    return tuple(points) if len(reasons.items) == before else None
+
+
+def _check_bounds(bounds, where: str, reasons: _Reasons):
+    if isinstance(bounds, np.ndarray):
+        bounds = bounds.tolist()
+    if not isinstance(bounds, list | tuple) or len(bounds) != 2:
+        reasons.add(where, f"must be [y_low, y_up], got {_describe(bounds)}")
+        return None
+    low = _number(bounds[0], f"{where}[0]", reasons)
+    up = _number(bounds[1], f"{where}[1]", reasons)
+    if low is None or up is None:
+        return None
+    if not low < 0.0 < up:
+        reasons.add(where, f"must contain 0 strictly (y_low < 0 < y_up), got [{low}, {up}]")
+        return None
+    return (low, up)
+
+
+def read_toml(path: Path) -> dict:
+    """The parsed TOML of ``path``; a syntax error becomes a ValidationError naming the file."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValidationError(f"{path.name}: TOML syntax error: {exc}") from None
+    except OSError as exc:
+        raise ValidationError(f"{path}: cannot be read: {exc.strerror or exc}") from None
+
+
+def is_scenario_data(data: dict) -> bool:
+    """Whether parsed TOML looks like a path-planning scenario (has one of its characteristic keys)."""
+    return isinstance(data, dict) and any(key in data for key in CHARACTERISTIC_KEYS)
+
+
+def parse_scenario(
+    data: dict,
+    *,
+    origin: str,
+    default_name: str = "",
+    overrides: dict[str, Any] | None = None,
+) -> Scenario:
+    """Validate parsed scenario data (and keyword overrides) into a :class:`Scenario`.
+
+    Every reason found is collected and raised together. Geometric relations
+    that need the grid (S or T in an occupied cell) are checked when the
+    problem is built.
+    """
+    overrides = {k: v for k, v in (overrides or {}).items() if v is not None}
+    reasons = _Reasons(origin)
+    unknown_overrides = check_known_keys(
+        overrides, OVERRIDES, what="override", where=origin
+    )
+    reasons.items.extend(unknown_overrides)
+    if not isinstance(data, dict):
+        reasons.add("(top level)", "must be a table")
+        reasons.raise_if_any()
+    reasons.keys(data, TOP_KEYS, "", "key")
+
+    def label(name: str, override: str | None = None) -> str:
+        return f"{name} (override {override}={_describe(overrides[override])})" if (
+            override in overrides
+        ) else name
+
+    def pick(table: dict, key: str, override: str | None, default):
+        if override is not None and override in overrides:
+            return overrides[override]
+        return table.get(key, default)
+
+    name = data.get("name", default_name)
+    if not isinstance(name, str) or not name:
+        reasons.add("name", f"must be a non-empty string, got {_describe(name)}")
+        name = default_name
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        reasons.add("description", f"must be a string, got {_describe(description)}")
+        description = ""
+
+    points = {}
+    for key in ("start", "target"):
+        if key not in data and key not in overrides:
+            reasons.add(key, "is required")
+            points[key] = None
+        else:
+            points[key] = _point(pick(data, key, key, None), label(key, key), reasons)
+    start, target = points["start"], points["target"]
+    if start is not None and target is not None and start == target:
+        reasons.add(label("target", "target"), f"equals start {list(start)}; S and T must differ")
+
+    grid = _table(data.get("grid", {}), "grid", reasons) or {}
+    reasons.keys(grid, GRID_KEYS, "grid", "key")
+    lines = _integer(
+        pick(grid, "lines", "lines", DEFAULTS["lines"]),
+        label("grid.lines", "lines"), reasons, 1, "m >= 1 inner lines",
+    )
+    rows = _integer(
+        pick(grid, "rows", "rows", DEFAULTS["rows"]),
+        label("grid.rows", "rows"), reasons, 1, "rows = n + 1 with n >= 0",
+    )
+    y_bounds = _check_bounds(
+        pick(grid, "y_bounds", "y_bounds", DEFAULTS["y_bounds"]),
+        label("grid.y_bounds", "y_bounds"), reasons,
+    )
+
+    danger = _table(data.get("danger", {}), "danger", reasons) or {}
+    reasons.keys(danger, DANGER_KEYS, "danger", "key")
+    beta = _number(pick(danger, "beta", "beta", DEFAULTS["beta"]), label("danger.beta", "beta"), reasons)
+    if beta is not None and not beta > 0.0:
+        reasons.add(label("danger.beta", "beta"), f"must be > 0, got {beta}")
+    sources = []
+    for j, table in enumerate(_tables(danger.get("sources", []), "danger.sources", reasons)):
+        where = f"danger.sources[{j}]"
+        reasons.keys(table, SOURCE_KEYS, where, "key")
+        if "at" not in table:
+            reasons.add(f"{where}.at", "is required")
+            at = None
+        else:
+            at = _point(table["at"], f"{where}.at", reasons)
+        d_min = _number(
+            pick(table, "d_min", "d_min", DEFAULTS["d_min"]), label(f"{where}.d_min", "d_min"), reasons
+        )
+        d_max = _number(
+            pick(table, "d_max", "d_max", DEFAULTS["d_max"]), label(f"{where}.d_max", "d_max"), reasons
+        )
+        if d_min is not None and d_min < 0.0:
+            reasons.add(label(f"{where}.d_min", "d_min"), f"must be >= 0 (a distance), got {d_min}")
+        if d_min is not None and d_max is not None and not d_min < d_max:
+            reasons.add(
+                label(f"{where}.d_max", "d_max") if "d_max" in overrides else label(f"{where}.d_min", "d_min"),
+                f"d_min must be < d_max, got d_min={d_min} and d_max={d_max}",
+            )
+        if at is not None and d_min is not None and d_max is not None:
+            sources.append(DangerSource(at, d_min, d_max))
+
+    obstacles = []
+    for k, table in enumerate(_tables(data.get("obstacles", []), "obstacles", reasons)):
+        where = f"obstacles[{k}]"
+        reasons.keys(table, OBSTACLE_KEYS, where, "key")
+        if "vertices" not in table:
+            reasons.add(f"{where}.vertices", "is required")
+            continue
+        vertices = _vertices(table["vertices"], f"{where}.vertices", reasons)
+        if vertices is None:
+            continue
+        obstacles.append(vertices)
+        polygon = shapely.Polygon(vertices)
+        for key, point in (("start", start), ("target", target)):
+            if point is not None and polygon.contains(shapely.Point(point)):
+                reasons.add(label(key, key), f"lies inside {where}")
+
+    reasons.raise_if_any()
+    return Scenario(
+        name=name,
+        origin=origin,
+        start=start,
+        target=target,
+        lines=lines,
+        rows=rows,
+        y_bounds=y_bounds,
+        beta=beta,
+        sources=tuple(sources),
+        obstacles=tuple(obstacles),
+        description=description,
+        overridden=tuple(sorted(OVERRIDES[k] for k in overrides if k in OVERRIDES)),
+    )
+
+
+def read_scenario(path, **overrides) -> Scenario:
+    """The validated scenario of a TOML file, with keyword overrides applied."""
+    path = Path(path)
+    data = read_toml(path)
+    return parse_scenario(data, origin=path.name, default_name=path.stem, overrides=overrides)
+
+
+def with_overrides(scenario: Scenario, **overrides) -> Scenario:
+    """A scenario with some values replaced, validated by the same rules."""
+    data = scenario.as_parameters()
+    raw = {
+        "name": data["name"],
+        "start": data["start"],
+        "target": data["target"],
+        "grid": {"lines": data["lines"], "rows": data["rows"], "y_bounds": data["y_bounds"]},
+        "danger": {"beta": data["beta"], "sources": data["sources"]},
+        "obstacles": [{"vertices": v} for v in data["obstacles"]],
+    }
+    parsed = parse_scenario(raw, origin=scenario.origin, overrides=overrides)
+    return replace(parsed, description=scenario.description)
