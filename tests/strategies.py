@@ -22,3 +22,29 @@ def objective_arrays(min_rows: int = 0, max_rows: int = 30, n_obj: int = 2, elem
 
 def vectors(n_obj: int = 2):
     return hnp.arrays(np.float64, (n_obj,), elements=st.one_of(small_ints, finite))
+
+
+# -- indicators and statistics ----------------------------------------------
+
+integral = st.integers(min_value=-20, max_value=20).map(float)
+
+
+@st.composite
+def fronts_with_reference(draw, min_rows: int = 0, max_rows: int = 30, n_obj: int = 2):
+    """A front and a reference point near its upper corner, so that some points may lie beyond it."""
+    F = draw(objective_arrays(min_rows, max_rows, n_obj))
+    top = F.max(axis=0) if F.shape[0] else np.zeros(n_obj)
+    shift = draw(hnp.arrays(np.float64, (n_obj,), elements=st.floats(-3.0, 10.0)))
+    return F, top + shift
+
+
+def samples(min_size: int = 0, max_size: int = 25):
+    """Samples of indicator values; coarse values mixed with wide ones so that ties occur."""
+    values = st.one_of(st.integers(0, 4).map(float), st.floats(-1e3, 1e3, allow_nan=False))
+    return st.lists(values, min_size=min_size, max_size=max_size).map(np.array)
+
+
+def pvalue_arrays(max_size: int = 20):
+    """Arrays of p-values in [0, 1], with repeated values and the bounds themselves."""
+    p = st.one_of(st.sampled_from([0.0, 0.01, 0.05, 0.5, 1.0]), st.floats(0.0, 1.0))
+    return st.lists(p, min_size=0, max_size=max_size).map(np.array)
