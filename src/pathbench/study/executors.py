@@ -1,0 +1,294 @@
+"""Where jobs run: in this process, in a pool of local processes, or on Dask.
+
+Every executor takes jobs and yields ``(job, outcome)`` pairs as they finish,
+in completion order; the caller writes each outcome to the store. Closing an
+executor stops whatever still runs (the local pool kills its processes).
+"""
+
+from __future__ import annotations
+
+import collections
+import multiprocessing
+import multiprocessing.connection
+import os
+import signal
+import time
+import traceback
+from collections.abc import Iterable, Iterator
+
+from .jobs import Job, execute_job, execute_job_isolated, failed
+
+__all__ = ["InProcessExecutor", "ProcessPoolExecutor", "DaskExecutor", "make_executor"]
+
+Outcome = dict
+
+
+class InProcessExecutor:
+    """Runs jobs one after another in this process (one worker, no timeout)."""
+
+    def __init__(self, workspace: str | None = None):
+        self.workspace = workspace
+
+    def run(self, jobs: Iterable[Job]) -> Iterator[tuple[Job, Outcome]]:
+        for job in jobs:
+            yield job, execute_job(job)
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _worker_main(conn, workspace: str | None) -> None:
+    """A pool process: build the registry once, then run jobs until told to stop."""
+    # Ctrl-C reaches the whole process group; only the parent decides what stops.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        from ..registry import get_registry
+
+        get_registry(workspace)
+        conn.send(("ready", None))
+    except BaseException:
+        conn.send(("init-error", traceback.format_exc()))
+        return
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return  # the parent is gone
+        if job is None:
+            return
+        outcome = execute_job(job)
+        try:
+            conn.send(("done", outcome))
+        except (BrokenPipeError, OSError):
+            return
+
+
+class _Worker:
+    def __init__(self, context, workspace):
+        self.conn, child = context.Pipe(duplex=True)
+        self.process = context.Process(
+            target=_worker_main, args=(child, workspace), daemon=True, name="pathbench-worker"
+        )
+        self.process.start()
+        child.close()
+        self.ready = False
+        self.job: Job | None = None
+        self.deadline = float("inf")
+        self.started = 0.0
+
+    def kill(self) -> None:
+        if self.process.is_alive():
+            self.process.kill()
+        self.process.join(5)
+        self.conn.close()
+
+
+class ProcessPoolExecutor:
+    """A pool of spawned processes, each running one job at a time.
+
+    Each process builds the registry from the workspace path once. A job past
+    its timeout is recorded as "timeout" and its process is killed and
+    replaced; a process that dies mid-job is recorded as a failed run and
+    replaced, so the pool always recovers.
+    """
+
+    def __init__(
+        self,
+        workers: int,
+        *,
+        workspace: str | None = None,
+        timeout: float | None = None,
+        start_method: str = "spawn",
+    ):
+        if workers < 1:
+            raise ValueError(f"workers must be at least 1, got {workers}")
+        self.workers = workers
+        self.workspace = workspace
+        self.timeout = timeout
+        self.context = multiprocessing.get_context(start_method)
+        self._pool: list[_Worker] = []
+
+    def _spawn(self) -> _Worker:
+        worker = _Worker(self.context, self.workspace)
+        self._pool.append(worker)
+        return worker
+
+    def _retire(self, worker: _Worker) -> None:
+        worker.kill()
+        self._pool.remove(worker)
+
+    def run(self, jobs: Iterable[Job]) -> Iterator[tuple[Job, Outcome]]:
+        pending = collections.deque(jobs)
+        for _ in range(min(self.workers, len(pending))):
+            self._spawn()
+        while pending or any(w.job is not None for w in self._pool):
+            for worker in self._pool:
+                if worker.ready and worker.job is None and pending:
+                    worker.job = pending.popleft()
+                    worker.started = time.monotonic()
+                    worker.deadline = worker.started + (self.timeout or float("inf"))
+                    worker.conn.send(worker.job)
+            waits = [w.deadline for w in self._pool if w.job is not None]
+            wait_for = max(0.0, min(waits) - time.monotonic()) if waits else None
+            if wait_for == float("inf"):
+                wait_for = None
+            handles = [w.conn for w in self._pool] + [w.process.sentinel for w in self._pool]
+            multiprocessing.connection.wait(handles, timeout=wait_for)
+            now = time.monotonic()
+            for worker in list(self._pool):
+                job = worker.job
+                message = None
+                if worker.conn.poll():
+                    try:
+                        message = worker.conn.recv()
+                    except (EOFError, OSError):
+                        message = None
+                if message is not None:
+                    kind, payload = message
+                    if kind == "ready":
+                        worker.ready = True
+                    elif kind == "init-error":
+                        raise RuntimeError(f"a worker process could not start:\n{payload}")
+                    else:
+                        worker.job = None
+                        yield job, payload
+                    continue
+                if not worker.process.is_alive():
+                    code = worker.process.exitcode
+                    self._retire(worker)
+                    if job is not None:
+                        yield job, failed(
+                            job,
+                            f"the worker process died (exit code {code}) during the run",
+                            wall_time=now - worker.started,
+                        )
+                    elif not worker.ready:
+                        raise RuntimeError(f"a worker process exited at start (exit code {code})")
+                    if pending:
+                        self._spawn()
+                    continue
+                if job is not None and now >= worker.deadline:
+                    self._retire(worker)
+                    yield job, failed(
+                        job,
+                        f"timed out after {self.timeout:g} s; its worker process was killed",
+                        status="timeout",
+                        wall_time=now - worker.started,
+                    )
+                    if pending:
+                        self._spawn()
+
+    def close(self) -> None:
+        for worker in list(self._pool):
+            if worker.job is None and worker.process.is_alive():
+                try:
+                    worker.conn.send(None)
+                except OSError:
+                    pass
+        deadline = time.monotonic() + 2.0
+        for worker in list(self._pool):
+            if worker.job is None:
+                worker.process.join(max(0.0, deadline - time.monotonic()))
+            self._retire(worker)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class DaskExecutor:
+    """Jobs as Dask tasks, on a scheduler at ``scheduler`` or on a new local cluster.
+
+    Dask workers import pathbench and rebuild the plugins by name from the
+    workspace path that travels with each job (the path must be valid on the
+    workers). With a timeout each job runs in a child interpreter on its
+    worker, killed at the deadline, since Dask cannot stop a running task.
+    """
+
+    def __init__(
+        self,
+        workers: int | None = None,
+        *,
+        scheduler: str | None = None,
+        workspace: str | None = None,
+        timeout: float | None = None,
+    ):
+        from distributed import Client, LocalCluster
+
+        self.timeout = timeout
+        self.cluster = None
+        if scheduler:
+            self.client = Client(scheduler)
+        else:
+            self.cluster = LocalCluster(
+                n_workers=workers or os.cpu_count() or 1,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+            )
+            self.client = Client(self.cluster)
+
+    def run(self, jobs: Iterable[Job]) -> Iterator[tuple[Job, Outcome]]:
+        from distributed import as_completed
+
+        futures = {}
+        for job in jobs:
+            future = self.client.submit(
+                execute_job_isolated,
+                job,
+                self.timeout,
+                pure=False,
+                key=f"pathbench-{job.config_hash}-{job.problem}-{job.algorithm}-{job.run}-{time.time_ns()}",
+            )
+            futures[future] = job
+        try:
+            for future in as_completed(futures):
+                job = futures.pop(future)
+                try:
+                    outcome = future.result()
+                except Exception:
+                    outcome = failed(job, traceback.format_exc())
+                yield job, outcome
+        finally:
+            if futures:
+                self.client.cancel(list(futures))
+
+    def close(self) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def make_executor(
+    kind: str = "local",
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    workspace: str | None = None,
+    timeout: float | None = None,
+):
+    """The executor for ``kind`` ("local" or "dask")."""
+    if kind == "dask":
+        return DaskExecutor(workers, scheduler=scheduler, workspace=workspace, timeout=timeout)
+    if kind != "local":
+        raise ValueError(f"unknown executor {kind!r}; choose 'local' or 'dask'")
+    if scheduler:
+        raise ValueError("--scheduler needs --executor dask")
+    workers = workers or os.cpu_count() or 1
+    if workers == 1 and timeout is None:
+        return InProcessExecutor(workspace)
+    return ProcessPoolExecutor(workers, workspace=workspace, timeout=timeout)

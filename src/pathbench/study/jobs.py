@@ -1,0 +1,221 @@
+"""One job per (problem label, algorithm label, run), and what running one returns.
+
+A job is plain data: names, parameters, a seed and the workspace path. A
+worker (a local process, a Dask worker, a child interpreter) rebuilds the
+problem and the algorithm from the registry by name; no class loaded by
+path is ever pickled. What comes back is plain data too: numbers, the final
+front as arrays, and the history reduced to indicator values.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import importlib.metadata
+import pickle
+import platform
+import subprocess
+import sys
+import time
+import traceback
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..algorithm import Budget
+from .. import indicators as _indicators
+from .seeds import job_seed
+from .spec import StudySpec
+
+__all__ = ["Job", "make_jobs", "execute_job", "execute_job_isolated", "versions"]
+
+
+@dataclass(frozen=True)
+class Job:
+    """Everything a worker needs to do one run, as plain data."""
+
+    problem: str
+    problem_name: str
+    problem_overrides: Mapping[str, Any]
+    algorithm: str
+    algorithm_name: str
+    algorithm_params: Mapping[str, Any]
+    budget: Mapping[str, int] | None
+    run: int
+    seed: int
+    hv_ref: tuple[float, ...]
+    workspace: str | None = None
+    config_hash: str = ""
+
+    @property
+    def key(self) -> tuple[str, str, int]:
+        return (self.problem, self.algorithm, self.run)
+
+    def __str__(self) -> str:
+        return f"{self.problem}/{self.algorithm}/run {self.run}"
+
+
+def make_jobs(
+    spec: StudySpec, *, runs: int | None = None, workspace: str | None = None
+) -> list[Job]:
+    """Every job of a study, problem by problem, algorithm by algorithm, run by run."""
+    runs = spec.runs if runs is None else runs
+    config_hash = spec.config_hash()
+    return [
+        Job(
+            problem=p.label,
+            problem_name=p.name,
+            problem_overrides=dict(p.overrides),
+            algorithm=a.label,
+            algorithm_name=a.name,
+            algorithm_params=dict(a.params),
+            budget=a.budget.as_dict() if a.budget is not None else None,
+            run=run,
+            seed=job_seed(spec.seed, p.label, a.label, run),
+            hv_ref=spec.hv_ref,
+            workspace=workspace,
+            config_hash=config_hash,
+        )
+        for p in spec.problems
+        for a in spec.algorithms
+        for run in range(runs)
+    ]
+
+
+def versions() -> dict[str, str]:
+    """Versions of the interpreter and of the libraries that decide a run's numbers."""
+    out = {"python": platform.python_version()}
+    for package in ("numpy", "pymoo", "pathbench"):
+        try:
+            out[package] = importlib.metadata.version(package)
+        except importlib.metadata.PackageNotFoundError:
+            out[package] = "not installed"
+    return out
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
+
+
+def _blank(job: Job, status: str, error: str | None, wall_time: float) -> dict[str, Any]:
+    budget = job.budget or {}
+    ((kind, value),) = budget.items() if budget else ((None, None),)
+    return {
+        "status": status,
+        "error": error,
+        "n_evals": None,
+        "n_generations": None,
+        "wall_time": wall_time,
+        "budget_kind": kind,
+        "budget_value": value,
+        "hv": float("nan"),
+        "spacing": float("nan"),
+        "front_size": 0,
+        "X": np.empty((0, 0)),
+        "F": np.empty((0, 2)),
+        "history": [],
+        "versions": versions(),
+        "finished_at": _now(),
+    }
+
+
+def failed(job: Job, error: str, *, status: str = "failed", wall_time: float = float("nan")):
+    """The outcome of a job that did not finish (raised, timed out, lost its worker)."""
+    return _blank(job, status, error, wall_time)
+
+
+def _numeric_info(info: Mapping[str, Any]) -> dict[str, float]:
+    out = {}
+    for key, value in info.items():
+        if isinstance(value, (bool, np.bool_)):
+            out[key] = float(value)
+        elif isinstance(value, (int, float, np.integer, np.floating)):
+            out[key] = float(value)
+    return out
+
+
+def execute_job(job: Job) -> dict[str, Any]:
+    """Run one job and measure it; an exception becomes a "failed" outcome with its traceback."""
+    from ..registry import get_registry
+
+    start = time.perf_counter()
+    try:
+        registry = get_registry(job.workspace)
+        problem = registry.load_problem(job.problem_name, **job.problem_overrides)
+        algorithm = registry.load_algorithm(job.algorithm_name, **job.algorithm_params)
+        budget = Budget(**job.budget) if job.budget else None
+        result = algorithm.run(problem, seed=job.seed, budget=budget)
+        X = np.asarray(result.X, dtype=np.float64)
+        F = np.asarray(result.F, dtype=np.float64)
+        bad = ~np.all(np.isfinite(F), axis=1)
+        if np.any(bad):
+            rows = np.flatnonzero(bad)
+            raise FloatingPointError(
+                f"{job.algorithm_name} returned a front with non-finite objectives "
+                f"(NaN or inf) in {rows.size} of {F.shape[0]} rows, first at row {rows[0]}: "
+                f"{F[rows[0]].tolist()}"
+            )
+        if not np.all(np.isfinite(X)):
+            raise FloatingPointError(f"{job.algorithm_name} returned non-finite decision vectors")
+        ref = np.asarray(job.hv_ref, dtype=float)
+        history = []
+        for gen in result.history:
+            GF = np.asarray(gen.F, dtype=float).reshape(-1, 2)
+            GF = GF[np.all(np.isfinite(GF), axis=1)]
+            history.append(
+                {
+                    "generation": int(gen.index),
+                    "n_evals": int(gen.n_evals),
+                    "hv": float(_indicators.hypervolume(GF, ref)),
+                    "front_size": int(GF.shape[0]),
+                    "info": _numeric_info(gen.info),
+                }
+            )
+        outcome = _blank(job, "ok", None, float(result.wall_time))
+        outcome.update(
+            n_evals=int(result.n_evals),
+            n_generations=int(result.n_generations or len(result.history)),
+            budget_kind=result.budget.kind,
+            budget_value=result.budget.value,
+            hv=float(_indicators.hypervolume(F, ref)),
+            spacing=float(_indicators.spacing(F)) if F.shape[0] >= 2 else float("nan"),
+            front_size=int(F.shape[0]),
+            X=X,
+            F=F,
+            history=history,
+        )
+        return outcome
+    except Exception:
+        return failed(job, traceback.format_exc(), wall_time=time.perf_counter() - start)
+
+
+def execute_job_isolated(job: Job, timeout: float | None) -> dict[str, Any]:
+    """Run a job in a child interpreter that is killed past ``timeout`` seconds.
+
+    For executors whose workers cannot be killed one at a time (Dask runs
+    tasks in threads): the child is a plain subprocess, so this also works
+    inside daemonic worker processes.
+    """
+    if timeout is None:
+        return execute_job(job)
+    start = time.perf_counter()
+    try:
+        done = subprocess.run(
+            [sys.executable, "-m", "pathbench.study._child"],
+            input=pickle.dumps(job),
+            capture_output=True,
+            timeout=timeout,
+            check=False,
+        )
+    except subprocess.TimeoutExpired:
+        return failed(job, f"timed out after {timeout:g} s", status="timeout", wall_time=timeout)
+    if done.returncode != 0:
+        return failed(
+            job,
+            f"worker interpreter exited with code {done.returncode}:\n"
+            + done.stderr.decode(errors="replace"),
+            wall_time=time.perf_counter() - start,
+        )
+    return pickle.loads(done.stdout)
+

@@ -1,0 +1,123 @@
+"""Reading a study's results: the store as tidy pandas DataFrames.
+
+Readable while a study still writes to the store: every table is read in
+one snapshot, so the runs, fronts and history agree with each other.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import PathbenchError
+from .spec import StudySpec
+from .store import STORE_NAME, connect
+
+__all__ = ["Results", "load_results"]
+
+TIDY_INDICATORS = ("hv", "spacing", "front_size", "n_evals", "wall_time")
+_KEY = ["problem", "algorithm", "run"]
+
+
+class Results:
+    """The runs, fronts and history of a study, with its spec."""
+
+    def __init__(self, study: StudySpec, runs: pd.DataFrame, fronts: pd.DataFrame,
+                 history: pd.DataFrame, directory: Path, workspace: str | None = None):
+        self.study = study
+        self.runs = runs
+        self.fronts = fronts
+        self.history = history
+        self.directory = directory
+        self.workspace = workspace
+
+    def __repr__(self) -> str:
+        return f"<Results {self.study.name!r}: {len(self.runs)} runs in {self.directory}>"
+
+    def tidy(self) -> pd.DataFrame:
+        """Long frame ``problem, algorithm, run, indicator, value`` over the runs with status ok."""
+        ok = self.runs[self.runs["status"] == "ok"]
+        long = ok.melt(id_vars=_KEY, value_vars=list(TIDY_INDICATORS),
+                       var_name="indicator", value_name="value")
+        long["value"] = long["value"].astype(float)
+        return long.sort_values(["problem", "algorithm", "indicator", "run"], kind="stable") \
+            .reset_index(drop=True)
+
+    def front(self, problem: str, algorithm: str, run: int) -> tuple[np.ndarray, np.ndarray]:
+        """The final front ``(X, F)`` of one run."""
+        match = self.runs[(self.runs["problem"] == problem) & (self.runs["algorithm"] == algorithm)
+                          & (self.runs["run"] == run)]
+        if match.empty:
+            raise PathbenchError(f"no run {run} of {algorithm!r} on {problem!r} in {self.directory}")
+        rows = self.fronts[(self.fronts["problem"] == problem)
+                           & (self.fronts["algorithm"] == algorithm)
+                           & (self.fronts["run"] == run)].sort_values("point")
+        F = rows[["f1", "f2"]].to_numpy(dtype=float).reshape(-1, 2)
+        X = np.stack(rows["x"].to_list()) if len(rows) else np.empty((0, 0))
+        return X, F
+
+    def best_run(self, problem: str, algorithm: str) -> int:
+        """The run of largest hv among the successful ones (ties: the smallest run index)."""
+        ok = self.runs[(self.runs["problem"] == problem) & (self.runs["algorithm"] == algorithm)
+                       & (self.runs["status"] == "ok")]
+        if ok.empty:
+            raise PathbenchError(f"no successful run of {algorithm!r} on {problem!r}")
+        ok = ok.sort_values(["hv", "run"], ascending=[False, True], kind="stable")
+        return int(ok["run"].iloc[0])
+
+    def problem(self, label: str):
+        """The problem of ``label``, rebuilt from the registry by name and overrides."""
+        from ..registry import get_registry
+
+        for entry in self.study.problems:
+            if entry.label == label:
+                registry = get_registry(self.workspace)
+                return registry.load_problem(entry.name, **entry.overrides)
+        known = ", ".join(p.label for p in self.study.problems)
+        raise PathbenchError(f"no problem labelled {label!r} in study {self.study.name!r} "
+                             f"(known: {known})")
+
+
+def load_results(directory: str | Path, *, workspace: str | Path | None = None) -> Results:
+    """The results in a study output folder (``results.sqlite`` and ``study.toml``)."""
+    directory = Path(directory)
+    path = directory / STORE_NAME
+    if not path.is_file():
+        raise PathbenchError(f"{directory}: no {STORE_NAME} here; is it a study output folder?")
+    conn = connect(path)
+    try:
+        conn.execute("BEGIN")  # one snapshot for every table
+        meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
+        runs = pd.read_sql_query("SELECT * FROM runs ORDER BY problem, algorithm, run", conn)
+        fronts = pd.read_sql_query(
+            "SELECT * FROM fronts ORDER BY problem, algorithm, run, point", conn)
+        history = pd.read_sql_query(
+            "SELECT * FROM history ORDER BY problem, algorithm, run, generation", conn)
+        conn.execute("COMMIT")
+    finally:
+        conn.close()
+    if "spec" not in meta:
+        raise PathbenchError(f"{path}: holds no study (meta table is empty)")
+    spec = StudySpec.from_normalised(json.loads(meta["spec"]), source=str(directory / "study.toml"))
+    for column in ("hv", "spacing", "wall_time"):
+        runs[column] = runs[column].astype(float)
+    for column in ("n_evals", "n_generations", "budget_value"):
+        runs[column] = runs[column].astype("Int64")
+    runs["run"] = runs["run"].astype(int)
+    runs["seed"] = runs["seed"].astype("int64")
+    runs["error"] = runs["error"].astype(object).where(runs["error"].notna(), None)
+    fronts["x"] = [np.frombuffer(blob, dtype=np.float64).copy() for blob in fronts["x"]]
+    info = [json.loads(text) for text in history.pop("info")]
+    if info:
+        extra = pd.DataFrame.from_records(info, index=history.index)
+        extra = extra[[c for c in extra.columns if c not in history.columns]]
+        history = pd.concat([history, extra.astype(float)], axis=1)
+    history["hv"] = history["hv"].astype(float)
+    if workspace is None:
+        stored = json.loads(meta.get("workspace", "null"))
+        workspace = stored
+    return Results(spec, runs, fronts, history, directory,
+                   str(workspace) if workspace is not None else None)

@@ -1,0 +1,169 @@
+"""Running a study: jobs out to an executor, outcomes into the store, resumable.
+
+The runner validates the study, opens (or creates) the store in the output
+folder, refuses a store written by a different configuration, skips every
+run already recorded, and commits each outcome as it arrives. Ctrl-C stops
+the executor and keeps every run committed so far.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import PathbenchError
+from .executors import make_executor
+from .jobs import make_jobs
+from .progress import Progress
+from .spec import StudySpec, load_study, resolve_workspace, spec_diff
+from .store import STORE_NAME, Store
+
+__all__ = ["ConfigurationChanged", "StudyRun", "run_study", "default_out_dir"]
+
+STUDY_COPY = "study.toml"
+
+
+class ConfigurationChanged(PathbenchError):
+    """The output folder holds results of a study configured differently."""
+
+    def __init__(self, out_dir: Path, changes: list[str]):
+        self.changes = changes
+        listed = "\n".join(f"  {line}" for line in changes) or "  (the configuration hash differs)"
+        super().__init__(
+            f"{out_dir / STORE_NAME} holds results of a different configuration of this study; "
+            f"what changed:\n{listed}\n"
+            "Run again with --fresh to move the old results aside and start anew, "
+            "or choose another --out folder."
+        )
+
+
+@dataclass
+class StudyRun:
+    """What one invocation of the runner did."""
+
+    spec: StudySpec
+    out_dir: Path
+    total: int
+    skipped: int
+    done: int = 0
+    counts: dict[str, int] = field(default_factory=dict)
+    problems: list[tuple] = field(default_factory=list)
+    interrupted: bool = False
+    wall_time: float = 0.0
+    moved_aside: Path | None = None
+
+    @property
+    def unsuccessful(self) -> int:
+        return self.counts.get("failed", 0) + self.counts.get("timeout", 0)
+
+    @property
+    def complete(self) -> bool:
+        return not self.interrupted and sum(self.counts.values()) == self.total
+
+
+def default_out_dir(spec: StudySpec) -> Path:
+    return Path("results") / spec.name
+
+
+def _move_aside(out_dir: Path) -> Path | None:
+    """Move the store and the study copy into ``out_dir/previous-<UTC time>/``."""
+    names = [STORE_NAME, f"{STORE_NAME}-wal", f"{STORE_NAME}-shm", STUDY_COPY]
+    present = [n for n in names if (out_dir / n).exists()]
+    if not present:
+        return None
+    stamp = _dt.datetime.now(_dt.UTC).strftime("%Y%m%dT%H%M%S%fZ")
+    target = out_dir / f"previous-{stamp}"
+    target.mkdir()
+    for name in present:
+        shutil.move(str(out_dir / name), str(target / name))
+    return target
+
+
+def run_study(
+    study: str | Path,
+    *,
+    out: str | Path | None = None,
+    workers: int | None = None,
+    runs: int | None = None,
+    executor: str = "local",
+    scheduler: str | None = None,
+    timeout: float | None = None,
+    fresh: bool = False,
+    retry_failed: bool = False,
+    workspace: str | Path | None = None,
+    quiet: bool = False,
+    stream=None,
+) -> StudyRun:
+    """Run (or resume) the study in the file ``study``; returns what was done.
+
+    ``runs`` overrides the study's number of runs; ``timeout`` (seconds per
+    run) overrides the study's own. ``fresh`` moves earlier results aside
+    into ``previous-<time>/`` inside the output folder. ``retry_failed`` runs
+    again the runs recorded as failed or timed out.
+    """
+    import time
+
+    from ..registry import get_registry
+
+    study = Path(study)
+    root = resolve_workspace(study, workspace)
+    registry = get_registry(root)
+    spec = load_study(study, registry)
+    if runs is not None and (isinstance(runs, bool) or not isinstance(runs, int) or runs < 1):
+        raise PathbenchError(f"--runs must be a positive integer, got {runs!r}")
+    if timeout is not None and not timeout > 0:
+        raise PathbenchError(f"--timeout must be a positive number of seconds, got {timeout!r}")
+    n_runs = runs if runs is not None else spec.runs
+    timeout = timeout if timeout is not None else spec.timeout
+    out_dir = Path(out) if out is not None else default_out_dir(spec)
+    out_dir.mkdir(parents=True, exist_ok=True)
+
+    moved = _move_aside(out_dir) if fresh else None
+    store = Store(out_dir / STORE_NAME)
+    try:
+        stored_hash = store.get_meta("config_hash")
+        if stored_hash is not None and stored_hash != spec.config_hash():
+            raise ConfigurationChanged(out_dir, spec_diff(store.get_meta("spec"), spec.normalised()))
+        normalised = spec.normalised()
+        normalised["runs"] = max(n_runs, (store.get_meta("spec") or {}).get("runs", 0))
+        store.set_meta(
+            config_hash=spec.config_hash(), spec=normalised, study_file=str(study),
+            workspace=str(root) if root else None,
+        )
+        shutil.copyfile(study, out_dir / STUDY_COPY)
+
+        jobs = make_jobs(spec, runs=n_runs, workspace=str(root) if root else None)
+        keys = {job.key for job in jobs}
+        statuses = ("ok",) if retry_failed else ("ok", "failed", "timeout")
+        finished = store.finished(statuses) & keys
+        todo = [job for job in jobs if job.key not in finished]
+        result = StudyRun(spec, out_dir, total=len(jobs), skipped=len(finished), moved_aside=moved)
+        start = time.perf_counter()
+        if todo:
+            workers = min(workers or 0, len(todo)) or None
+            if workers is None:
+                import os
+
+                workers = min(os.cpu_count() or 1, len(todo))
+            pool = make_executor(
+                executor, workers=workers, scheduler=scheduler,
+                workspace=str(root) if root else None, timeout=timeout,
+            )
+            try:
+                with Progress(len(todo), label=spec.name, quiet=quiet, stream=stream) as bar:
+                    for job, outcome in pool.run(todo):
+                        store.record(job, outcome)
+                        result.done += 1
+                        bar.update(outcome["status"])
+            except KeyboardInterrupt:
+                result.interrupted = True
+            finally:
+                pool.close()
+        result.wall_time = time.perf_counter() - start
+        result.counts = store.status_counts(keys)
+        result.problems = store.problems_of(keys)
+        return result
+    finally:
+        store.close()

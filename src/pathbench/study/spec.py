@@ -1,0 +1,468 @@
+"""Study files: TOML in, a validated :class:`StudySpec` out.
+
+A study file names the problems (each under a label, with overrides), the
+algorithms (each under a label, with parameters and an optional budget), the
+number of runs, the base seed, the budget and the indicators::
+
+    name = "paper"
+    runs = 30
+    seed = 2011
+    budget = { generations = 300 }   # optional; per algorithm below wins
+    timeout = 600                    # optional, seconds per run
+
+    [problems.paper-exp1]            # a bare label is its own registry name
+    [problems.exp1-fine]
+    name = "paper-exp1"              # the registry name when the label differs
+    lines = 19                       # every other key is an override
+
+    [algorithms.nsga2]
+    budget = { evaluations = 15000 }
+    pop_size = 50                    # every key but name and budget is a parameter
+
+    [indicators.hv]
+    ref = [200.0, 2.0]
+
+``problems`` and ``algorithms`` may also be arrays of names. The top-level
+settings may instead sit in a ``[study]`` table. Every problem found is
+reported at once in one :class:`~pathbench.errors.ValidationError`, each
+reason naming the file and the field.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..algorithm import Budget
+from ..errors import UnknownNameError, ValidationError, check_known_keys, closest
+
+__all__ = [
+    "ProblemEntry",
+    "AlgorithmEntry",
+    "StudySpec",
+    "load_study",
+    "parse_study",
+    "is_study_file",
+    "spec_diff",
+]
+
+TOP_LEVEL_KEYS = ("name", "description", "runs", "seed", "budget", "timeout", "problems",
+                  "algorithms", "indicators")
+SETTINGS_KEYS = ("name", "description", "runs", "seed", "budget", "timeout")
+BUDGET_KEYS = ("generations", "evaluations")
+#: Indicators a study may configure, with their parameters. Spacing and the
+#: front size are always recorded; the hypervolume needs its reference point.
+INDICATORS = {"hv": ("ref",), "spacing": ()}
+#: Fields that do not change what a finished run holds: a study may grow its
+#: runs or change its timeout and still resume.
+UNHASHED = ("runs", "timeout", "description")
+
+
+@dataclass(frozen=True)
+class ProblemEntry:
+    """A problem of a study: its label, its registry name and its overrides."""
+
+    label: str
+    name: str
+    overrides: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class AlgorithmEntry:
+    """An algorithm of a study: label, registry name, parameters and budget (None: its default)."""
+
+    label: str
+    name: str
+    params: dict[str, Any] = field(default_factory=dict)
+    budget: Budget | None = None
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    """A validated study."""
+
+    name: str
+    problems: list[ProblemEntry]
+    algorithms: list[AlgorithmEntry]
+    runs: int
+    seed: int
+    indicators: dict[str, dict[str, Any]]
+    timeout: float | None = None
+    description: str = ""
+    reference_front: Any = None
+    source: str = ""
+
+    @property
+    def hv_ref(self) -> tuple[float, ...]:
+        return tuple(float(v) for v in self.indicators["hv"]["ref"])
+
+    def normalised(self) -> dict[str, Any]:
+        """Plain data with every default made explicit (JSON-serialisable)."""
+        return {
+            "name": self.name,
+            "description": self.description,
+            "runs": self.runs,
+            "seed": self.seed,
+            "timeout": self.timeout,
+            "problems": {p.label: {"name": p.name, "overrides": p.overrides} for p in self.problems},
+            "algorithms": {
+                a.label: {
+                    "name": a.name,
+                    "params": a.params,
+                    "budget": a.budget.as_dict() if a.budget is not None else None,
+                }
+                for a in self.algorithms
+            },
+            "indicators": self.indicators,
+        }
+
+    def config_hash(self) -> str:
+        """A hash of everything that decides what a finished run holds."""
+        data = {k: v for k, v in self.normalised().items() if k not in UNHASHED}
+        text = json.dumps(data, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    @classmethod
+    def from_normalised(cls, data: Mapping[str, Any], *, source: str = "") -> StudySpec:
+        """The spec that :meth:`normalised` wrote (no registry check: it was validated then)."""
+        return cls(
+            name=data["name"],
+            description=data.get("description", ""),
+            runs=int(data["runs"]),
+            seed=int(data["seed"]),
+            timeout=data.get("timeout"),
+            problems=[
+                ProblemEntry(label, p["name"], dict(p["overrides"]))
+                for label, p in data["problems"].items()
+            ],
+            algorithms=[
+                AlgorithmEntry(
+                    label, a["name"], dict(a["params"]), Budget(**a["budget"]) if a["budget"] else None
+                )
+                for label, a in data["algorithms"].items()
+            ],
+            indicators=copy.deepcopy(dict(data["indicators"])),
+            source=source,
+        )
+
+
+# -- reading ----------------------------------------------------------------
+
+
+def _read_toml(path: Path) -> dict:
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ValidationError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValidationError(f"{path}: not valid TOML: {exc}") from None
+
+
+def is_study_file(path: str | Path) -> bool:
+    """True when ``path`` is a TOML file with a top-level ``algorithms`` or ``[study]``."""
+    try:
+        data = _read_toml(Path(path))
+    except (ValidationError, OSError):
+        return False
+    return isinstance(data.get("algorithms"), (dict, list)) or isinstance(data.get("study"), dict)
+
+
+def load_study(path: str | Path, registry=None, *, workspace: str | Path | None = None) -> StudySpec:
+    """Read and validate a study file.
+
+    Names and parameters are checked against ``registry``; when it is None,
+    the registry of ``workspace`` (or of the workspace found from the current
+    folder, then from the study file's folder) is used.
+    """
+    path = Path(path)
+    data = _read_toml(path)
+    if registry is None:
+        registry = default_registry(path, workspace)
+    return parse_study(data, source=str(path), registry=registry)
+
+
+def default_registry(study_path: Path | None = None, workspace: str | Path | None = None):
+    """The registry of the explicit workspace, else of the one found from the cwd or the file."""
+    from ..registry import get_registry
+
+    return get_registry(resolve_workspace(study_path, workspace))
+
+
+def resolve_workspace(study_path: Path | None, workspace: str | Path | None) -> Path | None:
+    """The workspace root: explicit, else ``$PATHBENCH_WORKSPACE`` or the cwd upward, else the file's."""
+    from ..registry import find_workspace
+
+    if workspace is not None:
+        return Path(workspace).resolve()
+    root = find_workspace()
+    if root is None and study_path is not None:
+        root = find_workspace(Path(study_path).resolve().parent)
+    return root
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _type_name(value) -> str:
+    return {dict: "table", list: "array", str: "string", bool: "boolean"}.get(
+        type(value), type(value).__name__
+    )
+
+
+class _Reasons(list):
+    def __init__(self, source: str):
+        super().__init__()
+        self.source = source
+
+    def add(self, where: str, message: str) -> None:
+        self.append(f"{self.source}: {where}: {message}" if where else f"{self.source}: {message}")
+
+
+def _parse_budget(value, where: str, reasons: _Reasons) -> Budget | None:
+    if not isinstance(value, dict):
+        reasons.add(where, f"must be a table such as {{ generations = 300 }}, got {_type_name(value)}")
+        return None
+    for message in check_known_keys(value, BUDGET_KEYS, what="budget key", where=where):
+        reasons.append(f"{reasons.source}: {message}")
+    given = [k for k in BUDGET_KEYS if k in value]
+    if len(given) != 1:
+        reasons.add(where, "needs exactly one of generations or evaluations")
+        return None
+    (kind,) = given
+    count = value[kind]
+    if not _is_int(count) or count < 1:
+        reasons.add(f"{where}.{kind}", f"must be a positive integer, got {count!r}")
+        return None
+    return Budget(**{kind: count})
+
+
+def _entries(value, kind: str, reasons: _Reasons) -> list[tuple[str, dict]]:
+    """(label, table) pairs from a table of tables or an array of names."""
+    plural = f"{kind}s"
+    if isinstance(value, dict):
+        pairs = []
+        for label, table in value.items():
+            if not isinstance(table, dict):
+                reasons.add(f"{plural}.{label}", f"must be a table, got {_type_name(table)}")
+                continue
+            pairs.append((label, table))
+        return pairs
+    if isinstance(value, list):
+        pairs, seen = [], set()
+        for i, item in enumerate(value):
+            if not isinstance(item, str):
+                reasons.add(f"{plural}[{i}]", f"must be a {kind} name, got {_type_name(item)}")
+            elif item in seen:
+                reasons.add(f"{plural}[{i}]", f"label {item!r} appears twice")
+            else:
+                seen.add(item)
+                pairs.append((item, {}))
+        return pairs
+    reasons.add(plural, f"must be a table of {plural} or an array of names, got {_type_name(value)}")
+    return []
+
+
+def _check_entry(registry, kind: str, name: str, params: dict, where: str, reasons: _Reasons) -> None:
+    """Unknown names and parameters, and whatever the plugin's own checks refuse."""
+    if registry is None:
+        return
+    try:
+        entry = registry.entry(kind, name)
+    except UnknownNameError as exc:
+        reasons.add(f"{where}.name", str(exc))
+        return
+    known = entry.parameter_names()
+    if known is not None:
+        unknown = [k for k in params if k not in known]
+        for key in unknown:
+            hint = closest(key, known)
+            hint = f"; did you mean {hint!r}?" if hint else ""
+            listed = ", ".join(known) or "none"
+            reasons.add(f"{where}.{key}", f"unknown parameter of {kind} {name!r}{hint} (known: {listed})")
+        if unknown:
+            return
+    try:
+        entry.build(**params)
+    except ValidationError as exc:
+        for reason in exc.reasons:
+            reasons.add(where, reason)
+    except Exception as exc:  # a plugin's own refusal, reported as a reason
+        reasons.add(where, f"{kind} {name!r} cannot be built: {type(exc).__name__}: {exc}")
+
+
+def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=None) -> StudySpec:
+    """Validate the parsed TOML of a study; every reason is collected before raising."""
+    reasons = _Reasons(source)
+    data = dict(data)
+    if "study" in data:
+        settings = data.pop("study")
+        if not isinstance(settings, dict):
+            reasons.add("study", f"must be a table, got {_type_name(settings)}")
+        else:
+            for key in check_known_keys(settings, SETTINGS_KEYS, what="key", where="study"):
+                reasons.append(f"{source}: {key}")
+            for key, value in settings.items():
+                if key in data:
+                    reasons.add(f"study.{key}", "is also given at the top level")
+                elif key in SETTINGS_KEYS:
+                    data[key] = value
+    for message in check_known_keys(data, TOP_LEVEL_KEYS, what="key", where="top level"):
+        reasons.append(f"{source}: {message}")
+
+    name = data.get("name")
+    if name is None:
+        reasons.add("name", "is missing")
+    elif not isinstance(name, str) or not name.strip():
+        reasons.add("name", f"must be a non-empty string, got {name!r}")
+    elif any(c in name for c in "/\\") or name in (".", ".."):
+        reasons.add("name", f"must not contain a path separator, got {name!r}")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        reasons.add("description", f"must be a string, got {_type_name(description)}")
+
+    runs = data.get("runs")
+    if runs is None:
+        reasons.add("runs", "is missing")
+    elif not _is_int(runs):
+        reasons.add("runs", f"must be an integer, got {_type_name(runs)} {runs!r}")
+    elif runs < 1:
+        reasons.add("runs", f"must be at least 1, got {runs}")
+
+    seed = data.get("seed", 0)
+    if not _is_int(seed):
+        reasons.add("seed", f"must be an integer, got {_type_name(seed)} {seed!r}")
+    elif seed < 0:
+        reasons.add("seed", f"must be non-negative, got {seed}")
+
+    timeout = data.get("timeout")
+    if timeout is not None and (not _is_number(timeout) or not timeout > 0 or math.isinf(timeout)):
+        reasons.add("timeout", f"must be a positive number of seconds, got {timeout!r}")
+
+    study_budget = _parse_budget(data["budget"], "budget", reasons) if "budget" in data else None
+
+    problems = []
+    if "problems" not in data:
+        reasons.add("problems", "is missing: a study needs at least one problem")
+    else:
+        for label, table in _entries(data["problems"], "problem", reasons):
+            where = f"problems.{label}"
+            pname = table.get("name", label)
+            if not isinstance(pname, str):
+                reasons.add(f"{where}.name", f"must be a string, got {_type_name(pname)}")
+                continue
+            overrides = {k: v for k, v in table.items() if k != "name"}
+            _check_entry(registry, "problem", pname, overrides, where, reasons)
+            problems.append(ProblemEntry(label, pname, overrides))
+        if not problems and isinstance(data["problems"], (dict, list)) and not data["problems"]:
+            reasons.add("problems", "is empty: a study needs at least one problem")
+
+    algorithms = []
+    if "algorithms" not in data:
+        reasons.add("algorithms", "is missing: a study needs at least one algorithm")
+    else:
+        for label, table in _entries(data["algorithms"], "algorithm", reasons):
+            where = f"algorithms.{label}"
+            aname = table.get("name", label)
+            if not isinstance(aname, str):
+                reasons.add(f"{where}.name", f"must be a string, got {_type_name(aname)}")
+                continue
+            budget = study_budget
+            if "budget" in table:
+                budget = _parse_budget(table["budget"], f"{where}.budget", reasons)
+            params = {k: v for k, v in table.items() if k not in ("name", "budget")}
+            _check_entry(registry, "algorithm", aname, params, where, reasons)
+            algorithms.append(AlgorithmEntry(label, aname, params, budget))
+        if not algorithms and isinstance(data["algorithms"], (dict, list)) and not data["algorithms"]:
+            reasons.add("algorithms", "is empty: a study needs at least one algorithm")
+
+    indicators = _parse_indicators(data.get("indicators"), reasons)
+
+    if reasons:
+        raise ValidationError(list(reasons))
+    return StudySpec(
+        name=name,
+        description=description,
+        problems=problems,
+        algorithms=algorithms,
+        runs=runs,
+        seed=seed,
+        timeout=float(timeout) if timeout is not None else None,
+        indicators=indicators,
+        source=source,
+    )
+
+
+def _parse_indicators(value, reasons: _Reasons) -> dict[str, dict[str, Any]]:
+    if value is None:
+        reasons.add("indicators.hv.ref", "is missing: the hypervolume needs a reference point")
+        return {}
+    if not isinstance(value, dict):
+        reasons.add("indicators", f"must be a table, got {_type_name(value)}")
+        return {}
+    for message in check_known_keys(value, INDICATORS, what="indicator", where="indicators"):
+        reasons.append(f"{reasons.source}: {message}")
+    out: dict[str, dict[str, Any]] = {}
+    for key, table in value.items():
+        if key not in INDICATORS:
+            continue
+        where = f"indicators.{key}"
+        if not isinstance(table, dict):
+            reasons.add(where, f"must be a table, got {_type_name(table)}")
+            continue
+        for message in check_known_keys(table, INDICATORS[key], what=f"parameter of {key}", where=where):
+            reasons.append(f"{reasons.source}: {message}")
+        out[key] = dict(table)
+    if "hv" in value and "hv" not in out:
+        return out  # its table was of the wrong type, already reported
+    ref = out.get("hv", {}).get("ref")
+    if ref is None:
+        reasons.add("indicators.hv.ref", "is missing: the hypervolume needs a reference point")
+    elif (
+        not isinstance(ref, list)
+        or len(ref) != 2
+        or not all(_is_number(v) and math.isfinite(v) for v in ref)
+    ):
+        reasons.add("indicators.hv.ref", f"must be an array of 2 finite numbers, got {ref!r}")
+    else:
+        out["hv"]["ref"] = [float(v) for v in ref]
+    return out
+
+
+# -- comparing --------------------------------------------------------------
+
+
+def _flatten(value, prefix: str = "") -> dict[str, Any]:
+    if isinstance(value, dict) and value:
+        flat = {}
+        for key, item in value.items():
+            flat.update(_flatten(item, f"{prefix}.{key}" if prefix else str(key)))
+        return flat
+    return {prefix: value}
+
+
+def spec_diff(old: Mapping[str, Any], new: Mapping[str, Any], *, ignore=UNHASHED) -> list[str]:
+    """One line per field that differs between two normalised specs."""
+    a = {k: v for k, v in _flatten(dict(old)).items() if k.split(".")[0] not in ignore}
+    b = {k: v for k, v in _flatten(dict(new)).items() if k.split(".")[0] not in ignore}
+    lines = []
+    for key in sorted(a.keys() | b.keys()):
+        if key not in b:
+            lines.append(f"{key}: removed (was {a[key]!r})")
+        elif key not in a:
+            lines.append(f"{key}: added ({b[key]!r})")
+        elif a[key] != b[key]:
+            lines.append(f"{key}: {a[key]!r} -> {b[key]!r}")
+    return lines
