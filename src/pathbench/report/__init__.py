@@ -1,0 +1,23 @@
+"""The report of a study: the paper's tables and figures, and statistics beyond them.
+
+``build_report(results, out)`` writes ``report.md`` with the tables inline
+(and each as CSV and LaTeX under ``tables/``) and the figures linked (each
+as PNG and SVG under ``figures/``). The report computes no indicator itself:
+numbers come from the results store, :mod:`pathbench.indicators` and
+:mod:`pathbench.stats`.
+
+Matplotlib is imported on first use of :func:`build_report`, so that the
+``pathbench`` command line stays quick to start.
+"""
+
+from __future__ import annotations
+
+__all__ = ["Report", "build_report"]
+
+
+def __getattr__(name: str):
+    if name in __all__:
+        from . import build
+
+        return getattr(build, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

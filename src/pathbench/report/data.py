@@ -1,0 +1,159 @@
+"""A per-scenario view of a study's results, shared by tables and figures.
+
+:class:`ScenarioData` selects one problem label's rows of a Results-like
+object (see ``pathbench.study.load_results``) and answers the questions the
+report asks of it: which runs succeeded, which is the best run of an
+algorithm, what its front is. It computes no indicator: the hypervolume of
+a run is the one the store holds.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["ScenarioData", "objective_labels", "algorithm_labels", "problem_labels"]
+
+GENERIC_OBJECTIVES = ("objective $f_1$", "objective $f_2$")
+
+
+def objective_labels(problem) -> tuple[str, str]:
+    """Axis labels (with units) of a problem's two objectives.
+
+    A problem names them in an ``objective_labels`` attribute; otherwise
+    generic labels are used.
+    """
+    labels = getattr(problem, "objective_labels", None)
+    if labels is not None and len(labels) == 2:
+        return str(labels[0]), str(labels[1])
+    return GENERIC_OBJECTIVES
+
+
+def algorithm_labels(results) -> list[str]:
+    """The algorithm labels in the study's order (then any others found in the runs)."""
+    labels = [a.label for a in results.study.algorithms]
+    extra = [a for a in pd.unique(results.runs["algorithm"]) if a not in labels]
+    return labels + sorted(map(str, extra))
+
+
+def problem_labels(results) -> list[str]:
+    """The problem labels in the study's order (then any others found in the runs)."""
+    labels = [p.label for p in results.study.problems]
+    extra = [p for p in pd.unique(results.runs["problem"]) if p not in labels]
+    return labels + sorted(map(str, extra))
+
+
+def reference_point(results) -> list[float] | None:
+    """The study's hypervolume reference point, if it declares one."""
+    indicators = getattr(results.study, "indicators", None) or {}
+    hv = indicators.get("hv") or indicators.get("hypervolume") or {}
+    ref = hv.get("ref") if isinstance(hv, dict) else None
+    return [float(v) for v in ref] if ref is not None else None
+
+
+@dataclass
+class ScenarioData:
+    """The results of one problem label, for all algorithms of the study."""
+
+    results: object
+    label: str
+    problem_error: str | None = field(default=None, init=False)
+
+    @cached_property
+    def algorithms(self) -> list[str]:
+        return algorithm_labels(self.results)
+
+    @cached_property
+    def runs(self) -> pd.DataFrame:
+        runs = self.results.runs
+        return runs[runs["problem"] == self.label].sort_values(["algorithm", "run"])
+
+    @cached_property
+    def ok_runs(self) -> pd.DataFrame:
+        return self.runs[self.runs["status"] == "ok"]
+
+    @cached_property
+    def ok_history(self) -> pd.DataFrame:
+        history = self.results.history
+        history = history[history["problem"] == self.label]
+        keys = self.ok_runs[["algorithm", "run"]]
+        return history.merge(keys, on=["algorithm", "run"], how="inner")
+
+    @cached_property
+    def ok_fronts(self) -> pd.DataFrame:
+        fronts = self.results.fronts
+        fronts = fronts[fronts["problem"] == self.label]
+        return fronts.merge(self.ok_runs[["algorithm", "run"]], on=["algorithm", "run"])
+
+    @cached_property
+    def problem(self):
+        """The problem rebuilt from the registry, or None (the reason kept in ``problem_error``)."""
+        try:
+            return self.results.problem(self.label)
+        except Exception as exc:  # a report still gets written without the map
+            self.problem_error = f"{type(exc).__name__}: {exc}"
+            return None
+
+    @cached_property
+    def ref(self) -> list[float] | None:
+        return reference_point(self.results)
+
+    @property
+    def ref_text(self) -> str:
+        return "(" + ", ".join(f"{v:g}" for v in self.ref) + ")" if self.ref else "study reference"
+
+    def n_ok(self, algorithm: str) -> int:
+        return int((self.ok_runs["algorithm"] == algorithm).sum())
+
+    def ok_run_indices(self, algorithm: str) -> list[int]:
+        runs = self.ok_runs[self.ok_runs["algorithm"] == algorithm]
+        return [int(r) for r in runs["run"]]
+
+    def best_run(self, algorithm: str) -> int | None:
+        """The run of largest hypervolume among the successful runs, or None if there is none."""
+        if self.n_ok(algorithm) == 0:
+            return None
+        return int(self.results.best_run(self.label, algorithm))
+
+    def front(self, algorithm: str, run: int) -> tuple[np.ndarray, np.ndarray]:
+        X, F = self.results.front(self.label, algorithm, run)
+        return np.asarray(X, dtype=float), np.asarray(F, dtype=float).reshape(-1, 2)
+
+    def fronts_by_run(self, algorithm: str) -> dict[int, np.ndarray]:
+        """The final front (objectives) of each successful run, by run index."""
+        return {r: self.front(algorithm, r)[1] for r in self.ok_run_indices(algorithm)}
+
+    def fronts_of(self, algorithm: str) -> pd.DataFrame:
+        """Every point of every successful run's final front."""
+        return self.ok_fronts[self.ok_fronts["algorithm"] == algorithm]
+
+    def run_value(self, algorithm: str, run: int, column: str) -> float:
+        row = self.runs[(self.runs["algorithm"] == algorithm) & (self.runs["run"] == run)]
+        return float(row[column].iloc[0]) if len(row) else float("nan")
+
+
+def first_line(text) -> str:
+    """The last non-empty line of a traceback (the exception), or the first line of a message."""
+    if text is None or (isinstance(text, float) and np.isnan(text)):
+        return ""
+    lines = [line.strip() for line in str(text).strip().splitlines() if line.strip()]
+    if not lines:
+        return ""
+    if lines[0].startswith("Traceback"):
+        return lines[-1]
+    return lines[0]
+
+
+def params_text(value) -> str:
+    """Parameters stored as JSON text, as ``key=value`` pairs."""
+    if value is None or (isinstance(value, float) and np.isnan(value)):
+        return ""
+    try:
+        params = json.loads(value) if isinstance(value, str) else dict(value)
+    except (TypeError, ValueError):
+        return str(value)
+    return ", ".join(f"{k}={v}" for k, v in params.items()) if isinstance(params, dict) else str(params)

@@ -1,0 +1,290 @@
+"""The report's figures, each a matplotlib Figure saved as PNG and SVG.
+
+Figures are built on :class:`matplotlib.figure.Figure` directly, never
+through pyplot: nothing is shown, no global figure is left open, and no GUI
+backend is touched. Each function takes a Results-like object (see
+``pathbench.study.load_results``), a problem label and the fixed colour of
+each algorithm, and draws what the store holds; gaps (a failed algorithm, an
+empty front) are drawn as notes in the panel rather than left out.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg", force=False)
+
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import seaborn as sns  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from .data import ScenarioData, objective_labels  # noqa: E402
+from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style  # noqa: E402
+
+__all__ = [
+    "FIGURE_FORMATS",
+    "save_figure",
+    "map_figure",
+    "hypervolume_figure",
+    "fronts_figure",
+    "convergence_figure",
+    "coverage_figure",
+    "scenario_map",
+    "step_quantiles",
+]
+
+FIGURE_FORMATS = ("png", "svg")
+PNG_DPI = 200
+MAX_GRID_POINTS = 1000
+
+
+def save_figure(fig: Figure, folder: Path, name: str) -> dict[str, Path]:
+    """Write ``fig`` as ``<name>.png`` and ``<name>.svg`` in ``folder``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = {}
+    for ext in FIGURE_FORMATS:
+        path = folder / f"{name}.{ext}"
+        fig.savefig(path, dpi=PNG_DPI if ext == "png" else None, metadata=_metadata(ext))
+        paths[ext] = path
+    return paths
+
+
+def _metadata(ext: str) -> dict:
+    # Dates in the files would make two builds of one study differ.
+    if ext == "svg":
+        return {"Date": None}
+    if ext == "png":
+        return {"Software": None}
+    return {}
+
+
+def _note(ax, text: str) -> None:
+    ax.text(
+        0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=8,
+        bbox={"boxstyle": "round", "facecolor": "white", "edgecolor": "0.6", "alpha": 0.9},
+    )
+
+
+def _grid_shape(n: int, max_cols: int = 3) -> tuple[int, int]:
+    cols = max(1, min(n, max_cols))
+    return math.ceil(max(n, 1) / cols), cols
+
+
+# -- the map ------------------------------------------------------------------
+
+
+def scenario_map(problem, *, grid: bool = False, title: str | None = None) -> Figure:
+    """The map of a problem (obstacles, danger sources, start and target) alone."""
+    with paper_style():
+        fig = Figure(figsize=(COLUMN_WIDTH, COLUMN_WIDTH), layout="constrained")
+        ax = fig.add_subplot()
+        problem.draw(ax, None, grid=grid)
+        ax.set_title(title or getattr(problem, "name", "") or "")
+    return fig
+
+
+def map_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure | None:
+    """Each algorithm's paths of its run of largest hypervolume on the map, a panel each.
+
+    None when the problem cannot draw itself (it has no ``draw`` method).
+    """
+    problem = data.problem
+    if problem is None or not callable(getattr(problem, "draw", None)):
+        return None
+    labels = data.algorithms
+    rows, cols = _grid_shape(len(labels))
+    with paper_style():
+        fig = Figure(
+            figsize=(COLUMN_WIDTH * cols, COLUMN_WIDTH * 0.95 * rows), layout="constrained"
+        )
+        axes = fig.subplots(rows, cols, squeeze=False).ravel()
+        for ax, label in zip(axes, labels, strict=False):
+            best = data.best_run(label)
+            X = None
+            if best is not None:
+                X, _F = data.front(label, best)
+            if X is not None and len(X):
+                problem.draw(
+                    ax, X, grid=False,
+                    path_kwargs={"color": colors[label], "linewidth": 1.0, "alpha": 0.85},
+                )
+                hv = data.run_value(label, best, "hv")
+                ax.set_title(f"{label}: run {best}, HV = {hv:.4g}, "
+                             f"{len(X)} path{'' if len(X) == 1 else 's'}")
+            else:
+                problem.draw(ax, None, grid=False)
+                ax.set_title(label)
+                _note(ax, "no successful run" if data.n_ok(label) == 0
+                      else "no feasible path in any run")
+        for ax in axes[len(labels):]:
+            ax.set_visible(False)
+    return fig
+
+
+# -- hypervolume per algorithm ----------------------------------------------------
+
+
+def hypervolume_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
+    """Box plot of the final hypervolume of each algorithm's runs, the runs as points."""
+    runs = data.ok_runs[["algorithm", "hv"]].dropna()
+    labels = data.algorithms
+    with paper_style():
+        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout="constrained")
+        ax = fig.add_subplot()
+        if runs.empty:
+            _note(ax, "no successful run")
+        else:
+            # Matplotlib's own box plot: seaborn 0.13 passes an argument matplotlib 3.11 deprecates.
+            present = [i for i, label in enumerate(labels) if (runs["algorithm"] == label).any()]
+            boxes = ax.boxplot(
+                [runs.loc[runs["algorithm"] == labels[i], "hv"].to_numpy() for i in present],
+                positions=present, widths=0.6, patch_artist=True, showfliers=False,
+                medianprops={"color": "0.1", "linewidth": 1.0},
+            )
+            for i, box in zip(present, boxes["boxes"], strict=True):
+                box.set(facecolor=(*colors[labels[i]], 0.4), edgecolor="0.25", linewidth=0.8)
+            sns.stripplot(data=runs, x="algorithm", y="hv", hue="algorithm", order=labels,
+                          hue_order=labels, palette=dict(colors), legend=False, ax=ax, size=3,
+                          jitter=0.18, edgecolor="0.2", linewidth=0.3, native_scale=False)
+        for i, label in enumerate(labels):
+            if data.n_ok(label) == 0:
+                ax.annotate("no run", (i, 0), xycoords=("data", "axes fraction"),
+                            xytext=(0, 4), textcoords="offset points", ha="center", fontsize=8)
+        ax.set_xticks(range(len(labels)), labels)
+        ax.set_xlabel("algorithm")
+        ax.set_ylabel(f"hypervolume (ref = {data.ref_text})")
+    return fig
+
+
+# -- fronts ---------------------------------------------------------------------
+
+
+def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
+    """The best run's front of each algorithm over the faded points of all its runs."""
+    xlabel, ylabel = objective_labels(data.problem)
+    with paper_style():
+        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout="constrained")
+        ax = fig.add_subplot()
+        drawn = False
+        for label in data.algorithms:
+            points = data.fronts_of(label)
+            color = colors[label]
+            if len(points):
+                ax.scatter(points["f1"], points["f2"], s=4, color=color, alpha=0.18,
+                           linewidths=0, rasterized=len(points) > 5000)
+            best = data.best_run(label)
+            F = data.front(label, best)[1] if best is not None else np.empty((0, 2))
+            if len(F):
+                F = F[np.argsort(F[:, 0], kind="stable")]
+                ax.plot(F[:, 0], F[:, 1], drawstyle="steps-post", color=color, linewidth=1.0,
+                        marker="o", markersize=3, markeredgecolor="0.15", markeredgewidth=0.3,
+                        label=f"{label} (run {best})")
+                drawn = True
+            else:
+                ax.plot([], [], color=color, label=f"{label}: no feasible point")
+        if not drawn:
+            _note(ax, "no feasible point in any run")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.legend(frameon=False, loc="upper right")
+    return fig
+
+
+# -- convergence ------------------------------------------------------------------
+
+
+def step_quantiles(
+    curves: Sequence[tuple[np.ndarray, np.ndarray]], quantiles=(0.25, 0.5, 0.75)
+) -> tuple[np.ndarray, np.ndarray]:
+    """Step curves ``(x_i, y_i)`` resampled onto one grid, and their quantiles there.
+
+    Each curve holds its last value until its next x (a step function) and
+    is undefined before its first x and after its last; the quantiles at a
+    grid point are taken over the curves defined there. Returns the grid
+    and an array of shape ``(len(quantiles), len(grid))``.
+    """
+    curves = [(np.asarray(x, float), np.asarray(y, float)) for x, y in curves if len(x)]
+    if not curves:
+        return np.empty(0), np.empty((len(quantiles), 0))
+    grid = np.unique(np.concatenate([x for x, _ in curves]))
+    if grid.size > MAX_GRID_POINTS:
+        grid = np.unique(np.concatenate([
+            np.linspace(grid[0], grid[-1], MAX_GRID_POINTS), [x[-1] for x, _ in curves]
+        ]))
+    values = np.full((len(curves), grid.size), np.nan)
+    for i, (x, y) in enumerate(curves):
+        order = np.argsort(x, kind="stable")
+        x, y = x[order], y[order]
+        idx = np.searchsorted(x, grid, side="right") - 1
+        inside = (idx >= 0) & (grid <= x[-1])
+        values[i, inside] = y[idx[inside]]
+    defined = ~np.isnan(values).all(axis=0)
+    out = np.full((len(quantiles), grid.size), np.nan)
+    out[:, defined] = np.nanquantile(values[:, defined], quantiles, axis=0)
+    return grid, out
+
+
+def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
+    """Hypervolume of the feasible front against evaluations: median and IQR over runs."""
+    history = data.ok_history
+    with paper_style():
+        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout="constrained")
+        ax = fig.add_subplot()
+        drawn = False
+        for label in data.algorithms:
+            own = history[history["algorithm"] == label]
+            curves = [
+                (g["n_evals"].to_numpy(), g["hv"].to_numpy())
+                for _, g in own.sort_values("n_evals").groupby("run", sort=True)
+            ]
+            grid, (q1, median, q3) = step_quantiles(curves)
+            if grid.size == 0:
+                ax.plot([], [], color=colors[label], label=f"{label}: no history")
+                continue
+            ax.fill_between(grid, q1, q3, step="post", color=colors[label], alpha=0.25,
+                            linewidth=0)
+            ax.plot(grid, median, drawstyle="steps-post", color=colors[label], linewidth=1.2,
+                    label=f"{label} ({len(curves)} runs)")
+            drawn = True
+        if not drawn:
+            _note(ax, "no history recorded")
+        ax.set_xlabel("evaluations")
+        ax.set_ylabel(f"hypervolume of feasible front\n(ref = {data.ref_text})")
+        ax.legend(frameon=False, loc="lower right")
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
+    return fig
+
+
+# -- C matrix -------------------------------------------------------------------
+
+
+def coverage_figure(matrices: Mapping[str, pd.DataFrame]) -> Figure:
+    """Heatmaps of C(row, column), one panel per reading (all run pairs, best runs)."""
+    n = max(len(matrices), 1)
+    with paper_style():
+        size = max(COLUMN_WIDTH * 0.9, 0.75 * max((len(m) for m in matrices.values()), default=1))
+        fig = Figure(figsize=(size * n, size * 0.85), layout="constrained")
+        axes = fig.subplots(1, n, squeeze=False).ravel()
+        for ax, (title, matrix) in zip(axes, matrices.items(), strict=False):
+            values = matrix.to_numpy(dtype=float)
+            annot = np.where(np.isnan(values), "—", np.vectorize(lambda v: f"{v:.2f}")(values))
+            sns.heatmap(
+                matrix.astype(float), ax=ax, vmin=0.0,
+                vmax=1.0, cmap="viridis", annot=annot, fmt="", square=True, linewidths=0.5,
+                cbar=ax is axes[-1], cbar_kws={"label": "C(row, column)"},
+                annot_kws={"fontsize": 8},
+            )
+            for (i, j), value in np.ndenumerate(values):
+                if np.isnan(value):
+                    ax.text(j + 0.5, i + 0.5, "—", ha="center", va="center", fontsize=8)
+            ax.set_title(title)
+            ax.set_xlabel("B (covered)")
+            ax.set_ylabel("A (covering)")
+            ax.tick_params(axis="x", rotation=30)
+            ax.tick_params(axis="y", rotation=0)
+    return fig

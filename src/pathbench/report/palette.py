@@ -1,0 +1,50 @@
+"""One colour per algorithm across every figure, and the figure style.
+
+The mapping label → colour is fixed by the order of the algorithms in the
+study, so MPSO is the same colour in the map, the box plot, the fronts and
+the convergence curves. The palette is seaborn's colour-blind-safe one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator, Sequence
+
+import matplotlib as mpl
+import seaborn as sns
+
+__all__ = ["COLUMN_WIDTH", "PANEL_HEIGHT", "algorithm_colors", "paper_style"]
+
+#: Width of one panel in inches: a column of a two-column paper.
+COLUMN_WIDTH = 3.5
+PANEL_HEIGHT = 2.8
+
+_RC = {
+    "font.size": 8,
+    "axes.titlesize": 9,
+    "axes.labelsize": 8,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "legend.fontsize": 8,
+    "figure.titlesize": 9,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "savefig.bbox": "tight",
+    "savefig.pad_inches": 0.03,
+    "svg.fonttype": "none",  # text stays text in the SVG
+    "svg.hashsalt": "pathbench",  # reproducible SVG ids
+}
+
+
+def algorithm_colors(labels: Sequence[str]) -> dict[str, tuple[float, float, float]]:
+    """A colour for each algorithm label, in the given order, colour-blind safe."""
+    labels = list(dict.fromkeys(labels))
+    colors = sns.color_palette("colorblind", n_colors=max(len(labels), 1))
+    return {label: tuple(colors[i % len(colors)]) for i, label in enumerate(labels)}
+
+
+@contextlib.contextmanager
+def paper_style() -> Iterator[None]:
+    """Matplotlib settings for figures readable at the width of a paper column."""
+    with mpl.rc_context(_RC):
+        yield
