@@ -1,0 +1,189 @@
+"""Any pymoo multi-objective algorithm behind the pathbench Algorithm protocol.
+
+The adapter drives pymoo's ask/tell interface itself: it asks for a batch,
+evaluates it through the counted pathbench problem (wrapped as a pymoo
+problem, so pymoo's own evaluations, if any, are counted too) and tells the
+batch back. The budget is the adapter's, never pymoo's:
+
+* ``Budget(generations=G)``: G ask/tell rounds; the initial population is
+  generation 1 (pymoo's ``n_gen``), so history index 0 is the initial
+  population and index ``t`` the round at ``n_gen = t + 1``.
+* ``Budget(evaluations=E)``: rounds go on while evaluations remain. When the
+  next batch would pass E, only its first ``E - spent`` members are
+  evaluated; they are not told to pymoo (its algorithms assume whole
+  batches) but join the final front and make a last history record, so a run
+  spends exactly E evaluations. A budget that cannot hold what the algorithm
+  evaluates before its first generation is completed is refused with a
+  ValueError. Any evaluation pymoo makes on its own (MOPSO-CD evaluates one
+  swarm in ``setup``) is counted and charged to the budget.
+
+Seeding: pymoo 0.6.2 draws all its randomness from the algorithm's
+``random_state`` generator, which the adapter sets to the run's generator;
+it never touches numpy's or Python's global random state. Two things still
+break same-seed runs in pymoo 0.6.2 and are handled here: operator objects
+used as default arguments are shared between instances and keep state
+between runs (SPEA2's normalisation), hence each run works on a deep copy
+of a freshly built pymoo algorithm; and some helpers fall back to an
+unseeded generator when no ``random_state`` is passed to them (CMOPSO's
+elite truncation; NSGA-III's tie breaks), which a subclass repairs in
+:meth:`PymooAlgorithm._prepare` or, where that is not possible, is not
+registered.
+"""
+
+from __future__ import annotations
+
+import abc
+import copy
+from typing import ClassVar
+
+import numpy as np
+
+from pathbench import Algorithm, Budget, Generation, Problem, RunResult
+from pathbench.algorithm import BudgetExceeded
+from pathbench.dominance import non_dominated
+from pathbench.problem import CountingProblem, Evaluation
+
+__all__ = ["PymooAlgorithm", "EvaluationLimitReached"]
+
+
+class EvaluationLimitReached(BudgetExceeded):
+    """pymoo asked for an evaluation that the budget has no room for."""
+
+
+class _BudgetGuard(Problem):
+    """Forwards to the counted problem, refusing any batch that would pass ``limit``."""
+
+    def __init__(self, counted: CountingProblem, limit: int | None):
+        self.counted = counted
+        self.limit = limit
+        self.name = counted.name
+        self.n_obj, self.n_var, self.n_constr = counted.n_obj, counted.n_var, counted.n_constr
+        self.xl, self.xu = counted.xl, counted.xu
+
+    def _evaluate(self, X: np.ndarray) -> Evaluation:
+        if self.limit is not None and self.counted.count + X.shape[0] > self.limit:
+            raise EvaluationLimitReached(
+                f"{self.name}: a batch of {X.shape[0]} evaluations after {self.counted.count} "
+                f"would pass the budget of {self.limit}"
+            )
+        return self.counted.evaluate(X)
+
+
+def _stack(pops, key: str, width: int) -> np.ndarray:
+    parts = [np.asarray(p.get(key), dtype=float).reshape(len(p), width) for p in pops]
+    return np.concatenate(parts) if parts else np.zeros((0, width))
+
+
+class PymooAlgorithm(Algorithm):
+    """Base class of the adapters to pymoo: subclasses build the pymoo algorithm.
+
+    A subclass declares its parameters as keyword-only arguments of
+    ``__init__`` (stored under their own names, checked with
+    :class:`~.checks.Checks`), sets ``name`` and a one-line docstring, and
+    implements :meth:`_pymoo_algorithm`. Everything else (budget, counting,
+    seeding, history, the feasible front) is done here.
+    """
+
+    name: ClassVar[str] = ""
+
+    @abc.abstractmethod
+    def _pymoo_algorithm(self, problem: Problem):
+        """A new pymoo algorithm object with this adapter's parameters, for ``problem``."""
+
+    def _prepare(self, algorithm, random_state: np.random.Generator) -> None:
+        """Adjust the pymoo algorithm after ``setup`` (a hook; nothing by default)."""
+
+    # -- running ----------------------------------------------------------
+    def _run(self, problem, *, rng, seed, budget: Budget, callback) -> RunResult:
+        from pymoo.termination import get_termination
+
+        limit = budget.evaluations
+        guard = _BudgetGuard(problem, limit)
+        pymoo_problem = guard.to_pymoo()
+        # A deep copy: pymoo's default operator objects are shared between
+        # instances and some keep state from one run to the next.
+        algorithm = copy.deepcopy(self._pymoo_algorithm(problem))
+        if limit is None:
+            termination = get_termination("n_gen", budget.generations)
+        else:
+            termination = get_termination("n_eval", limit)
+        try:
+            # default_rng(rng) returns rng itself: pymoo draws from the run's generator.
+            algorithm.setup(pymoo_problem, seed=rng, termination=termination, verbose=False)
+        except EvaluationLimitReached as exc:
+            raise self._too_small(budget, problem.count) from exc
+        self._prepare(algorithm, algorithm.random_state)
+
+        history: list[Generation] = []
+        untold = None  # a last, partial batch: evaluated, not told to pymoo
+        stop = "budget"
+        rounds = budget.generations  # None: as many as the evaluations allow
+        while rounds is None or len(history) < rounds:
+            if limit is not None and problem.count >= limit:
+                break
+            infills = algorithm.ask()
+            if infills is None or len(infills) == 0:
+                stop = "no offspring"  # pymoo could not produce a new batch (all duplicates)
+                break
+            room = None if limit is None else limit - problem.count
+            if room is not None and len(infills) > room:
+                if not algorithm.is_initialized:
+                    raise self._too_small(budget, problem.count, len(infills))
+                untold = infills[:room]
+                algorithm.evaluator.eval(pymoo_problem, untold)
+                history.append(self._record(algorithm, problem, len(history), untold, callback))
+                break
+            algorithm.evaluator.eval(pymoo_problem, infills)
+            algorithm.tell(infills=infills)
+            history.append(self._record(algorithm, problem, len(history), None, callback))
+
+        X, F, _ = self._front(algorithm, problem, untold)
+        return RunResult(
+            X=X,
+            F=F,
+            history=history,
+            n_generations=len(history),
+            info={"pymoo_class": type(algorithm).__name__, "stop": stop},
+        )
+
+    def _too_small(self, budget: Budget, spent: int, batch: int = 0) -> ValueError:
+        need = spent + batch
+        return ValueError(
+            f"{self.name}: a budget of {budget} cannot hold what the algorithm evaluates before "
+            f"its first generation is complete ({need} evaluations or more)"
+        )
+
+    # -- fronts -------------------------------------------------------------
+    def _front(self, algorithm, problem: Problem, extra=None) -> tuple[np.ndarray, np.ndarray, int]:
+        """The feasible non-dominated members of the population, the optimum and ``extra``.
+
+        Also returns how many members of the population are feasible.
+        """
+        n_var, n_obj, n_constr = problem.n_var, problem.n_obj, problem.n_constr
+        pops = [p for p in (algorithm.pop, algorithm.opt, extra) if p is not None and len(p) > 0]
+        X, F = _stack(pops, "X", n_var), _stack(pops, "F", n_obj)
+        if n_constr:
+            feasible = np.all(_stack(pops, "G", n_constr) <= 0.0, axis=1)
+        else:
+            feasible = np.ones(len(X), dtype=bool)
+        pop_size = len(algorithm.pop) if algorithm.pop is not None else 0
+        n_pop_feasible = int(feasible[:pop_size].sum())
+        X, F = X[feasible], F[feasible]
+        # The optimum is mostly a subset of the population: keep each point once.
+        _, first = np.unique(X, axis=0, return_index=True)
+        keep = np.sort(first)
+        X, F = X[keep], F[keep]
+        nd = non_dominated(F)
+        return X[nd], F[nd], n_pop_feasible
+
+    def _record(self, algorithm, problem, index: int, extra, callback) -> Generation:
+        _, F, n_pop_feasible = self._front(algorithm, problem, extra)
+        generation = Generation(
+            index=index,
+            n_evals=problem.count,
+            F=F,
+            info={"population_feasible": n_pop_feasible},
+        )
+        if callback is not None:
+            callback(generation)
+        return generation

@@ -1,0 +1,361 @@
+"""The pymoo algorithms offered by name, each with its parameters spelled out.
+
+Every class validates its parameters in ``__init__`` and builds a fresh
+pymoo algorithm in ``_pymoo_algorithm``; pymoo is imported only when a run
+starts, so listing the plugins stays fast. To offer another pymoo
+algorithm, subclass :class:`~.adapter.PymooAlgorithm` the same way and add
+the class to :data:`ALGORITHMS`.
+
+Left out on purpose (pymoo 0.6.2): MOEA/D refuses constrained problems;
+NSGA-III and U-NSGA-III break ties between equally infeasible solutions with
+an unseeded generator, so a seed does not fix their run; AGE-MOEA needs
+numba, which is not a dependency.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from .adapter import PymooAlgorithm
+from .checks import Checks
+
+__all__ = ["NSGA2", "SMSEMOA", "SPEA2", "RVEA", "GDE3", "MOPSOCD", "CMOPSO", "ALGORITHMS"]
+
+
+def _check_variation(check: Checks, crossover_prob, crossover_eta, mutation_eta) -> None:
+    check.real("crossover_prob", crossover_prob, low=0.0, high=1.0)
+    check.real("crossover_eta", crossover_eta, low=0.0, low_open=True)
+    check.real("mutation_eta", mutation_eta, low=0.0, low_open=True)
+
+
+def _variation(crossover_prob, crossover_eta, mutation_eta) -> dict:
+    from pymoo.operators.crossover.sbx import SBX
+    from pymoo.operators.mutation.pm import PM
+
+    return {
+        "crossover": SBX(prob=float(crossover_prob), eta=float(crossover_eta)),
+        "mutation": PM(eta=float(mutation_eta)),
+    }
+
+
+def _reference_directions(n_obj: int, n_points: int) -> np.ndarray:
+    """``n_points`` evenly spread weight vectors (exactly ``n_points`` for two objectives)."""
+    from pymoo.util.ref_dirs import get_reference_directions
+
+    if n_obj == 2:
+        return get_reference_directions("das-dennis", 2, n_partitions=n_points - 1)
+    return get_reference_directions("energy", n_obj, n_points, seed=1)
+
+
+class NSGA2(PymooAlgorithm):
+    """NSGA-II (pymoo): non-dominated sorting and crowding, SBX and polynomial mutation."""
+
+    name = "nsga2"
+
+    def __init__(
+        self,
+        *,
+        pop_size: int = 50,
+        crossover_prob: float = 0.9,
+        crossover_eta: float = 15.0,
+        mutation_eta: float = 20.0,
+        eliminate_duplicates: bool = True,
+    ):
+        self.pop_size = pop_size
+        self.crossover_prob = crossover_prob
+        self.crossover_eta = crossover_eta
+        self.mutation_eta = mutation_eta
+        self.eliminate_duplicates = eliminate_duplicates
+        check = Checks(self.name)
+        check.integer("pop_size", pop_size, minimum=2)
+        _check_variation(check, crossover_prob, crossover_eta, mutation_eta)
+        check.boolean("eliminate_duplicates", eliminate_duplicates)
+        check.done()
+
+    def _pymoo_algorithm(self, problem):
+        from pymoo.algorithms.moo.nsga2 import NSGA2 as Pymoo
+
+        return Pymoo(
+            pop_size=int(self.pop_size),
+            eliminate_duplicates=self.eliminate_duplicates,
+            **_variation(self.crossover_prob, self.crossover_eta, self.mutation_eta),
+        )
+
+
+class SMSEMOA(PymooAlgorithm):
+    """SMS-EMOA (pymoo): survival by least hypervolume contribution, SBX and polynomial mutation."""
+
+    name = "sms-emoa"
+
+    def __init__(
+        self,
+        *,
+        pop_size: int = 50,
+        n_offsprings: int | None = None,
+        crossover_prob: float = 0.9,
+        crossover_eta: float = 15.0,
+        mutation_eta: float = 20.0,
+        normalize: bool = True,
+        eliminate_duplicates: bool = True,
+    ):
+        self.pop_size = pop_size
+        self.n_offsprings = n_offsprings
+        self.crossover_prob = crossover_prob
+        self.crossover_eta = crossover_eta
+        self.mutation_eta = mutation_eta
+        self.normalize = normalize
+        self.eliminate_duplicates = eliminate_duplicates
+        check = Checks(self.name)
+        check.integer("pop_size", pop_size, minimum=2)
+        check.optional_integer("n_offsprings", n_offsprings, minimum=1)
+        _check_variation(check, crossover_prob, crossover_eta, mutation_eta)
+        check.boolean("normalize", normalize)
+        check.boolean("eliminate_duplicates", eliminate_duplicates)
+        check.done()
+
+    def _pymoo_algorithm(self, problem):
+        from pymoo.algorithms.moo.sms import SMSEMOA as Pymoo
+
+        return Pymoo(
+            pop_size=int(self.pop_size),
+            n_offsprings=None if self.n_offsprings is None else int(self.n_offsprings),
+            normalize=self.normalize,
+            eliminate_duplicates=self.eliminate_duplicates,
+            **_variation(self.crossover_prob, self.crossover_eta, self.mutation_eta),
+        )
+
+
+class SPEA2(PymooAlgorithm):
+    """SPEA2 (pymoo): strength Pareto fitness with k-nearest density, SBX and polynomial mutation."""
+
+    name = "spea2"
+
+    def __init__(
+        self,
+        *,
+        pop_size: int = 50,
+        crossover_prob: float = 0.9,
+        crossover_eta: float = 15.0,
+        mutation_eta: float = 20.0,
+        eliminate_duplicates: bool = True,
+    ):
+        self.pop_size = pop_size
+        self.crossover_prob = crossover_prob
+        self.crossover_eta = crossover_eta
+        self.mutation_eta = mutation_eta
+        self.eliminate_duplicates = eliminate_duplicates
+        check = Checks(self.name)
+        check.integer("pop_size", pop_size, minimum=2)
+        _check_variation(check, crossover_prob, crossover_eta, mutation_eta)
+        check.boolean("eliminate_duplicates", eliminate_duplicates)
+        check.done()
+
+    def _pymoo_algorithm(self, problem):
+        from pymoo.algorithms.moo.spea2 import SPEA2 as Pymoo
+
+        return Pymoo(
+            pop_size=int(self.pop_size),
+            eliminate_duplicates=self.eliminate_duplicates,
+            **_variation(self.crossover_prob, self.crossover_eta, self.mutation_eta),
+        )
+
+
+class RVEA(PymooAlgorithm):
+    """RVEA (pymoo): reference vectors with angle-penalised distance, pop_size vectors."""
+
+    name = "rvea"
+
+    def __init__(
+        self,
+        *,
+        pop_size: int = 50,
+        alpha: float = 2.0,
+        adapt_freq: float = 0.1,
+        crossover_eta: float = 30.0,
+        mutation_eta: float = 20.0,
+    ):
+        self.pop_size = pop_size
+        self.alpha = alpha
+        self.adapt_freq = adapt_freq
+        self.crossover_eta = crossover_eta
+        self.mutation_eta = mutation_eta
+        check = Checks(self.name)
+        check.integer("pop_size", pop_size, minimum=2)
+        check.real("alpha", alpha, low=0.0, low_open=True)
+        check.real("adapt_freq", adapt_freq, low=0.0, high=1.0, low_open=True)
+        check.real("crossover_eta", crossover_eta, low=0.0, low_open=True)
+        check.real("mutation_eta", mutation_eta, low=0.0, low_open=True)
+        check.done()
+
+    def _pymoo_algorithm(self, problem):
+        from pymoo.algorithms.moo.rvea import RVEA as Pymoo
+
+        return Pymoo(
+            ref_dirs=_reference_directions(problem.n_obj, int(self.pop_size)),
+            alpha=float(self.alpha),
+            adapt_freq=float(self.adapt_freq),
+            **_variation(1.0, self.crossover_eta, self.mutation_eta),
+        )
+
+
+_DE_VARIANTS = [
+    f"DE/{base}/{n}/{cross}"
+    for base, n, cross in itertools.product(
+        ("rand", "best", "current-to-best", "current-to-rand", "ranked"), (1, 2), ("bin", "exp")
+    )
+]
+
+
+class GDE3(PymooAlgorithm):
+    """GDE3 (pymoo): differential evolution with one-to-one dominance replacement and crowding."""
+
+    name = "gde3"
+
+    def __init__(
+        self,
+        *,
+        pop_size: int = 50,
+        variant: str = "DE/rand/1/bin",
+        cr: float = 0.5,
+        scale_low: float = 0.0,
+        scale_high: float = 1.0,
+    ):
+        self.pop_size = pop_size
+        self.variant = variant
+        self.cr = cr
+        self.scale_low = scale_low
+        self.scale_high = scale_high
+        check = Checks(self.name)
+        check.integer("pop_size", pop_size, minimum=6)
+        check.choice("variant", variant, _DE_VARIANTS)
+        check.real("cr", cr, low=0.0, high=1.0)
+        check.real("scale_low", scale_low, low=0.0)
+        check.real("scale_high", scale_high, low=0.0)
+        if not check.reasons and scale_low > scale_high:
+            check.reasons.append(
+                f"{self.name}: scale_low ({scale_low}) must not exceed scale_high ({scale_high})"
+            )
+        check.done()
+
+    def _pymoo_algorithm(self, problem):
+        from pymoo.algorithms.moo.gde3 import GDE3 as Pymoo
+
+        low, high = float(self.scale_low), float(self.scale_high)
+        return Pymoo(
+            pop_size=int(self.pop_size),
+            variant=self.variant,
+            CR=float(self.cr),
+            F=low if low == high else (low, high),
+        )
+
+
+class MOPSOCD(PymooAlgorithm):
+    """MOPSO-CD (pymoo): particle swarm with a crowding-distance archive of leaders.
+
+    pymoo's MOPSO-CD ignores constraints in its archive and evaluates one
+    extra swarm during setup; both are kept as pymoo does them (the setup
+    swarm is counted), and the front returned here holds its feasible members.
+    """
+
+    name = "mopso-cd"
+
+    def __init__(
+        self,
+        *,
+        pop_size: int = 50,
+        w: float = 0.6,
+        c1: float = 2.0,
+        c2: float = 2.0,
+        max_velocity_rate: float = 0.5,
+        archive_size: int = 200,
+    ):
+        self.pop_size = pop_size
+        self.w = w
+        self.c1 = c1
+        self.c2 = c2
+        self.max_velocity_rate = max_velocity_rate
+        self.archive_size = archive_size
+        check = Checks(self.name)
+        check.integer("pop_size", pop_size, minimum=2)
+        check.real("w", w, low=0.0)
+        check.real("c1", c1, low=0.0)
+        check.real("c2", c2, low=0.0)
+        check.real("max_velocity_rate", max_velocity_rate, low=0.0, high=1.0, low_open=True)
+        check.integer("archive_size", archive_size, minimum=1)
+        check.done()
+
+    def _pymoo_algorithm(self, problem):
+        from pymoo.algorithms.moo.mopso_cd import MOPSO_CD as Pymoo
+
+        return Pymoo(
+            pop_size=int(self.pop_size),
+            w=float(self.w),
+            c1=float(self.c1),
+            c2=float(self.c2),
+            max_velocity_rate=float(self.max_velocity_rate),
+            archive_size=int(self.archive_size),
+        )
+
+
+class CMOPSO(PymooAlgorithm):
+    """CMOPSO (pymoo): competitive-mechanism particle swarm with an elite archive and SPEA2 survival."""
+
+    name = "cmopso"
+
+    def __init__(
+        self,
+        *,
+        pop_size: int = 50,
+        max_velocity_rate: float = 0.2,
+        elite_size: int = 10,
+        initial_velocity: str = "random",
+        mutation_rate: float = 0.5,
+    ):
+        self.pop_size = pop_size
+        self.max_velocity_rate = max_velocity_rate
+        self.elite_size = elite_size
+        self.initial_velocity = initial_velocity
+        self.mutation_rate = mutation_rate
+        check = Checks(self.name)
+        check.integer("pop_size", pop_size, minimum=2)
+        check.real("max_velocity_rate", max_velocity_rate, low=0.0, high=1.0, low_open=True)
+        check.integer("elite_size", elite_size, minimum=1)
+        check.choice("initial_velocity", initial_velocity, ("random", "zero"))
+        check.real("mutation_rate", mutation_rate, low=0.0, high=1.0)
+        check.done()
+
+    def _pymoo_algorithm(self, problem):
+        from pymoo.algorithms.moo.cmopso import CMOPSO as Pymoo
+
+        return Pymoo(
+            pop_size=int(self.pop_size),
+            max_velocity_rate=float(self.max_velocity_rate),
+            elite_size=int(self.elite_size),
+            initial_velocity=self.initial_velocity,
+            mutation_rate=float(self.mutation_rate),
+        )
+
+    def _prepare(self, algorithm, random_state):
+        # pymoo truncates the elite archive through a survival called without a
+        # random_state, i.e. with an unseeded generator: hand it the run's one.
+        truncation = algorithm.elites.truncation
+        algorithm.elites.truncation = _SeededTruncation(
+            truncation.survival, truncation.problem, random_state
+        )
+
+
+class _SeededTruncation:
+    """Archive truncation by a pymoo survival, drawing from a given generator."""
+
+    def __init__(self, survival, problem, random_state):
+        self.survival = survival
+        self.problem = problem
+        self.random_state = random_state
+
+    def __call__(self, sols, k):
+        return self.survival.do(self.problem, sols, n_survive=k, random_state=self.random_state)
+
+
+ALGORITHMS: tuple[type[PymooAlgorithm], ...] = (NSGA2, SMSEMOA, SPEA2, RVEA, GDE3, MOPSOCD, CMOPSO)
