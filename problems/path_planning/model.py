@@ -144,10 +144,13 @@ class PathPlanningProblem(Problem):
         if len(self.sources_st) == 0:
             return np.zeros(n)
         d = np.sqrt(self._squared_source_distances(Y))  # (N, K)
+        return self._source_danger(d).max(axis=1)
+
+    def _source_danger(self, d: np.ndarray) -> np.ndarray:
+        """``F_j`` of distances ``d`` whose last axis runs over the K sources."""
         d_min, d_max = self.sources.d_min, self.sources.d_max
         graded = np.exp(-self.beta * (d - d_min) / (d_max - d_min))
-        per_source = np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
-        return per_source.max(axis=1)
+        return np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
 
     def _squared_source_distances(self, Y: np.ndarray) -> np.ndarray:
         """Squared distance from each source to each path ``(N, K)``, over all segments.
@@ -159,20 +162,47 @@ class PathPlanningProblem(Problem):
         dy = np.diff(Y, axis=1)[:, None, :]  # (N, 1, S)
         apx = (self.sources_st[:, 0:1] - self.x_lines[None, :-1])[None]  # (1, K, S)
         apy = self.sources_st[None, :, 1:2] - Y[:, None, :-1]  # (N, K, S)
-        t = (apx * dx + apy * dy) / (dx * dx + dy * dy)
-        np.clip(t, 0.0, 1.0, out=t)
-        gx = apx - t * dx
-        gy = apy - t * dy
-        return (gx * gx + gy * gy).min(axis=2)
+        return _point_segment_squared(apx, apy, dx, dy).min(axis=2)
 
     def _blocked(self, Y: np.ndarray):
         rows = self.rows_of(Y)
         lo = np.minimum(rows[:, :-1], rows[:, 1:])
         hi = np.maximum(rows[:, :-1], rows[:, 1:])
-        occupied = self._prefix_flat[self._column_offset + hi + 1] - self._prefix_flat[self._column_offset + lo]
+        occupied = self._occupied_cells(self._column_offset, lo, hi)
         passed = hi - lo + 1
         cr = occupied.sum(axis=1) / passed.sum(axis=1)
         return cr, occupied > 0
+
+    def _occupied_cells(self, column_offset, lo, hi) -> np.ndarray:
+        """Occupied cells among rows ``lo .. hi`` (inclusive) of the columns at ``column_offset``."""
+        return self._prefix_flat[column_offset + hi + 1] - self._prefix_flat[column_offset + lo]
+
+    def segment_quantities(self, column: int, y_from, y_to):
+        """Length, danger and occupied-cell count of segments in one column (arrays broadcast).
+
+        A segment of ``column`` ``i`` runs from ``(x_i, y_from)`` to
+        ``(x_{i+1}, y_to)``. The path's length is the sum of its segments'
+        lengths, its danger the largest of their dangers (``F_j`` decreases
+        with distance), and it is feasible iff no segment has an occupied
+        cell: the same arithmetic as :meth:`_evaluate`, segment by segment.
+        """
+        if not 0 <= column <= self.m:
+            raise ValueError(f"column must be in 0 .. {self.m}, got {column}")
+        y_from, y_to = np.broadcast_arrays(np.asarray(y_from, float), np.asarray(y_to, float))
+        dx = self.length / (self.m + 1)
+        dy = y_to - y_from
+        length = np.hypot(dx, dy)
+        if len(self.sources_st) == 0:
+            danger = np.zeros(dy.shape)
+        else:
+            apx = self.sources_st[:, 0] - self.x_lines[column]  # (K,)
+            apy = self.sources_st[:, 1] - y_from[..., None]  # (..., K)
+            squared = _point_segment_squared(apx, apy, dx, dy[..., None])
+            danger = self._source_danger(np.sqrt(squared)).max(axis=-1)
+        rows_from, rows_to = self.rows_of(y_from), self.rows_of(y_to)
+        lo, hi = np.minimum(rows_from, rows_to), np.maximum(rows_from, rows_to)
+        occupied = self._occupied_cells(column * (self.n_rows + 1), lo, hi)
+        return length, danger, occupied
 
     # -- exact geometry and drawing ------------------------------------------
     def exact_check(self, X) -> np.ndarray:
@@ -184,3 +214,13 @@ class PathPlanningProblem(Problem):
         from .drawing import draw_problem
 
         return draw_problem(self, ax, X, grid=grid, path_kwargs=path_kwargs)
+
+
+def _point_segment_squared(px, py, dx, dy):
+    """Squared distance from points to segments, given the point minus the segment start (px, py)
+    and the segment vector (dx, dy), all broadcast; dx > 0 so no segment is degenerate."""
+    t = (px * dx + py * dy) / (dx * dx + dy * dy)
+    np.clip(t, 0.0, 1.0, out=t)
+    gx = px - t * dx
+    gy = py - t * dy
+    return gx * gx + gy * gy
