@@ -90,7 +90,7 @@ class _Worker:
 
 
 class ProcessPoolExecutor:
-    """A pool of spawned processes, each running one job at a time.
+    """A pool of processes (forkserver, else spawn), each running one job at a time.
 
     Each process builds the registry from the workspace path once. A job past
     its timeout is recorded as "timeout" and its process is killed and
@@ -104,14 +104,21 @@ class ProcessPoolExecutor:
         *,
         workspace: str | None = None,
         timeout: float | None = None,
-        start_method: str = "spawn",
+        start_method: str | None = None,
     ):
         if workers < 1:
             raise ValueError(f"workers must be at least 1, got {workers}")
         self.workers = workers
         self.workspace = workspace
         self.timeout = timeout
+        if start_method is None:
+            methods = multiprocessing.get_all_start_methods()
+            start_method = "forkserver" if "forkserver" in methods else "spawn"
         self.context = multiprocessing.get_context(start_method)
+        if start_method == "forkserver":
+            # Workers fork from a server that imported these once, so starting
+            # (and replacing a killed) worker costs no fresh imports.
+            self.context.set_forkserver_preload(["pathbench.study.jobs", "pathbench.registry"])
         self._pool: list[_Worker] = []
 
     def _spawn(self) -> _Worker:
@@ -191,11 +198,11 @@ class ProcessPoolExecutor:
                     worker.conn.send(None)
                 except OSError:
                     pass
-        deadline = time.monotonic() + 2.0
+        deadline = time.monotonic() + 0.5
         for worker in list(self._pool):
             if worker.job is None:
                 worker.process.join(max(0.0, deadline - time.monotonic()))
-            self._retire(worker)
+            self._retire(worker)  # kills what has not exited by now: an idle worker holds nothing
 
     def __enter__(self):
         return self

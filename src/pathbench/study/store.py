@@ -110,7 +110,7 @@ class Store:
         with self._transaction():
             self.conn.executemany(
                 "INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)",
-                [(k, json.dumps(v, sort_keys=True)) for k, v in values.items()],
+                [(k, json.dumps(v)) for k, v in values.items()],  # key order kept: labels
             )
 
     # -- runs ------------------------------------------------------------------
@@ -143,7 +143,7 @@ class Store:
         key = (job.problem, job.algorithm, job.run)
         X = np.asarray(outcome["X"], dtype=np.float64)
         F = np.asarray(outcome["F"], dtype=np.float64).reshape(-1, 2)
-        X = X.reshape(F.shape[0], -1)
+        X = X.reshape(F.shape[0], -1) if F.shape[0] else X.reshape(0, 0)
         with self._transaction():
             for table in ("runs", "fronts", "history"):
                 self.conn.execute(

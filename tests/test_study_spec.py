@@ -1,0 +1,158 @@
+"""Study files: parsing, validation errors naming file and field, seeds, hashes."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from pathbench import Budget, ValidationError
+from pathbench.registry import discover
+from pathbench.study.seeds import job_seed
+from pathbench.study.spec import is_study_file, load_study, spec_diff
+
+WORKSPACE = Path(__file__).parent / "plugins_for_tests" / "workspace"
+
+GOOD = """
+name = "toy"
+runs = 3
+seed = 7
+budget = { generations = 4 }
+[problems.toy]
+[problems.toy-shift]
+name = "toy"
+shift = 0.2
+[algorithms.search]
+[algorithms.big]
+name = "search"
+pop_size = 16
+budget = { evaluations = 64 }
+[indicators.hv]
+ref = [4.0, 4.0]
+"""
+
+
+@pytest.fixture(scope="module")
+def registry(tmp_path_factory):
+    root = tmp_path_factory.mktemp("ws") / "ws"
+    shutil.copytree(WORKSPACE, root)
+    return discover(root, entry_points=False)
+
+
+def write(tmp_path, text, name="study.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_good_study_parses_with_labels_budgets_and_overrides(tmp_path, registry):
+    spec = load_study(write(tmp_path, GOOD), registry)
+    assert [p.label for p in spec.problems] == ["toy", "toy-shift"]
+    assert spec.problems[1].name == "toy" and spec.problems[1].overrides == {"shift": 0.2}
+    search, big = spec.algorithms
+    assert (search.label, search.name, search.budget) == ("search", "search", Budget(generations=4))
+    assert (big.name, big.params, big.budget) == ("search", {"pop_size": 16}, Budget(evaluations=64))
+    assert spec.hv_ref == (4.0, 4.0) and spec.runs == 3 and spec.seed == 7
+
+
+def test_arrays_of_names_and_study_table(tmp_path, registry):
+    text = """
+problems = ["toy"]
+algorithms = ["search"]
+indicators = { hv = { ref = [1, 1] } }
+[study]
+name = "arr"
+runs = 1
+"""
+    path = write(tmp_path, text)
+    assert is_study_file(path)
+    spec = load_study(path, registry)
+    assert spec.algorithms[0].budget is None  # the algorithm's own default
+    assert spec.seed == 0
+
+
+def test_is_study_file_false_for_a_scenario_and_for_garbage(tmp_path):
+    assert not is_study_file(write(tmp_path, 'name = "x"\nstart = [0, 0]\n', "s.toml"))
+    assert not is_study_file(write(tmp_path, "not [ toml", "g.toml"))
+    assert not is_study_file(tmp_path / "missing.toml")
+
+
+def test_normalised_round_trip_and_hash_ignores_runs(tmp_path, registry):
+    from pathbench.study.spec import StudySpec
+
+    spec = load_study(write(tmp_path, GOOD), registry)
+    again = StudySpec.from_normalised(spec.normalised())
+    assert again.normalised() == spec.normalised()
+    more_runs = load_study(write(tmp_path, GOOD.replace("runs = 3", "runs = 9"), "b.toml"), registry)
+    assert more_runs.config_hash() == spec.config_hash()
+    changed = load_study(write(tmp_path, GOOD.replace("pop_size = 16", "pop_size = 8"), "c.toml"),
+                         registry)
+    assert changed.config_hash() != spec.config_hash()
+    assert spec_diff(spec.normalised(), changed.normalised()) == [
+        "algorithms.big.params.pop_size: 16 -> 8"
+    ]
+
+
+BAD = [
+    ("runs = 3", "runs = 0", "runs: must be at least 1"),
+    ("runs = 3", 'runs = "3"', "runs: must be an integer"),
+    ("seed = 7", "seed = -1", "seed: must be non-negative"),
+    ('name = "toy"', "", "name: is missing"),
+    ("[problems.toy]", "[problems.toy]\nshfit = 1.0", "problems.toy.shfit: unknown parameter"),
+    ("[problems.toy]", "[problems.toyy]", "did you mean 'toy'"),
+    ("[algorithms.search]", "[algorithms.serch]", "algorithms.serch.name: unknown algorithm"),
+    ("pop_size = 16", "pop_sise = 16", "did you mean 'pop_size'"),
+    ("pop_size = 16", "pop_size = -2", "algorithms.big: search: pop_size must be a positive"),
+    ("budget = { generations = 4 }", "budget = { generations = 0 }", "budget.generations: must be"),
+    ("budget = { generations = 4 }", "budget = { gens = 4 }", "unknown budget key 'gens'"),
+    ("budget = { generations = 4 }", "budget = { generations = 4, evaluations = 9 }",
+     "budget: needs exactly one of"),
+    ("budget = { evaluations = 64 }", "budget = 64", "algorithms.big.budget: must be a table"),
+    ("ref = [4.0, 4.0]", "ref = [4.0]", "indicators.hv.ref: must be an array of 2"),
+    ("ref = [4.0, 4.0]", "", "indicators.hv.ref: is missing"),
+    ("[indicators.hv]", "[indicators.igd]\n[indicators.hv]", "unknown indicator 'igd'"),
+    ('seed = 7', 'seed = 7\nrun = 3', "unknown key 'run'; did you mean 'runs'"),
+    ('seed = 7', 'seed = 7\ntimeout = -5', "timeout: must be a positive number"),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "message"), BAD, ids=[b[2] for b in BAD])
+def test_malformed_study_gets_its_error(tmp_path, registry, old, new, message):
+    path = write(tmp_path, GOOD.replace(old, new, 1))
+    with pytest.raises(ValidationError) as info:
+        load_study(path, registry)
+    assert any(message in reason for reason in info.value.reasons), info.value.reasons
+    assert all(reason.startswith(str(path)) for reason in info.value.reasons)
+
+
+def test_every_reason_is_collected(tmp_path, registry):
+    text = GOOD.replace("runs = 3", "runs = 0").replace("[algorithms.search]", "[algorithms.srch]")
+    text = text.replace("ref = [4.0, 4.0]", "ref = 5")
+    with pytest.raises(ValidationError) as info:
+        load_study(write(tmp_path, text), registry)
+    joined = "\n".join(info.value.reasons)
+    assert "runs:" in joined and "algorithms.srch" in joined and "indicators.hv.ref" in joined
+
+
+def test_missing_file_and_bad_toml(tmp_path, registry):
+    with pytest.raises(ValidationError, match="no such file"):
+        load_study(tmp_path / "nope.toml", registry)
+    with pytest.raises(ValidationError, match="not valid TOML"):
+        load_study(write(tmp_path, "name = "), registry)
+
+
+def test_seeds_depend_on_labels_and_run_only():
+    """A run's seed is fixed by base seed, problem label, algorithm label and run index."""
+    a = job_seed(2011, "paper-exp1", "mpso", 3)
+    assert a == job_seed(2011, "paper-exp1", "mpso", 3)
+    others = {job_seed(2011, "paper-exp1", "mpso", 4), job_seed(2011, "paper-exp2", "mpso", 3),
+              job_seed(2011, "paper-exp1", "wmpso", 3), job_seed(2012, "paper-exp1", "mpso", 3)}
+    assert a not in others and len(others) == 4
+    assert 0 <= a < 2**63
+
+
+def test_shipped_study_files_are_studies():
+    root = Path(__file__).parents[1] / "studies"
+    for name in ("paper.toml", "smoke.toml"):
+        assert is_study_file(root / name)
