@@ -48,3 +48,98 @@ def pvalue_arrays(max_size: int = 20):
     """Arrays of p-values in [0, 1], with repeated values and the bounds themselves."""
     p = st.one_of(st.sampled_from([0.0, 0.01, 0.05, 0.5, 1.0]), st.floats(0.0, 1.0))
     return st.lists(p, min_size=0, max_size=max_size).map(np.array)
+
+
+# -- path planning -------------------------------------------------------------
+
+
+@st.composite
+def path_scenario_data(draw, min_obstacles: int = 0, max_obstacles: int = 3, max_sources: int = 3):
+    """A small random path-planning scenario (the TOML structure as a dict), anywhere in the plane.
+
+    Geometry is drawn in the S-T frame and moved by a random rotation and
+    translation; obstacles are star-shaped polygons (simple, positive area).
+    The start or target may still fall in an occupied cell: building it can
+    raise ValidationError, and tests ``assume`` it does not.
+    """
+    length = draw(st.floats(5.0, 200.0))
+    half = length / 2
+    low = -half * draw(st.floats(0.1, 1.0))
+    up = half * draw(st.floats(0.1, 1.0))
+    lines = draw(st.integers(1, 6))
+    rows = draw(st.integers(1, 30))
+    theta = draw(st.floats(0.0, 2 * np.pi))
+    shift = np.array([draw(st.floats(-100.0, 100.0)), draw(st.floats(-100.0, 100.0))])
+    rot = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+
+    def world(points):
+        return (np.asarray(points, dtype=float) @ rot.T + shift).tolist()
+
+    obstacles = []
+    for _ in range(draw(st.integers(min_obstacles, max_obstacles))):
+        centre = np.array([draw(st.floats(0.0, length)), draw(st.floats(low, up))])
+        radius = length * draw(st.floats(0.02, 0.25))
+        k = draw(st.integers(3, 7))
+        # Gaps under half a turn keep the star polygon simple around its centre.
+        gaps = np.array([draw(st.floats(0.6, 1.0)) for _ in range(k)])
+        angles = draw(st.floats(0.0, 2 * np.pi)) + 2 * np.pi * np.cumsum(gaps) / gaps.sum()
+        radii = radius * np.array([draw(st.floats(0.3, 1.0)) for _ in range(k)])
+        local = centre + radii[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
+        obstacles.append({"vertices": world(local)})
+    sources = []
+    for _ in range(draw(st.integers(0, max_sources))):
+        at = [draw(st.floats(-0.2 * length, 1.2 * length)), draw(st.floats(low, up))]
+        d_min = length * draw(st.floats(0.0, 0.2))
+        sources.append(
+            {"at": world([at])[0], "d_min": d_min, "d_max": d_min + length * draw(st.floats(0.01, 0.3))}
+        )
+    start, target = world([[0.0, 0.0], [length, 0.0]])
+    return {
+        "name": "random",
+        "start": start,
+        "target": target,
+        "grid": {"lines": lines, "rows": rows, "y_bounds": [low, up]},
+        "danger": {"beta": draw(st.floats(0.1, 10.0)), "sources": sources},
+        "obstacles": obstacles,
+    }
+
+
+def feasible_path_sample(problem, rng, n: int) -> np.ndarray:
+    """Up to ``n`` random paths with cr = 0 on ``problem``'s grid (empty if none exists).
+
+    Rows of the waypoints are drawn backward from T over the rows reachable
+    from S through free cells; each ordinate is uniform in its row, sometimes
+    exactly on the row's lower edge, so paths graze occupied cells.
+    """
+    m, n_rows = problem.m, problem.n_rows
+    r0 = int(problem.rows_of(np.zeros(1))[0])
+    free = ~problem.occupancy  # (m + 1, n_rows)
+    prefix = np.concatenate([np.zeros((m + 1, 1), int), np.cumsum(~free, axis=1)], axis=1)
+    a, b = np.meshgrid(np.arange(n_rows), np.arange(n_rows), indexing="ij")
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    # ok[c, a, b]: a segment of column c from row a to row b meets no occupied cell.
+    ok = (prefix[:, hi + 1] - prefix[:, lo]) == 0
+    reach = [np.zeros(n_rows, bool)]
+    reach[0][r0] = True
+    for c in range(m):
+        reach.append((reach[c][:, None] & ok[c]).any(axis=0))
+    if not (reach[m][:, None] & ok[m][:, [r0]]).any():
+        return np.empty((0, m))
+    chosen = np.full((n, m + 2), r0)
+    for i in range(m, 0, -1):
+        allowed = reach[i][None, :] & ok[i][:, chosen[:, i + 1]].T  # (n, n_rows)
+        keys = np.where(allowed, rng.random((n, n_rows)), -1.0)
+        chosen[:, i] = keys.argmax(axis=1)
+    rows = chosen[:, 1:-1]
+    low, up = problem.y_bounds
+    height = (up - low) / n_rows
+    frac = np.where(rng.random(rows.shape) < 0.2, 0.0, rng.random(rows.shape))
+    X = low + (rows + frac) * height
+    # Keep only those that the problem's own row function agrees with.
+    return X[problem.evaluate(X).G[:, 0] == 0]
+
+
+def path_batches(m: int, low: float, up: float, max_rows: int = 20):
+    """Batches (N, m) of ordinates in [low, up], with the bounds, 0 and repeats likely."""
+    elements = st.one_of(st.sampled_from([low, up, 0.0]), st.floats(low, up))
+    return st.integers(1, max_rows).flatmap(lambda n: hnp.arrays(np.float64, (n, m), elements=elements))
