@@ -1,0 +1,197 @@
+"""Writing a study's report: ``report.md``, ``tables/`` (CSV, LaTeX) and ``figures/`` (PNG, SVG)."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from ..errors import UnknownNameError
+from . import figures as fig
+from . import tables
+from .data import ScenarioData, algorithm_labels, params_text, problem_labels
+from .formats import Table
+from .palette import algorithm_colors
+
+__all__ = ["Report", "build_report"]
+
+
+@dataclass
+class Report:
+    """What :func:`build_report` wrote."""
+
+    path: Path
+    tables: list[Table] = field(default_factory=list)
+    figures: dict[str, dict[str, Path]] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+
+class _Writer:
+    def __init__(self, out: Path):
+        self.out = out
+        self.lines: list[str] = []
+
+    def __call__(self, *lines: str) -> None:
+        self.lines.extend(lines)
+
+    def table(self, report: Report, table: Table, heading: str = "####") -> None:
+        table.write(self.out / "tables")
+        report.tables.append(table)
+        links = ", ".join(f"[{k}]({self.rel(p)})" for k, p in table.files.items())
+        self(f"{heading} {table.title}", "", table.markdown(), "")
+        if table.note:
+            self(f"_{table.note}_", "")
+        self(f"Files: {links}", "")
+
+    def figure(self, report: Report, figure, name: str, caption: str) -> None:
+        paths = fig.save_figure(figure, self.out / "figures", name)
+        report.figures[name] = paths
+        self(f"![{caption}]({self.rel(paths['png'])})", "",
+             f"_{caption}_ ([SVG]({self.rel(paths['svg'])}))", "")
+
+    def rel(self, path: Path) -> str:
+        return Path(os.path.relpath(path, self.out)).as_posix()
+
+
+def _check_baseline(baseline: str | None, labels: list[str]) -> str:
+    if baseline is None:
+        return labels[0]
+    if baseline not in labels:
+        raise UnknownNameError("baseline algorithm", baseline, labels, where="--baseline")
+    return baseline
+
+
+def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.05) -> Report:
+    """Write the report of ``results`` (a Results-like object) into the folder ``out``.
+
+    ``baseline`` is the algorithm label the others are tested against (the
+    study's first algorithm by default); ``alpha`` the significance level
+    after Holm's correction. Failed runs and empty fronts are reported, not
+    dropped.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    algorithms = algorithm_labels(results)
+    problems = problem_labels(results)
+    if not algorithms or not problems:
+        raise UnknownNameError("algorithm", "", [], where="the study has no algorithm or problem")
+    baseline = _check_baseline(baseline, algorithms)
+    colors = algorithm_colors(algorithms)
+    tidy = results.tidy()
+    report = Report(out / "report.md")
+    w = _Writer(out)
+    study = results.study
+
+    w(f"# Study report: {study.name}", "")
+    if getattr(study, "description", ""):
+        w(study.description, "")
+    _overview(w, results, algorithms, problems, baseline, alpha)
+    _failures(w, report, results)
+
+    for label in problems:
+        data = ScenarioData(results, label)
+        _scenario(w, report, data, tidy, colors, baseline, alpha)
+
+    w("## Across scenarios", "")
+    ranked, notes = tables.ranks_table(results, tidy)
+    for note in notes:
+        w(f"- {note}")
+    w("")
+    for table in ranked:
+        w.table(report, table, heading="###")
+
+    report.path.write_text("\n".join(w.lines).rstrip() + "\n", encoding="utf-8")
+    return report
+
+
+def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
+    study = results.study
+    runs = results.runs
+    counts = runs["status"].value_counts()
+    status = ", ".join(f"{counts[s]} {s}" for s in counts.index) or "none"
+    w("## Study", "")
+    w(f"- Runs per algorithm and problem: {study.runs}; base seed: {study.seed}")
+    w(f"- Jobs in the store: {len(runs)} ({status})")
+    ref = ScenarioData(results, problems[0]).ref_text
+    w(f"- Hypervolume reference point: {ref}")
+    w(f"- Baseline of the tests: {baseline}; significance level {alpha:g}, Holm-corrected "
+      "over each family of comparisons")
+    w("", "| algorithm | plugin | parameters | budget |", "|---|---|---|---|")
+    entries = {a.label: a for a in study.algorithms}
+    for label in algorithms:
+        entry = entries.get(label)
+        if entry is None:
+            w(f"| {label} | — | — | — |")
+            continue
+        w(f"| {label} | {entry.name} | {params_text(entry.params) or '—'} | "
+          f"{entry.budget if entry.budget is not None else 'default'} |")
+    w("", "| problem | plugin | overrides |", "|---|---|---|")
+    pentries = {p.label: p for p in study.problems}
+    for label in problems:
+        entry = pentries.get(label)
+        name = entry.name if entry is not None else "—"
+        over = params_text(entry.overrides) if entry is not None else ""
+        w(f"| {label} | {name} | {over or '—'} |")
+    w("")
+
+
+def _failures(w, report, results) -> None:
+    w("## Failures", "")
+    table = tables.failures_table(results)
+    if table.data.empty:
+        w("Every run finished with status ok.", "")
+        return
+    w(f"{len(table.data)} run(s) did not finish; they are left out of every table and figure "
+      "below (the tables count them in *runs (ok / all)*).", "")
+    w.table(report, table, heading="###")
+
+
+def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baseline, alpha):
+    slug = tables._slug(data.label)
+    w(f"## Scenario {data.label}", "")
+    empty = [a for a in data.algorithms if data.n_ok(a) and not
+             (data.ok_runs.loc[data.ok_runs["algorithm"] == a, "front_size"] > 0).any()]
+    for a in empty:
+        w(f"- **{a} found no feasible path in any run.**")
+    for a in data.algorithms:
+        if data.n_ok(a) == 0:
+            w(f"- **{a} has no successful run on this scenario.**")
+    if empty or any(data.n_ok(a) == 0 for a in data.algorithms):
+        w("")
+
+    w("### Paths of the run of largest hypervolume", "")
+    map_fig = fig.map_figure(data, colors)
+    if map_fig is None:
+        reason = data.problem_error or (
+            f"problem {type(data.problem).__name__} has no draw method")
+        w(f"_No map: {reason}._", "")
+        report.notes.append(f"{data.label}: no map ({reason})")
+    else:
+        w.figure(report, map_fig, f"{slug}-map",
+                 f"{data.label}: the paths of each algorithm's run of largest hypervolume "
+                 "(its whole final front)")
+
+    w("### Tables", "")
+    coverage = tables.coverage_table(data, tidy)
+    w.table(report, coverage)
+    w.table(report, tables.hypervolume_table(data, tidy))
+    summary, notes = tables.summary_table(data, tidy, baseline=baseline, alpha=alpha)
+    w.table(report, summary)
+    for note in notes:
+        w(f"_{note}_", "")
+        report.notes.append(note)
+
+    w("### Figures", "")
+    w.figure(report, fig.hypervolume_figure(data, colors), f"{slug}-hypervolume",
+             f"{data.label}: final hypervolume of each run")
+    w.figure(report, fig.fronts_figure(data, colors), f"{slug}-fronts",
+             f"{data.label}: the front of each algorithm's best run over all runs' points "
+             "(faded)")
+    w.figure(report, fig.convergence_figure(data, colors), f"{slug}-convergence",
+             f"{data.label}: hypervolume of the feasible front against evaluations, median "
+             "and interquartile range over the runs")
+    if len(data.algorithms) >= 2:
+        w.figure(report, fig.coverage_figure(tables.coverage_matrices(coverage, data.algorithms)),
+                 f"{slug}-coverage", f"{data.label}: set coverage C(row, column)")
