@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 import numbers
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -397,18 +397,3 @@ def read_scenario(path, **overrides) -> Scenario:
     path = Path(path)
     data = read_toml(path)
     return parse_scenario(data, origin=path.name, default_name=path.stem, overrides=overrides)
-
-
-def with_overrides(scenario: Scenario, **overrides) -> Scenario:
-    """A scenario with some values replaced, validated by the same rules."""
-    data = scenario.as_parameters()
-    raw = {
-        "name": data["name"],
-        "start": data["start"],
-        "target": data["target"],
-        "grid": {"lines": data["lines"], "rows": data["rows"], "y_bounds": data["y_bounds"]},
-        "danger": {"beta": data["beta"], "sources": data["sources"]},
-        "obstacles": [{"vertices": v} for v in data["obstacles"]],
-    }
-    parsed = parse_scenario(raw, origin=scenario.origin, overrides=overrides)
-    return replace(parsed, description=scenario.description)
