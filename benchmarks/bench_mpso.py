@@ -62,8 +62,8 @@ def compare(repeats: int = 5, scenario: str = "paper-exp1", generations: int = 3
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5, help="runs of each algorithm (default 5)")
-    parser.add_argument("--scenario", default="paper-exp1", help="problem name (default paper-exp1)")
-    parser.add_argument("--generations", type=int, default=300, help="MPSO generations (default 300)")
+    parser.add_argument("--scenario", default="paper-exp1", help="problem (default paper-exp1)")
+    parser.add_argument("--generations", type=int, default=300, help="MPSO generations (300)")
     args = parser.parse_args(argv)
     out = compare(args.repeats, args.scenario, args.generations)
     print(f"{out['scenario']}: {out['repeats']} runs each, MPSO {out['generations']} generations")

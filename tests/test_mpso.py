@@ -12,7 +12,12 @@ from hypothesis.extra import numpy as hnp
 
 import pathbench
 from pathbench import Budget, CountingProblem, Evaluation, Problem, ValidationError
-from pathbench.dominance import constrained_dominates, constrained_non_dominated, non_dominated
+from pathbench.dominance import (
+    constrained_dominates,
+    constrained_non_dominated,
+    crowding_distance,
+    non_dominated,
+)
 
 REGISTRY = pathbench.get_registry()
 MPSO = REGISTRY.entry("algorithm", "mpso").factory
@@ -48,7 +53,8 @@ class Recorder(Problem):
 
     def __init__(self, inner: Problem):
         self.inner, self.name = inner, inner.name
-        self.n_var, self.n_constr, self.xl, self.xu = inner.n_var, inner.n_constr, inner.xl, inner.xu
+        self.n_var, self.n_constr = inner.n_var, inner.n_constr
+        self.xl, self.xu = inner.xl, inner.xu
         self.default_generations = inner.default_generations
         self.batches: list[tuple[np.ndarray, Evaluation]] = []
 
@@ -93,7 +99,11 @@ def test_w_min_above_w_max_refused():
 
 @pytest.mark.parametrize(
     "param, value, suggestion",
-    [("leader", "crowdng", "crowding"), ("truncation", "oneshot", "one-shot"), ("bounds", "revers", "reverse")],
+    [
+        ("leader", "crowdng", "crowding"),
+        ("truncation", "oneshot", "one-shot"),
+        ("bounds", "revers", "reverse"),
+    ],
 )
 def test_unknown_choice_suggests_the_closest(param, value, suggestion):
     with pytest.raises(ValidationError, match=f"did you mean '{suggestion}'"):
@@ -163,7 +173,9 @@ def test_velocity_is_clamped_and_draws_are_per_dimension():
     G = np.full((4, 3), -10.0)
     vmax = np.array([0.5, 1.0, 100.0])
     lo, hi = np.full(3, -50.0), np.full(3, 50.0)
-    X2, V = rules.move(X, np.zeros((4, 3)), P, G, w=0.9, c1=2.0, c2=2.0, vmax=vmax, xl=lo, xu=hi, rng=rng)
+    X2, V = rules.move(
+        X, np.zeros((4, 3)), P, G, w=0.9, c1=2.0, c2=2.0, vmax=vmax, xl=lo, xu=hi, rng=rng
+    )
     assert np.all(np.abs(V) <= vmax)
     np.testing.assert_array_equal(X2, V)
     # The third dimension is not clamped: r1, r2 differ between particles.
@@ -171,7 +183,8 @@ def test_velocity_is_clamped_and_draws_are_per_dimension():
 
 
 @pytest.mark.parametrize(
-    "mode, expected_v", [("reverse", [-2.0, 3.0, -1.0]), ("zero", [0.0, 3.0, 0.0]), ("absorb", [2.0, 3.0, 1.0])]
+    "mode, expected_v",
+    [("reverse", [-2.0, 3.0, -1.0]), ("zero", [0.0, 3.0, 0.0]), ("absorb", [2.0, 3.0, 1.0])],
 )
 def test_bound_handling(mode, expected_v):
     X = np.array([[1.5, 0.2, -3.0]])
@@ -213,9 +226,8 @@ def test_mutation_step_shrinks_with_t():
 
 def test_mutation_candidates_move_one_coordinate_both_ways_and_clip():
     X = np.array([[0.0, 0.0, 0.0], [0.9, 0.0, 0.0]])
-    XM, XN = rules.mutation_candidates(
-        X, np.array([1, 0]), np.array([0.25, 0.5]), np.array([1.0, 1.0]), np.full(3, -1.0), np.full(3, 1.0)
-    )
+    dims, step, z = np.array([1, 0]), np.array([0.25, 0.5]), np.array([1.0, 1.0])
+    XM, XN = rules.mutation_candidates(X, dims, step, z, np.full(3, -1.0), np.full(3, 1.0))
     np.testing.assert_array_equal(XM, [[0.0, 0.25, 0.0], [1.0, 0.0, 0.0]])
     np.testing.assert_array_equal(XN, [[0.0, -0.25, 0.0], [0.4, 0.0, 0.0]])
 
@@ -244,7 +256,8 @@ def test_a_run_mutates_only_infeasible_particles_at_collision_points():
             assert cr > 0, "a feasible particle was mutated"
             assert ev.extras["collisions"][source, j], "mutated off a collision point"
             forward, reverse = XM[row, j] - X[source, j], XN[row, j] - X[source, j]
-            if problem.xl[j] < XM[row, j] < problem.xu[j] and problem.xl[j] < XN[row, j] < problem.xu[j]:
+            lo, hi = problem.xl[j], problem.xu[j]
+            if lo < XM[row, j] < hi and lo < XN[row, j] < hi:
                 assert forward == pytest.approx(-reverse)
                 step = span[j] * rules.mutation_probability(cr, algo.gamma) * (1 - iteration / tmax)
                 (early if iteration < tmax / 2 else late).append(abs(forward) / step)
@@ -312,19 +325,26 @@ _values = st.sampled_from([0.0, 1.0, 2.0, 3.0]) | st.floats(0, 10, allow_nan=Fal
     constrained=st.booleans(),
     truncation=st.sampled_from(["iterative", "one-shot"]),
 )
-def test_archive_update_keeps_capacity_non_dominance_and_uniqueness(old, new, capacity, constrained, truncation):
-    """After an update the archive is within capacity, (c-)non-dominated and free of repeated objective vectors."""
-    start = archive.Archive.of(np.zeros((len(old), 1)), old[:, :2], old[:, 2] if constrained else 0 * old[:, 2])
-    start = archive.update_archive(archive.Archive.empty(1, 2), start.X, start.F, start.cr,
-                                   capacity=capacity, constrained=constrained, truncation=truncation)
-    cr = new[:, 2] if constrained else np.zeros(len(new))
-    result = archive.update_archive(start, np.zeros((len(new), 1)), new[:, :2], cr,
-                                    capacity=capacity, constrained=constrained, truncation=truncation)
+def test_archive_update_keeps_capacity_non_dominance_and_uniqueness(
+    old, new, capacity, constrained, truncation
+):
+    """An updated archive is within capacity, (c-)non-dominated and free of repeated objectives."""
+
+    def cr(rows):
+        return rows[:, 2] if constrained else np.zeros(len(rows))
+
+    options = dict(capacity=capacity, constrained=constrained, truncation=truncation)
+    empty = archive.Archive.empty(1, 2)
+    start = archive.update_archive(empty, np.zeros((len(old), 1)), old[:, :2], cr(old), **options)
+    result = archive.update_archive(start, np.zeros((len(new), 1)), new[:, :2], cr(new), **options)
     assert len(result) <= capacity
     assert len(result) >= min(1, len(new) + len(start))
-    keep = constrained_non_dominated(result.F, result.cr) if constrained else non_dominated(result.F)
-    assert keep.all()
+    if constrained:
+        assert constrained_non_dominated(result.F, result.cr).all()
+    else:
+        assert non_dominated(result.F).all()
     assert np.unique(result.F, axis=0).shape[0] == len(result)
+    np.testing.assert_array_equal(result.crowding, crowding_distance(result.F))
 
 
 @given(
@@ -332,8 +352,9 @@ def test_archive_update_keeps_capacity_non_dominance_and_uniqueness(old, new, ca
     capacity=st.integers(1, 40),
 )
 def test_fast_iterative_truncation_equals_recomputing(F, capacity):
-    """Truncation with incremental crowding keeps exactly the rows that recomputing after each removal keeps."""
-    np.testing.assert_array_equal(archive.truncate(F, capacity), archive.truncate_naive(F, capacity))
+    """Incremental crowding truncation keeps the rows that recomputing after each removal keeps."""
+    fast, reference = archive.truncate(F, capacity), archive.truncate_naive(F, capacity)
+    np.testing.assert_array_equal(fast, reference)
 
 
 def test_one_shot_truncation_drops_a_whole_cluster_iterative_keeps_one():
@@ -403,8 +424,14 @@ def test_same_seed_same_run_other_seed_other_run_global_state_untouched():
 
 
 @pytest.mark.parametrize(
-    "params", [dict(infeasible_archive=False), dict(leader="tournament"), dict(truncation="one-shot"),
-               dict(bounds="zero"), dict(bounds="absorb")]
+    "params",
+    [
+        dict(infeasible_archive=False),
+        dict(leader="tournament"),
+        dict(truncation="one-shot"),
+        dict(bounds="zero"),
+        dict(bounds="absorb"),
+    ],
 )
 def test_options_run_and_return_a_feasible_front(params):
     problem = Band()

@@ -127,8 +127,9 @@ class MPSO(Algorithm):
             if not _is_real(value) or value < 0:
                 reasons.append(f"{where}: {name} must be a finite number >= 0, got {value!r}")
         for name in ("w_max", "w_min"):
-            if not _is_real(getattr(self, name)):
-                reasons.append(f"{where}: {name} must be a finite number, got {getattr(self, name)!r}")
+            value = getattr(self, name)
+            if not _is_real(value):
+                reasons.append(f"{where}: {name} must be a finite number, got {value!r}")
         if _is_real(self.w_max) and _is_real(self.w_min) and self.w_min > self.w_max:
             reasons.append(f"{where}: w_min ({self.w_min}) must not exceed w_max ({self.w_max})")
         for name in ("gamma", "vmax"):
@@ -140,8 +141,9 @@ class MPSO(Algorithm):
                 f"{where}: generations must be None or an integer >= 1, got {self.generations!r}"
             )
         for name in ("mutation", "infeasible_archive"):
-            if not isinstance(getattr(self, name), (bool, np.bool_)):
-                reasons.append(f"{where}: {name} must be True or False, got {getattr(self, name)!r}")
+            value = getattr(self, name)
+            if not isinstance(value, (bool, np.bool_)):
+                reasons.append(f"{where}: {name} must be True or False, got {value!r}")
         for name, choices in (("leader", LEADERS), ("truncation", TRUNCATIONS), ("bounds", BOUNDS)):
             value = getattr(self, name)
             if value not in choices:
