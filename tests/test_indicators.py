@@ -15,6 +15,7 @@ from pymoo.indicators.igd_plus import IGDPlus
 from pymoo.indicators.spacing import SpacingIndicator
 from strategies import fronts_with_reference, integral, objective_arrays
 
+from pathbench import indicators
 from pathbench.errors import UnknownNameError
 from pathbench.indicators import (
     ALIASES,
@@ -238,6 +239,14 @@ def test_igd_plus_is_nonnegative_and_agrees_with_moocore_and_pymoo(F, Z):
 def test_igd_plus_is_zero_when_the_front_contains_the_reference(Z, extra):
     """IGD+ is 0 when every point of the reference front belongs to the front."""
     assert igd_plus(np.vstack([extra, Z]), Z) == 0.0
+
+
+def test_igd_plus_in_blocks_equals_in_one_go(monkeypatch):
+    rng = np.random.default_rng(5)
+    F, Z = rng.random((40, 2)), rng.random((37, 2))
+    whole = igd_plus(F, Z)
+    monkeypatch.setattr(indicators, "_BLOCK_ELEMENTS", 2 * 40 * 3)  # blocks of 3 points of Z
+    assert igd_plus(F, Z) == pytest.approx(whole, rel=1e-12)
 
 
 def test_igd_plus_edge_cases():

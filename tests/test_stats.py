@@ -176,7 +176,8 @@ def test_pairwise_marks_honour_the_direction():
 
 def test_pairwise_with_baseline_and_alpha():
     out = pairwise(separated(), baseline="mid")
-    assert set(zip(out["algorithm"], out["versus"], strict=True)) == {("low", "mid"), ("high", "mid")}
+    pairs = set(zip(out["algorithm"], out["versus"], strict=True))
+    assert pairs == {("low", "mid"), ("high", "mid")}
     tiny = pairwise(separated(), alpha=1e-12)
     assert (tiny["mark"] == MARK_TIE).all()
     with pytest.raises(UnknownNameError, match="did you mean 'mid'"):

@@ -97,6 +97,8 @@ def _check_finite(A: np.ndarray, name: str) -> None:
         )
 
 
+_BLOCK_ELEMENTS = 1 << 22
+
 # -- indicators ----------------------------------------------------------------
 
 
@@ -202,9 +204,14 @@ def igd_plus(F, reference) -> float:
         raise ValueError("reference: the reference front is empty; IGD+ needs at least one point")
     if F.shape[0] == 0:
         return float("nan")
-    excess = np.maximum(F[None, :, :] - Z[:, None, :], 0.0)
-    distance = np.sqrt(np.einsum("zfk,zfk->zf", excess, excess))
-    return float(distance.min(axis=1).mean())
+    nearest = np.empty(Z.shape[0])
+    # Reference points in blocks, so that memory stays bounded for large fronts.
+    block = max(1, _BLOCK_ELEMENTS // (F.shape[0] * F.shape[1]))
+    for start in range(0, Z.shape[0], block):
+        excess = np.maximum(F[None, :, :] - Z[start : start + block, None, :], 0.0)
+        distance = np.sqrt(np.einsum("zfk,zfk->zf", excess, excess))
+        nearest[start : start + block] = distance.min(axis=1)
+    return float(nearest.mean())
 
 
 def front_size(F) -> int:

@@ -526,7 +526,9 @@ def coverage_matrix(
     runs = {label: _runs_of(fronts, label) for label in fronts}
     widths = {F.shape[1] for rs in runs.values() for F in rs if F.shape[0]}
     if len(widths) > 1:
-        raise ValueError(f"fronts: the fronts have different numbers of objectives {sorted(widths)}")
+        raise ValueError(
+            f"fronts: the fronts have different numbers of objectives {sorted(widths)}"
+        )
     width = widths.pop() if widths else 2
     runs = {
         label: [F if F.shape[0] else np.empty((0, width)) for F in rs] for label, rs in runs.items()
