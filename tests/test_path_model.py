@@ -254,3 +254,14 @@ def test_draw_puts_everything_on_the_given_axes():
     assert ax.get_aspect() == 1.0
     assert ax.get_xlabel() and ax.get_ylabel()
     fig.savefig(__import__("io").BytesIO(), format="png")
+
+
+def test_large_batches_equal_their_parts():
+    """A batch larger than the evaluation's internal block gives what its parts give."""
+    problem = PAPER["paper-exp2"]
+    X = np.random.default_rng(7).uniform(-50.0, 50.0, (10_001, 9))
+    whole = problem.evaluate(X)
+    parts = pathbench.Evaluation.concatenate([problem.evaluate(X[i : i + 999]) for i in range(0, len(X), 999)])
+    assert np.array_equal(whole.F, parts.F) and np.array_equal(whole.G, parts.G)
+    assert np.array_equal(whole.extras["collisions"], parts.extras["collisions"])
+    assert problem.evaluate(np.empty((0, 9))).F.shape == (0, 2)

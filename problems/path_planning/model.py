@@ -24,6 +24,8 @@ from .scenario import Scenario
 
 __all__ = ["DangerSources", "PathPlanningProblem"]
 
+_BLOCK_ROWS = 4096
+
 
 class DangerSources(NamedTuple):
     """Danger sources as arrays: world positions ``(K, 2)`` and radii ``(K,)``."""
@@ -126,24 +128,28 @@ class PathPlanningProblem(Problem):
     # -- evaluation ---------------------------------------------------------
     def _evaluate(self, X: np.ndarray) -> Evaluation:
         n = X.shape[0]
-        Y = np.zeros((n, self.m + 2))
-        Y[:, 1:-1] = X
-        dy = np.diff(Y, axis=1)  # (N, m + 1)
-        dx = self.length / (self.m + 1)
-        length = np.hypot(dx, dy).sum(axis=1)
+        F = np.empty((n, 2))
+        G = np.empty((n, 1))
+        collisions = np.empty((n, self.m), dtype=bool)
+        # Blocks of rows keep the (rows, sources, segments) temporaries in cache;
+        # each block is evaluated as a whole.
+        for lo in range(0, n, _BLOCK_ROWS):
+            hi = min(lo + _BLOCK_ROWS, n)
+            Y = np.zeros((hi - lo, self.m + 2))
+            Y[:, 1:-1] = X[lo:hi]
+            dy = np.diff(Y, axis=1)  # (rows, m + 1)
+            F[lo:hi, 0] = np.hypot(self.length / (self.m + 1), dy).sum(axis=1)
+            F[lo:hi, 1] = self._danger(Y, dy)
+            G[lo:hi, 0], colliding = self._blocked(Y)
+            # Waypoint k (1..m) ends segments k - 1 and k.
+            np.logical_or(colliding[:, :-1], colliding[:, 1:], out=collisions[lo:hi])
+        return Evaluation(F, G, {"collisions": collisions})
 
-        danger = self._danger(Y)
-        blocked, colliding = self._blocked(Y)
-        # Waypoint k (1..m) ends segments k - 1 and k.
-        collisions = colliding[:, :-1] | colliding[:, 1:]
-        F = np.column_stack([length, danger])
-        return Evaluation(F, blocked[:, None], {"collisions": collisions})
-
-    def _danger(self, Y: np.ndarray) -> np.ndarray:
+    def _danger(self, Y: np.ndarray, dy: np.ndarray) -> np.ndarray:
         n = Y.shape[0]
         if len(self.sources_st) == 0:
             return np.zeros(n)
-        d = np.sqrt(self._squared_source_distances(Y))  # (N, K)
+        d = np.sqrt(self._squared_source_distances(Y, dy))  # (N, K)
         return self._source_danger(d).max(axis=1)
 
     def _source_danger(self, d: np.ndarray) -> np.ndarray:
@@ -152,14 +158,14 @@ class PathPlanningProblem(Problem):
         graded = np.exp(-self.beta * (d - d_min) / (d_max - d_min))
         return np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
 
-    def _squared_source_distances(self, Y: np.ndarray) -> np.ndarray:
+    def _squared_source_distances(self, Y: np.ndarray, dy: np.ndarray) -> np.ndarray:
         """Squared distance from each source to each path ``(N, K)``, over all segments.
 
         Segment i runs from ``(x_i, y_i)`` to ``(x_{i+1}, y_{i+1})`` and every
         segment has the same width ``dx``, so the x parts are batch constants.
         """
         dx = self.length / (self.m + 1)
-        dy = np.diff(Y, axis=1)[:, None, :]  # (N, 1, S)
+        dy = dy[:, None, :]  # (N, 1, S)
         apx = (self.sources_st[:, 0:1] - self.x_lines[None, :-1])[None]  # (1, K, S)
         apy = self.sources_st[None, :, 1:2] - Y[:, None, :-1]  # (N, K, S)
         return _point_segment_squared(apx, apy, dx, dy).min(axis=2)
