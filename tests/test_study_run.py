@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import shutil
 import sqlite3
+import time
 from pathlib import Path
 
 import numpy as np
@@ -199,3 +200,19 @@ def test_store_has_no_duplicates_and_wal_mode(serial):
             conn.execute("INSERT INTO runs SELECT * FROM runs LIMIT 1")
     finally:
         conn.close()
+
+
+def test_isolated_job_matches_in_process_and_is_killed_past_its_timeout(workspace, tmp_path):
+    """The child-interpreter path that Dask uses for timeouts gives the same outcome."""
+    from pathbench.study.jobs import execute_job, execute_job_isolated, make_jobs
+    from pathbench.study.spec import load_study
+
+    spec = load_study(write(tmp_path, FLAKY), workspace=workspace)
+    jobs = {job.algorithm: job for job in make_jobs(spec, runs=1, workspace=str(workspace))}
+    here, there = execute_job(jobs["good"]), execute_job_isolated(jobs["good"], 60.0)
+    assert there["status"] == "ok" and there["hv"] == here["hv"]
+    assert there["F"].tobytes() == here["F"].tobytes()
+    start = time.monotonic()
+    hung = execute_job_isolated(jobs["hangs"], 0.5)
+    assert hung["status"] == "timeout" and "timed out after 0.5 s" in hung["error"]
+    assert time.monotonic() - start < 10

@@ -152,7 +152,30 @@ def test_seeds_depend_on_labels_and_run_only():
     assert 0 <= a < 2**63
 
 
-def test_shipped_study_files_are_studies():
-    root = Path(__file__).parents[1] / "studies"
-    for name in ("paper.toml", "smoke.toml"):
-        assert is_study_file(root / name)
+def test_shipped_study_files_are_valid_studies():
+    root = Path(__file__).parents[1]
+    paper = load_study(root / "studies" / "paper.toml", workspace=root)
+    assert [a.label for a in paper.algorithms] == ["mpso", "wmpso", "nsga2"]
+    assert [p.label for p in paper.problems] == ["paper-exp1", "paper-exp2"]
+    assert paper.runs == 30 and paper.hv_ref == (200.0, 2.0)
+    budgets = {a.label: a.budget for a in paper.algorithms}
+    assert budgets == {"mpso": Budget(generations=300), "wmpso": Budget(generations=300),
+                       "nsga2": Budget(evaluations=15_000)}
+    smoke = load_study(root / "studies" / "smoke.toml", workspace=root)
+    assert smoke.runs == 2 and smoke.algorithms[0].budget == Budget(generations=10)
+    assert is_study_file(root / "studies" / "paper.toml")
+
+
+def test_smoke_study_runs_on_the_real_plugins(tmp_path):
+    from pathbench.study import load_results, run_study
+
+    root = Path(__file__).parents[1]
+    run = run_study(root / "studies" / "smoke.toml", out=tmp_path, runs=1, workers=1,
+                    workspace=root, quiet=True)
+    assert run.complete and run.counts == {"ok": 6}, run.problems
+    results = load_results(tmp_path)
+    assert (results.runs["hv"] >= 0).all() and (results.runs["hv"] > 0).any()
+    mpso = results.runs[results.runs["algorithm"] == "mpso"]
+    assert set(mpso["n_generations"]) == {10}
+    label = results.runs["problem"].iloc[0]
+    assert results.problem(label).n_var == results.front(label, "mpso", 0)[0].shape[1]

@@ -217,7 +217,8 @@ class DaskExecutor:
     Dask workers import pathbench and rebuild the plugins by name from the
     workspace path that travels with each job (the path must be valid on the
     workers). With a timeout each job runs in a child interpreter on its
-    worker, killed at the deadline, since Dask cannot stop a running task.
+    worker, killed at the deadline, since Dask cannot stop a running task;
+    the limit then also covers the start of that child (a second or two).
     """
 
     def __init__(
