@@ -1,0 +1,78 @@
+"""The lattice solver: the exact Pareto front of a path problem on a lattice of ordinates."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from pathbench import Algorithm, Generation, RunResult, ValidationError
+
+from .sweep import pareto_sweep
+from .tables import path_model, segment_tables
+
+__all__ = ["LatticeSolver"]
+
+# Objectives recomputed by the problem must match the sweep's to this (relative to the scale).
+AGREEMENT = 1e-9
+
+
+class LatticeSolver(Algorithm):
+    """Exact Pareto front of (length, danger) under cr = 0 with ordinates on a lattice.
+
+    Each ordinate takes one of ``levels`` evenly spaced values from ``y_low``
+    to ``y_up`` inclusive; the solver returns every Pareto-optimal lattice
+    path (one per front point) by an exact sweep of layered shortest paths
+    (see ``sweep.py``), a reference front for the other algorithms.
+
+    It is deterministic and ignores the seed. The search reads the problem's
+    per-segment model and makes no evaluation; the front found is then
+    re-evaluated once through ``problem.evaluate`` (``len(front)``
+    evaluations) and checked against the search's own numbers. Under an
+    evaluation budget smaller than the front, that re-evaluation is skipped
+    and the front is returned with the search's objectives
+    (``info["verified"]`` is then False); a generation budget is ignored.
+    A run records one generation.
+    """
+
+    name = "lattice"
+    conformance_xfail = {
+        "seed_matters": "deterministic by design: the exact front does not depend on the seed",
+        "generation_budget": "an exact solver runs to completion; it has no generations to count",
+    }
+
+    def __init__(self, *, levels: int = 201):
+        if isinstance(levels, bool) or not isinstance(levels, numbers.Integral) or levels < 2:
+            raise ValidationError(
+                f"lattice: parameter levels must be an integer >= 2 (values per ordinate), "
+                f"got {levels!r}"
+            )
+        self.levels = int(levels)
+
+    def _run(self, problem, *, rng, seed, budget, callback):
+        model = path_model(problem)
+        tables = segment_tables(model, self.levels)
+        scale = max(1.0, float(model.length))
+        front = pareto_sweep(tables, tol=1e-12 * scale)
+        X = tables.values[front.indices]
+        F = np.column_stack([front.length, front.danger])
+        affordable = budget.evaluations is None or budget.evaluations >= len(X)
+        if len(X) and affordable:
+            ev = problem.evaluate(X)
+            if not np.all(ev.feasible):
+                bad = int(np.flatnonzero(~ev.feasible)[0])
+                raise RuntimeError(f"lattice: front path {bad} is infeasible when evaluated")
+            gap = np.abs(ev.F - F).max()
+            if gap > AGREEMENT * scale:
+                raise RuntimeError(f"lattice: evaluated objectives differ from the sweep's by {gap}")
+            F = ev.F
+        info = {
+            "levels": self.levels,
+            "sweeps": front.sweeps,
+            "front_size": len(F),
+            "verified": bool(affordable),
+        }
+        generation = Generation(0, getattr(problem, "count", 0), F.copy(), info)
+        if callback is not None:
+            callback(generation)
+        return RunResult(X=X, F=F, history=[generation], n_generations=1, info=info)

@@ -1,0 +1,104 @@
+"""Per-column segment tables of a path problem restricted to a lattice of ordinates.
+
+With every ordinate ``y_1 .. y_m`` restricted to ``levels`` evenly spaced
+values from ``y_low`` to ``y_up``, a path is a walk through ``m`` layers and
+each of its ``m + 1`` segments is an entry of one column's table: a vector for
+the first column (from S, ``y_0 = 0``) and the last (to T), a
+``levels x levels`` matrix for each inner column. The numbers come from the
+problem's own :meth:`segment_quantities`, so they are the model's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pathbench import CountingProblem, ValidationError
+
+__all__ = ["SegmentTables", "segment_tables", "path_model"]
+
+
+@dataclass(frozen=True)
+class SegmentTables:
+    """Segment length and danger per column; a blocked segment has danger ``inf``.
+
+    ``inner_*[c, a, b]`` is the segment of column ``c + 1`` from level ``a``
+    on line ``c + 1`` to level ``b`` on line ``c + 2``.
+    """
+
+    values: np.ndarray  # (levels,)
+    first_length: np.ndarray  # (levels,)
+    first_danger: np.ndarray
+    inner_length: np.ndarray  # (m - 1, levels, levels)
+    inner_danger: np.ndarray
+    last_length: np.ndarray  # (levels,)
+    last_danger: np.ndarray
+
+    @property
+    def levels(self) -> int:
+        return len(self.values)
+
+    @property
+    def n_lines(self) -> int:
+        return self.inner_length.shape[0] + 1
+
+    def thresholds(self) -> np.ndarray:
+        """Every distinct finite segment danger, ascending."""
+        parts = [self.first_danger, self.last_danger, self.inner_danger.ravel()]
+        values = np.unique(np.concatenate(parts))
+        return values[np.isfinite(values)]
+
+    def path_objectives(self, indices: np.ndarray) -> tuple[float, float]:
+        """Length and danger of the lattice path with level ``indices`` (m,), from the tables."""
+        indices = np.asarray(indices)
+        columns = np.arange(len(indices) - 1)
+        length = (
+            self.first_length[indices[0]]
+            + self.inner_length[columns, indices[:-1], indices[1:]].sum()
+            + self.last_length[indices[-1]]
+        )
+        danger = max(
+            self.first_danger[indices[0]],
+            self.inner_danger[columns, indices[:-1], indices[1:]].max(initial=0.0),
+            self.last_danger[indices[-1]],
+        )
+        return float(length), float(danger)
+
+
+def path_model(problem):
+    """The path-planning problem behind ``problem`` (unwrapping counters), or a ValidationError."""
+    inner = problem
+    while isinstance(inner, CountingProblem):
+        inner = inner.inner
+    needed = ("segment_quantities", "m", "y_bounds", "x_lines")
+    missing = [name for name in needed if not hasattr(inner, name)]
+    if missing:
+        raise ValidationError(
+            f"lattice: works on path-planning problems only; problem "
+            f"{getattr(problem, 'name', '') or type(inner).__name__!r} ({type(inner).__name__}) "
+            f"has no per-segment model (missing {', '.join(missing)})"
+        )
+    return inner
+
+
+def _with_blocked(length, danger, occupied):
+    return length, np.where(occupied > 0, np.inf, danger)
+
+
+def segment_tables(model, levels: int) -> SegmentTables:
+    """The segment tables of a path-planning problem on a lattice of ``levels`` ordinates."""
+    low, up = model.y_bounds
+    values = np.linspace(low, up, levels)
+    m = model.m
+    first_length, first_danger = _with_blocked(*model.segment_quantities(0, 0.0, values))
+    last_length, last_danger = _with_blocked(*model.segment_quantities(m, values, 0.0))
+    inner_length = np.empty((m - 1, levels, levels))
+    inner_danger = np.empty((m - 1, levels, levels))
+    for c in range(1, m):  # one vectorised table per column
+        inner_length[c - 1], inner_danger[c - 1] = _with_blocked(
+            *model.segment_quantities(c, values[:, None], values[None, :])
+        )
+    return SegmentTables(
+        values, first_length, first_danger, inner_length, inner_danger, last_length, last_danger
+    )
