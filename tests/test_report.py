@@ -285,7 +285,7 @@ def test_friedman_needs_three_algorithms_and_two_problems(smoke, built):
 
 
 def test_friedman_not_applicable_is_said(tmp_path):
-    results = make_results(seed=2)
+    results = _only_open(make_results(seed=2))
     keep = results.runs["algorithm"] != "C"
     results.runs = results.runs[keep]
     results.study.algorithms = results.study.algorithms[:2]
@@ -315,8 +315,16 @@ def test_failed_run_and_empty_algorithm_are_shown(built):
     assert "---" in tex and r"\toprule" in tex and r"\bottomrule" in tex
 
 
+def _only_open(results):
+    for name in ("runs", "fronts", "history"):
+        frame = getattr(results, name)
+        setattr(results, name, frame[frame["problem"] == "open"])
+    results.study.problems = results.study.problems[:1]
+    return results
+
+
 def test_a_problem_without_draw_gets_a_note(tmp_path):
-    results = make_results(seed=1)
+    results = _only_open(make_results(seed=1))
     results.problems = {p: SimpleNamespace(name="blind") for p in PROBLEMS}
     report = build_report(results, tmp_path)
     text = report.path.read_text()
@@ -345,3 +353,38 @@ def test_latex_is_booktabs_and_escapes_specials():
     tex = to_latex(frame, caption="C_1", label="t1")
     assert r"a\_b" in tex and r"x \& y" in tex and r"50\%" in tex and r"$\pm$" in tex
     assert tex.index(r"\toprule") < tex.index(r"\midrule") < tex.index(r"\bottomrule")
+
+
+# -- command line -------------------------------------------------------------------------
+
+
+def _args(add, argv):
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    add(parser)
+    return parser.parse_args(argv)
+
+
+def test_show_writes_the_map_of_a_registered_problem_and_of_a_file(tmp_path, monkeypatch):
+    from pathbench.report.cli import add_show_arguments, show_command
+
+    monkeypatch.chdir(ROOT)
+    out = tmp_path / "exp1.png"
+    assert show_command(_args(add_show_arguments, ["paper-exp1", "--out", str(out)])) == 0
+    width, height = _png_size(out)
+    assert width > 300 and height > 300
+    scenario = ROOT / "problems" / "path_planning" / "scenarios" / "paper-exp2.toml"
+    svg = tmp_path / "exp2.svg"
+    args = _args(add_show_arguments, [str(scenario), "--out", str(svg), "--grid"])
+    assert show_command(args) == 0
+    assert ET.parse(svg).getroot().tag.endswith("svg")
+
+
+def test_report_command_refuses_a_missing_folder_and_a_bad_alpha(tmp_path, capsys):
+    from pathbench.report.cli import add_report_arguments, report_command
+
+    assert report_command(_args(add_report_arguments, [str(tmp_path / "none")])) == 1
+    assert "no such folder" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        _args(add_report_arguments, [str(tmp_path), "--alpha", "2"])

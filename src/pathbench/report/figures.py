@@ -84,6 +84,7 @@ def scenario_map(problem, *, grid: bool = False, title: str | None = None) -> Fi
         fig = Figure(figsize=(COLUMN_WIDTH, COLUMN_WIDTH), layout="constrained")
         ax = fig.add_subplot()
         problem.draw(ax, None, grid=grid)
+        _units_on_map_axes(ax)
         ax.set_title(title or getattr(problem, "name", "") or "")
     return fig
 
@@ -121,9 +122,17 @@ def map_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure | None
                 ax.set_title(label)
                 _note(ax, "no successful run" if data.n_ok(label) == 0
                       else "no feasible path in any run")
+            _units_on_map_axes(ax)
         for ax in axes[len(labels):]:
             ax.set_visible(False)
     return fig
+
+
+def _units_on_map_axes(ax) -> None:
+    """Say the unit of bare coordinate labels: a map is drawn in its own length unit."""
+    for get, set_ in ((ax.get_xlabel, ax.set_xlabel), (ax.get_ylabel, ax.set_ylabel)):
+        if get().strip() in ("x", "y"):
+            set_(f"{get().strip()} (map units)")
 
 
 # -- hypervolume per algorithm ----------------------------------------------------
@@ -255,7 +264,7 @@ def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
             _note(ax, "no history recorded")
         ax.set_xlabel("evaluations")
         ax.set_ylabel(f"hypervolume of feasible front\n(ref = {data.ref_text})")
-        ax.legend(frameon=False, loc="lower right")
+        ax.legend(frameon=False, loc="best")
         ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
     return fig
 
