@@ -10,8 +10,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import pathbench
-from pathbench import Budget, CountingProblem, Evaluation, Problem, UnknownNameError
-from pathbench import ValidationError
+from pathbench import (
+    Budget,
+    CountingProblem,
+    Evaluation,
+    Problem,
+    UnknownNameError,
+    ValidationError,
+)
 from pathbench.dominance import non_dominated
 
 NAMES = ["nsga2", "sms-emoa", "spea2", "rvea", "gde3", "mopso-cd", "cmopso"]
@@ -140,15 +146,16 @@ def test_a_cut_last_batch_joins_the_front_but_is_not_told_to_pymoo():
     whole = pathbench.load_algorithm("nsga2").run(problem, seed=4, budget=Budget(generations=2))
     assert cut.n_evals == 120 and cut.n_generations == 3
     assert [g.n_evals for g in cut.history] == [50, 100, 120]
-    _same_run_prefix = whole.history
-    for g, h in zip(cut.history[:2], _same_run_prefix, strict=True):
+    for g, h in zip(cut.history[:2], whole.history, strict=True):
         np.testing.assert_array_equal(g.F, h.F)
     # The front of the cut run is the front of the two whole rounds plus the 20 extra points.
     both = np.vstack([whole.F, cut.F])
     assert np.all(non_dominated(both)[len(whole.F) :])
 
 
-@pytest.mark.parametrize(("name", "evaluations"), [("nsga2", 30), ("mopso-cd", 60), ("mopso-cd", 20)])
+@pytest.mark.parametrize(
+    ("name", "evaluations"), [("nsga2", 30), ("mopso-cd", 60), ("mopso-cd", 20)]
+)
 def test_a_budget_that_cannot_hold_the_first_generation_is_refused(name, evaluations):
     counter = CountingProblem(BandedZDT1())
     with pytest.raises(ValueError, match=f"budget of {evaluations} evaluations"):
@@ -212,6 +219,16 @@ def test_no_feasible_point_gives_an_empty_front(name):
         assert g.F.shape == (0, 2) and g.info["population_feasible"] == 0
 
 
+def test_the_problem_is_evaluated_under_the_callers_floating_point_settings():
+    class Dividing(BandedZDT1):
+        def _evaluate(self, X):
+            np.zeros(1) / np.zeros(1)
+            return super()._evaluate(X)
+
+    with pytest.raises(RuntimeWarning, match="invalid value"):
+        pathbench.load_algorithm("nsga2").run(Dividing(), seed=0, budget=Budget(generations=1))
+
+
 def test_an_unconstrained_problem_runs():
     problem = Unconstrained()
     result = pathbench.load_algorithm("spea2").run(problem, seed=0, budget=Budget(generations=3))
@@ -262,12 +279,12 @@ def test_an_unknown_parameter_is_refused_with_the_closest_name(name):
         ("nsga2", {"eliminate_duplicates": "yes"}, "eliminate_duplicates must be True or False"),
         ("sms-emoa", {"n_offsprings": 0}, "n_offsprings must be None or an integer >= 1"),
         ("rvea", {"adapt_freq": 0.0}, "adapt_freq must be a number in"),
-        ("gde3", {"variant": "DE/rand/1/bon"}, "variant must be one of .*did you mean 'DE/rand/1/bin'"),
+        ("gde3", {"variant": "DE/rand/1/bon"}, "variant must be one of .*mean 'DE/rand/1/bin'"),
         ("gde3", {"scale_low": 0.9, "scale_high": 0.5}, "scale_low .* must not exceed scale_high"),
         ("gde3", {"pop_size": 5}, "pop_size must be an integer >= 6"),
         ("mopso-cd", {"max_velocity_rate": 0}, "max_velocity_rate must be a number in"),
         ("mopso-cd", {"archive_size": 0}, "archive_size must be an integer >= 1"),
-        ("cmopso", {"initial_velocity": "randon"}, "initial_velocity must be one of .*did you mean 'random'"),
+        ("cmopso", {"initial_velocity": "randon"}, "initial_velocity must be one .*mean 'random'"),
         ("cmopso", {"mutation_rate": -0.1}, "mutation_rate must be a number in"),
     ],
 )

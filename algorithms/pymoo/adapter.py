@@ -53,9 +53,10 @@ class EvaluationLimitReached(BudgetExceeded):
 class _BudgetGuard(Problem):
     """Forwards to the counted problem, refusing any batch that would pass ``limit``."""
 
-    def __init__(self, counted: CountingProblem, limit: int | None):
+    def __init__(self, counted: CountingProblem, limit: int | None, errors: dict[str, str]):
         self.counted = counted
         self.limit = limit
+        self.errors = errors
         self.name = counted.name
         self.n_obj, self.n_var, self.n_constr = counted.n_obj, counted.n_var, counted.n_constr
         self.xl, self.xu = counted.xl, counted.xu
@@ -66,7 +67,8 @@ class _BudgetGuard(Problem):
                 f"{self.name}: a batch of {X.shape[0]} evaluations after {self.counted.count} "
                 f"would pass the budget of {self.limit}"
             )
-        return self.counted.evaluate(X)
+        with np.errstate(**self.errors):  # the problem under the caller's settings
+            return self.counted.evaluate(X)
 
 
 def _distinct_members(*groups) -> tuple[list, int]:
@@ -77,6 +79,16 @@ def _distinct_members(*groups) -> tuple[list, int]:
         if group is not None:
             seen.update(dict.fromkeys(group))
     return list(seen), n_first
+
+
+def _under(errors: dict[str, str], callback):
+    """``callback`` run under the floating-point error settings ``errors``."""
+
+    def call(generation):
+        with np.errstate(**errors):
+            return callback(generation)
+
+    return call
 
 
 class PymooAlgorithm(Algorithm):
@@ -100,10 +112,22 @@ class PymooAlgorithm(Algorithm):
 
     # -- running ----------------------------------------------------------
     def _run(self, problem, *, rng, seed, budget: Budget, callback) -> RunResult:
+        # Some pymoo survivals divide by a zero range when the feasible members
+        # are one point or share an objective value (SPEA2's normalisation,
+        # RVEA's vector adaptation); pymoo runs on with NaN there, which is
+        # transient. Those floating-point warnings are silenced inside pymoo
+        # only: the problem is evaluated under the caller's settings.
+        errors = np.geterr()
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return self._drive(problem, rng, budget, callback, errors)
+
+    def _drive(self, problem, rng, budget: Budget, callback, errors) -> RunResult:
         from pymoo.termination import get_termination
 
         limit = budget.evaluations
-        guard = _BudgetGuard(problem, limit)
+        guard = _BudgetGuard(problem, limit, errors)
+        if callback is not None:
+            callback = _under(errors, callback)
         pymoo_problem = guard.to_pymoo()
         # A deep copy: pymoo's default operator objects are shared between
         # instances and some keep state from one run to the next.

@@ -128,7 +128,7 @@ class SMSEMOA(PymooAlgorithm):
 
 
 class SPEA2(PymooAlgorithm):
-    """SPEA2 (pymoo): strength Pareto fitness with k-nearest density, SBX and polynomial mutation."""
+    """SPEA2 (pymoo): strength Pareto fitness, nearest-neighbour density, SBX and PM."""
 
     name = "spea2"
 
@@ -300,7 +300,7 @@ class MOPSOCD(PymooAlgorithm):
 
 
 class CMOPSO(PymooAlgorithm):
-    """CMOPSO (pymoo): competitive-mechanism particle swarm with an elite archive and SPEA2 survival."""
+    """CMOPSO (pymoo): competitive-mechanism particle swarm, elite archive, SPEA2 survival."""
 
     name = "cmopso"
 
