@@ -229,6 +229,26 @@ def test_the_problem_is_evaluated_under_the_callers_floating_point_settings():
         pathbench.load_algorithm("nsga2").run(Dividing(), seed=0, budget=Budget(generations=1))
 
 
+class FlatWhereFeasible(BandedZDT1):
+    """Feasible only where x0 <= 0.1, and there every point has the same objectives."""
+
+    name = "flat-where-feasible"
+
+    def _evaluate(self, X):
+        ev = super()._evaluate(X)
+        F = np.where((X[:, :1] <= 0.1), 1.0, ev.F)
+        return Evaluation(F, X[:, :1] - 0.1)
+
+
+@pytest.mark.parametrize("name", ["spea2", "rvea"])
+def test_a_feasible_set_of_zero_range_does_not_stop_the_run(name):
+    """SPEA2's normalisation and RVEA's vector adaptation divide by the feasible range."""
+    problem = FlatWhereFeasible()
+    result = pathbench.load_algorithm(name).run(problem, seed=0, budget=Budget(generations=12))
+    assert result.n_generations == 12
+    assert len(result.F) > 0 and np.all(result.F == 1.0)
+
+
 def test_an_unconstrained_problem_runs():
     problem = Unconstrained()
     result = pathbench.load_algorithm("spea2").run(problem, seed=0, budget=Budget(generations=3))
