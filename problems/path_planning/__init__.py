@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .model import DangerSources, PathPlanningProblem
+from .random_scenario import random_problem, random_scenario_data
 from .scenario import DEFAULTS, DangerSource, Scenario, is_scenario_data, parse_scenario, read_toml
 from .scenario import read_scenario as _read_scenario_file
 
@@ -21,6 +22,8 @@ __all__ = [
     "SCENARIO_DIR",
     "build_problem",
     "load_scenario",
+    "random_problem",
+    "random_scenario_data",
     "read_scenario_file",
     "register",
 ]
@@ -100,7 +103,8 @@ def _factory_for(path: Path):
 
 
 def register(registry) -> None:
-    """Offer every bundled scenario as a problem, and read path-planning scenario files."""
+    """Offer every bundled scenario and the random family as problems, and read scenario files."""
     for path in sorted(SCENARIO_DIR.glob("*.toml")):
         registry.add_problem(path.stem, _factory_for(path), description=_first_comment(path))
+    registry.add_problem("random", random_problem)
     registry.add_scenario_reader(read_scenario_file)
