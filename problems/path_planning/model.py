@@ -40,6 +40,7 @@ class PathPlanningProblem(Problem):
 
     n_obj = 2
     n_constr = 1
+    objective_labels = ("path length (map units)", "danger degree")
 
     def __init__(self, scenario: Scenario):
         self.scenario = scenario

@@ -72,7 +72,8 @@ class Problem(abc.ABC):
     ``xl`` and ``xu`` (arrays of shape ``(n_var,)``). ``n_obj`` is 2.
     Optional: ``default_generations`` (a generation budget that the problem
     suggests to algorithms that scale their run length with it) and
-    ``parameters`` (the values the problem was built with, for the record).
+    ``parameters`` (the values the problem was built with, for the record);
+    ``objective_labels`` (axis labels with units, for reports).
     """
 
     name: str = ""
@@ -83,6 +84,7 @@ class Problem(abc.ABC):
     xu: np.ndarray
     default_generations: int | None = None
     parameters: Mapping[str, Any] = MappingProxyType({})
+    objective_labels: tuple[str, ...] = ("objective 1", "objective 2")
 
     def evaluate(self, X) -> Evaluation:
         """Evaluate a batch ``X`` of shape ``(N, n_var)`` (a single vector is a batch of one)."""
@@ -134,6 +136,7 @@ class CountingProblem(Problem):
         self.xl, self.xu = inner.xl, inner.xu
         self.default_generations = inner.default_generations
         self.parameters = inner.parameters
+        self.objective_labels = inner.objective_labels
         self.count = 0
         self.calls = 0
 
