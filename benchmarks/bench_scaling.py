@@ -56,9 +56,10 @@ def measure(
     registry = pathbench.get_registry(ROOT)
     out = {"batch": batch, "repeats": repeats, "obstacles": {}, "lines": {}}
     for n in obstacles:
-        out["obstacles"][n] = _case(
-            lambda n=n: registry.load_problem("random", obstacles=n, seed=seed), batch, repeats, seed
-        )
+        def build(n=n):
+            return registry.load_problem("random", obstacles=n, seed=seed)
+
+        out["obstacles"][n] = _case(build, batch, repeats, seed)
     for m in lines:
         out["lines"][m] = _case(
             lambda m=m: registry.load_problem("paper-exp1", lines=m), batch, repeats, seed
@@ -84,7 +85,8 @@ def markdown(result: dict) -> str:
     for series, label in (("obstacles", "obstacles (random)"), ("lines", "lines (paper-exp1)")):
         for value, case in result[series].items():
             lines.append(
-                f"| {label} | {value} | {case['setup_s'] * 1e3:.1f} ms | {case['setup_ratio']:.2f}x | "
+                f"| {label} | {value} | {case['setup_s'] * 1e3:.1f} ms | "
+                f"{case['setup_ratio']:.2f}x | "
                 f"{case['us_per_path']:.3f} us | {case['eval_ratio']:.2f}x |"
             )
     return "\n".join(lines)

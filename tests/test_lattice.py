@@ -140,7 +140,7 @@ def test_returned_paths_are_evaluated_and_feasible():
 
 
 def test_a_finer_lattice_is_never_worse():
-    """Levels 9 contain levels 5, so every point of the coarse front is weakly dominated by the fine one."""
+    """Levels 9 contain levels 5, so the fine front weakly dominates every coarse front point."""
     problem = scenario(lines=3, sources=[SOURCE], obstacles=[TRIANGLE])
     coarse, fine = solve(problem, 5).F, solve(problem, 9).F
     for p in coarse:
@@ -148,7 +148,7 @@ def test_a_finer_lattice_is_never_worse():
 
 
 def test_blocked_band_gives_an_empty_front():
-    """A wall across the whole band in a middle column leaves no feasible path and an empty front."""
+    """A wall across the band in a middle column leaves no feasible path: the front is empty."""
     wall = [[5.5, -4.5], [6.5, -4.5], [6.5, 4.5], [5.5, 4.5]]
     problem = scenario(lines=3, obstacles=[wall])
     result = solve(problem, 5)
@@ -165,7 +165,7 @@ def test_seed_is_ignored_and_runs_repeat():
 
 
 def test_budget_smaller_than_front_skips_the_re_evaluation():
-    """With fewer evaluations than front points, nothing is evaluated and F comes from the search."""
+    """With fewer evaluations than front points, nothing is evaluated; F is the search's."""
     problem = scenario(lines=3, sources=[SOURCE, FAR_SOURCE], obstacles=[TRIANGLE])
     full = solve(problem, 7)
     assert len(full.F) >= 2
@@ -178,7 +178,7 @@ def test_budget_smaller_than_front_skips_the_re_evaluation():
 
 
 def test_segment_tables_match_the_evaluation_of_lattice_paths():
-    """Sum of segment lengths and max of segment dangers are the model's D and DF for any lattice path."""
+    """Summed segment lengths and the largest segment danger are the model's D and DF."""
     problem = scenario(lines=3, sources=[SOURCE, FAR_SOURCE], obstacles=[BLOCK])
     tables = lattice.segment_tables(problem, 5)
     combos = np.array(list(itertools.product(range(5), repeat=3)))

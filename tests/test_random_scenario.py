@@ -29,7 +29,10 @@ def endpoint_cells(problem):
     """The grid cells of S and T in the S-T frame, as shapely boxes."""
     row = int(problem.rows_of(np.zeros(1))[0])
     x, y = problem.x_lines, problem.y_edges
-    return [shapely.box(x[0], y[row], x[1], y[row + 1]), shapely.box(x[-2], y[row], x[-1], y[row + 1])]
+    return [
+        shapely.box(x[0], y[row], x[1], y[row + 1]),
+        shapely.box(x[-2], y[row], x[-1], y[row + 1]),
+    ]
 
 
 def assert_valid(problem, obstacles: int, sources: int) -> None:
@@ -60,7 +63,7 @@ def assert_valid(problem, obstacles: int, sources: int) -> None:
     spread=st.floats(0.0, 10.0),
 )
 def test_every_seed_gives_a_valid_scenario(seed, obstacles, sources, radius, spread):
-    """For any seed and sizes, the scenario has the asked counts and valid, well-placed obstacles."""
+    """For any seed and sizes, the scenario has the asked counts and valid, well-placed parts."""
     size = [radius, min(radius + spread, 40.0)]
     problem = random_problem(seed=seed, obstacles=obstacles, sources=sources, size=size)
     assert_valid(problem, obstacles, sources)
@@ -70,7 +73,8 @@ def test_the_data_passes_the_file_validation():
     """The generated data is a scenario file's structure, accepted by the file loader's rules."""
     data = rs.random_scenario_data(seed=5, obstacles=9, sources=3)
     problem = pp.build_problem(data, origin="copy.toml")
-    np.testing.assert_array_equal(problem.occupancy, random_problem(seed=5, obstacles=9, sources=3).occupancy)
+    direct = random_problem(seed=5, obstacles=9, sources=3)
+    np.testing.assert_array_equal(problem.occupancy, direct.occupancy)
 
 
 def test_same_seed_same_scenario():

@@ -64,7 +64,9 @@ class LatticeSolver(Algorithm):
                 raise RuntimeError(f"lattice: front path {bad} is infeasible when evaluated")
             gap = np.abs(ev.F - F).max()
             if gap > AGREEMENT * scale:
-                raise RuntimeError(f"lattice: evaluated objectives differ from the sweep's by {gap}")
+                raise RuntimeError(
+                    f"lattice: evaluated objectives differ from the sweep's by {gap}"
+                )
             F = ev.F
         info = {
             "levels": self.levels,

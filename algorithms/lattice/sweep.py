@@ -102,12 +102,17 @@ class CappedLattice:
                 self._masked[c] = over
 
     def shortest(self, tol: float):
-        """The lexicographically best path under the cap: ``(indices (m,), length, danger)`` or None."""
+        """The lexicographically best path under the cap, ``(indices (m,), length, danger)``.
+
+        None when no path fits under the cap.
+        """
         t = self.tables
         best_len, best_bot = self.first, t.first_danger
         tight = []
         for c in range(len(self.inner)):
-            best_len, best_bot, edges = _relax(best_len, best_bot, self.inner[c], t.inner_danger[c], tol)
+            best_len, best_bot, edges = _relax(
+                best_len, best_bot, self.inner[c], t.inner_danger[c], tol
+            )
             tight.append(edges)
         total, _, edges = _relax(best_len, best_bot, self.last, t.last_danger[:, None], tol)
         if not np.isfinite(total[0]):

@@ -128,7 +128,9 @@ def random_scenario_data(
         if need == 0:
             break
         vertices, polygons = _star_polygons(rng, need, radii, y_bounds)
-        clear = ~(shapely.intersects(polygons, keep_out[0]) | shapely.intersects(polygons, keep_out[1]))
+        clear = ~(
+            shapely.intersects(polygons, keep_out[0]) | shapely.intersects(polygons, keep_out[1])
+        )
         placed_vertices.extend(v for v, ok in zip(vertices, clear, strict=True) if ok)
         placed_polygons.extend(polygons[clear])
     if len(placed_vertices) < n_obstacles:
@@ -150,7 +152,8 @@ def random_scenario_data(
         points = np.vstack([points, np.delete(candidates, np.unique(hit), axis=0)])
     if len(points) < n_sources:
         raise ValidationError(
-            f"random: could not place {n_sources} danger sources outside the obstacles (seed {seed})"
+            f"random: could not place {n_sources} danger sources outside the obstacles "
+            f"(seed {seed})"
         )
 
     return {
