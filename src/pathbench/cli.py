@@ -86,27 +86,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", help="a scenario or study TOML file")
     p.set_defaults(handler=validate_command)
 
-    try:  # TEMPORARY while the study and report packages land
-        from .study import cli as study_cli
-    except ImportError:
-        study_cli = None
-    if study_cli is not None:
-        p = sub.add_parser("run", help="run a study (parallel, resumable)")
-        study_cli.add_run_arguments(p)
-        p.set_defaults(handler=study_cli.run_command)
+    from .report import cli as report_cli
+    from .study import cli as study_cli
 
-    try:  # TEMPORARY
-        from .report import cli as report_cli
-    except ImportError:
-        report_cli = None
-    if report_cli is not None:
-        p = sub.add_parser("report", help="tables and figures of a study's results")
-        report_cli.add_report_arguments(p)
-        p.set_defaults(handler=report_cli.report_command)
+    p = sub.add_parser("run", help="run a study (parallel, resumable)")
+    study_cli.add_run_arguments(p)
+    p.set_defaults(handler=study_cli.run_command)
 
-        p = sub.add_parser("show", help="draw the map of a scenario file or a registered problem")
-        report_cli.add_show_arguments(p)
-        p.set_defaults(handler=report_cli.show_command)
+    p = sub.add_parser("report", help="tables and figures of a study's results")
+    report_cli.add_report_arguments(p)
+    p.set_defaults(handler=report_cli.report_command)
+
+    p = sub.add_parser("show", help="draw the map of a scenario file or a registered problem")
+    report_cli.add_show_arguments(p)
+    p.set_defaults(handler=report_cli.show_command)
     return parser
 
 
