@@ -16,7 +16,8 @@ import pathbench
 ROOT = Path(__file__).resolve().parents[1]
 REGISTRY = pathbench.get_registry(ROOT)
 pp = sys.modules[REGISTRY.entry("problem", "paper-exp1").factory.__module__]
-SHARED = Path("/work/shared/scenarios")
+# The shared material sits beside the project root (../shared from the root).
+SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "scenarios"
 PAPER_FILE = pp.SCENARIO_DIR / "paper-exp1.toml"
 
 
