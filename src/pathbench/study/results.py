@@ -2,6 +2,12 @@
 
 Readable while a study still writes to the store: every table is read in
 one snapshot, so the runs, fronts and history agree with each other.
+
+A study with a reference front adds the columns ``igd_plus`` and
+``hv_ratio`` to :attr:`Results.runs` (NaN for a run that did not succeed,
+or whose reference is not computed yet) and to :meth:`Results.tidy`; its
+points are in :attr:`Results.reference_fronts` and
+:meth:`Results.reference_front`.
 """
 
 from __future__ import annotations
@@ -19,20 +25,33 @@ from .store import STORE_NAME, connect
 __all__ = ["Results", "load_results"]
 
 TIDY_INDICATORS = ("hv", "spacing", "front_size", "n_evals", "wall_time")
+#: Indicators against the reference front, present when the study has one.
+REFERENCE_INDICATORS = ("igd_plus", "hv_ratio")
 _KEY = ["problem", "algorithm", "run"]
+_REFERENCE_COLUMNS = ["problem", "provider", "point", "f1", "f2", "x"]
+
+
+def _tables(conn) -> set[str]:
+    return {row[0] for row in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
 
 
 class Results:
     """The runs, fronts and history of a study, with its spec."""
 
     def __init__(self, study: StudySpec, runs: pd.DataFrame, fronts: pd.DataFrame,
-                 history: pd.DataFrame, directory: Path, workspace: str | None = None):
+                 history: pd.DataFrame, directory: Path, workspace: str | None = None,
+                 reference_fronts: pd.DataFrame | None = None):
         self.study = study
         self.runs = runs
         self.fronts = fronts
         self.history = history
         self.directory = directory
         self.workspace = workspace
+        #: One row per point of each problem's reference front:
+        #: ``problem, provider, point, f1, f2, x`` (x None when not known).
+        self.reference_fronts = (reference_fronts if reference_fronts is not None
+                                 else pd.DataFrame(columns=_REFERENCE_COLUMNS))
+        self._reference_sizes: dict[str, int] = {}
 
     def __repr__(self) -> str:
         return f"<Results {self.study.name!r}: {len(self.runs)} runs in {self.directory}>"
@@ -40,7 +59,8 @@ class Results:
     def tidy(self) -> pd.DataFrame:
         """Long frame ``problem, algorithm, run, indicator, value`` over the runs with status ok."""
         ok = self.runs[self.runs["status"] == "ok"]
-        long = ok.melt(id_vars=_KEY, value_vars=list(TIDY_INDICATORS),
+        indicators = list(TIDY_INDICATORS) + [c for c in REFERENCE_INDICATORS if c in ok.columns]
+        long = ok.melt(id_vars=_KEY, value_vars=indicators,
                        var_name="indicator", value_name="value")
         long["value"] = long["value"].astype(float)
         return long.sort_values(["problem", "algorithm", "indicator", "run"], kind="stable") \
@@ -58,6 +78,24 @@ class Results:
         F = rows[["f1", "f2"]].to_numpy(dtype=float).reshape(-1, 2)
         X = np.stack(rows["x"].to_list()) if len(rows) else np.empty((0, 0))
         return X, F
+
+    def reference_front(self, problem: str) -> np.ndarray | None:
+        """The reference front ``F`` of a problem label (sorted by f1), or None.
+
+        None when the study has no reference front or that of ``problem`` is
+        not computed yet; an array of shape (0, 2) when it is computed and
+        empty (no feasible lattice path, or no successful run for a union).
+        """
+        if self.study.reference_front is None:
+            return None
+        if problem not in {p.label for p in self.study.problems}:
+            known = ", ".join(p.label for p in self.study.problems)
+            raise PathbenchError(f"no problem labelled {problem!r} in study {self.study.name!r} "
+                                 f"(known: {known})")
+        if problem not in self._reference_sizes:
+            return None
+        rows = self.reference_fronts[self.reference_fronts["problem"] == problem]
+        return rows.sort_values("point")[["f1", "f2"]].to_numpy(dtype=float).reshape(-1, 2)
 
     def best_run(self, problem: str, algorithm: str) -> int:
         """The run of largest hv among the successful ones (ties: the smallest run index)."""
@@ -96,6 +134,15 @@ def load_results(directory: str | Path, *, workspace: str | Path | None = None) 
             "SELECT * FROM fronts ORDER BY problem, algorithm, run, point", conn)
         history = pd.read_sql_query(
             "SELECT * FROM history ORDER BY problem, algorithm, run, generation", conn)
+        if "run_indicators" in _tables(conn):  # schema 2
+            indicators = pd.read_sql_query("SELECT * FROM run_indicators", conn)
+            references = pd.read_sql_query(
+                "SELECT * FROM reference_fronts ORDER BY problem, point", conn)
+            sizes = dict(conn.execute("SELECT problem, size FROM reference_problems").fetchall())
+        else:
+            indicators = pd.DataFrame(columns=[*_KEY, *REFERENCE_INDICATORS])
+            references = pd.DataFrame(columns=_REFERENCE_COLUMNS)
+            sizes = {}
         conn.execute("COMMIT")
     finally:
         conn.close()
@@ -116,8 +163,18 @@ def load_results(directory: str | Path, *, workspace: str | Path | None = None) 
         extra = extra[[c for c in extra.columns if c not in history.columns]]
         history = pd.concat([history, extra.astype(float)], axis=1)
     history["hv"] = history["hv"].astype(float)
+    if spec.reference_front is not None:
+        indicators = indicators.astype({"run": int, "igd_plus": float, "hv_ratio": float})
+        runs = runs.merge(indicators, on=_KEY, how="left", validate="one_to_one")
+        bad = runs["status"] != "ok"
+        runs.loc[bad, list(REFERENCE_INDICATORS)] = np.nan
+    references = references.astype({"point": int, "f1": float, "f2": float})
+    references["x"] = [None if blob is None else np.frombuffer(blob, dtype=np.float64).copy()
+                       for blob in references["x"]]
     if workspace is None:
         stored = json.loads(meta.get("workspace", "null"))
         workspace = stored
-    return Results(spec, runs, fronts, history, directory,
-                   str(workspace) if workspace is not None else None)
+    results = Results(spec, runs, fronts, history, directory,
+                      str(workspace) if workspace is not None else None, references)
+    results._reference_sizes = {str(k): int(v) for k, v in sizes.items()}
+    return results

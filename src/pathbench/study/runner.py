@@ -3,7 +3,9 @@
 The runner validates the study, opens (or creates) the store in the output
 folder, refuses a store written by a different configuration, skips every
 run already recorded, and commits each outcome as it arrives. Ctrl-C stops
-the executor and keeps every run committed so far.
+the executor and keeps every run committed so far. Reference fronts (see
+:mod:`pathbench.study.references`) are brought up to date before the jobs
+start and after they end.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from ..errors import PathbenchError
 from .executors import make_executor
 from .jobs import make_jobs
 from .progress import Progress
+from .references import finish_references, indicators_of, prepare_references
 from .spec import StudySpec, load_study, resolve_workspace, spec_diff
 from .store import STORE_NAME, Store
 
@@ -133,6 +136,7 @@ def run_study(
             workspace=str(root) if root else None,
         )
         shutil.copyfile(study, out_dir / STUDY_COPY)
+        references = prepare_references(spec, store, registry, source=str(study))
 
         jobs = make_jobs(spec, runs=n_runs, workspace=str(root) if root else None)
         keys = {job.key for job in jobs}
@@ -154,13 +158,15 @@ def run_study(
             try:
                 with Progress(len(todo), label=spec.name, quiet=quiet, stream=stream) as bar:
                     for job, outcome in pool.run(todo):
-                        store.record(job, outcome)
+                        store.record(job, outcome,
+                                     indicators_of(references, spec, job.problem, outcome))
                         result.done += 1
                         bar.update(outcome["status"])
             except KeyboardInterrupt:
                 result.interrupted = True
             finally:
                 pool.close()
+        finish_references(spec, store)
         result.wall_time = time.perf_counter() - start
         result.counts = store.status_counts(keys)
         result.problems = store.problems_of(keys)

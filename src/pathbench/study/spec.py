@@ -22,6 +22,16 @@ number of runs, the base seed, the budget and the indicators::
     [indicators.hv]
     ref = [200.0, 2.0]
 
+    reference_front = "lattice"      # optional: "lattice" or "union", or a table
+                                     # { provider = "lattice", levels = 201 }
+
+``reference_front`` names where the reference front of each problem comes
+from (see :mod:`pathbench.study.references`): the exact front of the
+problem's lattice (the ``lattice`` algorithm, ``levels`` ordinates per line)
+or the non-dominated union of every successful run's final front. It does
+not change what a run holds, so it is outside the configuration hash: a
+changed reference is recomputed without running anything again.
+
 ``problems`` and ``algorithms`` may also be arrays of names. The top-level
 settings may instead sit in a ``[study]`` table. Every problem found is
 reported at once in one :class:`~pathbench.errors.ValidationError`, each
@@ -54,15 +64,17 @@ __all__ = [
 ]
 
 TOP_LEVEL_KEYS = ("name", "description", "runs", "seed", "budget", "timeout", "problems",
-                  "algorithms", "indicators")
-SETTINGS_KEYS = ("name", "description", "runs", "seed", "budget", "timeout")
+                  "algorithms", "indicators", "reference_front")
+SETTINGS_KEYS = ("name", "description", "runs", "seed", "budget", "timeout", "reference_front")
 BUDGET_KEYS = ("generations", "evaluations")
 #: Indicators a study may configure, with their parameters. Spacing and the
 #: front size are always recorded; the hypervolume needs its reference point.
 INDICATORS = {"hv": ("ref",), "spacing": ()}
+#: Providers of reference fronts, with their parameters and defaults.
+REFERENCE_PROVIDERS: dict[str, dict[str, Any]] = {"lattice": {"levels": 201}, "union": {}}
 #: Fields that do not change what a finished run holds: a study may grow its
-#: runs or change its timeout and still resume.
-UNHASHED = ("runs", "timeout", "description")
+#: runs, change its timeout or its reference front, and still resume.
+UNHASHED = ("runs", "timeout", "description", "reference_front")
 
 
 @dataclass(frozen=True)
@@ -96,7 +108,8 @@ class StudySpec:
     indicators: dict[str, dict[str, Any]]
     timeout: float | None = None
     description: str = ""
-    reference_front: Any = None
+    #: None, or ``{"provider": "lattice", "levels": 201}`` / ``{"provider": "union"}``.
+    reference_front: dict[str, Any] | None = None
     source: str = ""
 
     @property
@@ -121,6 +134,7 @@ class StudySpec:
                 for a in self.algorithms
             },
             "indicators": self.indicators,
+            "reference_front": self.reference_front,
         }
 
     def config_hash(self) -> str:
@@ -149,6 +163,7 @@ class StudySpec:
                 for label, a in data["algorithms"].items()
             ],
             indicators=copy.deepcopy(dict(data["indicators"])),
+            reference_front=copy.deepcopy(data.get("reference_front")),
             source=source,
         )
 
@@ -389,6 +404,7 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
             reasons.add("algorithms", "is empty: a study needs at least one algorithm")
 
     indicators = _parse_indicators(data.get("indicators"), reasons)
+    reference = _parse_reference_front(data.get("reference_front"), registry, reasons)
 
     if reasons:
         raise ValidationError(list(reasons))
@@ -401,8 +417,51 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
         seed=seed,
         timeout=float(timeout) if timeout is not None else None,
         indicators=indicators,
+        reference_front=reference,
         source=source,
     )
+
+
+def _parse_reference_front(value, registry, reasons: _Reasons) -> dict[str, Any] | None:
+    """``"lattice"``, ``"union"`` or a table with ``provider`` and its parameters, made explicit."""
+    if value is None:
+        return None
+    where = "reference_front"
+    if isinstance(value, str):
+        table = {"provider": value}
+    elif isinstance(value, dict):
+        table = dict(value)
+        if "provider" not in table:
+            reasons.add(f"{where}.provider", "is missing: name one of "
+                        + ", ".join(repr(p) for p in REFERENCE_PROVIDERS))
+            return None
+    else:
+        reasons.add(where, "must be a provider name such as \"lattice\" or a table "
+                    f"{{ provider = \"lattice\", levels = 201 }}, got {_type_name(value)}")
+        return None
+    provider = table.pop("provider")
+    if provider not in REFERENCE_PROVIDERS:
+        hint = closest(str(provider), REFERENCE_PROVIDERS) if isinstance(provider, str) else None
+        hint = f"; did you mean {hint!r}?" if hint else ""
+        reasons.add(f"{where}.provider" if isinstance(value, dict) else where,
+                    f"unknown reference-front provider {provider!r}{hint} "
+                    f"(known: {', '.join(REFERENCE_PROVIDERS)})")
+        return None
+    defaults = REFERENCE_PROVIDERS[provider]
+    for message in check_known_keys(table, defaults, what=f"parameter of provider {provider!r}",
+                                    where=where):
+        reasons.append(f"{reasons.source}: {message}")
+    out: dict[str, Any] = {"provider": provider}
+    for key, default in defaults.items():
+        out[key] = table.get(key, default)
+    if provider == "lattice":
+        levels = out["levels"]
+        if not _is_int(levels) or levels < 2:
+            reasons.add(f"{where}.levels", f"must be an integer of at least 2, got {levels!r}")
+        if registry is not None and "lattice" not in registry.names("algorithm"):
+            reasons.add(where, "provider 'lattice' needs the algorithm 'lattice', "
+                        "which is not registered in this workspace")
+    return out
 
 
 def _parse_indicators(value, reasons: _Reasons) -> dict[str, dict[str, Any]]:

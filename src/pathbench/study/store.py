@@ -6,6 +6,12 @@ Tables: ``meta`` (the normalised study and its configuration hash), ``runs``
 ``history`` (one row per generation, algorithm info numbers as JSON). Each
 run is written in one transaction, so a killed runner leaves either the
 whole run or none of it.
+
+With a reference front (schema 2): ``reference_fronts`` (its points per
+problem label, ``x`` as a blob), ``reference_problems`` (per label: the
+provider configuration it was computed with, as JSON, and its size) and
+``run_indicators`` (``igd_plus`` and ``hv_ratio`` of each successful run
+against the reference of its problem).
 """
 
 from __future__ import annotations
@@ -23,7 +29,7 @@ from .jobs import Job
 __all__ = ["Store", "STORE_NAME", "SCHEMA_VERSION"]
 
 STORE_NAME = "results.sqlite"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -72,7 +78,35 @@ CREATE TABLE IF NOT EXISTS history (
     info TEXT NOT NULL,
     PRIMARY KEY (problem, algorithm, run, generation)
 );
+CREATE TABLE IF NOT EXISTS reference_problems (
+    problem TEXT PRIMARY KEY,
+    provider TEXT NOT NULL,
+    config TEXT NOT NULL,
+    size INTEGER NOT NULL,
+    hv REAL NOT NULL,
+    computed_at TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS reference_fronts (
+    problem TEXT NOT NULL,
+    provider TEXT NOT NULL,
+    point INTEGER NOT NULL,
+    f1 REAL NOT NULL,
+    f2 REAL NOT NULL,
+    x BLOB,
+    PRIMARY KEY (problem, point)
+);
+CREATE TABLE IF NOT EXISTS run_indicators (
+    problem TEXT NOT NULL,
+    algorithm TEXT NOT NULL,
+    run INTEGER NOT NULL,
+    igd_plus REAL,
+    hv_ratio REAL,
+    PRIMARY KEY (problem, algorithm, run)
+);
 """
+
+#: The tables keyed by (problem, algorithm, run), cleared together when a run is rewritten.
+RUN_TABLES = ("runs", "fronts", "history", "run_indicators")
 
 
 def _nan_to_none(value):
@@ -98,8 +132,8 @@ class Store:
         self.path = Path(path)
         self.conn = connect(self.path)
         self.conn.executescript(_SCHEMA)
-        if self.get_meta("schema_version") is None:
-            self.set_meta(schema_version=SCHEMA_VERSION)
+        if (self.get_meta("schema_version") or 0) < SCHEMA_VERSION:
+            self.set_meta(schema_version=SCHEMA_VERSION)  # later versions only add tables
 
     # -- meta ------------------------------------------------------------------
     def get_meta(self, key: str, default=None):
@@ -138,14 +172,19 @@ class Store:
         ).fetchall()
         return [row for row in rows if (row[0], row[1], int(row[2])) in keys]
 
-    def record(self, job: Job, outcome: Mapping[str, Any]) -> None:
-        """Write one finished run, its front and its history, in one transaction."""
+    def record(self, job: Job, outcome: Mapping[str, Any],
+               indicators: tuple[float, float] | None = None) -> None:
+        """Write one finished run, its front and its history, in one transaction.
+
+        ``indicators`` is ``(igd_plus, hv_ratio)`` against its problem's
+        reference front, when that is known already.
+        """
         key = (job.problem, job.algorithm, job.run)
         X = np.asarray(outcome["X"], dtype=np.float64)
         F = np.asarray(outcome["F"], dtype=np.float64).reshape(-1, 2)
         X = X.reshape(F.shape[0], -1) if F.shape[0] else X.reshape(0, 0)
         with self._transaction():
-            for table in ("runs", "fronts", "history"):
+            for table in RUN_TABLES:
                 self.conn.execute(
                     f"DELETE FROM {table} WHERE problem = ? AND algorithm = ? AND run = ?", key
                 )
@@ -194,6 +233,111 @@ class Store:
                     for g in outcome["history"]
                 ],
             )
+            if indicators is not None:
+                self._write_indicators([(*key, *indicators)])
+
+    # -- reference fronts ------------------------------------------------------
+    def reference_configs(self) -> dict[str, dict]:
+        """Per problem label, the provider configuration its stored reference was computed with."""
+        rows = self.conn.execute("SELECT problem, config FROM reference_problems").fetchall()
+        return {problem: json.loads(config) for problem, config in rows}
+
+    def reference(self, problem: str) -> tuple[np.ndarray, float] | None:
+        """``(F, hv)`` of the stored reference front of ``problem``, or None."""
+        row = self.conn.execute(
+            "SELECT hv FROM reference_problems WHERE problem = ?", (problem,)).fetchone()
+        if row is None:
+            return None
+        points = self.conn.execute(
+            "SELECT f1, f2 FROM reference_fronts WHERE problem = ? ORDER BY point", (problem,)
+        ).fetchall()
+        return np.asarray(points, dtype=np.float64).reshape(-1, 2), float(row[0])
+
+    def set_reference(self, problem: str, config: Mapping[str, Any], X, F, hv: float,
+                      computed_at: str) -> None:
+        """Replace the reference front of ``problem`` (and forget its runs' indicators)."""
+        F = np.asarray(F, dtype=np.float64).reshape(-1, 2)
+        if X is not None and F.shape[0]:
+            X = np.asarray(X, dtype=np.float64).reshape(F.shape[0], -1)
+        else:
+            X = None
+        with self._transaction():
+            self._delete_reference(problem)
+            self.conn.execute(
+                "INSERT INTO reference_problems VALUES (?,?,?,?,?,?)",
+                (problem, config["provider"], json.dumps(dict(config), sort_keys=True),
+                 int(F.shape[0]), float(hv), computed_at),
+            )
+            self.conn.executemany(
+                "INSERT INTO reference_fronts VALUES (?,?,?,?,?,?)",
+                [
+                    (problem, config["provider"], i, float(F[i, 0]), float(F[i, 1]),
+                     None if X is None else X[i].tobytes())
+                    for i in range(F.shape[0])
+                ],
+            )
+
+    def delete_references(self, problems=None) -> None:
+        """Forget the reference fronts (of ``problems``, else all) and the indicators against them."""
+        if problems is None:
+            problems = [row[0] for row in self.conn.execute(
+                "SELECT problem FROM reference_problems UNION SELECT problem FROM run_indicators")]
+        with self._transaction():
+            for problem in problems:
+                self._delete_reference(problem)
+
+    def _delete_reference(self, problem: str) -> None:
+        for table in ("reference_problems", "reference_fronts", "run_indicators"):
+            self.conn.execute(f"DELETE FROM {table} WHERE problem = ?", (problem,))
+
+    def ok_fronts(self, problem: str, *, missing_indicators: bool = False):
+        """``{(algorithm, run): F}`` of the successful runs of ``problem``.
+
+        With ``missing_indicators``, only of the runs that have no
+        ``run_indicators`` row yet. An empty front is an array of shape (0, 2).
+        """
+        extra = (" AND NOT EXISTS (SELECT 1 FROM run_indicators i WHERE i.problem = r.problem"
+                 " AND i.algorithm = r.algorithm AND i.run = r.run)") if missing_indicators else ""
+        runs = self.conn.execute(
+            f"SELECT r.algorithm, r.run FROM runs r WHERE r.problem = ? AND r.status = 'ok'{extra}"
+            " ORDER BY r.algorithm, r.run", (problem,)
+        ).fetchall()
+        fronts = {(a, int(r)): [] for a, r in runs}
+        rows = self.conn.execute(
+            "SELECT algorithm, run, f1, f2 FROM fronts WHERE problem = ? "
+            "ORDER BY algorithm, run, point", (problem,)
+        )
+        for a, r, f1, f2 in rows:
+            points = fronts.get((a, int(r)))
+            if points is not None:
+                points.append((f1, f2))
+        return {key: np.asarray(points, dtype=np.float64).reshape(-1, 2)
+                for key, points in fronts.items()}
+
+    def union_points(self, problem: str) -> tuple[np.ndarray, np.ndarray]:
+        """``(X, F)``: every point of every successful run's final front of ``problem``."""
+        rows = self.conn.execute(
+            "SELECT f.f1, f.f2, f.x FROM fronts f JOIN runs r ON r.problem = f.problem "
+            "AND r.algorithm = f.algorithm AND r.run = f.run "
+            "WHERE f.problem = ? AND r.status = 'ok' ORDER BY f.algorithm, f.run, f.point",
+            (problem,),
+        ).fetchall()
+        F = np.asarray([(f1, f2) for f1, f2, _ in rows], dtype=np.float64).reshape(-1, 2)
+        X = [np.frombuffer(blob, dtype=np.float64) for _, _, blob in rows]
+        X = np.stack(X) if X else np.empty((0, 0))
+        return X, F
+
+    def set_indicators(self, rows) -> None:
+        """Write ``(problem, algorithm, run, igd_plus, hv_ratio)`` rows in one transaction."""
+        with self._transaction():
+            self._write_indicators(rows)
+
+    def _write_indicators(self, rows) -> None:
+        self.conn.executemany(
+            "INSERT OR REPLACE INTO run_indicators VALUES (?,?,?,?,?)",
+            [(p, a, int(r), _nan_to_none(igd), _nan_to_none(ratio))
+             for p, a, r, igd, ratio in rows],
+        )
 
     # -- plumbing --------------------------------------------------------------
     def _transaction(self):

@@ -1,0 +1,175 @@
+"""Reference fronts of a study, and the indicators of each run against them.
+
+A study with ``reference_front`` gets one reference front per problem label,
+stored in its results (tables ``reference_problems`` and
+``reference_fronts``), and per successful run ``igd_plus`` (IGD+ of the
+run's final front against the reference; NaN for an empty front) and
+``hv_ratio`` (hypervolume of the run's front over that of the reference,
+both at the study's reference point; NaN when the reference has none).
+
+Providers:
+
+``lattice``
+    The exact Pareto front of the problem with its ordinates restricted to
+    ``levels`` evenly spaced values (the ``lattice`` algorithm, run with
+    seed 0). Computed in the runner's own process before any job is sent
+    out, once per label: a resumed study reuses it, and each run's
+    indicators are written in the same transaction as the run itself.
+``union``
+    The non-dominated points (each distinct point once) of the union of the
+    final fronts of every successful run of the problem, all algorithms and
+    runs together. It depends on every run, so it is recomputed, with every
+    run's indicators, at the end of each invocation of the runner (finished
+    or interrupted): extending or resuming a study refreshes it.
+
+The provider configuration is outside the configuration hash: when it
+changes, the stored references and indicators are recomputed and no run is
+repeated. A problem on which the lattice cannot run (not a path problem) is
+refused before any job starts.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import math
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+import numpy as np
+
+from .. import indicators as _indicators
+from ..dominance import non_dominated
+from ..errors import ValidationError
+from .spec import ProblemEntry, StudySpec
+from .store import Store
+
+__all__ = ["lattice_front", "union_front", "run_indicators", "prepare_references",
+           "finish_references"]
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
+
+
+def lattice_front(registry, entry: ProblemEntry, levels: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(X, F)`` of the lattice front of the problem of ``entry``, sorted by the first objective."""
+    problem = registry.load_problem(entry.name, **entry.overrides)
+    result = registry.load_algorithm("lattice", levels=levels).run(problem, seed=0)
+    F = np.asarray(result.F, dtype=np.float64).reshape(-1, 2)
+    X = np.asarray(result.X, dtype=np.float64)
+    X = X.reshape(F.shape[0], -1) if F.shape[0] else np.empty((0, problem.n_var))
+    order = np.lexsort((F[:, 1], F[:, 0]))
+    return X[order], F[order]
+
+
+def union_front(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The non-dominated points of ``F`` (each distinct point once, the first ``X`` kept), sorted."""
+    F = np.asarray(F, dtype=np.float64).reshape(-1, 2)
+    if F.shape[0] == 0:
+        return np.empty((0, 0)), F
+    keep = np.flatnonzero(non_dominated(F))
+    _, first = np.unique(F[keep], axis=0, return_index=True)  # sorted by f1, then f2
+    chosen = keep[np.sort(first)]
+    chosen = chosen[np.lexsort((F[chosen, 1], F[chosen, 0]))]
+    return np.asarray(X)[chosen], F[chosen]
+
+
+def run_indicators(F: np.ndarray, Z: np.ndarray, hv_Z: float, ref) -> tuple[float, float]:
+    """``(igd_plus, hv_ratio)`` of the front ``F`` against the reference ``Z`` of hypervolume ``hv_Z``.
+
+    IGD+ is NaN for an empty ``F`` or an empty reference; the ratio is NaN
+    when the reference dominates nothing inside ``ref``.
+    """
+    F = np.asarray(F, dtype=np.float64).reshape(-1, 2)
+    igd = _indicators.igd_plus(F, Z) if Z.shape[0] else math.nan
+    ratio = _indicators.hypervolume(F, ref) / hv_Z if hv_Z > 0 else math.nan
+    return float(igd), float(ratio)
+
+
+class _Reference:
+    __slots__ = ("F", "hv")
+
+    def __init__(self, F: np.ndarray, hv: float):
+        self.F, self.hv = F, hv
+
+
+def _refresh_indicators(store: Store, spec: StudySpec, problem: str, *, missing_only: bool) -> None:
+    stored = store.reference(problem)
+    if stored is None:
+        return
+    Z, hv_Z = stored
+    fronts = store.ok_fronts(problem, missing_indicators=missing_only)
+    rows = [(problem, a, r, *run_indicators(F, Z, hv_Z, spec.hv_ref))
+            for (a, r), F in fronts.items()]
+    if rows:
+        store.set_indicators(rows)
+
+
+def prepare_references(spec: StudySpec, store: Store, registry, *,
+                       source: str = "") -> dict[str, _Reference]:
+    """Bring the stored references in line with the study before its jobs run.
+
+    Drops references computed with another configuration (or all, when the
+    study has none), computes each missing lattice front, fills in the
+    indicators of stored runs that lack them, and returns the lattice
+    references by label, for :func:`indicators_of` as runs arrive.
+    Raises ValidationError naming every problem the lattice refuses.
+    """
+    config = spec.reference_front
+    stored = store.reference_configs()
+    labels = [p.label for p in spec.problems]
+    stale = [label for label, cfg in stored.items() if cfg != config or label not in labels]
+    if config is None:
+        store.delete_references()
+        return {}
+    if stale:
+        store.delete_references(stale)
+    stored = store.reference_configs()
+    if config["provider"] != "lattice":
+        return {}
+    reasons = []
+    for entry in spec.problems:
+        if entry.label in stored:
+            continue
+        try:
+            X, F = lattice_front(registry, entry, int(config["levels"]))
+        except ValidationError as exc:
+            where = f"{source}: " if source else ""
+            reasons.extend(f"{where}reference_front: lattice on problems.{entry.label}: {reason}"
+                           for reason in exc.reasons)
+            continue
+        store.set_reference(entry.label, config, X, F,
+                            _indicators.hypervolume(F, spec.hv_ref), _now())
+    if reasons:
+        raise ValidationError(reasons)
+    references = {}
+    for label in labels:
+        _refresh_indicators(store, spec, label, missing_only=True)
+        F, hv = store.reference(label)
+        references[label] = _Reference(F, hv)
+    return references
+
+
+def indicators_of(references: Mapping[str, _Reference], spec: StudySpec, problem: str,
+                  outcome: Mapping[str, Any]) -> tuple[float, float] | None:
+    """``(igd_plus, hv_ratio)`` of a successful outcome when its problem's reference is known."""
+    reference = references.get(problem)
+    if reference is None or outcome["status"] != "ok":
+        return None
+    return run_indicators(outcome["F"], reference.F, reference.hv, spec.hv_ref)
+
+
+def finish_references(spec: StudySpec, store: Store, problems: Iterable[str] | None = None) -> None:
+    """After the jobs: recompute the union references and their indicators; fill in any missing."""
+    config = spec.reference_front
+    if config is None:
+        return
+    labels = list(problems) if problems is not None else [p.label for p in spec.problems]
+    for label in labels:
+        if config["provider"] == "union":
+            X, F = union_front(*store.union_points(label))
+            store.set_reference(label, config, X if X.size else None, F,
+                                _indicators.hypervolume(F, spec.hv_ref), _now())
+            _refresh_indicators(store, spec, label, missing_only=False)
+        else:
+            _refresh_indicators(store, spec, label, missing_only=True)
