@@ -22,6 +22,7 @@ import pytest
 from pathbench import indicators
 from pathbench.report import build_report
 from pathbench.report.formats import fmt, to_latex
+from pathbench.report.tables import slug
 
 REF = [200.0, 2.0]
 ALGORITHMS = ["A", "B", "C"]
@@ -388,3 +389,288 @@ def test_report_command_refuses_a_missing_folder_and_a_bad_alpha(tmp_path, capsy
     assert "no such folder" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         _args(add_report_arguments, [str(tmp_path), "--alpha", "2"])
+
+
+# -- reference fronts, ablations and parameter grids ------------------------------------
+#
+# A synthetic study laid out as the grid contract says: a problem grid exp[lines=4|9]
+# and a plain problem, MPSO and WMPSO over vmax, one NSGA-II, and a reference front.
+
+GRID_ALGORITHMS = {  # label -> (group, grid, plugin, params, shift of the front: 0 is best)
+    "mpso[vmax=0.02]": ("mpso", {"vmax": 0.02}, "mpso", {"vmax": 0.02}, 0.0),
+    "mpso[vmax=0.1]": ("mpso", {"vmax": 0.1}, "mpso", {"vmax": 0.1}, 1.0),
+    "wmpso[vmax=0.02]": ("wmpso", {"vmax": 0.02}, "wmpso", {"vmax": 0.02}, 1.0),
+    "wmpso[vmax=0.1]": ("wmpso", {"vmax": 0.1}, "wmpso", {"vmax": 0.1}, 1.0),
+    "nsga2": ("nsga2", {}, "nsga2", {}, 1.0),
+}
+GRID_PROBLEMS = {"exp[lines=4]": ("exp", {"lines": 4}), "exp[lines=9]": ("exp", {"lines": 9}),
+                 "plain": ("plain", {})}
+GRID_RUNS = 6
+
+
+def _reference_front():
+    f1 = np.linspace(95.0, 185.0, 40)
+    return np.column_stack([f1, 0.02 + 1.7 * ((185.0 - f1) / 90.0) ** 2])
+
+
+class GridResults(FakeResults):
+    reference: np.ndarray | None = None
+
+    def tidy(self):
+        ok = self.runs[self.runs["status"] == "ok"]
+        cols = [c for c in ["hv", "spacing", "front_size", "n_evals", "wall_time", "igd_plus",
+                            "hv_ratio"] if c in ok.columns]
+        return ok.melt(id_vars=["problem", "algorithm", "run"], value_vars=cols,
+                       var_name="indicator", value_name="value")
+
+    def reference_front(self, problem):
+        return None if self.reference is None else self.reference.copy()
+
+
+def make_grid_results(seed=0, *, reference="lattice", entry_attributes=True,
+                      algorithms=GRID_ALGORITHMS) -> GridResults:
+    rng = np.random.default_rng(seed)
+    R = _reference_front() if reference else None
+    runs, fronts, history = [], [], []
+    for (p, (pgroup, pgrid)), (a, (agroup, agrid, _, _, shift)), r in itertools.product(
+            GRID_PROBLEMS.items(), algorithms.items(), range(GRID_RUNS)):
+        n = 6
+        f1 = np.linspace(100.0, 180.0, n)
+        F = np.column_stack([f1, 0.05 + 1.7 * ((180.0 - f1) / 80.0) ** 2])
+        F = F + (shift + rng.uniform(0, 0.4)) * np.array([12.0, 0.12])
+        X = rng.uniform(-20, 20, (n, 3))
+        row = {
+            "problem": p, "algorithm": a, "run": r, "seed": 100 + r, "status": "ok",
+            "error": None, "n_evals": 500, "n_generations": 10,
+            "wall_time": float(rng.uniform(0.1, 1)), "hv": indicators.hypervolume(F, REF),
+            "spacing": indicators.spacing(F), "front_size": n,
+            "problem_group": pgroup, "algorithm_group": agroup,
+            "problem.lines": pgrid.get("lines", np.nan),
+            "algorithm.vmax": agrid.get("vmax", np.nan),
+        }
+        if R is not None:
+            row |= {"igd_plus": indicators.igd_plus(F, R),
+                    "hv_ratio": indicators.hv_ratio(F, REF, R)}
+        runs.append(row)
+        fronts += [{"problem": p, "algorithm": a, "run": r, "point": i, "f1": F[i, 0],
+                    "f2": F[i, 1], "x": X[i]} for i in range(n)]
+        history += [{"problem": p, "algorithm": a, "run": r, "generation": g,
+                     "n_evals": 50 * (g + 1), "hv": row["hv"] * (g + 1) / 4, "front_size": n}
+                    for g in range(4)]
+
+    def entry(label, name, group, grid, **fields):
+        attributes = {"group": group, "grid": grid} if entry_attributes else {}
+        return SimpleNamespace(label=label, name=name, **fields, **attributes)
+
+    study = SimpleNamespace(
+        name="grid-study", description="", runs=GRID_RUNS, seed=7,
+        indicators={"hv": {"ref": REF}},
+        reference_front={"provider": reference} if reference else None,
+        problems=[entry(p, "toy", g, grid, overrides=dict(grid))
+                  for p, (g, grid) in GRID_PROBLEMS.items()],
+        algorithms=[entry(a, name, g, grid, params=params, budget=None)
+                    for a, (g, grid, name, params, _) in algorithms.items()],
+    )
+    results = GridResults(study, pd.DataFrame(runs), pd.DataFrame(fronts),
+                          pd.DataFrame(history), {p: ToyMap() for p in GRID_PROBLEMS})
+    results.reference = R
+    return results
+
+
+@pytest.fixture(scope="module")
+def grid_built(tmp_path_factory):
+    results = make_grid_results()
+    out = tmp_path_factory.mktemp("grid-report")
+    return results, out, build_report(results, out, baseline="mpso[vmax=0.02]")
+
+
+@pytest.fixture(scope="module")
+def grid_raw(tmp_path_factory):
+    """The same design without a reference front, and entries without group/grid (the
+    grouping then comes from the runs' columns); tables only."""
+    results = make_grid_results(seed=1, reference=None, entry_attributes=False)
+    out = tmp_path_factory.mktemp("grid-raw")
+    return results, out, build_report(results, out, figures=False)
+
+
+def _values(results, p, a, column):
+    runs = results.runs
+    return runs.loc[(runs["problem"] == p) & (runs["algorithm"] == a)
+                    & (runs["status"] == "ok"), column].to_numpy(dtype=float)
+
+
+def _recomputed(results, p, a, indicator):
+    """An indicator of each successful run, recomputed from the fronts and the reference."""
+    fronts = _ok_fronts(results, p, a).values()
+    R = results.reference_front(p)
+    if indicator == "hv":
+        return np.array([indicators.hypervolume(F, _ref(results)) for F in fronts])
+    if indicator == "hv_ratio":
+        return np.array([indicators.hv_ratio(F, _ref(results), R) for F in fronts])
+    return np.array([indicators.igd_plus(F, R) for F in fronts])
+
+
+def test_summary_has_the_reference_indicators_against_the_baseline(grid_built):
+    from scipy.stats import mannwhitneyu
+
+    from pathbench.stats import holm
+
+    results, out, _ = grid_built
+    baseline = "mpso[vmax=0.02]"
+    others = [a for a in GRID_ALGORITHMS if a != baseline]
+    for p in GRID_PROBLEMS:
+        table = _csv(out, f"{slug(p)}-summary").set_index(["indicator", "algorithm"])
+        assert {"hv", "hv_ratio", "igd_plus"} <= set(table.index.get_level_values(0))
+        for indicator in ("hv_ratio", "igd_plus"):
+            values = {a: _recomputed(results, p, a, indicator) for a in GRID_ALGORITHMS}
+            for a in GRID_ALGORITHMS:
+                np.testing.assert_allclose(table.loc[(indicator, a), "median"],
+                                           np.median(values[a]), rtol=1e-12)
+            p_holm = holm([mannwhitneyu(values[a], values[baseline]).pvalue for a in others])
+            np.testing.assert_allclose(table.loc[[(indicator, a) for a in others], "p_holm"],
+                                       p_holm, rtol=1e-9)
+    text = (out / "report.md").read_text()
+    assert "Reference front: lattice" in text
+    assert "Smaller is better for IGD+, spacing" in text
+
+
+def test_ablation_table_reads_each_variant_against_the_baseline(grid_built):
+    from scipy.stats import mannwhitneyu
+
+    from pathbench.stats import a12_magnitude, holm, vargha_delaney_a12
+
+    results, out, _ = grid_built
+    baseline = "mpso[vmax=0.02]"
+    others = [a for a in GRID_ALGORITHMS if a != baseline]
+    for p in GRID_PROBLEMS:
+        table = _csv(out, f"{slug(p)}-ablation").set_index("algorithm")
+        assert list(table.index) == list(GRID_ALGORITHMS)  # one row per variant
+        assert table.loc[baseline, "differs"] == "(baseline)"
+        assert table.loc["wmpso[vmax=0.02]", "differs"] == "plugin wmpso"
+        assert table.loc["mpso[vmax=0.1]", "differs"] == "vmax=0.1"
+        assert table.loc["nsga2", "differs"] == "plugin nsga2, vmax default"
+        for indicator, higher in (("hv", True), ("hv_ratio", True), ("igd_plus", False)):
+            values = {a: _recomputed(results, p, a, indicator) for a in GRID_ALGORITHMS}
+            p_holm = holm([mannwhitneyu(values[a], values[baseline]).pvalue for a in others])
+            for a, expected in zip(others, p_holm, strict=True):
+                row = table.loc[a]
+                a12 = vargha_delaney_a12(values[a], values[baseline])
+                np.testing.assert_allclose(row[f"{indicator}_p_holm"], expected, rtol=1e-9)
+                np.testing.assert_allclose(row[f"{indicator}_a12"], a12, rtol=1e-12)
+                assert row[f"{indicator}_magnitude"] == a12_magnitude(a12)
+                better = a12 > 0.5 if higher else a12 < 0.5
+                mark = ("+" if better else "\u2212") if expected < 0.05 else "\u2248"
+                assert row[f"{indicator}_mark"] == mark
+                np.testing.assert_allclose(row[f"{indicator}_median"], np.median(values[a]))
+    # the baseline beats every variant here, significantly on the hypervolume
+    assert set(_csv(out, "plain-ablation")["hv_mark"].dropna()) == {"\u2212"}
+    tex = (out / "tables" / "plain-ablation.tex").read_text()
+    assert r"\multicolumn{4}{c}{HV ratio}" in tex and r"\cmidrule(lr){3-6}" in tex
+
+
+def test_ranks_include_the_reference_indicators(grid_built):
+    results, out, _ = grid_built
+    ranks = _csv(out, "ranks").set_index("algorithm")
+    tidy = results.tidy()
+    for indicator, higher in (("hv_ratio", True), ("igd_plus", False)):
+        medians = tidy[tidy["indicator"] == indicator].groupby(
+            ["problem", "algorithm"])["value"].median().unstack()
+        expected = (-medians if higher else medians).rank(axis=1).mean()
+        np.testing.assert_allclose(ranks[f"mean_rank_{indicator}"],
+                                   expected[ranks.index], rtol=1e-12)
+    text = (out / "report.md").read_text()
+    assert "Friedman test on IGD+" in text and "Friedman test on HV ratio" in text
+
+
+def _claims_expected(results, group, indicator, alpha=0.05):
+    from scipy.stats import mannwhitneyu
+
+    from pathbench.stats import holm, vargha_delaney_a12
+
+    pairs = []
+    for p in (p for p, (g, _) in GRID_PROBLEMS.items() if g == group):
+        for v in (0.02, 0.1):
+            s = f"mpso[vmax={v}]"
+            pairs += [(p, s, "mpso_vs_wmpso", f"wmpso[vmax={v}]"), (p, s, "mpso_vs_nsga2", "nsga2")]
+    values = {(p, a): _values(results, p, a, indicator) for p in GRID_PROBLEMS
+              for a in GRID_ALGORITHMS}
+    raw = [mannwhitneyu(values[(p, s)], values[(p, r)]).pvalue for p, s, _, r in pairs]
+    out = {}
+    for (p, s, key, r), p_holm in zip(pairs, holm(raw), strict=True):
+        a12 = vargha_delaney_a12(values[(p, s)], values[(p, r)])
+        out[(p, s, key)] = (r, p_holm, a12, bool(p_holm < alpha and a12 > 0.5))
+    return out
+
+
+@pytest.mark.parametrize("which, indicator", [("grid_built", "hv_ratio"), ("grid_raw", "hv")])
+def test_sensitivity_tables_equal_recomputation(which, indicator, request):
+    results, out, _ = request.getfixturevalue(which)
+    for group in ("exp", "plain"):
+        means = _csv(out, f"{group}-sensitivity-{indicator}")
+        members = [p for p, (g, _) in GRID_PROBLEMS.items() if g == group]
+        assert sorted(set(means["problem"])) == sorted(members)
+        for row in means.itertuples():
+            expected = _values(results, row.problem, row.algorithm, indicator)
+            np.testing.assert_allclose(row.mean, expected.mean(), rtol=1e-12)
+            assert row.n == len(expected)
+        claims = _csv(out, f"{group}-claims").set_index(["problem", "algorithm"])
+        expected = _claims_expected(results, group, indicator)
+        assert len(claims) == 2 * len(members)  # cells: problem variant x vmax setting
+        for (p, s, key), (rival, p_holm, a12, holds) in expected.items():
+            row = claims.loc[(p, s)]
+            assert row[f"{key}_rival"] == rival
+            np.testing.assert_allclose(row[f"{key}_p_holm"], p_holm, rtol=1e-9)
+            np.testing.assert_allclose(row[f"{key}_a12"], a12, rtol=1e-12)
+            assert bool(row[f"{key}_holds"]) == holds
+    # by construction MPSO at vmax = 0.02 beats both rivals everywhere, at 0.1 neither
+    claims = _csv(out, "exp-claims").set_index("algorithm_grid")
+    assert claims.loc["vmax=0.02", ["mpso_vs_wmpso_holds", "mpso_vs_nsga2_holds"]].all(axis=None)
+    assert not claims.loc["vmax=0.1", ["mpso_vs_wmpso_holds", "mpso_vs_nsga2_holds"]].any(
+        axis=None)
+    text = (out / "report.md").read_text()
+    assert "## Sensitivity to the parameters" in text and "exp (lines), mpso (vmax)" in text
+
+
+def test_claims_without_their_groups_are_skipped_with_a_note(tmp_path):
+    algorithms = {k: v for k, v in GRID_ALGORITHMS.items() if not k.startswith("wmpso")}
+    results = make_grid_results(algorithms=algorithms)
+    report = build_report(results, tmp_path, figures=False)
+    text = report.path.read_text()
+    assert "claim \"mpso beats wmpso\" not tested: the study has no algorithm group 'wmpso'" \
+        in text
+    claims = _csv(tmp_path, "exp-claims")
+    assert "mpso_vs_nsga2_holds" in claims and "mpso_vs_wmpso_holds" not in claims
+    report = build_report(results, tmp_path / "none", figures=False, claims=[("ga", "pso")])
+    assert not (tmp_path / "none" / "tables" / "exp-claims.csv").exists()
+    assert "no algorithm group 'ga' or 'pso'" in report.path.read_text()
+
+
+def test_reference_front_and_heatmaps_are_drawn(grid_built):
+    import matplotlib.image
+
+    _, _, report = grid_built
+    for name in ("exp-sensitivity", "plain-sensitivity", "exp-lines-4-fronts"):
+        paths = report.figures[name]
+        width, height = _png_size(paths["png"])
+        assert 300 <= width <= 4000 and 150 <= height <= 4000, (name, width, height)
+        assert matplotlib.image.imread(paths["png"]).std() > 0.01
+        assert ET.parse(paths["svg"]).getroot().tag.endswith("svg")
+    svg = report.figures["exp-lines-4-fronts"]["svg"].read_text()
+    assert "reference (lattice)" in svg
+    assert "reference (" not in report.figures["exp-lines-4-hypervolume"]["svg"].read_text()
+
+
+def test_a_study_without_reference_or_grids_reports_as_before(built, smoke):
+    for _, out, report in (built, smoke):
+        text = (out / "report.md").read_text()
+        assert "Reference front" not in text and "Sensitivity" not in text
+        assert not any(name.endswith("sensitivity") for name in report.figures)
+        summary = _csv(out, f"{_labels(report_results(built, smoke, out))[0][0]}-summary")
+        assert set(summary["indicator"]) == {"hv", "spacing", "front_size", "n_evals",
+                                             "wall_time"}
+        svg = next(p["svg"] for n, p in report.figures.items() if n.endswith("-fronts"))
+        assert "reference (" not in svg.read_text()
+
+
+def report_results(built, smoke, out):
+    return built[0] if out == built[1] else smoke[0]

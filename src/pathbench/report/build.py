@@ -6,12 +6,23 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from ..errors import UnknownNameError
 from . import figures as fig
 from . import tables
-from .data import ScenarioData, algorithm_labels, params_text, problem_labels
+from .data import (
+    ScenarioData,
+    algorithm_labels,
+    algorithm_variants,
+    grid_text,
+    has_grids,
+    params_text,
+    problem_labels,
+    problem_variants,
+    reference_provider,
+)
 from .formats import Table
 from .palette import algorithm_colors
 
@@ -29,8 +40,9 @@ class Report:
 
 
 class _Writer:
-    def __init__(self, out: Path):
+    def __init__(self, out: Path, figures: bool = True):
         self.out = out
+        self.figures = figures
         self.lines: list[str] = []
 
     def __call__(self, *lines: str) -> None:
@@ -46,6 +58,10 @@ class _Writer:
         self(f"Files: {links}", "")
 
     def figure(self, report: Report, figure, name: str, caption: str) -> None:
+        if not self.figures:
+            return
+        if callable(figure):  # built only when figures are written
+            figure = figure()
         paths = fig.save_figure(figure, self.out / "figures", name)
         report.figures[name] = paths
         self(f"![{caption}]({self.rel(paths['png'])})", "",
@@ -63,13 +79,18 @@ def _check_baseline(baseline: str | None, labels: list[str]) -> str:
     return baseline
 
 
-def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.05) -> Report:
+def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.05,
+                 claims=None, figures: bool = True) -> Report:
     """Write the report of ``results`` (a Results-like object) into the folder ``out``.
 
     ``baseline`` is the algorithm label the others are tested against (the
     study's first algorithm by default); ``alpha`` the significance level
     after Holm's correction. Failed runs and empty fronts are reported, not
-    dropped.
+    dropped. A study with parameter grids gets a sensitivity section whose
+    claims are ``claims``, pairs ``(subject group, rival group)`` read as
+    "subject beats rival" (default
+    :data:`pathbench.report.tables.SENSITIVITY_CLAIMS`). ``figures=False``
+    writes the text and tables only.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -81,7 +102,7 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     colors = algorithm_colors(algorithms)
     tidy = results.tidy()
     report = Report(out / "report.md")
-    w = _Writer(out)
+    w = _Writer(out, figures=figures)
     study = results.study
 
     w(f"# Study report: {study.name}", "")
@@ -93,6 +114,10 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     for label in problems:
         data = ScenarioData(results, label)
         _scenario(w, report, data, tidy, colors, baseline, alpha)
+
+    if has_grids(results):
+        _sensitivity(w, report, results, tidy, alpha,
+                     tables.SENSITIVITY_CLAIMS if claims is None else tuple(claims))
 
     w("## Across scenarios", "")
     ranked, notes = tables.ranks_table(results, tidy)
@@ -116,6 +141,10 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     w(f"- Jobs in the store: {len(runs)} ({status})")
     ref = ScenarioData(results, problems[0]).ref_text
     w(f"- Hypervolume reference point: {ref}")
+    provider = reference_provider(results)
+    if provider is not None:
+        w(f"- Reference front: {provider} ({_PROVIDERS.get(provider, 'as the study gives it')}); "
+          "IGD+ and the HV ratio of each run are measured against it")
     w(f"- Baseline of the tests: {baseline}; significance level {alpha:g}, Holm-corrected "
       "over each family of comparisons")
     w("", "| algorithm | plugin | parameters | budget |", "|---|---|---|---|")
@@ -135,6 +164,12 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
         over = params_text(entry.overrides) if entry is not None else ""
         w(f"| {label} | {name} | {over or '—'} |")
     w("")
+
+
+_PROVIDERS = {
+    "lattice": "the exact (length, danger) front of each problem on a lattice of ordinates",
+    "union": "the non-dominated union of every run's final front, per problem",
+}
 
 
 def _failures(w, report, results) -> None:
@@ -161,14 +196,16 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
     if empty or any(data.n_ok(a) == 0 for a in data.algorithms):
         w("")
 
-    w("### Paths of the run of largest hypervolume", "")
-    map_fig = fig.map_figure(data, colors)
-    if map_fig is None:
+    map_fig = None
+    if w.figures:
+        w("### Paths of the run of largest hypervolume", "")
+        map_fig = fig.map_figure(data, colors)
+    if w.figures and map_fig is None:
         reason = data.problem_error or (
             f"problem {type(data.problem).__name__} has no draw method")
         w(f"_No map: {reason}._", "")
         report.notes.append(f"{data.label}: no map ({reason})")
-    else:
+    elif map_fig is not None:
         w.figure(report, map_fig, f"{slug}-map",
                  f"{data.label}: the paths of each algorithm's run of largest hypervolume "
                  "(its whole final front)")
@@ -177,21 +214,72 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
     coverage = tables.coverage_table(data, tidy)
     w.table(report, coverage)
     w.table(report, tables.hypervolume_table(data, tidy))
-    summary, notes = tables.summary_table(data, tidy, baseline=baseline, alpha=alpha)
+    tests, notes = tables.baseline_tests(data, tidy, baseline=baseline, alpha=alpha)
+    summary, _ = tables.summary_table(data, tidy, baseline=baseline, alpha=alpha, tests=tests)
     w.table(report, summary)
     for note in notes:
         w(f"_{note}_", "")
         report.notes.append(note)
+    if len(data.algorithms) >= 2 and not tests.empty:
+        ablation = tables.ablation_table(data, tidy, tests, baseline=baseline, alpha=alpha)
+        if ablation is not None:
+            w.table(report, ablation)
 
-    w("### Figures", "")
-    w.figure(report, fig.hypervolume_figure(data, colors), f"{slug}-hypervolume",
+    if w.figures:
+        w("### Figures", "")
+    w.figure(report, lambda: fig.hypervolume_figure(data, colors), f"{slug}-hypervolume",
              f"{data.label}: final hypervolume of each run")
-    w.figure(report, fig.fronts_figure(data, colors), f"{slug}-fronts",
+    reference = (f", and the {data.reference_provider or 'given'} reference front (black)"
+                 if data.reference is not None and len(data.reference) else "")
+    w.figure(report, lambda: fig.fronts_figure(data, colors), f"{slug}-fronts",
              f"{data.label}: the front of each algorithm's best run over all runs' points "
-             "(faded)")
-    w.figure(report, fig.convergence_figure(data, colors), f"{slug}-convergence",
+             f"(faded){reference}")
+    w.figure(report, lambda: fig.convergence_figure(data, colors), f"{slug}-convergence",
              f"{data.label}: hypervolume of the feasible front against evaluations, median "
              "and interquartile range over the runs")
     if len(data.algorithms) >= 2:
-        w.figure(report, fig.coverage_figure(tables.coverage_matrices(coverage, data.algorithms)),
-                 f"{slug}-coverage", f"{data.label}: set coverage C(row, column)")
+        w.figure(report, lambda: fig.coverage_figure(
+            tables.coverage_matrices(coverage, data.algorithms)), f"{slug}-coverage", f"{data.label}: set coverage C(row, column)")
+
+
+def _sensitivity(w, report, results, tidy, alpha, claims) -> None:
+    """Per problem group: the heatmap and table of mean HV ratio (or hypervolume) over
+    (problem variant, algorithm variant), and whether the claims hold in each cell."""
+    problems, algorithms = problem_variants(results), algorithm_variants(results)
+    indicator = tables.sensitivity_indicator(tidy)
+    name = tables.SENSITIVITY_NAMES[indicator]
+    w("## Sensitivity to the parameters", "")
+    varied = [f"{g} ({', '.join(sorted({k for m in v.members(g) for k in v.grid[m]}))})"
+              for v in (problems, algorithms) for g in v.groups
+              if any(v.grid[m] for m in v.members(g))]
+    w(f"Parameter grids of this study: {', '.join(varied)}. Each cell below is the mean "
+      f"{name} of one problem variant and one algorithm variant"
+      + (" (the reference front is the study's; 1 is as good as the reference)."
+         if indicator == "hv_ratio" else
+         " (the study has no reference front, so the raw hypervolume is shown)."), "")
+    for group in problems.groups:
+        slug = tables._slug(group)
+        members = problems.members(group)
+        w(f"### Problem {group}", "")
+        if len(members) > 1:
+            w("Variants: " + "; ".join(f"{m} ({grid_text(problems.grid[m]) or 'no grid'})"
+                                       for m in members) + ".", "")
+        means, matrix = tables.sensitivity_means(results, tidy, group, indicator, problems,
+                                                 algorithms)
+        w.figure(report, lambda matrix=matrix, group=group: fig.sensitivity_figure(
+            matrix, title=f"{group}: mean {name}", value_label=f"mean {name}",
+            vmin=0.0 if indicator == "hv_ratio" else None,
+            vmax=max(1.0, float(np.nanmax(matrix.to_numpy(dtype=float), initial=0.0)))
+            if indicator == "hv_ratio" else None),
+            f"{slug}-sensitivity", f"{group}: mean {name} per problem variant and algorithm "
+            "variant")
+        w.table(report, means)
+        claims_table, notes = tables.claims_table(tidy, group, indicator, problems, algorithms,
+                                                  alpha=alpha, claims=claims)
+        for note in notes:
+            w(f"- {note}")
+            report.notes.append(note)
+        if notes:
+            w("")
+        if claims_table is not None:
+            w.table(report, claims_table)

@@ -16,7 +16,17 @@ from functools import cached_property
 import numpy as np
 import pandas as pd
 
-__all__ = ["ScenarioData", "objective_labels", "algorithm_labels", "problem_labels"]
+__all__ = [
+    "ScenarioData",
+    "objective_labels",
+    "algorithm_labels",
+    "problem_labels",
+    "reference_provider",
+    "Variants",
+    "algorithm_variants",
+    "problem_variants",
+    "has_grids",
+]
 
 GENERIC_OBJECTIVES = ("objective $f_1$", "objective $f_2$")
 
@@ -53,6 +63,108 @@ def reference_point(results) -> list[float] | None:
     hv = indicators.get("hv") or indicators.get("hypervolume") or {}
     ref = hv.get("ref") if isinstance(hv, dict) else None
     return [float(v) for v in ref] if ref is not None else None
+
+
+def reference_provider(results) -> str | None:
+    """The name of the study's reference-front provider ("lattice", "union", ...), or None.
+
+    A study says ``reference_front = "lattice"`` or gives a table with a
+    ``provider`` key; the validated spec may hold either form.
+    """
+    value = getattr(results.study, "reference_front", None)
+    if value is None:
+        return None
+    if isinstance(value, str):
+        return value or None
+    if isinstance(value, dict):
+        provider = value.get("provider")
+    else:
+        provider = getattr(value, "provider", None)
+    return str(provider) if provider else None
+
+
+@dataclass(frozen=True)
+class Variants:
+    """The expanded entries of a study's problems or algorithms, by group.
+
+    ``group[label]`` is the label before a parameter grid was expanded (the
+    label itself when the entry is not a grid) and ``grid[label]`` the
+    varied parameters of that label (empty when none is varied).
+    """
+
+    labels: tuple[str, ...]
+    group: dict[str, str]
+    grid: dict[str, dict]
+
+    @property
+    def groups(self) -> list[str]:
+        """The groups in the order of their first label."""
+        return list(dict.fromkeys(self.group[label] for label in self.labels))
+
+    def members(self, group: str) -> list[str]:
+        return [label for label in self.labels if self.group[label] == group]
+
+    @property
+    def varied(self) -> bool:
+        """Whether some entry comes from a parameter grid."""
+        return any(self.grid[label] for label in self.labels)
+
+
+def _variants(results, entries, labels: list[str], side: str) -> Variants:
+    runs = results.runs
+    by_label = {e.label: e for e in entries}
+    group_column = f"{side}_group"
+    prefix = f"{side}."
+    params = [c for c in runs.columns if str(c).startswith(prefix)]
+    groups, grids = {}, {}
+    for label in labels:
+        entry = by_label.get(label)
+        rows = runs[runs[side] == label]
+        group = getattr(entry, "group", None)
+        if group is None and group_column in runs.columns and len(rows):
+            group = rows[group_column].iloc[0]
+        groups[label] = str(group) if group is not None and not _missing(group) else label
+        grid = getattr(entry, "grid", None)
+        if grid is None and params and len(rows):
+            first = rows.iloc[0]
+            grid = {c[len(prefix):]: first[c] for c in params if not _missing(first[c])}
+        grids[label] = dict(grid or {})
+    return Variants(tuple(labels), groups, grids)
+
+
+def _missing(value) -> bool:
+    if value is None:
+        return True
+    try:
+        return bool(pd.isna(value))
+    except (TypeError, ValueError):  # a list value is never missing
+        return False
+
+
+def algorithm_variants(results) -> Variants:
+    """The study's algorithms grouped by the entry (grid) they were expanded from."""
+    return _variants(results, results.study.algorithms, algorithm_labels(results), "algorithm")
+
+
+def problem_variants(results) -> Variants:
+    """The study's problems grouped by the entry (grid) they were expanded from."""
+    return _variants(results, results.study.problems, problem_labels(results), "problem")
+
+
+def has_grids(results) -> bool:
+    """Whether some problem or algorithm of the study is a parameter grid."""
+    return problem_variants(results).varied or algorithm_variants(results).varied
+
+
+def grid_text(grid: dict) -> str:
+    """A grid's varied values as ``k=v, k2=v2`` (empty for no grid)."""
+    return ", ".join(f"{k}={_value_text(v)}" for k, v in grid.items())
+
+
+def _value_text(value) -> str:
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
 
 
 @dataclass
@@ -101,6 +213,21 @@ class ScenarioData:
     @cached_property
     def ref(self) -> list[float] | None:
         return reference_point(self.results)
+
+    @cached_property
+    def reference(self) -> np.ndarray | None:
+        """The study's reference front of this problem (objectives), or None."""
+        get = getattr(self.results, "reference_front", None)
+        if not callable(get):
+            return None
+        F = get(self.label)
+        if F is None:
+            return None
+        return np.asarray(F, dtype=float).reshape(-1, 2)
+
+    @cached_property
+    def reference_provider(self) -> str | None:
+        return reference_provider(self.results)
 
     @property
     def ref_text(self) -> str:

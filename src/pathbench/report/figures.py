@@ -34,6 +34,7 @@ __all__ = [
     "fronts_figure",
     "convergence_figure",
     "coverage_figure",
+    "sensitivity_figure",
     "scenario_map",
     "step_quantiles",
 ]
@@ -174,12 +175,19 @@ def hypervolume_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
 
 
 def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
-    """The best run's front of each algorithm over the faded points of all its runs."""
+    """The best run's front of each algorithm over the faded points of all its runs,
+    and the study's reference front in black when it has one."""
     xlabel, ylabel = objective_labels(data.problem)
     with paper_style():
         fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout="constrained")
         ax = fig.add_subplot()
         drawn = False
+        reference = data.reference
+        if reference is not None and len(reference):
+            R = reference[np.argsort(reference[:, 0], kind="stable")]
+            ax.plot(R[:, 0], R[:, 1], drawstyle="steps-post", color="black", linewidth=0.8,
+                    marker="o", markersize=1.5, zorder=1,
+                    label=f"reference ({data.reference_provider or 'given'})")
         for label in data.algorithms:
             points = data.fronts_of(label)
             color = colors[label]
@@ -296,4 +304,38 @@ def coverage_figure(matrices: Mapping[str, pd.DataFrame]) -> Figure:
             ax.set_ylabel("A (covering)")
             ax.tick_params(axis="x", rotation=30)
             ax.tick_params(axis="y", rotation=0)
+    return fig
+
+
+# -- sensitivity heatmap ------------------------------------------------------------
+
+
+def sensitivity_figure(matrix: pd.DataFrame, *, title: str, value_label: str,
+                       vmin: float | None = None, vmax: float | None = None) -> Figure:
+    """Heatmap of a (problem variant × algorithm variant) matrix of mean values.
+
+    Rows are the problem variants, columns the algorithm variants; a cell
+    without value is drawn as a dash on the background.
+    """
+    values = matrix.to_numpy(dtype=float)
+    rows, cols = values.shape
+    with paper_style():
+        width = max(COLUMN_WIDTH, 1.6 + 0.62 * cols)
+        height = max(1.8, 1.3 + 0.42 * rows)
+        fig = Figure(figsize=(width, height), layout="constrained")
+        ax = fig.add_subplot()
+        annot = np.where(np.isnan(values), "", np.vectorize(lambda v: f"{v:.3g}")(values))
+        sns.heatmap(matrix.astype(float), ax=ax, vmin=vmin, vmax=vmax, cmap="viridis",
+                    annot=annot, fmt="", linewidths=0.5, cbar_kws={"label": value_label},
+                    annot_kws={"fontsize": 7})
+        for (i, j), value in np.ndenumerate(values):
+            if np.isnan(value):
+                ax.text(j + 0.5, i + 0.5, "—", ha="center", va="center", fontsize=8)
+        ax.set_title(title)
+        ax.set_xlabel("algorithm variant")
+        ax.set_ylabel("problem variant")
+        ax.tick_params(axis="x", rotation=45)
+        for tick in ax.get_xticklabels():
+            tick.set_horizontalalignment("right")
+        ax.tick_params(axis="y", rotation=0)
     return fig

@@ -56,6 +56,9 @@ class Table:
     data: pd.DataFrame
     display: pd.DataFrame
     note: str = ""
+    #: Column groups as (title, number of columns), left to right; a grouped column's
+    #: display name starts with "<title>: ", which LaTeX moves into the group header.
+    groups: list[tuple[str, int]] | None = None
     files: dict[str, Path] = field(default_factory=dict)
 
     def write(self, folder: Path) -> dict[str, Path]:
@@ -63,7 +66,8 @@ class Table:
         folder.mkdir(parents=True, exist_ok=True)
         csv_path, tex_path = folder / f"{self.name}.csv", folder / f"{self.name}.tex"
         self.data.to_csv(csv_path, index=False, float_format="%.17g")
-        tex_path.write_text(to_latex(self.display, caption=self.title, label=self.name))
+        tex_path.write_text(to_latex(self.display, caption=self.title, label=self.name,
+                                     groups=self.groups))
         self.files = {"csv": csv_path, "tex": tex_path}
         return self.files
 
@@ -114,11 +118,34 @@ def latex_escape(text: str) -> str:
     return "".join(_LATEX_SPECIAL.get(ch, ch) for ch in str(text))
 
 
-def to_latex(frame: pd.DataFrame, *, caption: str = "", label: str = "") -> str:
-    """A booktabs ``tabular`` (inside a ``table`` float when a caption is given)."""
+def to_latex(frame: pd.DataFrame, *, caption: str = "", label: str = "",
+             groups: list[tuple[str, int]] | None = None) -> str:
+    """A booktabs ``tabular`` (inside a ``table`` float when a caption is given).
+
+    ``groups`` puts a header row of column groups, ``(title, span)`` from the
+    left, above the column names, each titled group underlined with a
+    ``cmidrule``; the ``"<title>: "`` prefix of a grouped column's name is dropped.
+    """
     align = "".join("l" if frame[c].map(lambda v: isinstance(v, str)).all() else "r" for c in frame)
     lines = [rf"\begin{{tabular}}{{{align or 'l'}}}", r"\toprule"]
-    lines.append(" & ".join(latex_escape(c) for c in frame.columns) + r" \\")
+    names = [str(c) for c in frame.columns]
+    if groups:
+        if sum(span for _, span in groups) != len(names):
+            raise ValueError(f"groups: spans add up to {sum(s for _, s in groups)}, "
+                             f"the table has {len(names)} columns")
+        cells, rules, start = [], [], 0
+        for title, span in groups:
+            cells.append(rf"\multicolumn{{{span}}}{{c}}{{{latex_escape(title)}}}"
+                         if title else " & ".join([""] * span))
+            if title:
+                rules.append(rf"\cmidrule(lr){{{start + 1}-{start + span}}}")
+                prefix = f"{title}: "
+                names[start:start + span] = [n[len(prefix):] if n.startswith(prefix) else n
+                                             for n in names[start:start + span]]
+            start += span
+        lines.append(" & ".join(cells) + r" \\")
+        lines.append(" ".join(rules))
+    lines.append(" & ".join(latex_escape(c) for c in names) + r" \\")
     lines.append(r"\midrule")
     for row in frame.itertuples(index=False):
         lines.append(" & ".join(latex_escape(_cell(v)) for v in row) + r" \\")

@@ -13,8 +13,10 @@ import itertools
 import numpy as np
 import pandas as pd
 
-from .. import stats
-from .data import ScenarioData, first_line, problem_labels
+from scipy import stats as sps
+
+from .. import indicators, stats
+from .data import ScenarioData, Variants, first_line, grid_text, problem_labels
 from .formats import DASH, Table, fmt
 
 __all__ = [
@@ -24,7 +26,16 @@ __all__ = [
     "summary_table",
     "ranks_table",
     "failures_table",
+    "baseline_tests",
+    "ablation_table",
+    "sensitivity_indicator",
+    "sensitivity_means",
+    "claims_table",
     "SUMMARY_INDICATORS",
+    "REFERENCE_INDICATORS",
+    "ABLATION_INDICATORS",
+    "SENSITIVITY_CLAIMS",
+    "slug",
 ]
 
 #: The indicators of the per-scenario summary, in order, with their display names.
@@ -35,6 +46,28 @@ SUMMARY_INDICATORS = {
     "n_evals": "evaluations",
     "wall_time": "run time (s)",
 }
+
+#: Indicators measured against a reference front, shown when the study has one.
+REFERENCE_INDICATORS = {"hv_ratio": "HV ratio", "igd_plus": "IGD+"}
+
+#: The indicators of the ablation view (those absent from a study are left out).
+ABLATION_INDICATORS = {"hv": "HV", "hv_ratio": "HV ratio", "igd_plus": "IGD+"}
+
+
+def present_indicators(tidy: pd.DataFrame, names) -> list[str]:
+    """The indicators of ``names`` that have at least one defined value in ``tidy``."""
+    defined = tidy.loc[tidy["value"].notna(), "indicator"]
+    have = set(pd.unique(defined))
+    return [name for name in names if name in have]
+
+
+def summary_indicators(tidy: pd.DataFrame) -> dict[str, str]:
+    """The summary's indicators: hypervolume, then the reference-front ones present, then
+    the rest of :data:`SUMMARY_INDICATORS`."""
+    extra = {i: REFERENCE_INDICATORS[i] for i in present_indicators(tidy, REFERENCE_INDICATORS)}
+    items = list(SUMMARY_INDICATORS.items())
+    return dict([items[0], *extra.items(), *items[1:]])
+
 
 READINGS = {"all_runs": "mean over all run pairs", "best_runs": "runs of largest HV"}
 
@@ -155,26 +188,58 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
 DIRECTIONS = {"n_evals": False, "wall_time": False}
 
 
-def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
-                  alpha: float) -> tuple[Table, list[str]]:
-    """Per indicator and algorithm: median (IQR), mean ± std, feasible share, evaluations,
-    and the test against the baseline (mark, Holm-corrected p, A12)."""
+def _higher(indicator: str) -> bool:
+    """Whether a larger value of ``indicator`` is better."""
+    if indicator in DIRECTIONS:
+        return DIRECTIONS[indicator]
+    return indicators.higher_is_better(indicator)
+
+
+def baseline_tests(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
+                   alpha: float) -> tuple[pd.DataFrame, list[str]]:
+    """pathbench.stats.pairwise of every algorithm against ``baseline`` on one problem,
+    indexed by (indicator, algorithm); and notes on tests that could not be made.
+
+    The family of Holm's correction is the comparisons of one indicator.
+    Shared by the summary and the ablation view, so both show the same numbers.
+    """
     own = tidy[tidy["problem"] == data.label]
+    known = {**SUMMARY_INDICATORS, **REFERENCE_INDICATORS}
+    own = own[own["indicator"].isin(list(known))]
     notes = []
-    described = stats.summary(own) if len(own) else pd.DataFrame(
-        columns=["algorithm", "indicator"])
-    described = described.set_index(["indicator", "algorithm"])
-    share = stats.feasible_share(own).set_index("algorithm") if len(own) else pd.DataFrame()
-    evals = _summary_rows(tidy, data.label, "n_evals")
     tests = pd.DataFrame(columns=["indicator", "algorithm"])
     if data.n_ok(baseline) == 0:
         notes.append(f"{data.label}: no test against {baseline}, which has no successful run "
                      "here.")
     elif own["algorithm"].nunique() >= 2:
         tests = stats.pairwise(own, alpha=alpha, baseline=baseline, higher_is_better=DIRECTIONS)
-    tests = tests.set_index(["indicator", "algorithm"])
+    return tests.set_index(["indicator", "algorithm"]), notes
+
+
+def _described(data: ScenarioData, tidy: pd.DataFrame) -> pd.DataFrame:
+    own = tidy[tidy["problem"] == data.label]
+    described = stats.summary(own) if len(own) else pd.DataFrame(
+        columns=["algorithm", "indicator"])
+    return described.set_index(["indicator", "algorithm"])
+
+
+def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
+                  alpha: float, tests: pd.DataFrame | None = None) -> tuple[Table, list[str]]:
+    """Per indicator and algorithm: median (IQR), mean ± std, feasible share, evaluations,
+    and the test against the baseline (mark, Holm-corrected p, A12).
+
+    ``tests`` is :func:`baseline_tests`'s frame when already computed.
+    """
+    own = tidy[tidy["problem"] == data.label]
+    notes = []
+    if tests is None:
+        tests, notes = baseline_tests(data, tidy, baseline=baseline, alpha=alpha)
+    described = _described(data, tidy)
+    share = stats.feasible_share(own).set_index("algorithm") if len(own) else pd.DataFrame()
+    evals = _summary_rows(tidy, data.label, "n_evals")
+    shown = summary_indicators(tidy)
     rows = []
-    for indicator in SUMMARY_INDICATORS:
+    for indicator in shown:
         for a in data.algorithms:
             d = described.loc[(indicator, a)] if (indicator, a) in described.index else None
             t = tests.loc[(indicator, a)] if (indicator, a) in tests.index else None
@@ -195,7 +260,7 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
             })
     frame = pd.DataFrame(rows)
     display = pd.DataFrame({
-        "indicator": [SUMMARY_INDICATORS[i] for i in frame["indicator"]],
+        "indicator": [shown[i] for i in frame["indicator"]],
         "algorithm": frame["algorithm"],
         "median (IQR)": [f"{fmt(r.median)} ({fmt(r.q3 - r.q1)})" if r.count else DASH
                          for r in frame.itertuples()],
@@ -209,6 +274,11 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
         "p (Holm)": [fmt(v, 3) for v in frame["p_holm"]],
         "A12": [fmt(v, 3) for v in frame["a12"]],
     })
+    smaller = ["spacing", "evaluations", "run time"]
+    if "igd_plus" in shown:
+        smaller.insert(0, "IGD+")
+    reference = (" HV ratio and IGD+ are measured against the study's reference front."
+                 if "hv_ratio" in shown or "igd_plus" in shown else "")
     table = Table(
         name=f"{_slug(data.label)}-summary",
         title=f"{data.label}: indicators per algorithm, tested against {baseline}",
@@ -218,7 +288,243 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
         f"comparisons of one indicator, level {alpha:g}); A12 is the Vargha–Delaney "
         f"probability that the algorithm's value exceeds {baseline}'s. Feasible runs: share "
         "of runs with a non-empty front (a feasible path). Evaluations: mean per run. "
-        "Smaller is better for spacing, evaluations and run time.",
+        f"Smaller is better for {', '.join(smaller[:-1])} and {smaller[-1]}.{reference}",
+    )
+    return table, notes
+
+
+# -- ablation: each variant against the baseline ---------------------------------------
+
+
+def _entry_difference(entry, base) -> str:
+    """How an algorithm entry differs from the baseline's: plugin, parameters, budget."""
+    if entry is None or base is None:
+        return DASH
+    parts = []
+    if entry.name != base.name:
+        parts.append(f"plugin {entry.name}")
+    mine, theirs = dict(entry.params or {}), dict(base.params or {})
+    for key in dict.fromkeys([*theirs, *mine]):
+        if key not in mine:
+            parts.append(f"{key} default")
+        elif key not in theirs or mine[key] != theirs[key]:
+            parts.append(f"{key}={mine[key]}")
+    if entry.budget != base.budget:
+        parts.append(f"budget {entry.budget if entry.budget is not None else 'default'}")
+    return ", ".join(parts) or "same settings"
+
+
+def ablation_table(data: ScenarioData, tidy: pd.DataFrame, tests: pd.DataFrame, *,
+                   baseline: str, alpha: float) -> Table | None:
+    """Each variant against the baseline, one row per variant, a column group per
+    indicator: the variant's median, the mark, the Holm-corrected p and A12 with its
+    magnitude. None when no indicator of :data:`ABLATION_INDICATORS` has values.
+
+    The numbers are those of :func:`baseline_tests` (the summary's tests), arranged
+    so that a variant reads along one row.
+    """
+    shown = present_indicators(tidy[tidy["problem"] == data.label], ABLATION_INDICATORS)
+    if not shown:
+        return None
+    described = _described(data, tidy)
+    entries = {e.label: e for e in data.results.study.algorithms}
+    rows = []
+    for a in data.algorithms:
+        row = {"problem": data.label, "algorithm": a, "versus": baseline,
+               "is_baseline": a == baseline,
+               "differs": "(baseline)" if a == baseline else _entry_difference(
+                   entries.get(a), entries.get(baseline))}
+        for ind in shown:
+            d = described.loc[(ind, a)] if (ind, a) in described.index else None
+            t = tests.loc[(ind, a)] if (ind, a) in tests.index else None
+            row |= {
+                f"{ind}_n": int(d["count"]) if d is not None else 0,
+                f"{ind}_median": float(d["median"]) if d is not None else np.nan,
+                f"{ind}_mark": t["mark"] if t is not None else "",
+                f"{ind}_p_holm": float(t["p_holm"]) if t is not None else np.nan,
+                f"{ind}_a12": float(t["a12"]) if t is not None else np.nan,
+                f"{ind}_magnitude": t["magnitude"] if t is not None else "",
+            }
+        rows.append(row)
+    frame = pd.DataFrame(rows)
+    display = pd.DataFrame({"algorithm": frame["algorithm"], "differs from baseline":
+                            frame["differs"]})
+    groups = [("", 2)]
+    for ind in shown:
+        name = ABLATION_INDICATORS[ind]
+        display[f"{name}: median"] = [fmt(v) for v in frame[f"{ind}_median"]]
+        display[f"{name}: vs baseline"] = [
+            m or ("(baseline)" if b else DASH)
+            for m, b in zip(frame[f"{ind}_mark"], frame["is_baseline"], strict=True)]
+        display[f"{name}: p (Holm)"] = [fmt(v, 3) for v in frame[f"{ind}_p_holm"]]
+        display[f"{name}: A12"] = [
+            f"{fmt(v, 3)} ({m})" if not np.isnan(v) else DASH
+            for v, m in zip(frame[f"{ind}_a12"], frame[f"{ind}_magnitude"], strict=True)]
+        groups.append((name, 4))
+    directions = ", ".join(
+        f"{ABLATION_INDICATORS[i]} {'larger' if _higher(i) else 'smaller'}"
+        for i in shown)
+    return Table(
+        name=f"{_slug(data.label)}-ablation",
+        title=f"{data.label}: each variant against {baseline}",
+        data=frame, display=display, groups=groups,
+        note=f"One row per algorithm; the numbers are those of the summary table. + / − / ≈: "
+        f"significantly better / worse than {baseline} / neither (two-sided Mann–Whitney U, "
+        f"Holm over the variants of one indicator, level {alpha:g}); A12 is the probability "
+        f"that the variant's value exceeds {baseline}'s, its magnitude after Vargha and "
+        f"Delaney. Better is {directions}.",
+    )
+
+
+# -- sensitivity: parameter grids --------------------------------------------------
+
+#: The claims of the sensitivity view: (subject group, rival group), each read as
+#: "subject beats rival". A subject's grid variant is compared with the rival's
+#: variant of the same shared parameter values, or with the rival's only entry.
+SENSITIVITY_CLAIMS: tuple[tuple[str, str], ...] = (("mpso", "wmpso"), ("mpso", "nsga2"))
+
+SENSITIVITY_NAMES = {"hv_ratio": "HV ratio", "hv": "hypervolume"}
+
+
+def sensitivity_indicator(tidy: pd.DataFrame) -> str:
+    """The indicator of the sensitivity view: the HV ratio to the reference front when the
+    study has one, otherwise the raw hypervolume."""
+    return "hv_ratio" if present_indicators(tidy, ["hv_ratio"]) else "hv"
+
+
+def sensitivity_means(results, tidy: pd.DataFrame, group: str, indicator: str,
+                      problems: Variants, algorithms: Variants) -> tuple[Table, pd.DataFrame]:
+    """Mean of ``indicator`` over the successful runs of every (problem variant of
+    ``group``, algorithm) cell; the table and the matrix (problems × algorithms)."""
+    values = tidy[tidy["indicator"] == indicator]
+    cells = values.groupby(["problem", "algorithm"])["value"].agg(["count", "mean"])
+    rows = []
+    for p in problems.members(group):
+        for a in algorithms.labels:
+            has = (p, a) in cells.index
+            rows.append({
+                "problem": p, "problem_group": group,
+                "problem_grid": grid_text(problems.grid[p]),
+                "algorithm": a, "algorithm_group": algorithms.group[a],
+                "algorithm_grid": grid_text(algorithms.grid[a]),
+                "n": int(cells.loc[(p, a), "count"]) if has else 0,
+                "mean": float(cells.loc[(p, a), "mean"]) if has else np.nan,
+            })
+    frame = pd.DataFrame(rows)
+    matrix = frame.pivot(index="problem", columns="algorithm", values="mean")
+    matrix = matrix.loc[problems.members(group), list(algorithms.labels)]
+    display = matrix.map(fmt).rename_axis(None, axis=1).reset_index()
+    name = SENSITIVITY_NAMES[indicator]
+    table = Table(
+        name=f"{_slug(group)}-sensitivity-{indicator}",
+        title=f"{group}: mean {name} per problem variant (rows) and algorithm (columns)",
+        data=frame, display=display,
+        note=f"Mean over the successful runs of each cell. "
+        + ("HV ratio: hypervolume of the run's front over that of the reference front."
+           if indicator == "hv_ratio" else
+           "The study has no reference front, so the raw hypervolume is shown; it is not "
+           "comparable across problem variants."),
+    )
+    return table, matrix
+
+
+def _match_rival(subject: str, rivals: list[str], algorithms: Variants) -> list[str]:
+    """The rival variants sharing the subject's values of the parameters both vary."""
+    if len(rivals) == 1:
+        return rivals
+    mine = algorithms.grid[subject]
+    return [r for r in rivals
+            if all(k in mine and mine[k] == v for k, v in algorithms.grid[r].items())]
+
+
+def claims_table(tidy: pd.DataFrame, group: str, indicator: str, problems: Variants,
+                 algorithms: Variants, *, alpha: float,
+                 claims=SENSITIVITY_CLAIMS) -> tuple[Table | None, list[str]]:
+    """For each cell (problem variant of ``group`` × variant of the subject), whether
+    each claim "subject beats rival" holds: two-sided Mann–Whitney U on ``indicator``,
+    Holm over every comparison of the table, significant at ``alpha`` with A12 > 0.5
+    in the subject's favour (in the indicator's direction)."""
+    notes = []
+    usable = []
+    for subject, rival in claims:
+        missing = [g for g in (subject, rival) if g not in algorithms.groups]
+        if missing:
+            notes.append(f"{group}: claim \"{subject} beats {rival}\" not tested: the study "
+                         f"has no algorithm group {' or '.join(map(repr, missing))}.")
+        else:
+            usable.append((subject, rival))
+    if not usable:
+        return None, notes
+    higher = _higher(indicator)
+    values = tidy[tidy["indicator"] == indicator]
+    samples = {k: g["value"].to_numpy(dtype=float)
+               for k, g in values.groupby(["problem", "algorithm"])}
+    subjects = list(dict.fromkeys(s for s, _ in usable))
+    rows, tests = [], []
+    for p in problems.members(group):
+        for subject in subjects:
+            for s in algorithms.members(subject):
+                row = {"problem": p, "problem_grid": grid_text(problems.grid[p]),
+                       "algorithm": s, "algorithm_grid": grid_text(algorithms.grid[s])}
+                for subj, rival in usable:
+                    if subj != subject:
+                        continue
+                    key = f"{subject}_vs_{rival}"
+                    matched = _match_rival(s, algorithms.members(rival), algorithms)
+                    if len(matched) != 1:
+                        notes.append(f"{group}: {s} against {rival}: "
+                                     + ("no variant of " + rival + " shares its settings"
+                                        if not matched else
+                                        f"ambiguous ({', '.join(matched)} all match)") + ".")
+                        row |= {f"{key}_rival": "", f"{key}_p": np.nan,
+                                f"{key}_a12": np.nan}
+                        continue
+                    r = matched[0]
+                    x = samples.get((p, s), np.empty(0))
+                    y = samples.get((p, r), np.empty(0))
+                    x, y = x[~np.isnan(x)], y[~np.isnan(y)]
+                    pvalue = (float(sps.mannwhitneyu(x, y, alternative="two-sided").pvalue)
+                              if x.size and y.size else np.nan)
+                    row |= {f"{key}_rival": r, f"{key}_n_a": x.size, f"{key}_n_b": y.size,
+                            f"{key}_p": pvalue,
+                            f"{key}_a12": stats.vargha_delaney_a12(x, y)}
+                    tests.append((len(rows), key))
+                rows.append(row)
+    frame = pd.DataFrame(rows)
+    pvalues = [frame.at[i, f"{key}_p"] for i, key in tests]
+    adjusted = stats.holm(pvalues) if tests else []
+    for (subj, rival) in usable:
+        key = f"{subj}_vs_{rival}"
+        frame[f"{key}_p_holm"] = np.nan
+    for (i, key), p_holm in zip(tests, adjusted, strict=True):
+        frame.at[i, f"{key}_p_holm"] = p_holm
+    display = pd.DataFrame({"problem": frame["problem"],
+                            "setting": [g or DASH for g in frame["algorithm_grid"]]})
+    groups = [("", 2)]
+    for subj, rival in usable:
+        key = f"{subj}_vs_{rival}"
+        a12 = frame[f"{key}_a12"].to_numpy(dtype=float)
+        favour = a12 > 0.5 if higher else a12 < 0.5
+        frame[f"{key}_holds"] = (frame[f"{key}_p_holm"] < alpha).to_numpy() & favour
+        title = f"{subj} beats {rival}"
+        display[f"{title}: holds"] = [
+            DASH if np.isnan(p) else ("yes" if h else "no")
+            for p, h in zip(frame[f"{key}_p_holm"], frame[f"{key}_holds"], strict=True)]
+        display[f"{title}: p (Holm), A12"] = [
+            DASH if np.isnan(p) else f"{fmt(p, 3)}, {fmt(a, 3)}"
+            for p, a in zip(frame[f"{key}_p_holm"], frame[f"{key}_a12"], strict=True)]
+        groups.append((title, 2))
+    name = SENSITIVITY_NAMES[indicator]
+    table = Table(
+        name=f"{_slug(group)}-claims",
+        title=f"{group}: do the claims hold at each setting? ({name})",
+        data=frame, display=display, groups=groups,
+        note=f"A claim holds in a cell when the two-sided Mann–Whitney U test on the runs' "
+        f"{name} is significant after Holm's correction over all {len(tests)} comparisons "
+        f"of this table (level {alpha:g}) and A12 (the probability that the first "
+        f"algorithm's value exceeds the second's) is {'above' if higher else 'below'} 0.5. "
+        "A variant is compared with the rival's variant of the same shared settings, or "
+        "with the rival's only entry (the CSV names it).",
     )
     return table, notes
 
@@ -232,7 +538,9 @@ def ranks_table(results, tidy: pd.DataFrame) -> tuple[list[Table], list[str]]:
     """Mean ranks over the problems per indicator, Friedman's test of each, and the
     Nemenyi post-hoc p-values where the test applies."""
     notes, columns, posthocs = [], {}, []
-    for indicator, title in RANKED_INDICATORS.items():
+    ranked = {**RANKED_INDICATORS, **{
+        i: REFERENCE_INDICATORS[i] for i in present_indicators(tidy, REFERENCE_INDICATORS)}}
+    for indicator, title in ranked.items():
         if not (tidy["indicator"] == indicator).any():
             notes.append(f"Friedman test on {title}: not applicable (no values)")
             continue
@@ -264,12 +572,15 @@ def ranks_table(results, tidy: pd.DataFrame) -> tuple[list[Table], list[str]]:
         frame[f"mean_rank_{indicator}"] = [ranks.get(a, np.nan) for a in labels]
     display = pd.DataFrame({"algorithm": frame["algorithm"]})
     for indicator in columns:
-        display[f"mean rank, {RANKED_INDICATORS[indicator]}"] = [
+        display[f"mean rank, {ranked[indicator]}"] = [
             fmt(v, 3) for v in frame[f"mean_rank_{indicator}"]]
     table = Table(name="ranks", title="Mean ranks across scenarios (1 = best)", data=frame,
                   display=display,
                   note="Each algorithm ranked on each problem by the median over its runs, in "
-                  "the indicator's direction (larger hypervolume, smaller spacing is better).")
+                  "the indicator's direction (larger hypervolume"
+                  + (" and HV ratio" if "hv_ratio" in columns else "")
+                  + ", smaller spacing" + (" and IGD+" if "igd_plus" in columns else "")
+                  + " is better).")
     return [table, *posthocs], notes
 
 
@@ -300,6 +611,10 @@ def failures_table(results) -> Table:
                  display=display)
 
 
-def _slug(label: str) -> str:
+def slug(label: str) -> str:
+    """A label as a file name: letters, digits and ``-_.`` kept, anything else a dash."""
     keep = "".join(ch if ch.isalnum() or ch in "-_." else "-" for ch in str(label))
     return keep.strip("-") or "problem"
+
+
+_slug = slug
