@@ -127,6 +127,16 @@ def make_results(seed=0) -> FakeResults:
                        {p: ToyMap() for p in PROBLEMS})
 
 
+@pytest.fixture(scope="module", autouse=True)
+def low_dpi():
+    """PNGs at half the resolution: the same drawing, written faster."""
+    from pathbench.report import figures
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(figures, "PNG_DPI", 100)
+        yield
+
+
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     results = make_results()
@@ -290,7 +300,7 @@ def test_friedman_not_applicable_is_said(tmp_path):
     keep = results.runs["algorithm"] != "C"
     results.runs = results.runs[keep]
     results.study.algorithms = results.study.algorithms[:2]
-    text = build_report(results, tmp_path).path.read_text()
+    text = build_report(results, tmp_path, figures=False).path.read_text()
     assert "not applicable (needs at least 3 algorithms, has 2)" in text
 
 
@@ -327,7 +337,7 @@ def _only_open(results):
 def test_a_problem_without_draw_gets_a_note(tmp_path):
     results = _only_open(make_results(seed=1))
     results.problems = {p: SimpleNamespace(name="blind") for p in PROBLEMS}
-    report = build_report(results, tmp_path)
+    report = build_report(results, tmp_path, figures=("map", "fronts"))
     text = report.path.read_text()
     assert "_No map:" in text and "open-map" not in report.figures
     assert "open-fronts" in report.figures
@@ -338,6 +348,8 @@ def test_unknown_baseline_names_the_closest(tmp_path):
 
     with pytest.raises(UnknownNameError, match="did you mean 'B'"):
         build_report(make_results(), tmp_path, baseline="BB")
+    with pytest.raises(UnknownNameError, match="did you mean 'fronts'"):
+        build_report(make_results(), tmp_path, figures=["front"])
 
 
 # -- formatting -------------------------------------------------------------------------
@@ -481,7 +493,9 @@ def make_grid_results(seed=0, *, reference="lattice", entry_attributes=True,
 def grid_built(tmp_path_factory):
     results = make_grid_results()
     out = tmp_path_factory.mktemp("grid-report")
-    return results, out, build_report(results, out, baseline="mpso[vmax=0.02]")
+    report = build_report(results, out, baseline="mpso[vmax=0.02]",
+                          figures=("fronts", "sensitivity"))
+    return results, out, report
 
 
 @pytest.fixture(scope="module")
@@ -657,20 +671,17 @@ def test_reference_front_and_heatmaps_are_drawn(grid_built):
         assert ET.parse(paths["svg"]).getroot().tag.endswith("svg")
     svg = report.figures["exp-lines-4-fronts"]["svg"].read_text()
     assert "reference (lattice)" in svg
-    assert "reference (" not in report.figures["exp-lines-4-hypervolume"]["svg"].read_text()
+    assert "exp-lines-4-hypervolume" not in report.figures  # only the kinds asked for
 
 
 def test_a_study_without_reference_or_grids_reports_as_before(built, smoke):
-    for _, out, report in (built, smoke):
+    for results, out, report in (built, smoke):
         text = (out / "report.md").read_text()
         assert "Reference front" not in text and "Sensitivity" not in text
+        assert "-ablation" in text  # the ablation view needs no grid
         assert not any(name.endswith("sensitivity") for name in report.figures)
-        summary = _csv(out, f"{_labels(report_results(built, smoke, out))[0][0]}-summary")
-        assert set(summary["indicator"]) == {"hv", "spacing", "front_size", "n_evals",
-                                             "wall_time"}
-        svg = next(p["svg"] for n, p in report.figures.items() if n.endswith("-fronts"))
-        assert "reference (" not in svg.read_text()
-
-
-def report_results(built, smoke, out):
-    return built[0] if out == built[1] else smoke[0]
+        for p in _labels(results)[0]:
+            summary = _csv(out, f"{slug(p)}-summary")
+            assert set(summary["indicator"]) == {"hv", "spacing", "front_size", "n_evals",
+                                                 "wall_time"}
+            assert "reference (" not in report.figures[f"{slug(p)}-fronts"]["svg"].read_text()

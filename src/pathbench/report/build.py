@@ -26,7 +26,7 @@ from .data import (
 from .formats import Table
 from .palette import algorithm_colors
 
-__all__ = ["Report", "build_report"]
+__all__ = ["FIGURE_KINDS", "Report", "build_report"]
 
 
 @dataclass
@@ -39,11 +39,31 @@ class Report:
     notes: list[str] = field(default_factory=list)
 
 
+#: The kinds of figure a report draws; a figure's file name ends with its kind.
+FIGURE_KINDS = ("map", "hypervolume", "fronts", "convergence", "coverage", "sensitivity")
+
+
+def _figure_kinds(figures) -> frozenset[str]:
+    if figures is True:
+        return frozenset(FIGURE_KINDS)
+    if figures is False or figures is None:
+        return frozenset()
+    kinds = [figures] if isinstance(figures, str) else list(figures)
+    for kind in kinds:
+        if kind not in FIGURE_KINDS:
+            raise UnknownNameError("figure kind", str(kind), list(FIGURE_KINDS), where="figures")
+    return frozenset(kinds)
+
+
 class _Writer:
-    def __init__(self, out: Path, figures: bool = True):
+    def __init__(self, out: Path, figures=True):
         self.out = out
-        self.figures = figures
+        self.kinds = _figure_kinds(figures)
+        self.figures = bool(self.kinds)
         self.lines: list[str] = []
+
+    def wants(self, kind: str) -> bool:
+        return kind in self.kinds
 
     def __call__(self, *lines: str) -> None:
         self.lines.extend(lines)
@@ -58,7 +78,7 @@ class _Writer:
         self(f"Files: {links}", "")
 
     def figure(self, report: Report, figure, name: str, caption: str) -> None:
-        if not self.figures:
+        if not self.wants(name.rsplit("-", 1)[-1]):
             return
         if callable(figure):  # built only when figures are written
             figure = figure()
@@ -80,7 +100,7 @@ def _check_baseline(baseline: str | None, labels: list[str]) -> str:
 
 
 def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.05,
-                 claims=None, figures: bool = True) -> Report:
+                 claims=None, figures=True) -> Report:
     """Write the report of ``results`` (a Results-like object) into the folder ``out``.
 
     ``baseline`` is the algorithm label the others are tested against (the
@@ -90,7 +110,8 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     claims are ``claims``, pairs ``(subject group, rival group)`` read as
     "subject beats rival" (default
     :data:`pathbench.report.tables.SENSITIVITY_CLAIMS`). ``figures=False``
-    writes the text and tables only.
+    writes the text and tables only; a collection of kinds of
+    :data:`FIGURE_KINDS` draws only those.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -197,10 +218,10 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
         w("")
 
     map_fig = None
-    if w.figures:
+    if w.wants("map"):
         w("### Paths of the run of largest hypervolume", "")
         map_fig = fig.map_figure(data, colors)
-    if w.figures and map_fig is None:
+    if w.wants("map") and map_fig is None:
         reason = data.problem_error or (
             f"problem {type(data.problem).__name__} has no draw method")
         w(f"_No map: {reason}._", "")
@@ -225,7 +246,7 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
         if ablation is not None:
             w.table(report, ablation)
 
-    if w.figures:
+    if w.kinds & {"hypervolume", "fronts", "convergence", "coverage"}:
         w("### Figures", "")
     w.figure(report, lambda: fig.hypervolume_figure(data, colors), f"{slug}-hypervolume",
              f"{data.label}: final hypervolume of each run")
