@@ -8,6 +8,12 @@ A study with a reference front adds the columns ``igd_plus`` and
 or whose reference is not computed yet) and to :meth:`Results.tidy`; its
 points are in :attr:`Results.reference_fronts` and
 :meth:`Results.reference_front`.
+
+Parameter grids (see :mod:`pathbench.study.spec`) add ``problem_group`` and
+``algorithm_group`` (the label in the study file; the label itself for an
+entry that is not a grid) and one column per varied parameter,
+``problem.<param>`` / ``algorithm.<param>``, holding the entry's value of
+it, missing (NaN, <NA> or None by type) where the entry does not vary it.
 """
 
 from __future__ import annotations
@@ -56,11 +62,21 @@ class Results:
     def __repr__(self) -> str:
         return f"<Results {self.study.name!r}: {len(self.runs)} runs in {self.directory}>"
 
-    def tidy(self) -> pd.DataFrame:
-        """Long frame ``problem, algorithm, run, indicator, value`` over the runs with status ok."""
+    @property
+    def grid_columns(self) -> list[str]:
+        """The ``problem.<param>`` and ``algorithm.<param>`` columns of :attr:`runs`."""
+        return [c for c in self.runs.columns if c.startswith(("problem.", "algorithm."))]
+
+    def tidy(self, *, grid: bool = False) -> pd.DataFrame:
+        """Long frame ``problem, algorithm, run, indicator, value`` over the runs with status ok.
+
+        With ``grid``, the group and grid columns of :attr:`runs` come along
+        after ``run``.
+        """
         ok = self.runs[self.runs["status"] == "ok"]
         indicators = list(TIDY_INDICATORS) + [c for c in REFERENCE_INDICATORS if c in ok.columns]
-        long = ok.melt(id_vars=_KEY, value_vars=indicators,
+        ids = _KEY + (["problem_group", "algorithm_group", *self.grid_columns] if grid else [])
+        long = ok.melt(id_vars=ids, value_vars=indicators,
                        var_name="indicator", value_name="value")
         long["value"] = long["value"].astype(float)
         return long.sort_values(["problem", "algorithm", "indicator", "run"], kind="stable") \
@@ -119,6 +135,35 @@ class Results:
                              f"(known: {known})")
 
 
+def _grid_column(values: list, index) -> pd.Series:
+    """Booleans as "boolean", integers as "Int64", numbers as float (NaN), else objects (None)."""
+    present = [v for v in values if v is not None]
+    if present and all(isinstance(v, bool) for v in present):
+        return pd.Series(values, index=index, dtype="boolean")
+    if present and all(isinstance(v, int) and not isinstance(v, bool) for v in present):
+        return pd.Series(values, index=index, dtype="Int64")
+    if present and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in present):
+        return pd.Series([np.nan if v is None else float(v) for v in values], index=index,
+                         dtype=float)
+    return pd.Series(values, index=index, dtype=object)
+
+
+def _with_grid_columns(runs: pd.DataFrame, spec: StudySpec) -> pd.DataFrame:
+    """``runs`` with ``problem_group``, ``algorithm_group`` and a column per varied parameter."""
+    runs = runs.copy()
+    for kind, entries in (("problem", spec.problems), ("algorithm", spec.algorithms)):
+        by_label = {e.label: e for e in entries}
+        labels = runs[kind].to_list()
+        runs[f"{kind}_group"] = pd.Series(
+            [by_label[x].group if x in by_label else x for x in labels],
+            index=runs.index, dtype=object)
+        varied = list(dict.fromkeys(k for e in entries for k in e.grid))
+        for key in varied:
+            values = [by_label[x].grid.get(key) if x in by_label else None for x in labels]
+            runs[f"{kind}.{key}"] = _grid_column(values, runs.index)
+    return runs
+
+
 def load_results(directory: str | Path, *, workspace: str | Path | None = None) -> Results:
     """The results in a study output folder (``results.sqlite`` and ``study.toml``)."""
     directory = Path(directory)
@@ -168,6 +213,7 @@ def load_results(directory: str | Path, *, workspace: str | Path | None = None) 
         runs = runs.merge(indicators, on=_KEY, how="left", validate="one_to_one")
         bad = runs["status"] != "ok"
         runs.loc[bad, list(REFERENCE_INDICATORS)] = np.nan
+    runs = _with_grid_columns(runs, spec)
     references = references.astype({"point": int, "f1": float, "f2": float})
     references["x"] = [None if blob is None else np.frombuffer(blob, dtype=np.float64).copy()
                        for blob in references["x"]]

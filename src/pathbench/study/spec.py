@@ -32,6 +32,25 @@ or the non-dominated union of every successful run's final front. It does
 not change what a run holds, so it is outside the configuration hash: a
 changed reference is recomputed without running anything again.
 
+Parameter grids: a problem or algorithm entry may give a list of values for
+a parameter; the entry then stands for the Cartesian product of its lists,
+one entry per combination, labelled ``<label>[k=v,k2=v2]`` with the varied
+keys in file order (``mpso[vmax=0.05]``, ``exp1[lines=19,rows=200]``)::
+
+    [algorithms.mpso]
+    vmax = [0.02, 0.05, 0.1]         # three entries: mpso[vmax=0.02], ...
+
+A list is a grid when it is one level deeper than the parameter's own
+values. A parameter's own depth is that of its default (the default in the
+plugin's signature, else, for a problem, its value in the default
+problem's ``parameters``); without either it is a scalar. So
+``y_bounds = [-50, 50]`` is one value (the path problem's ``y_bounds`` is a
+list) while ``y_bounds = [[-50, 50], [-60, 60]]`` is a grid of two, and
+``lines = [4, 9]`` is a grid. Every combination is validated, each reason
+naming its expanded label. Each expanded entry keeps its ``group`` (the
+label before expansion) and its ``grid`` (the varied values); seeds follow
+the expanded labels.
+
 ``problems`` and ``algorithms`` may also be arrays of names. The top-level
 settings may instead sit in a ``[study]`` table. Every problem found is
 reported at once in one :class:`~pathbench.errors.ValidationError`, each
@@ -79,21 +98,45 @@ UNHASHED = ("runs", "timeout", "description", "reference_front")
 
 @dataclass(frozen=True)
 class ProblemEntry:
-    """A problem of a study: its label, its registry name and its overrides."""
+    """A problem of a study: its label, its registry name and its overrides.
+
+    An entry expanded from a grid has ``group`` (the label in the file) and
+    ``grid`` (the values of its varied overrides, in file order); otherwise
+    ``group`` is the label and ``grid`` is empty.
+    """
 
     label: str
     name: str
     overrides: dict[str, Any] = field(default_factory=dict)
+    group: str = ""
+    grid: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self):
+        if not self.group:
+            object.__setattr__(self, "group", self.label)
 
 
 @dataclass(frozen=True)
 class AlgorithmEntry:
-    """An algorithm of a study: label, registry name, parameters and budget (None: its default)."""
+    """An algorithm of a study: label, registry name, parameters and budget (None: its default).
+
+    ``group`` and ``grid`` as for :class:`ProblemEntry`.
+    """
 
     label: str
     name: str
     params: dict[str, Any] = field(default_factory=dict)
     budget: Budget | None = None
+    group: str = ""
+    grid: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self):
+        if not self.group:
+            object.__setattr__(self, "group", self.label)
+
+
+def _grid_fields(entry) -> dict[str, Any]:
+    return {"group": entry.group, "grid": entry.grid} if entry.grid else {}
 
 
 @dataclass(frozen=True)
@@ -124,12 +167,16 @@ class StudySpec:
             "runs": self.runs,
             "seed": self.seed,
             "timeout": self.timeout,
-            "problems": {p.label: {"name": p.name, "overrides": p.overrides} for p in self.problems},
+            "problems": {
+                p.label: {"name": p.name, "overrides": p.overrides, **_grid_fields(p)}
+                for p in self.problems
+            },
             "algorithms": {
                 a.label: {
                     "name": a.name,
                     "params": a.params,
                     "budget": a.budget.as_dict() if a.budget is not None else None,
+                    **_grid_fields(a),
                 }
                 for a in self.algorithms
             },
@@ -153,12 +200,15 @@ class StudySpec:
             seed=int(data["seed"]),
             timeout=data.get("timeout"),
             problems=[
-                ProblemEntry(label, p["name"], dict(p["overrides"]))
+                ProblemEntry(label, p["name"], dict(p["overrides"]), p.get("group", ""),
+                             dict(p.get("grid", {})))
                 for label, p in data["problems"].items()
             ],
             algorithms=[
                 AlgorithmEntry(
-                    label, a["name"], dict(a["params"]), Budget(**a["budget"]) if a["budget"] else None
+                    label, a["name"], dict(a["params"]),
+                    Budget(**a["budget"]) if a["budget"] else None,
+                    a.get("group", ""), dict(a.get("grid", {})),
                 )
                 for label, a in data["algorithms"].items()
             ],
@@ -290,15 +340,15 @@ def _entries(value, kind: str, reasons: _Reasons) -> list[tuple[str, dict]]:
     return []
 
 
-def _check_entry(registry, kind: str, name: str, params: dict, where: str, reasons: _Reasons) -> None:
-    """Unknown names and parameters, and whatever the plugin's own checks refuse."""
+def _known_entry(registry, kind: str, name: str, params: dict, where: str, reasons: _Reasons):
+    """The registry entry of ``name`` when it and every parameter name are known, else None."""
     if registry is None:
-        return
+        return None
     try:
         entry = registry.entry(kind, name)
     except UnknownNameError as exc:
         reasons.add(f"{where}.name", str(exc))
-        return
+        return None
     known = entry.parameter_names()
     if known is not None:
         unknown = [k for k in params if k not in known]
@@ -308,7 +358,12 @@ def _check_entry(registry, kind: str, name: str, params: dict, where: str, reaso
             listed = ", ".join(known) or "none"
             reasons.add(f"{where}.{key}", f"unknown parameter of {kind} {name!r}{hint} (known: {listed})")
         if unknown:
-            return
+            return None
+    return entry
+
+
+def _check_build(entry, kind: str, name: str, params: dict, where: str, reasons: _Reasons) -> None:
+    """Whatever the plugin's own checks refuse in ``params``, as reasons at ``where``."""
     try:
         entry.build(**params)
     except ValidationError as exc:
@@ -316,6 +371,130 @@ def _check_entry(registry, kind: str, name: str, params: dict, where: str, reaso
             reasons.add(where, reason)
     except Exception as exc:  # a plugin's own refusal, reported as a reason
         reasons.add(where, f"{kind} {name!r} cannot be built: {type(exc).__name__}: {exc}")
+
+
+# -- grids --------------------------------------------------------------------
+
+
+def _depth(value) -> int:
+    """Nesting depth of lists: 0 for a scalar, 1 for ``[1, 2]``, 2 for ``[[1, 2]]``."""
+    if isinstance(value, (list, tuple)):
+        return 1 + max((_depth(v) for v in value), default=0)
+    return 0
+
+
+class _Depths:
+    """The own depth of each parameter of a plugin, from its defaults (see the module doc)."""
+
+    def __init__(self):
+        self._defaults: dict[tuple[str, str], dict[str, Any]] = {}
+
+    def of(self, entry, key: str) -> int:
+        if entry is None:
+            return 0
+        cache_key = (entry.kind, entry.name)
+        if cache_key not in self._defaults:
+            self._defaults[cache_key] = self._read_defaults(entry)
+        return _depth(self._defaults[cache_key].get(key))
+
+    @staticmethod
+    def _read_defaults(entry) -> dict[str, Any]:
+        import inspect
+
+        defaults: dict[str, Any] = {}
+        try:
+            signature = inspect.signature(entry.factory)
+        except (TypeError, ValueError):
+            signature = None
+        if signature is not None:
+            for name, param in signature.parameters.items():
+                if param.default is not param.empty and param.default is not None:
+                    defaults[name] = param.default
+        if entry.kind == "problem":
+            try:
+                built = entry.build()
+            except Exception:  # a problem without a default instance: signature only
+                built = None
+            parameters = getattr(built, "parameters", None)
+            if isinstance(parameters, Mapping):
+                for name, value in parameters.items():
+                    defaults.setdefault(name, value)
+        return defaults
+
+
+def format_value(value) -> str:
+    """A parameter value as it appears in an expanded label (TOML-like, no spaces)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ",".join(format_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ",".join(f"{k}={format_value(v)}" for k, v in value.items()) + "}"
+    return str(value)
+
+
+def grid_label(label: str, grid: Mapping[str, Any]) -> str:
+    """``label[k=v,k2=v2]``, or ``label`` for an empty grid."""
+    if not grid:
+        return label
+    return f"{label}[" + ",".join(f"{k}={format_value(v)}" for k, v in grid.items()) + "]"
+
+
+def _expand(label: str, params: dict, entry, depths: _Depths, where: str,
+            reasons: _Reasons) -> list[tuple[str, dict, dict]]:
+    """``(label, grid, params)`` per combination of the grids among ``params`` (file order)."""
+    import itertools
+
+    axes = {}
+    for key, value in params.items():
+        if isinstance(value, list) and _depth(value) > depths.of(entry, key):
+            if not value:
+                reasons.add(f"{where}.{key}", "is an empty grid: give at least one value")
+                return []
+            axes[key] = value
+    if not axes:
+        return [(label, {}, dict(params))]
+    out = []
+    for values in itertools.product(*axes.values()):
+        grid = dict(zip(axes, values))
+        out.append((grid_label(label, grid), grid, {**params, **grid}))
+    return out
+
+
+def _expanded_entries(value, kind: str, registry, reasons: _Reasons, make) -> list:
+    """Every entry of ``problems`` or ``algorithms``, grids expanded and each combination checked.
+
+    ``make(label, name, params, group, grid, table, where)`` builds the entry
+    (or returns None after reporting a reason).
+    """
+    plural = f"{kind}s"
+    excluded = ("name",) if kind == "problem" else ("name", "budget")
+    depths = _Depths()
+    entries, seen = [], {}
+    for label, table in _entries(value, kind, reasons):
+        where = f"{plural}.{label}"
+        name = table.get("name", label)
+        if not isinstance(name, str):
+            reasons.add(f"{where}.name", f"must be a string, got {_type_name(name)}")
+            continue
+        params = {k: v for k, v in table.items() if k not in excluded}
+        entry = _known_entry(registry, kind, name, params, where, reasons)
+        if registry is not None and entry is None:
+            continue
+        for expanded, grid, combination in _expand(label, params, entry, depths, where, reasons):
+            at = f"{plural}.{expanded}"
+            if expanded in seen:
+                reasons.add(at, f"label {expanded!r} is also the label of {seen[expanded]}")
+                continue
+            seen[expanded] = at if not grid else f"a combination of {plural}.{label}"
+            if entry is not None:
+                _check_build(entry, kind, name, combination, at, reasons)
+            made = make(expanded, name, combination, label, grid, table, at)
+            if made is not None:
+                entries.append(made)
+    return entries
 
 
 def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=None) -> StudySpec:
@@ -372,15 +551,10 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
     if "problems" not in data:
         reasons.add("problems", "is missing: a study needs at least one problem")
     else:
-        for label, table in _entries(data["problems"], "problem", reasons):
-            where = f"problems.{label}"
-            pname = table.get("name", label)
-            if not isinstance(pname, str):
-                reasons.add(f"{where}.name", f"must be a string, got {_type_name(pname)}")
-                continue
-            overrides = {k: v for k, v in table.items() if k != "name"}
-            _check_entry(registry, "problem", pname, overrides, where, reasons)
-            problems.append(ProblemEntry(label, pname, overrides))
+        def make_problem(label, pname, overrides, group, grid, table, where):
+            return ProblemEntry(label, pname, overrides, group, grid)
+
+        problems = _expanded_entries(data["problems"], "problem", registry, reasons, make_problem)
         if not problems and isinstance(data["problems"], (dict, list)) and not data["problems"]:
             reasons.add("problems", "is empty: a study needs at least one problem")
 
@@ -388,18 +562,17 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
     if "algorithms" not in data:
         reasons.add("algorithms", "is missing: a study needs at least one algorithm")
     else:
-        for label, table in _entries(data["algorithms"], "algorithm", reasons):
-            where = f"algorithms.{label}"
-            aname = table.get("name", label)
-            if not isinstance(aname, str):
-                reasons.add(f"{where}.name", f"must be a string, got {_type_name(aname)}")
-                continue
-            budget = study_budget
-            if "budget" in table:
-                budget = _parse_budget(table["budget"], f"{where}.budget", reasons)
-            params = {k: v for k, v in table.items() if k not in ("name", "budget")}
-            _check_entry(registry, "algorithm", aname, params, where, reasons)
-            algorithms.append(AlgorithmEntry(label, aname, params, budget))
+        budgets: dict[str, Budget | None] = {}
+
+        def make_algorithm(label, aname, params, group, grid, table, where):
+            if group not in budgets:  # parsed (and reported) once per entry of the file
+                budgets[group] = (_parse_budget(table["budget"], f"algorithms.{group}.budget",
+                                                reasons)
+                                  if "budget" in table else study_budget)
+            return AlgorithmEntry(label, aname, params, budgets[group], group, grid)
+
+        algorithms = _expanded_entries(data["algorithms"], "algorithm", registry, reasons,
+                                       make_algorithm)
         if not algorithms and isinstance(data["algorithms"], (dict, list)) and not data["algorithms"]:
             reasons.add("algorithms", "is empty: a study needs at least one algorithm")
 
