@@ -161,6 +161,26 @@ def smoke(tmp_path_factory):
     return results, folder / "results" / "report", report
 
 
+@pytest.fixture(scope="module")
+def smoke_lattice(smoke, tmp_path_factory):
+    """The smoke study's runs given a lattice reference front afterwards (no run repeated),
+    reported with the fronts figure only."""
+    import shutil
+
+    from pathbench.study import load_results, run_study
+
+    folder = tmp_path_factory.mktemp("smoke-lattice")
+    shutil.copytree(smoke[1].parent, folder / "results", ignore=shutil.ignore_patterns("report"))
+    text = (ROOT / "studies" / "smoke.toml").read_text()
+    study = folder / "smoke-lattice.toml"
+    study.write_text('reference_front = { provider = "lattice", levels = 21 }\n' + text)
+    done = run_study(study, out=folder / "results", workers=1, quiet=True, workspace=ROOT)
+    results = load_results(folder / "results", workspace=ROOT)
+    assert len(results.runs) == len(smoke[0].runs), done
+    report = build_report(results, folder / "report", figures=("fronts",))
+    return results, folder / "report", report
+
+
 # -- images ------------------------------------------------------------------------
 
 
@@ -685,3 +705,30 @@ def test_a_study_without_reference_or_grids_reports_as_before(built, smoke):
             assert set(summary["indicator"]) == {"hv", "spacing", "front_size", "n_evals",
                                                  "wall_time"}
             assert "reference (" not in report.figures[f"{slug(p)}-fronts"]["svg"].read_text()
+
+
+def test_a_real_study_with_a_lattice_reference_is_reported_against_it(smoke_lattice):
+    results, out, report = smoke_lattice
+    problems, algorithms = _labels(results)
+    baseline = algorithms[0]
+    for p in problems:
+        R = results.reference_front(p)
+        assert R is not None and len(R)
+        table = _csv(out, f"{slug(p)}-summary").set_index(["indicator", "algorithm"])
+        ablation = _csv(out, f"{slug(p)}-ablation").set_index("algorithm")
+        for a in algorithms:
+            fronts = list(_ok_fronts(results, p, a).values())
+            ratio = [indicators.hv_ratio(F, _ref(results), R) for F in fronts]
+            igd = [v for v in (indicators.igd_plus(F, R) for F in fronts) if not np.isnan(v)]
+            np.testing.assert_allclose(table.loc[("hv_ratio", a), "mean"], np.mean(ratio),
+                                       rtol=1e-9)
+            np.testing.assert_allclose(table.loc[("igd_plus", a), "median"],
+                                       np.median(igd) if igd else np.nan, rtol=1e-9)
+            for ind in ("hv", "hv_ratio", "igd_plus"):
+                np.testing.assert_allclose(ablation.loc[a, f"{ind}_p_holm"],
+                                           table.loc[(ind, a), "p_holm"], equal_nan=True)
+        assert ablation.loc[baseline, "differs"] == "(baseline)"
+        svg = report.figures[f"{slug(p)}-fronts"]["svg"].read_text()
+        assert "reference (lattice)" in svg
+    text = (out / "report.md").read_text()
+    assert "- Reference front: lattice (" in text and "Friedman test on IGD+" in text
