@@ -732,3 +732,54 @@ def test_a_real_study_with_a_lattice_reference_is_reported_against_it(smoke_latt
         assert "reference (lattice)" in svg
     text = (out / "report.md").read_text()
     assert "- Reference front: lattice (" in text and "Friedman test on IGD+" in text
+
+
+GRID_STUDY = """
+name = "tiny-grid"
+runs = 3
+seed = 5
+budget = { generations = 8 }
+reference_front = "union"
+
+[problems.exp1]
+name = "paper-exp1"
+lines = [4, 9]
+
+[algorithms.mpso]
+vmax = [0.05, 0.2]
+
+[algorithms.wmpso]
+vmax = [0.05, 0.2]
+
+[algorithms.nsga2]
+budget = { evaluations = 400 }
+
+[indicators.hv]
+ref = [200.0, 2.0]
+"""
+
+
+def test_a_real_grid_study_gets_its_sensitivity_view(tmp_path):
+    from pathbench.study import load_results, run_study
+
+    (tmp_path / "grid.toml").write_text(GRID_STUDY)
+    run_study(tmp_path / "grid.toml", out=tmp_path / "results", workers=2, quiet=True,
+              workspace=ROOT)
+    results = load_results(tmp_path / "results", workspace=ROOT)
+    report = build_report(results, tmp_path / "report", figures=("sensitivity",))
+    out = tmp_path / "report"
+    means = _csv(out, "exp1-sensitivity-hv_ratio")
+    assert set(means["problem"]) == {"exp1[lines=4]", "exp1[lines=9]"}
+    assert len(means) == 2 * 5
+    for row in means.itertuples():
+        expected = _values(results, row.problem, row.algorithm, "hv_ratio")
+        np.testing.assert_allclose(row.mean, expected.mean(), rtol=1e-12)
+    claims = _csv(out, "exp1-claims").set_index(["problem", "algorithm"])
+    assert list(claims["algorithm_grid"]) == ["vmax=0.05", "vmax=0.2"] * 2
+    assert claims.loc[("exp1[lines=9]", "mpso[vmax=0.2]"), "mpso_vs_wmpso_rival"] \
+        == "wmpso[vmax=0.2]"
+    assert (claims["mpso_vs_nsga2_rival"] == "nsga2").all()
+    assert "exp1-sensitivity" in report.figures
+    text = (out / "report.md").read_text()
+    assert "- Reference front: union (" in text and "exp1 (lines), mpso (vmax), wmpso (vmax)" \
+        in text

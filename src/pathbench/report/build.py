@@ -277,7 +277,8 @@ def _sensitivity(w, report, results, tidy, alpha, claims) -> None:
       f"{name} of one problem variant and one algorithm variant"
       + (" (the reference front is the study's; 1 is as good as the reference)."
          if indicator == "hv_ratio" else
-         " (the study has no reference front, so the raw hypervolume is shown)."), "")
+         " (no HV ratio to a reference front is defined in this study, so the raw "
+         "hypervolume is shown)."), "")
     for group in problems.groups:
         slug = tables._slug(group)
         members = problems.members(group)

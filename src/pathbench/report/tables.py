@@ -422,8 +422,8 @@ def sensitivity_means(results, tidy: pd.DataFrame, group: str, indicator: str,
         note=f"Mean over the successful runs of each cell. "
         + ("HV ratio: hypervolume of the run's front over that of the reference front."
            if indicator == "hv_ratio" else
-           "The study has no reference front, so the raw hypervolume is shown; it is not "
-           "comparable across problem variants."),
+           "No HV ratio to a reference front is defined in this study, so the raw "
+           "hypervolume is shown; it is not comparable across problem variants."),
     )
     return table, matrix
 
