@@ -260,7 +260,8 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
              "and interquartile range over the runs")
     if len(data.algorithms) >= 2:
         w.figure(report, lambda: fig.coverage_figure(
-            tables.coverage_matrices(coverage, data.algorithms)), f"{slug}-coverage", f"{data.label}: set coverage C(row, column)")
+            tables.coverage_matrices(coverage, data.algorithms)), f"{slug}-coverage",
+            f"{data.label}: set coverage C(row, column)")
 
 
 def _sensitivity(w, report, results, tidy, alpha, claims) -> None:
@@ -300,7 +301,8 @@ def _sensitivity(w, report, results, tidy, alpha, claims) -> None:
                                                   alpha=alpha, claims=claims)
         for note in notes:
             w(f"- {note}")
-            report.notes.append(note)
+            if note not in report.notes:
+                report.notes.append(note)
         if notes:
             w("")
         if claims_table is not None:
