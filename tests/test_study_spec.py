@@ -179,3 +179,39 @@ def test_smoke_study_runs_on_the_real_plugins(tmp_path):
     assert set(mpso["n_generations"]) == {10}
     label = results.runs["problem"].iloc[0]
     assert results.problem(label).n_var == results.front(label, "mpso", 0)[0].shape[1]
+
+
+def test_shipped_ablation_and_sensitivity_studies_are_valid():
+    root = Path(__file__).parents[1]
+    ablation = load_study(root / "studies" / "ablation.toml", workspace=root)
+    assert [a.label for a in ablation.algorithms] == [
+        "mpso", "wmpso", "mpso-no-infeasible-archive", "mpso-tournament", "mpso-one-shot",
+        "mpso-bounds-zero", "mpso-bounds-absorb", "nsga2"]
+    assert ablation.runs == 30 and ablation.hv_ref == (200.0, 2.0)
+    assert ablation.reference_front == {"provider": "lattice", "levels": 201}
+    params = {a.label: a.params for a in ablation.algorithms}
+    assert params["mpso-bounds-zero"] == {"bounds": "zero"}
+    assert params["mpso-no-infeasible-archive"] == {"infeasible_archive": False}
+    assert {a.label: a.budget for a in ablation.algorithms}["nsga2"] == Budget(evaluations=15_000)
+    assert all(a.budget == Budget(generations=300) for a in ablation.algorithms[:-1])
+
+    sensitivity = load_study(root / "studies" / "sensitivity.toml", workspace=root)
+    assert sensitivity.reference_front == {"provider": "lattice", "levels": 201}
+    vmax = {a.grid.get("vmax") for a in sensitivity.algorithms if a.group != "nsga2"}
+    assert vmax == {0.02, 0.05, 0.1, 0.2}
+    assert {a.group for a in sensitivity.algorithms} == {"mpso", "wmpso", "nsga2"}
+    lines = {(p.name, p.grid["lines"]) for p in sensitivity.problems if "lines" in p.grid}
+    assert lines == {("paper-exp1", 4), ("paper-exp1", 9), ("paper-exp1", 19),
+                     ("paper-exp2", 9), ("paper-exp2", 19)}
+    rows = {(p.name, p.grid["rows"]) for p in sensitivity.problems if "rows" in p.grid}
+    assert rows == {("paper-exp1", 20), ("paper-exp1", 100), ("paper-exp1", 200),
+                    ("paper-exp2", 100), ("paper-exp2", 200)}
+
+
+@pytest.mark.parametrize("overrides", [{"lines": 4}, {"rows": 20}])
+def test_cells_dropped_from_the_sensitivity_study_have_no_feasible_path(overrides):
+    """The lattice has a level in every grid row, so its empty front means no feasible path."""
+    import pathbench
+
+    problem = pathbench.load_problem("paper-exp2", **overrides)
+    assert len(pathbench.load_algorithm("lattice").run(problem, seed=0).F) == 0
