@@ -3,8 +3,9 @@
 Every class validates its parameters in ``__init__`` and builds a fresh
 pymoo algorithm in ``_pymoo_algorithm``; pymoo is imported only when a run
 starts, so listing the plugins stays fast. To offer another pymoo
-algorithm, subclass :class:`~.adapter.PymooAlgorithm` the same way and add
-the class to :data:`ALGORITHMS`.
+algorithm, subclass :class:`~.adapter.PymooAlgorithm` the same way (or, for
+a genetic algorithm with SBX and polynomial mutation, ``_GeneticAlgorithm``
+with ``pymoo_class`` naming it) and add the class to :data:`ALGORITHMS`.
 
 Left out on purpose (pymoo 0.6.2): MOEA/D refuses constrained problems;
 NSGA-III and U-NSGA-III break ties between equally infeasible solutions with
@@ -14,7 +15,9 @@ numba, which is not a dependency.
 
 from __future__ import annotations
 
+import importlib
 import itertools
+from typing import ClassVar
 
 import numpy as np
 
@@ -22,12 +25,6 @@ from .adapter import PymooAlgorithm
 from .checks import Checks
 
 __all__ = ["NSGA2", "SMSEMOA", "SPEA2", "RVEA", "GDE3", "MOPSOCD", "CMOPSO", "ALGORITHMS"]
-
-
-def _check_variation(check: Checks, crossover_prob, crossover_eta, mutation_eta) -> None:
-    check.real("crossover_prob", crossover_prob, low=0.0, high=1.0)
-    check.real("crossover_eta", crossover_eta, low=0.0, low_open=True)
-    check.real("mutation_eta", mutation_eta, low=0.0, low_open=True)
 
 
 def _variation(crossover_prob, crossover_eta, mutation_eta) -> dict:
@@ -49,10 +46,27 @@ def _reference_directions(n_obj: int, n_points: int) -> np.ndarray:
     return get_reference_directions("energy", n_obj, n_points, seed=1)
 
 
-class NSGA2(PymooAlgorithm):
-    """NSGA-II (pymoo): non-dominated sorting and crowding, SBX and polynomial mutation."""
+_GENETIC_CHECKS = {
+    "pop_size": lambda check, name, value: check.integer(name, value, minimum=2),
+    "n_offsprings": lambda check, name, value: check.optional_integer(name, value, minimum=1),
+    "crossover_prob": lambda check, name, value: check.real(name, value, low=0.0, high=1.0),
+    "crossover_eta": lambda check, name, value: check.real(name, value, low=0.0, low_open=True),
+    "mutation_eta": lambda check, name, value: check.real(name, value, low=0.0, low_open=True),
+    "normalize": Checks.boolean,
+    "eliminate_duplicates": Checks.boolean,
+}
 
-    name = "nsga2"
+
+class _GeneticAlgorithm(PymooAlgorithm):
+    """A pymoo genetic algorithm with SBX crossover and polynomial mutation.
+
+    A subclass names the pymoo class in ``pymoo_class`` (``"module.Class"``,
+    imported when a run starts); one with more parameters declares them in
+    its own ``__init__``, hands them all to :meth:`_store` and adds them to
+    :meth:`_pymoo_options`.
+    """
+
+    pymoo_class: ClassVar[str] = ""
 
     def __init__(
         self,
@@ -63,31 +77,47 @@ class NSGA2(PymooAlgorithm):
         mutation_eta: float = 20.0,
         eliminate_duplicates: bool = True,
     ):
-        self.pop_size = pop_size
-        self.crossover_prob = crossover_prob
-        self.crossover_eta = crossover_eta
-        self.mutation_eta = mutation_eta
-        self.eliminate_duplicates = eliminate_duplicates
-        check = Checks(self.name)
-        check.integer("pop_size", pop_size, minimum=2)
-        _check_variation(check, crossover_prob, crossover_eta, mutation_eta)
-        check.boolean("eliminate_duplicates", eliminate_duplicates)
-        check.done()
-
-    def _pymoo_algorithm(self, problem):
-        from pymoo.algorithms.moo.nsga2 import NSGA2 as Pymoo
-
-        return Pymoo(
-            pop_size=int(self.pop_size),
-            eliminate_duplicates=self.eliminate_duplicates,
-            **_variation(self.crossover_prob, self.crossover_eta, self.mutation_eta),
+        self._store(
+            pop_size=pop_size,
+            crossover_prob=crossover_prob,
+            crossover_eta=crossover_eta,
+            mutation_eta=mutation_eta,
+            eliminate_duplicates=eliminate_duplicates,
         )
 
+    def _store(self, **params) -> None:
+        """Store each parameter under its name, then check them all in the order given."""
+        for name, value in params.items():
+            setattr(self, name, value)
+        check = Checks(self.name)
+        for name, value in params.items():
+            _GENETIC_CHECKS[name](check, name, value)
+        check.done()
 
-class SMSEMOA(PymooAlgorithm):
+    def _pymoo_options(self) -> dict:
+        return {
+            "pop_size": int(self.pop_size),
+            "eliminate_duplicates": self.eliminate_duplicates,
+            **_variation(self.crossover_prob, self.crossover_eta, self.mutation_eta),
+        }
+
+    def _pymoo_algorithm(self, problem):
+        module, _, cls = self.pymoo_class.rpartition(".")
+        return getattr(importlib.import_module(module), cls)(**self._pymoo_options())
+
+
+class NSGA2(_GeneticAlgorithm):
+    """NSGA-II (pymoo): non-dominated sorting and crowding, SBX and polynomial mutation."""
+
+    name = "nsga2"
+    pymoo_class = "pymoo.algorithms.moo.nsga2.NSGA2"
+
+
+class SMSEMOA(_GeneticAlgorithm):
     """SMS-EMOA (pymoo): survival by least hypervolume contribution, SBX and polynomial mutation."""
 
     name = "sms-emoa"
+    pymoo_class = "pymoo.algorithms.moo.sms.SMSEMOA"
 
     def __init__(
         self,
@@ -100,66 +130,29 @@ class SMSEMOA(PymooAlgorithm):
         normalize: bool = True,
         eliminate_duplicates: bool = True,
     ):
-        self.pop_size = pop_size
-        self.n_offsprings = n_offsprings
-        self.crossover_prob = crossover_prob
-        self.crossover_eta = crossover_eta
-        self.mutation_eta = mutation_eta
-        self.normalize = normalize
-        self.eliminate_duplicates = eliminate_duplicates
-        check = Checks(self.name)
-        check.integer("pop_size", pop_size, minimum=2)
-        check.optional_integer("n_offsprings", n_offsprings, minimum=1)
-        _check_variation(check, crossover_prob, crossover_eta, mutation_eta)
-        check.boolean("normalize", normalize)
-        check.boolean("eliminate_duplicates", eliminate_duplicates)
-        check.done()
-
-    def _pymoo_algorithm(self, problem):
-        from pymoo.algorithms.moo.sms import SMSEMOA as Pymoo
-
-        return Pymoo(
-            pop_size=int(self.pop_size),
-            n_offsprings=None if self.n_offsprings is None else int(self.n_offsprings),
-            normalize=self.normalize,
-            eliminate_duplicates=self.eliminate_duplicates,
-            **_variation(self.crossover_prob, self.crossover_eta, self.mutation_eta),
+        self._store(
+            pop_size=pop_size,
+            n_offsprings=n_offsprings,
+            crossover_prob=crossover_prob,
+            crossover_eta=crossover_eta,
+            mutation_eta=mutation_eta,
+            normalize=normalize,
+            eliminate_duplicates=eliminate_duplicates,
         )
 
+    def _pymoo_options(self) -> dict:
+        return {
+            **super()._pymoo_options(),
+            "n_offsprings": None if self.n_offsprings is None else int(self.n_offsprings),
+            "normalize": self.normalize,
+        }
 
-class SPEA2(PymooAlgorithm):
+
+class SPEA2(_GeneticAlgorithm):
     """SPEA2 (pymoo): strength Pareto fitness, nearest-neighbour density, SBX and PM."""
 
     name = "spea2"
-
-    def __init__(
-        self,
-        *,
-        pop_size: int = 50,
-        crossover_prob: float = 0.9,
-        crossover_eta: float = 15.0,
-        mutation_eta: float = 20.0,
-        eliminate_duplicates: bool = True,
-    ):
-        self.pop_size = pop_size
-        self.crossover_prob = crossover_prob
-        self.crossover_eta = crossover_eta
-        self.mutation_eta = mutation_eta
-        self.eliminate_duplicates = eliminate_duplicates
-        check = Checks(self.name)
-        check.integer("pop_size", pop_size, minimum=2)
-        _check_variation(check, crossover_prob, crossover_eta, mutation_eta)
-        check.boolean("eliminate_duplicates", eliminate_duplicates)
-        check.done()
-
-    def _pymoo_algorithm(self, problem):
-        from pymoo.algorithms.moo.spea2 import SPEA2 as Pymoo
-
-        return Pymoo(
-            pop_size=int(self.pop_size),
-            eliminate_duplicates=self.eliminate_duplicates,
-            **_variation(self.crossover_prob, self.crossover_eta, self.mutation_eta),
-        )
+    pymoo_class = "pymoo.algorithms.moo.spea2.SPEA2"
 
 
 class RVEA(PymooAlgorithm):
