@@ -183,15 +183,20 @@ def _integer(value, where: str, reasons: _Reasons, minimum: int, meaning: str) -
     return int(value)
 
 
-def _point(value, where: str, reasons: _Reasons) -> tuple[float, float] | None:
+def _pair(value, where: str, reasons: _Reasons, expected: str) -> tuple[float, float] | None:
+    """Two finite numbers given as a list, tuple or array; ``expected`` names the form."""
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if not isinstance(value, list | tuple) or len(value) != 2:
-        reasons.add(where, f"must be a point [x, y], got {_describe(value)}")
+        reasons.add(where, f"must be {expected}, got {_describe(value)}")
         return None
-    x = _number(value[0], f"{where}[0]", reasons)
-    y = _number(value[1], f"{where}[1]", reasons)
-    return None if x is None or y is None else (x, y)
+    first = _number(value[0], f"{where}[0]", reasons)
+    second = _number(value[1], f"{where}[1]", reasons)
+    return None if first is None or second is None else (first, second)
+
+
+def _point(value, where: str, reasons: _Reasons) -> tuple[float, float] | None:
+    return _pair(value, where, reasons, "a point [x, y]")
 
 
 def _table(value, where: str, reasons: _Reasons) -> dict | None:
@@ -228,15 +233,10 @@ def _vertices(value, where: str, reasons: _Reasons):
 
 
 def _check_bounds(bounds, where: str, reasons: _Reasons):
-    if isinstance(bounds, np.ndarray):
-        bounds = bounds.tolist()
-    if not isinstance(bounds, list | tuple) or len(bounds) != 2:
-        reasons.add(where, f"must be [y_low, y_up], got {_describe(bounds)}")
+    pair = _pair(bounds, where, reasons, "[y_low, y_up]")
+    if pair is None:
         return None
-    low = _number(bounds[0], f"{where}[0]", reasons)
-    up = _number(bounds[1], f"{where}[1]", reasons)
-    if low is None or up is None:
-        return None
+    low, up = pair
     if not low < 0.0 < up:
         reasons.add(where, f"must contain 0 strictly (y_low < 0 < y_up), got [{low}, {up}]")
         return None
