@@ -277,6 +277,21 @@ def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
     return fig
 
 
+# -- heatmaps -------------------------------------------------------------------
+
+
+def _annotated_heatmap(ax, matrix: pd.DataFrame, number_format: str, *, annot_size: float,
+                       **options) -> None:
+    """A viridis heatmap of ``matrix`` with each value written in its cell, a dash where none."""
+    values = matrix.to_numpy(dtype=float)
+    annot = np.where(np.isnan(values), "", np.vectorize(lambda v: format(v, number_format))(values))
+    sns.heatmap(matrix.astype(float), ax=ax, cmap="viridis", annot=annot, fmt="", linewidths=0.5,
+                annot_kws={"fontsize": annot_size}, **options)
+    for (i, j), value in np.ndenumerate(values):
+        if np.isnan(value):
+            ax.text(j + 0.5, i + 0.5, "—", ha="center", va="center", fontsize=8)
+
+
 # -- C matrix -------------------------------------------------------------------
 
 
@@ -288,17 +303,10 @@ def coverage_figure(matrices: Mapping[str, pd.DataFrame]) -> Figure:
         fig = Figure(figsize=(size * n, size * 0.85), layout="constrained")
         axes = fig.subplots(1, n, squeeze=False).ravel()
         for ax, (title, matrix) in zip(axes, matrices.items(), strict=False):
-            values = matrix.to_numpy(dtype=float)
-            annot = np.where(np.isnan(values), "—", np.vectorize(lambda v: f"{v:.2f}")(values))
-            sns.heatmap(
-                matrix.astype(float), ax=ax, vmin=0.0,
-                vmax=1.0, cmap="viridis", annot=annot, fmt="", square=True, linewidths=0.5,
+            _annotated_heatmap(
+                ax, matrix, ".2f", annot_size=8, vmin=0.0, vmax=1.0, square=True,
                 cbar=ax is axes[-1], cbar_kws={"label": "C(row, column)"},
-                annot_kws={"fontsize": 8},
             )
-            for (i, j), value in np.ndenumerate(values):
-                if np.isnan(value):
-                    ax.text(j + 0.5, i + 0.5, "—", ha="center", va="center", fontsize=8)
             ax.set_title(title)
             ax.set_xlabel("B (covered)")
             ax.set_ylabel("A (covering)")
@@ -324,13 +332,8 @@ def sensitivity_figure(matrix: pd.DataFrame, *, title: str, value_label: str,
         height = max(1.8, 1.3 + 0.42 * rows)
         fig = Figure(figsize=(width, height), layout="constrained")
         ax = fig.add_subplot()
-        annot = np.where(np.isnan(values), "", np.vectorize(lambda v: f"{v:.3g}")(values))
-        sns.heatmap(matrix.astype(float), ax=ax, vmin=vmin, vmax=vmax, cmap="viridis",
-                    annot=annot, fmt="", linewidths=0.5, cbar_kws={"label": value_label},
-                    annot_kws={"fontsize": 7})
-        for (i, j), value in np.ndenumerate(values):
-            if np.isnan(value):
-                ax.text(j + 0.5, i + 0.5, "—", ha="center", va="center", fontsize=8)
+        _annotated_heatmap(ax, matrix, ".3g", annot_size=7, vmin=vmin, vmax=vmax,
+                           cbar_kws={"label": value_label})
         ax.set_title(title)
         ax.set_xlabel("algorithm variant")
         ax.set_ylabel("problem variant")
