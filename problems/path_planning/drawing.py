@@ -28,12 +28,16 @@ def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
         ax.add_patch(Circle(positions[j], d_min[j], facecolor="tab:red", alpha=0.25,
                             edgecolor="tab:red", label="d_min" if j == 0 else None, zorder=2))
         ax.add_patch(Circle(positions[j], d_max[j], fill=False, edgecolor="tab:red",
-                            linestyle="--", linewidth=0.8, label="d_max" if j == 0 else None, zorder=2))
+                            linestyle="--", linewidth=0.8, label="d_max" if j == 0 else None,
+                            zorder=2))
     if len(positions):
-        ax.plot(positions[:, 0], positions[:, 1], "x", color="tab:red", label="danger source", zorder=3)
+        ax.plot(positions[:, 0], positions[:, 1], "x", color="tab:red", label="danger source",
+                zorder=3)
 
     if grid:
-        ax.add_collection(LineCollection(_grid_segments(problem), colors="0.8", linewidths=0.4, zorder=0))
+        ax.add_collection(
+            LineCollection(_grid_segments(problem), colors="0.8", linewidths=0.4, zorder=0)
+        )
 
     if X is not None:
         paths = problem.to_world(np.atleast_2d(np.asarray(X, dtype=float)))
@@ -48,7 +52,9 @@ def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
 
     # Frame the band of the grid and everything drawn.
     corners = problem.frame.to_world(
-        np.array([[0.0, y] for y in problem.y_bounds] + [[problem.length, y] for y in problem.y_bounds])
+        np.array(
+            [[0.0, y] for y in problem.y_bounds] + [[problem.length, y] for y in problem.y_bounds]
+        )
     )
     extents = [corners] + list(problem.obstacles_world)
     if len(positions):

@@ -98,8 +98,8 @@ class PathPlanningProblem(Problem):
             owner = self.occupancy_owner[column, r0]
             if owner >= 0:
                 reasons.append(
-                    f"{self.scenario.origin}: {self.scenario.field_label(key)}: lies in an occupied "
-                    f"grid cell (column {column}, row {r0}) overlapping obstacles[{owner}]"
+                    f"{self.scenario.origin}: {self.scenario.field_label(key)}: lies in an "
+                    f"occupied grid cell (column {column}, row {r0}) overlapping obstacles[{owner}]"
                 )
         if reasons:
             raise ValidationError(reasons)
@@ -121,7 +121,10 @@ class PathPlanningProblem(Problem):
         return self.frame.to_world(self.waypoints_st(X))
 
     def rows_of(self, y) -> np.ndarray:
-        """The grid row of each ordinate, ``floor((y - y_low) / (y_up - y_low) * (n + 1))`` clamped."""
+        """The grid row of each ordinate, clamped to the grid.
+
+        The row is ``floor((y - y_low) / (y_up - y_low) * (n + 1))``.
+        """
         low, up = self.y_bounds
         rows = np.floor((np.asarray(y, dtype=float) - low) / (up - low) * self.n_rows)
         return np.clip(rows, 0, self.n_rows - 1).astype(np.intp)
@@ -181,7 +184,7 @@ class PathPlanningProblem(Problem):
         return cr, occupied > 0
 
     def _occupied_cells(self, column_offset, lo, hi) -> np.ndarray:
-        """Occupied cells among rows ``lo .. hi`` (inclusive) of the columns at ``column_offset``."""
+        """Occupied cells in rows ``lo .. hi`` (inclusive) of the columns at ``column_offset``."""
         return self._prefix_flat[column_offset + hi + 1] - self._prefix_flat[column_offset + lo]
 
     def segment_quantities(self, column: int, y_from, y_to):
@@ -213,7 +216,10 @@ class PathPlanningProblem(Problem):
 
     # -- exact geometry and drawing ------------------------------------------
     def exact_check(self, X) -> np.ndarray:
-        """True for each path whose polyline enters no obstacle's interior (exact geometry, world frame)."""
+        """True for each path whose polyline enters no obstacle's interior.
+
+        Exact geometry, in the world frame.
+        """
         return ~polylines_entering(self.to_world(X), self.obstacle_polygons)
 
     def draw(self, ax, X=None, *, grid: bool = False, path_kwargs=None):

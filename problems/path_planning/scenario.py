@@ -256,7 +256,7 @@ def read_toml(path: Path) -> dict:
 
 
 def is_scenario_data(data: dict) -> bool:
-    """Whether parsed TOML looks like a path-planning scenario (has one of its characteristic keys)."""
+    """Whether parsed TOML looks like a path-planning scenario (has a characteristic key)."""
     return isinstance(data, dict) and any(key in data for key in CHARACTERISTIC_KEYS)
 
 
@@ -331,7 +331,9 @@ def parse_scenario(
 
     danger = _table(data.get("danger", {}), "danger", reasons) or {}
     reasons.keys(danger, DANGER_KEYS, "danger", "key")
-    beta = _number(pick(danger, "beta", "beta", DEFAULTS["beta"]), label("danger.beta", "beta"), reasons)
+    beta = _number(
+        pick(danger, "beta", "beta", DEFAULTS["beta"]), label("danger.beta", "beta"), reasons
+    )
     if beta is not None and not beta > 0.0:
         reasons.add(label("danger.beta", "beta"), f"must be > 0, got {beta}")
     sources = []
@@ -344,16 +346,22 @@ def parse_scenario(
         else:
             at = _point(table["at"], f"{where}.at", reasons)
         d_min = _number(
-            pick(table, "d_min", "d_min", DEFAULTS["d_min"]), label(f"{where}.d_min", "d_min"), reasons
+            pick(table, "d_min", "d_min", DEFAULTS["d_min"]),
+            label(f"{where}.d_min", "d_min"),
+            reasons,
         )
         d_max = _number(
-            pick(table, "d_max", "d_max", DEFAULTS["d_max"]), label(f"{where}.d_max", "d_max"), reasons
+            pick(table, "d_max", "d_max", DEFAULTS["d_max"]),
+            label(f"{where}.d_max", "d_max"),
+            reasons,
         )
         if d_min is not None and d_min < 0.0:
             reasons.add(label(f"{where}.d_min", "d_min"), f"must be >= 0 (a distance), got {d_min}")
         if d_min is not None and d_max is not None and not d_min < d_max:
             reasons.add(
-                label(f"{where}.d_max", "d_max") if "d_max" in overrides else label(f"{where}.d_min", "d_min"),
+                label(f"{where}.d_max", "d_max")
+                if "d_max" in overrides
+                else label(f"{where}.d_min", "d_min"),
                 f"d_min must be < d_max, got d_min={d_min} and d_max={d_max}",
             )
         if at is not None and d_min is not None and d_max is not None:
