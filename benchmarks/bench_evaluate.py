@@ -83,7 +83,8 @@ def measure(
     vectorised = {}
     for n in batch_sizes:
         batch = X[:n]
-        seconds = _time(lambda batch=batch: problem.evaluate(batch), repeats=max(3, min(200, 20_000 // n)))
+        repeats = max(3, min(200, 20_000 // n))
+        seconds = _time(lambda batch=batch: problem.evaluate(batch), repeats=repeats)
         vectorised[n] = {"seconds": seconds, "paths_per_s": n / seconds}
     ref_seconds = _time(lambda: shapely_evaluate(problem, X[:reference_paths]), repeats=3)
     ref_rate = reference_paths / ref_seconds
@@ -110,7 +111,8 @@ def markdown(result: dict) -> str:
         )
     ref = result["shapely"]
     lines.append(
-        f"| per-path shapely (exact) | 1 (x {ref['paths']:,}) | {ref['seconds'] / ref['paths'] * 1e6:.1f} us/path | "
+        f"| per-path shapely (exact) | 1 (x {ref['paths']:,}) | "
+        f"{ref['seconds'] / ref['paths'] * 1e6:.1f} us/path | "
         f"{ref['paths_per_s']:,.0f} | 1.0x |"
     )
     return "\n".join(lines)

@@ -201,7 +201,8 @@ def indicators_section(quick: bool) -> str:
     return (
         "## Indicators and statistics\n\n"
         f"Every indicator and statistic of a synthetic study of {runs} fronts "
-        f"({len(bench.ALGORITHMS)} algorithms x {len(bench.PROBLEMS)} problems x {bench.RUNS} runs): "
+        f"({len(bench.ALGORITHMS)} algorithms x {len(bench.PROBLEMS)} problems "
+        f"x {bench.RUNS} runs): "
         f"**{seconds:.3f} s**{' (best of 3)' if not quick else ''}."
     )
 
@@ -218,8 +219,12 @@ SECTIONS = (
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="fewer repeats; the study with --runs 3")
-    parser.add_argument("--out", type=Path, default=HERE / "results.md", help="Markdown file to write")
+    parser.add_argument(
+        "--quick", action="store_true", help="fewer repeats; the study with --runs 3"
+    )
+    parser.add_argument(
+        "--out", type=Path, default=HERE / "results.md", help="Markdown file to write"
+    )
     parser.add_argument(
         "--only", nargs="+", choices=[name for name, _ in SECTIONS], help="run only these sections"
     )
