@@ -283,4 +283,6 @@ def params_text(value) -> str:
         params = json.loads(value) if isinstance(value, str) else dict(value)
     except (TypeError, ValueError):
         return str(value)
-    return ", ".join(f"{k}={v}" for k, v in params.items()) if isinstance(params, dict) else str(params)
+    if not isinstance(params, dict):
+        return str(params)
+    return ", ".join(f"{k}={v}" for k, v in params.items())

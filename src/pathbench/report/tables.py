@@ -12,7 +12,6 @@ import itertools
 
 import numpy as np
 import pandas as pd
-
 from scipy import stats as sps
 
 from .. import indicators, stats
@@ -419,7 +418,7 @@ def sensitivity_means(results, tidy: pd.DataFrame, group: str, indicator: str,
         name=f"{_slug(group)}-sensitivity-{indicator}",
         title=f"{group}: mean {name} per problem variant (rows) and algorithm (columns)",
         data=frame, display=display,
-        note=f"Mean over the successful runs of each cell. "
+        note="Mean over the successful runs of each cell. "
         + ("HV ratio: hypervolume of the run's front over that of the reference front."
            if indicator == "hv_ratio" else
            "No HV ratio to a reference front is defined in this study, so the raw "
