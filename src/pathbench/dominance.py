@@ -59,7 +59,10 @@ def constrained_dominates(Fa, cra, Fb, crb) -> np.ndarray:
 
 
 def constrained_dominance_matrix(F, cr) -> np.ndarray:
-    """``D[i, j]`` is True iff row ``i`` c-dominates row ``j`` (see :func:`constrained_dominates`)."""
+    """``D[i, j]`` is True iff row ``i`` c-dominates row ``j``.
+
+    C-dominance as in :func:`constrained_dominates`.
+    """
     F = _as_2d(F)
     cr = np.asarray(cr, dtype=float).reshape(-1)
     if cr.shape[0] != F.shape[0]:

@@ -52,7 +52,8 @@ class Evaluation:
 
     def take(self, index) -> Evaluation:
         """The rows selected by ``index`` (a mask or integer array)."""
-        return Evaluation(self.F[index], self.G[index], {k: v[index] for k, v in self.extras.items()})
+        extras = {k: v[index] for k, v in self.extras.items()}
+        return Evaluation(self.F[index], self.G[index], extras)
 
     @staticmethod
     def concatenate(parts: list[Evaluation]) -> Evaluation:

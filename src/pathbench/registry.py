@@ -264,7 +264,9 @@ def _call_register(module, registry: Registry, source: str) -> None:
         except (DuplicatePluginError, PluginLoadError):
             raise
         except Exception as exc:
-            raise PluginLoadError(f"{source}: register() failed: {type(exc).__name__}: {exc}") from exc
+            raise PluginLoadError(
+                f"{source}: register() failed: {type(exc).__name__}: {exc}"
+            ) from exc
 
 
 def _workspace_plugins(root: Path) -> list[tuple[str, Path]]:

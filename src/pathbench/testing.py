@@ -187,9 +187,11 @@ def check_algorithm_global_random_state(algorithm: Algorithm, problem: Problem) 
     np_state, py_state = np.random.get_state(), random.getstate()
     _run(algorithm, problem, seed=3)
     after = np.random.get_state()
-    assert after[0] == np_state[0] and np.array_equal(after[1], np_state[1]) and after[2:] == np_state[2:], (
-        "the run changed numpy's global random state"
-    )
+    assert (
+        after[0] == np_state[0]
+        and np.array_equal(after[1], np_state[1])
+        and after[2:] == np_state[2:]
+    ), "the run changed numpy's global random state"
     assert random.getstate() == py_state, "the run changed Python's global random state"
 
 
@@ -237,7 +239,8 @@ def check_algorithm(algorithm: Algorithm, problem: Problem) -> None:
         try:
             check(algorithm, problem)
         except AssertionError as exc:
-            raise AssertionError(f"{algorithm.name or type(algorithm).__name__}: {name}: {exc}") from exc
+            who = algorithm.name or type(algorithm).__name__
+            raise AssertionError(f"{who}: {name}: {exc}") from exc
 
 
 # -- pytest suites -------------------------------------------------------------
