@@ -148,7 +148,8 @@ def test_crowding_two_or_fewer_are_infinite(F):
 
 @given(objective_arrays(min_rows=3, max_rows=30))
 def test_crowding_is_non_negative_and_extremes_infinite(F):
-    """Distances are >= 0; per objective with a non-zero range, a minimum and a maximum are infinite."""
+    """Distances are >= 0; per objective with a non-zero range, a minimum and a maximum are
+    infinite."""
     d = crowding_distance(F)
     assert np.all(d >= 0)
     for j in range(F.shape[1]):

@@ -17,7 +17,10 @@ import pathbench
 ROOT = Path(__file__).resolve().parents[1]
 pp = sys.modules[pathbench.get_registry(ROOT).entry("problem", "paper-exp1").factory.__module__]
 geometry = sys.modules[pp.__name__ + ".geometry"]
-PAPER = {name: pp.load_scenario(pp.SCENARIO_DIR / f"{name}.toml") for name in ("paper-exp1", "paper-exp2")}
+PAPER = {
+    name: pp.load_scenario(pp.SCENARIO_DIR / f"{name}.toml")
+    for name in ("paper-exp1", "paper-exp2")
+}
 
 coordinates = st.floats(-1e3, 1e3)
 points = st.tuples(coordinates, coordinates)
@@ -31,7 +34,9 @@ def test_frame_is_an_isometry_that_round_trips(start, target, cloud):
     cloud = np.array(cloud)
     local = frame.to_local(cloud)
     np.testing.assert_allclose(frame.to_world(local), cloud, atol=1e-9)
-    np.testing.assert_allclose(frame.to_local(np.array([start, target])), [[0, 0], [frame.length, 0]], atol=1e-9)
+    np.testing.assert_allclose(
+        frame.to_local(np.array([start, target])), [[0, 0], [frame.length, 0]], atol=1e-9
+    )
     d_world = np.linalg.norm(cloud[:, None] - cloud[None], axis=2)
     d_local = np.linalg.norm(local[:, None] - local[None], axis=2)
     np.testing.assert_allclose(d_local, d_world, atol=1e-9)
@@ -56,7 +61,8 @@ def test_polygon_defects(vertices, defect):
 
 
 def test_simple_polygons_have_no_defects():
-    assert geometry.polygon_defects(np.array([[0, 0], [2, 0], [1, 1], [2, 2], [0, 2]], dtype=float)) == []
+    notched = np.array([[0, 0], [2, 0], [1, 1], [2, 2], [0, 2]], dtype=float)
+    assert geometry.polygon_defects(notched) == []
 
 
 def test_occupancy_matches_cell_by_cell_areas():
@@ -66,7 +72,10 @@ def test_occupancy_matches_cell_by_cell_areas():
         polygons = [shapely.Polygon(v) for v in problem.obstacles_st]
         for c in range(problem.m + 1):
             for r in range(problem.n_rows):
-                cell = shapely.box(problem.x_lines[c], problem.y_edges[r], problem.x_lines[c + 1], problem.y_edges[r + 1])
+                cell = shapely.box(
+                    problem.x_lines[c], problem.y_edges[r],
+                    problem.x_lines[c + 1], problem.y_edges[r + 1],
+                )
                 expected[c, r] = any(cell.intersection(p).area > 1e-9 for p in polygons)
         assert np.array_equal(problem.occupancy, expected)
 
@@ -90,13 +99,16 @@ def _assert_conservative(problem, X):
     feasible = problem.evaluate(X).G[:, 0] == 0
     outside = problem.exact_check(X)
     bad = np.flatnonzero(feasible & ~outside)
-    assert bad.size == 0, f"{problem.name}: cr = 0 but the path enters an obstacle: {X[bad[0]].tolist()}"
+    assert bad.size == 0, (
+        f"{problem.name}: cr = 0 but the path enters an obstacle: {X[bad[0]].tolist()}"
+    )
 
 
 @settings(max_examples=20)
 @given(name=st.sampled_from(sorted(PAPER)), seed=st.integers(0, 2**32 - 1))
 def test_grid_is_conservative_on_the_paper_scenarios(name, seed):
-    """A path with cr = 0 never enters an obstacle's interior by exact geometry (paper scenarios)."""
+    """A path with cr = 0 never enters an obstacle's interior by exact geometry (paper
+    scenarios)."""
     problem = PAPER[name]
     rng = np.random.default_rng(seed)
     X = feasible_path_sample(problem, rng, 200)
@@ -119,7 +131,8 @@ def test_grid_is_conservative_on_other_grids_of_the_paper(seed, lines, rows):
 @settings(max_examples=60)
 @given(data=path_scenario_data(min_obstacles=1), seed=st.integers(0, 2**32 - 1))
 def test_grid_is_conservative_on_random_scenarios(data, seed):
-    """A path with cr = 0 never enters an obstacle's interior, on random small scenarios in any frame."""
+    """A path with cr = 0 never enters an obstacle's interior, on random small scenarios in any
+    frame."""
     try:
         problem = pp.build_problem(data, origin="random.toml")
     except pathbench.ValidationError:

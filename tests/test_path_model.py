@@ -18,7 +18,10 @@ import pathbench
 
 ROOT = Path(__file__).resolve().parents[1]
 pp = sys.modules[pathbench.get_registry(ROOT).entry("problem", "paper-exp1").factory.__module__]
-PAPER = {name: pp.load_scenario(pp.SCENARIO_DIR / f"{name}.toml") for name in ("paper-exp1", "paper-exp2")}
+PAPER = {
+    name: pp.load_scenario(pp.SCENARIO_DIR / f"{name}.toml")
+    for name in ("paper-exp1", "paper-exp2")
+}
 
 
 def small(sources=(), obstacles=(), **grid):
@@ -44,7 +47,8 @@ def build_or_reject(data):
 
 
 def test_straight_path_on_paper_exp1_by_hand():
-    """y = 0 has length L = 100; its row-50 cells (y in [0, 1]) are occupied in columns 2, 5, 6, 7."""
+    """y = 0 has length L = 100; its row-50 cells (y in [0, 1]) are occupied in columns
+    2, 5, 6, 7."""
     problem = PAPER["paper-exp1"]
     ev = problem.evaluate(np.zeros(9))
     assert ev.F[0, 0] == 100.0
@@ -77,13 +81,17 @@ def test_danger_of_one_source_by_hand(at, expected):
 
 
 def test_danger_degree_is_the_worst_source_and_zero_without_sources():
-    sources = [{"at": [5.0, 5.0], "d_min": 3.0, "d_max": 7.0}, {"at": [5.0, -4.0], "d_min": 3.0, "d_max": 7.0}]
+    sources = [
+        {"at": [5.0, 5.0], "d_min": 3.0, "d_max": 7.0},
+        {"at": [5.0, -4.0], "d_min": 3.0, "d_max": 7.0},
+    ]
     assert small(sources=sources).evaluate([0.0]).F[0, 1] == pytest.approx(math.exp(-2.0 * 1 / 4))
     assert small().evaluate([[0.0], [3.0]]).F[:, 1].tolist() == [0.0, 0.0]
 
 
 def test_blocked_degree_by_hand():
-    """Three columns of width 10/3 and four rows of height 2; one occupied cell in columns 1 and 2."""
+    """Three columns of width 10/3 and four rows of height 2; one occupied cell in
+    columns 1 and 2."""
     problem = small(
         obstacles=[
             [[4.0, 0.5], [6.0, 0.5], [6.0, 1.5], [4.0, 1.5]],  # column 1, row 2 (y in [0, 2])
@@ -91,7 +99,9 @@ def test_blocked_degree_by_hand():
         ],
         lines=2,
     )
-    assert problem.occupancy.tolist() == [[False] * 4, [False, False, True, False], [True] + [False] * 3]
+    assert problem.occupancy.tolist() == [
+        [False] * 4, [False, False, True, False], [True] + [False] * 3
+    ]
     X = [[0.0, 0.0], [-3.0, -3.0], [3.9, 4.0], [0.0, -3.0], [-3.0, 3.9], [-1.0, -1.0]]
     ev = problem.evaluate(X)
     # Rows passed per column, e.g. for (-3, -3): column 0 rows 0..2, column 1 row 0,
@@ -227,7 +237,8 @@ def _collisions_by_definition(problem, X):
 @settings(max_examples=40)
 @given(data=path_scenario_data(), seed=st.integers(0, 2**32 - 1))
 def test_collisions_and_cr_follow_their_definition(data, seed):
-    """The collision mask marks exactly the endpoints of colliding segments, and cr = 0 iff none collide."""
+    """The collision mask marks exactly the endpoints of colliding segments, and cr = 0 iff
+    none collide."""
     problem = build_or_reject(data)
     rng = np.random.default_rng(seed)
     low, up = problem.y_bounds
@@ -261,7 +272,9 @@ def test_large_batches_equal_their_parts():
     problem = PAPER["paper-exp2"]
     X = np.random.default_rng(7).uniform(-50.0, 50.0, (10_001, 9))
     whole = problem.evaluate(X)
-    parts = pathbench.Evaluation.concatenate([problem.evaluate(X[i : i + 999]) for i in range(0, len(X), 999)])
+    parts = pathbench.Evaluation.concatenate(
+        [problem.evaluate(X[i : i + 999]) for i in range(0, len(X), 999)]
+    )
     assert np.array_equal(whole.F, parts.F) and np.array_equal(whole.G, parts.G)
     assert np.array_equal(whole.extras["collisions"], parts.extras["collisions"])
     assert problem.evaluate(np.empty((0, 9))).F.shape == (0, 2)

@@ -27,7 +27,9 @@ def _value(v) -> str:
     if isinstance(v, str):
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(v, float):
-        return "nan" if math.isnan(v) else ("inf" if v == math.inf else ("-inf" if v == -math.inf else repr(v)))
+        if math.isnan(v):
+            return "nan"
+        return "inf" if v == math.inf else ("-inf" if v == -math.inf else repr(v))
     if isinstance(v, list):
         return "[" + ", ".join(_value(x) for x in v) + "]"
     return str(v)
@@ -106,8 +108,11 @@ def test_overrides_take_effect():
     problem = REGISTRY.load_problem(
         "paper-exp1", lines=19, rows=200, y_bounds=[-60.0, 40.0], beta=2.0, d_min=1.0, d_max=20.0
     )
-    assert (problem.m, problem.n_rows, problem.y_bounds, problem.beta) == (19, 200, (-60.0, 40.0), 2.0)
-    assert problem.sources.d_min.tolist() == [1.0, 1.0] and problem.sources.d_max.tolist() == [20.0, 20.0]
+    assert (problem.m, problem.n_rows, problem.y_bounds, problem.beta) == (
+        19, 200, (-60.0, 40.0), 2.0
+    )
+    assert problem.sources.d_min.tolist() == [1.0, 1.0]
+    assert problem.sources.d_max.tolist() == [20.0, 20.0]
     moved = REGISTRY.load_problem("paper-exp1", start=[0.0, 1.0], target=[100.0, 1.0])
     assert moved.start.tolist() == [0.0, 1.0]
 
@@ -149,9 +154,12 @@ def _set(data, path, value):
 
 
 BAD = [
-    (("obstacles", 2, "vertices"), [[0.0, 0.0], [1.0, 1.0]], "obstacles[2].vertices: polygon has 2 vertices"),
-    (("obstacles", 1, "vertices"), [[40, 40], [45, 45], [40, 45], [45, 40]], "obstacles[1].vertices: polygon self-intersects"),
-    (("obstacles", 3, "vertices"), [[40, 40], [42, 42], [44, 44]], "obstacles[3].vertices: polygon has zero area"),
+    (("obstacles", 2, "vertices"), [[0.0, 0.0], [1.0, 1.0]],
+     "obstacles[2].vertices: polygon has 2 vertices"),
+    (("obstacles", 1, "vertices"), [[40, 40], [45, 45], [40, 45], [45, 40]],
+     "obstacles[1].vertices: polygon self-intersects"),
+    (("obstacles", 3, "vertices"), [[40, 40], [42, 42], [44, 44]],
+     "obstacles[3].vertices: polygon has zero area"),
     (("obstacles", 0, "vertices", 1, 0), math.nan, "obstacles[0].vertices[1][0]: must be finite"),
     (("obstacles", 0, "vertices", 1), [1.0], "obstacles[0].vertices[1]: must be a point [x, y]"),
     (("danger", "sources", 1, "at", 1), math.inf, "danger.sources[1].at[1]: must be finite"),
@@ -192,7 +200,9 @@ def test_start_in_an_occupied_cell_is_rejected(tmp_path):
         "obstacles": [{"vertices": [[1.0, 0.5], [2.0, 0.5], [2.0, 1.5]]}],
     }
     reasons = reasons_of(tmp_path, data)
-    assert reasons == ["bad.toml: start: lies in an occupied grid cell (column 0, row 2) overlapping obstacles[0]"]
+    assert reasons == [
+        "bad.toml: start: lies in an occupied grid cell (column 0, row 2) overlapping obstacles[0]"
+    ]
     data["obstacles"][0]["vertices"] = [[8.0, 0.5], [9.0, 0.5], [9.0, 1.5]]
     assert reasons_of(tmp_path, data) == [
         "bad.toml: target: lies in an occupied grid cell (column 3, row 2) overlapping obstacles[0]"
@@ -242,8 +252,11 @@ def test_unknown_keys_suggest_the_closest(tmp_path, where, typo, suggestion):
 def test_missing_start_and_defaults(tmp_path):
     reasons = reasons_of(tmp_path, {"target": [1.0, 0.0]})
     assert reasons == ["bad.toml: start: is required"]
-    problem = pp.load_scenario(write(tmp_path, {"start": [0.0, 0.0], "target": [100.0, 0.0]}, "plain.toml"))
-    assert (problem.m, problem.n_rows, problem.y_bounds, problem.beta) == (9, 100, (-50.0, 50.0), 3.0)
+    plain = {"start": [0.0, 0.0], "target": [100.0, 0.0]}
+    problem = pp.load_scenario(write(tmp_path, plain, "plain.toml"))
+    assert (problem.m, problem.n_rows, problem.y_bounds, problem.beta) == (
+        9, 100, (-50.0, 50.0), 3.0
+    )
     assert problem.name == "plain" and problem.n_obstacles == 0
     assert problem.evaluate(np.zeros(9)).F[0].tolist() == [100.0, 0.0]
 
