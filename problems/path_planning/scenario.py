@@ -345,15 +345,9 @@ def parse_scenario(
             at = None
         else:
             at = _point(table["at"], f"{where}.at", reasons)
-        d_min = _number(
-            pick(table, "d_min", "d_min", DEFAULTS["d_min"]),
-            label(f"{where}.d_min", "d_min"),
-            reasons,
-        )
-        d_max = _number(
-            pick(table, "d_max", "d_max", DEFAULTS["d_max"]),
-            label(f"{where}.d_max", "d_max"),
-            reasons,
+        d_min, d_max = (
+            _number(pick(table, key, key, DEFAULTS[key]), label(f"{where}.{key}", key), reasons)
+            for key in ("d_min", "d_max")
         )
         if d_min is not None and d_min < 0.0:
             reasons.add(label(f"{where}.d_min", "d_min"), f"must be >= 0 (a distance), got {d_min}")
