@@ -130,8 +130,13 @@ def test_two_workers_give_the_same_results_as_one(serial, workspace, tmp_path):
 
 def test_dask_cluster_gives_the_same_results(serial, workspace, tmp_path):
     distributed = pytest.importorskip("distributed")
+    import dask
+
     study = write(tmp_path, STUDY)
-    with distributed.LocalCluster(
+    # Worker processes start slowly on a loaded two-core machine; the default
+    # 30 s connection timeout is not what this test is about.
+    patience = {"distributed.comm.timeouts.connect": "180s", "distributed.comm.timeouts.tcp": "180s"}
+    with dask.config.set(patience), distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster:
         run = run_study(study, out=tmp_path / "r", executor="dask", scheduler=cluster.scheduler_address,
