@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import copy_workspace, write
 
 import pathbench
 from pathbench import ValidationError
@@ -18,7 +18,6 @@ from pathbench.study.seeds import job_seed
 from pathbench.study.spec import StudySpec, load_study
 
 ROOT = Path(__file__).parents[1]
-WORKSPACE = Path(__file__).parent / "plugins_for_tests" / "workspace"
 
 GRID = """
 name = "grid"
@@ -45,20 +44,12 @@ SEARCH_LABELS = ["search[pop_size=4]", "search[pop_size=8]", "search[pop_size=16
 
 @pytest.fixture(scope="module")
 def workspace(tmp_path_factory):
-    root = tmp_path_factory.mktemp("grid") / "ws"
-    shutil.copytree(WORKSPACE, root)
-    return root
+    return copy_workspace(tmp_path_factory, "grid")
 
 
 @pytest.fixture(scope="module")
 def registry(workspace):
     return discover(workspace, entry_points=False)
-
-
-def write(folder: Path, text: str, name: str = "study.toml") -> Path:
-    path = folder / name
-    path.write_text(text)
-    return path
 
 
 def test_grid_expands_to_the_product_with_labels_in_file_order(tmp_path, registry):

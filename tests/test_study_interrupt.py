@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 import signal
 import sqlite3
 import subprocess
@@ -13,10 +12,10 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from helpers import copy_workspace, write
 
 from pathbench.study import load_results, run_study
 
-WORKSPACE = Path(__file__).parent / "plugins_for_tests" / "workspace"
 RUNS = 16
 
 STUDY = f"""
@@ -34,10 +33,8 @@ ref = [4.0, 4.0]
 
 @pytest.fixture(scope="module")
 def setup(tmp_path_factory):
-    base = tmp_path_factory.mktemp("interrupt")
-    shutil.copytree(WORKSPACE, base / "ws")
-    study = base / "slow.toml"
-    study.write_text(STUDY)
+    base = copy_workspace(tmp_path_factory, "interrupt").parent
+    study = write(base, STUDY, "slow.toml")
     run_study(study, out=base / "reference", workers=1, workspace=base / "ws", quiet=True)
     return base, study, load_results(base / "reference")
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import WORKSPACE, copy_workspace, write
 
 import pathbench
 from pathbench import ValidationError
@@ -17,7 +18,6 @@ from pathbench.study import load_results, run_study
 from pathbench.study.spec import load_study
 
 ROOT = Path(__file__).parents[1]
-WORKSPACE = Path(__file__).parent / "plugins_for_tests" / "workspace"
 
 UNION = """
 name = "toy-union"
@@ -55,15 +55,7 @@ ref = [200.0, 2.0]
 
 @pytest.fixture(scope="module")
 def workspace(tmp_path_factory):
-    root = tmp_path_factory.mktemp("refs") / "ws"
-    shutil.copytree(WORKSPACE, root)
-    return root
-
-
-def write(folder: Path, text: str, name: str = "study.toml") -> Path:
-    path = folder / name
-    path.write_text(text)
-    return path
+    return copy_workspace(tmp_path_factory, "refs")
 
 
 def assert_indicators_recomputed(results):

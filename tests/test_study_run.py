@@ -3,38 +3,18 @@
 from __future__ import annotations
 
 import argparse
-import shutil
 import sqlite3
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import TOY_STUDY as STUDY
+from helpers import copy_workspace, write
 
 from pathbench.study import load_results, run_study
 from pathbench.study.cli import add_run_arguments, run_command
 from pathbench.study.runner import ConfigurationChanged
-
-WORKSPACE = Path(__file__).parent / "plugins_for_tests" / "workspace"
-
-STUDY = """
-name = "toy"
-runs = 3
-seed = 7
-budget = { generations = 4 }
-[problems.toy]
-[problems.toy-shift]
-name = "toy"
-shift = 0.2
-[algorithms.search]
-[algorithms.big]
-name = "search"
-pop_size = 16
-budget = { evaluations = 64 }
-[indicators.hv]
-ref = [4.0, 4.0]
-"""
 
 FLAKY = """
 name = "flaky"
@@ -59,15 +39,7 @@ ref = [4.0, 4.0]
 
 @pytest.fixture(scope="module")
 def workspace(tmp_path_factory):
-    root = tmp_path_factory.mktemp("study") / "ws"
-    shutil.copytree(WORKSPACE, root)
-    return root
-
-
-def write(tmp_path, text, name="study.toml"):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
+    return copy_workspace(tmp_path_factory, "study")
 
 
 def comparable(results):

@@ -2,48 +2,21 @@
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import pytest
+from helpers import TOY_STUDY as GOOD
+from helpers import copy_workspace, write
 
 from pathbench import Budget, ValidationError
 from pathbench.registry import discover
 from pathbench.study.seeds import job_seed
 from pathbench.study.spec import is_study_file, load_study, spec_diff
 
-WORKSPACE = Path(__file__).parent / "plugins_for_tests" / "workspace"
-
-GOOD = """
-name = "toy"
-runs = 3
-seed = 7
-budget = { generations = 4 }
-[problems.toy]
-[problems.toy-shift]
-name = "toy"
-shift = 0.2
-[algorithms.search]
-[algorithms.big]
-name = "search"
-pop_size = 16
-budget = { evaluations = 64 }
-[indicators.hv]
-ref = [4.0, 4.0]
-"""
-
 
 @pytest.fixture(scope="module")
 def registry(tmp_path_factory):
-    root = tmp_path_factory.mktemp("ws") / "ws"
-    shutil.copytree(WORKSPACE, root)
-    return discover(root, entry_points=False)
-
-
-def write(tmp_path, text, name="study.toml"):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
+    return discover(copy_workspace(tmp_path_factory, "ws"), entry_points=False)
 
 
 def test_good_study_parses_with_labels_budgets_and_overrides(tmp_path, registry):

@@ -1,0 +1,44 @@
+"""Helpers shared by the study tests: the test workspace, a toy study, study files."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+__all__ = ["WORKSPACE", "TOY_STUDY", "copy_workspace", "write"]
+
+WORKSPACE = Path(__file__).parent / "plugins_for_tests" / "workspace"
+
+# Two problems (one with an override) and two algorithms (one with its own
+# parameters and budget) of the test workspace, three runs each.
+TOY_STUDY = """
+name = "toy"
+runs = 3
+seed = 7
+budget = { generations = 4 }
+[problems.toy]
+[problems.toy-shift]
+name = "toy"
+shift = 0.2
+[algorithms.search]
+[algorithms.big]
+name = "search"
+pop_size = 16
+budget = { evaluations = 64 }
+[indicators.hv]
+ref = [4.0, 4.0]
+"""
+
+
+def copy_workspace(tmp_path_factory, prefix: str) -> Path:
+    """A private copy of the test workspace, as ``ws`` in a fresh temporary folder."""
+    root = tmp_path_factory.mktemp(prefix) / "ws"
+    shutil.copytree(WORKSPACE, root)
+    return root
+
+
+def write(folder: Path, text: str, name: str = "study.toml") -> Path:
+    """Write ``text`` to ``folder / name`` and return the path."""
+    path = folder / name
+    path.write_text(text)
+    return path
