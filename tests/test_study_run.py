@@ -67,7 +67,9 @@ def serial(workspace, tmp_path_factory):
 def test_results_follow_the_contract(serial):
     runs = serial.runs
     assert len(runs) == 12 and set(runs["status"]) == {"ok"}
-    assert set(runs["problem"]) == {"toy", "toy-shift"} and set(runs["algorithm"]) == {"search", "big"}
+    assert (
+        set(runs["problem"]) == {"toy", "toy-shift"} and set(runs["algorithm"]) == {"search", "big"}
+    )
     big = runs[runs["algorithm"] == "big"]
     assert set(big["budget_kind"]) == {"evaluations"} and set(big["n_evals"]) == {64}
     assert set(runs.loc[runs["algorithm"] == "search", "n_generations"]) == {4}
@@ -107,12 +109,14 @@ def test_dask_cluster_gives_the_same_results(serial, workspace, tmp_path):
     study = write(tmp_path, STUDY)
     # Worker processes start slowly on a loaded two-core machine; the default
     # 30 s connection timeout is not what this test is about.
-    patience = {"distributed.comm.timeouts.connect": "180s", "distributed.comm.timeouts.tcp": "180s"}
+    patience = {
+        "distributed.comm.timeouts.connect": "180s", "distributed.comm.timeouts.tcp": "180s"
+    }
     with dask.config.set(patience), distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster:
-        run = run_study(study, out=tmp_path / "r", executor="dask", scheduler=cluster.scheduler_address,
-                        workspace=workspace, quiet=True)
+        run = run_study(study, out=tmp_path / "r", executor="dask",
+                        scheduler=cluster.scheduler_address, workspace=workspace, quiet=True)
     assert run.complete
     assert_same_results(serial, load_results(tmp_path / "r"))
 
@@ -131,7 +135,9 @@ def test_failures_are_recorded_and_the_study_completes(workspace, tmp_path, caps
     assert set(runs.loc["hangs", "status"]) == {"timeout"}
     assert all("timed out after 3 s" in e for e in runs.loc["hangs", "error"])
     assert set(runs.loc["raises", "status"]) == {"failed"}
-    assert all("RuntimeError: flaky search gave up on purpose" in e for e in runs.loc["raises", "error"])
+    assert all(
+        "RuntimeError: flaky search gave up on purpose" in e for e in runs.loc["raises", "error"]
+    )
     assert all("Traceback" in e for e in runs.loc["raises", "error"])
     assert set(runs.loc["nan", "status"]) == {"failed"}
     assert all("non-finite objectives" in e for e in runs.loc["nan", "error"])

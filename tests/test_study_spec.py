@@ -25,7 +25,9 @@ def test_good_study_parses_with_labels_budgets_and_overrides(tmp_path, registry)
     assert spec.problems[1].name == "toy" and spec.problems[1].overrides == {"shift": 0.2}
     search, big = spec.algorithms
     assert (search.label, search.name, search.budget) == ("search", "search", Budget(generations=4))
-    assert (big.name, big.params, big.budget) == ("search", {"pop_size": 16}, Budget(evaluations=64))
+    assert (big.name, big.params, big.budget) == (
+        "search", {"pop_size": 16}, Budget(evaluations=64)
+    )
     assert spec.hv_ref == (4.0, 4.0) and spec.runs == 3 and spec.seed == 7
 
 
@@ -57,7 +59,9 @@ def test_normalised_round_trip_and_hash_ignores_runs(tmp_path, registry):
     spec = load_study(write(tmp_path, GOOD), registry)
     again = StudySpec.from_normalised(spec.normalised())
     assert again.normalised() == spec.normalised()
-    more_runs = load_study(write(tmp_path, GOOD.replace("runs = 3", "runs = 9"), "b.toml"), registry)
+    more_runs = load_study(
+        write(tmp_path, GOOD.replace("runs = 3", "runs = 9"), "b.toml"), registry
+    )
     assert more_runs.config_hash() == spec.config_hash()
     changed = load_study(write(tmp_path, GOOD.replace("pop_size = 16", "pop_size = 8"), "c.toml"),
                          registry)
