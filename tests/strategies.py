@@ -31,7 +31,7 @@ integral = st.integers(min_value=-20, max_value=20).map(float)
 
 @st.composite
 def fronts_with_reference(draw, min_rows: int = 0, max_rows: int = 30, n_obj: int = 2):
-    """A front and a reference point near its upper corner, so that some points may lie beyond it."""
+    """A front and a reference point near its upper corner, so some points may lie beyond it."""
     F = draw(objective_arrays(min_rows, max_rows, n_obj))
     top = F.max(axis=0) if F.shape[0] else np.zeros(n_obj)
     shift = draw(hnp.arrays(np.float64, (n_obj,), elements=st.floats(-3.0, 10.0)))
@@ -91,7 +91,11 @@ def path_scenario_data(draw, min_obstacles: int = 0, max_obstacles: int = 3, max
         at = [draw(st.floats(-0.2 * length, 1.2 * length)), draw(st.floats(low, up))]
         d_min = length * draw(st.floats(0.0, 0.2))
         sources.append(
-            {"at": world([at])[0], "d_min": d_min, "d_max": d_min + length * draw(st.floats(0.01, 0.3))}
+            {
+                "at": world([at])[0],
+                "d_min": d_min,
+                "d_max": d_min + length * draw(st.floats(0.01, 0.3)),
+            }
         )
     start, target = world([[0.0, 0.0], [length, 0.0]])
     return {
@@ -142,4 +146,6 @@ def feasible_path_sample(problem, rng, n: int) -> np.ndarray:
 def path_batches(m: int, low: float, up: float, max_rows: int = 20):
     """Batches (N, m) of ordinates in [low, up], with the bounds, 0 and repeats likely."""
     elements = st.one_of(st.sampled_from([low, up, 0.0]), st.floats(low, up))
-    return st.integers(1, max_rows).flatmap(lambda n: hnp.arrays(np.float64, (n, m), elements=elements))
+    return st.integers(1, max_rows).flatmap(
+        lambda n: hnp.arrays(np.float64, (n, m), elements=elements)
+    )

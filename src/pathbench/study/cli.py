@@ -34,24 +34,50 @@ def _positive_float(text: str) -> float:
 def add_run_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the arguments of ``pathbench run`` to ``parser``."""
     parser.add_argument("study", metavar="STUDY", help="the study file (TOML)")
-    parser.add_argument("--out", metavar="DIR", help="output folder (default: results/<study name>)")
-    parser.add_argument("--workers", type=_positive_int, metavar="N",
-                        help="worker processes (default: all cores)")
-    parser.add_argument("--runs", type=_positive_int, metavar="K",
-                        help="number of runs, overriding the study's")
-    parser.add_argument("--executor", choices=("local", "dask"), default="local",
-                        help="local process pool (default) or Dask distributed")
-    parser.add_argument("--scheduler", metavar="ADDRESS",
-                        help="Dask scheduler address (default: a new local cluster)")
-    parser.add_argument("--timeout", type=_positive_float, metavar="SECONDS",
-                        help="per-run time limit, overriding the study's")
-    parser.add_argument("--fresh", action="store_true",
-                        help="move earlier results aside into DIR/previous-<time>/ and start anew")
-    parser.add_argument("--retry-failed", action="store_true",
-                        help="run again the runs recorded as failed or timed out")
+    parser.add_argument(
+        "--out", metavar="DIR", help="output folder (default: results/<study name>)"
+    )
+    parser.add_argument(
+        "--workers", type=_positive_int, metavar="N", help="worker processes (default: all cores)"
+    )
+    parser.add_argument(
+        "--runs", type=_positive_int, metavar="K", help="number of runs, overriding the study's"
+    )
+    parser.add_argument(
+        "--executor",
+        choices=("local", "dask"),
+        default="local",
+        help="local process pool (default) or Dask distributed",
+    )
+    parser.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="Dask scheduler address (default: a new local cluster)",
+    )
+    parser.add_argument(
+        "--timeout",
+        type=_positive_float,
+        metavar="SECONDS",
+        help="per-run time limit, overriding the study's",
+    )
+    parser.add_argument(
+        "--fresh",
+        action="store_true",
+        help="move earlier results aside into DIR/previous-<time>/ and start anew",
+    )
+    parser.add_argument(
+        "--retry-failed",
+        action="store_true",
+        help="run again the runs recorded as failed or timed out",
+    )
     # SUPPRESS: when not given here, a --workspace given before the command stands.
-    parser.add_argument("--workspace", metavar="DIR", type=Path, default=argparse.SUPPRESS,
-                        help="workspace root whose problems/ and algorithms/ hold plugins")
+    parser.add_argument(
+        "--workspace",
+        metavar="DIR",
+        type=Path,
+        default=argparse.SUPPRESS,
+        help="workspace root whose problems/ and algorithms/ hold plugins",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -61,7 +87,10 @@ def _last_line(text: str | None) -> str:
 
 
 def run_command(args: argparse.Namespace, *, stream=None) -> int:
-    """Run the study; 0 when every run succeeded, 1 when any did not, 2 on bad input, 130 on Ctrl-C."""
+    """Run the study.
+
+    Exit code: 0 when every run succeeded, 1 when any did not, 2 on bad input, 130 on Ctrl-C.
+    """
     from .runner import run_study
 
     out = stream if stream is not None else sys.stderr
@@ -110,13 +139,18 @@ def run_command(args: argparse.Namespace, *, stream=None) -> int:
     if len(result.problems) > 10:
         print(f"  … and {len(result.problems) - 10} more", file=out)
     if result.interrupted:
-        print(f"interrupted: the finished runs are kept in {result.out_dir}; "
-              "the same command resumes", file=out)
+        print(
+            f"interrupted: the finished runs are kept in {result.out_dir}; "
+            "the same command resumes",
+            file=out,
+        )
         return 130
     print(f"results in {result.out_dir}", file=out)
     if result.unsuccessful:
-        print("some runs did not succeed (see above); rerun with --retry-failed to try them again",
-              file=out)
+        print(
+            "some runs did not succeed (see above); rerun with --retry-failed to try them again",
+            file=out,
+        )
         return 1
     print(f"next: pathbench report {result.out_dir}", file=out)
     return 0

@@ -170,10 +170,13 @@ class ProcessPoolExecutor:
                     code = worker.process.exitcode
                     self._retire(worker)
                     if job is not None:
-                        yield job, failed(
+                        yield (
                             job,
-                            f"the worker process died (exit code {code}) during the run",
-                            wall_time=now - worker.started,
+                            failed(
+                                job,
+                                f"the worker process died (exit code {code}) during the run",
+                                wall_time=now - worker.started,
+                            ),
                         )
                     elif not worker.ready:
                         raise RuntimeError(f"a worker process exited at start (exit code {code})")
@@ -182,11 +185,14 @@ class ProcessPoolExecutor:
                     continue
                 if job is not None and now >= worker.deadline:
                     self._retire(worker)
-                    yield job, failed(
+                    yield (
                         job,
-                        f"timed out after {self.timeout:g} s; its worker process was killed",
-                        status="timeout",
-                        wall_time=now - worker.started,
+                        failed(
+                            job,
+                            f"timed out after {self.timeout:g} s; its worker process was killed",
+                            status="timeout",
+                            wall_time=now - worker.started,
+                        ),
                     )
                     if pending:
                         self._spawn()

@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from ..algorithm import Budget
 from .. import indicators as _indicators
+from ..algorithm import Budget
 from .seeds import job_seed
 from .spec import StudySpec
 
@@ -218,4 +218,3 @@ def execute_job_isolated(job: Job, timeout: float | None) -> dict[str, Any]:
             wall_time=time.perf_counter() - start,
         )
     return pickle.loads(done.stdout)
-

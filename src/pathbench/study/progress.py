@@ -15,8 +15,9 @@ class Progress:
         disable = quiet or not (hasattr(stream, "isatty") and stream.isatty())
         self.failed = 0
         self.timeouts = 0
-        self.bar = tqdm(total=total, desc=label, unit="run", file=stream, disable=disable,
-                        dynamic_ncols=True)
+        self.bar = tqdm(
+            total=total, desc=label, unit="run", file=stream, disable=disable, dynamic_ncols=True
+        )
         self._postfix()
 
     def _postfix(self) -> None:

@@ -43,8 +43,13 @@ from ..errors import ValidationError
 from .spec import ProblemEntry, StudySpec
 from .store import Store
 
-__all__ = ["lattice_front", "union_front", "run_indicators", "prepare_references",
-           "finish_references"]
+__all__ = [
+    "lattice_front",
+    "union_front",
+    "run_indicators",
+    "prepare_references",
+    "finish_references",
+]
 
 
 def _now() -> str:
@@ -52,7 +57,7 @@ def _now() -> str:
 
 
 def lattice_front(registry, entry: ProblemEntry, levels: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(X, F)`` of the lattice front of the problem of ``entry``, sorted by the first objective."""
+    """``(X, F)`` of the lattice front of ``entry``'s problem, sorted by the first objective."""
     problem = registry.load_problem(entry.name, **entry.overrides)
     result = registry.load_algorithm("lattice", levels=levels).run(problem, seed=0)
     F = np.asarray(result.F, dtype=np.float64).reshape(-1, 2)
@@ -63,7 +68,7 @@ def lattice_front(registry, entry: ProblemEntry, levels: int) -> tuple[np.ndarra
 
 
 def union_front(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The non-dominated points of ``F`` (each distinct point once, the first ``X`` kept), sorted."""
+    """The non-dominated points of ``F`` (each distinct point once, first ``X`` kept), sorted."""
     F = np.asarray(F, dtype=np.float64).reshape(-1, 2)
     if F.shape[0] == 0:
         return np.empty((0, 0)), F
@@ -75,7 +80,7 @@ def union_front(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def run_indicators(F: np.ndarray, Z: np.ndarray, hv_Z: float, ref) -> tuple[float, float]:
-    """``(igd_plus, hv_ratio)`` of the front ``F`` against the reference ``Z`` of hypervolume ``hv_Z``.
+    """``(igd_plus, hv_ratio)`` of the front ``F`` against reference ``Z`` of hypervolume ``hv_Z``.
 
     IGD+ is NaN for an empty ``F`` or an empty reference; the ratio is NaN
     when the reference dominates nothing inside ``ref``.
@@ -99,14 +104,16 @@ def _refresh_indicators(store: Store, spec: StudySpec, problem: str, *, missing_
         return
     Z, hv_Z = stored
     fronts = store.ok_fronts(problem, missing_indicators=missing_only)
-    rows = [(problem, a, r, *run_indicators(F, Z, hv_Z, spec.hv_ref))
-            for (a, r), F in fronts.items()]
+    rows = [
+        (problem, a, r, *run_indicators(F, Z, hv_Z, spec.hv_ref)) for (a, r), F in fronts.items()
+    ]
     if rows:
         store.set_indicators(rows)
 
 
-def prepare_references(spec: StudySpec, store: Store, registry, *,
-                       source: str = "") -> dict[str, _Reference]:
+def prepare_references(
+    spec: StudySpec, store: Store, registry, *, source: str = ""
+) -> dict[str, _Reference]:
     """Bring the stored references in line with the study before its jobs run.
 
     Drops references computed with another configuration (or all, when the
@@ -135,11 +142,14 @@ def prepare_references(spec: StudySpec, store: Store, registry, *,
             X, F = lattice_front(registry, entry, int(config["levels"]))
         except ValidationError as exc:
             where = f"{source}: " if source else ""
-            reasons.extend(f"{where}reference_front: lattice on problems.{entry.label}: {reason}"
-                           for reason in exc.reasons)
+            reasons.extend(
+                f"{where}reference_front: lattice on problems.{entry.label}: {reason}"
+                for reason in exc.reasons
+            )
             continue
-        store.set_reference(entry.label, config, X, F,
-                            _indicators.hypervolume(F, spec.hv_ref), _now())
+        store.set_reference(
+            entry.label, config, X, F, _indicators.hypervolume(F, spec.hv_ref), _now()
+        )
     if reasons:
         raise ValidationError(reasons)
     references = {}
@@ -150,8 +160,9 @@ def prepare_references(spec: StudySpec, store: Store, registry, *,
     return references
 
 
-def indicators_of(references: Mapping[str, _Reference], spec: StudySpec, problem: str,
-                  outcome: Mapping[str, Any]) -> tuple[float, float] | None:
+def indicators_of(
+    references: Mapping[str, _Reference], spec: StudySpec, problem: str, outcome: Mapping[str, Any]
+) -> tuple[float, float] | None:
     """``(igd_plus, hv_ratio)`` of a successful outcome when its problem's reference is known."""
     reference = references.get(problem)
     if reference is None or outcome["status"] != "ok":
@@ -168,8 +179,14 @@ def finish_references(spec: StudySpec, store: Store, problems: Iterable[str] | N
     for label in labels:
         if config["provider"] == "union":
             X, F = union_front(*store.union_points(label))
-            store.set_reference(label, config, X if X.size else None, F,
-                                _indicators.hypervolume(F, spec.hv_ref), _now())
+            store.set_reference(
+                label,
+                config,
+                X if X.size else None,
+                F,
+                _indicators.hypervolume(F, spec.hv_ref),
+                _now(),
+            )
             _refresh_indicators(store, spec, label, missing_only=False)
         else:
             _refresh_indicators(store, spec, label, missing_only=True)

@@ -44,9 +44,16 @@ def _tables(conn) -> set[str]:
 class Results:
     """The runs, fronts and history of a study, with its spec."""
 
-    def __init__(self, study: StudySpec, runs: pd.DataFrame, fronts: pd.DataFrame,
-                 history: pd.DataFrame, directory: Path, workspace: str | None = None,
-                 reference_fronts: pd.DataFrame | None = None):
+    def __init__(
+        self,
+        study: StudySpec,
+        runs: pd.DataFrame,
+        fronts: pd.DataFrame,
+        history: pd.DataFrame,
+        directory: Path,
+        workspace: str | None = None,
+        reference_fronts: pd.DataFrame | None = None,
+    ):
         self.study = study
         self.runs = runs
         self.fronts = fronts
@@ -55,8 +62,11 @@ class Results:
         self.workspace = workspace
         #: One row per point of each problem's reference front:
         #: ``problem, provider, point, f1, f2, x`` (x None when not known).
-        self.reference_fronts = (reference_fronts if reference_fronts is not None
-                                 else pd.DataFrame(columns=_REFERENCE_COLUMNS))
+        self.reference_fronts = (
+            reference_fronts
+            if reference_fronts is not None
+            else pd.DataFrame(columns=_REFERENCE_COLUMNS)
+        )
         self._reference_sizes: dict[str, int] = {}
 
     def __repr__(self) -> str:
@@ -76,21 +86,28 @@ class Results:
         ok = self.runs[self.runs["status"] == "ok"]
         indicators = list(TIDY_INDICATORS) + [c for c in REFERENCE_INDICATORS if c in ok.columns]
         ids = _KEY + (["problem_group", "algorithm_group", *self.grid_columns] if grid else [])
-        long = ok.melt(id_vars=ids, value_vars=indicators,
-                       var_name="indicator", value_name="value")
+        long = ok.melt(id_vars=ids, value_vars=indicators, var_name="indicator", value_name="value")
         long["value"] = long["value"].astype(float)
-        return long.sort_values(["problem", "algorithm", "indicator", "run"], kind="stable") \
-            .reset_index(drop=True)
+        return long.sort_values(
+            ["problem", "algorithm", "indicator", "run"], kind="stable"
+        ).reset_index(drop=True)
 
     def front(self, problem: str, algorithm: str, run: int) -> tuple[np.ndarray, np.ndarray]:
         """The final front ``(X, F)`` of one run."""
-        match = self.runs[(self.runs["problem"] == problem) & (self.runs["algorithm"] == algorithm)
-                          & (self.runs["run"] == run)]
+        match = self.runs[
+            (self.runs["problem"] == problem)
+            & (self.runs["algorithm"] == algorithm)
+            & (self.runs["run"] == run)
+        ]
         if match.empty:
-            raise PathbenchError(f"no run {run} of {algorithm!r} on {problem!r} in {self.directory}")
-        rows = self.fronts[(self.fronts["problem"] == problem)
-                           & (self.fronts["algorithm"] == algorithm)
-                           & (self.fronts["run"] == run)].sort_values("point")
+            raise PathbenchError(
+                f"no run {run} of {algorithm!r} on {problem!r} in {self.directory}"
+            )
+        rows = self.fronts[
+            (self.fronts["problem"] == problem)
+            & (self.fronts["algorithm"] == algorithm)
+            & (self.fronts["run"] == run)
+        ].sort_values("point")
         F = rows[["f1", "f2"]].to_numpy(dtype=float).reshape(-1, 2)
         X = np.stack(rows["x"].to_list()) if len(rows) else np.empty((0, 0))
         return X, F
@@ -106,8 +123,9 @@ class Results:
             return None
         if problem not in {p.label for p in self.study.problems}:
             known = ", ".join(p.label for p in self.study.problems)
-            raise PathbenchError(f"no problem labelled {problem!r} in study {self.study.name!r} "
-                                 f"(known: {known})")
+            raise PathbenchError(
+                f"no problem labelled {problem!r} in study {self.study.name!r} (known: {known})"
+            )
         if problem not in self._reference_sizes:
             return None
         rows = self.reference_fronts[self.reference_fronts["problem"] == problem]
@@ -115,8 +133,11 @@ class Results:
 
     def best_run(self, problem: str, algorithm: str) -> int:
         """The run of largest hv among the successful ones (ties: the smallest run index)."""
-        ok = self.runs[(self.runs["problem"] == problem) & (self.runs["algorithm"] == algorithm)
-                       & (self.runs["status"] == "ok")]
+        ok = self.runs[
+            (self.runs["problem"] == problem)
+            & (self.runs["algorithm"] == algorithm)
+            & (self.runs["status"] == "ok")
+        ]
         if ok.empty:
             raise PathbenchError(f"no successful run of {algorithm!r} on {problem!r}")
         ok = ok.sort_values(["hv", "run"], ascending=[False, True], kind="stable")
@@ -131,8 +152,9 @@ class Results:
                 registry = get_registry(self.workspace)
                 return registry.load_problem(entry.name, **entry.overrides)
         known = ", ".join(p.label for p in self.study.problems)
-        raise PathbenchError(f"no problem labelled {label!r} in study {self.study.name!r} "
-                             f"(known: {known})")
+        raise PathbenchError(
+            f"no problem labelled {label!r} in study {self.study.name!r} (known: {known})"
+        )
 
 
 def _grid_column(values: list, index) -> pd.Series:
@@ -143,8 +165,9 @@ def _grid_column(values: list, index) -> pd.Series:
     if present and all(isinstance(v, int) and not isinstance(v, bool) for v in present):
         return pd.Series(values, index=index, dtype="Int64")
     if present and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in present):
-        return pd.Series([np.nan if v is None else float(v) for v in values], index=index,
-                         dtype=float)
+        return pd.Series(
+            [np.nan if v is None else float(v) for v in values], index=index, dtype=float
+        )
     return pd.Series(values, index=index, dtype=object)
 
 
@@ -156,7 +179,9 @@ def _with_grid_columns(runs: pd.DataFrame, spec: StudySpec) -> pd.DataFrame:
         labels = runs[kind].to_list()
         runs[f"{kind}_group"] = pd.Series(
             [by_label[x].group if x in by_label else x for x in labels],
-            index=runs.index, dtype=object)
+            index=runs.index,
+            dtype=object,
+        )
         varied = list(dict.fromkeys(k for e in entries for k in e.grid))
         for key in varied:
             values = [by_label[x].grid.get(key) if x in by_label else None for x in labels]
@@ -176,13 +201,16 @@ def load_results(directory: str | Path, *, workspace: str | Path | None = None) 
         meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
         runs = pd.read_sql_query("SELECT * FROM runs ORDER BY problem, algorithm, run", conn)
         fronts = pd.read_sql_query(
-            "SELECT * FROM fronts ORDER BY problem, algorithm, run, point", conn)
+            "SELECT * FROM fronts ORDER BY problem, algorithm, run, point", conn
+        )
         history = pd.read_sql_query(
-            "SELECT * FROM history ORDER BY problem, algorithm, run, generation", conn)
+            "SELECT * FROM history ORDER BY problem, algorithm, run, generation", conn
+        )
         if "run_indicators" in _tables(conn):  # schema 2
             indicators = pd.read_sql_query("SELECT * FROM run_indicators", conn)
             references = pd.read_sql_query(
-                "SELECT * FROM reference_fronts ORDER BY problem, point", conn)
+                "SELECT * FROM reference_fronts ORDER BY problem, point", conn
+            )
             sizes = dict(conn.execute("SELECT problem, size FROM reference_problems").fetchall())
         else:
             indicators = pd.DataFrame(columns=[*_KEY, *REFERENCE_INDICATORS])
@@ -215,12 +243,21 @@ def load_results(directory: str | Path, *, workspace: str | Path | None = None) 
         runs.loc[bad, list(REFERENCE_INDICATORS)] = np.nan
     runs = _with_grid_columns(runs, spec)
     references = references.astype({"point": int, "f1": float, "f2": float})
-    references["x"] = [None if blob is None else np.frombuffer(blob, dtype=np.float64).copy()
-                       for blob in references["x"]]
+    references["x"] = [
+        None if blob is None else np.frombuffer(blob, dtype=np.float64).copy()
+        for blob in references["x"]
+    ]
     if workspace is None:
         stored = json.loads(meta.get("workspace", "null"))
         workspace = stored
-    results = Results(spec, runs, fronts, history, directory,
-                      str(workspace) if workspace is not None else None, references)
+    results = Results(
+        spec,
+        runs,
+        fronts,
+        history,
+        directory,
+        str(workspace) if workspace is not None else None,
+        references,
+    )
     results._reference_sizes = {str(k): int(v) for k, v in sizes.items()}
     return results

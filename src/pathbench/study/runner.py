@@ -128,11 +128,15 @@ def run_study(
     try:
         stored_hash = store.get_meta("config_hash")
         if stored_hash is not None and stored_hash != spec.config_hash():
-            raise ConfigurationChanged(out_dir, spec_diff(store.get_meta("spec"), spec.normalised()))
+            raise ConfigurationChanged(
+                out_dir, spec_diff(store.get_meta("spec"), spec.normalised())
+            )
         normalised = spec.normalised()
         normalised["runs"] = max(n_runs, (store.get_meta("spec") or {}).get("runs", 0))
         store.set_meta(
-            config_hash=spec.config_hash(), spec=normalised, study_file=str(study),
+            config_hash=spec.config_hash(),
+            spec=normalised,
+            study_file=str(study),
             workspace=str(root) if root else None,
         )
         shutil.copyfile(study, out_dir / STUDY_COPY)
@@ -152,14 +156,18 @@ def run_study(
 
                 workers = min(os.cpu_count() or 1, len(todo))
             pool = make_executor(
-                executor, workers=workers, scheduler=scheduler,
-                workspace=str(root) if root else None, timeout=timeout,
+                executor,
+                workers=workers,
+                scheduler=scheduler,
+                workspace=str(root) if root else None,
+                timeout=timeout,
             )
             try:
                 with Progress(len(todo), label=spec.name, quiet=quiet, stream=stream) as bar:
                     for job, outcome in pool.run(todo):
-                        store.record(job, outcome,
-                                     indicators_of(references, spec, job.problem, outcome))
+                        store.record(
+                            job, outcome, indicators_of(references, spec, job.problem, outcome)
+                        )
                         result.done += 1
                         bar.update(outcome["status"])
             except KeyboardInterrupt:

@@ -82,8 +82,18 @@ __all__ = [
     "spec_diff",
 ]
 
-TOP_LEVEL_KEYS = ("name", "description", "runs", "seed", "budget", "timeout", "problems",
-                  "algorithms", "indicators", "reference_front")
+TOP_LEVEL_KEYS = (
+    "name",
+    "description",
+    "runs",
+    "seed",
+    "budget",
+    "timeout",
+    "problems",
+    "algorithms",
+    "indicators",
+    "reference_front",
+)
 SETTINGS_KEYS = ("name", "description", "runs", "seed", "budget", "timeout", "reference_front")
 BUDGET_KEYS = ("generations", "evaluations")
 #: Indicators a study may configure, with their parameters. Spacing and the
@@ -200,15 +210,23 @@ class StudySpec:
             seed=int(data["seed"]),
             timeout=data.get("timeout"),
             problems=[
-                ProblemEntry(label, p["name"], dict(p["overrides"]), p.get("group", ""),
-                             dict(p.get("grid", {})))
+                ProblemEntry(
+                    label,
+                    p["name"],
+                    dict(p["overrides"]),
+                    p.get("group", ""),
+                    dict(p.get("grid", {})),
+                )
                 for label, p in data["problems"].items()
             ],
             algorithms=[
                 AlgorithmEntry(
-                    label, a["name"], dict(a["params"]),
+                    label,
+                    a["name"],
+                    dict(a["params"]),
                     Budget(**a["budget"]) if a["budget"] else None,
-                    a.get("group", ""), dict(a.get("grid", {})),
+                    a.get("group", ""),
+                    dict(a.get("grid", {})),
                 )
                 for label, a in data["algorithms"].items()
             ],
@@ -240,7 +258,9 @@ def is_study_file(path: str | Path) -> bool:
     return isinstance(data.get("algorithms"), (dict, list)) or isinstance(data.get("study"), dict)
 
 
-def load_study(path: str | Path, registry=None, *, workspace: str | Path | None = None) -> StudySpec:
+def load_study(
+    path: str | Path, registry=None, *, workspace: str | Path | None = None
+) -> StudySpec:
     """Read and validate a study file.
 
     Names and parameters are checked against ``registry``; when it is None,
@@ -262,7 +282,10 @@ def default_registry(study_path: Path | None = None, workspace: str | Path | Non
 
 
 def resolve_workspace(study_path: Path | None, workspace: str | Path | None) -> Path | None:
-    """The workspace root: explicit, else ``$PATHBENCH_WORKSPACE`` or the cwd upward, else the file's."""
+    """The workspace root.
+
+    Explicit, else ``$PATHBENCH_WORKSPACE`` or the cwd upward, else upward from the file.
+    """
     from ..registry import find_workspace
 
     if workspace is not None:
@@ -298,7 +321,9 @@ class _Reasons(list):
 
 def _parse_budget(value, where: str, reasons: _Reasons) -> Budget | None:
     if not isinstance(value, dict):
-        reasons.add(where, f"must be a table such as {{ generations = 300 }}, got {_type_name(value)}")
+        reasons.add(
+            where, f"must be a table such as {{ generations = 300 }}, got {_type_name(value)}"
+        )
         return None
     for message in check_known_keys(value, BUDGET_KEYS, what="budget key", where=where):
         reasons.append(f"{reasons.source}: {message}")
@@ -336,7 +361,9 @@ def _entries(value, kind: str, reasons: _Reasons) -> list[tuple[str, dict]]:
                 seen.add(item)
                 pairs.append((item, {}))
         return pairs
-    reasons.add(plural, f"must be a table of {plural} or an array of names, got {_type_name(value)}")
+    reasons.add(
+        plural, f"must be a table of {plural} or an array of names, got {_type_name(value)}"
+    )
     return []
 
 
@@ -356,7 +383,9 @@ def _known_entry(registry, kind: str, name: str, params: dict, where: str, reaso
             hint = closest(key, known)
             hint = f"; did you mean {hint!r}?" if hint else ""
             listed = ", ".join(known) or "none"
-            reasons.add(f"{where}.{key}", f"unknown parameter of {kind} {name!r}{hint} (known: {listed})")
+            reasons.add(
+                f"{where}.{key}", f"unknown parameter of {kind} {name!r}{hint} (known: {listed})"
+            )
         if unknown:
             return None
     return entry
@@ -442,8 +471,9 @@ def grid_label(label: str, grid: Mapping[str, Any]) -> str:
     return f"{label}[" + ",".join(f"{k}={format_value(v)}" for k, v in grid.items()) + "]"
 
 
-def _expand(label: str, params: dict, entry, depths: _Depths, where: str,
-            reasons: _Reasons) -> list[tuple[str, dict, dict]]:
+def _expand(
+    label: str, params: dict, entry, depths: _Depths, where: str, reasons: _Reasons
+) -> list[tuple[str, dict, dict]]:
     """``(label, grid, params)`` per combination of the grids among ``params`` (file order)."""
     import itertools
 
@@ -458,7 +488,7 @@ def _expand(label: str, params: dict, entry, depths: _Depths, where: str,
         return [(label, {}, dict(params))]
     out = []
     for values in itertools.product(*axes.values()):
-        grid = dict(zip(axes, values))
+        grid = dict(zip(axes, values, strict=True))
         out.append((grid_label(label, grid), grid, {**params, **grid}))
     return out
 
@@ -551,6 +581,7 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
     if "problems" not in data:
         reasons.add("problems", "is missing: a study needs at least one problem")
     else:
+
         def make_problem(label, pname, overrides, group, grid, table, where):
             return ProblemEntry(label, pname, overrides, group, grid)
 
@@ -566,14 +597,21 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
 
         def make_algorithm(label, aname, params, group, grid, table, where):
             if group not in budgets:  # parsed (and reported) once per entry of the file
-                budgets[group] = (_parse_budget(table["budget"], f"algorithms.{group}.budget",
-                                                reasons)
-                                  if "budget" in table else study_budget)
+                budgets[group] = (
+                    _parse_budget(table["budget"], f"algorithms.{group}.budget", reasons)
+                    if "budget" in table
+                    else study_budget
+                )
             return AlgorithmEntry(label, aname, params, budgets[group], group, grid)
 
-        algorithms = _expanded_entries(data["algorithms"], "algorithm", registry, reasons,
-                                       make_algorithm)
-        if not algorithms and isinstance(data["algorithms"], (dict, list)) and not data["algorithms"]:
+        algorithms = _expanded_entries(
+            data["algorithms"], "algorithm", registry, reasons, make_algorithm
+        )
+        if (
+            not algorithms
+            and isinstance(data["algorithms"], (dict, list))
+            and not data["algorithms"]
+        ):
             reasons.add("algorithms", "is empty: a study needs at least one algorithm")
 
     indicators = _parse_indicators(data.get("indicators"), reasons)
@@ -605,24 +643,32 @@ def _parse_reference_front(value, registry, reasons: _Reasons) -> dict[str, Any]
     elif isinstance(value, dict):
         table = dict(value)
         if "provider" not in table:
-            reasons.add(f"{where}.provider", "is missing: name one of "
-                        + ", ".join(repr(p) for p in REFERENCE_PROVIDERS))
+            reasons.add(
+                f"{where}.provider",
+                "is missing: name one of " + ", ".join(repr(p) for p in REFERENCE_PROVIDERS),
+            )
             return None
     else:
-        reasons.add(where, "must be a provider name such as \"lattice\" or a table "
-                    f"{{ provider = \"lattice\", levels = 201 }}, got {_type_name(value)}")
+        reasons.add(
+            where,
+            'must be a provider name such as "lattice" or a table '
+            f'{{ provider = "lattice", levels = 201 }}, got {_type_name(value)}',
+        )
         return None
     provider = table.pop("provider")
     if provider not in REFERENCE_PROVIDERS:
         hint = closest(str(provider), REFERENCE_PROVIDERS) if isinstance(provider, str) else None
         hint = f"; did you mean {hint!r}?" if hint else ""
-        reasons.add(f"{where}.provider" if isinstance(value, dict) else where,
-                    f"unknown reference-front provider {provider!r}{hint} "
-                    f"(known: {', '.join(REFERENCE_PROVIDERS)})")
+        reasons.add(
+            f"{where}.provider" if isinstance(value, dict) else where,
+            f"unknown reference-front provider {provider!r}{hint} "
+            f"(known: {', '.join(REFERENCE_PROVIDERS)})",
+        )
         return None
     defaults = REFERENCE_PROVIDERS[provider]
-    for message in check_known_keys(table, defaults, what=f"parameter of provider {provider!r}",
-                                    where=where):
+    for message in check_known_keys(
+        table, defaults, what=f"parameter of provider {provider!r}", where=where
+    ):
         reasons.append(f"{reasons.source}: {message}")
     out: dict[str, Any] = {"provider": provider}
     for key, default in defaults.items():
@@ -632,8 +678,11 @@ def _parse_reference_front(value, registry, reasons: _Reasons) -> dict[str, Any]
         if not _is_int(levels) or levels < 2:
             reasons.add(f"{where}.levels", f"must be an integer of at least 2, got {levels!r}")
         if registry is not None and "lattice" not in registry.names("algorithm"):
-            reasons.add(where, "provider 'lattice' needs the algorithm 'lattice', "
-                        "which is not registered in this workspace")
+            reasons.add(
+                where,
+                "provider 'lattice' needs the algorithm 'lattice', "
+                "which is not registered in this workspace",
+            )
     return out
 
 
@@ -654,7 +703,9 @@ def _parse_indicators(value, reasons: _Reasons) -> dict[str, dict[str, Any]]:
         if not isinstance(table, dict):
             reasons.add(where, f"must be a table, got {_type_name(table)}")
             continue
-        for message in check_known_keys(table, INDICATORS[key], what=f"parameter of {key}", where=where):
+        for message in check_known_keys(
+            table, INDICATORS[key], what=f"parameter of {key}", where=where
+        ):
             reasons.append(f"{reasons.source}: {message}")
         out[key] = dict(table)
     if "hv" in value and "hv" not in out:

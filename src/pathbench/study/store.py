@@ -165,15 +165,16 @@ class Store:
         return counts
 
     def problems_of(self, keys: set[tuple]) -> list[tuple[str, str, int, str, str]]:
-        """(problem, algorithm, run, status, error) of the runs among ``keys`` that did not succeed."""
+        """(problem, algorithm, run, status, error) of the runs in ``keys`` that did not succeed."""
         rows = self.conn.execute(
             "SELECT problem, algorithm, run, status, error FROM runs WHERE status != 'ok' "
             "ORDER BY problem, algorithm, run"
         ).fetchall()
         return [row for row in rows if (row[0], row[1], int(row[2])) in keys]
 
-    def record(self, job: Job, outcome: Mapping[str, Any],
-               indicators: tuple[float, float] | None = None) -> None:
+    def record(
+        self, job: Job, outcome: Mapping[str, Any], indicators: tuple[float, float] | None = None
+    ) -> None:
         """Write one finished run, its front and its history, in one transaction.
 
         ``indicators`` is ``(igd_plus, hv_ratio)`` against its problem's
@@ -245,7 +246,8 @@ class Store:
     def reference(self, problem: str) -> tuple[np.ndarray, float] | None:
         """``(F, hv)`` of the stored reference front of ``problem``, or None."""
         row = self.conn.execute(
-            "SELECT hv FROM reference_problems WHERE problem = ?", (problem,)).fetchone()
+            "SELECT hv FROM reference_problems WHERE problem = ?", (problem,)
+        ).fetchone()
         if row is None:
             return None
         points = self.conn.execute(
@@ -253,8 +255,9 @@ class Store:
         ).fetchall()
         return np.asarray(points, dtype=np.float64).reshape(-1, 2), float(row[0])
 
-    def set_reference(self, problem: str, config: Mapping[str, Any], X, F, hv: float,
-                      computed_at: str) -> None:
+    def set_reference(
+        self, problem: str, config: Mapping[str, Any], X, F, hv: float, computed_at: str
+    ) -> None:
         """Replace the reference front of ``problem`` (and forget its runs' indicators)."""
         F = np.asarray(F, dtype=np.float64).reshape(-1, 2)
         if X is not None and F.shape[0]:
@@ -265,23 +268,40 @@ class Store:
             self._delete_reference(problem)
             self.conn.execute(
                 "INSERT INTO reference_problems VALUES (?,?,?,?,?,?)",
-                (problem, config["provider"], json.dumps(dict(config), sort_keys=True),
-                 int(F.shape[0]), float(hv), computed_at),
+                (
+                    problem,
+                    config["provider"],
+                    json.dumps(dict(config), sort_keys=True),
+                    int(F.shape[0]),
+                    float(hv),
+                    computed_at,
+                ),
             )
             self.conn.executemany(
                 "INSERT INTO reference_fronts VALUES (?,?,?,?,?,?)",
                 [
-                    (problem, config["provider"], i, float(F[i, 0]), float(F[i, 1]),
-                     None if X is None else X[i].tobytes())
+                    (
+                        problem,
+                        config["provider"],
+                        i,
+                        float(F[i, 0]),
+                        float(F[i, 1]),
+                        None if X is None else X[i].tobytes(),
+                    )
                     for i in range(F.shape[0])
                 ],
             )
 
     def delete_references(self, problems=None) -> None:
-        """Forget the reference fronts (of ``problems``, else all) and the indicators against them."""
+        """Forget the reference fronts (of ``problems``, else all) and indicators against them."""
         if problems is None:
-            problems = [row[0] for row in self.conn.execute(
-                "SELECT problem FROM reference_problems UNION SELECT problem FROM run_indicators")]
+            problems = [
+                row[0]
+                for row in self.conn.execute(
+                    "SELECT problem FROM reference_problems"
+                    " UNION SELECT problem FROM run_indicators"
+                )
+            ]
         with self._transaction():
             for problem in problems:
                 self._delete_reference(problem)
@@ -296,23 +316,33 @@ class Store:
         With ``missing_indicators``, only of the runs that have no
         ``run_indicators`` row yet. An empty front is an array of shape (0, 2).
         """
-        extra = (" AND NOT EXISTS (SELECT 1 FROM run_indicators i WHERE i.problem = r.problem"
-                 " AND i.algorithm = r.algorithm AND i.run = r.run)") if missing_indicators else ""
+        extra = (
+            (
+                " AND NOT EXISTS (SELECT 1 FROM run_indicators i WHERE i.problem = r.problem"
+                " AND i.algorithm = r.algorithm AND i.run = r.run)"
+            )
+            if missing_indicators
+            else ""
+        )
         runs = self.conn.execute(
             f"SELECT r.algorithm, r.run FROM runs r WHERE r.problem = ? AND r.status = 'ok'{extra}"
-            " ORDER BY r.algorithm, r.run", (problem,)
+            " ORDER BY r.algorithm, r.run",
+            (problem,),
         ).fetchall()
         fronts = {(a, int(r)): [] for a, r in runs}
         rows = self.conn.execute(
             "SELECT algorithm, run, f1, f2 FROM fronts WHERE problem = ? "
-            "ORDER BY algorithm, run, point", (problem,)
+            "ORDER BY algorithm, run, point",
+            (problem,),
         )
         for a, r, f1, f2 in rows:
             points = fronts.get((a, int(r)))
             if points is not None:
                 points.append((f1, f2))
-        return {key: np.asarray(points, dtype=np.float64).reshape(-1, 2)
-                for key, points in fronts.items()}
+        return {
+            key: np.asarray(points, dtype=np.float64).reshape(-1, 2)
+            for key, points in fronts.items()
+        }
 
     def union_points(self, problem: str) -> tuple[np.ndarray, np.ndarray]:
         """``(X, F)``: every point of every successful run's final front of ``problem``."""
@@ -335,8 +365,10 @@ class Store:
     def _write_indicators(self, rows) -> None:
         self.conn.executemany(
             "INSERT OR REPLACE INTO run_indicators VALUES (?,?,?,?,?)",
-            [(p, a, int(r), _nan_to_none(igd), _nan_to_none(ratio))
-             for p, a, r, igd, ratio in rows],
+            [
+                (p, a, int(r), _nan_to_none(igd), _nan_to_none(ratio))
+                for p, a, r, igd, ratio in rows
+            ],
         )
 
     # -- plumbing --------------------------------------------------------------
