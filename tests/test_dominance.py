@@ -187,3 +187,10 @@ def test_crowding_skips_an_objective_of_zero_range():
 def test_dominance_matrix_diagonal_is_false(F):
     """The dominance matrix has a false diagonal."""
     assert not np.diag(dominance_matrix(F)).any()
+
+
+@given(objective_arrays(min_rows=1, max_rows=10), objective_arrays(min_rows=1, max_rows=10))
+def test_two_objective_fast_path_equals_the_general_rule(A, B):
+    """For two objectives, dominates agrees with the all/any definition on every pair."""
+    expected = np.all(A[:, None] <= B[None], axis=-1) & np.any(A[:, None] < B[None], axis=-1)
+    np.testing.assert_array_equal(dominates(A[:, None], B[None]), expected)

@@ -34,6 +34,11 @@ def dominates(a, b) -> np.ndarray:
     ``a ≺ b`` iff ``a_k <= b_k`` for every k and ``a_k < b_k`` for at least one.
     """
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape[-1] == 2 and b.shape[-1] == 2:
+        # Two objectives, the common case on hot paths (archive upkeep):
+        # element-wise comparisons avoid two reductions over a length-2 axis.
+        a0, a1, b0, b1 = a[..., 0], a[..., 1], b[..., 0], b[..., 1]
+        return (a0 <= b0) & (a1 <= b1) & ((a0 < b0) | (a1 < b1))
     return np.all(a <= b, axis=-1) & np.any(a < b, axis=-1)
 
 
