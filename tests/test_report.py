@@ -372,6 +372,16 @@ def test_unknown_baseline_names_the_closest(tmp_path):
         build_report(make_results(), tmp_path, figures=["front"])
 
 
+def test_the_study_files_baseline_is_the_default(tmp_path):
+    """Without --baseline the report tests against the study's baseline; the flag overrides it."""
+    results = make_results()
+    results.study.baseline = "B"
+    report = build_report(results, tmp_path / "study", figures=False)
+    assert "Baseline of the tests: B;" in report.path.read_text()
+    report = build_report(results, tmp_path / "flag", baseline="C", figures=False)
+    assert "Baseline of the tests: C;" in report.path.read_text()
+
+
 # -- formatting -------------------------------------------------------------------------
 
 

@@ -192,3 +192,24 @@ def test_cells_dropped_from_the_sensitivity_study_have_no_feasible_path(override
 
     problem = pathbench.load_problem("paper-exp2", **overrides)
     assert len(pathbench.load_algorithm("lattice").run(problem, seed=0).F) == 0
+
+
+def test_baseline_names_an_algorithm_label_and_leaves_the_hash_alone(tmp_path, registry):
+    """A study's baseline must be one of its labels; it is not part of the configuration."""
+    spec = load_study(write(tmp_path, GOOD), registry)
+    assert spec.baseline is None
+    chosen = load_study(write(tmp_path, 'baseline = "big"\n' + GOOD, "b.toml"), registry)
+    assert chosen.baseline == "big"
+    assert chosen.config_hash() == spec.config_hash()
+    assert _baseline_after_round_trip(chosen) == "big"
+    with pytest.raises(ValidationError) as info:
+        load_study(write(tmp_path, 'baseline = "bgi"\n' + GOOD, "c.toml"), registry)
+    assert "baseline: unknown algorithm label 'bgi'; did you mean 'big'?" in str(info.value)
+    with pytest.raises(ValidationError, match="baseline: must be an algorithm label"):
+        load_study(write(tmp_path, "baseline = 3\n" + GOOD, "d.toml"), registry)
+
+
+def _baseline_after_round_trip(spec):
+    from pathbench.study.spec import StudySpec
+
+    return StudySpec.from_normalised(spec.normalised()).baseline

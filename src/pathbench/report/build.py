@@ -103,10 +103,10 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
                  claims=None, figures=True) -> Report:
     """Write the report of ``results`` (a Results-like object) into the folder ``out``.
 
-    ``baseline`` is the algorithm label the others are tested against (the
-    study's first algorithm by default); ``alpha`` the significance level
-    after Holm's correction. Failed runs and empty fronts are reported, not
-    dropped. A study with parameter grids gets a sensitivity section whose
+    ``baseline`` is the algorithm label the others are tested against
+    (default: the study file's ``baseline``, else its first algorithm);
+    ``alpha`` the significance level after Holm's correction. Failed runs
+    and empty fronts are reported, not dropped. A study with parameter grids gets a sensitivity section whose
     claims are ``claims``, pairs ``(subject group, rival group)`` read as
     "subject beats rival" (default
     :data:`pathbench.report.tables.SENSITIVITY_CLAIMS`). ``figures=False``
@@ -119,6 +119,8 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     problems = problem_labels(results)
     if not algorithms or not problems:
         raise UnknownNameError("algorithm", "", [], where="the study has no algorithm or problem")
+    if baseline is None:  # the study file may name one; else the first algorithm
+        baseline = getattr(results.study, "baseline", None)
     baseline = _check_baseline(baseline, algorithms)
     colors = algorithm_colors(algorithms)
     tidy = results.tidy()

@@ -93,8 +93,18 @@ TOP_LEVEL_KEYS = (
     "algorithms",
     "indicators",
     "reference_front",
+    "baseline",
 )
-SETTINGS_KEYS = ("name", "description", "runs", "seed", "budget", "timeout", "reference_front")
+SETTINGS_KEYS = (
+    "name",
+    "description",
+    "runs",
+    "seed",
+    "budget",
+    "timeout",
+    "reference_front",
+    "baseline",
+)
 BUDGET_KEYS = ("generations", "evaluations")
 #: Indicators a study may configure, with their parameters. Spacing and the
 #: front size are always recorded; the hypervolume needs its reference point.
@@ -102,8 +112,9 @@ INDICATORS = {"hv": ("ref",), "spacing": ()}
 #: Providers of reference fronts, with their parameters and defaults.
 REFERENCE_PROVIDERS: dict[str, dict[str, Any]] = {"lattice": {"levels": 201}, "union": {}}
 #: Fields that do not change what a finished run holds: a study may grow its
-#: runs, change its timeout or its reference front, and still resume.
-UNHASHED = ("runs", "timeout", "description", "reference_front")
+#: runs, change its timeout, its reference front or its report's baseline,
+#: and still resume.
+UNHASHED = ("runs", "timeout", "description", "reference_front", "baseline")
 
 
 @dataclass(frozen=True)
@@ -163,6 +174,8 @@ class StudySpec:
     description: str = ""
     #: None, or ``{"provider": "lattice", "levels": 201}`` / ``{"provider": "union"}``.
     reference_front: dict[str, Any] | None = None
+    #: The algorithm label the report tests the others against (None: the first).
+    baseline: str | None = None
     source: str = ""
 
     @property
@@ -192,6 +205,7 @@ class StudySpec:
             },
             "indicators": self.indicators,
             "reference_front": self.reference_front,
+            "baseline": self.baseline,
         }
 
     def config_hash(self) -> str:
@@ -232,6 +246,7 @@ class StudySpec:
             ],
             indicators=copy.deepcopy(dict(data["indicators"])),
             reference_front=copy.deepcopy(data.get("reference_front")),
+            baseline=data.get("baseline"),
             source=source,
         )
 
@@ -617,6 +632,15 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
     indicators = _parse_indicators(data.get("indicators"), reasons)
     reference = _parse_reference_front(data.get("reference_front"), registry, reasons)
 
+    baseline = data.get("baseline")
+    if baseline is not None:
+        labels = [a.label for a in algorithms]
+        if not isinstance(baseline, str):
+            reasons.add("baseline", f"must be an algorithm label, got {_type_name(baseline)}")
+        elif algorithms and baseline not in labels:
+            unknown = UnknownNameError("algorithm label", baseline, labels, where="baseline")
+            reasons.append(f"{source}: {unknown}")
+
     if reasons:
         raise ValidationError(list(reasons))
     return StudySpec(
@@ -629,6 +653,7 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
         timeout=float(timeout) if timeout is not None else None,
         indicators=indicators,
         reference_front=reference,
+        baseline=baseline,
         source=source,
     )
 
