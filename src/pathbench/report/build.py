@@ -106,9 +106,9 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     ``baseline`` is the algorithm label the others are tested against
     (default: the study file's ``baseline``, else its first algorithm);
     ``alpha`` the significance level after Holm's correction. Failed runs
-    and empty fronts are reported, not dropped. A study with parameter grids gets a sensitivity section whose
-    claims are ``claims``, pairs ``(subject group, rival group)`` read as
-    "subject beats rival" (default
+    and empty fronts are reported, not dropped. A study with parameter
+    grids gets a sensitivity section whose claims are ``claims``, pairs
+    ``(subject group, rival group)`` read as "subject beats rival" (default
     :data:`pathbench.report.tables.SENSITIVITY_CLAIMS`). ``figures=False``
     writes the text and tables only; a collection of kinds of
     :data:`FIGURE_KINDS` draws only those.
