@@ -60,15 +60,19 @@ def build_problem(data: dict, *, origin: str = "<scenario>", **overrides) -> Pat
     return PathPlanningProblem(scenario)
 
 
-def read_scenario_file(path) -> PathPlanningProblem | None:
-    """Scenario reader: the problem of a path-planning TOML file, or None for other files."""
+def read_scenario_file(path, **overrides) -> PathPlanningProblem | None:
+    """Scenario reader: the problem of a path-planning TOML file, or None for other files.
+
+    Takes the overrides of :func:`load_scenario` (those of a registered scenario).
+    """
     path = Path(path)
     if path.suffix.lower() != ".toml":
         return None
     data = read_toml(path)
     if not is_scenario_data(data):
         return None
-    return load_scenario(path)
+    scenario = parse_scenario(data, origin=path.name, default_name=path.stem, overrides=overrides)
+    return PathPlanningProblem(scenario)
 
 
 def _first_comment(path: Path) -> str:

@@ -22,7 +22,7 @@ from pathbench.problem import Evaluation, Problem
 from .geometry import AREA_TOLERANCE, Frame, occupancy_grid, polylines_entering
 from .scenario import Scenario
 
-__all__ = ["DangerSources", "PathPlanningProblem"]
+__all__ = ["DangerSources", "PathPlanningProblem", "default_generations_for"]
 
 _BLOCK_ROWS = 4096
 
@@ -66,7 +66,11 @@ class PathPlanningProblem(Problem):
         self.obstacle_polygons = np.empty(len(self.obstacles_world), dtype=object)
         self.obstacle_polygons[:] = [shapely.Polygon(v) for v in self.obstacles_world]
         self.n_obstacles = len(self.obstacles_world)
-        self.default_generations = 50 * max(self.n_obstacles, 1)
+        # Assumed: the default run length grows linearly with the number of decision
+        # variables, 300 generations at the paper's m = 9 (MPSO.md's Tmax = 50 x obstacles
+        # gives the same 300 on the paper's six-obstacle scenarios, but depends on how a
+        # map's obstacles are cut). See default_generations_for.
+        self.default_generations = default_generations_for(self.n_var)
 
         positions = np.array([s.at for s in scenario.sources], dtype=float).reshape(-1, 2)
         self.sources = DangerSources(
@@ -227,6 +231,22 @@ class PathPlanningProblem(Problem):
         from .drawing import draw_problem
 
         return draw_problem(self, ax, X, grid=grid, path_kwargs=path_kwargs)
+
+
+#: The paper's budget: 300 generations (15,000 evaluations at population 50) at m = 9.
+PAPER_GENERATIONS, PAPER_LINES = 300, 9
+
+
+def default_generations_for(n_var: int) -> int:
+    """The default generation budget of a path problem with ``n_var`` decision variables.
+
+    An assumption, not the paper's rule: ``ceil(300 * n_var / 9)``, linear in
+    the number of decision variables (the lines m) like the common budgets of
+    a fixed number of evaluations per dimension, and the paper's 300
+    generations at its m = 9. It depends on the problem's size only, never on
+    how many polygons its obstacles are cut into.
+    """
+    return max(1, -(-PAPER_GENERATIONS * int(n_var) // PAPER_LINES))
 
 
 def _point_segment_squared(px, py, dx, dy):

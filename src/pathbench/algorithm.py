@@ -129,8 +129,13 @@ class Algorithm(abc.ABC):
 
     # -- running ----------------------------------------------------------
     def default_budget(self, problem: Problem) -> Budget:
-        """The budget used when ``run`` is given none."""
-        return Budget(evaluations=15_000)
+        """The budget used when ``run`` is given none.
+
+        The evaluations of a population of 50 over the problem's
+        ``default_generations``, else 15,000 (50 x 300, the paper's).
+        """
+        generations = getattr(problem, "default_generations", None)
+        return Budget(evaluations=50 * int(generations) if generations else 15_000)
 
     def run(
         self,

@@ -1,18 +1,33 @@
 """Plugin discovery and lookup by name.
 
-Plugins come from two sources into one registry:
+Plugins come from two sources into one registry, looked up in this order:
 
-* the workspace's plugin folders (``problems/`` and ``algorithms/`` by
-  default), each package or module in them loaded by path under a private
-  module prefix, never as a top-level ``problems`` or ``algorithms`` module;
-* the entry-point groups ``pathbench.problems`` and ``pathbench.algorithms``
-  of installed packages.
+1. the entry-point groups ``pathbench.problems`` and ``pathbench.algorithms``
+   of installed packages; pathbench's own plugins (the path-planning problem,
+   MPSO, pymoo's algorithms, the lattice) are installed this way too;
+2. the workspace's plugin folders (``problems/`` and ``algorithms/`` by
+   default), each package or module in them loaded by path under a private
+   module prefix, never as a top-level ``problems`` or ``algorithms`` module.
 
 A plugin module declares what it offers in a ``register(registry)`` function;
-importing it changes no shared state. The workspace root is the first folder,
-upward from the current directory, whose ``pyproject.toml`` has a
-``[tool.pathbench]`` table, unless given explicitly (``workspace=`` or the
-``PATHBENCH_WORKSPACE`` environment variable).
+importing it changes no shared state. The workspace root is given explicitly
+(``workspace=``, the ``--workspace`` option or the ``PATHBENCH_WORKSPACE``
+environment variable), else it is the first folder, upward from the current
+directory, whose ``pyproject.toml`` has a ``[tool.pathbench]`` table; there
+may be none.
+
+A name offered twice is an error naming both sources, except when both are
+the same module: a workspace plugin is skipped when an installed entry point
+loads it already, that is, when the entry point's module is the same file
+(an editable install of the workspace) or a copy of it (every installed file,
+bytecode aside, is in the workspace's folder with the same bytes, and the
+folder has no Python file the installed copy lacks: a plain install of the
+workspace, unchanged since).
+
+Scenario files are problems too: :meth:`Registry.load_problem` takes the path
+of a file that a problem plugin's scenario reader knows, with the same
+overrides as a registered scenario, and a path suffixed with
+``@sha256:<hex digest>`` is only read when the file still has that content.
 """
 
 from __future__ import annotations
@@ -128,8 +143,15 @@ class Registry:
             raise PluginLoadError(f"{self._source}: {kind} {name!r} has no callable factory")
         existing = self._entries[kind].get(name)
         if existing is not None:
+            hint = ""
+            if existing.source.startswith("entry point") and self._source.startswith("workspace"):
+                hint = (
+                    "; if the installed package was built from this workspace, it has changed "
+                    "since: reinstall it (an editable install, pip install -e, keeps them one)"
+                )
             raise DuplicatePluginError(
-                f"two {kind}s named {name!r}: one from {existing.source}, one from {self._source}"
+                f"two {kind}s named {name!r}: one from {existing.source}, "
+                f"one from {self._source}{hint}"
             )
         description = description or _first_line(getattr(factory, "__doc__", None))
         self._entries[kind][name] = PluginEntry(kind, name, factory, description, self._source)
@@ -142,11 +164,12 @@ class Registry:
         """Offer an algorithm under ``name``; ``factory(**params)`` builds it."""
         self._add("algorithm", name, factory, description)
 
-    def add_scenario_reader(self, reader: Callable[[Path], Any]) -> None:
+    def add_scenario_reader(self, reader: Callable[..., Any]) -> None:
         """Offer a reader of scenario files.
 
-        ``reader(path)`` returns a problem built from the file, returns None
-        when the file is not of its format, and raises
+        ``reader(path, **overrides)`` returns a problem built from the file
+        (with the overrides a registered scenario of the same plugin takes),
+        returns None when the file is not of its format, and raises
         :class:`~pathbench.errors.ValidationError` when it is but is invalid.
         """
         self._scenario_readers.append((reader, self._source))
@@ -165,28 +188,104 @@ class Registry:
             raise UnknownNameError(kind, name, self._entries[kind], where=where) from None
 
     def load_problem(self, name: str, **overrides):
-        """Build a problem by registered name, or from a scenario file's path."""
-        if name not in self._entries["problem"] and name.endswith(".toml") and Path(name).is_file():
-            problem = self.read_scenario(Path(name))
-            if overrides:
-                raise ValidationError(f"{name}: overrides are not accepted for a scenario file")
-            return problem
+        """Build a problem by registered name, or from a scenario file's path, with overrides.
+
+        A path may end in ``@sha256:<hex>`` (see :meth:`scenario_file_entry`):
+        the file is then read only if its content still has that digest.
+        """
+        name = str(name)
+        if name in self._entries["problem"]:
+            return self.entry("problem", name).build(**overrides)
+        path, digest = split_file_reference(name)
+        if digest is not None or path.is_file():
+            return self.read_scenario(path, digest=digest, **overrides)
+        if path.suffix.lower() == ".toml" or "/" in name or os.sep in name:
+            known = ", ".join(self.names("problem")) or "none"
+            raise ValidationError(
+                f"{name}: no such file, and no problem of that name (known: {known})"
+            )
         return self.entry("problem", name).build(**overrides)
 
     def load_algorithm(self, name: str, **params):
         """Build an algorithm by registered name with the given parameters."""
         return self.entry("algorithm", name).build(**params)
 
-    def read_scenario(self, path: Path):
-        """The problem a scenario file describes, from the first reader that knows its format."""
+    def read_scenario(self, path: Path, *, digest: str | None = None, **overrides):
+        """The problem a scenario file describes, from the first reader that knows its format.
+
+        With ``digest``, the file must have that SHA-256 content digest, both
+        before and after it is read.
+        """
         path = Path(path)
         if not path.is_file():
             raise ValidationError(f"{path}: no such file")
-        for reader, _source in self._scenario_readers:
-            problem = reader(path)
+        if digest is not None:
+            _check_digest(path, digest)
+        for reader, source in self._scenario_readers:
+            try:
+                problem = reader(path, **overrides) if overrides else reader(path)
+            except TypeError as exc:
+                if not overrides:
+                    raise
+                raise ValidationError(
+                    f"{path}: the scenario reader of {source} takes no overrides "
+                    f"({', '.join(overrides)}): {exc}"
+                ) from exc
             if problem is not None:
+                if digest is not None:
+                    _check_digest(path, digest)
                 return problem
         raise ValidationError(f"{path}: no problem plugin reads this kind of scenario file")
+
+    def scenario_file_entry(self, path: str | Path) -> PluginEntry:
+        """A problem entry for a scenario file, pinned to the file's current content.
+
+        Its name is the file's absolute path followed by ``@sha256:<digest>``:
+        :meth:`load_problem` of that name (in this process or a worker's)
+        builds the problem only from that content, so a file edited in
+        between is refused instead of mixed in. Raises ValidationError when the
+        file cannot be read.
+        """
+        path = Path(path).resolve()
+        digest = file_digest(path)
+        name = f"{path}{DIGEST_MARK}{digest}"
+
+        def factory(**overrides):
+            return self.load_problem(name, **overrides)
+
+        factory.__doc__ = f"The problem of the scenario file {path.name}, with optional overrides."
+        return PluginEntry("problem", name, factory, factory.__doc__, f"scenario file {path}")
+
+
+DIGEST_MARK = "@sha256:"
+
+
+def file_digest(path: Path) -> str:
+    """The SHA-256 hex digest of a file's bytes; a ValidationError when it cannot be read."""
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except FileNotFoundError:
+        raise ValidationError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise ValidationError(f"{path}: cannot be read: {exc.strerror or exc}") from None
+
+
+def split_file_reference(name: str) -> tuple[Path, str | None]:
+    """``(path, digest)`` of ``"path@sha256:digest"``, or ``(path, None)`` without a digest."""
+    head, mark, digest = name.rpartition(DIGEST_MARK)
+    if mark and digest and all(c in "0123456789abcdef" for c in digest):
+        return Path(head), digest
+    return Path(name), None
+
+
+def _check_digest(path: Path, digest: str) -> None:
+    actual = file_digest(path)
+    if actual != digest:
+        raise ValidationError(
+            f"{path}: the file changed since the study read it "
+            f"(content sha256 {digest[:12]}..., now {actual[:12]}...); "
+            "a study runs on one version of its scenario files"
+        )
 
 
 # -- discovery -------------------------------------------------------------
@@ -287,31 +386,85 @@ def _workspace_plugins(root: Path) -> list[tuple[str, Path]]:
     return found
 
 
+def _installed_location(module_name: str) -> Path | None:
+    """The file (a module) or folder (a package) an entry point's module would load from."""
+    try:
+        spec = importlib.util.find_spec(module_name)
+    except Exception:  # a broken entry point is reported when it is loaded
+        return None
+    if spec is None or not spec.origin or not Path(spec.origin).is_file():
+        return None
+    origin = Path(spec.origin).resolve()
+    return origin.parent if spec.submodule_search_locations is not None else origin
+
+
+def _files(folder: Path) -> dict[str, Path]:
+    """Every file under ``folder`` by relative path, bytecode caches aside."""
+    return {
+        str(p.relative_to(folder)): p
+        for p in folder.rglob("*")
+        if p.is_file() and "__pycache__" not in p.parts and p.suffix not in (".pyc", ".pyo")
+    }
+
+
+def same_plugin(workspace_item: Path, installed: Path) -> bool:
+    """Whether a workspace plugin (file or package folder) is the installed module ``installed``.
+
+    True for the same path, and for a copy: every installed file (bytecode
+    aside) is in the workspace's folder with the same bytes, and the
+    workspace's folder has no Python file the installed copy lacks.
+    """
+    item, installed = workspace_item.resolve(), installed.resolve()
+    if item == installed:
+        return True
+    if item.is_file() != installed.is_file() or item.name != installed.name:
+        return False
+    if item.is_file():
+        return item.read_bytes() == installed.read_bytes()
+    ours, theirs = _files(item), _files(installed)
+    if any(rel.endswith(".py") and rel not in theirs for rel in ours):
+        return False
+    return all(rel in ours and ours[rel].read_bytes() == p.read_bytes() for rel, p in theirs.items())
+
+
+def _entry_points() -> list[tuple[str, importlib.metadata.EntryPoint]]:
+    return [
+        (kind, ep)
+        for kind in KINDS
+        for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUPS[kind])
+    ]
+
+
 def discover(workspace: Path | None = None, *, entry_points: bool = True) -> Registry:
-    """A new registry with every plugin of the workspace and of installed packages."""
+    """A new registry with every plugin of installed packages and of the workspace.
+
+    See the module's documentation for the order and for the same module found twice.
+    """
     root = Path(workspace).resolve() if workspace is not None else find_workspace()
     registry = Registry(root)
+    found = _entry_points() if entry_points else []
+    installed = [loc for _, ep in found if (loc := _installed_location(ep.module)) is not None]
+    for _kind, ep in found:
+        source = f"entry point {ep.name} = {ep.value} ({ep.group})"
+        try:
+            target = ep.load()
+        except Exception as exc:
+            raise PluginLoadError(f"{source}: {type(exc).__name__}: {exc}") from exc
+        if isinstance(target, types.ModuleType):
+            _call_register(target, registry, source)
+        else:
+            with registry._loading(source):
+                target(registry)
     if root is not None:
         prefix = _private_prefix(root)
         _ensure_package(prefix, None)
         for rel, path in _workspace_plugins(root):
+            if any(same_plugin(path, location) for location in installed):
+                continue  # loaded already through its entry point
             group = f"{prefix}.{rel.replace('/', '_')}"
             _ensure_package(group, path.parent)
             module = _import_by_path(f"{group}.{path.stem}", path)
             _call_register(module, registry, f"workspace {path}")
-    if entry_points:
-        for kind in KINDS:
-            for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUPS[kind]):
-                source = f"entry point {ep.name} = {ep.value} ({ep.group})"
-                try:
-                    target = ep.load()
-                except Exception as exc:
-                    raise PluginLoadError(f"{source}: {type(exc).__name__}: {exc}") from exc
-                if isinstance(target, types.ModuleType):
-                    _call_register(target, registry, source)
-                else:
-                    with registry._loading(source):
-                        target(registry)
     return registry
 
 
