@@ -75,6 +75,13 @@ def read_scenario_file(path, **overrides) -> PathPlanningProblem | None:
     return PathPlanningProblem(scenario)
 
 
+def _sketch_scenario_file(path, ax, reasons) -> bool:
+    """Sketcher of invalid scenario files (matplotlib is imported only when one is drawn)."""
+    from .sketch import sketch_scenario_file
+
+    return sketch_scenario_file(path, ax, reasons)
+
+
 def _first_comment(path: Path) -> str:
     try:
         for line in path.read_text(encoding="utf-8").splitlines():
@@ -112,3 +119,4 @@ def register(registry) -> None:
         registry.add_problem(path.stem, _factory_for(path), description=_first_comment(path))
     registry.add_problem("random", random_problem)
     registry.add_scenario_reader(read_scenario_file)
+    registry.add_scenario_sketcher(_sketch_scenario_file)

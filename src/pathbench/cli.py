@@ -15,17 +15,40 @@ def _registry(args):
     return get_registry(getattr(args, "workspace", None))
 
 
+def default_budget_text(entry) -> str:
+    """A problem's default budget, as ``pathbench list`` shows it ("?" when it cannot be built).
+
+    Algorithms that count generations (the swarms) run the problem's
+    ``default_generations``; the others, by default, 50 times as many evaluations.
+    """
+    try:
+        problem = entry.build()
+    except Exception:  # a problem with required parameters, or a broken plugin
+        return "?"
+    generations = getattr(problem, "default_generations", None)
+    if generations:
+        return f"{int(generations):,} gen"
+    return "15,000 evals"
+
+
 def list_command(args) -> int:
     registry = _registry(args)
     sections = [("problems", "problem"), ("algorithms", "algorithm")]
     for title, kind in sections:
         entries = registry.entries(kind)
-        print(f"{title}:")
+        if kind == "problem":
+            print(f"{title} (with the default budget in generations of a swarm of 50):")
+        else:
+            print(f"{title}:")
         if not entries:
             print("  (none found)")
         width = max((len(e.name) for e in entries), default=0)
         for entry in entries:
-            print(f"  {entry.name:<{width}}  {entry.description}")
+            if kind == "problem":
+                print(f"  {entry.name:<{width}}  {default_budget_text(entry):>9}  "
+                      f"{entry.description}")
+            else:
+                print(f"  {entry.name:<{width}}  {entry.description}")
     try:
         from .indicators import INDICATORS
     except ImportError:
@@ -35,12 +58,8 @@ def list_command(args) -> int:
         width = max(len(n) for n in INDICATORS)
         for name, info in INDICATORS.items():
             print(f"  {name:<{width}}  {getattr(info, 'description', '')}")
-    if registry.workspace is None:
-        print(
-            f"(no workspace found: run inside a folder whose pyproject.toml has [tool.pathbench], "
-            f"or set {WORKSPACE_ENV})",
-            file=sys.stderr,
-        )
+    if registry.workspace is not None:
+        print(f"workspace: {registry.workspace}")
     return 0
 
 
@@ -99,27 +118,105 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("show", help="draw the map of a scenario file or a registered problem")
     report_cli.add_show_arguments(p)
-    p.set_defaults(handler=report_cli.show_command)
+    p.set_defaults(handler=show_command)
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.workspace is not None:
-        os.environ[WORKSPACE_ENV] = str(args.workspace.resolve())
+def show_command(args) -> int:
+    """``pathbench show``; an invalid scenario file is sketched with its faults marked, exit 1."""
+    from .report import cli as report_cli
+
     try:
-        return int(args.handler(args) or 0)
+        return report_cli.show_command(args)
     except ValidationError as exc:
-        for reason in exc.reasons:
-            print(f"error: {reason}", file=sys.stderr)
+        path = Path(args.scenario)
+        if not path.is_file():
+            raise
+        return _show_invalid(args, path, exc.reasons)
+
+
+def _show_invalid(args, path: Path, reasons: list[str]) -> int:
+    """Draw what can be read of an invalid scenario file, list every reason, return 1."""
+    import textwrap
+
+    from matplotlib.figure import Figure
+
+    print(f"error: {path}: invalid scenario ({len(reasons)} reasons):", file=sys.stderr)
+    for number, reason in enumerate(reasons, start=1):
+        print(f"  [{number}] {reason}", file=sys.stderr)
+    lines = [
+        textwrap.fill(f"[{n}] {r}", width=95, subsequent_indent="     ")
+        for n, r in enumerate(reasons, start=1)
+    ]
+    text = "\n".join(lines)
+    n_lines = text.count("\n") + 1
+    width, notes_height = 6.5, 0.3 + 0.13 * n_lines
+    fig = Figure(figsize=(width, width + notes_height), layout="constrained")
+    ax, notes = fig.subplots(2, 1, height_ratios=[width, notes_height])
+    notes.axis("off")
+    if not _registry(args).sketch_scenario(path, ax, reasons):
+        print(f"(no plugin can draw {path}: nothing written)", file=sys.stderr)
         return 1
-    except PathbenchError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+    # Fit the figure to the map's aspect (the map's axes keep equal units).
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    map_height = min(max(width * abs(y1 - y0) / max(abs(x1 - x0), 1e-12), 2.5), 8.0)
+    ax.get_gridspec().set_height_ratios([map_height, notes_height])
+    fig.set_size_inches(width, map_height + notes_height + 0.6)
+    notes.text(0.0, 1.0, text, va="top", ha="left", fontsize=6.5, family="monospace",
+               transform=notes.transAxes)
+    out = Path(args.out) if args.out is not None else Path(f"{path.stem}.png")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        fig.savefig(out, dpi=150)
+    except ValueError as exc:  # unknown image format from the suffix
+        print(f"error: {out}: {exc}", file=sys.stderr)
         return 1
+    print(f"wrote {out} (what could be drawn; the faulty parts marked in red)")
+    return 1
+
+
+#: Exit status after the reader of the output went away (128 + SIGPIPE, as a shell reports).
+EXIT_BROKEN_PIPE = 141
+#: Exit status after Ctrl-C (128 + SIGINT).
+EXIT_INTERRUPTED = 130
+
+
+def _silence_stdout() -> None:
+    """Point stdout at the null device, so that flushing it at exit raises nothing."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one command; user errors, a closed output pipe and Ctrl-C end without a traceback."""
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if args.workspace is not None:
+            os.environ[WORKSPACE_ENV] = str(args.workspace.resolve())
+        try:
+            return int(args.handler(args) or 0)
+        except ValidationError as exc:
+            for reason in exc.reasons:
+                print(f"error: {reason}", file=sys.stderr)
+            return 1
+        except PathbenchError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
+        finally:
+            sys.stdout.flush()  # a closed pipe shows here, while it can still be caught
+    except BrokenPipeError:
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+        try:
+            print("interrupted", file=sys.stderr)
+        except OSError:
+            pass
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

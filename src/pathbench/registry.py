@@ -124,7 +124,8 @@ class Registry:
     def __init__(self, workspace: Path | None = None):
         self.workspace = workspace
         self._entries: dict[str, dict[str, PluginEntry]] = {k: {} for k in KINDS}
-        self._scenario_readers: list[tuple[Callable[[Path], Any], str]] = []
+        self._scenario_readers: list[tuple[Callable[..., Any], str]] = []
+        self._scenario_sketchers: list[Callable[..., bool]] = []
         self._source = "<direct>"
 
     # -- registration (called from plugins' register functions) -----------
@@ -173,6 +174,20 @@ class Registry:
         :class:`~pathbench.errors.ValidationError` when it is but is invalid.
         """
         self._scenario_readers.append((reader, self._source))
+
+    def add_scenario_sketcher(self, sketcher: Callable[..., bool]) -> None:
+        """Offer a drawing of invalid scenario files, for ``pathbench show``.
+
+        ``sketcher(path, ax, reasons)`` draws on the matplotlib Axes ``ax``
+        what it can read of the file, marking the parts the reasons (the
+        file's ValidationError) name, and returns True; False when the file
+        is not of its format.
+        """
+        self._scenario_sketchers.append(sketcher)
+
+    def sketch_scenario(self, path: Path, ax, reasons: list[str]) -> bool:
+        """Draw an invalid scenario file with the first sketcher that knows it; False if none."""
+        return any(sketcher(Path(path), ax, list(reasons)) for sketcher in self._scenario_sketchers)
 
     # -- lookup ------------------------------------------------------------
     def entries(self, kind: str) -> list[PluginEntry]:

@@ -51,6 +51,20 @@ naming its expanded label. Each expanded entry keeps its ``group`` (the
 label before expansion) and its ``grid`` (the varied values); seeds follow
 the expanded labels.
 
+Scenario files: a problem entry may name a file instead of a registered
+problem, relative to the study file, with overrides as for a registered
+scenario::
+
+    [problems.world]
+    file = "maps/world.toml"
+    lines = 11
+
+The configuration hash covers the file's content (its SHA-256 digest), not
+its absolute path: an edited scenario is a changed study, refused on resume
+with the diff, and every worker rebuilds the problem only from that content
+(the entry's name is the file's absolute path with ``@sha256:<digest>``, see
+:meth:`pathbench.registry.Registry.scenario_file_entry`).
+
 ``problems`` and ``algorithms`` may also be arrays of names. The top-level
 settings may instead sit in a ``[study]`` table. Every problem found is
 reported at once in one :class:`~pathbench.errors.ValidationError`, each
@@ -131,10 +145,18 @@ class ProblemEntry:
     overrides: dict[str, Any] = field(default_factory=dict)
     group: str = ""
     grid: dict[str, Any] = field(default_factory=dict)
+    #: A scenario file's path as the study gives it, and its content's SHA-256
+    #: digest ("" for a registered problem); ``name`` then pins the file's content.
+    file: str = ""
+    sha256: str = ""
 
     def __post_init__(self):
         if not self.group:
             object.__setattr__(self, "group", self.label)
+
+
+def _file_fields(entry: ProblemEntry) -> dict[str, Any]:
+    return {"file": entry.file, "sha256": entry.sha256} if entry.file else {}
 
 
 @dataclass(frozen=True)
@@ -191,7 +213,12 @@ class StudySpec:
             "seed": self.seed,
             "timeout": self.timeout,
             "problems": {
-                p.label: {"name": p.name, "overrides": p.overrides, **_grid_fields(p)}
+                p.label: {
+                    "name": p.name,
+                    "overrides": p.overrides,
+                    **_grid_fields(p),
+                    **_file_fields(p),
+                }
                 for p in self.problems
             },
             "algorithms": {
@@ -211,6 +238,9 @@ class StudySpec:
     def config_hash(self) -> str:
         """A hash of everything that decides what a finished run holds."""
         data = {k: v for k, v in self.normalised().items() if k not in UNHASHED}
+        for problem in data["problems"].values():
+            if problem.get("file"):  # the content decides, not where the file lies
+                del problem["name"]
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -230,6 +260,8 @@ class StudySpec:
                     dict(p["overrides"]),
                     p.get("group", ""),
                     dict(p.get("grid", {})),
+                    p.get("file", ""),
+                    p.get("sha256", ""),
                 )
                 for label, p in data["problems"].items()
             ],
@@ -406,6 +438,42 @@ def _known_entry(registry, kind: str, name: str, params: dict, where: str, reaso
     return entry
 
 
+def _scenario_file(table: dict, registry, where: str, reasons: _Reasons):
+    """``(given, path, name, entry)`` of a problem entry's ``file``, or None after a reason.
+
+    ``name`` pins the file's content (``<absolute path>@sha256:<digest>``);
+    ``entry`` is None without a registry. The path is relative to the study file.
+    """
+    from ..registry import DIGEST_MARK, file_digest
+
+    given = table["file"]
+    if "name" in table:
+        reasons.add(f"{where}.name", "give either name (a registered problem) or file, not both")
+        return None
+    if not isinstance(given, str) or not given:
+        reasons.add(
+            f"{where}.file",
+            f"must be the path of a scenario file (relative to the study file), "
+            f"got {_type_name(given)} {given!r}",
+        )
+        return None
+    source = Path(reasons.source)
+    base = source.parent if source.is_file() else Path.cwd()
+    path = (base / given).resolve()
+    if not path.is_file():
+        reasons.add(f"{where}.file", f"{given}: no such file (looked for {path})")
+        return None
+    try:
+        if registry is not None:
+            entry = registry.scenario_file_entry(path)
+            return given, path, entry.name, entry
+        return given, path, f"{path}{DIGEST_MARK}{file_digest(path)}", None
+    except ValidationError as exc:
+        for reason in exc.reasons:
+            reasons.add(f"{where}.file", reason)
+        return None
+
+
 def _check_build(entry, kind: str, name: str, params: dict, where: str, reasons: _Reasons) -> None:
     """Whatever the plugin's own checks refuse in ``params``, as reasons at ``where``."""
     try:
@@ -515,17 +583,25 @@ def _expanded_entries(value, kind: str, registry, reasons: _Reasons, make) -> li
     (or returns None after reporting a reason).
     """
     plural = f"{kind}s"
-    excluded = ("name",) if kind == "problem" else ("name", "budget")
+    excluded = ("name", "file") if kind == "problem" else ("name", "budget")
     depths = _Depths()
     entries, seen = [], {}
     for label, table in _entries(value, kind, reasons):
         where = f"{plural}.{label}"
-        name = table.get("name", label)
+        scenario_file = None
+        if kind == "problem" and "file" in table:
+            scenario_file = _scenario_file(table, registry, where, reasons)
+            if scenario_file is None:
+                continue
+            name, entry = scenario_file[2], scenario_file[3]
+        else:
+            name = table.get("name", label)
         if not isinstance(name, str):
             reasons.add(f"{where}.name", f"must be a string, got {_type_name(name)}")
             continue
         params = {k: v for k, v in table.items() if k not in excluded}
-        entry = _known_entry(registry, kind, name, params, where, reasons)
+        if scenario_file is None:
+            entry = _known_entry(registry, kind, name, params, where, reasons)
         if registry is not None and entry is None:
             continue
         for expanded, grid, combination in _expand(label, params, entry, depths, where, reasons):
@@ -535,7 +611,8 @@ def _expanded_entries(value, kind: str, registry, reasons: _Reasons, make) -> li
                 continue
             seen[expanded] = at if not grid else f"a combination of {plural}.{label}"
             if entry is not None:
-                _check_build(entry, kind, name, combination, at, reasons)
+                build_at = f"{at}.file" if scenario_file is not None else at
+                _check_build(entry, kind, name, combination, build_at, reasons)
             made = make(expanded, name, combination, label, grid, table, at)
             if made is not None:
                 entries.append(made)
@@ -598,6 +675,11 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
     else:
 
         def make_problem(label, pname, overrides, group, grid, table, where):
+            if "file" in table:
+                sha256 = pname.rpartition("@sha256:")[2]
+                return ProblemEntry(
+                    label, pname, overrides, group, grid, file=table["file"], sha256=sha256
+                )
             return ProblemEntry(label, pname, overrides, group, grid)
 
         problems = _expanded_entries(data["problems"], "problem", registry, reasons, make_problem)
