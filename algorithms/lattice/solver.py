@@ -9,7 +9,7 @@ import numpy as np
 from pathbench import Algorithm, Generation, RunResult, ValidationError
 
 from .sweep import pareto_sweep
-from .tables import path_model, segment_tables
+from .tables import covers_every_row, lattice_values, path_model, segment_tables
 
 __all__ = ["LatticeSolver"]
 
@@ -21,9 +21,20 @@ class LatticeSolver(Algorithm):
     """Exact Pareto front of (length, danger) under cr = 0 with ordinates on a lattice.
 
     Each ordinate takes one of ``levels`` evenly spaced values from ``y_low``
-    to ``y_up`` inclusive; the solver returns every Pareto-optimal lattice
-    path (one per front point) by an exact sweep of layered shortest paths
-    (see ``sweep.py``), a reference front for the other algorithms.
+    to ``y_up`` inclusive; with ``rows=True``, also the midpoint of every
+    grid row that holds none of them; with ``levels="rows"``, the row
+    midpoints alone (one ordinate per row). The solver returns every
+    Pareto-optimal lattice path (one per front point) by an exact sweep of
+    layered shortest paths (see ``sweep.py``), a reference front for the
+    other algorithms.
+
+    A certificate of infeasibility: the constraint cr depends only on the
+    grid row of each ordinate, so when every row holds a lattice ordinate
+    (``info["complete"]``, always so with ``levels="rows"`` or ``rows=True``)
+    the lattice has a feasible path iff the problem has one, and an empty
+    front proves that no path of the problem is feasible. An empty front of
+    an incomplete lattice proves nothing: a feasible path may pass through
+    rows the lattice misses.
 
     It is deterministic and ignores the seed. The search reads the problem's
     per-segment model and makes no evaluation; the front found is then
@@ -41,17 +52,23 @@ class LatticeSolver(Algorithm):
         "generation_budget": "an exact solver runs to completion; it has no generations to count",
     }
 
-    def __init__(self, *, levels: int = 201):
-        if isinstance(levels, bool) or not isinstance(levels, numbers.Integral) or levels < 2:
+    def __init__(self, *, levels: int | str = 201, rows: bool = False):
+        if levels != "rows" and (
+            isinstance(levels, bool) or not isinstance(levels, numbers.Integral) or levels < 2
+        ):
             raise ValidationError(
-                f"lattice: parameter levels must be an integer >= 2 (values per ordinate), "
-                f"got {levels!r}"
+                f"lattice: parameter levels must be an integer >= 2 (values per ordinate) "
+                f"or \"rows\" (one per grid row), got {levels!r}"
             )
-        self.levels = int(levels)
+        if not isinstance(rows, bool):
+            raise ValidationError(f"lattice: parameter rows must be true or false, got {rows!r}")
+        self.levels = levels if levels == "rows" else int(levels)
+        self.rows = rows
 
     def _run(self, problem, *, rng, seed, budget, callback):
         model = path_model(problem)
-        tables = segment_tables(model, self.levels)
+        values = lattice_values(model, self.levels, rows=self.rows)
+        tables = segment_tables(model, values)
         scale = max(1.0, float(model.length))
         front = pareto_sweep(tables, tol=1e-12 * scale)
         X = tables.values[front.indices]
@@ -69,7 +86,8 @@ class LatticeSolver(Algorithm):
                 )
             F = ev.F
         info = {
-            "levels": self.levels,
+            "levels": len(values),
+            "complete": covers_every_row(model, values),
             "sweeps": front.sweeps,
             "front_size": len(F),
             "verified": bool(affordable),

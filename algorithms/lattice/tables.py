@@ -16,7 +16,14 @@ import numpy as np
 
 from pathbench import CountingProblem, ValidationError
 
-__all__ = ["SegmentTables", "segment_tables", "path_model"]
+__all__ = [
+    "SegmentTables",
+    "covers_every_row",
+    "lattice_values",
+    "path_model",
+    "row_midpoints",
+    "segment_tables",
+]
 
 
 @dataclass(frozen=True)
@@ -71,7 +78,7 @@ def path_model(problem):
     inner = problem
     while isinstance(inner, CountingProblem):
         inner = inner.inner
-    needed = ("segment_quantities", "m", "y_bounds", "x_lines")
+    needed = ("segment_quantities", "m", "y_bounds", "x_lines", "n_rows", "rows_of")
     missing = [name for name in needed if not hasattr(inner, name)]
     if missing:
         raise ValidationError(
@@ -86,15 +93,57 @@ def _with_blocked(length, danger, occupied):
     return length, np.where(occupied > 0, np.inf, danger)
 
 
-def segment_tables(model, levels: int) -> SegmentTables:
-    """The segment tables of a path-planning problem on a lattice of ``levels`` ordinates."""
+def row_midpoints(model) -> np.ndarray:
+    """The ordinate in the middle of each grid row of ``model``, ascending (one per row)."""
     low, up = model.y_bounds
-    values = np.linspace(low, up, levels)
+    n = int(model.n_rows)
+    return low + (np.arange(n) + 0.5) * ((up - low) / n)
+
+
+def lattice_values(model, levels: int | str, *, rows: bool = False) -> np.ndarray:
+    """The ordinates of a lattice, ascending and distinct.
+
+    ``levels`` evenly spaced values from ``y_low`` to ``y_up`` inclusive, plus,
+    with ``rows``, the midpoint of every grid row that holds none of them; or,
+    for ``levels="rows"``, the row midpoints alone.
+    """
+    if isinstance(levels, str):
+        return row_midpoints(model)
+    low, up = model.y_bounds
+    values = np.linspace(low, up, int(levels))
+    if rows:
+        missing = np.setdiff1d(np.arange(model.n_rows), model.rows_of(values))
+        values = np.union1d(values, row_midpoints(model)[missing])
+    return values
+
+
+def covers_every_row(model, values: np.ndarray) -> bool:
+    """Whether every grid row holds at least one of ``values`` (the lattice is then complete).
+
+    The constraint cr of a path depends only on the row of each of its
+    ordinates, so a path is feasible iff the lattice path through one
+    ordinate of the same rows is: a lattice holding an ordinate in every row
+    has a feasible path iff the problem has one.
+    """
+    return bool(np.unique(model.rows_of(values)).size == model.n_rows)
+
+
+def segment_tables(model, levels: int | np.ndarray) -> SegmentTables:
+    """The segment tables of a path-planning problem on a lattice.
+
+    ``levels`` is a number of evenly spaced ordinates from ``y_low`` to ``y_up``,
+    or the ordinates themselves (ascending).
+    """
+    low, up = model.y_bounds
+    if np.ndim(levels) == 0:
+        values = np.linspace(low, up, int(levels))
+    else:
+        values = np.asarray(levels, dtype=float)
     m = model.m
     first_length, first_danger = _with_blocked(*model.segment_quantities(0, 0.0, values))
     last_length, last_danger = _with_blocked(*model.segment_quantities(m, values, 0.0))
-    inner_length = np.empty((m - 1, levels, levels))
-    inner_danger = np.empty((m - 1, levels, levels))
+    inner_length = np.empty((m - 1, len(values), len(values)))
+    inner_danger = np.empty((m - 1, len(values), len(values)))
     for c in range(1, m):  # one vectorised table per column
         inner_length[c - 1], inner_danger[c - 1] = _with_blocked(
             *model.segment_quantities(c, values[:, None], values[None, :])

@@ -11,8 +11,10 @@ Providers:
 
 ``lattice``
     The exact Pareto front of the problem with its ordinates restricted to
-    ``levels`` evenly spaced values (the ``lattice`` algorithm, run with
-    seed 0). Computed in the runner's own process before any job is sent
+    ``levels`` evenly spaced values plus the midpoint of every grid row that
+    holds none of them (the ``lattice`` algorithm with ``rows=True``, run
+    with seed 0): a lattice with an ordinate in every row, so an empty
+    reference front proves that no path of the problem is feasible. Computed in the runner's own process before any job is sent
     out, once per label: a resumed study reuses it, and each run's
     indicators are written in the same transaction as the run itself.
 ``union``
@@ -59,7 +61,7 @@ def _now() -> str:
 def lattice_front(registry, entry: ProblemEntry, levels: int) -> tuple[np.ndarray, np.ndarray]:
     """``(X, F)`` of the lattice front of ``entry``'s problem, sorted by the first objective."""
     problem = registry.load_problem(entry.name, **entry.overrides)
-    result = registry.load_algorithm("lattice", levels=levels).run(problem, seed=0)
+    result = registry.load_algorithm("lattice", levels=levels, rows=True).run(problem, seed=0)
     F = np.asarray(result.F, dtype=np.float64).reshape(-1, 2)
     X = np.asarray(result.X, dtype=np.float64)
     X = X.reshape(F.shape[0], -1) if F.shape[0] else np.empty((0, problem.n_var))
