@@ -177,6 +177,7 @@ def test_the_sketch_marks_the_parts_the_reasons_name(tmp_path):
     red = mcolors.to_rgba("tab:red")
     edges = [mcolors.to_rgba(p.get_edgecolor()[:3]) for p in ax.patches
              if p.__class__.__name__ == "Polygon"]
-    # obstacles 0 (self-intersecting), 2 (holds T) and 3 (two vertices) are faulty; 1 is not.
-    assert [e[:3] == red[:3] for e in edges] == [True, False, True, True]
+    # The obstacles come first: 0 (self-intersecting), 2 (holds T) and 3 (two vertices) are
+    # faulty, 1 is not; then the grid's band, not red either.
+    assert [e[:3] == red[:3] for e in edges] == [True, False, True, True, False]
     assert not registry.sketch_scenario(tmp_path / "missing.toml", ax, ["x"])

@@ -111,7 +111,7 @@ def test_the_rows_lattice_front_is_the_front_over_every_row_combination(instance
 @settings(max_examples=60)
 @given(tiny_grids(), st.integers(0, 2**32 - 1))
 def test_a_feasible_path_anywhere_means_a_non_empty_rows_front(instance, seed):
-    """Any feasible continuous path has a feasible row-midpoint twin, so the rows front is not empty.
+    """A feasible continuous path has a feasible row-midpoint twin: the rows front is not empty.
 
     The twin passes through the same grid rows, so it has the same cr; and
     when no row combination is feasible, no continuous sample is either.

@@ -4,7 +4,9 @@
 invalid it calls :func:`sketch_scenario_file` with the reasons the file was
 refused: every part whose values can be read is drawn as usual; each part a
 reason names (``obstacles[2]``, ``danger.sources[0]``, ``start``, ``target``)
-is outlined in red and tagged with the number of its reason in the list.
+is outlined in red and tagged with the number of its reason in the list, and
+so is a grid cell a reason names (``column 0, row 50``); the grid's band is
+dotted.
 Nothing here validates: the reasons come from the scenario reader.
 """
 
@@ -20,12 +22,14 @@ from matplotlib.patches import Polygon as PolygonPatch
 
 from pathbench.errors import ValidationError
 
+from .geometry import Frame
 from .scenario import DEFAULTS, is_scenario_data, read_toml
 
 __all__ = ["faulty_parts", "sketch_scenario_file"]
 
 FAULT = "tab:red"
 _PART = re.compile(r"(start|target|obstacles\[\d+\]|danger\.sources\[\d+\])")
+_CELL = re.compile(r"column (\d+), row (\d+)")
 
 
 def faulty_parts(reasons: list[str]) -> dict[str, list[int]]:
@@ -60,6 +64,44 @@ def _tag(ax, at, numbers: list[int]) -> None:
         ",".join(str(n) for n in numbers), at, textcoords="offset points", xytext=(4, 4),
         color=FAULT, fontsize=8, fontweight="bold", zorder=7,
     )
+
+
+def _grid_band_and_cells(ax, data: dict, reasons: list[str]) -> list[np.ndarray]:
+    """The grid's band, and each grid cell a reason names ("column c, row r") in red.
+
+    Only when S, T and the grid's values can be read; returns the corners drawn.
+    """
+    start, target = _point(data.get("start")), _point(data.get("target"))
+    grid = data.get("grid", {}) if isinstance(data.get("grid", {}), dict) else {}
+    lines = grid.get("lines", DEFAULTS["lines"])
+    rows = grid.get("rows", DEFAULTS["rows"])
+    bounds = _point(grid.get("y_bounds", list(DEFAULTS["y_bounds"])))
+    if start is None or target is None or np.array_equal(start, target) or bounds is None:
+        return []
+    if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in (lines, rows)):
+        return []
+    low, up = bounds
+    if not low < 0.0 < up:
+        return []
+    frame = Frame(start, target)
+    x_lines = np.linspace(0.0, frame.length, lines + 2)
+    y_edges = np.linspace(low, up, rows + 1)
+
+    def box(x0, x1, y0, y1):
+        return frame.to_world(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]))
+
+    band = box(0.0, frame.length, low, up)
+    ax.add_patch(PolygonPatch(band, closed=True, fill=False, edgecolor="0.7", linestyle=":",
+                              linewidth=0.8, zorder=0))
+    for number, reason in enumerate(reasons, start=1):
+        for column, row in _CELL.findall(reason):
+            c, r = int(column), int(row)
+            if 0 <= c <= lines and 0 <= r < rows:
+                cell = box(x_lines[c], x_lines[c + 1], y_edges[r], y_edges[r + 1])
+                ax.add_patch(PolygonPatch(cell, closed=True, facecolor=FAULT, alpha=0.35,
+                                          edgecolor=FAULT, linewidth=1.5, zorder=4))
+                _tag(ax, cell.max(axis=0), [number])
+    return [band]
 
 
 def sketch_scenario_file(path, ax, reasons: list[str]) -> bool:
@@ -132,6 +174,8 @@ def sketch_scenario_file(path, ax, reasons: list[str]) -> bool:
             ax.plot(*point, "o", markersize=16, markerfacecolor="none", markeredgecolor=FAULT,
                     markeredgewidth=2.0, zorder=6)
             _tag(ax, point, faults[key])
+
+    drawn.extend(_grid_band_and_cells(ax, data, reasons))
 
     if drawn:
         allpts = np.vstack(drawn)

@@ -141,7 +141,8 @@ def _show_invalid(args, path: Path, reasons: list[str]) -> int:
 
     from matplotlib.figure import Figure
 
-    print(f"error: {path}: invalid scenario ({len(reasons)} reasons):", file=sys.stderr)
+    count = f"{len(reasons)} reason{'s' if len(reasons) != 1 else ''}"
+    print(f"error: {path}: invalid scenario ({count}):", file=sys.stderr)
     for number, reason in enumerate(reasons, start=1):
         print(f"  [{number}] {reason}", file=sys.stderr)
     lines = [

@@ -439,7 +439,9 @@ def same_plugin(workspace_item: Path, installed: Path) -> bool:
     ours, theirs = _files(item), _files(installed)
     if any(rel.endswith(".py") and rel not in theirs for rel in ours):
         return False
-    return all(rel in ours and ours[rel].read_bytes() == p.read_bytes() for rel, p in theirs.items())
+    return all(
+        rel in ours and ours[rel].read_bytes() == path.read_bytes() for rel, path in theirs.items()
+    )
 
 
 def _entry_points() -> list[tuple[str, importlib.metadata.EntryPoint]]:

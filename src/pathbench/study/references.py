@@ -14,8 +14,9 @@ Providers:
     ``levels`` evenly spaced values plus the midpoint of every grid row that
     holds none of them (the ``lattice`` algorithm with ``rows=True``, run
     with seed 0): a lattice with an ordinate in every row, so an empty
-    reference front proves that no path of the problem is feasible. Computed in the runner's own process before any job is sent
-    out, once per label: a resumed study reuses it, and each run's
+    reference front proves that no path of the problem is feasible.
+    Computed in the runner's own process before any job is sent out, once
+    per label: a resumed study reuses it, and each run's
     indicators are written in the same transaction as the run itself.
 ``union``
     The non-dominated points (each distinct point once) of the union of the
