@@ -168,7 +168,7 @@ def test_each_grid_point_gets_its_own_lattice_reference(tmp_path):
     results = load_results(tmp_path / "r")
     for lines in (4, 9):
         problem = pathbench.load_problem("paper-exp1", lines=lines)
-        F = pathbench.load_algorithm("lattice", levels=41).run(problem, seed=0).F
+        F = pathbench.load_algorithm("lattice", levels=41, rows=True).run(problem, seed=0).F
         F = F[np.lexsort((F[:, 1], F[:, 0]))]
         np.testing.assert_array_equal(results.reference_front(f"exp1[lines={lines}]"), F)
     assert pd.api.types.is_integer_dtype(results.runs["problem.lines"])

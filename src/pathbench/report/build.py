@@ -184,7 +184,7 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     for label in problems:
         entry = pentries.get(label)
         name = entry.name if entry is not None else "—"
-        if entry is not None and entry.file:  # a scenario file: as the study names it
+        if entry is not None and getattr(entry, "file", ""):  # a scenario file, as named
             name = f"file {entry.file} (sha256 {entry.sha256[:12]})"
         over = params_text(entry.overrides) if entry is not None else ""
         w(f"| {label} | {name} | {over or '—'} |")
