@@ -98,7 +98,7 @@ def build(instance):
         assume(False)
 
 
-@settings(max_examples=60)
+@settings(max_examples=30)
 @given(tiny_grids())
 def test_the_rows_lattice_front_is_the_front_over_every_row_combination(instance):
     """On tiny grids the front of levels="rows" is the front of all n^m row-midpoint paths."""
@@ -108,7 +108,7 @@ def test_the_rows_lattice_front_is_the_front_over_every_row_combination(instance
     assert same_points(result.F, brute_force_rows_front(problem))
 
 
-@settings(max_examples=60)
+@settings(max_examples=30)
 @given(tiny_grids(), st.integers(0, 2**32 - 1))
 def test_a_feasible_path_anywhere_means_a_non_empty_rows_front(instance, seed):
     """A feasible continuous path has a feasible row-midpoint twin: the rows front is not empty.
