@@ -65,6 +65,13 @@ DEFAULTS: dict[str, Any] = {
     "d_max": 15.0,
 }
 
+# Sizes beyond any study we know of (the paper's grid is 9 lines and 100 rows),
+# refused before the grid is allocated: a problem's memory grows with
+# (lines + 1) * rows cells, about half a gigabyte at MAX_CELLS.
+MAX_LINES = 1_000
+MAX_ROWS = 100_000
+MAX_CELLS = 1_000_000
+
 # Keyword overrides accepted by the factories, and the field each replaces.
 OVERRIDES = {
     "lines": "grid.lines",
@@ -243,6 +250,59 @@ def _check_bounds(bounds, where: str, reasons: _Reasons):
     return (low, up)
 
 
+def _check_size(lines, rows, lines_at: str, rows_at: str, reasons: _Reasons) -> None:
+    """Reasons for a grid beyond :data:`MAX_LINES`, :data:`MAX_ROWS` or :data:`MAX_CELLS`."""
+    if lines is not None and lines > MAX_LINES:
+        reasons.add(lines_at, f"must be at most {MAX_LINES:,} (pathbench's limit), got {lines:,}")
+    elif rows is not None and rows > MAX_ROWS:
+        reasons.add(rows_at, f"must be at most {MAX_ROWS:,} (pathbench's limit), got {rows:,}")
+    elif lines is not None and rows is not None and (lines + 1) * rows > MAX_CELLS:
+        reasons.add(
+            rows_at,
+            f"(lines + 1) x rows = {(lines + 1) * rows:,} grid cells, beyond pathbench's limit "
+            f"of {MAX_CELLS:,}",
+        )
+
+
+def _check_overflow(start, target, y_bounds, lines, sources, obstacles, bounds_at, reasons):
+    """Reasons when the model's arithmetic on these numbers overflows double precision.
+
+    Done with that arithmetic: the band's span ``y_up - y_low``, the squared
+    extent of everything the model measures (S, T, the band's corners, the
+    danger sources, the obstacles), a path's length bound (``lines + 1``
+    segments across that extent) and each ``d_max`` squared.
+    """
+    with np.errstate(all="ignore"):
+        low, up = np.float64(y_bounds[0]), np.float64(y_bounds[1])
+        span = up - low
+        if not np.isfinite(span):
+            reasons.add(bounds_at, f"y_up - y_low overflows double precision ({low} to {up})")
+            return
+        S, T = np.asarray(start, dtype=float), np.asarray(target, dtype=float)
+        points = [S, T, *(np.asarray(s.at, dtype=float) for s in sources)]
+        points += [np.asarray(v, dtype=float) for poly in obstacles for v in poly]
+        d = T - S
+        length = np.hypot(d[0], d[1])
+        if np.isfinite(length) and length > 0:
+            normal = np.array([-d[1], d[0]]) / length
+            points += [S + low * normal, S + up * normal, T + low * normal, T + up * normal]
+        P = np.vstack(points)
+        extent = P.max(axis=0) - P.min(axis=0)
+        squared = float(extent @ extent)
+        path = np.sqrt(squared) * (lines + 1)
+        if not (np.isfinite(length * length) and np.isfinite(squared) and np.isfinite(path)):
+            reasons.add(
+                "(coordinates)",
+                f"start, target, grid.y_bounds, danger sources and obstacles span "
+                f"{extent.tolist()}, whose squared distances overflow double precision; "
+                "use coordinates of a smaller magnitude (a unit change)",
+            )
+            return
+        for j, source in enumerate(sources):
+            if not np.isfinite(np.float64(source.d_max) ** 2):
+                reasons.add(f"danger.sources[{j}].d_max", "squared overflows double precision")
+
+
 def read_toml(path: Path) -> dict:
     """The parsed TOML of ``path``; a syntax error becomes a ValidationError naming the file."""
     path = Path(path)
@@ -251,6 +311,13 @@ def read_toml(path: Path) -> dict:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise ValidationError(f"{path.name}: TOML syntax error: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ValidationError(
+            f"{path.name}: not a text file in UTF-8 (byte {exc.start} cannot be decoded); "
+            "a scenario is TOML text"
+        ) from None
+    except RecursionError:
+        raise ValidationError(f"{path.name}: arrays are nested too deeply to read") from None
     except OSError as exc:
         raise ValidationError(f"{path}: cannot be read: {exc.strerror or exc}") from None
 
@@ -328,6 +395,7 @@ def parse_scenario(
         pick(grid, "y_bounds", "y_bounds", DEFAULTS["y_bounds"]),
         label("grid.y_bounds", "y_bounds"), reasons,
     )
+    _check_size(lines, rows, label("grid.lines", "lines"), label("grid.rows", "rows"), reasons)
 
     danger = _table(data.get("danger", {}), "danger", reasons) or {}
     reasons.keys(danger, DANGER_KEYS, "danger", "key")
@@ -377,6 +445,11 @@ def parse_scenario(
             if point is not None and polygon.contains(shapely.Point(point)):
                 reasons.add(label(key, key), f"lies inside {where}")
 
+    if not reasons.items:
+        _check_overflow(
+            start, target, y_bounds, lines, sources, obstacles,
+            label("grid.y_bounds", "y_bounds"), reasons,
+        )
     reasons.raise_if_any()
     return Scenario(
         name=name,

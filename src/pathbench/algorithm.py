@@ -20,9 +20,27 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .errors import InvalidFront
 from .problem import CountingProblem, Problem
 
-__all__ = ["Budget", "Generation", "RunResult", "Algorithm", "BudgetExceeded"]
+__all__ = [
+    "Budget",
+    "Generation",
+    "RunResult",
+    "Algorithm",
+    "BudgetExceeded",
+    "InvalidFront",
+    "check_front",
+    "FRONT_RTOL",
+    "FRONT_ATOL",
+]
+
+#: How closely a front's objectives must match those of re-evaluating its
+#: decision vectors: ``|F - F'| <= FRONT_ATOL + FRONT_RTOL * |F'|`` element-wise.
+#: Loose enough for an algorithm that sums the same costs in another order,
+#: tight enough that a reshaped, swapped or invented objective never passes.
+FRONT_RTOL = 1e-6
+FRONT_ATOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -84,6 +102,9 @@ class RunResult:
     budget: Budget | None = None
     n_generations: int = 0
     info: dict[str, Any] = field(default_factory=dict)
+    #: Evaluations spent by :meth:`Algorithm.run` re-evaluating the returned
+    #: front (not charged to the budget, not part of ``n_evals``).
+    n_check_evals: int = 0
 
     @property
     def empty(self) -> bool:
@@ -159,10 +180,13 @@ class Algorithm(abc.ABC):
         result.n_evals = counted.count
         result.wall_time = wall
         result.budget = budget
-        result.X = np.asarray(result.X, dtype=float).reshape(-1, problem.n_var)
-        result.F = np.asarray(result.F, dtype=float).reshape(-1, problem.n_obj)
-        if result.X.shape[0] != result.F.shape[0]:
-            raise RuntimeError(f"{self.name}: front has {len(result.X)} X rows, {len(result.F)} F")
+        # Through the problem itself, past any counting wrapper (the caller's
+        # too): the check is not charged to the budget nor to any count.
+        inner = problem
+        while isinstance(inner, CountingProblem):
+            inner = inner.inner
+        result.X, result.F = check_front(inner, result.X, result.F, who=self.name)
+        result.n_check_evals = int(result.X.shape[0])
         return result
 
     @abc.abstractmethod
@@ -181,3 +205,84 @@ class Algorithm(abc.ABC):
         ``F``), the history and the number of generations; ``n_evals``,
         ``wall_time`` and ``budget`` are filled in by :meth:`run`.
         """
+
+
+def _row(values: np.ndarray) -> str:
+    return "[" + ", ".join(f"{v:.10g}" for v in values) + "]"
+
+
+def check_front(
+    problem: Problem, X, F, *, who: str = "the algorithm"
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(X, F)`` as float arrays of shape ``(N, n_var)`` and ``(N, n_obj)`` once confirmed.
+
+    A final front is confirmed when its arrays have exactly those shapes (an
+    empty front may be given as any empty array; nothing is reshaped), every
+    value is finite, every ``X`` lies within the problem's bounds, evaluating
+    ``X`` through ``problem`` reproduces ``F`` (within :data:`FRONT_RTOL` and
+    :data:`FRONT_ATOL`) and finds every point feasible, and no point of ``F``
+    is Pareto-dominated by another (equal points may repeat). Otherwise
+    :class:`~pathbench.errors.InvalidFront` names the first fault found.
+    The re-evaluation costs ``N`` evaluations of ``problem``.
+    """
+    from .dominance import dominates
+
+    n_var, n_obj = problem.n_var, problem.n_obj
+    X, F = np.asarray(X, dtype=float), np.asarray(F, dtype=float)
+    if X.size == 0 and F.size == 0:
+        return np.empty((0, n_var)), np.empty((0, n_obj))
+    if X.ndim != 2 or F.ndim != 2 or X.shape[1] != n_var or F.shape[1] != n_obj or (
+        X.shape[0] != F.shape[0]
+    ):
+        raise InvalidFront(
+            f"{who} returned a front with X of shape {X.shape} and F of shape {F.shape}; "
+            f"expected (N, {n_var}) and (N, {n_obj}) with the same N"
+        )
+    bad = ~np.all(np.isfinite(F), axis=1)
+    if np.any(bad):
+        rows = np.flatnonzero(bad)
+        raise InvalidFront(
+            f"{who} returned a front with non-finite objectives (NaN or inf) in {rows.size} "
+            f"of {F.shape[0]} rows, first at row {rows[0]}: {F[rows[0]].tolist()}"
+        )
+    bad = ~np.all(np.isfinite(X), axis=1)
+    if np.any(bad):
+        row = int(np.flatnonzero(bad)[0])
+        raise InvalidFront(f"{who} returned non-finite decision vectors, first at row {row}")
+    xl, xu = np.asarray(problem.xl, dtype=float), np.asarray(problem.xu, dtype=float)
+    slack = 1e-9 * np.maximum(xu - xl, 1.0)
+    outside = np.any((X < xl - slack) | (X > xu + slack), axis=1)
+    if np.any(outside):
+        row = int(np.flatnonzero(outside)[0])
+        raise InvalidFront(
+            f"{who} returned a front whose X[{row}] lies outside the problem's bounds"
+        )
+    ev = problem.evaluate(X)
+    faults = []
+    differ = ~np.all(np.isclose(F, ev.F, rtol=FRONT_RTOL, atol=FRONT_ATOL), axis=1)
+    if np.any(differ):
+        row = int(np.flatnonzero(differ)[0])
+        faults.append(
+            f"objectives that its decision vectors do not have in {int(differ.sum())} of "
+            f"{F.shape[0]} rows, first F[{row}] = {_row(F[row])} where evaluating X[{row}] "
+            f"gives {_row(ev.F[row])}"
+        )
+    infeasible = ~ev.feasible
+    if np.any(infeasible):
+        row = int(np.flatnonzero(infeasible)[0])
+        faults.append(
+            f"{int(infeasible.sum())} infeasible point(s) of {F.shape[0]}, first X[{row}] "
+            f"(constraint violation {ev.violation[row]:.6g})"
+        )
+    for i in range(F.shape[0]):  # one row at a time: fronts are small, memory stays O(N)
+        by = dominates(F, F[i])
+        if np.any(by):
+            j = int(np.flatnonzero(by)[0])
+            faults.append(
+                f"dominated points, first F[{i}] = {_row(F[i])} dominated by "
+                f"F[{j}] = {_row(F[j])}"
+            )
+            break
+    if faults:
+        raise InvalidFront(f"{who} returned a front with " + "; and ".join(faults))
+    return X, F

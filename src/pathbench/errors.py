@@ -9,6 +9,7 @@ __all__ = [
     "PathbenchError",
     "ValidationError",
     "UnknownNameError",
+    "InvalidFront",
     "closest",
     "check_known_keys",
 ]
@@ -45,6 +46,16 @@ class UnknownNameError(PathbenchError, LookupError):
 
     def __str__(self) -> str:  # LookupError would quote the message
         return self.args[0]
+
+
+class InvalidFront(PathbenchError, RuntimeError):
+    """An algorithm returned a final front that its problem does not confirm.
+
+    Raised by :meth:`pathbench.Algorithm.run` when the front has the wrong
+    shape, non-finite values, points outside the bounds, objectives that
+    re-evaluating its decision vectors does not reproduce, infeasible points
+    or dominated points.
+    """
 
 
 def closest(name: str, known: Iterable[str]) -> str | None:

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from ..errors import PathbenchError, ValidationError
@@ -86,17 +88,38 @@ def _last_line(text: str | None) -> str:
     return lines[-1].strip() if lines else ""
 
 
+def _raise_terminated(signum, frame):
+    from .runner import Terminated
+
+    raise Terminated()
+
+
 def run_command(args: argparse.Namespace, *, stream=None) -> int:
     """Run the study.
 
-    Exit code: 0 when every run succeeded, 1 when any did not, 2 on bad input, 130 on Ctrl-C.
+    Exit code: 0 when every run succeeded, 1 when any did not or when the
+    store or the executor failed, 2 on bad input, 130 on Ctrl-C and 143 on
+    SIGTERM (both keep every finished run).
     """
-    from .runner import run_study
-
     out = stream if stream is not None else sys.stderr
     if args.scheduler and args.executor != "dask":
         print("pathbench run: --scheduler needs --executor dask", file=out)
         return 2
+    # SIGTERM stops the runner as Ctrl-C does: finished runs kept, workers stopped.
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _raise_terminated) if main else None
+    try:
+        return _run_command(args, out)
+    finally:
+        if main and previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run_command(args: argparse.Namespace, out) -> int:
+    from .executors import InfrastructureError
+    from .runner import Terminated, run_study
+    from .store import StoreBusy, StoreError
+
     try:
         result = run_study(
             args.study,
@@ -116,9 +139,15 @@ def run_command(args: argparse.Namespace, *, stream=None) -> int:
         for reason in exc.reasons:
             print(f"  {reason}", file=out)
         return 2
+    except (StoreError, StoreBusy, InfrastructureError) as exc:
+        print(f"pathbench run: {exc}", file=out)
+        return 1
     except PathbenchError as exc:
         print(f"pathbench run: {exc}", file=out)
         return 2
+    except Terminated:
+        print("pathbench run: terminated", file=out)
+        return 143
     except KeyboardInterrupt:
         print("pathbench run: interrupted", file=out)
         return 130
@@ -140,11 +169,11 @@ def run_command(args: argparse.Namespace, *, stream=None) -> int:
         print(f"  … and {len(result.problems) - 10} more", file=out)
     if result.interrupted:
         print(
-            f"interrupted: the finished runs are kept in {result.out_dir}; "
-            "the same command resumes",
+            f"{'terminated' if result.terminated else 'interrupted'}: the finished runs are "
+            f"kept in {result.out_dir}; the same command resumes",
             file=out,
         )
-        return 130
+        return 143 if result.terminated else 130
     print(f"results in {result.out_dir}", file=out)
     if result.unsuccessful:
         print(

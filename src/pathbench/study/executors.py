@@ -1,8 +1,13 @@
-"""Where jobs run: in this process, in a pool of local processes, or on Dask.
+"""Where jobs run: in a pool of local processes, or on Dask (or, for debugging, in this process).
 
 Every executor takes jobs and yields ``(job, outcome)`` pairs as they finish,
 in completion order; the caller writes each outcome to the store. Closing an
 executor stops whatever still runs (the local pool kills its processes).
+
+A run's own failure (it raised, timed out, or killed the process running it)
+is an outcome; a failure of the machinery itself (a worker that cannot
+start, a lost Dask scheduler) is :class:`InfrastructureError`, raised so that
+nothing is recorded for the runs it left undone and a rerun does them.
 """
 
 from __future__ import annotations
@@ -16,15 +21,32 @@ import time
 import traceback
 from collections.abc import Iterable, Iterator
 
+from ..errors import PathbenchError
+from ._lifeline import watch_pipe
 from .jobs import Job, execute_job, execute_job_isolated, failed
 
-__all__ = ["InProcessExecutor", "ProcessPoolExecutor", "DaskExecutor", "make_executor"]
+__all__ = [
+    "InProcessExecutor",
+    "ProcessPoolExecutor",
+    "DaskExecutor",
+    "InfrastructureError",
+    "make_executor",
+]
+
+
+class InfrastructureError(PathbenchError):
+    """The executor itself failed; the runs it had not finished are not recorded."""
 
 Outcome = dict
 
 
 class InProcessExecutor:
-    """Runs jobs one after another in this process (one worker, no timeout)."""
+    """Runs jobs one after another in this process: for debugging only.
+
+    A run that crashes the interpreter (a segfault, ``os._exit``) ends this
+    process with it, so :func:`make_executor` never chooses this one: the
+    runner runs every job in a child process.
+    """
 
     def __init__(self, workspace: str | None = None):
         self.workspace = workspace
@@ -43,10 +65,13 @@ class InProcessExecutor:
         self.close()
 
 
-def _worker_main(conn, workspace: str | None) -> None:
+def _worker_main(conn, lifeline, workspace: str | None) -> None:
     """A pool process: build the registry once, then run jobs until told to stop."""
+    # Dies with the runner however it ends, even mid-job (see _lifeline).
+    watch_pipe(lifeline)
     # Ctrl-C reaches the whole process group; only the parent decides what stops.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:
         from ..registry import get_registry
 
@@ -72,11 +97,17 @@ def _worker_main(conn, workspace: str | None) -> None:
 class _Worker:
     def __init__(self, context, workspace):
         self.conn, child = context.Pipe(duplex=True)
+        # The runner holds the writing end and never writes: at its end, the worker's read ends.
+        lifeline, self.lifeline = context.Pipe(duplex=False)
         self.process = context.Process(
-            target=_worker_main, args=(child, workspace), daemon=True, name="pathbench-worker"
+            target=_worker_main,
+            args=(child, lifeline, workspace),
+            daemon=True,
+            name="pathbench-worker",
         )
         self.process.start()
         child.close()
+        lifeline.close()
         self.ready = False
         self.job: Job | None = None
         self.deadline = float("inf")
@@ -87,6 +118,7 @@ class _Worker:
             self.process.kill()
         self.process.join(5)
         self.conn.close()
+        self.lifeline.close()
 
 
 class ProcessPoolExecutor:
@@ -161,7 +193,9 @@ class ProcessPoolExecutor:
                     if kind == "ready":
                         worker.ready = True
                     elif kind == "init-error":
-                        raise RuntimeError(f"a worker process could not start:\n{payload}")
+                        raise InfrastructureError(
+                            f"a worker process could not start:\n{payload}"
+                        )
                     else:
                         worker.job = None
                         yield job, payload
@@ -179,7 +213,9 @@ class ProcessPoolExecutor:
                             ),
                         )
                     elif not worker.ready:
-                        raise RuntimeError(f"a worker process exited at start (exit code {code})")
+                        raise InfrastructureError(
+                            f"a worker process exited at start (exit code {code})"
+                        )
                     if pending:
                         self._spawn()
                     continue
@@ -239,8 +275,16 @@ class DaskExecutor:
 
         self.timeout = timeout
         self.cluster = None
+        self.scheduler = scheduler
         if scheduler:
-            self.client = Client(scheduler)
+            try:
+                self.client = Client(scheduler)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise InfrastructureError(
+                    f"cannot reach the Dask scheduler at {scheduler} ({_first_line(exc)}); "
+                    "start it or correct --scheduler, or leave --scheduler out to run "
+                    "on a new local cluster"
+                ) from None
         else:
             self.cluster = LocalCluster(
                 n_workers=workers or os.cpu_count() or 1,
@@ -252,6 +296,11 @@ class DaskExecutor:
 
     def run(self, jobs: Iterable[Job]) -> Iterator[tuple[Job, Outcome]]:
         from distributed import as_completed
+
+        try:
+            from distributed import KilledWorker
+        except ImportError:  # older distributed
+            from distributed.scheduler import KilledWorker
 
         futures = {}
         for job in jobs:
@@ -265,18 +314,48 @@ class DaskExecutor:
             futures[future] = job
         try:
             for future in as_completed(futures):
-                job = futures.pop(future)
-                try:
-                    outcome = future.result()
-                except Exception:
-                    outcome = failed(job, traceback.format_exc())
+                job = futures[future]
+                # A task's own exception is the run's failure ("error"); a
+                # cancelled or lost future is Dask's, and the run is not done.
+                if future.status == "error":
+                    exc = future.exception()
+                    if isinstance(exc, KilledWorker):
+                        error = (
+                            "the run killed every Dask worker that ran it "
+                            f"(distributed's KilledWorker: {exc})"
+                        )
+                    else:
+                        error = "".join(traceback.format_exception(exc))
+                    outcome = failed(job, error)
+                elif future.status == "finished":
+                    try:
+                        outcome = future.result()
+                    except Exception as exc:  # lost between the status and the result
+                        raise self._lost(len(futures), exc) from None
+                else:
+                    raise self._lost(len(futures), None)
+                del futures[future]
                 yield job, outcome
         finally:
             if futures:
-                self.client.cancel(list(futures))
+                try:
+                    self.client.cancel(list(futures))
+                except Exception:  # the scheduler is gone: nothing left to cancel
+                    pass
+
+    def _lost(self, pending: int, exc: BaseException | None) -> InfrastructureError:
+        where = f"the Dask scheduler at {self.scheduler}" if self.scheduler else "the Dask cluster"
+        why = f" ({_first_line(exc)})" if exc is not None else ""
+        return InfrastructureError(
+            f"lost {where}{why}; {pending} unfinished run(s) were not recorded and "
+            "the same command runs them once the scheduler is back"
+        )
 
     def close(self) -> None:
-        self.client.close()
+        try:
+            self.client.close(timeout=10)
+        except Exception:  # a lost scheduler: the client is closed already
+            pass
         if self.cluster is not None:
             self.cluster.close()
 
@@ -285,6 +364,11 @@ class DaskExecutor:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
 
 
 def make_executor(
@@ -303,6 +387,6 @@ def make_executor(
     if scheduler:
         raise ValueError("--scheduler needs --executor dask")
     workers = workers or os.cpu_count() or 1
-    if workers == 1 and timeout is None:
-        return InProcessExecutor(workspace)
+    # Even one worker is a child process: a run that crashes its interpreter
+    # (a segfault, os._exit) is then recorded as failed, never ends the study.
     return ProcessPoolExecutor(workers, workspace=workspace, timeout=timeout)

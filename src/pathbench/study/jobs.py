@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import importlib.metadata
+import os
 import pickle
 import platform
 import subprocess
@@ -146,18 +147,11 @@ def execute_job(job: Job) -> dict[str, Any]:
         algorithm = registry.load_algorithm(job.algorithm_name, **job.algorithm_params)
         budget = Budget(**job.budget) if job.budget else None
         result = algorithm.run(problem, seed=job.seed, budget=budget)
+        # Algorithm.run has confirmed the front (check_front): shapes, finite
+        # values, bounds, objectives and feasibility by re-evaluation, no
+        # dominated point; a front that fails is an InvalidFront, recorded below.
         X = np.asarray(result.X, dtype=np.float64)
         F = np.asarray(result.F, dtype=np.float64)
-        bad = ~np.all(np.isfinite(F), axis=1)
-        if np.any(bad):
-            rows = np.flatnonzero(bad)
-            raise FloatingPointError(
-                f"{job.algorithm_name} returned a front with non-finite objectives "
-                f"(NaN or inf) in {rows.size} of {F.shape[0]} rows, first at row {rows[0]}: "
-                f"{F[rows[0]].tolist()}"
-            )
-        if not np.all(np.isfinite(X)):
-            raise FloatingPointError(f"{job.algorithm_name} returned non-finite decision vectors")
         ref = np.asarray(job.hv_ref, dtype=float)
         history = []
         for gen in result.history:
@@ -203,6 +197,7 @@ def execute_job_isolated(job: Job, timeout: float | None) -> dict[str, Any]:
     try:
         done = subprocess.run(
             [sys.executable, "-m", "pathbench.study._child"],
+            env={**os.environ, "PATHBENCH_PARENT_PID": str(os.getpid())},
             input=pickle.dumps(job),
             capture_output=True,
             timeout=timeout,

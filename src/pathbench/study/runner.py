@@ -6,12 +6,19 @@ run already recorded, and commits each outcome as it arrives. Ctrl-C stops
 the executor and keeps every run committed so far. Reference fronts (see
 :mod:`pathbench.study.references`) are brought up to date before the jobs
 start and after they end.
+
+One runner at a time writes to an output folder (:class:`~.store.StoreLock`).
+A store that cannot be read or written ends the runner with a
+:class:`~.store.StoreError` that names the file and what to do; a failure of
+the executor itself (:class:`~.executors.InfrastructureError`) records
+nothing for the runs it left undone.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
 import shutil
+import sqlite3
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,10 +27,14 @@ from .executors import make_executor
 from .jobs import make_jobs
 from .progress import Progress
 from .references import finish_references, indicators_of, prepare_references
-from .spec import StudySpec, load_study, resolve_workspace, spec_diff
-from .store import STORE_NAME, Store
+from .spec import MAX_JOBS, MAX_RUNS, StudySpec, load_study, resolve_workspace, spec_diff
+from .store import STORE_NAME, Store, StoreLock, store_error
 
-__all__ = ["ConfigurationChanged", "StudyRun", "run_study", "default_out_dir"]
+__all__ = ["ConfigurationChanged", "StudyRun", "Terminated", "run_study", "default_out_dir"]
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised in the runner by SIGTERM (see the ``pathbench run`` command): stop as on Ctrl-C."""
 
 STUDY_COPY = "study.toml"
 
@@ -54,6 +65,8 @@ class StudyRun:
     counts: dict[str, int] = field(default_factory=dict)
     problems: list[tuple] = field(default_factory=list)
     interrupted: bool = False
+    #: The interruption was a SIGTERM (:class:`Terminated`), not Ctrl-C.
+    terminated: bool = False
     wall_time: float = 0.0
     moved_aside: Path | None = None
 
@@ -106,8 +119,6 @@ def run_study(
     into ``previous-<time>/`` inside the output folder. ``retry_failed`` runs
     again the runs recorded as failed or timed out.
     """
-    import time
-
     from ..registry import get_registry
 
     study = Path(study)
@@ -116,12 +127,56 @@ def run_study(
     spec = load_study(study, registry)
     if runs is not None and (isinstance(runs, bool) or not isinstance(runs, int) or runs < 1):
         raise PathbenchError(f"--runs must be a positive integer, got {runs!r}")
+    if runs is not None and runs > MAX_RUNS:
+        raise PathbenchError(
+            f"--runs {runs} is beyond the limit of {MAX_RUNS:,} runs per study entry "
+            "(a safeguard against a typo exhausting memory)"
+        )
     if timeout is not None and not timeout > 0:
         raise PathbenchError(f"--timeout must be a positive number of seconds, got {timeout!r}")
     n_runs = runs if runs is not None else spec.runs
+    n_jobs = n_runs * len(spec.problems) * len(spec.algorithms)
+    if n_jobs > MAX_JOBS:
+        raise PathbenchError(
+            f"{study}: {n_runs} runs of {len(spec.problems)} problem(s) and "
+            f"{len(spec.algorithms)} algorithm(s) make {n_jobs:,} runs, beyond the limit of "
+            f"{MAX_JOBS:,} runs per study; split the study or give fewer runs"
+        )
     timeout = timeout if timeout is not None else spec.timeout
     out_dir = Path(out) if out is not None else default_out_dir(spec)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        study_bytes = study.read_bytes()  # the copy is written from these (see below)
+    except OSError as exc:
+        raise PathbenchError(f"{study}: cannot be read ({exc.strerror or exc})") from None
+    if out_dir.exists() and not out_dir.is_dir():
+        raise PathbenchError(
+            f"--out {out_dir}: is a file, not a folder; name a folder for the results"
+        )
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise PathbenchError(
+            f"--out {out_dir}: the folder cannot be created ({exc.strerror or exc}); "
+            "name a folder that can be written"
+        ) from None
+
+    with StoreLock(out_dir):
+        try:
+            return _run_locked(
+                study, study_bytes, spec, registry, root, out_dir, n_runs,
+                executor=executor, workers=workers, scheduler=scheduler, timeout=timeout,
+                fresh=fresh, retry_failed=retry_failed, quiet=quiet, stream=stream,
+            )
+        except sqlite3.Error as exc:
+            raise store_error(out_dir / STORE_NAME, exc) from None
+
+
+def _run_locked(
+    study: Path, study_bytes: bytes, spec: StudySpec, registry, root, out_dir: Path,
+    n_runs: int, *, executor, workers, scheduler, timeout, fresh, retry_failed, quiet, stream,
+) -> StudyRun:
+    """What :func:`run_study` does once the output folder is locked."""
+    import time
 
     moved = _move_aside(out_dir) if fresh else None
     store = Store(out_dir / STORE_NAME)
@@ -139,7 +194,14 @@ def run_study(
             study_file=str(study),
             workspace=str(root) if root else None,
         )
-        shutil.copyfile(study, out_dir / STUDY_COPY)
+        copy = out_dir / STUDY_COPY
+        # From the bytes read at the start: the study may be this very copy,
+        # just moved aside by --fresh.
+        if not (copy.exists() and copy.samefile(study)):
+            try:
+                copy.write_bytes(study_bytes)
+            except OSError as exc:
+                raise store_error(copy, exc) from None
         references = prepare_references(spec, store, registry, source=str(study))
 
         jobs = make_jobs(spec, runs=n_runs, workspace=str(root) if root else None)
@@ -170,8 +232,9 @@ def run_study(
                         )
                         result.done += 1
                         bar.update(outcome["status"])
-            except KeyboardInterrupt:
+            except KeyboardInterrupt as exc:
                 result.interrupted = True
+                result.terminated = isinstance(exc, Terminated)
             finally:
                 pool.close()
         finish_references(spec, store)

@@ -115,6 +115,14 @@ REFERENCE_PROVIDERS: dict[str, dict[str, Any]] = {"lattice": {"levels": 201}, "u
 #: runs, change its timeout, its reference front or its report's baseline,
 #: and still resume.
 UNHASHED = ("runs", "timeout", "description", "reference_front", "baseline")
+#: Limits on what a small file may ask for, far beyond any study we know of,
+#: refused before anything is allocated: runs per entry, combinations of one
+#: grid, runs of the whole study (problems x algorithms x runs). Integers
+#: must fit 64 bits (the store's integers).
+MAX_RUNS = 10_000
+MAX_GRID = 10_000
+MAX_JOBS = 200_000
+INT64 = (-(2**63), 2**63 - 1)
 
 
 @dataclass(frozen=True)
@@ -260,8 +268,19 @@ def _read_toml(path: Path) -> dict:
             return tomllib.load(fh)
     except FileNotFoundError:
         raise ValidationError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise ValidationError(f"{path}: is a folder, not a study file") from None
+    except OSError as exc:
+        raise ValidationError(f"{path}: cannot be read: {exc.strerror or exc}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValidationError(f"{path}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ValidationError(
+            f"{path}: not a text file in UTF-8 (byte {exc.start} cannot be decoded); "
+            "a study file is TOML text"
+        ) from None
+    except RecursionError:
+        raise ValidationError(f"{path}: arrays or tables are nested too deeply to read") from None
 
 
 def is_study_file(path: str | Path) -> bool:
@@ -501,6 +520,14 @@ def _expand(
             axes[key] = value
     if not axes:
         return [(label, {}, dict(params))]
+    combinations = math.prod(len(v) for v in axes.values())
+    if combinations > MAX_GRID:
+        reasons.add(
+            where,
+            f"its grids make {combinations:,} combinations, beyond pathbench's limit of "
+            f"{MAX_GRID:,} per entry",
+        )
+        return []
     out = []
     for values in itertools.product(*axes.values()):
         grid = dict(zip(axes, values, strict=True))
@@ -545,6 +572,9 @@ def _expanded_entries(value, kind: str, registry, reasons: _Reasons, make) -> li
 def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=None) -> StudySpec:
     """Validate the parsed TOML of a study; every reason is collected before raising."""
     reasons = _Reasons(source)
+    _check_integers(data, "", reasons)
+    if reasons:  # later checks would trip over such numbers
+        raise ValidationError(list(reasons))
     data = dict(data)
     if "study" in data:
         settings = data.pop("study")
@@ -579,6 +609,8 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
         reasons.add("runs", f"must be an integer, got {_type_name(runs)} {runs!r}")
     elif runs < 1:
         reasons.add("runs", f"must be at least 1, got {runs}")
+    elif runs > MAX_RUNS:
+        reasons.add("runs", f"must be at most {MAX_RUNS:,} (pathbench's limit), got {runs:,}")
 
     seed = data.get("seed", 0)
     if not _is_int(seed):
@@ -641,6 +673,14 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
             unknown = UnknownNameError("algorithm label", baseline, labels, where="baseline")
             reasons.append(f"{source}: {unknown}")
 
+    n_jobs = (runs if _is_int(runs) else 1) * len(problems) * len(algorithms)
+    if n_jobs > MAX_JOBS:
+        reasons.add(
+            "runs",
+            f"{len(problems)} problem(s) x {len(algorithms)} algorithm(s) x {runs} runs make "
+            f"{n_jobs:,} runs, beyond pathbench's limit of {MAX_JOBS:,} per study; "
+            "split the study",
+        )
     if reasons:
         raise ValidationError(list(reasons))
     return StudySpec(
@@ -656,6 +696,18 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
         baseline=baseline,
         source=source,
     )
+
+
+def _check_integers(value, where: str, reasons: _Reasons) -> None:
+    """A reason for every integer in ``value`` (nested) that does not fit 64 bits."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _check_integers(item, f"{where}.{key}" if where else str(key), reasons)
+    elif isinstance(value, list):
+        for i, item in enumerate(value):
+            _check_integers(item, f"{where}[{i}]", reasons)
+    elif _is_int(value) and not INT64[0] <= value <= INT64[1]:
+        reasons.add(where, f"is an integer beyond 64 bits ({value.bit_length()} bits)")
 
 
 def _parse_reference_front(value, registry, reasons: _Reasons) -> dict[str, Any] | None:

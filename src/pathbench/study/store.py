@@ -16,7 +16,11 @@ against the reference of its problem).
 
 from __future__ import annotations
 
+import datetime as _dt
+import errno
 import json
+import os
+import socket
 import sqlite3
 from collections.abc import Mapping
 from pathlib import Path
@@ -24,11 +28,23 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import PathbenchError
 from .jobs import Job
 
-__all__ = ["Store", "STORE_NAME", "SCHEMA_VERSION"]
+__all__ = [
+    "Store",
+    "STORE_NAME",
+    "SCHEMA_VERSION",
+    "LOCK_NAME",
+    "StoreLock",
+    "StoreBusy",
+    "StoreError",
+    "store_error",
+]
 
 STORE_NAME = "results.sqlite"
+#: The lock file beside the store, held by the one runner writing to it.
+LOCK_NAME = "results.sqlite.lock"
 SCHEMA_VERSION = 2
 
 _SCHEMA = """
@@ -396,3 +412,113 @@ class _Transaction:
     def __exit__(self, exc_type, exc, tb):
         self.conn.execute("COMMIT" if exc_type is None else "ROLLBACK")
         return False
+
+
+# -- faults and the lock ---------------------------------------------------------
+
+
+class StoreError(PathbenchError):
+    """The store cannot be read or written; the message says which file and what to do."""
+
+
+def store_error(path: Path, exc: BaseException) -> StoreError:
+    """A :class:`StoreError` for an SQLite or OS error met on the store at ``path``."""
+    text = str(exc).strip() or type(exc).__name__
+    lowered = text.lower()
+    if (isinstance(exc, OSError) and exc.errno == errno.ENOSPC) or "full" in lowered:
+        return StoreError(
+            f"{path}: cannot be written, the disk is full ({text}); free some space and run "
+            "the same command again: every run recorded so far is kept and only the rest run"
+        )
+    if "not a database" in lowered or "malformed" in lowered or "corrupt" in lowered:
+        return StoreError(
+            f"{path}: is not a readable results store ({text}); it was left as it is. "
+            "Move it aside (or run again with --fresh, which moves it into "
+            "previous-<time>/), or choose another --out folder"
+        )
+    if "readonly" in lowered or "read-only" in lowered or "unable to open" in lowered or (
+        isinstance(exc, PermissionError)
+    ):
+        return StoreError(
+            f"{path}: cannot be written ({text}); check the permissions of the file and of "
+            "its folder, or choose another --out folder (pathbench report only reads it)"
+        )
+    return StoreError(f"{path}: the results store failed ({text}); it was left as it is")
+
+
+class StoreBusy(PathbenchError):
+    """Another runner holds the store of this output folder."""
+
+
+class StoreLock:
+    """An exclusive lock on an output folder's store, held while a runner writes to it.
+
+    The lock is an advisory ``flock`` on ``results.sqlite.lock``, whose text
+    says who holds it (pid, host, since when). The kernel releases it when
+    its process ends in any way, so the lock of a dead runner is simply taken
+    over; the file itself stays. On a system without ``fcntl`` no lock is
+    taken.
+    """
+
+    def __init__(self, out_dir: str | Path):
+        self.path = Path(out_dir) / LOCK_NAME
+        self.fd: int | None = None
+
+    def holder(self) -> dict[str, Any]:
+        """What the lock file says about its holder (empty when it says nothing)."""
+        try:
+            return json.loads(self.path.read_text() or "{}")
+        except (OSError, ValueError):
+            return {}
+
+    def acquire(self) -> StoreLock:
+        try:
+            import fcntl
+        except ImportError:  # not POSIX
+            return self
+        try:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise store_error(self.path, exc) from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            os.close(fd)
+            if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise store_error(self.path, exc) from None
+            who = self.holder()
+            by = (
+                f"pid {who.get('pid', '?')} on {who.get('host', '?')}, "
+                f"since {who.get('since', '?')}"
+                if who
+                else "a process that has not said who it is yet"
+            )
+            raise StoreBusy(
+                f"{self.path.parent / STORE_NAME} is being written by another pathbench run "
+                f"({by}); wait for it to end (or stop it), or choose another --out folder"
+            ) from None
+        self.fd = fd
+        since = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
+        text = json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "since": since})
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, text.encode(), 0)
+        except OSError:  # who holds it is a courtesy: the lock itself is held
+            pass
+        return self
+
+    def release(self) -> None:
+        if self.fd is None:
+            return
+        try:
+            os.ftruncate(self.fd, 0)
+        except OSError:
+            pass
+        os.close(self.fd)  # closing drops the flock
+        self.fd = None
+
+    def __enter__(self):
+        return self.acquire()
+
+    def __exit__(self, *exc):
+        self.release()
