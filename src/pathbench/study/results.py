@@ -19,6 +19,7 @@ it, missing (NaN, <NA> or None by type) where the entry does not vary it.
 from __future__ import annotations
 
 import json
+import sqlite3
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +27,7 @@ import pandas as pd
 
 from ..errors import PathbenchError
 from .spec import StudySpec
-from .store import STORE_NAME, connect
+from .store import STORE_NAME, connect_readonly
 
 __all__ = ["Results", "load_results"]
 
@@ -195,7 +196,16 @@ def load_results(directory: str | Path, *, workspace: str | Path | None = None) 
     path = directory / STORE_NAME
     if not path.is_file():
         raise PathbenchError(f"{directory}: no {STORE_NAME} here; is it a study output folder?")
-    conn = connect(path)
+    try:
+        return _load(directory, path, workspace)
+    except sqlite3.Error as exc:
+        raise PathbenchError(
+            f"{path}: cannot be read as a results store ({exc}); it was left as it is"
+        ) from None
+
+
+def _load(directory: Path, path: Path, workspace) -> Results:
+    conn = connect_readonly(path)  # a report only reads: a read-only store will do
     try:
         conn.execute("BEGIN")  # one snapshot for every table
         meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())

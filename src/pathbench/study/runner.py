@@ -160,6 +160,9 @@ def run_study(
             "name a folder that can be written"
         ) from None
 
+    # Files SQLite may create beside a store it then cannot use: removed again on failure.
+    companions = [out_dir / f"{STORE_NAME}{suffix}" for suffix in ("-wal", "-shm")]
+    existed = {p for p in companions if p.exists()}
     with StoreLock(out_dir):
         try:
             return _run_locked(
@@ -168,6 +171,11 @@ def run_study(
                 fresh=fresh, retry_failed=retry_failed, quiet=quiet, stream=stream,
             )
         except sqlite3.Error as exc:
+            wal, shm = companions
+            if wal not in existed and wal.exists() and wal.stat().st_size == 0:
+                wal.unlink()
+            if shm not in existed and shm.exists() and not wal.exists():
+                shm.unlink()
             raise store_error(out_dir / STORE_NAME, exc) from None
 
 

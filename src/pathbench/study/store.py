@@ -141,6 +141,24 @@ def connect(path: Path) -> sqlite3.Connection:
     return conn
 
 
+def connect_readonly(path: Path) -> sqlite3.Connection:
+    """A connection that only reads the store at ``path``; works on a read-only file or folder.
+
+    Read-only first (``mode=ro``, which sees what a runner is writing); where
+    even that needs a write (a WAL store in a folder that cannot be written),
+    as an immutable file, which is then safe since nobody can write it either.
+    """
+    uri = Path(path).resolve().as_uri()
+    try:
+        conn = sqlite3.connect(f"{uri}?mode=ro", uri=True, timeout=60.0, isolation_level=None)
+        conn.execute("SELECT count(*) FROM sqlite_master").fetchone()
+        return conn
+    except sqlite3.OperationalError as exc:
+        if "unable to open" not in str(exc) and "readonly" not in str(exc):
+            raise
+    return sqlite3.connect(f"{uri}?immutable=1", uri=True, isolation_level=None)
+
+
 class Store:
     """Writes runs to the SQLite file of a study output folder."""
 
@@ -430,6 +448,12 @@ def store_error(path: Path, exc: BaseException) -> StoreError:
             f"{path}: cannot be written, the disk is full ({text}); free some space and run "
             "the same command again: every run recorded so far is kept and only the rest run"
         )
+    if "disk i/o error" in lowered:
+        return StoreError(
+            f"{path}: cannot be written ({text}: the disk is full, over a quota or failing); "
+            "free some space or mend the disk and run the same command again: every run "
+            "recorded so far is kept and only the rest run"
+        )
     if "not a database" in lowered or "malformed" in lowered or "corrupt" in lowered:
         return StoreError(
             f"{path}: is not a readable results store ({text}); it was left as it is. "
@@ -479,7 +503,7 @@ class StoreLock:
         try:
             fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as exc:
-            raise store_error(self.path, exc) from None
+            raise store_error(self.path.parent / STORE_NAME, exc) from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as exc:
