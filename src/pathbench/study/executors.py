@@ -344,6 +344,10 @@ class DaskExecutor:
                     pass
 
     def _lost(self, pending: int, exc: BaseException | None) -> InfrastructureError:
+        import logging
+
+        # The client's own reconnection attempts would log tracebacks from here on.
+        logging.getLogger("distributed.client").setLevel(logging.CRITICAL)
         where = f"the Dask scheduler at {self.scheduler}" if self.scheduler else "the Dask cluster"
         why = f" ({_first_line(exc)})" if exc is not None else ""
         return InfrastructureError(
