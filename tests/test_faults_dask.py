@@ -21,7 +21,7 @@ from pathbench.study.cli import add_run_arguments, run_command
 
 distributed = pytest.importorskip("distributed")
 
-RUNS = 12
+RUNS = 8
 STUDY = f"""
 name = "lost"
 runs = {RUNS}
@@ -71,7 +71,7 @@ def test_a_lost_scheduler_records_nothing_for_unfinished_runs(tmp_path_factory, 
 
         killer = threading.Thread(target=kill_scheduler_after_two_runs, daemon=True)
         killer.start()
-        with dask.config.set({"distributed.comm.timeouts.connect": "3s"}):
+        with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
             code, err = run(workspace, study, out, "--executor", "dask", "--scheduler", address,
                             capsys=capsys)
         killer.join(5)

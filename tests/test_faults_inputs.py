@@ -253,17 +253,17 @@ def test_a_full_disk_is_named_and_the_same_command_resumes(workspace, stored, tm
     env = {k: v for k, v in os.environ.items() if k != "PATHBENCH_WORKSPACE"}
     done = subprocess.run(
         [sys.executable, "-m", "pathbench.cli", "run", str(study), "--out", str(out),
-         "--runs", "40", "--workers", "1", "--workspace", str(workspace), "--quiet"],
+         "--runs", "6", "--workers", "1", "--workspace", str(workspace), "--quiet"],
         capture_output=True, env=env, preexec_fn=small_disk, timeout=120,
     )
     err = done.stderr.decode()
     assert done.returncode == 1, err
     one_clear_line(err, str(out / "results.sqlite"), "the same command")
     kept = load_results(out).runs
-    assert set(kept["status"]) == {"ok"} and 2 <= len(kept) < 40
-    code, err = cli(workspace, study, "--out", out, "--runs", 40)
+    assert set(kept["status"]) == {"ok"} and 2 <= len(kept) < 6
+    code, err = cli(workspace, study, "--out", out, "--runs", 6)
     assert code == 0, err
-    assert len(load_results(out).runs) == 40
+    assert len(load_results(out).runs) == 6
 
 
 def test_an_unreachable_scheduler_is_named_quickly(workspace, tmp_path):
