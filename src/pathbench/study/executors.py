@@ -127,7 +127,10 @@ class ProcessPoolExecutor:
     Each process builds the registry from the workspace path once. A job past
     its timeout is recorded as "timeout" and its process is killed and
     replaced; a process that dies mid-job is recorded as a failed run and
-    replaced, so the pool always recovers.
+    replaced, so the pool always recovers. Each process holds the reading end
+    of a pipe whose writing end only this executor holds: when the runner
+    ends in any way (SIGKILL included) every process of the pool kills
+    itself, even mid-job (see :mod:`pathbench.study._lifeline`).
     """
 
     def __init__(
@@ -193,8 +196,10 @@ class ProcessPoolExecutor:
                     if kind == "ready":
                         worker.ready = True
                     elif kind == "init-error":
+                        last = [ln for ln in str(payload).strip().splitlines() if ln.strip()]
                         raise InfrastructureError(
-                            f"a worker process could not start:\n{payload}"
+                            "a worker process could not start: "
+                            + (last[-1].strip() if last else "no reason given")
                         )
                     else:
                         worker.job = None
@@ -271,7 +276,12 @@ class DaskExecutor:
         workspace: str | None = None,
         timeout: float | None = None,
     ):
-        from distributed import Client, LocalCluster
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise InfrastructureError(
+                "--executor dask needs Dask distributed: pip install \"pathbench[dask]\""
+            ) from None
 
         self.timeout = timeout
         self.cluster = None

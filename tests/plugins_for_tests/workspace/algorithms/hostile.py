@@ -5,11 +5,12 @@ returns its F transposed (so only its shape, or only its values, betray
 it); ``"zeros"`` claims F = [[0, 0]] beside an infeasible X; ``"dominated"``
 adds a true but dominated point; ``"outside"`` a point beyond the bounds;
 ``"exit"`` calls ``os._exit(3)``; ``"segfault"`` sends itself SIGSEGV;
-``"hang"`` sleeps for ever, ignoring SIGTERM.
+``"hang"`` sleeps for ever, ignoring SIGTERM (in a main thread).
 """
 
 import os
 import signal
+import threading
 import time
 
 import numpy as np
@@ -49,7 +50,8 @@ class Hostile(Algorithm):
         if self.mode == "segfault":
             os.kill(os.getpid(), signal.SIGSEGV)
         if self.mode == "hang":
-            signal.signal(signal.SIGTERM, signal.SIG_IGN)
+            if threading.current_thread() is threading.main_thread():
+                signal.signal(signal.SIGTERM, signal.SIG_IGN)
             while True:
                 time.sleep(0.05)
         X, F = self._honest(problem, rng, budget)
