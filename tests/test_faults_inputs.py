@@ -119,6 +119,11 @@ def test_overflowing_coordinates_are_refused_by_their_arithmetic():
         get_registry().load_problem("paper-exp1", y_bounds=[-1e308, 1e308])
     with pytest.raises(ValidationError, match="squared distances overflow"):
         get_registry().load_problem("paper-exp1", start=[0.0, 0.0], target=[1e200, 0.0])
+    with pytest.raises(ValidationError, match="indicators.hv.ref: spans an area that overflows"):
+        from pathbench.study.spec import parse_study
+
+        parse_study({"name": "x", "runs": 1, "problems": ["toy"], "algorithms": ["search"],
+                     "indicators": {"hv": {"ref": [1e300, 1e300]}}})
     problem = get_registry().load_problem("paper-exp1", y_bounds=[-1e150, 1e150])
     import numpy as np
 

@@ -796,6 +796,11 @@ def _parse_indicators(value, reasons: _Reasons) -> dict[str, dict[str, Any]]:
         or not all(_is_number(v) and math.isfinite(v) for v in ref)
     ):
         reasons.add("indicators.hv.ref", f"must be an array of 2 finite numbers, got {ref!r}")
+    elif not math.isfinite(4.0 * abs(float(ref[0])) * abs(float(ref[1]))):
+        # The hypervolume multiplies spans up to the reference point: keep its area finite.
+        reasons.add(
+            "indicators.hv.ref", f"spans an area that overflows double precision, got {ref!r}"
+        )
     else:
         out["hv"]["ref"] = [float(v) for v in ref]
     return out
