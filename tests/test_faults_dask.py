@@ -59,9 +59,13 @@ def test_a_lost_scheduler_records_nothing_for_unfinished_runs(tmp_path_factory, 
     worker = None
     try:
         deadline = time.monotonic() + 60
-        while not address_file.exists() and time.monotonic() < deadline:
-            time.sleep(0.05)
-        address = json.loads(address_file.read_text())["address"]
+        address = None
+        while address is None and time.monotonic() < deadline:
+            try:
+                address = json.loads(address_file.read_text())["address"]
+            except (OSError, ValueError, KeyError):  # not there, or not fully written yet
+                time.sleep(0.05)
+        assert address is not None, "the scheduler did not start"
         worker = dask_process("worker", address, "--nthreads", "1", "--death-timeout", "10")
 
         def kill_scheduler_after_two_runs():
