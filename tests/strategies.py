@@ -149,3 +149,111 @@ def path_batches(m: int, low: float, up: float, max_rows: int = 20):
     return st.integers(1, max_rows).flatmap(
         lambda n: hnp.arrays(np.float64, (n, m), elements=elements)
     )
+
+
+# -- the world model -----------------------------------------------------------------
+
+
+def path_planning(submodule: str = ""):
+    """The path-planning plugin package as the registry imported it (or one of its submodules)."""
+    import importlib
+    import sys
+    from pathlib import Path
+
+    import pathbench
+
+    root = Path(__file__).resolve().parents[1]
+    entry = pathbench.get_registry(root).entry("problem", "paper-exp1")
+    package = sys.modules[entry.factory.__module__]
+    return importlib.import_module(f"{package.__name__}.{submodule}") if submodule else package
+
+
+# Rounded to 1e-6, so a vertex is either exactly on a feature or clearly off it (the world
+# counts anything within 1e-9 of a boundary as on it).
+coordinates = st.floats(-60.0, 60.0, allow_nan=False, allow_infinity=False).map(
+    lambda x: round(x, 6))
+
+
+def polylines(max_rows: int = 8, max_vertices: int = 6):
+    """Batches (N, V, 2) of polylines, V >= 2; repeated vertices (zero-length segments) occur."""
+
+    @st.composite
+    def build(draw):
+        n = draw(st.integers(1, max_rows))
+        v = draw(st.integers(2, max_vertices))
+        pool = [[draw(coordinates), draw(coordinates)] for _ in range(draw(st.integers(1, 8)))]
+        pts = [[draw(st.sampled_from(pool)) if draw(st.booleans()) else
+                [draw(coordinates), draw(coordinates)] for _ in range(v)] for _ in range(n)]
+        return np.array(pts, dtype=float)
+
+    return build()
+
+
+def _star(draw, centre, radius, convex: bool) -> np.ndarray:
+    k = draw(st.integers(3, 7))
+    gaps = np.array([draw(st.floats(0.6, 1.0)) for _ in range(k)])
+    angles = draw(st.floats(0.0, 2 * np.pi)) + 2 * np.pi * np.cumsum(gaps) / gaps.sum()
+    radii = radius * (np.ones(k) if convex else np.array([draw(st.floats(0.3, 1.0))
+                                                           for _ in range(k)]))
+    return np.asarray(centre) + radii[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
+
+
+@st.composite
+def polygon_worlds(draw, max_obstacles: int = 4):
+    """A World with convex and non-convex (star) obstacles, possibly overlapping, and polylines
+    whose vertices are often obstacle vertices (so they run along edges and touch corners)."""
+    World = path_planning("world").World
+
+    polygons = []
+    for _ in range(draw(st.integers(1, max_obstacles))):
+        centre = [draw(st.floats(-30, 30)), draw(st.floats(-30, 30))]
+        polygons.append(_star(draw, centre, draw(st.floats(2.0, 20.0)), draw(st.booleans())))
+    bounds = (-draw(st.floats(20, 60)), -draw(st.floats(20, 60)),
+              draw(st.floats(20, 60)), draw(st.floats(20, 60)))
+    world = World((bounds[0], bounds[1]), (bounds[2], bounds[3]), bounds, polygons=polygons)
+    corners = np.vstack(polygons)
+    n = draw(st.integers(1, 6))
+    v = draw(st.integers(2, 5))
+    lines = np.empty((n, v, 2))
+    for i in range(n):
+        for j in range(v):
+            if draw(st.booleans()):
+                lines[i, j] = corners[draw(st.integers(0, len(corners) - 1))]
+            else:
+                lines[i, j] = [draw(coordinates), draw(coordinates)]
+    return world, lines
+
+
+@st.composite
+def occupancy_rasters(draw, max_side: int = 7):
+    """A small Raster: random occupancy, an integer origin and a power-of-two resolution, so
+    half-cell coordinates are exact floats."""
+    Raster = path_planning("world").Raster
+
+    rows, cols = draw(st.integers(1, max_side)), draw(st.integers(1, max_side))
+    density = draw(st.sampled_from([0.2, 0.4, 0.6]))
+    bits = [draw(st.floats(0.0, 1.0)) < density for _ in range(rows * cols)]
+    origin = (float(draw(st.integers(-3, 3))), float(draw(st.integers(-3, 3))))
+    resolution = draw(st.sampled_from([0.5, 1.0, 2.0]))
+    return Raster(np.array(bits).reshape(rows, cols), origin, resolution)
+
+
+def lattice_polylines(raster, max_rows: int = 6, max_vertices: int = 5):
+    """Polylines over a raster whose vertices are mostly on the half-cell lattice (cell centres,
+    edges, corners, one cell beyond the raster), sometimes anywhere near it."""
+    rows, cols = raster.shape
+    x0, y0 = raster.origin
+    res = raster.resolution
+    xs = st.integers(-2, 2 * cols + 2).map(lambda k: x0 + k * res / 2)
+    ys = st.integers(-2, 2 * rows + 2).map(lambda k: y0 + k * res / 2)
+    fx = st.floats(x0 - res, x0 + (cols + 1) * res).map(lambda x: round(x, 6))
+    fy = st.floats(y0 - res, y0 + (rows + 1) * res).map(lambda x: round(x, 6))
+    vertex = st.one_of(st.tuples(xs, ys), st.tuples(xs, ys), st.tuples(fx, fy))
+
+    @st.composite
+    def build(draw):
+        n = draw(st.integers(1, max_rows))
+        v = draw(st.integers(2, max_vertices))
+        return np.array([[draw(vertex) for _ in range(v)] for _ in range(n)], dtype=float)
+
+    return build()

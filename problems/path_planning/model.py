@@ -11,7 +11,6 @@ segment through an occupied cell.
 from __future__ import annotations
 
 from types import MappingProxyType
-from typing import NamedTuple
 
 import numpy as np
 import shapely
@@ -19,20 +18,13 @@ import shapely
 from pathbench.errors import ValidationError
 from pathbench.problem import Evaluation, Problem
 
-from .geometry import AREA_TOLERANCE, Frame, occupancy_grid, polylines_entering
+from .geometry import AREA_TOLERANCE, Frame, occupancy_grid
 from .scenario import Scenario
+from .world import DangerSources, World, polyline_length_danger, source_danger
 
-__all__ = ["DangerSources", "PathPlanningProblem"]
+__all__ = ["DangerSources", "PathPlanningProblem", "polyline_length_danger"]
 
 _BLOCK_ROWS = 4096
-
-
-class DangerSources(NamedTuple):
-    """Danger sources as arrays: world positions ``(K, 2)`` and radii ``(K,)``."""
-
-    positions: np.ndarray
-    d_min: np.ndarray
-    d_max: np.ndarray
 
 
 class PathPlanningProblem(Problem):
@@ -41,6 +33,7 @@ class PathPlanningProblem(Problem):
     n_obj = 2
     n_constr = 1
     objective_labels = ("path length (map units)", "danger degree")
+    encoding = "lines"
 
     def __init__(self, scenario: Scenario):
         self.scenario = scenario
@@ -75,6 +68,10 @@ class PathPlanningProblem(Problem):
             np.array([s.d_max for s in scenario.sources], dtype=float),
         )
         self.sources_st = self.frame.to_local(positions).reshape(-1, 2)
+        self.world = World(
+            self.start, self.target, self._band_bounds(), polygons=self.obstacles_world,
+            sources=self.sources, beta=self.beta,
+        )
 
         # Grid in the S-T frame: columns between the lines x_i, rows across the band.
         self.x_lines = np.linspace(0.0, self.length, self.m + 2)
@@ -103,6 +100,16 @@ class PathPlanningProblem(Problem):
                 )
         if reasons:
             raise ValidationError(reasons)
+
+    def _band_bounds(self) -> tuple[float, float, float, float]:
+        """The world rectangle around the grid's band (the band itself for an axis-aligned S-T)."""
+        low, up = self.y_bounds
+        corners = self.frame.to_world(
+            np.array([[0.0, low], [0.0, up], [self.length, low], [self.length, up]])
+        )
+        xmin, ymin = corners.min(axis=0)
+        xmax, ymax = corners.max(axis=0)
+        return (float(xmin), float(ymin), float(xmax), float(ymax))
 
     # -- frame --------------------------------------------------------------
     def waypoints_st(self, X) -> np.ndarray:
@@ -141,38 +148,15 @@ class PathPlanningProblem(Problem):
             hi = min(lo + _BLOCK_ROWS, n)
             Y = np.zeros((hi - lo, self.m + 2))
             Y[:, 1:-1] = X[lo:hi]
-            dy = np.diff(Y, axis=1)  # (rows, m + 1)
-            F[lo:hi, 0] = np.hypot(self.length / (self.m + 1), dy).sum(axis=1)
-            F[lo:hi, 1] = self._danger(Y, dy)
+            F[lo:hi, 0], F[lo:hi, 1] = self.world.objectives(self.to_world(X[lo:hi]))
             G[lo:hi, 0], colliding = self._blocked(Y)
             # Waypoint k (1..m) ends segments k - 1 and k.
             np.logical_or(colliding[:, :-1], colliding[:, 1:], out=collisions[lo:hi])
         return Evaluation(F, G, {"collisions": collisions})
 
-    def _danger(self, Y: np.ndarray, dy: np.ndarray) -> np.ndarray:
-        n = Y.shape[0]
-        if len(self.sources_st) == 0:
-            return np.zeros(n)
-        d = np.sqrt(self._squared_source_distances(Y, dy))  # (N, K)
-        return self._source_danger(d).max(axis=1)
-
     def _source_danger(self, d: np.ndarray) -> np.ndarray:
         """``F_j`` of distances ``d`` whose last axis runs over the K sources."""
-        d_min, d_max = self.sources.d_min, self.sources.d_max
-        graded = np.exp(-self.beta * (d - d_min) / (d_max - d_min))
-        return np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
-
-    def _squared_source_distances(self, Y: np.ndarray, dy: np.ndarray) -> np.ndarray:
-        """Squared distance from each source to each path ``(N, K)``, over all segments.
-
-        Segment i runs from ``(x_i, y_i)`` to ``(x_{i+1}, y_{i+1})`` and every
-        segment has the same width ``dx``, so the x parts are batch constants.
-        """
-        dx = self.length / (self.m + 1)
-        dy = dy[:, None, :]  # (N, 1, S)
-        apx = (self.sources_st[:, 0:1] - self.x_lines[None, :-1])[None]  # (1, K, S)
-        apy = self.sources_st[None, :, 1:2] - Y[:, None, :-1]  # (N, K, S)
-        return _point_segment_squared(apx, apy, dx, dy).min(axis=2)
+        return source_danger(d, self.sources.d_min, self.sources.d_max, self.beta)
 
     def _blocked(self, Y: np.ndarray):
         rows = self.rows_of(Y)
@@ -199,16 +183,14 @@ class PathPlanningProblem(Problem):
         if not 0 <= column <= self.m:
             raise ValueError(f"column must be in 0 .. {self.m}, got {column}")
         y_from, y_to = np.broadcast_arrays(np.asarray(y_from, float), np.asarray(y_to, float))
-        dx = self.length / (self.m + 1)
-        dy = y_to - y_from
-        length = np.hypot(dx, dy)
-        if len(self.sources_st) == 0:
-            danger = np.zeros(dy.shape)
-        else:
-            apx = self.sources_st[:, 0] - self.x_lines[column]  # (K,)
-            apy = self.sources_st[:, 1] - y_from[..., None]  # (..., K)
-            squared = _point_segment_squared(apx, apy, dx, dy[..., None])
-            danger = self._source_danger(np.sqrt(squared)).max(axis=-1)
+        shape = y_from.shape
+        local = np.empty((y_from.size, 2, 2))
+        local[:, 0, 0] = self.x_lines[column]
+        local[:, 1, 0] = self.x_lines[column + 1]
+        local[:, 0, 1] = y_from.ravel()
+        local[:, 1, 1] = y_to.ravel()
+        length, danger = self.world.objectives(self.frame.to_world(local))
+        length, danger = length.reshape(shape), danger.reshape(shape)
         rows_from, rows_to = self.rows_of(y_from), self.rows_of(y_to)
         lo, hi = np.minimum(rows_from, rows_to), np.maximum(rows_from, rows_to)
         occupied = self._occupied_cells(column * (self.n_rows + 1), lo, hi)
@@ -218,9 +200,35 @@ class PathPlanningProblem(Problem):
     def exact_check(self, X) -> np.ndarray:
         """True for each path whose polyline enters no obstacle's interior.
 
-        Exact geometry, in the world frame.
+        Exact geometry, in the world frame (:meth:`World.exact_feasible`).
         """
-        return ~polylines_entering(self.to_world(X), self.obstacle_polygons)
+        return self.world.exact_feasible(self.to_world(X))
+
+    def encode(self, polylines):
+        """Decision vectors of world polylines from S to T: ``(X (N, m), ok (N,) bool)``.
+
+        A polyline must be strictly increasing along the S-T direction (x in
+        the S-T frame), start at S and end at T; X holds its ordinates where
+        it crosses the lines. ``ok`` is False (and the row NaN) when the
+        polyline is not of that form or an ordinate leaves ``y_bounds``.
+        """
+        X = np.full((len(polylines), self.m), np.nan)
+        ok = np.zeros(len(polylines), dtype=bool)
+        tol = 1e-9 * max(self.length, 1.0)
+        for i, line in enumerate(polylines):
+            local = self.frame.to_local(np.asarray(line, dtype=float).reshape(-1, 2))
+            x, y = local[:, 0], local[:, 1]
+            if len(local) < 2 or np.any(np.diff(x) <= 0):
+                continue
+            if abs(x[0]) > tol or abs(y[0]) > tol or abs(x[-1] - self.length) > tol or abs(
+                y[-1]
+            ) > tol:
+                continue
+            ordinates = np.interp(self.x_lines[1:-1], x, y)
+            low, up = self.y_bounds
+            if np.all((ordinates >= low) & (ordinates <= up)):
+                X[i], ok[i] = ordinates, True
+        return X, ok
 
     def draw(self, ax, X=None, *, grid: bool = False, path_kwargs=None):
         """Draw the scenario (and paths ``X``, if given) on a matplotlib Axes; returns ``ax``."""
@@ -228,12 +236,3 @@ class PathPlanningProblem(Problem):
 
         return draw_problem(self, ax, X, grid=grid, path_kwargs=path_kwargs)
 
-
-def _point_segment_squared(px, py, dx, dy):
-    """Squared distance from points to segments, given the point minus the segment start (px, py)
-    and the segment vector (dx, dy), all broadcast; dx > 0 so no segment is degenerate."""
-    t = (px * dx + py * dy) / (dx * dx + dy * dy)
-    np.clip(t, 0.0, 1.0, out=t)
-    gx = px - t * dx
-    gy = py - t * dy
-    return gx * gx + gy * gy

@@ -1,0 +1,784 @@
+"""The world of a path problem and the evaluator of polylines in it.
+
+A :class:`World` holds what a robot's path lives in: the start S, the target
+T, a rectangle of world bounds the path must stay inside, obstacles (convex
+or non-convex polygons, and/or an occupancy :class:`Raster` read from a map
+file) and point danger sources. Its methods evaluate batches of polylines
+``(N, V, 2)`` with any number of vertices V >= 2, without a Python loop per
+path:
+
+* :func:`polyline_length_danger`: length and danger degree (MODEL.md's DF:
+  the largest, over the sources, of the danger at the closest approach);
+* :meth:`World.blocked_length`: the length of each polyline inside obstacles
+  or outside the bounds, 0 exactly when the polyline is feasible;
+* :meth:`World.exact_feasible`, :meth:`World.segments_free`.
+
+The blocked set (what a path may not touch)
+-------------------------------------------
+* Polygons block the interior of their union: running along an edge or
+  touching a vertex is allowed, running along the common edge of two
+  touching obstacles is not. (Two polygons that touch at a single point
+  leave that point free.)
+* A raster blocks the interior of the union of its closed occupied cells
+  (so the common edge of two occupied cells is blocked, the edge between an
+  occupied and a free cell is not), plus every grid point where two occupied
+  cells meet only at a corner (the other two cells around it free): such a
+  gap has zero width and no robot passes it. That is the rule of Moving AI's
+  octile optimal lengths, which never cut such a corner.
+* Everything outside the closed bounds rectangle is blocked.
+
+Distances within ``TOLERANCE`` (relative to the world's size; in cell units
+for a raster) of a boundary count as on it, so a path built along an
+obstacle's edge from the obstacle's own vertices is not rejected by round-off.
+
+A path that passes through a blocked point without covering any length there
+(a zero-width corner gap, or a zero-length segment inside an obstacle) gets
+the penalty ``POINT_PENALTY`` (in cell sides for a raster, in world units for
+polygons and bounds) per segment that meets such a point, so its blocked
+length is positive.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+import shapely
+
+__all__ = [
+    "POINT_PENALTY",
+    "TOLERANCE",
+    "DangerSources",
+    "Raster",
+    "World",
+    "polyline_length_danger",
+    "source_danger",
+]
+
+TOLERANCE = 1e-9
+POINT_PENALTY = 1e-3
+
+# Rows of a batch evaluated at once: keeps the temporaries of the danger
+# kernel (rows x sources x segments) small enough for the cache.
+_BLOCK_ROWS = 4096
+# Grid-line crossings expanded at once by the raster walk (cache-sized).
+_CHUNK = 1 << 13
+
+
+class DangerSources(NamedTuple):
+    """Danger sources as arrays: world positions ``(K, 2)`` and radii ``(K,)``."""
+
+    positions: np.ndarray
+    d_min: np.ndarray
+    d_max: np.ndarray
+
+
+def source_danger(d, d_min, d_max, beta: float) -> np.ndarray:
+    """``F_j(d)`` of distances ``d`` whose last axis runs over the K sources.
+
+    ``F_j(d) = 1`` for ``d <= d_min_j``, ``0`` for ``d >= d_max_j`` and
+    ``exp(-beta (d - d_min_j) / (d_max_j - d_min_j))`` in between.
+    """
+    graded = np.exp(-beta * (d - d_min) / (d_max - d_min))
+    return np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
+
+
+def polyline_length_danger(points, positions, d_min, d_max, beta):
+    """Length and danger degree of a batch of polylines.
+
+    ``points`` is ``(N, V, 2)`` float64 polylines (V >= 2 vertices, world
+    coordinates); ``positions`` ``(K, 2)``, ``d_min`` ``(K,)``, ``d_max``
+    ``(K,)`` the danger sources; ``beta > 0``. Returns ``(length (N,),
+    danger (N,))``: the length is the sum of the segment lengths; the danger
+    is the largest over sources j of ``F_j(d_j)``, ``d_j`` being the smallest
+    distance from source j to any segment of the polyline (see
+    :func:`source_danger`); it is 0 when K = 0. Zero-length segments are
+    allowed (their distance is the distance to the point).
+    """
+    points = np.asarray(points, dtype=float)
+    if points.ndim != 3 or points.shape[1] < 2 or points.shape[2] != 2:
+        raise ValueError(f"points must have shape (N, V >= 2, 2), got {points.shape}")
+    positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+    d_min = np.asarray(d_min, dtype=float).reshape(-1)
+    d_max = np.asarray(d_max, dtype=float).reshape(-1)
+    n = points.shape[0]
+    length = np.empty(n)
+    danger = np.zeros(n)
+    k = len(positions)
+    for lo in range(0, n, _BLOCK_ROWS):
+        hi = min(lo + _BLOCK_ROWS, n)
+        p = points[lo:hi]
+        dx = p[:, 1:, 0] - p[:, :-1, 0]  # (B, S)
+        dy = p[:, 1:, 1] - p[:, :-1, 1]
+        length[lo:hi] = np.hypot(dx, dy).sum(axis=1)
+        if k == 0:
+            continue
+        sq = dx * dx + dy * dy
+        safe = np.where(sq > 0.0, sq, 1.0)[:, None, :]
+        # Point minus segment start, (B, K, S).
+        px = positions[None, :, 0:1] - p[:, None, :-1, 0]
+        py = positions[None, :, 1:2] - p[:, None, :-1, 1]
+        t = (px * dx[:, None, :] + py * dy[:, None, :]) / safe
+        np.clip(t, 0.0, 1.0, out=t)
+        gx = px - t * dx[:, None, :]
+        gy = py - t * dy[:, None, :]
+        d = np.sqrt((gx * gx + gy * gy).min(axis=2))  # (B, K)
+        danger[lo:hi] = source_danger(d, d_min, d_max, beta).max(axis=1)
+    return length, danger
+
+
+@dataclass(frozen=True, eq=False)
+class Raster:
+    """An occupancy grid in world coordinates.
+
+    ``occupied`` is ``(rows, cols)`` bool with row 0 the BOTTOM row (smallest
+    y); ``origin`` is the world (x, y) of the lower-left corner of cell
+    (0, 0); cell (r, c) is the square ``[x0 + c res, x0 + (c + 1) res] x
+    [y0 + r res, y0 + (r + 1) res]``.
+    """
+
+    occupied: np.ndarray
+    origin: tuple[float, float] = (0.0, 0.0)
+    resolution: float = 1.0
+    _tables: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self):
+        occ = np.asarray(self.occupied, dtype=bool)
+        if occ.ndim != 2 or occ.shape[0] < 1 or occ.shape[1] < 1:
+            raise ValueError(f"occupied must be a non-empty 2-D array, got shape {occ.shape}")
+        if not (np.isfinite(self.resolution) and self.resolution > 0):
+            raise ValueError(f"resolution must be > 0, got {self.resolution}")
+        occ = np.array(occ, dtype=bool, order="C", copy=True)
+        occ.setflags(write=False)
+        object.__setattr__(self, "occupied", occ)
+        object.__setattr__(self, "origin", (float(self.origin[0]), float(self.origin[1])))
+        object.__setattr__(self, "resolution", float(self.resolution))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.occupied.shape
+
+    @property
+    def extent(self) -> tuple[float, float, float, float]:
+        """``(xmin, ymin, xmax, ymax)`` of the raster in world coordinates."""
+        rows, cols = self.shape
+        x0, y0 = self.origin
+        return (x0, y0, x0 + cols * self.resolution, y0 + rows * self.resolution)
+
+    def to_cells(self, points) -> np.ndarray:
+        """World points ``(..., 2)`` in cell units ``(u, v)``: u along columns, v along rows."""
+        return (np.asarray(points, dtype=float) - np.asarray(self.origin)) / self.resolution
+
+    def corner_contacts(self) -> np.ndarray:
+        """``(rows + 1, cols + 1)`` bool: points where two occupied cells meet at a corner only.
+
+        Point (k, c) is the corner shared by cells (k-1, c-1), (k-1, c),
+        (k, c-1), (k, c); cells outside the raster count as free.
+        """
+        occ = np.pad(self.occupied, 1)
+        a, b = occ[:-1, :-1], occ[:-1, 1:]  # below-left, below-right
+        c, d = occ[1:, :-1], occ[1:, 1:]  # above-left, above-right
+        return (a & d & ~b & ~c) | (b & c & ~a & ~d)
+
+    def blocked_regions(self) -> int:
+        """The number of 8-connected components of occupied cells."""
+        from scipy import ndimage
+
+        return int(ndimage.label(self.occupied, structure=np.ones((3, 3)))[1])
+
+    def polygons(self):
+        """The occupied cells as shapely polygons (the union of the closed cells), world coords."""
+        rows, cols = np.nonzero(self.occupied)
+        if len(rows) == 0:
+            return shapely.GeometryCollection()
+        x0, y0 = self.origin
+        res = self.resolution
+        boxes = shapely.box(x0 + cols * res, y0 + rows * res,
+                            x0 + (cols + 1) * res, y0 + (rows + 1) * res)
+        return shapely.union_all(boxes)
+
+    def _row_tables(self, transposed: bool):
+        """Tables of the row-band walk (of the raster, or of its transpose).
+
+        With ``P_r(u)`` the occupied measure of columns ``[0, u]`` in row r
+        (0 outside the raster), ``P_r(u) = pre[r, c] + (u - c) occ[r, c]``,
+        ``c = floor(u)``; the difference across grid line k,
+        ``Q_k(u) = P_{k-1}(u) - P_k(u)``, is ``qpre[k, c] + (u - c) qocc[k, c]``.
+        ``both[k, c]``: rows k-1 and k both occupied in column c (their common
+        edge is blocked interior), ``line_pre`` its prefix sums along the line;
+        ``contact_pre[k, c]`` counts the corner contacts among points
+        ``0 .. c-1`` of line k. The first four are flattened, ``cols + 1`` wide.
+        """
+        key = "T" if transposed else "N"
+        if key not in self._tables:
+            occ = self.occupied.T if transposed else self.occupied
+            contact = self.corner_contacts()
+            if transposed:
+                contact = contact.T
+            rows, cols = occ.shape
+            # Rows -1 .. rows; column j + 1 holds cell column j, columns 0 and
+            # cols + 1 are guards (u just outside [0, cols] by round-off).
+            occ_pad = np.zeros((rows + 2, cols + 2))
+            occ_pad[1:-1, 1:-1] = occ
+            pre_pad = np.zeros((rows + 2, cols + 2))
+            np.cumsum(occ_pad[:, 1:-1], axis=1, out=pre_pad[:, 2:])
+            qpre = pre_pad[:-1] - pre_pad[1:]  # line k lies between padded rows k and k + 1
+            qocc = occ_pad[:-1] - occ_pad[1:]
+            both = np.zeros((rows + 1, cols), dtype=bool)
+            both[1:-1] = occ[:-1] & occ[1:]
+            line_pre = np.zeros((rows + 1, cols + 1))
+            np.cumsum(both, axis=1, out=line_pre[:, 1:])
+            contact_pre = np.zeros((rows + 1, cols + 2))
+            np.cumsum(contact, axis=1, out=contact_pre[:, 1:])
+            self._tables[key] = dict(
+                rows=rows, cols=cols, occ=occ_pad[1:-1].ravel(), pre=pre_pad[1:-1].ravel(),
+                qpre=qpre.ravel(), qocc=qocc.ravel(), both=both, line_pre=line_pre,
+                contact=contact, contact_pre=contact_pre,
+            )
+        return self._tables[key]
+
+    def blocked_cells_length(self, a, b) -> np.ndarray:
+        """Per segment ``a[i] -> b[i]`` ``(M, 2)`` world points: the blocked length (world units).
+
+        The length inside the interior of the union of the closed occupied
+        cells, exactly, plus ``POINT_PENALTY * resolution`` for each corner
+        contact the segment meets and for a zero-length segment in the blocked
+        set. Each segment is walked along its shorter axis: one step per
+        grid line it crosses, with prefix sums along the longer axis.
+        """
+        a = np.asarray(a, dtype=float).reshape(-1, 2)
+        b = np.asarray(b, dtype=float).reshape(-1, 2)
+        seg_len = np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1])
+        ca, cb = self.to_cells(a), self.to_cells(b)
+        # Snap coordinates within the tolerance of a grid line onto it.
+        for arr in (ca, cb):
+            near = np.rint(arr)
+            snap = np.abs(arr - near) <= TOLERANCE
+            arr[snap] = near[snap]
+        du = cb[:, 0] - ca[:, 0]
+        dv = cb[:, 1] - ca[:, 1]
+        ua, ub = self._clip(ca, cb)
+        out = np.zeros(len(ua))
+        row_mode = np.abs(dv) <= np.abs(du)
+        moving = (du != 0) | (dv != 0)
+        for transposed, mask in ((False, row_mode), (True, ~row_mode)):
+            idx = np.flatnonzero(mask & moving)
+            if len(idx) == 0:
+                continue
+            if transposed:
+                pa, pb = ua[idx][:, ::-1], ub[idx][:, ::-1]
+                major = np.abs(dv[idx])
+            else:
+                pa, pb = ua[idx], ub[idx]
+                major = np.abs(du[idx])
+            measure, contacts = self._band_walk(pa, pb, transposed)
+            # World length per cell unit along the long axis.
+            out[idx] = measure * (seg_len[idx] / major) + POINT_PENALTY * self.resolution * contacts
+        still = np.flatnonzero(~moving)
+        if len(still):
+            inside = self._points_blocked(ca[still])
+            out[still] = np.where(inside, POINT_PENALTY * self.resolution, 0.0)
+        return out
+
+    def _clip(self, ua, ub):
+        """The parts of segments (cell units) inside the raster; NaN rows for segments outside it.
+
+        A segment that lies inside is returned unchanged (bit for bit).
+        """
+        rows, cols = self.shape
+        d = ub - ua
+        t_lo = np.zeros(len(ua))
+        t_hi = np.ones(len(ua))
+        with np.errstate(all="ignore"):
+            for axis, up in ((0, cols), (1, rows)):
+                p, q = ua[:, axis], d[:, axis]
+                t1, t2 = -p / q, (up - p) / q
+                moving = q != 0
+                t_lo = np.where(moving, np.maximum(t_lo, np.minimum(t1, t2)), t_lo)
+                t_hi = np.where(moving, np.minimum(t_hi, np.maximum(t1, t2)), t_hi)
+                t_hi = np.where(~moving & ((p < 0) | (p > up)), -1.0, t_hi)
+        ua, ub = ua.copy(), ub.copy()
+        cut_lo, cut_hi = t_lo > 0, t_hi < 1
+        if cut_lo.any() or cut_hi.any():
+            new_a = ua + t_lo[:, None] * d
+            new_b = ua + t_hi[:, None] * d
+            ua[cut_lo] = new_a[cut_lo]
+            ub[cut_hi] = new_b[cut_hi]
+            gone = t_hi < t_lo
+            ua[gone] = np.nan
+            ub[gone] = np.nan
+            # Clipped ends sit on the border up to round-off: put them on it.
+            np.clip(ua, [0.0, 0.0], [cols, rows], out=ua)
+            np.clip(ub, [0.0, 0.0], [cols, rows], out=ub)
+        return ua, ub
+
+    def _points_blocked(self, uv: np.ndarray) -> np.ndarray:
+        """Whether points in cell units are in the blocked set (interior or a corner contact)."""
+        occ = np.pad(self.occupied, 1)  # index shift +1
+        u, v = uv[:, 0], uv[:, 1]
+        blocked = np.ones(len(uv), dtype=bool)
+        ui, vi = np.rint(u), np.rint(v)
+        on_u, on_v = u == ui, v == vi
+        # Every closed cell containing the point must be occupied.
+        for du in (0, 1):
+            for dv in (0, 1):
+                cu = np.where(on_u, ui - du, np.floor(u))
+                cv = np.where(on_v, vi - dv, np.floor(v))
+                cu = np.clip(cu + 1, 0, occ.shape[1] - 1).astype(np.intp)
+                cv = np.clip(cv + 1, 0, occ.shape[0] - 1).astype(np.intp)
+                blocked &= occ[cv, cu]
+        contact = self.corner_contacts()
+        corner = on_u & on_v
+        ki = np.clip(vi, 0, contact.shape[0] - 1).astype(np.intp)
+        ci = np.clip(ui, 0, contact.shape[1] - 1).astype(np.intp)
+        inside = (vi >= 0) & (vi < contact.shape[0]) & (ui >= 0) & (ui < contact.shape[1])
+        return blocked | (corner & inside & contact[ki, ci])
+
+    def _band_walk(self, pa: np.ndarray, pb: np.ndarray, transposed: bool):
+        """Blocked measure along u (cell units) and contact count of segments with |dv| <= |du|.
+
+        The segments lie inside the raster (clipped; NaN rows are empty).
+        Cut at the horizontal grid lines it crosses, a segment stays in one
+        row per piece, where the occupied measure of its u-range is a
+        difference of the row's prefix sums. As u is monotone along the
+        segment the pieces telescope: measure = |P_last(u_end) - P_first(u_start)
+        + sum over the crossed lines k of Q_k(u_k)|. For a free segment every
+        term is an integer, so the sum is exactly 0.
+        """
+        tb = self._row_tables(transposed)
+        rows, cols = tb["rows"], tb["cols"]
+        width = cols + 2
+        m = len(pa)
+        empty = np.isnan(pa[:, 0])
+        pa = np.where(empty[:, None], 0.5, pa)
+        pb = np.where(empty[:, None], 0.5, pb)
+        swap = pa[:, 1] > pb[:, 1]
+        lo = np.where(swap[:, None], pb, pa)  # the end with the smaller v
+        hi = np.where(swap[:, None], pa, pb)
+        v0, v1 = lo[:, 1], hi[:, 1]
+        u0, u1 = lo[:, 0], hi[:, 0]
+        dv = v1 - v0
+        flat = dv == 0
+        slope = np.where(flat, 0.0, (u1 - u0) / np.where(flat, 1.0, dv))  # du per unit v
+        row0 = np.minimum(np.floor(v0), rows - 1)
+        kmin = row0 + 1.0
+        crossings = np.maximum(np.ceil(v1) - kmin, 0.0).astype(np.intp)
+        crossings[flat] = 0
+
+        def prefix(row, u):
+            up = u + 1.0  # guard column 0 holds u in [-1, 0)
+            c = up.astype(np.intp)
+            flat_i = row.astype(np.intp) * width + c
+            return tb["pre"][flat_i] + (up - c) * tb["occ"][flat_i]
+
+        # End terms: P_last(u_end) - P_first(u_start).
+        measure = prefix(row0 + crossings, u1) - prefix(row0, u0)
+
+        contacts = np.zeros(m)
+        segs = np.flatnonzero(crossings > 0)
+        if len(segs):
+            base = (u0 + (kmin - v0) * slope)[segs] + 1.0  # u + 1 at the first crossing
+            measure[segs] += self._crossings(
+                tb, segs, crossings[segs], kmin[segs].astype(np.intp), base, slope[segs], contacts
+            )
+        measure = np.abs(measure)
+        # Round-off at a crossing next to a cell edge: within the tolerance is touching.
+        measure[measure <= TOLERANCE] = 0.0
+
+        # Horizontal segments lying on a grid line: the interior there is
+        # where both neighbouring rows are occupied.
+        line_flat = flat & (v0 == np.rint(v0)) & ~empty
+        on_line = np.flatnonzero(line_flat)
+        if len(on_line):
+            k = v0[on_line].astype(np.intp)
+            ua_ = np.minimum(u0, u1)[on_line]
+            ub_ = np.maximum(u0, u1)[on_line]
+            both, line_pre = tb["both"], tb["line_pre"]
+
+            def at(u):
+                c = np.minimum(u.astype(np.intp), cols - 1)
+                return line_pre[k, c] + (u - c) * both[k, c]
+
+            measure[on_line] = at(ub_) - at(ua_)
+            # Contact points on the line with ua_ <= c <= ub_.
+            c_lo = np.ceil(ua_).astype(np.intp)
+            c_hi = np.floor(ub_).astype(np.intp) + 1
+            contact_pre = tb["contact_pre"]
+            contacts[on_line] = contact_pre[k, c_hi] - contact_pre[k, np.minimum(c_lo, c_hi)]
+
+        # End points on a grid point that is a corner contact.
+        ends = np.concatenate([lo, hi])
+        ends_seg = np.concatenate([np.arange(m), np.arange(m)])
+        grid_pt = (ends[:, 0] == np.rint(ends[:, 0])) & (ends[:, 1] == np.rint(ends[:, 1]))
+        grid_pt &= ~np.tile(line_flat | empty, 2)  # counted above, or outside
+        if grid_pt.any():
+            ks = ends[grid_pt, 1].astype(np.intp)
+            cs = ends[grid_pt, 0].astype(np.intp)
+            found = tb["contact"][ks, cs]
+            np.add.at(contacts, ends_seg[grid_pt][found], 1.0)
+        measure[empty] = 0.0
+        contacts[empty] = 0.0
+        return measure, contacts
+
+
+    @staticmethod
+    def _crossings(tb, segs, counts, kmin, base, slope, contacts):
+        """Sum of ``Q_k(u_k)`` over the grid lines each segment crosses; counts contacts met.
+
+        Segment j crosses lines ``kmin[j] .. kmin[j] + counts[j] - 1`` at
+        ``u + 1 = base[j] + i slope[j]``. The crossings are expanded in chunks
+        that stay in the cache.
+        """
+        width = tb["cols"] + 2
+        qpre, qocc, contact = tb["qpre"], tb["qocc"], tb["contact"]
+        ends = np.cumsum(counts)
+        out = np.empty(len(segs))
+        lo = 0
+        while lo < len(segs):
+            start = ends[lo - 1] if lo else 0
+            hi = int(np.searchsorted(ends, start + _CHUNK, side="right"))
+            hi = max(hi, lo + 1)
+            cnt = counts[lo:hi]
+            total = int(ends[hi - 1] - start)
+            first = np.zeros(hi - lo, dtype=np.intp)
+            np.cumsum(cnt[:-1], out=first[1:])
+            ar = np.arange(total)
+            i = ar - np.repeat(first, cnt)
+            k = np.repeat(kmin[lo:hi], cnt) + i
+            sl = np.repeat(slope[lo:hi], cnt)
+            u = np.repeat(base[lo:hi], cnt) + i * sl
+            np.clip(u, 0.0, width - 1.0, out=u)
+            c = u.astype(np.intp)
+            frac = u - c
+            flat_i = k * width + c
+            q = qpre[flat_i] + frac * qocc[flat_i]
+            out[lo:hi] = np.add.reduceat(q, first)
+            hit = np.flatnonzero(np.abs(frac - 0.5) >= 0.5 - TOLERANCE)
+            if len(hit):
+                cc = np.rint(u[hit]).astype(np.intp) - 1
+                found = contact[k[hit], cc]
+                owner = np.searchsorted(first, hit[found], side="right") - 1
+                np.add.at(contacts, segs[lo + owner], 1.0)
+            lo = hi
+        return out
+
+class _ConvexSet:
+    """Convex polygons as padded half-plane arrays, for exact clipping of many segments."""
+
+    def __init__(self, polygons: list[np.ndarray], tolerance: float):
+        self.count = len(polygons)
+        kmax = max((len(p) for p in polygons), default=1)
+        normals = np.zeros((self.count, kmax, 2))
+        # Padding rows have normal 0 and offset 1: s = 0 - 1 = -1 < -tol, never binding.
+        offsets = np.ones((self.count, kmax))
+        for j, v in enumerate(polygons):
+            if _signed_area(v) < 0:
+                v = v[::-1]
+            e = np.roll(v, -1, axis=0) - v
+            keep = np.hypot(e[:, 0], e[:, 1]) > 0  # repeated vertices give no edge
+            v, e = v[keep], e[keep]
+            n = np.column_stack([e[:, 1], -e[:, 0]])
+            n /= np.hypot(n[:, 0], n[:, 1])[:, None]
+            normals[j, : len(v)] = n
+            offsets[j, : len(v)] = np.einsum("ij,ij->i", n, v)
+        self.normals, self.offsets = normals, offsets
+        self.tolerance = tolerance
+
+    def intervals(self, a, d, j: int):
+        """Open-interior parameter intervals ``(t_lo, t_hi)`` of segments ``a + t d`` in polygon j.
+
+        Empty when ``t_hi <= t_lo``. A point is inside when it lies more than
+        the tolerance inside every edge's line.
+        """
+        ax, ay, dx, dy = a[:, 0], a[:, 1], d[:, 0], d[:, 1]
+        t_lo = np.zeros(len(a))
+        t_hi = np.ones(len(a))
+        tol = self.tolerance
+        # Edge by edge on whole columns: short reductions over k are slow in NumPy.
+        for (nx, ny), off in zip(self.normals[j], self.offsets[j], strict=True):
+            if nx == 0.0 and ny == 0.0:
+                continue  # padding
+            s_a = ax * nx + ay * ny - off  # signed distance of the start, > 0 outside
+            slope = dx * nx + dy * ny
+            with np.errstate(all="ignore"):
+                ratio = (-tol - s_a) / slope
+            # slope < 0: t > ratio; slope > 0: t < ratio; slope == 0: all or nothing.
+            ratio[slope == 0] = np.where(s_a[slope == 0] < -tol, -np.inf, np.inf)
+            np.maximum(t_lo, np.where(slope <= 0, ratio, -np.inf), out=t_lo)
+            np.minimum(t_hi, np.where(slope > 0, ratio, np.inf), out=t_hi)
+        return t_lo, t_hi
+
+def _disjoint_pieces(polygons) -> np.ndarray:
+    """The obstacles as polygons with disjoint interiors: touching or overlapping ones united."""
+    polygons = np.asarray(polygons, dtype=object)
+    if len(polygons) < 2:
+        return polygons
+    tree = shapely.STRtree(polygons)
+    i, j = tree.query(polygons, predicate="intersects")
+    if not np.any(i != j):
+        return polygons
+    # Connected groups of intersecting obstacles, each replaced by its union's parts.
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    graph = coo_matrix((np.ones(len(i)), (i, j)), shape=(len(polygons), len(polygons)))
+    _, label = connected_components(graph, directed=False)
+    pieces = []
+    for group in np.unique(label):
+        members = polygons[label == group]
+        if len(members) == 1:
+            pieces.append(members[0])
+            continue
+        union = shapely.union_all(members)
+        pieces.extend(shapely.get_parts(union))
+    out = np.empty(len(pieces), dtype=object)
+    out[:] = pieces
+    return out
+
+
+def _is_convex(polygon) -> bool:
+    """Whether a shapely polygon is convex and has no holes (up to round-off in its area)."""
+    if len(polygon.interiors):
+        return False
+    return abs(shapely.convex_hull(polygon).area - polygon.area) <= 1e-12 * max(polygon.area, 1.0)
+
+
+def _signed_area(v: np.ndarray) -> float:
+    x, y = v[:, 0], v[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+class World:
+    """S, T, bounds, obstacles (polygons and/or a raster) and danger sources.
+
+    ``polygons`` are simple polygons ``(k_i, 2)`` in world coordinates;
+    ``raster`` an optional :class:`Raster`; ``sources`` a
+    :class:`DangerSources` (None: no sources); ``bounds`` ``(xmin, ymin,
+    xmax, ymax)``, a path must stay inside the closed rectangle.
+    """
+
+    def __init__(self, start, target, bounds, *, polygons=(), raster: Raster | None = None,
+                 sources: DangerSources | None = None, beta: float = 3.0):
+        self.start = np.array(start, dtype=float).reshape(2)
+        self.target = np.array(target, dtype=float).reshape(2)
+        xmin, ymin, xmax, ymax = (float(b) for b in bounds)
+        if not (xmin < xmax and ymin < ymax):
+            raise ValueError(f"bounds must be (xmin, ymin, xmax, ymax) with xmin < xmax and "
+                             f"ymin < ymax, got {tuple(bounds)}")
+        self.bounds = (xmin, ymin, xmax, ymax)
+        self.polygons = tuple(np.array(p, dtype=float).reshape(-1, 2) for p in polygons)
+        self.raster = raster
+        if sources is None:
+            sources = DangerSources(np.zeros((0, 2)), np.zeros(0), np.zeros(0))
+        self.sources = DangerSources(
+            np.asarray(sources.positions, dtype=float).reshape(-1, 2),
+            np.asarray(sources.d_min, dtype=float).reshape(-1),
+            np.asarray(sources.d_max, dtype=float).reshape(-1),
+        )
+        self.beta = float(beta)
+        self.scale = max(xmax - xmin, ymax - ymin, 1.0)
+        self.tolerance = TOLERANCE * self.scale
+
+        self.shapely_polygons = np.empty(len(self.polygons), dtype=object)
+        self.shapely_polygons[:] = [shapely.Polygon(p) for p in self.polygons]
+        self._pieces = _disjoint_pieces(self.shapely_polygons)
+        convex = np.array([_is_convex(g) for g in self._pieces], dtype=bool)
+        self._convex_index = np.flatnonzero(convex)
+        self._other_index = np.flatnonzero(~convex)
+        self._convex = _ConvexSet(
+            [np.asarray(self._pieces[i].exterior.coords)[:-1] for i in self._convex_index],
+            self.tolerance,
+        )
+        self._tree = shapely.STRtree(self._pieces) if len(self._pieces) else None
+        self._bbox = shapely.bounds(self._pieces).reshape(-1, 4)
+
+    # -- objectives ---------------------------------------------------------
+    def objectives(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """(length, danger) of polylines ``(N, V, 2)``: :func:`polyline_length_danger` here."""
+        s = self.sources
+        return polyline_length_danger(points, s.positions, s.d_min, s.d_max, self.beta)
+
+    # -- feasibility --------------------------------------------------------
+    def segment_blocked_length(self, a, b) -> np.ndarray:
+        """``(M,)`` blocked length of segments ``a[i] -> b[i]`` (``(M, 2)`` each).
+
+        The length inside obstacles (each polygon's open interior, the
+        raster's blocked interior) plus the length outside the bounds, plus
+        the point penalties of the module docstring. 0 iff the segment is free.
+        """
+        a = np.asarray(a, dtype=float).reshape(-1, 2)
+        b = np.asarray(b, dtype=float).reshape(-1, 2)
+        d = b - a
+        seg_len = np.hypot(d[:, 0], d[:, 1])
+        out = self._outside_length(a, d, seg_len)
+        if len(self._pieces):
+            out += self._polygon_length(a, b, d, seg_len)
+        if self.raster is not None:
+            out += self.raster.blocked_cells_length(a, b)
+        return out
+
+    def blocked_length(self, points) -> np.ndarray:
+        """``(N,)`` total length of each polyline inside obstacles or outside the bounds.
+
+        Exact (up to the tolerance of the module docstring); 0 iff the
+        polyline is feasible. Passing a raster's zero-width corner gap counts
+        as blocked (a positive penalty), so does leaving the bounds.
+        """
+        points = np.asarray(points, dtype=float)
+        n, v = points.shape[0], points.shape[1]
+        a = points[:, :-1].reshape(-1, 2)
+        b = points[:, 1:].reshape(-1, 2)
+        return self.segment_blocked_length(a, b).reshape(n, v - 1).sum(axis=1)
+
+    def segments_blocked(self, points) -> np.ndarray:
+        """``(N, V - 1)`` blocked length of each segment of polylines ``(N, V, 2)``."""
+        points = np.asarray(points, dtype=float)
+        n, v = points.shape[0], points.shape[1]
+        a = points[:, :-1].reshape(-1, 2)
+        b = points[:, 1:].reshape(-1, 2)
+        return self.segment_blocked_length(a, b).reshape(n, v - 1)
+
+    def exact_feasible(self, points) -> np.ndarray:
+        """``(N,)`` bool: the polyline enters no obstacle interior, passes no zero-width
+        corner gap of a raster, and stays within the bounds."""
+        return self.blocked_length(points) <= 0.0
+
+    def segments_free(self, a, b) -> np.ndarray:
+        """``(M,)`` bool for segments ``a[i] -> b[i]``: the rule of :meth:`exact_feasible`."""
+        return self.segment_blocked_length(a, b) <= 0.0
+
+    def points_free(self, points) -> np.ndarray:
+        """``(M,)`` bool: whether each point ``(M, 2)`` is in free space (a zero-length path)."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        return self.segments_free(points, points)
+
+    def _outside_length(self, a, d, seg_len):
+        """Length of each segment outside the closed bounds rectangle (Liang-Barsky)."""
+        xmin, ymin, xmax, ymax = self.bounds
+        tol = self.tolerance
+        t_lo = np.zeros(len(a))
+        t_hi = np.ones(len(a))
+        never = np.zeros(len(a), dtype=bool)
+        with np.errstate(all="ignore"):
+            for axis, low, up in ((0, xmin - tol, xmax + tol), (1, ymin - tol, ymax + tol)):
+                p, q = a[:, axis], d[:, axis]
+                t1 = (low - p) / q
+                t2 = (up - p) / q
+                moving = q != 0
+                t_lo = np.where(moving, np.maximum(t_lo, np.minimum(t1, t2)), t_lo)
+                t_hi = np.where(moving, np.minimum(t_hi, np.maximum(t1, t2)), t_hi)
+                never |= ~moving & ((p < low) | (p > up))
+        inside = np.where(never, 0.0, np.clip(t_hi - t_lo, 0.0, 1.0))
+        out = seg_len * (1.0 - inside)
+        point_out = (seg_len == 0) & never
+        return np.where(point_out, POINT_PENALTY, out)
+
+    def _polygon_length(self, a, b, d, seg_len):
+        """Length of each segment inside the interior of the union of the obstacle polygons."""
+        m = len(a)
+        out = np.zeros(m)
+        lo = np.minimum(a, b)
+        hi = np.maximum(a, b)
+        if len(self._pieces) <= 32:
+            bb = self._bbox
+
+            def candidates(j):
+                return np.flatnonzero((lo[:, 0] <= bb[j, 2]) & (hi[:, 0] >= bb[j, 0])
+                                      & (lo[:, 1] <= bb[j, 3]) & (hi[:, 1] >= bb[j, 1]))
+        else:  # bounding boxes of the segments against the obstacles' tree
+            boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+            seg_idx, poly_idx = self._tree.query(boxes)
+            order = np.argsort(poly_idx, kind="stable")
+            seg_idx, poly_idx = seg_idx[order], poly_idx[order]
+            cut = np.searchsorted(poly_idx, np.arange(len(self._pieces) + 1))
+
+            def candidates(j):
+                return seg_idx[cut[j]:cut[j + 1]]
+
+        # Convex obstacles: clip against half-planes, obstacle by obstacle.
+        parts = []
+        for local, j in enumerate(self._convex_index):
+            s = candidates(j)
+            if len(s):
+                parts.append((s, *self._convex.intervals(a[s], d[s], local)))
+        if parts:
+            s = np.concatenate([p[0] for p in parts])
+            t_lo = np.concatenate([p[1] for p in parts])
+            t_hi = np.concatenate([p[2] for p in parts])
+        else:
+            s, t_lo, t_hi = (np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0))
+        frac = np.clip(t_hi - t_lo, 0.0, None)
+        out += np.bincount(s, weights=frac, minlength=m) * seg_len
+        # Non-convex obstacles (rare): exact geometry, interior = all minus boundary.
+        pairs = [(candidates(j), j) for j in self._other_index]
+        pairs = [(c, np.full(len(c), j)) for c, j in pairs if len(c)]
+        if pairs:
+            s = np.concatenate([c for c, _ in pairs])
+            p = np.concatenate([j for _, j in pairs])
+            lines = shapely.linestrings(np.stack([a[s], b[s]], axis=1))
+            polys = self._pieces[p]
+            inner = shapely.length(shapely.intersection(lines, polys)) - shapely.length(
+                shapely.intersection(lines, shapely.boundary(polys))
+            )
+            inner = np.where(inner > self.tolerance, inner, 0.0)
+            np.add.at(out, s, inner)
+        # A zero-length segment strictly inside an obstacle: one penalty.
+        still = np.flatnonzero(seg_len == 0)
+        if len(still):
+            points = shapely.points(a[still])
+            inside = np.zeros(len(still), dtype=bool)
+            for piece in self._pieces:
+                inside |= shapely.contains_properly(piece, points)
+            out[still[inside]] = POINT_PENALTY
+        return out
+
+    # -- danger levels ------------------------------------------------------
+    def danger_radius(self, tau: float) -> np.ndarray:
+        """``(K,)`` radii ``r_j`` with ``F_j(d) > tau`` exactly when ``d < r_j``.
+
+        F_j is 1 up to d_min_j, falls from 1 to exp(-beta) on (d_min_j,
+        d_max_j) and jumps to 0 at d_max_j. So:
+
+        * ``tau < 0``: every distance qualifies, ``r_j = inf``;
+        * ``0 <= tau < exp(-beta)``: ``r_j = d_max_j`` (below the jump);
+        * ``exp(-beta) <= tau < 1``: ``r_j = d_min_j + (d_max_j - d_min_j) / beta * ln(1 / tau)``
+          (``d_max_j`` at ``tau = exp(-beta)``, tending to ``d_min_j`` as tau -> 1);
+        * ``tau >= 1``: no distance gives F_j > 1, ``r_j = 0``.
+
+        A path has danger degree <= tau iff it keeps distance >= r_j from
+        every source j.
+        """
+        s = self.sources
+        tau = float(tau)
+        if tau < 0:
+            return np.full(len(s.positions), np.inf)
+        if tau >= 1.0:
+            return np.zeros(len(s.positions))
+        if tau < np.exp(-self.beta):
+            return s.d_max.copy()
+        r = s.d_min + (s.d_max - s.d_min) / self.beta * np.log(1.0 / tau)
+        return np.clip(r, s.d_min, s.d_max)
+
+    def danger_breakpoints(self) -> np.ndarray:
+        """Sorted danger levels where some source's radius jumps or the front may jump:
+        0, exp(-beta) (the jump of F_j at d_max_j) and 1."""
+        return np.unique([0.0, float(np.exp(-self.beta)), 1.0])
+
+    # -- shapely view -------------------------------------------------------
+    def obstacle_geometry(self):
+        """All obstacles as one shapely geometry (polygons and the raster's cells), world coords."""
+        parts = list(self.shapely_polygons)
+        if self.raster is not None:
+            parts.append(self.raster.polygons())
+        return shapely.union_all(parts) if parts else shapely.GeometryCollection()
+
+    @property
+    def obstacle_pieces(self):
+        """The obstacles as shapely polygons with disjoint interiors (touching ones united)."""
+        return self._pieces
+
+    def __repr__(self) -> str:
+        raster = "none" if self.raster is None else "x".join(map(str, self.raster.shape))
+        return (f"<World S={self.start.tolist()} T={self.target.tolist()} bounds={self.bounds} "
+                f"polygons={len(self.polygons)} raster={raster} sources={len(self.sources[0])}>")

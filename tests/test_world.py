@@ -1,0 +1,300 @@
+"""The world model's polyline evaluator against shapely's exact geometry."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from strategies import (
+    lattice_polylines,
+    occupancy_rasters,
+    path_planning,
+    polygon_worlds,
+    polylines,
+)
+
+world_module = path_planning("world")
+POINT_PENALTY = world_module.POINT_PENALTY
+DangerSources = world_module.DangerSources
+Raster = world_module.Raster
+World = world_module.World
+polyline_length_danger = world_module.polyline_length_danger
+source_danger = world_module.source_danger
+
+# -- length and danger ---------------------------------------------------------------
+
+
+@settings(max_examples=80, deadline=None)
+@given(lines=polylines(), data=st.data())
+def test_length_and_danger_match_shapely(lines, data):
+    """Length is shapely's length; danger is max_j F_j of shapely's point-to-line distance."""
+    k = data.draw(st.integers(0, 3))
+    positions = np.array(
+        [[data.draw(st.floats(-60, 60)), data.draw(st.floats(-60, 60))] for _ in range(k)]
+    ).reshape(-1, 2)
+    d_min = np.array([data.draw(st.floats(0.0, 10.0)) for _ in range(k)])
+    d_max = d_min + np.array([data.draw(st.floats(0.1, 20.0)) for _ in range(k)])
+    beta = data.draw(st.floats(0.1, 10.0))
+    length, danger = polyline_length_danger(lines, positions, d_min, d_max, beta)
+    geoms = shapely.linestrings(lines)
+    np.testing.assert_allclose(length, shapely.length(geoms), rtol=1e-12, atol=1e-12)
+    expected = np.zeros(len(lines))
+    for j in range(k):
+        d = shapely.distance(geoms, shapely.points(positions[j]))
+        # Compare away from the two thresholds, where F_j is discontinuous or kinked.
+        f = source_danger(d[:, None], d_min[j : j + 1], d_max[j : j + 1], beta)[:, 0]
+        expected = np.maximum(expected, f)
+    near_jump = np.zeros(len(lines), dtype=bool)
+    for j in range(k):
+        d = shapely.distance(geoms, shapely.points(positions[j]))
+        near_jump |= np.abs(d - d_max[j]) < 1e-9
+    np.testing.assert_allclose(danger[~near_jump], expected[~near_jump], rtol=1e-9, atol=1e-12)
+
+
+def test_danger_of_a_zero_length_segment_is_the_distance_to_the_point():
+    points = np.array([[[0.0, 0.0], [0.0, 0.0], [10.0, 0.0]]])
+    _, danger = polyline_length_danger(points, [[-4.0, 3.0]], [1.0], [9.0], 2.0)
+    assert danger[0] == pytest.approx(math.exp(-2.0 * (5.0 - 1.0) / 8.0), rel=1e-14)
+    _, none = polyline_length_danger(points, np.zeros((0, 2)), [], [], 2.0)
+    assert none.tolist() == [0.0]
+
+
+@given(tau=st.floats(-0.5, 1.5), d=st.floats(0.0, 40.0), beta=st.floats(0.1, 8.0))
+def test_danger_radius_is_the_exact_threshold(tau, d, beta):
+    """F_j(d) > tau exactly when d < r_j (tested away from float ties at r_j)."""
+    world = World((0, 0), (1, 0), (-50, -50, 50, 50), beta=beta,
+                  sources=DangerSources(np.array([[0.0, 0.0]]), np.array([5.0]), np.array([15.0])))
+    r = world.danger_radius(tau)[0]
+    if abs(d - r) > 1e-9:
+        f = source_danger(np.array([[d]]), world.sources.d_min, world.sources.d_max, beta)[0, 0]
+        assert (f > tau) == (d < r)
+    assert world.danger_breakpoints().tolist() == pytest.approx([0.0, math.exp(-beta), 1.0])
+
+
+# -- polygons ------------------------------------------------------------------------
+
+
+@settings(max_examples=60, deadline=None)
+@given(case=polygon_worlds())
+def test_polygon_blocked_length_matches_shapely(case):
+    """Blocked length = length inside the union of the obstacles plus length outside the bounds;
+    feasible iff the polyline meets no interior of the union and stays in bounds."""
+    world, lines = case
+    geoms = shapely.linestrings(lines)
+    union = shapely.union_all(world.shapely_polygons)
+    box = shapely.box(*world.bounds)
+    # Segment by segment (a path may run over the same ground twice); inside the union
+    # means in it and not on its boundary.
+    segs = shapely.linestrings(np.stack([lines[:, :-1], lines[:, 1:]], axis=2))
+    inner = shapely.length(shapely.intersection(segs, union)) - shapely.length(
+        shapely.intersection(segs, shapely.boundary(union)))
+    out = shapely.length(segs) - shapely.length(shapely.intersection(segs, box))
+    expected = (inner + out).sum(axis=1)
+    # A zero-length segment strictly inside an obstacle (or out of bounds) costs the penalty.
+    a, b = lines[:, :-1], lines[:, 1:]
+    still = np.all(a == b, axis=2)
+    points = shapely.points(a)
+    inside = shapely.contains_properly(union, points)
+    point_hits = (still & inside).sum(axis=1) + (still & ~shapely.covers(box, points)).sum(axis=1)
+    blocked = world.blocked_length(lines)
+    np.testing.assert_allclose(blocked, expected + POINT_PENALTY * point_hits,
+                               rtol=1e-6, atol=1e-6 * world.scale)
+    moving = ~np.all(lines == lines[:, :1], axis=(1, 2))
+    entering = shapely.relate_pattern(geoms, union, "T********") & moving
+    outside = ~shapely.covers(box, geoms)
+    expected_free = ~entering & ~outside & (point_hits == 0)
+    assert world.exact_feasible(lines).tolist() == expected_free.tolist()
+
+
+def test_running_along_edges_and_touching_vertices_is_free():
+    square = np.array([[2.0, 2.0], [6.0, 2.0], [6.0, 6.0], [2.0, 6.0]])
+    notch = np.array([[8, 0], [12, 0], [12, 4], [10, 2], [8, 4]], dtype=float)  # non-convex
+    world = World((0, 0), (14, 8), (0, 0, 14, 8), polygons=[square, notch])
+    lines = np.array([
+        [[0, 2], [6, 2], [6, 6], [14, 6]],  # along two edges of the square
+        [[0, 0], [2, 2], [6, 6], [14, 8]],  # the square's diagonal: inside
+        [[7, 0], [8, 0], [8, 4], [10, 2]],  # along the notch's edges
+        [[7, 7], [10, 2], [12, 4], [14, 8]],  # into the notch and out at a vertex
+        [[0, 0], [4, 4], [4, 4], [14, 8]],  # a repeated vertex inside
+        [[0, 8], [14, 8], [14, 8], [14, 8]],  # along the top bound
+    ])
+    assert world.exact_feasible(lines).tolist() == [True, False, True, True, False, True]
+    np.testing.assert_allclose(
+        world.blocked_length(lines)[[1, 4]],
+        # The repeated vertex inside adds the point penalty.
+        [4 * math.sqrt(2), 2 * math.sqrt(2) + math.hypot(2, 0.8) + POINT_PENALTY], rtol=1e-7,
+    )
+
+
+def test_overlapping_polygons_count_their_common_part_once():
+    a = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], dtype=float)
+    b = a + 2.0
+    world = World((-1, -1), (7, 7), (-1, -1, 7, 7), polygons=[a, b])
+    line = np.array([[[-1.0, 3.0], [7.0, 3.0]]])
+    assert world.blocked_length(line)[0] == pytest.approx(6.0)
+
+
+def test_the_common_edge_of_touching_polygons_is_blocked():
+    a = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], dtype=float)
+    b = a + [2.0, 0.0]
+    world = World((-1, -1), (5, 5), (-1, -1, 5, 5), polygons=[a, b])
+    lines = np.array([[[2.0, -1.0], [2.0, 3.0]], [[-1.0, 2.0], [5.0, 2.0]]])
+    assert world.blocked_length(lines).tolist() == pytest.approx([2.0, 0.0])
+
+
+def test_leaving_the_bounds_is_blocked():
+    world = World((0, 0), (10, 0), (0, -5, 10, 5))
+    lines = np.array([[[0, 0], [5, 8], [10, 0]], [[0, 0], [5, 5], [10, 0]]], dtype=float)
+    blocked = world.blocked_length(lines)
+    assert blocked[1] == 0.0
+    assert blocked[0] == pytest.approx(2 * math.hypot(5, 8) * 3 / 8)
+
+
+# -- rasters -------------------------------------------------------------------------
+
+
+def _raster_reference(raster: Raster):
+    """The union of the occupied cells and the diagonal contact points, built cell by cell."""
+    occ = raster.occupied
+    rows, cols = occ.shape
+    x0, y0 = raster.origin
+    res = raster.resolution
+    boxes = [
+        shapely.box(x0 + c * res, y0 + r * res, x0 + (c + 1) * res, y0 + (r + 1) * res)
+        for r in range(rows) for c in range(cols) if occ[r, c]
+    ]
+    union = shapely.union_all(boxes) if boxes else shapely.GeometryCollection()
+
+    def cell(r, c):
+        return 0 <= r < rows and 0 <= c < cols and bool(occ[r, c])
+
+    contacts = [
+        (x0 + c * res, y0 + k * res)
+        for k in range(rows + 1) for c in range(cols + 1)
+        if (cell(k - 1, c - 1) and cell(k, c) and not cell(k - 1, c) and not cell(k, c - 1))
+        or (cell(k - 1, c) and cell(k, c - 1) and not cell(k - 1, c - 1) and not cell(k, c))
+    ]
+    return union, shapely.MultiPoint(contacts) if contacts else None
+
+
+@settings(max_examples=80, deadline=None)
+@given(case=occupancy_rasters(), data=st.data())
+def test_raster_matches_the_union_of_cell_boxes(case, data):
+    """Against shapely's union of the closed occupied cells: blocked length is the length inside
+    it (plus the point penalties), and a polyline is feasible iff its interior meets no interior
+    of the union and it passes no diagonal contact point."""
+    raster = case
+    world = World((0, 0), (1, 1), (-100, -100, 100, 100), raster=raster)
+    lines = data.draw(lattice_polylines(raster))
+    geoms = shapely.linestrings(lines)
+    union, contacts = _raster_reference(raster)
+    # Segment by segment (a path may run over the same ground twice); length along the
+    # boundary of the union is not inside it.
+    segs = shapely.linestrings(np.stack([lines[:, :-1], lines[:, 1:]], axis=2))
+    inner = np.zeros(len(lines))
+    if not union.is_empty:
+        inner = (shapely.length(shapely.intersection(segs, union)) - shapely.length(
+            shapely.intersection(segs, shapely.boundary(union)))).sum(axis=1)
+    blocked = world.blocked_length(lines)
+    entering = (
+        shapely.relate_pattern(geoms, union, "T********") if not union.is_empty
+        else np.zeros(len(lines), dtype=bool)
+    )
+    corner = (
+        shapely.intersects(geoms, contacts) if contacts is not None
+        else np.zeros(len(lines), dtype=bool)
+    )
+    expected_free = ~entering & ~corner
+    assert world.exact_feasible(lines).tolist() == expected_free.tolist()
+    # Point penalties come on top of the covered length, per segment meeting a point.
+    penalty = POINT_PENALTY * raster.resolution
+    slack = penalty * 2 * lines.shape[1] * (lines.shape[1] + 2)
+    assert np.all(blocked >= inner - 1e-9)
+    assert np.all(blocked <= inner + np.where(corner | entering, slack, 0.0) + 1e-9)
+
+
+def test_corner_contacts_by_hand():
+    occ = np.zeros((4, 4), dtype=bool)
+    occ[1, 2] = occ[2, 1] = True  # cells (row 1, col 2) and (row 2, col 1) meet at (2, 2)
+    world = World((0.5, 0.5), (3.5, 3.5), (0, 0, 4, 4), raster=Raster(occ))
+    diagonal = np.array([[[0.5, 0.5], [3.5, 3.5]]])  # through the zero-width gap at (2, 2)
+    assert world.blocked_length(diagonal)[0] == pytest.approx(POINT_PENALTY)
+    assert world.points_free(np.array([[2.0, 2.0], [2.0, 1.0]])).tolist() == [False, True]
+    occ[1, 1] = True  # three cells around (2, 2): the diagonal now crosses cell (1, 1)
+    world = World((0.5, 0.5), (3.5, 3.5), (0, 0, 4, 4), raster=Raster(occ))
+    assert world.blocked_length(diagonal)[0] == pytest.approx(math.sqrt(2))
+    along = np.array([
+        [[0.5, 2.0], [3.5, 2.0]],  # on y = 2 between rows 1 and 2: blocked where both occupied
+        [[0.0, 1.0], [4.0, 1.0]],  # on y = 1 below row 1, above free row 0: free
+        [[1.0, 0.5], [1.0, 3.5]],  # on x = 1 left of cells (1, 1), (2, 1): free
+    ])
+    assert world.blocked_length(along).tolist() == pytest.approx([1.0, 0.0, 0.0])
+    assert world.points_free(np.array([[1.5, 1.5], [1.0, 1.0], [2.0, 2.0], [0.5, 0.5]])).tolist() \
+        == [False, True, True, True]  # (2, 2) is now a corner of the blocked region
+
+
+def test_raster_origin_and_resolution_place_the_cells():
+    occ = np.zeros((2, 3), dtype=bool)
+    occ[1, 2] = True  # x in [-1 + 2 * 0.5, -1 + 3 * 0.5], y in [3 + 0.5, 3 + 1.0]
+    raster = Raster(occ, origin=(-1.0, 3.0), resolution=0.5)
+    world = World((-1, 3), (0.5, 4), raster.extent, raster=raster)
+    assert raster.extent == (-1.0, 3.0, 0.5, 4.0)
+    line = np.array([[[-1.0, 3.75], [0.5, 3.75]]])
+    assert world.blocked_length(line)[0] == pytest.approx(0.5)
+
+
+def test_a_big_city_raster_evaluates_in_one_batch():
+    """Many blocked regions: on a 256 x 256 random map the raster walk gives the length that
+    shapely finds inside the cells (summed cell by cell: random segments run along no edge)."""
+    rng = np.random.default_rng(3)
+    occ = rng.random((256, 256)) < 0.2
+    raster = Raster(occ)
+    assert raster.blocked_regions() > 1000
+    world = World((0, 0), (1, 1), raster.extent, raster=raster)
+    lines = rng.uniform(0, 256, (50, 6, 2))
+    rows, cols = np.nonzero(occ)
+    cells = shapely.box(cols, rows, cols + 1, rows + 1)
+    segs = shapely.linestrings(np.stack([lines[:, :-1], lines[:, 1:]], axis=2)).ravel()
+    seg_idx, cell_idx = shapely.STRtree(cells).query(segs, predicate="intersects")
+    inside = shapely.length(shapely.intersection(segs[seg_idx], cells[cell_idx]))
+    expected = np.bincount(seg_idx, weights=inside, minlength=len(segs)).reshape(50, 5).sum(axis=1)
+    np.testing.assert_allclose(world.blocked_length(lines), expected, rtol=1e-9)
+
+
+# -- the paper's encoding over the world -----------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def paper():
+    pp = path_planning()
+    return pp.load_scenario(pp.SCENARIO_DIR / "paper-exp1.toml")
+
+
+def test_the_lines_encoding_takes_its_objectives_and_exact_check_from_the_world(paper):
+    rng = np.random.default_rng(0)
+    X = rng.uniform(-50, 50, (200, paper.m))
+    ev = paper.evaluate(X)
+    polylines = paper.to_world(X)
+    length, danger = paper.world.objectives(polylines)
+    np.testing.assert_array_equal(ev.F[:, 0], length)
+    np.testing.assert_array_equal(ev.F[:, 1], danger)
+    assert paper.exact_check(X).tolist() == paper.world.exact_feasible(polylines).tolist()
+    assert paper.encoding == "lines"
+    assert paper.world.bounds == (0.0, -50.0, 100.0, 50.0)
+
+
+def test_lines_encode_inverts_to_world(paper):
+    """encode(to_world(X)) gives X back; a path that turns back cannot be encoded."""
+    rng = np.random.default_rng(1)
+    X = rng.uniform(-50, 50, (20, paper.m))
+    back, ok = paper.encode(list(paper.to_world(X)))
+    assert ok.all()
+    np.testing.assert_allclose(back, X, atol=1e-9)
+    turning = np.array([[0.0, 0.0], [60.0, 10.0], [40.0, 20.0], [100.0, 0.0]])
+    outside = np.array([[0.0, 0.0], [50.0, 70.0], [100.0, 0.0]])
+    _, ok = paper.encode([turning, outside])
+    assert ok.tolist() == [False, False]
