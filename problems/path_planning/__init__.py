@@ -8,16 +8,24 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .loading import make_problem, read_problem_file
 from .model import DangerSources, PathPlanningProblem
 from .random_scenario import random_problem, random_scenario_data
-from .scenario import DEFAULTS, DangerSource, Scenario, is_scenario_data, parse_scenario, read_toml
+from .scenario import DEFAULTS, DangerSource, Scenario, parse_scenario
 from .scenario import read_scenario as _read_scenario_file
+from .waypoints import WaypointProblem
+from .world import Raster, World, polyline_length_danger
 
 __all__ = [
     "DEFAULTS",
     "DangerSource",
     "DangerSources",
     "PathPlanningProblem",
+    "Raster",
+    "WaypointProblem",
+    "World",
+    "make_problem",
+    "polyline_length_danger",
     "Scenario",
     "SCENARIO_DIR",
     "build_problem",
@@ -42,33 +50,33 @@ def load_scenario(
     d_max=None,
     start=None,
     target=None,
-) -> PathPlanningProblem:
+    encoding=None,
+    waypoints=None,
+):
     """The problem of a scenario TOML file, with optional overrides (None keeps the file's value).
 
     ``lines`` is m, ``rows`` is n + 1, ``d_min`` and ``d_max`` apply to every
-    danger source. Raises :class:`pathbench.ValidationError` with every reason
-    the file or the overrides are invalid.
+    danger source; ``encoding`` is ``"lines"`` (the paper's) or
+    ``"waypoints"`` with ``waypoints`` = K free waypoints. Raises
+    :class:`pathbench.ValidationError` with every reason the file or the
+    overrides are invalid.
     """
     overrides = dict(lines=lines, rows=rows, y_bounds=y_bounds, beta=beta,
-                     d_min=d_min, d_max=d_max, start=start, target=target)
-    return PathPlanningProblem(_read_scenario_file(path, **overrides))
+                     d_min=d_min, d_max=d_max, start=start, target=target,
+                     encoding=encoding, waypoints=waypoints)
+    return make_problem(_read_scenario_file(path, **overrides))
 
 
-def build_problem(data: dict, *, origin: str = "<scenario>", **overrides) -> PathPlanningProblem:
+def build_problem(data: dict, *, origin: str = "<scenario>", **overrides):
     """The problem of scenario data given as a dict (the TOML structure), validated."""
     scenario = parse_scenario(data, origin=origin, default_name=origin, overrides=overrides)
-    return PathPlanningProblem(scenario)
+    return make_problem(scenario)
 
 
-def read_scenario_file(path) -> PathPlanningProblem | None:
-    """Scenario reader: the problem of a path-planning TOML file, or None for other files."""
-    path = Path(path)
-    if path.suffix.lower() != ".toml":
-        return None
-    data = read_toml(path)
-    if not is_scenario_data(data):
-        return None
-    return load_scenario(path)
+def read_scenario_file(path, **overrides):
+    """Scenario reader: the problem of a scenario TOML, a Moving AI .scen (``pair=K``) or a map
+    (.map, map_server .yaml; with ``start=``/``target=``), or None for other files."""
+    return read_problem_file(Path(path), **overrides)
 
 
 def _first_comment(path: Path) -> str:

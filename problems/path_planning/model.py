@@ -22,7 +22,13 @@ from .geometry import AREA_TOLERANCE, Frame, occupancy_grid
 from .scenario import Scenario
 from .world import DangerSources, World, polyline_length_danger, source_danger
 
-__all__ = ["DangerSources", "PathPlanningProblem", "polyline_length_danger"]
+__all__ = [
+    "DangerSources",
+    "PathPlanningProblem",
+    "endpoint_reasons",
+    "polyline_length_danger",
+    "world_of",
+]
 
 _BLOCK_ROWS = 4096
 
@@ -68,15 +74,17 @@ class PathPlanningProblem(Problem):
             np.array([s.d_max for s in scenario.sources], dtype=float),
         )
         self.sources_st = self.frame.to_local(positions).reshape(-1, 2)
-        self.world = World(
-            self.start, self.target, self._band_bounds(), polygons=self.obstacles_world,
-            sources=self.sources, beta=self.beta,
-        )
+        self.world = world_of(scenario, self._band_bounds())
 
         # Grid in the S-T frame: columns between the lines x_i, rows across the band.
         self.x_lines = np.linspace(0.0, self.length, self.m + 2)
         self.y_edges = np.linspace(self.y_bounds[0], self.y_bounds[1], self.n_rows + 1)
         local_polygons = [shapely.Polygon(v) for v in self.obstacles_st]
+        # A map's blocked cells, and the outside of explicit bounds, occupy cells too.
+        self._extra_obstacles = _extra_obstacles(scenario, self.world)
+        local_polygons += [
+            shapely.transform(g, self.frame.to_local) for g in self._extra_obstacles
+        ]
         self.occupancy, self.occupancy_owner = occupancy_grid(
             local_polygons, self.x_lines, self.y_edges, AREA_TOLERANCE
         )
@@ -91,13 +99,21 @@ class PathPlanningProblem(Problem):
     def _check_endpoints(self) -> None:
         r0 = int(self.rows_of(np.zeros(1))[0])
         reasons = []
+        names = [f"obstacles[{k}]" for k in range(self.n_obstacles)] + [
+            label for label, _ in self._extra_obstacles_labels()
+        ]
         for key, column in (("start", 0), ("target", self.m)):
             owner = self.occupancy_owner[column, r0]
             if owner >= 0:
                 reasons.append(
                     f"{self.scenario.origin}: {self.scenario.field_label(key)}: lies in an "
-                    f"occupied grid cell (column {column}, row {r0}) overlapping obstacles[{owner}]"
+                    f"occupied grid cell (column {column}, row {r0}) overlapping {names[owner]}"
                 )
+        if reasons and self.scenario.raster is not None:
+            reasons.append(f"{self.scenario.origin}: the paper's grid ({self.m + 1} columns x "
+                           f"{self.n_rows} rows across the S-T band) is coarse on a map: "
+                           "encoding=\"waypoints\" has no grid")
+        reasons += endpoint_reasons(self.scenario, self.world)
         if reasons:
             raise ValidationError(reasons)
 
@@ -110,6 +126,14 @@ class PathPlanningProblem(Problem):
         xmin, ymin = corners.min(axis=0)
         xmax, ymax = corners.max(axis=0)
         return (float(xmin), float(ymin), float(xmax), float(ymax))
+
+    def _extra_obstacles_labels(self):
+        labels = []
+        if self.scenario.raster is not None:
+            labels.append((f"the blocked cells of {self.scenario.map or 'the map'}", None))
+        if len(self._extra_obstacles) > len(labels):
+            labels.append(("the outside of the bounds", None))
+        return labels
 
     # -- frame --------------------------------------------------------------
     def waypoints_st(self, X) -> np.ndarray:
@@ -197,6 +221,13 @@ class PathPlanningProblem(Problem):
         return length, danger, occupied
 
     # -- exact geometry and drawing ------------------------------------------
+    def with_encoding(self, encoding: str, **options):
+        """The same scenario in another encoding (``"lines"`` or ``"waypoints"``; option
+        ``waypoints=K`` for the latter)."""
+        from .loading import reencode
+
+        return reencode(self.scenario, encoding, **options)
+
     def exact_check(self, X) -> np.ndarray:
         """True for each path whose polyline enters no obstacle's interior.
 
@@ -236,3 +267,73 @@ class PathPlanningProblem(Problem):
 
         return draw_problem(self, ax, X, grid=grid, path_kwargs=path_kwargs)
 
+
+def world_of(scenario: Scenario, band_bounds=None) -> World:
+    """The World of a scenario: its obstacles, map raster, sources and bounds.
+
+    The bounds are the scenario's ``bounds``, else the map's extent, else
+    ``band_bounds`` (the rectangle around the grid's band in the S-T frame).
+    """
+    positions = np.array([s.at for s in scenario.sources], dtype=float).reshape(-1, 2)
+    sources = DangerSources(
+        positions,
+        np.array([s.d_min for s in scenario.sources], dtype=float),
+        np.array([s.d_max for s in scenario.sources], dtype=float),
+    )
+    raster = scenario.raster
+    if scenario.bounds is not None:
+        bounds = scenario.bounds
+    elif raster is not None:
+        bounds = raster.extent
+    else:
+        bounds = band_bounds if band_bounds is not None else _band_rectangle(scenario)
+    return World(
+        scenario.start, scenario.target, bounds,
+        polygons=[np.array(v, dtype=float) for v in scenario.obstacles],
+        raster=raster, sources=sources, beta=scenario.beta,
+    )
+
+
+def _band_rectangle(scenario: Scenario):
+    frame = Frame(np.array(scenario.start, float), np.array(scenario.target, float))
+    low, up = scenario.y_bounds
+    corners = frame.to_world(
+        np.array([[0.0, low], [0.0, up], [frame.length, low], [frame.length, up]])
+    )
+    (xmin, ymin), (xmax, ymax) = corners.min(axis=0), corners.max(axis=0)
+    return (float(xmin), float(ymin), float(xmax), float(ymax))
+
+
+def _extra_obstacles(scenario: Scenario, world: World) -> list:
+    """Shapely geometries (world coordinates) that occupy grid cells beyond the polygons:
+    the map's blocked cells, and the outside of the world's bounds when those were given
+    or come from a map (the paper's scenarios have neither)."""
+    extra = []
+    if scenario.raster is not None:
+        cells = scenario.raster.polygons()
+        if not cells.is_empty:
+            extra.append(cells)
+    if scenario.bounds is not None or scenario.raster is not None:
+        xmin, ymin, xmax, ymax = world.bounds
+        span = 1e3 * world.scale
+        outside = shapely.box(xmin - span, ymin - span, xmax + span, ymax + span).difference(
+            shapely.box(xmin, ymin, xmax, ymax)
+        )
+        extra.append(outside)
+    return extra
+
+
+def endpoint_reasons(scenario: Scenario, world: World) -> list[str]:
+    """Why S or T is not a valid end of a path in the world (outside the bounds, or blocked)."""
+    reasons = []
+    xmin, ymin, xmax, ymax = world.bounds
+    for key, point in (("start", world.start), ("target", world.target)):
+        label = f"{scenario.origin}: {scenario.field_label(key)}"
+        x, y = point
+        if not (xmin <= x <= xmax and ymin <= y <= ymax):
+            reasons.append(f"{label}: {point.tolist()} lies outside the bounds "
+                           f"{list(world.bounds)}")
+        elif world.raster is not None and not world.points_free(point[None])[0]:
+            where = scenario.map or "the map"
+            reasons.append(f"{label}: {point.tolist()} lies in a blocked cell of {where}")
+    return reasons

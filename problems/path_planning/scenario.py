@@ -23,9 +23,20 @@ A scenario file looks like::
     vertices = [[20.0, 14.0], [20.2, -10.0], [29.9, -9.8]]
 
 ``start`` and ``target`` are required; the other values default to
-:data:`DEFAULTS`. Every reason a file is invalid is collected and raised at
-once as a :class:`pathbench.ValidationError` whose lines name the file, the
-field and the index (``paper.toml: obstacles[2].vertices: polygon self-intersects``).
+:data:`DEFAULTS`. Keys beyond the paper's model:
+
+* ``map = "house.yaml"`` (relative to the TOML file): a Moving AI ``.map`` or
+  ROS map_server ``.yaml`` whose blocked cells are obstacles too, or a table
+  ``map = { file = "house.yaml", unknown = "free" }`` (unknown cells of a ROS
+  map are blocked by default);
+* ``bounds = [xmin, ymin, xmax, ymax]``: the rectangle paths must stay in
+  (default: the map's extent, else the rectangle around the grid's band);
+* ``encoding = "lines"`` (the paper's, default) or ``"waypoints"``, and
+  ``waypoints = 8``, the number K of free waypoints of that encoding.
+
+Every reason a file is invalid is collected and raised at once as a
+:class:`pathbench.ValidationError` whose lines name the file, the field and
+the index (``paper.toml: obstacles[2].vertices: polygon self-intersects``).
 """
 
 from __future__ import annotations
@@ -75,15 +86,23 @@ OVERRIDES = {
     "d_max": "danger.sources[*].d_max",
     "start": "start",
     "target": "target",
+    "encoding": "encoding",
+    "waypoints": "waypoints",
+    "bounds": "bounds",
+    "unknown": "map.unknown",
 }
 
-TOP_KEYS = ("name", "description", "start", "target", "grid", "danger", "obstacles")
+TOP_KEYS = ("name", "description", "start", "target", "grid", "danger", "obstacles", "map",
+            "bounds", "encoding", "waypoints")
+MAP_KEYS = ("file", "unknown")
+ENCODINGS = ("lines", "waypoints")
+DEFAULT_WAYPOINTS = 8
 GRID_KEYS = ("lines", "rows", "y_bounds")
 DANGER_KEYS = ("beta", "sources")
 SOURCE_KEYS = ("at", "d_min", "d_max")
 OBSTACLE_KEYS = ("vertices",)
 # Top-level keys by which a TOML file is recognised as a path-planning scenario.
-CHARACTERISTIC_KEYS = ("start", "target", "grid", "obstacles")
+CHARACTERISTIC_KEYS = ("start", "target", "grid", "obstacles", "map")
 
 
 @dataclass(frozen=True)
@@ -115,6 +134,12 @@ class Scenario:
     obstacles: tuple[tuple[tuple[float, float], ...], ...] = ()
     description: str = ""
     overridden: tuple[str, ...] = field(default=())
+    bounds: tuple[float, float, float, float] | None = None
+    map: str | None = None
+    raster: Any = field(default=None, compare=False, repr=False)
+    encoding: str = "lines"
+    waypoints: int = DEFAULT_WAYPOINTS
+    extra: dict = field(default_factory=dict, compare=False)
 
     def field_label(self, name: str) -> str:
         """How a field is named in messages, marking values that came from an override."""
@@ -135,6 +160,11 @@ class Scenario:
                 {"at": list(s.at), "d_min": s.d_min, "d_max": s.d_max} for s in self.sources
             ],
             "obstacles": [[list(v) for v in poly] for poly in self.obstacles],
+            **({"bounds": list(self.bounds)} if self.bounds is not None else {}),
+            **({"map": self.map} if self.map is not None else {}),
+            **({"encoding": self.encoding, "waypoints": self.waypoints}
+               if self.encoding != "lines" else {}),
+            **self.extra,
         }
 
 
@@ -266,6 +296,9 @@ def parse_scenario(
     origin: str,
     default_name: str = "",
     overrides: dict[str, Any] | None = None,
+    base_dir: Path | None = None,
+    raster=None,
+    extra: dict | None = None,
 ) -> Scenario:
     """Validate parsed scenario data (and keyword overrides) into a :class:`Scenario`.
 
@@ -377,6 +410,22 @@ def parse_scenario(
             if point is not None and polygon.contains(shapely.Point(point)):
                 reasons.add(label(key, key), f"lies inside {where}")
 
+    map_name, raster = _parse_map(data, overrides, base_dir, raster, reasons)
+    bounds = None
+    if "bounds" in data or "bounds" in overrides:
+        bounds = _rectangle(pick(data, "bounds", "bounds", None), label("bounds", "bounds"),
+                            reasons)
+    encoding = pick(data, "encoding", "encoding", "lines")
+    if encoding not in ENCODINGS:
+        from pathbench.errors import closest
+
+        hint = closest(str(encoding), ENCODINGS)
+        reasons.add(label("encoding", "encoding"), f"must be one of {', '.join(ENCODINGS)}, got "
+                    f"{_describe(encoding)}" + (f" (did you mean {hint!r}?)" if hint else ""))
+        encoding = "lines"
+    waypoints = _integer(pick(data, "waypoints", "waypoints", DEFAULT_WAYPOINTS),
+                         label("waypoints", "waypoints"), reasons, 1, "K >= 1 waypoints")
+
     reasons.raise_if_any()
     return Scenario(
         name=name,
@@ -391,11 +440,69 @@ def parse_scenario(
         obstacles=tuple(obstacles),
         description=description,
         overridden=tuple(sorted(OVERRIDES[k] for k in overrides if k in OVERRIDES)),
+        bounds=bounds,
+        map=map_name,
+        raster=raster,
+        encoding=encoding,
+        waypoints=waypoints,
+        extra=dict(extra or {}),
     )
+
+
+def _rectangle(value, where: str, reasons: _Reasons):
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, list | tuple) or len(value) != 4:
+        reasons.add(where, f"must be [xmin, ymin, xmax, ymax], got {_describe(value)}")
+        return None
+    before = len(reasons.items)
+    numbers = [_number(v, f"{where}[{i}]", reasons) for i, v in enumerate(value)]
+    if len(reasons.items) > before:
+        return None
+    xmin, ymin, xmax, ymax = numbers
+    if not (xmin < xmax and ymin < ymax):
+        reasons.add(where, f"must have xmin < xmax and ymin < ymax, got {numbers}")
+        return None
+    return (xmin, ymin, xmax, ymax)
+
+
+def _parse_map(data: dict, overrides: dict, base_dir: Path | None, raster, reasons: _Reasons):
+    """The ``map`` key: (the file name as given, its Raster), or (None, ``raster``)."""
+    from .mapfiles import read_map
+
+    value = data.get("map")
+    unknown = overrides.get("unknown")
+    if value is None:
+        if unknown is not None and raster is None:
+            reasons.add("unknown (override)", "applies to a map, and this scenario has none")
+        return None, raster
+    if isinstance(value, dict):
+        reasons.keys(value, MAP_KEYS, "map", "key")
+        file = value.get("file")
+        unknown = unknown if unknown is not None else value.get("unknown", "blocked")
+        where = "map.file"
+    else:
+        file = value
+        unknown = unknown if unknown is not None else "blocked"
+        where = "map"
+    if not isinstance(file, str) or not file:
+        reasons.add(where, f"must be a map file name, got {_describe(file)}")
+        return None, None
+    path = (base_dir or Path(".")) / file
+    if not path.is_file():
+        reasons.add(where, f"{file!r} not found (looked for {path})")
+        return file, None
+    try:
+        return file, read_map(path, unknown=unknown)
+    except ValidationError as exc:
+        for reason in exc.reasons:
+            reasons.add(where, reason)
+        return file, None
 
 
 def read_scenario(path, **overrides) -> Scenario:
     """The validated scenario of a TOML file, with keyword overrides applied."""
     path = Path(path)
     data = read_toml(path)
-    return parse_scenario(data, origin=path.name, default_name=path.stem, overrides=overrides)
+    return parse_scenario(data, origin=path.name, default_name=path.stem, overrides=overrides,
+                          base_dir=path.parent)

@@ -164,26 +164,44 @@ class Registry:
         except KeyError:
             raise UnknownNameError(kind, name, self._entries[kind], where=where) from None
 
-    def load_problem(self, name: str, **overrides):
-        """Build a problem by registered name, or from a scenario file's path."""
-        if name not in self._entries["problem"] and name.endswith(".toml") and Path(name).is_file():
-            problem = self.read_scenario(Path(name))
-            if overrides:
-                raise ValidationError(f"{name}: overrides are not accepted for a scenario file")
-            return problem
-        return self.entry("problem", name).build(**overrides)
+    def load_problem(self, name: str, *, encoding: str | None = None, **overrides):
+        """Build a problem by registered name, or from a scenario file's path.
+
+        ``encoding`` (with its options among the keywords the problem's
+        factory does not take, e.g. ``waypoints=K``) re-encodes the problem
+        through its ``with_encoding`` method; a scenario file reads it itself.
+        """
+        if name not in self._entries["problem"] and Path(name).is_file():
+            if encoding is not None:
+                overrides["encoding"] = encoding
+            return self.read_scenario(Path(name), **overrides)
+        entry = self.entry("problem", name)
+        if encoding is None:
+            return entry.build(**overrides)
+        known = entry.parameter_names()
+        options = {k: v for k, v in overrides.items() if known is not None and k not in known}
+        problem = entry.build(**{k: v for k, v in overrides.items() if k not in options})
+        if not callable(getattr(problem, "with_encoding", None)):
+            raise ValidationError(f"{name}: problem {type(problem).__name__} has only one "
+                                  f"encoding (no with_encoding method)")
+        return problem.with_encoding(encoding, **options)
 
     def load_algorithm(self, name: str, **params):
         """Build an algorithm by registered name with the given parameters."""
         return self.entry("algorithm", name).build(**params)
 
-    def read_scenario(self, path: Path):
-        """The problem a scenario file describes, from the first reader that knows its format."""
+    def read_scenario(self, path: Path, **overrides):
+        """The problem a scenario file describes, from the first reader that knows its format.
+
+        Keyword overrides go to the reader (one that takes none rejects them).
+        """
         path = Path(path)
         if not path.is_file():
             raise ValidationError(f"{path}: no such file")
         for reader, _source in self._scenario_readers:
-            problem = reader(path)
+            if overrides and len(inspect.signature(reader).parameters) < 2:
+                continue  # a reader without keyword parameters takes no overrides
+            problem = reader(path, **overrides) if overrides else reader(path)
             if problem is not None:
                 return problem
         raise ValidationError(f"{path}: no problem plugin reads this kind of scenario file")

@@ -1,0 +1,111 @@
+"""Problems from files: scenario TOML, Moving AI ``.map`` / ``.scen``, ROS map_server ``.yaml``.
+
+``make_problem`` builds the problem of a validated scenario in its encoding
+(the paper's ``lines`` by default, or ``waypoints``). ``read_problem_file``
+reads any of the supported files:
+
+* a scenario ``.toml`` (which may reference a map with ``map = ...``);
+* a ``.scen`` file with ``pair=K`` (0-based): the K-th start and goal on the
+  map beside it, no danger sources;
+* a bare ``.map`` or ``.yaml`` map: it has no start and target, so they must
+  be given (``start=``, ``target=`` in world coordinates); otherwise the
+  error says so after checking the map itself.
+
+Keyword overrides are those of :data:`.scenario.OVERRIDES` (``pair`` for
+``.scen`` files only).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pathbench.errors import ValidationError
+
+from .mapfiles import read_map, read_scen_pair
+from .model import PathPlanningProblem
+from .scenario import Scenario, is_scenario_data, parse_scenario, read_toml
+from .waypoints import WaypointProblem
+
+__all__ = ["FILE_SUFFIXES", "make_problem", "read_problem_file", "reencode"]
+
+FILE_SUFFIXES = (".toml", ".scen", ".map", ".yaml", ".yml")
+
+
+def make_problem(scenario: Scenario):
+    """The problem of a scenario in its encoding."""
+    if scenario.encoding == "waypoints":
+        return WaypointProblem(scenario)
+    return PathPlanningProblem(scenario)
+
+
+def reencode(scenario: Scenario, encoding: str, **options):
+    """The problem of ``scenario`` in ``encoding``; ``options`` may hold ``waypoints=K``."""
+    from dataclasses import replace
+
+    from pathbench.errors import check_known_keys
+
+    from .scenario import ENCODINGS
+
+    reasons = check_known_keys(options, ("waypoints",), what="encoding option",
+                               where=scenario.origin)
+    if encoding not in ENCODINGS:
+        reasons += check_known_keys([encoding], ENCODINGS, what="encoding", where=scenario.origin)
+    waypoints = options.get("waypoints", scenario.waypoints)
+    if isinstance(waypoints, bool) or not isinstance(waypoints, int) or waypoints < 1:
+        reasons.append(f"{scenario.origin}: waypoints: must be an integer >= 1, got {waypoints!r}")
+    if reasons:
+        raise ValidationError(reasons)
+    overridden = tuple(sorted(set(scenario.overridden) | {"encoding"} | set(options)))
+    return make_problem(replace(scenario, encoding=encoding, waypoints=waypoints,
+                                overridden=overridden))
+
+
+def read_problem_file(path, **overrides):
+    """The problem a file describes, or None when the file is none of the supported kinds."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    overrides = {k: v for k, v in overrides.items() if v is not None}
+    pair = overrides.pop("pair", None)
+    if suffix != ".scen" and pair is not None:
+        raise ValidationError(f"{path.name}: pair= applies to .scen files only")
+    if suffix == ".toml":
+        data = read_toml(path)
+        if not is_scenario_data(data):
+            return None
+        scenario = parse_scenario(data, origin=path.name, default_name=path.stem,
+                                  overrides=overrides, base_dir=path.parent)
+        return make_problem(scenario)
+    if suffix == ".scen":
+        if pair is None:
+            raise ValidationError(f"{path.name}: a .scen file holds many start/goal pairs: "
+                                  "choose one with pair=K (--pair K on the command line)")
+        chosen = read_scen_pair(path, pair)
+        data = {"start": list(chosen.start), "target": list(chosen.goal),
+                "map": chosen.map_path.name}
+        scenario = parse_scenario(
+            data, origin=f"{path.name} pair {pair}", default_name=f"{path.stem}-{pair}",
+            overrides=overrides, base_dir=path.parent,
+            extra={"scen": path.name, "pair": pair, "octile_optimal": chosen.optimal_length},
+        )
+        return make_problem(scenario)
+    if suffix in (".map", ".yaml", ".yml"):
+        raster = read_map(path, unknown=overrides.pop("unknown", "blocked"))
+        if "start" not in overrides or "target" not in overrides:
+            rows, cols = raster.shape
+            raise ValidationError(
+                f"{path.name}: the map is valid ({cols} x {rows} cells, "
+                f"{int(raster.occupied.sum())} blocked), but a map alone has no start and "
+                "target: give start= and target= (world coordinates), use a .scen file with "
+                "pair=, or a scenario TOML with map = \"" + path.name + "\" and start/target"
+            )
+        scenario = parse_scenario({}, origin=path.name, default_name=path.stem,
+                                  overrides=overrides, raster=raster)
+        scenario = _with_map_name(scenario, path.name)
+        return make_problem(scenario)
+    return None
+
+
+def _with_map_name(scenario: Scenario, name: str) -> Scenario:
+    from dataclasses import replace
+
+    return replace(scenario, map=name)

@@ -1,0 +1,357 @@
+"""Readers of real map files: Moving AI grids and scenarios, ROS map_server maps.
+
+Every reader returns a :class:`~.world.Raster` in world coordinates (row 0 of
+the raster is the bottom) and raises :class:`pathbench.ValidationError`
+naming the file (and line or field) when the file is malformed.
+
+Moving AI ``.map`` (octile grids, one world unit per cell)
+    ``type octile`` / ``height H`` / ``width W`` / ``map`` and H rows of W
+    characters. ``.``, ``G`` and ``S`` (swamp) are passable; ``@``, ``O``,
+    ``T`` (trees) and ``W`` (water) are blocked. Axis convention: file row
+    0 is the TOP of the map, so the cell in file row i, column j is the unit
+    square ``[j, j + 1] x [H - 1 - i, H - i]``; its centre is
+    ``(j + 0.5, H - i - 0.5)``. The map covers ``[0, W] x [0, H]``.
+
+Moving AI ``.scen`` (scenario files)
+    ``version 1`` and lines of 9 tab-separated fields (bucket, map, width,
+    height, start x, start y, goal x, goal y, optimal length), x being the
+    column and y the file row. ``pair = K`` picks the K-th line after the
+    header, counting from 0; start and goal are the centres of their cells.
+    The map is the file of that name beside the ``.scen`` file.
+
+ROS map_server ``.yaml`` + PGM
+    ``image``, ``resolution`` (world units per cell), ``origin`` ``[x, y,
+    yaw]`` (the lower-left corner of the image's bottom-left pixel; yaw must
+    be 0), ``negate``, ``occupied_thresh``, ``free_thresh``, optional
+    ``mode`` (``trinary``, the default, or ``scale``; both classify cells
+    the same way). With ``p = (maxval - v) / maxval`` (``v / maxval`` when
+    negate is 1) a cell is occupied if ``p > occupied_thresh``, free if
+    ``p < free_thresh`` and unknown otherwise; unknown cells are blocked
+    unless ``unknown = "free"``. The image is a binary (P5) or plain (P2)
+    PGM; image row 0 is the top. The YAML is read as the flat ``key: value``
+    lines map_server writes (no YAML library needed).
+
+Maps larger than :data:`MAX_CELLS` cells on a side are refused before any
+grid is allocated.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pathbench.errors import ValidationError, check_known_keys
+
+from .world import Raster
+
+__all__ = [
+    "MAP_SUFFIXES",
+    "MAX_CELLS",
+    "MapPair",
+    "read_map",
+    "read_movingai_map",
+    "read_ros_map",
+    "read_scen_pair",
+    "scen_pair_count",
+]
+
+MAX_CELLS = 4096
+MAP_SUFFIXES = (".map", ".yaml", ".yml")
+PASSABLE = frozenset(".GS")
+BLOCKED = frozenset("@OTW")
+ROS_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")
+UNKNOWN = ("blocked", "free")
+
+
+def _read_text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ValidationError(f"{path}: cannot be read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise ValidationError(f"{path.name}: is not a text file") from None
+
+
+def _check_size(path: Path, width: int, height: int) -> None:
+    if width < 1 or height < 1:
+        raise ValidationError(f"{path.name}: map size must be at least 1 x 1, "
+                              f"got {width} x {height}")
+    if width > MAX_CELLS or height > MAX_CELLS:
+        raise ValidationError(
+            f"{path.name}: map of {width} x {height} cells exceeds the limit of "
+            f"{MAX_CELLS} x {MAX_CELLS} cells"
+        )
+
+
+# -- Moving AI ----------------------------------------------------------------------
+
+
+def read_movingai_map(path) -> Raster:
+    """The raster of a Moving AI ``.map`` file (one world unit per cell, origin (0, 0))."""
+    path = Path(path)
+    lines = _read_text(path).splitlines()
+    header = {}
+    i = 0
+    while i < len(lines) and lines[i].strip() != "map":
+        parts = lines[i].split()
+        if len(parts) == 2:
+            header[parts[0].lower()] = parts[1]
+        elif lines[i].strip():
+            raise ValidationError(f"{path.name}: line {i + 1}: expected 'key value' or 'map', "
+                                  f"got {lines[i][:40]!r}")
+        i += 1
+    if i == len(lines):
+        raise ValidationError(f"{path.name}: no 'map' line: not a Moving AI map")
+    if header.get("type", "octile") != "octile":
+        raise ValidationError(f"{path.name}: type {header['type']!r} is not supported "
+                              "(only 'octile' grids)")
+    try:
+        height, width = int(header["height"]), int(header["width"])
+    except KeyError as exc:
+        raise ValidationError(f"{path.name}: header has no {exc.args[0]!r} line") from None
+    except ValueError:
+        raise ValidationError(f"{path.name}: height and width must be integers") from None
+    _check_size(path, width, height)
+    rows = lines[i + 1: i + 1 + height]
+    if len(rows) < height:
+        raise ValidationError(f"{path.name}: {len(rows)} map rows, the header says {height}")
+    reasons = []
+    for r, row in enumerate(rows):
+        if len(row) != width:
+            reasons.append(f"{path.name}: line {i + 2 + r}: {len(row)} cells, the header says "
+                           f"width {width}")
+        else:
+            bad = set(row) - PASSABLE - BLOCKED
+            if bad:
+                col = min(row.index(ch) for ch in bad)
+                reasons.append(f"{path.name}: line {i + 2 + r}, column {col}: unknown terrain "
+                               f"{row[col]!r} (passable: . G S; blocked: @ O T W)")
+        if len(reasons) >= 10:
+            break
+    if reasons:
+        raise ValidationError(reasons)
+    chars = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(height, width)
+    blocked = np.isin(chars, np.frombuffer("".join(sorted(BLOCKED)).encode(), dtype=np.uint8))
+    return Raster(blocked[::-1], origin=(0.0, 0.0), resolution=1.0)
+
+
+@dataclass(frozen=True)
+class MapPair:
+    """One line of a ``.scen`` file: the map, start and goal (world coordinates), octile optimum."""
+
+    map_path: Path
+    index: int
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    optimal_length: float
+
+
+def _scen_lines(path: Path) -> list[str]:
+    lines = [ln for ln in _read_text(path).splitlines() if ln.strip()]
+    if not lines or not lines[0].lower().startswith("version"):
+        raise ValidationError(f"{path.name}: first line must be 'version 1' (a Moving AI scenario)")
+    return lines[1:]
+
+
+def scen_pair_count(path) -> int:
+    """The number of start/goal pairs in a ``.scen`` file."""
+    return len(_scen_lines(Path(path)))
+
+
+def read_scen_pair(path, pair: int) -> MapPair:
+    """The ``pair``-th start/goal (0-based) of a ``.scen`` file, with its map beside it."""
+    path = Path(path)
+    lines = _scen_lines(path)
+    if isinstance(pair, bool) or not isinstance(pair, int):
+        raise ValidationError(f"{path.name}: pair must be an integer, got {pair!r}")
+    if not 0 <= pair < len(lines):
+        raise ValidationError(f"{path.name}: pair {pair} does not exist: the file has "
+                              f"{len(lines)} pairs, 0 .. {len(lines) - 1}")
+    fields = lines[pair].split("\t")
+    where = f"{path.name}: line {pair + 2}"
+    if len(fields) != 9:
+        raise ValidationError(f"{where}: expected 9 tab-separated fields, got {len(fields)}")
+    try:
+        width, height, sx, sy, gx, gy = (int(f) for f in fields[2:8])
+        optimal = float(fields[8])
+    except ValueError:
+        raise ValidationError(f"{where}: width, height and coordinates must be integers") from None
+    map_path = path.parent / Path(fields[1]).name
+    if not map_path.is_file():
+        raise ValidationError(f"{where}: its map {fields[1]!r} is not beside it "
+                              f"(looked for {map_path})")
+    for name, (x, y) in (("start", (sx, sy)), ("goal", (gx, gy))):
+        if not (0 <= x < width and 0 <= y < height):
+            raise ValidationError(f"{where}: {name} ({x}, {y}) is outside the "
+                                  f"{width} x {height} map")
+    return MapPair(
+        map_path=map_path,
+        index=pair,
+        start=(sx + 0.5, height - sy - 0.5),
+        goal=(gx + 0.5, height - gy - 0.5),
+        optimal_length=optimal,
+    )
+
+
+# -- ROS map_server ------------------------------------------------------------------
+
+
+def _yaml_value(text: str):
+    text = text.strip()
+    if len(text) >= 2 and text[0] == text[-1] and text[0] in "'\"":
+        return text[1:-1]
+    if text.startswith("[") and text.endswith("]"):
+        return [_yaml_value(t) for t in text[1:-1].split(",") if t.strip()]
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _read_flat_yaml(path: Path) -> dict:
+    data = {}
+    for n, line in enumerate(_read_text(path).splitlines(), start=1):
+        body = line.split("#", 1)[0].rstrip()
+        if not body.strip():
+            continue
+        if ":" not in body or body.startswith((" ", "\t", "-")):
+            raise ValidationError(f"{path.name}: line {n}: expected 'key: value', "
+                                  f"got {line[:40]!r}")
+        key, value = body.split(":", 1)
+        data[key.strip()] = _yaml_value(value)
+    return data
+
+
+def read_pgm(path) -> tuple[np.ndarray, int]:
+    """The pixels ``(height, width)`` (image row 0 at the top) and maxval of a P5 or P2 PGM."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ValidationError(f"{path}: cannot be read: {exc.strerror or exc}") from None
+    magic = raw[:2]
+    if magic not in (b"P5", b"P2"):
+        raise ValidationError(f"{path.name}: not a PGM image (starts with {raw[:2]!r}; "
+                              "only P5 and P2 are read)")
+    # Header: magic, width, height, maxval, separated by whitespace and comments.
+    tokens, pos = [], 2
+    while len(tokens) < 3:
+        while pos < len(raw) and raw[pos:pos + 1].isspace():
+            pos += 1
+        if raw[pos:pos + 1] == b"#":
+            pos = raw.find(b"\n", pos) + 1 or len(raw)
+            continue
+        start = pos
+        while pos < len(raw) and not raw[pos:pos + 1].isspace() and raw[pos:pos + 1] != b"#":
+            pos += 1
+        if start == pos:
+            raise ValidationError(f"{path.name}: PGM header ends early")
+        tokens.append(raw[start:pos])
+    try:
+        width, height, maxval = (int(t) for t in tokens)
+    except ValueError:
+        raise ValidationError(f"{path.name}: PGM header must give integer width, height and "
+                              "maxval") from None
+    _check_size(path, width, height)
+    if not 0 < maxval < 65536:
+        raise ValidationError(f"{path.name}: PGM maxval must be in 1 .. 65535, got {maxval}")
+    if magic == b"P5":
+        pos += 1  # exactly one whitespace byte before the pixels
+        dtype = np.dtype(">u2") if maxval > 255 else np.dtype(np.uint8)
+        need = width * height * dtype.itemsize
+        if len(raw) - pos < need:
+            raise ValidationError(f"{path.name}: {len(raw) - pos} bytes of pixels, "
+                                  f"{width} x {height} needs {need}")
+        pixels = np.frombuffer(raw, dtype=dtype, count=width * height, offset=pos)
+    else:
+        body = b" ".join(
+            line.split(b"#", 1)[0] for line in raw[pos:].splitlines()
+        ).split()
+        if len(body) < width * height:
+            raise ValidationError(f"{path.name}: {len(body)} pixels, {width} x {height} needed")
+        pixels = np.array(body[: width * height], dtype=np.int64)
+    pixels = pixels.reshape(height, width).astype(np.int64)
+    if pixels.max(initial=0) > maxval:
+        raise ValidationError(f"{path.name}: a pixel exceeds maxval {maxval}")
+    return pixels, maxval
+
+
+def read_ros_map(path, *, unknown: str = "blocked") -> Raster:
+    """The raster of a ROS map_server YAML file and the PGM image it names."""
+    path = Path(path)
+    data = _read_flat_yaml(path)
+    reasons = check_known_keys(data, ROS_KEYS, what="key", where=path.name)
+    for key in ROS_KEYS[:-1]:
+        if key not in data:
+            reasons.append(f"{path.name}: {key}: is required")
+    if unknown not in UNKNOWN:
+        reasons.append(f"{path.name}: unknown must be 'blocked' or 'free', got {unknown!r}")
+    if reasons:
+        raise ValidationError(reasons)
+
+    def number(key):
+        value = data[key]
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(
+            value
+        ):
+            reasons.append(f"{path.name}: {key}: must be a number, got {value!r}")
+            return None
+        return float(value)
+
+    resolution = number("resolution")
+    occupied_thresh = number("occupied_thresh")
+    free_thresh = number("free_thresh")
+    negate = data["negate"]
+    origin = data["origin"]
+    mode = data.get("mode", "trinary")
+    if resolution is not None and not resolution > 0:
+        reasons.append(f"{path.name}: resolution: must be > 0, got {resolution}")
+    if negate not in (0, 1):
+        reasons.append(f"{path.name}: negate: must be 0 or 1, got {negate!r}")
+    if not (isinstance(origin, list) and len(origin) == 3
+            and all(isinstance(v, int | float) for v in origin)):
+        reasons.append(f"{path.name}: origin: must be [x, y, yaw], got {origin!r}")
+    elif origin[2] != 0:
+        reasons.append(f"{path.name}: origin: a rotated map (yaw {origin[2]}) is not supported")
+    if mode not in ("trinary", "scale"):
+        reasons.append(f"{path.name}: mode: {mode!r} is not supported (trinary or scale)")
+    if occupied_thresh is not None and free_thresh is not None and not (
+        0 <= free_thresh <= occupied_thresh <= 1
+    ):
+        reasons.append(f"{path.name}: thresholds must satisfy 0 <= free_thresh <= "
+                       f"occupied_thresh <= 1, got {free_thresh} and {occupied_thresh}")
+    if not isinstance(data["image"], str) or not data["image"]:
+        reasons.append(f"{path.name}: image: must be a file name, got {data['image']!r}")
+    if reasons:
+        raise ValidationError(reasons)
+    image = path.parent / data["image"]
+    if not image.is_file():
+        raise ValidationError(f"{path.name}: image: {data['image']!r} not found (looked for "
+                              f"{image})")
+    pixels, maxval = read_pgm(image)
+    p = pixels / maxval if negate else (maxval - pixels) / maxval
+    occupied = p > occupied_thresh
+    free = p < free_thresh
+    blocked = occupied if unknown == "free" else ~free
+    return Raster(blocked[::-1], origin=(float(origin[0]), float(origin[1])),
+                  resolution=resolution)
+
+
+def read_map(path, *, unknown: str = "blocked") -> Raster:
+    """The raster of a ``.map`` or map_server ``.yaml`` file, by its suffix."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValidationError(f"{path}: no such file")
+    suffix = path.suffix.lower()
+    if suffix == ".map":
+        return read_movingai_map(path)
+    if suffix in (".yaml", ".yml"):
+        return read_ros_map(path, unknown=unknown)
+    raise ValidationError(f"{path.name}: not a map file (expected .map or .yaml)")

@@ -1,0 +1,160 @@
+"""The waypoint encoding: a path is S -> w_1 -> ... -> w_K -> T, w_k anywhere in the bounds.
+
+Unlike the paper's encoding (ordinates on lines between S and T, so a path
+never turns back), this one holds the paths real robots take around rooms
+and mazes. The decision vector is ``(x_1, y_1, ..., x_K, y_K)`` within the
+world bounds; ``F = (length, danger degree)`` from the same evaluator as the
+paper's encoding; one constraint ``G`` = the length of the path inside
+obstacles or outside the bounds (exact, :meth:`World.blocked_length`),
+feasible iff 0 and graded otherwise, so constraint-handling algorithms have
+a slope. The extra ``waypoint_collisions`` ``(N, K)`` marks the waypoints
+that end a segment with positive blocked length; ``collisions`` ``(N, 2K)``
+repeats each waypoint's flag on its two coordinates, the per-dimension form
+MPSO's mutation reads (it mutates a coordinate of a colliding waypoint).
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+
+import numpy as np
+
+from pathbench.errors import ValidationError
+from pathbench.problem import Evaluation, Problem
+
+from .model import endpoint_reasons, world_of
+from .scenario import Scenario
+from .world import World
+
+__all__ = ["WaypointProblem"]
+
+# Rows of a batch evaluated at once (keeps the raster walk's temporaries small).
+_BLOCK_ROWS = 8192
+
+
+class WaypointProblem(Problem):
+    """Minimise path length and danger degree over K free waypoints, subject to G = 0."""
+
+    n_obj = 2
+    n_constr = 1
+    objective_labels = ("path length (map units)", "danger degree")
+    encoding = "waypoints"
+
+    def __init__(self, scenario: Scenario, world: World | None = None):
+        self.scenario = scenario
+        self.name = scenario.name
+        self.description = scenario.description
+        self.parameters = MappingProxyType(scenario.as_parameters())
+        self.world = world if world is not None else world_of(scenario)
+        reasons = endpoint_reasons(scenario, self.world)
+        if reasons:
+            raise ValidationError(reasons)
+        self.start = self.world.start
+        self.target = self.world.target
+        self.sources = self.world.sources
+        self.beta = self.world.beta
+        self.obstacles_world = self.world.polygons
+        self.k = int(scenario.waypoints)
+        self.n_var = 2 * self.k
+        xmin, ymin, xmax, ymax = self.world.bounds
+        self.xl = np.tile([xmin, ymin], self.k).astype(float)
+        self.xu = np.tile([xmax, ymax], self.k).astype(float)
+        self.n_obstacles = len(self.world.polygons)
+        # The paper's budget rule (50 generations per obstacle) for polygon worlds; a map
+        # has no obstacle count to scale with, so it gets the paper's first experiment's 300.
+        self.default_generations = (
+            300 if self.world.raster is not None else 50 * max(self.n_obstacles, 1)
+        )
+
+    # -- encoding -----------------------------------------------------------
+    def to_world(self, X) -> np.ndarray:
+        """The polylines ``(N, K + 2, 2)`` of a batch, S and T included."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        n = X.shape[0]
+        pts = np.empty((n, self.k + 2, 2))
+        pts[:, 0] = self.start
+        pts[:, -1] = self.target
+        pts[:, 1:-1] = X.reshape(n, self.k, 2)
+        return pts
+
+    def encode(self, polylines):
+        """Decision vectors of world polylines from S to T: ``(X (N, 2K), ok (N,) bool)``.
+
+        A polyline with fewer than K inner vertices is padded with points on
+        its own segments (the longest segment is halved first), which changes
+        neither its length nor its feasibility. One with more is simplified
+        by removing, one at a time, the inner vertex whose shortcut saves the
+        most length among those whose shortcut segment is free; the result
+        is feasible if the input was, and no longer. ``ok`` is False (and
+        the row NaN) when the polyline does not run from S to T, a vertex
+        leaves the bounds, or it cannot be brought to K inner vertices.
+        """
+        X = np.full((len(polylines), self.n_var), np.nan)
+        ok = np.zeros(len(polylines), dtype=bool)
+        tol = 1e-9 * self.world.scale
+        for i, line in enumerate(polylines):
+            pts = np.asarray(line, dtype=float).reshape(-1, 2)
+            if len(pts) < 2 or np.abs(pts[0] - self.start).max() > tol or np.abs(
+                pts[-1] - self.target
+            ).max() > tol:
+                continue
+            pts = pts.copy()
+            pts[0], pts[-1] = self.start, self.target
+            inner = self._to_k(pts)
+            if inner is None:
+                continue
+            if np.any(inner < self.xl.reshape(-1, 2)) or np.any(inner > self.xu.reshape(-1, 2)):
+                continue
+            X[i], ok[i] = inner.ravel(), True
+        return X, ok
+
+    def _to_k(self, pts: np.ndarray):
+        while len(pts) - 2 < self.k:
+            seg = np.hypot(*np.diff(pts, axis=0).T)
+            j = int(np.argmax(seg))
+            pts = np.insert(pts, j + 1, 0.5 * (pts[j] + pts[j + 1]), axis=0)
+        while len(pts) - 2 > self.k:
+            prev, mid, nxt = pts[:-2], pts[1:-1], pts[2:]
+            free = self.world.segments_free(prev, nxt)
+            if not free.any():
+                return None
+            saving = (np.hypot(*(mid - prev).T) + np.hypot(*(nxt - mid).T)
+                      - np.hypot(*(nxt - prev).T))
+            j = int(np.argmax(np.where(free, saving, -np.inf)))
+            pts = np.delete(pts, j + 1, axis=0)
+        return pts[1:-1]
+
+    # -- evaluation ---------------------------------------------------------
+    def _evaluate(self, X: np.ndarray) -> Evaluation:
+        n = X.shape[0]
+        F = np.empty((n, 2))
+        G = np.empty((n, 1))
+        waypoint_hits = np.empty((n, self.k), dtype=bool)
+        for lo in range(0, n, _BLOCK_ROWS):
+            hi = min(lo + _BLOCK_ROWS, n)
+            pts = self.to_world(X[lo:hi])
+            F[lo:hi, 0], F[lo:hi, 1] = self.world.objectives(pts)
+            blocked = self.world.segments_blocked(pts)  # (rows, K + 1)
+            G[lo:hi, 0] = blocked.sum(axis=1)
+            hit = blocked > 0
+            # Waypoint k (1..K) ends segments k - 1 and k.
+            np.logical_or(hit[:, :-1], hit[:, 1:], out=waypoint_hits[lo:hi])
+        collisions = np.repeat(waypoint_hits, 2, axis=1)
+        return Evaluation(F, G, {"collisions": collisions, "waypoint_collisions": waypoint_hits})
+
+    def with_encoding(self, encoding: str, **options):
+        """The same scenario in another encoding (``"lines"`` or ``"waypoints"``; option
+        ``waypoints=K`` for the latter)."""
+        from .loading import reencode
+
+        return reencode(self.scenario, encoding, **options)
+
+    def exact_check(self, X) -> np.ndarray:
+        """True for each path that is exactly feasible (:meth:`World.exact_feasible`)."""
+        return self.world.exact_feasible(self.to_world(X))
+
+    def draw(self, ax, X=None, *, grid: bool = False, path_kwargs=None):
+        """Draw the world (and paths ``X``, if given) on a matplotlib Axes; returns ``ax``."""
+        from .drawing import draw_problem
+
+        return draw_problem(self, ax, X, grid=grid, path_kwargs=path_kwargs)

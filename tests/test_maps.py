@@ -1,0 +1,173 @@
+"""Readers of real map files against the bundled samples and small hand-made files."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from strategies import path_planning
+
+import pathbench
+
+pp = path_planning()
+mapfiles = path_planning("mapfiles")
+MAPS = pp.SCENARIO_DIR.parent / "maps"
+
+
+@pytest.mark.parametrize(
+    ("name", "shape", "passable"),
+    [
+        ("room-32-32-4.map", (32, 32), 682),
+        ("maze-32-32-4.map", (32, 32), 790),
+        ("random-32-32-10.map", (32, 32), 922),
+        ("den312d.map", (81, 65), 2445),  # 65 wide, 81 high; obstacles '@' and 'T'
+        ("Boston_0_256.map", (256, 256), 47768),
+    ],
+)
+def test_moving_ai_maps_have_their_published_sizes_and_counts(name, shape, passable):
+    raster = mapfiles.read_map(MAPS / name)
+    assert raster.shape == shape
+    assert int((~raster.occupied).sum()) == passable
+    assert raster.origin == (0.0, 0.0) and raster.resolution == 1.0
+
+
+def test_moving_ai_rows_are_flipped_so_world_y_grows_upward(tmp_path):
+    """File row 0 is the top: the cell in file row i, column j is [j, j+1] x [H-1-i, H-i]."""
+    path = tmp_path / "tiny.map"
+    path.write_text("type octile\nheight 2\nwidth 3\nmap\n@..\n..T\n")
+    raster = mapfiles.read_map(path)
+    assert raster.occupied.tolist() == [[False, False, True], [True, False, False]]
+    world = pp.World((1.5, 0.5), (1.5, 1.5), raster.extent, raster=raster)
+    assert world.points_free(np.array([[0.5, 1.5], [2.5, 0.5], [0.5, 0.5]])).tolist() == [
+        False, False, True
+    ]
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("type octile\nheight 2\nwidth 3\nmap\n@..\n", "1 map rows, the header says 2"),
+        ("type octile\nheight 1\nwidth 3\nmap\n@x.\n", "line 5, column 1: unknown terrain 'x'"),
+        ("type octile\nheight 1\nwidth 3\nmap\n@.\n", "2 cells, the header says width 3"),
+        ("type octile\nheight 9000\nwidth 3\nmap\n", "exceeds the limit of 4096 x 4096"),
+        ("height 1\nwidth 1\n", "no 'map' line"),
+    ],
+)
+def test_malformed_moving_ai_maps_are_refused_by_line(tmp_path, text, message):
+    path = tmp_path / "bad.map"
+    path.write_text(text)
+    with pytest.raises(pathbench.ValidationError) as info:
+        mapfiles.read_map(path)
+    assert any(r.startswith("bad.map: ") and message in r for r in info.value.reasons)
+
+
+def test_a_scen_pair_gives_cell_centres_on_the_map_beside_it():
+    # Line 1 of the file: "5 room-32-32-4.map 32 32 21 14 9 0 23.65685425".
+    pair = mapfiles.read_scen_pair(MAPS / "room-32-32-4-random-1.scen", 0)
+    assert pair.start == (21.5, 32 - 14 - 0.5) and pair.goal == (9.5, 31.5)
+    assert pair.optimal_length == pytest.approx(23.65685425)
+    assert pair.map_path.name == "room-32-32-4.map"
+    assert mapfiles.scen_pair_count(MAPS / "room-32-32-4-random-1.scen") == 341
+    problem = pathbench.load_problem(str(MAPS / "room-32-32-4-random-1.scen"), pair=0,
+                                     encoding="waypoints")
+    assert problem.world.points_free(np.array([pair.start, pair.goal])).all()
+    assert problem.parameters["octile_optimal"] == pytest.approx(23.65685425)
+
+
+def test_a_scen_file_without_its_map_names_the_missing_map(tmp_path):
+    scen = tmp_path / "x.scen"
+    scen.write_text("version 1\n0\tnowhere.map\t4\t4\t0\t0\t1\t1\t1.4\n")
+    with pytest.raises(pathbench.ValidationError, match="its map 'nowhere.map' is not beside it"):
+        pathbench.load_problem(str(scen), pair=0)
+
+
+def test_ros_house_map_thresholds_and_unknown_cells():
+    """house.pgm uses 0 (occupied), 205 (unknown) and 254 (free): 3,535 / 96,514 / 47,407."""
+    blocked = mapfiles.read_map(MAPS / "house.yaml")
+    assert blocked.shape == (384, 384)
+    assert blocked.origin == (-10.0, -10.0) and blocked.resolution == pytest.approx(0.05)
+    assert int(blocked.occupied.sum()) == 3535 + 96514
+    free = mapfiles.read_map(MAPS / "house.yaml", unknown="free")
+    assert int(free.occupied.sum()) == 3535
+    assert blocked.extent[2] == pytest.approx(-10.0 + 384 * 0.05)
+
+
+def _ros(tmp_path, pixels, maxval=255, plain=False, **yaml):
+    rows, cols = pixels.shape
+    image = tmp_path / "m.pgm"
+    if plain:
+        body = "\n".join(" ".join(str(v) for v in row) for row in pixels)
+        image.write_text(f"P2\n# made by hand\n{cols} {rows}\n{maxval}\n{body}\n")
+    else:
+        image.write_bytes(f"P5\n# c\n{cols} {rows}\n{maxval}\n".encode()
+                          + pixels.astype(np.uint8).tobytes())
+    fields = {"image": "m.pgm", "resolution": 0.5, "origin": "[1.0, 2.0, 0.0]", "negate": 0,
+              "occupied_thresh": 0.65, "free_thresh": 0.196, **yaml}
+    path = tmp_path / "m.yaml"
+    path.write_text("".join(f"{k}: {v}\n" for k, v in fields.items()))
+    return path
+
+
+@pytest.mark.parametrize("plain", [False, True])
+def test_ros_thresholds_negate_and_image_orientation(tmp_path, plain):
+    # p = (255 - v) / 255: v=0 -> 1 (occupied), v=100 -> 0.61 (unknown), v=250 -> 0.02 (free).
+    pixels = np.array([[0, 100, 250], [250, 250, 0]])
+    raster = mapfiles.read_map(_ros(tmp_path, pixels, plain=plain), unknown="free")
+    # Image row 0 is the top, so it becomes the raster's last row.
+    assert raster.occupied.tolist() == [[False, False, True], [True, False, False]]
+    assert raster.origin == (1.0, 2.0) and raster.resolution == 0.5
+    blocked = mapfiles.read_map(_ros(tmp_path, pixels, plain=plain))
+    assert blocked.occupied.tolist() == [[False, False, True], [True, True, False]]
+    negated = mapfiles.read_map(_ros(tmp_path, pixels, plain=plain, negate=1), unknown="free")
+    # negate: p = v / 255, so 250 is occupied and 0 free; 100 (0.39) unknown.
+    assert negated.occupied.tolist() == [[True, True, False], [False, False, True]]
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"origin": "[0.0, 0.0, 0.5]"}, "rotated map"),
+        ({"negate": 2}, "negate: must be 0 or 1"),
+        ({"mode": "raw"}, "mode: 'raw' is not supported"),
+        ({"resolutoin": 0.1}, "did you mean 'resolution'"),
+        ({"image": "missing.pgm"}, "'missing.pgm' not found"),
+    ],
+)
+def test_bad_ros_yaml_is_refused_naming_the_field(tmp_path, fields, message):
+    path = _ros(tmp_path, np.zeros((2, 2)), **fields)
+    with pytest.raises(pathbench.ValidationError) as info:
+        mapfiles.read_map(path)
+    assert any(message in r for r in info.value.reasons), info.value.reasons
+
+
+def test_oversized_pgm_is_refused_before_reading_pixels(tmp_path):
+    image = tmp_path / "m.pgm"
+    image.write_bytes(b"P5\n5000 10\n255\n")
+    with pytest.raises(pathbench.ValidationError, match="m.pgm: map of 5000 x 10 cells exceeds"):
+        mapfiles.read_pgm(image)
+
+
+def test_a_bare_map_needs_a_start_and_a_target():
+    with pytest.raises(pathbench.ValidationError, match="a map alone has no start and target"):
+        pathbench.load_problem(str(MAPS / "maze-32-32-4.map"))
+    problem = pathbench.load_problem(str(MAPS / "maze-32-32-4.map"), start=[1.5, 30.5],
+                                     target=[28.5, 0.5], encoding="waypoints", waypoints=3)
+    assert problem.n_var == 6 and problem.world.raster.shape == (32, 32)
+    with pytest.raises(pathbench.ValidationError, match=r"lies in a blocked cell of maze"):
+        pathbench.load_problem(str(MAPS / "maze-32-32-4.map"), start=[0.5, 30.5],
+                               target=[28.5, 0.5], encoding="waypoints")
+
+
+def test_a_toml_scenario_references_a_map_beside_it(tmp_path):
+    (tmp_path / "rooms.map").write_text((MAPS / "room-32-32-4.map").read_text())
+    toml = tmp_path / "rooms.toml"
+    toml.write_text(
+        'map = "rooms.map"\nstart = [21.5, 17.5]\ntarget = [9.5, 31.5]\nencoding = "waypoints"\n'
+        "waypoints = 4\n[danger]\nbeta = 2.0\n"
+        "[[danger.sources]]\nat = [15.0, 25.0]\nd_min = 1.0\nd_max = 4.0\n"
+    )
+    problem = pathbench.load_problem(str(toml))
+    assert problem.world.bounds == (0.0, 0.0, 32.0, 32.0)
+    assert len(problem.world.sources.positions) == 1 and problem.n_var == 8
+    toml.write_text('map = "gone.map"\nstart = [1.0, 1.0]\ntarget = [2.0, 2.0]\n')
+    with pytest.raises(pathbench.ValidationError, match="rooms.toml: map: 'gone.map' not found"):
+        pathbench.load_problem(str(toml))
