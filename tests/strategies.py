@@ -200,14 +200,20 @@ def _star(draw, centre, radius, convex: bool) -> np.ndarray:
 
 @st.composite
 def polygon_worlds(draw, max_obstacles: int = 4):
-    """A World with convex and non-convex (star) obstacles, possibly overlapping, and polylines
-    whose vertices are often obstacle vertices (so they run along edges and touch corners)."""
+    """A World with disjoint convex and non-convex (star) obstacles, and polylines whose
+    vertices are often obstacle vertices (so they run along edges, along the chords of a
+    non-convex obstacle's triangulation, and touch corners)."""
     World = path_planning("world").World
+
+    import shapely
 
     polygons = []
     for _ in range(draw(st.integers(1, max_obstacles))):
         centre = [draw(st.floats(-30, 30)), draw(st.floats(-30, 30))]
-        polygons.append(_star(draw, centre, draw(st.floats(2.0, 20.0)), draw(st.booleans())))
+        star = _star(draw, centre, draw(st.floats(2.0, 20.0)), draw(st.booleans()))
+        # Disjoint obstacles only (those meeting an earlier one are left out).
+        if not any(shapely.Polygon(star).intersects(shapely.Polygon(p)) for p in polygons):
+            polygons.append(star)
     bounds = (-draw(st.floats(20, 60)), -draw(st.floats(20, 60)),
               draw(st.floats(20, 60)), draw(st.floats(20, 60)))
     world = World((bounds[0], bounds[1]), (bounds[2], bounds[3]), bounds, polygons=polygons)

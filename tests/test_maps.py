@@ -171,3 +171,14 @@ def test_a_toml_scenario_references_a_map_beside_it(tmp_path):
     toml.write_text('map = "gone.map"\nstart = [1.0, 1.0]\ntarget = [2.0, 2.0]\n')
     with pytest.raises(pathbench.ValidationError, match="rooms.toml: map: 'gone.map' not found"):
         pathbench.load_problem(str(toml))
+
+
+def test_the_command_line_validates_maps_and_scen_pairs(capsys):
+    from pathbench.cli import main
+
+    assert main(["validate", str(MAPS / "room-32-32-4-random-1.scen"), "--pair", "3"]) == 0
+    assert "valid scenario 'room-32-32-4-random-1-3'" in capsys.readouterr().out
+    assert main(["validate", str(MAPS / "room-32-32-4.map")]) == 0
+    assert "valid map (32 x 32 cells of side 1, 342 blocked)" in capsys.readouterr().out
+    assert main(["validate", str(MAPS / "room-32-32-4-random-1.scen")]) == 1
+    assert "choose one with pair=K" in capsys.readouterr().err

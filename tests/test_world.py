@@ -81,17 +81,21 @@ def test_danger_radius_is_the_exact_threshold(tau, d, beta):
 @settings(max_examples=60, deadline=None)
 @given(case=polygon_worlds())
 def test_polygon_blocked_length_matches_shapely(case):
-    """Blocked length = length inside the union of the obstacles plus length outside the bounds;
-    feasible iff the polyline meets no interior of the union and stays in bounds."""
+    """Blocked length = length inside the obstacles (disjoint, convex or not) plus length outside
+    the bounds; feasible iff the polyline meets no obstacle's interior and stays in bounds.
+    (Overlapping and touching obstacles are tested by hand below: GEOS is not robust there.)"""
     world, lines = case
     geoms = shapely.linestrings(lines)
     union = shapely.union_all(world.shapely_polygons)
     box = shapely.box(*world.bounds)
-    # Segment by segment (a path may run over the same ground twice); inside the union
-    # means in it and not on its boundary.
+    # Segment by segment (a path may run over the same ground twice), obstacle by obstacle
+    # (they are disjoint): inside means in it and not on its boundary.
     segs = shapely.linestrings(np.stack([lines[:, :-1], lines[:, 1:]], axis=2))
-    inner = shapely.length(shapely.intersection(segs, union)) - shapely.length(
-        shapely.intersection(segs, shapely.boundary(union)))
+    inner = sum(
+        shapely.length(shapely.intersection(segs, p))
+        - shapely.length(shapely.intersection(segs, shapely.boundary(p)))
+        for p in world.shapely_polygons
+    )
     out = shapely.length(segs) - shapely.length(shapely.intersection(segs, box))
     expected = (inner + out).sum(axis=1)
     # A zero-length segment strictly inside an obstacle (or out of bounds) costs the penalty.
@@ -104,7 +108,10 @@ def test_polygon_blocked_length_matches_shapely(case):
     np.testing.assert_allclose(blocked, expected + POINT_PENALTY * point_hits,
                                rtol=1e-6, atol=1e-6 * world.scale)
     moving = ~np.all(lines == lines[:, :1], axis=(1, 2))
-    entering = shapely.relate_pattern(geoms, union, "T********") & moving
+    entering = np.zeros(len(lines), dtype=bool)
+    for p in world.shapely_polygons:
+        entering |= shapely.relate_pattern(geoms, p, "T********")
+    entering &= moving
     outside = ~shapely.covers(box, geoms)
     expected_free = ~entering & ~outside & (point_hits == 0)
     assert world.exact_feasible(lines).tolist() == expected_free.tolist()

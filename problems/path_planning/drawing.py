@@ -1,6 +1,9 @@
 """A map of a path-planning scenario on a matplotlib Axes (world coordinates).
 
-Only the Axes passed in is touched; no pyplot state is used.
+Everything comes from the problem's :class:`~.world.World` (obstacle
+polygons, a map's occupancy raster, danger sources, S, T, bounds), so both
+encodings draw the same way; the paper's grid is drawn for the lines
+encoding only. Only the Axes passed in is touched; no pyplot state is used.
 """
 
 from __future__ import annotations
@@ -15,14 +18,21 @@ __all__ = ["draw_problem"]
 
 def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
     """Obstacles, danger sources with their d_min and d_max rings, S, T, optional grid and paths."""
-    for k, vertices in enumerate(problem.obstacles_world):
+    world = problem.world
+    raster = world.raster
+    if raster is not None:
+        xmin, ymin, xmax, ymax = raster.extent
+        # Row 0 of the raster is the bottom: origin="lower" keeps it there.
+        ax.imshow(raster.occupied, cmap="Greys", vmin=0, vmax=1.6, origin="lower",
+                  extent=(xmin, xmax, ymin, ymax), interpolation="nearest", zorder=0.5)
+    for k, vertices in enumerate(world.polygons):
         ax.add_patch(
             PolygonPatch(
                 vertices, closed=True, facecolor="0.6", edgecolor="0.2", linewidth=0.8,
                 label="obstacle" if k == 0 else None, zorder=1,
             )
         )
-    positions, d_min, d_max = problem.sources
+    positions, d_min, d_max = world.sources
     for j in range(len(positions)):
         # Radii differ per source, so each pair of rings is its own patch.
         ax.add_patch(Circle(positions[j], d_min[j], facecolor="tab:red", alpha=0.25,
@@ -34,7 +44,7 @@ def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
         ax.plot(positions[:, 0], positions[:, 1], "x", color="tab:red", label="danger source",
                 zorder=3)
 
-    if grid:
+    if grid and hasattr(problem, "x_lines"):
         ax.add_collection(
             LineCollection(_grid_segments(problem), colors="0.8", linewidths=0.4, zorder=0)
         )
@@ -45,18 +55,23 @@ def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
         style.update(path_kwargs or {})
         ax.add_collection(LineCollection(list(paths), label="path", **style))
 
-    ax.plot(*problem.start, "o", color="tab:green", markersize=7, label="S", zorder=5)
-    ax.plot(*problem.target, "*", color="tab:purple", markersize=10, label="T", zorder=5)
-    ax.annotate("S", problem.start, textcoords="offset points", xytext=(-10, -12))
-    ax.annotate("T", problem.target, textcoords="offset points", xytext=(4, -12))
+    ax.plot(*world.start, "o", color="tab:green", markersize=7, label="S", zorder=5)
+    ax.plot(*world.target, "*", color="tab:purple", markersize=10, label="T", zorder=5)
+    ax.annotate("S", world.start, textcoords="offset points", xytext=(-10, -12))
+    ax.annotate("T", world.target, textcoords="offset points", xytext=(4, -12))
 
-    # Frame the band of the grid and everything drawn.
-    corners = problem.frame.to_world(
-        np.array(
-            [[0.0, y] for y in problem.y_bounds] + [[problem.length, y] for y in problem.y_bounds]
+    # Frame the band of the grid (lines encoding) or the bounds, and everything drawn.
+    if hasattr(problem, "frame"):
+        low, up = problem.y_bounds
+        corners = problem.frame.to_world(
+            np.array([[0.0, low], [0.0, up], [problem.length, low], [problem.length, up]])
         )
-    )
-    extents = [corners] + list(problem.obstacles_world)
+    else:
+        xmin, ymin, xmax, ymax = world.bounds
+        corners = np.array([[xmin, ymin], [xmax, ymax]])
+    if raster is not None:
+        corners = np.array(world.bounds).reshape(2, 2)
+    extents = [corners] + list(world.polygons)
     if len(positions):
         extents.append(positions - d_max[:, None])
         extents.append(positions + d_max[:, None])

@@ -8,8 +8,14 @@ reads any of the supported files:
 * a ``.scen`` file with ``pair=K`` (0-based): the K-th start and goal on the
   map beside it, no danger sources;
 * a bare ``.map`` or ``.yaml`` map: it has no start and target, so they must
-  be given (``start=``, ``target=`` in world coordinates); otherwise the
-  error says so after checking the map itself.
+  be given (``start=``, ``target=`` in world coordinates); otherwise
+  :class:`MapWithoutEndpoints` (a ValidationError that says the map itself
+  is valid, so ``pathbench validate`` accepts the file) is raised.
+
+A ``.scen`` file or a bare map is in the waypoint encoding unless
+``encoding="lines"`` is asked for: on room and maze maps most start/target
+pairs have no path the paper's encoding can express, and its S-T grid is
+coarse against the map's cells. A scenario TOML keeps the paper's default.
 
 Keyword overrides are those of :data:`.scenario.OVERRIDES` (``pair`` for
 ``.scen`` files only).
@@ -26,7 +32,16 @@ from .model import PathPlanningProblem
 from .scenario import Scenario, is_scenario_data, parse_scenario, read_toml
 from .waypoints import WaypointProblem
 
-__all__ = ["FILE_SUFFIXES", "make_problem", "read_problem_file", "reencode"]
+__all__ = ["FILE_SUFFIXES", "MapWithoutEndpoints", "make_problem", "read_problem_file",
+           "reencode"]
+
+
+class MapWithoutEndpoints(ValidationError):
+    """A valid map that is not a problem by itself: it has no start and target."""
+
+    def __init__(self, reasons, summary: str):
+        super().__init__(reasons)
+        self.valid_summary = summary
 
 FILE_SUFFIXES = (".toml", ".scen", ".map", ".yaml", ".yml")
 
@@ -75,6 +90,8 @@ def read_problem_file(path, **overrides):
         scenario = parse_scenario(data, origin=path.name, default_name=path.stem,
                                   overrides=overrides, base_dir=path.parent)
         return make_problem(scenario)
+    if suffix in (".scen", ".map", ".yaml", ".yml"):
+        overrides.setdefault("encoding", "waypoints")
     if suffix == ".scen":
         if pair is None:
             raise ValidationError(f"{path.name}: a .scen file holds many start/goal pairs: "
@@ -92,11 +109,15 @@ def read_problem_file(path, **overrides):
         raster = read_map(path, unknown=overrides.pop("unknown", "blocked"))
         if "start" not in overrides or "target" not in overrides:
             rows, cols = raster.shape
-            raise ValidationError(
+            summary = (f"valid map ({cols} x {rows} cells of side {raster.resolution:g}, "
+                       f"{int(raster.occupied.sum())} blocked); a problem on it needs a start "
+                       "and a target (a .scen file with a pair, or a scenario TOML with map =)")
+            raise MapWithoutEndpoints(
                 f"{path.name}: the map is valid ({cols} x {rows} cells, "
                 f"{int(raster.occupied.sum())} blocked), but a map alone has no start and "
                 "target: give start= and target= (world coordinates), use a .scen file with "
-                "pair=, or a scenario TOML with map = \"" + path.name + "\" and start/target"
+                "pair=, or a scenario TOML with map = \"" + path.name + "\" and start/target",
+                summary,
             )
         scenario = parse_scenario({}, origin=path.name, default_name=path.stem,
                                   overrides=overrides, raster=raster)

@@ -80,7 +80,8 @@ def source_danger(d, d_min, d_max, beta: float) -> np.ndarray:
     ``F_j(d) = 1`` for ``d <= d_min_j``, ``0`` for ``d >= d_max_j`` and
     ``exp(-beta (d - d_min_j) / (d_max_j - d_min_j))`` in between.
     """
-    graded = np.exp(-beta * (d - d_min) / (d_max - d_min))
+    # The ratio is clipped to [0, 1] (only used there) so far-away points do not overflow.
+    graded = np.exp(-beta * np.clip((d - d_min) / (d_max - d_min), 0.0, 1.0))
     return np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
 
 
@@ -537,6 +538,23 @@ def _disjoint_pieces(polygons) -> np.ndarray:
     return out
 
 
+def _triangulate(polygon):
+    """Triangles ``(3, 2)`` of a polygon (holes allowed) and its inner edges ``(2, 2)``."""
+    triangles = [np.asarray(t.exterior.coords)[:-1]
+                 for t in shapely.get_parts(shapely.constrained_delaunay_triangles(polygon))]
+    if not np.isclose(sum(abs(_signed_area(t)) for t in triangles), polygon.area,
+                      rtol=1e-9, atol=1e-12):
+        raise shapely.errors.GEOSException("the triangles do not cover the polygon")
+    def key(p, q):
+        return tuple(sorted((tuple(p), tuple(q))))
+
+    # The triangulation adds no vertex, so an edge not on a ring of the polygon is inner.
+    rings = [np.asarray(r.coords) for r in (polygon.exterior, *polygon.interiors)]
+    boundary = {key(r[i], r[i + 1]) for r in rings for i in range(len(r) - 1)}
+    edges = {key(t[i], t[(i + 1) % 3]) for t in triangles for i in range(3)} - boundary
+    return triangles, [np.array(e) for e in sorted(edges)]
+
+
 def _is_convex(polygon) -> bool:
     """Whether a shapely polygon is convex and has no holes (up to round-off in its area)."""
     if len(polygon.interiors):
@@ -583,15 +601,29 @@ class World:
         self.shapely_polygons = np.empty(len(self.polygons), dtype=object)
         self.shapely_polygons[:] = [shapely.Polygon(p) for p in self.polygons]
         self._pieces = _disjoint_pieces(self.shapely_polygons)
-        convex = np.array([_is_convex(g) for g in self._pieces], dtype=bool)
-        self._convex_index = np.flatnonzero(convex)
-        self._other_index = np.flatnonzero(~convex)
-        self._convex = _ConvexSet(
-            [np.asarray(self._pieces[i].exterior.coords)[:-1] for i in self._convex_index],
-            self.tolerance,
-        )
-        self._tree = shapely.STRtree(self._pieces) if len(self._pieces) else None
-        self._bbox = shapely.bounds(self._pieces).reshape(-1, 4)
+        # Convex parts with disjoint interiors: non-convex pieces are triangulated; the
+        # inner edges of a triangulation are interior too and are kept apart.
+        convex_parts, diagonals, others = [], [], []
+        for piece in self._pieces:
+            if _is_convex(piece):
+                convex_parts.append(np.asarray(piece.exterior.coords)[:-1])
+                continue
+            try:
+                triangles, inner = _triangulate(piece)
+            except shapely.errors.GEOSException:
+                others.append(piece)  # GEOS cannot triangulate it: exact geometry below
+                continue
+            convex_parts += triangles
+            diagonals += inner
+        self._others = np.empty(len(others), dtype=object)
+        self._others[:] = others
+        self._convex = _ConvexSet(convex_parts, self.tolerance)
+        self._diagonals = np.array(diagonals, dtype=float).reshape(-1, 2, 2)
+        parts = np.empty(len(convex_parts), dtype=object)
+        parts[:] = [shapely.Polygon(v) for v in convex_parts]
+        self._n_parts = len(convex_parts)
+        self._tree = shapely.STRtree(parts) if self._n_parts else None
+        self._bbox = shapely.bounds(parts).reshape(-1, 4)
 
     # -- objectives ---------------------------------------------------------
     def objectives(self, points) -> tuple[np.ndarray, np.ndarray]:
@@ -680,7 +712,7 @@ class World:
         out = np.zeros(m)
         lo = np.minimum(a, b)
         hi = np.maximum(a, b)
-        if len(self._pieces) <= 32:
+        if self._n_parts <= 32:
             bb = self._bbox
 
             def candidates(j):
@@ -691,17 +723,17 @@ class World:
             seg_idx, poly_idx = self._tree.query(boxes)
             order = np.argsort(poly_idx, kind="stable")
             seg_idx, poly_idx = seg_idx[order], poly_idx[order]
-            cut = np.searchsorted(poly_idx, np.arange(len(self._pieces) + 1))
+            cut = np.searchsorted(poly_idx, np.arange(self._n_parts + 1))
 
             def candidates(j):
                 return seg_idx[cut[j]:cut[j + 1]]
 
         # Convex obstacles: clip against half-planes, obstacle by obstacle.
         parts = []
-        for local, j in enumerate(self._convex_index):
+        for j in range(self._n_parts):
             s = candidates(j)
             if len(s):
-                parts.append((s, *self._convex.intervals(a[s], d[s], local)))
+                parts.append((s, *self._convex.intervals(a[s], d[s], j)))
         if parts:
             s = np.concatenate([p[0] for p in parts])
             t_lo = np.concatenate([p[1] for p in parts])
@@ -709,20 +741,23 @@ class World:
         else:
             s, t_lo, t_hi = (np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0))
         frac = np.clip(t_hi - t_lo, 0.0, None)
+        # Round-off along an edge (the direction is parallel only up to an ulp): touching.
+        frac[frac * seg_len[s] <= self.tolerance] = 0.0
         out += np.bincount(s, weights=frac, minlength=m) * seg_len
-        # Non-convex obstacles (rare): exact geometry, interior = all minus boundary.
-        pairs = [(candidates(j), j) for j in self._other_index]
-        pairs = [(c, np.full(len(c), j)) for c, j in pairs if len(c)]
-        if pairs:
-            s = np.concatenate([c for c, _ in pairs])
-            p = np.concatenate([j for _, j in pairs])
+        # Inner edges of triangulated obstacles: length run along them is inside too.
+        if len(self._diagonals):
+            out += self._along_diagonals(a, d, seg_len)
+        # Pieces GEOS could not triangulate (rare): interior = all minus boundary.
+        for piece in self._others:
+            x0, y0, x1, y1 = piece.bounds
+            s = np.flatnonzero((lo[:, 0] <= x1) & (hi[:, 0] >= x0)
+                               & (lo[:, 1] <= y1) & (hi[:, 1] >= y0))
+            if len(s) == 0:
+                continue
             lines = shapely.linestrings(np.stack([a[s], b[s]], axis=1))
-            polys = self._pieces[p]
-            inner = shapely.length(shapely.intersection(lines, polys)) - shapely.length(
-                shapely.intersection(lines, shapely.boundary(polys))
-            )
-            inner = np.where(inner > self.tolerance, inner, 0.0)
-            np.add.at(out, s, inner)
+            inner = shapely.length(shapely.intersection(lines, piece)) - shapely.length(
+                shapely.intersection(lines, piece.boundary))
+            out[s] += np.where(inner > self.tolerance, inner, 0.0)
         # A zero-length segment strictly inside an obstacle: one penalty.
         still = np.flatnonzero(seg_len == 0)
         if len(still):
@@ -731,6 +766,45 @@ class World:
             for piece in self._pieces:
                 inside |= shapely.contains_properly(piece, points)
             out[still[inside]] = POINT_PENALTY
+        return out
+
+    def _along_diagonals(self, a, d, seg_len):
+        """Length of each segment lying on an inner edge of a triangulated obstacle."""
+        tol = self.tolerance
+        hits = []  # (segment, t_from, t_to) along some inner edge; edges may overlap
+        for p, q in self._diagonals:
+            e = q - p
+            e_len = float(np.hypot(*e))
+            u = e / e_len
+            # Both ends of the segment within the tolerance of the edge's line.
+            off_a = (a[:, 0] - p[0]) * u[1] - (a[:, 1] - p[1]) * u[0]
+            off_b = off_a + d[:, 0] * u[1] - d[:, 1] * u[0]
+            on = np.flatnonzero((np.abs(off_a) <= tol) & (np.abs(off_b) <= tol) & (seg_len > 0))
+            if len(on) == 0:
+                continue
+            # The edge's ends in the segment's parameter t.
+            dd = seg_len[on] ** 2
+            t_p = ((p[0] - a[on, 0]) * d[on, 0] + (p[1] - a[on, 1]) * d[on, 1]) / dd
+            t_q = ((q[0] - a[on, 0]) * d[on, 0] + (q[1] - a[on, 1]) * d[on, 1]) / dd
+            lo = np.clip(np.minimum(t_p, t_q), 0.0, 1.0)
+            hi = np.clip(np.maximum(t_p, t_q), 0.0, 1.0)
+            keep = hi > lo
+            hits.append((on[keep], lo[keep], hi[keep]))
+        out = np.zeros(len(a))
+        if not hits:
+            return out
+        s = np.concatenate([h[0] for h in hits])
+        lo = np.concatenate([h[1] for h in hits])
+        hi = np.concatenate([h[2] for h in hits])
+        # The union of the intervals of each segment: sorted by (segment, start), a running
+        # maximum of the ends (offset by 4 per segment so segments do not mix).
+        order = np.lexsort((lo, s))
+        s, lo, hi = s[order], lo[order], hi[order]
+        reach = np.maximum.accumulate(hi + 4.0 * s)
+        before = np.concatenate([[-np.inf], reach[:-1]]) - 4.0 * s
+        covered = np.clip(hi - np.maximum(lo, before), 0.0, None)
+        np.add.at(out, s, covered * seg_len[s])
+        out[out <= tol] = 0.0  # an end point on the edge's line, up to round-off: touching
         return out
 
     # -- danger levels ------------------------------------------------------

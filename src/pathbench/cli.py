@@ -56,9 +56,13 @@ def validate_command(args) -> int:
             study = study_spec.load_study(path, registry=registry)
             print(f"{path}: valid study {study.name!r}")
         else:
-            problem = registry.read_scenario(path)
+            pair = {} if args.pair is None else {"pair": args.pair}
+            problem = registry.read_scenario(path, **pair)
             print(f"{path}: valid scenario {problem.name!r}")
     except ValidationError as exc:
+        if getattr(exc, "valid_summary", None):  # a valid file that is no problem by itself
+            print(f"{path}: {exc.valid_summary}")
+            return 0
         for reason in exc.reasons:
             print(reason, file=sys.stderr)
         return 1
@@ -83,7 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(handler=list_command)
 
     p = sub.add_parser("validate", help="check a scenario or a study file")
-    p.add_argument("file", help="a scenario or study TOML file")
+    p.add_argument("file", help="a scenario or study TOML file, or a map (.map, .yaml, .scen)")
+    p.add_argument("--pair", type=int, default=None, metavar="K",
+                   help="the start/goal pair of a .scen file (0-based)")
     p.set_defaults(handler=validate_command)
 
     from .report import cli as report_cli

@@ -73,6 +73,8 @@ def add_show_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=None, metavar="FILE",
                         help="image to write, its format from the suffix (default: <name>.png)")
     parser.add_argument("--grid", action="store_true", help="draw the problem's grid too")
+    parser.add_argument("--pair", type=int, default=None, metavar="K",
+                        help="the start/goal pair of a .scen file (0-based)")
 
 
 def show_command(args: argparse.Namespace) -> int:
@@ -80,7 +82,8 @@ def show_command(args: argparse.Namespace) -> int:
     from ..registry import get_registry
     from .figures import scenario_map
 
-    problem = get_registry(getattr(args, "workspace", None)).load_problem(args.scenario)
+    pair = {} if getattr(args, "pair", None) is None else {"pair": args.pair}
+    problem = get_registry(getattr(args, "workspace", None)).load_problem(args.scenario, **pair)
     if not callable(getattr(problem, "draw", None)):
         print(f"error: {args.scenario}: problem {type(problem).__name__} has no map to draw "
               "(no draw method)", file=sys.stderr)
