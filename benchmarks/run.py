@@ -3,7 +3,8 @@
     python benchmarks/run.py [--quick] [--out benchmarks/results.md]
 
 Sections: the machine and versions; evaluation throughput against per-path
-shapely (bench_evaluate); MPSO against NSGA-II at equal evaluations
+shapely (bench_evaluate); waypoint evaluation on the paper's scenarios and a
+city map against per-path shapely (bench_world); MPSO against NSGA-II at equal evaluations
 (bench_mpso); the paper study with 1 and 2 workers (``pathbench run`` as a
 subprocess); evaluation cost and set-up against obstacles and lines
 (bench_scaling); the lattice solver against its levels (bench_lattice);
@@ -101,6 +102,14 @@ def evaluation_section(quick: bool) -> str:
         return "## Evaluation throughput\n\nnot measured: benchmarks/bench_evaluate.py is missing"
     result = bench.measure(batch_sizes=(50, 100_000), reference_paths=500 if quick else 2_000)
     return "## Evaluation throughput\n\n" + bench.markdown(result)
+
+
+def world_section(quick: bool) -> str:
+    bench = load_bench("bench_world")
+    if bench is None:
+        return "## Waypoint evaluation\n\nnot measured: benchmarks/bench_world.py is missing"
+    result = bench.measure(reference_paths=100 if quick else 300, repeats=3 if quick else 5)
+    return "## Waypoint evaluation\n\n" + bench.markdown(result)
 
 
 def mpso_section(quick: bool) -> str:
@@ -209,6 +218,7 @@ def indicators_section(quick: bool) -> str:
 
 SECTIONS = (
     ("evaluation", evaluation_section),
+    ("world", world_section),
     ("mpso", mpso_section),
     ("study", study_section),
     ("scaling", scaling_section),

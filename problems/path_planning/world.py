@@ -539,7 +539,8 @@ def _disjoint_pieces(polygons) -> np.ndarray:
 
 
 def _triangulate(polygon):
-    """Triangles ``(3, 2)`` of a polygon (holes allowed) and its inner edges ``(2, 2)``."""
+    """Convex parts ``(k, 2)`` of a polygon (holes allowed; triangles merged while convex) and
+    the inner edges ``(2, 2)`` between them."""
     triangles = [np.asarray(t.exterior.coords)[:-1]
                  for t in shapely.get_parts(shapely.constrained_delaunay_triangles(polygon))]
     if not np.isclose(sum(abs(_signed_area(t)) for t in triangles), polygon.area,
@@ -552,7 +553,28 @@ def _triangulate(polygon):
     rings = [np.asarray(r.coords) for r in (polygon.exterior, *polygon.interiors)]
     boundary = {key(r[i], r[i + 1]) for r in rings for i in range(len(r) - 1)}
     edges = {key(t[i], t[(i + 1) % 3]) for t in triangles for i in range(3)} - boundary
-    return triangles, [np.array(e) for e in sorted(edges)]
+    # Merge neighbours while the union stays convex (fewer parts to clip against).
+    parts = [shapely.Polygon(t) for t in triangles]
+    merged = True
+    while merged and len(parts) > 1:
+        merged = False
+        for i in range(len(parts)):
+            for j in range(i + 1, len(parts)):
+                common = parts[i].intersection(parts[j])
+                if common.length > 0:
+                    union = shapely.union(parts[i], parts[j])
+                    if union.geom_type == "Polygon" and _is_convex(union):
+                        parts[i] = shapely.simplify(union, 0.0)
+                        del parts[j]
+                        merged = True
+                        break
+            if merged:
+                break
+    # An inner edge stays one only where it lies on the boundary of a merged part.
+    rings = shapely.union_all([p.boundary for p in parts])
+    inner = [np.array(e) for e in sorted(edges)
+             if rings.distance(shapely.Point(np.mean(e, axis=0))) <= 1e-12]
+    return [np.asarray(p.exterior.coords)[:-1] for p in parts], inner
 
 
 def _is_convex(polygon) -> bool:
