@@ -62,6 +62,9 @@ POINT_PENALTY = 1e-3
 # Rows of a batch evaluated at once: keeps the temporaries of the danger
 # kernel (rows x sources x segments) small enough for the cache.
 _BLOCK_ROWS = 4096
+# Triangulated obstacles with more triangles than this are not merged into larger convex
+# parts (the greedy merge is quadratic).
+_MERGE_LIMIT = 64
 # Grid-line crossings expanded at once by the raster walk (cache-sized).
 _CHUNK = 1 << 13
 
@@ -554,6 +557,8 @@ def _triangulate(polygon):
     boundary = {key(r[i], r[i + 1]) for r in rings for i in range(len(r) - 1)}
     edges = {key(t[i], t[(i + 1) % 3]) for t in triangles for i in range(3)} - boundary
     # Merge neighbours while the union stays convex (fewer parts to clip against).
+    if len(triangles) > _MERGE_LIMIT:  # a large union: its triangles as they are
+        return triangles, [np.array(e) for e in sorted(edges)]
     parts = [shapely.Polygon(t) for t in triangles]
     merged = True
     while merged and len(parts) > 1:
@@ -663,6 +668,8 @@ class World:
         """
         a = np.asarray(a, dtype=float).reshape(-1, 2)
         b = np.asarray(b, dtype=float).reshape(-1, 2)
+        if len(a) == 0:
+            return np.zeros(0)
         d = b - a
         seg_len = np.hypot(d[:, 0], d[:, 1])
         out = self._outside_length(a, d, seg_len)
@@ -711,6 +718,11 @@ class World:
         """Length of each segment outside the closed bounds rectangle (Liang-Barsky)."""
         xmin, ymin, xmax, ymax = self.bounds
         tol = self.tolerance
+        b = a + d
+        ends = np.concatenate([a, b])
+        if (ends[:, 0].min() >= xmin - tol and ends[:, 0].max() <= xmax + tol
+                and ends[:, 1].min() >= ymin - tol and ends[:, 1].max() <= ymax + tol):
+            return np.zeros(len(a))  # every end inside the (convex) rectangle
         t_lo = np.zeros(len(a))
         t_hi = np.ones(len(a))
         never = np.zeros(len(a), dtype=bool)
