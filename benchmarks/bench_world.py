@@ -65,15 +65,20 @@ def shapely_evaluate(problem, X) -> np.ndarray:
     return out
 
 
-def _time(fn, repeats: int) -> float:
-    """Median wall time of ``fn()`` over ``repeats`` calls, after one warm-up call."""
+def _time(fn, repeats: int) -> tuple[float, float]:
+    """Median wall time and median CPU time of ``fn()`` over ``repeats`` calls, after a warm-up.
+
+    On a shared machine the CPU time (this process only) shows the single-core cost
+    that the wall time hides under other load.
+    """
     fn()
-    times = []
+    wall, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def measure(batch: int = 10_000, k: int = 8, reference_paths: int = 300, repeats: int = 5,
@@ -90,14 +95,15 @@ def measure(batch: int = 10_000, k: int = 8, reference_paths: int = 300, repeats
         # Within the world's boundary tolerance (1e-9 of its size) and point penalties.
         if not np.allclose(ours, reference, rtol=1e-6, atol=1e-6 * problem.world.scale):
             raise RuntimeError(f"{name}: the world's evaluation disagrees with shapely")
-        seconds = _time(lambda problem=problem, X=X: problem.evaluate(X), repeats)
-        ref_seconds = _time(lambda problem=problem, X=X: shapely_evaluate(
+        seconds, cpu = _time(lambda problem=problem, X=X: problem.evaluate(X), repeats)
+        ref_seconds, ref_cpu = _time(lambda problem=problem, X=X: shapely_evaluate(
             problem, X[:reference_paths]), 1)
         ref_rate = reference_paths / ref_seconds
         rows[name] = {
             "seconds": seconds, "paths_per_s": batch / seconds,
+            "paths_per_cpu_s": batch / cpu,
             "shapely_paths_per_s": ref_rate, "ratio": batch / seconds / ref_rate,
-            "feasible": float(ev.feasible.mean()),
+            "cpu_ratio": (batch / cpu) / (reference_paths / ref_cpu),
         }
     return {"batch": batch, "k": k, "reference_paths": reference_paths, "rows": rows}
 
@@ -107,13 +113,15 @@ def markdown(result: dict) -> str:
         f"Waypoint evaluation (K = {result['k']}, batch {result['batch']:,}, waypoints uniform "
         f"in the bounds; shapely peer on {result['reference_paths']} of them)",
         "",
-        "| problem | time per batch | paths/s | shapely paths/s | ratio |",
-        "|---|---:|---:|---:|---:|",
+        "| problem | time per batch | paths/s | paths per CPU s | shapely paths/s "
+        "| ratio (wall) | ratio (CPU) |",
+        "|---|---:|---:|---:|---:|---:|---:|",
     ]
     for name, r in result["rows"].items():
         lines.append(
             f"| {name} | {r['seconds'] * 1e3:.1f} ms | {r['paths_per_s']:,.0f} | "
-            f"{r['shapely_paths_per_s']:,.0f} | {r['ratio']:,.0f}x |"
+            f"{r['paths_per_cpu_s']:,.0f} | {r['shapely_paths_per_s']:,.0f} | "
+            f"{r['ratio']:,.0f}x | {r['cpu_ratio']:,.0f}x |"
         )
     return "\n".join(lines)
 

@@ -508,9 +508,12 @@ class _ConvexSet:
             with np.errstate(all="ignore"):
                 ratio = (-tol - s_a) / slope
             # slope < 0: t > ratio; slope > 0: t < ratio; slope == 0: all or nothing.
-            ratio[slope == 0] = np.where(s_a[slope == 0] < -tol, -np.inf, np.inf)
-            np.maximum(t_lo, np.where(slope <= 0, ratio, -np.inf), out=t_lo)
-            np.minimum(t_hi, np.where(slope > 0, ratio, np.inf), out=t_hi)
+            zero = slope == 0
+            if zero.any():
+                ratio[zero] = np.where(s_a[zero] < -tol, -np.inf, np.inf)
+            rising = slope > 0
+            np.maximum(t_lo, np.where(rising, -np.inf, ratio), out=t_lo)
+            np.minimum(t_hi, np.where(rising, ratio, np.inf), out=t_hi)
         return t_lo, t_hi
 
 def _disjoint_pieces(polygons) -> np.ndarray:
