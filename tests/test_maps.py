@@ -182,3 +182,38 @@ def test_the_command_line_validates_maps_and_scen_pairs(capsys):
     assert "valid map (32 x 32 cells of side 1, 342 blocked)" in capsys.readouterr().out
     assert main(["validate", str(MAPS / "room-32-32-4-random-1.scen")]) == 1
     assert "choose one with pair=K" in capsys.readouterr().err
+
+
+def test_the_paper_encoding_on_a_map_counts_map_cells_and_the_outside_as_occupied(tmp_path):
+    """Lines encoding over a map: cr = 0 implies an exactly free path (map cells and the
+    outside of the map both occupy grid cells)."""
+    rows = ["." * 20] * 20
+    rows[8] = "." * 8 + "@@@@" + "." * 8  # a block in file rows 8..11, columns 8..11
+    rows[9] = rows[10] = rows[11] = rows[8]
+    (tmp_path / "block.map").write_text("type octile\nheight 20\nwidth 20\nmap\n"
+                                        + "\n".join(rows) + "\n")
+    (tmp_path / "block.toml").write_text(
+        'map = "block.map"\nstart = [1.5, 10.0]\ntarget = [18.5, 10.0]\n'
+        "[grid]\nlines = 9\nrows = 40\ny_bounds = [-12.0, 12.0]\n"
+    )
+    problem = pathbench.load_problem(str(tmp_path / "block.toml"))
+    assert problem.encoding == "lines" and problem.world.bounds == (0.0, 0.0, 20.0, 20.0)
+    rng = np.random.default_rng(5)
+    X = rng.uniform(-12.0, 12.0, (4000, problem.m))
+    ev = problem.evaluate(X)
+    assert ev.feasible.any()
+    assert problem.exact_check(X[ev.feasible]).all()
+    # Straight through the block is blocked both ways.
+    straight = np.zeros((1, problem.m))
+    assert not problem.evaluate(straight).feasible[0] and not problem.exact_check(straight)[0]
+
+
+def test_scenario_bounds_must_contain_start_and_target(tmp_path):
+    toml = tmp_path / "b.toml"
+    toml.write_text('start = [0.0, 0.0]\ntarget = [10.0, 0.0]\nbounds = [0.0, -5.0, 8.0, 5.0]\n'
+                    'encoding = "waypoints"\n')
+    with pytest.raises(pathbench.ValidationError, match=r"target: \[10.0, 0.0\] lies outside"):
+        pathbench.load_problem(str(toml))
+    toml.write_text('start = [0.0, 0.0]\ntarget = [10.0, 0.0]\nbounds = [0.0, -5.0, 10.0]\n')
+    with pytest.raises(pathbench.ValidationError, match=r"bounds: must be \[xmin, ymin"):
+        pathbench.load_problem(str(toml))

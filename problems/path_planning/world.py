@@ -235,10 +235,15 @@ class Raster:
             np.cumsum(both, axis=1, out=line_pre[:, 1:])
             contact_pre = np.zeros((rows + 1, cols + 2))
             np.cumsum(contact, axis=1, out=contact_pre[:, 1:])
+            # Small integer types (exact: counts are at most 4096 per row) keep a large map's
+            # tables in memory; arithmetic on them is done in float64.
             self._tables[key] = dict(
-                rows=rows, cols=cols, occ=occ_pad[1:-1].ravel(), pre=pre_pad[1:-1].ravel(),
-                qpre=qpre.ravel(), qocc=qocc.ravel(), both=both, line_pre=line_pre,
-                contact=contact, contact_pre=contact_pre,
+                rows=rows, cols=cols, occ=occ_pad[1:-1].ravel().astype(np.int8),
+                pre=pre_pad[1:-1].ravel().astype(np.float32),
+                qpre=qpre.ravel().astype(np.int16 if cols < 32767 else np.int32),
+                qocc=qocc.ravel().astype(np.int8), both=both,
+                line_pre=line_pre.astype(np.float32), contact=contact,
+                contact_pre=contact_pre.astype(np.int32),
             )
         return self._tables[key]
 
