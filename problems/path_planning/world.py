@@ -35,7 +35,22 @@ A path that passes through a blocked point without covering any length there
 (a zero-width corner gap, or a zero-length segment inside an obstacle) gets
 the penalty ``POINT_PENALTY`` (in cell sides for a raster, in world units for
 polygons and bounds) per segment that meets such a point, so its blocked
-length is positive.
+length is positive. (Touching such a corner point counts as passing it.)
+
+How it is computed
+------------------
+* Polygons: touching or overlapping obstacles are united first; non-convex
+  pieces are triangulated (GEOS constrained Delaunay) and the triangles
+  merged while convex. A segment's length inside each convex part is a
+  half-plane clip; the inner edges between parts are interior too, so the
+  length a segment runs along them is added (overlaps counted once).
+* A raster: each segment is cut at the grid lines of its shorter axis; in a
+  band it stays in one row (or column), where prefix sums give the occupied
+  length, and the pieces telescope into one table look-up per crossed line.
+  The cost per segment is the number of grid lines it crosses on its shorter
+  axis, in chunks of crossings sized for the cache, without a loop per path.
+* Danger and length: point-to-segment distances for all sources and
+  segments of a block of rows at once.
 """
 
 from __future__ import annotations
