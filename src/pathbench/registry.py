@@ -202,24 +202,39 @@ class Registry:
         except KeyError:
             raise UnknownNameError(kind, name, self._entries[kind], where=where) from None
 
-    def load_problem(self, name: str, **overrides):
+    def load_problem(self, name: str, *, encoding: str | None = None, **overrides):
         """Build a problem by registered name, or from a scenario file's path, with overrides.
 
         A path may end in ``@sha256:<hex>`` (see :meth:`scenario_file_entry`):
         the file is then read only if its content still has that digest.
+        ``encoding`` (with its options among the keywords the problem's
+        factory does not take, e.g. ``waypoints=K``) re-encodes the problem
+        through its ``with_encoding`` method; a scenario file reads it itself.
         """
         name = str(name)
-        if name in self._entries["problem"]:
-            return self.entry("problem", name).build(**overrides)
-        path, digest = split_file_reference(name)
-        if digest is not None or path.is_file():
-            return self.read_scenario(path, digest=digest, **overrides)
-        if path.suffix.lower() == ".toml" or "/" in name or os.sep in name:
-            known = ", ".join(self.names("problem")) or "none"
-            raise ValidationError(
-                f"{name}: no such file, and no problem of that name (known: {known})"
-            )
-        return self.entry("problem", name).build(**overrides)
+        if name not in self._entries["problem"]:
+            path, digest = split_file_reference(name)
+            if digest is not None or path.is_file():
+                if encoding is not None:
+                    overrides["encoding"] = encoding
+                return self.read_scenario(path, digest=digest, **overrides)
+            if path.suffix.lower() in (".toml", ".map", ".scen", ".yaml", ".yml") or (
+                "/" in name or os.sep in name
+            ):
+                known = ", ".join(self.names("problem")) or "none"
+                raise ValidationError(
+                    f"{name}: no such file, and no problem of that name (known: {known})"
+                )
+        entry = self.entry("problem", name)
+        if encoding is None:
+            return entry.build(**overrides)
+        known = entry.parameter_names()
+        options = {k: v for k, v in overrides.items() if known is not None and k not in known}
+        problem = entry.build(**{k: v for k, v in overrides.items() if k not in options})
+        if not callable(getattr(problem, "with_encoding", None)):
+            raise ValidationError(f"{name}: problem {type(problem).__name__} has only one "
+                                  f"encoding (no with_encoding method)")
+        return problem.with_encoding(encoding, **options)
 
     def load_algorithm(self, name: str, **params):
         """Build an algorithm by registered name with the given parameters."""
