@@ -22,7 +22,7 @@ import numpy as np
 from pathbench.errors import ValidationError
 from pathbench.problem import Evaluation, Problem
 
-from .model import endpoint_reasons, world_of
+from .model import default_generations_for, endpoint_reasons, world_of
 from .scenario import Scenario
 from .world import World
 
@@ -60,11 +60,10 @@ class WaypointProblem(Problem):
         self.xl = np.tile([xmin, ymin], self.k).astype(float)
         self.xu = np.tile([xmax, ymax], self.k).astype(float)
         self.n_obstacles = len(self.world.polygons)
-        # The paper's budget rule (50 generations per obstacle) for polygon worlds; a map
-        # has no obstacle count to scale with, so it gets the paper's first experiment's 300.
-        self.default_generations = (
-            300 if self.world.raster is not None else 50 * max(self.n_obstacles, 1)
-        )
+        # The same size rule as the paper's encoding (an assumption, see
+        # default_generations_for): it depends on the number of decision
+        # variables, never on how the obstacles are cut.
+        self.default_generations = default_generations_for(self.n_var)
 
     # -- encoding -----------------------------------------------------------
     def to_world(self, X) -> np.ndarray:
