@@ -1,0 +1,147 @@
+"""The danger sweep: shortest paths under a cap on the danger degree, for many caps.
+
+A path's danger degree is ``DF = max_j F_j(d_j)`` with ``d_j`` its closest
+approach to source ``j``. Each ``F_j`` is non-increasing in ``d``, so
+``DF <= tau`` exactly when, for every source, ``F_j(d_j) <= tau``, that is
+when the path avoids the open disc of radius ``r_j(tau)`` around the source
+(:func:`admissible_radii`). For each cap of :func:`danger_levels` the sweep
+asks a planner for the shortest path avoiding those discs, evaluates every
+path found exactly (length and danger of the polyline), checks it exactly,
+and keeps the non-dominated ones.
+
+Exact: the evaluation of every returned path, and its feasibility check.
+Approximate: the planners' paths around the discs (see ``visibility.py`` and
+``grid.py``), and the caps, which are a finite grid: between two caps the
+front is not explored.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pathbench.dominance import non_dominated
+
+__all__ = [
+    "DISC_MARGIN",
+    "SweepFront",
+    "admissible_radii",
+    "danger_levels",
+    "length_danger",
+    "sweep",
+]
+
+# Discs handed to the planners are this much (relative) larger than the
+# admissible radius, so that rounding never puts a path a hair inside one
+# (at the cap 0 that would make its danger jump from 0 to exp(-beta)).
+DISC_MARGIN = 1e-9
+
+
+def danger_levels(beta: float, levels: int) -> np.ndarray:
+    """The caps swept: 0, ``levels`` caps evenly spaced strictly inside ``(exp(-beta), 1)``, and 1.
+
+    No path has a danger degree strictly between 0 and ``exp(-beta)`` (each
+    ``F_j`` jumps from ``exp(-beta)`` to 0 at ``d_max``), so the caps 0 and
+    ``exp(-beta)`` ask for the same paths and only 0 is kept. At the cap 1 no
+    disc is avoided (the shortest path, whatever its danger).
+    """
+    low = float(np.exp(-beta))
+    inner = low + (1.0 - low) * np.arange(1, levels + 1) / (levels + 1)
+    return np.concatenate([[0.0], inner, [1.0]])
+
+
+def admissible_radii(tau: float, d_min, d_max, beta: float) -> np.ndarray:
+    """``(K,)`` radii ``r_j`` with ``F_j(d) > tau`` exactly when ``d < r_j``.
+
+    ``r_j = d_max_j`` for ``0 <= tau <= exp(-beta)`` (``F_j`` is at least
+    ``exp(-beta)`` below ``d_max`` and 0 from it on);
+    ``r_j = d_min_j + (d_max_j - d_min_j) ln(1/tau) / beta`` for
+    ``exp(-beta) <= tau < 1`` (the inverse of the graded part; it tends to
+    ``d_min_j`` as ``tau`` tends to 1); ``r_j = 0`` for ``tau >= 1`` (no
+    path is above the cap).
+    """
+    d_min = np.asarray(d_min, dtype=float)
+    d_max = np.asarray(d_max, dtype=float)
+    if tau >= 1.0:
+        return np.zeros_like(d_min)
+    if tau <= np.exp(-beta):
+        return d_max.copy()
+    return d_min + (d_max - d_min) * np.log(1.0 / tau) / beta
+
+
+def length_danger(path, positions, d_min, d_max, beta: float) -> tuple[float, float]:
+    """Length and danger degree of one polyline ``(V, 2)`` (MODEL.md's formulas, exactly)."""
+    path = np.asarray(path, dtype=float)
+    seg = np.diff(path, axis=0)
+    length = float(np.hypot(seg[:, 0], seg[:, 1]).sum())
+    positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+    if len(positions) == 0:
+        return length, 0.0
+    ap = positions[:, None, :] - path[None, :-1, :]  # (K, S, 2)
+    dd = (seg * seg).sum(axis=1)
+    t = np.where(dd > 0, (ap * seg).sum(axis=2) / np.where(dd > 0, dd, 1.0), 0.0)
+    np.clip(t, 0.0, 1.0, out=t)
+    g = ap - t[..., None] * seg[None]
+    d = np.hypot(g[..., 0], g[..., 1]).min(axis=1)
+    d_min, d_max = np.asarray(d_min, float), np.asarray(d_max, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        graded = np.exp(-beta * (d - d_min) / (d_max - d_min))
+    danger = np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
+    return length, float(danger.max())
+
+
+@dataclass
+class SweepFront:
+    """The non-dominated paths of a sweep, sorted by length, and what the sweep saw."""
+
+    paths: list[np.ndarray]
+    F: np.ndarray  # (n, 2) exact (length, danger) of each path
+    caps: np.ndarray  # (n,) the cap under which each path was found
+    info: dict = field(default_factory=dict)
+
+
+Planner = Callable[[np.ndarray, np.ndarray], "np.ndarray | None"]
+Checker = Callable[[np.ndarray], bool]
+
+
+def sweep(planner: Planner, checker: Checker, sources, beta: float, caps) -> SweepFront:
+    """Run ``planner(centres, radii)`` for every cap and keep the non-dominated checked paths.
+
+    ``planner`` returns a polyline avoiding the open discs (or None);
+    ``checker(path)`` is the exact feasibility check of the world (obstacles
+    and bounds; the discs need no check, the danger is evaluated exactly).
+    ``sources`` is ``(positions (K, 2), d_min (K,), d_max (K,))``.
+    """
+    positions, d_min, d_max = (np.asarray(a, dtype=float) for a in sources)
+    positions = positions.reshape(-1, 2)
+    paths, F, found_caps = [], [], []
+    infeasible = unreachable = 0
+    for tau in caps:
+        radii = admissible_radii(float(tau), d_min, d_max, beta)
+        active = radii > 0
+        path = planner(positions[active], radii[active] * (1.0 + DISC_MARGIN))
+        if path is None:
+            unreachable += 1
+            continue
+        if not checker(path):
+            infeasible += 1
+            continue
+        paths.append(path)
+        F.append(length_danger(path, positions, d_min, d_max, beta))
+        found_caps.append(float(tau))
+    F = np.asarray(F, dtype=float).reshape(-1, 2)
+    info = {
+        "caps": len(caps),
+        "unreachable": unreachable,
+        "rejected": infeasible,
+        "paths": len(paths),
+    }
+    if len(F) == 0:
+        return SweepFront([], F, np.empty(0), info)
+    keep = np.flatnonzero(non_dominated(F))
+    _, first = np.unique(F[keep], axis=0, return_index=True)
+    keep = keep[np.sort(first)]
+    keep = keep[np.lexsort((F[keep, 1], F[keep, 0]))]
+    return SweepFront([paths[i] for i in keep], F[keep], np.asarray(found_caps)[keep], info)

@@ -1,0 +1,340 @@
+"""Any-angle shortest paths on an occupancy raster, with an exact line-of-sight test.
+
+The raster's cell ``(r, c)`` is the closed square
+``[x0 + c*res, x0 + (c+1)*res] x [y0 + r*res, y0 + (r+1)*res]`` (row 0 at the
+bottom). The blocked region is the union of the occupied cells; a path may
+touch its boundary but not enter its interior (so it may not run along the
+edge between two occupied cells), may not pass through a corner where two
+occupied cells meet only diagonally, and must stay inside the raster.
+
+The search (:meth:`RasterPlanner.shortest_path`) runs Dijkstra
+(``scipy.sparse.csgraph``) on the 8-connected graph of cell corners, moves
+along cell edges and across free cells' diagonals, with the danger discs
+rasterised conservatively (a cell is closed to the search when its square
+meets an open disc). Its path is then shortened by string pulling: each
+vertex is joined to the farthest later vertex in exact line of sight, and
+each remaining vertex is moved to the path corner that shortens its two
+segments most. Line of sight (:meth:`RasterPlanner.segments_free`) is exact:
+it checks every piece of the segment between consecutive grid lines and
+every grid corner it passes, and the true distance to each disc. The result
+is a feasible path whose length is an upper bound of the shortest one (it
+bends only at corners of the corner graph's path, so it is not guaranteed
+optimal; no error bound is known for it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+__all__ = ["RasterPlanner", "segment_disc_distance"]
+
+_ON_LINE = 1e-9  # in cells: a coordinate this close to an integer lies on a grid line
+
+
+def segment_disc_distance(a, b, centres) -> np.ndarray:
+    """``(M, K)`` distances from each centre to each segment ``a[i] -> b[i]`` (may be a point)."""
+    a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
+    c = np.asarray(centres, float).reshape(-1, 2)
+    d = (b - a)[:, None, :]
+    ap = c[None, :, :] - a[:, None, :]
+    dd = np.einsum("mkx,mkx->mk", d, d)
+    t = np.where(dd > 0, np.einsum("mkx,mkx->mk", ap, d) / np.where(dd > 0, dd, 1.0), 0.0)
+    np.clip(t, 0.0, 1.0, out=t)
+    g = ap - t[..., None] * d
+    return np.hypot(g[..., 0], g[..., 1])
+
+
+class RasterPlanner:
+    """Shortest paths on one occupancy raster, for any set of danger discs."""
+
+    def __init__(self, occupied, origin, resolution: float):
+        self.occupied = np.asarray(occupied, dtype=bool)
+        if self.occupied.ndim != 2:
+            raise ValueError(f"occupied must be a 2-D array, got shape {self.occupied.shape}")
+        self.rows, self.cols = self.occupied.shape
+        self.origin = np.asarray(origin, dtype=float).reshape(2)
+        self.res = float(resolution)
+        if not self.res > 0:
+            raise ValueError(f"resolution must be positive, got {resolution!r}")
+        # Padded with occupied cells all round: outside the raster is blocked.
+        self._padded = np.pad(self.occupied, 1, constant_values=True)
+
+    # -- geometry --------------------------------------------------------
+    def to_grid(self, points) -> np.ndarray:
+        return (np.asarray(points, float) - self.origin) / self.res
+
+    def corners(self) -> np.ndarray:
+        """World coordinates of every cell corner, ``((rows+1)*(cols+1), 2)``, row-major."""
+        i, j = np.mgrid[0 : self.rows + 1, 0 : self.cols + 1]
+        return self.origin + self.res * np.column_stack([j.ravel(), i.ravel()]).astype(float)
+
+    def disc_cells(self, centres, radii) -> np.ndarray:
+        """Cells whose closed square meets an open disc ``(centre, radius)``."""
+        out = np.zeros_like(self.occupied)
+        for (cx, cy), r in zip(
+            np.asarray(centres, float).reshape(-1, 2), np.ravel(radii), strict=True
+        ):
+            if r <= 0:
+                continue
+            gx, gy = (cx - self.origin[0]) / self.res, (cy - self.origin[1]) / self.res
+            gr = r / self.res
+            c0, c1 = max(0, int(np.floor(gx - gr)) - 1), min(self.cols, int(np.ceil(gx + gr)) + 1)
+            r0, r1 = max(0, int(np.floor(gy - gr)) - 1), min(self.rows, int(np.ceil(gy + gr)) + 1)
+            if c0 >= c1 or r0 >= r1:
+                continue
+            cc = np.arange(c0, c1)
+            rr = np.arange(r0, r1)
+            dx = np.maximum(np.maximum(cc - gx, 0.0), gx - (cc + 1))
+            dy = np.maximum(np.maximum(rr - gy, 0.0), gy - (rr + 1))
+            out[r0:r1, c0:c1] |= dy[:, None] ** 2 + dx[None, :] ** 2 < gr**2
+        return out
+
+    def _corner_rule(self, blocked_padded, i, j) -> np.ndarray:
+        """True where corner (i, j) may be passed: not inside, not a diagonal contact."""
+        bl, br = blocked_padded[i, j], blocked_padded[i, j + 1]
+        tl, tr = blocked_padded[i + 1, j], blocked_padded[i + 1, j + 1]
+        inside = bl & br & tl & tr
+        pinch = (bl & tr & ~br & ~tl) | (br & tl & ~bl & ~tr)
+        return ~inside & ~pinch
+
+    def segments_free(self, a, b, centres=(), radii=()) -> np.ndarray:
+        """``(M,)`` True where segment ``a[i] -> b[i]`` obeys the raster's rule and every disc.
+
+        A segment is free when no piece of it between consecutive grid lines
+        lies in the interior of the blocked region (inside an occupied cell,
+        or along the edge between two occupied cells), it passes no grid
+        corner that is inside or a diagonal contact, it stays inside the
+        raster, and its distance to each disc centre is at least the radius.
+        """
+        a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
+        m = len(a)
+        if m == 0:
+            return np.zeros(0, dtype=bool)
+        ga, gb = self.to_grid(a), self.to_grid(b)
+        free = np.ones(m, dtype=bool)
+        lo, hi = np.minimum(ga, gb), np.maximum(ga, gb)
+        free &= (lo[:, 0] >= -_ON_LINE) & (lo[:, 1] >= -_ON_LINE)
+        free &= (hi[:, 0] <= self.cols + _ON_LINE) & (hi[:, 1] <= self.rows + _ON_LINE)
+        centres = np.asarray(centres, float).reshape(-1, 2)
+        if len(centres):
+            dist = segment_disc_distance(a, b, centres)
+            free &= np.all(dist >= np.asarray(radii, float)[None, :], axis=1)
+        idx = np.flatnonzero(free)
+        # Chunks keep the (segments x crossings) arrays small.
+        span = np.ceil(hi - lo).sum(axis=1) + 4
+        start = 0
+        while start < len(idx):
+            budget, stop = 0.0, start
+            while stop < len(idx) and (stop == start or budget + span[idx[stop]] < 2e5):
+                budget += span[idx[stop]]
+                stop += 1
+            sel = idx[start:stop]
+            free[sel] = self._raster_free(ga[sel], gb[sel], lo[sel], hi[sel])
+            start = stop
+        return free
+
+    def _raster_free(self, ga, gb, lo, hi) -> np.ndarray:
+        m = len(ga)
+        d = gb - ga
+        kx = int(np.max(np.floor(hi[:, 0]) - np.ceil(lo[:, 0]))) + 1
+        ky = int(np.max(np.floor(hi[:, 1]) - np.ceil(lo[:, 1]))) + 1
+        kx, ky = max(kx, 0), max(ky, 0)
+        # Parameters where the segment meets a vertical (x = integer) or horizontal line.
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xs = np.ceil(lo[:, 0])[:, None] + np.arange(kx)[None, :]
+            tx = (xs - ga[:, 0:1]) / d[:, 0:1]
+            tx[(xs > hi[:, 0:1]) | (d[:, 0:1] == 0)] = np.nan
+            ys = np.ceil(lo[:, 1])[:, None] + np.arange(ky)[None, :]
+            ty = (ys - ga[:, 1:2]) / d[:, 1:2]
+            ty[(ys > hi[:, 1:2]) | (d[:, 1:2] == 0)] = np.nan
+        t = np.concatenate([np.zeros((m, 1)), np.ones((m, 1)), tx, ty], axis=1)
+        t = np.clip(t, 0.0, 1.0)
+        t.sort(axis=1)  # NaN last
+        valid = ~np.isnan(t)
+        free = np.ones(m, dtype=bool)
+        padded = self._padded
+
+        # Pieces between consecutive crossings: the midpoint tells the cell (or the edge).
+        t0, t1 = t[:, :-1], t[:, 1:]
+        piece = valid[:, 1:] & (t1 - t0 > 0)
+        tm = np.where(piece, 0.5 * (t0 + t1), 0.0)
+        px = ga[:, 0:1] + tm * d[:, 0:1]
+        py = ga[:, 1:2] + tm * d[:, 1:2]
+        rx, ry = np.rint(px), np.rint(py)
+        on_vx = np.abs(px - rx) < _ON_LINE
+        on_hy = np.abs(py - ry) < _ON_LINE
+        cx = np.floor(px).astype(np.intp)
+        cy = np.floor(py).astype(np.intp)
+
+        # Padded index of a cell (r, c) is (r + 1, c + 1); clip so that lookups stay inside.
+        def cell(r, c):
+            return padded[np.clip(r + 1, 0, self.rows + 1), np.clip(c + 1, 0, self.cols + 1)]
+
+        rxi, ryi = rx.astype(np.intp), ry.astype(np.intp)
+        in_cell = cell(cy, cx)
+        along_v = cell(cy, rxi - 1) & cell(cy, rxi)  # on a vertical line between two cells
+        along_h = cell(ryi - 1, cx) & cell(ryi, cx)
+        hit = np.where(on_vx & ~on_hy, along_v, np.where(on_hy & ~on_vx, along_h, in_cell))
+        hit &= piece & ~(on_vx & on_hy)
+        free &= ~hit.any(axis=1)
+
+        # Grid corners on the segment (its ends included).
+        tv = np.where(valid, t, 0.0)
+        qx = ga[:, 0:1] + tv * d[:, 0:1]
+        qy = ga[:, 1:2] + tv * d[:, 1:2]
+        qxr, qyr = np.rint(qx), np.rint(qy)
+        corner = valid & (np.abs(qx - qxr) < _ON_LINE) & (np.abs(qy - qyr) < _ON_LINE)
+        if corner.any():
+            rows, cols = np.nonzero(corner)
+            i = np.clip(qyr[rows, cols].astype(np.intp), 0, self.rows)
+            j = np.clip(qxr[rows, cols].astype(np.intp), 0, self.cols)
+            bad = ~self._corner_rule(padded, i, j)
+            free[rows[bad]] = False
+        return free
+
+    # -- search ----------------------------------------------------------
+    def _graph(self, blocked):
+        """Sparse corner graph (edges along cell edges and across free cells' diagonals)."""
+        R, C = self.rows, self.cols
+        bp = np.pad(blocked, 1, constant_values=True)
+        i, j = np.mgrid[0 : R + 1, 0 : C + 1]
+        ok = self._corner_rule(bp, i, j)
+        node = i * (C + 1) + j
+        src, dst, w = [], [], []
+
+        def add(mask, n1, n2, length):
+            mask = mask & ok.ravel()[n1] & ok.ravel()[n2]
+            src.append(n1[mask])
+            dst.append(n2[mask])
+            w.append(np.full(int(mask.sum()), length))
+
+        # Horizontal (i, j)-(i, j+1): cells below (i-1, j) and above (i, j).
+        ii, jj = i[:, :-1], j[:, :-1]
+        add(
+            (~(bp[ii, jj + 1] & bp[ii + 1, jj + 1])).ravel(),
+            node[:, :-1].ravel(),
+            node[:, 1:].ravel(),
+            self.res,
+        )
+        # Vertical (i, j)-(i+1, j): cells left (i, j-1) and right (i, j).
+        ii, jj = i[:-1, :], j[:-1, :]
+        add(
+            (~(bp[ii + 1, jj] & bp[ii + 1, jj + 1])).ravel(),
+            node[:-1, :].ravel(),
+            node[1:, :].ravel(),
+            self.res,
+        )
+        # Diagonals across cell (i, j).
+        free_cell = ~blocked.ravel()
+        diag = self.res * np.sqrt(2.0)
+        add(free_cell, node[:-1, :-1].ravel(), node[1:, 1:].ravel(), diag)
+        add(free_cell, node[:-1, 1:].ravel(), node[1:, :-1].ravel(), diag)
+        return np.concatenate(src), np.concatenate(dst), np.concatenate(w), ok.ravel()
+
+    def _end_links(self, p, ok, centres, radii):
+        """Edges from an end point to the corners of the free raster cells that hold it."""
+        g = self.to_grid(p)
+        cands = set()
+        for cxo in (0.0, -_ON_LINE * 10, _ON_LINE * 10):
+            for cyo in (0.0, -_ON_LINE * 10, _ON_LINE * 10):
+                c, r = int(np.floor(g[0] + cxo)), int(np.floor(g[1] + cyo))
+                if 0 <= r < self.rows and 0 <= c < self.cols and not self.occupied[r, c]:
+                    cands.add((r, c))
+        nodes = set()
+        for r, c in cands:
+            for dr in (0, 1):
+                for dc in (0, 1):
+                    nodes.add((r + dr) * (self.cols + 1) + (c + dc))
+        nodes = np.array(sorted(n for n in nodes if ok[n]), dtype=np.intp)
+        if len(nodes) == 0:
+            return nodes, np.empty(0)
+        pts = self.corners_of(nodes)
+        free = self.segments_free(np.repeat(p[None], len(nodes), 0), pts, centres, radii)
+        return nodes[free], np.hypot(*(pts[free] - p).T)
+
+    def corners_of(self, nodes) -> np.ndarray:
+        nodes = np.asarray(nodes, dtype=np.intp)
+        i, j = np.divmod(nodes, self.cols + 1)
+        return self.origin + self.res * np.column_stack([j, i]).astype(float)
+
+    def shortest_path(self, start, target, centres=(), radii=()) -> np.ndarray | None:
+        """A short free polyline from ``start`` to ``target`` avoiding the open discs, or None.
+
+        None when an end is blocked or inside a disc, or when the corner graph
+        does not connect them.
+        """
+        start = np.asarray(start, float).reshape(2)
+        target = np.asarray(target, float).reshape(2)
+        centres = np.asarray(centres, float).reshape(-1, 2)
+        radii = np.asarray(radii, float).reshape(-1)
+        if len(centres):
+            near = segment_disc_distance(
+                np.vstack([start, target]), np.vstack([start, target]), centres
+            )
+            if np.any(near < radii[None, :]):
+                return None
+        if self.segments_free(start[None], target[None], centres, radii)[0]:
+            return np.vstack([start, target])
+        blocked = self.occupied | self.disc_cells(centres, radii)
+        src, dst, w, ok = self._graph(blocked)
+        n = (self.rows + 1) * (self.cols + 1)
+        s_nodes, s_len = self._end_links(start, ok, centres, radii)
+        t_nodes, t_len = self._end_links(target, ok, centres, radii)
+        if len(s_nodes) == 0 or len(t_nodes) == 0:
+            return None
+        src = np.concatenate([src, np.full(len(s_nodes), n), np.full(len(t_nodes), n + 1)])
+        dst = np.concatenate([dst, s_nodes, t_nodes])
+        w = np.concatenate([w, s_len, t_len])
+        graph = coo_matrix((w, (src, dst)), shape=(n + 2, n + 2)).tocsr()
+        dist, pred = dijkstra(graph, directed=False, indices=n, return_predecessors=True)
+        if not np.isfinite(dist[n + 1]):
+            return None
+        order = [n + 1]
+        while order[-1] != n:
+            order.append(int(pred[order[-1]]))
+        order = order[::-1]
+        inner = self.corners_of(order[1:-1])
+        path = np.vstack([start, inner, target])
+        return self.pull(path, centres, radii)
+
+    # -- string pulling --------------------------------------------------
+    def pull(self, path, centres=(), radii=(), passes: int = 2) -> np.ndarray:
+        """Shorten a free polyline by string pulling over its own vertices (it stays free)."""
+        path = np.asarray(path, float)
+        n = len(path)
+        keep = [0]
+        i = 0
+        while i < n - 1:
+            later = np.arange(i + 1, n)
+            free = self.segments_free(
+                np.repeat(path[i][None], len(later), 0), path[later], centres, radii
+            )
+            free[0] = True  # consecutive vertices are joined by a free edge of the search
+            i = int(later[np.flatnonzero(free)[-1]])
+            keep.append(i)
+        keep = np.array(keep)
+        # Move each kept vertex to the original vertex between its neighbours that shortens most.
+        for _ in range(passes):
+            moved = False
+            for k in range(1, len(keep) - 1):
+                lo, hi = keep[k - 1], keep[k + 1]
+                cand = np.arange(lo + 1, hi)
+                p, q = path[lo], path[hi]
+                cost = np.hypot(*(path[cand] - p).T) + np.hypot(*(q - path[cand]).T)
+                current = cost[cand == keep[k]][0]
+                better = cand[cost < current - 1e-12 * max(1.0, current)]
+                if len(better) == 0:
+                    continue
+                better = better[np.argsort(cost[np.isin(cand, better)], kind="stable")]
+                m = len(better)
+                ok1 = self.segments_free(np.repeat(p[None], m, 0), path[better], centres, radii)
+                ok2 = self.segments_free(path[better], np.repeat(q[None], m, 0), centres, radii)
+                good = np.flatnonzero(ok1 & ok2)
+                if len(good):
+                    keep[k] = better[good[0]]
+                    moved = True
+            if not moved:
+                break
+        return path[keep].copy()

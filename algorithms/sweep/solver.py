@@ -1,0 +1,196 @@
+"""The danger-sweep solver: a reference front of free paths, put into a problem's encoding."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from pathbench import Algorithm, Generation, RunResult, ValidationError
+from pathbench.dominance import non_dominated
+from pathbench.problem import CountingProblem
+
+from .front import danger_levels, sweep
+from .lines import column_boxes, encode_lines, grid_world, lines_candidates
+from .visibility import shortest_path
+from .worlds import PlainWorld, RasterData, free_path_front, polygon_checker
+
+__all__ = ["DangerSweep", "grid_world", "problem_world"]
+
+
+def problem_world(problem) -> PlainWorld:
+    """The world of a "waypoints" problem (``problem.world``) as plain data."""
+    world = problem.world
+    raster = None
+    if world.raster is not None:
+        r = world.raster
+        raster = RasterData(np.asarray(r.occupied, bool), tuple(r.origin), float(r.resolution))
+    s = world.sources
+    return PlainWorld(
+        start=np.asarray(world.start, float),
+        target=np.asarray(world.target, float),
+        bounds=tuple(float(b) for b in world.bounds),
+        polygons=tuple(np.asarray(p, float) for p in world.polygons),
+        raster=raster,
+        positions=np.asarray(s.positions, float).reshape(-1, 2),
+        d_min=np.asarray(s.d_min, float),
+        d_max=np.asarray(s.d_max, float),
+        beta=float(world.beta),
+    )
+
+
+def _path_problem(problem):
+    """The path-planning problem behind ``problem`` (unwrapping counters), or a ValidationError."""
+    inner = problem
+    while isinstance(inner, CountingProblem):
+        inner = inner.inner
+    if _is_lines(inner):
+        needed = ("occupancy", "x_lines", "y_edges", "y_bounds", "sources_st", "frame")
+    else:
+        needed = ("world", "encode")
+    missing = [name for name in needed if not hasattr(inner, name)]
+    if missing:
+        raise ValidationError(
+            f"danger-sweep: works on path-planning problems only; problem "
+            f"{getattr(problem, 'name', '') or type(inner).__name__!r} ({type(inner).__name__}) "
+            f"lacks {', '.join(missing)}"
+        )
+    return inner
+
+
+def _is_lines(problem) -> bool:
+    return getattr(problem, "encoding", "lines") == "lines"
+
+
+class DangerSweep(Algorithm):
+    """Best-known front of free paths: shortest paths under a sweep of danger caps.
+
+    The danger degree is at most a cap ``tau`` exactly when the path avoids,
+    around each source, the open disc of the admissible radius ``r_j(tau)``.
+    For the caps 0, ``levels`` caps evenly spaced strictly between
+    ``exp(-beta)`` and 1, and 1, the solver finds the shortest path avoiding
+    the obstacles and those discs, evaluates each path exactly and keeps the
+    non-dominated ones; they are then put into the problem's encoding
+    (``problem.encode``), evaluated by the problem, and the feasible
+    non-dominated ones returned.
+
+    Where it plans:
+
+    * "lines" problems (the paper's): on the problem's own grid model, whose
+      obstacles are the occupied cells, in the S-T frame; only x-monotone
+      paths are encodable. The encoded path (chords between the lines) may
+      be shorter and more dangerous than the planned one; its objectives are
+      the problem's.
+    * "waypoints" problems: on ``problem.world`` -- polygons by a visibility
+      graph, a raster by a corner-graph search with exact string pulling.
+
+    Exactness: on polygons each disc is replaced by its circumscribed
+    regular ``sides``-gon, so the path at a cap is feasible and no longer
+    than the exact shortest path avoiding discs of radius
+    ``r_j / cos(pi / sides)``, and no shorter than the one avoiding discs of
+    radius ``r_j`` (along an arc the polygon adds at most a factor
+    ``1 / cos(pi / sides)``). On a raster no error bound is known. The caps
+    are a grid: the front between them is not explored.
+
+    Deterministic, ignores the seed; no generations (a run records one).
+    The search makes no evaluation; the front is evaluated once by the
+    problem (one evaluation per candidate path). Under an evaluation budget
+    smaller than the number of candidates, that many candidates, evenly
+    spread along the sweep's front, are evaluated.
+    """
+
+    name = "danger-sweep"
+    conformance_xfail = {
+        "seed_matters": "deterministic by design: the front does not depend on the seed",
+        "generation_budget": "a sweep runs to completion; it has no generations to count",
+    }
+
+    def __init__(self, *, levels: int = 64, sides: int = 64):
+        for key, value, least in (("levels", levels, 0), ("sides", sides, 8)):
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < least:
+                raise ValidationError(
+                    f"danger-sweep: parameter {key} must be an integer >= {least}, got {value!r}"
+                )
+        self.levels = int(levels)
+        self.sides = int(sides)
+
+    def free_front(self, problem):
+        """The sweep's front in the planning frame (S-T for "lines", world otherwise)."""
+        world = grid_world(problem) if _is_lines(problem) else problem_world(problem)
+        return free_path_front(world, levels=self.levels, sides=self.sides)
+
+    def box_front(self, problem):
+        """On a "lines" problem: the sweep with each disc replaced by its column boxes.
+
+        Those paths bend only on the lines, so they are encoded exactly and
+        their chords avoid the discs; they start the polishing (``lines.py``).
+        """
+        world = grid_world(problem)
+        obstacles = world.polygons
+
+        def planner(centres, radii):
+            boxes = column_boxes(problem, centres, radii)
+            return shortest_path(world.start, world.target, world.bounds, obstacles + tuple(boxes))
+
+        return sweep(
+            planner,
+            polygon_checker(world.bounds, obstacles),
+            (world.positions, world.d_min, world.d_max),
+            world.beta,
+            danger_levels(world.beta, self.levels),
+        )
+
+    def _encode(self, problem, paths):
+        if _is_lines(problem):
+            if hasattr(problem, "encode"):
+                to_world = problem.frame.to_world
+                return problem.encode([to_world(p) for p in paths])
+            return encode_lines(problem, paths)
+        return problem.encode(paths)
+
+    def _run(self, problem, *, rng, seed, budget, callback):
+        inner = _path_problem(problem)
+        lines = _is_lines(inner)
+        front = self.free_front(inner)
+        X = np.empty((0, problem.n_var))
+        caps = front.caps
+        if front.paths:
+            X, ok = self._encode(inner, front.paths)
+            ok = np.asarray(ok, bool)
+            X = np.asarray(X, dtype=float).reshape(len(front.paths), -1)[ok]
+            caps = caps[ok]
+        encoded = len(X)
+        if lines:
+            boxed = self.box_front(inner)
+            if boxed.paths:
+                Xb, okb = encode_lines(inner, boxed.paths)
+                X = np.vstack([X, Xb[okb]])
+                caps = np.concatenate([caps, boxed.caps[okb]])
+            X = lines_candidates(inner, X, caps)
+        candidates = len(X)
+        if budget.evaluations is not None and budget.evaluations < len(X):
+            pick = np.unique(np.linspace(0, len(X) - 1, budget.evaluations).round().astype(int))
+            X = X[pick]
+        Xs, Fs = [np.empty((0, problem.n_var))], [np.empty((0, 2))]
+        if len(X):
+            ev = problem.evaluate(X)
+            Xs.append(X[ev.feasible])
+            Fs.append(ev.F[ev.feasible])
+        X, F = np.concatenate(Xs), np.concatenate(Fs)
+        if len(F):
+            keep = np.flatnonzero(non_dominated(F))
+            _, first = np.unique(F[keep], axis=0, return_index=True)
+            keep = keep[np.sort(first)]
+            keep = keep[np.lexsort((F[keep, 1], F[keep, 0]))]
+            X, F = X[keep], F[keep]
+        info = dict(front.info)
+        info.update(
+            free_front_size=len(front.paths),
+            encoded=encoded,
+            candidates=candidates,
+            front_size=len(F),
+        )
+        generation = Generation(0, getattr(problem, "count", 0), F.copy(), info)
+        if callback is not None:
+            callback(generation)
+        return RunResult(X=X, F=F, history=[generation], n_generations=1, info=info)

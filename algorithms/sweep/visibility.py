@@ -1,0 +1,244 @@
+"""Shortest paths among polygons by a reduced visibility graph.
+
+The free space is the bounds rectangle minus the union of the obstacle
+polygons (and, for a danger level, the polygons standing for the discs).
+A shortest path in it that avoids the interiors of the obstacles bends only
+at vertices where the free space has a reflex angle (convex corners of the
+obstacles), and each of its segments is tangent to the boundary at both
+ends. The graph therefore has S, T and those vertices as nodes, and as edges
+the pairs that are mutually visible and tangent at both ends; Dijkstra on it
+(``scipy.sparse.csgraph``) gives the exact shortest path up to the rounding
+tolerance of the orientation tests (``ANGLE_TOL``).
+
+A segment is visible when it enters no interior of the blocked region:
+touching the boundary, running along an edge or passing through a vertex
+without turning into the obstacle is allowed. Everything is vectorised over
+(segments x boundary edges) with numpy; shapely builds the free space.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+__all__ = [
+    "ANGLE_TOL",
+    "circumscribed_polygons",
+    "free_rings",
+    "segments_blocked",
+    "shortest_path",
+]
+
+# Sine of the smallest angle told apart from zero by the orientation tests.
+ANGLE_TOL = 1e-10
+
+
+def circumscribed_polygons(centres, radii, sides: int) -> list[np.ndarray]:
+    """Regular ``sides``-gons whose edges touch the circles ``(centre, radius)`` from outside.
+
+    Each polygon contains its closed disc; its vertices lie at
+    ``radius / cos(pi / sides)`` from the centre.
+    """
+    centres = np.asarray(centres, dtype=float).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    angles = 2.0 * np.pi * np.arange(sides) / sides
+    unit = np.column_stack([np.cos(angles), np.sin(angles)])
+    outer = radii / np.cos(np.pi / sides)
+    return [c + R * unit for c, R in zip(centres, outer, strict=True) if R > 0]
+
+
+def free_rings(bounds, polygons) -> tuple[shapely.Geometry, list[np.ndarray]]:
+    """The free space (bounds minus the union of ``polygons``) and its boundary rings.
+
+    Each ring is a ``(k, 2)`` array (not closed) oriented with the free space on
+    its left: exteriors counter-clockwise, holes clockwise.
+    """
+    box = shapely.box(*bounds)
+    blocked = shapely.unary_union([shapely.Polygon(p) for p in polygons if len(p) >= 3])
+    free = shapely.orient_polygons(box.difference(blocked), exterior_cw=False)
+    rings = []
+    for part in shapely.get_parts(free):
+        if part.is_empty:
+            continue
+        for ring in (part.exterior, *part.interiors):
+            xy = np.asarray(ring.coords)[:-1]
+            if len(xy) >= 3:
+                rings.append(xy)
+    return free, rings
+
+
+def _cross(ax, ay, bx, by):
+    return ax * by - ay * bx
+
+
+def _boundary(rings):
+    """Per boundary vertex: its position, previous and next vertex along its ring."""
+    if not rings:
+        empty = np.empty((0, 2))
+        return empty, empty, empty
+    w = np.concatenate(rings)
+    prev = np.concatenate([np.roll(r, 1, axis=0) for r in rings])
+    nxt = np.concatenate([np.roll(r, -1, axis=0) for r in rings])
+    return w, prev, nxt
+
+
+def _strictly_in_blocked_cone(vx, vy, w, prev, nxt):
+    """Whether direction ``v`` (unit, (M, E)) at each vertex points strictly into the blocked side.
+
+    With free space on the left of the ring, the free cone at ``w`` turns
+    counter-clockwise from ``next - w`` to ``prev - w``; the blocked cone is the
+    rest, from ``prev - w`` to ``next - w``.
+    """
+    ax, ay = (prev - w).T  # cone start
+    bx, by = (nxt - w).T  # cone end
+    na, nb = np.hypot(ax, ay), np.hypot(bx, by)
+    ax, ay, bx, by = ax / na, ay / na, bx / nb, by / nb
+    ab = _cross(ax, ay, bx, by)
+    av = _cross(ax, ay, vx, vy)
+    vb = _cross(vx, vy, bx, by)
+    narrow = (av > ANGLE_TOL) & (vb > ANGLE_TOL)  # cone below 180 degrees
+    wide = ~((_cross(bx, by, vx, vy) >= -ANGLE_TOL) & (_cross(vx, vy, ax, ay) >= -ANGLE_TOL))
+    straight = av > ANGLE_TOL  # 180 degrees: the half-plane left of prev - w
+    dot = ax * bx + ay * by
+    return np.where(ab > ANGLE_TOL, narrow, np.where(ab < -ANGLE_TOL, wide, straight & (dot < 0)))
+
+
+def segments_blocked(a, b, rings) -> np.ndarray:
+    """``(M,)`` True where segment ``a[i] -> b[i]`` enters the blocked side of ``rings``.
+
+    ``rings`` are oriented with the free side on the left (see :func:`free_rings`).
+    A segment is blocked when it properly crosses a boundary edge, when at a
+    boundary vertex on it (its own ends included) it heads strictly into the
+    blocked cone, or when one of its ends lies inside a boundary edge and it
+    leaves that end toward the blocked side. Segments lying wholly inside the
+    blocked region are not detected here: their ends are never free. Only
+    (segment, edge) pairs whose bounding boxes meet are examined.
+    """
+    a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
+    w, prev, nxt = _boundary(rings)
+    blocked = np.zeros(len(a), dtype=bool)
+    if len(a) == 0 or len(w) == 0:
+        return blocked
+    scale = max(1.0, float(np.abs(w).max()), float(np.abs(a).max()), float(np.abs(b).max()))
+    tol = ANGLE_TOL * scale
+    slo, shi = np.minimum(a, b) - tol, np.maximum(a, b) + tol
+    elo, ehi = np.minimum(w, nxt), np.maximum(w, nxt)
+    meet = (
+        (slo[:, None, 0] <= ehi[None, :, 0])
+        & (elo[None, :, 0] <= shi[:, None, 0])
+        & (slo[:, None, 1] <= ehi[None, :, 1])
+        & (elo[None, :, 1] <= shi[:, None, 1])
+    )
+    si, ei = np.nonzero(meet)
+    if len(si) == 0:
+        return blocked
+    A, B, W, P, Q = a[si], b[si], w[ei], prev[ei], nxt[ei]
+    dx, dy = (B - A).T
+    length = np.hypot(dx, dy)
+    ux, uy = dx / length, dy / length
+    ex, ey = (Q - W).T
+    elen = np.hypot(ex, ey)
+    eux, euy = ex / elen, ey / elen
+    # Orientation of the edge ends about the segment, and of the segment ends about the edge,
+    # as signed distances (so one tolerance serves every scale).
+    pax, pay = W[:, 0] - A[:, 0], W[:, 1] - A[:, 1]
+    sp = _cross(ux, uy, pax, pay)
+    sq = _cross(ux, uy, Q[:, 0] - A[:, 0], Q[:, 1] - A[:, 1])
+    sa = _cross(eux, euy, -pax, -pay)
+    bpx, bpy = B[:, 0] - W[:, 0], B[:, 1] - W[:, 1]
+    sb = _cross(eux, euy, bpx, bpy)
+    proper = (((sp > tol) & (sq < -tol)) | ((sp < -tol) & (sq > tol))) & (
+        ((sa > tol) & (sb < -tol)) | ((sa < -tol) & (sb > tol))
+    )
+    hit = proper
+
+    # The edge's start vertex on the closed segment: does the segment turn into the obstacle?
+    t = (pax * ux + pay * uy) / length
+    tl = tol / length
+    on = (np.abs(sp) <= tol) & (t >= -tl) & (t <= 1 + tl)
+    if on.any():
+        k = np.flatnonzero(on)
+        forward = t[k] < 1 - tl[k]
+        backward = t[k] > tl[k]
+        into_f = _strictly_in_blocked_cone(ux[k], uy[k], W[k], P[k], Q[k])
+        into_b = _strictly_in_blocked_cone(-ux[k], -uy[k], W[k], P[k], Q[k])
+        hit[k] |= (forward & into_f) | (backward & into_b)
+
+    # Segment ends inside the edge (not at its vertices), leaving toward the blocked side.
+    ta = -(pax * eux + pay * euy) / elen
+    tb = (bpx * eux + bpy * euy) / elen
+    te = tol / elen
+    heading = _cross(eux, euy, ux, uy)  # > 0: the segment heads to the free (left) side
+    a_on = (np.abs(sa) <= tol) & (ta > te) & (ta < 1 - te)
+    b_on = (np.abs(sb) <= tol) & (tb > te) & (tb < 1 - te)
+    hit |= (a_on & (heading < -ANGLE_TOL)) | (b_on & (heading > ANGLE_TOL))
+    blocked[si[hit]] = True
+    return blocked
+
+
+def _tangent(nodes, is_vertex, prev, nxt, i, j):
+    """Whether segment node i -> node j is tangent to the boundary at i (always true for S, T).
+
+    Tangent: the two boundary neighbours of node i lie on the same closed side
+    of the segment's line.
+    """
+    out = np.ones(len(i), dtype=bool)
+    at_vertex = is_vertex[i]
+    i, j = i[at_vertex], j[at_vertex]
+    w = nodes[i]
+    v = nodes[j] - w
+    v /= np.hypot(v[:, 0], v[:, 1])[:, None]
+    p, q = prev[i] - w, nxt[i] - w
+    sp = _cross(v[:, 0], v[:, 1], p[:, 0], p[:, 1]) / np.hypot(p[:, 0], p[:, 1])
+    sq = _cross(v[:, 0], v[:, 1], q[:, 0], q[:, 1]) / np.hypot(q[:, 0], q[:, 1])
+    crossing = ((sp > ANGLE_TOL) & (sq < -ANGLE_TOL)) | ((sp < -ANGLE_TOL) & (sq > ANGLE_TOL))
+    out[at_vertex] = ~crossing
+    return out
+
+
+def shortest_path(start, target, bounds, polygons) -> np.ndarray | None:
+    """The shortest polyline from ``start`` to ``target`` avoiding the polygons' interiors.
+
+    ``bounds`` is ``(xmin, ymin, xmax, ymax)``; the path stays inside it.
+    Polygons may overlap each other. Returns a ``(V, 2)`` array (S and T
+    included) or None when S or T is not free or no path exists.
+    """
+    start = np.asarray(start, float).reshape(2)
+    target = np.asarray(target, float).reshape(2)
+    free, rings = free_rings(bounds, polygons)
+    if not (
+        shapely.covers(free, shapely.Point(start)) and shapely.covers(free, shapely.Point(target))
+    ):
+        return None
+    w, prev, nxt = _boundary(rings)
+    # Reflex vertices of the free space (a right turn along a ring with free space on the left).
+    turn = _cross(*(w - prev).T, *(nxt - w).T)
+    reflex = turn < -ANGLE_TOL * np.hypot(*(w - prev).T) * np.hypot(*(nxt - w).T)
+    nodes = np.vstack([start, target, w[reflex]])
+    is_vertex = np.r_[False, False, np.ones(int(reflex.sum()), dtype=bool)]
+    nprev = np.vstack([start, target, prev[reflex]])
+    nnext = np.vstack([start, target, nxt[reflex]])
+    n = len(nodes)
+    i, j = np.triu_indices(n, k=1)
+    distinct = np.hypot(*(nodes[j] - nodes[i]).T) > 0
+    i, j = i[distinct], j[distinct]
+    keep = _tangent(nodes, is_vertex, nprev, nnext, i, j)
+    keep &= _tangent(nodes, is_vertex, nprev, nnext, j, i)
+    i, j = i[keep], j[keep]
+    visible = np.zeros(len(i), dtype=bool)
+    chunk = max(1, 1_000_000 // max(1, len(w)))
+    for lo in range(0, len(i), chunk):
+        sl = slice(lo, lo + chunk)
+        visible[sl] = ~segments_blocked(nodes[i[sl]], nodes[j[sl]], rings)
+    i, j = i[visible], j[visible]
+    weight = np.hypot(*(nodes[j] - nodes[i]).T)
+    graph = coo_matrix((weight, (i, j)), shape=(n, n)).tocsr()
+    dist, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
+    if not np.isfinite(dist[1]):
+        return None
+    order = [1]
+    while order[-1] != 0:
+        order.append(int(pred[order[-1]]))
+    return nodes[order[::-1]].copy()

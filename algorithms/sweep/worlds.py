@@ -1,0 +1,101 @@
+"""The free-path front of a world given as plain data (no problem, no encoding).
+
+:func:`free_path_front` is the whole method on plain arrays: start, target,
+bounds, obstacle polygons or an occupancy raster, danger sources and beta.
+It picks the planner (visibility graph for polygons, corner-graph search and
+string pulling for a raster), the exact checker, and runs the sweep.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from .front import SweepFront, danger_levels, sweep
+from .grid import RasterPlanner
+from .visibility import circumscribed_polygons, shortest_path
+
+__all__ = ["PlainWorld", "RasterData", "free_path_front", "polygon_checker"]
+
+
+@dataclass(frozen=True)
+class RasterData:
+    """An occupancy raster: ``occupied[r, c]`` with row 0 at the bottom."""
+
+    occupied: np.ndarray
+    origin: tuple[float, float]
+    resolution: float
+
+
+@dataclass(frozen=True)
+class PlainWorld:
+    """What the sweep needs of a world, as plain data."""
+
+    start: np.ndarray
+    target: np.ndarray
+    bounds: tuple[float, float, float, float]
+    polygons: tuple[np.ndarray, ...]
+    raster: RasterData | None
+    positions: np.ndarray  # (K, 2) danger sources
+    d_min: np.ndarray
+    d_max: np.ndarray
+    beta: float
+
+
+def polygon_checker(bounds, polygons):
+    """Exact check (shapely): the polyline stays in ``bounds`` and enters no polygon's interior.
+
+    The polygons are united first, so a path along the edge two obstacles
+    share is refused (it runs inside their union).
+    """
+    box = shapely.box(*bounds)
+    union = shapely.unary_union([shapely.Polygon(p) for p in polygons]) if polygons else None
+
+    def check(path) -> bool:
+        line = shapely.LineString(np.asarray(path, float))
+        if not shapely.covers(box, line):
+            return False
+        return union is None or not shapely.relate_pattern(line, union, "T********")
+
+    return check
+
+
+def free_path_front(world: PlainWorld, *, levels: int = 64, sides: int = 64) -> SweepFront:
+    """The non-dominated (length, danger) paths of ``world`` found by the danger sweep.
+
+    On a polygon world each disc is replaced by its circumscribed regular
+    ``sides``-gon; on a raster world the discs are kept exact in the line-of-
+    sight test and rasterised conservatively for the search. ``levels`` caps
+    lie strictly between ``exp(-beta)`` and 1 (plus the caps 0 and 1).
+    """
+    start, target = np.asarray(world.start, float), np.asarray(world.target, float)
+    caps = danger_levels(world.beta, levels)
+    sources = (world.positions, world.d_min, world.d_max)
+    if world.raster is not None:
+        if len(world.polygons):
+            raise ValueError("a world with both a raster and polygons is not supported")
+        raster = RasterPlanner(world.raster.occupied, world.raster.origin, world.raster.resolution)
+
+        def planner(centres, radii):
+            return raster.shortest_path(start, target, centres, radii)
+
+        def checker(path) -> bool:
+            path = np.asarray(path, float)
+            box = shapely.box(*world.bounds)
+            inside = shapely.covers(box, shapely.LineString(path))
+            return bool(inside and raster.segments_free(path[:-1], path[1:]).all())
+    else:
+        obstacles = tuple(np.asarray(p, float) for p in world.polygons)
+
+        def planner(centres, radii):
+            discs = circumscribed_polygons(centres, radii, sides)
+            return shortest_path(start, target, world.bounds, obstacles + tuple(discs))
+
+        checker = polygon_checker(world.bounds, obstacles)
+    front = sweep(planner, checker, sources, world.beta, caps)
+    front.info.update(
+        levels=levels, sides=sides, planner="raster" if world.raster is not None else "visibility"
+    )
+    return front
