@@ -105,7 +105,7 @@ class DangerSweep(Algorithm):
         "generation_budget": "a sweep runs to completion; it has no generations to count",
     }
 
-    def __init__(self, *, levels: int = 64, sides: int = 64):
+    def __init__(self, *, levels: int = 32, sides: int = 64):
         for key, value, least in (("levels", levels, 0), ("sides", sides, 8)):
             if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < least:
                 raise ValidationError(

@@ -15,6 +15,11 @@ Providers:
     seed 0). Computed in the runner's own process before any job is sent
     out, once per label: a resumed study reuses it, and each run's
     indicators are written in the same transaction as the run itself.
+``sweep``
+    The front of the ``danger-sweep`` algorithm (shortest paths under a
+    sweep of danger caps, ``levels`` caps and discs as ``sides``-gons; run
+    with seed 0): the best-known front of free paths, put into the
+    problem's encoding. Computed like the lattice front, before any job.
 ``union``
     The non-dominated points (each distinct point once) of the union of the
     final fronts of every successful run of the problem, all algorithms and
@@ -45,6 +50,7 @@ from .store import Store
 
 __all__ = [
     "lattice_front",
+    "sweep_front",
     "union_front",
     "run_indicators",
     "prepare_references",
@@ -63,6 +69,17 @@ def lattice_front(registry, entry: ProblemEntry, levels: int) -> tuple[np.ndarra
     F = np.asarray(result.F, dtype=np.float64).reshape(-1, 2)
     X = np.asarray(result.X, dtype=np.float64)
     X = X.reshape(F.shape[0], -1) if F.shape[0] else np.empty((0, problem.n_var))
+    order = np.lexsort((F[:, 1], F[:, 0]))
+    return X[order], F[order]
+
+
+def sweep_front(registry, entry: ProblemEntry, config) -> tuple[np.ndarray, np.ndarray]:
+    """``(X, F)`` of the danger-sweep front of ``entry``'s problem, sorted by length."""
+    problem = registry.load_problem(entry.name, **entry.overrides)
+    params = {k: v for k, v in config.items() if k != "provider"}
+    result = registry.load_algorithm("danger-sweep", **params).run(problem, seed=0)
+    F = np.asarray(result.F, dtype=np.float64).reshape(-1, 2)
+    X = np.asarray(result.X, dtype=np.float64).reshape(F.shape[0], problem.n_var)
     order = np.lexsort((F[:, 1], F[:, 0]))
     return X[order], F[order]
 
@@ -132,18 +149,21 @@ def prepare_references(
     if stale:
         store.delete_references(stale)
     stored = store.reference_configs()
-    if config["provider"] != "lattice":
+    if config["provider"] not in ("lattice", "sweep"):
         return {}
     reasons = []
     for entry in spec.problems:
         if entry.label in stored:
             continue
         try:
-            X, F = lattice_front(registry, entry, int(config["levels"]))
+            if config["provider"] == "sweep":
+                X, F = sweep_front(registry, entry, config)
+            else:
+                X, F = lattice_front(registry, entry, int(config["levels"]))
         except ValidationError as exc:
             where = f"{source}: " if source else ""
             reasons.extend(
-                f"{where}reference_front: lattice on problems.{entry.label}: {reason}"
+                f"{where}reference_front: {config['provider']} on problems.{entry.label}: {reason}"
                 for reason in exc.reasons
             )
             continue
