@@ -14,12 +14,15 @@ rasterised conservatively (a cell is closed to the search when its square
 meets an open disc). Its path is then shortened by string pulling: each
 vertex is joined to the farthest later vertex in exact line of sight, and
 each remaining vertex is moved to the path corner that shortens its two
-segments most. Line of sight (:meth:`RasterPlanner.segments_free`) is exact:
+segments most. Last, a visibility graph over the convex corners within two
+cells of that path (with exact line of sight) gives the shortest path in
+that corridor. Line of sight (:meth:`RasterPlanner.segments_free`) is exact:
 it checks every piece of the segment between consecutive grid lines and
 every grid corner it passes, and the true distance to each disc. The result
-is a feasible path whose length is an upper bound of the shortest one (it
-bends only at corners of the corner graph's path, so it is not guaranteed
-optimal; no error bound is known for it).
+is a feasible path whose length is an upper bound of the shortest one. It
+is optimal when the shortest path lies in the corridor (without discs, the
+shortest path bends only at convex corners of the blocked region); it is not
+guaranteed to be, and no error bound is known.
 """
 
 from __future__ import annotations
@@ -58,8 +61,9 @@ class RasterPlanner:
         self.res = float(resolution)
         if not self.res > 0:
             raise ValueError(f"resolution must be positive, got {resolution!r}")
-        # Padded with occupied cells all round: outside the raster is blocked.
-        self._padded = np.pad(self.occupied, 1, constant_values=True)
+        # Padded with free cells all round: the raster's border may be touched, never left
+        # (segments_free checks the extent itself).
+        self._padded = np.pad(self.occupied, 1, constant_values=False)
 
     # -- geometry --------------------------------------------------------
     def to_grid(self, points) -> np.ndarray:
@@ -142,7 +146,7 @@ class RasterPlanner:
         ky = int(np.max(np.floor(hi[:, 1]) - np.ceil(lo[:, 1]))) + 1
         kx, ky = max(kx, 0), max(ky, 0)
         # Parameters where the segment meets a vertical (x = integer) or horizontal line.
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             xs = np.ceil(lo[:, 0])[:, None] + np.arange(kx)[None, :]
             tx = (xs - ga[:, 0:1]) / d[:, 0:1]
             tx[(xs > hi[:, 0:1]) | (d[:, 0:1] == 0)] = np.nan
@@ -198,7 +202,7 @@ class RasterPlanner:
     def _graph(self, blocked):
         """Sparse corner graph (edges along cell edges and across free cells' diagonals)."""
         R, C = self.rows, self.cols
-        bp = np.pad(blocked, 1, constant_values=True)
+        bp = np.pad(blocked, 1, constant_values=False)
         i, j = np.mgrid[0 : R + 1, 0 : C + 1]
         ok = self._corner_rule(bp, i, j)
         node = i * (C + 1) + j
@@ -296,8 +300,57 @@ class RasterPlanner:
             order.append(int(pred[order[-1]]))
         order = order[::-1]
         inner = self.corners_of(order[1:-1])
-        path = np.vstack([start, inner, target])
-        return self.pull(path, centres, radii)
+        path = self.pull(np.vstack([start, inner, target]), centres, radii)
+        return self.refine(path, blocked, centres, radii)
+
+    def refine(self, path, blocked, centres=(), radii=(), width: int = 2) -> np.ndarray:
+        """The shortest path through the convex corners near ``path`` (or ``path`` itself).
+
+        Candidates are the path's own vertices and every corner within ``width``
+        cells of it where exactly one of the four cells is closed to the search
+        (``blocked``) -- the corners a taut path bends at. A visibility graph on
+        them, with exact line of sight, gives a path no longer than ``path``.
+        """
+        path = np.asarray(path, float)
+        if len(path) <= 2:
+            return path
+        # Cells near the path: sample its segments at a quarter of a cell.
+        pts = [path[:1]]
+        for a, b in zip(path[:-1], path[1:], strict=True):
+            k = max(1, int(np.ceil(4 * np.hypot(*(b - a)) / self.res)))
+            pts.append(a + np.linspace(0.0, 1.0, k + 1)[1:, None] * (b - a))
+        g = np.floor(self.to_grid(np.concatenate(pts))).astype(np.intp)
+        near = np.zeros((self.rows + 1, self.cols + 1), dtype=bool)  # corners near the path
+        for di in range(-width, width + 2):
+            for dj in range(-width, width + 2):
+                i = np.clip(g[:, 1] + di, 0, self.rows)
+                j = np.clip(g[:, 0] + dj, 0, self.cols)
+                near[i, j] = True
+        bp = np.pad(blocked, 1, constant_values=False)
+        closed = bp[:-1, :-1].astype(int) + bp[:-1, 1:] + bp[1:, :-1] + bp[1:, 1:]
+        convex = (
+            near
+            & (closed == 1)
+            & self._corner_rule(self._padded, *np.mgrid[0 : self.rows + 1, 0 : self.cols + 1])
+        )
+        i, j = np.nonzero(convex)
+        corners = self.origin + self.res * np.column_stack([j, i]).astype(float)
+        nodes = np.unique(np.vstack([path[1:-1], corners]), axis=0)
+        nodes = np.vstack([path[:1], path[-1:], nodes])
+        a, b = np.triu_indices(len(nodes), k=1)
+        free = self.segments_free(nodes[a], nodes[b], centres, radii)
+        a, b = a[free], b[free]
+        w = np.hypot(*(nodes[b] - nodes[a]).T)
+        n = len(nodes)
+        graph = coo_matrix((w, (a, b)), shape=(n, n)).tocsr()
+        dist, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
+        current = float(np.hypot(*np.diff(path, axis=0).T).sum())
+        if not np.isfinite(dist[1]) or dist[1] >= current:
+            return path
+        order = [1]
+        while order[-1] != 0:
+            order.append(int(pred[order[-1]]))
+        return nodes[order[::-1]].copy()
 
     # -- string pulling --------------------------------------------------
     def pull(self, path, centres=(), radii=(), passes: int = 2) -> np.ndarray:

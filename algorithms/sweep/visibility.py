@@ -112,7 +112,8 @@ def segments_blocked(a, b, rings) -> np.ndarray:
     A segment is blocked when it properly crosses a boundary edge, when at a
     boundary vertex on it (its own ends included) it heads strictly into the
     blocked cone, or when one of its ends lies inside a boundary edge and it
-    leaves that end toward the blocked side. Segments lying wholly inside the
+    leaves that end toward the blocked side; one shorter than the tolerance
+    never is (its ends are free). Segments lying wholly inside the
     blocked region are not detected here: their ends are never free. Only
     (segment, edge) pairs whose bounding boxes meet are examined.
     """
@@ -174,6 +175,8 @@ def segments_blocked(a, b, rings) -> np.ndarray:
     a_on = (np.abs(sa) <= tol) & (ta > te) & (ta < 1 - te)
     b_on = (np.abs(sb) <= tol) & (tb > te) & (tb < 1 - te)
     hit |= (a_on & (heading < -ANGLE_TOL)) | (b_on & (heading > ANGLE_TOL))
+    # A segment shorter than the tolerance is a point: its ends are free nodes.
+    hit &= length > tol
     blocked[si[hit]] = True
     return blocked
 
@@ -208,10 +211,10 @@ def shortest_path(start, target, bounds, polygons) -> np.ndarray | None:
     start = np.asarray(start, float).reshape(2)
     target = np.asarray(target, float).reshape(2)
     free, rings = free_rings(bounds, polygons)
-    if not (
-        shapely.covers(free, shapely.Point(start)) and shapely.covers(free, shapely.Point(target))
-    ):
+    if not shapely.covers(free, shapely.points(np.vstack([start, target]))).all():
         return None
+    if np.array_equal(start, target):
+        return np.vstack([start, target])
     w, prev, nxt = _boundary(rings)
     # Reflex vertices of the free space (a right turn along a ring with free space on the left).
     turn = _cross(*(w - prev).T, *(nxt - w).T)

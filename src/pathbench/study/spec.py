@@ -111,7 +111,7 @@ BUDGET_KEYS = ("generations", "evaluations")
 INDICATORS = {"hv": ("ref",), "spacing": ()}
 #: Providers of reference fronts, with their parameters and defaults.
 REFERENCE_PROVIDERS: dict[str, dict[str, Any]] = {"lattice": {"levels": 201}, "union": {}}
-REFERENCE_PROVIDERS["sweep"] = {"levels": 64, "sides": 64}  # the danger-sweep algorithm's
+REFERENCE_PROVIDERS["sweep"] = {"levels": 64, "sides": 64}  # parameters of danger-sweep
 #: Fields that do not change what a finished run holds: a study may grow its
 #: runs, change its timeout, its reference front or its report's baseline,
 #: and still resume.

@@ -1,0 +1,283 @@
+"""The danger sweep's geometry against independent references on tiny worlds.
+
+Exact geometry comes from shapely (line of sight, distances); shortest paths
+from brute-force visibility graphs over every candidate vertex, with
+shapely's line of sight and scipy's Dijkstra.
+"""
+
+from __future__ import annotations
+
+import itertools
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+import pathbench
+
+ROOT = Path(__file__).resolve().parents[1]
+REGISTRY = pathbench.get_registry(ROOT)
+sweep = sys.modules[
+    REGISTRY.entry("algorithm", "danger-sweep").factory.__module__.rsplit(".", 1)[0]
+]
+
+TOL = 1e-9
+
+
+# -- independent references ---------------------------------------------------
+
+
+def shapely_free(bounds, blocked, pinches=()) -> callable:
+    """Line of sight by shapely: inside ``bounds``, not into ``blocked``'s interior, no pinch."""
+    box = shapely.box(*bounds)
+    pinch = shapely.MultiPoint(list(pinches)) if len(pinches) else None
+
+    def free(a, b) -> bool:
+        line = shapely.LineString([a, b]) if np.any(a != b) else shapely.Point(a)
+        if not shapely.covers(box, line):
+            return False
+        if blocked is not None and not blocked.is_empty:
+            if shapely.relate_pattern(line, blocked, "T********"):
+                return False
+        return pinch is None or not shapely.intersects(line, pinch)
+
+    return free
+
+
+def brute_shortest(start, target, candidates, free) -> float:
+    """Length of the shortest path through ``candidates`` (any subset, any order) by Dijkstra."""
+    nodes = np.vstack([start, target, np.asarray(candidates, float).reshape(-1, 2)])
+    rows, cols, w = [], [], []
+    for i, j in itertools.combinations(range(len(nodes)), 2):
+        if free(nodes[i], nodes[j]):
+            rows.append(i)
+            cols.append(j)
+            w.append(float(np.hypot(*(nodes[j] - nodes[i]))))
+    graph = coo_matrix((w, (rows, cols)), shape=(len(nodes), len(nodes))).tocsr()
+    return float(dijkstra(graph, directed=False, indices=0)[1])
+
+
+def path_length(path) -> float:
+    return float(np.hypot(*np.diff(np.asarray(path), axis=0).T).sum())
+
+
+def reference_danger(path, positions, d_min, d_max, beta) -> float:
+    """MODEL.md's danger degree with distances from shapely."""
+    line = shapely.LineString(path)
+    out = 0.0
+    for p, lo, hi in zip(positions, d_min, d_max, strict=True):
+        d = shapely.distance(shapely.Point(p), line)
+        f = 1.0 if d <= lo else 0.0 if d >= hi else float(np.exp(-beta * (d - lo) / (hi - lo)))
+        out = max(out, f)
+    return out
+
+
+# -- danger levels and radii ----------------------------------------------------
+
+
+@settings(max_examples=200)
+@given(
+    st.floats(0.1, 20.0),
+    st.floats(0.0, 50.0),
+    st.floats(0.01, 50.0),
+    st.floats(0.0, 1.0),
+    st.floats(0.0, 120.0),
+)
+def test_admissible_radius_separates_the_danger_cap(d_min, width, beta, tau, d):
+    """F(d) > tau exactly when d < r(tau), for every cap and distance."""
+    d_max = d_min + width + 1e-3
+    r = float(sweep.admissible_radii(tau, [d_min], [d_max], beta)[0])
+    f = 1.0 if d <= d_min else 0.0 if d >= d_max else np.exp(-beta * (d - d_min) / (d_max - d_min))
+    # Away from the boundary itself (rounding of the inverse), the two tests agree.
+    assume(abs(d - r) > 1e-9 * max(1.0, r))
+    assert (f > tau) == (d < r)
+
+
+def test_danger_levels_span_the_graded_range():
+    caps = sweep.danger_levels(3.0, 10)
+    assert caps[0] == 0.0 and caps[-1] == 1.0 and len(caps) == 12
+    assert np.all(np.diff(caps) > 0)
+    assert np.all(caps[1:-1] > np.exp(-3.0))
+
+
+# -- polygon worlds -----------------------------------------------------------
+
+
+@st.composite
+def polygon_worlds(draw):
+    """Up to three rectangles and triangles in a 10 x 10 box, with free S and T."""
+    polys = []
+    for _ in range(draw(st.integers(1, 3))):
+        x, y = draw(st.integers(1, 7)), draw(st.integers(1, 7))
+        w, h = draw(st.integers(1, 3)), draw(st.integers(1, 3))
+        if draw(st.booleans()):
+            polys.append(np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]], float))
+        else:
+            polys.append(
+                np.array([[x, y], [x + w, y], [x + draw(st.integers(0, w)), y + h]], float)
+            )
+    start = np.array([draw(st.floats(0.0, 10.0)), draw(st.floats(0.0, 10.0))])
+    target = np.array([draw(st.floats(0.0, 10.0)), draw(st.floats(0.0, 10.0))])
+    union = shapely.unary_union([shapely.Polygon(p) for p in polys])
+    for p in (start, target):
+        assume(not shapely.covers(union, shapely.Point(p)))
+    return (0.0, 0.0, 10.0, 10.0), polys, start, target
+
+
+@settings(max_examples=60, deadline=None)
+@given(polygon_worlds())
+def test_visibility_graph_path_is_the_brute_force_shortest(world):
+    """The reduced visibility graph finds a free path as short as the full one (every vertex)."""
+    bounds, polys, start, target = world
+    union = shapely.unary_union([shapely.Polygon(p) for p in polys])
+    free = shapely_free(bounds, union)
+    vertices = np.unique(np.concatenate(polys), axis=0)
+    expected = brute_shortest(start, target, vertices, free)
+    path = sweep.shortest_path(start, target, bounds, polys)
+    if not np.isfinite(expected):
+        assert path is None
+        return
+    assert path is not None
+    assert all(free(a, b) for a, b in itertools.pairwise(path))
+    assert path_length(path) == pytest.approx(expected, rel=TOL, abs=TOL)
+
+
+@pytest.mark.parametrize("sides", [8, 32, 64])
+def test_disc_path_lies_between_the_exact_bounds(sides):
+    """Around a disc, the polygon path is no shorter than the exact one and no longer than the
+    exact one around the disc of radius r / cos(pi / sides)."""
+
+    def exact(r, d=3.0):  # S = (-d, 0), T = (d, 0), disc of radius r at the origin
+        return 2 * np.sqrt(d * d - r * r) + 2 * r * (np.pi / 2 - np.arccos(r / d))
+
+    r = 1.0
+    discs = sweep.circumscribed_polygons([[0.0, 0.0]], [r], sides)
+    path = sweep.shortest_path([-3.0, 0.0], [3.0, 0.0], (-5, -5, 5, 5), discs)
+    length = path_length(path)
+    assert exact(r) - TOL <= length <= exact(r / np.cos(np.pi / sides)) + TOL
+    line = shapely.LineString(path)
+    assert shapely.distance(shapely.Point(0, 0), line) >= r - TOL
+
+
+def test_polygon_sweep_front_is_exactly_evaluated_feasible_and_non_dominated():
+    """Every front path is free by shapely, its (length, danger) recomputed by shapely agree, and
+    the front's ends are the shortest path (cap 1) and the shortest path of danger 0."""
+    obstacles = (np.array([[4.0, -3.0], [6.0, -3.0], [6.0, 3.0], [4.0, 3.0]]),)
+    positions = np.array([[3.0, 2.5], [7.0, -3.5]])
+    d_min, d_max, beta = np.array([0.5, 0.8]), np.array([2.0, 2.5]), 3.0
+    world = sweep.PlainWorld(
+        np.array([0.0, 0.0]),
+        np.array([10.0, 0.0]),
+        (-1.0, -6.0, 11.0, 6.0),
+        obstacles,
+        None,
+        positions,
+        d_min,
+        d_max,
+        beta,
+    )
+    front = sweep.free_path_front(world, levels=12, sides=32)
+    assert len(front.paths) >= 3
+    union = shapely.unary_union([shapely.Polygon(p) for p in obstacles])
+    free = shapely_free(world.bounds, union)
+    for path, (length, danger) in zip(front.paths, front.F, strict=True):
+        assert all(free(a, b) for a, b in itertools.pairwise(path))
+        assert length == pytest.approx(path_length(path), rel=1e-12)
+        assert danger == pytest.approx(
+            reference_danger(path, positions, d_min, d_max, beta), abs=1e-9
+        )
+    assert pathbench.dominance.non_dominated(front.F).all()
+    shortest = sweep.shortest_path(world.start, world.target, world.bounds, obstacles)
+    assert front.F[0, 0] == pytest.approx(path_length(shortest), rel=1e-12)
+    assert front.F[-1, 1] == 0.0
+
+
+# -- rasters ------------------------------------------------------------------
+
+
+def raster_geometry(occupied, origin=(0.0, 0.0), res=1.0):
+    """The blocked union of a raster's cells and its diagonal-contact corners, by shapely."""
+    rows, cols = occupied.shape
+    x0, y0 = origin
+    boxes = [
+        shapely.box(x0 + c * res, y0 + r * res, x0 + (c + 1) * res, y0 + (r + 1) * res)
+        for r, c in zip(*np.nonzero(occupied), strict=True)
+    ]
+    blocked = shapely.unary_union(boxes) if boxes else None
+    padded = np.pad(occupied, 1, constant_values=True)
+    pinches = []
+    for i in range(rows + 1):
+        for j in range(cols + 1):
+            bl, br, tl, tr = padded[i, j], padded[i, j + 1], padded[i + 1, j], padded[i + 1, j + 1]
+            if (bl and tr and not br and not tl) or (br and tl and not bl and not tr):
+                pinches.append((x0 + j * res, y0 + i * res))
+    bounds = (x0, y0, x0 + cols * res, y0 + rows * res)
+    return bounds, blocked, pinches
+
+
+rasters = st.integers(3, 6).flatmap(
+    lambda n: st.lists(st.booleans(), min_size=n * n, max_size=n * n).map(
+        lambda v: np.array(v, dtype=bool).reshape(n, n)
+    )
+)
+# Multiples of 1/8: exact in binary, so segments along grid lines and through corners are exact
+# for both implementations (below the tolerance of 1e-9 cells they may differ, by design).
+coordinates = st.integers(0, 48).map(lambda k: k / 8.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    rasters,
+    st.lists(
+        st.tuples(coordinates, coordinates, coordinates, coordinates), min_size=1, max_size=12
+    ),
+)
+def test_raster_line_of_sight_matches_shapely(occupied, segments):
+    """segments_free agrees with shapely on every segment: not into the blocked interior, not
+    through a diagonal contact, inside the raster."""
+    planner = sweep.RasterPlanner(occupied, (0.0, 0.0), 1.0)
+    bounds, blocked, pinches = raster_geometry(occupied)
+    free = shapely_free(bounds, blocked, pinches)
+    seg = np.array(segments, dtype=float)
+    a, b = seg[:, :2], seg[:, 2:]
+    got = planner.segments_free(a, b)
+    expected = [free(p, q) for p, q in zip(a, b, strict=True)]
+    assert got.tolist() == expected
+
+
+def test_raster_line_of_sight_respects_discs():
+    planner = sweep.RasterPlanner(np.zeros((4, 4), bool), (0.0, 0.0), 1.0)
+    a, b = np.array([[0.0, 2.0], [0.0, 3.0]]), np.array([[4.0, 2.0], [4.0, 3.0]])
+    assert planner.segments_free(a, b, [[2.0, 2.0]], [0.9]).tolist() == [False, True]
+
+
+@settings(max_examples=40, deadline=None)
+@given(rasters, st.data())
+def test_raster_path_is_free_and_close_to_the_any_angle_optimum(occupied, data):
+    """The raster path is free by shapely and at most 10 % longer than the brute-force any-angle
+    shortest path (the visibility graph over every grid corner)."""
+    rows, cols = occupied.shape
+    free_cells = np.argwhere(~occupied)
+    assume(len(free_cells) >= 2)
+    i, j = data.draw(
+        st.lists(st.integers(0, len(free_cells) - 1), min_size=2, max_size=2, unique=True)
+    )
+    (r0, c0), (r1, c1) = free_cells[i], free_cells[j]
+    start, target = np.array([c0 + 0.5, r0 + 0.5]), np.array([c1 + 0.5, r1 + 0.5])
+    bounds, blocked, pinches = raster_geometry(occupied)
+    free = shapely_free(bounds, blocked, pinches)
+    corners = np.array([(x, y) for x in range(cols + 1) for y in range(rows + 1)], float)
+    expected = brute_shortest(start, target, corners, free)
+    path = sweep.RasterPlanner(occupied, (0.0, 0.0), 1.0).shortest_path(start, target)
+    if not np.isfinite(expected):
+        assert path is None
+        return
+    assert path is not None
+    assert all(free(a, b) for a, b in itertools.pairwise(path))
+    assert expected - TOL <= path_length(path) <= 1.10 * expected + TOL
