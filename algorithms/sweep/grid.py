@@ -74,18 +74,24 @@ class RasterPlanner:
         i, j = np.mgrid[0 : self.rows + 1, 0 : self.cols + 1]
         return self.origin + self.res * np.column_stack([j.ravel(), i.ravel()]).astype(float)
 
-    def disc_cells(self, centres, radii) -> np.ndarray:
-        """Cells whose closed square meets an open disc ``(centre, radius)``."""
-        out = np.zeros_like(self.occupied)
+    def disc_cells(self, centres, radii, margin: int = 0) -> np.ndarray:
+        """Cells whose closed square meets an open disc ``(centre, radius)``.
+
+        With ``margin`` m the array covers rows and columns ``-m .. n + m - 1``
+        (cells outside the raster too), shape ``(rows + 2m, cols + 2m)``.
+        """
+        rows, cols = self.rows + 2 * margin, self.cols + 2 * margin
+        out = np.zeros((rows, cols), dtype=bool)
         for (cx, cy), r in zip(
             np.asarray(centres, float).reshape(-1, 2), np.ravel(radii), strict=True
         ):
             if r <= 0:
                 continue
-            gx, gy = (cx - self.origin[0]) / self.res, (cy - self.origin[1]) / self.res
+            gx = (cx - self.origin[0]) / self.res + margin
+            gy = (cy - self.origin[1]) / self.res + margin
             gr = r / self.res
-            c0, c1 = max(0, int(np.floor(gx - gr)) - 1), min(self.cols, int(np.ceil(gx + gr)) + 1)
-            r0, r1 = max(0, int(np.floor(gy - gr)) - 1), min(self.rows, int(np.ceil(gy + gr)) + 1)
+            c0, c1 = max(0, int(np.floor(gx - gr)) - 1), min(cols, int(np.ceil(gx + gr)) + 1)
+            r0, r1 = max(0, int(np.floor(gy - gr)) - 1), min(rows, int(np.ceil(gy + gr)) + 1)
             if c0 >= c1 or r0 >= r1:
                 continue
             cc = np.arange(c0, c1)
@@ -199,10 +205,16 @@ class RasterPlanner:
         return free
 
     # -- search ----------------------------------------------------------
-    def _graph(self, blocked):
-        """Sparse corner graph (edges along cell edges and across free cells' diagonals)."""
+    def _graph(self, blocked_padded):
+        """Sparse corner graph (edges along cell edges and across free cells' diagonals).
+
+        ``blocked_padded`` has one ring of cells outside the raster: there they
+        are closed where they meet a disc, so that the search may run along the
+        raster's border (as the exact rule allows) but never through a disc.
+        """
         R, C = self.rows, self.cols
-        bp = np.pad(blocked, 1, constant_values=False)
+        bp = blocked_padded
+        blocked = bp[1:-1, 1:-1]
         i, j = np.mgrid[0 : R + 1, 0 : C + 1]
         ok = self._corner_rule(bp, i, j)
         node = i * (C + 1) + j
@@ -281,8 +293,10 @@ class RasterPlanner:
                 return None
         if self.segments_free(start[None], target[None], centres, radii)[0]:
             return np.vstack([start, target])
-        blocked = self.occupied | self.disc_cells(centres, radii)
-        src, dst, w, ok = self._graph(blocked)
+        padded = np.pad(self.occupied, 1, constant_values=False)
+        padded |= self.disc_cells(centres, radii, margin=1)
+        blocked = padded[1:-1, 1:-1]
+        src, dst, w, ok = self._graph(padded)
         n = (self.rows + 1) * (self.cols + 1)
         s_nodes, s_len = self._end_links(start, ok, centres, radii)
         t_nodes, t_len = self._end_links(target, ok, centres, radii)

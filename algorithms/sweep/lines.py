@@ -219,17 +219,25 @@ def polish_lines(problem, y0, tau: float) -> np.ndarray | None:
     return y
 
 
-def lines_candidates(problem, X, caps) -> np.ndarray:
-    """Polished versions of the lines paths ``X`` (planned under caps ``caps``); feasible only.
+# Routes carried from one cap to the next while polishing.
+LINEAGES = 8
+# A planned path joins the polishing at the first cap above its danger less this.
+JOIN_TOLERANCE = 1e-6
 
-    Each path is polished under the larger of its cap and its own danger
-    (an encoded path may be more dangerous than planned), so the polished
-    path is at least as good in both objectives. The caps are visited from
-    the most cautious up; at each, polishing also starts from the shortest
-    path known whose danger is within the cap (a polished path of a lower
-    cap qualifies), so that a better route found under a lower cap carries
-    over. Where polishing fails the path itself is kept. No evaluation of
-    the problem is made; the result is deduplicated.
+
+def lines_candidates(problem, X, caps) -> np.ndarray:
+    """Polished lines paths from the planned paths ``X`` (planned under ``caps``); feasible only.
+
+    The caps are visited from the most cautious up. A planned path joins at
+    the first cap at least its own danger (an encoded path may be more
+    dangerous than planned). At each cap every path carried from the cap
+    before and every path joining there is polished under the cap, and the
+    ``LINEAGES`` shortest distinct results are carried on (a route that is
+    long under a low cap may be the shortest under a higher one); the
+    shortest is returned as the cap's path. Returning only that one matters:
+    another route's path may be below the cap by mere rounding and yet be
+    far longer. A path whose polishing fails is carried on unpolished. No
+    evaluation of the problem is made; the result is deduplicated.
     """
     X = np.asarray(X, dtype=float).reshape(len(caps), -1)
     caps = np.asarray(caps, dtype=float)
@@ -242,25 +250,24 @@ def lines_candidates(problem, X, caps) -> np.ndarray:
     def length(y):
         return float(np.hypot(dx, np.diff(np.concatenate([[0.0], y, [0.0]]))).sum())
 
+    grid = np.unique(np.concatenate([caps, [1.0]]))
     danger = np.array([lines_danger(problem, y) for y in X])
-    caps = np.maximum(caps, danger)
-    known = [(length(y), d, y) for y, d in zip(X, danger, strict=True)]
+    # Planned paths touch their discs: their danger may exceed the cap by rounding.
+    joins = np.searchsorted(grid, np.maximum(caps, danger) - JOIN_TOLERANCE)
+    carried: list[np.ndarray] = []
     out = []
-    for tau in np.unique(caps):
-        tries = list(X[caps == tau])
-        within = [entry for entry in known if entry[1] <= tau]
-        if within:
-            shortest = min(within, key=lambda e: e[0])[2]
-            if not any(np.array_equal(shortest, y) for y in tries):
-                tries.append(shortest)
-        best = None
-        for y0 in tries:
+    for k, tau in enumerate(grid):
+        results = []
+        for y0 in [*carried, *X[joins == k]]:
             y = polish_lines(problem, y0, float(tau))
-            if y is None or not lines_feasible(problem, y):
-                out.append(y0)
-            elif best is None or length(y) < length(best):
-                best = y
-        if best is not None:
-            out.append(best)
-            known.append((length(best), lines_danger(problem, best), best))
+            results.append(y if y is not None and lines_feasible(problem, y) else y0)
+        results.sort(key=length)
+        carried = []
+        for y in results:
+            if not any(np.allclose(y, z, rtol=0, atol=1e-7) for z in carried):
+                carried.append(y)
+            if len(carried) == LINEAGES:
+                break
+        if carried:
+            out.append(carried[0])
     return np.unique(np.asarray(out), axis=0)

@@ -1,0 +1,196 @@
+"""The danger-sweep algorithm: its front against other algorithms, its parameters, its reference."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+from helpers import write
+
+import pathbench
+from pathbench import Budget, ValidationError
+from pathbench.dominance import dominates, non_dominated
+from pathbench.study import load_results, run_study
+
+ROOT = Path(__file__).resolve().parents[1]
+REGISTRY = pathbench.get_registry(ROOT)
+_module = REGISTRY.entry("algorithm", "danger-sweep").factory.__module__
+sweep = sys.modules[_module.rsplit(".", 1)[0]]
+
+PAPER = ("paper-exp1", "paper-exp2")
+
+
+@pytest.fixture(scope="module", params=PAPER)
+def paper(request):
+    problem = REGISTRY.load_problem(request.param)
+    algorithm = REGISTRY.load_algorithm("danger-sweep", levels=16)
+    return problem, algorithm.run(problem, seed=0), algorithm.free_front(problem)
+
+
+def dominated_points(F, others) -> np.ndarray:
+    """Which rows of F some row of ``others`` Pareto-dominates."""
+    if len(others) == 0 or len(F) == 0:
+        return np.zeros(len(F), dtype=bool)
+    return dominates(others[:, None, :], F[None, :, :]).any(axis=0)
+
+
+def test_paper_front_is_feasible_evaluated_and_non_dominated(paper):
+    problem, result, _ = paper
+    assert len(result.F) >= 10
+    ev = problem.evaluate(result.X)
+    assert ev.feasible.all()
+    np.testing.assert_array_equal(ev.F, result.F)
+    assert non_dominated(result.F).all()
+    assert problem.exact_check(result.X).all()
+
+
+@pytest.mark.parametrize(
+    "name, budget",
+    [
+        ("lattice", None),
+        ("mpso", Budget(evaluations=4000)),
+        ("nsga2", Budget(evaluations=4000)),
+    ],
+)
+def test_no_run_dominates_a_point_of_the_paper_front(paper, name, budget):
+    """No point of the lattice front or of short MPSO and NSGA-II runs (three seeds) dominates a
+    point of the sweep's front or of its free-path front."""
+    problem, result, free = paper
+    seeds = [0] if budget is None else [1, 2, 3]
+    for seed in seeds:
+        kwargs = {"levels": 101} if name == "lattice" else {}
+        other = REGISTRY.load_algorithm(name, **kwargs).run(problem, seed=seed, budget=budget)
+        assert not dominated_points(result.F, other.F).any(), f"{name} seed {seed}"
+        assert not dominated_points(free.F, other.F).any(), f"{name} seed {seed} (free front)"
+
+
+def test_free_front_of_the_paper_grid_dominates_or_equals_the_encoded_front(paper):
+    """The free-path front (the grid's occupied cells as obstacles) is no worse than the encoded
+    front: each encoded point is weakly dominated by, or within 1 % of, a free-front point."""
+    _, result, free = paper
+    covered = np.all(free.F[None, :, :] <= result.F[:, None, :] * (1 + 1e-2), axis=2).any(axis=1)
+    assert covered.all()
+
+
+def test_budget_smaller_than_the_front_spreads_the_evaluations():
+    problem = REGISTRY.load_problem("paper-exp1")
+    result = REGISTRY.load_algorithm("danger-sweep", levels=16).run(
+        problem, seed=0, budget=Budget(evaluations=5)
+    )
+    assert result.n_evals <= 5
+    assert 1 <= len(result.F) <= 5
+    assert problem.evaluate(result.X).feasible.all()
+
+
+@pytest.mark.parametrize(
+    "params, word",
+    [
+        ({"levels": -1}, "levels"),
+        ({"levels": True}, "levels"),
+        ({"levels": 2.5}, "levels"),
+        ({"sides": 4}, "sides"),
+    ],
+)
+def test_bad_parameters_are_refused_by_name(params, word):
+    with pytest.raises(ValidationError, match=word):
+        REGISTRY.entry("algorithm", "danger-sweep").build(**params)
+
+
+def test_unknown_parameter_suggests_the_closest():
+    with pytest.raises(ValidationError, match="levels"):
+        REGISTRY.entry("algorithm", "danger-sweep").build(level=3)
+
+
+def test_problem_without_a_path_model_is_refused():
+    problem = REGISTRY.load_problem("paper-exp1")
+
+    class Bare(pathbench.Problem):
+        n_var, n_obj, n_constr = problem.n_var, 2, 1
+        xl, xu = problem.xl, problem.xu
+        encoding = "waypoints"
+
+        def _evaluate(self, X):
+            return problem.evaluate(X)
+
+    with pytest.raises(ValidationError, match="path-planning problems only"):
+        REGISTRY.load_algorithm("danger-sweep").run(Bare(), seed=0)
+
+
+def test_raster_world_front_is_free_and_exactly_evaluated():
+    """On a raster with two sources, every front path is free by shapely (cells, diagonal
+    contacts, extent) and its danger equals shapely's; the front reaches danger 0."""
+    occupied = np.zeros((16, 16), dtype=bool)
+    occupied[2:10, 6:8] = True
+    occupied[9, 10] = occupied[10, 11] = True  # a diagonal contact
+    positions = np.array([[5.0, 10.5], [9.0, 1.0]])
+    d_min, d_max, beta = np.array([1.0, 1.0]), np.array([3.0, 2.5]), 3.0
+    world = sweep.PlainWorld(
+        np.array([1.5, 6.5]),
+        np.array([14.5, 6.5]),
+        (0.0, 0.0, 16.0, 16.0),
+        (),
+        sweep.RasterData(occupied, (0.0, 0.0), 1.0),
+        positions,
+        d_min,
+        d_max,
+        beta,
+    )
+    front = sweep.free_path_front(world, levels=12)
+    assert len(front.paths) >= 2 and front.F[-1, 1] == 0.0
+    boxes = [shapely.box(c, r, c + 1, r + 1) for r, c in zip(*np.nonzero(occupied), strict=True)]
+    blocked = shapely.unary_union(boxes)
+    pinch = shapely.Point(11.0, 10.0)
+    for path, (length, danger) in zip(front.paths, front.F, strict=True):
+        line = shapely.LineString(path)
+        assert shapely.covers(shapely.box(*world.bounds), line)
+        assert not shapely.relate_pattern(line, blocked, "T********")
+        assert not shapely.intersects(line, pinch)
+        assert length == pytest.approx(line.length, rel=1e-12)
+        d = [shapely.distance(shapely.Point(p), line) for p in positions]
+        F = [
+            1.0 if x <= lo else 0.0 if x >= hi else np.exp(-beta * (x - lo) / (hi - lo))
+            for x, lo, hi in zip(d, d_min, d_max, strict=True)
+        ]
+        assert danger == pytest.approx(max(F), abs=1e-9)
+    # sorted by length, so a non-dominated front has strictly falling danger
+    assert np.all(np.diff(front.F[:, 0]) > 0) and np.all(np.diff(front.F[:, 1]) < 0)
+
+
+STUDY = """
+name = "sweep-ref"
+runs = 1
+seed = 3
+reference_front = {reference}
+[problems.exp1]
+name = "paper-exp1"
+lines = 4
+[algorithms.mpso]
+budget = {{ generations = 10 }}
+swarm_size = 10
+[indicators.hv]
+ref = [200.0, 2.0]
+"""
+
+
+def test_sweep_reference_is_the_sweep_front(tmp_path):
+    study = write(tmp_path, STUDY.format(reference='{ provider = "sweep", levels = 8 }'))
+    run = run_study(study, out=tmp_path / "r", workers=1, workspace=ROOT, quiet=True)
+    assert run.complete
+    results = load_results(tmp_path / "r")
+    problem = pathbench.load_problem("paper-exp1", lines=4)
+    F = pathbench.load_algorithm("danger-sweep", levels=8).run(problem, seed=0).F
+    F = F[np.lexsort((F[:, 1], F[:, 0]))]
+    np.testing.assert_array_equal(results.reference_front("exp1"), F)
+    X = np.stack(results.reference_fronts["x"].to_list())
+    np.testing.assert_allclose(problem.evaluate(X).F, F, rtol=0, atol=1e-9)
+    assert results.study.reference_front == {"provider": "sweep", "levels": 8, "sides": 64}
+    assert (results.runs["hv_ratio"] <= 1.0).all()
+
+
+def test_sweep_reference_with_a_bad_parameter_is_refused(tmp_path):
+    study = write(tmp_path, STUDY.format(reference='{ provider = "sweep", levels = -2 }'))
+    with pytest.raises(ValidationError, match="reference_front: sweep on problems.exp1"):
+        run_study(study, out=tmp_path / "r", workers=1, workspace=ROOT, quiet=True)
