@@ -9,6 +9,9 @@ import numpy as np
 import pytest
 import shapely
 from helpers import write
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from strategies import path_planning
 
 import pathbench
 from pathbench import Budget, ValidationError
@@ -194,3 +197,70 @@ def test_sweep_reference_with_a_bad_parameter_is_refused(tmp_path):
     study = write(tmp_path, STUDY.format(reference='{ provider = "sweep", levels = -2 }'))
     with pytest.raises(ValidationError, match="reference_front: sweep on problems.exp1"):
         run_study(study, out=tmp_path / "r", workers=1, workspace=ROOT, quiet=True)
+
+
+# -- worlds of the World interface ---------------------------------------------
+
+world_module = path_planning("world")
+
+
+def world_front(world, levels=10):
+    def exact(path):
+        return bool(world.exact_feasible(np.asarray(path)[None])[0])
+
+    return sweep.free_path_front(sweep.plain_world(world), levels=levels, checker=exact)
+
+
+@pytest.mark.parametrize("kind", ["polygons", "raster"])
+def test_world_front_agrees_with_the_world_evaluator(kind):
+    """On a World (polygons, or a raster with a diagonal contact), every front path is feasible
+    by the World's exact check and its objectives equal the World's evaluator."""
+    W = world_module
+    sources = W.DangerSources(
+        np.array([[5.0, 9.0], [10.0, 3.0]]), np.array([1.0, 1.5]), np.array([3.0, 3.5])
+    )
+    if kind == "polygons":
+        polygons = (
+            np.array([[6.0, 1.0], [8.0, 1.0], [8.0, 11.0], [6.0, 11.0]]),
+            np.array([[8.0, 11.0], [10.0, 11.0], [9.0, 13.0]]),
+        )
+        world = W.World(
+            (1.5, 6.5),
+            (14.5, 6.5),
+            (0.0, 0.0, 16.0, 16.0),
+            polygons=polygons,
+            sources=sources,
+            beta=3.0,
+        )
+    else:
+        occupied = np.zeros((16, 16), dtype=bool)
+        occupied[1:11, 6:8] = True
+        occupied[11, 8] = True  # touches (7, 10) only at a corner
+        world = W.World(
+            (1.5, 6.5),
+            (14.5, 6.5),
+            (0.0, 0.0, 16.0, 16.0),
+            raster=W.Raster(occupied),
+            sources=sources,
+            beta=3.0,
+        )
+    front = world_front(world)
+    assert len(front.paths) >= 2
+    V = max(len(p) for p in front.paths)
+    padded = np.array([np.vstack([p, np.repeat(p[-1:], V - len(p), 0)]) for p in front.paths])
+    assert world.exact_feasible(padded).all()
+    length, danger = world.objectives(padded)
+    np.testing.assert_allclose(np.column_stack([length, danger]), front.F, rtol=1e-12, atol=1e-12)
+
+
+@settings(max_examples=100)
+@given(st.floats(0.0, 1.0), st.floats(0.2, 10.0))
+def test_admissible_radii_equal_the_worlds(tau, beta):
+    """The sweep's admissible radii and the World's danger_radius are the same function."""
+    W = world_module
+    sources = W.DangerSources(
+        np.zeros((3, 2)), np.array([1.0, 2.0, 0.5]), np.array([3.0, 2.5, 9.0])
+    )
+    world = W.World((0, 0), (1, 1), (-1, -1, 2, 2), sources=sources, beta=beta)
+    ours = sweep.admissible_radii(tau, sources.d_min, sources.d_max, beta)
+    np.testing.assert_allclose(ours, world.danger_radius(tau), rtol=1e-12)

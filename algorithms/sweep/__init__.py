@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from .front import SweepFront, admissible_radii, danger_levels, length_danger, sweep
 from .grid import RasterPlanner
-from .solver import DangerSweep, grid_world, problem_world
+from .lines import grid_world
+from .solver import DangerSweep
 from .visibility import circumscribed_polygons, shortest_path
-from .worlds import PlainWorld, RasterData, free_path_front, polygon_checker
+from .worlds import PlainWorld, RasterData, free_path_front, plain_world, polygon_checker
 
 __all__ = [
     "DangerSweep",
@@ -20,8 +21,8 @@ __all__ = [
     "free_path_front",
     "grid_world",
     "length_danger",
+    "plain_world",
     "polygon_checker",
-    "problem_world",
     "register",
     "shortest_path",
     "sweep",

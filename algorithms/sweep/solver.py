@@ -13,30 +13,9 @@ from pathbench.problem import CountingProblem
 from .front import danger_levels, sweep
 from .lines import column_boxes, encode_lines, grid_world, lines_candidates
 from .visibility import shortest_path
-from .worlds import PlainWorld, RasterData, free_path_front, polygon_checker
+from .worlds import free_path_front, plain_world, polygon_checker
 
-__all__ = ["DangerSweep", "grid_world", "problem_world"]
-
-
-def problem_world(problem) -> PlainWorld:
-    """The world of a "waypoints" problem (``problem.world``) as plain data."""
-    world = problem.world
-    raster = None
-    if world.raster is not None:
-        r = world.raster
-        raster = RasterData(np.asarray(r.occupied, bool), tuple(r.origin), float(r.resolution))
-    s = world.sources
-    return PlainWorld(
-        start=np.asarray(world.start, float),
-        target=np.asarray(world.target, float),
-        bounds=tuple(float(b) for b in world.bounds),
-        polygons=tuple(np.asarray(p, float) for p in world.polygons),
-        raster=raster,
-        positions=np.asarray(s.positions, float).reshape(-1, 2),
-        d_min=np.asarray(s.d_min, float),
-        d_max=np.asarray(s.d_max, float),
-        beta=float(world.beta),
-    )
+__all__ = ["DangerSweep"]
 
 
 def _path_problem(problem):
@@ -116,8 +95,16 @@ class DangerSweep(Algorithm):
 
     def free_front(self, problem):
         """The sweep's front in the planning frame (S-T for "lines", world otherwise)."""
-        world = grid_world(problem) if _is_lines(problem) else problem_world(problem)
-        return free_path_front(world, levels=self.levels, sides=self.sides)
+        if _is_lines(problem):
+            return free_path_front(grid_world(problem), levels=self.levels, sides=self.sides)
+        world = problem.world
+
+        def exact(path) -> bool:
+            return bool(world.exact_feasible(np.asarray(path, float)[None])[0])
+
+        return free_path_front(
+            plain_world(world), levels=self.levels, sides=self.sides, checker=exact
+        )
 
     def box_front(self, problem):
         """On a "lines" problem: the sweep with each disc replaced by its column boxes.

@@ -13,11 +13,13 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from pathbench import ValidationError
+
 from .front import SweepFront, danger_levels, sweep
 from .grid import RasterPlanner
 from .visibility import circumscribed_polygons, shortest_path
 
-__all__ = ["PlainWorld", "RasterData", "free_path_front", "polygon_checker"]
+__all__ = ["PlainWorld", "RasterData", "free_path_front", "plain_world", "polygon_checker"]
 
 
 @dataclass(frozen=True)
@@ -62,26 +64,53 @@ def polygon_checker(bounds, polygons):
     return check
 
 
-def free_path_front(world: PlainWorld, *, levels: int = 64, sides: int = 64) -> SweepFront:
+def plain_world(world) -> PlainWorld:
+    """A world with the World interface (``problem.world``) as plain data."""
+    raster = None
+    if world.raster is not None:
+        r = world.raster
+        raster = RasterData(np.asarray(r.occupied, bool), tuple(r.origin), float(r.resolution))
+    s = world.sources
+    return PlainWorld(
+        start=np.asarray(world.start, float),
+        target=np.asarray(world.target, float),
+        bounds=tuple(float(b) for b in world.bounds),
+        polygons=tuple(np.asarray(p, float) for p in world.polygons),
+        raster=raster,
+        positions=np.asarray(s.positions, float).reshape(-1, 2),
+        d_min=np.asarray(s.d_min, float),
+        d_max=np.asarray(s.d_max, float),
+        beta=float(world.beta),
+    )
+
+
+def free_path_front(
+    world: PlainWorld, *, levels: int = 64, sides: int = 64, checker=None
+) -> SweepFront:
     """The non-dominated (length, danger) paths of ``world`` found by the danger sweep.
 
     On a polygon world each disc is replaced by its circumscribed regular
     ``sides``-gon; on a raster world the discs are kept exact in the line-of-
     sight test and rasterised conservatively for the search. ``levels`` caps
     lie strictly between ``exp(-beta)`` and 1 (plus the caps 0 and 1).
+    ``checker(path) -> bool``, when given, is required of every path on top
+    of this module's own exact check (a World's ``exact_feasible``, say).
     """
     start, target = np.asarray(world.start, float), np.asarray(world.target, float)
     caps = danger_levels(world.beta, levels)
     sources = (world.positions, world.d_min, world.d_max)
     if world.raster is not None:
         if len(world.polygons):
-            raise ValueError("a world with both a raster and polygons is not supported")
+            raise ValidationError(
+                "danger-sweep: a world with both a raster and polygons is not supported "
+                f"(this one has a raster and {len(world.polygons)} polygons)"
+            )
         raster = RasterPlanner(world.raster.occupied, world.raster.origin, world.raster.resolution)
 
         def planner(centres, radii):
             return raster.shortest_path(start, target, centres, radii)
 
-        def checker(path) -> bool:
+        def own(path) -> bool:
             path = np.asarray(path, float)
             box = shapely.box(*world.bounds)
             inside = shapely.covers(box, shapely.LineString(path))
@@ -93,8 +122,12 @@ def free_path_front(world: PlainWorld, *, levels: int = 64, sides: int = 64) -> 
             discs = circumscribed_polygons(centres, radii, sides)
             return shortest_path(start, target, world.bounds, obstacles + tuple(discs))
 
-        checker = polygon_checker(world.bounds, obstacles)
-    front = sweep(planner, checker, sources, world.beta, caps)
+        own = polygon_checker(world.bounds, obstacles)
+
+    def check(path) -> bool:
+        return bool(own(path)) and (checker is None or bool(checker(path)))
+
+    front = sweep(planner, check, sources, world.beta, caps)
     front.info.update(
         levels=levels, sides=sides, planner="raster" if world.raster is not None else "visibility"
     )
