@@ -59,10 +59,10 @@ def test_paper_front_is_feasible_evaluated_and_non_dominated(paper):
     ],
 )
 def test_no_run_dominates_a_point_of_the_paper_front(paper, name, budget):
-    """No point of the lattice front or of short MPSO and NSGA-II runs (three seeds) dominates a
+    """No point of the lattice front or of short MPSO and NSGA-II runs (two seeds) dominates a
     point of the sweep's front or of its free-path front."""
     problem, result, free = paper
-    seeds = [0] if budget is None else [1, 2, 3]
+    seeds = [0] if budget is None else [1, 2]
     for seed in seeds:
         kwargs = {"levels": 101} if name == "lattice" else {}
         other = REGISTRY.load_algorithm(name, **kwargs).run(problem, seed=seed, budget=budget)

@@ -220,7 +220,9 @@ def polish_lines(problem, y0, tau: float) -> np.ndarray | None:
 
 
 # Routes carried from one cap to the next while polishing.
-LINEAGES = 8
+LINEAGES = 4
+# A polished path this far below its cap did not touch it (its constraints were inactive).
+SLACK = 1e-6
 # A planned path joins the polishing at the first cap above its danger less this.
 JOIN_TOLERANCE = 1e-6
 
@@ -236,7 +238,9 @@ def lines_candidates(problem, X, caps) -> np.ndarray:
     long under a low cap may be the shortest under a higher one); the
     shortest is returned as the cap's path. Returning only that one matters:
     another route's path may be below the cap by mere rounding and yet be
-    far longer. A path whose polishing fails is carried on unpolished. No
+    far longer. A path whose polishing fails is carried on unpolished; one
+    that ended clear of its cap (all clearance constraints slack) is carried
+    on without polishing again, as a higher cap leaves it optimal. No
     evaluation of the problem is made; the result is deduplicated.
     """
     X = np.asarray(X, dtype=float).reshape(len(caps), -1)
@@ -255,17 +259,26 @@ def lines_candidates(problem, X, caps) -> np.ndarray:
     # Planned paths touch their discs: their danger may exceed the cap by rounding.
     joins = np.searchsorted(grid, np.maximum(caps, danger) - JOIN_TOLERANCE)
     carried: list[np.ndarray] = []
+    settled: list[bool] = []  # polished under an earlier cap without touching it
     out = []
     for k, tau in enumerate(grid):
         results = []
-        for y0 in [*carried, *X[joins == k]]:
+        starts = [*zip(carried, settled, strict=True), *((y, False) for y in X[joins == k])]
+        for y0, done in starts:
+            if done:  # a local optimum the cap never constrained: a higher cap keeps it
+                results.append((y0, True))
+                continue
             y = polish_lines(problem, y0, float(tau))
-            results.append(y if y is not None and lines_feasible(problem, y) else y0)
-        results.sort(key=length)
-        carried = []
-        for y in results:
+            if y is None or not lines_feasible(problem, y):
+                results.append((y0, False))
+            else:
+                results.append((y, lines_danger(problem, y) < float(tau) - SLACK))
+        results.sort(key=lambda r: length(r[0]))
+        carried, settled = [], []
+        for y, done in results:
             if not any(np.allclose(y, z, rtol=0, atol=1e-7) for z in carried):
                 carried.append(y)
+                settled.append(done)
             if len(carried) == LINEAGES:
                 break
         if carried:
