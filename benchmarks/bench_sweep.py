@@ -6,14 +6,15 @@ median wall times of whole runs and their ratio, front sizes, hypervolumes
 for the reference (200, 2), and how many points of each front the other
 dominates.
 
-Boston_0_256 (a Moving AI city map, ``benchmarks/data/``): the free-path
-front of a raster world with the start and goal of the first line of the
-map's "random-1" scenario and four danger sources of this script's own
-(d_min 5, d_max 15 cells, beta 3) at 20, 40, 60 and 80 % of the straight
-segment, each moved to the nearest free cell centre. Its peer is one
-Dijkstra search on the map's corner graph (the sweep's unit of work),
-measured in the same run; the shortest path found (cap 1) is compared with
-the scenario's octile distance, which no any-angle path exceeds.
+Boston_0_256 (the Moving AI city map bundled in ``problems/path_planning/maps``):
+the whole run of ``danger-sweep`` (plan, encode, evaluate) on a waypoint
+problem with the start and goal of the first pair of the map's "random-1"
+scenario and four danger sources of this script's own (d_min 5, d_max 15
+cells, beta 3) at 20, 40, 60 and 80 % of the straight segment, each moved
+to the nearest free cell centre. Its peer is one Dijkstra search on the
+map's corner graph (the sweep's unit of work), measured in the same run;
+the shortest path found (cap 1) is compared with the scenario's octile
+distance, which no any-angle path exceeds.
 
     python benchmarks/bench_sweep.py [--quick]
 
@@ -26,6 +27,7 @@ import argparse
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -39,8 +41,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ("paper-exp1", "paper-exp2")
 REF = (200.0, 2.0)
 BOSTON = "Boston_0_256.map"
-# First line of Boston_0_256-random-1.scen: start and goal (column, row from the top), octile.
-BOSTON_START, BOSTON_GOAL, BOSTON_OCTILE = (144, 184), (45, 213), 120.46803741
+# Octile distance of the first pair of Boston_0_256-random-1.scen (its last field).
+BOSTON_OCTILE = 120.46803741
 
 
 def _sweep_package(registry):
@@ -83,85 +85,73 @@ def measure_paper(repeats: int = 3) -> dict:
     return out
 
 
-def read_moving_ai(path: Path) -> np.ndarray:
-    """A Moving AI ``.map`` as ``occupied[r, c]`` with row 0 at the bottom."""
-    lines = path.read_text().splitlines()
-    height = int(lines[1].split()[1])
-    width = int(lines[2].split()[1])
-    rows = lines[4 : 4 + height]
-    grid = np.array([[ch not in ".G" for ch in row[:width]] for row in rows], dtype=bool)
-    return grid[::-1].copy()
-
-
-def boston_world(package):
-    """The plain-data raster world of the module docstring."""
-    candidates = [
-        ROOT / "problems" / "path_planning" / "maps" / BOSTON,
-        ROOT / "benchmarks" / "data" / BOSTON,
-    ]
-    path = next(p for p in candidates if p.exists())
-    occupied = read_moving_ai(path)
-    height = occupied.shape[0]
-
-    def centre(col, row_from_top):
-        return np.array([col + 0.5, height - 1 - row_from_top + 0.5])
-
-    start, goal = centre(*BOSTON_START), centre(*BOSTON_GOAL)
-    free = np.argwhere(~occupied) + 0.5  # (row, col) centres
-    positions = []
+def boston_problem(registry, waypoints: int):
+    """The Boston problem of the module docstring (its scenario file written to a temporary
+    folder)."""
+    path = ROOT / "problems" / "path_planning" / "maps" / BOSTON
+    base = registry.load_problem(
+        str(path.with_name("Boston_0_256-random-1.scen")), pair=0, encoding="waypoints"
+    )
+    raster = base.world.raster
+    start, goal = base.world.start, base.world.target
+    free = np.argwhere(~raster.occupied) + 0.5  # (row, col) cell centres
+    sources = []
     for t in (0.2, 0.4, 0.6, 0.8):
         p = start + t * (goal - start)
-        nearest = free[np.argmin(np.hypot(free[:, 1] - p[0], free[:, 0] - p[1]))]
-        positions.append([nearest[1], nearest[0]])
-    k = len(positions)
-    return package.PlainWorld(
-        start,
-        goal,
-        (0.0, 0.0, float(occupied.shape[1]), float(height)),
-        (),
-        package.RasterData(occupied, (0.0, 0.0), 1.0),
-        np.array(positions),
-        np.full(k, 5.0),
-        np.full(k, 15.0),
-        3.0,
-    ), path
+        row, col = free[np.argmin(np.hypot(free[:, 1] - p[0], free[:, 0] - p[1]))]
+        sources.append(f"[[danger.sources]]\nat = [{col}, {row}]\nd_min = 5.0\nd_max = 15.0\n")
+    text = (
+        f'name = "boston-sweep"\nmap = "{path.as_posix()}"\n'
+        f"start = [{start[0]}, {start[1]}]\ntarget = [{goal[0]}, {goal[1]}]\n"
+        f'encoding = "waypoints"\nwaypoints = {waypoints}\n[danger]\nbeta = 3.0\n'
+        + "".join(sources)
+    )
+    folder = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
+    scenario = folder / "boston.toml"
+    scenario.write_text(text)
+    return registry.load_problem(str(scenario))
 
 
-def measure_boston(levels: int = 32, repeats: int = 1) -> dict:
+def measure_boston(levels: int = 32, waypoints: int = 24, repeats: int = 1) -> dict:
+    """The sweep on Boston end to end (plan, encode, evaluate) and one corner-graph search."""
     registry = pathbench.get_registry(ROOT)
     package = _sweep_package(registry)
-    world, path = boston_world(package)
-    planner = package.RasterPlanner(world.raster.occupied, world.raster.origin, 1.0)
+    problem = boston_problem(registry, waypoints)
+    raster = problem.world.raster
+    planner = package.RasterPlanner(raster.occupied, raster.origin, raster.resolution)
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
 
     def one_dijkstra():
-        padded = np.pad(world.raster.occupied, 1, constant_values=False)
+        padded = np.pad(np.asarray(raster.occupied), 1, constant_values=False)
         src, dst, w, _ = planner._graph(padded)
         n = (planner.rows + 1) * (planner.cols + 1)
         graph = coo_matrix((w, (src, dst)), shape=(n, n)).tocsr()
         dijkstra(graph, directed=False, indices=0)
 
+    algorithm = registry.load_algorithm("danger-sweep", levels=levels)
     sweep_times, peer_times = [], []
     for _ in range(repeats):
-        t = time.perf_counter()
-        front = package.free_path_front(world, levels=levels)
-        sweep_times.append(time.perf_counter() - t)
+        result = algorithm.run(problem, seed=0)
+        sweep_times.append(result.wall_time)
         t = time.perf_counter()
         one_dijkstra()
         peer_times.append(time.perf_counter() - t)
     t_s, t_p = statistics.median(sweep_times), statistics.median(peer_times)
     return {
-        "map": str(path.relative_to(ROOT)),
         "levels": levels,
-        "caps": front.info["caps"],
+        "waypoints": waypoints,
+        "searches": result.info["searches"],
         "sweep_s": t_s,
         "dijkstra_s": t_p,
         "ratio": t_s / t_p,
-        "front": len(front.F),
-        "shortest": float(front.F[0, 0]),
-        "shortest_over_octile": float(front.F[0, 0]) / BOSTON_OCTILE,
-        "rejected": front.info["rejected"],
+        "free_front": result.info["free_front_size"],
+        "front": len(result.F),
+        "shortest": float(result.F[0, 0]) if len(result.F) else float("nan"),
+        "shortest_over_octile": float(result.F[0, 0]) / BOSTON_OCTILE
+        if len(result.F)
+        else float("nan"),
+        "rejected": result.info["rejected"],
     }
 
 
@@ -191,11 +181,11 @@ def markdown(paper: dict, boston: dict, repeats: int) -> str:
     b = boston
     lines += [
         "",
-        f"Boston_0_256 ({b['map']}), {b['caps']} caps: sweep {b['sweep_s']:.1f} s, "
-        f"one corner-graph Dijkstra {b['dijkstra_s']:.3f} s (ratio {b['ratio']:.0f}); "
-        f"front {b['front']} points, "
-        f"{b['rejected']} paths rejected by the exact check; shortest path {b['shortest']:.3f} "
-        f"= {b['shortest_over_octile']:.4f} x the octile distance.",
+        f"Boston_0_256, waypoint encoding (K = {b['waypoints']}), {b['levels']} levels "
+        f"({b['searches']} searches): sweep {b['sweep_s']:.1f} s, one corner-graph Dijkstra "
+        f"{b['dijkstra_s']:.3f} s (ratio {b['ratio']:.0f}); free front {b['free_front']} "
+        f"points, {b['rejected']} rejected by the exact checks, {b['front']} after encoding; "
+        f"shortest {b['shortest']:.3f} = {b['shortest_over_octile']:.4f} x the octile distance.",
     ]
     return "\n".join(lines)
 

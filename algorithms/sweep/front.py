@@ -118,10 +118,14 @@ def sweep(planner: Planner, checker: Checker, sources, beta: float, caps) -> Swe
     positions = positions.reshape(-1, 2)
     paths, F, found_caps = [], [], []
     infeasible = unreachable = 0
+    planned: dict[bytes, np.ndarray | None] = {}  # caps with the same discs share one search
     for tau in caps:
         radii = admissible_radii(float(tau), d_min, d_max, beta)
         active = radii > 0
-        path = planner(positions[active], radii[active] * (1.0 + DISC_MARGIN))
+        key = np.where(active, radii, 0.0).tobytes()
+        if key not in planned:
+            planned[key] = planner(positions[active], radii[active] * (1.0 + DISC_MARGIN))
+        path = planned[key]
         if path is None:
             unreachable += 1
             continue
@@ -134,6 +138,7 @@ def sweep(planner: Planner, checker: Checker, sources, beta: float, caps) -> Swe
     F = np.asarray(F, dtype=float).reshape(-1, 2)
     info = {
         "caps": len(caps),
+        "searches": len(planned),
         "unreachable": unreachable,
         "rejected": infeasible,
         "paths": len(paths),
