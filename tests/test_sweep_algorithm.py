@@ -264,3 +264,38 @@ def test_admissible_radii_equal_the_worlds(tau, beta):
     world = W.World((0, 0), (1, 1), (-1, -1, 2, 2), sources=sources, beta=beta)
     ours = sweep.admissible_radii(tau, sources.d_min, sources.d_max, beta)
     np.testing.assert_allclose(ours, world.danger_radius(tau), rtol=1e-12)
+
+
+# -- waypoint problems -----------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "name, options",
+    [
+        ("paper-exp1", {"encoding": "waypoints", "waypoints": 8}),
+        ("paper-exp2", {"encoding": "waypoints", "waypoints": 12}),
+    ],
+)
+def test_waypoint_front_is_not_dominated_by_short_runs(name, options):
+    """On the paper's scenarios in the waypoint encoding, the returned front is feasible and
+    evaluated by the problem, and no point of short MPSO and NSGA-II runs dominates one of it."""
+    problem = REGISTRY.load_problem(name, **options)
+    result = REGISTRY.load_algorithm("danger-sweep", levels=16).run(problem, seed=0)
+    assert len(result.F) >= 5
+    ev = problem.evaluate(result.X)
+    assert ev.feasible.all() and problem.exact_check(result.X).all()
+    np.testing.assert_array_equal(ev.F, result.F)
+    for other in ("mpso", "nsga2"):
+        run = REGISTRY.load_algorithm(other).run(problem, seed=1, budget=Budget(evaluations=3000))
+        assert not dominated_points(result.F, run.F).any(), other
+
+
+def test_room_map_path_is_shorter_than_the_octile_distance():
+    """On the bundled room map (no sources) the front is one path of danger 0, no longer than the
+    scenario's octile distance (23.65685425; octile paths are feasible any-angle paths)."""
+    problem = REGISTRY.load_problem("room-32-32-4")
+    result = REGISTRY.load_algorithm("danger-sweep").run(problem, seed=0)
+    assert result.info["searches"] == 1
+    assert result.F.shape == (1, 2) and result.F[0, 1] == 0.0
+    assert result.F[0, 0] <= 23.65685425 + 1e-9
+    assert problem.exact_check(result.X).all()
