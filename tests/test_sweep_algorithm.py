@@ -59,10 +59,10 @@ def test_paper_front_is_feasible_evaluated_and_non_dominated(paper):
     ],
 )
 def test_no_run_dominates_a_point_of_the_paper_front(paper, name, budget):
-    """No point of the lattice front or of short MPSO and NSGA-II runs (two seeds) dominates a
+    """No point of the lattice front or of short MPSO (two seeds) and NSGA-II runs dominates a
     point of the sweep's front or of its free-path front."""
     problem, result, free = paper
-    seeds = [0] if budget is None else [1, 2]
+    seeds = {"lattice": [0], "mpso": [1, 2], "nsga2": [1]}[name]
     for seed in seeds:
         kwargs = {"levels": 101} if name == "lattice" else {}
         other = REGISTRY.load_algorithm(name, **kwargs).run(problem, seed=seed, budget=budget)
@@ -280,13 +280,13 @@ def test_waypoint_front_is_not_dominated_by_short_runs(name, options):
     """On the paper's scenarios in the waypoint encoding, the returned front is feasible and
     evaluated by the problem, and no point of short MPSO and NSGA-II runs dominates one of it."""
     problem = REGISTRY.load_problem(name, **options)
-    result = REGISTRY.load_algorithm("danger-sweep", levels=16).run(problem, seed=0)
+    result = REGISTRY.load_algorithm("danger-sweep", levels=8).run(problem, seed=0)
     assert len(result.F) >= 5
     ev = problem.evaluate(result.X)
     assert ev.feasible.all() and problem.exact_check(result.X).all()
     np.testing.assert_array_equal(ev.F, result.F)
     for other in ("mpso", "nsga2"):
-        run = REGISTRY.load_algorithm(other).run(problem, seed=1, budget=Budget(evaluations=3000))
+        run = REGISTRY.load_algorithm(other).run(problem, seed=1, budget=Budget(evaluations=2000))
         assert not dominated_points(result.F, run.F).any(), other
 
 

@@ -220,7 +220,7 @@ def polish_lines(problem, y0, tau: float) -> np.ndarray | None:
 
 
 # Routes carried from one cap to the next while polishing.
-LINEAGES = 4
+LINEAGES = 2
 # A polished path this far below its cap did not touch it (its constraints were inactive).
 SLACK = 1e-6
 # A planned path joins the polishing at the first cap above its danger less this.
