@@ -111,7 +111,7 @@ def test_danger_levels_span_the_graded_range():
 
 @st.composite
 def polygon_worlds(draw):
-    """Up to three rectangles and triangles in a 10 x 10 box, with free S and T."""
+    """Up to three rectangles and triangles and two octagons in a 10 x 10 box, S and T free."""
     polys = []
     for _ in range(draw(st.integers(1, 3))):
         x, y = draw(st.integers(1, 7)), draw(st.integers(1, 7))
@@ -122,6 +122,9 @@ def polygon_worlds(draw):
             polys.append(
                 np.array([[x, y], [x + w, y], [x + draw(st.integers(0, w)), y + h]], float)
             )
+    for _ in range(draw(st.integers(0, 2))):  # discs as octagons, overlapping the rest at will
+        centre = [draw(st.floats(1.0, 9.0)), draw(st.floats(1.0, 9.0))]
+        polys += sweep.circumscribed_polygons([centre], [draw(st.floats(0.3, 2.0))], 8)
     start = np.array([draw(st.floats(0.0, 10.0)), draw(st.floats(0.0, 10.0))])
     target = np.array([draw(st.floats(0.0, 10.0)), draw(st.floats(0.0, 10.0))])
     union = shapely.unary_union([shapely.Polygon(p) for p in polys])

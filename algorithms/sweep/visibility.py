@@ -1,7 +1,8 @@
 """Shortest paths among polygons by a reduced visibility graph.
 
 The free space is the bounds rectangle minus the union of the obstacle
-polygons (and, for a danger level, the polygons standing for the discs).
+polygons (and, for a danger level, the polygons standing for the discs); a
+path may touch the bounds and the obstacles, even where they meet.
 A shortest path in it that avoids the interiors of the obstacles bends only
 at vertices where the free space has a reflex angle (convex corners of the
 obstacles), and each of its segments is tangent to the boundary at both
@@ -26,7 +27,7 @@ from scipy.sparse.csgraph import dijkstra
 __all__ = [
     "ANGLE_TOL",
     "circumscribed_polygons",
-    "free_rings",
+    "blocked_rings",
     "segments_blocked",
     "shortest_path",
 ]
@@ -49,24 +50,23 @@ def circumscribed_polygons(centres, radii, sides: int) -> list[np.ndarray]:
     return [c + R * unit for c, R in zip(centres, outer, strict=True) if R > 0]
 
 
-def free_rings(bounds, polygons) -> tuple[shapely.Geometry, list[np.ndarray]]:
-    """The free space (bounds minus the union of ``polygons``) and its boundary rings.
+def blocked_rings(polygons) -> tuple[shapely.Geometry, list[np.ndarray]]:
+    """The union of ``polygons`` and its boundary rings, oriented with the free side on the left.
 
-    Each ring is a ``(k, 2)`` array (not closed) oriented with the free space on
-    its left: exteriors counter-clockwise, holes clockwise.
+    Each ring is a ``(k, 2)`` array (not closed): the union's exteriors run
+    clockwise, its holes (free pockets) counter-clockwise.
     """
-    box = shapely.box(*bounds)
     blocked = shapely.unary_union([shapely.Polygon(p) for p in polygons if len(p) >= 3])
-    free = shapely.orient_polygons(box.difference(blocked), exterior_cw=False)
+    oriented = shapely.orient_polygons(blocked, exterior_cw=True)
     rings = []
-    for part in shapely.get_parts(free):
+    for part in shapely.get_parts(oriented):
         if part.is_empty:
             continue
         for ring in (part.exterior, *part.interiors):
             xy = np.asarray(ring.coords)[:-1]
             if len(xy) >= 3:
                 rings.append(xy)
-    return free, rings
+    return blocked, rings
 
 
 def _cross(ax, ay, bx, by):
@@ -108,7 +108,7 @@ def _strictly_in_blocked_cone(vx, vy, w, prev, nxt):
 def segments_blocked(a, b, rings) -> np.ndarray:
     """``(M,)`` True where segment ``a[i] -> b[i]`` enters the blocked side of ``rings``.
 
-    ``rings`` are oriented with the free side on the left (see :func:`free_rings`).
+    ``rings`` are oriented with the free side on the left (see :func:`blocked_rings`).
     A segment is blocked when it properly crosses a boundary edge, when at a
     boundary vertex on it (its own ends included) it heads strictly into the
     blocked cone, or when one of its ends lies inside a boundary edge and it
@@ -155,7 +155,11 @@ def segments_blocked(a, b, rings) -> np.ndarray:
     )
     hit = proper
 
-    # The edge's start vertex on the closed segment: does the segment turn into the obstacle?
+    # Contacts: the segment meets the boundary at a point without crossing it (at a vertex
+    # of a ring, or with an end inside an edge) and leaves that point in one direction. It
+    # enters the blocked region there only if the direction is blocked for every ring piece
+    # through that point (several rings may touch at one point: their free cones add up).
+    records = []  # (segment, x, y, direction: 0 forward / 1 backward, blocked)
     t = (pax * ux + pay * uy) / length
     tl = tol / length
     on = (np.abs(sp) <= tol) & (t >= -tl) & (t <= 1 + tl)
@@ -165,19 +169,38 @@ def segments_blocked(a, b, rings) -> np.ndarray:
         backward = t[k] > tl[k]
         into_f = _strictly_in_blocked_cone(ux[k], uy[k], W[k], P[k], Q[k])
         into_b = _strictly_in_blocked_cone(-ux[k], -uy[k], W[k], P[k], Q[k])
-        hit[k] |= (forward & into_f) | (backward & into_b)
-
-    # Segment ends inside the edge (not at its vertices), leaving toward the blocked side.
+        records.append((si[k][forward], *W[k][forward].T, 0, into_f[forward]))
+        records.append((si[k][backward], *W[k][backward].T, 1, into_b[backward]))
     ta = -(pax * eux + pay * euy) / elen
     tb = (bpx * eux + bpy * euy) / elen
     te = tol / elen
     heading = _cross(eux, euy, ux, uy)  # > 0: the segment heads to the free (left) side
     a_on = (np.abs(sa) <= tol) & (ta > te) & (ta < 1 - te)
     b_on = (np.abs(sb) <= tol) & (tb > te) & (tb < 1 - te)
-    hit |= (a_on & (heading < -ANGLE_TOL)) | (b_on & (heading > ANGLE_TOL))
+    records.append((si[a_on], *A[a_on].T, 0, heading[a_on] < -ANGLE_TOL))
+    records.append((si[b_on], *B[b_on].T, 1, heading[b_on] > ANGLE_TOL))
+    seg = np.concatenate([np.asarray(r[0], dtype=np.intp) for r in records])
+    if len(seg):
+        qx = np.rint(np.concatenate([r[1] for r in records]) / tol).astype(np.int64)
+        qy = np.rint(np.concatenate([r[2] for r in records]) / tol).astype(np.int64)
+        way = np.concatenate([np.full(len(r[0]), r[3]) for r in records])
+        into = np.concatenate([np.asarray(r[4], dtype=bool) for r in records])
+        order = np.lexsort((way, qy, qx, seg))
+        seg, qx, qy, way, into = seg[order], qx[order], qy[order], way[order], into[order]
+        new = np.r_[
+            True,
+            (np.diff(seg) != 0) | (np.diff(qx) != 0) | (np.diff(qy) != 0) | (np.diff(way) != 0),
+        ]
+        starts = np.flatnonzero(new)
+        all_into = np.logical_and.reduceat(into, starts)
+        hit_contact = np.zeros(len(a), dtype=bool)
+        hit_contact[seg[starts][all_into]] = True
+    else:
+        hit_contact = np.zeros(len(a), dtype=bool)
     # A segment shorter than the tolerance is a point: its ends are free nodes.
     hit &= length > tol
     blocked[si[hit]] = True
+    blocked |= hit_contact & (np.hypot(*(b - a).T) > tol)
     return blocked
 
 
@@ -210,15 +233,24 @@ def shortest_path(start, target, bounds, polygons) -> np.ndarray | None:
     """
     start = np.asarray(start, float).reshape(2)
     target = np.asarray(target, float).reshape(2)
-    free, rings = free_rings(bounds, polygons)
-    if not shapely.covers(free, shapely.points(np.vstack([start, target]))).all():
+    blocked, rings = blocked_rings(polygons)
+    ends = shapely.points(np.vstack([start, target]))
+    box = shapely.box(*bounds)
+    if not shapely.covers(box, ends).all() or shapely.contains(blocked, ends).any():
         return None
     if np.array_equal(start, target):
         return np.vstack([start, target])
     w, prev, nxt = _boundary(rings)
-    # Reflex vertices of the free space (a right turn along a ring with free space on the left).
+    # Reflex vertices of the free space (a right turn along a ring with free space on the left)
+    # inside the closed bounds; the bounds need no vertices of their own: the box is convex, so
+    # a segment between points inside it stays inside, and no shortest path bends at a corner
+    # of the box or where an obstacle edge meets it (the free angle there is below 180 degrees).
     turn = _cross(*(w - prev).T, *(nxt - w).T)
     reflex = turn < -ANGLE_TOL * np.hypot(*(w - prev).T) * np.hypot(*(nxt - w).T)
+    xmin, ymin, xmax, ymax = bounds
+    slack = ANGLE_TOL * max(1.0, abs(xmin), abs(ymin), abs(xmax), abs(ymax))
+    reflex &= (w[:, 0] >= xmin - slack) & (w[:, 0] <= xmax + slack)
+    reflex &= (w[:, 1] >= ymin - slack) & (w[:, 1] <= ymax + slack)
     nodes = np.vstack([start, target, w[reflex]])
     is_vertex = np.r_[False, False, np.ones(int(reflex.sum()), dtype=bool)]
     nprev = np.vstack([start, target, prev[reflex]])
