@@ -57,19 +57,26 @@ class DangerSweep(Algorithm):
 
     * "lines" problems (the paper's): on the problem's own grid model, whose
       obstacles are the occupied cells, in the S-T frame; only x-monotone
-      paths are encodable. The encoded path (chords between the lines) may
-      be shorter and more dangerous than the planned one; its objectives are
-      the problem's.
+      paths are encodable. The encoded path (chords between the lines) can
+      come closer to a source than planned, so the planned paths (and those
+      of a second sweep with each disc replaced by column-wide boxes, whose
+      chords avoid it) start a polishing by SLSQP: the shortest lines path
+      under each cap, routes carried from cap to cap (``lines.py``). One
+      path per cap is returned.
     * "waypoints" problems: on ``problem.world`` -- polygons by a visibility
-      graph, a raster by a corner-graph search with exact string pulling.
+      graph, a raster by a corner-graph search with exact string pulling
+      and a corridor visibility graph; every path must also pass the
+      World's ``exact_feasible``.
 
-    Exactness: on polygons each disc is replaced by its circumscribed
-    regular ``sides``-gon, so the path at a cap is feasible and no longer
-    than the exact shortest path avoiding discs of radius
-    ``r_j / cos(pi / sides)``, and no shorter than the one avoiding discs of
-    radius ``r_j`` (along an arc the polygon adds at most a factor
-    ``1 / cos(pi / sides)``). On a raster no error bound is known. The caps
-    are a grid: the front between them is not explored.
+    Exact: each path's evaluation and feasibility check (and, finally, the
+    problem's own). Approximate, with the bound where one is known: on
+    polygons each disc is replaced by its circumscribed regular
+    ``sides``-gon, so the path at a cap is feasible, no shorter than the
+    exact shortest path avoiding discs of radius ``r_j`` and no longer than
+    the one avoiding discs of radius ``r_j / cos(pi / sides)`` (along an arc
+    the polygon adds at most a factor ``1 / cos(pi / sides)``); on a raster
+    and after polishing (a local optimum) no bound is known. The caps are a
+    grid: the front between them is not explored.
 
     Deterministic, ignores the seed; no generations (a run records one).
     The search makes no evaluation; the front is evaluated once by the
