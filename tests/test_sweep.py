@@ -101,9 +101,12 @@ def test_admissible_radius_separates_the_danger_cap(d_min, width, beta, tau, d):
 
 def test_danger_levels_span_the_graded_range():
     caps = sweep.danger_levels(3.0, 10)
-    assert caps[0] == 0.0 and caps[-1] == 1.0 and len(caps) == 12
+    assert caps[0] == 0.0 and caps[1] == np.exp(-3.0) and caps[-1] == 1.0 and len(caps) == 14
     assert np.all(np.diff(caps) > 0)
-    assert np.all(caps[1:-1] > np.exp(-3.0))
+    radii = [sweep.admissible_radii(t, [5.0], [15.0], 3.0)[0] for t in caps]
+    assert radii[0] == radii[1] == 15.0 and radii[-1] == 0.0
+    assert 5.0 < radii[-2] < 5.0 + 1e-8  # the limit d_min, approached from above
+    assert np.all(np.diff(radii[1:-1]) < 0)
 
 
 # -- polygon worlds -----------------------------------------------------------

@@ -39,17 +39,24 @@ __all__ = [
 DISC_MARGIN = 1e-9
 
 
-def danger_levels(beta: float, levels: int) -> np.ndarray:
-    """The caps swept: 0, ``levels`` caps evenly spaced strictly inside ``(exp(-beta), 1)``, and 1.
+# The cap just below 1: the discs of radius d_min (plus a hair), the limit of the graded part.
+NEAR_ONE = 1.0 - 1e-9
 
-    No path has a danger degree strictly between 0 and ``exp(-beta)`` (each
-    ``F_j`` jumps from ``exp(-beta)`` to 0 at ``d_max``), so the caps 0 and
-    ``exp(-beta)`` ask for the same paths and only 0 is kept. At the cap 1 no
-    disc is avoided (the shortest path, whatever its danger).
+
+def danger_levels(beta: float, levels: int) -> np.ndarray:
+    """The caps swept, sorted: the breakpoints of the admissible radii and a grid between.
+
+    The caps are 0 and ``exp(-beta)`` (no path has a danger degree strictly
+    between them: each ``F_j`` jumps from ``exp(-beta)`` to 0 at ``d_max``,
+    so both ask for the discs of radius ``d_max`` and share one search),
+    ``levels`` caps evenly spaced strictly inside ``(exp(-beta), 1)``,
+    ``NEAR_ONE`` (discs of radius ``d_min`` plus a hair: where the radius
+    tends as the cap tends to 1) and 1 (no disc: the shortest path, whatever
+    its danger).
     """
     low = float(np.exp(-beta))
     inner = low + (1.0 - low) * np.arange(1, levels + 1) / (levels + 1)
-    return np.concatenate([[0.0], inner, [1.0]])
+    return np.unique(np.concatenate([[0.0, low], inner, [NEAR_ONE, 1.0]]))
 
 
 def admissible_radii(tau: float, d_min, d_max, beta: float) -> np.ndarray:

@@ -46,8 +46,9 @@ class DangerSweep(Algorithm):
 
     The danger degree is at most a cap ``tau`` exactly when the path avoids,
     around each source, the open disc of the admissible radius ``r_j(tau)``.
-    For the caps 0, ``levels`` caps evenly spaced strictly between
-    ``exp(-beta)`` and 1, and 1, the solver finds the shortest path avoiding
+    For the caps 0, ``exp(-beta)``, ``levels`` caps evenly spaced strictly
+    between ``exp(-beta)`` and 1, ``1 - 1e-9`` and 1 (``front.danger_levels``),
+    the solver finds the shortest path avoiding
     the obstacles and those discs, evaluates each path exactly and keeps the
     non-dominated ones; they are then put into the problem's encoding
     (``problem.encode``), evaluated by the problem, and the feasible

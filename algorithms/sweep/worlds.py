@@ -92,7 +92,8 @@ def free_path_front(
     On a polygon world each disc is replaced by its circumscribed regular
     ``sides``-gon; on a raster world the discs are kept exact in the line-of-
     sight test and rasterised conservatively for the search. ``levels`` caps
-    lie strictly between ``exp(-beta)`` and 1 (plus the caps 0 and 1).
+    lie strictly between ``exp(-beta)`` and 1, besides the breakpoints
+    (:func:`danger_levels`).
     ``checker(path) -> bool``, when given, is required of every path on top
     of this module's own exact check (a World's ``exact_feasible``, say).
     """
