@@ -1,0 +1,33 @@
+"""A reference front of free paths: shortest paths under a sweep of danger caps."""
+
+from __future__ import annotations
+
+from .front import SweepFront, admissible_radii, danger_levels, length_danger, sweep
+from .grid import RasterPlanner
+from .lines import grid_world
+from .solver import DangerSweep
+from .visibility import circumscribed_polygons, shortest_path
+from .worlds import PlainWorld, RasterData, free_path_front, plain_world, polygon_checker
+
+__all__ = [
+    "DangerSweep",
+    "PlainWorld",
+    "RasterData",
+    "RasterPlanner",
+    "SweepFront",
+    "admissible_radii",
+    "circumscribed_polygons",
+    "danger_levels",
+    "free_path_front",
+    "grid_world",
+    "length_danger",
+    "plain_world",
+    "polygon_checker",
+    "register",
+    "shortest_path",
+    "sweep",
+]
+
+
+def register(registry) -> None:
+    registry.add_algorithm("danger-sweep", DangerSweep)
