@@ -26,6 +26,8 @@ def list_command(args) -> int:
         width = max((len(e.name) for e in entries), default=0)
         for entry in entries:
             print(f"  {entry.name:<{width}}  {entry.description}")
+    for note in registry.notes:
+        print(f"note: {note}")
     try:
         from .indicators import INDICATORS
     except ImportError:

@@ -111,6 +111,7 @@ class Registry:
         self._entries: dict[str, dict[str, PluginEntry]] = {k: {} for k in KINDS}
         self._scenario_readers: list[tuple[Callable[[Path], Any], str]] = []
         self._source = "<direct>"
+        self.notes: list[str] = []
 
     # -- registration (called from plugins' register functions) -----------
     @contextlib.contextmanager
@@ -150,6 +151,10 @@ class Registry:
         :class:`~pathbench.errors.ValidationError` when it is but is invalid.
         """
         self._scenario_readers.append((reader, self._source))
+
+    def add_note(self, text: str) -> None:
+        """Leave a line for ``pathbench list`` (a plugin saying what it would need to offer more)."""
+        self.notes.append(str(text))
 
     # -- lookup ------------------------------------------------------------
     def entries(self, kind: str) -> list[PluginEntry]:

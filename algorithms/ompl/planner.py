@@ -1,0 +1,173 @@
+"""One OMPL solve on plain data: bounds, start, goal and a vectorised segment test.
+
+Nothing here knows about problems or encodings. A :class:`PlanningSpace`
+describes the plane (axis-aligned ``bounds``, ``start``, ``goal`` and
+``free(a, b)``, a vectorised test of segments ``a[i] -> b[i]``); :func:`solve`
+builds a fresh OMPL setup inside the call (OMPL objects do not pickle, so
+nothing of OMPL leaves it), lets one planner search under a budget of
+*checks* and returns the path as a plain ``(V, 2)`` array.
+
+Checks and the budget. OMPL asks two questions, both answered by ``free``:
+is a motion (an edge ``s1 -> s2``) free, and is a state (a sampled point,
+asked by BIT* and FMT*) free. Each answer is one check. The
+:class:`CheckCounter` is shared by the motion validator, the state validity
+checker and the planner's termination condition: the planner stops once the
+counter reaches its limit, and any question asked after that (a planner
+finishes the iteration it is in) is answered "not free" without being
+computed or counted, so a solve never spends more checks than it was given.
+
+Determinism: OMPL draws every random number from generators seeded from one
+process-wide seed, set by :func:`solve` through ``ompl.util.RNG.setSeed``
+before it builds any OMPL object; the same seed and inputs give the same
+path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from .geometry import SegmentTest
+
+__all__ = ["PLANNERS", "CheckCounter", "PlanningSpace", "Solve", "solve"]
+
+ou.setLogLevel(ou.LOG_NONE)
+
+# pathbench's planner names -> OMPL geometric planner classes. PRM and PRM*
+# are left out: they deadlock under a Python termination condition and are
+# not reproducible under a timed one.
+PLANNERS: dict[str, Any] = {
+    "rrtstar": og.RRTstar,
+    "informed-rrtstar": og.InformedRRTstar,
+    "bitstar": og.BITstar,
+    "aorrtc": og.AORRTC,
+    "fmt": og.FMT,
+    "rrtconnect": og.RRTConnect,
+}
+
+
+@dataclass(frozen=True)
+class PlanningSpace:
+    """The plane a planner searches: bounds ``(xmin, ymin, xmax, ymax)``, end points, free test."""
+
+    bounds: tuple[float, float, float, float]
+    start: np.ndarray
+    goal: np.ndarray
+    free: SegmentTest
+
+
+class CheckCounter:
+    """Checks spent against a limit; :meth:`take` refuses once the limit is reached."""
+
+    def __init__(self, limit: int):
+        self.limit = int(limit)
+        self.used = 0
+        self.refused = 0
+
+    def take(self) -> bool:
+        if self.used >= self.limit:
+            self.refused += 1
+            return False
+        self.used += 1
+        return True
+
+    @property
+    def spent(self) -> bool:
+        return self.used >= self.limit
+
+
+@dataclass(frozen=True)
+class Solve:
+    """What one solve found: the path ``(V, 2)`` (None without an exact solution) and its checks."""
+
+    path: np.ndarray | None
+    checks: int
+    status: str
+
+
+def _configure(planner, name: str, limit: int) -> None:
+    """Sample counts sized to the budget for the planners that sample in batches."""
+    if name == "fmt":
+        # FMT* draws all its samples up front, one state check each, then
+        # connects them (several motion checks per sample).
+        planner.setNumSamples(int(max(16, limit // 8)))
+    elif name == "bitstar":
+        planner.setSamplesPerBatch(int(max(10, min(100, limit // 10))))
+
+
+def solve(space: PlanningSpace, planner: str, *, seed: int, checks: int) -> Solve:
+    """Plan from ``space.start`` to ``space.goal`` with OMPL planner ``planner`` and ``checks`` checks.
+
+    ``seed`` must be a positive integer below 2**32. Returns the best exact
+    solution the planner holds when the checks are spent (or when it stops
+    on its own, as RRT-Connect does at its first solution), or a
+    :class:`Solve` with ``path=None`` when it holds none; an approximate
+    solution (OMPL's fallback for an unreached goal) is never returned.
+    """
+    if planner not in PLANNERS:
+        raise ValueError(f"unknown OMPL planner {planner!r}; known: {sorted(PLANNERS)}")
+    if not 0 < seed < 2**32:
+        raise ValueError(f"OMPL seed must be in 1 .. 2**32 - 1, got {seed}")
+    start = np.asarray(space.start, dtype=float)
+    goal = np.asarray(space.goal, dtype=float)
+    ends_free = space.free(np.vstack([start, goal]), np.vstack([start, goal]))
+    if not np.all(ends_free):
+        return Solve(None, 0, "start or goal not free")
+    counter = CheckCounter(checks)
+    if checks < 1:
+        return Solve(None, 0, "no checks to spend")
+
+    ou.RNG.setSeed(int(seed))
+    state_space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    xmin, ymin, xmax, ymax = (float(v) for v in space.bounds)
+    bounds.setLow(0, xmin)
+    bounds.setHigh(0, xmax)
+    bounds.setLow(1, ymin)
+    bounds.setHigh(1, ymax)
+    state_space.setBounds(bounds)
+    si = ob.SpaceInformation(state_space)
+    free = space.free
+
+    def state_free(state) -> bool:
+        if not counter.take():
+            return False
+        p = np.array([[state[0], state[1]]])
+        return bool(free(p, p)[0])
+
+    class _Motions(ob.MotionValidator):
+        """Each edge is one call of the vectorised segment test, counted."""
+
+        def checkMotion(self, s1, s2, *rest):  # noqa: N802 - OMPL's name
+            if not counter.take():
+                return False
+            return bool(free(np.array([[s1[0], s1[1]]]), np.array([[s2[0], s2[1]]]))[0])
+
+    si.setStateValidityChecker(state_free)
+    validator = _Motions(si)
+    si.setMotionValidator(validator)
+    si.setup()
+    s, g = si.allocState(), si.allocState()
+    s[0], s[1] = float(start[0]), float(start[1])
+    g[0], g[1] = float(goal[0]), float(goal[1])
+    pdef = ob.ProblemDefinition(si)
+    pdef.setStartAndGoalStates(s, g)
+    pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+    algorithm = PLANNERS[planner](si)
+    _configure(algorithm, planner, checks)
+    algorithm.setProblemDefinition(pdef)
+    algorithm.setup()
+    status = algorithm.solve(ob.PlannerTerminationCondition(lambda: counter.spent))
+    path = None
+    if pdef.hasExactSolution():
+        geometric = pdef.getSolutionPath()
+        n = geometric.getStateCount()
+        path = np.array([[geometric.getState(i)[0], geometric.getState(i)[1]] for i in range(n)])
+        # The path ends exactly at S and T (OMPL keeps the goal state given).
+        path[0], path[-1] = start, goal
+    return Solve(path, counter.used, str(status))

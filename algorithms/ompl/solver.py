@@ -1,0 +1,322 @@
+"""OMPL planners as pathbench algorithms: an epsilon-constraint sweep of shortest-path solves.
+
+Each run solves ``caps`` single-objective problems (see ``sweep.py``): the
+shortest path with no cap, with caps on the danger degree between, and with
+no danger at all; a cap becomes disc obstacles around the danger sources.
+Each solve is one OMPL planner minimising path length in the plane of the
+problem's world (``planner.py``); its path is shortcut (``geometry.py``), put
+into the problem's encoding by ``problem.encode`` and evaluated by the
+problem. The front returned is the non-dominated set of the feasible ones,
+with ``F`` the problem's own objectives (never OMPL's costs).
+
+Budget. ``Budget(evaluations=E)`` counts *checks* (one per segment test a
+planner asks for: an edge, or a sampled state for the planners that check
+states) plus the problem evaluations of the encoded paths. ``caps``
+evaluations are set aside for the paths (one per solve); the other
+``E - caps`` checks are shared among the solves in order, each taking an
+even share of what is left (so checks a solve did not need, as RRT-Connect
+stopping at its first solution, go to the solves after it). Within a share
+90% goes to the planner and the rest, with the planner's unused checks, to
+the shortcut. ``RunResult.n_evals`` (counted by pathbench) is the number of
+problem evaluations only; ``info["checks"]`` is the number of checks, and
+the two together never pass E. ``Budget(generations=G)`` makes each of G
+solves one generation (G caps, replacing ``caps``) with
+:data:`CHECKS_PER_GENERATION` checks each. The default budget is
+``Budget(evaluations=16_000)``: about 2 000 checks per solve at 8 caps.
+
+Assumptions. The lines encoding keeps the paper's grid constraint, so for it
+the occupied grid cells are obstacles too (as closed boxes), which keeps an
+x-monotone path feasible once put on the lines; only x-monotone paths fit
+that encoding, the others are dropped (``info["unencodable"]``). Encoding
+itself (padding, simplifying under the problem's own feasibility test) is the
+problem's and is not charged.
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from pathbench import Algorithm, Budget, Generation, RunResult, ValidationError
+from pathbench.dominance import non_dominated
+
+from .geometry import (
+    segments_clear_of_boxes,
+    segments_clear_of_discs,
+    segments_inside_bounds,
+    shortcut,
+)
+from .planner import PlanningSpace, solve
+from .sweep import cap_levels, danger_radius
+
+__all__ = ["CHECKS_PER_GENERATION", "OmplAlgorithm", "WorldView", "world_view", "ALGORITHMS"]
+
+CHECKS_PER_GENERATION = 2_000
+PLANNER_SHARE = 0.9
+# Occupied grid cells are grown by this fraction of the frame's length, so that
+# a path touching a cell's edge, which the grid's floor() rounding may put in
+# that cell, is refused.
+CELL_MARGIN = 1e-9
+
+
+@dataclass(frozen=True)
+class WorldView:
+    """What a sweep needs of a problem, as plain data and callables.
+
+    ``space`` is the plane the planner searches (its own coordinates);
+    ``sources`` the danger sources' centres in those coordinates;
+    ``radius(tau)`` their forbidden radii under a cap; ``breakpoints`` the
+    danger levels the caps are chosen from; ``encode(paths)`` puts a list of
+    ``(V, 2)`` polylines from S to T into decision vectors ``(X, ok)``.
+    """
+
+    space: PlanningSpace
+    sources: np.ndarray
+    radius: Callable[[float], np.ndarray]
+    breakpoints: np.ndarray
+    encode: Callable[[list[np.ndarray]], tuple[np.ndarray, np.ndarray]]
+
+
+def _grid_boxes(problem) -> np.ndarray:
+    """The occupied cells of the lines encoding's grid as boxes in the S-T frame."""
+    occupancy = np.asarray(problem.occupancy, dtype=bool)  # (columns, rows)
+    cols, rows = np.nonzero(occupancy)
+    x, y = np.asarray(problem.x_lines, float), np.asarray(problem.y_edges, float)
+    pad = CELL_MARGIN * float(problem.length)
+    return np.column_stack([x[cols] - pad, y[rows] - pad, x[cols + 1] + pad, y[rows + 1] + pad])
+
+
+def _polygons_free(polygons) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """Vectorised: True where a segment enters no polygon's interior (shapely, exact)."""
+    import shapely
+
+    shapes = np.asarray([shapely.Polygon(p) for p in polygons], dtype=object)
+    for shape in shapes:
+        shapely.prepare(shape)
+
+    def free(a, b):
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        if len(shapes) == 0:
+            return np.ones(len(a), dtype=bool)
+        point = np.all(a == b, axis=1)
+        geoms = np.empty(len(a), dtype=object)
+        geoms[point] = shapely.points(a[point])
+        geoms[~point] = shapely.linestrings(np.stack([a[~point], b[~point]], axis=1))
+        inside = shapely.relate_pattern(geoms[:, None], shapes[None, :], "T********")
+        return ~inside.any(axis=1)
+
+    return free
+
+
+def _lines_encoder(problem, to_local):
+    """Ordinates at the lines of x-monotone paths (S-T frame), ok False otherwise."""
+    x_inner = np.asarray(problem.x_lines, float)[1:-1]
+    low, up = problem.y_bounds
+
+    def encode(paths):
+        X = np.zeros((len(paths), len(x_inner)))
+        ok = np.zeros(len(paths), dtype=bool)
+        for i, path in enumerate(paths):
+            local = to_local(np.asarray(path, float))
+            if not np.all(np.diff(local[:, 0]) > 0):
+                continue
+            X[i] = np.interp(x_inner, local[:, 0], local[:, 1])
+            ok[i] = bool(np.all((X[i] >= low) & (X[i] <= up)))
+        return X, ok
+
+    return encode
+
+
+def world_view(problem) -> WorldView:
+    """The planning view of a path problem (the paper's problem, planned in its S-T frame)."""
+    needed = ("frame", "length", "y_bounds", "obstacles_st", "sources", "sources_st", "beta")
+    missing = [name for name in needed if not hasattr(problem, name)]
+    if missing:
+        raise ValidationError(
+            f"{problem.name}: OMPL planners need a path problem; it has no {', '.join(missing)}"
+        )
+    low, up = (float(v) for v in problem.y_bounds)
+    bounds = (0.0, low, float(problem.length), up)
+    polygons_free = _polygons_free(problem.obstacles_st)
+    boxes = _grid_boxes(problem)
+
+    def free(a, b):
+        ok = segments_inside_bounds(a, b, bounds)
+        ok &= segments_clear_of_boxes(a, b, boxes)
+        ok[ok] = polygons_free(np.asarray(a)[ok], np.asarray(b)[ok])
+        return ok
+
+    space = PlanningSpace(bounds, np.zeros(2), np.array([problem.length, 0.0]), free)
+    d_min, d_max, beta = problem.sources.d_min, problem.sources.d_max, problem.beta
+    return WorldView(
+        space=space,
+        sources=np.asarray(problem.sources_st, float).reshape(-1, 2),
+        radius=lambda tau: danger_radius(tau, d_min, d_max, beta),
+        breakpoints=np.array([0.0, np.exp(-beta), 1.0]),
+        encode=_lines_encoder(problem, lambda p: p),
+    )
+
+
+def _with_discs(space: PlanningSpace, centers, radii) -> PlanningSpace:
+    keep = radii > 0
+    centers, radii = centers[keep], radii[keep]
+    if len(radii) == 0:
+        return space
+    base = space.free
+
+    def free(a, b):
+        ok = segments_clear_of_discs(a, b, centers, radii)
+        ok[ok] = base(np.asarray(a)[ok], np.asarray(b)[ok])
+        return ok
+
+    return PlanningSpace(space.bounds, space.start, space.goal, free)
+
+
+class OmplAlgorithm(Algorithm):
+    """Base of the OMPL planners; subclasses set ``name`` and ``planner``."""
+
+    planner: ClassVar[str] = ""
+    conformance_xfail: ClassVar[dict[str, str]] = {}
+
+    def __init__(self, *, caps: int = 8):
+        if isinstance(caps, bool) or not isinstance(caps, numbers.Integral) or caps < 1:
+            raise ValidationError(
+                f"{self.name}: parameter caps must be an integer >= 1 (danger levels of the "
+                f"sweep), got {caps!r}"
+            )
+        self.caps = int(caps)
+
+    def default_budget(self, problem) -> Budget:
+        return Budget(evaluations=16_000)
+
+    def _plan(self, budget: Budget) -> tuple[int, int]:
+        """(number of solves, checks for all of them) under ``budget``."""
+        if budget.kind == "generations":
+            return budget.value, budget.value * CHECKS_PER_GENERATION
+        n = max(1, min(self.caps, budget.value // 2))
+        return n, budget.value - n
+
+    def _run(self, problem, *, rng, seed, budget, callback):
+        view = world_view(problem)
+        n_solves, checks_left = self._plan(budget)
+        levels = cap_levels(n_solves, view.breakpoints)
+        found_X, found_F = [], []
+        history: list[Generation] = []
+        solves = []
+        checks_total = 0
+        for k, tau in enumerate(levels):
+            share = checks_left // (n_solves - k)
+            radii = np.zeros(len(view.sources)) if tau is None else view.radius(tau)
+            space = _with_discs(view.space, view.sources, np.asarray(radii, float))
+            ompl_seed = int(rng.integers(1, 2**32 - 1))
+            result = solve(space, self.planner, seed=ompl_seed, checks=int(share * PLANNER_SHARE))
+            used = result.checks
+            record = {"tau": -1.0 if tau is None else float(tau), "status": result.status}
+            if result.path is not None:
+                path, tests = shortcut(result.path, space.free, share - used)
+                used += tests
+                X, ok = view.encode([path])
+                record["encoded"] = bool(ok[0])
+                if ok[0]:
+                    ev = problem.evaluate(X[:1])
+                    record["feasible"] = bool(ev.feasible[0])
+                    if ev.feasible[0]:
+                        found_X.append(X[0])
+                        found_F.append(ev.F[0])
+            checks_left -= used
+            checks_total += used
+            record["checks"] = used
+            solves.append(record)
+            front_X, front_F = _front(found_X, found_F, problem.n_var)
+            generation = Generation(
+                k, getattr(problem, "count", 0), front_F.copy(),
+                {"checks": float(checks_total), "front_size": float(len(front_F))},
+            )
+            history.append(generation)
+            if callback is not None:
+                callback(generation)
+        front_X, front_F = _front(found_X, found_F, problem.n_var)
+        info = {
+            "checks": checks_total,
+            "solves": solves,
+            "unencodable": sum(1 for s in solves if s.get("encoded") is False),
+        }
+        return RunResult(
+            X=front_X, F=front_F, history=history, n_generations=len(history), info=info
+        )
+
+
+def _front(X_list, F_list, n_var) -> tuple[np.ndarray, np.ndarray]:
+    if not F_list:
+        return np.zeros((0, n_var)), np.zeros((0, 2))
+    X, F = np.asarray(X_list), np.asarray(F_list)
+    _, first = np.unique(F, axis=0, return_index=True)
+    first = np.sort(first)
+    X, F = X[first], F[first]
+    keep = non_dominated(F)
+    order = np.argsort(F[keep, 0], kind="stable")
+    return X[keep][order], F[keep][order]
+
+
+class OmplRRTstar(OmplAlgorithm):
+    """OMPL's RRT* in an epsilon-constraint sweep of shortest paths under danger caps."""
+
+    name = "ompl-rrtstar"
+    planner = "rrtstar"
+
+
+class OmplInformedRRTstar(OmplAlgorithm):
+    """OMPL's Informed RRT* (samples the ellipse of shorter paths) in an epsilon-constraint sweep."""
+
+    name = "ompl-informed-rrtstar"
+    planner = "informed-rrtstar"
+
+
+class OmplBITstar(OmplAlgorithm):
+    """OMPL's BIT* (batch informed trees) in an epsilon-constraint sweep of shortest paths."""
+
+    name = "ompl-bitstar"
+    planner = "bitstar"
+
+
+class OmplAORRTC(OmplAlgorithm):
+    """OMPL's AORRTC (asymptotically optimal RRT-Connect) in an epsilon-constraint sweep."""
+
+    name = "ompl-aorrtc"
+    planner = "aorrtc"
+
+
+class OmplFMTstar(OmplAlgorithm):
+    """OMPL's FMT* (fast marching trees) in an epsilon-constraint sweep of shortest paths.
+
+    FMT* draws its samples up front: one per eight checks of the solve's
+    share (at least 16), so a larger budget means a denser sample set.
+    """
+
+    name = "ompl-fmt"
+    planner = "fmt"
+
+
+class OmplRRTConnect(OmplAlgorithm):
+    """OMPL's RRT-Connect (first feasible path, not length-optimal) in an epsilon-constraint sweep.
+
+    It stops at its first solution, so most of a share is left to the
+    solves after it; its paths are far from shortest until shortcut.
+    """
+
+    name = "ompl-rrtconnect"
+    planner = "rrtconnect"
+
+
+ALGORITHMS = [
+    OmplRRTstar,
+    OmplInformedRRTstar,
+    OmplBITstar,
+    OmplAORRTC,
+    OmplFMTstar,
+    OmplRRTConnect,
+]
