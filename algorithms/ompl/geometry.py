@@ -65,7 +65,7 @@ def segments_clear_of_boxes(a, b, boxes) -> np.ndarray:
         step = (b - a)[:, axis : axis + 1]
         low, high = boxes[None, :, axis], boxes[None, :, axis + 2]
         moving = step != 0
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             t1 = np.where(moving, (low - start) / step, -np.inf)
             t2 = np.where(moving, (high - start) / step, np.inf)
         inside_slab = (start >= low) & (start <= high)
@@ -83,7 +83,10 @@ def segments_inside_bounds(a, b, bounds) -> np.ndarray:
     b = np.asarray(b, dtype=float).reshape(-1, 2)
     pts = np.concatenate([a[:, None], b[:, None]], axis=1)  # (M, 2, 2)
     inside = (
-        (pts[..., 0] >= xmin) & (pts[..., 0] <= xmax) & (pts[..., 1] >= ymin) & (pts[..., 1] <= ymax)
+        (pts[..., 0] >= xmin)
+        & (pts[..., 0] <= xmax)
+        & (pts[..., 1] >= ymin)
+        & (pts[..., 1] <= ymax)
     )
     return inside.all(axis=1)
 

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
 from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
@@ -101,7 +102,7 @@ def _configure(planner, name: str, limit: int) -> None:
 
 
 def solve(space: PlanningSpace, planner: str, *, seed: int, checks: int) -> Solve:
-    """Plan from ``space.start`` to ``space.goal`` with OMPL planner ``planner`` and ``checks`` checks.
+    """Plan from ``space.start`` to ``space.goal`` with planner ``planner`` and ``checks`` checks.
 
     ``seed`` must be a positive integer below 2**32. Returns the best exact
     solution the planner holds when the checks are spent (or when it stops

@@ -55,7 +55,7 @@ from .sweep import cap_levels, danger_radius
 
 __all__ = ["CHECKS_PER_GENERATION", "OmplAlgorithm", "WorldView", "world_view", "ALGORITHMS"]
 
-CHECKS_PER_GENERATION = 2_000
+CHECKS_PER_GENERATION = 1_000
 PLANNER_SHARE = 0.9
 # Occupied grid cells are grown by this fraction of the frame's length, so that
 # a path touching a cell's edge, which the grid's floor() rounding may put in
@@ -270,7 +270,7 @@ class OmplRRTstar(OmplAlgorithm):
 
 
 class OmplInformedRRTstar(OmplAlgorithm):
-    """OMPL's Informed RRT* (samples the ellipse of shorter paths) in an epsilon-constraint sweep."""
+    """OMPL's Informed RRT* (samples where shorter paths can be) in an epsilon-constraint sweep."""
 
     name = "ompl-informed-rrtstar"
     planner = "informed-rrtstar"

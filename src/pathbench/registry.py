@@ -153,7 +153,7 @@ class Registry:
         self._scenario_readers.append((reader, self._source))
 
     def add_note(self, text: str) -> None:
-        """Leave a line for ``pathbench list`` (a plugin saying what it would need to offer more)."""
+        """Leave a line for ``pathbench list`` (a plugin saying what it needs to offer more)."""
         self.notes.append(str(text))
 
     # -- lookup ------------------------------------------------------------

@@ -1,0 +1,267 @@
+"""OMPL planners: segment tests against shapely, the planner layer on tiny worlds, the sweep.
+
+Planner solves take milliseconds at the budgets used here (a few hundred checks).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import pathbench
+from pathbench import Budget, ValidationError
+
+ROOT = Path(__file__).resolve().parents[1]
+REGISTRY = pathbench.get_registry(ROOT)
+solver = sys.modules[REGISTRY.entry("algorithm", "ompl-rrtstar").factory.__module__]
+package = sys.modules[solver.__name__.rsplit(".", 1)[0]]
+pp = sys.modules[REGISTRY.entry("problem", "paper-exp1").factory.__module__]
+geometry = sys.modules[f"{package.__name__}.geometry"]
+planner = sys.modules[f"{package.__name__}.planner"]
+sweep = sys.modules[f"{package.__name__}.sweep"]
+
+OMPL_NAMES = [cls.name for cls in solver.ALGORITHMS]
+BOUNDS = (0.0, -50.0, 100.0, 50.0)
+BOX = (40.0, -30.0, 60.0, 30.0)
+
+
+def random_segments(rng, n, low=-10.0, high=110.0):
+    a = rng.uniform(low, high, (n, 2))
+    # Short and long segments, and some of zero length.
+    step = rng.normal(0.0, 1.0, (n, 1)) * rng.uniform(0, 40, (n, 2))
+    b = a + step * rng.choice([0, 1], (n, 1), p=[0.1, 0.9])
+    return a, b
+
+
+def shapely_segments(a, b):
+    out = np.empty(len(a), dtype=object)
+    point = np.all(a == b, axis=1)
+    out[point] = shapely.points(a[point])
+    out[~point] = shapely.linestrings(np.stack([a[~point], b[~point]], axis=1))
+    return out
+
+
+# -- segment tests against shapely -----------------------------------------------
+
+
+def test_disc_test_agrees_with_shapely_distances():
+    """A segment is clear of the discs exactly when shapely's distance to every centre is >= r."""
+    rng = np.random.default_rng(0)
+    a, b = random_segments(rng, 400, 0, 30)
+    centers = rng.uniform(0, 30, (3, 2))
+    radii = np.array([2.0, 5.0, 0.5])
+    dist = shapely.distance(shapely_segments(a, b)[:, None], shapely.points(centers)[None, :])
+    # Exclude near-ties, where float rounding may fall either way.
+    clear = np.abs(dist - radii).min(axis=1) > 1e-9
+    expected = np.all(dist >= radii, axis=1)
+    got = geometry.segments_clear_of_discs(a, b, centers, radii)
+    np.testing.assert_array_equal(got[clear], expected[clear])
+    assert expected.any() and not expected.all()
+
+
+def test_box_test_agrees_with_shapely_intersects():
+    """A segment is clear of the closed boxes exactly when shapely says it meets none."""
+    rng = np.random.default_rng(1)
+    a, b = random_segments(rng, 400, 0, 30)
+    # Axis-parallel segments along box edges are the hard case.
+    a[:40, 0] = b[:40, 0] = 10.0
+    boxes = np.array([[10.0, 5.0, 14.0, 9.0], [20.0, 20.0, 21.0, 28.0]])
+    shapes = shapely.box(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3])
+    expected = ~shapely.intersects(shapely_segments(a, b)[:, None], shapes[None, :]).any(axis=1)
+    got = geometry.segments_clear_of_boxes(a, b, boxes)
+    np.testing.assert_array_equal(got, expected)
+    assert expected.any() and not expected.all()
+
+
+@pytest.mark.parametrize("tau", [None, 0.3, 0.0])
+def test_the_validator_of_a_cap_agrees_with_shapely_on_paper_exp1(tau):
+    """The planner's segment test (bounds, obstacles, grid cells, cap discs) matches shapely's."""
+    problem = pathbench.load_problem("paper-exp1")
+    view = solver.world_view(problem)
+    radii = np.zeros(2) if tau is None else view.radius(tau)
+    free = solver._with_discs(view.space, view.sources, radii).free
+    rng = np.random.default_rng(2)
+    a, b = random_segments(rng, 1500, -5, 105)
+    segs = shapely_segments(a, b)
+    xmin, ymin, xmax, ymax = view.space.bounds
+    inside = shapely.covers(shapely.box(xmin, ymin, xmax, ymax), segs)
+    polygons = np.array([shapely.Polygon(p) for p in problem.obstacles_st], dtype=object)
+    enters = shapely.relate_pattern(segs[:, None], polygons[None, :], "T********").any(axis=1)
+    boxes = solver._grid_boxes(problem)
+    cells = shapely.box(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3])
+    meets_cell = shapely.intersects(segs[:, None], cells[None, :]).any(axis=1)
+    dist = shapely.distance(segs[:, None], shapely.points(view.sources)[None, :])
+    in_disc = np.any(dist < radii, axis=1)
+    expected = inside & ~enters & ~meets_cell & ~in_disc
+    np.testing.assert_array_equal(free(a, b), expected)
+    assert expected.sum() > 20 and (~expected).sum() > 20
+
+
+# -- shortcut ---------------------------------------------------------------------
+
+
+@settings(max_examples=40)
+@given(st.lists(st.tuples(st.floats(0, 100), st.floats(-50, 50)), min_size=0, max_size=8))
+def test_shortcut_keeps_a_free_path_free_and_no_longer(inner):
+    """Shortcutting a free polyline keeps its ends, stays free and is never longer."""
+    free = lambda a, b: geometry.segments_clear_of_boxes(a, b, [BOX])  # noqa: E731
+    # A free path: S, then each inner point only if reachable freely, then around the box.
+    path = [np.array([0.0, 0.0])]
+    for p in inner:
+        p = np.array(p)
+        if free(path[-1][None], p[None])[0]:
+            path.append(p)
+    tail = [np.array([40.0, 60.0]), np.array([60.0, 60.0]), np.array([100.0, 0.0])]
+    if not free(path[-1][None], tail[0][None])[0]:
+        path = path[:1]
+    path = np.array(path + tail)
+    short, tests = geometry.shortcut(path, free, allowance=1000)
+    np.testing.assert_array_equal(short[0], path[0])
+    np.testing.assert_array_equal(short[-1], path[-1])
+    assert np.all(free(short[:-1], short[1:]))
+    length = lambda p: np.linalg.norm(np.diff(p, axis=0), axis=1).sum()  # noqa: E731
+    assert length(short) <= length(path) + 1e-9
+    assert tests <= len(path) ** 2
+
+
+def test_shortcut_stops_at_its_allowance():
+    path = np.array([[0.0, 0.0], [1.0, 5.0], [2.0, -5.0], [3.0, 5.0], [4.0, 0.0]])
+    everything_free = lambda a, b: np.ones(len(a), dtype=bool)  # noqa: E731
+    straight, tests = geometry.shortcut(path, everything_free, allowance=1000)
+    assert straight.tolist() == [[0.0, 0.0], [4.0, 0.0]] and tests == 3
+    kept, tests = geometry.shortcut(path, everything_free, allowance=2)
+    np.testing.assert_array_equal(kept, path)
+    assert tests == 0
+
+
+# -- the planner layer on a tiny world ----------------------------------------------
+
+
+def box_space(goal=(100.0, 0.0), boxes=(BOX,)):
+    def free(a, b):
+        return geometry.segments_inside_bounds(a, b, BOUNDS) & geometry.segments_clear_of_boxes(
+            a, b, boxes
+        )
+
+    return planner.PlanningSpace(BOUNDS, np.array([0.0, 0.0]), np.array(goal), free)
+
+
+@pytest.mark.parametrize("name", sorted(planner.PLANNERS))
+def test_each_planner_goes_around_the_box_within_its_checks(name):
+    """The path is free (shapely), joins S to T, is no shorter than the way round, within budget."""
+    result = planner.solve(box_space(), name, seed=5, checks=400)
+    assert result.path is not None, result.status
+    assert result.checks <= 400
+    line = shapely.LineString(result.path)
+    assert not shapely.intersects(line, shapely.box(*BOX))
+    np.testing.assert_array_equal(result.path[[0, -1]], [[0.0, 0.0], [100.0, 0.0]])
+    shortest = 2 * np.hypot(40.0, 30.0) + 20.0  # over a corner pair of the box
+    assert line.length >= shortest - 1e-9
+
+
+def test_same_seed_same_path_and_other_seed_other_path():
+    runs = [planner.solve(box_space(), "rrtstar", seed=s, checks=300).path for s in (9, 9, 10)]
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert runs[0].shape != runs[2].shape or not np.array_equal(runs[0], runs[2])
+
+
+def test_an_unreachable_goal_gives_no_path():
+    """OMPL's approximate solution for an enclosed goal is not returned as a path."""
+    walls = [(80.0, -10.0, 90.0, 10.0), (90.0, -10.0, 110.0, -5.0), (90.0, 5.0, 110.0, 10.0)]
+    walls.append((95.0, -10.0, 110.0, 10.0))
+    result = planner.solve(box_space(goal=(91.0, 0.0), boxes=walls), "rrtstar", seed=1, checks=200)
+    assert result.path is None and result.checks <= 200
+    blocked = planner.solve(box_space(goal=(50.0, 0.0)), "rrtstar", seed=1, checks=200)
+    assert blocked.path is None and blocked.checks == 0 and "not free" in blocked.status
+
+
+# -- the sweep's caps -----------------------------------------------------------------
+
+
+@given(st.floats(0.0, 1.5), st.floats(0.5, 6.0))
+def test_danger_radius_is_where_the_danger_crosses_the_cap(tau, beta):
+    """F_j(d) > tau for d just inside r_j(tau) and F_j(d) <= tau just outside."""
+    d_min, d_max = np.array([2.0, 5.0]), np.array([6.0, 15.0])
+    r = sweep.danger_radius(tau, d_min, d_max, beta)
+
+    def danger(d):
+        graded = np.exp(-beta * (d - d_min) / (d_max - d_min))
+        return np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
+
+    eps = 1e-7
+    assert np.all(danger(r + eps) <= tau + 1e-12)
+    inside = r > eps
+    assert np.all(danger(r - eps)[inside] > tau - 1e-6)
+
+
+def test_cap_levels_space_the_radii_evenly():
+    beta = 3.0
+    levels = sweep.cap_levels(6, [0.0, np.exp(-beta), 1.0])
+    assert levels[0] is None and levels[-1] == 0.0 and len(levels) == 6
+    radii = [sweep.danger_radius(t, [5.0], [15.0], beta)[0] for t in levels[1:-1]]
+    np.testing.assert_allclose(radii, [7.0, 9.0, 11.0, 13.0])
+    assert sweep.cap_levels(1, [0.0, 0.1, 1.0]) == [None]
+    assert sweep.cap_levels(2, [0.0, 0.1, 1.0]) == [None, 0.0]
+
+
+# -- the algorithms ------------------------------------------------------------------
+
+
+def test_checks_and_evaluations_stay_within_the_budget():
+    problem = pathbench.load_problem("paper-exp1")
+    result = pathbench.load_algorithm("ompl-bitstar", caps=2).run(
+        problem, seed=0, budget=Budget(evaluations=600)
+    )
+    assert result.n_evals + result.info["checks"] <= 600
+    assert result.n_evals <= 2 and len(result.history) == 2
+    assert len(result.F) >= 1
+    assert result.info["solves"][0]["tau"] == -1.0 and result.info["solves"][1]["tau"] == 0.0
+
+
+def test_the_zero_cap_path_has_no_danger_and_the_front_is_the_problems():
+    problem = pathbench.load_problem("paper-exp1")
+    result = pathbench.load_algorithm("ompl-rrtstar", caps=2).run(
+        problem, seed=1, budget=Budget(evaluations=800)
+    )
+    ev = problem.evaluate(result.X)
+    assert np.all(ev.feasible)
+    np.testing.assert_array_equal(ev.F, result.F)
+    assert result.F[:, 1].min() == 0.0
+
+
+def test_caps_is_validated():
+    with pytest.raises(ValidationError, match="caps"):
+        pathbench.load_algorithm("ompl-fmt", caps=0)
+
+
+def test_without_ompl_the_plugin_offers_nothing_but_a_note(monkeypatch):
+    monkeypatch.setattr(package, "available", lambda: False)
+    registry = pathbench.registry.Registry()
+    package.register(registry)
+    assert registry.names("algorithm") == []
+    assert registry.notes == [package.INSTALL_NOTE]
+    assert "pip install 'pathbench[ompl]'" in package.INSTALL_NOTE
+
+
+def test_pathbench_list_prints_the_notes(tmp_path):
+    script = (
+        "import sys, pathbench.cli as cli, pathbench.registry as r\n"
+        "reg = r.Registry(); reg.add_note('needs x: pip install x')\n"
+        "cli.get_registry = lambda workspace=None: reg\n"
+        "sys.exit(cli.main(['list']))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    assert "note: needs x: pip install x" in out.stdout
+
+
+def test_all_six_planners_are_registered():
+    found = [n for n in REGISTRY.names("algorithm") if n.startswith("ompl-")]
+    assert sorted(OMPL_NAMES) == found
+    assert len(OMPL_NAMES) == 6
