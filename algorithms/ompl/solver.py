@@ -131,8 +131,44 @@ def _lines_encoder(problem, to_local):
     return encode
 
 
+def _encoding_grid(problem):
+    """For the lines encoding: the band of the S-T frame and its occupied cells, else None."""
+    if getattr(problem, "encoding", "lines") != "lines":
+        return None
+    needed = ("frame", "length", "y_bounds", "occupancy", "x_lines", "y_edges")
+    if not all(hasattr(problem, name) for name in needed):
+        return None
+    low, up = (float(v) for v in problem.y_bounds)
+    band = (0.0, low, float(problem.length), up)
+    return band, _grid_boxes(problem), problem.frame.to_local
+
+
+def _and(first, then):
+    """``first(a, b) & then(a, b)``, asking ``then`` only about the segments ``first`` lets pass."""
+
+    def free(a, b):
+        a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
+        ok = np.array(first(a, b), dtype=bool)
+        if ok.any():
+            ok[ok] = np.asarray(then(a[ok], b[ok]), dtype=bool)
+        return ok
+
+    return free
+
+
 def world_view(problem) -> WorldView:
-    """The planning view of a path problem (the paper's problem, planned in its S-T frame)."""
+    """The planning view of a path problem.
+
+    A problem with a ``world`` (the shared world interface) is planned in
+    world coordinates with ``world.segments_free`` as the exact test and
+    ``problem.encode`` as the encoder; under the lines encoding the band of
+    the S-T frame and the grid's occupied cells are obstacles too. A problem
+    without one (the paper's problem class as it was) is planned in its S-T
+    frame against its obstacle polygons and grid.
+    """
+    world = getattr(problem, "world", None)
+    if world is not None:
+        return _view_of_world(problem, world)
     needed = ("frame", "length", "y_bounds", "obstacles_st", "sources", "sources_st", "beta")
     missing = [name for name in needed if not hasattr(problem, name)]
     if missing:
@@ -141,15 +177,12 @@ def world_view(problem) -> WorldView:
         )
     low, up = (float(v) for v in problem.y_bounds)
     bounds = (0.0, low, float(problem.length), up)
-    polygons_free = _polygons_free(problem.obstacles_st)
     boxes = _grid_boxes(problem)
 
-    def free(a, b):
-        ok = segments_inside_bounds(a, b, bounds)
-        ok &= segments_clear_of_boxes(a, b, boxes)
-        ok[ok] = polygons_free(np.asarray(a)[ok], np.asarray(b)[ok])
-        return ok
+    def in_band(a, b):
+        return segments_inside_bounds(a, b, bounds) & segments_clear_of_boxes(a, b, boxes)
 
+    free = _and(in_band, _polygons_free(problem.obstacles_st))
     space = PlanningSpace(bounds, np.zeros(2), np.array([problem.length, 0.0]), free)
     d_min, d_max, beta = problem.sources.d_min, problem.sources.d_max, problem.beta
     return WorldView(
@@ -161,18 +194,38 @@ def world_view(problem) -> WorldView:
     )
 
 
+def _view_of_world(problem, world) -> WorldView:
+    bounds = tuple(float(v) for v in world.bounds)
+    free = world.segments_free
+    grid = _encoding_grid(problem)
+    if grid is not None:
+        band, boxes, to_local = grid
+
+        def in_band(a, b):
+            la, lb = to_local(a).reshape(-1, 2), to_local(b).reshape(-1, 2)
+            return segments_inside_bounds(la, lb, band) & segments_clear_of_boxes(la, lb, boxes)
+
+        free = _and(in_band, free)
+    else:
+        free = _and(lambda a, b: segments_inside_bounds(a, b, bounds), free)
+    space = PlanningSpace(
+        bounds, np.asarray(world.start, float), np.asarray(world.target, float), free
+    )
+    return WorldView(
+        space=space,
+        sources=np.asarray(world.sources.positions, float).reshape(-1, 2),
+        radius=lambda tau: np.asarray(world.danger_radius(tau), float),
+        breakpoints=np.asarray(world.danger_breakpoints(), float),
+        encode=lambda paths: problem.encode(paths),
+    )
+
+
 def _with_discs(space: PlanningSpace, centers, radii) -> PlanningSpace:
     keep = radii > 0
     centers, radii = centers[keep], radii[keep]
     if len(radii) == 0:
         return space
-    base = space.free
-
-    def free(a, b):
-        ok = segments_clear_of_discs(a, b, centers, radii)
-        ok[ok] = base(np.asarray(a)[ok], np.asarray(b)[ok])
-        return ok
-
+    free = _and(lambda a, b: segments_clear_of_discs(a, b, centers, radii), space.free)
     return PlanningSpace(space.bounds, space.start, space.goal, free)
 
 
