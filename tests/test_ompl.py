@@ -5,7 +5,6 @@ Planner solves take milliseconds at the budgets used here (a few hundred checks)
 
 from __future__ import annotations
 
-import subprocess
 import sys
 from pathlib import Path
 
@@ -16,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import pathbench
+import pathbench.cli as cli
 from pathbench import Budget, ValidationError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -241,24 +241,20 @@ def test_caps_is_validated():
         pathbench.load_algorithm("ompl-fmt", caps=0)
 
 
-def test_without_ompl_the_plugin_offers_nothing_but_a_note(monkeypatch):
-    monkeypatch.setattr(package, "available", lambda: False)
+def test_without_ompl_pathbench_list_names_no_planner_but_says_how_to_install(
+    monkeypatch, capsys
+):
+    """With ``ompl`` unimportable the plugin offers nothing, and ``pathbench list`` says why."""
+    monkeypatch.setitem(sys.modules, "ompl", None)  # import ompl now raises ImportError
+    assert not package.available()
     registry = pathbench.registry.Registry()
     package.register(registry)
     assert registry.names("algorithm") == []
     assert registry.notes == [package.INSTALL_NOTE]
     assert "pip install 'pathbench[ompl]'" in package.INSTALL_NOTE
-
-
-def test_pathbench_list_prints_the_notes(tmp_path):
-    script = (
-        "import sys, pathbench.cli as cli, pathbench.registry as r\n"
-        "reg = r.Registry(); reg.add_note('needs x: pip install x')\n"
-        "cli.get_registry = lambda workspace=None: reg\n"
-        "sys.exit(cli.main(['list']))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
-    assert "note: needs x: pip install x" in out.stdout
+    monkeypatch.setattr(cli, "get_registry", lambda workspace=None: registry)
+    assert cli.main(["list"]) == 0
+    assert f"note: {package.INSTALL_NOTE}" in capsys.readouterr().out
 
 
 def test_all_six_planners_are_registered():
