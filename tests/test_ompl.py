@@ -80,26 +80,28 @@ def test_box_test_agrees_with_shapely_intersects():
     assert expected.any() and not expected.all()
 
 
+@pytest.mark.parametrize("encoding", ["lines", "waypoints"])
 @pytest.mark.parametrize("tau", [None, 0.3, 0.0])
-def test_the_validator_of_a_cap_agrees_with_shapely_on_paper_exp1(tau):
-    """The planner's segment test (bounds, obstacles, grid cells, cap discs) matches shapely's."""
-    problem = pathbench.load_problem("paper-exp1")
+def test_the_validator_of_a_cap_agrees_with_shapely_on_paper_exp1(tau, encoding):
+    """The planner's segment test (world, cap discs, and the grid for lines) matches shapely's."""
+    problem = pathbench.load_problem("paper-exp1", encoding=encoding)
     view = solver.world_view(problem)
     radii = np.zeros(2) if tau is None else view.radius(tau)
     free = solver._with_discs(view.space, view.sources, radii).free
     rng = np.random.default_rng(2)
     a, b = random_segments(rng, 1500, -5, 105)
     segs = shapely_segments(a, b)
-    xmin, ymin, xmax, ymax = view.space.bounds
-    inside = shapely.covers(shapely.box(xmin, ymin, xmax, ymax), segs)
-    polygons = np.array([shapely.Polygon(p) for p in problem.obstacles_st], dtype=object)
+    inside = shapely.covers(shapely.box(*problem.world.bounds), segs)
+    polygons = np.array([shapely.Polygon(p) for p in problem.obstacles_world], dtype=object)
     enters = shapely.relate_pattern(segs[:, None], polygons[None, :], "T********").any(axis=1)
-    boxes = solver._grid_boxes(problem)
-    cells = shapely.box(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3])
-    meets_cell = shapely.intersects(segs[:, None], cells[None, :]).any(axis=1)
-    dist = shapely.distance(segs[:, None], shapely.points(view.sources)[None, :])
+    dist = shapely.distance(segs[:, None], shapely.points(problem.sources.positions)[None, :])
     in_disc = np.any(dist < radii, axis=1)
-    expected = inside & ~enters & ~meets_cell & ~in_disc
+    expected = inside & ~enters & ~in_disc
+    if encoding == "lines":  # the grid's occupied cells, as closed boxes (paper-exp1: S-T = world)
+        cols, rows = np.nonzero(problem.occupancy)
+        x, y = problem.x_lines, problem.y_edges
+        cells = shapely.box(x[cols], y[rows], x[cols + 1], y[rows + 1])
+        expected &= ~shapely.intersects(segs[:, None], cells[None, :]).any(axis=1)
     np.testing.assert_array_equal(free(a, b), expected)
     assert expected.sum() > 20 and (~expected).sum() > 20
 
@@ -185,28 +187,13 @@ def test_an_unreachable_goal_gives_no_path():
 # -- the sweep's caps -----------------------------------------------------------------
 
 
-@given(st.floats(0.0, 1.5), st.floats(0.5, 6.0))
-def test_danger_radius_is_where_the_danger_crosses_the_cap(tau, beta):
-    """F_j(d) > tau for d just inside r_j(tau) and F_j(d) <= tau just outside."""
-    d_min, d_max = np.array([2.0, 5.0]), np.array([6.0, 15.0])
-    r = sweep.danger_radius(tau, d_min, d_max, beta)
-
-    def danger(d):
-        graded = np.exp(-beta * (d - d_min) / (d_max - d_min))
-        return np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
-
-    eps = 1e-7
-    assert np.all(danger(r + eps) <= tau + 1e-12)
-    inside = r > eps
-    assert np.all(danger(r - eps)[inside] > tau - 1e-6)
-
-
 def test_cap_levels_space_the_radii_evenly():
-    beta = 3.0
-    levels = sweep.cap_levels(6, [0.0, np.exp(-beta), 1.0])
+    world = pathbench.load_problem("paper-exp1").world  # beta = 3, d_min = 5, d_max = 15
+    levels = sweep.cap_levels(6, world.danger_breakpoints())
     assert levels[0] is None and levels[-1] == 0.0 and len(levels) == 6
-    radii = [sweep.danger_radius(t, [5.0], [15.0], beta)[0] for t in levels[1:-1]]
-    np.testing.assert_allclose(radii, [7.0, 9.0, 11.0, 13.0])
+    radii = np.array([world.danger_radius(t) for t in levels[1:-1]])
+    np.testing.assert_allclose(radii, [[7.0, 7.0], [9.0, 9.0], [11.0, 11.0], [13.0, 13.0]])
+    np.testing.assert_allclose(world.danger_radius(levels[-1]), [15.0, 15.0])
     assert sweep.cap_levels(1, [0.0, 0.1, 1.0]) == [None]
     assert sweep.cap_levels(2, [0.0, 0.1, 1.0]) == [None, 0.0]
 
@@ -234,6 +221,18 @@ def test_the_zero_cap_path_has_no_danger_and_the_front_is_the_problems():
     assert np.all(ev.feasible)
     np.testing.assert_array_equal(ev.F, result.F)
     assert result.F[:, 1].min() == 0.0
+
+
+def test_on_the_waypoints_encoding_the_front_is_the_problems():
+    problem = pathbench.load_problem("paper-exp1", encoding="waypoints", waypoints=4)
+    result = pathbench.load_algorithm("ompl-aorrtc", caps=2).run(
+        problem, seed=0, budget=Budget(evaluations=800)
+    )
+    assert len(result.F) >= 1 and result.info["unencodable"] == 0
+    ev = problem.evaluate(result.X)
+    assert np.all(ev.feasible)
+    np.testing.assert_array_equal(ev.F, result.F)
+    assert result.n_evals + result.info["checks"] <= 800
 
 
 def test_caps_is_validated():

@@ -51,7 +51,7 @@ from .geometry import (
     shortcut,
 )
 from .planner import PlanningSpace, solve
-from .sweep import cap_levels, danger_radius
+from .sweep import cap_levels
 
 __all__ = ["CHECKS_PER_GENERATION", "OmplAlgorithm", "WorldView", "world_view", "ALGORITHMS"]
 
@@ -82,53 +82,21 @@ class WorldView:
 
 
 def _grid_boxes(problem) -> np.ndarray:
-    """The occupied cells of the lines encoding's grid as boxes in the S-T frame."""
+    """The occupied cells of the lines encoding's grid as boxes in the S-T frame.
+
+    Runs of occupied cells one above the other in a column make one box (the
+    union of closed cells is the same), so a segment test has fewer boxes.
+    """
     occupancy = np.asarray(problem.occupancy, dtype=bool)  # (columns, rows)
-    cols, rows = np.nonzero(occupancy)
+    padded = np.zeros((occupancy.shape[0], occupancy.shape[1] + 2), dtype=bool)
+    padded[:, 1:-1] = occupancy
+    step = np.diff(padded.astype(np.int8), axis=1)
+    cols, first = np.nonzero(step == 1)  # a run starts at row `first`
+    cols_end, stop = np.nonzero(step == -1)  # and ends before row `stop`
+    assert np.array_equal(cols, cols_end)
     x, y = np.asarray(problem.x_lines, float), np.asarray(problem.y_edges, float)
     pad = CELL_MARGIN * float(problem.length)
-    return np.column_stack([x[cols] - pad, y[rows] - pad, x[cols + 1] + pad, y[rows + 1] + pad])
-
-
-def _polygons_free(polygons) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
-    """Vectorised: True where a segment enters no polygon's interior (shapely, exact)."""
-    import shapely
-
-    shapes = np.asarray([shapely.Polygon(p) for p in polygons], dtype=object)
-    for shape in shapes:
-        shapely.prepare(shape)
-
-    def free(a, b):
-        a, b = np.asarray(a, float), np.asarray(b, float)
-        if len(shapes) == 0:
-            return np.ones(len(a), dtype=bool)
-        point = np.all(a == b, axis=1)
-        geoms = np.empty(len(a), dtype=object)
-        geoms[point] = shapely.points(a[point])
-        geoms[~point] = shapely.linestrings(np.stack([a[~point], b[~point]], axis=1))
-        inside = shapely.relate_pattern(geoms[:, None], shapes[None, :], "T********")
-        return ~inside.any(axis=1)
-
-    return free
-
-
-def _lines_encoder(problem, to_local):
-    """Ordinates at the lines of x-monotone paths (S-T frame), ok False otherwise."""
-    x_inner = np.asarray(problem.x_lines, float)[1:-1]
-    low, up = problem.y_bounds
-
-    def encode(paths):
-        X = np.zeros((len(paths), len(x_inner)))
-        ok = np.zeros(len(paths), dtype=bool)
-        for i, path in enumerate(paths):
-            local = to_local(np.asarray(path, float))
-            if not np.all(np.diff(local[:, 0]) > 0):
-                continue
-            X[i] = np.interp(x_inner, local[:, 0], local[:, 1])
-            ok[i] = bool(np.all((X[i] >= low) & (X[i] <= up)))
-        return X, ok
-
-    return encode
+    return np.column_stack([x[cols] - pad, y[first] - pad, x[cols + 1] + pad, y[stop] + pad])
 
 
 def _encoding_grid(problem):
@@ -157,44 +125,18 @@ def _and(first, then):
 
 
 def world_view(problem) -> WorldView:
-    """The planning view of a path problem.
+    """The planning view of a path problem: its world's plane, exact test and sources.
 
-    A problem with a ``world`` (the shared world interface) is planned in
-    world coordinates with ``world.segments_free`` as the exact test and
-    ``problem.encode`` as the encoder; under the lines encoding the band of
-    the S-T frame and the grid's occupied cells are obstacles too. A problem
-    without one (the paper's problem class as it was) is planned in its S-T
-    frame against its obstacle polygons and grid.
+    The planner works in world coordinates with ``world.segments_free`` as
+    the exact test and ``problem.encode`` as the encoder; under the lines
+    encoding the band of the S-T frame and the grid's occupied cells are
+    obstacles too.
     """
     world = getattr(problem, "world", None)
-    if world is not None:
-        return _view_of_world(problem, world)
-    needed = ("frame", "length", "y_bounds", "obstacles_st", "sources", "sources_st", "beta")
-    missing = [name for name in needed if not hasattr(problem, name)]
-    if missing:
+    if world is None or not hasattr(problem, "encode"):
         raise ValidationError(
-            f"{problem.name}: OMPL planners need a path problem; it has no {', '.join(missing)}"
+            f"{problem.name}: OMPL planners need a path problem (one with a world and an encode)"
         )
-    low, up = (float(v) for v in problem.y_bounds)
-    bounds = (0.0, low, float(problem.length), up)
-    boxes = _grid_boxes(problem)
-
-    def in_band(a, b):
-        return segments_inside_bounds(a, b, bounds) & segments_clear_of_boxes(a, b, boxes)
-
-    free = _and(in_band, _polygons_free(problem.obstacles_st))
-    space = PlanningSpace(bounds, np.zeros(2), np.array([problem.length, 0.0]), free)
-    d_min, d_max, beta = problem.sources.d_min, problem.sources.d_max, problem.beta
-    return WorldView(
-        space=space,
-        sources=np.asarray(problem.sources_st, float).reshape(-1, 2),
-        radius=lambda tau: danger_radius(tau, d_min, d_max, beta),
-        breakpoints=np.array([0.0, np.exp(-beta), 1.0]),
-        encode=_lines_encoder(problem, lambda p: p),
-    )
-
-
-def _view_of_world(problem, world) -> WorldView:
     bounds = tuple(float(v) for v in world.bounds)
     free = world.segments_free
     grid = _encoding_grid(problem)
@@ -206,8 +148,6 @@ def _view_of_world(problem, world) -> WorldView:
             return segments_inside_bounds(la, lb, band) & segments_clear_of_boxes(la, lb, boxes)
 
         free = _and(in_band, free)
-    else:
-        free = _and(lambda a, b: segments_inside_bounds(a, b, bounds), free)
     space = PlanningSpace(
         bounds, np.asarray(world.start, float), np.asarray(world.target, float), free
     )

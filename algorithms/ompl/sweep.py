@@ -4,33 +4,15 @@ The sweep turns "minimise (length, danger)" into a few single-objective
 problems: for a cap ``tau`` on the danger degree, every point within which a
 source's danger ``F_j(d)`` exceeds ``tau`` is forbidden, which (``F_j``
 falling with the distance ``d``) is an open disc of radius ``r_j(tau)``
-around source ``j``; a path that stays out of every disc has danger at most
-``tau``, and the planner minimises its length.
+around source ``j`` (``World.danger_radius``); a path that stays out of every
+disc has danger at most ``tau``, and the planner minimises its length.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cap_levels", "danger_radius"]
-
-
-def danger_radius(tau: float, d_min, d_max, beta: float) -> np.ndarray:
-    """(K,) radii ``r_j`` with ``F_j(d) > tau`` exactly when ``d < r_j``.
-
-    ``F_j`` is 1 up to ``d_min_j``, ``exp(-beta (d - d_min_j) / (d_max_j - d_min_j))``
-    between, and drops from ``exp(-beta)`` to 0 at ``d_max_j``. Hence
-    ``r_j = d_max_j`` for ``tau < exp(-beta)`` (tau = 0 included: any
-    positive danger is refused), ``r_j = d_min_j + (d_max_j - d_min_j) ln(1/tau) / beta``
-    for ``exp(-beta) <= tau < 1``, and ``r_j = 0`` (no disc) for ``tau >= 1``.
-    """
-    d_min = np.asarray(d_min, dtype=float)
-    d_max = np.asarray(d_max, dtype=float)
-    if tau >= 1.0:
-        return np.zeros_like(d_min)
-    if tau < np.exp(-beta):
-        return d_max.copy()
-    return d_min + (d_max - d_min) * np.log(1.0 / tau) / beta
+__all__ = ["cap_levels"]
 
 
 def cap_levels(n: int, breakpoints) -> list[float | None]:
