@@ -235,6 +235,25 @@ def test_on_the_waypoints_encoding_the_front_is_the_problems():
     assert result.n_evals + result.info["checks"] <= 800
 
 
+def test_without_sources_every_cap_is_one_solve_with_the_whole_budget():
+    """Caps with the same radii are one problem: solved once under an evaluation budget."""
+    data = {
+        "start": [0.0, 0.0],
+        "target": [12.0, 0.0],
+        "grid": {"lines": 3, "rows": 16, "y_bounds": [-4.0, 4.0]},
+        "danger": {"beta": 2.0, "sources": []},
+        "obstacles": [{"vertices": [[5.0, -1.0], [7.0, -1.0], [7.0, 3.0], [5.0, 3.0]]}],
+    }
+    problem = pp.build_problem(data, origin="tiny.toml")
+    algorithm = pathbench.load_algorithm("ompl-rrtstar", caps=4)
+    result = algorithm.run(problem, seed=0, budget=Budget(evaluations=300))
+    assert len(result.info["solves"]) == 1 and result.info["solves"][0]["tau"] == -1.0
+    assert result.info["checks"] > 250 and result.n_evals + result.info["checks"] <= 300
+    assert len(result.F) == 1 and result.F[0, 1] == 0.0
+    by_generation = algorithm.run(problem, seed=0, budget=Budget(generations=2))
+    assert by_generation.n_generations == 2 and len(by_generation.info["solves"]) == 2
+
+
 def test_caps_is_validated():
     with pytest.raises(ValidationError, match="caps"):
         pathbench.load_algorithm("ompl-fmt", caps=0)

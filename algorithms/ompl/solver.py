@@ -11,10 +11,10 @@ with ``F`` the problem's own objectives (never OMPL's costs).
 
 Budget. ``Budget(evaluations=E)`` counts *checks* (one per segment test a
 planner asks for: an edge, or a sampled state for the planners that check
-states) plus the problem evaluations of the encoded paths. ``caps``
-evaluations are set aside for the paths (one per solve); the other
-``E - caps`` checks are shared among the solves in order, each taking an
-even share of what is left (so checks a solve did not need, as RRT-Connect
+states) plus the problem evaluations of the encoded paths. Caps that
+forbid the same discs (all caps when there is no source) are solved once.
+One evaluation per solve is set aside for its path; the other checks are
+shared among the solves in order, each taking an even share of what is left (so checks a solve did not need, as RRT-Connect
 stopping at its first solution, go to the solves after it). Within a share
 90% goes to the planner and the rest, with the planner's unused checks, to
 the shortcut. ``RunResult.n_evals`` (counted by pathbench) is the number of
@@ -186,25 +186,42 @@ class OmplAlgorithm(Algorithm):
     def default_budget(self, problem) -> Budget:
         return Budget(evaluations=16_000)
 
-    def _plan(self, budget: Budget) -> tuple[int, int]:
-        """(number of solves, checks for all of them) under ``budget``."""
+    def _sweep(self, view: WorldView, budget: Budget):
+        """The solves' caps ``[(tau, radii)]`` and the checks for all of them under ``budget``.
+
+        Under an evaluation budget a cap whose radii equal an earlier cap's
+        (every cap when there is no source) is the same problem and is solved once, its checks going to the others.
+        Under a generation budget each of the G caps is a solve (a repeated
+        cap is solved again from another seed), so a run has G generations.
+        """
+
+        def radii(tau):
+            if tau is None:
+                return np.zeros(len(view.sources))
+            return np.asarray(view.radius(tau), float)
+
         if budget.kind == "generations":
-            return budget.value, budget.value * CHECKS_PER_GENERATION
+            levels = cap_levels(budget.value, view.breakpoints)
+            return [(t, radii(t)) for t in levels], budget.value * CHECKS_PER_GENERATION
         n = max(1, min(self.caps, budget.value // 2))
-        return n, budget.value - n
+        caps: list[tuple[float | None, np.ndarray]] = []
+        for tau in cap_levels(n, view.breakpoints):
+            r = radii(tau)
+            if not any(np.array_equal(r, seen) for _, seen in caps):
+                caps.append((tau, r))
+        return caps, budget.value - len(caps)
 
     def _run(self, problem, *, rng, seed, budget, callback):
         view = world_view(problem)
-        n_solves, checks_left = self._plan(budget)
-        levels = cap_levels(n_solves, view.breakpoints)
+        caps, checks_left = self._sweep(view, budget)
+        n_solves = len(caps)
         found_X, found_F = [], []
         history: list[Generation] = []
         solves = []
         checks_total = 0
-        for k, tau in enumerate(levels):
+        for k, (tau, radii) in enumerate(caps):
             share = checks_left // (n_solves - k)
-            radii = np.zeros(len(view.sources)) if tau is None else view.radius(tau)
-            space = _with_discs(view.space, view.sources, np.asarray(radii, float))
+            space = _with_discs(view.space, view.sources, radii)
             ompl_seed = int(rng.integers(1, 2**32 - 1))
             result = solve(space, self.planner, seed=ompl_seed, checks=int(share * PLANNER_SHARE))
             used = result.checks
@@ -212,6 +229,7 @@ class OmplAlgorithm(Algorithm):
             if result.path is not None:
                 path, tests = shortcut(result.path, space.free, share - used)
                 used += tests
+                record["vertices"] = len(path)
                 X, ok = view.encode([path])
                 record["encoded"] = bool(ok[0])
                 if ok[0]:
