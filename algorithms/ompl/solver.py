@@ -14,8 +14,9 @@ planner asks for: an edge, or a sampled state for the planners that check
 states) plus the problem evaluations of the encoded paths. Caps that
 forbid the same discs (all caps when there is no source) are solved once.
 One evaluation per solve is set aside for its path; the other checks are
-shared among the solves in order, each taking an even share of what is left (so checks a solve did not need, as RRT-Connect
-stopping at its first solution, go to the solves after it). Within a share
+shared among the solves in order, each taking an even share of what is
+left (so checks a solve did not need, as RRT-Connect stopping at its first
+solution, go to the solves after it). Within a share
 90% goes to the planner and the rest, with the planner's unused checks, to
 the shortcut. ``RunResult.n_evals`` (counted by pathbench) is the number of
 problem evaluations only; ``info["checks"]`` is the number of checks, and
@@ -190,7 +191,8 @@ class OmplAlgorithm(Algorithm):
         """The solves' caps ``[(tau, radii)]`` and the checks for all of them under ``budget``.
 
         Under an evaluation budget a cap whose radii equal an earlier cap's
-        (every cap when there is no source) is the same problem and is solved once, its checks going to the others.
+        (every cap when there is no source) is the same problem and is
+        solved once, its checks going to the others.
         Under a generation budget each of the G caps is a solve (a repeated
         cap is solved again from another seed), so a run has G generations.
         """
