@@ -10,7 +10,11 @@ alternating algorithms seed by seed), the median hypervolume (reference
 the median front size. The machine's load (``uptime``) is printed with the
 table, since every timing here shares the machine with whatever else runs.
 
-    python benchmarks/bench_ompl.py [--quick] [--evaluations E] [--caps N]
+    python benchmarks/bench_ompl.py [--quick] [--evaluations E] [--caps N] [--encoding waypoints]
+
+With ``--encoding waypoints`` every algorithm runs on paper-exp1 in the
+waypoints encoding (8 free waypoints) and IGD+ is still taken to the lattice
+front of the lines encoding (a front of a more restricted problem).
 """
 
 from __future__ import annotations
@@ -39,13 +43,18 @@ REF = (200.0, 2.0)
 
 
 def compare(
-    evaluations: int = 16_000, seeds=range(3), caps: int = 8, scenario: str = "paper-exp1"
+    evaluations: int = 16_000,
+    seeds=range(3),
+    caps: int = 8,
+    scenario: str = "paper-exp1",
+    encoding: str = "lines",
 ) -> dict:
     """``{algorithm: {"seconds", "ratio", "hv", "igd_plus", "front"}}`` (medians over seeds)."""
     registry = pathbench.get_registry(ROOT)
     names = [PEER] + [n for n in PLANNERS if n in registry.names("algorithm")]
-    problem = registry.load_problem(scenario)
-    exact = registry.load_algorithm("lattice", levels=201).run(problem, seed=0).F
+    lines = registry.load_problem(scenario)
+    exact = registry.load_algorithm("lattice", levels=201).run(lines, seed=0).F
+    problem = lines if encoding == "lines" else registry.load_problem(scenario, encoding=encoding)
     budget = Budget(evaluations=evaluations)
     runs: dict[str, list] = {n: [] for n in names}
     for seed in seeds:
@@ -76,9 +85,9 @@ def _uptime() -> str:
         return "load average " + " ".join(f"{v:.2f}" for v in os.getloadavg())
 
 
-def markdown(result: dict, evaluations: int, n_seeds: int, caps: int) -> str:
+def markdown(result: dict, evaluations: int, n_seeds: int, caps: int, encoding="lines") -> str:
     lines = [
-        f"paper-exp1, Budget(evaluations={evaluations}), median of {n_seeds} seeds, "
+        f"paper-exp1 ({encoding}), Budget(evaluations={evaluations}), median of {n_seeds} seeds, "
         f"OMPL caps={caps}; hypervolume for the reference {REF}, IGD+ to the lattice front "
         f"(201 levels); time ratio to {PEER} measured in the same run",
         "",
@@ -99,10 +108,11 @@ def main(argv=None) -> None:
     parser.add_argument("--quick", action="store_true", help="one seed instead of three")
     parser.add_argument("--evaluations", type=int, default=16_000)
     parser.add_argument("--caps", type=int, default=8)
+    parser.add_argument("--encoding", choices=("lines", "waypoints"), default="lines")
     args = parser.parse_args(argv)
     seeds = range(1 if args.quick else 3)
-    result = compare(args.evaluations, seeds, args.caps)
-    print(markdown(result, args.evaluations, len(seeds), args.caps))
+    result = compare(args.evaluations, seeds, args.caps, encoding=args.encoding)
+    print(markdown(result, args.evaluations, len(seeds), args.caps, args.encoding))
 
 
 if __name__ == "__main__":
