@@ -171,10 +171,15 @@ def _with_discs(space: PlanningSpace, centers, radii) -> PlanningSpace:
 
 
 class OmplAlgorithm(Algorithm):
-    """Base of the OMPL planners; subclasses set ``name`` and ``planner``."""
+    """Base of the OMPL planners; subclasses set ``name`` and ``planner``.
+
+    Parameter ``caps`` (integer >= 1, default 8): the number of danger levels
+    of the sweep, hence of solves under an evaluation budget (see the module
+    docstring for the levels, the budget and the history: one generation per
+    solve, ``info["solves"]`` with each solve's cap, status and checks).
+    """
 
     planner: ClassVar[str] = ""
-    conformance_xfail: ClassVar[dict[str, str]] = {}
 
     def __init__(self, *, caps: int = 8):
         if isinstance(caps, bool) or not isinstance(caps, numbers.Integral) or caps < 1:
