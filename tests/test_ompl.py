@@ -5,6 +5,7 @@ Planner solves take milliseconds at the budgets used here (a few hundred checks)
 
 from __future__ import annotations
 
+import pickle
 import sys
 from pathlib import Path
 
@@ -252,6 +253,17 @@ def test_without_sources_every_cap_is_one_solve_with_the_whole_budget():
     assert len(result.F) == 1 and result.F[0, 1] == 0.0
     by_generation = algorithm.run(problem, seed=0, budget=Budget(generations=2))
     assert by_generation.n_generations == 2 and len(by_generation.info["solves"]) == 2
+
+
+def test_an_algorithm_pickles_and_runs_the_same_after():
+    """Only plain parameters are kept between runs, so executors can ship an algorithm."""
+    problem = pathbench.load_problem("paper-exp1")
+    algorithm = pathbench.load_algorithm("ompl-fmt", caps=2)
+    copy = pickle.loads(pickle.dumps(algorithm))
+    a = algorithm.run(problem, seed=4, budget=Budget(evaluations=300))
+    b = copy.run(problem, seed=4, budget=Budget(evaluations=300))
+    np.testing.assert_array_equal(a.F, b.F)
+    assert a.info["checks"] == b.info["checks"]
 
 
 def test_caps_is_validated():

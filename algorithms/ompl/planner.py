@@ -19,7 +19,9 @@ computed or counted, so a solve never spends more checks than it was given.
 Determinism: OMPL draws every random number from generators seeded from one
 process-wide seed, set by :func:`solve` through ``ompl.util.RNG.setSeed``
 before it builds any OMPL object; the same seed and inputs give the same
-path.
+path. The seed being process-wide, two solves must not run at once in
+threads of one process (pathbench's executors run one run per process at
+a time).
 """
 
 from __future__ import annotations
