@@ -127,6 +127,7 @@ class Registry:
         self._scenario_readers: list[tuple[Callable[..., Any], str]] = []
         self._scenario_sketchers: list[Callable[..., bool]] = []
         self._source = "<direct>"
+        self.notes: list[str] = []
 
     # -- registration (called from plugins' register functions) -----------
     @contextlib.contextmanager
@@ -188,6 +189,10 @@ class Registry:
     def sketch_scenario(self, path: Path, ax, reasons: list[str]) -> bool:
         """Draw an invalid scenario file with the first sketcher that knows it; False if none."""
         return any(sketcher(Path(path), ax, list(reasons)) for sketcher in self._scenario_sketchers)
+
+    def add_note(self, text: str) -> None:
+        """Leave a line for ``pathbench list`` (a plugin saying what it needs to offer more)."""
+        self.notes.append(str(text))
 
     # -- lookup ------------------------------------------------------------
     def entries(self, kind: str) -> list[PluginEntry]:
