@@ -122,5 +122,9 @@ def register(registry) -> None:
     for path in sorted(SCENARIO_DIR.glob("*.toml")):
         registry.add_problem(path.stem, _factory_for(path), description=_first_comment(path))
     registry.add_problem("random", random_problem)
+    from .suite import available_suites, load_suite
+
+    for suite in available_suites():
+        registry.add_suite(suite, lambda suite=suite: load_suite(suite))
     registry.add_scenario_reader(read_scenario_file)
     registry.add_scenario_sketcher(_sketch_scenario_file)

@@ -31,8 +31,34 @@ def default_budget_text(entry) -> str:
     return "15,000 evals"
 
 
+def list_suite(registry, name: str) -> int:
+    """Each instance of a suite: id, class, encodings, hypervolume reference point, note."""
+    suite = registry.suite(name)
+    members = suite.members()
+    print(f"{name}: {getattr(suite, 'description', '')}")
+    by_id: dict[str, list[dict]] = {}
+    for member in members:
+        by_id.setdefault(member["id"], []).append(member)
+    width = max((len(i) for i in by_id), default=0)
+    for ident, group in by_id.items():
+        first = group[0]
+        encodings = ",".join(m["encoding"] for m in group)
+        ref = "(" + ", ".join(f"{v:g}" for v in first["hv_ref"]) + ")"
+        print(f"  {ident:<{width}}  {first['class']:<9}  {encodings:<15}  ref {ref:<16}  "
+              f"{first['note']}")
+    excluded = getattr(suite, "excluded", None)
+    if callable(excluded):
+        for line in excluded():
+            print(f"  left out: {line}")
+    print(f"{len(by_id)} instances, {len(members)} problems (instance x encoding); a study "
+          f'takes them with [problems] suite = "{name}"')
+    return 0
+
+
 def list_command(args) -> int:
     registry = _registry(args)
+    if getattr(args, "suite", None):
+        return list_suite(registry, args.suite)
     sections = [("problems", "problem"), ("algorithms", "algorithm")]
     for title, kind in sections:
         entries = registry.entries(kind)
@@ -49,6 +75,11 @@ def list_command(args) -> int:
                       f"{entry.description}")
             else:
                 print(f"  {entry.name:<{width}}  {entry.description}")
+    suites = registry.suite_names()
+    if suites:
+        print("suites (pathbench list --suite NAME lists the instances):")
+        for suite in suites:
+            print(f"  {suite}")
     for note in registry.notes:
         print(f"note: {note}")
     try:
@@ -105,6 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("list", help="problems, algorithms and indicators, one line each")
+    p.add_argument("--suite", default=None, metavar="NAME",
+                   help="list the instances of a suite (e.g. pathbench-v1) instead")
     p.set_defaults(handler=list_command)
 
     p = sub.add_parser("validate", help="check a scenario or a study file")

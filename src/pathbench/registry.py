@@ -126,6 +126,7 @@ class Registry:
         self._entries: dict[str, dict[str, PluginEntry]] = {k: {} for k in KINDS}
         self._scenario_readers: list[tuple[Callable[..., Any], str]] = []
         self._scenario_sketchers: list[Callable[..., bool]] = []
+        self._suites: dict[str, tuple[Callable[[], Any], str]] = {}
         self._source = "<direct>"
         self.notes: list[str] = []
 
@@ -165,6 +166,30 @@ class Registry:
     def add_algorithm(self, name: str, factory: Callable[..., Any], *, description=None) -> None:
         """Offer an algorithm under ``name``; ``factory(**params)`` builds it."""
         self._add("algorithm", name, factory, description)
+
+    def add_suite(self, name: str, loader: Callable[[], Any]) -> None:
+        """Offer a frozen suite of problems under ``name``; ``loader()`` returns it.
+
+        The suite has ``members(classes, encodings, where=...)``: one mapping
+        per problem with ``label``, ``id``, ``class``, ``note``, ``scenario``
+        (a scenario file), ``overrides``, ``hv_ref`` and ``front`` (a JSON
+        file with the reference front's ``F`` and ``X``); see
+        ``problems/path_planning/suite.py``.
+        """
+        if name in self._suites:
+            raise DuplicatePluginError(
+                f"two suites named {name!r}: one from {self._suites[name][1]}, one from {self._source}"
+            )
+        self._suites[name] = (loader, self._source)
+
+    def suite_names(self) -> list[str]:
+        return sorted(self._suites)
+
+    def suite(self, name: str):
+        """The suite called ``name``; UnknownNameError with the closest known one otherwise."""
+        if name not in self._suites:
+            raise UnknownNameError("suite", name, sorted(self._suites))
+        return self._suites[name][0]()
 
     def add_scenario_reader(self, reader: Callable[..., Any]) -> None:
         """Offer a reader of scenario files.

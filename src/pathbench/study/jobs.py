@@ -74,7 +74,7 @@ def make_jobs(
             budget=a.budget.as_dict() if a.budget is not None else None,
             run=run,
             seed=job_seed(spec.seed, p.label, a.label, run),
-            hv_ref=spec.hv_ref,
+            hv_ref=spec.hv_ref_of(p.label),
             workspace=workspace,
             config_hash=config_hash,
         )

@@ -23,6 +23,12 @@ Providers:
     sweep of danger caps, ``levels`` caps and discs as ``sides``-gons; run
     with seed 0): the best-known front of free paths, put into the
     problem's encoding. Computed like the lattice front, before any job.
+``suite``
+    A member of a frozen suite (``[problems] suite = "pathbench-v1"``)
+    brings its own reference front, stored with the suite: it is read from
+    the suite's front file (whose SHA-256 the study pins), never recomputed,
+    and judged at the member's own hypervolume reference point. Other
+    problems of the same study use the study's ``reference_front``.
 ``union``
     The non-dominated points (each distinct point once) of the union of the
     final fronts of every successful run of the problem, all algorithms and
@@ -39,7 +45,9 @@ refused before any job starts.
 from __future__ import annotations
 
 import datetime as _dt
+import json
 import math
+from pathlib import Path
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -87,6 +95,31 @@ def sweep_front(registry, entry: ProblemEntry, config) -> tuple[np.ndarray, np.n
     return X[order], F[order]
 
 
+def stored_front(registry, config: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """``(X, F)`` of a suite member's stored reference front, checked against its pinned digest."""
+    from ..registry import file_digest
+
+    suite = registry.suite(config["suite"])
+    for member in suite.members(encodings=[config["encoding"]]):
+        if member["id"] == config["id"]:
+            path = member["front"]
+            break
+    else:
+        raise ValidationError(f"suite {config['suite']}: no member {config['id']} "
+                              f"({config['encoding']})")
+    digest = file_digest(path)
+    if digest != config["sha256"]:
+        raise ValidationError(
+            f"{path}: the stored reference front of {config['id']} ({config['encoding']}) has "
+            f"changed since the study was read (sha256 {digest[:12]}, expected "
+            f"{config['sha256'][:12]}); a released suite is never edited: reinstall it"
+        )
+    data = json.loads(Path(path).read_text(encoding="utf-8"))
+    F = np.asarray(data["F"], dtype=np.float64).reshape(-1, 2)
+    X = np.asarray(data["X"], dtype=np.float64).reshape(F.shape[0], -1)
+    return X, F
+
+
 def union_front(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The non-dominated points of ``F`` (each distinct point once, first ``X`` kept), sorted."""
     F = np.asarray(F, dtype=np.float64).reshape(-1, 2)
@@ -125,7 +158,8 @@ def _refresh_indicators(store: Store, spec: StudySpec, problem: str, *, missing_
     Z, hv_Z = stored
     fronts = store.ok_fronts(problem, missing_indicators=missing_only)
     rows = [
-        (problem, a, r, *run_indicators(F, Z, hv_Z, spec.hv_ref)) for (a, r), F in fronts.items()
+        (problem, a, r, *run_indicators(F, Z, hv_Z, spec.hv_ref_of(problem)))
+        for (a, r), F in fronts.items()
     ]
     if rows:
         store.set_indicators(rows)
@@ -142,24 +176,29 @@ def prepare_references(
     references by label, for :func:`indicators_of` as runs arrive.
     Raises ValidationError naming every problem the lattice refuses.
     """
-    config = spec.reference_front
     stored = store.reference_configs()
     labels = [p.label for p in spec.problems]
-    stale = [label for label, cfg in stored.items() if cfg != config or label not in labels]
-    if config is None:
-        store.delete_references()
-        return {}
+    stale = [
+        label
+        for label, cfg in stored.items()
+        if label not in labels or cfg != spec.reference_of(label)
+    ]
     if stale:
         store.delete_references(stale)
     stored = store.reference_configs()
-    if config["provider"] not in ("lattice", "sweep"):
-        return {}
     reasons = []
+    computed = []
     for entry in spec.problems:
+        config = spec.reference_of(entry.label)
+        if config is None or config["provider"] not in ("lattice", "sweep", "suite"):
+            continue
+        computed.append(entry.label)
         if entry.label in stored:
             continue
         try:
-            if config["provider"] == "sweep":
+            if config["provider"] == "suite":
+                X, F = stored_front(registry, config)
+            elif config["provider"] == "sweep":
                 X, F = sweep_front(registry, entry, config)
             else:
                 X, F = lattice_front(registry, entry, int(config["levels"]))
@@ -171,12 +210,13 @@ def prepare_references(
             )
             continue
         store.set_reference(
-            entry.label, config, X, F, _indicators.hypervolume(F, spec.hv_ref), _now()
+            entry.label, config, X, F, _indicators.hypervolume(F, spec.hv_ref_of(entry.label)),
+            _now(),
         )
     if reasons:
         raise ValidationError(reasons)
     references = {}
-    for label in labels:
+    for label in computed:
         _refresh_indicators(store, spec, label, missing_only=True)
         F, hv = store.reference(label)
         references[label] = _Reference(F, hv)
@@ -190,16 +230,16 @@ def indicators_of(
     reference = references.get(problem)
     if reference is None or outcome["status"] != "ok":
         return None
-    return run_indicators(outcome["F"], reference.F, reference.hv, spec.hv_ref)
+    return run_indicators(outcome["F"], reference.F, reference.hv, spec.hv_ref_of(problem))
 
 
 def finish_references(spec: StudySpec, store: Store, problems: Iterable[str] | None = None) -> None:
     """After the jobs: recompute the union references and their indicators; fill in any missing."""
-    config = spec.reference_front
-    if config is None:
-        return
     labels = list(problems) if problems is not None else [p.label for p in spec.problems]
     for label in labels:
+        config = spec.reference_of(label)
+        if config is None:
+            continue
         if config["provider"] == "union":
             X, F = union_front(*store.union_points(label))
             store.set_reference(
@@ -207,7 +247,7 @@ def finish_references(spec: StudySpec, store: Store, problems: Iterable[str] | N
                 config,
                 X if X.size else None,
                 F,
-                _indicators.hypervolume(F, spec.hv_ref),
+                _indicators.hypervolume(F, spec.hv_ref_of(label)),
                 _now(),
             )
             _refresh_indicators(store, spec, label, missing_only=False)

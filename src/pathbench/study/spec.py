@@ -158,6 +158,11 @@ class ProblemEntry:
     #: digest ("" for a registered problem); ``name`` then pins the file's content.
     file: str = ""
     sha256: str = ""
+    #: A suite member's own hypervolume reference point (None: the study's).
+    hv_ref: tuple[float, ...] | None = None
+    #: A suite member's stored reference front: the provider configuration,
+    #: with the front file's path and SHA-256 (None: the study's reference_front).
+    reference: dict[str, Any] | None = None
 
     def __post_init__(self):
         if not self.group:
@@ -165,7 +170,12 @@ class ProblemEntry:
 
 
 def _file_fields(entry: ProblemEntry) -> dict[str, Any]:
-    return {"file": entry.file, "sha256": entry.sha256} if entry.file else {}
+    out = {"file": entry.file, "sha256": entry.sha256} if entry.file else {}
+    if entry.hv_ref is not None:
+        out["hv_ref"] = list(entry.hv_ref)
+    if entry.reference is not None:
+        out["reference"] = entry.reference
+    return out
 
 
 @dataclass(frozen=True)
@@ -211,7 +221,25 @@ class StudySpec:
 
     @property
     def hv_ref(self) -> tuple[float, ...]:
+        """The study's hypervolume reference point (``[indicators.hv] ref``)."""
         return tuple(float(v) for v in self.indicators["hv"]["ref"])
+
+    def hv_ref_of(self, label: str) -> tuple[float, ...]:
+        """The reference point of problem ``label``: a suite member's own, else the study's."""
+        for entry in self.problems:
+            if entry.label == label and entry.hv_ref is not None:
+                return tuple(float(v) for v in entry.hv_ref)
+        return self.hv_ref
+
+    def reference_of(self, label: str) -> dict[str, Any] | None:
+        """The reference-front configuration of problem ``label``: a suite member's stored
+        front, else the study's ``reference_front``."""
+        for entry in self.problems:
+            if entry.label == label and entry.reference is not None:
+                return entry.reference
+        if self.reference_front is not None and self.reference_front["provider"] == "suite":
+            return None  # the suite's marker: only its members have a reference
+        return self.reference_front
 
     def normalised(self) -> dict[str, Any]:
         """Plain data with every default made explicit (JSON-serialisable)."""
@@ -271,6 +299,8 @@ class StudySpec:
                     dict(p.get("grid", {})),
                     p.get("file", ""),
                     p.get("sha256", ""),
+                    tuple(p["hv_ref"]) if p.get("hv_ref") is not None else None,
+                    copy.deepcopy(p.get("reference")),
                 )
                 for label, p in data["problems"].items()
             ],
@@ -715,9 +745,22 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
                 )
             return ProblemEntry(label, pname, overrides, group, grid)
 
-        problems = _expanded_entries(data["problems"], "problem", registry, reasons, make_problem)
-        if not problems and isinstance(data["problems"], (dict, list)) and not data["problems"]:
-            reasons.add("problems", "is empty: a study needs at least one problem")
+        suite_problems, rest = _suite_entries(data["problems"], registry, reasons)
+        problems = suite_problems
+        if not suite_problems or rest:
+            problems = suite_problems + _expanded_entries(
+                rest, "problem", registry, reasons, make_problem
+            )
+        if not problems and isinstance(rest, (dict, list)) and not rest and not suite_problems:
+            if not (isinstance(data["problems"], dict) and "suite" in data["problems"]):
+                reasons.add("problems", "is empty: a study needs at least one problem")
+        labels = [p.label for p in suite_problems]
+        for entry in problems[len(suite_problems):]:
+            if entry.label in labels:
+                reasons.add(
+                    f"problems.{entry.label}",
+                    f"label {entry.label!r} is also the label of a member of the suite",
+                )
 
     algorithms = []
     if "algorithms" not in data:
@@ -744,8 +787,13 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
         ):
             reasons.add("algorithms", "is empty: a study needs at least one algorithm")
 
-    indicators = _parse_indicators(data.get("indicators"), reasons)
+    own_refs = bool(problems) and all(p.hv_ref is not None for p in problems)
+    indicators = _parse_indicators(data.get("indicators"), reasons, required=not own_refs)
     reference = _parse_reference_front(data.get("reference_front"), registry, reasons)
+    suite_names = sorted({p.reference["suite"] for p in problems if p.reference is not None})
+    if reference is None and suite_names:
+        # The members bring their own references; the study says where they come from.
+        reference = {"provider": "suite", "suite": ", ".join(suite_names)}
 
     baseline = data.get("baseline")
     if baseline is not None:
@@ -779,6 +827,76 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
         baseline=baseline,
         source=source,
     )
+
+
+SUITE_KEYS = ("suite", "classes", "encodings")
+
+
+def _suite_entries(value, registry, reasons: _Reasons) -> tuple[list[ProblemEntry], Any]:
+    """The members of ``problems.suite`` (a suite's name) as entries, and the other problems.
+
+    ``classes`` and ``encodings`` (arrays of names) select members. Each
+    member is its scenario file pinned by content (like ``file =``), with its
+    own hypervolume reference point and its stored reference front.
+    """
+    if not isinstance(value, dict) or not isinstance(value.get("suite"), str):
+        if isinstance(value, dict) and "suite" in value and not isinstance(value["suite"], dict):
+            reasons.add("problems.suite", f"must be a suite's name such as \"pathbench-v1\", "
+                        f"got {_type_name(value['suite'])}")
+            return [], {k: v for k, v in value.items() if k not in SUITE_KEYS}
+        return [], value
+    from ..registry import DIGEST_MARK, file_digest, get_registry
+
+    rest = {k: v for k, v in value.items() if k not in SUITE_KEYS}
+    name = value["suite"]
+    chosen = {}
+    for key in ("classes", "encodings"):
+        given = value.get(key)
+        if given is None:
+            continue
+        if not isinstance(given, list) or not given or not all(isinstance(v, str) for v in given):
+            reasons.add(f"problems.{key}", f"must be a non-empty array of names, got {given!r}")
+            return [], rest
+        chosen[key] = given
+    registry = registry if registry is not None else get_registry()
+    try:
+        members = registry.suite(name).members(
+            chosen.get("classes"), chosen.get("encodings"), where=f"{reasons.source}: problems"
+        )
+    except UnknownNameError as exc:
+        reasons.add("problems.suite", str(exc))
+        return [], rest
+    except ValidationError as exc:
+        reasons.extend(exc.reasons)
+        return [], rest
+    if not members:
+        reasons.add("problems", f"the selection from suite {name!r} holds no problem")
+    entries = []
+    for member in members:
+        scenario = Path(member["scenario"])
+        digest = file_digest(scenario)
+        front = Path(member["front"])
+        reference = {
+            "provider": "suite",
+            "suite": name,
+            "id": member["id"],
+            "encoding": member["encoding"],
+            "algorithm": member["provider"],
+            "front": f"{front.parent.name}/{front.name}",
+            "sha256": file_digest(front),
+        }
+        entries.append(
+            ProblemEntry(
+                member["label"],
+                f"{scenario}{DIGEST_MARK}{digest}",
+                dict(member["overrides"]),
+                file=f"{name}:{scenario.parent.name}/{scenario.name}",
+                sha256=digest,
+                hv_ref=tuple(float(v) for v in member["hv_ref"]),
+                reference=reference,
+            )
+        )
+    return entries, rest
 
 
 def _check_integers(value, where: str, reasons: _Reasons) -> None:
@@ -846,9 +964,12 @@ def _parse_reference_front(value, registry, reasons: _Reasons) -> dict[str, Any]
     return out
 
 
-def _parse_indicators(value, reasons: _Reasons) -> dict[str, dict[str, Any]]:
+def _parse_indicators(value, reasons: _Reasons, *, required: bool = True) -> dict[str, dict[str, Any]]:
+    """The ``[indicators]`` tables; ``hv.ref`` may be left out when ``required`` is false
+    (every problem is a suite member with its own reference point)."""
     if value is None:
-        reasons.add("indicators.hv.ref", "is missing: the hypervolume needs a reference point")
+        if required:
+            reasons.add("indicators.hv.ref", "is missing: the hypervolume needs a reference point")
         return {}
     if not isinstance(value, dict):
         reasons.add("indicators", f"must be a table, got {_type_name(value)}")
@@ -871,7 +992,9 @@ def _parse_indicators(value, reasons: _Reasons) -> dict[str, dict[str, Any]]:
     if "hv" in value and "hv" not in out:
         return out  # its table was of the wrong type, already reported
     ref = out.get("hv", {}).get("ref")
-    if ref is None:
+    if ref is None and not required:
+        out.pop("hv", None)
+    elif ref is None:
         reasons.add("indicators.hv.ref", "is missing: the hypervolume needs a reference point")
     elif (
         not isinstance(ref, list)

@@ -1,0 +1,188 @@
+"""The frozen suite pathbench-v1: its data files, its fronts, and studies over it.
+
+``PATHBENCH_SUITE_ALL=1 python -m pytest tests/test_suite.py`` recomputes the
+reference front of every instance and encoding (a few minutes); by default a
+fast subset is recomputed.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+
+import numpy as np
+import pytest
+from helpers import write
+
+from pathbench import ValidationError
+from pathbench.cli import main
+from pathbench.dominance import non_dominated
+from pathbench.indicators import hypervolume
+from pathbench.registry import get_registry
+from pathbench.study import load_results, run_study
+from pathbench.study.spec import load_study
+
+from pathbench_plugins.problems.path_planning import suite as suite_module  # isort: skip
+
+ROOT = suite_module.SUITES_DIR.parents[2]
+SUITE = suite_module.load_suite("pathbench-v1")
+PAIRS = [(i, e) for i in SUITE.instances for e in i.encodings]
+#: Recomputed in every test run (about 3 s together); the rest with PATHBENCH_SUITE_ALL=1.
+FAST = {("paper-exp1", "lines"), ("traps-2", "lines"), ("traps-2", "waypoints")}
+ALL = bool(os.environ.get("PATHBENCH_SUITE_ALL"))
+#: Confirmed by re-evaluation in every test run: all but the lines encoding on maps (its fine
+#: grids take seconds to build), which PATHBENCH_SUITE_ALL=1 adds.
+CONFIRM = [(i, e) for i, e in PAIRS if ALL or not (i.cls == "maps" and e == "lines")]
+#: Fronts are recomputed by deterministic solvers: equal up to rounding (relative).
+RTOL = 1e-9
+
+
+def test_the_suite_has_its_classes_ids_notes_and_both_encodings_where_feasible():
+    classes = [i.cls for i in SUITE.instances]
+    assert set(classes) == set(suite_module.CLASSES)
+    assert classes.count("paper") == 2 and classes.count("maps") == 6
+    assert 20 <= len(SUITE.instances) <= 30
+    ids = [i.id for i in SUITE.instances]
+    assert len(set(ids)) == len(ids) and all(i.startswith("pathbench-v1/") for i in ids)
+    for instance in SUITE.instances:
+        assert instance.note and instance.scenario.is_file()
+        assert instance.encodings, f"{instance.id} has no encoding with a feasible path"
+        for encoding in suite_module.ENCODINGS:
+            assert (encoding in instance.encodings) != (encoding in instance.excluded)
+    # every non-map instance has a feasible path in both encodings
+    assert all(len(i.encodings) == 2 for i in SUITE.instances if i.cls != "maps")
+
+
+def test_the_instance_files_are_what_the_generator_makes():
+    """The stored scenarios are exactly the generator's output (the suite is frozen)."""
+    for (cls, note, data), instance in zip(suite_module.generate_v1(), SUITE.instances,
+                                           strict=True):
+        stored = tomllib.loads(instance.scenario.read_text(encoding="utf-8"))
+        assert (cls, note, data["name"]) == (instance.cls, instance.note, instance.name)
+        assert tomllib.loads(suite_module.scenario_toml(data, "")) == stored
+
+
+def test_hv_reference_rule_gives_the_papers_point_and_scales_on_maps():
+    for instance in SUITE.instances:
+        shortest = [instance.reference(e)["F"][0, 0] for e in instance.encodings]
+        expected = suite_module.hv_reference(instance.straight, min(shortest))
+        assert instance.hv_ref == pytest.approx(expected, abs=1e-6)
+        assert instance.hv_ref[0] >= 2 * instance.straight - 1e-5  # both rounded to 1e-6
+        assert instance.hv_ref[0] > min(shortest)
+    for name in ("paper-exp1", "paper-exp2"):
+        (paper,) = [i for i in SUITE.instances if i.name == name]
+        assert paper.hv_ref == (200.0, 2.0)
+    assert suite_module.hv_reference(10.0, 30.0) == (50.0, 2.0)
+    assert suite_module.hv_reference(10.0, 15.0) == (20.0, 2.0)  # where both branches meet
+
+
+@pytest.mark.parametrize("instance,encoding", CONFIRM,
+                         ids=[f"{i.name}.{e}" for i, e in CONFIRM])
+def test_stored_fronts_are_confirmed_by_the_problem(instance, encoding):
+    """Every stored point re-evaluates to its objectives, is feasible and non-dominated."""
+    ref = instance.reference(encoding)
+    problem = instance.load_problem(encoding)
+    ev = problem.evaluate(ref["X"])
+    np.testing.assert_allclose(ev.F, ref["F"], rtol=1e-9, atol=1e-12)
+    assert ev.feasible.all() and non_dominated(ref["F"]).all()
+    assert ref["provider"] == suite_module.REFERENCE_PROVIDERS[encoding]["algorithm"]
+    assert ref["params"] == suite_module.REFERENCE_PROVIDERS[encoding]["params"]
+    assert ref["hv"] == pytest.approx(hypervolume(ref["F"], instance.hv_ref), rel=1e-12)
+    assert {"python", "numpy", "pathbench"} <= set(ref["versions"])
+
+
+REGENERATE = [(i, e) for i, e in PAIRS if ALL or (i.name, e) in FAST]
+
+
+@pytest.mark.parametrize("instance,encoding", REGENERATE,
+                         ids=[f"{i.name}.{e}" for i, e in REGENERATE])
+def test_recomputed_fronts_equal_the_stored_ones(instance, encoding):
+    stored = instance.reference(encoding)
+    again = suite_module.compute_front(instance.load_problem(encoding), encoding)
+    np.testing.assert_allclose(np.asarray(again["F"]).reshape(-1, 2), stored["F"], rtol=RTOL)
+
+
+def test_left_out_encodings_are_proved_or_invalid():
+    """An encoding is left out only with a stated reason; a lines encoding left out by the
+    lattice is proved infeasible (the lattice is complete for feasibility)."""
+    for instance in SUITE.instances:
+        for encoding, reason in instance.excluded.items():
+            assert encoding == "lines" and instance.cls == "maps"
+            assert "complete lattice" in reason or "not a problem of the lines encoding" in reason
+
+
+STUDY = """
+name = "suite-small"
+runs = 1
+seed = 3
+budget = {{ generations = 4 }}
+[problems]
+suite = "pathbench-v1"
+{select}
+[algorithms.mpso]
+swarm_size = 10
+"""
+
+
+def test_a_study_names_the_suite_in_one_line(tmp_path):
+    spec = load_study(write(tmp_path, STUDY.format(select="")), get_registry(ROOT))
+    assert [p.label for p in spec.problems] == [f"{i.name}.{e}" for i, e in PAIRS]
+    assert "hv" not in spec.indicators
+    for entry, (instance, _) in zip(spec.problems, PAIRS, strict=True):
+        assert spec.hv_ref_of(entry.label) == instance.hv_ref
+        assert spec.reference_of(entry.label)["provider"] == "suite"
+    chosen = load_study(write(tmp_path, STUDY.format(
+        select='classes = ["traps", "maps"]\nencodings = ["waypoints"]')), get_registry(ROOT))
+    assert [p.label for p in chosen.problems] == [
+        f"{i.name}.waypoints" for i in SUITE.instances if i.cls in ("traps", "maps")]
+
+
+def test_a_bad_suite_selection_names_the_field_and_the_closest_name(tmp_path):
+    with pytest.raises(ValidationError) as err:
+        load_study(write(tmp_path, STUDY.format(select='classes = ["trap"]')), get_registry(ROOT))
+    assert "problems" in str(err.value) and "'traps'" in str(err.value)
+    text = STUDY.format(select="").replace('"pathbench-v1"', '"pathbench-v0"')
+    with pytest.raises(ValidationError) as err:
+        load_study(write(tmp_path, text), get_registry(ROOT))
+    assert "problems.suite" in str(err.value) and "'pathbench-v1'" in str(err.value)
+
+
+def test_a_suite_study_uses_the_stored_fronts_and_each_instances_reference_point(
+    tmp_path, monkeypatch
+):
+    from pathbench.study import references
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a suite's reference front is never recomputed")
+
+    monkeypatch.setattr(references, "lattice_front", refuse)
+    monkeypatch.setattr(references, "sweep_front", refuse)
+    study = write(tmp_path, STUDY.format(
+        select='classes = ["paper", "maps"]\nencodings = ["waypoints"]'))
+    done = run_study(study, out=tmp_path / "r", workers=1, workspace=ROOT, quiet=True)
+    assert done.complete
+    results = load_results(tmp_path / "r")
+    spec = results.study
+    for row in results.runs.itertuples():
+        instance = next(i for i in SUITE.instances if row.problem == f"{i.name}.waypoints")
+        stored = instance.reference("waypoints")
+        Z = results.reference_front(row.problem)
+        np.testing.assert_array_equal(Z, stored["F"])
+        _, F = results.front(row.problem, row.algorithm, row.run)
+        assert spec.hv_ref_of(row.problem) == instance.hv_ref
+        assert row.hv == pytest.approx(hypervolume(F, instance.hv_ref), rel=1e-12, abs=0)
+        expected = hypervolume(F, instance.hv_ref) / stored["hv"]
+        assert row.hv_ratio == pytest.approx(expected, rel=1e-12, abs=1e-15)
+    maps = results.runs[results.runs["problem"].str.startswith("maps-")]
+    assert len(maps) == 6 and math.isfinite(float(maps["hv_ratio"].max()))
+
+
+def test_list_suite_prints_every_instance(capsys):
+    assert main(["--workspace", str(ROOT), "list", "--suite", "pathbench-v1"]) == 0
+    out = capsys.readouterr().out
+    for instance in SUITE.instances:
+        assert instance.id in out
+    assert "ref (200, 2)" in out
+    assert main(["--workspace", str(ROOT), "list"]) == 0
+    assert "pathbench-v1" in capsys.readouterr().out
