@@ -186,3 +186,28 @@ def test_list_suite_prints_every_instance(capsys):
     assert "ref (200, 2)" in out
     assert main(["--workspace", str(ROOT), "list"]) == 0
     assert "pathbench-v1" in capsys.readouterr().out
+
+
+def test_a_suite_beside_other_problems_needs_the_studys_reference_point_for_them(tmp_path):
+    mixed = STUDY.format(select='classes = ["paper"]\n[problems.exp1]\nname = "paper-exp1"')
+    with pytest.raises(ValidationError) as err:
+        load_study(write(tmp_path, mixed), get_registry(ROOT))
+    assert "indicators.hv.ref" in str(err.value)
+    spec = load_study(write(tmp_path, mixed + "[indicators.hv]\nref = [300.0, 3.0]\n"),
+                      get_registry(ROOT))
+    assert spec.hv_ref_of("exp1") == (300.0, 3.0) and spec.reference_of("exp1") is None
+    assert spec.hv_ref_of("paper-exp1.lines") == (200.0, 2.0)
+    assert [p.label for p in spec.problems][-1] == "exp1"
+
+
+def test_a_stored_front_whose_content_changed_is_refused(tmp_path):
+    from pathbench.study.references import stored_front
+
+    spec = load_study(write(tmp_path, STUDY.format(select='classes = ["paper"]')),
+                      get_registry(ROOT))
+    config = dict(spec.reference_of("paper-exp1.lines"))
+    X, F = stored_front(get_registry(ROOT), config)
+    np.testing.assert_array_equal(F, SUITE.instances[0].reference("lines")["F"])
+    config["sha256"] = "0" * 64
+    with pytest.raises(ValidationError, match="has changed since the study was read"):
+        stored_front(get_registry(ROOT), config)

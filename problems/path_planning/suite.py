@@ -145,7 +145,9 @@ class Suite:
     rules: dict[str, str]
     instances: tuple[Instance, ...]
 
-    def select(self, classes=None, encodings=None, *, where: str = "") -> list[tuple[Instance, str]]:
+    def select(
+        self, classes=None, encodings=None, *, where: str = ""
+    ) -> list[tuple[Instance, str]]:
         """``(instance, encoding)`` pairs of the chosen classes and encodings, in suite order."""
         reasons = []
         prefix = f"{where}: " if where else ""
@@ -541,7 +543,8 @@ def _write_manifest(folder: Path, entries: list[dict]) -> None:
         "",
         "[rules]",
         'lines = "reference front: lattice, levels = 201, rows = true (complete for feasibility)"',
-        'waypoints = "reference front: danger-sweep, levels = 64, sides = 64; K = 8 waypoints, 16 on maps"',
+        'waypoints = "reference front: danger-sweep, levels = 64, sides = 64; K = 8 waypoints, '
+        '16 on maps"',
         'hv_ref = "(max(2 L, 2 l - L), 2): L the straight S-T distance, l the shortest length on '
         'the instance\'s reference fronts (both encodings)"',
         f'map_danger = "{MAP_SOURCES} sources per map instance, d_min = {MAP_D_MIN:g}, d_max = '

@@ -178,7 +178,8 @@ class Registry:
         """
         if name in self._suites:
             raise DuplicatePluginError(
-                f"two suites named {name!r}: one from {self._suites[name][1]}, one from {self._source}"
+                f"two suites named {name!r}: one from {self._suites[name][1]}, "
+                f"one from {self._source}"
             )
         self._suites[name] = (loader, self._source)
 

@@ -47,8 +47,8 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import math
-from pathlib import Path
 from collections.abc import Iterable, Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np

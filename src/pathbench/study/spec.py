@@ -964,7 +964,9 @@ def _parse_reference_front(value, registry, reasons: _Reasons) -> dict[str, Any]
     return out
 
 
-def _parse_indicators(value, reasons: _Reasons, *, required: bool = True) -> dict[str, dict[str, Any]]:
+def _parse_indicators(
+    value, reasons: _Reasons, *, required: bool = True
+) -> dict[str, dict[str, Any]]:
     """The ``[indicators]`` tables; ``hv.ref`` may be left out when ``required`` is false
     (every problem is a suite member with its own reference point)."""
     if value is None:
