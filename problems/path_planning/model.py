@@ -214,6 +214,12 @@ class PathPlanningProblem(Problem):
         occupied = self._occupied_cells(column * (self.n_rows + 1), lo, hi)
         return length, danger, occupied
 
+    def seed_paths(self, n: int, rng) -> np.ndarray:
+        """``n`` decision vectors drawn around grid routes of the scenario (see ``seeding``)."""
+        from .seeding import seed_paths
+
+        return seed_paths(self, n, rng)
+
     # -- exact geometry and drawing ------------------------------------------
     def exact_check(self, X) -> np.ndarray:
         """True for each path whose polyline enters no obstacle's interior.
