@@ -19,6 +19,7 @@ import numpy as np
 from pathbench import Algorithm, Budget, Generation, RunResult, ValidationError
 from pathbench.dominance import constrained_dominates
 from pathbench.errors import closest
+from pathbench.warmstart import INITS, initial_population
 
 from .archive import TRUNCATIONS, Archive, update_archive
 from .rules import (
@@ -56,6 +57,8 @@ class MPSO(Algorithm):
     switches: ``mutation`` (off is WMPSO), ``infeasible_archive``, ``leader``
     (``crowding`` | ``tournament``), ``truncation`` (``iterative`` |
     ``one-shot``), ``bounds`` (``reverse`` | ``zero`` | ``absorb``).
+    ``init``: ``random`` (the paper's uniform swarm) or ``seeded`` (the
+    problem's ``seed_paths``, a warm start; see :mod:`pathbench.warmstart`).
 
     Budgets. ``Budget(generations=G)``: ``Tmax = G`` (see the module note).
     ``Budget(evaluations=E)``: ``Tmax = E // swarm_size`` drives the inertia
@@ -91,6 +94,7 @@ class MPSO(Algorithm):
         leader: str = "crowding",
         truncation: str = "iterative",
         bounds: str = "reverse",
+        init: str = "random",
     ):
         self.swarm_size = swarm_size
         self.c1 = c1
@@ -107,6 +111,7 @@ class MPSO(Algorithm):
         self.leader = leader
         self.truncation = truncation
         self.bounds = bounds
+        self.init = init
         reasons = self._check_parameters()
         if reasons:
             raise ValidationError(reasons)
@@ -144,7 +149,8 @@ class MPSO(Algorithm):
             value = getattr(self, name)
             if not isinstance(value, (bool, np.bool_)):
                 reasons.append(f"{where}: {name} must be True or False, got {value!r}")
-        for name, choices in (("leader", LEADERS), ("truncation", TRUNCATIONS), ("bounds", BOUNDS)):
+        for name, choices in (("leader", LEADERS), ("truncation", TRUNCATIONS), ("bounds", BOUNDS),
+                              ("init", INITS)):
             value = getattr(self, name)
             if value not in choices:
                 hint = closest(str(value), choices)
@@ -183,8 +189,8 @@ class MPSO(Algorithm):
         def left() -> int | None:
             return None if cap is None else cap - problem.count
 
-        # Step 2: uniform positions, zero velocities, personal best = self.
-        X = xl + rng.random((N, d)) * span
+        # Step 2: uniform (or seeded) positions, zero velocities, personal best = self.
+        X = initial_population(problem, N, rng, self.init, where=self.label)
         V = np.zeros((N, d))
         ev = problem.evaluate(X)
         F, cr = ev.F, ev.violation
@@ -231,6 +237,7 @@ class MPSO(Algorithm):
             n_generations=len(history),
             info={
                 "algorithm": self.label,
+                "init": self.init,
                 "tmax": tmax,
                 "mutations": total_mutations,
                 "infeasible_archive": len(infeasible),

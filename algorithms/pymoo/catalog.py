@@ -11,6 +11,9 @@ Left out on purpose (pymoo 0.6.2): MOEA/D refuses constrained problems;
 NSGA-III and U-NSGA-III break ties between equally infeasible solutions with
 an unseeded generator, so a seed does not fix their run; AGE-MOEA needs
 numba, which is not a dependency.
+
+Every algorithm takes ``init``: ``random`` (pymoo's uniform sampling, the
+default) or ``seeded`` (the problem's ``seed_paths``; see ``sampling``).
 """
 
 from __future__ import annotations
@@ -21,8 +24,11 @@ from typing import ClassVar
 
 import numpy as np
 
+from pathbench.warmstart import INITS
+
 from .adapter import PymooAlgorithm
 from .checks import Checks
+from .sampling import sampling_options
 
 __all__ = ["NSGA2", "SMSEMOA", "SPEA2", "RVEA", "GDE3", "MOPSOCD", "CMOPSO", "ALGORITHMS"]
 
@@ -54,6 +60,7 @@ _GENETIC_CHECKS = {
     "mutation_eta": lambda check, name, value: check.real(name, value, low=0.0, low_open=True),
     "normalize": Checks.boolean,
     "eliminate_duplicates": Checks.boolean,
+    "init": lambda check, name, value: check.choice(name, value, INITS),
 }
 
 
@@ -76,6 +83,7 @@ class _GeneticAlgorithm(PymooAlgorithm):
         crossover_eta: float = 15.0,
         mutation_eta: float = 20.0,
         eliminate_duplicates: bool = True,
+        init: str = "random",
     ):
         self._store(
             pop_size=pop_size,
@@ -83,6 +91,7 @@ class _GeneticAlgorithm(PymooAlgorithm):
             crossover_eta=crossover_eta,
             mutation_eta=mutation_eta,
             eliminate_duplicates=eliminate_duplicates,
+            init=init,
         )
 
     def _store(self, **params) -> None:
@@ -103,7 +112,8 @@ class _GeneticAlgorithm(PymooAlgorithm):
 
     def _pymoo_algorithm(self, problem):
         module, _, cls = self.pymoo_class.rpartition(".")
-        return getattr(importlib.import_module(module), cls)(**self._pymoo_options())
+        options = {**self._pymoo_options(), **sampling_options(self.init, problem, self.name)}
+        return getattr(importlib.import_module(module), cls)(**options)
 
 
 class NSGA2(_GeneticAlgorithm):
@@ -129,6 +139,7 @@ class SMSEMOA(_GeneticAlgorithm):
         mutation_eta: float = 20.0,
         normalize: bool = True,
         eliminate_duplicates: bool = True,
+        init: str = "random",
     ):
         self._store(
             pop_size=pop_size,
@@ -138,6 +149,7 @@ class SMSEMOA(_GeneticAlgorithm):
             mutation_eta=mutation_eta,
             normalize=normalize,
             eliminate_duplicates=eliminate_duplicates,
+            init=init,
         )
 
     def _pymoo_options(self) -> dict:
@@ -168,13 +180,16 @@ class RVEA(PymooAlgorithm):
         adapt_freq: float = 0.1,
         crossover_eta: float = 30.0,
         mutation_eta: float = 20.0,
+        init: str = "random",
     ):
         self.pop_size = pop_size
         self.alpha = alpha
         self.adapt_freq = adapt_freq
         self.crossover_eta = crossover_eta
         self.mutation_eta = mutation_eta
+        self.init = init
         check = Checks(self.name)
+        check.choice("init", init, INITS)
         check.integer("pop_size", pop_size, minimum=2)
         check.real("alpha", alpha, low=0.0, low_open=True)
         check.real("adapt_freq", adapt_freq, low=0.0, high=1.0, low_open=True)
@@ -190,6 +205,7 @@ class RVEA(PymooAlgorithm):
             alpha=float(self.alpha),
             adapt_freq=float(self.adapt_freq),
             **_variation(1.0, self.crossover_eta, self.mutation_eta),
+            **sampling_options(self.init, problem, self.name),
         )
 
 
@@ -214,13 +230,16 @@ class GDE3(PymooAlgorithm):
         cr: float = 0.5,
         scale_low: float = 0.0,
         scale_high: float = 1.0,
+        init: str = "random",
     ):
         self.pop_size = pop_size
         self.variant = variant
         self.cr = cr
         self.scale_low = scale_low
         self.scale_high = scale_high
+        self.init = init
         check = Checks(self.name)
+        check.choice("init", init, INITS)
         check.integer("pop_size", pop_size, minimum=6)
         check.choice("variant", variant, _DE_VARIANTS)
         check.real("cr", cr, low=0.0, high=1.0)
@@ -241,6 +260,7 @@ class GDE3(PymooAlgorithm):
             variant=self.variant,
             CR=float(self.cr),
             F=low if low == high else (low, high),
+            **sampling_options(self.init, problem, self.name),
         )
 
 
@@ -263,6 +283,7 @@ class MOPSOCD(PymooAlgorithm):
         c2: float = 2.0,
         max_velocity_rate: float = 0.5,
         archive_size: int = 200,
+        init: str = "random",
     ):
         self.pop_size = pop_size
         self.w = w
@@ -270,7 +291,9 @@ class MOPSOCD(PymooAlgorithm):
         self.c2 = c2
         self.max_velocity_rate = max_velocity_rate
         self.archive_size = archive_size
+        self.init = init
         check = Checks(self.name)
+        check.choice("init", init, INITS)
         check.integer("pop_size", pop_size, minimum=2)
         check.real("w", w, low=0.0)
         check.real("c1", c1, low=0.0)
@@ -289,6 +312,7 @@ class MOPSOCD(PymooAlgorithm):
             c2=float(self.c2),
             max_velocity_rate=float(self.max_velocity_rate),
             archive_size=int(self.archive_size),
+            **sampling_options(self.init, problem, self.name),
         )
 
 
@@ -305,13 +329,16 @@ class CMOPSO(PymooAlgorithm):
         elite_size: int = 10,
         initial_velocity: str = "random",
         mutation_rate: float = 0.5,
+        init: str = "random",
     ):
         self.pop_size = pop_size
         self.max_velocity_rate = max_velocity_rate
         self.elite_size = elite_size
         self.initial_velocity = initial_velocity
         self.mutation_rate = mutation_rate
+        self.init = init
         check = Checks(self.name)
+        check.choice("init", init, INITS)
         check.integer("pop_size", pop_size, minimum=2)
         check.real("max_velocity_rate", max_velocity_rate, low=0.0, high=1.0, low_open=True)
         check.integer("elite_size", elite_size, minimum=1)
@@ -328,6 +355,7 @@ class CMOPSO(PymooAlgorithm):
             elite_size=int(self.elite_size),
             initial_velocity=self.initial_velocity,
             mutation_rate=float(self.mutation_rate),
+            **sampling_options(self.init, problem, self.name),
         )
 
     def _prepare(self, algorithm, random_state):
