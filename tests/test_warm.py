@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -161,3 +162,67 @@ def test_seeded_swarm_same_seed_same_run():
         paper(), seed=4, budget=Budget(evaluations=200)) for _ in range(2)]
     assert np.array_equal(runs[0].F, runs[1].F) and runs[0].n_evals == runs[1].n_evals <= 200
     assert runs[0].info["init"] == "seeded"
+
+
+# -- studies and reports keep the tracks apart --------------------------------------------
+
+STUDY = """
+name = "tracks"
+runs = 1
+[problems.paper-exp1]
+[algorithms.nsga2]
+init = ["random", "seeded"]
+[algorithms.fast]
+name = "mpso"
+init = "seeded"
+[algorithms.wide]
+name = "mpso"
+swarm_size = [10, 20]
+init = "seeded"
+[algorithms.mpso]
+[indicators.hv]
+ref = [200.0, 2.0]
+"""
+
+
+def test_a_warm_start_always_shows_in_its_label():
+    import tomllib
+
+    from pathbench.study.spec import parse_study
+
+    spec = parse_study(tomllib.loads(STUDY), registry=pathbench.get_registry(ROOT))
+    labels = [a.label for a in spec.algorithms]
+    assert labels == ["nsga2[init=random]", "nsga2[init=seeded]", "fast[init=seeded]",
+                      "wide[swarm_size=10,init=seeded]", "wide[swarm_size=20,init=seeded]",
+                      "mpso"]
+    fast = spec.algorithms[2]
+    assert (fast.group, fast.grid, fast.params) == ("fast", {}, {"init": "seeded"})
+
+
+def test_the_report_marks_warm_rows_and_says_what_a_cross_track_test_compares():
+    import pandas as pd
+
+    from pathbench.report.data import ScenarioData
+    from pathbench.report.tables import hypervolume_table, summary_table, warm_starts
+
+    algorithms = [("nsga2", {}), ("nsga2[init=seeded]", {"init": "seeded"})]
+    runs = pd.DataFrame([
+        {"problem": "p", "algorithm": a, "run": r, "status": "ok", "hv": 10.0 + r + i,
+         "spacing": 1.0, "front_size": 3, "n_evals": 100, "wall_time": 0.5}
+        for i, (a, _) in enumerate(algorithms) for r in range(4)])
+    tidy = runs.melt(id_vars=["problem", "algorithm", "run"],
+                     value_vars=["hv", "spacing", "front_size", "n_evals", "wall_time"],
+                     var_name="indicator", value_name="value")
+    study = SimpleNamespace(
+        algorithms=[SimpleNamespace(label=a, name="nsga2", params=p, budget=None)
+                    for a, p in algorithms],
+        problems=[SimpleNamespace(label="p", name="p", overrides={})],
+        indicators={"hv": {"ref": [200.0, 2.0]}}, reference_front=None)
+    data = ScenarioData(SimpleNamespace(study=study, runs=runs), "p")
+    assert warm_starts(data) == ["nsga2[init=seeded]"]
+    hv = hypervolume_table(data, tidy)
+    assert list(hv.display["algorithm"]) == ["nsga2", "nsga2[init=seeded] (warm start)"]
+    assert "seeded paths" in hv.note and "compares the tracks" not in hv.note
+    summary, _ = summary_table(data, tidy, baseline="nsga2", alpha=0.05)
+    assert "nsga2[init=seeded] (warm start)" in set(summary.display["algorithm"])
+    assert "A test between a warm and a cold start compares the tracks" in summary.note

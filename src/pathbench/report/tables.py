@@ -15,6 +15,7 @@ import pandas as pd
 from scipy import stats as sps
 
 from .. import indicators, stats
+from ..warmstart import is_warm
 from .data import ScenarioData, Variants, first_line, grid_text, problem_labels
 from .formats import DASH, Table, fmt
 
@@ -69,6 +70,26 @@ def summary_indicators(tidy: pd.DataFrame) -> dict[str, str]:
 
 
 READINGS = {"all_runs": "mean over all run pairs", "best_runs": "runs of largest HV"}
+
+
+def warm_starts(data: ScenarioData) -> list[str]:
+    """The algorithms of ``data`` that start warm (``init = "seeded"``): another track."""
+    entries = {e.label: e for e in data.results.study.algorithms}
+    return [a for a in data.algorithms if a in entries and is_warm(entries[a].params)]
+
+
+def _warm_text(data: ScenarioData, baseline: str | None = None) -> tuple[list[str], str]:
+    """Display names marking warm starts, and the sentence of the note that explains them."""
+    warm = warm_starts(data)
+    names = [f"{a} (warm start)" if a in warm else a for a in data.algorithms]
+    if not warm:
+        return names, ""
+    note = (" Rows marked (warm start) began from the problem's seeded paths (init = seeded): "
+            "a separate track from the cold starts' uniform initial population.")
+    if baseline is not None and len(warm) < len(data.algorithms):
+        note += " A test between a warm and a cold start compares the tracks, not the " \
+                "algorithms alone."
+    return names, note
 
 
 # -- Table I / III: set coverage and spacing ----------------------------------------
@@ -165,8 +186,9 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
             "time_mean": float(time.loc[a, "mean"]) if a in time.index else np.nan,
         })
     frame = pd.DataFrame(rows)
+    names, warm_note = _warm_text(data)
     display = pd.DataFrame({
-        "algorithm": frame["algorithm"],
+        "algorithm": names,
         "runs (ok / all)": [f"{r.ok} / {r.runs}" for r in frame.itertuples()],
         "HV max": [fmt(v) for v in frame["hv_max"]],
         "HV min": [fmt(v) for v in frame["hv_min"]],
@@ -177,7 +199,7 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
         name=f"{_slug(data.label)}-hypervolume",
         title=f"{data.label}: hypervolume (ref = {data.ref_text}) and run time",
         data=frame, display=display,
-        note="Over the successful runs; an empty front has hypervolume 0.",
+        note="Over the successful runs; an empty front has hypervolume 0." + warm_note,
     )
 
 
@@ -258,9 +280,11 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
                 "a12": t["a12"] if t is not None else np.nan,
             })
     frame = pd.DataFrame(rows)
+    names, warm_note = _warm_text(data, baseline)
+    marked = dict(zip(data.algorithms, names, strict=True))
     display = pd.DataFrame({
         "indicator": [shown[i] for i in frame["indicator"]],
-        "algorithm": frame["algorithm"],
+        "algorithm": [marked[a] for a in frame["algorithm"]],
         "median (IQR)": [f"{fmt(r.median)} ({fmt(r.q3 - r.q1)})" if r.count else DASH
                          for r in frame.itertuples()],
         "mean ± std": [f"{fmt(r.mean)} ± {fmt(r.std)}" if r.count else DASH
@@ -287,7 +311,8 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
         f"comparisons of one indicator, level {alpha:g}); A12 is the Vargha–Delaney "
         f"probability that the algorithm's value exceeds {baseline}'s. Feasible runs: share "
         "of runs with a non-empty front (a feasible path). Evaluations: mean per run. "
-        f"Smaller is better for {', '.join(smaller[:-1])} and {smaller[-1]}.{reference}",
+        f"Smaller is better for {', '.join(smaller[:-1])} and {smaller[-1]}.{reference}"
+        f"{warm_note}",
     )
     return table, notes
 

@@ -51,6 +51,10 @@ naming its expanded label. Each expanded entry keeps its ``group`` (the
 label before expansion) and its ``grid`` (the varied values); seeds follow
 the expanded labels.
 
+An algorithm entry with ``init = "seeded"`` (a warm start, see
+:mod:`pathbench.warmstart`) always shows it in its label, grid or not:
+``[algorithms.fast]`` with ``init = "seeded"`` is ``fast[init=seeded]``.
+
 ``problems`` and ``algorithms`` may also be arrays of names. The top-level
 settings may instead sit in a ``[study]`` table. Every problem found is
 reported at once in one :class:`~pathbench.errors.ValidationError`, each
@@ -71,6 +75,7 @@ from typing import Any
 
 from ..algorithm import Budget
 from ..errors import UnknownNameError, ValidationError, check_known_keys, closest
+from ..warmstart import WARM, is_warm
 
 __all__ = [
     "ProblemEntry",
@@ -529,6 +534,9 @@ def _expanded_entries(value, kind: str, registry, reasons: _Reasons, make) -> li
         if registry is not None and entry is None:
             continue
         for expanded, grid, combination in _expand(label, params, entry, depths, where, reasons):
+            if kind == "algorithm" and is_warm(combination) and WARM[0] not in grid:
+                # A warm start is another track: its label says so, grid or not.
+                expanded = grid_label(label, {**grid, WARM[0]: WARM[1]})
             at = f"{plural}.{expanded}"
             if expanded in seen:
                 reasons.add(at, f"label {expanded!r} is also the label of {seen[expanded]}")
