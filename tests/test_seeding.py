@@ -184,15 +184,14 @@ def test_disc_blocking_keeps_free_cells_out_of_the_disc(px, py, r):
 def test_admissible_radius_is_where_the_danger_passes_tau():
     """F_j(d) > tau exactly when d < r_j, on the paper's danger function."""
     p = PAPER["paper-exp1"]
-    for tau in (np.exp(-p.beta), 0.2, 0.5, 0.9, 1.0):
+    for tau in (0.0, 0.01, np.exp(-p.beta), 0.2, 0.5, 0.9):
         r = seeding.admissible_radius(tau, p.sources.d_min, p.sources.d_max, p.beta)
-        inside = p._source_danger(r - 1e-6)
-        outside = p._source_danger(r + 1e-6)
-        assert np.all(outside <= tau + 1e-9)
-        if tau < 1.0:
-            assert np.all(inside > tau)
+        assert np.all(p._source_danger(r + 1e-6) <= tau + 1e-9)
+        assert np.all(p._source_danger(r - 1e-6) > tau)
+        assert np.all(p._source_danger(r) <= tau + 1e-12)
+    assert np.all(seeding.admissible_radius(1.0, p.sources.d_min, p.sources.d_max, p.beta) == 0)
     with pytest.raises(ValueError, match="tau"):
-        seeding.admissible_radius(0.0, p.sources.d_min, p.sources.d_max, p.beta)
+        seeding.admissible_radius(-0.5, p.sources.d_min, p.sources.d_max, p.beta)
 
 
 def test_monotone_ordinates_take_the_first_crossing_and_refuse_going_back():
@@ -219,11 +218,15 @@ def test_paper_routes_are_feasible_and_distinct(name):
     assert len(np.unique(X.round(9), axis=0)) == len(X)
     kinds = [r.kind for r in seeder.routes]
     assert kinds[0] == "shortest" and any(k.startswith("danger") for k in kinds)
-    safest = seeder.routes[kinds.index("danger<=0.0498")] if "danger<=0.0498" in kinds else None
-    if safest is not None:  # route through the grid's centres: out of every d_max disc
-        line = shapely.LineString(safest.polyline)
-        for at, d_max in zip(p.sources.positions, p.sources.d_max, strict=True):
-            assert shapely.distance(line, shapely.Point(at)) >= d_max - 1e-9
+    for route in seeder.routes:  # through the grid's centres: out of the cap's discs
+        if not route.kind.startswith("danger"):
+            continue
+        tau = float(route.kind.split("<=")[1])
+        radii = seeding.admissible_radius(tau * (1 + 1e-6), p.sources.d_min, p.sources.d_max,
+                                          p.beta)
+        line = shapely.LineString(route.polyline)
+        for at, r in zip(p.sources.positions, radii, strict=True):
+            assert shapely.distance(line, shapely.Point(at)) >= r - 1e-6
 
 
 def test_paper_route_sides_pass_the_source_on_the_side_named():

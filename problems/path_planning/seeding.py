@@ -26,8 +26,8 @@ The routes, in this order (identical grid paths are kept once):
    shortest grid path that keeps out of each source's disc of admissible
    radius r_j(tau) (``F_j(d) > tau`` exactly when ``d < r_j``; cells that
    come nearer than r_j to the source are blocked), so the route's danger
-   is at most tau; f = 1 gives the radius d_max (danger 0), f = 0 the radius
-   d_min;
+   is at most tau; f = 1 gives the radius d_max (danger 0), smaller f radii
+   nearer d_min;
 3. for each source, the shortest grid path forced past either side of it:
    the cells within d_min of the source and those crossed by a ray from it
    perpendicular to S-T, to one side, up to the bounds, are blocked, so the
@@ -87,7 +87,7 @@ __all__ = [
 #: Cells along the longer side of a polygon world's bounds, for the search grid.
 POLYGON_CELLS = 200
 #: Danger caps tau = exp(-beta f), one route each.
-CAP_FRACTIONS = (1.0, 2.0 / 3.0, 1.0 / 3.0, 0.0)
+CAP_FRACTIONS = (1.0, 0.75, 0.5, 0.25)
 #: The largest standard deviation of the noise, in search cells.
 NOISE_CELLS = 1.0
 
@@ -272,15 +272,20 @@ def block_outside(grid: SearchGrid, bounds) -> np.ndarray:
 
 
 def admissible_radius(tau: float, d_min, d_max, beta: float) -> np.ndarray:
-    """The radius r_j with ``F_j(d) > tau`` exactly when ``d < r_j`` (0 < tau <= 1).
+    """The radius r_j with ``F_j(d) > tau`` exactly when ``d < r_j`` (``World.danger_radius``
+    on plain data, for worlds given without one).
 
-    ``r = d_min + (d_max - d_min) ln(1 / tau) / beta``, clipped to
-    ``[d_min, d_max]``: below exp(-beta) every graded value exceeds tau, so
-    the radius is d_max, where F_j drops to 0.
+    ``r = d_min + (d_max - d_min) ln(1 / tau) / beta`` for ``exp(-beta) <= tau
+    < 1``; ``d_max`` below exp(-beta) (F_j drops from exp(-beta) to 0 at
+    d_max); 0 for ``tau >= 1`` (no distance gives more than 1).
     """
     d_min, d_max = np.asarray(d_min, float), np.asarray(d_max, float)
-    if not 0.0 < tau <= 1.0:
-        raise ValueError(f"tau must be in (0, 1], got {tau!r}")
+    if not tau >= 0.0:
+        raise ValueError(f"tau must be a number >= 0, got {tau!r}")
+    if tau >= 1.0:
+        return np.zeros_like(d_min)
+    if tau < np.exp(-beta):
+        return d_max.copy()
     r = d_min + (d_max - d_min) * np.log(1.0 / tau) / beta
     return np.clip(r, d_min, d_max)
 
