@@ -1,4 +1,4 @@
-"""The seeding service: the grid search on plain data, the routes, and seeds of the paper's problem."""
+"""The seeding service: the grid search on plain data, the routes, the paper problem's seeds."""
 
 from __future__ import annotations
 
@@ -52,7 +52,9 @@ def reference_dijkstra(free, start, goal, cell=(1.0, 1.0), forward=None):
                     continue
                 if dr and dc and not (free[r + dr, c] and free[r, c + dc]):
                     continue  # would cut a corner
-                if forward is not None and forward[0] * dc * cell[0] + forward[1] * dr * cell[1] < 0:
+                fx, fy = (0.0, 0.0) if forward is None else forward
+                along = fx * dc * cell[0] + fy * dr * cell[1]
+                if along < 0:
                     continue
                 nd = d + math.hypot(dc * cell[0], dr * cell[1])
                 if nd < best.get((nr, nc), math.inf):

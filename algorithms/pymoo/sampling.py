@@ -45,7 +45,7 @@ class _SeededSampling:
 
 @functools.cache
 def seeded_sampling_class() -> type:
-    """``SeededSampling``: a pymoo ``Sampling`` subclass (built on first use, pymoo imported then)."""
+    """``SeededSampling``, a pymoo ``Sampling`` subclass (built on first use)."""
     from pymoo.core.sampling import Sampling
 
     return type("SeededSampling", (_SeededSampling, Sampling),
