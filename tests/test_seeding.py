@@ -357,3 +357,20 @@ def test_world_encode_is_used_when_the_problem_has_one():
     problem.encode = encode
     X = seeding.Seeder(problem).sample(3, np.random.default_rng(0))
     assert calls == [1] and np.all(X[0] == 3.0)
+
+
+@given(st.lists(st.floats(-1.0, 6.0), min_size=4, max_size=4),
+       st.sampled_from([(0.5, 0.5), (1.0, 0.25)]), st.booleans())
+@settings(max_examples=80, deadline=None)
+def test_segment_blocking_equals_exact_intersection(ends, cell, vertical):
+    """The cells a segment blocks are exactly the closed cells shapely finds it meets."""
+    ax, ay, bx, by = ends
+    if vertical:
+        bx = ax
+    grid = seeding.SearchGrid(np.zeros((12, 10), bool), (0.0, 0.0), cell)
+    got = seeding.block_segments(grid, [[ax, ay]], [[bx, by]])
+    x0, y0, x1, y1 = grid.cell_boxes()
+    boxes = shapely.box(x0, y0, x1, y1)
+    line = shapely.LineString([(ax, ay), (bx, by)]) if (ax, ay) != (bx, by) \
+        else shapely.Point(ax, ay)
+    assert np.array_equal(got, shapely.intersects(boxes, line))

@@ -250,16 +250,34 @@ def block_discs(grid: SearchGrid, centres, radii) -> np.ndarray:
 
 
 def block_segments(grid: SearchGrid, a, b) -> np.ndarray:
-    """The cells whose closed box meets a segment ``a[i] -> b[i]`` ((M, 2) each)."""
+    """The cells whose closed box meets a segment ``a[i] -> b[i]`` ((M, 2) each).
+
+    Column by column: the segment's ordinates over the column's closed x-range
+    give the rows it meets there.
+    """
     blocked = np.zeros(grid.shape, dtype=bool)
+    rows, cols = grid.shape
+    (ox, oy), (w, h) = grid.origin, grid.cell
     a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
-    if len(a) == 0:
-        return blocked
-    x0, y0, x1, y1 = grid.cell_boxes()
-    boxes = shapely.box(x0.ravel(), y0.ravel(), x1.ravel(), y1.ravel())
-    lines = shapely.linestrings(np.stack([a, b], axis=1))
-    _, cell = shapely.STRtree(boxes).query(lines, predicate="intersects")
-    blocked.ravel()[cell] = True
+    for (ax, ay), (bx, by) in zip(a, b, strict=True):
+        xlo, xhi = min(ax, bx), max(ax, bx)
+        c = np.arange(max(0, int(np.floor((xlo - ox) / w)) - 1),
+                      min(cols, int(np.floor((xhi - ox) / w)) + 2))
+        x0, x1 = ox + c * w, ox + (c + 1) * w
+        meets = (x0 <= xhi) & (x1 >= xlo)
+        c, x0, x1 = c[meets], x0[meets], x1[meets]
+        if bx == ax:
+            ylo, yhi = np.full(len(c), min(ay, by)), np.full(len(c), max(ay, by))
+        else:
+            slope = (by - ay) / (bx - ax)
+            ya = ay + slope * (np.maximum(x0, xlo) - ax)
+            yb = ay + slope * (np.minimum(x1, xhi) - ax)
+            ylo, yhi = np.minimum(ya, yb), np.maximum(ya, yb)
+        for col, lo, hi in zip(c, ylo, yhi, strict=True):
+            r = np.arange(max(0, int(np.floor((lo - oy) / h)) - 1),
+                          min(rows, int(np.floor((hi - oy) / h)) + 2))
+            r = r[(oy + r * h <= hi) & (oy + (r + 1) * h >= lo)]
+            blocked[r, col] = True
     return blocked
 
 
