@@ -374,3 +374,11 @@ def test_segment_blocking_equals_exact_intersection(ends, cell, vertical):
     line = shapely.LineString([(ax, ay), (bx, by)]) if (ax, ay) != (bx, by) \
         else shapely.Point(ax, ay)
     assert np.array_equal(got, shapely.intersects(boxes, line))
+
+
+def test_admissible_radius_agrees_with_the_world():
+    p = PAPER["paper-exp2"]
+    s = p.world.sources
+    for tau in (0.0, 0.01, np.exp(-p.beta), 0.3, 0.999, 1.0, 2.0):
+        assert np.allclose(seeding.admissible_radius(tau, s.d_min, s.d_max, p.beta),
+                           p.world.danger_radius(tau))
