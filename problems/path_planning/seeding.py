@@ -56,6 +56,7 @@ the budget (its time is part of the run's wall time).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -149,6 +150,35 @@ class SearchGrid:
 # -- the graph search -----------------------------------------------------------------
 
 
+@functools.lru_cache(maxsize=16)
+def _steps(rows: int, cols: int, cell: tuple[float, float], forward: tuple[float, float] | None):
+    """Every step of the full grid, by tail: (tail, head, length, side_a, side_b) node arrays.
+
+    ``side_a`` and ``side_b`` are the cells beside a diagonal step (the tail for
+    a straight one), which must be free for the step to be allowed.
+    """
+    index = np.arange(rows * cols).reshape(rows, cols)
+    parts = []
+    for dr, dc in STEPS:
+        if forward is not None and forward[0] * dc * cell[0] + forward[1] * dr * cell[1] < -1e-12:
+            continue
+        r0, r1 = max(0, -dr), rows - max(0, dr)
+        c0, c1 = max(0, -dc), cols - max(0, dc)
+        if r1 <= r0 or c1 <= c0:
+            continue
+        tail = index[r0:r1, c0:c1].ravel()
+        head = index[r0 + dr:r1 + dr, c0 + dc:c1 + dc].ravel()
+        side_a = index[r0 + dr:r1 + dr, c0:c1].ravel()
+        side_b = index[r0:r1, c0 + dc:c1 + dc].ravel()
+        length = np.full(tail.size, np.hypot(dc * cell[0], dr * cell[1]))
+        parts.append((tail, head, length, side_a, side_b))
+    if not parts:
+        return tuple(np.zeros(0, dtype=np.intp if i != 2 else float) for i in range(5))
+    arrays = [np.concatenate(a) for a in zip(*parts, strict=True)]
+    order = np.argsort(arrays[0], kind="stable")
+    return tuple(a[order] for a in arrays)
+
+
 def grid_graph(free: np.ndarray, cell=(1.0, 1.0), forward=None) -> csr_matrix:
     """The 8-connected graph of the free cells, as a sparse matrix (node = row * cols + col).
 
@@ -160,27 +190,14 @@ def grid_graph(free: np.ndarray, cell=(1.0, 1.0), forward=None) -> csr_matrix:
     """
     free = np.asarray(free, dtype=bool)
     rows, cols = free.shape
-    index = np.arange(rows * cols).reshape(rows, cols)
-    tails, heads, weights = [], [], []
-    for dr, dc in STEPS:
-        if forward is not None and forward[0] * dc * cell[0] + forward[1] * dr * cell[1] < -1e-12:
-            continue
-        r0, r1 = max(0, -dr), rows - max(0, dr)
-        c0, c1 = max(0, -dc), cols - max(0, dc)
-        if r1 <= r0 or c1 <= c0:
-            continue
-        ok = free[r0:r1, c0:c1] & free[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
-        if dr and dc:
-            ok &= free[r0 + dr:r1 + dr, c0:c1] & free[r0:r1, c0 + dc:c1 + dc]
-        tails.append(index[r0:r1, c0:c1][ok])
-        heads.append(index[r0 + dr:r1 + dr, c0 + dc:c1 + dc][ok])
-        weights.append(np.full(int(ok.sum()), np.hypot(dc * cell[0], dr * cell[1])))
     n = rows * cols
-    if not tails:
-        return csr_matrix((n, n))
-    return csr_matrix(
-        (np.concatenate(weights), (np.concatenate(tails), np.concatenate(heads))), shape=(n, n)
-    )
+    key = None if forward is None else (float(forward[0]), float(forward[1]))
+    tail, head, length, side_a, side_b = _steps(rows, cols, (float(cell[0]), float(cell[1])), key)
+    flat = free.ravel()
+    ok = flat[tail] & flat[head] & flat[side_a] & flat[side_b]
+    indptr = np.zeros(n + 1, dtype=np.intp)
+    np.cumsum(np.bincount(tail[ok], minlength=n), out=indptr[1:])
+    return csr_matrix((length[ok], head[ok], indptr), shape=(n, n))
 
 
 def grid_shortest_path(
