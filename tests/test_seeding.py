@@ -297,16 +297,11 @@ def test_seed_paths_refuses_a_bad_count(n):
 def raster_world(occupied, start, target, sources=((5.0, 5.0, 1.0, 2.0),), beta=3.0):
     occupied = np.asarray(occupied, bool)
     rows, cols = occupied.shape
-    positions = np.array([s[:2] for s in sources], float).reshape(-1, 2)
-    d_min = np.array([s[2] for s in sources], float)
-    d_max = np.array([s[3] for s in sources], float)
-    return SimpleNamespace(
-        start=np.array(start, float), target=np.array(target, float),
-        bounds=(0.0, 0.0, float(cols), float(rows)), polygons=(),
-        raster=SimpleNamespace(occupied=occupied, origin=(0.0, 0.0), resolution=1.0),
-        sources=SimpleNamespace(positions=positions, d_min=d_min, d_max=d_max), beta=beta,
-        danger_radius=lambda tau: seeding.admissible_radius(tau, d_min, d_max, beta),
-    )
+    sources = pp.DangerSources(np.array([s[:2] for s in sources], float).reshape(-1, 2),
+                               np.array([s[2] for s in sources], float),
+                               np.array([s[3] for s in sources], float))
+    return pp.World(start, target, (0.0, 0.0, float(cols), float(rows)),
+                    raster=pp.Raster(occupied, (0.0, 0.0), 1.0), sources=sources, beta=beta)
 
 
 def waypoint_problem(world, k):
@@ -337,11 +332,12 @@ def test_raster_world_routes_avoid_blocked_cells_and_go_round_a_wall():
     assert seeder.routes, seeder.notes
     for route in seeder.routes:
         assert points_free(occupied, route.polyline)
+        assert world.exact_feasible(route.polyline[None])[0]
         assert route.polyline[:, 1].min() < 2.0  # under the wall
     X = seeder.sample(12, np.random.default_rng(1))
     assert X.shape == (12, 8) and np.all((X >= problem.xl) & (X <= problem.xu))
-    # Without an encode on the problem, a route becomes K points evenly spaced along it.
-    first = seeder.routes[0].polyline
+    # Without an encode on the problem, a pulled route becomes K points evenly spaced along it.
+    first = seeding.string_pull(seeder.routes[0].polyline, world.segments_free)
     assert np.allclose(X[0].reshape(4, 2), seeding._resample(first, 4))
 
 
@@ -363,7 +359,8 @@ def test_world_encode_is_used_when_the_problem_has_one():
        st.sampled_from([(0.5, 0.5), (1.0, 0.25)]), st.booleans())
 @settings(max_examples=80, deadline=None)
 def test_segment_blocking_equals_exact_intersection(ends, cell, vertical):
-    """The cells a segment blocks are exactly the closed cells shapely finds it meets."""
+    """The cells a segment blocks are the closed cells shapely finds it meets, and only cells
+    it touches up to rounding besides (the blocking errs on the blocked side)."""
     ax, ay, bx, by = ends
     if vertical:
         bx = ax
@@ -373,7 +370,9 @@ def test_segment_blocking_equals_exact_intersection(ends, cell, vertical):
     boxes = shapely.box(x0, y0, x1, y1)
     line = shapely.LineString([(ax, ay), (bx, by)]) if (ax, ay) != (bx, by) \
         else shapely.Point(ax, ay)
-    assert np.array_equal(got, shapely.intersects(boxes, line))
+    exact = shapely.intersects(boxes, line)
+    assert np.all(got[exact])
+    assert np.all(shapely.distance(boxes[got & ~exact], line) <= 1e-9)
 
 
 def test_admissible_radius_agrees_with_the_world():
@@ -382,3 +381,22 @@ def test_admissible_radius_agrees_with_the_world():
     for tau in (0.0, 0.01, np.exp(-p.beta), 0.3, 0.999, 1.0, 2.0):
         assert np.allclose(seeding.admissible_radius(tau, s.d_min, s.d_max, p.beta),
                            p.world.danger_radius(tau))
+
+
+@given(hnp.arrays(np.bool_, (8, 8), elements=st.sampled_from([False, False, False, True])),
+       st.integers(0, 63), st.integers(0, 63))
+@settings(max_examples=40, deadline=None)
+def test_routes_on_a_raster_world_are_exactly_feasible_and_pulling_keeps_them_so(occ, a, b):
+    """On random 8 x 8 rasters, every route is feasible by the world's exact rule, and string
+    pulling keeps it feasible with no more vertices and no greater length."""
+    occ = occ.copy()
+    s, t = divmod(a, 8), divmod(b, 8)
+    assume(s != t)
+    occ[s] = occ[t] = False
+    world = raster_world(occ, (s[1] + 0.5, s[0] + 0.5), (t[1] + 0.5, t[0] + 0.5),
+                         sources=((4.0, 4.0, 0.5, 1.5),))
+    for route in seeding.find_routes(seeding.search_of(waypoint_problem(world, 3))):
+        assert world.exact_feasible(route.polyline[None])[0]
+        pulled = seeding.string_pull(route.polyline, world.segments_free)
+        assert world.exact_feasible(pulled[None])[0] and len(pulled) <= len(route.polyline)
+        assert world.objectives(pulled[None])[0][0] <= world.objectives(route.polyline[None])[0][0] + 1e-9

@@ -226,3 +226,16 @@ def test_the_report_marks_warm_rows_and_says_what_a_cross_track_test_compares():
     summary, _ = summary_table(data, tidy, baseline="nsga2", alpha=0.05)
     assert "nsga2[init=seeded] (warm start)" in set(summary.display["algorithm"])
     assert "A test between a warm and a cold start compares the tracks" in summary.note
+
+
+def test_the_maps_study_holds_both_tracks_of_each_algorithm_at_both_k():
+    from pathbench.study.spec import load_study
+
+    spec = load_study(ROOT / "studies" / "maps-warm.toml", pathbench.get_registry(ROOT))
+    assert [a.label for a in spec.algorithms] == [
+        "mpso[init=random]", "mpso[init=seeded]", "nsga2[init=random]", "nsga2[init=seeded]"]
+    assert {p.grid["waypoints"] for p in spec.problems} == {8, 16} and len(spec.problems) == 6
+    for entry in spec.problems:
+        problem = pathbench.get_registry(ROOT).load_problem(entry.name, **entry.overrides)
+        assert problem.encoding == "waypoints" and problem.n_var == 2 * entry.grid["waypoints"]
+        assert len(problem.world.sources.positions) == 1

@@ -36,9 +36,12 @@ The routes, in this order (identical grid paths are kept once):
 A cap or a side whose blocking covers the start's or the target's cell, or
 that leaves no path, gives no route.
 
-Encodings. ``waypoints``: the routes go through ``problem.encode``; a route
-it cannot bring to K vertices is resampled at K points evenly spaced along
-its length instead (feasibility then not kept). ``lines``: the search may
+Encodings. ``waypoints``: each route is first shortened by string pulling
+(from each kept vertex, jump to the furthest later vertex that the world's
+``segments_free`` sees in one straight segment), which keeps it feasible
+and gives it few vertices, then goes through ``problem.encode``; a route
+encode cannot bring to K vertices is resampled at K points evenly spaced
+along its length instead (feasibility then not kept). ``lines``: the search may
 only step forward or sideways along the S-T direction (a directed graph), so
 every route is x-monotone in the S-T frame, and its ordinates at the lines
 are the decision vector (through ``problem.encode`` where the problem has
@@ -83,6 +86,7 @@ __all__ = [
     "find_routes",
     "search_of",
     "seed_paths",
+    "string_pull",
 ]
 
 #: Cells along the longer side of a polygon world's bounds, for the search grid.
@@ -90,7 +94,7 @@ POLYGON_CELLS = 200
 #: Danger caps tau = exp(-beta f), one route each.
 CAP_FRACTIONS = (1.0, 0.75, 0.5, 0.25)
 #: The largest standard deviation of the noise, in search cells.
-NOISE_CELLS = 1.0
+NOISE_CELLS = 0.5
 
 # Grid steps (d_row, d_col): four straight, then four diagonal.
 STEPS = np.array([(0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1)])
@@ -527,7 +531,14 @@ class Seeder:
     def encoded(self) -> np.ndarray:
         """The decision vectors of the routes ``(R, n_var)``, without noise."""
         if self._encoded is None:
-            self._encoded = self._encode([r.polyline for r in self.routes])
+            polylines = [r.polyline for r in self.routes]
+            world = getattr(self.problem, "world", None)
+            if self.encoding == "waypoints" and world is not None:
+                polylines = [string_pull(p, world.segments_free) for p in polylines]
+            X = self._encode(polylines)
+            # Routes that became one vector (after string pulling) are kept once.
+            _, first = np.unique(X.round(12), axis=0, return_index=True)
+            self._encoded = X[np.sort(first)]
         return self._encoded
 
     def _encode(self, polylines: list[np.ndarray]) -> np.ndarray:
@@ -583,6 +594,26 @@ def seed_paths(problem, n: int, rng: np.random.Generator) -> np.ndarray:
     if seeder is None:
         seeder = problem.__dict__["_seeder"] = Seeder(problem)
     return seeder.sample(int(n), rng)
+
+
+def string_pull(polyline: np.ndarray, segments_free) -> np.ndarray:
+    """The polyline with vertices skipped where one straight segment is free (greedy, from S).
+
+    From each kept vertex the next one kept is the furthest later vertex it
+    sees; the next vertex is always kept when even that segment is not
+    free, so the result is never less feasible than the input.
+    """
+    polyline = np.asarray(polyline, dtype=float)
+    kept = [0]
+    last = len(polyline) - 1
+    while kept[-1] < last:
+        i = kept[-1]
+        later = np.arange(i + 1, last + 1)
+        free = np.asarray(segments_free(np.repeat(polyline[i:i + 1], len(later), axis=0),
+                                        polyline[later]), dtype=bool)
+        free[0] = True
+        kept.append(int(later[np.flatnonzero(free)[-1]]))
+    return polyline[kept]
 
 
 def _resample(polyline: np.ndarray, k: int) -> np.ndarray:

@@ -149,6 +149,12 @@ class WaypointProblem(Problem):
 
         return reencode(self.scenario, encoding, **options)
 
+    def seed_paths(self, n: int, rng) -> np.ndarray:
+        """``n`` decision vectors drawn around grid routes of the world (see ``seeding``)."""
+        from .seeding import seed_paths
+
+        return seed_paths(self, n, rng)
+
     def exact_check(self, X) -> np.ndarray:
         """True for each path that is exactly feasible (:meth:`World.exact_feasible`)."""
         return self.world.exact_feasible(self.to_world(X))
