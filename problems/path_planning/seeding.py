@@ -9,7 +9,11 @@ them into decision vectors; ``problem.seed_paths(n, rng)`` calls
 The search. An 8-connected grid over the world: the world's raster at its
 own resolution, or, for a polygon world, a grid of :data:`POLYGON_CELLS`
 cells along the longer side of its bounds with every cell that touches an
-obstacle (closed polygon against closed cell) blocked. A diagonal step is
+obstacle (closed polygon against closed cell) blocked. The paper's lines
+encoding is searched on the problem's own grid instead (the columns between
+the lines by its rows, in the S-T frame): a route there, read at the lines,
+is feasible under the paper's blocked-degree rule, which a route of a finer
+grid need not be. A diagonal step is
 allowed only when both cells beside it are free (no corner cutting), so a
 polyline through the centres of the cells of a found path never touches an
 obstacle of a polygon world, nor a blocked cell or a corner where two
@@ -34,7 +38,8 @@ The routes, in this order (identical grid paths are kept once):
    route passes on the other side.
 
 A cap or a side whose blocking covers the start's or the target's cell, or
-that leaves no path, gives no route.
+that leaves no path, gives no route; routes that end as the same decision
+vector are kept once.
 
 Encodings. ``waypoints``: each route is first shortened by string pulling
 (from each kept vertex, jump to the furthest later vertex that the world's
@@ -53,8 +58,10 @@ sample of each route is the route itself, every later one adds Gaussian
 noise to every coordinate with a standard deviation drawn uniformly in
 ``[0, NOISE_CELLS]`` search cells, then is clipped to the problem's box. All
 randomness comes from the generator given; the routes involve none. The
-seeding evaluates no objective and no constraint: it spends no evaluation of
-the budget (its time is part of the run's wall time).
+seeding evaluates no objective and no constraint (it asks the world only
+whether segments are free): it spends no evaluation of the budget, and its
+time is part of the run's wall time. The routes are found once per problem
+object and kept on it.
 """
 
 from __future__ import annotations
