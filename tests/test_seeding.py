@@ -399,4 +399,6 @@ def test_routes_on_a_raster_world_are_exactly_feasible_and_pulling_keeps_them_so
         assert world.exact_feasible(route.polyline[None])[0]
         pulled = seeding.string_pull(route.polyline, world.segments_free)
         assert world.exact_feasible(pulled[None])[0] and len(pulled) <= len(route.polyline)
-        assert world.objectives(pulled[None])[0][0] <= world.objectives(route.polyline[None])[0][0] + 1e-9
+        (pulled_length,), _ = world.objectives(pulled[None])
+        (route_length,), _ = world.objectives(route.polyline[None])
+        assert pulled_length <= route_length + 1e-9
