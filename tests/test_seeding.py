@@ -15,7 +15,7 @@ import shapely
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
-from strategies import feasible_path_sample, path_scenario_data
+from strategies import path_scenario_data
 
 import pathbench
 from pathbench.errors import ValidationError
@@ -243,6 +243,22 @@ def test_paper_route_sides_pass_the_source_on_the_side_named():
         assert (y_at < sy) if side == "right" else (y_at > sy)
 
 
+def paper_path_exists(problem) -> bool:
+    """Whether some choice of one row per line gives cr = 0: the rows each line can reach from
+    S, line by line, through columns free over the rows a segment spans."""
+    m, n = problem.m, problem.n_rows
+    r0 = int(problem.rows_of(np.zeros(1))[0])
+    free = ~problem.occupancy  # (m + 1 columns, rows)
+
+    def spans_free(column, a, b):
+        return free[column, min(a, b):max(a, b) + 1].all()
+
+    reach = {r0}
+    for column in range(m):
+        reach = {b for b in range(n) if any(spans_free(column, a, b) for a in reach)}
+    return any(spans_free(m, a, r0) for a in reach)
+
+
 @given(path_scenario_data(max_obstacles=4, max_sources=2))
 @settings(max_examples=40, deadline=None)
 def test_a_route_exists_exactly_when_a_feasible_path_does(data):
@@ -253,7 +269,7 @@ def test_a_route_exists_exactly_when_a_feasible_path_does(data):
     except ValidationError:
         assume(False)
     seeder = seeding.Seeder(p)
-    exists = len(feasible_path_sample(p, np.random.default_rng(0), 1)) > 0
+    exists = paper_path_exists(p)
     assert (len(seeder.routes) > 0) == exists
     if exists:
         assert np.all(p.evaluate(seeder.encoded()).G == 0.0)
