@@ -281,30 +281,35 @@ def block_segments(grid: SearchGrid, a, b) -> np.ndarray:
     """The cells whose closed box meets a segment ``a[i] -> b[i]`` ((M, 2) each).
 
     Column by column: the segment's ordinates over the column's closed x-range
-    give the rows it meets there.
+    give the rows it meets there. A cell within 1e-9 cell sides of the
+    segment counts as met (rounding errs on the blocked side).
     """
     blocked = np.zeros(grid.shape, dtype=bool)
     rows, cols = grid.shape
     (ox, oy), (w, h) = grid.origin, grid.cell
+    eps = 1e-9 * max(w, h)  # a touch lost to rounding still blocks
     a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
     for (ax, ay), (bx, by) in zip(a, b, strict=True):
         xlo, xhi = min(ax, bx), max(ax, bx)
         c = np.arange(max(0, int(np.floor((xlo - ox) / w)) - 1),
                       min(cols, int(np.floor((xhi - ox) / w)) + 2))
         x0, x1 = ox + c * w, ox + (c + 1) * w
-        meets = (x0 <= xhi) & (x1 >= xlo)
+        meets = (x0 <= xhi + eps) & (x1 >= xlo - eps)
         c, x0, x1 = c[meets], x0[meets], x1[meets]
         if bx == ax:
             ylo, yhi = np.full(len(c), min(ay, by)), np.full(len(c), max(ay, by))
         else:
             slope = (by - ay) / (bx - ax)
-            ya = ay + slope * (np.maximum(x0, xlo) - ax)
-            yb = ay + slope * (np.minimum(x1, xhi) - ax)
+
+            def y_at(x):  # exact at the segment's own ends
+                return np.where(x == ax, ay, np.where(x == bx, by, ay + slope * (x - ax)))
+
+            ya, yb = y_at(np.maximum(x0, xlo)), y_at(np.minimum(x1, xhi))
             ylo, yhi = np.minimum(ya, yb), np.maximum(ya, yb)
         for col, lo, hi in zip(c, ylo, yhi, strict=True):
             r = np.arange(max(0, int(np.floor((lo - oy) / h)) - 1),
                           min(rows, int(np.floor((hi - oy) / h)) + 2))
-            r = r[(oy + r * h <= hi) & (oy + (r + 1) * h >= lo)]
+            r = r[(oy + r * h <= hi + eps) & (oy + (r + 1) * h >= lo - eps)]
             blocked[r, col] = True
     return blocked
 
