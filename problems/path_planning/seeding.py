@@ -299,12 +299,8 @@ def block_segments(grid: SearchGrid, a, b) -> np.ndarray:
         if bx == ax:
             ylo, yhi = np.full(len(c), min(ay, by)), np.full(len(c), max(ay, by))
         else:
-            slope = (by - ay) / (bx - ax)
-
-            def y_at(x):  # exact at the segment's own ends
-                return np.where(x == ax, ay, np.where(x == bx, by, ay + slope * (x - ax)))
-
-            ya, yb = y_at(np.maximum(x0, xlo)), y_at(np.minimum(x1, xhi))
+            ya = _ordinate(np.maximum(x0, xlo), ax, ay, bx, by)
+            yb = _ordinate(np.minimum(x1, xhi), ax, ay, bx, by)
             ylo, yhi = np.minimum(ya, yb), np.maximum(ya, yb)
         for col, lo, hi in zip(c, ylo, yhi, strict=True):
             r = np.arange(max(0, int(np.floor((lo - oy) / h)) - 1),
@@ -312,6 +308,12 @@ def block_segments(grid: SearchGrid, a, b) -> np.ndarray:
             r = r[(oy + r * h <= hi + eps) & (oy + (r + 1) * h >= lo - eps)]
             blocked[r, col] = True
     return blocked
+
+
+def _ordinate(x, ax, ay, bx, by):
+    """The ordinate at ``x`` of the segment (ax, ay) -> (bx, by), ax != bx; exact at its ends."""
+    slope = (by - ay) / (bx - ax)
+    return np.where(x == ax, ay, np.where(x == bx, by, ay + slope * (x - ax)))
 
 
 def block_outside(grid: SearchGrid, bounds) -> np.ndarray:
