@@ -35,7 +35,22 @@ A path that passes through a blocked point without covering any length there
 (a zero-width corner gap, or a zero-length segment inside an obstacle) gets
 the penalty ``POINT_PENALTY`` (in cell sides for a raster, in world units for
 polygons and bounds) per segment that meets such a point, so its blocked
-length is positive.
+length is positive. (Touching such a corner point counts as passing it.)
+
+How it is computed
+------------------
+* Polygons: touching or overlapping obstacles are united first; non-convex
+  pieces are triangulated (GEOS constrained Delaunay) and the triangles
+  merged while convex. A segment's length inside each convex part is a
+  half-plane clip; the inner edges between parts are interior too, so the
+  length a segment runs along them is added (overlaps counted once).
+* A raster: each segment is cut at the grid lines of its shorter axis; in a
+  band it stays in one row (or column), where prefix sums give the occupied
+  length, and the pieces telescope into one table look-up per crossed line.
+  The cost per segment is the number of grid lines it crosses on its shorter
+  axis, in chunks of crossings sized for the cache, without a loop per path.
+* Danger and length: point-to-segment distances for all sources and
+  segments of a block of rows at once.
 """
 
 from __future__ import annotations
@@ -62,6 +77,9 @@ POINT_PENALTY = 1e-3
 # Rows of a batch evaluated at once: keeps the temporaries of the danger
 # kernel (rows x sources x segments) small enough for the cache.
 _BLOCK_ROWS = 4096
+# Triangulated obstacles with more triangles than this are not merged into larger convex
+# parts (the greedy merge is quadratic).
+_MERGE_LIMIT = 64
 # Grid-line crossings expanded at once by the raster walk (cache-sized).
 _CHUNK = 1 << 13
 
@@ -232,10 +250,15 @@ class Raster:
             np.cumsum(both, axis=1, out=line_pre[:, 1:])
             contact_pre = np.zeros((rows + 1, cols + 2))
             np.cumsum(contact, axis=1, out=contact_pre[:, 1:])
+            # Small integer types (exact: counts are at most 4096 per row) keep a large map's
+            # tables in memory; arithmetic on them is done in float64.
             self._tables[key] = dict(
-                rows=rows, cols=cols, occ=occ_pad[1:-1].ravel(), pre=pre_pad[1:-1].ravel(),
-                qpre=qpre.ravel(), qocc=qocc.ravel(), both=both, line_pre=line_pre,
-                contact=contact, contact_pre=contact_pre,
+                rows=rows, cols=cols, occ=occ_pad[1:-1].ravel().astype(np.int8),
+                pre=pre_pad[1:-1].ravel().astype(np.float32),
+                qpre=qpre.ravel().astype(np.int16 if cols < 32767 else np.int32),
+                qocc=qocc.ravel().astype(np.int8), both=both,
+                line_pre=line_pre.astype(np.float32), contact=contact,
+                contact_pre=contact_pre.astype(np.int32),
             )
         return self._tables[key]
 
@@ -505,9 +528,12 @@ class _ConvexSet:
             with np.errstate(all="ignore"):
                 ratio = (-tol - s_a) / slope
             # slope < 0: t > ratio; slope > 0: t < ratio; slope == 0: all or nothing.
-            ratio[slope == 0] = np.where(s_a[slope == 0] < -tol, -np.inf, np.inf)
-            np.maximum(t_lo, np.where(slope <= 0, ratio, -np.inf), out=t_lo)
-            np.minimum(t_hi, np.where(slope > 0, ratio, np.inf), out=t_hi)
+            zero = slope == 0
+            if zero.any():
+                ratio[zero] = np.where(s_a[zero] < -tol, -np.inf, np.inf)
+            rising = slope > 0
+            np.maximum(t_lo, np.where(rising, -np.inf, ratio), out=t_lo)
+            np.minimum(t_hi, np.where(rising, ratio, np.inf), out=t_hi)
         return t_lo, t_hi
 
 def _disjoint_pieces(polygons) -> np.ndarray:
@@ -554,6 +580,8 @@ def _triangulate(polygon):
     boundary = {key(r[i], r[i + 1]) for r in rings for i in range(len(r) - 1)}
     edges = {key(t[i], t[(i + 1) % 3]) for t in triangles for i in range(3)} - boundary
     # Merge neighbours while the union stays convex (fewer parts to clip against).
+    if len(triangles) > _MERGE_LIMIT:  # a large union: its triangles as they are
+        return triangles, [np.array(e) for e in sorted(edges)]
     parts = [shapely.Polygon(t) for t in triangles]
     merged = True
     while merged and len(parts) > 1:
@@ -663,6 +691,8 @@ class World:
         """
         a = np.asarray(a, dtype=float).reshape(-1, 2)
         b = np.asarray(b, dtype=float).reshape(-1, 2)
+        if len(a) == 0:
+            return np.zeros(0)
         d = b - a
         seg_len = np.hypot(d[:, 0], d[:, 1])
         out = self._outside_length(a, d, seg_len)
@@ -711,6 +741,11 @@ class World:
         """Length of each segment outside the closed bounds rectangle (Liang-Barsky)."""
         xmin, ymin, xmax, ymax = self.bounds
         tol = self.tolerance
+        b = a + d
+        ends = np.concatenate([a, b])
+        if (ends[:, 0].min() >= xmin - tol and ends[:, 0].max() <= xmax + tol
+                and ends[:, 1].min() >= ymin - tol and ends[:, 1].max() <= ymax + tol):
+            return np.zeros(len(a))  # every end inside the (convex) rectangle
         t_lo = np.zeros(len(a))
         t_hi = np.ones(len(a))
         never = np.zeros(len(a), dtype=bool)

@@ -55,6 +55,20 @@ An algorithm entry with ``init = "seeded"`` (a warm start, see
 :mod:`pathbench.warmstart`) always shows it in its label, grid or not:
 ``[algorithms.fast]`` with ``init = "seeded"`` is ``fast[init=seeded]``.
 
+Scenario files: a problem entry may name a file instead of a registered
+problem, relative to the study file, with overrides as for a registered
+scenario::
+
+    [problems.world]
+    file = "maps/world.toml"
+    lines = 11
+
+The configuration hash covers the file's content (its SHA-256 digest), not
+its absolute path: an edited scenario is a changed study, refused on resume
+with the diff, and every worker rebuilds the problem only from that content
+(the entry's name is the file's absolute path with ``@sha256:<digest>``, see
+:meth:`pathbench.registry.Registry.scenario_file_entry`).
+
 ``problems`` and ``algorithms`` may also be arrays of names. The top-level
 settings may instead sit in a ``[study]`` table. Every problem found is
 reported at once in one :class:`~pathbench.errors.ValidationError`, each
@@ -120,6 +134,14 @@ REFERENCE_PROVIDERS: dict[str, dict[str, Any]] = {"lattice": {"levels": 201}, "u
 #: runs, change its timeout, its reference front or its report's baseline,
 #: and still resume.
 UNHASHED = ("runs", "timeout", "description", "reference_front", "baseline")
+#: Limits on what a small file may ask for, far beyond any study we know of,
+#: refused before anything is allocated: runs per entry, combinations of one
+#: grid, runs of the whole study (problems x algorithms x runs). Integers
+#: must fit 64 bits (the store's integers).
+MAX_RUNS = 10_000
+MAX_GRID = 10_000
+MAX_JOBS = 200_000
+INT64 = (-(2**63), 2**63 - 1)
 
 
 @dataclass(frozen=True)
@@ -136,10 +158,18 @@ class ProblemEntry:
     overrides: dict[str, Any] = field(default_factory=dict)
     group: str = ""
     grid: dict[str, Any] = field(default_factory=dict)
+    #: A scenario file's path as the study gives it, and its content's SHA-256
+    #: digest ("" for a registered problem); ``name`` then pins the file's content.
+    file: str = ""
+    sha256: str = ""
 
     def __post_init__(self):
         if not self.group:
             object.__setattr__(self, "group", self.label)
+
+
+def _file_fields(entry: ProblemEntry) -> dict[str, Any]:
+    return {"file": entry.file, "sha256": entry.sha256} if entry.file else {}
 
 
 @dataclass(frozen=True)
@@ -196,7 +226,12 @@ class StudySpec:
             "seed": self.seed,
             "timeout": self.timeout,
             "problems": {
-                p.label: {"name": p.name, "overrides": p.overrides, **_grid_fields(p)}
+                p.label: {
+                    "name": p.name,
+                    "overrides": p.overrides,
+                    **_grid_fields(p),
+                    **_file_fields(p),
+                }
                 for p in self.problems
             },
             "algorithms": {
@@ -216,6 +251,9 @@ class StudySpec:
     def config_hash(self) -> str:
         """A hash of everything that decides what a finished run holds."""
         data = {k: v for k, v in self.normalised().items() if k not in UNHASHED}
+        for problem in data["problems"].values():
+            if problem.get("file"):  # the content decides, not where the file lies
+                del problem["name"]
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -235,6 +273,8 @@ class StudySpec:
                     dict(p["overrides"]),
                     p.get("group", ""),
                     dict(p.get("grid", {})),
+                    p.get("file", ""),
+                    p.get("sha256", ""),
                 )
                 for label, p in data["problems"].items()
             ],
@@ -265,8 +305,19 @@ def _read_toml(path: Path) -> dict:
             return tomllib.load(fh)
     except FileNotFoundError:
         raise ValidationError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise ValidationError(f"{path}: is a folder, not a study file") from None
+    except OSError as exc:
+        raise ValidationError(f"{path}: cannot be read: {exc.strerror or exc}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValidationError(f"{path}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ValidationError(
+            f"{path}: not a text file in UTF-8 (byte {exc.start} cannot be decoded); "
+            "a study file is TOML text"
+        ) from None
+    except RecursionError:
+        raise ValidationError(f"{path}: arrays or tables are nested too deeply to read") from None
 
 
 def is_study_file(path: str | Path) -> bool:
@@ -411,6 +462,42 @@ def _known_entry(registry, kind: str, name: str, params: dict, where: str, reaso
     return entry
 
 
+def _scenario_file(table: dict, registry, where: str, reasons: _Reasons):
+    """``(given, path, name, entry)`` of a problem entry's ``file``, or None after a reason.
+
+    ``name`` pins the file's content (``<absolute path>@sha256:<digest>``);
+    ``entry`` is None without a registry. The path is relative to the study file.
+    """
+    from ..registry import DIGEST_MARK, file_digest
+
+    given = table["file"]
+    if "name" in table:
+        reasons.add(f"{where}.name", "give either name (a registered problem) or file, not both")
+        return None
+    if not isinstance(given, str) or not given:
+        reasons.add(
+            f"{where}.file",
+            f"must be the path of a scenario file (relative to the study file), "
+            f"got {_type_name(given)} {given!r}",
+        )
+        return None
+    source = Path(reasons.source)
+    base = source.parent if source.is_file() else Path.cwd()
+    path = (base / given).resolve()
+    if not path.is_file():
+        reasons.add(f"{where}.file", f"{given}: no such file (looked for {path})")
+        return None
+    try:
+        if registry is not None:
+            entry = registry.scenario_file_entry(path)
+            return given, path, entry.name, entry
+        return given, path, f"{path}{DIGEST_MARK}{file_digest(path)}", None
+    except ValidationError as exc:
+        for reason in exc.reasons:
+            reasons.add(f"{where}.file", reason)
+        return None
+
+
 def _check_build(entry, kind: str, name: str, params: dict, where: str, reasons: _Reasons) -> None:
     """Whatever the plugin's own checks refuse in ``params``, as reasons at ``where``."""
     try:
@@ -506,6 +593,14 @@ def _expand(
             axes[key] = value
     if not axes:
         return [(label, {}, dict(params))]
+    combinations = math.prod(len(v) for v in axes.values())
+    if combinations > MAX_GRID:
+        reasons.add(
+            where,
+            f"its grids make {combinations:,} combinations, beyond pathbench's limit of "
+            f"{MAX_GRID:,} per entry",
+        )
+        return []
     out = []
     for values in itertools.product(*axes.values()):
         grid = dict(zip(axes, values, strict=True))
@@ -520,17 +615,25 @@ def _expanded_entries(value, kind: str, registry, reasons: _Reasons, make) -> li
     (or returns None after reporting a reason).
     """
     plural = f"{kind}s"
-    excluded = ("name",) if kind == "problem" else ("name", "budget")
+    excluded = ("name", "file") if kind == "problem" else ("name", "budget")
     depths = _Depths()
     entries, seen = [], {}
     for label, table in _entries(value, kind, reasons):
         where = f"{plural}.{label}"
-        name = table.get("name", label)
+        scenario_file = None
+        if kind == "problem" and "file" in table:
+            scenario_file = _scenario_file(table, registry, where, reasons)
+            if scenario_file is None:
+                continue
+            name, entry = scenario_file[2], scenario_file[3]
+        else:
+            name = table.get("name", label)
         if not isinstance(name, str):
             reasons.add(f"{where}.name", f"must be a string, got {_type_name(name)}")
             continue
         params = {k: v for k, v in table.items() if k not in excluded}
-        entry = _known_entry(registry, kind, name, params, where, reasons)
+        if scenario_file is None:
+            entry = _known_entry(registry, kind, name, params, where, reasons)
         if registry is not None and entry is None:
             continue
         for expanded, grid, combination in _expand(label, params, entry, depths, where, reasons):
@@ -543,7 +646,8 @@ def _expanded_entries(value, kind: str, registry, reasons: _Reasons, make) -> li
                 continue
             seen[expanded] = at if not grid else f"a combination of {plural}.{label}"
             if entry is not None:
-                _check_build(entry, kind, name, combination, at, reasons)
+                build_at = f"{at}.file" if scenario_file is not None else at
+                _check_build(entry, kind, name, combination, build_at, reasons)
             made = make(expanded, name, combination, label, grid, table, at)
             if made is not None:
                 entries.append(made)
@@ -553,6 +657,9 @@ def _expanded_entries(value, kind: str, registry, reasons: _Reasons, make) -> li
 def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=None) -> StudySpec:
     """Validate the parsed TOML of a study; every reason is collected before raising."""
     reasons = _Reasons(source)
+    _check_integers(data, "", reasons)
+    if reasons:  # later checks would trip over such numbers
+        raise ValidationError(list(reasons))
     data = dict(data)
     if "study" in data:
         settings = data.pop("study")
@@ -587,6 +694,8 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
         reasons.add("runs", f"must be an integer, got {_type_name(runs)} {runs!r}")
     elif runs < 1:
         reasons.add("runs", f"must be at least 1, got {runs}")
+    elif runs > MAX_RUNS:
+        reasons.add("runs", f"must be at most {MAX_RUNS:,} (pathbench's limit), got {runs:,}")
 
     seed = data.get("seed", 0)
     if not _is_int(seed):
@@ -606,6 +715,11 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
     else:
 
         def make_problem(label, pname, overrides, group, grid, table, where):
+            if "file" in table:
+                sha256 = pname.rpartition("@sha256:")[2]
+                return ProblemEntry(
+                    label, pname, overrides, group, grid, file=table["file"], sha256=sha256
+                )
             return ProblemEntry(label, pname, overrides, group, grid)
 
         problems = _expanded_entries(data["problems"], "problem", registry, reasons, make_problem)
@@ -649,6 +763,14 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
             unknown = UnknownNameError("algorithm label", baseline, labels, where="baseline")
             reasons.append(f"{source}: {unknown}")
 
+    n_jobs = (runs if _is_int(runs) else 1) * len(problems) * len(algorithms)
+    if n_jobs > MAX_JOBS:
+        reasons.add(
+            "runs",
+            f"{len(problems)} problem(s) x {len(algorithms)} algorithm(s) x {runs} runs make "
+            f"{n_jobs:,} runs, beyond pathbench's limit of {MAX_JOBS:,} per study; "
+            "split the study",
+        )
     if reasons:
         raise ValidationError(list(reasons))
     return StudySpec(
@@ -664,6 +786,18 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
         baseline=baseline,
         source=source,
     )
+
+
+def _check_integers(value, where: str, reasons: _Reasons) -> None:
+    """A reason for every integer in ``value`` (nested) that does not fit 64 bits."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _check_integers(item, f"{where}.{key}" if where else str(key), reasons)
+    elif isinstance(value, list):
+        for i, item in enumerate(value):
+            _check_integers(item, f"{where}[{i}]", reasons)
+    elif _is_int(value) and not INT64[0] <= value <= INT64[1]:
+        reasons.add(where, f"is an integer beyond 64 bits ({value.bit_length()} bits)")
 
 
 def _parse_reference_front(value, registry, reasons: _Reasons) -> dict[str, Any] | None:
@@ -752,6 +886,11 @@ def _parse_indicators(value, reasons: _Reasons) -> dict[str, dict[str, Any]]:
         or not all(_is_number(v) and math.isfinite(v) for v in ref)
     ):
         reasons.add("indicators.hv.ref", f"must be an array of 2 finite numbers, got {ref!r}")
+    elif not math.isfinite(4.0 * abs(float(ref[0])) * abs(float(ref[1]))):
+        # The hypervolume multiplies spans up to the reference point: keep its area finite.
+        reasons.add(
+            "indicators.hv.ref", f"spans an area that overflows double precision, got {ref!r}"
+        )
     else:
         out["hv"]["ref"] = [float(v) for v in ref]
     return out
