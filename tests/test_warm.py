@@ -115,7 +115,9 @@ def test_pymoo_initial_population_comes_from_the_seeds_and_is_counted(name):
         problem, seed=3, budget=Budget(evaluations=60))
     first = problem.batches[0]
     assert len(first) == size and np.all(first[:, 0] == MARK)
-    assert result.n_evals == sum(len(b) for b in problem.batches) <= 60
+    # The run's own evaluations, then run()'s re-evaluation of the front it returns.
+    assert result.n_evals + result.n_check_evals == sum(len(b) for b in problem.batches)
+    assert result.n_evals <= 60
     again = SeededBand()
     other = pathbench.load_algorithm(name, init="seeded", **pop(name, size)).run(
         again, seed=3, budget=Budget(evaluations=60))

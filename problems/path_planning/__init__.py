@@ -6,13 +6,12 @@ stem, e.g. ``paper-exp1``) and a reader of path-planning scenario files.
 
 from __future__ import annotations
 
-import inspect
 from pathlib import Path
 
 from .loading import make_problem, read_problem_file
 from .model import DangerSources, PathPlanningProblem
 from .random_scenario import random_problem, random_scenario_data
-from .scenario import DEFAULTS, DangerSource, Scenario, parse_scenario, read_toml
+from .scenario import DEFAULTS, DangerSource, Scenario, parse_scenario
 from .scenario import read_scenario as _read_scenario_file
 from .waypoints import WaypointProblem
 from .world import Raster, World, polyline_length_danger
@@ -110,17 +109,11 @@ def _factory_for(path: Path):
         d_max=None,
         start=None,
         target=None,
-        waypoints=None,
     ) -> PathPlanningProblem:
         return load_scenario(path, lines=lines, rows=rows, y_bounds=y_bounds, beta=beta,
-                             d_min=d_min, d_max=d_max, start=start, target=target,
-                             waypoints=waypoints)
+                             d_min=d_min, d_max=d_max, start=start, target=target)
 
     factory.__doc__ = f"The path-planning problem of {path.name}, with optional overrides."
-    if read_toml(path).get("encoding") != "waypoints":  # K is an option of waypoint files only
-        signature = inspect.signature(factory)
-        factory.__signature__ = signature.replace(
-            parameters=[p for n, p in signature.parameters.items() if n != "waypoints"])
     return factory
 
 
