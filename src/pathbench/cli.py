@@ -49,6 +49,8 @@ def list_command(args) -> int:
                       f"{entry.description}")
             else:
                 print(f"  {entry.name:<{width}}  {entry.description}")
+    for note in registry.notes:
+        print(f"note: {note}")
     try:
         from .indicators import INDICATORS
     except ImportError:

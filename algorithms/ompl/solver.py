@@ -1,0 +1,340 @@
+"""OMPL planners as pathbench algorithms: an epsilon-constraint sweep of shortest-path solves.
+
+Each run solves ``caps`` single-objective problems (see ``sweep.py``): the
+shortest path with no cap, with caps on the danger degree between, and with
+no danger at all; a cap becomes disc obstacles around the danger sources.
+Each solve is one OMPL planner minimising path length in the plane of the
+problem's world (``planner.py``); its path is shortcut (``geometry.py``), put
+into the problem's encoding by ``problem.encode`` and evaluated by the
+problem. The front returned is the non-dominated set of the feasible ones,
+with ``F`` the problem's own objectives (never OMPL's costs).
+
+Budget. ``Budget(evaluations=E)`` counts *checks* (one per segment test a
+planner asks for: an edge, or a sampled state for the planners that check
+states) plus the problem evaluations of the encoded paths. Caps that
+forbid the same discs (all caps when there is no source) are solved once.
+One evaluation per solve is set aside for its path; the other checks are
+shared among the solves in order, each taking an even share of what is
+left (so checks a solve did not need, as RRT-Connect stopping at its first
+solution, go to the solves after it). Within a share
+90% goes to the planner and the rest, with the planner's unused checks, to
+the shortcut. ``RunResult.n_evals`` (counted by pathbench) is the number of
+problem evaluations only; ``info["checks"]`` is the number of checks, and
+the two together never pass E. ``Budget(generations=G)`` makes each of G
+solves one generation (G caps, replacing ``caps``) with
+:data:`CHECKS_PER_GENERATION` checks each. The default budget is
+``Budget(evaluations=16_000)``: about 2 000 checks per solve at 8 caps.
+
+Assumptions. The lines encoding keeps the paper's grid constraint, so for it
+the occupied grid cells are obstacles too (as closed boxes), which keeps an
+x-monotone path feasible once put on the lines; only x-monotone paths fit
+that encoding, the others are dropped (``info["unencodable"]``). Encoding
+itself (padding, simplifying under the problem's own feasibility test) is the
+problem's and is not charged.
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from pathbench import Algorithm, Budget, Generation, RunResult, ValidationError
+from pathbench.dominance import non_dominated
+
+from .geometry import (
+    segments_clear_of_boxes,
+    segments_clear_of_discs,
+    segments_inside_bounds,
+    shortcut,
+)
+from .planner import PlanningSpace, solve
+from .sweep import cap_levels
+
+__all__ = ["CHECKS_PER_GENERATION", "OmplAlgorithm", "WorldView", "world_view", "ALGORITHMS"]
+
+CHECKS_PER_GENERATION = 1_000
+PLANNER_SHARE = 0.9
+# Occupied grid cells are grown by this fraction of the frame's length, so that
+# a path touching a cell's edge, which the grid's floor() rounding may put in
+# that cell, is refused.
+CELL_MARGIN = 1e-9
+
+
+@dataclass(frozen=True)
+class WorldView:
+    """What a sweep needs of a problem, as plain data and callables.
+
+    ``space`` is the plane the planner searches (its own coordinates);
+    ``sources`` the danger sources' centres in those coordinates;
+    ``radius(tau)`` their forbidden radii under a cap; ``breakpoints`` the
+    danger levels the caps are chosen from; ``encode(paths)`` puts a list of
+    ``(V, 2)`` polylines from S to T into decision vectors ``(X, ok)``.
+    """
+
+    space: PlanningSpace
+    sources: np.ndarray
+    radius: Callable[[float], np.ndarray]
+    breakpoints: np.ndarray
+    encode: Callable[[list[np.ndarray]], tuple[np.ndarray, np.ndarray]]
+
+
+def _grid_boxes(problem) -> np.ndarray:
+    """The occupied cells of the lines encoding's grid as boxes in the S-T frame.
+
+    Runs of occupied cells one above the other in a column make one box (the
+    union of closed cells is the same), so a segment test has fewer boxes.
+    """
+    occupancy = np.asarray(problem.occupancy, dtype=bool)  # (columns, rows)
+    padded = np.zeros((occupancy.shape[0], occupancy.shape[1] + 2), dtype=bool)
+    padded[:, 1:-1] = occupancy
+    step = np.diff(padded.astype(np.int8), axis=1)
+    cols, first = np.nonzero(step == 1)  # a run starts at row `first`
+    cols_end, stop = np.nonzero(step == -1)  # and ends before row `stop`
+    assert np.array_equal(cols, cols_end)
+    x, y = np.asarray(problem.x_lines, float), np.asarray(problem.y_edges, float)
+    pad = CELL_MARGIN * float(problem.length)
+    return np.column_stack([x[cols] - pad, y[first] - pad, x[cols + 1] + pad, y[stop] + pad])
+
+
+def _encoding_grid(problem):
+    """For the lines encoding: the band of the S-T frame and its occupied cells, else None."""
+    if getattr(problem, "encoding", "lines") != "lines":
+        return None
+    needed = ("frame", "length", "y_bounds", "occupancy", "x_lines", "y_edges")
+    if not all(hasattr(problem, name) for name in needed):
+        return None
+    low, up = (float(v) for v in problem.y_bounds)
+    band = (0.0, low, float(problem.length), up)
+    return band, _grid_boxes(problem), problem.frame.to_local
+
+
+def _and(first, then):
+    """``first(a, b) & then(a, b)``, asking ``then`` only about the segments ``first`` lets pass."""
+
+    def free(a, b):
+        a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
+        ok = np.array(first(a, b), dtype=bool)
+        if ok.any():
+            ok[ok] = np.asarray(then(a[ok], b[ok]), dtype=bool)
+        return ok
+
+    return free
+
+
+def world_view(problem) -> WorldView:
+    """The planning view of a path problem: its world's plane, exact test and sources.
+
+    The planner works in world coordinates with ``world.segments_free`` as
+    the exact test and ``problem.encode`` as the encoder; under the lines
+    encoding the band of the S-T frame and the grid's occupied cells are
+    obstacles too.
+    """
+    world = getattr(problem, "world", None)
+    if world is None or not hasattr(problem, "encode"):
+        raise ValidationError(
+            f"{problem.name}: OMPL planners need a path problem (one with a world and an encode)"
+        )
+    bounds = tuple(float(v) for v in world.bounds)
+    free = world.segments_free
+    grid = _encoding_grid(problem)
+    if grid is not None:
+        band, boxes, to_local = grid
+
+        def in_band(a, b):
+            la, lb = to_local(a).reshape(-1, 2), to_local(b).reshape(-1, 2)
+            return segments_inside_bounds(la, lb, band) & segments_clear_of_boxes(la, lb, boxes)
+
+        free = _and(in_band, free)
+    space = PlanningSpace(
+        bounds, np.asarray(world.start, float), np.asarray(world.target, float), free
+    )
+    return WorldView(
+        space=space,
+        sources=np.asarray(world.sources.positions, float).reshape(-1, 2),
+        radius=lambda tau: np.asarray(world.danger_radius(tau), float),
+        breakpoints=np.asarray(world.danger_breakpoints(), float),
+        encode=lambda paths: problem.encode(paths),
+    )
+
+
+def _with_discs(space: PlanningSpace, centers, radii) -> PlanningSpace:
+    keep = radii > 0
+    centers, radii = centers[keep], radii[keep]
+    if len(radii) == 0:
+        return space
+    free = _and(lambda a, b: segments_clear_of_discs(a, b, centers, radii), space.free)
+    return PlanningSpace(space.bounds, space.start, space.goal, free)
+
+
+class OmplAlgorithm(Algorithm):
+    """Base of the OMPL planners; subclasses set ``name`` and ``planner``.
+
+    Parameter ``caps`` (integer >= 1, default 8): the number of danger levels
+    of the sweep, hence of solves under an evaluation budget (see the module
+    docstring for the levels, the budget and the history: one generation per
+    solve, ``info["solves"]`` with each solve's cap, status and checks).
+    """
+
+    planner: ClassVar[str] = ""
+
+    def __init__(self, *, caps: int = 8):
+        if isinstance(caps, bool) or not isinstance(caps, numbers.Integral) or caps < 1:
+            raise ValidationError(
+                f"{self.name}: parameter caps must be an integer >= 1 (danger levels of the "
+                f"sweep), got {caps!r}"
+            )
+        self.caps = int(caps)
+
+    def default_budget(self, problem) -> Budget:
+        return Budget(evaluations=16_000)
+
+    def _sweep(self, view: WorldView, budget: Budget):
+        """The solves' caps ``[(tau, radii)]`` and the checks for all of them under ``budget``.
+
+        Under an evaluation budget a cap whose radii equal an earlier cap's
+        (every cap when there is no source) is the same problem and is
+        solved once, its checks going to the others.
+        Under a generation budget each of the G caps is a solve (a repeated
+        cap is solved again from another seed), so a run has G generations.
+        """
+
+        def radii(tau):
+            if tau is None:
+                return np.zeros(len(view.sources))
+            return np.asarray(view.radius(tau), float)
+
+        if budget.kind == "generations":
+            levels = cap_levels(budget.value, view.breakpoints)
+            return [(t, radii(t)) for t in levels], budget.value * CHECKS_PER_GENERATION
+        n = max(1, min(self.caps, budget.value // 2))
+        caps: list[tuple[float | None, np.ndarray]] = []
+        for tau in cap_levels(n, view.breakpoints):
+            r = radii(tau)
+            if not any(np.array_equal(r, seen) for _, seen in caps):
+                caps.append((tau, r))
+        return caps, budget.value - len(caps)
+
+    def _run(self, problem, *, rng, seed, budget, callback):
+        view = world_view(problem)
+        caps, checks_left = self._sweep(view, budget)
+        n_solves = len(caps)
+        found_X, found_F = [], []
+        history: list[Generation] = []
+        solves = []
+        checks_total = 0
+        for k, (tau, radii) in enumerate(caps):
+            share = checks_left // (n_solves - k)
+            space = _with_discs(view.space, view.sources, radii)
+            ompl_seed = int(rng.integers(1, 2**32 - 1))
+            result = solve(space, self.planner, seed=ompl_seed, checks=int(share * PLANNER_SHARE))
+            used = result.checks
+            record = {"tau": -1.0 if tau is None else float(tau), "status": result.status}
+            if result.path is not None:
+                path, tests = shortcut(result.path, space.free, share - used)
+                used += tests
+                record["vertices"] = len(path)
+                X, ok = view.encode([path])
+                record["encoded"] = bool(ok[0])
+                if ok[0]:
+                    ev = problem.evaluate(X[:1])
+                    record["feasible"] = bool(ev.feasible[0])
+                    if ev.feasible[0]:
+                        found_X.append(X[0])
+                        found_F.append(ev.F[0])
+            checks_left -= used
+            checks_total += used
+            record["checks"] = used
+            solves.append(record)
+            front_X, front_F = _front(found_X, found_F, problem.n_var)
+            generation = Generation(
+                k, getattr(problem, "count", 0), front_F.copy(),
+                {"checks": float(checks_total), "front_size": float(len(front_F))},
+            )
+            history.append(generation)
+            if callback is not None:
+                callback(generation)
+        front_X, front_F = _front(found_X, found_F, problem.n_var)
+        info = {
+            "checks": checks_total,
+            "solves": solves,
+            "unencodable": sum(1 for s in solves if s.get("encoded") is False),
+        }
+        return RunResult(
+            X=front_X, F=front_F, history=history, n_generations=len(history), info=info
+        )
+
+
+def _front(X_list, F_list, n_var) -> tuple[np.ndarray, np.ndarray]:
+    if not F_list:
+        return np.zeros((0, n_var)), np.zeros((0, 2))
+    X, F = np.asarray(X_list), np.asarray(F_list)
+    _, first = np.unique(F, axis=0, return_index=True)
+    first = np.sort(first)
+    X, F = X[first], F[first]
+    keep = non_dominated(F)
+    order = np.argsort(F[keep, 0], kind="stable")
+    return X[keep][order], F[keep][order]
+
+
+class OmplRRTstar(OmplAlgorithm):
+    """OMPL's RRT* in an epsilon-constraint sweep of shortest paths under danger caps."""
+
+    name = "ompl-rrtstar"
+    planner = "rrtstar"
+
+
+class OmplInformedRRTstar(OmplAlgorithm):
+    """OMPL's Informed RRT* (samples where shorter paths can be) in an epsilon-constraint sweep."""
+
+    name = "ompl-informed-rrtstar"
+    planner = "informed-rrtstar"
+
+
+class OmplBITstar(OmplAlgorithm):
+    """OMPL's BIT* (batch informed trees) in an epsilon-constraint sweep of shortest paths."""
+
+    name = "ompl-bitstar"
+    planner = "bitstar"
+
+
+class OmplAORRTC(OmplAlgorithm):
+    """OMPL's AORRTC (asymptotically optimal RRT-Connect) in an epsilon-constraint sweep."""
+
+    name = "ompl-aorrtc"
+    planner = "aorrtc"
+
+
+class OmplFMTstar(OmplAlgorithm):
+    """OMPL's FMT* (fast marching trees) in an epsilon-constraint sweep of shortest paths.
+
+    FMT* draws its samples up front: one per eight checks of the solve's
+    share (at least 16), so a larger budget means a denser sample set.
+    """
+
+    name = "ompl-fmt"
+    planner = "fmt"
+
+
+class OmplRRTConnect(OmplAlgorithm):
+    """OMPL's RRT-Connect (first feasible path, not length-optimal) in an epsilon-constraint sweep.
+
+    It stops at its first solution, so most of a share is left to the
+    solves after it; its paths are far from shortest until shortcut.
+    """
+
+    name = "ompl-rrtconnect"
+    planner = "rrtconnect"
+
+
+ALGORITHMS = [
+    OmplRRTstar,
+    OmplInformedRRTstar,
+    OmplBITstar,
+    OmplAORRTC,
+    OmplFMTstar,
+    OmplRRTConnect,
+]
