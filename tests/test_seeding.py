@@ -418,3 +418,16 @@ def test_routes_on_a_raster_world_are_exactly_feasible_and_pulling_keeps_them_so
         (pulled_length,), _ = world.objectives(pulled[None])
         (route_length,), _ = world.objectives(route.polyline[None])
         assert pulled_length <= route_length + 1e-9
+
+
+def test_routes_stay_inside_bounds_set_within_the_map():
+    """Bounds just inside the raster's edge keep the border cells usable by their centres, and
+    every route stays inside the bounds."""
+    occupied = np.zeros((6, 6), bool)
+    occupied[1:6, 2] = True  # a wall from the top edge down to row 1
+    world = raster_world(occupied, (0.5, 5.5), (5.5, 5.5), sources=())
+    inner = pp.World(world.start, world.target, (0.01, 0.01, 5.99, 5.99), raster=world.raster)
+    routes = seeding.find_routes(seeding.search_of(waypoint_problem(inner, 2)))
+    assert routes and routes[0].polyline[:, 1].min() == pytest.approx(0.5)  # through row 0
+    for route in routes:
+        assert inner.exact_feasible(route.polyline[None])[0]

@@ -235,7 +235,8 @@ def test_the_maps_study_holds_both_tracks_of_each_algorithm_at_both_k():
 
     spec = load_study(ROOT / "studies" / "maps-warm.toml", pathbench.get_registry(ROOT))
     assert [a.label for a in spec.algorithms] == [
-        "mpso[init=random]", "mpso[init=seeded]", "nsga2[init=random]", "nsga2[init=seeded]"]
+        "mpso[init=random]", "mpso[init=seeded]", "nsga2[init=random]", "nsga2[init=seeded]",
+        "danger-sweep"]
     assert {p.grid["waypoints"] for p in spec.problems} == {8, 16} and len(spec.problems) == 6
     for entry in spec.problems:
         problem = pathbench.get_registry(ROOT).load_problem(entry.name, **entry.overrides)

@@ -317,11 +317,15 @@ def _ordinate(x, ax, ay, bx, by):
 
 
 def block_outside(grid: SearchGrid, bounds) -> np.ndarray:
-    """The cells not wholly inside ``bounds`` (xmin, ymin, xmax, ymax), to a small tolerance."""
+    """The cells whose centre lies outside ``bounds`` (xmin, ymin, xmax, ymax).
+
+    Enough for the routes: they join S, cell centres and T, all inside the
+    rectangle, by segments, so they stay inside it.
+    """
     x0, y0, x1, y1 = grid.cell_boxes()
     xmin, ymin, xmax, ymax = bounds
-    tol = 1e-9 * min(grid.cell)
-    return (x0 < xmin - tol) | (y0 < ymin - tol) | (x1 > xmax + tol) | (y1 > ymax + tol)
+    cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    return (cx < xmin) | (cy < ymin) | (cx > xmax) | (cy > ymax)
 
 
 def admissible_radius(tau: float, d_min, d_max, beta: float) -> np.ndarray:
