@@ -246,9 +246,19 @@ class ScenarioData:
             return None
         return int(self.results.best_run(self.label, algorithm))
 
+    @cached_property
+    def _ok_front_points(self) -> dict[tuple[str, int], pd.DataFrame]:
+        """The rows of :attr:`ok_fronts` of each successful run, grouped once."""
+        fronts = self.ok_fronts.sort_values(["algorithm", "run", "point"], kind="stable")
+        return {(str(a), int(r)): rows for (a, r), rows in fronts.groupby(["algorithm", "run"])}
+
     def front(self, algorithm: str, run: int) -> tuple[np.ndarray, np.ndarray]:
-        X, F = self.results.front(self.label, algorithm, run)
-        return np.asarray(X, dtype=float), np.asarray(F, dtype=float).reshape(-1, 2)
+        rows = self._ok_front_points.get((algorithm, int(run)))
+        if rows is None:  # an empty front, or a run that did not succeed: ask the store
+            X, F = self.results.front(self.label, algorithm, run)
+            return np.asarray(X, dtype=float), np.asarray(F, dtype=float).reshape(-1, 2)
+        X = np.stack([np.asarray(x, dtype=float) for x in rows["x"]])
+        return X, rows[["f1", "f2"]].to_numpy(dtype=float).reshape(-1, 2)
 
     def fronts_by_run(self, algorithm: str) -> dict[int, np.ndarray]:
         """The final front (objectives) of each successful run, by run index."""

@@ -45,14 +45,31 @@ MAX_GRID_POINTS = 1000
 
 
 def save_figure(fig: Figure, folder: Path, name: str) -> dict[str, Path]:
-    """Write ``fig`` as ``<name>.png`` and ``<name>.svg`` in ``folder``."""
+    """Write ``fig`` as ``<name>.png`` and ``<name>.svg`` in ``folder``.
+
+    The layout is computed once: the figure is laid out (constrained layout)
+    by one draw without rendering, its layout engine is then switched off,
+    and both files are written from that layout at the figure's own size
+    (no tight bounding box, which would draw each file twice more).
+    """
     folder.mkdir(parents=True, exist_ok=True)
+    fig.draw_without_rendering()
+    with matplotlib.rc_context({"figure.autolayout": False,
+                                "figure.constrained_layout.use": False}):
+        fig.set_layout_engine(None)  # None, not "none": savefig then draws each file once
     paths = {}
-    for ext in FIGURE_FORMATS:
-        path = folder / f"{name}.{ext}"
-        fig.savefig(path, dpi=PNG_DPI if ext == "png" else None, metadata=_metadata(ext))
-        paths[ext] = path
+    with matplotlib.rc_context(_SAVE_RC):
+        for ext in FIGURE_FORMATS:
+            path = folder / f"{name}.{ext}"
+            fig.savefig(path, dpi=PNG_DPI if ext == "png" else None, metadata=_metadata(ext),
+                        bbox_inches=None)
+            paths[ext] = path
     return paths
+
+
+#: Settings read when a file is written (not when the figure is drawn): text stays text
+#: in the SVG (smaller, quicker to write, searchable), with reproducible ids.
+_SAVE_RC = {"svg.fonttype": "none", "svg.hashsalt": "pathbench", "savefig.bbox": None}
 
 
 def _metadata(ext: str) -> dict:
@@ -216,14 +233,18 @@ def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
 
 
 def step_quantiles(
-    curves: Sequence[tuple[np.ndarray, np.ndarray]], quantiles=(0.25, 0.5, 0.75)
+    curves: Sequence[tuple[np.ndarray, np.ndarray]], quantiles=(0.25, 0.5, 0.75),
+    *, before: float = np.nan,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Step curves ``(x_i, y_i)`` resampled onto one grid, and their quantiles there.
 
-    Each curve holds its last value until its next x (a step function) and
-    is undefined before its first x and after its last; the quantiles at a
-    grid point are taken over the curves defined there. Returns the grid
-    and an array of shape ``(len(quantiles), len(grid))``.
+    Each curve holds its last value until its next x (a step function), is
+    ``before`` before its first x (NaN: undefined, left out of the quantiles
+    there), and keeps its final value after its last
+    x (a finished run stays at what it reached, so the quantiles do not
+    drift towards the runs that spent the most evaluations); the quantiles
+    at a grid point are taken over the curves defined there. Returns the
+    grid and an array of shape ``(len(quantiles), len(grid))``.
     """
     curves = [(np.asarray(x, float), np.asarray(y, float)) for x, y in curves if len(x)]
     if not curves:
@@ -233,12 +254,12 @@ def step_quantiles(
         grid = np.unique(np.concatenate([
             np.linspace(grid[0], grid[-1], MAX_GRID_POINTS), [x[-1] for x, _ in curves]
         ]))
-    values = np.full((len(curves), grid.size), np.nan)
+    values = np.full((len(curves), grid.size), float(before))
     for i, (x, y) in enumerate(curves):
         order = np.argsort(x, kind="stable")
         x, y = x[order], y[order]
         idx = np.searchsorted(x, grid, side="right") - 1
-        inside = (idx >= 0) & (grid <= x[-1])
+        inside = idx >= 0
         values[i, inside] = y[idx[inside]]
     defined = ~np.isnan(values).all(axis=0)
     out = np.full((len(quantiles), grid.size), np.nan)
@@ -247,7 +268,12 @@ def step_quantiles(
 
 
 def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
-    """Hypervolume of the feasible front against evaluations: median and IQR over runs."""
+    """Hypervolume of the feasible front against evaluations: median and IQR over runs.
+
+    A run counts from the start (hypervolume 0 before its first generation) to the
+    end of the longest run (its final value after its own last generation), so
+    that a quantile is always over every run.
+    """
     history = data.ok_history
     with paper_style():
         fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout="constrained")
@@ -259,7 +285,8 @@ def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
                 (g["n_evals"].to_numpy(), g["hv"].to_numpy())
                 for _, g in own.sort_values("n_evals").groupby("run", sort=True)
             ]
-            grid, (q1, median, q3) = step_quantiles(curves)
+            # Before its first generation a run knows no front: hypervolume 0.
+            grid, (q1, median, q3) = step_quantiles(curves, before=0.0)
             if grid.size == 0:
                 ax.plot([], [], color=colors[label], label=f"{label}: no history")
                 continue
