@@ -30,6 +30,11 @@ from .spec import StudySpec
 
 __all__ = ["Job", "make_jobs", "execute_job", "execute_job_isolated", "versions"]
 
+#: The key of a history row's ``info`` holding the wall time (s) from the start of the run to
+#: the end of that generation, taken when the algorithm reports the generation. Stores
+#: written before it was recorded lack it; the report then approximates it.
+HISTORY_WALL_TIME = "wall_time"
+
 
 @dataclass(frozen=True)
 class Job:
@@ -145,7 +150,13 @@ def execute_job(job: Job) -> dict[str, Any]:
         problem = registry.load_problem(job.problem_name, **job.problem_overrides)
         algorithm = registry.load_algorithm(job.algorithm_name, **job.algorithm_params)
         budget = Budget(**job.budget) if job.budget else None
-        result = algorithm.run(problem, seed=job.seed, budget=budget)
+        elapsed: dict[int, float] = {}  # generation index -> seconds since the run started
+        started = time.perf_counter()
+
+        def stamp(generation) -> None:
+            elapsed[int(generation.index)] = time.perf_counter() - started
+
+        result = algorithm.run(problem, seed=job.seed, budget=budget, callback=stamp)
         X = np.asarray(result.X, dtype=np.float64)
         F = np.asarray(result.F, dtype=np.float64)
         bad = ~np.all(np.isfinite(F), axis=1)
@@ -169,7 +180,9 @@ def execute_job(job: Job) -> dict[str, Any]:
                     "n_evals": int(gen.n_evals),
                     "hv": float(_indicators.hypervolume(GF, ref)),
                     "front_size": int(GF.shape[0]),
-                    "info": _numeric_info(gen.info),
+                    "info": _numeric_info(gen.info)
+                    | ({HISTORY_WALL_TIME: elapsed[int(gen.index)]}
+                       if int(gen.index) in elapsed else {}),
                 }
             )
         outcome = _blank(job, "ok", None, float(result.wall_time))
