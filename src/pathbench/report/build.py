@@ -23,8 +23,17 @@ from .data import (
     problem_variants,
     reference_provider,
 )
+from .cells import cell_counts, cell_state, incomplete_lines
 from .formats import Table
 from .palette import algorithm_colors
+from .suite import (
+    _attainment,
+    _critical_difference,
+    _fixed_target,
+    _sections,
+    _suite_ecdfs,
+    common_budget_column,
+)
 
 __all__ = ["FIGURE_KINDS", "Report", "build_report"]
 
@@ -34,13 +43,15 @@ class Report:
     """What :func:`build_report` wrote."""
 
     path: Path
+    html: Path | None = None
     tables: list[Table] = field(default_factory=list)
     figures: dict[str, dict[str, Path]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
 
 
 #: The kinds of figure a report draws; a figure's file name ends with its kind.
-FIGURE_KINDS = ("map", "hypervolume", "fronts", "convergence", "coverage", "sensitivity")
+FIGURE_KINDS = ("map", "hypervolume", "fronts", "convergence", "coverage", "sensitivity",
+                "ecdf", "eaf", "eafdiff", "cd")
 
 
 def _figure_kinds(figures) -> frozenset[str]:
@@ -61,18 +72,26 @@ class _Writer:
         self.kinds = _figure_kinds(figures)
         self.figures = bool(self.kinds)
         self.lines: list[str] = []
+        #: What was written, in order, for the HTML page: ("lines", [...]),
+        #: ("table", Table, heading) and ("figure", name, caption, paths).
+        self.items: list[tuple] = []
 
     def wants(self, kind: str) -> bool:
         return kind in self.kinds
 
     def __call__(self, *lines: str) -> None:
         self.lines.extend(lines)
+        if self.items and self.items[-1][0] == "lines":
+            self.items[-1][1].extend(lines)
+        else:
+            self.items.append(("lines", list(lines)))
 
     def table(self, report: Report, table: Table, heading: str = "####") -> None:
         table.write(self.out / "tables")
         report.tables.append(table)
         links = ", ".join(f"[{k}]({self.rel(p)})" for k, p in table.files.items())
-        self(f"{heading} {table.title}", "", table.markdown(), "")
+        self.lines.extend([f"{heading} {table.title}", "", table.markdown(), ""])
+        self.items.append(("table", table, heading))
         if table.note:
             self(f"_{table.note}_", "")
         self(f"Files: {links}", "")
@@ -84,8 +103,9 @@ class _Writer:
             figure = figure()
         paths = fig.save_figure(figure, self.out / "figures", name)
         report.figures[name] = paths
-        self(f"![{caption}]({self.rel(paths['png'])})", "",
-             f"_{caption}_ ([SVG]({self.rel(paths['svg'])}))", "")
+        self.lines.extend([f"![{caption}]({self.rel(paths['png'])})", "",
+                           f"_{caption}_ ([SVG]({self.rel(paths['svg'])}))", ""])
+        self.items.append(("figure", name, caption, paths))
 
     def rel(self, path: Path) -> str:
         return Path(os.path.relpath(path, self.out)).as_posix()
@@ -128,15 +148,25 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     w = _Writer(out, figures=figures)
     study = results.study
 
+    counts = cell_counts(results)
     w(f"# Study report: {study.name}", "")
+    for line in incomplete_lines(counts):
+        w(line, "")
+        report.notes.append(line.replace("**", ""))
+    for line in getattr(results, "merge_notes", ()):
+        w(f"- {line}")
+        report.notes.append(line)
+    if getattr(results, "merge_notes", ()):
+        w("")
     if getattr(study, "description", ""):
         w(study.description, "")
     _overview(w, results, algorithms, problems, baseline, alpha)
     _failures(w, report, results)
 
+    hits = {}
     for label in problems:
         data = ScenarioData(results, label)
-        _scenario(w, report, data, tidy, colors, baseline, alpha)
+        hits[label] = _scenario(w, report, data, tidy, colors, baseline, alpha, counts)
 
     if has_grids(results):
         _sensitivity(w, report, results, tidy, alpha,
@@ -149,8 +179,14 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     w("")
     for table in ranked:
         w.table(report, table, heading="###")
+    _critical_difference(w, report, tidy, colors, alpha, len(problems))
+    _suite_ecdfs(w, report, results, hits, algorithms, colors)
 
     report.path.write_text("\n".join(w.lines).rstrip() + "\n", encoding="utf-8")
+    from .html import write_html
+
+    report.html = write_html(w.items, out / "report.html", title=f"Study report: {study.name}",
+                             sections=_sections(results, problems))
     return report
 
 
@@ -206,7 +242,10 @@ def _failures(w, report, results) -> None:
     w.table(report, table, heading="###")
 
 
-def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baseline, alpha):
+def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baseline, alpha,
+              counts) -> pd.DataFrame | None:
+    """The section of one scenario; returns its first hits of the targets (None without
+    targets), for the ECDFs across scenarios."""
     slug = tables._slug(data.label)
     w(f"## Scenario {data.label}", "")
     empty = [a for a in data.algorithms if data.n_ok(a) and not
@@ -215,7 +254,13 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
         w(f"- **{a} found no feasible path in any run.**")
     for a in data.algorithms:
         if data.n_ok(a) == 0:
-            w(f"- **{a} has no successful run on this scenario.**")
+            state = cell_state(counts, data.label, a)
+            if state == "not run":
+                w(f"- **{a} was not run on this scenario (the store holds no run of it).**")
+            else:
+                row = counts[(counts["problem"] == data.label) & (counts["algorithm"] == a)]
+                w(f"- **{a} has no successful run on this scenario: all "
+                  f"{int(row['failed'].iloc[0])} of its runs failed.**")
     if empty or any(data.n_ok(a) == 0 for a in data.algorithms):
         w("")
 
@@ -239,6 +284,7 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
     w.table(report, tables.hypervolume_table(data, tidy))
     tests, notes = tables.baseline_tests(data, tidy, baseline=baseline, alpha=alpha)
     summary, _ = tables.summary_table(data, tidy, baseline=baseline, alpha=alpha, tests=tests)
+    common_budget_column(summary, data)
     w.table(report, summary)
     for note in notes:
         w(f"_{note}_", "")
@@ -264,6 +310,9 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
         w.figure(report, lambda: fig.coverage_figure(
             tables.coverage_matrices(coverage, data.algorithms)), f"{slug}-coverage",
             f"{data.label}: set coverage C(row, column)")
+    hits = _fixed_target(w, report, data, colors)
+    _attainment(w, report, data, colors, baseline)
+    return hits
 
 
 def _sensitivity(w, report, results, tidy, alpha, claims) -> None:

@@ -24,7 +24,8 @@ def _alpha(text: str) -> float:
 
 
 def add_report_arguments(parser: argparse.ArgumentParser) -> None:
-    """Arguments of ``pathbench report RESULTS_DIR [--out DIR] [--baseline LABEL] [--alpha A]``."""
+    """Arguments of ``pathbench report RESULTS_DIR [--out DIR] [--baseline LABEL] [--alpha A]
+    [--against OLD_DIR ...]``."""
     parser.add_argument("results_dir", type=Path, metavar="RESULTS_DIR",
                         help="a study output folder (holding results.sqlite and study.toml)")
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
@@ -35,6 +36,10 @@ def add_report_arguments(parser: argparse.ArgumentParser) -> None:
                         "(default: the study's first algorithm)")
     parser.add_argument("--alpha", type=_alpha, default=0.05, metavar="A",
                         help="significance level of the tests, Holm-corrected (default: 0.05)")
+    parser.add_argument("--against", type=Path, nargs="+", default=[], metavar="OLD_DIR",
+                        help="archived study folders whose runs on the same problems are "
+                        "merged in (problem definitions must match; a label taken already "
+                        "is suffixed with @<folder name>)")
 
 
 def report_command(args: argparse.Namespace) -> int:
@@ -56,9 +61,32 @@ def report_command(args: argparse.Namespace) -> int:
     except (PathbenchError, OSError) as exc:
         print(f"error: {results_dir}: cannot load results: {exc}", file=sys.stderr)
         return 1
+    against = list(getattr(args, "against", None) or [])
+    if against:
+        from .merge import merge_results
+
+        archived = []
+        for folder in against:
+            if not Path(folder).is_dir():
+                print(f"error: --against {folder}: no such folder", file=sys.stderr)
+                return 1
+            try:
+                archived.append(load_results(folder))
+            except (PathbenchError, OSError) as exc:
+                print(f"error: --against {folder}: cannot load results: {exc}", file=sys.stderr)
+                return 1
+        try:
+            results = merge_results(results, archived)
+        except PathbenchError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
     out = Path(args.out) if args.out is not None else results_dir / "report"
-    report = build_report(results, out, baseline=args.baseline, alpha=args.alpha)
-    print(f"wrote {report.path}")
+    try:
+        report = build_report(results, out, baseline=args.baseline, alpha=args.alpha)
+    except PathbenchError as exc:  # an unknown baseline label, among others
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    print(f"wrote {report.path} and {report.html}")
     print(f"  {len(report.tables)} tables (CSV and LaTeX) in {out / 'tables'}")
     print(f"  {len(report.figures)} figures (PNG and SVG) in {out / 'figures'}")
     for note in report.notes:

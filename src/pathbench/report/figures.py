@@ -40,7 +40,7 @@ __all__ = [
 ]
 
 FIGURE_FORMATS = ("png", "svg")
-PNG_DPI = 200
+PNG_DPI = 150
 MAX_GRID_POINTS = 1000
 
 

@@ -1,0 +1,175 @@
+"""Reporting a study together with archived stores: ``pathbench report NEW --against OLD...``.
+
+The runs of each archived store on the problems of the new study are added
+to the new study's results, so a new algorithm is compared with stored
+baselines without running them again. What is checked, and decided:
+
+- A problem is matched by its label. Its definition is the plugin name and
+  the parameters (overrides) its runs were stored with; its hash is
+  :func:`problem_hash`. When an archived store holds a problem of the same
+  label with another definition, the merge is refused, naming the problem
+  and both definitions. Problems of an archived store that the new study
+  does not have are left out (and said).
+- The stores must share the hypervolume reference point, since the stored
+  hypervolumes are measured against it; otherwise the merge is refused.
+- An archived algorithm keeps its label unless the label is taken (by the
+  new study or an earlier archive): then it is suffixed with ``@`` and the
+  archived store's folder name (``mpso@paper-2024``), and the report says so.
+- The new study's reference front, if any, is the reference of every run:
+  the archived runs' IGD+ and HV ratio are recomputed against it with
+  :mod:`pathbench.indicators` (their stored values were against their own
+  store's reference).
+
+Wall times of runs from another store come from another machine or load
+and are comparable only as far as those are; the report says so.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .. import indicators
+from ..errors import PathbenchError
+
+__all__ = ["problem_hash", "problem_definitions", "merge_results"]
+
+
+def problem_hash(name: str, params) -> str:
+    """A short hash of a problem's definition: its plugin name and stored parameters."""
+    if isinstance(params, str):
+        params = json.loads(params)
+    text = json.dumps({"name": str(name), "params": dict(params or {})}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def problem_definitions(results) -> dict[str, tuple[str, str]]:
+    """Per problem label of a store: ``(hash, text)`` of its definition, from its runs (or,
+    for a problem without a stored run, from the study's entry)."""
+    out = {}
+    runs = results.runs
+    for entry in results.study.problems:
+        rows = runs[runs["problem"] == entry.label]
+        if len(rows) and "problem_name" in rows.columns:
+            defs = {(str(n), json.dumps(json.loads(p) if isinstance(p, str) else p,
+                                        sort_keys=True))
+                    for n, p in zip(rows["problem_name"], rows["problem_params"], strict=True)}
+            if len(defs) > 1:
+                raise PathbenchError(f"{results.directory}: problem {entry.label!r} was stored "
+                                     f"with {len(defs)} different definitions")
+            (name, params), = defs
+        else:
+            name, params = entry.name, json.dumps(dict(entry.overrides), sort_keys=True)
+        out[entry.label] = (problem_hash(name, params), f"{name} {params}")
+    return out
+
+
+def _store_name(results) -> str:
+    return Path(results.directory).resolve().name or str(results.study.name)
+
+
+def _recomputed_reference_indicators(runs, fronts, new) -> pd.DataFrame:
+    """``igd_plus`` and ``hv_ratio`` of the archived ``runs`` against the new study's
+    reference fronts (NaN where a run failed or a reference is missing or empty)."""
+    runs = runs.copy()
+    igd, ratio = [], []
+    by_run = {key: rows for key, rows in fronts.groupby(["problem", "algorithm", "run"])}
+    ref = new.study.hv_ref
+    for row in runs.itertuples():
+        R = new.reference_front(row.problem) if row.status == "ok" else None
+        if R is None or not len(R):
+            igd.append(np.nan)
+            ratio.append(np.nan)
+            continue
+        rows = by_run.get((row.problem, row.algorithm, row.run))
+        F = rows.sort_values("point")[["f1", "f2"]].to_numpy(float) if rows is not None else \
+            np.empty((0, 2))
+        igd.append(indicators.igd_plus(F, R))
+        ratio.append(indicators.hv_ratio(F, ref, R) if indicators.hypervolume(R, ref) > 0
+                     else np.nan)
+    runs["igd_plus"], runs["hv_ratio"] = igd, ratio
+    return runs
+
+
+def merge_results(new, archived: list):
+    """The new study's results with the runs of each ``archived`` store on its problems
+    added (see the module's docstring for what is checked); a Results of its own, with
+    ``merge_notes`` (sentences for the report) and ``expected_runs`` (per algorithm)."""
+    from ..study.results import Results
+
+    definitions = problem_definitions(new)
+    labels = [a.label for a in new.study.algorithms]
+    expected = {a: int(new.study.runs) for a in labels}
+    notes = []
+    runs, fronts, history = [new.runs.assign(store=_store_name(new))], [new.fronts], \
+        [new.history]
+    entries = list(new.study.algorithms)
+    for old in archived:
+        store = _store_name(old)
+        if tuple(old.study.hv_ref) != tuple(new.study.hv_ref):
+            raise PathbenchError(
+                f"--against {old.directory}: its hypervolume reference point "
+                f"{list(old.study.hv_ref)} differs from the new study's "
+                f"{list(new.study.hv_ref)}; their hypervolumes cannot be compared")
+        theirs = problem_definitions(old)
+        shared = [p for p in theirs if p in definitions]
+        for p in shared:
+            if theirs[p][0] != definitions[p][0]:
+                raise PathbenchError(
+                    f"--against {old.directory}: problem {p!r} is defined differently there "
+                    f"({theirs[p][1]}, hash {theirs[p][0]}) than in {new.directory} "
+                    f"({definitions[p][1]}, hash {definitions[p][0]})")
+        left_out = [p for p in theirs if p not in definitions]
+        if not shared:
+            raise PathbenchError(f"--against {old.directory}: it shares no problem with "
+                                 f"{new.directory} (it has {', '.join(theirs) or 'none'})")
+        rename = {}
+        for entry in old.study.algorithms:
+            label = entry.label
+            if label in labels:
+                label = f"{entry.label}@{store}"
+                k = 2
+                while label in labels:
+                    label, k = f"{entry.label}@{store}-{k}", k + 1
+            rename[entry.label] = label
+            labels.append(label)
+            expected[label] = int(old.study.runs)
+            entries.append(dataclasses.replace(entry, label=label, group=label
+                                               if entry.group == entry.label else entry.group))
+        keep = lambda frame: frame[frame["problem"].isin(shared)].assign(  # noqa: E731
+            algorithm=lambda f: f["algorithm"].map(lambda a: rename.get(a, a)))
+        old_runs, old_fronts = keep(old.runs), keep(old.fronts)
+        if new.study.reference_front is not None:
+            old_runs = _recomputed_reference_indicators(old_runs, old_fronts, new)
+        else:  # measured against the archive's own reference: not comparable here
+            old_runs = old_runs.drop(columns=["igd_plus", "hv_ratio"], errors="ignore")
+        runs.append(old_runs.assign(store=store))
+        fronts.append(old_fronts)
+        history.append(keep(old.history))
+        renamed = [f"{a} as {b}" for a, b in rename.items() if a != b]
+        notes.append(
+            f"Runs merged from {old.directory} (study {old.study.name}) on "
+            f"{', '.join(shared)}: {', '.join(rename.values())}"
+            + (f"; labels taken by another store are suffixed with @{store}: "
+               f"{', '.join(renamed)}" if renamed else "")
+            + (f"; its problems {', '.join(left_out)} are not in this study and are left out"
+               if left_out else "")
+            + ". Problem definitions checked equal (plugin and stored parameters); wall times "
+              "come from that store's machine.")
+    columns = list(dict.fromkeys(c for frame in runs for c in frame.columns))
+    merged_runs = pd.concat([f.reindex(columns=columns) for f in runs], ignore_index=True)
+    merged_runs["algorithm_group"] = merged_runs["algorithm"].map(
+        {e.label: e.group for e in entries})
+    study = dataclasses.replace(new.study, algorithms=entries)
+    results = Results(study, merged_runs, pd.concat(fronts, ignore_index=True),
+                      pd.concat(history, ignore_index=True), new.directory, new.workspace,
+                      new.reference_fronts)
+    results._reference_sizes = dict(new._reference_sizes)
+    results.merge_notes = notes
+    results.expected_runs = expected
+    return results

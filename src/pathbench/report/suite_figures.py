@@ -1,0 +1,196 @@
+"""Figures across runs and problems: fixed-target ECDFs, attainment surfaces, EAF
+differences and the critical-difference diagram.
+
+Built on :class:`matplotlib.figure.Figure` like :mod:`pathbench.report.figures`;
+they draw what :mod:`pathbench.report.runtime`, :mod:`pathbench.report.attainment`
+and :mod:`pathbench.stats` computed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+from matplotlib.collections import PolyCollection
+from matplotlib.figure import Figure
+
+from .attainment import attainment_surface, eaf_difference
+from .data import ScenarioData, objective_labels
+from .figures import _note
+from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style
+from .runtime import ecdf
+
+__all__ = ["ecdf_figure", "eaf_figure", "eafdiff_figure", "cd_figure"]
+
+_BUDGETS = {"evals": "evaluations", "time": "wall time (s)"}
+
+
+def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *,
+                title: str, time_note: str = "") -> Figure:
+    """Fraction of (run, target) pairs reached against budget (log axis), one curve per
+    algorithm; left panel in evaluations, right panel in wall time.
+
+    Each curve ends at the algorithm's largest budget, marked with a cross.
+    """
+    with paper_style():
+        fig = Figure(figsize=(2 * COLUMN_WIDTH, PANEL_HEIGHT), layout="constrained")
+        axes = fig.subplots(1, 2, sharey=True)
+        for ax, column in zip(axes, _BUDGETS, strict=True):
+            budget_column = f"budget_{column}"
+            drawn = False
+            for label, own in hits.items():
+                color = colors[label]
+                if own.empty:
+                    ax.plot([], [], color=color, label=f"{label}: no run")
+                    continue
+                x, y = ecdf(own, column)
+                budgets = own[budget_column].to_numpy(dtype=float)
+                budgets = budgets[np.isfinite(budgets) & (budgets > 0)]
+                end = float(budgets.max()) if budgets.size else (float(x[-1]) if x.size else
+                                                                  np.nan)
+                positive = x > 0
+                x, y = x[positive], y[positive]
+                start = float(x[0]) if x.size else end
+                xs = np.concatenate([[start], x, [end]])
+                ys = np.concatenate([[0.0], y, [y[-1] if y.size else 0.0]])
+                if not np.isfinite(end) or end <= 0:
+                    continue
+                ax.plot(xs, ys, drawstyle="steps-post", color=color, linewidth=1.2,
+                        label=f"{label} ({own['run'].nunique()} runs)")
+                ax.plot([end], [ys[-1]], marker="x", color=color, markersize=6,
+                        markeredgewidth=1.5)
+                ax.axvline(end, color=color, linewidth=0.6, linestyle=":")
+                drawn = True
+            if drawn:
+                ax.set_xscale("log")
+            else:
+                _note(ax, "no run to draw")
+            ax.set_xlabel(_BUDGETS[column] + (f"\n{time_note}" if column == "time" and
+                                              time_note else ""))
+            ax.set_ylim(-0.02, 1.02)
+            ax.grid(True, linewidth=0.3, alpha=0.5)
+        axes[0].set_ylabel("fraction of (run, target) pairs")
+        axes[0].legend(frameon=False, loc="upper left")
+        fig.suptitle(title)
+    return fig
+
+
+def _limits(points: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    pad = 0.05 * np.where(hi > lo, hi - lo, np.maximum(np.abs(hi), 1.0))
+    return (float(lo[0] - pad[0]), float(hi[0] + pad[0])), (float(lo[1] - pad[1]),
+                                                             float(hi[1] + pad[1]))
+
+
+def _surface(ax, S: np.ndarray, xmax: float, ymax: float, **style) -> None:
+    """An attainment surface as the staircase bounding the region it attains."""
+    if not len(S):
+        return
+    S = S[np.argsort(S[:, 0], kind="stable")]
+    xs = np.concatenate([[S[0, 0]], S[:, 0], [xmax]])
+    ys = np.concatenate([[ymax], S[:, 1], [S[-1, 1]]])
+    ax.plot(xs, ys, drawstyle="steps-post", **style)
+
+
+def eaf_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
+    """Each algorithm's 50 % attainment surface (over its successful runs) on one panel."""
+    fronts = {a: list(data.fronts_by_run(a).values()) for a in data.algorithms}
+    points = [F for runs in fronts.values() for F in runs if len(F)]
+    xlabel, ylabel = objective_labels(data.problem)
+    with paper_style():
+        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT * 1.1), layout="constrained")
+        ax = fig.add_subplot()
+        if not points:
+            _note(ax, "no feasible point in any run")
+        else:
+            (x0, x1), (y0, y1) = _limits(np.vstack(points))
+            for label, runs in fronts.items():
+                S = attainment_surface(runs, 50.0)
+                if len(S):
+                    _surface(ax, S, x1, y1, color=colors[label], linewidth=1.2,
+                             label=f"{label} ({len(runs)} runs)")
+                else:
+                    ax.plot([], [], color=colors[label],
+                            label=f"{label}: attained by fewer than half of its runs"
+                            if runs else f"{label}: no successful run")
+            ax.set_xlim(x0, x1)
+            ax.set_ylim(y0, y1)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.set_title(f"{data.label}: 50 % attainment surfaces")
+        ax.legend(frameon=False, loc="upper right")
+    return fig
+
+
+def _rectangles(ax, rect: np.ndarray, x1: float, y1: float, cmap, norm) -> None:
+    if not len(rect):
+        return
+    r = rect.copy()
+    r[:, 2] = np.minimum(r[:, 2], x1)
+    r[:, 3] = np.minimum(r[:, 3], y1)
+    verts = np.stack([r[:, [0, 1]], r[:, [2, 1]], r[:, [2, 3]], r[:, [0, 3]]], axis=1)
+    ax.add_collection(PolyCollection(verts, facecolors=cmap(norm(np.abs(r[:, 4]))),
+                                     edgecolors="none", linewidths=0, zorder=1,
+                                     rasterized=True))  # thousands of rectangles: an image
+
+
+def eafdiff_figure(data: ScenarioData, colors: Mapping[str, tuple], baseline: str,
+                   others: list[str]) -> Figure:
+    """One row per other algorithm: left, where the baseline's EAF exceeds the other's;
+    right, where the other's exceeds the baseline's (darker: larger difference). The
+    50 % attainment surfaces of both are drawn over the regions."""
+    import matplotlib as mpl
+
+    fronts = {a: list(data.fronts_by_run(a).values()) for a in [baseline, *others]}
+    points = [F for runs in fronts.values() for F in runs if len(F)]
+    xlabel, ylabel = objective_labels(data.problem)
+    cmap = mpl.colormaps["Greys"]
+    norm = mpl.colors.Normalize(vmin=0.0, vmax=1.0)
+    rows = max(len(others), 1)
+    with paper_style():
+        fig = Figure(figsize=(2 * COLUMN_WIDTH + 0.6, PANEL_HEIGHT * rows),
+                     layout="constrained")
+        axes = fig.subplots(rows, 2, squeeze=False, sharex=True, sharey=True)
+        limits = _limits(np.vstack(points)) if points else None
+        for row, other in zip(axes, others, strict=False):
+            base_runs, other_runs = fronts[baseline], fronts[other]
+            diff = eaf_difference(base_runs, other_runs)
+            for ax, sign, winner in ((row[0], 1.0, baseline), (row[1], -1.0, other)):
+                ax.set_title(f"{winner} better ({baseline} vs {other})")
+                if limits is None or not len(diff):
+                    _note(ax, "no feasible point on one side")
+                    continue
+                (x0, x1), (y0, y1) = limits
+                _rectangles(ax, diff[sign * diff[:, 4] > 0], x1, y1, cmap, norm)
+                for label, runs, style in ((baseline, base_runs, "-"),
+                                           (other, other_runs, "--")):
+                    _surface(ax, attainment_surface(runs, 50.0), x1, y1,
+                             color=colors[label], linestyle=style, linewidth=1.0,
+                             label=f"{label} 50 %", zorder=3)
+                ax.set_xlim(x0, x1)
+                ax.set_ylim(y0, y1)
+            row[0].set_ylabel(ylabel)
+            row[0].legend(frameon=False, loc="upper right", fontsize=7)
+        for ax in axes[-1]:
+            ax.set_xlabel(xlabel)
+        fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axes.ravel().tolist(),
+                     label="difference of the EAFs (share of runs)", shrink=0.8)
+    return fig
+
+
+def cd_figure(ranks: pd.Series, pvalues: pd.DataFrame, *, alpha: float, title: str,
+              colors: Mapping[str, tuple]) -> Figure:
+    """The critical-difference diagram of scikit-posthocs: mean ranks on the axis, algorithms
+    not significantly different (Nemenyi, level ``alpha``) joined by a bar."""
+    import scikit_posthocs as sp
+
+    with paper_style():
+        fig = Figure(figsize=(2 * COLUMN_WIDTH, 0.9 + 0.28 * len(ranks)), layout="constrained")
+        ax = fig.add_subplot()
+        sp.critical_difference_diagram(
+            ranks, pvalues, alpha=alpha, ax=ax,
+            color_palette={a: colors[a] for a in ranks.index if a in colors},
+            label_props={"fontsize": 8})
+        ax.set_title(title)
+    return fig
