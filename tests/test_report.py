@@ -137,11 +137,16 @@ def low_dpi():
         yield
 
 
+#: The figures these tests look at; the suite's views (runtimes, attainment, ranks) are
+#: tested in test_report_suite.py.
+FIGURES = ("map", "hypervolume", "fronts", "convergence", "coverage", "sensitivity")
+
+
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     results = make_results()
     out = tmp_path_factory.mktemp("report")
-    report = build_report(results, out)
+    report = build_report(results, out, figures=FIGURES)
     return results, out, report
 
 
@@ -157,7 +162,7 @@ def smoke(tmp_path_factory):
     run_study(ROOT / "studies" / "smoke.toml", out=folder / "results", workers=2, quiet=True,
               workspace=ROOT)
     results = load_results(folder / "results", workspace=ROOT)
-    report = build_report(results, folder / "results" / "report")
+    report = build_report(results, folder / "results" / "report", figures=FIGURES)
     return results, folder / "results" / "report", report
 
 

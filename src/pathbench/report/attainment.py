@@ -71,7 +71,13 @@ def eaf_difference(left: list[np.ndarray], right: list[np.ndarray]) -> np.ndarra
         filled = [F if len(F) else beyond[None, :] for F in fronts]
         return _stacked(filled * (total // len(fronts)))
 
-    rect = np.asarray(moocore.eafdiff(side(left), side(right), rectangles=True), dtype=float)
+    try:
+        rect = np.asarray(moocore.eafdiff(side(left), side(right), rectangles=True),
+                          dtype=float)
+    except ValueError as exc:  # moocore fails to shape an empty answer: no region differs
+        if "size 0" not in str(exc):
+            raise
+        return np.empty((0, 5))
     if not len(rect):
         return np.empty((0, 5))
     rect = rect[(rect[:, 0] < beyond[0]) & (rect[:, 1] < beyond[1])].copy()

@@ -135,12 +135,15 @@ def markdown_to_html(lines: list[str], headings: list | None = None) -> str:
     return "\n".join(out)
 
 
+_METADATA = re.compile(r"<metadata>.*?</metadata>\s*", re.S)
 _XML_HEAD = re.compile(r"^\s*(<\?xml[^>]*\?>\s*)?(<!DOCTYPE[^>]*>\s*)?", re.S)
 
 
 def inline_svg(path: Path, prefix: str) -> str:
-    """The SVG file's element, its ids prefixed so that figures on one page never clash."""
+    """The SVG file's element, its ids prefixed so that figures on one page never clash, and
+    without its metadata."""
     text = _XML_HEAD.sub("", path.read_text(encoding="utf-8"), count=1)
+    text = _METADATA.sub("", text, count=1)  # the creator's name and web address
     text = re.sub(r'\bid="([^"]+)"', lambda m: f'id="{prefix}{m.group(1)}"', text)
     text = re.sub(r'(url\(#|href="#)([^")]+)', lambda m: f"{m.group(1)}{prefix}{m.group(2)}",
                   text)

@@ -31,7 +31,8 @@ from .spec import StudySpec
 __all__ = ["Job", "make_jobs", "execute_job", "execute_job_isolated", "versions"]
 
 #: The key of a history row's ``info`` holding the wall time (s) from the start of the run to
-#: the end of that generation, taken when the algorithm reports the generation. Stores
+#: the end of that generation, taken when the algorithm reports the generation, on the clock
+#: of the run's ``wall_time`` (the set-up before that clock starts is taken off). Stores
 #: written before it was recorded lack it; the report then approximates it.
 HISTORY_WALL_TIME = "wall_time"
 
@@ -157,6 +158,9 @@ def execute_job(job: Job) -> dict[str, Any]:
             elapsed[int(generation.index)] = time.perf_counter() - started
 
         result = algorithm.run(problem, seed=job.seed, budget=budget, callback=stamp)
+        # On the run's own clock, which starts after Algorithm.run's set-up.
+        setup = max(0.0, time.perf_counter() - started - float(result.wall_time))
+        elapsed = {g: max(0.0, t - setup) for g, t in elapsed.items()}
         X = np.asarray(result.X, dtype=np.float64)
         F = np.asarray(result.F, dtype=np.float64)
         bad = ~np.all(np.isfinite(F), axis=1)

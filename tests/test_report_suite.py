@@ -1,0 +1,362 @@
+"""The report's suite views, each against an independent recomputation.
+
+Fixed-target runtimes against a scan of the history, attainment surfaces and
+EAF differences (moocore) against brute force, the common-budget column,
+the critical-difference diagram, the incomplete-store notes, report.html
+and the merge of archived stores. The synthetic results come from
+tests/test_report.py; the real store is the smoke study.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import shutil
+import sqlite3
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from test_report import REF, make_grid_results, make_results
+
+from pathbench import indicators
+from pathbench.report import build_report
+from pathbench.report.attainment import attainment_surface, eaf_difference
+from pathbench.report.data import ScenarioData
+from pathbench.report.runtime import TARGET_LEVELS, ecdf, first_hits, targets_of
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def low_dpi():
+    from pathbench.report import figures
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(figures, "PNG_DPI", 60)
+        yield
+
+
+@pytest.fixture(scope="module")
+def toy(tmp_path_factory):
+    """The synthetic study of test_report (a failed run, an algorithm with empty fronts),
+    reported with the suite's figures and the fronts."""
+    results = make_results()
+    out = tmp_path_factory.mktemp("suite")
+    return results, out, build_report(results, out,
+                                      figures=("fronts", "ecdf", "eaf", "eafdiff", "cd"))
+
+
+@pytest.fixture(scope="module")
+def smoke_store(tmp_path_factory):
+    """The smoke study run once (stores the wall time of each generation)."""
+    from pathbench.study import run_study
+
+    folder = tmp_path_factory.mktemp("smoke-suite") / "results"
+    run_study(ROOT / "studies" / "smoke.toml", out=folder, workers=2, quiet=True,
+              workspace=ROOT)
+    return folder
+
+
+def _csv(out, name):
+    return pd.read_csv(out / "tables" / f"{name}.csv")
+
+
+def _union_hv(results, problem):
+    runs = results.runs
+    ok = runs[(runs["problem"] == problem) & (runs["status"] == "ok")]
+    F = [results.front(problem, a, int(r))[1] for a, r in zip(ok["algorithm"], ok["run"],
+                                                                 strict=True)]
+    return indicators.hypervolume(np.vstack(F), REF)
+
+
+# -- fixed-target runtimes ------------------------------------------------------------
+
+
+def _scan(history, target):
+    """The evaluations of the first history row (in generation order) at or above target."""
+    for row in history.sort_values("generation").itertuples():
+        if row.hv >= target:
+            return float(row.n_evals)
+    return math.nan
+
+
+def test_first_hits_equal_a_scan_of_the_history(toy):
+    results, out, _ = toy
+    runs, history = results.runs, results.history
+    for problem in ("open", "trap"):
+        reference_hv = _union_hv(results, problem)
+        table = _csv(out, f"{problem}-fixed-target").set_index(["level", "algorithm"])
+        for algorithm in "ABC":
+            ok = runs[(runs["problem"] == problem) & (runs["algorithm"] == algorithm)
+                      & (runs["status"] == "ok")]
+            for level in TARGET_LEVELS:
+                target = level * reference_hv
+                hits = [_scan(history[(history["problem"] == problem)
+                                      & (history["algorithm"] == algorithm)
+                                      & (history["run"] == r)], target) for r in ok["run"]]
+                reached = [h for h in hits if not math.isnan(h)]
+                spent = sum(h if not math.isnan(h) else float(n)
+                            for h, n in zip(hits, ok["n_evals"], strict=True))
+                row = table.loc[(level, algorithm)]
+                assert row["runs"] == len(ok) and row["reached"] == len(reached)
+                np.testing.assert_allclose(row["target_hv"], target, rtol=1e-12)
+                expected = spent / len(reached) if reached else math.inf
+                np.testing.assert_allclose(row["ert_evals"], expected, rtol=1e-12)
+                assert row["reference"] == "union"
+
+
+def test_without_a_stored_time_it_is_approximated_and_said(toy):
+    results, out, report = toy
+    data = ScenarioData(results, "open")
+    hits = first_hits(data, targets_of(data))
+    assert hits["time_approximate"].all()
+    reached = hits.dropna(subset=["evals"])
+    np.testing.assert_allclose(reached["time"],
+                               reached["budget_time"] * reached["evals"] / reached["budget_evals"])
+    text = (out / "report.md").read_text()
+    assert "linear in evaluations" in text and "union of all runs' final fronts" in text
+    assert {"open-ecdf", "trap-ecdf", "all-problems-ecdf"} <= set(report.figures)
+    assert "no per-generation time stored" in report.figures["open-ecdf"]["svg"].read_text()
+
+
+def test_ecdf_is_the_share_of_pairs_reached():
+    hits = pd.DataFrame({"evals": [10.0, np.nan, 30.0, 10.0], "budget_evals": [40.0] * 4})
+    x, y = ecdf(hits)
+    assert x.tolist() == [10.0, 10.0, 30.0] and y.tolist() == [0.25, 0.5, 0.75]
+
+
+def test_a_real_store_records_the_wall_time_of_each_generation(smoke_store):
+    from pathbench.study import load_results
+
+    results = load_results(smoke_store, workspace=ROOT)
+    history = results.history
+    assert "wall_time" in history.columns and history["wall_time"].notna().all()
+    for (p, a, r), rows in history.groupby(["problem", "algorithm", "run"]):
+        times = rows.sort_values("generation")["wall_time"].to_numpy()
+        assert np.all(np.diff(times) >= 0) and times[0] >= 0
+        total = results.runs.set_index(["problem", "algorithm", "run"]).loc[
+            (p, a, r), "wall_time"]
+        assert times[-1] <= total + 1e-6
+    data = ScenarioData(results, "paper-exp1")
+    hits = first_hits(data, targets_of(data))
+    assert not hits["time_approximate"].any()
+
+
+def test_hv_at_the_common_budget_equals_recomputation(toy):
+    results, out, _ = toy
+    runs, history = results.runs, results.history
+    for problem in ("open", "trap"):
+        ok = runs[(runs["problem"] == problem) & (runs["status"] == "ok")]
+        budget = ok["n_evals"].min()
+        summary = _csv(out, f"{problem}-summary").set_index(["indicator", "algorithm"])
+        for algorithm in "ABC":
+            values = []
+            for r in ok.loc[ok["algorithm"] == algorithm, "run"]:
+                h = history[(history["problem"] == problem) & (history["algorithm"] == algorithm)
+                            & (history["run"] == r) & (history["n_evals"] <= budget)]
+                values.append(h.sort_values("n_evals")["hv"].iloc[-1])
+            row = summary.loc[("hv", algorithm)]
+            assert row["common_budget"] == budget
+            np.testing.assert_allclose(row["at_common_budget"], np.median(values), rtol=1e-12)
+            assert np.isnan(summary.loc[("spacing", algorithm), "at_common_budget"])
+
+
+# -- attainment -------------------------------------------------------------------------
+
+runs_of_fronts = st.lists(
+    st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=0, max_size=4).map(
+        lambda pts: np.array(pts, dtype=float).reshape(-1, 2)), min_size=1, max_size=5)
+
+
+def _attained(fronts, z):
+    """How many of the runs have a point weakly dominating z."""
+    return sum(bool(len(F)) and bool(np.any(np.all(F <= z, axis=1))) for F in fronts)
+
+
+@settings(max_examples=60)
+@given(runs_of_fronts, st.sampled_from([25.0, 50.0, 75.0, 100.0]))
+def test_attainment_surface_bounds_what_enough_runs_attain(fronts, percentile):
+    """A point is attained by at least ceil(k n / 100) of the n runs exactly when some point
+    of the k % surface weakly dominates it (empty runs count in n)."""
+    S = attainment_surface(fronts, percentile)
+    needed = math.ceil(percentile * len(fronts) / 100)
+    for z in np.array(np.meshgrid(np.arange(-0.5, 7.5), np.arange(-0.5, 7.5))).reshape(2, -1).T:
+        by_surface = bool(len(S)) and bool(np.any(np.all(S <= z, axis=1)))
+        assert by_surface == (_attained(fronts, z) >= needed), (z, S)
+
+
+@settings(max_examples=60)
+@given(runs_of_fronts, runs_of_fronts)
+def test_eaf_difference_is_the_difference_of_shares(left, right):
+    """Inside each rectangle, the share of left runs attaining a point minus that of right runs
+    is the rectangle's value, whatever the numbers of runs and empty fronts."""
+    rect = eaf_difference(left, right)
+    covered = np.zeros(64, dtype=bool)
+    grid = np.array(np.meshgrid(np.arange(-0.5, 7.5), np.arange(-0.5, 7.5))).reshape(2, -1).T
+    for x0, y0, x1, y1, _ in rect:
+        covered |= (grid[:, 0] >= x0) & (grid[:, 0] < x1) & (grid[:, 1] >= y0) \
+            & (grid[:, 1] < y1)
+    for z in grid[~covered]:  # outside every rectangle the two EAFs agree
+        assert _attained(left, z) / len(left) == pytest.approx(_attained(right, z) / len(right))
+    for x0, y0, x1, y1, d in rect:
+        z = np.array([(x0 + min(x1, x0 + 1)) / 2, (y0 + min(y1, y0 + 1)) / 2])
+        expected = _attained(left, z) / len(left) - _attained(right, z) / len(right)
+        assert d == pytest.approx(expected, abs=1e-12), (x0, y0, x1, y1)
+
+
+def test_attainment_figures_are_drawn(toy):
+    _, out, report = toy
+    assert {"open-eaf", "open-eafdiff", "trap-eaf", "trap-eafdiff"} <= set(report.figures)
+    svg = report.figures["trap-eafdiff"]["svg"].read_text()
+    assert "A better" in svg and "C better" in svg
+
+
+# -- ranks across problems --------------------------------------------------------------
+
+
+def test_critical_difference_needs_three_problems(toy, tmp_path):
+    _, out, report = toy
+    assert "No critical-difference diagram" in (out / "report.md").read_text()
+    assert not any(name.endswith("-cd") for name in report.figures)
+    grid = build_report(make_grid_results(), tmp_path, baseline="nsga2", figures=("cd",))
+    assert {"hv-cd", "hv-ratio-cd"} <= set(grid.figures)
+    assert "nsga2" in grid.figures["hv-cd"]["svg"].read_text()
+
+
+# -- incomplete stores ------------------------------------------------------------------
+
+
+def test_missing_and_failed_cells_are_said_at_the_top(tmp_path):
+    results = make_results()
+    runs = results.runs
+    never = (runs["problem"] == "trap") & (runs["algorithm"] == "B")
+    results.runs = runs[~never].copy()
+    broken = (results.runs["problem"] == "open") & (results.runs["algorithm"] == "A")
+    results.runs.loc[broken, "status"] = "failed"
+    text = build_report(results, tmp_path, figures=False).path.read_text()
+    top = text.split("## Study")[0]
+    assert "Incomplete store: 4 of 24 runs" in top and "trap × B: 4 of 4 not run" in top
+    assert "open × A: 4 failed" in top and "open × B: 1 failed" in top
+    assert "B was not run on this scenario" in text
+    assert "A has no successful run on this scenario: all 4 of its runs failed" in text
+
+
+# -- the HTML page -------------------------------------------------------------------------
+
+
+class _Page(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.ids, self.tables, self.figures, self.svgs = set(), [], [], 0
+        self.refs, self.scripts_with_src, self.stack = [], 0, []
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if "id" in attrs:
+            self.ids.add(attrs["id"])
+        if tag == "table" and attrs.get("id", "").startswith("table-"):
+            self.tables.append(attrs["id"][6:])
+        if tag == "figure":
+            self.figures.append(attrs.get("id", "")[7:])
+        if tag == "svg" and self.stack[-1:] == ["figure"]:
+            self.svgs += 1
+        for key in ("href", "src", "xlink:href"):
+            if key in attrs:
+                self.refs.append(attrs[key])
+        if tag == "script" and "src" in attrs:
+            self.scripts_with_src += 1
+        if tag in ("figure", "table"):
+            self.stack.append(tag)
+        elif tag == "svg" and self.stack[-1:] == ["figure"]:
+            self.stack.append("svg")
+
+    def handle_endtag(self, tag):
+        if self.stack and self.stack[-1] == tag:
+            self.stack.pop()
+
+
+def test_report_html_holds_every_table_and_figure_and_loads_nothing(toy):
+    _, out, report = toy
+    page = _Page()
+    text = report.html.read_text()
+    page.feed(text)
+    assert report.html == out / "report.html"
+    assert sorted(page.tables) == sorted(t.name for t in report.tables)
+    assert sorted(page.figures) == sorted(report.figures)
+    assert page.svgs == len(report.figures)
+    md = (out / "report.md").read_text()
+    for table in report.tables:
+        assert f"#### {table.title}" in md or f"### {table.title}" in md
+    for name in report.figures:
+        assert f"figures/{name}.png" in md
+    assert page.scripts_with_src == 0 and "<link" not in text and "@import" not in text
+    for ref in page.refs:  # in-page anchors and images, the tables' files, nothing remote
+        assert ref.startswith(("#", "data:image/png;base64,")) or (
+            not ref.startswith(("http:", "https:", "//", "data:")) and (out / ref).is_file()), \
+            ref
+    bare = re.sub(r'xmlns(:\w+)?="[^"]*"', "", text)  # XML namespaces name, never fetch
+    assert not re.findall(r"https?://", bare)
+    assert 'href="#scenario-open"' in text and 'class="sortable"' in text
+
+
+# -- archived stores -------------------------------------------------------------------------
+
+
+def _report(argv):
+    import argparse
+
+    from pathbench.report.cli import add_report_arguments, report_command
+
+    parser = argparse.ArgumentParser()
+    add_report_arguments(parser)
+    return report_command(parser.parse_args(argv))
+
+
+@pytest.fixture
+def tables_only(monkeypatch):
+    """``pathbench report`` writing its text and tables only (the figures are tested above)."""
+    import functools
+
+    from pathbench.report import build
+
+    monkeypatch.setattr(build, "build_report",
+                        functools.partial(build.build_report, figures=False))
+
+
+def test_against_merges_archived_runs_with_suffixed_labels(smoke_store, tmp_path, tables_only):
+    from pathbench.study import load_results
+
+    old = tmp_path / "archive"
+    shutil.copytree(smoke_store, old, ignore=shutil.ignore_patterns("report"))
+    out = tmp_path / "merged"
+    assert _report([str(smoke_store), "--against", str(old), "--out", str(out)]) == 0
+    text = (out / "report.md").read_text()
+    assert "suffixed with @archive" in text and "mpso as mpso@archive" in text
+    own = load_results(smoke_store, workspace=ROOT)
+    hv = _csv(out, "paper-exp1-hypervolume").set_index("algorithm")
+    for label in ("mpso", "wmpso", "nsga2"):
+        values = own.runs[(own.runs["problem"] == "paper-exp1")
+                          & (own.runs["algorithm"] == label)]["hv"]
+        for shown in (label, f"{label}@archive"):
+            np.testing.assert_allclose(hv.loc[shown, "hv_mean"], values.mean(), rtol=1e-12)
+    assert "Incomplete store" not in text
+
+
+def test_against_refuses_a_problem_defined_differently(smoke_store, tmp_path, capsys,
+                                                        tables_only):
+    old = tmp_path / "archive"
+    shutil.copytree(smoke_store, old, ignore=shutil.ignore_patterns("report"))
+    with sqlite3.connect(old / "results.sqlite") as conn:
+        conn.execute("UPDATE runs SET problem_params = ? WHERE problem = 'paper-exp2'",
+                     (json.dumps({"lines": 9}),))
+    assert _report([str(smoke_store), "--against", str(old), "--out", str(tmp_path / "r")]) == 1
+    err = capsys.readouterr().err
+    assert "problem 'paper-exp2' is defined differently" in err and '"lines": 9' in err
+    assert _report([str(smoke_store), "--against", str(tmp_path / "none")]) == 1
+    assert "no such folder" in capsys.readouterr().err
