@@ -50,7 +50,7 @@ TARGET_LEVELS = (0.5, 0.7, 0.8, 0.9, 0.95, 0.99)
 HISTORY_WALL_TIME = "wall_time"
 
 _HIT_COLUMNS = ["problem", "algorithm", "run", "level", "target", "evals", "time",
-                "time_approximate", "budget_evals", "budget_time"]
+                "time_approximate", "budget_evals", "budget_time", "reference"]
 
 
 @dataclass(frozen=True)
@@ -121,7 +121,8 @@ def _run_curves(data: ScenarioData):
 def first_hits(data: ScenarioData, targets: Targets) -> pd.DataFrame:
     """One row per (successful run with a history, target): the evaluations and wall time
     at the first generation whose hypervolume reaches the target (NaN when never
-    reached), whether that time is approximated, and the run's whole budget."""
+    reached), whether that time is approximated, the run's whole budget, and the
+    targets' source (:attr:`Targets.source`)."""
     rows = []
     values = targets.values
     for algorithm, run, evals, hv, time, approximate, budget_evals, budget_time in \
@@ -131,7 +132,7 @@ def first_hits(data: ScenarioData, targets: Targets) -> pd.DataFrame:
         for level, target, g in zip(targets.levels, values, first, strict=True):
             rows.append((data.label, algorithm, run, level, target,
                          evals[g] if g >= 0 else np.nan, time[g] if g >= 0 else np.nan,
-                         approximate, budget_evals, budget_time))
+                         approximate, budget_evals, budget_time, targets.source))
     return pd.DataFrame(rows, columns=_HIT_COLUMNS)
 
 

@@ -184,7 +184,9 @@ def _suite_ecdfs(w, report, results, hits: dict, algorithms: list[str], colors) 
         slug = "all-problems" if title == "all problems" else f"{_slug(title[6:])}-class"
         w.figure(report, lambda pooled=pooled, title=title, members=members: sfig.ecdf_figure(
             _by_algorithm(pooled, algorithms), colors,
-            title=f"{title}: {len(members)} problems, targets pooled",
+            title=f"{title}: {len(members)} problems, targets pooled"
+            + ("\nHV ratio to the union of all runs' final fronts where a problem has no "
+               "reference front" if (pooled["reference"] == "union").any() else ""),
             time_note=_time_note(pooled)), f"{slug}-ecdf",
             f"{title} ({', '.join(members)}): fraction of (run, target) pairs reached against "
             "evaluations and wall time, pooled over the problems; each problem's targets are "

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, NullFormatter
 
 from .attainment import attainment_surface, eaf_difference
 from .data import ScenarioData, objective_labels
@@ -56,14 +57,18 @@ def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *
                 ys = np.concatenate([[0.0], y, [y[-1] if y.size else 0.0]])
                 if not np.isfinite(end) or end <= 0:
                     continue
+                n_runs = len(own[[c for c in ("problem", "run") if c in own]].drop_duplicates())
                 ax.plot(xs, ys, drawstyle="steps-post", color=color, linewidth=1.2,
-                        label=f"{label} ({own['run'].nunique()} runs)")
+                        label=f"{label} ({n_runs} runs)")
                 ax.plot([end], [ys[-1]], marker="x", color=color, markersize=6,
                         markeredgewidth=1.5)
                 ax.axvline(end, color=color, linewidth=0.6, linestyle=":")
                 drawn = True
             if drawn:
                 ax.set_xscale("log")
+                # Plain numbers: mathtext labels (10^k) cost a parse per file written.
+                ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+                ax.xaxis.set_minor_formatter(NullFormatter())
             else:
                 _note(ax, "no run to draw")
             ax.set_xlabel(_BUDGETS[column] + (f"\n{time_note}" if column == "time" and
