@@ -47,13 +47,15 @@ MAX_GRID_POINTS = 1000
 def save_figure(fig: Figure, folder: Path, name: str) -> dict[str, Path]:
     """Write ``fig`` as ``<name>.png`` and ``<name>.svg`` in ``folder``.
 
-    The layout is computed once: the figure is laid out (constrained layout)
-    by one draw without rendering, its layout engine is then switched off,
+    The layout is computed once: the figure's layout engine (constrained
+    layout) is run once and then switched off,
     and both files are written from that layout at the figure's own size
     (no tight bounding box, which would draw each file twice more).
     """
     folder.mkdir(parents=True, exist_ok=True)
-    fig.draw_without_rendering()
+    engine = fig.get_layout_engine()
+    if engine is not None and fig.axes:
+        engine.execute(fig)  # the layout alone, without the dry draw of draw_without_rendering
     with matplotlib.rc_context({"figure.autolayout": False,
                                 "figure.constrained_layout.use": False}):
         fig.set_layout_engine(None)  # None, not "none": savefig then draws each file once
