@@ -1,4 +1,5 @@
-"""Writing a study's report: ``report.md``, ``tables/`` (CSV, LaTeX) and ``figures/`` (PNG, SVG)."""
+"""Writing a study's report: ``report.md``, ``report.html``, ``tables/`` (CSV, LaTeX) and
+``figures/`` (PNG, SVG)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import pandas as pd
 from ..errors import UnknownNameError
 from . import figures as fig
 from . import tables
+from .cells import cell_counts, cell_state, incomplete_lines
 from .data import (
     ScenarioData,
     algorithm_labels,
@@ -23,7 +25,6 @@ from .data import (
     problem_variants,
     reference_provider,
 )
-from .cells import cell_counts, cell_state, incomplete_lines
 from .formats import Table
 from .palette import algorithm_colors
 from .suite import (
@@ -131,7 +132,9 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     ``(subject group, rival group)`` read as "subject beats rival" (default
     :data:`pathbench.report.tables.SENSITIVITY_CLAIMS`). ``figures=False``
     writes the text and tables only; a collection of kinds of
-    :data:`FIGURE_KINDS` draws only those.
+    :data:`FIGURE_KINDS` draws only those. ``report.html`` is written beside
+    ``report.md`` (its path in ``Report.html``). The top of the report says
+    which (problem, algorithm) cells have runs missing or failed.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

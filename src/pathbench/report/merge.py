@@ -96,6 +96,13 @@ def _recomputed_reference_indicators(runs, fronts, new) -> pd.DataFrame:
     return runs
 
 
+def _kept(frame: pd.DataFrame, problems: list[str], rename: dict[str, str]) -> pd.DataFrame:
+    """The rows of ``frame`` on ``problems``, algorithms relabelled by ``rename``."""
+    kept = frame[frame["problem"].isin(problems)].copy()
+    kept["algorithm"] = [rename.get(a, a) for a in kept["algorithm"]]
+    return kept
+
+
 def merge_results(new, archived: list):
     """The new study's results with the runs of each ``archived`` store on its problems
     added (see the module's docstring for what is checked); a Results of its own, with
@@ -141,16 +148,15 @@ def merge_results(new, archived: list):
             expected[label] = int(old.study.runs)
             entries.append(dataclasses.replace(entry, label=label, group=label
                                                if entry.group == entry.label else entry.group))
-        keep = lambda frame: frame[frame["problem"].isin(shared)].assign(  # noqa: E731
-            algorithm=lambda f: f["algorithm"].map(lambda a: rename.get(a, a)))
-        old_runs, old_fronts = keep(old.runs), keep(old.fronts)
+        old_runs, old_fronts, old_history = (_kept(frame, shared, rename)
+                                             for frame in (old.runs, old.fronts, old.history))
         if new.study.reference_front is not None:
             old_runs = _recomputed_reference_indicators(old_runs, old_fronts, new)
         else:  # measured against the archive's own reference: not comparable here
             old_runs = old_runs.drop(columns=["igd_plus", "hv_ratio"], errors="ignore")
         runs.append(old_runs.assign(store=store))
         fronts.append(old_fronts)
-        history.append(keep(old.history))
+        history.append(old_history)
         renamed = [f"{a} as {b}" for a, b in rename.items() if a != b]
         notes.append(
             f"Runs merged from {old.directory} (study {old.study.name}) on "

@@ -9,6 +9,12 @@ or whose reference is not computed yet) and to :meth:`Results.tidy`; its
 points are in :attr:`Results.reference_fronts` and
 :meth:`Results.reference_front`.
 
+The history has one row per generation: ``n_evals``, ``hv`` and
+``front_size`` of the feasible front, the algorithm's info numbers as
+columns, and ``wall_time``, the seconds from the start of the run to the end
+of the generation, in stores written since it is recorded (the column is
+absent, or NaN, for older stores).
+
 Parameter grids (see :mod:`pathbench.study.spec`) add ``problem_group`` and
 ``algorithm_group`` (the label in the study file; the label itself for an
 entry that is not a grid) and one column per varied parameter,
