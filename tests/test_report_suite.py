@@ -360,3 +360,32 @@ def test_against_refuses_a_problem_defined_differently(smoke_store, tmp_path, ca
     assert "problem 'paper-exp2' is defined differently" in err and '"lines": 9' in err
     assert _report([str(smoke_store), "--against", str(tmp_path / "none")]) == 1
     assert "no such folder" in capsys.readouterr().err
+
+
+# -- figures written in two processes -------------------------------------------------------
+
+
+def test_figures_written_in_two_processes_equal_those_written_in_one(tmp_path):
+    results = make_results(seed=3)
+    kinds = ("fronts", "eaf", "ecdf")
+    serial = build_report(results, tmp_path / "serial", figures=kinds, workers=1)
+    parallel = build_report(results, tmp_path / "parallel", figures=kinds, workers=2)
+    assert list(serial.figures) == list(parallel.figures) and len(serial.figures) >= 4
+    for name, paths in serial.figures.items():
+        for ext, path in paths.items():
+            assert path.read_bytes() == parallel.figures[name][ext].read_bytes(), (name, ext)
+    assert (tmp_path / "serial" / "report.md").read_text() == \
+        (tmp_path / "parallel" / "report.md").read_text()
+
+
+def test_a_figure_failing_in_the_other_process_is_raised(tmp_path):
+    from matplotlib.figure import Figure
+
+    from pathbench.report.writing import write_figures
+
+    def broken():
+        raise ValueError("no such data")
+
+    with pytest.raises(RuntimeError, match="no such data"):
+        write_figures([("fine", Figure), ("broken", broken)], tmp_path, workers=2)
+    assert (tmp_path / "fine.svg").is_file()

@@ -35,6 +35,7 @@ from .suite import (
     _suite_ecdfs,
     common_budget_column,
 )
+from .writing import default_workers, figure_paths, write_figures
 
 __all__ = ["FIGURE_KINDS", "Report", "build_report"]
 
@@ -76,6 +77,12 @@ class _Writer:
         #: What was written, in order, for the HTML page: ("lines", [...]),
         #: ("table", Table, heading) and ("figure", name, caption, paths).
         self.items: list[tuple] = []
+        self.pending: list[tuple] = []
+
+    def flush(self, workers: int) -> None:
+        """Build and write the figures linked so far."""
+        write_figures(self.pending, self.out / "figures", workers)
+        self.pending = []
 
     def wants(self, kind: str) -> bool:
         return kind in self.kinds
@@ -98,11 +105,12 @@ class _Writer:
         self(f"Files: {links}", "")
 
     def figure(self, report: Report, figure, name: str, caption: str) -> None:
+        """Link a figure, which :meth:`flush` builds (when ``figure`` is callable) and
+        writes later."""
         if not self.wants(name.rsplit("-", 1)[-1]):
             return
-        if callable(figure):  # built only when figures are written
-            figure = figure()
-        paths = fig.save_figure(figure, self.out / "figures", name)
+        self.pending.append((name, figure))
+        paths = figure_paths(self.out / "figures", name)
         report.figures[name] = paths
         self.lines.extend([f"![{caption}]({self.rel(paths['png'])})", "",
                            f"_{caption}_ ([SVG]({self.rel(paths['svg'])}))", ""])
@@ -121,7 +129,7 @@ def _check_baseline(baseline: str | None, labels: list[str]) -> str:
 
 
 def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.05,
-                 claims=None, figures=True) -> Report:
+                 claims=None, figures=True, workers: int | None = None) -> Report:
     """Write the report of ``results`` (a Results-like object) into the folder ``out``.
 
     ``baseline`` is the algorithm label the others are tested against
@@ -132,7 +140,9 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     ``(subject group, rival group)`` read as "subject beats rival" (default
     :data:`pathbench.report.tables.SENSITIVITY_CLAIMS`). ``figures=False``
     writes the text and tables only; a collection of kinds of
-    :data:`FIGURE_KINDS` draws only those. ``report.html`` is written beside
+    :data:`FIGURE_KINDS` draws only those. The figures are written by
+    ``workers`` processes (default: two where there are two cores; see
+    :mod:`pathbench.report.writing`). ``report.html`` is written beside
     ``report.md`` (its path in ``Report.html``). The top of the report says
     which (problem, algorithm) cells have runs missing or failed.
     """
@@ -185,6 +195,7 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     _critical_difference(w, report, tidy, colors, alpha, len(problems))
     _suite_ecdfs(w, report, results, hits, algorithms, colors)
 
+    w.flush(default_workers() if workers is None else workers)
     report.path.write_text("\n".join(w.lines).rstrip() + "\n", encoding="utf-8")
     from .html import write_html
 

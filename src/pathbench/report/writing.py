@@ -1,0 +1,96 @@
+"""Writing a report's figures, in two processes where the platform forks.
+
+Drawing and writing the figures is most of a report's time, and each figure
+is independent of the others. The figures are written after the text and
+tables are known: on a platform with ``fork`` the list is split between this
+process and forked children (which inherit the figures' builders, so nothing
+is pickled); elsewhere, in a daemonic process, or for a single figure, they
+are written here one after another. The files do not depend on which
+process wrote them (the figures' SVG ids are salted, PNGs carry no date).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import traceback
+import warnings
+from pathlib import Path
+
+from . import figures as fig
+
+__all__ = ["FigureJob", "figure_paths", "write_figures", "default_workers"]
+
+#: (file name without suffix, a Figure or a callable building one).
+FigureJob = tuple
+
+
+def figure_paths(folder: Path, name: str) -> dict[str, Path]:
+    """Where :func:`pathbench.report.figures.save_figure` writes ``name``."""
+    return {ext: folder / f"{name}.{ext}" for ext in fig.FIGURE_FORMATS}
+
+
+def default_workers() -> int:
+    """Two processes where there are at least two cores, else one."""
+    return 2 if (os.cpu_count() or 1) >= 2 else 1
+
+
+def _can_fork() -> bool:
+    return ("fork" in multiprocessing.get_all_start_methods()
+            and not multiprocessing.current_process().daemon)
+
+
+def _write(jobs, folder: Path) -> None:
+    for name, figure in jobs:
+        if callable(figure):
+            figure = figure()
+        fig.save_figure(figure, folder, name)
+
+
+def _child(jobs, folder: Path, connection) -> None:
+    try:
+        _write(jobs, folder)
+        connection.send(None)
+    except BaseException:  # reported to the parent, which raises it
+        connection.send(traceback.format_exc())
+    finally:
+        connection.close()
+
+
+def write_figures(jobs: list, folder: Path, workers: int = 1) -> None:
+    """Build and write every ``(name, figure or builder)`` of ``jobs`` into ``folder``,
+    split over ``workers`` processes when forking is possible."""
+    folder.mkdir(parents=True, exist_ok=True)
+    workers = max(1, min(int(workers), len(jobs)))
+    if workers == 1 or not _can_fork():
+        _write(jobs, folder)
+        return
+    context = multiprocessing.get_context("fork")
+    batches = [jobs[i::workers] for i in range(workers)]
+    children = []
+    with warnings.catch_warnings():
+        # Python 3.12+ warns of fork() in a process with threads; the children only draw
+        # with matplotlib and exit, taking no lock another thread may hold.
+        warnings.filterwarnings("ignore", message=".*use of fork\\(\\) may lead to deadlocks",
+                                category=DeprecationWarning)
+        for batch in batches[1:]:
+            reader, writer = context.Pipe(duplex=False)
+            process = context.Process(target=_child, args=(batch, folder, writer))
+            process.start()
+            writer.close()
+            children.append((process, reader))
+    errors = []
+    try:
+        _write(batches[0], folder)
+    finally:
+        for process, reader in children:
+            try:
+                message = reader.recv()
+            except EOFError:
+                message = f"the process writing figures exited with code {process.exitcode}"
+            process.join()
+            reader.close()
+            if message is not None:
+                errors.append(message)
+    if errors:
+        raise RuntimeError("writing the report's figures failed:\n" + "\n".join(errors))
