@@ -24,41 +24,27 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def measure(results_dir: Path, repeats: int = 3) -> dict[str, float]:
-    from pathbench.report import build_report, figures
+    from pathbench.report import build_report
     from pathbench.study import load_results
 
     results = load_results(results_dir)
-    spent_in_figures = []
-    original = figures.save_figure
-
-    def timed(fig, folder, name):
-        start = time.perf_counter()
-        try:
-            return original(fig, folder, name)
-        finally:
-            spent_in_figures[-1] += time.perf_counter() - start
-
-    whole, tables_only = [], []
+    cases = {"whole": {}, "whole_one_process": {"workers": 1}, "tables_only": {"figures": False}}
+    times: dict[str, list[float]] = {case: [] for case in cases}
     with tempfile.TemporaryDirectory() as out:
-        figures.save_figure = timed
-        try:
-            for i in range(repeats):
-                spent_in_figures.append(0.0)
+        for i in range(repeats):
+            for case, options in cases.items():
                 start = time.perf_counter()
-                report = build_report(results, Path(out) / f"all-{i}")
-                whole.append(time.perf_counter() - start)
-                start = time.perf_counter()
-                build_report(results, Path(out) / f"tables-{i}", figures=False)
-                tables_only.append(time.perf_counter() - start)
-        finally:
-            figures.save_figure = original
+                report = build_report(results, Path(out) / f"{case}-{i}", **options)
+                times[case].append(time.perf_counter() - start)
+                if case == "whole":
+                    n_figures, n_tables = len(report.figures), len(report.tables)
+    medians = {case: statistics.median(values) for case, values in times.items()}
     return {
-        "figures": len(report.figures),
-        "tables": len(report.tables),
-        "whole_s": statistics.median(whole),
-        "tables_only_s": statistics.median(tables_only),
-        "writing_figures_s": statistics.median(spent_in_figures),
-        "ratio_whole_to_tables_only": statistics.median(whole) / statistics.median(tables_only),
+        "figures": n_figures,
+        "tables": n_tables,
+        **{f"{case}_s": value for case, value in medians.items()},
+        "figures_share_one_process": 1 - medians["tables_only"] / medians["whole_one_process"],
+        "ratio_whole_to_one_process": medians["whole"] / medians["whole_one_process"],
         "load_average_1min": os.getloadavg()[0],
     }
 
@@ -76,10 +62,13 @@ def main(argv=None) -> int:
         run_study(ROOT / "studies" / "smoke.toml", out=folder, workers=2, quiet=True,
                   workspace=ROOT)
     numbers = measure(folder, args.repeats)
-    print(f"report of {folder}: {numbers['figures']} figures, {numbers['tables']} tables")
-    print(f"  whole report {numbers['whole_s']:.2f} s (median of {args.repeats}), of which "
-          f"{numbers['writing_figures_s']:.2f} s writing figures; without figures "
-          f"{numbers['tables_only_s']:.2f} s; ratio {numbers['ratio_whole_to_tables_only']:.2f}")
+    print(f"report of {folder}: {numbers['figures']} figures, {numbers['tables']} tables "
+          f"(medians of {args.repeats})")
+    print(f"  whole report {numbers['whole_s']:.2f} s; in one process "
+          f"{numbers['whole_one_process_s']:.2f} s (ratio "
+          f"{numbers['ratio_whole_to_one_process']:.2f}); without figures "
+          f"{numbers['tables_only_s']:.2f} s, so figures are "
+          f"{100 * numbers['figures_share_one_process']:.0f} % of the one-process time")
     print(f"  load average (1 min): {numbers['load_average_1min']:.2f}")
     return 0
 
