@@ -258,7 +258,8 @@ class _Page(HTMLParser):
 
     def handle_starttag(self, tag, attrs):
         attrs = dict(attrs)
-        if "id" in attrs:
+        if "id" in attrs:  # unique on the page, the figures' own ids included
+            assert attrs["id"] not in self.ids, f"id {attrs['id']} twice"
             self.ids.add(attrs["id"])
         if tag == "table" and attrs.get("id", "").startswith("table-"):
             self.tables.append(attrs["id"][6:])

@@ -97,9 +97,19 @@ def _pipe_table(lines: list[str], table_id: str | None = None) -> str:
     return "".join(parts)
 
 
-def markdown_to_html(lines: list[str], headings: list | None = None) -> str:
+def _unique(ident: str, used: dict[str, int] | None) -> str:
+    """``ident``, suffixed with -2, -3, ... when ``used`` has seen it already."""
+    if used is None:
+        return ident
+    used[ident] = used.get(ident, 0) + 1
+    return ident if used[ident] == 1 else f"{ident}-{used[ident]}"
+
+
+def markdown_to_html(lines: list[str], headings: list | None = None,
+                     used: dict[str, int] | None = None) -> str:
     """The report's Markdown lines as HTML; each heading's (level, text, id) is appended
-    to ``headings`` when given."""
+    to ``headings`` when given; ``used`` counts the ids given so far, to keep them
+    unique on a page."""
     out, i = [], 0
     while i < len(lines):
         line = lines[i]
@@ -109,7 +119,7 @@ def markdown_to_html(lines: list[str], headings: list | None = None) -> str:
         match = re.match(r"^(#{1,6}) (.*)$", line)
         if match:
             level, text = len(match.group(1)), match.group(2)
-            ident = anchor(text)
+            ident = _unique(anchor(text), used)
             if headings is not None:
                 headings.append((level, text, ident))
             out.append(f'<h{level} id="{ident}">{_inline(text)}</h{level}>')
@@ -156,9 +166,9 @@ def _figure(name: str, caption: str, paths: dict, index: int) -> str:
             f"<figcaption>{_inline(caption)}</figcaption></figure>")
 
 
-def _table(table, heading: str) -> str:
+def _table(table, heading: str, ident: str) -> str:
     level = len(heading)
-    title = f'<h{level} id="{anchor(table.title)}">{_inline(table.title)}</h{level}>'
+    title = f'<h{level} id="{ident}">{_inline(table.title)}</h{level}>'
     return title + _pipe_table(table.markdown().splitlines(), f"table-{table.name}") \
         if not table.display.empty else title + "<p><em>(no rows)</em></p>"
 
@@ -188,15 +198,17 @@ def write_html(items: list[tuple], path: Path, *, title: str,
     """Write the page of the report's ``items`` (see the report writer) to ``path``."""
     path = Path(path)
     headings: list = []
+    used: dict[str, int] = {}
     body, figures = [], 0
     for item in items:
         kind = item[0]
         if kind == "lines":
-            body.append(markdown_to_html(item[1], headings))
+            body.append(markdown_to_html(item[1], headings, used))
         elif kind == "table":
             _, table, heading = item
-            body.append(_table(table, heading))
-            headings.append((len(heading), table.title, anchor(table.title)))
+            ident = _unique(anchor(table.title), used)
+            body.append(_table(table, heading, ident))
+            headings.append((len(heading), table.title, ident))
         elif kind == "figure":
             _, name, caption, paths = item
             body.append(_figure(name, caption, paths, figures))
