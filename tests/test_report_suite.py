@@ -167,6 +167,19 @@ def test_hv_at_the_common_budget_equals_recomputation(toy):
             assert np.isnan(summary.loc[("spacing", algorithm), "at_common_budget"])
 
 
+def test_hv_ratio_at_the_common_budget_is_against_the_reference_front(tmp_path):
+    results = make_grid_results()
+    build_report(results, tmp_path, baseline="nsga2", figures=False)
+    whole = indicators.hypervolume(results.reference_front("plain"), REF)
+    summary = _csv(tmp_path, "plain-summary").set_index(["indicator", "algorithm"])
+    history = results.history[results.history["problem"] == "plain"]
+    for algorithm in results.runs["algorithm"].unique():
+        last = history[history["algorithm"] == algorithm].sort_values("n_evals").groupby(
+            "run")["hv"].last()
+        np.testing.assert_allclose(summary.loc[("hv_ratio", algorithm), "at_common_budget"],
+                                   np.median(last) / whole, rtol=1e-12)
+
+
 # -- attainment -------------------------------------------------------------------------
 
 runs_of_fronts = st.lists(

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import stats
+from .. import indicators, stats
 from . import runtime
 from . import suite_figures as sfig
 from .data import ScenarioData, problem_variants
@@ -210,7 +210,7 @@ def common_budget_column(summary: Table, data: ScenarioData) -> None:
         columns=["algorithm", "run", "hv"])
     medians = values.groupby("algorithm")["hv"].median()
     reference = data.reference
-    reference_hv = (runtime.indicators.hypervolume(reference, data.ref)
+    reference_hv = (indicators.hypervolume(reference, data.ref)
                     if reference is not None and len(reference) and data.ref else np.nan)
     column = []
     for row in frame.itertuples():
@@ -224,8 +224,9 @@ def common_budget_column(summary: Table, data: ScenarioData) -> None:
     frame["at_common_budget"] = column
     display["HV at the common budget"] = [
         fmt(v) if np.isfinite(v) else DASH for v in frame["at_common_budget"]]
+    ratio = " (and HV ratio)" if (frame["indicator"] == "hv_ratio").any() else ""
     summary.note += (
-        f" HV at the common budget: median over the runs of the hypervolume (and HV ratio) "
+        f" HV at the common budget: median over the runs of the hypervolume{ratio} "
         f"of the front at the last generation within {fmt(budget, 6)} evaluations, the "
         "smallest final evaluation count of any successful run on this problem, so that "
         "algorithms of different budgets are compared at the same spending.")
