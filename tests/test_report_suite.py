@@ -122,7 +122,7 @@ def test_without_a_stored_time_it_is_approximated_and_said(toy):
     text = (out / "report.md").read_text()
     assert "linear in evaluations" in text and "union of all runs' final fronts" in text
     assert {"open-ecdf", "trap-ecdf", "all-problems-ecdf"} <= set(report.figures)
-    assert "no per-generation time stored" in report.figures["open-ecdf"]["svg"].read_text()
+    assert "(no per-generation time stored)" in report.figures["open-ecdf"]["svg"].read_text()
 
 
 def test_ecdf_is_the_share_of_pairs_reached():

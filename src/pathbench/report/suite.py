@@ -71,7 +71,7 @@ def fixed_target_table(data: ScenarioData, targets: runtime.Targets,
 def _time_note(hits: pd.DataFrame) -> str:
     if hits.empty or not hits["time_approximate"].any():
         return ""
-    return "(approximated, linear in evaluations: no per-generation time stored)"
+    return "approximated as linear in evaluations\n(no per-generation time stored)"
 
 
 def _by_algorithm(hits: pd.DataFrame, algorithms: list[str]) -> dict[str, pd.DataFrame]:

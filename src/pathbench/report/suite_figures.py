@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
-from matplotlib.ticker import FuncFormatter, NullFormatter
+from matplotlib.ticker import FuncFormatter
 
 from .attainment import attainment_surface, eaf_difference
 from .data import ScenarioData, objective_labels
@@ -66,9 +66,10 @@ def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *
                 drawn = True
             if drawn:
                 ax.set_xscale("log")
-                # Plain numbers: mathtext labels (10^k) cost a parse per file written.
+                # Plain numbers (mathtext labels, 10^k, cost a parse per file written);
+                # minor ticks 2 and 5 labelled too when the axis spans a decade or less.
                 ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-                ax.xaxis.set_minor_formatter(NullFormatter())
+                ax.xaxis.set_minor_formatter(FuncFormatter(_minor_label(ax)))
             else:
                 _note(ax, "no run to draw")
             ax.set_xlabel(_BUDGETS[column] + (f"\n{time_note}" if column == "time" and
@@ -79,6 +80,18 @@ def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *
         axes[0].legend(frameon=False, loc="upper left")
         fig.suptitle(title)
     return fig
+
+
+def _minor_label(ax):
+    """Labels of the minor ticks 2 and 5 of each decade of a log x axis spanning at most
+    about one decade (wider axes have their decades labelled)."""
+    def label(value, _position) -> str:
+        lo, hi = ax.get_xlim()
+        if not (lo > 0 and hi / lo <= 12.0):
+            return ""
+        mantissa = value / 10 ** np.floor(np.log10(value) + 1e-9)
+        return f"{value:g}" if np.isclose(mantissa, 2.0) or np.isclose(mantissa, 5.0) else ""
+    return label
 
 
 def _limits(points: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
