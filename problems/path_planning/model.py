@@ -11,7 +11,6 @@ segment through an occupied cell.
 from __future__ import annotations
 
 from types import MappingProxyType
-from typing import NamedTuple
 
 import numpy as np
 import shapely
@@ -19,20 +18,20 @@ import shapely
 from pathbench.errors import ValidationError
 from pathbench.problem import Evaluation, Problem
 
-from .geometry import AREA_TOLERANCE, Frame, occupancy_grid, polylines_entering
+from .geometry import AREA_TOLERANCE, Frame, occupancy_grid
 from .scenario import Scenario
+from .world import DangerSources, World, polyline_length_danger, source_danger
 
-__all__ = ["DangerSources", "PathPlanningProblem"]
+__all__ = [
+    "DangerSources",
+    "PathPlanningProblem",
+    "default_generations_for",
+    "endpoint_reasons",
+    "polyline_length_danger",
+    "world_of",
+]
 
 _BLOCK_ROWS = 4096
-
-
-class DangerSources(NamedTuple):
-    """Danger sources as arrays: world positions ``(K, 2)`` and radii ``(K,)``."""
-
-    positions: np.ndarray
-    d_min: np.ndarray
-    d_max: np.ndarray
 
 
 class PathPlanningProblem(Problem):
@@ -41,6 +40,7 @@ class PathPlanningProblem(Problem):
     n_obj = 2
     n_constr = 1
     objective_labels = ("path length (map units)", "danger degree")
+    encoding = "lines"
 
     def __init__(self, scenario: Scenario):
         self.scenario = scenario
@@ -66,7 +66,11 @@ class PathPlanningProblem(Problem):
         self.obstacle_polygons = np.empty(len(self.obstacles_world), dtype=object)
         self.obstacle_polygons[:] = [shapely.Polygon(v) for v in self.obstacles_world]
         self.n_obstacles = len(self.obstacles_world)
-        self.default_generations = 50 * max(self.n_obstacles, 1)
+        # Assumed: the default run length grows linearly with the number of decision
+        # variables, 300 generations at the paper's m = 9 (MPSO.md's Tmax = 50 x obstacles
+        # gives the same 300 on the paper's six-obstacle scenarios, but depends on how a
+        # map's obstacles are cut). See default_generations_for.
+        self.default_generations = default_generations_for(self.n_var)
 
         positions = np.array([s.at for s in scenario.sources], dtype=float).reshape(-1, 2)
         self.sources = DangerSources(
@@ -75,11 +79,17 @@ class PathPlanningProblem(Problem):
             np.array([s.d_max for s in scenario.sources], dtype=float),
         )
         self.sources_st = self.frame.to_local(positions).reshape(-1, 2)
+        self.world = world_of(scenario, self._band_bounds())
 
         # Grid in the S-T frame: columns between the lines x_i, rows across the band.
         self.x_lines = np.linspace(0.0, self.length, self.m + 2)
         self.y_edges = np.linspace(self.y_bounds[0], self.y_bounds[1], self.n_rows + 1)
         local_polygons = [shapely.Polygon(v) for v in self.obstacles_st]
+        # A map's blocked cells, and the outside of explicit bounds, occupy cells too.
+        self._extra_obstacles = _extra_obstacles(scenario, self.world)
+        local_polygons += [
+            shapely.transform(g, self.frame.to_local) for g in self._extra_obstacles
+        ]
         self.occupancy, self.occupancy_owner = occupancy_grid(
             local_polygons, self.x_lines, self.y_edges, AREA_TOLERANCE
         )
@@ -94,15 +104,41 @@ class PathPlanningProblem(Problem):
     def _check_endpoints(self) -> None:
         r0 = int(self.rows_of(np.zeros(1))[0])
         reasons = []
+        names = [f"obstacles[{k}]" for k in range(self.n_obstacles)] + [
+            label for label, _ in self._extra_obstacles_labels()
+        ]
         for key, column in (("start", 0), ("target", self.m)):
             owner = self.occupancy_owner[column, r0]
             if owner >= 0:
                 reasons.append(
                     f"{self.scenario.origin}: {self.scenario.field_label(key)}: lies in an "
-                    f"occupied grid cell (column {column}, row {r0}) overlapping obstacles[{owner}]"
+                    f"occupied grid cell (column {column}, row {r0}) overlapping {names[owner]}"
                 )
+        if reasons and self.scenario.raster is not None:
+            reasons.append(f"{self.scenario.origin}: the paper's grid ({self.m + 1} columns x "
+                           f"{self.n_rows} rows across the S-T band) is coarse on a map: "
+                           "encoding=\"waypoints\" has no grid")
+        reasons += endpoint_reasons(self.scenario, self.world)
         if reasons:
             raise ValidationError(reasons)
+
+    def _band_bounds(self) -> tuple[float, float, float, float]:
+        """The world rectangle around the grid's band (the band itself for an axis-aligned S-T)."""
+        low, up = self.y_bounds
+        corners = self.frame.to_world(
+            np.array([[0.0, low], [0.0, up], [self.length, low], [self.length, up]])
+        )
+        xmin, ymin = corners.min(axis=0)
+        xmax, ymax = corners.max(axis=0)
+        return (float(xmin), float(ymin), float(xmax), float(ymax))
+
+    def _extra_obstacles_labels(self):
+        labels = []
+        if self.scenario.raster is not None:
+            labels.append((f"the blocked cells of {self.scenario.map or 'the map'}", None))
+        if len(self._extra_obstacles) > len(labels):
+            labels.append(("the outside of the bounds", None))
+        return labels
 
     # -- frame --------------------------------------------------------------
     def waypoints_st(self, X) -> np.ndarray:
@@ -141,38 +177,15 @@ class PathPlanningProblem(Problem):
             hi = min(lo + _BLOCK_ROWS, n)
             Y = np.zeros((hi - lo, self.m + 2))
             Y[:, 1:-1] = X[lo:hi]
-            dy = np.diff(Y, axis=1)  # (rows, m + 1)
-            F[lo:hi, 0] = np.hypot(self.length / (self.m + 1), dy).sum(axis=1)
-            F[lo:hi, 1] = self._danger(Y, dy)
+            F[lo:hi, 0], F[lo:hi, 1] = self.world.objectives(self.to_world(X[lo:hi]))
             G[lo:hi, 0], colliding = self._blocked(Y)
             # Waypoint k (1..m) ends segments k - 1 and k.
             np.logical_or(colliding[:, :-1], colliding[:, 1:], out=collisions[lo:hi])
         return Evaluation(F, G, {"collisions": collisions})
 
-    def _danger(self, Y: np.ndarray, dy: np.ndarray) -> np.ndarray:
-        n = Y.shape[0]
-        if len(self.sources_st) == 0:
-            return np.zeros(n)
-        d = np.sqrt(self._squared_source_distances(Y, dy))  # (N, K)
-        return self._source_danger(d).max(axis=1)
-
     def _source_danger(self, d: np.ndarray) -> np.ndarray:
         """``F_j`` of distances ``d`` whose last axis runs over the K sources."""
-        d_min, d_max = self.sources.d_min, self.sources.d_max
-        graded = np.exp(-self.beta * (d - d_min) / (d_max - d_min))
-        return np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
-
-    def _squared_source_distances(self, Y: np.ndarray, dy: np.ndarray) -> np.ndarray:
-        """Squared distance from each source to each path ``(N, K)``, over all segments.
-
-        Segment i runs from ``(x_i, y_i)`` to ``(x_{i+1}, y_{i+1})`` and every
-        segment has the same width ``dx``, so the x parts are batch constants.
-        """
-        dx = self.length / (self.m + 1)
-        dy = dy[:, None, :]  # (N, 1, S)
-        apx = (self.sources_st[:, 0:1] - self.x_lines[None, :-1])[None]  # (1, K, S)
-        apy = self.sources_st[None, :, 1:2] - Y[:, None, :-1]  # (N, K, S)
-        return _point_segment_squared(apx, apy, dx, dy).min(axis=2)
+        return source_danger(d, self.sources.d_min, self.sources.d_max, self.beta)
 
     def _blocked(self, Y: np.ndarray):
         rows = self.rows_of(Y)
@@ -199,28 +212,59 @@ class PathPlanningProblem(Problem):
         if not 0 <= column <= self.m:
             raise ValueError(f"column must be in 0 .. {self.m}, got {column}")
         y_from, y_to = np.broadcast_arrays(np.asarray(y_from, float), np.asarray(y_to, float))
-        dx = self.length / (self.m + 1)
-        dy = y_to - y_from
-        length = np.hypot(dx, dy)
-        if len(self.sources_st) == 0:
-            danger = np.zeros(dy.shape)
-        else:
-            apx = self.sources_st[:, 0] - self.x_lines[column]  # (K,)
-            apy = self.sources_st[:, 1] - y_from[..., None]  # (..., K)
-            squared = _point_segment_squared(apx, apy, dx, dy[..., None])
-            danger = self._source_danger(np.sqrt(squared)).max(axis=-1)
+        shape = y_from.shape
+        local = np.empty((y_from.size, 2, 2))
+        local[:, 0, 0] = self.x_lines[column]
+        local[:, 1, 0] = self.x_lines[column + 1]
+        local[:, 0, 1] = y_from.ravel()
+        local[:, 1, 1] = y_to.ravel()
+        length, danger = self.world.objectives(self.frame.to_world(local))
+        length, danger = length.reshape(shape), danger.reshape(shape)
         rows_from, rows_to = self.rows_of(y_from), self.rows_of(y_to)
         lo, hi = np.minimum(rows_from, rows_to), np.maximum(rows_from, rows_to)
         occupied = self._occupied_cells(column * (self.n_rows + 1), lo, hi)
         return length, danger, occupied
 
     # -- exact geometry and drawing ------------------------------------------
+    def with_encoding(self, encoding: str, **options):
+        """The same scenario in another encoding (``"lines"`` or ``"waypoints"``; option
+        ``waypoints=K`` for the latter)."""
+        from .loading import reencode
+
+        return reencode(self.scenario, encoding, **options)
+
     def exact_check(self, X) -> np.ndarray:
         """True for each path whose polyline enters no obstacle's interior.
 
-        Exact geometry, in the world frame.
+        Exact geometry, in the world frame (:meth:`World.exact_feasible`).
         """
-        return ~polylines_entering(self.to_world(X), self.obstacle_polygons)
+        return self.world.exact_feasible(self.to_world(X))
+
+    def encode(self, polylines):
+        """Decision vectors of world polylines from S to T: ``(X (N, m), ok (N,) bool)``.
+
+        A polyline must be strictly increasing along the S-T direction (x in
+        the S-T frame), start at S and end at T; X holds its ordinates where
+        it crosses the lines. ``ok`` is False (and the row NaN) when the
+        polyline is not of that form or an ordinate leaves ``y_bounds``.
+        """
+        X = np.full((len(polylines), self.m), np.nan)
+        ok = np.zeros(len(polylines), dtype=bool)
+        tol = 1e-9 * max(self.length, 1.0)
+        for i, line in enumerate(polylines):
+            local = self.frame.to_local(np.asarray(line, dtype=float).reshape(-1, 2))
+            x, y = local[:, 0], local[:, 1]
+            if len(local) < 2 or np.any(np.diff(x) <= 0):
+                continue
+            if abs(x[0]) > tol or abs(y[0]) > tol or abs(x[-1] - self.length) > tol or abs(
+                y[-1]
+            ) > tol:
+                continue
+            ordinates = np.interp(self.x_lines[1:-1], x, y)
+            low, up = self.y_bounds
+            if np.all((ordinates >= low) & (ordinates <= up)):
+                X[i], ok[i] = ordinates, True
+        return X, ok
 
     def draw(self, ax, X=None, *, grid: bool = False, path_kwargs=None):
         """Draw the scenario (and paths ``X``, if given) on a matplotlib Axes; returns ``ax``."""
@@ -229,11 +273,88 @@ class PathPlanningProblem(Problem):
         return draw_problem(self, ax, X, grid=grid, path_kwargs=path_kwargs)
 
 
-def _point_segment_squared(px, py, dx, dy):
-    """Squared distance from points to segments, given the point minus the segment start (px, py)
-    and the segment vector (dx, dy), all broadcast; dx > 0 so no segment is degenerate."""
-    t = (px * dx + py * dy) / (dx * dx + dy * dy)
-    np.clip(t, 0.0, 1.0, out=t)
-    gx = px - t * dx
-    gy = py - t * dy
-    return gx * gx + gy * gy
+#: The paper's budget: 300 generations (15,000 evaluations at population 50) at m = 9.
+PAPER_GENERATIONS, PAPER_LINES = 300, 9
+
+
+def default_generations_for(n_var: int) -> int:
+    """The default generation budget of a path problem with ``n_var`` decision variables.
+
+    An assumption, not the paper's rule: ``ceil(300 * n_var / 9)``, linear in
+    the number of decision variables (the lines m) like the common budgets of
+    a fixed number of evaluations per dimension, and the paper's 300
+    generations at its m = 9. It depends on the problem's size only, never on
+    how many polygons its obstacles are cut into.
+    """
+    return max(1, -(-PAPER_GENERATIONS * int(n_var) // PAPER_LINES))
+
+
+def world_of(scenario: Scenario, band_bounds=None) -> World:
+    """The World of a scenario: its obstacles, map raster, sources and bounds.
+
+    The bounds are the scenario's ``bounds``, else the map's extent, else
+    ``band_bounds`` (the rectangle around the grid's band in the S-T frame).
+    """
+    positions = np.array([s.at for s in scenario.sources], dtype=float).reshape(-1, 2)
+    sources = DangerSources(
+        positions,
+        np.array([s.d_min for s in scenario.sources], dtype=float),
+        np.array([s.d_max for s in scenario.sources], dtype=float),
+    )
+    raster = scenario.raster
+    if scenario.bounds is not None:
+        bounds = scenario.bounds
+    elif raster is not None:
+        bounds = raster.extent
+    else:
+        bounds = band_bounds if band_bounds is not None else _band_rectangle(scenario)
+    return World(
+        scenario.start, scenario.target, bounds,
+        polygons=[np.array(v, dtype=float) for v in scenario.obstacles],
+        raster=raster, sources=sources, beta=scenario.beta,
+    )
+
+
+def _band_rectangle(scenario: Scenario):
+    frame = Frame(np.array(scenario.start, float), np.array(scenario.target, float))
+    low, up = scenario.y_bounds
+    corners = frame.to_world(
+        np.array([[0.0, low], [0.0, up], [frame.length, low], [frame.length, up]])
+    )
+    (xmin, ymin), (xmax, ymax) = corners.min(axis=0), corners.max(axis=0)
+    return (float(xmin), float(ymin), float(xmax), float(ymax))
+
+
+def _extra_obstacles(scenario: Scenario, world: World) -> list:
+    """Shapely geometries (world coordinates) that occupy grid cells beyond the polygons:
+    the map's blocked cells, and the outside of the world's bounds when those were given
+    or come from a map (the paper's scenarios have neither)."""
+    extra = []
+    if scenario.raster is not None:
+        cells = scenario.raster.polygons()
+        if not cells.is_empty:
+            extra.append(cells)
+    if scenario.bounds is not None or scenario.raster is not None:
+        xmin, ymin, xmax, ymax = world.bounds
+        span = 1e3 * world.scale
+        outside = shapely.box(xmin - span, ymin - span, xmax + span, ymax + span).difference(
+            shapely.box(xmin, ymin, xmax, ymax)
+        )
+        extra.append(outside)
+    return extra
+
+
+def endpoint_reasons(scenario: Scenario, world: World) -> list[str]:
+    """Why S or T is not a valid end of a path in the world (outside the bounds, or blocked)."""
+    reasons = []
+    xmin, ymin, xmax, ymax = world.bounds
+    for key, point in (("start", world.start), ("target", world.target)):
+        label = f"{scenario.origin}: {scenario.field_label(key)}"
+        x, y = point
+        if not (xmin <= x <= xmax and ymin <= y <= ymax):
+            reasons.append(f"{label}: {point.tolist()} lies outside the bounds "
+                           f"{list(world.bounds)}")
+        elif world.raster is not None and not world.points_free(point[None])[0]:
+            where = scenario.map or "the map"
+            reasons.append(f"{label}: {point.tolist()} lies in a blocked cell of {where}")
+    return reasons

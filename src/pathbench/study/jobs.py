@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import importlib.metadata
+import os
 import pickle
 import platform
 import subprocess
@@ -158,21 +159,15 @@ def execute_job(job: Job) -> dict[str, Any]:
             elapsed[int(generation.index)] = time.perf_counter() - started
 
         result = algorithm.run(problem, seed=job.seed, budget=budget, callback=stamp)
-        # On the run's own clock, which starts after Algorithm.run's set-up.
-        setup = max(0.0, time.perf_counter() - started - float(result.wall_time))
+        # On the run's own clock, which starts after Algorithm.run's set-up: shifted so
+        # that the last generation ends within the run's wall time.
+        setup = max(0.0, max(elapsed.values(), default=0.0) - float(result.wall_time))
         elapsed = {g: max(0.0, t - setup) for g, t in elapsed.items()}
+        # Algorithm.run has confirmed the front (check_front): shapes, finite
+        # values, bounds, objectives and feasibility by re-evaluation, no
+        # dominated point; a front that fails is an InvalidFront, recorded below.
         X = np.asarray(result.X, dtype=np.float64)
         F = np.asarray(result.F, dtype=np.float64)
-        bad = ~np.all(np.isfinite(F), axis=1)
-        if np.any(bad):
-            rows = np.flatnonzero(bad)
-            raise FloatingPointError(
-                f"{job.algorithm_name} returned a front with non-finite objectives "
-                f"(NaN or inf) in {rows.size} of {F.shape[0]} rows, first at row {rows[0]}: "
-                f"{F[rows[0]].tolist()}"
-            )
-        if not np.all(np.isfinite(X)):
-            raise FloatingPointError(f"{job.algorithm_name} returned non-finite decision vectors")
         ref = np.asarray(job.hv_ref, dtype=float)
         history = []
         for gen in result.history:
@@ -220,6 +215,7 @@ def execute_job_isolated(job: Job, timeout: float | None) -> dict[str, Any]:
     try:
         done = subprocess.run(
             [sys.executable, "-m", "pathbench.study._child"],
+            env={**os.environ, "PATHBENCH_PARENT_PID": str(os.getpid())},
             input=pickle.dumps(job),
             capture_output=True,
             timeout=timeout,
