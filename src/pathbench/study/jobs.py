@@ -34,8 +34,8 @@ __all__ = ["Job", "make_jobs", "execute_job", "execute_job_isolated", "versions"
 #: The key of a history row's ``info`` holding the wall time (s) from the start of the run to
 #: the end of that generation, taken when the algorithm reports the generation, and shifted
 #: so that the last generation ends within the run's ``wall_time`` (whose clock starts after
-#: the set-up of Algorithm.run). Stores
-#: written before it was recorded lack it; the report then approximates it.
+#: the set-up of Algorithm.run). Stores written before it was recorded lack it; the report
+#: then approximates it.
 HISTORY_WALL_TIME = "wall_time"
 
 
