@@ -31,6 +31,13 @@ from .spec import StudySpec
 
 __all__ = ["Job", "make_jobs", "execute_job", "execute_job_isolated", "versions"]
 
+#: The key of a history row's ``info`` holding the wall time (s) from the start of the run to
+#: the end of that generation, taken when the algorithm reports the generation, and shifted
+#: so that the last generation ends within the run's ``wall_time`` (whose clock starts after
+#: the set-up of Algorithm.run). Stores written before it was recorded lack it; the report
+#: then approximates it.
+HISTORY_WALL_TIME = "wall_time"
+
 
 @dataclass(frozen=True)
 class Job:
@@ -146,7 +153,17 @@ def execute_job(job: Job) -> dict[str, Any]:
         problem = registry.load_problem(job.problem_name, **job.problem_overrides)
         algorithm = registry.load_algorithm(job.algorithm_name, **job.algorithm_params)
         budget = Budget(**job.budget) if job.budget else None
-        result = algorithm.run(problem, seed=job.seed, budget=budget)
+        elapsed: dict[int, float] = {}  # generation index -> seconds since the run started
+        started = time.perf_counter()
+
+        def stamp(generation) -> None:
+            elapsed[int(generation.index)] = time.perf_counter() - started
+
+        result = algorithm.run(problem, seed=job.seed, budget=budget, callback=stamp)
+        # On the run's own clock, which starts after Algorithm.run's set-up: shifted so
+        # that the last generation ends within the run's wall time.
+        setup = max(0.0, max(elapsed.values(), default=0.0) - float(result.wall_time))
+        elapsed = {g: max(0.0, t - setup) for g, t in elapsed.items()}
         # Algorithm.run has confirmed the front (check_front): shapes, finite
         # values, bounds, objectives and feasibility by re-evaluation, no
         # dominated point; a front that fails is an InvalidFront, recorded below.
@@ -163,7 +180,9 @@ def execute_job(job: Job) -> dict[str, Any]:
                     "n_evals": int(gen.n_evals),
                     "hv": float(_indicators.hypervolume(GF, ref)),
                     "front_size": int(GF.shape[0]),
-                    "info": _numeric_info(gen.info),
+                    "info": _numeric_info(gen.info)
+                    | ({HISTORY_WALL_TIME: elapsed[int(gen.index)]}
+                       if int(gen.index) in elapsed else {}),
                 }
             )
         outcome = _blank(job, "ok", None, float(result.wall_time))
