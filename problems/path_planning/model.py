@@ -19,6 +19,7 @@ import shapely
 from pathbench.errors import ValidationError
 from pathbench.problem import Evaluation, Problem
 
+from . import kernels as _kernels
 from .geometry import AREA_TOLERANCE, Frame, occupancy_grid, polylines_entering
 from .scenario import Scenario
 
@@ -89,6 +90,7 @@ class PathPlanningProblem(Problem):
         self._prefix_flat = prefix.ravel()
         self._column_offset = np.arange(self.m + 1) * (self.n_rows + 1)
         self._check_endpoints()
+        _kernels.warm_up()  # load or compile the kernels now, outside any run's timer
 
     # -- construction checks ------------------------------------------------
     def _check_endpoints(self) -> None:
@@ -131,6 +133,10 @@ class PathPlanningProblem(Problem):
 
     # -- evaluation ---------------------------------------------------------
     def _evaluate(self, X: np.ndarray) -> Evaluation:
+        # The compiled twin of the code below (kernels.py; PATHBENCH_KERNELS=numpy forces this).
+        if _kernels.backend() == "numba":
+            F, G, collisions = _kernels.evaluate_lines(self, X)
+            return Evaluation(F, G, {"collisions": collisions})
         n = X.shape[0]
         F = np.empty((n, 2))
         G = np.empty((n, 1))

@@ -1,0 +1,420 @@
+"""Compiled evaluation kernels of the path problem, each with a NumPy reference.
+
+Two kernels:
+
+* :func:`polyline_length_danger`: length and danger degree of general
+  polylines ``(N, V, 2)`` in world coordinates (any encoding);
+* :func:`evaluate_lines`: the whole evaluation of the paper's encoding
+  (ordinates on the lines of the S-T frame): length, danger, the blocked
+  degree ``cr`` from the occupancy grid's prefix sums and the collision
+  mask, in one pass over each path, without temporaries. Its reference is
+  the NumPy code of :meth:`PathPlanningProblem._evaluate`.
+
+The compiled twins need numba (``pip install "pathbench[fast]"``). Which
+implementation runs is chosen by the environment variable
+``PATHBENCH_KERNELS``: ``auto`` (the default: numba when it can be imported,
+NumPy otherwise), ``numpy`` (always the reference) or ``numba`` (an error
+when numba is missing). It is read at every call, so a test or a run can
+switch it at any time.
+
+What the compiled code gives, against the NumPy reference:
+
+* the blocked degree ``G``, the collisions and the path length are the same
+  bits: the kernels do the same operations in the same order, including
+  NumPy's pairwise summation of the segment lengths;
+* the danger degree may differ in the last bit, because NumPy's ``exp`` is
+  its own vectorised routine and the compiled code calls the C library's;
+  the tests hold it to a relative 1e-12 (and they see at most a few ulp).
+
+Compilation is cached on disk (numba's ``cache=True``; when the package
+folder is read-only numba writes to its user-wide cache folder, and when no
+folder is writable the kernels are compiled in memory for the process). The
+first use in a process loads or compiles them: :func:`warm_up` does that
+ahead of time (the path problem calls it when it is built, so no run's
+measured wall time includes it). The kernels run on one thread: studies run
+jobs in parallel processes already.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import threading
+
+import numpy as np
+
+__all__ = [
+    "BACKENDS",
+    "ENV",
+    "backend",
+    "evaluate_lines",
+    "numba_available",
+    "polyline_length_danger",
+    "polyline_length_danger_numpy",
+    "warm_up",
+]
+
+ENV = "PATHBENCH_KERNELS"
+BACKENDS = ("auto", "numpy", "numba")
+_BLOCK_ROWS = 4096
+_PAIRWISE_BLOCK = 128  # NumPy's block size of pairwise summation
+
+_lock = threading.Lock()
+_compiled = None  # the namespace of compiled functions once built, False when numba is missing
+_resolved = (None, "")  # the last value of PATHBENCH_KERNELS read and what it chose
+
+
+# -- choosing the implementation ----------------------------------------------------
+
+
+def numba_available() -> bool:
+    """Whether the compiled kernels can be built (numba imports)."""
+    return _kernels() is not None
+
+
+def backend() -> str:
+    """The implementation that runs now: ``"numba"`` or ``"numpy"`` (see ``PATHBENCH_KERNELS``)."""
+    global _resolved
+    raw = os.environ.get(ENV, "")
+    if raw == _resolved[0]:
+        return _resolved[1]
+    choice = raw.strip().lower() or "auto"
+    if choice == "numpy":
+        chosen = "numpy"
+    elif choice == "auto":
+        chosen = "numba" if numba_available() else "numpy"
+    elif choice == "numba":
+        if not numba_available():
+            from pathbench.errors import ValidationError
+
+            raise ValidationError(
+                [f"{ENV}=numba: numba is not installed (pip install \"pathbench[fast]\"), "
+                 f"or set {ENV}=numpy"]
+            )
+        chosen = "numba"
+    else:
+        from pathbench.errors import ValidationError, closest
+
+        hint = closest(choice, BACKENDS)
+        hint = f"; did you mean {hint!r}?" if hint else ""
+        raise ValidationError(
+            [f"{ENV}={raw!r} is not one of {', '.join(repr(b) for b in BACKENDS)}{hint}"]
+        )
+    _resolved = (raw, chosen)
+    return chosen
+
+
+def warm_up() -> None:
+    """Load (or compile) the kernels now if the compiled backend is in use; else nothing."""
+    if backend() != "numba":
+        return
+    k = _kernels()
+    if k.warm:
+        return
+    with _lock:
+        if k.warm:
+            return
+        # One tiny call per kernel and argument type compiles or loads it.
+        points = np.zeros((1, 2, 2))
+        points[0, 1] = 1.0
+        positions = np.zeros((1, 2))
+        _polyline_compiled(k, points, positions, np.zeros(1), np.ones(1), 1.0)
+        X = np.zeros((1, 1))
+        F, G, col = np.empty((1, 2)), np.empty((1, 1)), np.empty((1, 1), dtype=np.bool_)
+        k.lines(X, 0.5, np.zeros((2, 1)), positions[:, 1].copy(), np.zeros(1), np.ones(1), 1.0,
+                -1.0, 1.0, 2, np.zeros(6, dtype=np.int64), F, G, col)
+        k.warm = True
+
+
+# -- polylines: the NumPy reference ------------------------------------------------
+
+
+def _check_polylines(points, positions, d_min, d_max, beta):
+    points = np.asarray(points, dtype=np.float64)
+    if points.ndim != 3 or points.shape[2] != 2 or points.shape[1] < 2:
+        raise ValueError(f"points must have shape (N, V >= 2, 2), got {points.shape}")
+    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+    k = positions.shape[0]
+    d_min = np.asarray(d_min, dtype=np.float64).reshape(-1)
+    d_max = np.asarray(d_max, dtype=np.float64).reshape(-1)
+    if d_min.shape != (k,) or d_max.shape != (k,):
+        raise ValueError(
+            f"d_min and d_max must have one value per source ({k}), got {d_min.shape[0]} "
+            f"and {d_max.shape[0]}"
+        )
+    beta = float(beta)
+    if not beta > 0:
+        raise ValueError(f"beta must be > 0, got {beta!r}")
+    return points, positions, d_min, d_max, beta
+
+
+def polyline_length_danger_numpy(points, positions, d_min, d_max, beta):
+    """The NumPy reference of :func:`polyline_length_danger` (same arguments, same result)."""
+    points, positions, d_min, d_max, beta = _check_polylines(points, positions, d_min, d_max,
+                                                             beta)
+    n = points.shape[0]
+    length = np.empty(n)
+    danger = np.zeros(n)
+    for lo in range(0, n, _BLOCK_ROWS):
+        hi = min(lo + _BLOCK_ROWS, n)
+        P = points[lo:hi]
+        seg = P[:, 1:] - P[:, :-1]  # (rows, S, 2)
+        dx, dy = seg[..., 0], seg[..., 1]
+        length[lo:hi] = np.hypot(dx, dy).sum(axis=1)
+        if positions.shape[0] == 0:
+            continue
+        px = positions[None, :, 0:1] - P[:, None, :-1, 0]  # (rows, K, S)
+        py = positions[None, :, 1:2] - P[:, None, :-1, 1]
+        sx, sy = dx[:, None, :], dy[:, None, :]
+        denom = sx * sx + sy * sy
+        t = np.divide(px * sx + py * sy, denom, out=np.zeros(px.shape), where=denom > 0)
+        np.clip(t, 0.0, 1.0, out=t)
+        gx = px - t * sx
+        gy = py - t * sy
+        d = np.sqrt((gx * gx + gy * gy).min(axis=2))  # (rows, K)
+        # Clipped so that sources far inside d_min cannot overflow exp; unchanged where used.
+        inner = np.clip(d, d_min, d_max)
+        graded = np.exp(-beta * (inner - d_min) / (d_max - d_min))
+        F = np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
+        danger[lo:hi] = F.max(axis=1)
+    return length, danger
+
+
+def polyline_length_danger(points, positions, d_min, d_max, beta):
+    """Length and danger degree of polylines.
+
+    ``points`` (N, V, 2) float64 polylines (V >= 2 vertices, world
+    coordinates); ``positions`` (K, 2), ``d_min`` (K,), ``d_max`` (K,)
+    danger sources; ``beta > 0``. Returns ``(length (N,), danger (N,))``:
+    length is the sum of the segment lengths; danger is the largest over
+    sources j of ``F_j(d_j)``, ``d_j`` the smallest distance from source j to
+    any segment of the polyline, with ``F_j(d) = 1`` if ``d <= d_min_j``,
+    ``0`` if ``d >= d_max_j`` and ``exp(-beta (d - d_min_j) / (d_max_j -
+    d_min_j))`` otherwise; danger is 0 when there are no sources.
+    Zero-length segments are allowed (the distance to their point).
+
+    Compiled when ``PATHBENCH_KERNELS`` allows it (module note), else
+    :func:`polyline_length_danger_numpy`.
+    """
+    if backend() == "numpy":
+        return polyline_length_danger_numpy(points, positions, d_min, d_max, beta)
+    args = _check_polylines(points, positions, d_min, d_max, beta)
+    return _polyline_compiled(_kernels(), *args)
+
+
+def _polyline_compiled(k, points, positions, d_min, d_max, beta):
+    n = points.shape[0]
+    length, danger = np.empty(n), np.empty(n)
+    k.polyline(np.ascontiguousarray(points), np.ascontiguousarray(positions[:, 0]),
+               np.ascontiguousarray(positions[:, 1]), d_min, d_max, beta, length, danger)
+    return length, danger
+
+
+# -- the paper's encoding ------------------------------------------------------------
+
+
+def evaluate_lines(problem, X):
+    """``(F (N, 2), G (N, 1), collisions (N, m))`` of ordinates ``X`` (N, m), compiled.
+
+    The same numbers as the NumPy code of :meth:`PathPlanningProblem._evaluate`
+    (see the module note for the last bit of the danger degree), from the
+    problem's frame, sources and grid prefix sums.
+    """
+    X = np.ascontiguousarray(X, dtype=np.float64)
+    n, m = X.shape
+    F = np.empty((n, 2))
+    G = np.empty((n, 1))
+    collisions = np.empty((n, m), dtype=np.bool_)
+    args = problem.__dict__.get("_lines_kernel_args")
+    if args is None:
+        args = problem.__dict__["_lines_kernel_args"] = _lines_arguments(problem)
+    _kernels().lines(X, *args, F, G, collisions)
+    return F, G, collisions
+
+
+def _lines_arguments(problem) -> tuple:
+    """The problem's constants as the lines kernel takes them (computed once per problem)."""
+    # Source minus segment start, x part: (m + 1, K), as the NumPy code computes it.
+    apx = problem.sources_st[None, :, 0] - problem.x_lines[:-1, None]
+    low, up = problem.y_bounds
+    return (
+        problem.length / (problem.m + 1),
+        np.ascontiguousarray(apx, dtype=np.float64),
+        np.ascontiguousarray(problem.sources_st[:, 1], dtype=np.float64),
+        np.ascontiguousarray(problem.sources.d_min, dtype=np.float64),
+        np.ascontiguousarray(problem.sources.d_max, dtype=np.float64),
+        float(problem.beta),
+        float(low),
+        float(up),
+        int(problem.n_rows),
+        np.ascontiguousarray(problem._prefix_flat, dtype=np.int64),
+    )
+
+
+# -- the kernels (plain Python, compiled by numba) ------------------------------------
+
+
+def _pairwise_sum(a, n):
+    """``a[:n].sum()`` in NumPy's order: pairwise, eight partial sums per block of 128."""
+    if n < 8:
+        total = 0.0
+        for i in range(n):
+            total += a[i]
+        return total
+    if n <= _PAIRWISE_BLOCK:
+        r0, r1, r2, r3 = a[0], a[1], a[2], a[3]
+        r4, r5, r6, r7 = a[4], a[5], a[6], a[7]
+        i = 8
+        while i < n - (n % 8):
+            r0 += a[i]
+            r1 += a[i + 1]
+            r2 += a[i + 2]
+            r3 += a[i + 3]
+            r4 += a[i + 4]
+            r5 += a[i + 5]
+            r6 += a[i + 6]
+            r7 += a[i + 7]
+            i += 8
+        total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while i < n:
+            total += a[i]
+            i += 1
+        return total
+    half = n // 2
+    half -= half % 8
+    return _pairwise_sum(a, half) + _pairwise_sum(a[half:], n - half)
+
+
+def _source_danger(best, d_min, d_max, beta):
+    """The largest ``F_j`` over sources of the squared distances ``best`` (0 without sources)."""
+    danger = 0.0
+    for j in range(best.shape[0]):
+        d = math.sqrt(best[j])
+        if d <= d_min[j]:
+            f = 1.0
+        elif d >= d_max[j]:
+            f = 0.0
+        else:
+            f = math.exp(-beta * (d - d_min[j]) / (d_max[j] - d_min[j]))
+        # NumPy's max: the first of equal values; a NaN (not possible here) would win.
+        if j == 0 or f > danger:
+            danger = f
+    return danger
+
+
+def _polyline_kernel(points, src_x, src_y, d_min, d_max, beta, length, danger):
+    n, v = points.shape[0], points.shape[1]
+    k = src_x.shape[0]
+    seg = np.empty(v - 1)
+    best = np.empty(k)
+    for i in range(n):
+        for j in range(k):
+            best[j] = np.inf
+        for s in range(v - 1):
+            x0, y0 = points[i, s, 0], points[i, s, 1]
+            dx = points[i, s + 1, 0] - x0
+            dy = points[i, s + 1, 1] - y0
+            seg[s] = math.hypot(dx, dy)
+            denom = dx * dx + dy * dy
+            for j in range(k):
+                px = src_x[j] - x0
+                py = src_y[j] - y0
+                t = (px * dx + py * dy) / denom if denom > 0 else 0.0
+                t = min(max(t, 0.0), 1.0)  # selects, not branches: t is random
+                gx = px - t * dx
+                gy = py - t * dy
+                q = gx * gx + gy * gy
+                best[j] = min(best[j], q)
+        length[i] = _pairwise_sum(seg, v - 1)
+        danger[i] = _source_danger(best, d_min, d_max, beta)
+
+
+def _row_of(y, low, up, n_rows):
+    """The grid row of ordinate ``y``, as :meth:`PathPlanningProblem.rows_of` computes it."""
+    r = np.floor((y - low) / (up - low) * n_rows)
+    if r < 0.0:
+        r = 0.0
+    elif r > n_rows - 1:
+        r = float(n_rows - 1)
+    return int(r)
+
+
+def _lines_kernel(X, dx, apx, src_y, d_min, d_max, beta, low, up, n_rows, prefix, F, G, col):
+    n, m = X.shape
+    k = src_y.shape[0]
+    stride = n_rows + 1
+    seg = np.empty(m + 1)
+    best = np.empty(k)
+    dx2 = dx * dx
+    r_zero = _row_of(0.0, low, up, n_rows)
+    for i in range(n):
+        for j in range(k):
+            best[j] = np.inf
+        occupied_total = 0
+        passed_total = 0
+        y0 = 0.0
+        r0 = r_zero
+        before = False  # whether the previous segment passes an occupied cell
+        for s in range(m + 1):
+            y1 = X[i, s] if s < m else 0.0
+            dy = y1 - y0
+            seg[s] = math.hypot(dx, dy)
+            denom = dx2 + dy * dy
+            for j in range(k):
+                px = apx[s, j]
+                py = src_y[j] - y0
+                t = (px * dx + py * dy) / denom
+                t = min(max(t, 0.0), 1.0)  # selects, not branches: t is random
+                gx = px - t * dx
+                gy = py - t * dy
+                q = gx * gx + gy * gy
+                best[j] = min(best[j], q)
+            r1 = _row_of(y1, low, up, n_rows)
+            lo, hi = min(r0, r1), max(r0, r1)
+            occupied = prefix[s * stride + hi + 1] - prefix[s * stride + lo]
+            occupied_total += occupied
+            passed_total += hi - lo + 1
+            here = occupied > 0
+            if s > 0:
+                col[i, s - 1] = before | here  # waypoint s ends segments s - 1 and s
+            before = here
+            y0, r0 = y1, r1
+        F[i, 0] = _pairwise_sum(seg, m + 1)
+        F[i, 1] = _source_danger(best, d_min, d_max, beta)
+        G[i, 0] = occupied_total / passed_total
+
+
+class _Compiled:
+    """The compiled kernels of one process."""
+
+    def __init__(self, numba):
+        def jit(fn):
+            try:
+                return numba.njit(cache=True, nogil=True)(fn)
+            except RuntimeError:  # no writable cache folder: compile in memory
+                return numba.njit(nogil=True)(fn)
+
+        # The helpers are compiled into the kernels that call them; module globals
+        # are frozen at compile time, so the kernels see the compiled helpers.
+        global _pairwise_sum, _source_danger, _row_of
+        _pairwise_sum = jit(_pairwise_sum)
+        _source_danger = jit(_source_danger)
+        _row_of = jit(_row_of)
+        self.polyline = jit(_polyline_kernel)
+        self.lines = jit(_lines_kernel)
+        self.warm = False
+
+
+def _kernels():
+    """The compiled kernels (built on first use), or None when numba is missing."""
+    global _compiled
+    if _compiled is None:
+        with _lock:
+            if _compiled is None:
+                try:
+                    import numba
+                except ImportError:
+                    _compiled = False
+                else:
+                    _compiled = _Compiled(numba)
+    return _compiled or None

@@ -1,0 +1,257 @@
+"""Compiled evaluation kernels against their NumPy references, and the switch between them."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+from strategies import feasible_path_sample, path_scenario_data
+
+import pathbench
+from pathbench import Budget, ValidationError
+
+ROOT = Path(__file__).resolve().parents[1]
+pp = sys.modules[pathbench.get_registry(ROOT).entry("problem", "paper-exp1").factory.__module__]
+kernels = sys.modules[pp.__name__ + ".kernels"]
+HAVE_NUMBA = kernels.numba_available()
+needs_numba = pytest.mark.skipif(not HAVE_NUMBA, reason="numba is not installed")
+RTOL = 1e-12
+
+
+def evaluate_with(problem, X, which: str):
+    """The problem's evaluation of ``X`` with the kernels ``which`` ("numpy" or "numba")."""
+    saved = os.environ.get(kernels.ENV)
+    os.environ[kernels.ENV] = which
+    try:
+        assert kernels.backend() == which
+        return problem.evaluate(X)
+    finally:
+        if saved is None:
+            del os.environ[kernels.ENV]
+        else:
+            os.environ[kernels.ENV] = saved
+
+
+def assert_same_evaluation(a, b):
+    np.testing.assert_array_equal(a.G, b.G)
+    np.testing.assert_array_equal(a.extras["collisions"], b.extras["collisions"])
+    np.testing.assert_allclose(a.F, b.F, rtol=RTOL, atol=0.0)
+    # The length is summed in NumPy's own order: the same bits.
+    np.testing.assert_array_equal(a.F[:, 0], b.F[:, 0])
+
+
+def build_or_reject(data):
+    try:
+        return pp.build_problem(data, origin="random.toml")
+    except ValidationError:
+        assume(False)
+
+
+@st.composite
+def scenario_and_batch(draw):
+    """A random scenario and a batch of ordinates: inside the band, on grid edges, or outside."""
+    problem = build_or_reject(draw(path_scenario_data(max_obstacles=4, max_sources=3)))
+    low, up = problem.y_bounds
+    edges = problem.y_edges.tolist()
+    elements = st.one_of(
+        st.sampled_from(edges + [0.0]),  # exactly on a row boundary
+        st.floats(low, up),
+        st.floats(low - (up - low), up + (up - low)),  # clamped to the first or last row
+    )
+    n = draw(st.integers(1, 30))
+    X = draw(hnp.arrays(np.float64, (n, problem.m), elements=elements))
+    return problem, X
+
+
+@needs_numba
+@settings(max_examples=60)
+@given(scenario_and_batch())
+def test_lines_kernel_matches_the_numpy_evaluation(case):
+    """On any scenario and batch, the compiled evaluation gives the NumPy code's G and
+    collisions bit for bit, its length bit for bit, and its danger within 1e-12 relative."""
+    problem, X = case
+    assert_same_evaluation(evaluate_with(problem, X, "numpy"), evaluate_with(problem, X, "numba"))
+
+
+@needs_numba
+@pytest.mark.parametrize("name", ["paper-exp1", "paper-exp2"])
+@pytest.mark.parametrize("lines", [9, 49])
+def test_lines_kernel_on_the_paper_scenarios(name, lines):
+    """The paper's scenarios at 9 and 49 lines, 20,000 random paths (some with every ordinate
+    on a grid edge) and feasible ones: the same G, collisions and length, danger within 1e-12."""
+    problem = pp.load_scenario(pp.SCENARIO_DIR / f"{name}.toml", lines=lines)
+    rng = np.random.default_rng(lines)
+    X = rng.uniform(problem.xl, problem.xu, (20_000, problem.n_var))
+    X[:2_000] = rng.choice(problem.y_edges, size=(2_000, problem.n_var))
+    # Feasible paths too, some grazing occupied cells along row edges.
+    X = np.concatenate([X, feasible_path_sample(problem, rng, 2_000)])
+    a = evaluate_with(problem, X, "numpy")
+    b = evaluate_with(problem, X, "numba")
+    assert_same_evaluation(a, b)
+    assert 0 < a.feasible.sum() < len(X)  # both kinds of path were seen
+
+
+# -- polylines --------------------------------------------------------------------
+
+
+@st.composite
+def polylines_and_sources(draw):
+    """Polylines (N, V, 2) with repeated vertices (zero-length segments) and 0 to 4 sources."""
+    n, v, k = draw(st.integers(0, 12)), draw(st.integers(2, 7)), draw(st.integers(0, 4))
+    coord = st.one_of(st.sampled_from([0.0, 1.0, -2.5]), st.floats(-50.0, 50.0))
+    points = draw(hnp.arrays(np.float64, (n, v, 2), elements=coord))
+    if n and v > 2 and draw(st.booleans()):
+        points[:, 1] = points[:, 0]  # a degenerate first segment
+    positions = draw(hnp.arrays(np.float64, (k, 2), elements=coord))
+    d_min = draw(hnp.arrays(np.float64, (k,), elements=st.floats(0.0, 20.0)))
+    width = draw(hnp.arrays(np.float64, (k,), elements=st.floats(0.01, 30.0)))
+    beta = draw(st.floats(0.1, 10.0))
+    return points, positions, d_min, d_min + width, beta
+
+
+@settings(max_examples=60)
+@given(polylines_and_sources())
+def test_polyline_reference_agrees_with_shapely(case):
+    """The NumPy reference's length and danger equal those computed from shapely's exact
+    lengths and point-to-line distances, polyline by polyline (within 1e-9)."""
+    points, positions, d_min, d_max, beta = case
+    length, danger = kernels.polyline_length_danger_numpy(points, positions, d_min, d_max, beta)
+    for i, path in enumerate(points):
+        line = shapely.LineString(path)  # repeated vertices are fine for length and distance
+        assert math.isclose(length[i], line.length, rel_tol=1e-9, abs_tol=1e-9)
+        expected = 0.0
+        for j, at in enumerate(positions):
+            d = shapely.Point(at).distance(line)
+            if d <= d_min[j] + 1e-9 * max(1.0, d_min[j]) and d > d_min[j]:
+                continue  # on the edge of the inner radius: rounding may fall either side
+            if abs(d - d_max[j]) <= 1e-9 * max(1.0, d_max[j]):
+                continue  # on the jump at d_max: either side is right
+            if d <= d_min[j]:
+                f = 1.0
+            elif d >= d_max[j]:
+                f = 0.0
+            else:
+                f = math.exp(-beta * (d - d_min[j]) / (d_max[j] - d_min[j]))
+            expected = max(expected, f)
+        assert danger[i] >= expected - 1e-9
+
+
+@settings(max_examples=60)
+@given(polylines_and_sources())
+def test_polyline_kernel_matches_its_reference(case):
+    """The compiled polyline kernel gives the reference's length bit for bit and its danger
+    within 1e-12 relative, zero-length segments and sourceless worlds included."""
+    if not HAVE_NUMBA:
+        pytest.skip("numba is not installed")
+    points, positions, d_min, d_max, beta = case
+    ref = kernels.polyline_length_danger_numpy(points, positions, d_min, d_max, beta)
+    os.environ[kernels.ENV] = "numba"
+    try:
+        got = kernels.polyline_length_danger(points, positions, d_min, d_max, beta)
+    finally:
+        del os.environ[kernels.ENV]
+    np.testing.assert_array_equal(got[0], ref[0])
+    np.testing.assert_allclose(got[1], ref[1], rtol=RTOL, atol=0.0)
+
+
+def test_polyline_danger_equals_the_problem_danger():
+    """On the paper's scenario, the polylines of a batch in world coordinates get the danger
+    and length the problem computes in its own frame (within 1e-9: the frames differ)."""
+    problem = PAPER_EXP1
+    X = np.random.default_rng(3).uniform(problem.xl, problem.xu, (500, problem.n_var))
+    F = problem.evaluate(X).F
+    s = problem.sources
+    length, danger = kernels.polyline_length_danger(
+        problem.to_world(X), s.positions, s.d_min, s.d_max, problem.beta
+    )
+    np.testing.assert_allclose(length, F[:, 0], rtol=1e-9)
+    np.testing.assert_allclose(danger, F[:, 1], rtol=1e-9, atol=1e-12)
+
+
+def test_polyline_arguments_are_checked():
+    with pytest.raises(ValueError, match="V >= 2"):
+        kernels.polyline_length_danger(np.zeros((3, 1, 2)), np.zeros((0, 2)), [], [], 1.0)
+    with pytest.raises(ValueError, match="one value per source"):
+        kernels.polyline_length_danger(np.zeros((3, 2, 2)), np.zeros((2, 2)), [1.0], [2.0], 1.0)
+    with pytest.raises(ValueError, match="beta"):
+        kernels.polyline_length_danger(np.zeros((3, 2, 2)), np.zeros((0, 2)), [], [], 0.0)
+
+
+# -- choosing the implementation ---------------------------------------------------------
+
+PAPER_EXP1 = pp.load_scenario(pp.SCENARIO_DIR / "paper-exp1.toml")
+
+
+def test_the_variable_forces_the_reference(monkeypatch):
+    """PATHBENCH_KERNELS=numpy runs the NumPy code; an unknown value is an error naming it."""
+    monkeypatch.setenv(kernels.ENV, "numpy")
+    assert kernels.backend() == "numpy"
+    monkeypatch.setenv(kernels.ENV, "numbaa")
+    with pytest.raises(ValidationError, match="did you mean 'numba'"):
+        kernels.backend()
+    monkeypatch.setenv(kernels.ENV, "")
+    assert kernels.backend() == ("numba" if HAVE_NUMBA else "numpy")
+
+
+def test_without_numba_everything_falls_back(monkeypatch):
+    """With numba missing, auto picks NumPy and a run gives the NumPy run's result;
+    asking for numba explicitly is a clear error."""
+    monkeypatch.setenv(kernels.ENV, "numpy")
+    mpso = pathbench.load_algorithm("mpso")
+    expected = mpso.run(PAPER_EXP1, seed=4, budget=Budget(generations=15))
+    monkeypatch.setattr(kernels, "_compiled", False)  # as if `import numba` had failed
+    monkeypatch.setattr(kernels, "_resolved", (None, ""))
+    monkeypatch.setenv(kernels.ENV, "auto")
+    assert kernels.backend() == "numpy" and not kernels.numba_available()
+    kernels.warm_up()  # nothing to do, and no error
+    got = mpso.run(PAPER_EXP1, seed=4, budget=Budget(generations=15))
+    np.testing.assert_array_equal(got.F, expected.F)
+    monkeypatch.setenv(kernels.ENV, "numba")
+    with pytest.raises(ValidationError, match="numba is not installed"):
+        kernels.backend()
+
+
+def test_a_fresh_interpreter_without_numba_runs():
+    """A child interpreter in which numba cannot be imported builds and evaluates problems."""
+    code = (
+        "import sys; sys.modules['numba'] = None\n"
+        "import numpy as np, pathbench\n"
+        f"p = pathbench.get_registry({str(ROOT)!r}).load_problem('paper-exp1')\n"
+        "k = sys.modules[type(p).__module__.rsplit('.', 1)[0] + '.kernels']\n"
+        "ev = p.evaluate(np.zeros((3, p.n_var)))\n"
+        "print(k.backend(), ev.F[0, 0])\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != kernels.ENV}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                          check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["numpy", "100.0"]
+
+
+@needs_numba
+def test_building_a_problem_warms_the_kernels():
+    """After a problem is built, the compiled kernels are loaded: no run pays for it."""
+    assert kernels.backend() == "numba"
+    pp.load_scenario(pp.SCENARIO_DIR / "paper-exp2.toml")
+    assert kernels._kernels().warm
+
+
+@needs_numba
+def test_runs_agree_between_the_implementations(monkeypatch):
+    """An MPSO run with the compiled kernels reaches the NumPy run's front (within 1e-12)."""
+    mpso = pathbench.load_algorithm("mpso")
+    runs = {}
+    for which in ("numpy", "numba"):
+        monkeypatch.setenv(kernels.ENV, which)
+        runs[which] = mpso.run(PAPER_EXP1, seed=11, budget=Budget(generations=40))
+    np.testing.assert_allclose(runs["numba"].F, runs["numpy"].F, rtol=RTOL)
+    np.testing.assert_allclose(runs["numba"].X, runs["numpy"].X, rtol=RTOL)
