@@ -81,6 +81,18 @@ def _distinct_members(*groups) -> tuple[list, int]:
     return list(seen), n_first
 
 
+def _first_occurrences(X: np.ndarray) -> np.ndarray:
+    """Indices of the rows of ``X`` equal to no earlier row, in order (as ``np.unique`` keeps)."""
+    n = X.shape[0]
+    if n < 2:
+        return np.arange(n)
+    order = np.lexsort(X.T[::-1])  # stable: the first of equal rows comes first
+    S = X[order]
+    repeated = np.zeros(n, dtype=bool)
+    repeated[1:] = np.all(S[1:] == S[:-1], axis=1)
+    return np.sort(order[~repeated])
+
+
 def _under(errors: dict[str, str], callback):
     """``callback`` run under the floating-point error settings ``errors``."""
 
@@ -186,7 +198,9 @@ class PymooAlgorithm(Algorithm):
     def _front(self, algorithm, problem: Problem, extra=None) -> tuple[np.ndarray, np.ndarray, int]:
         """The feasible non-dominated members of the population, the optimum and ``extra``.
 
-        Also returns how many members of the population are feasible.
+        Also returns how many members of the population are feasible. Equal
+        decision vectors held by distinct objects (an archive's copies) count
+        once, the first in the order population, optimum, ``extra``.
         """
         n_var, n_obj, n_constr = problem.n_var, problem.n_obj, problem.n_constr
         # The optimum is mostly made of population members: read each object once.
@@ -196,21 +210,24 @@ class PymooAlgorithm(Algorithm):
             return np.zeros((0, n_var)), np.zeros((0, n_obj)), 0
         # pymoo keeps one object per individual; its properties are the quickest way
         # to gather them (three times quicker than Population.get).
-        X = np.array([ind.X for ind in members], dtype=float).reshape(n, n_var)
-        F = np.array([ind.F for ind in members], dtype=float).reshape(n, n_obj)
         if n_constr:
             G = np.array([ind.G for ind in members], dtype=float).reshape(n, n_constr)
             feasible = np.all(G <= 0.0, axis=1)
+            n_pop_feasible = int(np.count_nonzero(feasible[:n_pop]))
+            members = [ind for ind, ok in zip(members, feasible.tolist(), strict=True) if ok]
+            n = len(members)
         else:
-            feasible = np.ones(n, dtype=bool)
-        n_pop_feasible = int(feasible[:n_pop].sum())
-        X, F = X[feasible], F[feasible]
-        # Equal points held by distinct objects (an archive's copies) count once.
-        _, first = np.unique(X, axis=0, return_index=True)
-        keep = np.sort(first)
-        X, F = X[keep], F[keep]
-        nd = non_dominated(F)
-        return X[nd], F[nd], n_pop_feasible
+            n_pop_feasible = min(n, n_pop)
+        if n == 0:
+            return np.zeros((0, n_var)), np.zeros((0, n_obj)), n_pop_feasible
+        F = np.array([ind.F for ind in members], dtype=float).reshape(n, n_obj)
+        # Non-dominated first, then duplicates: equal decision vectors have equal
+        # objectives, so they are dominated or not together, and the order of the
+        # two filters does not change the result; the non-dominated ones are few.
+        nd = np.flatnonzero(non_dominated(F))
+        X = np.array([members[i].X for i in nd.tolist()], dtype=float).reshape(-1, n_var)
+        keep = _first_occurrences(X)
+        return X[keep], F[nd[keep]], n_pop_feasible
 
     def _record(self, algorithm, problem, index: int, extra, callback) -> Generation:
         _, F, n_pop_feasible = self._front(algorithm, problem, extra)
