@@ -96,9 +96,10 @@ class _IterativeCrowding:
     several times faster than numpy calls on tiny arrays.
     """
 
-    def __init__(self, F: np.ndarray):
-        self.F = F.T.tolist()  # per objective, a list of values
-        self.alive = list(range(F.shape[0]))
+    def __init__(self, F: np.ndarray | None, columns: list[list[float]] | None = None):
+        # Per objective, a list of values (given as such, or taken from the array F).
+        self.F = F.T.tolist() if columns is None else columns
+        self.alive = list(range(len(self.F[0]) if self.F else 0))
         self._build()
 
     def _build(self) -> None:
@@ -179,13 +180,129 @@ def update_archive(
     when ``constrained``), drops repeated objective vectors (the first
     occurrence stays, so an existing member beats a newcomer), and truncates
     to ``capacity`` by crowding distance.
+
+    With two objectives the whole upkeep runs on Python floats (a few dozen
+    rows, where the fixed cost of each NumPy call dominates); it gives
+    exactly what the array functions of :mod:`pathbench.dominance` give,
+    which other numbers of objectives use.
     """
     if len(F) == 0:
         return archive
     X = np.concatenate([archive.X, X])
     F = np.concatenate([archive.F, F])
     cr = np.concatenate([archive.cr, cr])
-    keep = np.flatnonzero(constrained_non_dominated(F, cr) if constrained else non_dominated(F))
-    keep = keep[drop_duplicates(F[keep])]
-    keep = keep[truncate(F[keep], capacity, truncation)]
-    return Archive.of(X[keep], F[keep], cr[keep])
+    if F.shape[1] != 2:
+        keep = np.flatnonzero(constrained_non_dominated(F, cr) if constrained else non_dominated(F))
+        keep = keep[drop_duplicates(F[keep])]
+        keep = keep[truncate(F[keep], capacity, truncation)]
+        return Archive.of(X[keep], F[keep], cr[keep])
+    f0, f1 = F.T.tolist()
+    if constrained:
+        keep = _c_non_dominated_2d(f0, f1, cr.tolist())
+    else:
+        keep = _non_dominated_2d(f0, f1, range(len(f0)))
+    keep = _first_of_equal(f0, f1, keep)
+    if len(keep) > capacity:
+        if truncation not in TRUNCATIONS:
+            raise ValueError(f"truncation must be one of {TRUNCATIONS}, got {truncation!r}")
+        if truncation == "one-shot":
+            kept = truncate(F[keep], capacity, truncation).tolist()
+        else:
+            crowd = _IterativeCrowding(None, [[f0[i] for i in keep], [f1[i] for i in keep]])
+            crowd.truncate(capacity)
+            kept = crowd.alive
+        keep = [keep[i] for i in kept]
+    crowding = _crowding_2d([f0[i] for i in keep], [f1[i] for i in keep])
+    index = np.array(keep, dtype=np.intp)
+    return Archive(X[index], F[index], cr[index], np.array(crowding, dtype=float))
+
+
+def _non_dominated_2d(f0, f1, rows) -> list[int]:
+    """The ``rows`` that no other of ``rows`` Pareto-dominates, in order (two objectives).
+
+    :func:`pathbench.dominance.non_dominated`'s sweep: in lexicographic
+    order, a row is dominated iff some row before its group of equal rows
+    has a second objective no larger than its own.
+    """
+    order = sorted(rows, key=lambda i: (f0[i], f1[i]))  # stable, like lexsort
+    kept = []
+    best = float("inf")  # smallest second objective before the current group
+    group_best = float("inf")  # ... within the current group
+    previous = None
+    for i in order:
+        point = (f0[i], f1[i])
+        if point != previous:
+            best = min(best, group_best)
+            group_best = float("inf")
+            previous = point
+        if best > point[1]:
+            kept.append(i)
+        group_best = min(group_best, point[1])
+    kept.sort()
+    return kept
+
+
+def _c_non_dominated_2d(f0, f1, cr) -> list[int]:
+    """The rows that no other row c-dominates, in order (two objectives).
+
+    ``a`` c-dominates ``b`` iff (``f(a) ≺ f(b)`` and ``cr(a) <= cr(b)``) or
+    (neither dominates and ``cr(a) < cr(b)``). That is: some ``a`` of equal
+    ``cr`` Pareto-dominates ``b``, or some ``a`` of smaller ``cr`` is not
+    Pareto-dominated by ``b``. So ``b`` survives iff it is non-dominated
+    among the rows of its ``cr`` and dominates every row of smaller ``cr``
+    (no larger than their smallest objectives, and equal to none of them).
+    The same mask as :func:`pathbench.dominance.constrained_non_dominated`,
+    in O(n log n) instead of a pairwise matrix.
+    """
+    n = len(cr)
+    by_cr = sorted(range(n), key=cr.__getitem__)
+    kept = []
+    low0 = low1 = float("inf")  # smallest objectives over the rows of smaller cr
+    seen = set()  # their points
+    start = 0
+    while start < n:
+        stop = start + 1
+        while stop < n and cr[by_cr[stop]] == cr[by_cr[start]]:
+            stop += 1
+        group = by_cr[start:stop]
+        # Mostly one row per cr (blocked degrees rarely tie): no sweep needed there.
+        for i in group if stop - start == 1 else _non_dominated_2d(f0, f1, group):
+            if f0[i] <= low0 and f1[i] <= low1 and (f0[i], f1[i]) not in seen:
+                kept.append(i)
+        for i in group:
+            low0, low1 = min(low0, f0[i]), min(low1, f1[i])
+            seen.add((f0[i], f1[i]))
+        start = stop
+    kept.sort()
+    return kept
+
+
+def _first_of_equal(f0, f1, rows) -> list[int]:
+    """The ``rows`` whose objective vector equals that of no earlier one of ``rows``."""
+    seen = set()
+    out = []
+    for i in rows:
+        point = (f0[i], f1[i])
+        if point not in seen:
+            seen.add(point)
+            out.append(i)
+    return out
+
+
+def _crowding_2d(f0, f1) -> list[float]:
+    """:func:`pathbench.dominance.crowding_distance` of two objectives, on Python floats."""
+    n = len(f0)
+    inf = float("inf")
+    if n <= 2:
+        return [inf] * n
+    distance = [0.0] * n
+    for values in (f0, f1):
+        order = sorted(range(n), key=values.__getitem__)  # stable, like argsort(kind="stable")
+        span = values[order[-1]] - values[order[0]]
+        if span <= 0:
+            continue
+        distance[order[0]] = inf
+        distance[order[-1]] = inf
+        for p, i, q in zip(order, order[1:], order[2:], strict=False):
+            distance[i] += (values[q] - values[p]) / span
+    return distance

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pathbench.dominance import constrained_dominates
+from pathbench.dominance import dominates
 
 __all__ = [
     "LEADERS",
@@ -158,7 +158,10 @@ def pbest_replacement(F, cr, PF, Pcr, rng: np.random.Generator) -> np.ndarray:
     neither c-dominates the other, a fair coin decides (drawn for every
     particle, so the random stream does not depend on the outcome).
     """
-    new_wins = constrained_dominates(F, cr, PF, Pcr)
-    old_wins = constrained_dominates(PF, Pcr, F, cr)
+    # constrained_dominates both ways, sharing the two Pareto comparisons.
+    new_better, old_better = dominates(F, PF), dominates(PF, F)
+    neither = ~new_better & ~old_better
+    new_wins = (new_better & (cr <= Pcr)) | (neither & (cr < Pcr))
+    old_wins = (old_better & (Pcr <= cr)) | (neither & (Pcr < cr))
     coin = rng.random(F.shape[0]) < 0.5
     return new_wins | (~old_wins & coin)
