@@ -20,7 +20,8 @@ from pathbench.errors import ValidationError
 from pathbench.problem import Evaluation, Problem
 
 from . import kernels as _kernels
-from .geometry import AREA_TOLERANCE, Frame, occupancy_grid, polylines_entering
+from .geometry import AREA_TOLERANCE, Frame, polylines_entering
+from .gridcache import cached_occupancy_grid
 from .scenario import Scenario
 
 __all__ = ["DangerSources", "PathPlanningProblem"]
@@ -80,9 +81,9 @@ class PathPlanningProblem(Problem):
         # Grid in the S-T frame: columns between the lines x_i, rows across the band.
         self.x_lines = np.linspace(0.0, self.length, self.m + 2)
         self.y_edges = np.linspace(self.y_bounds[0], self.y_bounds[1], self.n_rows + 1)
-        local_polygons = [shapely.Polygon(v) for v in self.obstacles_st]
-        self.occupancy, self.occupancy_owner = occupancy_grid(
-            local_polygons, self.x_lines, self.y_edges, AREA_TOLERANCE
+        # Cached per process (gridcache.py): a study builds the same problem for every job.
+        self.occupancy, self.occupancy_owner = cached_occupancy_grid(
+            self.obstacles_st, self.x_lines, self.y_edges, AREA_TOLERANCE
         )
         # prefix[c, k] = number of occupied cells among rows 0 .. k-1 of column c.
         prefix = np.zeros((self.m + 1, self.n_rows + 1), dtype=np.int64)

@@ -135,6 +135,34 @@ def _numeric_info(info: Mapping[str, Any]) -> dict[str, float]:
     return out
 
 
+def history_records(generations, ref: np.ndarray) -> list[dict[str, Any]]:
+    """The history of a run as plain records: each generation's hypervolume and front size.
+
+    Non-finite rows of a front are left out. A front equal to one already
+    seen in the run (an archive often stays the same for many generations)
+    reuses that front's hypervolume: the same numbers, computed once.
+    """
+    records = []
+    seen: dict[bytes, float] = {}
+    for gen in generations:
+        GF = np.asarray(gen.F, dtype=float).reshape(-1, 2)
+        GF = GF[np.all(np.isfinite(GF), axis=1)]
+        key = np.ascontiguousarray(GF).tobytes()
+        hv = seen.get(key)
+        if hv is None:
+            hv = seen[key] = float(_indicators.hypervolume(GF, ref))
+        records.append(
+            {
+                "generation": int(gen.index),
+                "n_evals": int(gen.n_evals),
+                "hv": hv,
+                "front_size": int(GF.shape[0]),
+                "info": _numeric_info(gen.info),
+            }
+        )
+    return records
+
+
 def execute_job(job: Job) -> dict[str, Any]:
     """Run one job and measure it; an exception becomes a "failed" outcome with its traceback."""
     from ..registry import get_registry
@@ -159,19 +187,7 @@ def execute_job(job: Job) -> dict[str, Any]:
         if not np.all(np.isfinite(X)):
             raise FloatingPointError(f"{job.algorithm_name} returned non-finite decision vectors")
         ref = np.asarray(job.hv_ref, dtype=float)
-        history = []
-        for gen in result.history:
-            GF = np.asarray(gen.F, dtype=float).reshape(-1, 2)
-            GF = GF[np.all(np.isfinite(GF), axis=1)]
-            history.append(
-                {
-                    "generation": int(gen.index),
-                    "n_evals": int(gen.n_evals),
-                    "hv": float(_indicators.hypervolume(GF, ref)),
-                    "front_size": int(GF.shape[0]),
-                    "info": _numeric_info(gen.info),
-                }
-            )
+        history = history_records(result.history, ref)
         outcome = _blank(job, "ok", None, float(result.wall_time))
         outcome.update(
             n_evals=int(result.n_evals),
