@@ -73,12 +73,16 @@ class _BudgetGuard(Problem):
 
 def _distinct_members(*groups) -> tuple[list, int]:
     """The individuals of the groups, each object once, and how many came from the first."""
-    seen = dict.fromkeys(groups[0] if groups[0] is not None else ())
+    # Keyed on identity (pymoo's individuals compare by identity too); a population
+    # is an object array, whose tolist() is quicker to walk than the array itself.
+    first = groups[0].tolist() if groups[0] is not None else []
+    seen = {id(ind): ind for ind in first}
     n_first = len(seen)
     for group in groups[1:]:
         if group is not None:
-            seen.update(dict.fromkeys(group))
-    return list(seen), n_first
+            for ind in group.tolist() if hasattr(group, "tolist") else group:
+                seen.setdefault(id(ind), ind)
+    return list(seen.values()), n_first
 
 
 def _first_occurrences(X: np.ndarray) -> np.ndarray:
@@ -195,12 +199,16 @@ class PymooAlgorithm(Algorithm):
         )
 
     # -- fronts -------------------------------------------------------------
-    def _front(self, algorithm, problem: Problem, extra=None) -> tuple[np.ndarray, np.ndarray, int]:
+    def _front(
+        self, algorithm, problem: Problem, extra=None, *, need_X: bool = True
+    ) -> tuple[np.ndarray | None, np.ndarray, int]:
         """The feasible non-dominated members of the population, the optimum and ``extra``.
 
         Also returns how many members of the population are feasible. Equal
         decision vectors held by distinct objects (an archive's copies) count
-        once, the first in the order population, optimum, ``extra``.
+        once, the first in the order population, optimum, ``extra``. With
+        ``need_X=False`` the decision vectors are not returned (None) and are
+        read only when two non-dominated members have equal objectives.
         """
         n_var, n_obj, n_constr = problem.n_var, problem.n_obj, problem.n_constr
         # The optimum is mostly made of population members: read each object once.
@@ -225,12 +233,15 @@ class PymooAlgorithm(Algorithm):
         # objectives, so they are dominated or not together, and the order of the
         # two filters does not change the result; the non-dominated ones are few.
         nd = np.flatnonzero(non_dominated(F))
+        if not need_X and _first_occurrences(F[nd]).size == nd.size:
+            # No two share their objectives, so no two share their decision vectors.
+            return None, F[nd], n_pop_feasible
         X = np.array([members[i].X for i in nd.tolist()], dtype=float).reshape(-1, n_var)
         keep = _first_occurrences(X)
         return X[keep], F[nd[keep]], n_pop_feasible
 
     def _record(self, algorithm, problem, index: int, extra, callback) -> Generation:
-        _, F, n_pop_feasible = self._front(algorithm, problem, extra)
+        _, F, n_pop_feasible = self._front(algorithm, problem, extra, need_X=False)
         generation = Generation(
             index=index,
             n_evals=problem.count,
