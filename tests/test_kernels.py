@@ -45,8 +45,6 @@ def assert_same_evaluation(a, b):
     np.testing.assert_array_equal(a.G, b.G)
     np.testing.assert_array_equal(a.extras["collisions"], b.extras["collisions"])
     np.testing.assert_allclose(a.F, b.F, rtol=RTOL, atol=0.0)
-    # The length is summed in NumPy's own order: the same bits.
-    np.testing.assert_array_equal(a.F[:, 0], b.F[:, 0])
 
 
 def build_or_reject(data):
@@ -77,7 +75,7 @@ def scenario_and_batch(draw):
 @given(scenario_and_batch())
 def test_lines_kernel_matches_the_numpy_evaluation(case):
     """On any scenario and batch, the compiled evaluation gives the NumPy code's G and
-    collisions bit for bit, its length bit for bit, and its danger within 1e-12 relative."""
+    collisions bit for bit, and its length and danger within 1e-12 relative."""
     problem, X = case
     assert_same_evaluation(evaluate_with(problem, X, "numpy"), evaluate_with(problem, X, "numba"))
 
@@ -87,7 +85,7 @@ def test_lines_kernel_matches_the_numpy_evaluation(case):
 @pytest.mark.parametrize("lines", [9, 49])
 def test_lines_kernel_on_the_paper_scenarios(name, lines):
     """The paper's scenarios at 9 and 49 lines, 20,000 random paths (some with every ordinate
-    on a grid edge) and feasible ones: the same G, collisions and length, danger within 1e-12."""
+    on a grid edge) and feasible ones: the same G and collisions, F within 1e-12."""
     problem = pp.load_scenario(pp.SCENARIO_DIR / f"{name}.toml", lines=lines)
     rng = np.random.default_rng(lines)
     X = rng.uniform(problem.xl, problem.xu, (20_000, problem.n_var))
@@ -148,8 +146,8 @@ def test_polyline_reference_agrees_with_shapely(case):
 @settings(max_examples=60)
 @given(polylines_and_sources())
 def test_polyline_kernel_matches_its_reference(case):
-    """The compiled polyline kernel gives the reference's length bit for bit and its danger
-    within 1e-12 relative, zero-length segments and sourceless worlds included."""
+    """The compiled polyline kernel gives the reference's length and danger within 1e-12
+    relative, zero-length segments and sourceless worlds included."""
     if not HAVE_NUMBA:
         pytest.skip("numba is not installed")
     points, positions, d_min, d_max, beta = case
@@ -159,7 +157,7 @@ def test_polyline_kernel_matches_its_reference(case):
         got = kernels.polyline_length_danger(points, positions, d_min, d_max, beta)
     finally:
         del os.environ[kernels.ENV]
-    np.testing.assert_array_equal(got[0], ref[0])
+    np.testing.assert_allclose(got[0], ref[0], rtol=RTOL, atol=0.0)
     np.testing.assert_allclose(got[1], ref[1], rtol=RTOL, atol=0.0)
 
 

@@ -19,12 +19,16 @@ switch it at any time.
 
 What the compiled code gives, against the NumPy reference:
 
-* the blocked degree ``G``, the collisions and the path length are the same
-  bits: the kernels do the same operations in the same order, including
-  NumPy's pairwise summation of the segment lengths;
-* the danger degree may differ in the last bit, because NumPy's ``exp`` is
-  its own vectorised routine and the compiled code calls the C library's;
-  the tests hold it to a relative 1e-12 (and they see at most a few ulp).
+* the blocked degree ``G`` and the collisions are the same bits (integer
+  counts from the same rows, found by the same arithmetic);
+* the length and the danger degree may differ in the last bit or two: a
+  segment's length is ``sqrt(dx² + dy²)`` where NumPy calls ``hypot`` (a
+  third of the kernel's time otherwise), and NumPy's ``exp`` is its own
+  vectorised routine where the compiled code calls the C library's. The
+  sums and minima run in NumPy's order (pairwise summation included), so
+  nothing else drifts. The tests hold both to a relative 1e-12; they see
+  under 1e-15, and runs take the same decisions (the same paths) with
+  either implementation in every case compared (see benchmarks/results.md).
 
 Compilation is cached on disk (numba's ``cache=True``; when the package
 folder is read-only numba writes to its user-wide cache folder, and when no
@@ -285,6 +289,14 @@ def _pairwise_sum(a, n):
     return _pairwise_sum(a, half) + _pairwise_sum(a[half:], n - half)
 
 
+def _length(dx, dy, squared):
+    """``hypot(dx, dy)`` given ``squared = dx² + dy²``: its square root where that neither
+    overflowed nor lost digits to underflow (a third of the time of ``hypot``), else ``hypot``."""
+    if 1e-290 < squared < 1e290:
+        return math.sqrt(squared)
+    return math.hypot(dx, dy)
+
+
 def _source_danger(best, d_min, d_max, beta):
     """The largest ``F_j`` over sources of the squared distances ``best`` (0 without sources)."""
     danger = 0.0
@@ -314,8 +326,8 @@ def _polyline_kernel(points, src_x, src_y, d_min, d_max, beta, length, danger):
             x0, y0 = points[i, s, 0], points[i, s, 1]
             dx = points[i, s + 1, 0] - x0
             dy = points[i, s + 1, 1] - y0
-            seg[s] = math.hypot(dx, dy)
             denom = dx * dx + dy * dy
+            seg[s] = _length(dx, dy, denom)
             for j in range(k):
                 px = src_x[j] - x0
                 py = src_y[j] - y0
@@ -358,8 +370,8 @@ def _lines_kernel(X, dx, apx, src_y, d_min, d_max, beta, low, up, n_rows, prefix
         for s in range(m + 1):
             y1 = X[i, s] if s < m else 0.0
             dy = y1 - y0
-            seg[s] = math.hypot(dx, dy)
             denom = dx2 + dy * dy
+            seg[s] = _length(dx, dy, denom)
             for j in range(k):
                 px = apx[s, j]
                 py = src_y[j] - y0
@@ -396,8 +408,9 @@ class _Compiled:
 
         # The helpers are compiled into the kernels that call them; module globals
         # are frozen at compile time, so the kernels see the compiled helpers.
-        global _pairwise_sum, _source_danger, _row_of
+        global _pairwise_sum, _source_danger, _row_of, _length
         _pairwise_sum = jit(_pairwise_sum)
+        _length = jit(_length)
         _source_danger = jit(_source_danger)
         _row_of = jit(_row_of)
         self.polyline = jit(_polyline_kernel)

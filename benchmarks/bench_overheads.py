@@ -1,0 +1,225 @@
+"""What the framework adds around the algorithms, each against a peer measured in the same run.
+
+    python benchmarks/bench_overheads.py [--quick]
+
+* NSGA-II through the pymoo adapter against the same pymoo algorithm object
+  driven by ``pymoo.optimize.minimize`` (paper-exp1, 300 generations,
+  population 50), alternating; target adapter <= 1.02 x raw pymoo.
+* MPSO's archive upkeep: the archive updates of a 300-generation run,
+  replayed through ``update_archive`` and through the array-based version it
+  replaced (kept here as the peer), and the share of the run they take.
+* A study job's overhead: ``execute_job`` minus the run's own wall time,
+  and its parts (building the problem the first time and again, the
+  history's hypervolumes, the version record).
+
+Times are CPU times of this process (a shared machine delays calls far more
+than it slows them), medians of alternating repeats.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import pathbench
+from pathbench import Budget
+from pathbench.dominance import constrained_non_dominated, crowding_distance, non_dominated
+
+ROOT = Path(__file__).resolve().parents[1]
+ADAPTER_TARGET = 1.02
+
+
+def _cpu(fn) -> float:
+    start = time.process_time()
+    fn()
+    return time.process_time() - start
+
+
+# -- the pymoo adapter ---------------------------------------------------------------
+
+
+def adapter_against_pymoo(repeats: int = 5, generations: int = 300) -> dict:
+    from pymoo.optimize import minimize
+
+    problem = pathbench.get_registry(ROOT).load_problem("paper-exp1")
+    algorithm = pathbench.get_registry(ROOT).load_algorithm("nsga2")
+    pymoo_problem = problem.to_pymoo()
+
+    def adapter(seed):
+        algorithm.run(problem, seed=seed, budget=Budget(generations=generations))
+
+    def raw(seed):
+        pymoo_algorithm = copy.deepcopy(algorithm._pymoo_algorithm(problem))
+        minimize(pymoo_problem, pymoo_algorithm, ("n_gen", generations),
+                 seed=np.random.default_rng(seed))
+
+    adapter(10_000)
+    raw(10_000)
+    a, r = [], []
+    for seed in range(repeats):
+        a.append(_cpu(lambda s=seed: adapter(s)))
+        r.append(_cpu(lambda s=seed: raw(s)))
+    return {"adapter": statistics.median(a), "raw": statistics.median(r),
+            "ratio": statistics.median(a) / statistics.median(r), "repeats": repeats}
+
+
+# -- MPSO's archive upkeep --------------------------------------------------------------
+
+
+def _array_update(archive_module, old, X, F, cr, *, capacity, constrained, truncation="iterative"):
+    """The archive update as first written, on arrays (the peer)."""
+    if len(F) == 0:
+        return old
+    X = np.concatenate([old.X, X])
+    F = np.concatenate([old.F, F])
+    cr = np.concatenate([old.cr, cr])
+    keep = np.flatnonzero(constrained_non_dominated(F, cr) if constrained else non_dominated(F))
+    keep = keep[archive_module.drop_duplicates(F[keep])]
+    keep = keep[archive_module.truncate(F[keep], capacity, truncation)]
+    Fk = F[keep]
+    return archive_module.Archive(X[keep], Fk, cr[keep],
+                                  crowding_distance(Fk) if len(Fk) else np.empty(0))
+
+
+def archive_upkeep(repeats: int = 5) -> dict:
+    registry = pathbench.get_registry(ROOT)
+    problem = registry.load_problem("paper-exp1")
+    mpso = registry.load_algorithm("mpso")
+    package = sys.modules[type(mpso).__module__.rpartition(".")[0]]
+    swarm, archive = package.swarm, package.archive
+    calls = []
+    original = swarm.update_archive
+
+    def recording(*args, **kwargs):
+        calls.append((args, kwargs))
+        return original(*args, **kwargs)
+
+    swarm.update_archive = recording
+    try:
+        run = mpso.run(problem, seed=0, budget=Budget(generations=300))
+    finally:
+        swarm.update_archive = original
+    run_seconds = statistics.median(
+        _cpu(lambda: mpso.run(problem, seed=0, budget=Budget(generations=300)))
+        for _ in range(repeats)
+    )
+
+    def replay(update):
+        for args, kwargs in calls:
+            update(*args, **kwargs)
+
+    new, old = [], []
+    for _ in range(repeats):
+        new.append(_cpu(lambda: replay(archive.update_archive)))
+        old.append(_cpu(lambda: replay(lambda *a, **k: _array_update(archive, *a, **k))))
+    new_s, old_s = statistics.median(new), statistics.median(old)
+    return {"calls": len(calls), "new": new_s, "old": old_s, "ratio": old_s / new_s,
+            "run": run_seconds, "share": new_s / run_seconds, "generations": run.n_generations}
+
+
+# -- per-job overhead ---------------------------------------------------------------------
+
+
+def job_overhead(repeats: int = 5) -> dict:
+    from pathbench.study import jobs as J
+    from pathbench.study.spec import load_study
+
+    spec = load_study(ROOT / "studies" / "paper.toml")
+    job = next(j for j in J.make_jobs(spec, workspace=str(ROOT)) if j.algorithm == "mpso")
+    registry = pathbench.get_registry(ROOT)
+    pp = sys.modules[type(registry.load_problem("paper-exp1")).__module__.rpartition(".")[0]]
+    gridcache = pp.gridcache
+
+    def build():
+        return registry.load_problem(job.problem_name, **job.problem_overrides)
+
+    def build_fresh():
+        gridcache.clear()
+        return build()
+
+    problem = build()
+    result = registry.load_algorithm(job.algorithm_name, **job.algorithm_params).run(
+        problem, seed=job.seed, budget=Budget(**job.budget) if job.budget else None)
+    ref = np.asarray(job.hv_ref, dtype=float)
+
+    def each_generation():
+        from pathbench import indicators
+
+        for gen in result.history:
+            F = np.asarray(gen.F, dtype=float).reshape(-1, 2)
+            indicators.hypervolume(F[np.all(np.isfinite(F), axis=1)], ref)
+
+    parts = {
+        "build the problem (grid computed)": build_fresh,
+        "build the problem (grid cached)": build,
+        "history hypervolumes (once per distinct front)": lambda: J.history_records(
+            result.history, ref),
+        "history hypervolumes (one per generation, before)": each_generation,
+        "version record": J.versions,
+    }
+    times = {name: statistics.median(_cpu(fn) for _ in range(repeats * 4))
+             for name, fn in parts.items()}
+    overhead = []
+    for _ in range(repeats):
+        start = time.process_time()
+        outcome = J.execute_job(job)
+        overhead.append(time.process_time() - start - outcome["wall_time"])
+    times["execute_job minus the run's wall time"] = statistics.median(overhead)
+    return {"parts": times, "generations": len(result.history)}
+
+
+# -- report ------------------------------------------------------------------------------
+
+
+def measure(quick: bool = False) -> dict:
+    repeats = 3 if quick else 5
+    return {
+        "adapter": adapter_against_pymoo(repeats, 100 if quick else 300),
+        "upkeep": archive_upkeep(repeats),
+        "job": job_overhead(repeats),
+        "load": os.getloadavg(),
+    }
+
+
+def markdown(result: dict) -> str:
+    a, u, j = result["adapter"], result["upkeep"], result["job"]
+    met = "met" if a["ratio"] <= ADAPTER_TARGET else "not met"
+    load = "{:.2f} {:.2f} {:.2f}".format(*result["load"])
+    lines = [
+        f"CPU times, medians; load average at the end (1, 5, 15 min): {load}.",
+        "",
+        "| measured | time | peer | ratio |",
+        "|---|---:|---:|---:|",
+        f"| NSGA-II run through the adapter (paper-exp1, population 50) against "
+        f"`pymoo.optimize.minimize` | {a['adapter']:.3f} s | {a['raw']:.3f} s | "
+        f"**{a['ratio']:.3f}** (target <= {ADAPTER_TARGET}: {met}) |",
+        f"| MPSO archive upkeep, {u['calls']} updates of a {u['generations']}-generation run, "
+        f"against the array version | {u['new'] * 1e3:.1f} ms | {u['old'] * 1e3:.1f} ms | "
+        f"**{u['ratio']:.2f}x** faster; {100 * u['share']:.0f} % of the run |",
+        "",
+        f"A study job (paper-exp1, MPSO, {j['generations']} generations):",
+        "",
+        "| part | time |",
+        "|---|---:|",
+    ]
+    lines += [f"| {name} | {seconds * 1e3:.2f} ms |" for name, seconds in j["parts"].items()]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args(argv)
+    print(markdown(measure(args.quick)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
