@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -88,8 +89,10 @@ def measure(
         vectorised[n] = {"seconds": seconds, "paths_per_s": n / seconds}
     ref_seconds = _time(lambda: shapely_evaluate(problem, X[:reference_paths]), repeats=3)
     ref_rate = reference_paths / ref_seconds
+    kernels = sys.modules[type(problem).__module__.rpartition(".")[0] + ".kernels"]
     return {
         "problem": problem_name,
+        "kernels": kernels.backend(),
         "vectorised": vectorised,
         "shapely": {"paths": reference_paths, "seconds": ref_seconds, "paths_per_s": ref_rate},
         "speedup": {n: v["paths_per_s"] / ref_rate for n, v in vectorised.items()},
@@ -106,7 +109,7 @@ def markdown(result: dict) -> str:
     ]
     for n, v in result["vectorised"].items():
         lines.append(
-            f"| vectorised (grid cr) | {n:,} | {v['seconds'] * 1e3:.3f} ms | "
+            f"| vectorised (grid cr, {result['kernels']}) | {n:,} | {v['seconds'] * 1e3:.3f} ms | "
             f"{v['paths_per_s']:,.0f} | {result['speedup'][n]:,.1f}x |"
         )
     ref = result["shapely"]

@@ -70,6 +70,20 @@ def _with_backend(which, fn):
 ENV = "PATHBENCH_KERNELS"
 
 
+def _evaluations(problem, batch) -> dict:
+    return {which: _with_backend(which, lambda: problem.evaluate(batch))
+            for which in ("numpy", "numba")}
+
+
+def _polylines(problem, kernels, points) -> dict:
+    s = problem.sources
+
+    def call():
+        kernels.polyline_length_danger(points, s.positions, s.d_min, s.d_max, problem.beta)
+
+    return {which: _with_backend(which, call) for which in ("numpy", "numba")}
+
+
 def measure(quick: bool = False, batches=(50, 1_000, 100_000), lines=(9, 49), seed=0) -> dict:
     """Times and ratios of the two implementations; see the module note."""
     registry = pathbench.get_registry(ROOT)
@@ -84,32 +98,13 @@ def measure(quick: bool = False, batches=(50, 1_000, 100_000), lines=(9, 49), se
             rng = np.random.default_rng(seed)
             X = rng.uniform(problem.xl, problem.xu, (max(batches), problem.n_var))
             for n in batches:
-                batch = X[:n]
                 inner = max(1, (2_000 if quick else 20_000) // n)
-                repeats = 3 if quick else 7
-                t = _alternate(
-                    {
-                        "numpy": _with_backend("numpy", lambda b=batch: problem.evaluate(b)),
-                        "numba": _with_backend("numba", lambda b=batch: problem.evaluate(b)),
-                    },
-                    repeats,
-                    inner,
-                )
+                t = _alternate(_evaluations(problem, X[:n]), 3 if quick else 7, inner)
                 rows.append({"kind": "lines", "lines": m, "batch": n, **t,
                              "ratio": t["numpy"] / t["numba"]})
             # General polylines, the same paths in world coordinates.
-            s = problem.sources
-            P = problem.to_world(X[:1_000])
-            t = _alternate(
-                {
-                    "numpy": _with_backend("numpy", lambda: kernels.polyline_length_danger(
-                        P, s.positions, s.d_min, s.d_max, problem.beta)),
-                    "numba": _with_backend("numba", lambda: kernels.polyline_length_danger(
-                        P, s.positions, s.d_min, s.d_max, problem.beta)),
-                },
-                3 if quick else 7,
-                2 if quick else 20,
-            )
+            t = _alternate(_polylines(problem, kernels, problem.to_world(X[:1_000])),
+                           3 if quick else 7, 2 if quick else 20)
             rows.append({"kind": "polylines", "lines": m, "batch": 1_000, **t,
                          "ratio": t["numpy"] / t["numba"]})
     finally:
@@ -170,18 +165,20 @@ def markdown(result: dict) -> str:
     ]
     for r in result["rows"]:
         target = TARGETS.get((r["lines"], r["batch"])) if r["kind"] == "lines" else None
-        met = "" if target is None else f">= {target:g}x: {'met' if r['ratio'] >= target else 'not met'}"
+        met = ""
+        if target is not None:
+            met = f">= {target:g}x: {'met' if r['ratio'] >= target else 'not met'}"
         lines.append(
             f"| {r['kind']} | {r['lines']} | {r['batch']:,} | {r['numpy'] * 1e3:.3f} ms | "
             f"{r['numba'] * 1e3:.3f} ms | **{r['ratio']:.1f}x** | {met} |"
         )
-    s = result["startup"]
+    s = {k: result["startup"].get(k, float("nan")) for k in ("import numba", "compile", "cached")}
     lines += [
         "",
-        f"Getting the kernels ready in a fresh interpreter: importing numba {s.get('import numba', float('nan')):.2f} s, "
-        f"then compiling {s.get('compile', float('nan')):.2f} s or loading them from the disk "
-        f"cache {s.get('cached', float('nan')):.2f} s (done when a problem is built, before any "
-        "run's timer starts).",
+        f"Getting the kernels ready in a fresh interpreter (wall time): importing numba "
+        f"{s['import numba']:.2f} s, then compiling {s['compile']:.2f} s or loading them from "
+        f"the disk cache {s['cached']:.2f} s (done when a problem is built, before any run's "
+        "timer starts).",
     ]
     return "\n".join(lines)
 

@@ -168,10 +168,10 @@ def job_overhead(repeats: int = 5) -> dict:
              for name, fn in parts.items()}
     overhead = []
     for _ in range(repeats):
-        start = time.process_time()
+        start = time.perf_counter()  # wall time here, as the run's own is
         outcome = J.execute_job(job)
-        overhead.append(time.process_time() - start - outcome["wall_time"])
-    times["execute_job minus the run's wall time"] = statistics.median(overhead)
+        overhead.append(time.perf_counter() - start - outcome["wall_time"])
+    times["execute_job's wall time minus the run's (wall)"] = statistics.median(overhead)
     return {"parts": times, "generations": len(result.history)}
 
 

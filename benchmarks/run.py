@@ -3,13 +3,18 @@
     python benchmarks/run.py [--quick] [--out benchmarks/results.md]
 
 Sections: the machine and versions; evaluation throughput against per-path
-shapely (bench_evaluate); MPSO against NSGA-II at equal evaluations
+shapely (bench_evaluate); the compiled kernels against their NumPy
+references (bench_kernels); the adapter, archive upkeep and per-job costs
+against their peers (bench_overheads); MPSO against NSGA-II at equal evaluations
 (bench_mpso); the paper study with 1 and 2 workers (``pathbench run`` as a
 subprocess); evaluation cost and set-up against obstacles and lines
 (bench_scaling); the lattice solver against its levels (bench_lattice);
 indicators and statistics of a synthetic study (bench_indicators). A section
 whose module is missing or fails is reported as such and the others still
-run. Ratios are taken against a peer measured in the same run.
+run. Ratios are taken against a peer measured in the same run; the load
+average (``os.getloadavg``, what ``uptime`` prints) is recorded at the start,
+after every section and around every study run, since other processes on the
+machine shift absolute times.
 """
 
 from __future__ import annotations
@@ -74,11 +79,16 @@ def _version(package: str) -> str:
         return "not installed"
 
 
-def machine_section() -> str:
+def load_average() -> str:
+    """The load averages over 1, 5 and 15 minutes, as ``uptime`` prints them."""
     try:
-        load = "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
+        return "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
     except OSError:
-        load = "unknown"
+        return "unknown"
+
+
+def machine_section() -> str:
+    load = load_average()
     rows = [
         ("CPU", _cpu_model()),
         ("cores", str(os.cpu_count())),
@@ -86,7 +96,8 @@ def machine_section() -> str:
         ("load average at start (1, 5, 15 min)", load),
         ("OS", platform.platform()),
         ("python", platform.python_version()),
-    ] + [(p, _version(p)) for p in ("numpy", "pymoo", "pathbench", "shapely", "moocore", "scipy")]
+    ] + [(p, _version(p)) for p in ("numpy", "pymoo", "pathbench", "shapely", "moocore", "scipy",
+                                    "numba")]
     lines = ["## Machine and versions", "", "| | |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in rows]
     return "\n".join(lines)
@@ -136,18 +147,21 @@ def study_section(quick: bool) -> str:
         return f"{title}\n\nnot measured: {STUDY.relative_to(ROOT)} is missing"
     extra = ["--runs", "3"] if quick else []
     rows = []
+    loads = {}
     for workers in (1, 2):
         with tempfile.TemporaryDirectory(prefix="pathbench-study-") as tmp:
             command = _pathbench_command() + [
                 "run", str(STUDY), "--out", str(Path(tmp) / "out"), "--workers", str(workers),
                 "--quiet", *extra,
             ]
+            load_before = load_average()
             start = time.perf_counter()
             done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True)
             seconds = time.perf_counter() - start
+            loads[workers] = (load_before, load_average())
         if done.returncode != 0:
             tail = (done.stderr or done.stdout).strip().splitlines()[-5:]
-            rows.append(f"| {workers} | failed (exit {done.returncode}): {' / '.join(tail)} | |")
+            rows.append(f"| {workers} | failed (exit {done.returncode}): {' / '.join(tail)} | | |")
             continue
         rows.append((workers, seconds))
     timed = {r[0]: r[1] for r in rows if isinstance(r, tuple)}
@@ -157,8 +171,8 @@ def study_section(quick: bool) -> str:
         f"`pathbench run studies/paper.toml --workers N{' --runs 3' if quick else ''}`, wall time "
         "of the whole command (one measurement each).",
         "",
-        "| workers | wall time | speed-up over 1 worker |",
-        "|---:|---:|---:|",
+        "| workers | wall time | speed-up over 1 worker | load average before, after |",
+        "|---:|---:|---:|---|",
     ]
     for row in rows:
         if isinstance(row, str):
@@ -166,7 +180,8 @@ def study_section(quick: bool) -> str:
         else:
             workers, seconds = row
             speedup = f"{timed[1] / seconds:.2f}x" if 1 in timed else "n/a"
-            lines.append(f"| {workers} | {seconds:.1f} s | {speedup} |")
+            before, after = loads[workers]
+            lines.append(f"| {workers} | {seconds:.1f} s | {speedup} | {before}; {after} |")
     return "\n".join(lines)
 
 
@@ -207,8 +222,26 @@ def indicators_section(quick: bool) -> str:
     )
 
 
+def kernels_section(quick: bool) -> str:
+    bench = load_bench("bench_kernels")
+    if bench is None:
+        return "## Compiled kernels\n\nnot measured: benchmarks/bench_kernels.py is missing"
+    return "## Compiled kernels against the NumPy reference\n\n" + bench.markdown(
+        bench.measure(quick)
+    )
+
+
+def overheads_section(quick: bool) -> str:
+    bench = load_bench("bench_overheads")
+    if bench is None:
+        return "## Overheads\n\nnot measured: benchmarks/bench_overheads.py is missing"
+    return "## The framework's overheads\n\n" + bench.markdown(bench.measure(quick))
+
+
 SECTIONS = (
     ("evaluation", evaluation_section),
+    ("kernels", kernels_section),
+    ("overheads", overheads_section),
     ("mpso", mpso_section),
     ("study", study_section),
     ("scaling", scaling_section),
@@ -252,7 +285,8 @@ def main(argv=None) -> int:
             last = traceback.format_exception_only(exc)[-1].strip()
             text = f"## {name}\n\nfailed: `{last}`"
         print(f"[{name}] {time.perf_counter() - start:.1f} s", file=sys.stderr, flush=True)
-        parts += ["", text]
+        load = f"Load average (1, 5, 15 min) after this section: {load_average()}."
+        parts += ["", text, "", load]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(parts) + "\n", encoding="utf-8")
     print(f"wrote {args.out}", file=sys.stderr)
