@@ -45,6 +45,7 @@ def assert_same_evaluation(a, b):
     np.testing.assert_array_equal(a.G, b.G)
     np.testing.assert_array_equal(a.extras["collisions"], b.extras["collisions"])
     np.testing.assert_allclose(a.F, b.F, rtol=RTOL, atol=0.0)
+    np.testing.assert_array_equal(a.F, b.F)  # in fact the same bits (kernels.py's note)
 
 
 def build_or_reject(data):
@@ -75,7 +76,8 @@ def scenario_and_batch(draw):
 @given(scenario_and_batch())
 def test_lines_kernel_matches_the_numpy_evaluation(case):
     """On any scenario and batch, the compiled evaluation gives the NumPy code's G and
-    collisions bit for bit, and its length and danger within 1e-12 relative."""
+    collisions bit for bit, and its length and danger within 1e-12 relative (in fact the
+    same bits)."""
     problem, X = case
     assert_same_evaluation(evaluate_with(problem, X, "numpy"), evaluate_with(problem, X, "numba"))
 
@@ -85,7 +87,7 @@ def test_lines_kernel_matches_the_numpy_evaluation(case):
 @pytest.mark.parametrize("lines", [9, 49])
 def test_lines_kernel_on_the_paper_scenarios(name, lines):
     """The paper's scenarios at 9 and 49 lines, 20,000 random paths (some with every ordinate
-    on a grid edge) and feasible ones: the same G and collisions, F within 1e-12."""
+    on a grid edge) and feasible ones: the same G, collisions and F, bit for bit."""
     problem = pp.load_scenario(pp.SCENARIO_DIR / f"{name}.toml", lines=lines)
     rng = np.random.default_rng(lines)
     X = rng.uniform(problem.xl, problem.xu, (20_000, problem.n_var))
@@ -146,8 +148,8 @@ def test_polyline_reference_agrees_with_shapely(case):
 @settings(max_examples=60)
 @given(polylines_and_sources())
 def test_polyline_kernel_matches_its_reference(case):
-    """The compiled polyline kernel gives the reference's length and danger within 1e-12
-    relative, zero-length segments and sourceless worlds included."""
+    """The compiled polyline kernel gives the reference's length and danger (within 1e-12
+    relative, in fact bit for bit), zero-length segments and sourceless worlds included."""
     if not HAVE_NUMBA:
         pytest.skip("numba is not installed")
     points, positions, d_min, d_max, beta = case
@@ -159,6 +161,8 @@ def test_polyline_kernel_matches_its_reference(case):
         del os.environ[kernels.ENV]
     np.testing.assert_allclose(got[0], ref[0], rtol=RTOL, atol=0.0)
     np.testing.assert_allclose(got[1], ref[1], rtol=RTOL, atol=0.0)
+    np.testing.assert_array_equal(got[0], ref[0])
+    np.testing.assert_array_equal(got[1], ref[1])
 
 
 def test_polyline_danger_equals_the_problem_danger():
@@ -245,11 +249,14 @@ def test_building_a_problem_warms_the_kernels():
 
 @needs_numba
 def test_runs_agree_between_the_implementations(monkeypatch):
-    """An MPSO run with the compiled kernels reaches the NumPy run's front (within 1e-12)."""
-    mpso = pathbench.load_algorithm("mpso")
-    runs = {}
-    for which in ("numpy", "numba"):
-        monkeypatch.setenv(kernels.ENV, which)
-        runs[which] = mpso.run(PAPER_EXP1, seed=11, budget=Budget(generations=40))
-    np.testing.assert_allclose(runs["numba"].F, runs["numpy"].F, rtol=RTOL)
-    np.testing.assert_allclose(runs["numba"].X, runs["numpy"].X, rtol=RTOL)
+    """MPSO and NSGA-II runs with the compiled kernels are the NumPy runs, bit for bit."""
+    for name in ("mpso", "nsga2"):
+        algorithm = pathbench.load_algorithm(name)
+        runs = {}
+        for which in ("numpy", "numba"):
+            monkeypatch.setenv(kernels.ENV, which)
+            runs[which] = algorithm.run(PAPER_EXP1, seed=11, budget=Budget(generations=40))
+        np.testing.assert_array_equal(runs["numba"].F, runs["numpy"].F)
+        np.testing.assert_array_equal(runs["numba"].X, runs["numpy"].X)
+        for a, b in zip(runs["numba"].history, runs["numpy"].history, strict=True):
+            np.testing.assert_array_equal(a.F, b.F)

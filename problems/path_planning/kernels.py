@@ -6,9 +6,11 @@ Two kernels:
   polylines ``(N, V, 2)`` in world coordinates (any encoding);
 * :func:`evaluate_lines`: the whole evaluation of the paper's encoding
   (ordinates on the lines of the S-T frame): length, danger, the blocked
-  degree ``cr`` from the occupancy grid's prefix sums and the collision
-  mask, in one pass over each path, without temporaries. Its reference is
-  the NumPy code of :meth:`PathPlanningProblem._evaluate`.
+  degree ``cr`` from the occupancy grid's prefix sums, the collision mask
+  and the distance to each source, in one pass over each path without
+  temporaries (the danger grade then takes one NumPy pass over the
+  ``(N, K)`` distances). Its reference is the NumPy code of
+  :meth:`PathPlanningProblem._evaluate`.
 
 The compiled twins need numba (``pip install "pathbench[fast]"``). Which
 implementation runs is chosen by the environment variable
@@ -17,18 +19,16 @@ NumPy otherwise), ``numpy`` (always the reference) or ``numba`` (an error
 when numba is missing). It is read at every call, so a test or a run can
 switch it at any time.
 
-What the compiled code gives, against the NumPy reference:
-
-* the blocked degree ``G`` and the collisions are the same bits (integer
-  counts from the same rows, found by the same arithmetic);
-* the length and the danger degree may differ in the last bit or two: a
-  segment's length is ``sqrt(dx² + dy²)`` where NumPy calls ``hypot`` (a
-  third of the kernel's time otherwise), and NumPy's ``exp`` is its own
-  vectorised routine where the compiled code calls the C library's. The
-  sums and minima run in NumPy's order (pairwise summation included), so
-  nothing else drifts. The tests hold both to a relative 1e-12; they see
-  under 1e-15, and runs take the same decisions (the same paths) with
-  either implementation in every case compared (see benchmarks/results.md).
+What the compiled code gives, against the NumPy reference: the same bits.
+The kernels do the reference's operations in its order (no fused
+multiply-adds, NumPy's pairwise summation of the segment lengths, the C
+library's ``hypot`` as NumPy calls it), and leave the one step whose
+routine differs to NumPy itself: ``exp`` of the danger grades (NumPy's is
+its own vectorised routine), one call per batch on the arguments the
+kernels computed. So a run gives the same numbers whether
+numba is installed or not (the tests compare bit for bit; a platform whose
+numba and NumPy reached different ``hypot`` routines would differ in the
+last bit of a length, within the 1e-12 the tests also state).
 
 Compilation is cached on disk (numba's ``cache=True``; when the package
 folder is read-only numba writes to its user-wide cache folder, and when no
@@ -125,8 +125,8 @@ def warm_up() -> None:
         _polyline_compiled(k, points, positions, np.zeros(1), np.ones(1), 1.0)
         X = np.zeros((1, 1))
         F, G, col = np.empty((1, 2)), np.empty((1, 1)), np.empty((1, 1), dtype=np.bool_)
-        k.lines(X, 0.5, np.zeros((2, 1)), positions[:, 1].copy(), np.zeros(1), np.ones(1), 1.0,
-                -1.0, 1.0, 2, np.zeros(6, dtype=np.int64), F, G, col)
+        k.lines(X, 0.5, np.zeros((2, 1)), positions[:, 1].copy(), -1.0, 1.0, 2,
+                np.zeros(6, dtype=np.int64), F, G, col, np.empty((1, 1)))
         k.warm = True
 
 
@@ -175,13 +175,18 @@ def polyline_length_danger_numpy(points, positions, d_min, d_max, beta):
         np.clip(t, 0.0, 1.0, out=t)
         gx = px - t * sx
         gy = py - t * sy
-        d = np.sqrt((gx * gx + gy * gy).min(axis=2))  # (rows, K)
-        # Clipped so that sources far inside d_min cannot overflow exp; unchanged where used.
-        inner = np.clip(d, d_min, d_max)
-        graded = np.exp(-beta * (inner - d_min) / (d_max - d_min))
-        F = np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
-        danger[lo:hi] = F.max(axis=1)
+        danger[lo:hi] = _danger((gx * gx + gy * gy).min(axis=2), d_min, d_max, beta)
     return length, danger
+
+
+def _danger(squared, d_min, d_max, beta):
+    """The largest ``F_j`` over sources, from the squared distances ``(N, K)`` to them."""
+    d = np.sqrt(squared)
+    # Clipped so that sources far inside d_min cannot overflow exp; unchanged where used.
+    inner = np.clip(d, d_min, d_max)
+    graded = np.exp(-beta * (inner - d_min) / (d_max - d_min))
+    F = np.where(d <= d_min, 1.0, np.where(d >= d_max, 0.0, graded))
+    return F.max(axis=1)
 
 
 def polyline_length_danger(points, positions, d_min, d_max, beta):
@@ -206,11 +211,28 @@ def polyline_length_danger(points, positions, d_min, d_max, beta):
     return _polyline_compiled(_kernels(), *args)
 
 
+def _compiled_danger(k, best, d_min, d_max, beta, out):
+    """The danger degrees into ``out`` from the squared distances ``best`` (N, K), overwritten.
+
+    The reference's arithmetic in the kernels, with NumPy's own ``exp`` (a
+    vectorised routine of its own, elementwise) on the graded arguments.
+    """
+    if best.shape[1] == 0:
+        out[:] = 0.0
+        return
+    case = np.empty(best.shape, dtype=np.int8)
+    k.grade_arguments(best, d_min, d_max, float(beta), case)
+    np.exp(best, out=best)
+    k.largest_grade(best, case, out)
+
+
 def _polyline_compiled(k, points, positions, d_min, d_max, beta):
     n = points.shape[0]
-    length, danger = np.empty(n), np.empty(n)
+    length, best = np.empty(n), np.empty((n, positions.shape[0]))
     k.polyline(np.ascontiguousarray(points), np.ascontiguousarray(positions[:, 0]),
-               np.ascontiguousarray(positions[:, 1]), d_min, d_max, beta, length, danger)
+               np.ascontiguousarray(positions[:, 1]), length, best)
+    danger = np.empty(n)
+    _compiled_danger(k, best, d_min, d_max, beta, danger)
     return length, danger
 
 
@@ -220,19 +242,26 @@ def _polyline_compiled(k, points, positions, d_min, d_max, beta):
 def evaluate_lines(problem, X):
     """``(F (N, 2), G (N, 1), collisions (N, m))`` of ordinates ``X`` (N, m), compiled.
 
-    The same numbers as the NumPy code of :meth:`PathPlanningProblem._evaluate`
-    (see the module note for the last bit of the danger degree), from the
-    problem's frame, sources and grid prefix sums.
+    The same numbers, bit for bit, as the NumPy code of
+    :meth:`PathPlanningProblem._evaluate` (module note): the kernel computes
+    the lengths, the blocked degrees, the collisions and the squared
+    distance from each source to each path; the danger degree follows with
+    NumPy's ``exp`` (see :func:`_compiled_danger`).
     """
     X = np.ascontiguousarray(X, dtype=np.float64)
     n, m = X.shape
     F = np.empty((n, 2))
     G = np.empty((n, 1))
     collisions = np.empty((n, m), dtype=np.bool_)
+    best = np.empty((n, problem.sources_st.shape[0]))
     args = problem.__dict__.get("_lines_kernel_args")
     if args is None:
         args = problem.__dict__["_lines_kernel_args"] = _lines_arguments(problem)
-    _kernels().lines(X, *args, F, G, collisions)
+    k = _kernels()
+    k.lines(X, *args[:-2], F, G, collisions, best)
+    danger = np.empty(n)
+    _compiled_danger(k, best, args[-2], args[-1], problem.beta, danger)
+    F[:, 1] = danger
     return F, G, collisions
 
 
@@ -245,13 +274,12 @@ def _lines_arguments(problem) -> tuple:
         problem.length / (problem.m + 1),
         np.ascontiguousarray(apx, dtype=np.float64),
         np.ascontiguousarray(problem.sources_st[:, 1], dtype=np.float64),
-        np.ascontiguousarray(problem.sources.d_min, dtype=np.float64),
-        np.ascontiguousarray(problem.sources.d_max, dtype=np.float64),
-        float(problem.beta),
         float(low),
         float(up),
         int(problem.n_rows),
         np.ascontiguousarray(problem._prefix_flat, dtype=np.int64),
+        np.ascontiguousarray(problem.sources.d_min, dtype=np.float64),  # for the danger step
+        np.ascontiguousarray(problem.sources.d_max, dtype=np.float64),
     )
 
 
@@ -289,45 +317,55 @@ def _pairwise_sum(a, n):
     return _pairwise_sum(a, half) + _pairwise_sum(a[half:], n - half)
 
 
-def _length(dx, dy, squared):
-    """``hypot(dx, dy)`` given ``squared = dx² + dy²``: its square root where that neither
-    overflowed nor lost digits to underflow (a third of the time of ``hypot``), else ``hypot``."""
-    if 1e-290 < squared < 1e290:
-        return math.sqrt(squared)
-    return math.hypot(dx, dy)
+def _grade_arguments(best, d_min, d_max, beta, case):
+    """Turn the squared distances ``best`` (N, K) into ``exp``'s arguments, in place.
+
+    ``case[i, j]`` is 1 where ``F_j = 1`` (``d <= d_min``), 0 where ``F_j = 0``
+    (``d >= d_max``) and 2 where ``F_j`` is graded; there ``best[i, j]``
+    becomes ``-beta (d - d_min) / (d_max - d_min)`` (the reference's
+    arithmetic), elsewhere 0.
+    """
+    n, k = best.shape
+    for i in range(n):
+        for j in range(k):
+            d = math.sqrt(best[i, j])
+            if d <= d_min[j]:
+                case[i, j] = 1
+                best[i, j] = 0.0
+            elif d >= d_max[j]:
+                case[i, j] = 0
+                best[i, j] = 0.0
+            else:
+                case[i, j] = 2
+                best[i, j] = -beta * (d - d_min[j]) / (d_max[j] - d_min[j])
 
 
-def _source_danger(best, d_min, d_max, beta):
-    """The largest ``F_j`` over sources of the squared distances ``best`` (0 without sources)."""
-    danger = 0.0
-    for j in range(best.shape[0]):
-        d = math.sqrt(best[j])
-        if d <= d_min[j]:
-            f = 1.0
-        elif d >= d_max[j]:
-            f = 0.0
-        else:
-            f = math.exp(-beta * (d - d_min[j]) / (d_max[j] - d_min[j]))
-        # NumPy's max: the first of equal values; a NaN (not possible here) would win.
-        if j == 0 or f > danger:
-            danger = f
-    return danger
+def _largest_grade(graded, case, out):
+    """``out[i]``: the largest ``F_j`` of row ``i``, from the exp of the arguments and the cases."""
+    n, k = graded.shape
+    for i in range(n):
+        top = 0.0
+        for j in range(k):
+            c = case[i, j]
+            f = 1.0 if c == 1 else (graded[i, j] if c == 2 else 0.0)
+            if j == 0 or f > top:
+                top = f
+        out[i] = top
 
 
-def _polyline_kernel(points, src_x, src_y, d_min, d_max, beta, length, danger):
+def _polyline_kernel(points, src_x, src_y, length, best):
     n, v = points.shape[0], points.shape[1]
     k = src_x.shape[0]
     seg = np.empty(v - 1)
-    best = np.empty(k)
     for i in range(n):
         for j in range(k):
-            best[j] = np.inf
+            best[i, j] = np.inf
         for s in range(v - 1):
             x0, y0 = points[i, s, 0], points[i, s, 1]
             dx = points[i, s + 1, 0] - x0
             dy = points[i, s + 1, 1] - y0
+            seg[s] = math.hypot(dx, dy)
             denom = dx * dx + dy * dy
-            seg[s] = _length(dx, dy, denom)
             for j in range(k):
                 px = src_x[j] - x0
                 py = src_y[j] - y0
@@ -336,9 +374,8 @@ def _polyline_kernel(points, src_x, src_y, d_min, d_max, beta, length, danger):
                 gx = px - t * dx
                 gy = py - t * dy
                 q = gx * gx + gy * gy
-                best[j] = min(best[j], q)
+                best[i, j] = min(best[i, j], q)
         length[i] = _pairwise_sum(seg, v - 1)
-        danger[i] = _source_danger(best, d_min, d_max, beta)
 
 
 def _row_of(y, low, up, n_rows):
@@ -351,17 +388,16 @@ def _row_of(y, low, up, n_rows):
     return int(r)
 
 
-def _lines_kernel(X, dx, apx, src_y, d_min, d_max, beta, low, up, n_rows, prefix, F, G, col):
+def _lines_kernel(X, dx, apx, src_y, low, up, n_rows, prefix, F, G, col, best):
     n, m = X.shape
     k = src_y.shape[0]
     stride = n_rows + 1
     seg = np.empty(m + 1)
-    best = np.empty(k)
     dx2 = dx * dx
     r_zero = _row_of(0.0, low, up, n_rows)
     for i in range(n):
         for j in range(k):
-            best[j] = np.inf
+            best[i, j] = np.inf
         occupied_total = 0
         passed_total = 0
         y0 = 0.0
@@ -370,8 +406,8 @@ def _lines_kernel(X, dx, apx, src_y, d_min, d_max, beta, low, up, n_rows, prefix
         for s in range(m + 1):
             y1 = X[i, s] if s < m else 0.0
             dy = y1 - y0
+            seg[s] = math.hypot(dx, dy)
             denom = dx2 + dy * dy
-            seg[s] = _length(dx, dy, denom)
             for j in range(k):
                 px = apx[s, j]
                 py = src_y[j] - y0
@@ -380,7 +416,7 @@ def _lines_kernel(X, dx, apx, src_y, d_min, d_max, beta, low, up, n_rows, prefix
                 gx = px - t * dx
                 gy = py - t * dy
                 q = gx * gx + gy * gy
-                best[j] = min(best[j], q)
+                best[i, j] = min(best[i, j], q)
             r1 = _row_of(y1, low, up, n_rows)
             lo, hi = min(r0, r1), max(r0, r1)
             occupied = prefix[s * stride + hi + 1] - prefix[s * stride + lo]
@@ -392,7 +428,6 @@ def _lines_kernel(X, dx, apx, src_y, d_min, d_max, beta, low, up, n_rows, prefix
             before = here
             y0, r0 = y1, r1
         F[i, 0] = _pairwise_sum(seg, m + 1)
-        F[i, 1] = _source_danger(best, d_min, d_max, beta)
         G[i, 0] = occupied_total / passed_total
 
 
@@ -408,10 +443,10 @@ class _Compiled:
 
         # The helpers are compiled into the kernels that call them; module globals
         # are frozen at compile time, so the kernels see the compiled helpers.
-        global _pairwise_sum, _source_danger, _row_of, _length
+        global _pairwise_sum, _row_of
         _pairwise_sum = jit(_pairwise_sum)
-        _length = jit(_length)
-        _source_danger = jit(_source_danger)
+        self.grade_arguments = jit(_grade_arguments)
+        self.largest_grade = jit(_largest_grade)
         _row_of = jit(_row_of)
         self.polyline = jit(_polyline_kernel)
         self.lines = jit(_lines_kernel)
