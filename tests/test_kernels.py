@@ -260,3 +260,26 @@ def test_runs_agree_between_the_implementations(monkeypatch):
         np.testing.assert_array_equal(runs["numba"].X, runs["numpy"].X)
         for a, b in zip(runs["numba"].history, runs["numpy"].history, strict=True):
             np.testing.assert_array_equal(a.F, b.F)
+
+
+@needs_numba
+def test_the_disk_cache_serves_a_plugin_loaded_from_another_workspace(tmp_path):
+    """A fresh interpreter that loads the path problem from another workspace (so under
+    another module name) uses the compiled kernels and gets the same numbers."""
+    (tmp_path / "pyproject.toml").write_text("[project]\nname = 'other'\n[tool.pathbench]\n")
+    (tmp_path / "problems").symlink_to(ROOT / "problems", target_is_directory=True)
+    code = (
+        "import sys, numpy as np, pathbench\n"
+        f"p = pathbench.get_registry({str(tmp_path)!r}).load_problem('paper-exp1')\n"
+        "k = sys.modules[type(p).__module__.rsplit('.', 1)[0] + '.kernels']\n"
+        "X = np.linspace(-20, 20, 9 * 4).reshape(4, 9)\n"
+        "print(k.backend(), *p.evaluate(X).F.ravel().tolist())\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != kernels.ENV}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                          check=False)
+    assert done.returncode == 0, done.stderr
+    backend, *values = done.stdout.split()
+    X = np.linspace(-20, 20, 9 * 4).reshape(4, 9)
+    assert backend == "numba"
+    assert [float(v) for v in values] == evaluate_with(PAPER_EXP1, X, "numpy").F.ravel().tolist()

@@ -41,9 +41,13 @@ jobs in parallel processes already.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
+import sys
 import threading
+import types
+from pathlib import Path
 
 import numpy as np
 
@@ -431,25 +435,46 @@ def _lines_kernel(X, dx, apx, src_y, low, up, n_rows, prefix, F, G, col, best):
         G[i, 0] = occupied_total / passed_total
 
 
+def _stable_namespace():
+    """This file's code, run again as a module of a name that does not change between processes.
+
+    A plugin module's name depends on the workspace it was loaded from, and
+    numba's disk cache records the module of each compiled function and
+    imports it when the cache is loaded. Compiling functions of a module
+    named after this file's path (and registered in ``sys.modules``) lets
+    any process that loads this file, from any workspace, use the cache.
+    """
+    path = Path(__file__).resolve()
+    name = "_pathbench_kernels_" + hashlib.sha256(str(path).encode()).hexdigest()[:16]
+    module = sys.modules.get(name)
+    if module is None:
+        module = types.ModuleType(name)
+        module.__file__ = str(path)
+        # The same file, so the same line numbers and source stamp numba's cache checks.
+        code = compile(path.read_text(encoding="utf-8"), str(path), "exec")
+        sys.modules[name] = module
+        exec(code, module.__dict__)
+    return module
+
+
 class _Compiled:
     """The compiled kernels of one process."""
 
-    def __init__(self, numba):
+    def __init__(self, numba, ns):
         def jit(fn):
             try:
                 return numba.njit(cache=True, nogil=True)(fn)
             except RuntimeError:  # no writable cache folder: compile in memory
                 return numba.njit(nogil=True)(fn)
 
-        # The helpers are compiled into the kernels that call them; module globals
-        # are frozen at compile time, so the kernels see the compiled helpers.
-        global _pairwise_sum, _row_of
-        _pairwise_sum = jit(_pairwise_sum)
-        self.grade_arguments = jit(_grade_arguments)
-        self.largest_grade = jit(_largest_grade)
-        _row_of = jit(_row_of)
-        self.polyline = jit(_polyline_kernel)
-        self.lines = jit(_lines_kernel)
+        # The helpers are compiled into the kernels that call them: the kernels' globals
+        # are read when they are compiled, so they must name the compiled helpers.
+        ns._pairwise_sum = jit(ns._pairwise_sum)
+        ns._row_of = jit(ns._row_of)
+        self.grade_arguments = jit(ns._grade_arguments)
+        self.largest_grade = jit(ns._largest_grade)
+        self.polyline = jit(ns._polyline_kernel)
+        self.lines = jit(ns._lines_kernel)
         self.warm = False
 
 
@@ -464,5 +489,10 @@ def _kernels():
                 except ImportError:
                     _compiled = False
                 else:
-                    _compiled = _Compiled(numba)
+                    # One set per file and process, shared by every copy of this module
+                    # (a plugin loaded from two workspaces).
+                    ns = _stable_namespace()
+                    if not isinstance(ns.__dict__.get("_shared_kernels"), ns._Compiled):
+                        ns._shared_kernels = ns._Compiled(numba, ns)
+                    _compiled = ns._shared_kernels
     return _compiled or None
