@@ -240,8 +240,9 @@ def test_a_fresh_interpreter_without_numba_runs():
 
 
 @needs_numba
-def test_building_a_problem_warms_the_kernels():
+def test_building_a_problem_warms_the_kernels(monkeypatch):
     """After a problem is built, the compiled kernels are loaded: no run pays for it."""
+    monkeypatch.setenv(kernels.ENV, "auto")
     assert kernels.backend() == "numba"
     pp.load_scenario(pp.SCENARIO_DIR / "paper-exp2.toml")
     assert kernels._kernels().warm
