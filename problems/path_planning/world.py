@@ -114,37 +114,14 @@ def polyline_length_danger(points, positions, d_min, d_max, beta):
     distance from source j to any segment of the polyline (see
     :func:`source_danger`); it is 0 when K = 0. Zero-length segments are
     allowed (their distance is the distance to the point).
+
+    The arithmetic lives in :mod:`.kernels`: its NumPy reference
+    (``polyline_length_danger_numpy``), or its compiled twin, which gives
+    the same bits, where numba is installed (``PATHBENCH_KERNELS``).
     """
-    points = np.asarray(points, dtype=float)
-    if points.ndim != 3 or points.shape[1] < 2 or points.shape[2] != 2:
-        raise ValueError(f"points must have shape (N, V >= 2, 2), got {points.shape}")
-    positions = np.asarray(positions, dtype=float).reshape(-1, 2)
-    d_min = np.asarray(d_min, dtype=float).reshape(-1)
-    d_max = np.asarray(d_max, dtype=float).reshape(-1)
-    n = points.shape[0]
-    length = np.empty(n)
-    danger = np.zeros(n)
-    k = len(positions)
-    for lo in range(0, n, _BLOCK_ROWS):
-        hi = min(lo + _BLOCK_ROWS, n)
-        p = points[lo:hi]
-        dx = p[:, 1:, 0] - p[:, :-1, 0]  # (B, S)
-        dy = p[:, 1:, 1] - p[:, :-1, 1]
-        length[lo:hi] = np.hypot(dx, dy).sum(axis=1)
-        if k == 0:
-            continue
-        sq = dx * dx + dy * dy
-        safe = np.where(sq > 0.0, sq, 1.0)[:, None, :]
-        # Point minus segment start, (B, K, S).
-        px = positions[None, :, 0:1] - p[:, None, :-1, 0]
-        py = positions[None, :, 1:2] - p[:, None, :-1, 1]
-        t = (px * dx[:, None, :] + py * dy[:, None, :]) / safe
-        np.clip(t, 0.0, 1.0, out=t)
-        gx = px - t * dx[:, None, :]
-        gy = py - t * dy[:, None, :]
-        d = np.sqrt((gx * gx + gy * gy).min(axis=2))  # (B, K)
-        danger[lo:hi] = source_danger(d, d_min, d_max, beta).max(axis=1)
-    return length, danger
+    from . import kernels
+
+    return kernels.polyline_length_danger(points, positions, d_min, d_max, beta)
 
 
 @dataclass(frozen=True, eq=False)

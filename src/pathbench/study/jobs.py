@@ -31,6 +31,13 @@ from .spec import StudySpec
 
 __all__ = ["Job", "make_jobs", "execute_job", "execute_job_isolated", "versions"]
 
+#: The key of a history row's ``info`` holding the wall time (s) from the start of the run to
+#: the end of that generation, taken when the algorithm reports the generation, and shifted
+#: so that the last generation ends within the run's ``wall_time`` (whose clock starts after
+#: the set-up of Algorithm.run). Stores written before it was recorded lack it; the report
+#: then approximates it.
+HISTORY_WALL_TIME = "wall_time"
+
 
 @dataclass(frozen=True)
 class Job:
@@ -136,6 +143,41 @@ def _numeric_info(info: Mapping[str, Any]) -> dict[str, float]:
     return out
 
 
+def history_records(
+    generations, ref: np.ndarray, elapsed: dict[int, float] | None = None
+) -> list[dict[str, Any]]:
+    """The history of a run as plain records: each generation's hypervolume and front size.
+
+    ``elapsed`` maps a generation's index to the seconds from the run's start
+    to the end of that generation, kept in the record's info when given.
+
+    Non-finite rows of a front are left out. A front equal to one already
+    seen in the run (an archive often stays the same for many generations)
+    reuses that front's hypervolume: the same numbers, computed once.
+    """
+    records = []
+    seen: dict[bytes, float] = {}
+    for gen in generations:
+        GF = np.asarray(gen.F, dtype=float).reshape(-1, 2)
+        GF = GF[np.all(np.isfinite(GF), axis=1)]
+        key = np.ascontiguousarray(GF).tobytes()
+        hv = seen.get(key)
+        if hv is None:
+            hv = seen[key] = float(_indicators.hypervolume(GF, ref))
+        records.append(
+            {
+                "generation": int(gen.index),
+                "n_evals": int(gen.n_evals),
+                "hv": hv,
+                "front_size": int(GF.shape[0]),
+                "info": _numeric_info(gen.info)
+                | ({HISTORY_WALL_TIME: elapsed[int(gen.index)]}
+                   if elapsed and int(gen.index) in elapsed else {}),
+            }
+        )
+    return records
+
+
 def execute_job(job: Job) -> dict[str, Any]:
     """Run one job and measure it; an exception becomes a "failed" outcome with its traceback."""
     from ..registry import get_registry
@@ -146,26 +188,24 @@ def execute_job(job: Job) -> dict[str, Any]:
         problem = registry.load_problem(job.problem_name, **job.problem_overrides)
         algorithm = registry.load_algorithm(job.algorithm_name, **job.algorithm_params)
         budget = Budget(**job.budget) if job.budget else None
-        result = algorithm.run(problem, seed=job.seed, budget=budget)
+        elapsed: dict[int, float] = {}  # generation index -> seconds since the run started
+        started = time.perf_counter()
+
+        def stamp(generation) -> None:
+            elapsed[int(generation.index)] = time.perf_counter() - started
+
+        result = algorithm.run(problem, seed=job.seed, budget=budget, callback=stamp)
+        # On the run's own clock, which starts after Algorithm.run's set-up: shifted so
+        # that the last generation ends within the run's wall time.
+        setup = max(0.0, max(elapsed.values(), default=0.0) - float(result.wall_time))
+        elapsed = {g: max(0.0, t - setup) for g, t in elapsed.items()}
         # Algorithm.run has confirmed the front (check_front): shapes, finite
         # values, bounds, objectives and feasibility by re-evaluation, no
         # dominated point; a front that fails is an InvalidFront, recorded below.
         X = np.asarray(result.X, dtype=np.float64)
         F = np.asarray(result.F, dtype=np.float64)
         ref = np.asarray(job.hv_ref, dtype=float)
-        history = []
-        for gen in result.history:
-            GF = np.asarray(gen.F, dtype=float).reshape(-1, 2)
-            GF = GF[np.all(np.isfinite(GF), axis=1)]
-            history.append(
-                {
-                    "generation": int(gen.index),
-                    "n_evals": int(gen.n_evals),
-                    "hv": float(_indicators.hypervolume(GF, ref)),
-                    "front_size": int(GF.shape[0]),
-                    "info": _numeric_info(gen.info),
-                }
-            )
+        history = history_records(result.history, ref, elapsed)
         outcome = _blank(job, "ok", None, float(result.wall_time))
         outcome.update(
             n_evals=int(result.n_evals),
