@@ -1,4 +1,4 @@
-"""MPSO and WMPSO: each rule of the spec (MPSO.md) on its own, then whole runs."""
+"""MPSO and WMPSO: each rule of docs/mpso.md on its own, then whole runs."""
 
 from __future__ import annotations
 

@@ -75,7 +75,7 @@ def test_straight_path_on_paper_exp1_by_hand():
     ],
 )
 def test_danger_of_one_source_by_hand(at, expected):
-    """On the straight path the distance to (5, d) is |d|; F follows the three cases of MODEL.md."""
+    """On the straight path the distance to (5, d) is |d|; F has docs/model.md's three cases."""
     problem = small(sources=[{"at": at, "d_min": 3.0, "d_max": 7.0}], rows=1)
     assert problem.evaluate(np.zeros(1)).F[0, 1] == pytest.approx(expected, rel=1e-14, abs=0)
 

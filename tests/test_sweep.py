@@ -68,7 +68,7 @@ def path_length(path) -> float:
 
 
 def reference_danger(path, positions, d_min, d_max, beta) -> float:
-    """MODEL.md's danger degree with distances from shapely."""
+    """docs/model.md's danger degree with distances from shapely."""
     line = shapely.LineString(path)
     out = 0.0
     for p, lo, hi in zip(positions, d_min, d_max, strict=True):

@@ -1,6 +1,6 @@
 """MPSO and WMPSO: the multi-objective particle swarm of Gong, Zhang & Zhang (2011).
 
-Steps 1 to 8 of the spec, over the whole swarm at once. Reading of the loop
+Steps 1 to 8 of docs/mpso.md, over the whole swarm at once. Reading of the loop
 (step 8: ``t = 1``; after steps 3 to 7, ``t = t + 1``; while ``t < Tmax``
 repeat): the initial swarm is generation 1 and steps 3 to 7 run for
 ``t = 1 .. Tmax - 1``, so a run evaluates ``Tmax`` swarms and records
@@ -50,7 +50,7 @@ def _is_real(value) -> bool:
 class MPSO(Algorithm):
     """Multi-objective particle swarm with self-adaptive mutation (Gong, Zhang & Zhang 2011).
 
-    Parameters are the paper's (see the spec, MPSO.md); ``vmax`` is a
+    Parameters are the paper's (see docs/mpso.md); ``vmax`` is a
     fraction of each dimension's range; ``generations=None`` takes the
     problem's ``default_generations`` (300 when it has none). The ablation
     switches: ``mutation`` (off is WMPSO), ``infeasible_archive``, ``leader``

@@ -79,7 +79,7 @@ def admissible_radii(tau: float, d_min, d_max, beta: float) -> np.ndarray:
 
 
 def length_danger(path, positions, d_min, d_max, beta: float) -> tuple[float, float]:
-    """Length and danger degree of one polyline ``(V, 2)`` (MODEL.md's formulas, exactly)."""
+    """Length and danger degree of one polyline ``(V, 2)`` (docs/model.md's formulas, exactly)."""
     path = np.asarray(path, dtype=float)
     seg = np.diff(path, axis=0)
     length = float(np.hypot(seg[:, 0], seg[:, 1]).sum())

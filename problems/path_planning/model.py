@@ -1,4 +1,4 @@
-"""The path-planning problem of MODEL.md, vectorised over a batch of paths.
+"""The path-planning problem of docs/model.md, vectorised over a batch of paths.
 
 A decision vector is ``y = (y_1, ..., y_m)``, the ordinates where the path
 crosses the inner vertical lines of the S-T frame. Evaluating a batch
@@ -67,7 +67,7 @@ class PathPlanningProblem(Problem):
         self.obstacle_polygons[:] = [shapely.Polygon(v) for v in self.obstacles_world]
         self.n_obstacles = len(self.obstacles_world)
         # Assumed: the default run length grows linearly with the number of decision
-        # variables, 300 generations at the paper's m = 9 (MPSO.md's Tmax = 50 x obstacles
+        # variables, 300 generations at the paper's m = 9 (the paper's Tmax = 50 x obstacles
         # gives the same 300 on the paper's six-obstacle scenarios, but depends on how a
         # map's obstacles are cut). See default_generations_for.
         self.default_generations = default_generations_for(self.n_var)

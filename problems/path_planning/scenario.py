@@ -66,7 +66,7 @@ __all__ = [
     "read_scenario",
 ]
 
-# The values the paper leaves out (MODEL.md, "Defaults"): all assumed.
+# The values the paper leaves out (docs/model.md, "Assumed defaults"): all assumed.
 DEFAULTS: dict[str, Any] = {
     "lines": 9,
     "rows": 100,

@@ -7,7 +7,7 @@ file) and point danger sources. Its methods evaluate batches of polylines
 ``(N, V, 2)`` with any number of vertices V >= 2, without a Python loop per
 path:
 
-* :func:`polyline_length_danger`: length and danger degree (MODEL.md's DF:
+* :func:`polyline_length_danger`: length and danger degree (docs/model.md's DF:
   the largest, over the sources, of the danger at the closest approach);
 * :meth:`World.blocked_length`: the length of each polyline inside obstacles
   or outside the bounds, 0 exactly when the polyline is feasible;

@@ -6,7 +6,7 @@ list or an array of shape ``(0,)`` is read as the empty front. Every function
 validates its input: a wrong shape or a value that is not finite raises a
 ``ValueError`` that names the argument and the offending index.
 
-Edge cases, as METRICS.md defines them:
+Edge cases, as docs/metrics.md defines them:
 
 ==============  ==========================================================
 indicator       empty front / one point / duplicates / beyond reference

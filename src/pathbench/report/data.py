@@ -263,8 +263,9 @@ class ScenarioData:
         return float(row[column].iloc[0]) if len(row) else float("nan")
 
 
-def first_line(text) -> str:
-    """The last non-empty line of a traceback (the exception), or the first line of a message."""
+def error_summary(text) -> str:
+    """The line of a stored error that says what went wrong: a traceback's last non-empty line
+    (the exception), else a message's first non-empty line; "" for no error."""
     if text is None or (isinstance(text, float) and np.isnan(text)):
         return ""
     lines = [line.strip() for line in str(text).strip().splitlines() if line.strip()]

@@ -15,7 +15,7 @@ import pandas as pd
 from scipy import stats as sps
 
 from .. import indicators, stats
-from .data import ScenarioData, Variants, first_line, grid_text, problem_labels
+from .data import ScenarioData, Variants, error_summary, grid_text, problem_labels
 from .formats import DASH, Table, fmt
 
 __all__ = [
@@ -593,7 +593,7 @@ def _labels(results) -> list[str]:
 
 
 def failures_table(results) -> Table:
-    """Every run whose status is not ok, with the first line of its error."""
+    """Every run whose status is not ok, with the line of its error that says what went wrong."""
     runs = results.runs
     failed = runs[runs["status"] != "ok"]
     order = {label: i for i, label in enumerate(problem_labels(results))}
@@ -602,7 +602,7 @@ def failures_table(results) -> Table:
     frame = pd.DataFrame({
         "problem": failed["problem"], "algorithm": failed["algorithm"],
         "run": failed["run"].astype(int), "seed": failed["seed"].astype("int64"),
-        "status": failed["status"], "error": [first_line(e) for e in failed["error"]],
+        "status": failed["status"], "error": [error_summary(e) for e in failed["error"]],
     })
     display = frame.assign(error=[e or DASH for e in frame["error"]],
                            run=frame["run"].astype(str), seed=frame["seed"].astype(str))
