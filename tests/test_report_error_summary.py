@@ -1,4 +1,4 @@
-"""The failures table's one-line error: what went wrong, taken from a stored traceback or message."""
+"""The failures table's one-line error: what went wrong, from a stored traceback or message."""
 
 import math
 import traceback
