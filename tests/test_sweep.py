@@ -34,8 +34,15 @@ TOL = 1e-9
 
 
 def shapely_free(bounds, blocked, pinches=()) -> callable:
-    """Line of sight by shapely: inside ``bounds``, not into ``blocked``'s interior, no pinch."""
+    """Line of sight by shapely: inside ``bounds``, not into ``blocked``'s interior, no pinch.
+
+    The outside of ``bounds`` is blocked: a frame polygon around them is united with ``blocked``,
+    so an edge of ``blocked`` lying on the bounds is interior.
+    """
     box = shapely.box(*bounds)
+    xmin, ymin, xmax, ymax = bounds
+    frame = shapely.difference(shapely.box(xmin - 1, ymin - 1, xmax + 1, ymax + 1), box)
+    blocked = frame if blocked is None else shapely.union(blocked, frame)
     pinch = shapely.MultiPoint(list(pinches)) if len(pinches) else None
 
     def free(a, b) -> bool:

@@ -164,8 +164,12 @@ def test_leaving_the_bounds_is_blocked():
 # -- rasters -------------------------------------------------------------------------
 
 
-def _raster_reference(raster: Raster):
-    """The union of the occupied cells and the diagonal contact points, built cell by cell."""
+def _raster_reference(raster: Raster, bounds=None):
+    """The union of the occupied cells and the diagonal contact points, built cell by cell.
+
+    With ``bounds``, the union also holds the outside of the raster's extent within them (a
+    frame polygon): the outside of a map is blocked.
+    """
     occ = raster.occupied
     rows, cols = occ.shape
     x0, y0 = raster.origin
@@ -174,6 +178,8 @@ def _raster_reference(raster: Raster):
         shapely.box(x0 + c * res, y0 + r * res, x0 + (c + 1) * res, y0 + (r + 1) * res)
         for r in range(rows) for c in range(cols) if occ[r, c]
     ]
+    if bounds is not None:
+        boxes.append(shapely.difference(shapely.box(*bounds), shapely.box(*raster.extent)))
     union = shapely.union_all(boxes) if boxes else shapely.GeometryCollection()
 
     def cell(r, c):
@@ -198,7 +204,7 @@ def test_raster_matches_the_union_of_cell_boxes(case, data):
     world = World((0, 0), (1, 1), (-100, -100, 100, 100), raster=raster)
     lines = data.draw(lattice_polylines(raster))
     geoms = shapely.linestrings(lines)
-    union, contacts = _raster_reference(raster)
+    union, contacts = _raster_reference(raster, world.bounds)
     # Segment by segment (a path may run over the same ground twice); length along the
     # boundary of the union is not inside it.
     segs = shapely.linestrings(np.stack([lines[:, :-1], lines[:, 1:]], axis=2))

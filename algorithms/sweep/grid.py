@@ -5,7 +5,10 @@ The raster's cell ``(r, c)`` is the closed square
 bottom). The blocked region is the union of the occupied cells; a path may
 touch its boundary but not enter its interior (so it may not run along the
 edge between two occupied cells), may not pass through a corner where two
-occupied cells meet only diagonally, and must stay inside the raster.
+occupied cells meet only diagonally, and must stay inside the raster. The
+outside of the raster is blocked too (one ring of occupied cells around
+it): the raster's border may be touched and run along next to a free cell,
+but not along an occupied one (that edge lies inside the blocked union).
 
 The search (:meth:`RasterPlanner.shortest_path`) runs Dijkstra
 (``scipy.sparse.csgraph``) on the 8-connected graph of cell corners, moves
@@ -61,9 +64,10 @@ class RasterPlanner:
         self.res = float(resolution)
         if not self.res > 0:
             raise ValueError(f"resolution must be positive, got {resolution!r}")
-        # Padded with free cells all round: the raster's border may be touched, never left
-        # (segments_free checks the extent itself).
-        self._padded = np.pad(self.occupied, 1, constant_values=False)
+        # Padded with blocked cells all round: the outside of the raster is blocked, so the
+        # border next to an occupied cell is blocked interior (segments_free also checks the
+        # extent itself).
+        self._padded = np.pad(self.occupied, 1, constant_values=True)
 
     # -- geometry --------------------------------------------------------
     def to_grid(self, points) -> np.ndarray:
@@ -208,9 +212,9 @@ class RasterPlanner:
     def _graph(self, blocked_padded):
         """Sparse corner graph (edges along cell edges and across free cells' diagonals).
 
-        ``blocked_padded`` has one ring of cells outside the raster: there they
-        are closed where they meet a disc, so that the search may run along the
-        raster's border (as the exact rule allows) but never through a disc.
+        ``blocked_padded`` has one ring of closed cells outside the raster (its
+        outside is blocked), so the search runs along the raster's border only
+        next to free cells, as the exact rule allows.
         """
         R, C = self.rows, self.cols
         bp = blocked_padded
@@ -293,7 +297,7 @@ class RasterPlanner:
                 return None
         if self.segments_free(start[None], target[None], centres, radii)[0]:
             return np.vstack([start, target])
-        padded = np.pad(self.occupied, 1, constant_values=False)
+        padded = np.pad(self.occupied, 1, constant_values=True)
         padded |= self.disc_cells(centres, radii, margin=1)
         blocked = padded[1:-1, 1:-1]
         src, dst, w, ok = self._graph(padded)
@@ -340,7 +344,7 @@ class RasterPlanner:
                 i = np.clip(g[:, 1] + di, 0, self.rows)
                 j = np.clip(g[:, 0] + dj, 0, self.cols)
                 near[i, j] = True
-        bp = np.pad(blocked, 1, constant_values=False)
+        bp = np.pad(blocked, 1, constant_values=True)
         closed = bp[:-1, :-1].astype(int) + bp[:-1, 1:] + bp[1:, :-1] + bp[1:, 1:]
         convex = (
             near

@@ -2,7 +2,10 @@
 
 The free space is the bounds rectangle minus the union of the obstacle
 polygons (and, for a danger level, the polygons standing for the discs); a
-path may touch the bounds and the obstacles, even where they meet.
+path may touch the bounds and the obstacles. The outside of the bounds is
+blocked and united with the obstacles (:func:`frame_polygons`): a path may
+run along the bounds next to free space, not along an obstacle's edge that
+lies on the bounds (a zero-width gap between the outside and the obstacle).
 A shortest path in it that avoids the interiors of the obstacles bends only
 at vertices where the free space has a reflex angle (convex corners of the
 obstacles), and each of its segments is tangent to the boundary at both
@@ -28,6 +31,7 @@ __all__ = [
     "ANGLE_TOL",
     "circumscribed_polygons",
     "blocked_rings",
+    "frame_polygons",
     "segments_blocked",
     "shortest_path",
 ]
@@ -48,6 +52,19 @@ def circumscribed_polygons(centres, radii, sides: int) -> list[np.ndarray]:
     unit = np.column_stack([np.cos(angles), np.sin(angles)])
     outer = radii / np.cos(np.pi / sides)
     return [c + R * unit for c, R in zip(centres, outer, strict=True) if R > 0]
+
+
+def frame_polygons(bounds) -> list[np.ndarray]:
+    """Four rectangles around the closed ``bounds`` (the blocked outside), one bounds size wide.
+
+    United with obstacles that touch the bounds from inside, they close the
+    zero-width gap along the common edge.
+    """
+    xmin, ymin, xmax, ymax = (float(v) for v in bounds)
+    w = max(xmax - xmin, ymax - ymin, 1.0)
+    boxes = ((xmin - w, ymin - w, xmax + w, ymin), (xmin - w, ymax, xmax + w, ymax + w),
+             (xmin - w, ymin, xmin, ymax), (xmax, ymin, xmax + w, ymax))
+    return [np.array([(x0, y0), (x1, y0), (x1, y1), (x0, y1)]) for x0, y0, x1, y1 in boxes]
 
 
 def blocked_rings(polygons) -> tuple[shapely.Geometry, list[np.ndarray]]:
@@ -233,7 +250,7 @@ def shortest_path(start, target, bounds, polygons) -> np.ndarray | None:
     """
     start = np.asarray(start, float).reshape(2)
     target = np.asarray(target, float).reshape(2)
-    blocked, rings = blocked_rings(polygons)
+    blocked, rings = blocked_rings(list(polygons) + frame_polygons(bounds))
     ends = shapely.points(np.vstack([start, target]))
     box = shapely.box(*bounds)
     if not shapely.covers(box, ends).all() or shapely.contains(blocked, ends).any():

@@ -17,7 +17,7 @@ from pathbench import ValidationError
 
 from .front import SweepFront, danger_levels, sweep
 from .grid import RasterPlanner
-from .visibility import circumscribed_polygons, shortest_path
+from .visibility import circumscribed_polygons, frame_polygons, shortest_path
 
 __all__ = ["PlainWorld", "RasterData", "free_path_front", "plain_world", "polygon_checker"]
 
@@ -49,17 +49,21 @@ class PlainWorld:
 def polygon_checker(bounds, polygons):
     """Exact check (shapely): the polyline stays in ``bounds`` and enters no polygon's interior.
 
-    The polygons are united first, so a path along the edge two obstacles
-    share is refused (it runs inside their union).
+    The polygons are united first, with the outside of the bounds
+    (:func:`frame_polygons`), so a path along the edge two obstacles share,
+    or along an obstacle's edge on the bounds, is refused (it runs inside
+    their union).
     """
     box = shapely.box(*bounds)
-    union = shapely.unary_union([shapely.Polygon(p) for p in polygons]) if polygons else None
+    union = shapely.unary_union(
+        [shapely.Polygon(p) for p in (*polygons, *frame_polygons(bounds))]
+    )
 
     def check(path) -> bool:
         line = shapely.LineString(np.asarray(path, float))
         if not shapely.covers(box, line):
             return False
-        return union is None or not shapely.relate_pattern(line, union, "T********")
+        return not shapely.relate_pattern(line, union, "T********")
 
     return check
 

@@ -25,7 +25,16 @@ The blocked set (what a path may not touch)
   cells meet only at a corner (the other two cells around it free): such a
   gap has zero width and no robot passes it. That is the rule of Moving AI's
   octile optimal lengths, which never cut such a corner.
-* Everything outside the closed bounds rectangle is blocked.
+* Everything outside the closed bounds rectangle is blocked, and so is
+  everything outside a raster's extent (a map's outside is not traversable,
+  as in Moving AI's and ROS maps). The outside counts as one more obstacle in
+  the union: a path may touch or run along the edge of the free box (the
+  bounds, cut to the raster's extent) where the cell or polygon next to it
+  inside is free, but the length it runs along that edge where an occupied
+  cell or an obstacle polygon touches the edge from inside is blocked (a
+  zero-width gap between the outside and the obstacle, exactly like the
+  common edge of two occupied cells). A single point where an obstacle
+  touches the edge is left free, as for two polygons touching at a point.
 
 Distances within ``TOLERANCE`` (relative to the world's size; in cell units
 for a raster) of a boundary count as on it, so a path built along an
@@ -651,6 +660,114 @@ class World:
         self._n_parts = len(convex_parts)
         self._tree = shapely.STRtree(parts) if self._n_parts else None
         self._bbox = shapely.bounds(parts).reshape(-1, 4)
+        # The free box: the bounds, cut to the raster's extent (its outside is blocked).
+        box = self.bounds
+        if raster is not None:
+            ex = raster.extent
+            box = (max(xmin, ex[0]), max(ymin, ex[1]), min(xmax, ex[2]), min(ymax, ex[3]))
+            if not (box[0] < box[2] and box[1] < box[3]):
+                raise ValueError(f"bounds {self.bounds} do not overlap the raster's extent {ex}")
+        self._box = box
+        self._frame = self._frame_intervals()
+
+    def _frame_intervals(self):
+        """Per side of the free box: ``(axis, coordinate, intervals (n, 2))`` along it.
+
+        The intervals are where an obstacle touches the side from inside
+        along a length (its boundary runs on the side): there the side lies in
+        the interior of obstacles plus outside. Portions of a side inside an
+        obstacle's interior are left out (the obstacle's own length counts
+        them). Computed exactly with shapely from the polygons and the raster
+        cells within one cell of each side.
+        """
+        xmin, ymin, xmax, ymax = self._box
+        box = shapely.box(xmin, ymin, xmax, ymax)
+        sides = ((1, ymin, (xmin, ymin, xmax, ymin)), (1, ymax, (xmin, ymax, xmax, ymax)),
+                 (0, xmin, (xmin, ymin, xmin, ymax)), (0, xmax, (xmax, ymin, xmax, ymax)))
+        out = []
+        for axis, coord, (x0, y0, x1, y1) in sides:
+            line = shapely.LineString([(x0, y0), (x1, y1)])
+            parts = [p for p in self._pieces if shapely.intersects(p, line)]
+            if self.raster is not None:
+                parts += self._raster_cells_near(axis, coord)
+            if not parts:
+                continue
+            geom = shapely.union_all(parts)
+            inner = shapely.intersection(geom, box)
+            inner = shapely.union_all([g for g in shapely.get_parts(inner)
+                                       if isinstance(g, shapely.Polygon)]
+                                      or [shapely.GeometryCollection()])
+            touch = shapely.intersection(shapely.intersection(inner, line), geom.boundary)
+            ivs = []
+            for g in shapely.get_parts(shapely.line_merge(touch) if isinstance(
+                    touch, shapely.MultiLineString) else touch):
+                if isinstance(g, shapely.LineString) and g.length > 0:
+                    c = np.asarray(g.coords)[:, 1 - axis]
+                    ivs.append((c.min(), c.max()))
+            if ivs:
+                out.append((axis, coord, np.array(ivs, dtype=float)))
+        return out
+
+    def _raster_cells_near(self, axis, coord):
+        """The raster's occupied cells whose closed square is within one cell of a side line."""
+        r = self.raster
+        rows, cols = r.shape
+        k = (coord - r.origin[axis]) / r.resolution
+        lo, hi = int(np.floor(k)) - 1, int(np.ceil(k)) + 1
+        occ = r.occupied
+        if axis == 0:
+            sel = occ[:, max(lo, 0):min(hi, cols)]
+            rr, cc = np.nonzero(sel)
+            cc = cc + max(lo, 0)
+        else:
+            sel = occ[max(lo, 0):min(hi, rows), :]
+            rr, cc = np.nonzero(sel)
+            rr = rr + max(lo, 0)
+        if len(rr) == 0:
+            return []
+        x0, y0 = r.origin
+        res = r.resolution
+        return list(shapely.box(x0 + cc * res, y0 + rr * res, x0 + (cc + 1) * res,
+                                y0 + (rr + 1) * res))
+
+    def _frame_length(self, a, b, seg_len):
+        """Length each segment runs along the free box's edge where an obstacle touches it.
+
+        Plus ``POINT_PENALTY`` for a zero-length segment strictly inside such an interval.
+        """
+        out = np.zeros(len(a))
+        tol = self.tolerance
+        for axis, coord, ivs in self._frame:
+            on = np.flatnonzero((np.abs(a[:, axis] - coord) <= tol)
+                                & (np.abs(b[:, axis] - coord) <= tol))
+            if len(on) == 0:
+                continue
+            other = 1 - axis
+            s0 = np.minimum(a[on, other], b[on, other])[:, None]
+            s1 = np.maximum(a[on, other], b[on, other])[:, None]
+            cover = np.clip(np.minimum(s1, ivs[None, :, 1]) - np.maximum(s0, ivs[None, :, 0]),
+                            0.0, None).sum(axis=1)
+            # Along the edge the segment's length is its extent along the side.
+            span = (s1 - s0)[:, 0]
+            length = np.where(span > 0, cover * seg_len[on] / np.where(span > 0, span, 1.0), 0.0)
+            length[length <= tol] = 0.0
+            out[on] += length
+        # A point is blocked strictly inside an interval, or at a corner of the box where
+        # intervals of both sides end (the obstacle fills the corner).
+        still = np.flatnonzero(seg_len == 0)
+        if len(still) and self._frame:
+            p = a[still]
+            strict = np.zeros(len(still), dtype=bool)
+            closed = np.zeros(len(still), dtype=int)
+            for axis, coord, ivs in self._frame:
+                on = np.abs(p[:, axis] - coord) <= tol
+                c = p[:, 1 - axis][:, None]
+                strict |= on & np.any((c > ivs[None, :, 0] + tol) & (c < ivs[None, :, 1] - tol),
+                                      axis=1)
+                closed += on & np.any((c >= ivs[None, :, 0] - tol) & (c <= ivs[None, :, 1] + tol),
+                                      axis=1)
+            out[still[strict | (closed >= 2)]] = POINT_PENALTY
+        return out
 
     # -- objectives ---------------------------------------------------------
     def objectives(self, points) -> tuple[np.ndarray, np.ndarray]:
@@ -673,6 +790,8 @@ class World:
         d = b - a
         seg_len = np.hypot(d[:, 0], d[:, 1])
         out = self._outside_length(a, d, seg_len)
+        if self._frame:
+            out += self._frame_length(a, b, seg_len)
         if len(self._pieces):
             out += self._polygon_length(a, b, d, seg_len)
         if self.raster is not None:
@@ -715,28 +834,38 @@ class World:
         return self.segments_free(points, points)
 
     def _outside_length(self, a, d, seg_len):
-        """Length of each segment outside the closed bounds rectangle (Liang-Barsky)."""
-        xmin, ymin, xmax, ymax = self.bounds
+        """Length of each segment outside the closed free box (Liang-Barsky): the bounds,
+        cut to a raster's extent."""
+        xmin, ymin, xmax, ymax = self._box
         tol = self.tolerance
         b = a + d
         ends = np.concatenate([a, b])
         if (ends[:, 0].min() >= xmin - tol and ends[:, 0].max() <= xmax + tol
                 and ends[:, 1].min() >= ymin - tol and ends[:, 1].max() <= ymax + tol):
             return np.zeros(len(a))  # every end inside the (convex) rectangle
-        t_lo = np.zeros(len(a))
-        t_hi = np.ones(len(a))
-        never = np.zeros(len(a), dtype=bool)
-        with np.errstate(all="ignore"):
-            for axis, low, up in ((0, xmin - tol, xmax + tol), (1, ymin - tol, ymax + tol)):
-                p, q = a[:, axis], d[:, axis]
-                t1 = (low - p) / q
-                t2 = (up - p) / q
-                moving = q != 0
-                t_lo = np.where(moving, np.maximum(t_lo, np.minimum(t1, t2)), t_lo)
-                t_hi = np.where(moving, np.minimum(t_hi, np.maximum(t1, t2)), t_hi)
-                never |= ~moving & ((p < low) | (p > up))
-        inside = np.where(never, 0.0, np.clip(t_hi - t_lo, 0.0, 1.0))
-        out = seg_len * (1.0 - inside)
+
+        def outside(slack):
+            t_lo = np.zeros(len(a))
+            t_hi = np.ones(len(a))
+            never = np.zeros(len(a), dtype=bool)
+            with np.errstate(all="ignore"):
+                for axis, low, up in ((0, xmin - slack, xmax + slack),
+                                      (1, ymin - slack, ymax + slack)):
+                    p, q = a[:, axis], d[:, axis]
+                    t1 = (low - p) / q
+                    t2 = (up - p) / q
+                    moving = q != 0
+                    t_lo = np.where(moving, np.maximum(t_lo, np.minimum(t1, t2)), t_lo)
+                    t_hi = np.where(moving, np.minimum(t_hi, np.maximum(t1, t2)), t_hi)
+                    never |= ~moving & ((p < low) | (p > up))
+            inside = np.where(never, 0.0, np.clip(t_hi - t_lo, 0.0, 1.0))
+            return seg_len * (1.0 - inside), never
+
+        # Within the tolerance of the box counts as on it; a segment that does leave the
+        # widened box gets its exact length outside the box.
+        loose, never = outside(tol)
+        exact, _ = outside(0.0)
+        out = np.where(loose > 0, exact, 0.0)
         point_out = (seg_len == 0) & never
         return np.where(point_out, POINT_PENALTY, out)
 
