@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from strategies import (
     lattice_polylines,
@@ -78,12 +78,33 @@ def test_danger_radius_is_the_exact_threshold(tau, d, beta):
 # -- polygons ------------------------------------------------------------------------
 
 
+# A segment running into a vertex at 7e-5 rad from one of its edges: it lies within the
+# tolerance (4e-8) of that edge's line over 5.6e-4 of its length, which counts as on the edge.
+_SHALLOW = np.array([[-2.098621246562713, 13.352650615011566],
+                     [-22.87499548132849, 4.541634134302109],
+                     [-24.373168995422702, -11.018113939397214],
+                     [-3.51031280726158, -23.396179099989592],
+                     [12.15625, -4.875000000000004]])
+
+
 @settings(max_examples=60, deadline=None)
 @given(case=polygon_worlds())
+@example(case=(World((-20, -20), (20, 20), (-20, -20, 20, 20), polygons=[_SHALLOW]),
+               np.array([[[0.0, 0.0], [-42.9375, 0.0], _SHALLOW[3]]])))
 def test_polygon_blocked_length_matches_shapely(case):
     """Blocked length = length inside the obstacles (disjoint, convex or not) plus length outside
-    the bounds; feasible iff the polyline meets no obstacle's interior and stays in bounds.
-    (Overlapping and touching obstacles are tested by hand below: GEOS is not robust there.)"""
+    the bounds, up to the tolerance band; feasible iff the polyline meets no obstacle's interior
+    and stays in bounds. (Overlapping and touching obstacles are tested by hand below: GEOS is
+    not robust there.)
+
+    Error analysis: points within ``world.tolerance`` of an edge of an obstacle's convex parts
+    (its boundary, or an inner edge of its triangulation) count as on it, so the blocked length
+    lies between the exact length inside minus the length of the segment within that band, and
+    the exact length. A segment meeting an edge at angle theta loses up to tolerance / sin(theta)
+    there: no fixed tolerance bounds it, the band does. Beyond the band only float round-off is
+    left: a few ulps of the coordinates per clip, below 1e-12 of the world's scale; 1e-9 of the
+    scale is allowed (shapely's own overlay rounds too).
+    """
     world, lines = case
     geoms = shapely.linestrings(lines)
     union = shapely.union_all(world.shapely_polygons)
@@ -105,8 +126,17 @@ def test_polygon_blocked_length_matches_shapely(case):
     inside = shapely.contains_properly(union, points)
     point_hits = (still & inside).sum(axis=1) + (still & ~shapely.covers(box, points)).sum(axis=1)
     blocked = world.blocked_length(lines)
-    np.testing.assert_allclose(blocked, expected + POINT_PENALTY * point_hits,
-                               rtol=1e-6, atol=1e-6 * world.scale)
+    # The band: the segments' length inside the obstacles within the tolerance of an edge of
+    # their convex parts (the obstacles' boundaries and the inner edges of triangulations).
+    edges = [shapely.boundary(p) for p in world.shapely_polygons]
+    edges += [shapely.LineString(e) for e in world._diagonals]
+    band = shapely.buffer(shapely.union_all(edges), world.tolerance)
+    in_band = sum(shapely.length(shapely.intersection(segs, shapely.intersection(band, p)))
+                  for p in world.shapely_polygons).sum(axis=1)
+    round_off = 1e-9 * world.scale
+    exact = expected + POINT_PENALTY * point_hits
+    assert np.all(blocked <= exact + round_off), (blocked, exact)
+    assert np.all(blocked >= exact - in_band - round_off), (blocked, exact, in_band)
     moving = ~np.all(lines == lines[:, :1], axis=(1, 2))
     entering = np.zeros(len(lines), dtype=bool)
     for p in world.shapely_polygons:

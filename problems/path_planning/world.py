@@ -39,6 +39,10 @@ The blocked set (what a path may not touch)
 Distances within ``TOLERANCE`` (relative to the world's size; in cell units
 for a raster) of a boundary count as on it, so a path built along an
 obstacle's edge from the obstacle's own vertices is not rejected by round-off.
+For polygons the band lies along every edge of an obstacle's convex parts
+(its boundary and the inner edges of its triangulation): a segment meeting
+such an edge at angle theta has up to ``tolerance / sin(theta)`` of its
+length there counted as on the edge, not inside.
 
 A path that passes through a blocked point without covering any length there
 (a zero-width corner gap, or a zero-length segment inside an obstacle) gets
