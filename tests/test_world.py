@@ -197,8 +197,8 @@ def test_leaving_the_bounds_is_blocked():
 def _raster_reference(raster: Raster, bounds=None):
     """The union of the occupied cells and the diagonal contact points, built cell by cell.
 
-    With ``bounds``, the union also holds the outside of the raster's extent within them (a
-    frame polygon): the outside of a map is blocked.
+    With ``bounds``, the union also holds everything outside the free box (the bounds cut to
+    the raster's extent) as a frame polygon: the outside of a map and of the bounds is blocked.
     """
     occ = raster.occupied
     rows, cols = occ.shape
@@ -209,7 +209,10 @@ def _raster_reference(raster: Raster, bounds=None):
         for r in range(rows) for c in range(cols) if occ[r, c]
     ]
     if bounds is not None:
-        boxes.append(shapely.difference(shapely.box(*bounds), shapely.box(*raster.extent)))
+        ex = raster.extent
+        free_box = shapely.box(max(bounds[0], ex[0]), max(bounds[1], ex[1]),
+                               min(bounds[2], ex[2]), min(bounds[3], ex[3]))
+        boxes.append(shapely.difference(shapely.box(-1e3, -1e3, 1e3, 1e3), free_box))
     union = shapely.union_all(boxes) if boxes else shapely.GeometryCollection()
 
     def cell(r, c):
@@ -231,7 +234,14 @@ def test_raster_matches_the_union_of_cell_boxes(case, data):
     it (plus the point penalties), and a polyline is feasible iff its interior meets no interior
     of the union and it passes no diagonal contact point."""
     raster = case
-    world = World((0, 0), (1, 1), (-100, -100, 100, 100), raster=raster)
+    x0, y0, x1, y1 = raster.extent
+    res = raster.resolution
+    # Bounds far outside the map, on its extent, or one cell inside it (where it is wide enough).
+    choices = [(-100, -100, 100, 100), (x0, y0, x1, y1)]
+    if min(raster.shape) >= 3:
+        choices.append((x0 + res, y0 + res, x1 - res, y1 - res))
+    bounds = data.draw(st.sampled_from(choices))
+    world = World((0, 0), (1, 1), bounds, raster=raster)
     lines = data.draw(lattice_polylines(raster))
     geoms = shapely.linestrings(lines)
     union, contacts = _raster_reference(raster, world.bounds)
@@ -242,6 +252,12 @@ def test_raster_matches_the_union_of_cell_boxes(case, data):
     if not union.is_empty:
         inner = (shapely.length(shapely.intersection(segs, union)) - shapely.length(
             shapely.intersection(segs, shapely.boundary(union)))).sum(axis=1)
+    # Length inside occupied cells and outside the bounds counts twice (as both).
+    cells, _ = _raster_reference(raster)
+    if not cells.is_empty:
+        out = shapely.difference(segs, shapely.box(*world.bounds))
+        inner += (shapely.length(shapely.intersection(out, cells)) - shapely.length(
+            shapely.intersection(out, shapely.boundary(cells)))).sum(axis=1)
     blocked = world.blocked_length(lines)
     entering = (
         shapely.relate_pattern(geoms, union, "T********") if not union.is_empty
@@ -258,6 +274,76 @@ def test_raster_matches_the_union_of_cell_boxes(case, data):
     slack = penalty * 2 * lines.shape[1] * (lines.shape[1] + 2)
     assert np.all(blocked >= inner - 1e-9)
     assert np.all(blocked <= inner + np.where(corner | entering, slack, 0.0) + 1e-9)
+
+
+def _frame_reference(bounds, obstacles):
+    """Shapely: the union of closed obstacles and the outside of ``bounds`` (a frame polygon)."""
+    xmin, ymin, xmax, ymax = bounds
+    frame = shapely.difference(shapely.box(xmin - 10, ymin - 10, xmax + 10, ymax + 10),
+                               shapely.box(*bounds))
+    return shapely.union_all([frame, *obstacles])
+
+
+def test_a_path_along_the_map_edge_past_a_wall_is_blocked():
+    """A wall of cells along the bottom edge of a tiny raster: the path along the outer edge
+    past it runs in the interior of (cells + outside) and is infeasible, with the wall's length
+    blocked; a path through the interior, or along the edge next to free cells, is feasible.
+    Shapely's union of the closed cell boxes and a frame polygon around the extent agrees."""
+    occ = np.zeros((3, 5), dtype=bool)
+    occ[0, 1:4] = True  # cells [1, 4] x [0, 1]: a wall on the bottom edge
+    occ[2, 0] = True  # a wall cell in the top-left corner
+    raster = Raster(occ)
+    lines = np.array([
+        [[0.5, 0.5], [1.0, 0.0], [4.0, 0.0], [4.5, 0.5]],  # along the edge past the wall
+        [[0.5, 0.5], [1.0, 1.0], [4.0, 1.0], [4.5, 0.5]],  # along the wall's inner side
+        [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [4.5, 1.5]],  # along the edge next to a free cell
+        [[0.0, 2.0], [1.0, 2.0], [1.0, 3.0], [2.0, 3.0]],  # round the corner cell's inner edges
+        [[0.0, 1.0], [0.0, 3.0], [1.0, 3.0], [2.0, 3.0]],  # along the corner cell on the edges
+        [[0.5, 1.5], [0.0, 2.5], [0.0, 2.5], [0.5, 1.5]],  # into the edge of the corner cell
+        [[0.0, 3.0], [0.0, 3.0], [0.0, 3.0], [0.0, 3.0]],  # the map's corner, in the wall
+        [[5.0, 3.0], [5.0, 3.0], [5.0, 0.0], [5.0, 0.0]],  # the right edge, next to free cells
+    ])
+    reference = _frame_reference(raster.extent, [raster.polygons()])
+    expected_blocked = [3.0, 0.0, 0.0, 0.0, 2.0, None, 3 * POINT_PENALTY, 0.0]
+    for bounds in (raster.extent, (-5.0, -5.0, 10.0, 10.0)):  # the map's outside is blocked
+        world = World((0.5, 0.5), (4.5, 0.5), bounds, raster=raster)
+        blocked = world.blocked_length(lines)
+        for i, want in enumerate(expected_blocked):
+            if want is not None:
+                assert blocked[i] == pytest.approx(want, abs=1e-9), i
+        free = world.exact_feasible(lines)
+        assert free.tolist() == [False, True, True, True, False, False, False, True]
+        for i, line in enumerate(lines):
+            segs = [shapely.LineString(line[k:k + 2]) if np.any(line[k] != line[k + 1])
+                    else shapely.Point(line[k]) for k in range(len(line) - 1)]
+            # Every piece (a zero-length one is a point) must stay out of the interior.
+            ok = not any(shapely.relate_pattern(g, reference, "T********") for g in segs)
+            assert free[i] == ok, i
+
+
+def test_a_polygon_on_the_bounds_closes_the_edge_beside_it():
+    """A square obstacle standing on the bottom of the bounds: a path along the bounds' edge
+    past it is in the interior of (obstacle + outside) and blocked for the obstacle's width;
+    along its top, or along the bounds beside it, it is free. Shapely with a frame agrees."""
+    bounds = (0.0, 0.0, 10.0, 6.0)
+    square = np.array([[2.0, 0.0], [5.0, 0.0], [5.0, 2.0], [2.0, 2.0]])
+    world = World((0, 0), (10, 0), bounds, polygons=[square])
+    lines = np.array([
+        [[0.0, 0.0], [10.0, 0.0]],  # along the bottom edge past the square
+        [[0.0, 0.0], [2.0, 0.0]],  # along the edge up to its corner
+        [[5.0, 0.0], [5.0, 2.0]],  # up its side
+        [[3.0, 0.0], [3.0, 0.0]],  # a point on the closed gap
+        [[2.0, 0.0], [2.0, 0.0]],  # its corner on the edge: touching
+        [[0.0, 6.0], [10.0, 6.0]],  # along the free top edge
+    ])
+    blocked = world.blocked_length(lines)
+    np.testing.assert_allclose(blocked, [3.0, 0.0, 0.0, POINT_PENALTY, 0.0, 0.0], atol=1e-12)
+    reference = _frame_reference(bounds, [shapely.Polygon(square)])
+    expected = [not shapely.relate_pattern(
+        shapely.LineString(p) if np.any(p[0] != p[1]) else shapely.Point(p[0]),
+        reference, "T********") for p in lines]
+    assert world.exact_feasible(lines).tolist() == expected == [False, True, True, False, True,
+                                                                True]
 
 
 def test_corner_contacts_by_hand():
