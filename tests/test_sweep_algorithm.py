@@ -299,3 +299,70 @@ def test_room_map_path_is_shorter_than_the_octile_distance():
     assert result.F.shape == (1, 2) and result.F[0, 1] == 0.0
     assert result.F[0, 0] <= 23.65685425 + 1e-9
     assert problem.exact_check(result.X).all()
+
+
+# -- the sample maps: paths stay inside the map ------------------------------------------
+
+MAPS = ROOT / "problems" / "path_planning" / "maps"
+SCEN_PAIRS = [("room-32-32-4", 0), ("room-32-32-4", 1), ("room-32-32-4", 3),
+              ("maze-32-32-4", 0), ("maze-32-32-4", 6), ("random-32-32-10", 0),
+              ("random-32-32-10", 7), ("Boston_0_256", 0)]
+
+
+def _shapely_map_check(world):
+    """Exact feasibility by shapely: the union of the closed occupied cells and a frame polygon
+    around the map's extent (its outside is blocked); a path may not meet its interior nor a
+    corner where two occupied cells meet diagonally only."""
+    raster = world.raster
+    x0, y0, x1, y1 = raster.extent
+    frame = shapely.difference(shapely.box(x0 - 5, y0 - 5, x1 + 5, y1 + 5),
+                               shapely.box(x0, y0, x1, y1))
+    blocked = shapely.union(raster.polygons(), frame)
+    k, c = np.nonzero(raster.corner_contacts())
+    pinches = shapely.MultiPoint(np.column_stack([x0 + c * raster.resolution,
+                                                  y0 + k * raster.resolution]))
+
+    def free(path) -> bool:
+        line = shapely.LineString(path)
+        return not (shapely.relate_pattern(line, blocked, "T********")
+                    or shapely.intersects(line, pinches))
+
+    return free
+
+
+@pytest.mark.parametrize("name, pair", SCEN_PAIRS)
+def test_map_fronts_stay_inside_the_map(name, pair):
+    """On every sample .scen pair used in the tests, the front is non-empty and exact-feasible
+    (by the world and by shapely with the map's outside blocked), and its shortest path lies
+    between the straight distance S-T and the scenario's octile optimum (any-angle paths are no
+    longer than octile ones, and no shorter than the straight line)."""
+    scen = MAPS / f"{name}-random-1.scen"
+    mapfiles = path_planning("mapfiles")
+    optimum = mapfiles.read_scen_pair(scen, pair).optimal_length
+    problem = pathbench.load_problem(str(scen), pair=pair, encoding="waypoints", waypoints=8)
+    result = REGISTRY.load_algorithm("danger-sweep", levels=8).run(problem, seed=0)
+    assert len(result.F) >= 1
+    assert problem.exact_check(result.X).all()
+    world = problem.world
+    straight = float(np.hypot(*(world.target - world.start)))
+    shortest = float(result.F[:, 0].min())
+    assert straight - 1e-9 <= shortest <= optimum + 1e-6
+    free = _shapely_map_check(world)
+    assert all(free(p) for p in problem.to_world(result.X))
+
+
+@pytest.mark.parametrize("scenario", sorted((ROOT / "studies" / "maps-warm").glob("*.toml")),
+                         ids=lambda p: p.stem)
+def test_maps_warm_scenarios_have_interior_sweep_fronts(scenario):
+    """On the maps-warm scenarios (no bounds inside the map's edge), danger-sweep returns a
+    non-empty front of paths feasible by the world and by shapely with the outside blocked,
+    the shortest no shorter than the straight line S-T."""
+    problem = pathbench.load_problem(str(scenario), waypoints=16)
+    assert problem.world.bounds == problem.world.raster.extent
+    result = REGISTRY.load_algorithm("danger-sweep", levels=8).run(problem, seed=0)
+    assert len(result.F) >= 2  # the shortest path and at least one lower danger
+    assert problem.exact_check(result.X).all()
+    world = problem.world
+    assert result.F[:, 0].min() >= float(np.hypot(*(world.target - world.start))) - 1e-9
+    free = _shapely_map_check(world)
+    assert all(free(p) for p in problem.to_world(result.X))
