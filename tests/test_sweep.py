@@ -294,3 +294,35 @@ def test_raster_path_is_free_and_close_to_the_any_angle_optimum(occupied, data):
     assert path is not None
     assert all(free(a, b) for a, b in itertools.pairwise(path))
     assert expected - TOL <= path_length(path) <= 1.10 * expected + TOL
+
+
+def test_raster_search_keeps_off_the_edge_past_a_border_wall():
+    """A wall on the bottom edge of a corridor map: the segment along the outer edge past it is
+    not in line of sight (the outside is blocked), and the search goes over the wall, not along
+    the edge; shapely with a frame around the map agrees on both."""
+    occ = np.zeros((3, 6), dtype=bool)
+    occ[0, 1:5] = True  # wall cells [1, 5] x [0, 1] on the bottom edge
+    occ[2, 1:5] = True  # and on the top edge: the free corridor is the middle row
+    planner = sweep.RasterPlanner(occ, (0.0, 0.0), 1.0)
+    bounds, blocked, pinches = raster_geometry(occ)
+    free = shapely_free(bounds, blocked, pinches)
+    a = np.array([[1.0, 0.0], [1.0, 1.0], [0.0, 0.0], [0.0, 3.0]])
+    b = np.array([[5.0, 0.0], [5.0, 1.0], [0.0, 3.0], [1.0, 3.0]])
+    got = planner.segments_free(a, b)
+    assert got.tolist() == [free(p, q) for p, q in zip(a, b, strict=True)]
+    assert got.tolist() == [False, True, True, True]
+    path = planner.shortest_path([0.5, 0.5], [5.5, 0.5])
+    assert path is not None and all(free(p, q) for p, q in zip(path[:-1], path[1:], strict=True))
+    assert np.hypot(*np.diff(path, axis=0).T).sum() == pytest.approx(2 * np.hypot(0.5, 0.5) + 4)
+
+
+def test_visibility_keeps_off_the_bounds_past_an_obstacle_on_them():
+    """An obstacle standing on the bottom of the bounds: the shortest path between two points on
+    that edge goes over it, not along the edge under it (the outside of the bounds is blocked)."""
+    square = np.array([[2.0, 0.0], [5.0, 0.0], [5.0, 2.0], [2.0, 2.0]])
+    path = sweep.shortest_path([0.0, 0.0], [7.0, 0.0], (0.0, 0.0, 7.0, 4.0), [square])
+    assert path is not None
+    assert np.hypot(*np.diff(path, axis=0).T).sum() == pytest.approx(2 * np.hypot(2, 2) + 3)
+    free = shapely_free((0.0, 0.0, 7.0, 4.0), shapely.Polygon(square))
+    assert all(free(p, q) for p, q in zip(path[:-1], path[1:], strict=True))
+    assert not free(np.array([0.0, 0.0]), np.array([7.0, 0.0]))
