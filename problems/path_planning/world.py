@@ -34,7 +34,8 @@ The blocked set (what a path may not touch)
   cell or an obstacle polygon touches the edge from inside is blocked (a
   zero-width gap between the outside and the obstacle, exactly like the
   common edge of two occupied cells). A single point where an obstacle
-  touches the edge is left free, as for two polygons touching at a point.
+  touches the edge is left free, as for two polygons touching at a point;
+  a corner of the free box filled by an obstacle is interior (blocked).
 
 Distances within ``TOLERANCE`` (relative to the world's size; in cell units
 for a raster) of a boundary count as on it, so a path built along an
@@ -62,6 +63,12 @@ How it is computed
   length, and the pieces telescope into one table look-up per crossed line.
   The cost per segment is the number of grid lines it crosses on its shorter
   axis, in chunks of crossings sized for the cache, without a loop per path.
+* The outside: the length outside the free box (Liang-Barsky); a segment
+  inside it that runs along one of its sides gets the length of its overlap
+  with the intervals of that side where an obstacle touches it from inside
+  (found once with shapely from the polygons and the raster cells next to
+  each side). Length both inside an obstacle and outside the box counts
+  twice.
 * Danger and length: point-to-segment distances for all sources and
   segments of a block of rows at once.
 """
@@ -613,7 +620,9 @@ class World:
     ``polygons`` are simple polygons ``(k_i, 2)`` in world coordinates;
     ``raster`` an optional :class:`Raster`; ``sources`` a
     :class:`DangerSources` (None: no sources); ``bounds`` ``(xmin, ymin,
-    xmax, ymax)``, a path must stay inside the closed rectangle.
+    xmax, ymax)``, a path must stay inside the closed rectangle, and inside a
+    raster's extent (the two must overlap); the outside of both is blocked
+    like an obstacle (the module docstring's rule).
     """
 
     def __init__(self, start, target, bounds, *, polygons=(), raster: Raster | None = None,
