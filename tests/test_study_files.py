@@ -134,7 +134,7 @@ def test_a_worker_refuses_a_file_edited_after_the_study_was_read(tmp_path):
     """The job pins the content: a worker that finds another file records a failure."""
     study = study_folder(tmp_path)
     (job,) = make_jobs(load_study(study, REGISTRY))
-    assert execute_job(job)["status"] == "ok"
+    assert execute_job(job).status == "ok"
     edit_scenario(study)
     outcome = execute_job(job)
-    assert outcome["status"] == "failed" and "changed since the study read it" in outcome["error"]
+    assert outcome.status == "failed" and "changed since the study read it" in outcome.error

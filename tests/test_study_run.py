@@ -193,9 +193,9 @@ def test_isolated_job_matches_in_process_and_is_killed_past_its_timeout(workspac
     spec = load_study(write(tmp_path, FLAKY), workspace=workspace)
     jobs = {job.algorithm: job for job in make_jobs(spec, runs=1, workspace=str(workspace))}
     here, there = execute_job(jobs["good"]), execute_job_isolated(jobs["good"], 60.0)
-    assert there["status"] == "ok" and there["hv"] == here["hv"]
-    assert there["F"].tobytes() == here["F"].tobytes()
+    assert there.status == "ok" and there.values["hv"] == here.values["hv"]
+    assert there.F.tobytes() == here.F.tobytes()
     start = time.monotonic()
     hung = execute_job_isolated(jobs["hangs"], 0.5)
-    assert hung["status"] == "timeout" and "timed out after 0.5 s" in hung["error"]
+    assert hung.status == "timeout" and "timed out after 0.5 s" in hung.error
     assert time.monotonic() - start < 10

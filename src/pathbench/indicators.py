@@ -20,7 +20,7 @@ igd_plus        NaN (no nearest member exists) / — / each z of Z counts
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import moocore
@@ -36,8 +36,13 @@ __all__ = [
     "igd_plus",
     "front_size",
     "hv_ratio",
+    "Indicator",
     "IndicatorInfo",
+    "IndicatorContext",
     "INDICATORS",
+    "MINIMISE",
+    "MAXIMISE",
+    "canonical_name",
     "ALIASES",
     "indicator_info",
     "higher_is_better",
@@ -231,74 +236,186 @@ def hv_ratio(F, ref, reference) -> float:
 
 # -- metadata ------------------------------------------------------------------
 
+MINIMISE = "minimise"
+MAXIMISE = "maximise"
+#: What a per-run indicator may need beside the run's front.
+NEEDS = ("ref", "reference_front")
+
 
 @dataclass(frozen=True)
-class IndicatorInfo:
-    """What a study or a report needs to know about an indicator.
+class IndicatorContext:
+    """What a per-run indicator may read beside the front: the study's reference point
+    (``ref``), and the problem's reference front with its hypervolume at ``ref`` (None
+    while it is not known, or when the study has none)."""
 
-    ``higher_is_better`` is None for a binary indicator such as coverage,
-    whose direction depends on the order of its two arguments.
+    ref: np.ndarray | None = None
+    reference_front: np.ndarray | None = None
+    reference_hv: float | None = None
+
+
+@dataclass(frozen=True)
+class Indicator:
+    """One quality indicator: what a study records per run and a report shows.
+
+    ``name`` is the one name of the quantity (in study files, stores, tidy
+    frames and reports); ``label`` is how a table heads it; ``direction``
+    is ``"minimise"`` or ``"maximise"``, or None for a binary indicator such
+    as coverage, whose direction depends on the order of its two arguments.
+    ``compute(F, context)`` is the per-run value of a final front ``F`` (None
+    for an indicator that is not per run); ``needs`` names what it reads from
+    the :class:`IndicatorContext` (``"ref"``, ``"reference_front"``): an
+    indicator that needs the reference front is recorded only in studies
+    that have one, once that front is known. ``function`` is the plain
+    function of :mod:`pathbench.indicators` it computes.
     """
 
     name: str
     function: Callable[..., float]
-    higher_is_better: bool | None
+    direction: str | None
     description: str
+    label: str = ""
+    compute: Callable[[np.ndarray, IndicatorContext], float] | None = None
+    needs: tuple[str, ...] = ()
+    aliases: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError("an indicator needs a non-empty name")
+        if self.direction not in (MINIMISE, MAXIMISE, None):
+            raise ValueError(
+                f"indicator {self.name!r}: direction must be {MINIMISE!r} or {MAXIMISE!r},"
+                f" got {self.direction!r}"
+            )
+        unknown = [n for n in self.needs if n not in NEEDS]
+        if unknown:
+            raise ValueError(
+                f"indicator {self.name!r}: needs {unknown[0]!r}, which is not one of"
+                f" {', '.join(NEEDS)}"
+            )
+        if not self.label:
+            object.__setattr__(self, "label", self.name)
+
+    @property
+    def higher_is_better(self) -> bool | None:
+        return None if self.direction is None else self.direction == MAXIMISE
+
+    @property
+    def needs_reference_front(self) -> bool:
+        return "reference_front" in self.needs
 
 
-INDICATORS: dict[str, IndicatorInfo] = {
+#: Kept for code written against the earlier name.
+IndicatorInfo = Indicator
+
+
+def _per_run_hv(F, context: IndicatorContext) -> float:
+    return hypervolume(F, context.ref)
+
+
+def _per_run_spacing(F, context: IndicatorContext) -> float:
+    return spacing(F) if np.asarray(F).shape[0] >= 2 else float("nan")
+
+
+def _per_run_front_size(F, context: IndicatorContext) -> float:
+    return float(front_size(F))
+
+
+def _per_run_igd_plus(F, context: IndicatorContext) -> float:
+    Z = context.reference_front
+    F = np.asarray(F, dtype=np.float64).reshape(-1, 2)
+    return igd_plus(F, Z) if Z is not None and Z.shape[0] else float("nan")
+
+
+def _per_run_hv_ratio(F, context: IndicatorContext) -> float:
+    whole = context.reference_hv
+    if whole is None or not whole > 0:
+        return float("nan")
+    return hypervolume(F, context.ref) / whole
+
+
+#: The built-in indicators, in the order reports show them. Every registry starts
+#: with these (see :meth:`pathbench.registry.Registry.add_indicator` for more).
+INDICATORS: dict[str, Indicator] = {
     info.name: info
     for info in [
-        IndicatorInfo(
-            "hypervolume", hypervolume, True,
-            "area dominated by the front and bounded by a reference point",
+        Indicator(
+            "hv", hypervolume, MAXIMISE,
+            "hypervolume: area dominated by the front and bounded by a reference point",
+            label="hypervolume", compute=_per_run_hv, needs=("ref",), aliases=("hypervolume",),
         ),
-        IndicatorInfo(
+        Indicator(
+            "spacing", spacing, MINIMISE,
+            "spread of nearest-neighbour L1 distances along the front (Schott)",
+            label="spacing SP", compute=_per_run_spacing, aliases=("sp",),
+        ),
+        Indicator(
+            "front_size", front_size, MAXIMISE, "number of points of the front",
+            label="front size", compute=_per_run_front_size,
+        ),
+        Indicator(
+            "hv_ratio", hv_ratio, MAXIMISE,
+            "hypervolume relative to that of a reference front",
+            label="HV ratio", compute=_per_run_hv_ratio, needs=("ref", "reference_front"),
+        ),
+        Indicator(
+            "igd_plus", igd_plus, MINIMISE,
+            "mean dominance-aware distance from a reference front to the front",
+            label="IGD+", compute=_per_run_igd_plus, needs=("reference_front",),
+            aliases=("igd+",),
+        ),
+        Indicator(
             "coverage", coverage, None,
             "share of one front weakly dominated by another (Zitzler's C)",
-        ),
-        IndicatorInfo(
-            "spacing", spacing, False,
-            "spread of nearest-neighbour L1 distances along the front (Schott)",
-        ),
-        IndicatorInfo(
-            "igd_plus", igd_plus, False,
-            "mean dominance-aware distance from a reference front to the front",
-        ),
-        IndicatorInfo("front_size", front_size, True, "number of points of the front"),
-        IndicatorInfo(
-            "hv_ratio", hv_ratio, True,
-            "hypervolume relative to that of a reference front",
+            label="C", aliases=("c",),
         ),
     ]
 }
 
-#: Short names accepted wherever an indicator name is looked up.
+#: Other spellings accepted wherever an indicator name is looked up
+#: (``hypervolume`` is the earlier name of ``hv``).
 ALIASES: dict[str, str] = {
-    "hv": "hypervolume",
-    "c": "coverage",
-    "sp": "spacing",
-    "igd+": "igd_plus",
+    alias: info.name for info in INDICATORS.values() for alias in info.aliases
 }
 
 
-def indicator_info(name: str) -> IndicatorInfo:
-    """The metadata of an indicator by name or alias; UnknownNameError otherwise."""
-    key = ALIASES.get(name.lower(), name.lower()) if isinstance(name, str) else name
+def canonical_name(name: str, table: Mapping[str, Indicator] | None = None) -> str:
+    """The indicator name that ``name`` (any case, or an alias) stands for; unchanged if none."""
+    table = INDICATORS if table is None else table
+    if not isinstance(name, str):
+        return name
+    if name in table:
+        return name
+    lowered = name.lower()
+    if lowered in table:
+        return lowered
+    for info in table.values():
+        if lowered in info.aliases:
+            return info.name
+    return name
+
+
+def indicator_info(name: str, table: Mapping[str, Indicator] | None = None) -> Indicator:
+    """The indicator of a name or alias; UnknownNameError otherwise.
+
+    ``table`` is a registry's indicators (default: the built-ins).
+    """
+    table = INDICATORS if table is None else table
+    key = canonical_name(name, table)
     try:
-        return INDICATORS[key]
+        return table[key]
     except (KeyError, TypeError):
-        raise UnknownNameError("indicator", str(name), [*INDICATORS, *ALIASES]) from None
+        aliases = [a for info in table.values() for a in info.aliases]
+        raise UnknownNameError("indicator", str(name), [*table, *aliases]) from None
 
 
-def higher_is_better(name: str) -> bool:
+def higher_is_better(name: str, table: Mapping[str, Indicator] | None = None) -> bool:
     """Whether a larger value of the indicator ``name`` is better.
 
     Raises UnknownNameError (with the closest name) for an unknown
     indicator, and ValueError for a binary indicator (coverage), whose
     direction depends on which front comes first.
     """
-    info = indicator_info(name)
+    info = indicator_info(name, table)
     if info.higher_is_better is None:
         raise ValueError(
             f"indicator {info.name!r} compares two fronts; C(A, B) is better for A when"

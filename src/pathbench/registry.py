@@ -128,6 +128,11 @@ class Registry:
         self._scenario_sketchers: list[Callable[..., bool]] = []
         self._source = "<direct>"
         self.notes: list[str] = []
+        from .indicators import INDICATORS
+
+        #: The built-in indicators first, then those plugins add (name -> Indicator).
+        self._indicators = dict(INDICATORS)
+        self._indicator_sources = {name: "pathbench.indicators" for name in INDICATORS}
 
     # -- registration (called from plugins' register functions) -----------
     @contextlib.contextmanager
@@ -165,6 +170,56 @@ class Registry:
     def add_algorithm(self, name: str, factory: Callable[..., Any], *, description=None) -> None:
         """Offer an algorithm under ``name``; ``factory(**params)`` builds it."""
         self._add("algorithm", name, factory, description)
+
+    def add_indicator(
+        self,
+        name: str,
+        compute: Callable[..., float],
+        *,
+        direction: str,
+        label: str | None = None,
+        needs: tuple[str, ...] | list[str] = (),
+        description: str | None = None,
+        aliases: tuple[str, ...] | list[str] = (),
+    ) -> None:
+        """Offer a per-run indicator under ``name``.
+
+        ``compute(F, context)`` is its value for a run's final front ``F`` (an
+        ``(n, 2)`` array, maybe empty) given a
+        :class:`~pathbench.indicators.IndicatorContext`; ``direction`` is
+        ``"minimise"`` or ``"maximise"``; ``needs`` names what it reads from the
+        context (``"ref"``, ``"reference_front"``); ``label`` heads its columns
+        in reports (default: the name). Every study then records it for every
+        successful run.
+        """
+        from .indicators import Indicator
+
+        if not callable(compute):
+            raise PluginLoadError(f"{self._source}: indicator {name!r} has no callable compute")
+        try:
+            indicator = Indicator(
+                name, compute, direction,
+                description or _first_line(getattr(compute, "__doc__", None)),
+                label=label or "", compute=compute, needs=tuple(needs), aliases=tuple(aliases),
+            )
+        except ValueError as exc:
+            raise PluginLoadError(f"{self._source}: {exc}") from None
+        taken = {n: n for n in self._indicators} | {
+            a: info.name for info in self._indicators.values() for a in info.aliases
+        }
+        for spelling in (name, *indicator.aliases):
+            if spelling in taken:
+                owner = taken[spelling]
+                raise DuplicatePluginError(
+                    f"two indicators named {spelling!r}: one from "
+                    f"{self._indicator_sources[owner]}, one from {self._source}"
+                )
+        self._indicators[name] = indicator
+        self._indicator_sources[name] = self._source
+
+    def indicators(self) -> dict:
+        """Every indicator, built-ins first, by name (name -> Indicator)."""
+        return dict(self._indicators)
 
     def add_scenario_reader(self, reader: Callable[..., Any]) -> None:
         """Offer a reader of scenario files.

@@ -19,7 +19,7 @@ import sys
 import time
 import traceback
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -29,7 +29,7 @@ from ..algorithm import Budget
 from .seeds import job_seed
 from .spec import StudySpec
 
-__all__ = ["Job", "make_jobs", "execute_job", "execute_job_isolated", "versions"]
+__all__ = ["Job", "RunOutcome", "make_jobs", "execute_job", "execute_job_isolated", "versions"]
 
 #: The key of a history row's ``info`` holding the wall time (s) from the start of the run to
 #: the end of that generation, taken when the algorithm reports the generation, and shifted
@@ -106,26 +106,59 @@ def _now() -> str:
     return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
 
 
-def _blank(job: Job, status: str, error: str | None, wall_time: float) -> dict[str, Any]:
+@dataclass
+class RunOutcome:
+    """What one job gives back to the runner, which writes it to the store.
+
+    ``values`` holds the per-run indicators known when the run ends (by
+    name: every registered indicator that needs no reference front); those
+    against a reference front are added by the runner. ``history`` holds one
+    dict per generation (``generation``, ``n_evals``, ``hv``, ``front_size``,
+    ``info``).
+    """
+
+    status: str
+    error: str | None
+    wall_time: float
+    n_evals: int | None = None
+    n_generations: int | None = None
+    budget_kind: str | None = None
+    budget_value: int | None = None
+    values: dict[str, float] = field(default_factory=dict)
+    front_size: int = 0
+    X: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
+    F: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
+    history: list[dict[str, Any]] = field(default_factory=list)
+    versions: dict[str, str] = field(default_factory=dict)
+    finished_at: str = ""
+
+
+def _blank(job: Job, status: str, error: str | None, wall_time: float) -> RunOutcome:
     budget = job.budget or {}
     ((kind, value),) = budget.items() if budget else ((None, None),)
-    return {
-        "status": status,
-        "error": error,
-        "n_evals": None,
-        "n_generations": None,
-        "wall_time": wall_time,
-        "budget_kind": kind,
-        "budget_value": value,
-        "hv": float("nan"),
-        "spacing": float("nan"),
-        "front_size": 0,
-        "X": np.empty((0, 0)),
-        "F": np.empty((0, 2)),
-        "history": [],
-        "versions": versions(),
-        "finished_at": _now(),
-    }
+    return RunOutcome(
+        status=status,
+        error=error,
+        wall_time=wall_time,
+        budget_kind=kind,
+        budget_value=value,
+        versions=versions(),
+        finished_at=_now(),
+    )
+
+
+def run_values(indicators, F: np.ndarray, ref) -> dict[str, float]:
+    """The values of the per-run ``indicators`` (name -> Indicator) that need no reference front."""
+    context = _indicators.IndicatorContext(ref=np.asarray(ref, dtype=float))
+    out = {}
+    for name, indicator in indicators.items():
+        if indicator.compute is None or indicator.needs_reference_front:
+            continue
+        try:
+            out[name] = float(indicator.compute(F, context))
+        except Exception as exc:
+            raise RuntimeError(f"indicator {name!r} failed on the run's front: {exc}") from exc
+    return out
 
 
 def failed(job: Job, error: str, *, status: str = "failed", wall_time: float = float("nan")):
@@ -143,7 +176,7 @@ def _numeric_info(info: Mapping[str, Any]) -> dict[str, float]:
     return out
 
 
-def execute_job(job: Job) -> dict[str, Any]:
+def execute_job(job: Job) -> RunOutcome:
     """Run one job and measure it; an exception becomes a "failed" outcome with its traceback."""
     from ..registry import get_registry
 
@@ -186,24 +219,19 @@ def execute_job(job: Job) -> dict[str, Any]:
                 }
             )
         outcome = _blank(job, "ok", None, float(result.wall_time))
-        outcome.update(
-            n_evals=int(result.n_evals),
-            n_generations=int(result.n_generations or len(result.history)),
-            budget_kind=result.budget.kind,
-            budget_value=result.budget.value,
-            hv=float(_indicators.hypervolume(F, ref)),
-            spacing=float(_indicators.spacing(F)) if F.shape[0] >= 2 else float("nan"),
-            front_size=int(F.shape[0]),
-            X=X,
-            F=F,
-            history=history,
-        )
+        outcome.n_evals = int(result.n_evals)
+        outcome.n_generations = int(result.n_generations or len(result.history))
+        outcome.budget_kind = result.budget.kind
+        outcome.budget_value = result.budget.value
+        outcome.values = run_values(registry.indicators(), F, ref)
+        outcome.front_size = int(F.shape[0])
+        outcome.X, outcome.F, outcome.history = X, F, history
         return outcome
     except Exception:
         return failed(job, traceback.format_exc(), wall_time=time.perf_counter() - start)
 
 
-def execute_job_isolated(job: Job, timeout: float | None) -> dict[str, Any]:
+def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:
     """Run a job in a child interpreter that is killed past ``timeout`` seconds.
 
     For executors whose workers cannot be killed one at a time (Dask runs

@@ -56,6 +56,7 @@ __all__ = [
     "sweep_front",
     "union_front",
     "run_indicators",
+    "reference_values",
     "prepare_references",
     "finish_references",
 ]
@@ -99,6 +100,23 @@ def union_front(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(X)[chosen], F[chosen]
 
 
+def reference_values(
+    F: np.ndarray, Z: np.ndarray, hv_Z: float, ref, indicators=None
+) -> dict[str, float]:
+    """The values of the indicators (name -> Indicator; default the built-ins) that need a
+    reference front, for the front ``F`` against reference ``Z`` of hypervolume ``hv_Z``."""
+    table = _indicators.INDICATORS if indicators is None else indicators
+    context = _indicators.IndicatorContext(
+        ref=np.asarray(ref, dtype=float), reference_front=Z, reference_hv=float(hv_Z)
+    )
+    F = np.asarray(F, dtype=np.float64).reshape(-1, 2)
+    return {
+        name: float(indicator.compute(F, context))
+        for name, indicator in table.items()
+        if indicator.compute is not None and indicator.needs_reference_front
+    }
+
+
 def run_indicators(F: np.ndarray, Z: np.ndarray, hv_Z: float, ref) -> tuple[float, float]:
     """``(igd_plus, hv_ratio)`` of the front ``F`` against reference ``Z`` of hypervolume ``hv_Z``.
 
@@ -112,20 +130,23 @@ def run_indicators(F: np.ndarray, Z: np.ndarray, hv_Z: float, ref) -> tuple[floa
 
 
 class _Reference:
-    __slots__ = ("F", "hv")
+    __slots__ = ("F", "hv", "indicators")
 
-    def __init__(self, F: np.ndarray, hv: float):
-        self.F, self.hv = F, hv
+    def __init__(self, F: np.ndarray, hv: float, indicators=None):
+        self.F, self.hv, self.indicators = F, hv, indicators
 
 
-def _refresh_indicators(store: Store, spec: StudySpec, problem: str, *, missing_only: bool) -> None:
+def _refresh_indicators(
+    store: Store, spec: StudySpec, problem: str, *, missing_only: bool, indicators=None
+) -> None:
     stored = store.reference(problem)
     if stored is None:
         return
     Z, hv_Z = stored
     fronts = store.ok_fronts(problem, missing_indicators=missing_only)
     rows = [
-        (problem, a, r, *run_indicators(F, Z, hv_Z, spec.hv_ref)) for (a, r), F in fronts.items()
+        (problem, a, r, reference_values(F, Z, hv_Z, spec.hv_ref, indicators))
+        for (a, r), F in fronts.items()
     ]
     if rows:
         store.set_indicators(rows)
@@ -176,28 +197,35 @@ def prepare_references(
     if reasons:
         raise ValidationError(reasons)
     references = {}
+    table = registry.indicators() if registry is not None else None
     for label in labels:
-        _refresh_indicators(store, spec, label, missing_only=True)
+        _refresh_indicators(store, spec, label, missing_only=True, indicators=table)
         F, hv = store.reference(label)
-        references[label] = _Reference(F, hv)
+        references[label] = _Reference(F, hv, table)
     return references
 
 
 def indicators_of(
-    references: Mapping[str, _Reference], spec: StudySpec, problem: str, outcome: Mapping[str, Any]
-) -> tuple[float, float] | None:
-    """``(igd_plus, hv_ratio)`` of a successful outcome when its problem's reference is known."""
+    references: Mapping[str, _Reference], spec: StudySpec, problem: str, outcome: Any
+) -> dict[str, float] | None:
+    """The reference-front indicators of a successful outcome when its problem's reference
+    is known (name -> value), else None."""
     reference = references.get(problem)
-    if reference is None or outcome["status"] != "ok":
+    if reference is None or outcome.status != "ok":
         return None
-    return run_indicators(outcome["F"], reference.F, reference.hv, spec.hv_ref)
+    return reference_values(
+        outcome.F, reference.F, reference.hv, spec.hv_ref, reference.indicators
+    )
 
 
-def finish_references(spec: StudySpec, store: Store, problems: Iterable[str] | None = None) -> None:
+def finish_references(
+    spec: StudySpec, store: Store, problems: Iterable[str] | None = None, registry=None
+) -> None:
     """After the jobs: recompute the union references and their indicators; fill in any missing."""
     config = spec.reference_front
     if config is None:
         return
+    table = registry.indicators() if registry is not None else None
     labels = list(problems) if problems is not None else [p.label for p in spec.problems]
     for label in labels:
         if config["provider"] == "union":
@@ -210,6 +238,6 @@ def finish_references(spec: StudySpec, store: Store, problems: Iterable[str] | N
                 _indicators.hypervolume(F, spec.hv_ref),
                 _now(),
             )
-            _refresh_indicators(store, spec, label, missing_only=False)
+            _refresh_indicators(store, spec, label, missing_only=False, indicators=table)
         else:
-            _refresh_indicators(store, spec, label, missing_only=True)
+            _refresh_indicators(store, spec, label, missing_only=True, indicators=table)

@@ -3,11 +3,16 @@
 Readable while a study still writes to the store: every table is read in
 one snapshot, so the runs, fronts and history agree with each other.
 
-A study with a reference front adds the columns ``igd_plus`` and
-``hv_ratio`` to :attr:`Results.runs` (NaN for a run that did not succeed,
-or whose reference is not computed yet) and to :meth:`Results.tidy`; its
-points are in :attr:`Results.reference_fronts` and
-:meth:`Results.reference_front`.
+:attr:`Results.runs` has one column per indicator stored for the runs
+(``hv``, ``spacing``, ``front_size``, those of installed plugins, and any
+other the store holds, such as one of a plugin not installed now); NaN for
+a run that did not succeed. A study with a reference front adds the
+indicators against it (``igd_plus``, ``hv_ratio``: NaN too while its
+reference is not computed yet); its points are in
+:attr:`Results.reference_fronts` and :meth:`Results.reference_front`.
+:meth:`Results.tidy` has a row per run and indicator: the registered ones
+in registry order, then the unknown ones by name, then ``n_evals`` and
+``wall_time``.
 
 The history has one row per generation: ``n_evals``, ``hv`` and
 ``front_size`` of the feasible front, the algorithm's info numbers as
@@ -32,12 +37,15 @@ import numpy as np
 import pandas as pd
 
 from ..errors import PathbenchError
+from .. import indicators as _indicators
 from .spec import StudySpec
-from .store import STORE_NAME, connect_readonly
+from .store import STORE_NAME, connect_readonly, is_schema2
 
 __all__ = ["Results", "load_results"]
 
-TIDY_INDICATORS = ("hv", "spacing", "front_size", "n_evals", "wall_time")
+#: Measures of every run that tidy() lists after the indicators.
+RUN_MEASURES = ("n_evals", "wall_time")
+TIDY_INDICATORS = ("hv", "spacing", "front_size", *RUN_MEASURES)
 #: Indicators against the reference front, present when the study has one.
 REFERENCE_INDICATORS = ("igd_plus", "hv_ratio")
 _KEY = ["problem", "algorithm", "run"]
@@ -75,6 +83,21 @@ class Results:
             else pd.DataFrame(columns=_REFERENCE_COLUMNS)
         )
         self._reference_sizes: dict[str, int] = {}
+        #: The names of the indicators in :attr:`runs`: registered ones first, then
+        #: those the store holds that no installed plugin registers.
+        self.indicator_names: list[str] = [
+            c for c in TIDY_INDICATORS if c in runs.columns and c not in RUN_MEASURES
+        ] + [c for c in REFERENCE_INDICATORS if c in runs.columns]
+
+    def indicators(self) -> dict:
+        """The indicators of this results' workspace registry (name -> Indicator); the
+        built-ins when the registry cannot be built. Stored ones not in it are unknown."""
+        from ..registry import get_registry
+
+        try:
+            return get_registry(self.workspace).indicators()
+        except Exception:  # a report of an archive whose workspace is gone
+            return dict(_indicators.INDICATORS)
 
     def __repr__(self) -> str:
         return f"<Results {self.study.name!r}: {len(self.runs)} runs in {self.directory}>"
@@ -91,7 +114,7 @@ class Results:
         after ``run``.
         """
         ok = self.runs[self.runs["status"] == "ok"]
-        indicators = list(TIDY_INDICATORS) + [c for c in REFERENCE_INDICATORS if c in ok.columns]
+        indicators = [*self.indicator_names, *RUN_MEASURES]
         ids = _KEY + (["problem_group", "algorithm_group", *self.grid_columns] if grid else [])
         long = ok.melt(id_vars=ids, value_vars=indicators, var_name="indicator", value_name="value")
         long["value"] = long["value"].astype(float)
@@ -196,6 +219,64 @@ def _with_grid_columns(runs: pd.DataFrame, spec: StudySpec) -> pd.DataFrame:
     return runs
 
 
+def _values(conn, runs: pd.DataFrame) -> pd.DataFrame:
+    """The stored values ``problem, algorithm, run, indicator, value`` of either schema."""
+    if not is_schema2(conn):
+        return pd.read_sql_query(
+            "SELECT problem, algorithm, run, indicator, value FROM run_values", conn
+        )
+    ok = runs[runs["status"] == "ok"]
+    frames = [
+        ok[_KEY].assign(indicator=column, value=ok[column].astype(float))
+        for column in ("hv", "spacing", "front_size")
+    ]
+    if "run_indicators" in _tables(conn):
+        old = pd.read_sql_query("SELECT * FROM run_indicators", conn)
+        frames += [
+            old[_KEY].assign(indicator=c, value=old[c].astype(float))
+            for c in REFERENCE_INDICATORS
+        ]
+    return pd.concat(frames, ignore_index=True)
+
+
+def _with_values(runs: pd.DataFrame, values: pd.DataFrame, spec: StudySpec, workspace):
+    """``runs`` with a float column per indicator: the registered ones a study of this kind
+    records (in registry order, NaN where missing), then the unknown stored ones by name."""
+    from ..registry import get_registry
+
+    try:
+        table = get_registry(workspace).indicators()
+    except Exception:
+        table = dict(_indicators.INDICATORS)
+    values = values.astype({"run": int, "value": float})
+    stored = list(dict.fromkeys(values["indicator"]))
+    expected = [
+        name for name, info in table.items()
+        if info.compute is not None
+        and (spec.reference_front is not None or not info.needs_reference_front)
+    ]
+    names = expected + [n for n in stored if n not in expected]
+    wide = values.pivot_table(
+        index=_KEY, columns="indicator", values="value", aggfunc="first", dropna=False
+    ) if len(values) else pd.DataFrame(index=pd.MultiIndex.from_arrays([[], [], []], names=_KEY))
+    wide = wide.reindex(columns=names).reset_index()
+    wide.columns.name = None
+    wide = wide[_KEY + [n for n in names if n not in runs.columns]]
+    out = runs.merge(wide, on=_KEY, how="left", validate="one_to_one")
+    bad = out["status"] != "ok"
+    for name in names:
+        if name in out.columns and name != "front_size":
+            out[name] = out[name].astype(float)
+            out.loc[bad, name] = np.nan
+    # keep the old column order: hv and spacing before front_size
+    first = [c for c in ("hv", "spacing") if c in out.columns]
+    if first and "front_size" in out.columns:
+        cols = [c for c in out.columns if c not in first]
+        i = cols.index("front_size")
+        out = out[cols[:i] + first + cols[i:]]
+    return out, [n for n in names if n in out.columns]
+
+
 def load_results(directory: str | Path, *, workspace: str | Path | None = None) -> Results:
     """The results in a study output folder (``results.sqlite`` and ``study.toml``)."""
     directory = Path(directory)
@@ -222,14 +303,13 @@ def _load(directory: Path, path: Path, workspace) -> Results:
         history = pd.read_sql_query(
             "SELECT * FROM history ORDER BY problem, algorithm, run, generation", conn
         )
-        if "run_indicators" in _tables(conn):  # schema 2
-            indicators = pd.read_sql_query("SELECT * FROM run_indicators", conn)
+        values = _values(conn, runs)
+        if "reference_problems" in _tables(conn):
             references = pd.read_sql_query(
                 "SELECT * FROM reference_fronts ORDER BY problem, point", conn
             )
             sizes = dict(conn.execute("SELECT problem, size FROM reference_problems").fetchall())
         else:
-            indicators = pd.DataFrame(columns=[*_KEY, *REFERENCE_INDICATORS])
             references = pd.DataFrame(columns=_REFERENCE_COLUMNS)
             sizes = {}
         conn.execute("COMMIT")
@@ -238,8 +318,10 @@ def _load(directory: Path, path: Path, workspace) -> Results:
     if "spec" not in meta:
         raise PathbenchError(f"{path}: holds no study (meta table is empty)")
     spec = StudySpec.from_normalised(json.loads(meta["spec"]), source=str(directory / "study.toml"))
-    for column in ("hv", "spacing", "wall_time"):
-        runs[column] = runs[column].astype(float)
+    runs = runs.drop(columns=[c for c in ("hv", "spacing") if c in runs.columns])
+    runs["wall_time"] = runs["wall_time"].astype(float)
+    runs, names = _with_values(runs, values, spec, workspace if workspace is not None
+                        else json.loads(meta.get("workspace", "null")))
     for column in ("n_evals", "n_generations", "budget_value"):
         runs[column] = runs[column].astype("Int64")
     runs["run"] = runs["run"].astype(int)
@@ -252,11 +334,6 @@ def _load(directory: Path, path: Path, workspace) -> Results:
         extra = extra[[c for c in extra.columns if c not in history.columns]]
         history = pd.concat([history, extra.astype(float)], axis=1)
     history["hv"] = history["hv"].astype(float)
-    if spec.reference_front is not None:
-        indicators = indicators.astype({"run": int, "igd_plus": float, "hv_ratio": float})
-        runs = runs.merge(indicators, on=_KEY, how="left", validate="one_to_one")
-        bad = runs["status"] != "ok"
-        runs.loc[bad, list(REFERENCE_INDICATORS)] = np.nan
     runs = _with_grid_columns(runs, spec)
     references = references.astype({"point": int, "f1": float, "f2": float})
     references["x"] = [
@@ -276,4 +353,5 @@ def _load(directory: Path, path: Path, workspace) -> Results:
         references,
     )
     results._reference_sizes = {str(k): int(v) for k, v in sizes.items()}
+    results.indicator_names = names
     return results

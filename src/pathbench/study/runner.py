@@ -239,13 +239,13 @@ def _run_locked(
                             job, outcome, indicators_of(references, spec, job.problem, outcome)
                         )
                         result.done += 1
-                        bar.update(outcome["status"])
+                        bar.update(outcome.status)
             except KeyboardInterrupt as exc:
                 result.interrupted = True
                 result.terminated = isinstance(exc, Terminated)
             finally:
                 pool.close()
-        finish_references(spec, store)
+        finish_references(spec, store, registry=registry)
         result.wall_time = time.perf_counter() - start
         result.counts = store.status_counts(keys)
         result.problems = store.problems_of(keys)

@@ -7,11 +7,19 @@ Tables: ``meta`` (the normalised study and its configuration hash), ``runs``
 run is written in one transaction, so a killed runner leaves either the
 whole run or none of it.
 
-With a reference front (schema 2): ``reference_fronts`` (its points per
-problem label, ``x`` as a blob), ``reference_problems`` (per label: the
-provider configuration it was computed with, as JSON, and its size) and
-``run_indicators`` (``igd_plus`` and ``hv_ratio`` of each successful run
-against the reference of its problem).
+``run_values`` holds one row per (run, indicator, value), for every
+registered indicator (so a plugin's indicator needs no new column; a value
+of an indicator whose plugin is not installed now is kept and read by
+name); ``reference`` is 1 for values computed against the problem's
+reference front. With a reference front: ``reference_fronts`` (its points
+per problem label, ``x`` as a blob) and ``reference_problems`` (per label:
+the provider configuration it was computed with, as JSON, and its size).
+
+Schema 3 replaced the ``hv`` and ``spacing`` columns of ``runs`` and the
+``run_indicators`` table (``igd_plus``, ``hv_ratio``) of schema 2 by
+``run_values``; a store of schema 2 is migrated when a :class:`Store` opens
+it (in one transaction), and read as it is by
+:func:`pathbench.study.load_results`.
 """
 
 from __future__ import annotations
@@ -29,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import PathbenchError
-from .jobs import Job
+from .jobs import Job, RunOutcome
 
 __all__ = [
     "Store",
@@ -45,7 +53,7 @@ __all__ = [
 STORE_NAME = "results.sqlite"
 #: The lock file beside the store, held by the one runner writing to it.
 LOCK_NAME = "results.sqlite.lock"
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -61,8 +69,6 @@ CREATE TABLE IF NOT EXISTS runs (
     wall_time REAL,
     budget_kind TEXT,
     budget_value INTEGER,
-    hv REAL,
-    spacing REAL,
     front_size INTEGER NOT NULL,
     problem_name TEXT NOT NULL,
     algorithm_name TEXT NOT NULL,
@@ -111,18 +117,70 @@ CREATE TABLE IF NOT EXISTS reference_fronts (
     x BLOB,
     PRIMARY KEY (problem, point)
 );
-CREATE TABLE IF NOT EXISTS run_indicators (
+CREATE TABLE IF NOT EXISTS run_values (
     problem TEXT NOT NULL,
     algorithm TEXT NOT NULL,
     run INTEGER NOT NULL,
-    igd_plus REAL,
-    hv_ratio REAL,
-    PRIMARY KEY (problem, algorithm, run)
+    indicator TEXT NOT NULL,
+    value REAL,
+    reference INTEGER NOT NULL DEFAULT 0,
+    PRIMARY KEY (problem, algorithm, run, indicator)
 );
 """
 
 #: The tables keyed by (problem, algorithm, run), cleared together when a run is rewritten.
-RUN_TABLES = ("runs", "fronts", "history", "run_indicators")
+RUN_TABLES = ("runs", "fronts", "history", "run_values")
+#: The run columns and the table of schema 2 that schema 3 keeps in ``run_values``.
+_SCHEMA2_RUN_COLUMNS = ("hv", "spacing")
+_SCHEMA2_REFERENCE_COLUMNS = ("igd_plus", "hv_ratio")
+
+
+def _columns(conn: sqlite3.Connection, table: str) -> list[str]:
+    return [row[1] for row in conn.execute(f"PRAGMA table_info({table})")]
+
+
+def _tables(conn: sqlite3.Connection) -> set[str]:
+    return {row[0] for row in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+
+
+def is_schema2(conn: sqlite3.Connection) -> bool:
+    """Whether the store holds its runs' indicators in the columns of schema 2."""
+    return "hv" in _columns(conn, "runs")
+
+
+def _migrate_schema2(conn: sqlite3.Connection) -> None:
+    """Move schema 2's ``hv``/``spacing`` columns and ``run_indicators`` into ``run_values``.
+
+    Values of runs that did not succeed are dropped (they were NULL); the
+    front size stays a column of ``runs`` and becomes a value too.
+    """
+    conn.execute("BEGIN IMMEDIATE")
+    try:
+        for column in (*_SCHEMA2_RUN_COLUMNS, "front_size"):
+            conn.execute(
+                "INSERT OR REPLACE INTO run_values (problem, algorithm, run, indicator, value) "
+                f"SELECT problem, algorithm, run, ?, {column} FROM runs WHERE status = 'ok'",
+                (column,),
+            )
+        if "run_indicators" in _tables(conn):
+            for column in _SCHEMA2_REFERENCE_COLUMNS:
+                conn.execute(
+                    "INSERT OR REPLACE INTO run_values "
+                    "(problem, algorithm, run, indicator, value, reference) "
+                    f"SELECT problem, algorithm, run, ?, {column}, 1 FROM run_indicators",
+                    (column,),
+                )
+            conn.execute("DROP TABLE run_indicators")
+        for column in _SCHEMA2_RUN_COLUMNS:
+            conn.execute(f"ALTER TABLE runs DROP COLUMN {column}")
+        conn.execute(
+            "INSERT OR REPLACE INTO meta (key, value) VALUES ('schema_version', ?)",
+            (json.dumps(SCHEMA_VERSION),),
+        )
+        conn.execute("COMMIT")
+    except BaseException:
+        conn.execute("ROLLBACK")
+        raise
 
 
 def _nan_to_none(value):
@@ -166,8 +224,10 @@ class Store:
         self.path = Path(path)
         self.conn = connect(self.path)
         self.conn.executescript(_SCHEMA)
+        if is_schema2(self.conn):
+            _migrate_schema2(self.conn)
         if (self.get_meta("schema_version") or 0) < SCHEMA_VERSION:
-            self.set_meta(schema_version=SCHEMA_VERSION)  # later versions only add tables
+            self.set_meta(schema_version=SCHEMA_VERSION)
 
     # -- meta ------------------------------------------------------------------
     def get_meta(self, key: str, default=None):
@@ -207,46 +267,48 @@ class Store:
         return [row for row in rows if (row[0], row[1], int(row[2])) in keys]
 
     def record(
-        self, job: Job, outcome: Mapping[str, Any], indicators: tuple[float, float] | None = None
+        self, job: Job, outcome: RunOutcome, reference_values: Mapping[str, float] | None = None
     ) -> None:
-        """Write one finished run, its front and its history, in one transaction.
+        """Write one finished run, its front, its history and its values, in one transaction.
 
-        ``indicators`` is ``(igd_plus, hv_ratio)`` against its problem's
-        reference front, when that is known already.
+        ``reference_values`` are its indicators against its problem's
+        reference front (name -> value), when that is known already.
         """
         key = (job.problem, job.algorithm, job.run)
-        X = np.asarray(outcome["X"], dtype=np.float64)
-        F = np.asarray(outcome["F"], dtype=np.float64).reshape(-1, 2)
+        X = np.asarray(outcome.X, dtype=np.float64)
+        F = np.asarray(outcome.F, dtype=np.float64).reshape(-1, 2)
         X = X.reshape(F.shape[0], -1) if F.shape[0] else X.reshape(0, 0)
+        columns = (
+            "problem, algorithm, run, seed, status, error, n_evals, n_generations, wall_time, "
+            "budget_kind, budget_value, front_size, problem_name, algorithm_name, "
+            "problem_params, algorithm_params, config_hash, versions, finished_at"
+        )
+        row = (
+            *key,
+            int(job.seed),
+            outcome.status,
+            outcome.error,
+            outcome.n_evals,
+            outcome.n_generations,
+            _nan_to_none(outcome.wall_time),
+            outcome.budget_kind,
+            outcome.budget_value,
+            int(outcome.front_size),
+            job.problem_name,
+            job.algorithm_name,
+            json.dumps(dict(job.problem_overrides), sort_keys=True),
+            json.dumps(dict(job.algorithm_params), sort_keys=True),
+            job.config_hash,
+            json.dumps(outcome.versions, sort_keys=True),
+            outcome.finished_at,
+        )
         with self._transaction():
             for table in RUN_TABLES:
                 self.conn.execute(
                     f"DELETE FROM {table} WHERE problem = ? AND algorithm = ? AND run = ?", key
                 )
-            self.conn.execute(
-                "INSERT INTO runs VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
-                (
-                    *key,
-                    int(job.seed),
-                    outcome["status"],
-                    outcome["error"],
-                    outcome["n_evals"],
-                    outcome["n_generations"],
-                    _nan_to_none(outcome["wall_time"]),
-                    outcome["budget_kind"],
-                    outcome["budget_value"],
-                    _nan_to_none(outcome["hv"]),
-                    _nan_to_none(outcome["spacing"]),
-                    int(outcome["front_size"]),
-                    job.problem_name,
-                    job.algorithm_name,
-                    json.dumps(dict(job.problem_overrides), sort_keys=True),
-                    json.dumps(dict(job.algorithm_params), sort_keys=True),
-                    job.config_hash,
-                    json.dumps(outcome["versions"], sort_keys=True),
-                    outcome["finished_at"],
-                ),
-            )
+            marks = ",".join("?" * len(row))
+            self.conn.execute(f"INSERT INTO runs ({columns}) VALUES ({marks})", row)
             self.conn.executemany(
                 "INSERT INTO fronts VALUES (?,?,?,?,?,?,?)",
                 [
@@ -265,11 +327,21 @@ class Store:
                         g["front_size"],
                         json.dumps(g["info"], sort_keys=True),
                     )
-                    for g in outcome["history"]
+                    for g in outcome.history
                 ],
             )
-            if indicators is not None:
-                self._write_indicators([(*key, *indicators)])
+            self._write_values(key, outcome.values, reference=False)
+            if reference_values is not None:
+                self._write_values(key, reference_values, reference=True)
+
+    def _write_values(self, key, values: Mapping[str, float], *, reference: bool) -> None:
+        self.conn.executemany(
+            "INSERT OR REPLACE INTO run_values VALUES (?,?,?,?,?,?)",
+            [
+                (key[0], key[1], int(key[2]), str(name), _nan_to_none(value), int(reference))
+                for name, value in values.items()
+            ],
+        )
 
     # -- reference fronts ------------------------------------------------------
     def reference_configs(self) -> dict[str, dict]:
@@ -333,7 +405,7 @@ class Store:
                 row[0]
                 for row in self.conn.execute(
                     "SELECT problem FROM reference_problems"
-                    " UNION SELECT problem FROM run_indicators"
+                    " UNION SELECT problem FROM run_values WHERE reference = 1"
                 )
             ]
         with self._transaction():
@@ -341,19 +413,22 @@ class Store:
                 self._delete_reference(problem)
 
     def _delete_reference(self, problem: str) -> None:
-        for table in ("reference_problems", "reference_fronts", "run_indicators"):
+        for table in ("reference_problems", "reference_fronts"):
             self.conn.execute(f"DELETE FROM {table} WHERE problem = ?", (problem,))
+        self.conn.execute(
+            "DELETE FROM run_values WHERE problem = ? AND reference = 1", (problem,)
+        )
 
     def ok_fronts(self, problem: str, *, missing_indicators: bool = False):
         """``{(algorithm, run): F}`` of the successful runs of ``problem``.
 
-        With ``missing_indicators``, only of the runs that have no
-        ``run_indicators`` row yet. An empty front is an array of shape (0, 2).
+        With ``missing_indicators``, only of the runs that have no value
+        against the reference front yet. An empty front is an array of shape (0, 2).
         """
         extra = (
             (
-                " AND NOT EXISTS (SELECT 1 FROM run_indicators i WHERE i.problem = r.problem"
-                " AND i.algorithm = r.algorithm AND i.run = r.run)"
+                " AND NOT EXISTS (SELECT 1 FROM run_values i WHERE i.problem = r.problem"
+                " AND i.algorithm = r.algorithm AND i.run = r.run AND i.reference = 1)"
             )
             if missing_indicators
             else ""
@@ -392,18 +467,11 @@ class Store:
         return X, F
 
     def set_indicators(self, rows) -> None:
-        """Write ``(problem, algorithm, run, igd_plus, hv_ratio)`` rows in one transaction."""
+        """Write ``(problem, algorithm, run, {indicator: value})`` rows of values against the
+        reference front, in one transaction."""
         with self._transaction():
-            self._write_indicators(rows)
-
-    def _write_indicators(self, rows) -> None:
-        self.conn.executemany(
-            "INSERT OR REPLACE INTO run_indicators VALUES (?,?,?,?,?)",
-            [
-                (p, a, int(r), _nan_to_none(igd), _nan_to_none(ratio))
-                for p, a, r, igd, ratio in rows
-            ],
-        )
+            for p, a, r, values in rows:
+                self._write_values((p, a, r), values, reference=True)
 
     # -- plumbing --------------------------------------------------------------
     def _transaction(self):
