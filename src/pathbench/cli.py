@@ -51,15 +51,15 @@ def list_command(args) -> int:
                 print(f"  {entry.name:<{width}}  {entry.description}")
     for note in registry.notes:
         print(f"note: {note}")
-    try:
-        from .indicators import INDICATORS
-    except ImportError:
-        INDICATORS = {}
-    if INDICATORS:
-        print("indicators:")
-        width = max(len(n) for n in INDICATORS)
-        for name, info in INDICATORS.items():
-            print(f"  {name:<{width}}  {getattr(info, 'description', '')}")
+    indicators = registry.indicators()
+    print("indicators:")
+    width = max((len(n) for n in indicators), default=0)
+    for name, info in indicators.items():
+        direction = {True: "higher is better", False: "lower is better"}.get(
+            info.higher_is_better, "compares two fronts"
+        )
+        aliases = f" (also {', '.join(info.aliases)})" if info.aliases else ""
+        print(f"  {name:<{width}}  {info.description}; {direction}{aliases}")
     if registry.workspace is not None:
         print(f"workspace: {registry.workspace}")
     return 0

@@ -344,15 +344,6 @@ INDICATORS: dict[str, Indicator] = {
             label="hypervolume", compute=_per_run_hv, needs=("ref",), aliases=("hypervolume",),
         ),
         Indicator(
-            "spacing", spacing, MINIMISE,
-            "spread of nearest-neighbour L1 distances along the front (Schott)",
-            label="spacing SP", compute=_per_run_spacing, aliases=("sp",),
-        ),
-        Indicator(
-            "front_size", front_size, MAXIMISE, "number of points of the front",
-            label="front size", compute=_per_run_front_size,
-        ),
-        Indicator(
             "hv_ratio", hv_ratio, MAXIMISE,
             "hypervolume relative to that of a reference front",
             label="HV ratio", compute=_per_run_hv_ratio, needs=("ref", "reference_front"),
@@ -362,6 +353,15 @@ INDICATORS: dict[str, Indicator] = {
             "mean dominance-aware distance from a reference front to the front",
             label="IGD+", compute=_per_run_igd_plus, needs=("reference_front",),
             aliases=("igd+",),
+        ),
+        Indicator(
+            "spacing", spacing, MINIMISE,
+            "spread of nearest-neighbour L1 distances along the front (Schott)",
+            label="spacing SP", compute=_per_run_spacing, aliases=("sp",),
+        ),
+        Indicator(
+            "front_size", front_size, MAXIMISE, "number of points of the front",
+            label="front size", compute=_per_run_front_size,
         ),
         Indicator(
             "coverage", coverage, None,

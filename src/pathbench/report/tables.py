@@ -60,12 +60,36 @@ def present_indicators(tidy: pd.DataFrame, names) -> list[str]:
     return [name for name in names if name in have]
 
 
-def summary_indicators(tidy: pd.DataFrame) -> dict[str, str]:
-    """The summary's indicators: hypervolume, then the reference-front ones present, then
-    the rest of :data:`SUMMARY_INDICATORS`."""
-    extra = {i: REFERENCE_INDICATORS[i] for i in present_indicators(tidy, REFERENCE_INDICATORS)}
-    items = list(SUMMARY_INDICATORS.items())
-    return dict([items[0], *extra.items(), *items[1:]])
+#: The run measures the summary shows after the indicators.
+RUN_MEASURES = {"n_evals": "evaluations", "wall_time": "run time (s)"}
+
+
+def registered(results) -> dict:
+    """The indicators registered where ``results`` were made (name -> Indicator)."""
+    table = getattr(results, "indicators", None)
+    return table() if callable(table) else dict(indicators.INDICATORS)
+
+
+def summary_indicators(tidy: pd.DataFrame, table=None) -> dict[str, str]:
+    """The summary's indicators with their labels: the registered per-run ones in registry
+    order (those against a reference front when present), then the unknown ones that
+    ``tidy`` holds (by name), then the run measures."""
+    table = indicators.INDICATORS if table is None else table
+    have = set(present_indicators(tidy, pd.unique(tidy["indicator"])))
+    out = {
+        name: info.label for name, info in table.items()
+        if info.compute is not None and (not info.needs_reference_front or name in have)
+    }
+    out |= {name: name for name in pd.unique(tidy["indicator"])
+            if name not in out and name not in RUN_MEASURES and name in have}
+    return out | RUN_MEASURES
+
+
+def directions(table=None) -> dict[str, bool]:
+    """Whether larger is better, for the registered per-run indicators and the run measures."""
+    table = indicators.INDICATORS if table is None else table
+    return {name: bool(info.higher_is_better) for name, info in table.items()
+            if info.higher_is_better is not None} | DIRECTIONS
 
 
 READINGS = {"all_runs": "mean over all run pairs", "best_runs": "runs of largest HV"}
@@ -203,7 +227,7 @@ def baseline_tests(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
     Shared by the summary and the ablation view, so both show the same numbers.
     """
     own = tidy[tidy["problem"] == data.label]
-    known = {**SUMMARY_INDICATORS, **REFERENCE_INDICATORS}
+    known = directions(registered(data.results))
     own = own[own["indicator"].isin(list(known))]
     notes = []
     tests = pd.DataFrame(columns=["indicator", "algorithm"])
@@ -211,7 +235,7 @@ def baseline_tests(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
         notes.append(f"{data.label}: no test against {baseline}, which has no successful run "
                      "here.")
     elif own["algorithm"].nunique() >= 2:
-        tests = stats.pairwise(own, alpha=alpha, baseline=baseline, higher_is_better=DIRECTIONS)
+        tests = stats.pairwise(own, alpha=alpha, baseline=baseline, higher_is_better=known)
     return tests.set_index(["indicator", "algorithm"]), notes
 
 
@@ -236,7 +260,7 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
     described = _described(data, tidy)
     share = stats.feasible_share(own).set_index("algorithm") if len(own) else pd.DataFrame()
     evals = _summary_rows(tidy, data.label, "n_evals")
-    shown = summary_indicators(tidy)
+    shown = summary_indicators(tidy, registered(data.results))
     rows = []
     for indicator in shown:
         for a in data.algorithms:
@@ -273,9 +297,10 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
         "p (Holm)": [fmt(v, 3) for v in frame["p_holm"]],
         "A12": [fmt(v, 3) for v in frame["a12"]],
     })
-    smaller = ["spacing", "evaluations", "run time"]
-    if "igd_plus" in shown:
-        smaller.insert(0, "IGD+")
+    table_ = registered(data.results)
+    smaller = [table_[i].label.replace(" SP", "") for i in shown
+               if i in table_ and table_[i].higher_is_better is False]
+    smaller += ["evaluations", "run time"]
     reference = (" HV ratio and IGD+ are measured against the study's reference front."
                  if "hv_ratio" in shown or "igd_plus" in shown else "")
     table = Table(
@@ -537,13 +562,18 @@ def ranks_table(results, tidy: pd.DataFrame) -> tuple[list[Table], list[str]]:
     """Mean ranks over the problems per indicator, Friedman's test of each, and the
     Nemenyi post-hoc p-values where the test applies."""
     notes, columns, posthocs = [], {}, []
+    table = registered(results)
     ranked = {**RANKED_INDICATORS, **{
         i: REFERENCE_INDICATORS[i] for i in present_indicators(tidy, REFERENCE_INDICATORS)}}
+    ranked |= {name: info.label for name, info in table.items()  # plugins' per-run indicators
+               if name not in ranked and name not in indicators.INDICATORS
+               and info.compute is not None and info.higher_is_better is not None
+               and (tidy["indicator"] == name).any()}
     for indicator, title in ranked.items():
         if not (tidy["indicator"] == indicator).any():
             notes.append(f"Friedman test on {title}: not applicable (no values)")
             continue
-        result = stats.friedman(tidy, indicator, higher_is_better=DIRECTIONS)
+        result = stats.friedman(tidy, indicator, higher_is_better=directions(table))
         columns[indicator] = result.mean_ranks
         if result.applicable:
             notes.append(f"Friedman test on {title} (problems as blocks, median of the runs per "
