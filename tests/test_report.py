@@ -511,7 +511,7 @@ def make_grid_results(seed=0, *, reference="lattice", entry_attributes=True,
 
     study = SimpleNamespace(
         name="grid-study", description="", runs=GRID_RUNS, seed=7,
-        indicators={"hv": {"ref": REF}},
+        indicators={"hv": {"ref": REF}}, claims=(("mpso", "wmpso"), ("mpso", "nsga2")),
         reference_front={"provider": reference} if reference else None,
         problems=[entry(p, "toy", g, grid, overrides=dict(grid))
                   for p, (g, grid) in GRID_PROBLEMS.items()],

@@ -140,3 +140,25 @@ def test_a_plugin_indicator_is_recorded_for_every_run_and_tidied(tmp_path_factor
         _, F = results.front(row.problem, row.algorithm, row.run)
         want = float(np.ptp(F[:, 0])) if len(F) else float("nan")
         np.testing.assert_allclose(row.value, want, equal_nan=True)
+
+
+def test_claims_come_from_the_study_file_validated_and_unhashed(tmp_path):
+    """Claims name algorithm groups; a wrong one is an error with the closest group, and
+    adding claims does not change the configuration hash (like the baseline)."""
+    from helpers import TOY_STUDY, WORKSPACE, write
+
+    from pathbench.errors import ValidationError
+    from pathbench.study.spec import load_study
+
+    plain = load_study(write(tmp_path, TOY_STUDY), workspace=WORKSPACE)
+    assert plain.claims == ()
+    text = 'claims = [["big", "search"]]\n' + TOY_STUDY
+    spec = load_study(write(tmp_path, text, "claims.toml"), workspace=WORKSPACE)
+    assert spec.claims == (("big", "search"),)
+    assert spec.config_hash() == plain.config_hash()
+    assert type(spec).from_normalised(spec.normalised()).claims == spec.claims
+    bad = 'claims = [["bigg", "search"], "mpso"]\n' + TOY_STUDY
+    with pytest.raises(ValidationError) as err:
+        load_study(write(tmp_path, bad, "bad.toml"), workspace=WORKSPACE)
+    text = "\n".join(err.value.reasons)
+    assert "claims[0][0]" in text and "did you mean 'big'" in text and "claims[1]" in text

@@ -137,8 +137,8 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     ``alpha`` the significance level after Holm's correction. Failed runs
     and empty fronts are reported, not dropped. A study with parameter
     grids gets a sensitivity section whose claims are ``claims``, pairs
-    ``(subject group, rival group)`` read as "subject beats rival" (default
-    :data:`pathbench.report.tables.SENSITIVITY_CLAIMS`). ``figures=False``
+    ``(subject group, rival group)`` read as "subject beats rival" (default:
+    the study file's ``claims``, none when it names none). ``figures=False``
     writes the text and tables only; a collection of kinds of
     :data:`FIGURE_KINDS` draws only those. The figures are written by
     ``workers`` processes (default: two where two cores are there and one is
@@ -183,7 +183,7 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
 
     if has_grids(results):
         _sensitivity(w, report, results, tidy, alpha,
-                     tables.SENSITIVITY_CLAIMS if claims is None else tuple(claims))
+                     tuple(study.claims) if claims is None else tuple(claims))
 
     w("## Across scenarios", "")
     ranked, notes = tables.ranks_table(results, tidy)

@@ -33,7 +33,6 @@ __all__ = [
     "SUMMARY_INDICATORS",
     "REFERENCE_INDICATORS",
     "ABLATION_INDICATORS",
-    "SENSITIVITY_CLAIMS",
     "slug",
 ]
 
@@ -402,10 +401,10 @@ def ablation_table(data: ScenarioData, tidy: pd.DataFrame, tests: pd.DataFrame, 
 
 # -- sensitivity: parameter grids --------------------------------------------------
 
-#: The claims of the sensitivity view: (subject group, rival group), each read as
-#: "subject beats rival". A subject's grid variant is compared with the rival's
-#: variant of the same shared parameter values, or with the rival's only entry.
-SENSITIVITY_CLAIMS: tuple[tuple[str, str], ...] = (("mpso", "wmpso"), ("mpso", "nsga2"))
+# The claims of the sensitivity view come from the study file's ``claims``: (subject
+# group, rival group), each read as "subject beats rival". A subject's grid variant is
+# compared with the rival's variant of the same shared parameter values, or with the
+# rival's only entry.
 
 SENSITIVITY_NAMES = {"hv_ratio": "HV ratio", "hv": "hypervolume"}
 
@@ -463,7 +462,7 @@ def _match_rival(subject: str, rivals: list[str], algorithms: Variants) -> list[
 
 def claims_table(tidy: pd.DataFrame, group: str, indicator: str, problems: Variants,
                  algorithms: Variants, *, alpha: float,
-                 claims=SENSITIVITY_CLAIMS) -> tuple[Table | None, list[str]]:
+                 claims=()) -> tuple[Table | None, list[str]]:
     """For each cell (problem variant of ``group`` × variant of the subject), whether
     each claim "subject beats rival" holds: two-sided Mann–Whitney U on ``indicator``,
     Holm over every comparison of the table, significant at ``alpha`` with A12 > 0.5

@@ -108,6 +108,7 @@ TOP_LEVEL_KEYS = (
     "indicators",
     "reference_front",
     "baseline",
+    "claims",
 )
 SETTINGS_KEYS = (
     "name",
@@ -118,6 +119,7 @@ SETTINGS_KEYS = (
     "timeout",
     "reference_front",
     "baseline",
+    "claims",
 )
 BUDGET_KEYS = ("generations", "evaluations")
 #: Indicators a study may configure, with their parameters. Spacing and the
@@ -129,7 +131,7 @@ REFERENCE_PROVIDERS["sweep"] = {"levels": 64, "sides": 64}  # parameters of dang
 #: Fields that do not change what a finished run holds: a study may grow its
 #: runs, change its timeout, its reference front or its report's baseline,
 #: and still resume.
-UNHASHED = ("runs", "timeout", "description", "reference_front", "baseline")
+UNHASHED = ("runs", "timeout", "description", "reference_front", "baseline", "claims")
 #: Limits on what a small file may ask for, far beyond any study we know of,
 #: refused before anything is allocated: runs per entry, combinations of one
 #: grid, runs of the whole study (problems x algorithms x runs). Integers
@@ -207,6 +209,9 @@ class StudySpec:
     reference_front: dict[str, Any] | None = None
     #: The algorithm label the report tests the others against (None: the first).
     baseline: str | None = None
+    #: The claims the report's sensitivity view tests: (subject, rival) algorithm groups,
+    #: each read as "subject beats rival" (none by default).
+    claims: tuple[tuple[str, str], ...] = ()
     source: str = ""
 
     @property
@@ -242,6 +247,7 @@ class StudySpec:
             "indicators": self.indicators,
             "reference_front": self.reference_front,
             "baseline": self.baseline,
+            "claims": [list(pair) for pair in self.claims],
         }
 
     def config_hash(self) -> str:
@@ -288,6 +294,7 @@ class StudySpec:
             indicators=copy.deepcopy(dict(data["indicators"])),
             reference_front=copy.deepcopy(data.get("reference_front")),
             baseline=data.get("baseline"),
+            claims=tuple(tuple(pair) for pair in data.get("claims", [])),
             source=source,
         )
 
@@ -756,6 +763,8 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
             unknown = UnknownNameError("algorithm label", baseline, labels, where="baseline")
             reasons.append(f"{source}: {unknown}")
 
+    claims = _parse_claims(data.get("claims"), algorithms, source, reasons)
+
     n_jobs = (runs if _is_int(runs) else 1) * len(problems) * len(algorithms)
     if n_jobs > MAX_JOBS:
         reasons.add(
@@ -777,8 +786,40 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
         indicators=indicators,
         reference_front=reference,
         baseline=baseline,
+        claims=claims,
         source=source,
     )
+
+
+def _parse_claims(value, algorithms, source: str, reasons: _Reasons) -> tuple:
+    """``[["mpso", "wmpso"], ...]``: pairs (subject, rival) of algorithm groups."""
+    if value is None:
+        return ()
+    groups = list(dict.fromkeys(a.group for a in algorithms))
+    shape = 'must be a list of [subject, rival] algorithm groups such as [["mpso", "wmpso"]]'
+    if not isinstance(value, list):
+        reasons.add("claims", f"{shape}, got {_type_name(value)}")
+        return ()
+    out = []
+    for i, pair in enumerate(value):
+        if not (isinstance(pair, list) and len(pair) == 2
+                and all(isinstance(g, str) for g in pair)):
+            reasons.add(f"claims[{i}]", f"{shape}, got {pair!r}")
+            continue
+        if pair[0] == pair[1]:
+            reasons.add(f"claims[{i}]", f"compares {pair[0]!r} with itself")
+            continue
+        bad = False
+        for j, group in enumerate(pair):
+            if algorithms and group not in groups:
+                unknown = UnknownNameError(
+                    "algorithm group", group, groups, where=f"claims[{i}][{j}]"
+                )
+                reasons.append(f"{source}: {unknown}")
+                bad = True
+        if not bad:
+            out.append((pair[0], pair[1]))
+    return tuple(out)
 
 
 def _check_integers(value, where: str, reasons: _Reasons) -> None:
