@@ -755,6 +755,7 @@ runs = 3
 seed = 5
 budget = { generations = 8 }
 reference_front = "union"
+claims = [["mpso", "wmpso"], ["mpso", "nsga2"]]
 
 [problems.exp1]
 name = "paper-exp1"

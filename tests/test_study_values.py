@@ -162,3 +162,16 @@ def test_claims_come_from_the_study_file_validated_and_unhashed(tmp_path):
         load_study(write(tmp_path, bad, "bad.toml"), workspace=WORKSPACE)
     text = "\n".join(err.value.reasons)
     assert "claims[0][0]" in text and "did you mean 'big'" in text and "claims[1]" in text
+
+
+def test_executors_come_from_one_table_and_unknown_names_suggest_the_closest(capsys):
+    from pathbench.cli import main
+    from pathbench.study.executors import EXECUTORS, make_executor
+
+    assert set(EXECUTORS) >= {"local", "dask"}
+    with pytest.raises(UnknownNameError, match="did you mean 'local'"):
+        make_executor("locale")
+    with pytest.raises(SystemExit) as exit_:
+        main(["run", "studies/smoke.toml", "--executor", "daks"])
+    assert exit_.value.code == 2
+    assert "did you mean 'dask'" in capsys.readouterr().err

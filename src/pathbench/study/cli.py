@@ -23,6 +23,23 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _executor_name(text: str) -> str:
+    """A name of :data:`pathbench.study.executors.EXECUTORS`, else an error with the closest."""
+    from .executors import executor_factory
+
+    try:
+        executor_factory(text)
+    except PathbenchError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
+
+
+def _executor_names() -> list[str]:
+    from .executors import EXECUTORS
+
+    return list(EXECUTORS)
+
+
 def _positive_float(text: str) -> float:
     try:
         value = float(text)
@@ -47,8 +64,9 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--executor",
-        choices=("local", "dask"),
+        type=_executor_name,
         default="local",
+        metavar="{" + ",".join(_executor_names()) + "}",
         help="local process pool (default) or Dask distributed",
     )
     parser.add_argument(

@@ -19,11 +19,12 @@ import os
 import signal
 import time
 import traceback
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
+from typing import Protocol
 
-from ..errors import PathbenchError
+from ..errors import PathbenchError, UnknownNameError
 from ._lifeline import watch_pipe
-from .jobs import Job, execute_job, execute_job_isolated, failed
+from .jobs import Job, RunOutcome, execute_job, execute_job_isolated, failed
 
 __all__ = [
     "InProcessExecutor",
@@ -31,13 +32,25 @@ __all__ = [
     "DaskExecutor",
     "InfrastructureError",
     "make_executor",
+    "Executor",
+    "EXECUTORS",
+    "executor_factory",
 ]
 
 
 class InfrastructureError(PathbenchError):
     """The executor itself failed; the runs it had not finished are not recorded."""
 
-Outcome = dict
+Outcome = RunOutcome
+
+
+class Executor(Protocol):
+    """What the runner needs of an executor: the outcome of each job as it finishes, in any
+    order, and a close that stops whatever it started."""
+
+    def run(self, jobs: Iterable[Job]) -> Iterator[tuple[Job, RunOutcome]]: ...
+
+    def close(self) -> None: ...
 
 
 class InProcessExecutor:
@@ -385,6 +398,35 @@ def _first_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
 
 
+def _local_executor(*, workers, scheduler, workspace, timeout) -> Executor:
+    if scheduler:
+        raise ValueError("--scheduler needs --executor dask")
+    workers = workers or os.cpu_count() or 1
+    # Even one worker is a child process: a run that crashes its interpreter
+    # (a segfault, os._exit) is then recorded as failed, never ends the study.
+    return ProcessPoolExecutor(workers, workspace=workspace, timeout=timeout)
+
+
+def _dask_executor(*, workers, scheduler, workspace, timeout) -> Executor:
+    return DaskExecutor(workers, scheduler=scheduler, workspace=workspace, timeout=timeout)
+
+
+#: The executors ``pathbench run --executor`` offers, by name: each builds an
+#: :class:`Executor` from ``workers``, ``scheduler``, ``workspace`` and ``timeout``.
+EXECUTORS: dict[str, Callable[..., Executor]] = {
+    "local": _local_executor,
+    "dask": _dask_executor,
+}
+
+
+def executor_factory(kind: str) -> Callable[..., Executor]:
+    """The factory of the executor named ``kind``; UnknownNameError (with the closest) else."""
+    try:
+        return EXECUTORS[kind]
+    except (KeyError, TypeError):
+        raise UnknownNameError("executor", str(kind), list(EXECUTORS)) from None
+
+
 def make_executor(
     kind: str = "local",
     *,
@@ -392,15 +434,8 @@ def make_executor(
     scheduler: str | None = None,
     workspace: str | None = None,
     timeout: float | None = None,
-):
-    """The executor for ``kind`` ("local" or "dask")."""
-    if kind == "dask":
-        return DaskExecutor(workers, scheduler=scheduler, workspace=workspace, timeout=timeout)
-    if kind != "local":
-        raise ValueError(f"unknown executor {kind!r}; choose 'local' or 'dask'")
-    if scheduler:
-        raise ValueError("--scheduler needs --executor dask")
-    workers = workers or os.cpu_count() or 1
-    # Even one worker is a child process: a run that crashes its interpreter
-    # (a segfault, os._exit) is then recorded as failed, never ends the study.
-    return ProcessPoolExecutor(workers, workspace=workspace, timeout=timeout)
+) -> Executor:
+    """The executor named ``kind`` (a key of :data:`EXECUTORS`)."""
+    return executor_factory(kind)(
+        workers=workers, scheduler=scheduler, workspace=workspace, timeout=timeout
+    )
