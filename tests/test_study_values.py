@@ -175,3 +175,37 @@ def test_executors_come_from_one_table_and_unknown_names_suggest_the_closest(cap
         main(["run", "studies/smoke.toml", "--executor", "daks"])
     assert exit_.value.code == 2
     assert "did you mean 'dask'" in capsys.readouterr().err
+
+
+def test_a_registered_reference_provider_is_validated_and_used(tmp_path_factory, monkeypatch):
+    """A provider added to the table is accepted by study validation (its parameters
+    checked against its defaults) and its front is the reference of each run's IGD+."""
+    from helpers import TOY_STUDY, copy_workspace, write
+
+    from pathbench.errors import ValidationError
+    from pathbench.indicators import igd_plus
+    from pathbench.study import run_study
+    from pathbench.study.providers import PROVIDERS, ReferenceProvider
+    from pathbench.study.spec import load_study
+
+    Z = np.array([[0.2, 1.5], [0.6, 0.6], [1.5, 0.2]])
+
+    def fixed(registry, entry, config):
+        return np.full((3, 3), config["x"]), Z
+
+    monkeypatch.setitem(PROVIDERS, "fixed", ReferenceProvider("fixed", {"x": 0.5}, fixed))
+    workspace = copy_workspace(tmp_path_factory, "provider")
+    out = tmp_path_factory.mktemp("provider-run")
+    text = TOY_STUDY.replace("runs = 3", 'runs = 1\nreference_front = "fixed"')
+    with pytest.raises(ValidationError, match="did you mean 'x'"):
+        load_study(write(out, text.replace('"fixed"', '{ provider = "fixed", xx = 1 }'),
+                         "bad.toml"), workspace=workspace)
+    run = run_study(write(out, text), out=out / "results", workers=1, workspace=workspace,
+                    quiet=True)
+    assert run.complete
+    results = load_results(out / "results", workspace=workspace)
+    np.testing.assert_array_equal(results.reference_front("toy"), Z)
+    for row in results.runs.itertuples():
+        _, F = results.front(row.problem, row.algorithm, row.run)
+        want = igd_plus(F, Z) if len(F) else float("nan")
+        np.testing.assert_allclose(row.igd_plus, want, rtol=1e-12, equal_nan=True)

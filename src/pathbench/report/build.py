@@ -216,7 +216,7 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     w(f"- Hypervolume reference point: {ref}")
     provider = reference_provider(results)
     if provider is not None:
-        w(f"- Reference front: {provider} ({_PROVIDERS.get(provider, 'as the study gives it')}); "
+        w(f"- Reference front: {provider} ({_provider_text(provider)}); "
           "IGD+ and the HV ratio of each run are measured against it")
     w(f"- Baseline of the tests: {baseline}; significance level {alpha:g}, Holm-corrected "
       "over each family of comparisons")
@@ -241,10 +241,12 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     w("")
 
 
-_PROVIDERS = {
-    "lattice": "the exact (length, danger) front of each problem on a lattice of ordinates",
-    "union": "the non-dominated union of every run's final front, per problem",
-}
+def _provider_text(provider: str) -> str:
+    from ..study.providers import PROVIDERS
+
+    known = PROVIDERS.get(provider)
+    return known.description if known is not None and known.description else (
+        "as the study gives it")
 
 
 def _failures(w, report, results) -> None:

@@ -48,6 +48,7 @@ import numpy as np
 from .. import indicators as _indicators
 from ..dominance import non_dominated
 from ..errors import ValidationError
+from .providers import PROVIDERS
 from .spec import ProblemEntry, StudySpec
 from .store import Store
 
@@ -173,17 +174,15 @@ def prepare_references(
     if stale:
         store.delete_references(stale)
     stored = store.reference_configs()
-    if config["provider"] not in ("lattice", "sweep"):
+    provider = PROVIDERS[config["provider"]]
+    if provider.compute is None:  # computed from the runs, after them
         return {}
     reasons = []
     for entry in spec.problems:
         if entry.label in stored:
             continue
         try:
-            if config["provider"] == "sweep":
-                X, F = sweep_front(registry, entry, config)
-            else:
-                X, F = lattice_front(registry, entry, int(config["levels"]))
+            X, F = provider.compute(registry, entry, config)
         except ValidationError as exc:
             where = f"{source}: " if source else ""
             reasons.extend(
@@ -228,7 +227,7 @@ def finish_references(
     table = registry.indicators() if registry is not None else None
     labels = list(problems) if problems is not None else [p.label for p in spec.problems]
     for label in labels:
-        if config["provider"] == "union":
+        if PROVIDERS[config["provider"]].compute is None:  # the union of the runs' fronts
             X, F = union_front(*store.union_points(label))
             store.set_reference(
                 label,

@@ -85,6 +85,7 @@ from typing import Any
 
 from ..algorithm import Budget
 from ..errors import UnknownNameError, ValidationError, check_known_keys, closest
+from .providers import PROVIDERS
 
 __all__ = [
     "ProblemEntry",
@@ -125,9 +126,8 @@ BUDGET_KEYS = ("generations", "evaluations")
 #: Indicators a study may configure, with their parameters. Spacing and the
 #: front size are always recorded; the hypervolume needs its reference point.
 INDICATORS = {"hv": ("ref",), "spacing": ()}
-#: Providers of reference fronts, with their parameters and defaults.
-REFERENCE_PROVIDERS: dict[str, dict[str, Any]] = {"lattice": {"levels": 201}, "union": {}}
-REFERENCE_PROVIDERS["sweep"] = {"levels": 64, "sides": 64}  # parameters of danger-sweep
+#: Providers of reference fronts by name (see :mod:`pathbench.study.providers`).
+REFERENCE_PROVIDERS = PROVIDERS
 #: Fields that do not change what a finished run holds: a study may grow its
 #: runs, change its timeout, its reference front or its report's baseline,
 #: and still resume.
@@ -866,7 +866,7 @@ def _parse_reference_front(value, registry, reasons: _Reasons) -> dict[str, Any]
             f"(known: {', '.join(REFERENCE_PROVIDERS)})",
         )
         return None
-    defaults = REFERENCE_PROVIDERS[provider]
+    defaults = REFERENCE_PROVIDERS[provider].defaults
     for message in check_known_keys(
         table, defaults, what=f"parameter of provider {provider!r}", where=where
     ):
@@ -874,16 +874,8 @@ def _parse_reference_front(value, registry, reasons: _Reasons) -> dict[str, Any]
     out: dict[str, Any] = {"provider": provider}
     for key, default in defaults.items():
         out[key] = table.get(key, default)
-    if provider == "lattice":
-        levels = out["levels"]
-        if not _is_int(levels) or levels < 2:
-            reasons.add(f"{where}.levels", f"must be an integer of at least 2, got {levels!r}")
-        if registry is not None and "lattice" not in registry.names("algorithm"):
-            reasons.add(
-                where,
-                "provider 'lattice' needs the algorithm 'lattice', "
-                "which is not registered in this workspace",
-            )
+    for key, reason in REFERENCE_PROVIDERS[provider].check(out, registry):
+        reasons.add(f"{where}.{key}" if key else where, reason)
     return out
 
 
