@@ -51,7 +51,7 @@ class Report:
     notes: list[str] = field(default_factory=list)
 
 
-#: The kinds of figure a report draws; a figure's file name ends with its kind.
+#: The kinds of figure a report draws (each figure says its kind; ``figures=`` picks kinds).
 FIGURE_KINDS = ("map", "hypervolume", "fronts", "convergence", "coverage", "sensitivity",
                 "ecdf", "eaf", "eafdiff", "cd")
 
@@ -104,10 +104,12 @@ class _Writer:
             self(f"_{table.note}_", "")
         self(f"Files: {links}", "")
 
-    def figure(self, report: Report, figure, name: str, caption: str) -> None:
-        """Link a figure, which :meth:`flush` builds (when ``figure`` is callable) and
-        writes later."""
-        if not self.wants(name.rsplit("-", 1)[-1]):
+    def figure(self, report: Report, kind: str, figure, name: str, caption: str) -> None:
+        """Link a figure of ``kind`` (one of :data:`FIGURE_KINDS`) saved as ``name``, which
+        :meth:`flush` builds (when ``figure`` is callable) and writes later."""
+        if kind not in FIGURE_KINDS:
+            raise UnknownNameError("figure kind", str(kind), list(FIGURE_KINDS), where=name)
+        if not self.wants(kind):
             return
         self.pending.append((name, figure))
         paths = figure_paths(self.out / "figures", name)
@@ -292,7 +294,7 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
         w(f"_No map: {reason}._", "")
         report.notes.append(f"{data.label}: no map ({reason})")
     elif map_fig is not None:
-        w.figure(report, map_fig, f"{slug}-map",
+        w.figure(report, "map", map_fig, f"{slug}-map",
                  f"{data.label}: the paths of each algorithm's run of largest hypervolume "
                  "(its whole final front)")
 
@@ -314,18 +316,18 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
 
     if w.kinds & {"hypervolume", "fronts", "convergence", "coverage"}:
         w("### Figures", "")
-    w.figure(report, lambda: fig.hypervolume_figure(data, colors), f"{slug}-hypervolume",
+    w.figure(report, "hypervolume", lambda: fig.hypervolume_figure(data, colors), f"{slug}-hypervolume",
              f"{data.label}: final hypervolume of each run")
     reference = (f", and the {data.reference_provider or 'given'} reference front (black)"
                  if data.reference is not None and len(data.reference) else "")
-    w.figure(report, lambda: fig.fronts_figure(data, colors), f"{slug}-fronts",
+    w.figure(report, "fronts", lambda: fig.fronts_figure(data, colors), f"{slug}-fronts",
              f"{data.label}: the front of each algorithm's best run over all runs' points "
              f"(faded){reference}")
-    w.figure(report, lambda: fig.convergence_figure(data, colors), f"{slug}-convergence",
+    w.figure(report, "convergence", lambda: fig.convergence_figure(data, colors), f"{slug}-convergence",
              f"{data.label}: hypervolume of the feasible front against evaluations, median "
              "and interquartile range over the runs")
     if len(data.algorithms) >= 2:
-        w.figure(report, lambda: fig.coverage_figure(
+        w.figure(report, "coverage", lambda: fig.coverage_figure(
             tables.coverage_matrices(coverage, data.algorithms)), f"{slug}-coverage",
             f"{data.label}: set coverage C(row, column)")
     hits = _fixed_target(w, report, data, colors)
@@ -358,7 +360,7 @@ def _sensitivity(w, report, results, tidy, alpha, claims) -> None:
                                        for m in members) + ".", "")
         means, matrix = tables.sensitivity_means(results, tidy, group, indicator, problems,
                                                  algorithms)
-        w.figure(report, lambda matrix=matrix, group=group: fig.sensitivity_figure(
+        w.figure(report, "sensitivity", lambda matrix=matrix, group=group: fig.sensitivity_figure(
             matrix, title=f"{group}: mean {name}", value_label=f"mean {name}",
             vmin=0.0 if indicator == "hv_ratio" else None,
             vmax=max(1.0, float(np.nanmax(matrix.to_numpy(dtype=float), initial=0.0)))

@@ -89,7 +89,7 @@ def _fixed_target(w, report, data: ScenarioData, colors) -> pd.DataFrame | None:
     hits = runtime.first_hits(data, targets)
     w.table(report, fixed_target_table(data, targets, hits))
     slug = _slug(data.label)
-    w.figure(report, lambda: sfig.ecdf_figure(
+    w.figure(report, "ecdf", lambda: sfig.ecdf_figure(
         _by_algorithm(hits, data.algorithms), colors,
         title=f"{data.label}: targets {', '.join(f'{q:g}' for q in targets.levels)}\n"
         f"{targets.text}", time_note=_time_note(hits)), f"{slug}-ecdf",
@@ -104,7 +104,7 @@ def _attainment(w, report, data: ScenarioData, colors, baseline: str) -> None:
         return
     w("### Attainment", "")
     slug = _slug(data.label)
-    w.figure(report, lambda: sfig.eaf_figure(data, colors), f"{slug}-eaf",
+    w.figure(report, "eaf", lambda: sfig.eaf_figure(data, colors), f"{slug}-eaf",
              f"{data.label}: each algorithm's 50 % attainment surface (the region attained "
              "by at least half of its successful runs lies above and right of it)")
     others = [a for a in data.algorithms if a != baseline and data.n_ok(a)]
@@ -114,7 +114,7 @@ def _attainment(w, report, data: ScenarioData, colors, baseline: str) -> None:
         w(f"_No EAF difference: {baseline if not data.n_ok(baseline) else 'no other algorithm'}"
           " has no successful run here._", "")
         return
-    w.figure(report, lambda: sfig.eafdiff_figure(data, colors, baseline, others),
+    w.figure(report, "eafdiff", lambda: sfig.eafdiff_figure(data, colors, baseline, others),
              f"{slug}-eafdiff",
              f"{data.label}: EAF differences of {baseline} against each other algorithm; "
              f"left, where {baseline} attains more often, right, where the other does "
@@ -146,7 +146,7 @@ def _critical_difference(w, report, tidy: pd.DataFrame, colors, alpha: float,
                       f"only {len(result.problems)} problems have a value of every algorithm")
             w(f"_No critical-difference diagram of {name}: {reason}._", "")
             continue
-        w.figure(report, lambda result=result, name=name: sfig.cd_figure(
+        w.figure(report, "cd", lambda result=result, name=name: sfig.cd_figure(
             result.mean_ranks, result.posthoc.astype(float), alpha=alpha, colors=colors,
             title=f"Mean ranks of {name} over {len(result.problems)} problems"),
             f"{indicator.replace('_', '-')}-cd",
@@ -182,7 +182,7 @@ def _suite_ecdfs(w, report, results, hits: dict, algorithms: list[str], colors) 
     for title, members in groups.items():
         pooled = pd.concat([present[m] for m in members], ignore_index=True)
         slug = "all-problems" if title == "all problems" else f"{_slug(title[6:])}-class"
-        w.figure(report, lambda pooled=pooled, title=title, members=members: sfig.ecdf_figure(
+        w.figure(report, "ecdf", lambda pooled=pooled, title=title, members=members: sfig.ecdf_figure(
             _by_algorithm(pooled, algorithms), colors,
             title=f"{title}: {len(members)} problems, targets pooled"
             + ("\nHV ratio to the union of all runs' final fronts where a problem has no "
