@@ -8,12 +8,11 @@ synthetic Results object built like the store builds one.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import struct
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
@@ -23,29 +22,13 @@ from pathbench import indicators
 from pathbench.report import build_report
 from pathbench.report.formats import fmt, to_latex
 from pathbench.report.tables import slug
+from pathbench.study.spec import AlgorithmEntry, ProblemEntry, StudySpec
+from report_stores import stored_results
 
 REF = [200.0, 2.0]
 ALGORITHMS = ["A", "B", "C"]
 PROBLEMS = ["open", "trap"]
 N_RUNS = 4
-
-
-class ToyMap:
-    """A problem-like object with a map: one square obstacle between S and T."""
-
-    name = "toy"
-    n_var = 3
-
-    def draw(self, ax, X=None, *, grid=False, path_kwargs=None):
-        ax.fill([40, 60, 60, 40], [-10, -10, 10, 10], color="0.5")
-        ax.plot([0, 100], [0, 0], "k*", markersize=6)
-        if X is not None:
-            xs = np.linspace(0, 100, X.shape[1] + 2)
-            for row in np.atleast_2d(X):
-                ax.plot(xs, np.r_[0.0, row, 0.0], **(path_kwargs or {}))
-        ax.set_xlabel("x (map units)")
-        ax.set_ylabel("y (map units)")
-        return ax
 
 
 def _front(rng, n):
@@ -55,39 +38,9 @@ def _front(rng, n):
     return np.column_stack([f1, f2])
 
 
-@dataclass
-class FakeResults:
-    """The results contract, held in memory."""
-
-    study: SimpleNamespace
-    runs: pd.DataFrame
-    fronts: pd.DataFrame
-    history: pd.DataFrame
-    problems: dict = field(default_factory=dict)
-
-    def tidy(self):
-        ok = self.runs[self.runs["status"] == "ok"]
-        cols = ["hv", "spacing", "front_size", "n_evals", "wall_time"]
-        return ok.melt(id_vars=["problem", "algorithm", "run"], value_vars=cols,
-                       var_name="indicator", value_name="value")
-
-    def front(self, problem, algorithm, run):
-        rows = self.fronts[(self.fronts["problem"] == problem)
-                           & (self.fronts["algorithm"] == algorithm)
-                           & (self.fronts["run"] == run)].sort_values("point")
-        X = np.array(list(rows["x"]), dtype=float).reshape(len(rows), 3)
-        return X, rows[["f1", "f2"]].to_numpy(dtype=float)
-
-    def best_run(self, problem, algorithm):
-        runs = self.runs[(self.runs["problem"] == problem) & (self.runs["algorithm"] == algorithm)
-                         & (self.runs["status"] == "ok")].sort_values("run")
-        return int(runs.loc[runs["hv"].idxmax(), "run"])
-
-    def problem(self, label):
-        return self.problems[label]
-
-
-def make_results(seed=0) -> FakeResults:
+def make_results(seed=0):
+    """A real store of synthetic runs: a failed run, an algorithm that finds nothing on
+    one problem."""
     rng = np.random.default_rng(seed)
     runs, fronts, history = [], [], []
     for p, a, r in itertools.product(PROBLEMS, ALGORITHMS, range(N_RUNS)):
@@ -116,15 +69,13 @@ def make_results(seed=0) -> FakeResults:
                 history.append({"problem": p, "algorithm": a, "run": r, "generation": g,
                                 "n_evals": (g + 1) * n_evals // 10,
                                 "hv": final * (g + 1) / 10, "front_size": n})
-    study = SimpleNamespace(
+    study = StudySpec(
         name="toy-study", description="", runs=N_RUNS, seed=7,
         indicators={"hv": {"ref": REF}}, reference_front=None,
-        problems=[SimpleNamespace(label=p, name="toy", overrides={}) for p in PROBLEMS],
-        algorithms=[SimpleNamespace(label=a, name=a.lower(), params={"n": 5}, budget=None)
-                    for a in ALGORITHMS],
+        problems=[ProblemEntry(p, "toy-map", {}) for p in PROBLEMS],
+        algorithms=[AlgorithmEntry(a, a.lower(), {"n": 5}, None) for a in ALGORITHMS],
     )
-    return FakeResults(study, pd.DataFrame(runs), pd.DataFrame(fronts), pd.DataFrame(history),
-                       {p: ToyMap() for p in PROBLEMS})
+    return stored_results(study, runs, fronts, history)
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -324,7 +275,8 @@ def test_friedman_not_applicable_is_said(tmp_path):
     results = _only_open(make_results(seed=2))
     keep = results.runs["algorithm"] != "C"
     results.runs = results.runs[keep]
-    results.study.algorithms = results.study.algorithms[:2]
+    results.study = dataclasses.replace(results.study,
+                                        algorithms=results.study.algorithms[:2])
     text = build_report(results, tmp_path, figures=False).path.read_text()
     assert "not applicable (needs at least 3 algorithms, has 2)" in text
 
@@ -355,13 +307,14 @@ def _only_open(results):
     for name in ("runs", "fronts", "history"):
         frame = getattr(results, name)
         setattr(results, name, frame[frame["problem"] == "open"])
-    results.study.problems = results.study.problems[:1]
+    results.study = dataclasses.replace(results.study, problems=results.study.problems[:1])
     return results
 
 
 def test_a_problem_without_draw_gets_a_note(tmp_path):
     results = _only_open(make_results(seed=1))
-    results.problems = {p: SimpleNamespace(name="blind") for p in PROBLEMS}
+    results.study = dataclasses.replace(results.study, problems=[
+        dataclasses.replace(e, name="blind") for e in results.study.problems])
     report = build_report(results, tmp_path, figures=("map", "fronts"))
     text = report.path.read_text()
     assert "_No map:" in text and "open-map" not in report.figures
@@ -380,7 +333,7 @@ def test_unknown_baseline_names_the_closest(tmp_path):
 def test_the_study_files_baseline_is_the_default(tmp_path):
     """Without --baseline the report tests against the study's baseline; the flag overrides it."""
     results = make_results()
-    results.study.baseline = "B"
+    results.study = dataclasses.replace(results.study, baseline="B")
     report = build_report(results, tmp_path / "study", figures=False)
     assert "Baseline of the tests: B;" in report.path.read_text()
     report = build_report(results, tmp_path / "flag", baseline="C", figures=False)
@@ -460,22 +413,9 @@ def _reference_front():
     return np.column_stack([f1, 0.02 + 1.7 * ((185.0 - f1) / 90.0) ** 2])
 
 
-class GridResults(FakeResults):
-    reference: np.ndarray | None = None
-
-    def tidy(self):
-        ok = self.runs[self.runs["status"] == "ok"]
-        cols = [c for c in ["hv", "spacing", "front_size", "n_evals", "wall_time", "igd_plus",
-                            "hv_ratio"] if c in ok.columns]
-        return ok.melt(id_vars=["problem", "algorithm", "run"], value_vars=cols,
-                       var_name="indicator", value_name="value")
-
-    def reference_front(self, problem):
-        return None if self.reference is None else self.reference.copy()
-
-
-def make_grid_results(seed=0, *, reference="lattice", entry_attributes=True,
-                      algorithms=GRID_ALGORITHMS) -> GridResults:
+def make_grid_results(seed=0, *, reference="lattice", algorithms=GRID_ALGORITHMS):
+    """A real store of the grid design (with a reference front unless ``reference`` is
+    None)."""
     rng = np.random.default_rng(seed)
     R = _reference_front() if reference else None
     runs, fronts, history = [], [], []
@@ -505,23 +445,16 @@ def make_grid_results(seed=0, *, reference="lattice", entry_attributes=True,
                      "n_evals": 50 * (g + 1), "hv": row["hv"] * (g + 1) / 4, "front_size": n}
                     for g in range(4)]
 
-    def entry(label, name, group, grid, **fields):
-        attributes = {"group": group, "grid": grid} if entry_attributes else {}
-        return SimpleNamespace(label=label, name=name, **fields, **attributes)
-
-    study = SimpleNamespace(
+    study = StudySpec(
         name="grid-study", description="", runs=GRID_RUNS, seed=7,
         indicators={"hv": {"ref": REF}}, claims=(("mpso", "wmpso"), ("mpso", "nsga2")),
-        reference_front={"provider": reference} if reference else None,
-        problems=[entry(p, "toy", g, grid, overrides=dict(grid))
+        reference_front={"provider": reference, "levels": 201} if reference else None,
+        problems=[ProblemEntry(p, "toy-map", dict(grid), g, grid)
                   for p, (g, grid) in GRID_PROBLEMS.items()],
-        algorithms=[entry(a, name, g, grid, params=params, budget=None)
+        algorithms=[AlgorithmEntry(a, name, params, None, g, grid)
                     for a, (g, grid, name, params, _) in algorithms.items()],
     )
-    results = GridResults(study, pd.DataFrame(runs), pd.DataFrame(fronts),
-                          pd.DataFrame(history), {p: ToyMap() for p in GRID_PROBLEMS})
-    results.reference = R
-    return results
+    return stored_results(study, runs, fronts, history, reference=R)
 
 
 @pytest.fixture(scope="module")
@@ -535,9 +468,8 @@ def grid_built(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def grid_raw(tmp_path_factory):
-    """The same design without a reference front, and entries without group/grid (the
-    grouping then comes from the runs' columns); tables only."""
-    results = make_grid_results(seed=1, reference=None, entry_attributes=False)
+    """The same design without a reference front; tables only."""
+    results = make_grid_results(seed=1, reference=None)
     out = tmp_path_factory.mktemp("grid-raw")
     return results, out, build_report(results, out, figures=False)
 
