@@ -17,13 +17,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from report_stores import stored_results
 
 from pathbench import indicators
 from pathbench.report import build_report
 from pathbench.report.formats import fmt, to_latex
 from pathbench.report.tables import slug
 from pathbench.study.spec import AlgorithmEntry, ProblemEntry, StudySpec
-from report_stores import stored_results
 
 REF = [200.0, 2.0]
 ALGORITHMS = ["A", "B", "C"]

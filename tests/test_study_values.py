@@ -209,3 +209,12 @@ def test_a_registered_reference_provider_is_validated_and_used(tmp_path_factory,
         _, F = results.front(row.problem, row.algorithm, row.run)
         want = igd_plus(F, Z) if len(F) else float("nan")
         np.testing.assert_allclose(row.igd_plus, want, rtol=1e-12, equal_nan=True)
+
+
+def test_stored_results_are_what_a_report_reads(tmp_path):
+    """Results read from a store satisfy the report's results protocol."""
+    from pathbench.report.data import ReportResults
+
+    results = load_results(_schema2_copy(tmp_path))
+    assert isinstance(results, ReportResults)
+    assert results.merge_notes == [] and results.expected_runs == {}

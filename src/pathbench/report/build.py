@@ -15,6 +15,7 @@ from . import figures as fig
 from . import tables
 from .cells import cell_counts, cell_state, incomplete_lines
 from .data import (
+    ReportResults,
     ScenarioData,
     algorithm_labels,
     algorithm_variants,
@@ -130,9 +131,10 @@ def _check_baseline(baseline: str | None, labels: list[str]) -> str:
     return baseline
 
 
-def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.05,
+def build_report(results: ReportResults, out, *, baseline: str | None = None, alpha: float = 0.05,
                  claims=None, figures=True, workers: int | None = None) -> Report:
-    """Write the report of ``results`` (a Results-like object) into the folder ``out``.
+    """Write the report of ``results`` (a :class:`~pathbench.report.data.ReportResults`,
+    such as what :func:`pathbench.study.load_results` returns) into the folder ``out``.
 
     ``baseline`` is the algorithm label the others are tested against
     (default: the study file's ``baseline``, else its first algorithm);
@@ -155,7 +157,7 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     if not algorithms or not problems:
         raise UnknownNameError("algorithm", "", [], where="the study has no algorithm or problem")
     if baseline is None:  # the study file may name one; else the first algorithm
-        baseline = getattr(results.study, "baseline", None)
+        baseline = results.study.baseline
     baseline = _check_baseline(baseline, algorithms)
     colors = algorithm_colors(algorithms)
     tidy = results.tidy()
@@ -168,12 +170,12 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     for line in incomplete_lines(counts):
         w(line, "")
         report.notes.append(line.replace("**", ""))
-    for line in getattr(results, "merge_notes", ()):
+    for line in results.merge_notes:
         w(f"- {line}")
         report.notes.append(line)
-    if getattr(results, "merge_notes", ()):
+    if results.merge_notes:
         w("")
-    if getattr(study, "description", ""):
+    if study.description:
         w(study.description, "")
     _overview(w, results, algorithms, problems, baseline, alpha)
     _failures(w, report, results)
@@ -236,7 +238,7 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     for label in problems:
         entry = pentries.get(label)
         name = entry.name if entry is not None else "—"
-        if entry is not None and getattr(entry, "file", ""):  # a scenario file, as named
+        if entry is not None and entry.file:  # a scenario file, as named
             name = f"file {entry.file} (sha256 {entry.sha256[:12]})"
         over = params_text(entry.overrides) if entry is not None else ""
         w(f"| {label} | {name} | {over or '—'} |")
@@ -316,14 +318,16 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
 
     if w.kinds & {"hypervolume", "fronts", "convergence", "coverage"}:
         w("### Figures", "")
-    w.figure(report, "hypervolume", lambda: fig.hypervolume_figure(data, colors), f"{slug}-hypervolume",
+    w.figure(report, "hypervolume", lambda: fig.hypervolume_figure(data, colors),
+             f"{slug}-hypervolume",
              f"{data.label}: final hypervolume of each run")
     reference = (f", and the {data.reference_provider or 'given'} reference front (black)"
                  if data.reference is not None and len(data.reference) else "")
     w.figure(report, "fronts", lambda: fig.fronts_figure(data, colors), f"{slug}-fronts",
              f"{data.label}: the front of each algorithm's best run over all runs' points "
              f"(faded){reference}")
-    w.figure(report, "convergence", lambda: fig.convergence_figure(data, colors), f"{slug}-convergence",
+    w.figure(report, "convergence", lambda: fig.convergence_figure(data, colors),
+             f"{slug}-convergence",
              f"{data.label}: hypervolume of the feasible front against evaluations, median "
              "and interquartile range over the runs")
     if len(data.algorithms) >= 2:

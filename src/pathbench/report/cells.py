@@ -22,8 +22,8 @@ def cell_counts(results) -> pd.DataFrame:
     """One row per (problem, algorithm) of the study: ``expected``, ``ok``, ``failed``
     (of which ``timeout``), ``not_run``, in the study's order."""
     runs = results.runs
-    study_runs = int(getattr(results.study, "runs", 0) or 0)
-    per_algorithm = getattr(results, "expected_runs", None) or {}  # merged stores
+    study_runs = int(results.study.runs)
+    per_algorithm = results.expected_runs  # merged stores: per algorithm
     rows = []
     for p in problem_labels(results):
         for a in algorithm_labels(results):

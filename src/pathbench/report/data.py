@@ -10,13 +10,18 @@ a run is the one the store holds.
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 import pandas as pd
 
 __all__ = [
+    "ReportResults",
+    "ReportStudy",
     "ScenarioData",
     "objective_labels",
     "algorithm_labels",
@@ -29,6 +34,49 @@ __all__ = [
 ]
 
 GENERIC_OBJECTIVES = ("objective $f_1$", "objective $f_2$")
+
+
+class ReportStudy(Protocol):
+    """What a report reads of a study (:class:`pathbench.study.StudySpec` is one)."""
+
+    name: str
+    description: str
+    runs: int
+    problems: Sequence[Any]  # entries with label, name, overrides, group, grid, file
+    algorithms: Sequence[Any]  # entries with label, name, params, budget, group, grid
+    indicators: Mapping[str, Mapping[str, Any]]
+    reference_front: Mapping[str, Any] | None
+    baseline: str | None
+    claims: Sequence[tuple[str, str]]
+
+    @property
+    def hv_ref(self) -> tuple[float, ...]: ...
+
+
+@runtime_checkable
+class ReportResults(Protocol):
+    """What a report reads of a study's results (:class:`pathbench.study.Results` is one,
+    and so is what :func:`pathbench.report.merge.merge_results` returns)."""
+
+    study: ReportStudy
+    runs: pd.DataFrame
+    fronts: pd.DataFrame
+    history: pd.DataFrame
+    directory: Path
+    merge_notes: list[str]
+    expected_runs: Mapping[str, int]
+
+    def tidy(self) -> pd.DataFrame: ...
+
+    def front(self, problem: str, algorithm: str, run: int) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def best_run(self, problem: str, algorithm: str) -> int: ...
+
+    def problem(self, label: str) -> Any: ...
+
+    def reference_front(self, problem: str) -> np.ndarray | None: ...
+
+    def indicators(self) -> dict[str, Any]: ...
 
 
 def objective_labels(problem) -> tuple[str, str]:
@@ -57,30 +105,16 @@ def problem_labels(results) -> list[str]:
     return labels + sorted(map(str, extra))
 
 
-def reference_point(results) -> list[float] | None:
+def reference_point(results: ReportResults) -> list[float] | None:
     """The study's hypervolume reference point, if it declares one."""
-    indicators = getattr(results.study, "indicators", None) or {}
-    hv = indicators.get("hv") or indicators.get("hypervolume") or {}
-    ref = hv.get("ref") if isinstance(hv, dict) else None
+    ref = (results.study.indicators.get("hv") or {}).get("ref")
     return [float(v) for v in ref] if ref is not None else None
 
 
-def reference_provider(results) -> str | None:
-    """The name of the study's reference-front provider ("lattice", "union", ...), or None.
-
-    A study says ``reference_front = "lattice"`` or gives a table with a
-    ``provider`` key; the validated spec may hold either form.
-    """
-    value = getattr(results.study, "reference_front", None)
-    if value is None:
-        return None
-    if isinstance(value, str):
-        return value or None
-    if isinstance(value, dict):
-        provider = value.get("provider")
-    else:
-        provider = getattr(value, "provider", None)
-    return str(provider) if provider else None
+def reference_provider(results: ReportResults) -> str | None:
+    """The name of the study's reference-front provider ("lattice", "union", ...), or None."""
+    value = results.study.reference_front
+    return str(value["provider"]) if value else None
 
 
 @dataclass(frozen=True)
@@ -110,25 +144,25 @@ class Variants:
         return any(self.grid[label] for label in self.labels)
 
 
-def _variants(results, entries, labels: list[str], side: str) -> Variants:
+def _variants(results: ReportResults, entries, labels: list[str], side: str) -> Variants:
+    """The group and grid of each label: from its study entry; a label without one (runs
+    from elsewhere) is its own group, its grid read from the runs' parameter columns."""
     runs = results.runs
     by_label = {e.label: e for e in entries}
-    group_column = f"{side}_group"
     prefix = f"{side}."
     params = [c for c in runs.columns if str(c).startswith(prefix)]
     groups, grids = {}, {}
     for label in labels:
         entry = by_label.get(label)
+        if entry is not None:
+            groups[label], grids[label] = entry.group, dict(entry.grid)
+            continue
         rows = runs[runs[side] == label]
-        group = getattr(entry, "group", None)
-        if group is None and group_column in runs.columns and len(rows):
-            group = rows[group_column].iloc[0]
+        group = rows[f"{side}_group"].iloc[0] if len(rows) and f"{side}_group" in rows else None
         groups[label] = str(group) if group is not None and not _missing(group) else label
-        grid = getattr(entry, "grid", None)
-        if grid is None and params and len(rows):
-            first = rows.iloc[0]
-            grid = {c[len(prefix):]: first[c] for c in params if not _missing(first[c])}
-        grids[label] = dict(grid or {})
+        first = rows.iloc[0] if len(rows) else None
+        grids[label] = ({c[len(prefix):]: first[c] for c in params if not _missing(first[c])}
+                        if first is not None else {})
     return Variants(tuple(labels), groups, grids)
 
 
@@ -171,7 +205,7 @@ def _value_text(value) -> str:
 class ScenarioData:
     """The results of one problem label, for all algorithms of the study."""
 
-    results: object
+    results: ReportResults
     label: str
     problem_error: str | None = field(default=None, init=False)
 
@@ -217,10 +251,7 @@ class ScenarioData:
     @cached_property
     def reference(self) -> np.ndarray | None:
         """The study's reference front of this problem (objectives), or None."""
-        get = getattr(self.results, "reference_front", None)
-        if not callable(get):
-            return None
-        F = get(self.label)
+        F = self.results.reference_front(self.label)
         if F is None:
             return None
         return np.asarray(F, dtype=float).reshape(-1, 2)

@@ -176,6 +176,9 @@ def merge_results(new, archived: list):
                       pd.concat(history, ignore_index=True), new.directory, new.workspace,
                       new.reference_fronts)
     results._reference_sizes = dict(new._reference_sizes)
+    results.indicator_names = [n for n in dict.fromkeys(
+        [*new.indicator_names, *(n for old in archived for n in old.indicator_names)])
+        if n in merged_runs.columns]
     results.merge_notes = notes
     results.expected_runs = expected
     return results

@@ -182,7 +182,8 @@ def _suite_ecdfs(w, report, results, hits: dict, algorithms: list[str], colors) 
     for title, members in groups.items():
         pooled = pd.concat([present[m] for m in members], ignore_index=True)
         slug = "all-problems" if title == "all problems" else f"{_slug(title[6:])}-class"
-        w.figure(report, "ecdf", lambda pooled=pooled, title=title, members=members: sfig.ecdf_figure(
+        w.figure(report, "ecdf",
+                 lambda pooled=pooled, title=title, members=members: sfig.ecdf_figure(
             _by_algorithm(pooled, algorithms), colors,
             title=f"{title}: {len(members)} problems, targets pooled"
             + ("\nHV ratio to the union of all runs' final fronts where a problem has no "

@@ -65,8 +65,7 @@ RUN_MEASURES = {"n_evals": "evaluations", "wall_time": "run time (s)"}
 
 def registered(results) -> dict:
     """The indicators registered where ``results`` were made (name -> Indicator)."""
-    table = getattr(results, "indicators", None)
-    return table() if callable(table) else dict(indicators.INDICATORS)
+    return results.indicators()
 
 
 def summary_indicators(tidy: pd.DataFrame, table=None) -> dict[str, str]:

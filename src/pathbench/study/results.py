@@ -36,8 +36,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import PathbenchError
 from .. import indicators as _indicators
+from ..errors import PathbenchError
 from .spec import StudySpec
 from .store import STORE_NAME, connect_readonly, is_schema2
 
@@ -83,6 +83,10 @@ class Results:
             else pd.DataFrame(columns=_REFERENCE_COLUMNS)
         )
         self._reference_sizes: dict[str, int] = {}
+        #: Set by :func:`pathbench.report.merge.merge_results`: sentences for the report,
+        #: and the runs expected per algorithm label (else the study's ``runs``).
+        self.merge_notes: list[str] = []
+        self.expected_runs: dict[str, int] = {}
         #: The names of the indicators in :attr:`runs`: registered ones first, then
         #: those the store holds that no installed plugin registers.
         self.indicator_names: list[str] = [
