@@ -218,3 +218,15 @@ def test_stored_results_are_what_a_report_reads(tmp_path):
     results = load_results(_schema2_copy(tmp_path))
     assert isinstance(results, ReportResults)
     assert results.merge_notes == [] and results.expected_runs == {}
+
+
+def test_the_earlier_name_of_hv_in_a_study_file_says_what_to_write(tmp_path):
+    from helpers import TOY_STUDY, WORKSPACE, write
+
+    from pathbench.errors import ValidationError
+    from pathbench.study.spec import load_study
+
+    text = TOY_STUDY.replace("[indicators.hv]", "[indicators.hypervolume]")
+    with pytest.raises(ValidationError, match=r"'hypervolume' is another name of 'hv'; "
+                       r"write \[indicators.hv\]"):
+        load_study(write(tmp_path, text), workspace=WORKSPACE)

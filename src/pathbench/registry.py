@@ -128,11 +128,10 @@ class Registry:
         self._scenario_sketchers: list[Callable[..., bool]] = []
         self._source = "<direct>"
         self.notes: list[str] = []
-        from .indicators import INDICATORS
-
-        #: The built-in indicators first, then those plugins add (name -> Indicator).
-        self._indicators = dict(INDICATORS)
-        self._indicator_sources = {name: "pathbench.indicators" for name in INDICATORS}
+        #: The built-in indicators first, then those plugins add (name -> Indicator);
+        #: built on first use, so that discovery does not import the indicators' libraries.
+        self._indicator_table: dict | None = None
+        self._indicator_sources: dict[str, str] = {}
 
     # -- registration (called from plugins' register functions) -----------
     @contextlib.contextmanager
@@ -204,8 +203,9 @@ class Registry:
             )
         except ValueError as exc:
             raise PluginLoadError(f"{self._source}: {exc}") from None
-        taken = {n: n for n in self._indicators} | {
-            a: info.name for info in self._indicators.values() for a in info.aliases
+        table = self._indicators
+        taken = {n: n for n in table} | {
+            a: info.name for info in table.values() for a in info.aliases
         }
         for spelling in (name, *indicator.aliases):
             if spelling in taken:
@@ -214,8 +214,17 @@ class Registry:
                     f"two indicators named {spelling!r}: one from "
                     f"{self._indicator_sources[owner]}, one from {self._source}"
                 )
-        self._indicators[name] = indicator
+        table[name] = indicator
         self._indicator_sources[name] = self._source
+
+    @property
+    def _indicators(self) -> dict:
+        if self._indicator_table is None:
+            from .indicators import INDICATORS
+
+            self._indicator_table = dict(INDICATORS)
+            self._indicator_sources.update({n: "pathbench.indicators" for n in INDICATORS})
+        return self._indicator_table
 
     def indicators(self) -> dict:
         """Every indicator, built-ins first, by name (name -> Indicator)."""

@@ -886,8 +886,21 @@ def _parse_indicators(value, reasons: _Reasons) -> dict[str, dict[str, Any]]:
     if not isinstance(value, dict):
         reasons.add("indicators", f"must be a table, got {_type_name(value)}")
         return {}
-    for message in check_known_keys(value, INDICATORS, what="indicator", where="indicators"):
-        reasons.append(f"{reasons.source}: {message}")
+    for key in value:
+        if key not in INDICATORS:  # an earlier spelling of a configurable indicator?
+            from ..indicators import canonical_name
+
+            if canonical_name(key) in INDICATORS:
+                reasons.add(
+                    f"indicators.{key}",
+                    f"{key!r} is another name of {canonical_name(key)!r}; "
+                    f"write [indicators.{canonical_name(key)}]",
+                )
+                continue
+        for message in check_known_keys(
+            [key], INDICATORS, what="indicator", where="indicators"
+        ):
+            reasons.append(f"{reasons.source}: {message}")
     out: dict[str, dict[str, Any]] = {}
     for key, table in value.items():
         if key not in INDICATORS:
