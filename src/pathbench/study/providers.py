@@ -4,23 +4,26 @@ A provider is one :class:`ReferenceProvider`: its name, its parameters with
 their defaults, a check of the values a study gives them, and a
 ``compute(registry, entry, config)`` that returns ``(X, F)``, the reference
 front of one problem entry (rows of ``F`` sorted by the first objective).
-A provider without ``compute`` depends on the runs themselves and is
-computed after them (``union``, see :mod:`pathbench.study.references`).
+A provider ``after_runs`` depends on the runs themselves and is computed
+after them (``union``, see :mod:`pathbench.study.references`).
 
 Study validation (:mod:`pathbench.study.spec`) and the runner
 (:mod:`pathbench.study.references`) read :data:`PROVIDERS`; more are added
 with :func:`add_reference_provider`. The built-ins: ``lattice`` (the
 ``lattice`` algorithm's exact front on a lattice of ordinates), ``sweep``
-(the ``danger-sweep`` algorithm's front of free paths) and ``union``.
+(the ``danger-sweep`` algorithm's front of free paths) and ``union``; the
+first two get their ``compute`` from :mod:`pathbench.study.references` when
+it is imported (:func:`set_compute`), which the runner does before any job.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["ReferenceProvider", "PROVIDERS", "add_reference_provider"]
+__all__ = ["ReferenceProvider", "PROVIDERS", "add_reference_provider", "set_compute"]
 
 
 def _no_check(config: Mapping[str, Any], registry) -> list[tuple[str, str]]:
@@ -42,6 +45,7 @@ class ReferenceProvider:
     compute: Callable[..., tuple[Any, Any]] | None = None
     check: Callable[[Mapping[str, Any], Any], list[tuple[str, str]]] = _no_check
     description: str = ""
+    after_runs: bool = False
 
 
 def _needs_algorithm(provider: str, algorithm: str, registry) -> list[tuple[str, str]]:
@@ -62,18 +66,6 @@ def _check_lattice(config, registry) -> list[tuple[str, str]]:
     return reasons + _needs_algorithm("lattice", "lattice", registry)
 
 
-def _lattice(registry, entry, config):
-    from .references import lattice_front
-
-    return lattice_front(registry, entry, int(config["levels"]))
-
-
-def _sweep(registry, entry, config):
-    from .references import sweep_front
-
-    return sweep_front(registry, entry, config)
-
-
 #: The providers by name, in the order error messages list them.
 PROVIDERS: dict[str, ReferenceProvider] = {}
 
@@ -86,17 +78,22 @@ def add_reference_provider(provider: ReferenceProvider) -> None:
     PROVIDERS[provider.name] = provider
 
 
+def set_compute(name: str, compute: Callable[..., tuple[Any, Any]]) -> None:
+    """Give the provider ``name`` of :data:`PROVIDERS` its ``compute``."""
+    PROVIDERS[name] = dataclasses.replace(PROVIDERS[name], compute=compute)
+
+
 for _provider in (
     ReferenceProvider(
-        "lattice", {"levels": 201}, _lattice, _check_lattice,
+        "lattice", {"levels": 201}, None, _check_lattice,
         "the exact (length, danger) front of each problem on a lattice of ordinates",
     ),
     ReferenceProvider(
         "union", {}, None, _no_check,
-        "the non-dominated union of every run's final front, per problem",
+        "the non-dominated union of every run's final front, per problem", after_runs=True,
     ),
     ReferenceProvider(
-        "sweep", {"levels": 64, "sides": 64}, _sweep, _no_check,  # parameters of danger-sweep
+        "sweep", {"levels": 64, "sides": 64}, None, _no_check,  # parameters of danger-sweep
         "the best-known front of free paths, from shortest paths under a sweep of danger caps",
     ),
 ):

@@ -48,7 +48,7 @@ import numpy as np
 from .. import indicators as _indicators
 from ..dominance import non_dominated
 from ..errors import ValidationError
-from .providers import PROVIDERS
+from .providers import PROVIDERS, set_compute
 from .spec import ProblemEntry, StudySpec
 from .store import Store
 
@@ -87,6 +87,14 @@ def sweep_front(registry, entry: ProblemEntry, config) -> tuple[np.ndarray, np.n
     X = np.asarray(result.X, dtype=np.float64).reshape(F.shape[0], problem.n_var)
     order = np.lexsort((F[:, 1], F[:, 0]))
     return X[order], F[order]
+
+
+def _lattice_provider(registry, entry: ProblemEntry, config) -> tuple[np.ndarray, np.ndarray]:
+    return lattice_front(registry, entry, int(config["levels"]))
+
+
+set_compute("lattice", _lattice_provider)
+set_compute("sweep", sweep_front)
 
 
 def union_front(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -175,8 +183,12 @@ def prepare_references(
         store.delete_references(stale)
     stored = store.reference_configs()
     provider = PROVIDERS[config["provider"]]
-    if provider.compute is None:  # computed from the runs, after them
+    if provider.after_runs:  # computed from the runs, after them
         return {}
+    if provider.compute is None:
+        raise ValidationError([
+            f"{source}: reference_front: provider {provider.name!r} has no compute function"
+        ])
     reasons = []
     for entry in spec.problems:
         if entry.label in stored:
@@ -227,7 +239,7 @@ def finish_references(
     table = registry.indicators() if registry is not None else None
     labels = list(problems) if problems is not None else [p.label for p in spec.problems]
     for label in labels:
-        if PROVIDERS[config["provider"]].compute is None:  # the union of the runs' fronts
+        if PROVIDERS[config["provider"]].after_runs:  # the union of the runs' fronts
             X, F = union_front(*store.union_points(label))
             store.set_reference(
                 label,
