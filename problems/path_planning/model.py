@@ -1,4 +1,4 @@
-"""The path-planning problem of MODEL.md, vectorised over a batch of paths.
+"""The path-planning problem of docs/model.md, vectorised over a batch of paths.
 
 A decision vector is ``y = (y_1, ..., y_m)``, the ordinates where the path
 crosses the inner vertical lines of the S-T frame. Evaluating a batch
@@ -18,7 +18,9 @@ import shapely
 from pathbench.errors import ValidationError
 from pathbench.problem import Evaluation, Problem
 
+from . import kernels as _kernels
 from .geometry import AREA_TOLERANCE, Frame, occupancy_grid
+from .gridcache import cached_occupancy_grid
 from .scenario import Scenario
 from .world import DangerSources, World, polyline_length_danger, source_danger
 
@@ -67,7 +69,7 @@ class PathPlanningProblem(Problem):
         self.obstacle_polygons[:] = [shapely.Polygon(v) for v in self.obstacles_world]
         self.n_obstacles = len(self.obstacles_world)
         # Assumed: the default run length grows linearly with the number of decision
-        # variables, 300 generations at the paper's m = 9 (MPSO.md's Tmax = 50 x obstacles
+        # variables, 300 generations at the paper's m = 9 (the paper's Tmax = 50 x obstacles
         # gives the same 300 on the paper's six-obstacle scenarios, but depends on how a
         # map's obstacles are cut). See default_generations_for.
         self.default_generations = default_generations_for(self.n_var)
@@ -84,21 +86,28 @@ class PathPlanningProblem(Problem):
         # Grid in the S-T frame: columns between the lines x_i, rows across the band.
         self.x_lines = np.linspace(0.0, self.length, self.m + 2)
         self.y_edges = np.linspace(self.y_bounds[0], self.y_bounds[1], self.n_rows + 1)
-        local_polygons = [shapely.Polygon(v) for v in self.obstacles_st]
         # A map's blocked cells, and the outside of explicit bounds, occupy cells too.
         self._extra_obstacles = _extra_obstacles(scenario, self.world)
-        local_polygons += [
-            shapely.transform(g, self.frame.to_local) for g in self._extra_obstacles
-        ]
-        self.occupancy, self.occupancy_owner = occupancy_grid(
-            local_polygons, self.x_lines, self.y_edges, AREA_TOLERANCE
-        )
+        if not self._extra_obstacles:
+            # Cached per process (gridcache.py): a study builds the same problem for every job.
+            self.occupancy, self.occupancy_owner = cached_occupancy_grid(
+                self.obstacles_st, self.x_lines, self.y_edges, AREA_TOLERANCE
+            )
+        else:
+            local_polygons = [shapely.Polygon(v) for v in self.obstacles_st]
+            local_polygons += [
+                shapely.transform(g, self.frame.to_local) for g in self._extra_obstacles
+            ]
+            self.occupancy, self.occupancy_owner = occupancy_grid(
+                local_polygons, self.x_lines, self.y_edges, AREA_TOLERANCE
+            )
         # prefix[c, k] = number of occupied cells among rows 0 .. k-1 of column c.
         prefix = np.zeros((self.m + 1, self.n_rows + 1), dtype=np.int64)
         np.cumsum(self.occupancy, axis=1, out=prefix[:, 1:])
         self._prefix_flat = prefix.ravel()
         self._column_offset = np.arange(self.m + 1) * (self.n_rows + 1)
         self._check_endpoints()
+        _kernels.warm_up()  # load or compile the kernels now, outside any run's timer
 
     # -- construction checks ------------------------------------------------
     def _check_endpoints(self) -> None:
@@ -167,6 +176,14 @@ class PathPlanningProblem(Problem):
 
     # -- evaluation ---------------------------------------------------------
     def _evaluate(self, X: np.ndarray) -> Evaluation:
+        # The compiled twin of the code below (kernels.py; PATHBENCH_KERNELS=numpy forces this).
+        if _kernels.backend() == "numba":
+            # The kernel's fused pass gives the grid constraint and the collisions; the
+            # objectives come from the world's evaluator, as in the code below.
+            _, G, collisions = _kernels.evaluate_lines(self, X)
+            F = np.empty((X.shape[0], 2))
+            F[:, 0], F[:, 1] = self.world.objectives(self.to_world(X))
+            return Evaluation(F, G, {"collisions": collisions})
         n = X.shape[0]
         F = np.empty((n, 2))
         G = np.empty((n, 1))
@@ -224,6 +241,12 @@ class PathPlanningProblem(Problem):
         lo, hi = np.minimum(rows_from, rows_to), np.maximum(rows_from, rows_to)
         occupied = self._occupied_cells(column * (self.n_rows + 1), lo, hi)
         return length, danger, occupied
+
+    def seed_paths(self, n: int, rng) -> np.ndarray:
+        """``n`` decision vectors drawn around grid routes of the scenario (see ``seeding``)."""
+        from .seeding import seed_paths
+
+        return seed_paths(self, n, rng)
 
     # -- exact geometry and drawing ------------------------------------------
     def with_encoding(self, encoding: str, **options):
