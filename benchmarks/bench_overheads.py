@@ -170,7 +170,7 @@ def job_overhead(repeats: int = 5) -> dict:
     for _ in range(repeats):
         start = time.perf_counter()  # wall time here, as the run's own is
         outcome = J.execute_job(job)
-        overhead.append(time.perf_counter() - start - outcome["wall_time"])
+        overhead.append(time.perf_counter() - start - outcome.wall_time)
     times["execute_job's wall time minus the run's (wall)"] = statistics.median(overhead)
     return {"parts": times, "generations": len(result.history)}
 

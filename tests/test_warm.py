@@ -220,7 +220,10 @@ def test_the_report_marks_warm_rows_and_says_what_a_cross_track_test_compares():
                     for a, p in algorithms],
         problems=[SimpleNamespace(label="p", name="p", overrides={})],
         indicators={"hv": {"ref": [200.0, 2.0]}}, reference_front=None)
-    data = ScenarioData(SimpleNamespace(study=study, runs=runs), "p")
+    from pathbench.indicators import INDICATORS
+
+    data = ScenarioData(
+        SimpleNamespace(study=study, runs=runs, indicators=lambda: dict(INDICATORS)), "p")
     assert warm_starts(data) == ["nsga2[init=seeded]"]
     hv = hypervolume_table(data, tidy)
     assert list(hv.display["algorithm"]) == ["nsga2", "nsga2[init=seeded] (warm start)"]

@@ -128,6 +128,10 @@ class Registry:
         self._scenario_sketchers: list[Callable[..., bool]] = []
         self._source = "<direct>"
         self.notes: list[str] = []
+        #: The built-in indicators first, then those plugins add (name -> Indicator);
+        #: built on first use, so that discovery does not import the indicators' libraries.
+        self._indicator_table: dict | None = None
+        self._indicator_sources: dict[str, str] = {}
 
     # -- registration (called from plugins' register functions) -----------
     @contextlib.contextmanager
@@ -165,6 +169,66 @@ class Registry:
     def add_algorithm(self, name: str, factory: Callable[..., Any], *, description=None) -> None:
         """Offer an algorithm under ``name``; ``factory(**params)`` builds it."""
         self._add("algorithm", name, factory, description)
+
+    def add_indicator(
+        self,
+        name: str,
+        compute: Callable[..., float],
+        *,
+        direction: str,
+        label: str | None = None,
+        needs: tuple[str, ...] | list[str] = (),
+        description: str | None = None,
+        aliases: tuple[str, ...] | list[str] = (),
+    ) -> None:
+        """Offer a per-run indicator under ``name``.
+
+        ``compute(F, context)`` is its value for a run's final front ``F`` (an
+        ``(n, 2)`` array, maybe empty) given a
+        :class:`~pathbench.indicators.IndicatorContext`; ``direction`` is
+        ``"minimise"`` or ``"maximise"``; ``needs`` names what it reads from the
+        context (``"ref"``, ``"reference_front"``); ``label`` heads its columns
+        in reports (default: the name). Every study then records it for every
+        successful run.
+        """
+        from .indicators import Indicator
+
+        if not callable(compute):
+            raise PluginLoadError(f"{self._source}: indicator {name!r} has no callable compute")
+        try:
+            indicator = Indicator(
+                name, compute, direction,
+                description or _first_line(getattr(compute, "__doc__", None)),
+                label=label or "", compute=compute, needs=tuple(needs), aliases=tuple(aliases),
+            )
+        except ValueError as exc:
+            raise PluginLoadError(f"{self._source}: {exc}") from None
+        table = self._indicators
+        taken = {n: n for n in table} | {
+            a: info.name for info in table.values() for a in info.aliases
+        }
+        for spelling in (name, *indicator.aliases):
+            if spelling in taken:
+                owner = taken[spelling]
+                raise DuplicatePluginError(
+                    f"two indicators named {spelling!r}: one from "
+                    f"{self._indicator_sources[owner]}, one from {self._source}"
+                )
+        table[name] = indicator
+        self._indicator_sources[name] = self._source
+
+    @property
+    def _indicators(self) -> dict:
+        if self._indicator_table is None:
+            from .indicators import INDICATORS
+
+            self._indicator_table = dict(INDICATORS)
+            self._indicator_sources.update({n: "pathbench.indicators" for n in INDICATORS})
+        return self._indicator_table
+
+    def indicators(self) -> dict:
+        """Every indicator, built-ins first, by name (name -> Indicator)."""
+        return dict(self._indicators)
 
     def add_scenario_reader(self, reader: Callable[..., Any]) -> None:
         """Offer a reader of scenario files.

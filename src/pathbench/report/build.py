@@ -15,6 +15,7 @@ from . import figures as fig
 from . import tables
 from .cells import cell_counts, cell_state, incomplete_lines
 from .data import (
+    ReportResults,
     ScenarioData,
     algorithm_labels,
     algorithm_variants,
@@ -51,7 +52,7 @@ class Report:
     notes: list[str] = field(default_factory=list)
 
 
-#: The kinds of figure a report draws; a figure's file name ends with its kind.
+#: The kinds of figure a report draws (each figure says its kind; ``figures=`` picks kinds).
 FIGURE_KINDS = ("map", "hypervolume", "fronts", "convergence", "coverage", "sensitivity",
                 "ecdf", "eaf", "eafdiff", "cd")
 
@@ -104,10 +105,12 @@ class _Writer:
             self(f"_{table.note}_", "")
         self(f"Files: {links}", "")
 
-    def figure(self, report: Report, figure, name: str, caption: str) -> None:
-        """Link a figure, which :meth:`flush` builds (when ``figure`` is callable) and
-        writes later."""
-        if not self.wants(name.rsplit("-", 1)[-1]):
+    def figure(self, report: Report, kind: str, figure, name: str, caption: str) -> None:
+        """Link a figure of ``kind`` (one of :data:`FIGURE_KINDS`) saved as ``name``, which
+        :meth:`flush` builds (when ``figure`` is callable) and writes later."""
+        if kind not in FIGURE_KINDS:
+            raise UnknownNameError("figure kind", str(kind), list(FIGURE_KINDS), where=name)
+        if not self.wants(kind):
             return
         self.pending.append((name, figure))
         paths = figure_paths(self.out / "figures", name)
@@ -128,17 +131,18 @@ def _check_baseline(baseline: str | None, labels: list[str]) -> str:
     return baseline
 
 
-def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.05,
+def build_report(results: ReportResults, out, *, baseline: str | None = None, alpha: float = 0.05,
                  claims=None, figures=True, workers: int | None = None) -> Report:
-    """Write the report of ``results`` (a Results-like object) into the folder ``out``.
+    """Write the report of ``results`` (a :class:`~pathbench.report.data.ReportResults`,
+    such as what :func:`pathbench.study.load_results` returns) into the folder ``out``.
 
     ``baseline`` is the algorithm label the others are tested against
     (default: the study file's ``baseline``, else its first algorithm);
     ``alpha`` the significance level after Holm's correction. Failed runs
     and empty fronts are reported, not dropped. A study with parameter
     grids gets a sensitivity section whose claims are ``claims``, pairs
-    ``(subject group, rival group)`` read as "subject beats rival" (default
-    :data:`pathbench.report.tables.SENSITIVITY_CLAIMS`). ``figures=False``
+    ``(subject group, rival group)`` read as "subject beats rival" (default:
+    the study file's ``claims``, none when it names none). ``figures=False``
     writes the text and tables only; a collection of kinds of
     :data:`FIGURE_KINDS` draws only those. The figures are written by
     ``workers`` processes (default: two where two cores are there and one is
@@ -153,7 +157,7 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     if not algorithms or not problems:
         raise UnknownNameError("algorithm", "", [], where="the study has no algorithm or problem")
     if baseline is None:  # the study file may name one; else the first algorithm
-        baseline = getattr(results.study, "baseline", None)
+        baseline = results.study.baseline
     baseline = _check_baseline(baseline, algorithms)
     colors = algorithm_colors(algorithms)
     tidy = results.tidy()
@@ -166,12 +170,12 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     for line in incomplete_lines(counts):
         w(line, "")
         report.notes.append(line.replace("**", ""))
-    for line in getattr(results, "merge_notes", ()):
+    for line in results.merge_notes:
         w(f"- {line}")
         report.notes.append(line)
-    if getattr(results, "merge_notes", ()):
+    if results.merge_notes:
         w("")
-    if getattr(study, "description", ""):
+    if study.description:
         w(study.description, "")
     _overview(w, results, algorithms, problems, baseline, alpha)
     _failures(w, report, results)
@@ -183,7 +187,7 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
 
     if has_grids(results):
         _sensitivity(w, report, results, tidy, alpha,
-                     tables.SENSITIVITY_CLAIMS if claims is None else tuple(claims))
+                     tuple(study.claims) if claims is None else tuple(claims))
 
     w("## Across scenarios", "")
     ranked, notes = tables.ranks_table(results, tidy)
@@ -216,7 +220,7 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     w(f"- Hypervolume reference point: {ref}")
     provider = reference_provider(results)
     if provider is not None:
-        w(f"- Reference front: {provider} ({_PROVIDERS.get(provider, 'as the study gives it')}); "
+        w(f"- Reference front: {provider} ({_provider_text(provider)}); "
           "IGD+ and the HV ratio of each run are measured against it")
     w(f"- Baseline of the tests: {baseline}; significance level {alpha:g}, Holm-corrected "
       "over each family of comparisons")
@@ -234,17 +238,19 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     for label in problems:
         entry = pentries.get(label)
         name = entry.name if entry is not None else "—"
-        if entry is not None and getattr(entry, "file", ""):  # a scenario file, as named
+        if entry is not None and entry.file:  # a scenario file, as named
             name = f"file {entry.file} (sha256 {entry.sha256[:12]})"
         over = params_text(entry.overrides) if entry is not None else ""
         w(f"| {label} | {name} | {over or '—'} |")
     w("")
 
 
-_PROVIDERS = {
-    "lattice": "the exact (length, danger) front of each problem on a lattice of ordinates",
-    "union": "the non-dominated union of every run's final front, per problem",
-}
+def _provider_text(provider: str) -> str:
+    from ..study.providers import PROVIDERS
+
+    known = PROVIDERS.get(provider)
+    return known.description if known is not None and known.description else (
+        "as the study gives it")
 
 
 def _failures(w, report, results) -> None:
@@ -290,7 +296,7 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
         w(f"_No map: {reason}._", "")
         report.notes.append(f"{data.label}: no map ({reason})")
     elif map_fig is not None:
-        w.figure(report, map_fig, f"{slug}-map",
+        w.figure(report, "map", map_fig, f"{slug}-map",
                  f"{data.label}: the paths of each algorithm's run of largest hypervolume "
                  "(its whole final front)")
 
@@ -312,18 +318,20 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
 
     if w.kinds & {"hypervolume", "fronts", "convergence", "coverage"}:
         w("### Figures", "")
-    w.figure(report, lambda: fig.hypervolume_figure(data, colors), f"{slug}-hypervolume",
+    w.figure(report, "hypervolume", lambda: fig.hypervolume_figure(data, colors),
+             f"{slug}-hypervolume",
              f"{data.label}: final hypervolume of each run")
     reference = (f", and the {data.reference_provider or 'given'} reference front (black)"
                  if data.reference is not None and len(data.reference) else "")
-    w.figure(report, lambda: fig.fronts_figure(data, colors), f"{slug}-fronts",
+    w.figure(report, "fronts", lambda: fig.fronts_figure(data, colors), f"{slug}-fronts",
              f"{data.label}: the front of each algorithm's best run over all runs' points "
              f"(faded){reference}")
-    w.figure(report, lambda: fig.convergence_figure(data, colors), f"{slug}-convergence",
+    w.figure(report, "convergence", lambda: fig.convergence_figure(data, colors),
+             f"{slug}-convergence",
              f"{data.label}: hypervolume of the feasible front against evaluations, median "
              "and interquartile range over the runs")
     if len(data.algorithms) >= 2:
-        w.figure(report, lambda: fig.coverage_figure(
+        w.figure(report, "coverage", lambda: fig.coverage_figure(
             tables.coverage_matrices(coverage, data.algorithms)), f"{slug}-coverage",
             f"{data.label}: set coverage C(row, column)")
     hits = _fixed_target(w, report, data, colors)
@@ -356,7 +364,7 @@ def _sensitivity(w, report, results, tidy, alpha, claims) -> None:
                                        for m in members) + ".", "")
         means, matrix = tables.sensitivity_means(results, tidy, group, indicator, problems,
                                                  algorithms)
-        w.figure(report, lambda matrix=matrix, group=group: fig.sensitivity_figure(
+        w.figure(report, "sensitivity", lambda matrix=matrix, group=group: fig.sensitivity_figure(
             matrix, title=f"{group}: mean {name}", value_label=f"mean {name}",
             vmin=0.0 if indicator == "hv_ratio" else None,
             vmax=max(1.0, float(np.nanmax(matrix.to_numpy(dtype=float), initial=0.0)))

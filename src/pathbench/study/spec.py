@@ -90,6 +90,7 @@ from typing import Any
 from ..algorithm import Budget
 from ..errors import UnknownNameError, ValidationError, check_known_keys, closest
 from ..warmstart import WARM, is_warm
+from .providers import PROVIDERS
 
 __all__ = [
     "ProblemEntry",
@@ -113,6 +114,7 @@ TOP_LEVEL_KEYS = (
     "indicators",
     "reference_front",
     "baseline",
+    "claims",
 )
 SETTINGS_KEYS = (
     "name",
@@ -123,18 +125,18 @@ SETTINGS_KEYS = (
     "timeout",
     "reference_front",
     "baseline",
+    "claims",
 )
 BUDGET_KEYS = ("generations", "evaluations")
 #: Indicators a study may configure, with their parameters. Spacing and the
 #: front size are always recorded; the hypervolume needs its reference point.
 INDICATORS = {"hv": ("ref",), "spacing": ()}
-#: Providers of reference fronts, with their parameters and defaults.
-REFERENCE_PROVIDERS: dict[str, dict[str, Any]] = {"lattice": {"levels": 201}, "union": {}}
-REFERENCE_PROVIDERS["sweep"] = {"levels": 64, "sides": 64}  # parameters of danger-sweep
+#: Providers of reference fronts by name (see :mod:`pathbench.study.providers`).
+REFERENCE_PROVIDERS = PROVIDERS
 #: Fields that do not change what a finished run holds: a study may grow its
 #: runs, change its timeout, its reference front or its report's baseline,
 #: and still resume.
-UNHASHED = ("runs", "timeout", "description", "reference_front", "baseline")
+UNHASHED = ("runs", "timeout", "description", "reference_front", "baseline", "claims")
 #: Limits on what a small file may ask for, far beyond any study we know of,
 #: refused before anything is allocated: runs per entry, combinations of one
 #: grid, runs of the whole study (problems x algorithms x runs). Integers
@@ -212,6 +214,9 @@ class StudySpec:
     reference_front: dict[str, Any] | None = None
     #: The algorithm label the report tests the others against (None: the first).
     baseline: str | None = None
+    #: The claims the report's sensitivity view tests: (subject, rival) algorithm groups,
+    #: each read as "subject beats rival" (none by default).
+    claims: tuple[tuple[str, str], ...] = ()
     source: str = ""
 
     @property
@@ -247,6 +252,7 @@ class StudySpec:
             "indicators": self.indicators,
             "reference_front": self.reference_front,
             "baseline": self.baseline,
+            "claims": [list(pair) for pair in self.claims],
         }
 
     def config_hash(self) -> str:
@@ -293,6 +299,7 @@ class StudySpec:
             indicators=copy.deepcopy(dict(data["indicators"])),
             reference_front=copy.deepcopy(data.get("reference_front")),
             baseline=data.get("baseline"),
+            claims=tuple(tuple(pair) for pair in data.get("claims", [])),
             source=source,
         )
 
@@ -764,6 +771,8 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
             unknown = UnknownNameError("algorithm label", baseline, labels, where="baseline")
             reasons.append(f"{source}: {unknown}")
 
+    claims = _parse_claims(data.get("claims"), algorithms, source, reasons)
+
     n_jobs = (runs if _is_int(runs) else 1) * len(problems) * len(algorithms)
     if n_jobs > MAX_JOBS:
         reasons.add(
@@ -785,8 +794,40 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>", registry=No
         indicators=indicators,
         reference_front=reference,
         baseline=baseline,
+        claims=claims,
         source=source,
     )
+
+
+def _parse_claims(value, algorithms, source: str, reasons: _Reasons) -> tuple:
+    """``[["mpso", "wmpso"], ...]``: pairs (subject, rival) of algorithm groups."""
+    if value is None:
+        return ()
+    groups = list(dict.fromkeys(a.group for a in algorithms))
+    shape = 'must be a list of [subject, rival] algorithm groups such as [["mpso", "wmpso"]]'
+    if not isinstance(value, list):
+        reasons.add("claims", f"{shape}, got {_type_name(value)}")
+        return ()
+    out = []
+    for i, pair in enumerate(value):
+        if not (isinstance(pair, list) and len(pair) == 2
+                and all(isinstance(g, str) for g in pair)):
+            reasons.add(f"claims[{i}]", f"{shape}, got {pair!r}")
+            continue
+        if pair[0] == pair[1]:
+            reasons.add(f"claims[{i}]", f"compares {pair[0]!r} with itself")
+            continue
+        bad = False
+        for j, group in enumerate(pair):
+            if algorithms and group not in groups:
+                unknown = UnknownNameError(
+                    "algorithm group", group, groups, where=f"claims[{i}][{j}]"
+                )
+                reasons.append(f"{source}: {unknown}")
+                bad = True
+        if not bad:
+            out.append((pair[0], pair[1]))
+    return tuple(out)
 
 
 def _check_integers(value, where: str, reasons: _Reasons) -> None:
@@ -833,7 +874,7 @@ def _parse_reference_front(value, registry, reasons: _Reasons) -> dict[str, Any]
             f"(known: {', '.join(REFERENCE_PROVIDERS)})",
         )
         return None
-    defaults = REFERENCE_PROVIDERS[provider]
+    defaults = REFERENCE_PROVIDERS[provider].defaults
     for message in check_known_keys(
         table, defaults, what=f"parameter of provider {provider!r}", where=where
     ):
@@ -841,16 +882,8 @@ def _parse_reference_front(value, registry, reasons: _Reasons) -> dict[str, Any]
     out: dict[str, Any] = {"provider": provider}
     for key, default in defaults.items():
         out[key] = table.get(key, default)
-    if provider == "lattice":
-        levels = out["levels"]
-        if not _is_int(levels) or levels < 2:
-            reasons.add(f"{where}.levels", f"must be an integer of at least 2, got {levels!r}")
-        if registry is not None and "lattice" not in registry.names("algorithm"):
-            reasons.add(
-                where,
-                "provider 'lattice' needs the algorithm 'lattice', "
-                "which is not registered in this workspace",
-            )
+    for key, reason in REFERENCE_PROVIDERS[provider].check(out, registry):
+        reasons.add(f"{where}.{key}" if key else where, reason)
     return out
 
 
@@ -861,8 +894,21 @@ def _parse_indicators(value, reasons: _Reasons) -> dict[str, dict[str, Any]]:
     if not isinstance(value, dict):
         reasons.add("indicators", f"must be a table, got {_type_name(value)}")
         return {}
-    for message in check_known_keys(value, INDICATORS, what="indicator", where="indicators"):
-        reasons.append(f"{reasons.source}: {message}")
+    for key in value:
+        if key not in INDICATORS:  # an earlier spelling of a configurable indicator?
+            from ..indicators import canonical_name
+
+            if canonical_name(key) in INDICATORS:
+                reasons.add(
+                    f"indicators.{key}",
+                    f"{key!r} is another name of {canonical_name(key)!r}; "
+                    f"write [indicators.{canonical_name(key)}]",
+                )
+                continue
+        for message in check_known_keys(
+            [key], INDICATORS, what="indicator", where="indicators"
+        ):
+            reasons.append(f"{reasons.source}: {message}")
     out: dict[str, dict[str, Any]] = {}
     for key, table in value.items():
         if key not in INDICATORS:
