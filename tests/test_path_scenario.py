@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import hashlib
 import math
 import sys
 import tomllib
@@ -16,8 +17,11 @@ import pathbench
 ROOT = Path(__file__).resolve().parents[1]
 REGISTRY = pathbench.get_registry(ROOT)
 pp = sys.modules[REGISTRY.entry("problem", "paper-exp1").factory.__module__]
-# The shared material sits beside the project root (../shared from the root).
-SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "scenarios"
+# The paper's scenarios are frozen: these are the SHA-256 digests of their files.
+PAPER_DIGESTS = {
+    "paper-exp1": "26d8fda5b6765ac122f1122ca2d609616a4b1d74bd6e2b625bff45b0f5a028d8",
+    "paper-exp2": "ae481953d3c7c9458bc924ed9097b594446844934717448dd0d6c566d38b5a2a",
+}
 PAPER_FILE = pp.SCENARIO_DIR / "paper-exp1.toml"
 
 
@@ -83,15 +87,14 @@ def test_toml_helper_round_trips_the_paper_file():
     assert tomllib.loads(to_toml(paper_data())) == paper_data()
 
 
-# -- the shipped and shared files ----------------------------------------------
+# -- the shipped files ----------------------------------------------
 
 
-@pytest.mark.skipif(not SHARED.is_dir(), reason="no shared scenario folder")
 @pytest.mark.parametrize("name", ["paper-exp1", "paper-exp2"])
-def test_shared_files_load_unchanged(name):
-    shared = SHARED / f"{name}.toml"
-    assert shared.read_bytes() == (pp.SCENARIO_DIR / f"{name}.toml").read_bytes()
-    problem = pp.load_scenario(shared)
+def test_the_paper_files_are_unchanged(name):
+    shipped = pp.SCENARIO_DIR / f"{name}.toml"
+    assert hashlib.sha256(shipped.read_bytes()).hexdigest() == PAPER_DIGESTS[name]
+    problem = pp.load_scenario(shipped)
     assert problem.name == name and problem.n_obstacles == 6 and len(problem.sources.positions) == 2
 
 

@@ -7,7 +7,7 @@ file) and point danger sources. Its methods evaluate batches of polylines
 ``(N, V, 2)`` with any number of vertices V >= 2, without a Python loop per
 path:
 
-* :func:`polyline_length_danger`: length and danger degree (MODEL.md's DF:
+* :func:`polyline_length_danger`: length and danger degree (docs/model.md's DF:
   the largest, over the sources, of the danger at the closest approach);
 * :meth:`World.blocked_length`: the length of each polyline inside obstacles
   or outside the bounds, 0 exactly when the polyline is feasible;
@@ -25,11 +25,25 @@ The blocked set (what a path may not touch)
   cells meet only at a corner (the other two cells around it free): such a
   gap has zero width and no robot passes it. That is the rule of Moving AI's
   octile optimal lengths, which never cut such a corner.
-* Everything outside the closed bounds rectangle is blocked.
+* Everything outside the closed bounds rectangle is blocked, and so is
+  everything outside a raster's extent (a map's outside is not traversable,
+  as in Moving AI's and ROS maps). The outside counts as one more obstacle in
+  the union: a path may touch or run along the edge of the free box (the
+  bounds, cut to the raster's extent) where the cell or polygon next to it
+  inside is free, but the length it runs along that edge where an occupied
+  cell or an obstacle polygon touches the edge from inside is blocked (a
+  zero-width gap between the outside and the obstacle, exactly like the
+  common edge of two occupied cells). A single point where an obstacle
+  touches the edge is left free, as for two polygons touching at a point;
+  a corner of the free box filled by an obstacle is interior (blocked).
 
 Distances within ``TOLERANCE`` (relative to the world's size; in cell units
 for a raster) of a boundary count as on it, so a path built along an
 obstacle's edge from the obstacle's own vertices is not rejected by round-off.
+For polygons the band lies along every edge of an obstacle's convex parts
+(its boundary and the inner edges of its triangulation): a segment meeting
+such an edge at angle theta has up to ``tolerance / sin(theta)`` of its
+length there counted as on the edge, not inside.
 
 A path that passes through a blocked point without covering any length there
 (a zero-width corner gap, or a zero-length segment inside an obstacle) gets
@@ -49,6 +63,12 @@ How it is computed
   length, and the pieces telescope into one table look-up per crossed line.
   The cost per segment is the number of grid lines it crosses on its shorter
   axis, in chunks of crossings sized for the cache, without a loop per path.
+* The outside: the length outside the free box (Liang-Barsky); a segment
+  inside it that runs along one of its sides gets the length of its overlap
+  with the intervals of that side where an obstacle touches it from inside
+  (found once with shapely from the polygons and the raster cells next to
+  each side). Length both inside an obstacle and outside the box counts
+  twice.
 * Danger and length: point-to-segment distances for all sources and
   segments of a block of rows at once.
 """
@@ -114,37 +134,14 @@ def polyline_length_danger(points, positions, d_min, d_max, beta):
     distance from source j to any segment of the polyline (see
     :func:`source_danger`); it is 0 when K = 0. Zero-length segments are
     allowed (their distance is the distance to the point).
+
+    The arithmetic lives in :mod:`.kernels`: its NumPy reference
+    (``polyline_length_danger_numpy``), or its compiled twin, which gives
+    the same bits, where numba is installed (``PATHBENCH_KERNELS``).
     """
-    points = np.asarray(points, dtype=float)
-    if points.ndim != 3 or points.shape[1] < 2 or points.shape[2] != 2:
-        raise ValueError(f"points must have shape (N, V >= 2, 2), got {points.shape}")
-    positions = np.asarray(positions, dtype=float).reshape(-1, 2)
-    d_min = np.asarray(d_min, dtype=float).reshape(-1)
-    d_max = np.asarray(d_max, dtype=float).reshape(-1)
-    n = points.shape[0]
-    length = np.empty(n)
-    danger = np.zeros(n)
-    k = len(positions)
-    for lo in range(0, n, _BLOCK_ROWS):
-        hi = min(lo + _BLOCK_ROWS, n)
-        p = points[lo:hi]
-        dx = p[:, 1:, 0] - p[:, :-1, 0]  # (B, S)
-        dy = p[:, 1:, 1] - p[:, :-1, 1]
-        length[lo:hi] = np.hypot(dx, dy).sum(axis=1)
-        if k == 0:
-            continue
-        sq = dx * dx + dy * dy
-        safe = np.where(sq > 0.0, sq, 1.0)[:, None, :]
-        # Point minus segment start, (B, K, S).
-        px = positions[None, :, 0:1] - p[:, None, :-1, 0]
-        py = positions[None, :, 1:2] - p[:, None, :-1, 1]
-        t = (px * dx[:, None, :] + py * dy[:, None, :]) / safe
-        np.clip(t, 0.0, 1.0, out=t)
-        gx = px - t * dx[:, None, :]
-        gy = py - t * dy[:, None, :]
-        d = np.sqrt((gx * gx + gy * gy).min(axis=2))  # (B, K)
-        danger[lo:hi] = source_danger(d, d_min, d_max, beta).max(axis=1)
-    return length, danger
+    from . import kernels
+
+    return kernels.polyline_length_danger(points, positions, d_min, d_max, beta)
 
 
 @dataclass(frozen=True, eq=False)
@@ -623,7 +620,9 @@ class World:
     ``polygons`` are simple polygons ``(k_i, 2)`` in world coordinates;
     ``raster`` an optional :class:`Raster`; ``sources`` a
     :class:`DangerSources` (None: no sources); ``bounds`` ``(xmin, ymin,
-    xmax, ymax)``, a path must stay inside the closed rectangle.
+    xmax, ymax)``, a path must stay inside the closed rectangle, and inside a
+    raster's extent (the two must overlap); the outside of both is blocked
+    like an obstacle (the module docstring's rule).
     """
 
     def __init__(self, start, target, bounds, *, polygons=(), raster: Raster | None = None,
@@ -674,6 +673,114 @@ class World:
         self._n_parts = len(convex_parts)
         self._tree = shapely.STRtree(parts) if self._n_parts else None
         self._bbox = shapely.bounds(parts).reshape(-1, 4)
+        # The free box: the bounds, cut to the raster's extent (its outside is blocked).
+        box = self.bounds
+        if raster is not None:
+            ex = raster.extent
+            box = (max(xmin, ex[0]), max(ymin, ex[1]), min(xmax, ex[2]), min(ymax, ex[3]))
+            if not (box[0] < box[2] and box[1] < box[3]):
+                raise ValueError(f"bounds {self.bounds} do not overlap the raster's extent {ex}")
+        self._box = box
+        self._frame = self._frame_intervals()
+
+    def _frame_intervals(self):
+        """Per side of the free box: ``(axis, coordinate, intervals (n, 2))`` along it.
+
+        The intervals are where an obstacle touches the side from inside
+        along a length (its boundary runs on the side): there the side lies in
+        the interior of obstacles plus outside. Portions of a side inside an
+        obstacle's interior are left out (the obstacle's own length counts
+        them). Computed exactly with shapely from the polygons and the raster
+        cells within one cell of each side.
+        """
+        xmin, ymin, xmax, ymax = self._box
+        box = shapely.box(xmin, ymin, xmax, ymax)
+        sides = ((1, ymin, (xmin, ymin, xmax, ymin)), (1, ymax, (xmin, ymax, xmax, ymax)),
+                 (0, xmin, (xmin, ymin, xmin, ymax)), (0, xmax, (xmax, ymin, xmax, ymax)))
+        out = []
+        for axis, coord, (x0, y0, x1, y1) in sides:
+            line = shapely.LineString([(x0, y0), (x1, y1)])
+            parts = [p for p in self._pieces if shapely.intersects(p, line)]
+            if self.raster is not None:
+                parts += self._raster_cells_near(axis, coord)
+            if not parts:
+                continue
+            geom = shapely.union_all(parts)
+            inner = shapely.intersection(geom, box)
+            inner = shapely.union_all([g for g in shapely.get_parts(inner)
+                                       if isinstance(g, shapely.Polygon)]
+                                      or [shapely.GeometryCollection()])
+            touch = shapely.intersection(shapely.intersection(inner, line), geom.boundary)
+            ivs = []
+            for g in shapely.get_parts(shapely.line_merge(touch) if isinstance(
+                    touch, shapely.MultiLineString) else touch):
+                if isinstance(g, shapely.LineString) and g.length > 0:
+                    c = np.asarray(g.coords)[:, 1 - axis]
+                    ivs.append((c.min(), c.max()))
+            if ivs:
+                out.append((axis, coord, np.array(ivs, dtype=float)))
+        return out
+
+    def _raster_cells_near(self, axis, coord):
+        """The raster's occupied cells whose closed square is within one cell of a side line."""
+        r = self.raster
+        rows, cols = r.shape
+        k = (coord - r.origin[axis]) / r.resolution
+        lo, hi = int(np.floor(k)) - 1, int(np.ceil(k)) + 1
+        occ = r.occupied
+        if axis == 0:
+            sel = occ[:, max(lo, 0):min(hi, cols)]
+            rr, cc = np.nonzero(sel)
+            cc = cc + max(lo, 0)
+        else:
+            sel = occ[max(lo, 0):min(hi, rows), :]
+            rr, cc = np.nonzero(sel)
+            rr = rr + max(lo, 0)
+        if len(rr) == 0:
+            return []
+        x0, y0 = r.origin
+        res = r.resolution
+        return list(shapely.box(x0 + cc * res, y0 + rr * res, x0 + (cc + 1) * res,
+                                y0 + (rr + 1) * res))
+
+    def _frame_length(self, a, b, seg_len):
+        """Length each segment runs along the free box's edge where an obstacle touches it.
+
+        Plus ``POINT_PENALTY`` for a zero-length segment strictly inside such an interval.
+        """
+        out = np.zeros(len(a))
+        tol = self.tolerance
+        for axis, coord, ivs in self._frame:
+            on = np.flatnonzero((np.abs(a[:, axis] - coord) <= tol)
+                                & (np.abs(b[:, axis] - coord) <= tol))
+            if len(on) == 0:
+                continue
+            other = 1 - axis
+            s0 = np.minimum(a[on, other], b[on, other])[:, None]
+            s1 = np.maximum(a[on, other], b[on, other])[:, None]
+            cover = np.clip(np.minimum(s1, ivs[None, :, 1]) - np.maximum(s0, ivs[None, :, 0]),
+                            0.0, None).sum(axis=1)
+            # Along the edge the segment's length is its extent along the side.
+            span = (s1 - s0)[:, 0]
+            length = np.where(span > 0, cover * seg_len[on] / np.where(span > 0, span, 1.0), 0.0)
+            length[length <= tol] = 0.0
+            out[on] += length
+        # A point is blocked strictly inside an interval, or at a corner of the box where
+        # intervals of both sides end (the obstacle fills the corner).
+        still = np.flatnonzero(seg_len == 0)
+        if len(still) and self._frame:
+            p = a[still]
+            strict = np.zeros(len(still), dtype=bool)
+            closed = np.zeros(len(still), dtype=int)
+            for axis, coord, ivs in self._frame:
+                on = np.abs(p[:, axis] - coord) <= tol
+                c = p[:, 1 - axis][:, None]
+                strict |= on & np.any((c > ivs[None, :, 0] + tol) & (c < ivs[None, :, 1] - tol),
+                                      axis=1)
+                closed += on & np.any((c >= ivs[None, :, 0] - tol) & (c <= ivs[None, :, 1] + tol),
+                                      axis=1)
+            out[still[strict | (closed >= 2)]] = POINT_PENALTY
+        return out
 
     # -- objectives ---------------------------------------------------------
     def objectives(self, points) -> tuple[np.ndarray, np.ndarray]:
@@ -696,6 +803,8 @@ class World:
         d = b - a
         seg_len = np.hypot(d[:, 0], d[:, 1])
         out = self._outside_length(a, d, seg_len)
+        if self._frame:
+            out += self._frame_length(a, b, seg_len)
         if len(self._pieces):
             out += self._polygon_length(a, b, d, seg_len)
         if self.raster is not None:
@@ -738,28 +847,38 @@ class World:
         return self.segments_free(points, points)
 
     def _outside_length(self, a, d, seg_len):
-        """Length of each segment outside the closed bounds rectangle (Liang-Barsky)."""
-        xmin, ymin, xmax, ymax = self.bounds
+        """Length of each segment outside the closed free box (Liang-Barsky): the bounds,
+        cut to a raster's extent."""
+        xmin, ymin, xmax, ymax = self._box
         tol = self.tolerance
         b = a + d
         ends = np.concatenate([a, b])
         if (ends[:, 0].min() >= xmin - tol and ends[:, 0].max() <= xmax + tol
                 and ends[:, 1].min() >= ymin - tol and ends[:, 1].max() <= ymax + tol):
             return np.zeros(len(a))  # every end inside the (convex) rectangle
-        t_lo = np.zeros(len(a))
-        t_hi = np.ones(len(a))
-        never = np.zeros(len(a), dtype=bool)
-        with np.errstate(all="ignore"):
-            for axis, low, up in ((0, xmin - tol, xmax + tol), (1, ymin - tol, ymax + tol)):
-                p, q = a[:, axis], d[:, axis]
-                t1 = (low - p) / q
-                t2 = (up - p) / q
-                moving = q != 0
-                t_lo = np.where(moving, np.maximum(t_lo, np.minimum(t1, t2)), t_lo)
-                t_hi = np.where(moving, np.minimum(t_hi, np.maximum(t1, t2)), t_hi)
-                never |= ~moving & ((p < low) | (p > up))
-        inside = np.where(never, 0.0, np.clip(t_hi - t_lo, 0.0, 1.0))
-        out = seg_len * (1.0 - inside)
+
+        def outside(slack):
+            t_lo = np.zeros(len(a))
+            t_hi = np.ones(len(a))
+            never = np.zeros(len(a), dtype=bool)
+            with np.errstate(all="ignore"):
+                for axis, low, up in ((0, xmin - slack, xmax + slack),
+                                      (1, ymin - slack, ymax + slack)):
+                    p, q = a[:, axis], d[:, axis]
+                    t1 = (low - p) / q
+                    t2 = (up - p) / q
+                    moving = q != 0
+                    t_lo = np.where(moving, np.maximum(t_lo, np.minimum(t1, t2)), t_lo)
+                    t_hi = np.where(moving, np.minimum(t_hi, np.maximum(t1, t2)), t_hi)
+                    never |= ~moving & ((p < low) | (p > up))
+            inside = np.where(never, 0.0, np.clip(t_hi - t_lo, 0.0, 1.0))
+            return seg_len * (1.0 - inside), never
+
+        # Within the tolerance of the box counts as on it; a segment that does leave the
+        # widened box gets its exact length outside the box.
+        loose, never = outside(tol)
+        exact, _ = outside(0.0)
+        out = np.where(loose > 0, exact, 0.0)
         point_out = (seg_len == 0) & never
         return np.where(point_out, POINT_PENALTY, out)
 

@@ -1,4 +1,5 @@
-"""Writing a study's report: ``report.md``, ``tables/`` (CSV, LaTeX) and ``figures/`` (PNG, SVG)."""
+"""Writing a study's report: ``report.md``, ``report.html``, ``tables/`` (CSV, LaTeX) and
+``figures/`` (PNG, SVG)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,9 @@ import pandas as pd
 from ..errors import UnknownNameError
 from . import figures as fig
 from . import tables
+from .cells import cell_counts, cell_state, incomplete_lines
 from .data import (
+    ReportResults,
     ScenarioData,
     algorithm_labels,
     algorithm_variants,
@@ -25,6 +28,15 @@ from .data import (
 )
 from .formats import Table
 from .palette import algorithm_colors
+from .suite import (
+    _attainment,
+    _critical_difference,
+    _fixed_target,
+    _sections,
+    _suite_ecdfs,
+    common_budget_column,
+)
+from .writing import default_workers, figure_paths, write_figures
 
 __all__ = ["FIGURE_KINDS", "Report", "build_report"]
 
@@ -34,13 +46,15 @@ class Report:
     """What :func:`build_report` wrote."""
 
     path: Path
+    html: Path | None = None
     tables: list[Table] = field(default_factory=list)
     figures: dict[str, dict[str, Path]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
 
 
-#: The kinds of figure a report draws; a figure's file name ends with its kind.
-FIGURE_KINDS = ("map", "hypervolume", "fronts", "convergence", "coverage", "sensitivity")
+#: The kinds of figure a report draws (each figure says its kind; ``figures=`` picks kinds).
+FIGURE_KINDS = ("map", "hypervolume", "fronts", "convergence", "coverage", "sensitivity",
+                "ecdf", "eaf", "eafdiff", "cd")
 
 
 def _figure_kinds(figures) -> frozenset[str]:
@@ -61,31 +75,49 @@ class _Writer:
         self.kinds = _figure_kinds(figures)
         self.figures = bool(self.kinds)
         self.lines: list[str] = []
+        #: What was written, in order, for the HTML page: ("lines", [...]),
+        #: ("table", Table, heading) and ("figure", name, caption, paths).
+        self.items: list[tuple] = []
+        self.pending: list[tuple] = []
+
+    def flush(self, workers: int) -> None:
+        """Build and write the figures linked so far."""
+        write_figures(self.pending, self.out / "figures", workers)
+        self.pending = []
 
     def wants(self, kind: str) -> bool:
         return kind in self.kinds
 
     def __call__(self, *lines: str) -> None:
         self.lines.extend(lines)
+        if self.items and self.items[-1][0] == "lines":
+            self.items[-1][1].extend(lines)
+        else:
+            self.items.append(("lines", list(lines)))
 
     def table(self, report: Report, table: Table, heading: str = "####") -> None:
         table.write(self.out / "tables")
         report.tables.append(table)
         links = ", ".join(f"[{k}]({self.rel(p)})" for k, p in table.files.items())
-        self(f"{heading} {table.title}", "", table.markdown(), "")
+        self.lines.extend([f"{heading} {table.title}", "", table.markdown(), ""])
+        self.items.append(("table", table, heading))
         if table.note:
             self(f"_{table.note}_", "")
         self(f"Files: {links}", "")
 
-    def figure(self, report: Report, figure, name: str, caption: str) -> None:
-        if not self.wants(name.rsplit("-", 1)[-1]):
+    def figure(self, report: Report, kind: str, figure, name: str, caption: str) -> None:
+        """Link a figure of ``kind`` (one of :data:`FIGURE_KINDS`) saved as ``name``, which
+        :meth:`flush` builds (when ``figure`` is callable) and writes later."""
+        if kind not in FIGURE_KINDS:
+            raise UnknownNameError("figure kind", str(kind), list(FIGURE_KINDS), where=name)
+        if not self.wants(kind):
             return
-        if callable(figure):  # built only when figures are written
-            figure = figure()
-        paths = fig.save_figure(figure, self.out / "figures", name)
+        self.pending.append((name, figure))
+        paths = figure_paths(self.out / "figures", name)
         report.figures[name] = paths
-        self(f"![{caption}]({self.rel(paths['png'])})", "",
-             f"_{caption}_ ([SVG]({self.rel(paths['svg'])}))", "")
+        self.lines.extend([f"![{caption}]({self.rel(paths['png'])})", "",
+                           f"_{caption}_ ([SVG]({self.rel(paths['svg'])}))", ""])
+        self.items.append(("figure", name, caption, paths))
 
     def rel(self, path: Path) -> str:
         return Path(os.path.relpath(path, self.out)).as_posix()
@@ -99,19 +131,24 @@ def _check_baseline(baseline: str | None, labels: list[str]) -> str:
     return baseline
 
 
-def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.05,
-                 claims=None, figures=True) -> Report:
-    """Write the report of ``results`` (a Results-like object) into the folder ``out``.
+def build_report(results: ReportResults, out, *, baseline: str | None = None, alpha: float = 0.05,
+                 claims=None, figures=True, workers: int | None = None) -> Report:
+    """Write the report of ``results`` (a :class:`~pathbench.report.data.ReportResults`,
+    such as what :func:`pathbench.study.load_results` returns) into the folder ``out``.
 
     ``baseline`` is the algorithm label the others are tested against
     (default: the study file's ``baseline``, else its first algorithm);
     ``alpha`` the significance level after Holm's correction. Failed runs
     and empty fronts are reported, not dropped. A study with parameter
     grids gets a sensitivity section whose claims are ``claims``, pairs
-    ``(subject group, rival group)`` read as "subject beats rival" (default
-    :data:`pathbench.report.tables.SENSITIVITY_CLAIMS`). ``figures=False``
+    ``(subject group, rival group)`` read as "subject beats rival" (default:
+    the study file's ``claims``, none when it names none). ``figures=False``
     writes the text and tables only; a collection of kinds of
-    :data:`FIGURE_KINDS` draws only those.
+    :data:`FIGURE_KINDS` draws only those. The figures are written by
+    ``workers`` processes (default: two where two cores are there and one is
+    idle; see :mod:`pathbench.report.writing`). ``report.html`` is written beside
+    ``report.md`` (its path in ``Report.html``). The top of the report says
+    which (problem, algorithm) cells have runs missing or failed.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -120,7 +157,7 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     if not algorithms or not problems:
         raise UnknownNameError("algorithm", "", [], where="the study has no algorithm or problem")
     if baseline is None:  # the study file may name one; else the first algorithm
-        baseline = getattr(results.study, "baseline", None)
+        baseline = results.study.baseline
     baseline = _check_baseline(baseline, algorithms)
     colors = algorithm_colors(algorithms)
     tidy = results.tidy()
@@ -128,19 +165,29 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     w = _Writer(out, figures=figures)
     study = results.study
 
+    counts = cell_counts(results)
     w(f"# Study report: {study.name}", "")
-    if getattr(study, "description", ""):
+    for line in incomplete_lines(counts):
+        w(line, "")
+        report.notes.append(line.replace("**", ""))
+    for line in results.merge_notes:
+        w(f"- {line}")
+        report.notes.append(line)
+    if results.merge_notes:
+        w("")
+    if study.description:
         w(study.description, "")
     _overview(w, results, algorithms, problems, baseline, alpha)
     _failures(w, report, results)
 
+    hits = {}
     for label in problems:
         data = ScenarioData(results, label)
-        _scenario(w, report, data, tidy, colors, baseline, alpha)
+        hits[label] = _scenario(w, report, data, tidy, colors, baseline, alpha, counts)
 
     if has_grids(results):
         _sensitivity(w, report, results, tidy, alpha,
-                     tables.SENSITIVITY_CLAIMS if claims is None else tuple(claims))
+                     tuple(study.claims) if claims is None else tuple(claims))
 
     w("## Across scenarios", "")
     ranked, notes = tables.ranks_table(results, tidy)
@@ -149,8 +196,15 @@ def build_report(results, out, *, baseline: str | None = None, alpha: float = 0.
     w("")
     for table in ranked:
         w.table(report, table, heading="###")
+    _critical_difference(w, report, tidy, colors, alpha, len(problems))
+    _suite_ecdfs(w, report, results, hits, algorithms, colors)
 
+    w.flush(default_workers() if workers is None else workers)
     report.path.write_text("\n".join(w.lines).rstrip() + "\n", encoding="utf-8")
+    from .html import write_html
+
+    report.html = write_html(w.items, out / "report.html", title=f"Study report: {study.name}",
+                             sections=_sections(results, problems))
     return report
 
 
@@ -166,7 +220,7 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     w(f"- Hypervolume reference point: {ref}")
     provider = reference_provider(results)
     if provider is not None:
-        w(f"- Reference front: {provider} ({_PROVIDERS.get(provider, 'as the study gives it')}); "
+        w(f"- Reference front: {provider} ({_provider_text(provider)}); "
           "IGD+ and the HV ratio of each run are measured against it")
     w(f"- Baseline of the tests: {baseline}; significance level {alpha:g}, Holm-corrected "
       "over each family of comparisons")
@@ -184,17 +238,19 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     for label in problems:
         entry = pentries.get(label)
         name = entry.name if entry is not None else "—"
-        if entry is not None and getattr(entry, "file", ""):  # a scenario file, as named
+        if entry is not None and entry.file:  # a scenario file, as named
             name = f"file {entry.file} (sha256 {entry.sha256[:12]})"
         over = params_text(entry.overrides) if entry is not None else ""
         w(f"| {label} | {name} | {over or '—'} |")
     w("")
 
 
-_PROVIDERS = {
-    "lattice": "the exact (length, danger) front of each problem on a lattice of ordinates",
-    "union": "the non-dominated union of every run's final front, per problem",
-}
+def _provider_text(provider: str) -> str:
+    from ..study.providers import PROVIDERS
+
+    known = PROVIDERS.get(provider)
+    return known.description if known is not None and known.description else (
+        "as the study gives it")
 
 
 def _failures(w, report, results) -> None:
@@ -208,7 +264,10 @@ def _failures(w, report, results) -> None:
     w.table(report, table, heading="###")
 
 
-def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baseline, alpha):
+def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baseline, alpha,
+              counts) -> pd.DataFrame | None:
+    """The section of one scenario; returns its first hits of the targets (None without
+    targets), for the ECDFs across scenarios."""
     slug = tables._slug(data.label)
     w(f"## Scenario {data.label}", "")
     empty = [a for a in data.algorithms if data.n_ok(a) and not
@@ -217,7 +276,13 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
         w(f"- **{a} found no feasible path in any run.**")
     for a in data.algorithms:
         if data.n_ok(a) == 0:
-            w(f"- **{a} has no successful run on this scenario.**")
+            state = cell_state(counts, data.label, a)
+            if state == "not run":
+                w(f"- **{a} was not run on this scenario (the store holds no run of it).**")
+            else:
+                row = counts[(counts["problem"] == data.label) & (counts["algorithm"] == a)]
+                w(f"- **{a} has no successful run on this scenario: all "
+                  f"{int(row['failed'].iloc[0])} of its runs failed.**")
     if empty or any(data.n_ok(a) == 0 for a in data.algorithms):
         w("")
 
@@ -231,7 +296,7 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
         w(f"_No map: {reason}._", "")
         report.notes.append(f"{data.label}: no map ({reason})")
     elif map_fig is not None:
-        w.figure(report, map_fig, f"{slug}-map",
+        w.figure(report, "map", map_fig, f"{slug}-map",
                  f"{data.label}: the paths of each algorithm's run of largest hypervolume "
                  "(its whole final front)")
 
@@ -241,6 +306,7 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
     w.table(report, tables.hypervolume_table(data, tidy))
     tests, notes = tables.baseline_tests(data, tidy, baseline=baseline, alpha=alpha)
     summary, _ = tables.summary_table(data, tidy, baseline=baseline, alpha=alpha, tests=tests)
+    common_budget_column(summary, data)
     w.table(report, summary)
     for note in notes:
         w(f"_{note}_", "")
@@ -252,20 +318,25 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
 
     if w.kinds & {"hypervolume", "fronts", "convergence", "coverage"}:
         w("### Figures", "")
-    w.figure(report, lambda: fig.hypervolume_figure(data, colors), f"{slug}-hypervolume",
+    w.figure(report, "hypervolume", lambda: fig.hypervolume_figure(data, colors),
+             f"{slug}-hypervolume",
              f"{data.label}: final hypervolume of each run")
     reference = (f", and the {data.reference_provider or 'given'} reference front (black)"
                  if data.reference is not None and len(data.reference) else "")
-    w.figure(report, lambda: fig.fronts_figure(data, colors), f"{slug}-fronts",
+    w.figure(report, "fronts", lambda: fig.fronts_figure(data, colors), f"{slug}-fronts",
              f"{data.label}: the front of each algorithm's best run over all runs' points "
              f"(faded){reference}")
-    w.figure(report, lambda: fig.convergence_figure(data, colors), f"{slug}-convergence",
+    w.figure(report, "convergence", lambda: fig.convergence_figure(data, colors),
+             f"{slug}-convergence",
              f"{data.label}: hypervolume of the feasible front against evaluations, median "
              "and interquartile range over the runs")
     if len(data.algorithms) >= 2:
-        w.figure(report, lambda: fig.coverage_figure(
+        w.figure(report, "coverage", lambda: fig.coverage_figure(
             tables.coverage_matrices(coverage, data.algorithms)), f"{slug}-coverage",
             f"{data.label}: set coverage C(row, column)")
+    hits = _fixed_target(w, report, data, colors)
+    _attainment(w, report, data, colors, baseline)
+    return hits
 
 
 def _sensitivity(w, report, results, tidy, alpha, claims) -> None:
@@ -293,7 +364,7 @@ def _sensitivity(w, report, results, tidy, alpha, claims) -> None:
                                        for m in members) + ".", "")
         means, matrix = tables.sensitivity_means(results, tidy, group, indicator, problems,
                                                  algorithms)
-        w.figure(report, lambda matrix=matrix, group=group: fig.sensitivity_figure(
+        w.figure(report, "sensitivity", lambda matrix=matrix, group=group: fig.sensitivity_figure(
             matrix, title=f"{group}: mean {name}", value_label=f"mean {name}",
             vmin=0.0 if indicator == "hv_ratio" else None,
             vmax=max(1.0, float(np.nanmax(matrix.to_numpy(dtype=float), initial=0.0)))

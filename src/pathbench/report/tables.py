@@ -15,7 +15,8 @@ import pandas as pd
 from scipy import stats as sps
 
 from .. import indicators, stats
-from .data import ScenarioData, Variants, first_line, grid_text, problem_labels
+from ..warmstart import is_warm
+from .data import ScenarioData, Variants, error_summary, grid_text, problem_labels
 from .formats import DASH, Table, fmt
 
 __all__ = [
@@ -33,7 +34,6 @@ __all__ = [
     "SUMMARY_INDICATORS",
     "REFERENCE_INDICATORS",
     "ABLATION_INDICATORS",
-    "SENSITIVITY_CLAIMS",
     "slug",
 ]
 
@@ -60,15 +60,58 @@ def present_indicators(tidy: pd.DataFrame, names) -> list[str]:
     return [name for name in names if name in have]
 
 
-def summary_indicators(tidy: pd.DataFrame) -> dict[str, str]:
-    """The summary's indicators: hypervolume, then the reference-front ones present, then
-    the rest of :data:`SUMMARY_INDICATORS`."""
-    extra = {i: REFERENCE_INDICATORS[i] for i in present_indicators(tidy, REFERENCE_INDICATORS)}
-    items = list(SUMMARY_INDICATORS.items())
-    return dict([items[0], *extra.items(), *items[1:]])
+#: The run measures the summary shows after the indicators.
+RUN_MEASURES = {"n_evals": "evaluations", "wall_time": "run time (s)"}
+
+
+def registered(results) -> dict:
+    """The indicators registered where ``results`` were made (name -> Indicator)."""
+    return results.indicators()
+
+
+def summary_indicators(tidy: pd.DataFrame, table=None) -> dict[str, str]:
+    """The summary's indicators with their labels: the registered per-run ones in registry
+    order (those against a reference front when present), then the unknown ones that
+    ``tidy`` holds (by name), then the run measures."""
+    table = indicators.INDICATORS if table is None else table
+    have = set(present_indicators(tidy, pd.unique(tidy["indicator"])))
+    out = {
+        name: info.label for name, info in table.items()
+        if info.compute is not None and (not info.needs_reference_front or name in have)
+    }
+    out |= {name: name for name in pd.unique(tidy["indicator"])
+            if name not in out and name not in RUN_MEASURES and name in have}
+    return out | RUN_MEASURES
+
+
+def directions(table=None) -> dict[str, bool]:
+    """Whether larger is better, for the registered per-run indicators and the run measures."""
+    table = indicators.INDICATORS if table is None else table
+    return {name: bool(info.higher_is_better) for name, info in table.items()
+            if info.higher_is_better is not None} | DIRECTIONS
 
 
 READINGS = {"all_runs": "mean over all run pairs", "best_runs": "runs of largest HV"}
+
+
+def warm_starts(data: ScenarioData) -> list[str]:
+    """The algorithms of ``data`` that start warm (``init = "seeded"``): another track."""
+    entries = {e.label: e for e in data.results.study.algorithms}
+    return [a for a in data.algorithms if a in entries and is_warm(entries[a].params)]
+
+
+def _warm_text(data: ScenarioData, baseline: str | None = None) -> tuple[list[str], str]:
+    """Display names marking warm starts, and the sentence of the note that explains them."""
+    warm = warm_starts(data)
+    names = [f"{a} (warm start)" if a in warm else a for a in data.algorithms]
+    if not warm:
+        return names, ""
+    note = (" Rows marked (warm start) began from the problem's seeded paths (init = seeded): "
+            "a separate track from the cold starts' uniform initial population.")
+    if baseline is not None and len(warm) < len(data.algorithms):
+        note += " A test between a warm and a cold start compares the tracks, not the " \
+                "algorithms alone."
+    return names, note
 
 
 # -- Table I / III: set coverage and spacing ----------------------------------------
@@ -165,8 +208,9 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
             "time_mean": float(time.loc[a, "mean"]) if a in time.index else np.nan,
         })
     frame = pd.DataFrame(rows)
+    names, warm_note = _warm_text(data)
     display = pd.DataFrame({
-        "algorithm": frame["algorithm"],
+        "algorithm": names,
         "runs (ok / all)": [f"{r.ok} / {r.runs}" for r in frame.itertuples()],
         "HV max": [fmt(v) for v in frame["hv_max"]],
         "HV min": [fmt(v) for v in frame["hv_min"]],
@@ -177,7 +221,7 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
         name=f"{_slug(data.label)}-hypervolume",
         title=f"{data.label}: hypervolume (ref = {data.ref_text}) and run time",
         data=frame, display=display,
-        note="Over the successful runs; an empty front has hypervolume 0.",
+        note="Over the successful runs; an empty front has hypervolume 0." + warm_note,
     )
 
 
@@ -203,7 +247,7 @@ def baseline_tests(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
     Shared by the summary and the ablation view, so both show the same numbers.
     """
     own = tidy[tidy["problem"] == data.label]
-    known = {**SUMMARY_INDICATORS, **REFERENCE_INDICATORS}
+    known = directions(registered(data.results))
     own = own[own["indicator"].isin(list(known))]
     notes = []
     tests = pd.DataFrame(columns=["indicator", "algorithm"])
@@ -211,7 +255,7 @@ def baseline_tests(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
         notes.append(f"{data.label}: no test against {baseline}, which has no successful run "
                      "here.")
     elif own["algorithm"].nunique() >= 2:
-        tests = stats.pairwise(own, alpha=alpha, baseline=baseline, higher_is_better=DIRECTIONS)
+        tests = stats.pairwise(own, alpha=alpha, baseline=baseline, higher_is_better=known)
     return tests.set_index(["indicator", "algorithm"]), notes
 
 
@@ -236,7 +280,7 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
     described = _described(data, tidy)
     share = stats.feasible_share(own).set_index("algorithm") if len(own) else pd.DataFrame()
     evals = _summary_rows(tidy, data.label, "n_evals")
-    shown = summary_indicators(tidy)
+    shown = summary_indicators(tidy, registered(data.results))
     rows = []
     for indicator in shown:
         for a in data.algorithms:
@@ -258,9 +302,11 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
                 "a12": t["a12"] if t is not None else np.nan,
             })
     frame = pd.DataFrame(rows)
+    names, warm_note = _warm_text(data, baseline)
+    marked = dict(zip(data.algorithms, names, strict=True))
     display = pd.DataFrame({
         "indicator": [shown[i] for i in frame["indicator"]],
-        "algorithm": frame["algorithm"],
+        "algorithm": [marked[a] for a in frame["algorithm"]],
         "median (IQR)": [f"{fmt(r.median)} ({fmt(r.q3 - r.q1)})" if r.count else DASH
                          for r in frame.itertuples()],
         "mean ± std": [f"{fmt(r.mean)} ± {fmt(r.std)}" if r.count else DASH
@@ -273,9 +319,10 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
         "p (Holm)": [fmt(v, 3) for v in frame["p_holm"]],
         "A12": [fmt(v, 3) for v in frame["a12"]],
     })
-    smaller = ["spacing", "evaluations", "run time"]
-    if "igd_plus" in shown:
-        smaller.insert(0, "IGD+")
+    table_ = registered(data.results)
+    smaller = [table_[i].label.replace(" SP", "") for i in shown
+               if i in table_ and table_[i].higher_is_better is False]
+    smaller += ["evaluations", "run time"]
     reference = (" HV ratio and IGD+ are measured against the study's reference front."
                  if "hv_ratio" in shown or "igd_plus" in shown else "")
     table = Table(
@@ -287,7 +334,8 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
         f"comparisons of one indicator, level {alpha:g}); A12 is the Vargha–Delaney "
         f"probability that the algorithm's value exceeds {baseline}'s. Feasible runs: share "
         "of runs with a non-empty front (a feasible path). Evaluations: mean per run. "
-        f"Smaller is better for {', '.join(smaller[:-1])} and {smaller[-1]}.{reference}",
+        f"Smaller is better for {', '.join(smaller[:-1])} and {smaller[-1]}.{reference}"
+        f"{warm_note}",
     )
     return table, notes
 
@@ -377,10 +425,10 @@ def ablation_table(data: ScenarioData, tidy: pd.DataFrame, tests: pd.DataFrame, 
 
 # -- sensitivity: parameter grids --------------------------------------------------
 
-#: The claims of the sensitivity view: (subject group, rival group), each read as
-#: "subject beats rival". A subject's grid variant is compared with the rival's
-#: variant of the same shared parameter values, or with the rival's only entry.
-SENSITIVITY_CLAIMS: tuple[tuple[str, str], ...] = (("mpso", "wmpso"), ("mpso", "nsga2"))
+# The claims of the sensitivity view come from the study file's ``claims``: (subject
+# group, rival group), each read as "subject beats rival". A subject's grid variant is
+# compared with the rival's variant of the same shared parameter values, or with the
+# rival's only entry.
 
 SENSITIVITY_NAMES = {"hv_ratio": "HV ratio", "hv": "hypervolume"}
 
@@ -438,7 +486,7 @@ def _match_rival(subject: str, rivals: list[str], algorithms: Variants) -> list[
 
 def claims_table(tidy: pd.DataFrame, group: str, indicator: str, problems: Variants,
                  algorithms: Variants, *, alpha: float,
-                 claims=SENSITIVITY_CLAIMS) -> tuple[Table | None, list[str]]:
+                 claims=()) -> tuple[Table | None, list[str]]:
     """For each cell (problem variant of ``group`` × variant of the subject), whether
     each claim "subject beats rival" holds: two-sided Mann–Whitney U on ``indicator``,
     Holm over every comparison of the table, significant at ``alpha`` with A12 > 0.5
@@ -537,13 +585,18 @@ def ranks_table(results, tidy: pd.DataFrame) -> tuple[list[Table], list[str]]:
     """Mean ranks over the problems per indicator, Friedman's test of each, and the
     Nemenyi post-hoc p-values where the test applies."""
     notes, columns, posthocs = [], {}, []
+    table = registered(results)
     ranked = {**RANKED_INDICATORS, **{
         i: REFERENCE_INDICATORS[i] for i in present_indicators(tidy, REFERENCE_INDICATORS)}}
+    ranked |= {name: info.label for name, info in table.items()  # plugins' per-run indicators
+               if name not in ranked and name not in indicators.INDICATORS
+               and info.compute is not None and info.higher_is_better is not None
+               and (tidy["indicator"] == name).any()}
     for indicator, title in ranked.items():
         if not (tidy["indicator"] == indicator).any():
             notes.append(f"Friedman test on {title}: not applicable (no values)")
             continue
-        result = stats.friedman(tidy, indicator, higher_is_better=DIRECTIONS)
+        result = stats.friedman(tidy, indicator, higher_is_better=directions(table))
         columns[indicator] = result.mean_ranks
         if result.applicable:
             notes.append(f"Friedman test on {title} (problems as blocks, median of the runs per "
@@ -593,7 +646,7 @@ def _labels(results) -> list[str]:
 
 
 def failures_table(results) -> Table:
-    """Every run whose status is not ok, with the first line of its error."""
+    """Every run whose status is not ok, with the line of its error that says what went wrong."""
     runs = results.runs
     failed = runs[runs["status"] != "ok"]
     order = {label: i for i, label in enumerate(problem_labels(results))}
@@ -602,7 +655,7 @@ def failures_table(results) -> Table:
     frame = pd.DataFrame({
         "problem": failed["problem"], "algorithm": failed["algorithm"],
         "run": failed["run"].astype(int), "seed": failed["seed"].astype("int64"),
-        "status": failed["status"], "error": [first_line(e) for e in failed["error"]],
+        "status": failed["status"], "error": [error_summary(e) for e in failed["error"]],
     })
     display = frame.assign(error=[e or DASH for e in frame["error"]],
                            run=frame["run"].astype(str), seed=frame["seed"].astype(str))

@@ -19,7 +19,7 @@ import sys
 import time
 import traceback
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -29,7 +29,14 @@ from ..algorithm import Budget
 from .seeds import job_seed
 from .spec import StudySpec
 
-__all__ = ["Job", "make_jobs", "execute_job", "execute_job_isolated", "versions"]
+__all__ = ["Job", "RunOutcome", "make_jobs", "execute_job", "execute_job_isolated", "versions"]
+
+#: The key of a history row's ``info`` holding the wall time (s) from the start of the run to
+#: the end of that generation, taken when the algorithm reports the generation, and shifted
+#: so that the last generation ends within the run's ``wall_time`` (whose clock starts after
+#: the set-up of Algorithm.run). Stores written before it was recorded lack it; the report
+#: then approximates it.
+HISTORY_WALL_TIME = "wall_time"
 
 
 @dataclass(frozen=True)
@@ -99,26 +106,59 @@ def _now() -> str:
     return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
 
 
-def _blank(job: Job, status: str, error: str | None, wall_time: float) -> dict[str, Any]:
+@dataclass
+class RunOutcome:
+    """What one job gives back to the runner, which writes it to the store.
+
+    ``values`` holds the per-run indicators known when the run ends (by
+    name: every registered indicator that needs no reference front); those
+    against a reference front are added by the runner. ``history`` holds one
+    dict per generation (``generation``, ``n_evals``, ``hv``, ``front_size``,
+    ``info``).
+    """
+
+    status: str
+    error: str | None
+    wall_time: float
+    n_evals: int | None = None
+    n_generations: int | None = None
+    budget_kind: str | None = None
+    budget_value: int | None = None
+    values: dict[str, float] = field(default_factory=dict)
+    front_size: int = 0
+    X: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
+    F: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
+    history: list[dict[str, Any]] = field(default_factory=list)
+    versions: dict[str, str] = field(default_factory=dict)
+    finished_at: str = ""
+
+
+def _blank(job: Job, status: str, error: str | None, wall_time: float) -> RunOutcome:
     budget = job.budget or {}
     ((kind, value),) = budget.items() if budget else ((None, None),)
-    return {
-        "status": status,
-        "error": error,
-        "n_evals": None,
-        "n_generations": None,
-        "wall_time": wall_time,
-        "budget_kind": kind,
-        "budget_value": value,
-        "hv": float("nan"),
-        "spacing": float("nan"),
-        "front_size": 0,
-        "X": np.empty((0, 0)),
-        "F": np.empty((0, 2)),
-        "history": [],
-        "versions": versions(),
-        "finished_at": _now(),
-    }
+    return RunOutcome(
+        status=status,
+        error=error,
+        wall_time=wall_time,
+        budget_kind=kind,
+        budget_value=value,
+        versions=versions(),
+        finished_at=_now(),
+    )
+
+
+def run_values(indicators, F: np.ndarray, ref) -> dict[str, float]:
+    """The values of the per-run ``indicators`` (name -> Indicator) that need no reference front."""
+    context = _indicators.IndicatorContext(ref=np.asarray(ref, dtype=float))
+    out = {}
+    for name, indicator in indicators.items():
+        if indicator.compute is None or indicator.needs_reference_front:
+            continue
+        try:
+            out[name] = float(indicator.compute(F, context))
+        except Exception as exc:
+            raise RuntimeError(f"indicator {name!r} failed on the run's front: {exc}") from exc
+    return out
 
 
 def failed(job: Job, error: str, *, status: str = "failed", wall_time: float = float("nan")):
@@ -136,7 +176,42 @@ def _numeric_info(info: Mapping[str, Any]) -> dict[str, float]:
     return out
 
 
-def execute_job(job: Job) -> dict[str, Any]:
+def history_records(
+    generations, ref: np.ndarray, elapsed: dict[int, float] | None = None
+) -> list[dict[str, Any]]:
+    """The history of a run as plain records: each generation's hypervolume and front size.
+
+    ``elapsed`` maps a generation's index to the seconds from the run's start
+    to the end of that generation, kept in the record's info when given.
+
+    Non-finite rows of a front are left out. A front equal to one already
+    seen in the run (an archive often stays the same for many generations)
+    reuses that front's hypervolume: the same numbers, computed once.
+    """
+    records = []
+    seen: dict[bytes, float] = {}
+    for gen in generations:
+        GF = np.asarray(gen.F, dtype=float).reshape(-1, 2)
+        GF = GF[np.all(np.isfinite(GF), axis=1)]
+        key = np.ascontiguousarray(GF).tobytes()
+        hv = seen.get(key)
+        if hv is None:
+            hv = seen[key] = float(_indicators.hypervolume(GF, ref))
+        records.append(
+            {
+                "generation": int(gen.index),
+                "n_evals": int(gen.n_evals),
+                "hv": hv,
+                "front_size": int(GF.shape[0]),
+                "info": _numeric_info(gen.info)
+                | ({HISTORY_WALL_TIME: elapsed[int(gen.index)]}
+                   if elapsed and int(gen.index) in elapsed else {}),
+            }
+        )
+    return records
+
+
+def execute_job(job: Job) -> RunOutcome:
     """Run one job and measure it; an exception becomes a "failed" outcome with its traceback."""
     from ..registry import get_registry
 
@@ -146,45 +221,38 @@ def execute_job(job: Job) -> dict[str, Any]:
         problem = registry.load_problem(job.problem_name, **job.problem_overrides)
         algorithm = registry.load_algorithm(job.algorithm_name, **job.algorithm_params)
         budget = Budget(**job.budget) if job.budget else None
-        result = algorithm.run(problem, seed=job.seed, budget=budget)
+        elapsed: dict[int, float] = {}  # generation index -> seconds since the run started
+        started = time.perf_counter()
+
+        def stamp(generation) -> None:
+            elapsed[int(generation.index)] = time.perf_counter() - started
+
+        result = algorithm.run(problem, seed=job.seed, budget=budget, callback=stamp)
+        # On the run's own clock, which starts after Algorithm.run's set-up: shifted so
+        # that the last generation ends within the run's wall time.
+        setup = max(0.0, max(elapsed.values(), default=0.0) - float(result.wall_time))
+        elapsed = {g: max(0.0, t - setup) for g, t in elapsed.items()}
         # Algorithm.run has confirmed the front (check_front): shapes, finite
         # values, bounds, objectives and feasibility by re-evaluation, no
         # dominated point; a front that fails is an InvalidFront, recorded below.
         X = np.asarray(result.X, dtype=np.float64)
         F = np.asarray(result.F, dtype=np.float64)
         ref = np.asarray(job.hv_ref, dtype=float)
-        history = []
-        for gen in result.history:
-            GF = np.asarray(gen.F, dtype=float).reshape(-1, 2)
-            GF = GF[np.all(np.isfinite(GF), axis=1)]
-            history.append(
-                {
-                    "generation": int(gen.index),
-                    "n_evals": int(gen.n_evals),
-                    "hv": float(_indicators.hypervolume(GF, ref)),
-                    "front_size": int(GF.shape[0]),
-                    "info": _numeric_info(gen.info),
-                }
-            )
+        history = history_records(result.history, ref, elapsed)
         outcome = _blank(job, "ok", None, float(result.wall_time))
-        outcome.update(
-            n_evals=int(result.n_evals),
-            n_generations=int(result.n_generations or len(result.history)),
-            budget_kind=result.budget.kind,
-            budget_value=result.budget.value,
-            hv=float(_indicators.hypervolume(F, ref)),
-            spacing=float(_indicators.spacing(F)) if F.shape[0] >= 2 else float("nan"),
-            front_size=int(F.shape[0]),
-            X=X,
-            F=F,
-            history=history,
-        )
+        outcome.n_evals = int(result.n_evals)
+        outcome.n_generations = int(result.n_generations or len(result.history))
+        outcome.budget_kind = result.budget.kind
+        outcome.budget_value = result.budget.value
+        outcome.values = run_values(registry.indicators(), F, ref)
+        outcome.front_size = int(F.shape[0])
+        outcome.X, outcome.F, outcome.history = X, F, history
         return outcome
     except Exception:
         return failed(job, traceback.format_exc(), wall_time=time.perf_counter() - start)
 
 
-def execute_job_isolated(job: Job, timeout: float | None) -> dict[str, Any]:
+def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:
     """Run a job in a child interpreter that is killed past ``timeout`` seconds.
 
     For executors whose workers cannot be killed one at a time (Dask runs

@@ -56,6 +56,7 @@ import numpy as np
 from .. import indicators as _indicators
 from ..dominance import non_dominated
 from ..errors import ValidationError
+from .providers import PROVIDERS, set_compute
 from .spec import ProblemEntry, StudySpec
 from .store import Store
 
@@ -64,6 +65,7 @@ __all__ = [
     "sweep_front",
     "union_front",
     "run_indicators",
+    "reference_values",
     "prepare_references",
     "finish_references",
 ]
@@ -120,6 +122,19 @@ def stored_front(registry, config: Mapping[str, Any]) -> tuple[np.ndarray, np.nd
     return X, F
 
 
+def _lattice_provider(registry, entry: ProblemEntry, config) -> tuple[np.ndarray, np.ndarray]:
+    return lattice_front(registry, entry, int(config["levels"]))
+
+
+def _suite_provider(registry, entry: ProblemEntry, config) -> tuple[np.ndarray, np.ndarray]:
+    return stored_front(registry, config)  # the member's own configuration names its front
+
+
+set_compute("lattice", _lattice_provider)
+set_compute("sweep", sweep_front)
+set_compute("suite", _suite_provider)
+
+
 def union_front(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The non-dominated points of ``F`` (each distinct point once, first ``X`` kept), sorted."""
     F = np.asarray(F, dtype=np.float64).reshape(-1, 2)
@@ -130,6 +145,23 @@ def union_front(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     chosen = keep[np.sort(first)]
     chosen = chosen[np.lexsort((F[chosen, 1], F[chosen, 0]))]
     return np.asarray(X)[chosen], F[chosen]
+
+
+def reference_values(
+    F: np.ndarray, Z: np.ndarray, hv_Z: float, ref, indicators=None
+) -> dict[str, float]:
+    """The values of the indicators (name -> Indicator; default the built-ins) that need a
+    reference front, for the front ``F`` against reference ``Z`` of hypervolume ``hv_Z``."""
+    table = _indicators.INDICATORS if indicators is None else indicators
+    context = _indicators.IndicatorContext(
+        ref=np.asarray(ref, dtype=float), reference_front=Z, reference_hv=float(hv_Z)
+    )
+    F = np.asarray(F, dtype=np.float64).reshape(-1, 2)
+    return {
+        name: float(indicator.compute(F, context))
+        for name, indicator in table.items()
+        if indicator.compute is not None and indicator.needs_reference_front
+    }
 
 
 def run_indicators(F: np.ndarray, Z: np.ndarray, hv_Z: float, ref) -> tuple[float, float]:
@@ -145,20 +177,22 @@ def run_indicators(F: np.ndarray, Z: np.ndarray, hv_Z: float, ref) -> tuple[floa
 
 
 class _Reference:
-    __slots__ = ("F", "hv")
+    __slots__ = ("F", "hv", "indicators")
 
-    def __init__(self, F: np.ndarray, hv: float):
-        self.F, self.hv = F, hv
+    def __init__(self, F: np.ndarray, hv: float, indicators=None):
+        self.F, self.hv, self.indicators = F, hv, indicators
 
 
-def _refresh_indicators(store: Store, spec: StudySpec, problem: str, *, missing_only: bool) -> None:
+def _refresh_indicators(
+    store: Store, spec: StudySpec, problem: str, *, missing_only: bool, indicators=None
+) -> None:
     stored = store.reference(problem)
     if stored is None:
         return
     Z, hv_Z = stored
     fronts = store.ok_fronts(problem, missing_indicators=missing_only)
     rows = [
-        (problem, a, r, *run_indicators(F, Z, hv_Z, spec.hv_ref_of(problem)))
+        (problem, a, r, reference_values(F, Z, hv_Z, spec.hv_ref_of(problem), indicators))
         for (a, r), F in fronts.items()
     ]
     if rows:
@@ -190,18 +224,22 @@ def prepare_references(
     computed = []
     for entry in spec.problems:
         config = spec.reference_of(entry.label)
-        if config is None or config["provider"] not in ("lattice", "sweep", "suite"):
+        if config is None:
+            continue
+        provider = PROVIDERS[config["provider"]]
+        if provider.after_runs:  # computed from the runs, after them
             continue
         computed.append(entry.label)
         if entry.label in stored:
             continue
+        if provider.compute is None:
+            where = f"{source}: " if source else ""
+            reasons.append(
+                f"{where}reference_front: provider {provider.name!r} has no compute function"
+            )
+            continue
         try:
-            if config["provider"] == "suite":
-                X, F = stored_front(registry, config)
-            elif config["provider"] == "sweep":
-                X, F = sweep_front(registry, entry, config)
-            else:
-                X, F = lattice_front(registry, entry, int(config["levels"]))
+            X, F = provider.compute(registry, entry, config)
         except ValidationError as exc:
             where = f"{source}: " if source else ""
             reasons.extend(
@@ -216,31 +254,38 @@ def prepare_references(
     if reasons:
         raise ValidationError(reasons)
     references = {}
+    table = registry.indicators() if registry is not None else None
     for label in computed:
-        _refresh_indicators(store, spec, label, missing_only=True)
+        _refresh_indicators(store, spec, label, missing_only=True, indicators=table)
         F, hv = store.reference(label)
-        references[label] = _Reference(F, hv)
+        references[label] = _Reference(F, hv, table)
     return references
 
 
 def indicators_of(
-    references: Mapping[str, _Reference], spec: StudySpec, problem: str, outcome: Mapping[str, Any]
-) -> tuple[float, float] | None:
-    """``(igd_plus, hv_ratio)`` of a successful outcome when its problem's reference is known."""
+    references: Mapping[str, _Reference], spec: StudySpec, problem: str, outcome: Any
+) -> dict[str, float] | None:
+    """The reference-front indicators of a successful outcome when its problem's reference
+    is known (name -> value), else None."""
     reference = references.get(problem)
-    if reference is None or outcome["status"] != "ok":
+    if reference is None or outcome.status != "ok":
         return None
-    return run_indicators(outcome["F"], reference.F, reference.hv, spec.hv_ref_of(problem))
+    return reference_values(
+        outcome.F, reference.F, reference.hv, spec.hv_ref_of(problem), reference.indicators
+    )
 
 
-def finish_references(spec: StudySpec, store: Store, problems: Iterable[str] | None = None) -> None:
+def finish_references(
+    spec: StudySpec, store: Store, problems: Iterable[str] | None = None, registry=None
+) -> None:
     """After the jobs: recompute the union references and their indicators; fill in any missing."""
+    table = registry.indicators() if registry is not None else None
     labels = list(problems) if problems is not None else [p.label for p in spec.problems]
     for label in labels:
         config = spec.reference_of(label)
         if config is None:
             continue
-        if config["provider"] == "union":
+        if PROVIDERS[config["provider"]].after_runs:  # the union of the runs' fronts
             X, F = union_front(*store.union_points(label))
             store.set_reference(
                 label,
@@ -250,6 +295,6 @@ def finish_references(spec: StudySpec, store: Store, problems: Iterable[str] | N
                 _indicators.hypervolume(F, spec.hv_ref_of(label)),
                 _now(),
             )
-            _refresh_indicators(store, spec, label, missing_only=False)
+            _refresh_indicators(store, spec, label, missing_only=False, indicators=table)
         else:
-            _refresh_indicators(store, spec, label, missing_only=True)
+            _refresh_indicators(store, spec, label, missing_only=True, indicators=table)
