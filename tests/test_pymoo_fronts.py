@@ -4,28 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_pymoo_bridge import NAMES, BandedZDT1
 
 import pathbench
-from pathbench import Budget, Evaluation, Problem
+from pathbench import Budget
 from pathbench.dominance import non_dominated
-
-NAMES = ["nsga2", "sms-emoa", "spea2", "rvea", "gde3", "mopso-cd", "cmopso"]
-
-
-class BandedZDT1(Problem):
-    """ZDT1 with the band 0.3 < f1 < 0.5 made infeasible (one constraint)."""
-
-    name = "banded-zdt1"
-
-    def __init__(self, n_var: int = 6):
-        self.n_var, self.n_constr = n_var, 1
-        self.xl, self.xu = np.zeros(n_var), np.ones(n_var)
-
-    def _evaluate(self, X):
-        f1 = X[:, 0]
-        g = 1.0 + 9.0 * X[:, 1:].mean(axis=1)
-        f2 = g * (1.0 - np.sqrt(f1 / g))
-        return Evaluation(np.column_stack([f1, f2]), (0.01 - (f1 - 0.4) ** 2)[:, None])
 
 
 class Coarse(BandedZDT1):
