@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
-from pathbench import Algorithm, Generation, RunResult, ValidationError
+from pathbench import Algorithm, Generation, RunResult
+from pathbench.params import AnyOf, Boolean, Integer, Options
 
 from .sweep import pareto_sweep
 from .tables import covers_every_row, lattice_values, path_model, segment_tables
@@ -52,16 +51,13 @@ class LatticeSolver(Algorithm):
         "generation_budget": "an exact solver runs to completion; it has no generations to count",
     }
 
+    parameter_constraints = {
+        # values per ordinate, or "rows": one per grid row
+        "levels": AnyOf(Integer(ge=2), Options(["rows"])),
+        "rows": Boolean(),
+    }
+
     def __init__(self, *, levels: int | str = 201, rows: bool = False):
-        if levels != "rows" and (
-            isinstance(levels, bool) or not isinstance(levels, numbers.Integral) or levels < 2
-        ):
-            raise ValidationError(
-                f"lattice: parameter levels must be an integer >= 2 (values per ordinate) "
-                f"or \"rows\" (one per grid row), got {levels!r}"
-            )
-        if not isinstance(rows, bool):
-            raise ValidationError(f"lattice: parameter rows must be true or false, got {rows!r}")
         self.levels = levels if levels == "rows" else int(levels)
         self.rows = rows
 

@@ -12,13 +12,12 @@ count pymoo's ``n_gen`` gives, where the initial population is generation 1.
 from __future__ import annotations
 
 import inspect
-import numbers
 
 import numpy as np
 
-from pathbench import Algorithm, Budget, Generation, RunResult, ValidationError
+from pathbench import Algorithm, Budget, Generation, RunResult
 from pathbench.dominance import constrained_dominates
-from pathbench.errors import closest
+from pathbench.params import Boolean, Integer, Optional, Options, Real
 from pathbench.warmstart import INITS, initial_population
 
 from .archive import TRUNCATIONS, Archive, update_archive
@@ -38,14 +37,6 @@ from .rules import (
 __all__ = ["MPSO", "WMPSO"]
 
 FALLBACK_GENERATIONS = 300
-
-
-def _is_int(value) -> bool:
-    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
-
-
-def _is_real(value) -> bool:
-    return isinstance(value, numbers.Real) and not isinstance(value, bool) and np.isfinite(value)
 
 
 class MPSO(Algorithm):
@@ -75,6 +66,24 @@ class MPSO(Algorithm):
     """
 
     name = "mpso"
+    parameter_constraints = {
+        "swarm_size": Integer(ge=1),
+        "c1": Real(ge=0),
+        "c2": Real(ge=0),
+        "w_max": Real(),
+        "w_min": Real(),
+        "gamma": Real(gt=0),
+        "archive_size": Integer(ge=1),
+        "infeasible_archive_size": Integer(ge=1),
+        "vmax": Real(gt=0),
+        "generations": Optional(Integer(ge=1)),
+        "mutation": Boolean(),
+        "infeasible_archive": Boolean(),
+        "leader": Options(LEADERS),
+        "truncation": Options(TRUNCATIONS),
+        "bounds": Options(BOUNDS),
+        "init": Options(INITS),
+    }
 
     def __init__(
         self,
@@ -112,52 +121,17 @@ class MPSO(Algorithm):
         self.truncation = truncation
         self.bounds = bounds
         self.init = init
-        reasons = self._check_parameters()
-        if reasons:
-            raise ValidationError(reasons)
 
     @property
     def label(self) -> str:
         return "mpso" if self.mutation else "wmpso"
 
-    def _check_parameters(self) -> list[str]:
-        where = self.label
-        reasons = []
-        for name in ("swarm_size", "archive_size", "infeasible_archive_size"):
-            value = getattr(self, name)
-            if not _is_int(value) or value < 1:
-                reasons.append(f"{where}: {name} must be an integer >= 1, got {value!r}")
-        for name in ("c1", "c2"):
-            value = getattr(self, name)
-            if not _is_real(value) or value < 0:
-                reasons.append(f"{where}: {name} must be a finite number >= 0, got {value!r}")
-        for name in ("w_max", "w_min"):
-            value = getattr(self, name)
-            if not _is_real(value):
-                reasons.append(f"{where}: {name} must be a finite number, got {value!r}")
-        if _is_real(self.w_max) and _is_real(self.w_min) and self.w_min > self.w_max:
-            reasons.append(f"{where}: w_min ({self.w_min}) must not exceed w_max ({self.w_max})")
-        for name in ("gamma", "vmax"):
-            value = getattr(self, name)
-            if not _is_real(value) or value <= 0:
-                reasons.append(f"{where}: {name} must be a finite number > 0, got {value!r}")
-        if self.generations is not None and (not _is_int(self.generations) or self.generations < 1):
-            reasons.append(
-                f"{where}: generations must be None or an integer >= 1, got {self.generations!r}"
-            )
-        for name in ("mutation", "infeasible_archive"):
-            value = getattr(self, name)
-            if not isinstance(value, (bool, np.bool_)):
-                reasons.append(f"{where}: {name} must be True or False, got {value!r}")
-        for name, choices in (("leader", LEADERS), ("truncation", TRUNCATIONS), ("bounds", BOUNDS),
-                              ("init", INITS)):
-            value = getattr(self, name)
-            if value not in choices:
-                hint = closest(str(value), choices)
-                hint = f"; did you mean {hint!r}?" if hint else ""
-                listed = ", ".join(repr(c) for c in choices)
-                reasons.append(f"{where}: {name}={value!r} is not one of {listed}{hint}")
-        return reasons
+    @classmethod
+    def check_parameter_relations(cls, params) -> list[str]:
+        w_max, w_min = params["w_max"], params["w_min"]
+        if w_min > w_max:
+            return [f"w_min ({w_min}) must not exceed w_max ({w_max})"]
+        return []
 
     # -- budget -------------------------------------------------------------
     def default_generations(self, problem) -> int:
@@ -328,13 +302,12 @@ class WMPSO(MPSO):
     """Multi-objective particle swarm without mutation (MPSO with mutation off)."""
 
     name = "wmpso"
+    parameter_constraints = {
+        k: v for k, v in MPSO.parameter_constraints.items() if k != "mutation"
+    }
 
     def __init__(self, **params):
-        if "mutation" in params:
-            raise TypeError("wmpso has no 'mutation' parameter: it is mpso with mutation=False")
-        unknown = [p for p in params if p not in _MPSO_INIT.parameters or p == "self"]
-        if unknown:
-            raise TypeError(f"wmpso got unknown parameters {unknown}")
+        # The names were checked against the signature below (mutation is not among them).
         super().__init__(mutation=False, **params)
 
 

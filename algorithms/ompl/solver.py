@@ -35,7 +35,6 @@ problem's and is not charged.
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import ClassVar
@@ -44,6 +43,7 @@ import numpy as np
 
 from pathbench import Algorithm, Budget, Generation, RunResult, ValidationError
 from pathbench.dominance import non_dominated
+from pathbench.params import Integer
 
 from .geometry import (
     segments_clear_of_boxes,
@@ -181,12 +181,9 @@ class OmplAlgorithm(Algorithm):
 
     planner: ClassVar[str] = ""
 
+    parameter_constraints = {"caps": Integer(ge=1)}  # danger levels of the sweep
+
     def __init__(self, *, caps: int = 8):
-        if isinstance(caps, bool) or not isinstance(caps, numbers.Integral) or caps < 1:
-            raise ValidationError(
-                f"{self.name}: parameter caps must be an integer >= 1 (danger levels of the "
-                f"sweep), got {caps!r}"
-            )
         self.caps = int(caps)
 
     def default_budget(self, problem) -> Budget:

@@ -111,8 +111,8 @@ class PymooAlgorithm(Algorithm):
     """Base class of the adapters to pymoo: subclasses build the pymoo algorithm.
 
     A subclass declares its parameters as keyword-only arguments of
-    ``__init__`` (stored under their own names, checked with
-    :class:`~.checks.Checks`), sets ``name`` and a one-line docstring, and
+    ``__init__`` (stored under their own names, declared in
+    ``parameter_constraints``), sets ``name`` and a one-line docstring, and
     implements :meth:`_pymoo_algorithm`. Everything else (budget, counting,
     seeding, history, the feasible front) is done here.
     """

@@ -1,7 +1,9 @@
 """The pymoo algorithms offered by name, each with its parameters spelled out.
 
-Every class validates its parameters in ``__init__`` and builds a fresh
-pymoo algorithm in ``_pymoo_algorithm``; pymoo is imported only when a run
+Every class declares what its parameters may be in
+``parameter_constraints`` (checked by :class:`pathbench.Algorithm` on every
+construction), stores them in ``__init__`` and builds a fresh pymoo
+algorithm in ``_pymoo_algorithm``; pymoo is imported only when a run
 starts, so listing the plugins stays fast. To offer another pymoo
 algorithm, subclass :class:`~.adapter.PymooAlgorithm` the same way (or, for
 a genetic algorithm with SBX and polynomial mutation, ``_GeneticAlgorithm``
@@ -24,10 +26,10 @@ from typing import ClassVar
 
 import numpy as np
 
+from pathbench.params import Boolean, Integer, Optional, Options, Real
 from pathbench.warmstart import INITS
 
 from .adapter import PymooAlgorithm
-from .checks import Checks
 from .sampling import sampling_options
 
 __all__ = ["NSGA2", "SMSEMOA", "SPEA2", "RVEA", "GDE3", "MOPSOCD", "CMOPSO", "ALGORITHMS"]
@@ -52,16 +54,21 @@ def _reference_directions(n_obj: int, n_points: int) -> np.ndarray:
     return get_reference_directions("energy", n_obj, n_points, seed=1)
 
 
-_GENETIC_CHECKS = {
-    "pop_size": lambda check, name, value: check.integer(name, value, minimum=2),
-    "n_offsprings": lambda check, name, value: check.optional_integer(name, value, minimum=1),
-    "crossover_prob": lambda check, name, value: check.real(name, value, low=0.0, high=1.0),
-    "crossover_eta": lambda check, name, value: check.real(name, value, low=0.0, low_open=True),
-    "mutation_eta": lambda check, name, value: check.real(name, value, low=0.0, low_open=True),
-    "normalize": Checks.boolean,
-    "eliminate_duplicates": Checks.boolean,
-    "init": lambda check, name, value: check.choice(name, value, INITS),
+#: The parameters of the genetic algorithms, declared once (each class takes some of them).
+_GENETIC = {
+    "pop_size": Integer(ge=2),
+    "n_offsprings": Optional(Integer(ge=1)),
+    "crossover_prob": Real(ge=0.0, le=1.0),
+    "crossover_eta": Real(gt=0.0),
+    "mutation_eta": Real(gt=0.0),
+    "normalize": Boolean(),
+    "eliminate_duplicates": Boolean(),
+    "init": Options(INITS),
 }
+
+
+def _genetic(*names: str) -> dict:
+    return {name: _GENETIC[name] for name in names}
 
 
 class _GeneticAlgorithm(PymooAlgorithm):
@@ -69,11 +76,15 @@ class _GeneticAlgorithm(PymooAlgorithm):
 
     A subclass names the pymoo class in ``pymoo_class`` (``"module.Class"``,
     imported when a run starts); one with more parameters declares them in
-    its own ``__init__``, hands them all to :meth:`_store` and adds them to
-    :meth:`_pymoo_options`.
+    its own ``__init__`` and ``parameter_constraints``, hands them all to
+    :meth:`_store` and adds them to :meth:`_pymoo_options`.
     """
 
     pymoo_class: ClassVar[str] = ""
+    parameter_constraints = _genetic(
+        "pop_size", "crossover_prob", "crossover_eta", "mutation_eta", "eliminate_duplicates",
+        "init",
+    )
 
     def __init__(
         self,
@@ -95,13 +106,9 @@ class _GeneticAlgorithm(PymooAlgorithm):
         )
 
     def _store(self, **params) -> None:
-        """Store each parameter under its name, then check them all in the order given."""
+        """Store each parameter under its name (checked already, by the declarations)."""
         for name, value in params.items():
             setattr(self, name, value)
-        check = Checks(self.name)
-        for name, value in params.items():
-            _GENETIC_CHECKS[name](check, name, value)
-        check.done()
 
     def _pymoo_options(self) -> dict:
         return {
@@ -128,6 +135,10 @@ class SMSEMOA(_GeneticAlgorithm):
 
     name = "sms-emoa"
     pymoo_class = "pymoo.algorithms.moo.sms.SMSEMOA"
+    parameter_constraints = _genetic(
+        "pop_size", "n_offsprings", "crossover_prob", "crossover_eta", "mutation_eta",
+        "normalize", "eliminate_duplicates", "init",
+    )
 
     def __init__(
         self,
@@ -171,6 +182,14 @@ class RVEA(PymooAlgorithm):
     """RVEA (pymoo): reference vectors with angle-penalised distance, pop_size vectors."""
 
     name = "rvea"
+    parameter_constraints = {
+        "init": Options(INITS),
+        "pop_size": Integer(ge=2),
+        "alpha": Real(gt=0.0),
+        "adapt_freq": Real(gt=0.0, le=1.0),
+        "crossover_eta": Real(gt=0.0),
+        "mutation_eta": Real(gt=0.0),
+    }
 
     def __init__(
         self,
@@ -188,14 +207,6 @@ class RVEA(PymooAlgorithm):
         self.crossover_eta = crossover_eta
         self.mutation_eta = mutation_eta
         self.init = init
-        check = Checks(self.name)
-        check.choice("init", init, INITS)
-        check.integer("pop_size", pop_size, minimum=2)
-        check.real("alpha", alpha, low=0.0, low_open=True)
-        check.real("adapt_freq", adapt_freq, low=0.0, high=1.0, low_open=True)
-        check.real("crossover_eta", crossover_eta, low=0.0, low_open=True)
-        check.real("mutation_eta", mutation_eta, low=0.0, low_open=True)
-        check.done()
 
     def _pymoo_algorithm(self, problem):
         from pymoo.algorithms.moo.rvea import RVEA as Pymoo
@@ -221,6 +232,14 @@ class GDE3(PymooAlgorithm):
     """GDE3 (pymoo): differential evolution with one-to-one dominance replacement and crowding."""
 
     name = "gde3"
+    parameter_constraints = {
+        "init": Options(INITS),
+        "pop_size": Integer(ge=6),
+        "variant": Options(_DE_VARIANTS),
+        "cr": Real(ge=0.0, le=1.0),
+        "scale_low": Real(ge=0.0),
+        "scale_high": Real(ge=0.0),
+    }
 
     def __init__(
         self,
@@ -238,18 +257,13 @@ class GDE3(PymooAlgorithm):
         self.scale_low = scale_low
         self.scale_high = scale_high
         self.init = init
-        check = Checks(self.name)
-        check.choice("init", init, INITS)
-        check.integer("pop_size", pop_size, minimum=6)
-        check.choice("variant", variant, _DE_VARIANTS)
-        check.real("cr", cr, low=0.0, high=1.0)
-        check.real("scale_low", scale_low, low=0.0)
-        check.real("scale_high", scale_high, low=0.0)
-        if not check.reasons and scale_low > scale_high:
-            check.reasons.append(
-                f"{self.name}: scale_low ({scale_low}) must not exceed scale_high ({scale_high})"
-            )
-        check.done()
+
+    @classmethod
+    def check_parameter_relations(cls, params) -> list[str]:
+        low, high = params["scale_low"], params["scale_high"]
+        if low > high:
+            return [f"scale_low ({low}) must not exceed scale_high ({high})"]
+        return []
 
     def _pymoo_algorithm(self, problem):
         from pymoo.algorithms.moo.gde3 import GDE3 as Pymoo
@@ -273,6 +287,15 @@ class MOPSOCD(PymooAlgorithm):
     """
 
     name = "mopso-cd"
+    parameter_constraints = {
+        "init": Options(INITS),
+        "pop_size": Integer(ge=2),
+        "w": Real(ge=0.0),
+        "c1": Real(ge=0.0),
+        "c2": Real(ge=0.0),
+        "max_velocity_rate": Real(gt=0.0, le=1.0),
+        "archive_size": Integer(ge=1),
+    }
 
     def __init__(
         self,
@@ -292,15 +315,6 @@ class MOPSOCD(PymooAlgorithm):
         self.max_velocity_rate = max_velocity_rate
         self.archive_size = archive_size
         self.init = init
-        check = Checks(self.name)
-        check.choice("init", init, INITS)
-        check.integer("pop_size", pop_size, minimum=2)
-        check.real("w", w, low=0.0)
-        check.real("c1", c1, low=0.0)
-        check.real("c2", c2, low=0.0)
-        check.real("max_velocity_rate", max_velocity_rate, low=0.0, high=1.0, low_open=True)
-        check.integer("archive_size", archive_size, minimum=1)
-        check.done()
 
     def _pymoo_algorithm(self, problem):
         from pymoo.algorithms.moo.mopso_cd import MOPSO_CD as Pymoo
@@ -320,6 +334,14 @@ class CMOPSO(PymooAlgorithm):
     """CMOPSO (pymoo): competitive-mechanism particle swarm, elite archive, SPEA2 survival."""
 
     name = "cmopso"
+    parameter_constraints = {
+        "init": Options(INITS),
+        "pop_size": Integer(ge=2),
+        "max_velocity_rate": Real(gt=0.0, le=1.0),
+        "elite_size": Integer(ge=1),
+        "initial_velocity": Options(("random", "zero")),
+        "mutation_rate": Real(ge=0.0, le=1.0),
+    }
 
     def __init__(
         self,
@@ -337,14 +359,6 @@ class CMOPSO(PymooAlgorithm):
         self.initial_velocity = initial_velocity
         self.mutation_rate = mutation_rate
         self.init = init
-        check = Checks(self.name)
-        check.choice("init", init, INITS)
-        check.integer("pop_size", pop_size, minimum=2)
-        check.real("max_velocity_rate", max_velocity_rate, low=0.0, high=1.0, low_open=True)
-        check.integer("elite_size", elite_size, minimum=1)
-        check.choice("initial_velocity", initial_velocity, ("random", "zero"))
-        check.real("mutation_rate", mutation_rate, low=0.0, high=1.0)
-        check.done()
 
     def _pymoo_algorithm(self, problem):
         from pymoo.algorithms.moo.cmopso import CMOPSO as Pymoo

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
 from pathbench import Algorithm, Generation, RunResult, ValidationError
 from pathbench.dominance import non_dominated
+from pathbench.params import Integer
 from pathbench.problem import CountingProblem
 
 from .front import danger_levels, sweep
@@ -92,12 +91,9 @@ class DangerSweep(Algorithm):
         "generation_budget": "a sweep runs to completion; it has no generations to count",
     }
 
+    parameter_constraints = {"levels": Integer(ge=0), "sides": Integer(ge=8)}
+
     def __init__(self, *, levels: int = 32, sides: int = 64):
-        for key, value, least in (("levels", levels, 0), ("sides", sides, 8)):
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < least:
-                raise ValidationError(
-                    f"danger-sweep: parameter {key} must be an integer >= {least}, got {value!r}"
-                )
         self.levels = int(levels)
         self.sides = int(sides)
 

@@ -21,6 +21,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .errors import InvalidFront
+from .params import Constraint, validate_params
 from .problem import CountingProblem, Problem
 
 __all__ = [
@@ -118,18 +119,95 @@ class BudgetExceeded(RuntimeError):
 Callback = Callable[[Generation], Any]
 
 
-class Algorithm(abc.ABC):
+class _Declared(abc.ABCMeta):
+    """The metaclass of :class:`Algorithm`: every construction checks the parameters first."""
+
+    def __call__(cls, *args: Any, **kwargs: Any) -> Any:
+        check = getattr(cls, "check_parameters", None)
+        if check is not None:
+            check(_given(cls, args, kwargs))
+        return super().__call__(*args, **kwargs)
+
+
+def _given(cls: type, args: tuple, kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The constructor's arguments by parameter name (``**kwargs`` spread out, ``self`` left out)."""
+    sig = inspect.signature(cls.__init__)
+    try:
+        bound = sig.bind(None, *args, **kwargs).arguments
+    except TypeError:
+        return dict(kwargs)  # an unknown keyword is named by the check; the rest, by Python
+    given: dict[str, Any] = {}
+    for i, (name, value) in enumerate(bound.items()):
+        kind = sig.parameters[name].kind
+        if i == 0 or kind is inspect.Parameter.VAR_POSITIONAL:
+            continue
+        if kind is inspect.Parameter.VAR_KEYWORD:
+            given.update(value)
+        else:
+            given[name] = value
+    return given
+
+
+class Algorithm(abc.ABC, metaclass=_Declared):
     """Base class of every algorithm plugin.
 
     Subclasses declare their parameters as keyword arguments of ``__init__``
-    with defaults, validate and store each under its own name, and implement
-    :meth:`_run`. The first line of the class docstring is the one-line
-    description shown by ``pathbench list``.
+    with defaults, and what each may be in :attr:`parameter_constraints`;
+    ``__init__`` stores each under its own name, and :meth:`_run` does the
+    work. The parameters are checked before ``__init__`` runs, on every
+    construction (directly, by the registry, in a worker), by
+    :meth:`check_parameters`; a rule between parameters goes in
+    :meth:`check_parameter_relations`. The first line of the class docstring
+    is the one-line description shown by ``pathbench list``.
     """
 
     name: ClassVar[str] = ""
+    #: What each parameter of ``__init__`` may be, by name (see :mod:`pathbench.params`).
+    #: The conformance suite refuses a plugin that takes a parameter it does not declare.
+    parameter_constraints: ClassVar[Mapping[str, Constraint]] = {}
 
     # -- parameters -------------------------------------------------------
+    @classmethod
+    def parameter_defaults(cls) -> dict[str, Any]:
+        """The default of each parameter of ``__init__`` that has one."""
+        names = set(cls.parameter_names())
+        return {
+            p.name: p.default
+            for p in inspect.signature(cls.__init__).parameters.values()
+            if p.name in names and p.default is not p.empty
+        }
+
+    @classmethod
+    def check_parameters(cls, values: Mapping[str, Any]) -> None:
+        """Refuse, with a ValidationError naming each, the parameters ``values`` gets wrong.
+
+        ``values`` are the parameters given to the constructor; the others
+        take their defaults. Unknown names are refused with the closest known
+        one (unless ``__init__`` takes ``**kwargs``), each declared parameter
+        is checked against its constraint, and then, if all passed, the
+        relations between them.
+        """
+        takes_any = any(
+            p.kind is p.VAR_KEYWORD for p in inspect.signature(cls.__init__).parameters.values()
+        )
+        validate_params(
+            cls.parameter_constraints,
+            {**cls.parameter_defaults(), **values},
+            where=cls.name or cls.__name__,
+            known=None if takes_any else cls.parameter_names(),
+            relations=cls.check_parameter_relations,
+        )
+
+    @classmethod
+    def check_parameter_relations(cls, params: Mapping[str, Any]) -> list[str]:
+        """Sentences refusing what no single parameter's constraint can say (none by default).
+
+        Called with every parameter's value once each has passed its own
+        constraint; a subclass returns, e.g., ``["w_min (0.9) must not exceed
+        w_max (0.4)"]`` for a range given backwards.
+        """
+        return []
+
     @classmethod
     def parameter_names(cls) -> list[str]:
         sig = inspect.signature(cls.__init__)

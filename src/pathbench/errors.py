@@ -10,7 +10,9 @@ __all__ = [
     "ValidationError",
     "UnknownNameError",
     "InvalidFront",
+    "Reasons",
     "closest",
+    "did_you_mean",
     "check_known_keys",
 ]
 
@@ -40,7 +42,7 @@ class UnknownNameError(PathbenchError, LookupError):
         self.what, self.name, self.known = what, name, sorted(known)
         self.suggestion = closest(name, self.known)
         prefix = f"{where}: " if where else ""
-        hint = f"; did you mean {self.suggestion!r}?" if self.suggestion else ""
+        hint = did_you_mean(name, self.known)
         listed = ", ".join(self.known) if self.known else "none"
         super().__init__(f"{prefix}unknown {what} {name!r}{hint} (known: {listed})")
 
@@ -59,9 +61,49 @@ class InvalidFront(PathbenchError, RuntimeError):
 
 
 def closest(name: str, known: Iterable[str]) -> str | None:
-    """The known name closest to ``name``, or None when none is close."""
-    matches = difflib.get_close_matches(name, list(known), n=1, cutoff=0.5)
+    """The known name closest to ``name``, or None when none is close (or it is no string)."""
+    if not isinstance(name, str):
+        return None
+    matches = difflib.get_close_matches(name, [k for k in known if isinstance(k, str)], n=1,
+                                        cutoff=0.5)
     return matches[0] if matches else None
+
+
+def did_you_mean(name: str, known: Iterable[str], template: str = "; did you mean {!r}?") -> str:
+    """The suggestion of the known name closest to ``name``, as ``template`` says, or ``""``.
+
+    The one way pathbench words a suggestion: ``"; did you mean 'pop_size'?"``
+    by default, ``" (did you mean 'pop_size'?)"`` with that template.
+    """
+    suggestion = closest(name, known)
+    return template.format(suggestion) if suggestion is not None else ""
+
+
+class Reasons(list):
+    """Reasons about one source (a file, a plugin), collected and then raised together.
+
+    Each reason reads ``"source: where: message"`` (``"source: message"``
+    when ``where`` is empty, ``"where: message"`` without a source).
+    """
+
+    def __init__(self, source: str = ""):
+        super().__init__()
+        self.source = source
+
+    def add(self, where: str, message: str) -> None:
+        """Add ``message`` about the field ``where`` of the source."""
+        self.append(": ".join(part for part in (self.source, where, message) if part))
+
+    def unknown_keys(self, keys: Iterable[str], known: Iterable[str], *, what: str,
+                     where: str = "") -> None:
+        """Add one reason per key outside ``known``, each naming the closest known one."""
+        label = ": ".join(part for part in (self.source, where) if part)
+        self.extend(check_known_keys(keys, known, what=what, where=label))
+
+    def raise_if_any(self) -> None:
+        """Raise :class:`ValidationError` with every reason, if there is one."""
+        if self:
+            raise ValidationError(list(self))
 
 
 def check_known_keys(

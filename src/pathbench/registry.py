@@ -47,6 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import PathbenchError, UnknownNameError, ValidationError, check_known_keys
+from .params import declared_constraints, validate_params
 
 __all__ = [
     "PluginEntry",
@@ -97,7 +98,12 @@ class PluginEntry:
         ]
 
     def build(self, **params):
-        """Build the plugin; unknown parameters are refused with the closest known one."""
+        """Build the plugin; unknown parameters are refused with the closest known one.
+
+        An :class:`~pathbench.Algorithm` checks its declared parameters itself
+        when it is constructed; any other factory that declares
+        ``parameter_constraints`` has them checked here, before it is called.
+        """
         known = self.parameter_names()
         if known is not None:
             reasons = check_known_keys(
@@ -105,6 +111,9 @@ class PluginEntry:
             )
             if reasons:
                 raise ValidationError(reasons)
+        constraints = declared_constraints(self.factory)
+        if constraints is not None and not hasattr(self.factory, "check_parameters"):
+            validate_params(constraints, params, where=self.name)
         try:
             return self.factory(**params)
         except (ValidationError, UnknownNameError):

@@ -12,18 +12,30 @@ Two ways to use them:
 A plugin that is known to fail a check declares it on itself, as a mapping
 ``conformance_xfail = {"check_name": "reason"}`` on its class; the suite then
 marks that check as an expected failure.
+
+The parameters of an algorithm are checked from its declarations
+(:func:`check_algorithm_parameters`): every parameter its constructor takes
+(read from the signature) must be declared in ``parameter_constraints``,
+every default must satisfy its declaration, and every value the declaration
+derives as invalid (:meth:`pathbench.params.Constraint.invalid_examples`)
+must be refused, by building the plugin by name, with a ValidationError
+whose reasons name the parameter.
 """
 
 from __future__ import annotations
 
+import inspect
 import random
+import re
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from .algorithm import Algorithm, Budget, RunResult
 from .dominance import non_dominated
 from .errors import ValidationError
+from .params import declared_constraints
 from .problem import CountingProblem, Evaluation, Problem
 from .registry import PluginEntry
 
@@ -32,6 +44,8 @@ __all__ = [
     "ALGORITHM_CHECKS",
     "check_problem",
     "check_algorithm",
+    "check_algorithm_entry",
+    "check_algorithm_parameters",
     "ProblemConformance",
     "AlgorithmConformance",
 ]
@@ -233,6 +247,66 @@ def check_algorithm_entry(entry: PluginEntry) -> None:
         raise AssertionError(f"{entry.name} accepted an unknown parameter")
 
 
+def _defaults(factory: Callable[..., Any]) -> dict[str, Any]:
+    target = factory.__init__ if inspect.isclass(factory) else factory  # type: ignore[misc]
+    return {
+        p.name: p.default
+        for p in inspect.signature(target).parameters.values()
+        if p.default is not p.empty
+        and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
+    }
+
+
+def check_algorithm_parameters(entry: PluginEntry) -> None:
+    """Every parameter declared, every default valid, every derived invalid value refused by name.
+
+    The parameters the plugin takes are those of its constructor's signature
+    (:meth:`PluginEntry.parameter_names`); a factory that takes ``**kwargs``
+    without a signature naming them cannot be checked and fails. A declared
+    parameter the constructor does not take fails too.
+    """
+    who = entry.name
+    accepted = entry.parameter_names()
+    assert accepted is not None, (
+        f"{who} takes **kwargs: its parameters cannot be read from its signature "
+        "(give __init__ a __signature__ naming them)"
+    )
+    constraints = declared_constraints(entry.factory) or {}
+    undeclared = [name for name in accepted if name not in constraints]
+    assert not undeclared, (
+        f"{who} takes parameters it does not declare in parameter_constraints: "
+        + ", ".join(undeclared)
+    )
+    stale = [name for name in constraints if name not in accepted]
+    assert not stale, f"{who} declares parameters its constructor does not take: " + ", ".join(
+        stale
+    )
+    defaults = _defaults(entry.factory)
+    for name, constraint in constraints.items():
+        if name in defaults:
+            assert constraint.accepts(defaults[name]), (
+                f"{who}: the default {name}={defaults[name]!r} is not {constraint.describe()}"
+            )
+        examples = constraint.invalid_examples()
+        assert examples, f"{who}: the declaration of {name} derives no invalid value"
+        named = re.compile(rf"(?<![\w.]){re.escape(name)}(?![\w])")
+        for bad in examples:
+            assert not constraint.accepts(bad), (
+                f"{who}: {name}'s declaration derives {bad!r} as invalid but accepts it"
+            )
+            try:
+                entry.build(**{name: bad})
+            except ValidationError as exc:
+                assert any(named.search(reason) for reason in exc.reasons), (
+                    f"{who}: {name}={bad!r} was refused without naming {name}: {exc}"
+                )
+            else:
+                raise AssertionError(
+                    f"{who} accepted {name}={bad!r}, which its declaration "
+                    f"({constraint.describe()}) refuses"
+                )
+
+
 def check_algorithm(algorithm: Algorithm, problem: Problem) -> None:
     """Run every algorithm check on ``problem``; raise AssertionError naming the first failure."""
     for name, check in ALGORITHM_CHECKS.items():
@@ -247,7 +321,8 @@ def check_algorithm(algorithm: Algorithm, problem: Problem) -> None:
 
 
 def _expect(plugin: object, check: str) -> None:
-    reasons = getattr(type(plugin), "conformance_xfail", {}) or {}
+    owner = plugin if inspect.isclass(plugin) else type(plugin)
+    reasons = getattr(owner, "conformance_xfail", {}) or {}
     if check in reasons:
         import pytest
 
@@ -297,6 +372,10 @@ class AlgorithmConformance:
 
     def test_construction(self, algorithm_entry):
         check_algorithm_entry(algorithm_entry)
+
+    def test_parameters(self, algorithm_entry):
+        _expect(algorithm_entry.factory, "parameters")
+        check_algorithm_parameters(algorithm_entry)
 
     def test_result(self, algorithm_entry, conformance_problem):
         self._do(algorithm_entry, conformance_problem, "result")
