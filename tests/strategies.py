@@ -263,3 +263,59 @@ def lattice_polylines(raster, max_rows: int = 6, max_vertices: int = 5):
         return np.array([[draw(vertex) for _ in range(v)] for _ in range(n)], dtype=float)
 
     return build()
+
+
+# -- declared parameters --------------------------------------------------------
+
+
+@st.composite
+def integer_constraints(draw):
+    """``pathbench.params.Integer`` with each bound present or not, never an empty range."""
+    from pathbench.params import Integer
+
+    ge = draw(st.none() | st.integers(-1000, 1000))
+    le = draw(st.none() | st.integers(ge if ge is not None else -1000, 1000))
+    return Integer(ge=ge, le=le)
+
+
+@st.composite
+def real_constraints(draw):
+    """``pathbench.params.Real`` with each bound absent, inclusive or exclusive, never empty."""
+    from pathbench.params import Real
+
+    bound = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
+    low, high = draw(st.none() | bound), draw(st.none() | bound)
+    if low is not None and high is not None and high - low < 1.0:
+        low, high = min(low, high), max(low, high) + 1.0  # room for values strictly inside
+    low_key = draw(st.sampled_from(["ge", "gt"]))
+    high_key = draw(st.sampled_from(["le", "lt"]))
+    kwargs = {}
+    if low is not None:
+        kwargs[low_key] = low
+    if high is not None:
+        kwargs[high_key] = high
+    return Real(**kwargs)
+
+
+option_names = st.text(alphabet="abcdefghij-_", min_size=1, max_size=8)
+
+
+def options_constraints():
+    """``pathbench.params.Options`` over one to six distinct short names."""
+    from pathbench.params import Options
+
+    return st.lists(option_names, min_size=1, max_size=6, unique=True).map(Options)
+
+
+def constraints():
+    """Any constraint: a number, a flag, options, optional ones and unions of two."""
+    from pathbench.params import AnyOf, Boolean, Optional
+
+    simple = st.one_of(
+        integer_constraints(), real_constraints(), options_constraints(), st.just(Boolean())
+    )
+    return st.one_of(
+        simple,
+        simple.map(Optional),
+        st.tuples(simple, simple).map(lambda pair: AnyOf(*pair)),
+    )

@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 from pathbench.registry import discover
-from pathbench.testing import check_algorithm, check_algorithm_entry
+from pathbench.testing import check_algorithm, check_algorithm_entry, check_algorithm_parameters
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
@@ -34,4 +34,5 @@ def test_the_plugin_example_passes_the_conformance_suite(tmp_path):
     (tmp_path / "problems").symlink_to(README.parent / "problems", target_is_directory=True)
     registry = discover(tmp_path, entry_points=False)
     check_algorithm_entry(registry.entry("algorithm", "random-search"))
+    check_algorithm_parameters(registry.entry("algorithm", "random-search"))
     check_algorithm(registry.load_algorithm("random-search"), registry.load_problem("paper-exp1"))

@@ -178,7 +178,7 @@ class MPSO(Algorithm):
 
         t = 1
         while t < tmax:
-            if cap is not None and left() < N:
+            if cap is not None and cap - problem.count < N:
                 break
             # Step 3: leaders.
             G = self._leaders(feasible, infeasible, P, rng)
@@ -312,6 +312,6 @@ class WMPSO(MPSO):
 
 
 # WMPSO takes exactly MPSO's parameters but mutation, with the same defaults.
-WMPSO.__init__.__signature__ = _MPSO_INIT.replace(
+WMPSO.__init__.__signature__ = _MPSO_INIT.replace(  # type: ignore[attr-defined]
     parameters=[p for n, p in _MPSO_INIT.parameters.items() if n != "mutation"]
 )

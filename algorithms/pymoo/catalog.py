@@ -81,6 +81,12 @@ class _GeneticAlgorithm(PymooAlgorithm):
     """
 
     pymoo_class: ClassVar[str] = ""
+    pop_size: int
+    crossover_prob: float
+    crossover_eta: float
+    mutation_eta: float
+    eliminate_duplicates: bool
+    init: str
     parameter_constraints = _genetic(
         "pop_size", "crossover_prob", "crossover_eta", "mutation_eta", "eliminate_duplicates",
         "init",
@@ -135,6 +141,8 @@ class SMSEMOA(_GeneticAlgorithm):
 
     name = "sms-emoa"
     pymoo_class = "pymoo.algorithms.moo.sms.SMSEMOA"
+    n_offsprings: int | None
+    normalize: bool
     parameter_constraints = _genetic(
         "pop_size", "n_offsprings", "crossover_prob", "crossover_eta", "mutation_eta",
         "normalize", "eliminate_duplicates", "init",

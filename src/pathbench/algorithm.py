@@ -66,7 +66,9 @@ class Budget:
 
     @property
     def value(self) -> int:
-        return int(self.generations if self.generations is not None else self.evaluations)
+        value = self.generations if self.generations is not None else self.evaluations
+        assert value is not None  # exactly one of the two, by __post_init__
+        return int(value)
 
     def as_dict(self) -> dict[str, int]:
         return {self.kind: self.value}
@@ -130,8 +132,8 @@ class _Declared(abc.ABCMeta):
 
 
 def _given(cls: type, args: tuple, kwargs: dict[str, Any]) -> dict[str, Any]:
-    """The constructor's arguments by parameter name (``**kwargs`` spread out, ``self`` left out)."""
-    sig = inspect.signature(cls.__init__)
+    """The constructor's arguments by name (``**kwargs`` spread out, ``self`` left out)."""
+    sig = inspect.signature(cls.__init__)  # type: ignore[misc]
     try:
         bound = sig.bind(None, *args, **kwargs).arguments
     except TypeError:

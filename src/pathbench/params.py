@@ -118,7 +118,8 @@ class Integer(Constraint):
     def accepts(self, value: Any) -> bool:
         if _is_bool(value) or not isinstance(value, numbers.Integral):
             return False
-        return (self.ge is None or value >= self.ge) and (self.le is None or value <= self.le)
+        number = int(value)
+        return (self.ge is None or number >= self.ge) and (self.le is None or number <= self.le)
 
     def describe(self) -> str:
         if self.ge is not None and self.le is not None:
@@ -174,12 +175,16 @@ class Real(Constraint):
     def accepts(self, value: Any) -> bool:
         if _is_bool(value) or not isinstance(value, numbers.Real):
             return False
-        if not math.isfinite(value):
+        try:
+            number = float(value)
+        except OverflowError:  # an integer beyond any float
             return False
-        if self.low is not None and (value <= self.low if self.low_open else value < self.low):
+        if not math.isfinite(number):
+            return False
+        if self.low is not None and (number <= self.low if self.low_open else number < self.low):
             return False
         if self.high is not None and (
-            value >= self.high if self.high_open else value > self.high
+            number >= self.high if self.high_open else number > self.high
         ):
             return False
         return True

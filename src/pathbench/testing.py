@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from .algorithm import Algorithm, Budget, RunResult
+from .algorithm import Algorithm, Budget, Generation, RunResult
 from .dominance import non_dominated
 from .errors import ValidationError
 from .params import declared_constraints
@@ -169,7 +169,7 @@ def check_algorithm_result(algorithm: Algorithm, problem: Problem) -> None:
 
 
 def check_algorithm_history(algorithm: Algorithm, problem: Problem) -> None:
-    seen = []
+    seen: list[Generation] = []
     result = algorithm.run(problem, seed=0, budget=SMALL_BUDGET, callback=seen.append)
     assert len(result.history) >= 1, "the history must have a record per generation"
     assert len(seen) == len(result.history), "the callback is called once per generation"
@@ -198,9 +198,10 @@ def check_algorithm_seed_matters(algorithm: Algorithm, problem: Problem) -> None
 def check_algorithm_global_random_state(algorithm: Algorithm, problem: Problem) -> None:
     np.random.seed(12345)
     random.seed(12345)
-    np_state, py_state = np.random.get_state(), random.getstate()
+    np_state: Any = np.random.get_state()
+    py_state = random.getstate()
     _run(algorithm, problem, seed=3)
-    after = np.random.get_state()
+    after: Any = np.random.get_state()
     assert (
         after[0] == np_state[0]
         and np.array_equal(after[1], np_state[1])
@@ -248,7 +249,7 @@ def check_algorithm_entry(entry: PluginEntry) -> None:
 
 
 def _defaults(factory: Callable[..., Any]) -> dict[str, Any]:
-    target = factory.__init__ if inspect.isclass(factory) else factory  # type: ignore[misc]
+    target = factory.__init__ if inspect.isclass(factory) else factory
     return {
         p.name: p.default
         for p in inspect.signature(target).parameters.values()
@@ -267,6 +268,9 @@ def check_algorithm_parameters(entry: PluginEntry) -> None:
     """
     who = entry.name
     accepted = entry.parameter_names()
+    target = entry.factory.__init__ if inspect.isclass(entry.factory) else entry.factory
+    if any(p.kind is p.VAR_KEYWORD for p in inspect.signature(target).parameters.values()):
+        accepted = None
     assert accepted is not None, (
         f"{who} takes **kwargs: its parameters cannot be read from its signature "
         "(give __init__ a __signature__ naming them)"
