@@ -154,6 +154,13 @@ def test_booleans_are_not_numbers_nor_options():
     assert Boolean().accepts(np.bool_(False)) and not Boolean().accepts(0)
 
 
+def test_numbers_beyond_floats_and_arrays_are_judged_without_an_error():
+    """An integer past the float range is an integer but no real; an array is neither."""
+    assert Integer(ge=0).accepts(10**400) and not Real().accepts(10**400)
+    for constraint in (Integer(), Real(), Boolean(), Options(["a"])):
+        assert not constraint.accepts(np.array([1, 2])) and not constraint.accepts([1])
+
+
 def test_a_constraint_refuses_an_empty_or_malformed_range():
     """A declaration that no value could satisfy is a mistake of the plugin, caught at once."""
     for make in (lambda: Integer(ge=3, le=2), lambda: Real(gt=1.0, lt=1.0),

@@ -101,10 +101,9 @@ def backend() -> str:
             )
         chosen = "numba"
     else:
-        from pathbench.errors import ValidationError, closest
+        from pathbench.errors import ValidationError, did_you_mean
 
-        hint = closest(choice, BACKENDS)
-        hint = f"; did you mean {hint!r}?" if hint else ""
+        hint = did_you_mean(choice, BACKENDS)
         raise ValidationError(
             [f"{ENV}={raw!r} is not one of {', '.join(repr(b) for b in BACKENDS)}{hint}"]
         )

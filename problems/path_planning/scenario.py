@@ -485,11 +485,11 @@ def parse_scenario(
                             reasons)
     encoding = pick(data, "encoding", "encoding", "lines")
     if encoding not in ENCODINGS:
-        from pathbench.errors import closest
+        from pathbench.errors import did_you_mean
 
-        hint = closest(str(encoding), ENCODINGS)
+        hint = did_you_mean(str(encoding), ENCODINGS, " (did you mean {!r}?)")
         reasons.add(label("encoding", "encoding"), f"must be one of {', '.join(ENCODINGS)}, got "
-                    f"{_describe(encoding)}" + (f" (did you mean {hint!r}?)" if hint else ""))
+                    f"{_describe(encoding)}" + hint)
         encoding = "lines"
     waypoints = _integer(pick(data, "waypoints", "waypoints", DEFAULT_WAYPOINTS),
                          label("waypoints", "waypoints"), reasons, 1, "K >= 1 waypoints")

@@ -28,7 +28,7 @@ import scikit_posthocs
 from scipy import stats as sps
 
 from . import indicators
-from .errors import UnknownNameError, closest
+from .errors import UnknownNameError, did_you_mean
 
 __all__ = [
     "COLUMNS",
@@ -67,8 +67,8 @@ def _check_tidy(df: pd.DataFrame, name: str = "df") -> pd.DataFrame:
     if missing:
         hints = []
         for c in missing:
-            near = closest(c, [str(x) for x in df.columns if x not in COLUMNS])
-            hints.append(f"{c!r}" + (f" (did you mean {near!r}?)" if near else ""))
+            near = [str(x) for x in df.columns if x not in COLUMNS]
+            hints.append(f"{c!r}" + did_you_mean(c, near, " (did you mean {!r}?)"))
         raise ValueError(
             f"{name}: missing column(s) {', '.join(hints)};"
             f" a tidy frame has columns {', '.join(COLUMNS)}"
