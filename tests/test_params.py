@@ -287,6 +287,24 @@ def test_construction_checks_the_declared_parameters_however_they_are_given():
         Declared(1, 2)
 
 
+def test_a_signature_given_after_the_first_construction_is_the_one_checked():
+    """The constructor's signature is read again once ``__init__.__signature__`` changes."""
+    import inspect
+
+    class Late(Declared):
+        """Takes what its signature says."""
+
+        name = "late"
+
+        def __init__(self, **params):
+            super().__init__(**params)
+
+    Late(batch=2)  # **params: any name passes to __init__ unchecked
+    Late.__init__.__signature__ = inspect.signature(Declared.__init__)  # type: ignore[attr-defined]
+    with pytest.raises(ValidationError, match="late: unknown parameter 'size'"):
+        Late(size=2)
+
+
 def test_a_plugin_that_declares_its_parameters_conforms():
     """The check of a well-declared plugin passes."""
     check_algorithm_parameters(_entry(Declared))

@@ -14,6 +14,7 @@ from __future__ import annotations
 import abc
 import inspect
 import time
+import weakref
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
@@ -131,9 +132,27 @@ class _Declared(abc.ABCMeta):
         return super().__call__(*args, **kwargs)
 
 
+_SIGNATURES: weakref.WeakKeyDictionary[type, tuple[Any, inspect.Signature]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def init_signature(cls: type) -> inspect.Signature:
+    """``inspect.signature(cls.__init__)``, kept per class while ``__init__`` and its
+    ``__signature__`` stay the same objects (a construction reads it several times)."""
+    init = cls.__init__  # type: ignore[misc]
+    key = (init, getattr(init, "__signature__", None))
+    cached = _SIGNATURES.get(cls)
+    if cached is not None and cached[0][0] is key[0] and cached[0][1] is key[1]:
+        return cached[1]
+    sig = inspect.signature(init)
+    _SIGNATURES[cls] = (key, sig)
+    return sig
+
+
 def _given(cls: type, args: tuple, kwargs: dict[str, Any]) -> dict[str, Any]:
     """The constructor's arguments by name (``**kwargs`` spread out, ``self`` left out)."""
-    sig = inspect.signature(cls.__init__)  # type: ignore[misc]
+    sig = init_signature(cls)
     try:
         bound = sig.bind(None, *args, **kwargs).arguments
     except TypeError:
@@ -175,7 +194,7 @@ class Algorithm(abc.ABC, metaclass=_Declared):
         names = set(cls.parameter_names())
         return {
             p.name: p.default
-            for p in inspect.signature(cls.__init__).parameters.values()
+            for p in init_signature(cls).parameters.values()
             if p.name in names and p.default is not p.empty
         }
 
@@ -190,7 +209,7 @@ class Algorithm(abc.ABC, metaclass=_Declared):
         relations between them.
         """
         takes_any = any(
-            p.kind is p.VAR_KEYWORD for p in inspect.signature(cls.__init__).parameters.values()
+            p.kind is p.VAR_KEYWORD for p in init_signature(cls).parameters.values()
         )
         validate_params(
             cls.parameter_constraints,
@@ -212,7 +231,7 @@ class Algorithm(abc.ABC, metaclass=_Declared):
 
     @classmethod
     def parameter_names(cls) -> list[str]:
-        sig = inspect.signature(cls.__init__)
+        sig = init_signature(cls)
         return [
             p.name
             for p in sig.parameters.values()
