@@ -103,13 +103,14 @@ def test_run_counts_beyond_the_limits_are_refused(workspace, tmp_path):
     code, err = cli(workspace, write(tmp_path, SMALL.replace("runs = 2", "runs = 20000"), "b.toml"))
     assert code == 2 and "runs" in err and f"{MAX_RUNS:,}" in err
     many = SMALL.replace("runs = 2", f"runs = {MAX_RUNS}").replace(
-        "[algorithms.search]", "[algorithms.search]\npop_size = [" + ",".join(
-            str(i) for i in range(1, 2 + MAX_JOBS // MAX_RUNS)) + "]")
+        "[algorithms.search]", "[algorithms.search]\npop_size = { grid = [" + ",".join(
+            str(i) for i in range(1, 2 + MAX_JOBS // MAX_RUNS)) + "] }")
     code, err = cli(workspace, write(tmp_path, many, "c.toml"))
     assert code == 2 and f"{MAX_JOBS:,}" in err
     values = "[" + ",".join(str(i) for i in range(1, 102)) + "]"
     grid = SMALL.replace("[algorithms.search]",
-                         f"[algorithms.search]\npop_size = {values}\ndelay = {values}")
+                         f"[algorithms.search]\npop_size = {{ grid = {values} }}\n"
+                         f"delay = {{ grid = {values} }}")
     code, err = cli(workspace, write(tmp_path, grid, "d.toml"))
     assert code == 2 and f"{MAX_GRID:,}" in err and "10,201 combinations" in err
 

@@ -691,13 +691,13 @@ claims = [["mpso", "wmpso"], ["mpso", "nsga2"]]
 
 [problems.exp1]
 name = "paper-exp1"
-lines = [4, 9]
+lines = { grid = [4, 9] }
 
 [algorithms.mpso]
-vmax = [0.05, 0.2]
+vmax = { grid = [0.05, 0.2] }
 
 [algorithms.wmpso]
-vmax = [0.05, 0.2]
+vmax = { grid = [0.05, 0.2] }
 
 [algorithms.nsga2]
 budget = { evaluations = 400 }

@@ -1,4 +1,5 @@
-"""Parameter grids in study files: expansion, labels, validation per combination, columns."""
+"""Parameter grids in study files (``key = { grid = [...] }``): expansion, labels, validation
+per combination, the earlier spelling refused, columns."""
 
 from __future__ import annotations
 
@@ -25,12 +26,12 @@ runs = 2
 seed = 3
 budget = { generations = 3 }
 [problems.toy]
-shift = [0.0, 0.5]
-n_var = [2, 3]
+shift = { grid = [0.0, 0.5] }
+n_var = { grid = [2, 3] }
 [problems.plain]
 name = "toy"
 [algorithms.search]
-pop_size = [4, 8, 16]
+pop_size = { grid = [4, 8, 16] }
 [algorithms.fixed]
 name = "search"
 [indicators.hv]
@@ -71,8 +72,8 @@ def test_grid_expands_to_the_product_with_labels_in_file_order(tmp_path, registr
 
 
 def test_a_bad_value_inside_a_grid_names_its_combination(tmp_path, registry):
-    text = GRID.replace("pop_size = [4, 8, 16]", "pop_size = [4, -2, 16]")
-    text = text.replace("n_var = [2, 3]", "n_var = [2, 1]")
+    text = GRID.replace("[4, 8, 16]", "[4, -2, 16]")
+    text = text.replace("n_var = { grid = [2, 3] }", "n_var = { grid = [2, 1] }")
     with pytest.raises(ValidationError) as info:
         load_study(write(tmp_path, text), registry)
     reasons = info.value.reasons
@@ -85,10 +86,11 @@ def test_a_bad_value_inside_a_grid_names_its_combination(tmp_path, registry):
 
 
 @pytest.mark.parametrize(("old", "new", "message"), [
-    ("pop_size = [4, 8, 16]", "pop_size = []", "algorithms.search.pop_size: is an empty grid"),
-    ("pop_size = [4, 8, 16]", "pop_size = [4, 4]",
+    ("[4, 8, 16]", "[]", "algorithms.search.pop_size: is an empty grid"),
+    ("[4, 8, 16]", "[4, 4]",
      "algorithms.search[pop_size=4]: label 'search[pop_size=4]' is also"),
-    ("pop_size = [4, 8, 16]", "pop_sise = [4, 8]", "did you mean 'pop_size'"),
+    ("pop_size = { grid = [4, 8, 16] }", "pop_sise = { grid = [4, 8] }",
+     "did you mean 'pop_size'"),
     ("[algorithms.fixed]", '[algorithms."search[pop_size=8]"]', "is also the label of"),
 ])
 def test_grid_mistakes_are_named(tmp_path, registry, old, new, message):
@@ -111,19 +113,19 @@ ref = [200.0, 2.0]
 """
 
 
-def test_a_list_valued_parameter_is_one_value_and_a_list_of_lists_is_a_grid(tmp_path):
+def test_a_list_valued_parameter_is_one_value_and_a_grid_of_lists_expands(tmp_path):
     one = load_study(write(tmp_path, PATHS.format(lines="y_bounds = [-50, 50]")), workspace=ROOT)
     assert [(p.label, p.overrides, p.grid) for p in one.problems] == [
         ("exp1", {"y_bounds": [-50, 50]}, {})]
     assert "grid" not in one.normalised()["problems"]["exp1"]  # hash of plain studies unchanged
     two = load_study(write(tmp_path, PATHS.format(
-        lines="y_bounds = [[-50, 50], [-60, 60.5]]\nlines = [4, 9]")), workspace=ROOT)
+        lines="y_bounds = { grid = [[-50, 50], [-60, 60.5]] }\nlines = { grid = [4, 9] }")), workspace=ROOT)
     assert [p.label for p in two.problems] == [
         "exp1[y_bounds=[-50,50],lines=4]", "exp1[y_bounds=[-50,50],lines=9]",
         "exp1[y_bounds=[-60,60.5],lines=4]", "exp1[y_bounds=[-60,60.5],lines=9]"]
     assert two.problems[2].overrides == {"y_bounds": [-60, 60.5], "lines": 4}
     with pytest.raises(ValidationError) as info:
-        load_study(write(tmp_path, PATHS.format(lines="y_bounds = [[-50, 50], [50, -50]]")),
+        load_study(write(tmp_path, PATHS.format(lines="y_bounds = { grid = [[-50, 50], [50, -50]] }")),
                    workspace=ROOT)
     assert all("problems.exp1[y_bounds=[50,-50]]" in r for r in info.value.reasons), \
         info.value.reasons
@@ -161,7 +163,7 @@ def test_grid_columns_and_expanded_entries_in_the_results(tmp_path, workspace):
 
 
 def test_each_grid_point_gets_its_own_lattice_reference(tmp_path):
-    text = PATHS.format(lines="lines = [4, 9]").replace(
+    text = PATHS.format(lines="lines = { grid = [4, 9] }").replace(
         'name = "paths"', 'name = "paths"\nreference_front = { provider = "lattice", levels = 41 }')
     study = write(tmp_path, text)
     assert run_study(study, out=tmp_path / "r", workers=1, workspace=ROOT, quiet=True).complete

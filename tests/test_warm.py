@@ -173,13 +173,13 @@ name = "tracks"
 runs = 1
 [problems.paper-exp1]
 [algorithms.nsga2]
-init = ["random", "seeded"]
+init = { grid = ["random", "seeded"] }
 [algorithms.fast]
 name = "mpso"
 init = "seeded"
 [algorithms.wide]
 name = "mpso"
-swarm_size = [10, 20]
+swarm_size = { grid = [10, 20] }
 init = "seeded"
 [algorithms.mpso]
 [indicators.hv]

@@ -1,0 +1,146 @@
+"""What the ``problems`` and ``algorithms`` sections share: their entries, the names and
+parameters checked against the registry, grids expanded, every combination built once."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+from ...errors import UnknownNameError, ValidationError, closest
+from ._base import Reasons, type_name
+from .grids import expand, grid_axes, grid_hints, signature_defaults
+
+if TYPE_CHECKING:
+    from ...registry import PluginEntry, Registry
+
+__all__ = ["Combination", "entry_tables", "known_entry", "check_build", "Expander"]
+
+
+def entry_tables(value: Any, kind: str, reasons: Reasons) -> list[tuple[str, dict[str, Any]]]:
+    """(label, table) pairs from a table of tables or an array of names."""
+    plural = f"{kind}s"
+    if isinstance(value, dict):
+        pairs = []
+        for label, table in value.items():
+            if not isinstance(table, dict):
+                reasons.add(f"{plural}.{label}", f"must be a table, got {type_name(table)}")
+                continue
+            pairs.append((label, table))
+        return pairs
+    if isinstance(value, list):
+        pairs, seen = [], set()
+        for i, item in enumerate(value):
+            if not isinstance(item, str):
+                reasons.add(f"{plural}[{i}]", f"must be a {kind} name, got {type_name(item)}")
+            elif item in seen:
+                reasons.add(f"{plural}[{i}]", f"label {item!r} appears twice")
+            else:
+                seen.add(item)
+                pairs.append((item, {}))
+        return pairs
+    reasons.add(
+        plural, f"must be a table of {plural} or an array of names, got {type_name(value)}"
+    )
+    return []
+
+
+def known_entry(
+    registry: Registry | None, kind: str, name: str, params: dict[str, Any], where: str,
+    reasons: Reasons,
+) -> PluginEntry | None:
+    """The registry entry of ``name`` when it and every parameter name are known, else None."""
+    if registry is None:
+        return None
+    try:
+        entry = registry.entry(kind, name)
+    except UnknownNameError as exc:
+        reasons.add(f"{where}.name", str(exc))
+        return None
+    known = entry.parameter_names()
+    if known is not None:
+        unknown = [k for k in params if k not in known]
+        for key in unknown:
+            hint = closest(key, known)
+            hint = f"; did you mean {hint!r}?" if hint else ""
+            listed = ", ".join(known) or "none"
+            reasons.add(
+                f"{where}.{key}", f"unknown parameter of {kind} {name!r}{hint} (known: {listed})"
+            )
+        if unknown:
+            return None
+    return entry
+
+
+def check_build(
+    entry: PluginEntry, kind: str, name: str, params: dict[str, Any], where: str,
+    reasons: Reasons,
+) -> list[str]:
+    """Whatever the plugin's own checks refuse in ``params``, as reasons at ``where``
+    (also returned)."""
+    refusals: list[str] = []
+    try:
+        entry.build(**params)
+    except ValidationError as exc:
+        refusals = list(exc.reasons)
+    except Exception as exc:  # a plugin's own refusal, reported as a reason
+        refusals = [f"{kind} {name!r} cannot be built: {type(exc).__name__}: {exc}"]
+    for refusal in refusals:
+        reasons.add(where, refusal)
+    return refusals
+
+
+@dataclass(frozen=True)
+class Combination:
+    """One entry after expansion: its label, its grid values and all its parameters."""
+
+    label: str
+    grid: dict[str, Any]
+    params: dict[str, Any]
+
+
+@dataclass
+class Expander:
+    """Expands the entries of one section, keeping their labels apart."""
+
+    kind: str
+    reasons: Reasons
+    #: label -> what it is the label of (for the message on a repeated label)
+    seen: dict[str, str] = field(default_factory=dict)
+
+    def expand(
+        self, label: str, name: str, params: dict[str, Any], plugin: PluginEntry | None,
+        *, relabel: Any = None, build_field: str = "",
+    ) -> list[Combination]:
+        """Every combination of the grids of entry ``label`` whose label is new, each
+        built once by ``plugin`` (None: no registry) with its refusals reported.
+
+        ``relabel(label, grid, params)`` may give a combination another label;
+        ``build_field`` names the field a refusal is reported at (after the label).
+        """
+        plural = f"{self.kind}s"
+        where = f"{plural}.{label}"
+        defaults = signature_defaults(plugin) if plugin is not None else {}
+        axes = grid_axes(params, defaults, where, self.reasons)
+        if axes is None:
+            return []
+        out, hinted = [], False
+        for expanded, grid, combination in expand(label, params, axes, where, self.reasons):
+            if relabel is not None:
+                expanded = relabel(label, grid, combination) or expanded
+            at = f"{plural}.{expanded}"
+            if expanded in self.seen:
+                self.reasons.add(
+                    at, f"label {expanded!r} is also the label of {self.seen[expanded]}"
+                )
+                continue
+            self.seen[expanded] = at if not grid else f"a combination of {where}"
+            if plugin is not None:
+                build_at = f"{at}.{build_field}" if build_field else at
+                refusals = check_build(
+                    plugin, self.kind, name, combination, build_at, self.reasons
+                )
+                if refusals and not hinted:
+                    grid_hints(params, axes, refusals, where, self.reasons)
+                    hinted = True
+            out.append(Combination(expanded, grid, combination))
+        return out

@@ -1,0 +1,96 @@
+"""The ``[indicators]`` section: which indicators a study configures, and the hypervolume's
+reference point."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from ...errors import check_known_keys
+from ._base import Reasons, is_number, type_name
+
+__all__ = ["INDICATORS", "parse_indicators"]
+
+#: Indicators a study may configure, with their parameters. Spacing and the
+#: front size are always recorded; the hypervolume needs its reference point.
+INDICATORS: dict[str, tuple[str, ...]] = {"hv": ("ref",), "spacing": ()}
+
+
+def _check_names(value: dict[str, Any], reasons: Reasons) -> None:
+    """A reason per key that is no configurable indicator (an earlier spelling is named)."""
+    from ...indicators import canonical_name
+
+    for key in value:
+        if key not in INDICATORS and canonical_name(key) in INDICATORS:
+            reasons.add(
+                f"indicators.{key}",
+                f"{key!r} is another name of {canonical_name(key)!r}; "
+                f"write [indicators.{canonical_name(key)}]",
+            )
+            continue
+        reasons.extend_sourced(
+            check_known_keys([key], INDICATORS, what="indicator", where="indicators")
+        )
+
+
+def _tables(value: dict[str, Any], reasons: Reasons) -> dict[str, dict[str, Any]]:
+    """The table of every known indicator, its keys checked."""
+    out: dict[str, dict[str, Any]] = {}
+    for key, table in value.items():
+        if key not in INDICATORS:
+            continue
+        where = f"indicators.{key}"
+        if not isinstance(table, dict):
+            reasons.add(where, f"must be a table, got {type_name(table)}")
+            continue
+        reasons.extend_sourced(
+            check_known_keys(table, INDICATORS[key], what=f"parameter of {key}", where=where)
+        )
+        out[key] = dict(table)
+    return out
+
+
+def _ref_problem(ref: Any) -> str | None:
+    """Why ``ref`` is no usable reference point, or None."""
+    if (
+        not isinstance(ref, list)
+        or len(ref) != 2
+        or not all(is_number(v) and math.isfinite(v) for v in ref)
+    ):
+        return f"must be an array of 2 finite numbers, got {ref!r}"
+    if not math.isfinite(4.0 * abs(float(ref[0])) * abs(float(ref[1]))):
+        # The hypervolume multiplies spans up to the reference point: keep its area finite.
+        return f"spans an area that overflows double precision, got {ref!r}"
+    return None
+
+
+def parse_indicators(
+    value: Any, reasons: Reasons, *, required: bool = True
+) -> dict[str, dict[str, Any]]:
+    """The ``[indicators]`` tables; ``hv.ref`` may be left out when ``required`` is false
+    (every problem is a suite member with its own reference point)."""
+    missing = "is missing: the hypervolume needs a reference point"
+    if value is None:
+        if required:
+            reasons.add("indicators.hv.ref", missing)
+        return {}
+    if not isinstance(value, dict):
+        reasons.add("indicators", f"must be a table, got {type_name(value)}")
+        return {}
+    _check_names(value, reasons)
+    out = _tables(value, reasons)
+    if "hv" in value and "hv" not in out:
+        return out  # its table was of the wrong type, already reported
+    ref = out.get("hv", {}).get("ref")
+    if ref is None:
+        if required:
+            reasons.add("indicators.hv.ref", missing)
+        else:
+            out.pop("hv", None)
+        return out
+    problem = _ref_problem(ref)
+    if problem is not None:
+        reasons.add("indicators.hv.ref", problem)
+    else:
+        out["hv"]["ref"] = [float(v) for v in ref]
+    return out

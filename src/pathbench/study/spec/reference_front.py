@@ -1,0 +1,85 @@
+"""``reference_front``: where each problem's reference front comes from (a provider)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+from ...errors import check_known_keys, closest
+from ..providers import PROVIDERS
+from ._base import Reasons, type_name
+from .model import ProblemEntry
+
+if TYPE_CHECKING:
+    from ...registry import Registry
+
+__all__ = ["REFERENCE_PROVIDERS", "parse_reference_front", "study_reference"]
+
+#: Providers of reference fronts by name (see :mod:`pathbench.study.providers`).
+REFERENCE_PROVIDERS = PROVIDERS
+
+WHERE = "reference_front"
+
+
+def _as_table(value: Any, reasons: Reasons) -> dict[str, Any] | None:
+    """A provider name or a table, as a table holding ``provider``; None after a reason."""
+    if isinstance(value, str):
+        return {"provider": value}
+    if not isinstance(value, dict):
+        reasons.add(
+            WHERE,
+            'must be a provider name such as "lattice" or a table '
+            f'{{ provider = "lattice", levels = 201 }}, got {type_name(value)}',
+        )
+        return None
+    if "provider" not in value:
+        reasons.add(
+            f"{WHERE}.provider",
+            "is missing: name one of " + ", ".join(repr(p) for p in REFERENCE_PROVIDERS),
+        )
+        return None
+    return dict(value)
+
+
+def parse_reference_front(
+    value: Any, registry: Registry | None, reasons: Reasons
+) -> dict[str, Any] | None:
+    """``"lattice"``, ``"union"`` or a table with ``provider`` and its parameters, made explicit."""
+    if value is None:
+        return None
+    table = _as_table(value, reasons)
+    if table is None:
+        return None
+    provider = table.pop("provider")
+    if provider not in REFERENCE_PROVIDERS:
+        hint = closest(str(provider), REFERENCE_PROVIDERS) if isinstance(provider, str) else None
+        hint = f"; did you mean {hint!r}?" if hint else ""
+        reasons.add(
+            f"{WHERE}.provider" if isinstance(value, dict) else WHERE,
+            f"unknown reference-front provider {provider!r}{hint} "
+            f"(known: {', '.join(REFERENCE_PROVIDERS)})",
+        )
+        return None
+    defaults = REFERENCE_PROVIDERS[provider].defaults
+    reasons.extend_sourced(
+        check_known_keys(table, defaults, what=f"parameter of provider {provider!r}", where=WHERE)
+    )
+    out: dict[str, Any] = {"provider": provider}
+    for key, default in defaults.items():
+        out[key] = table.get(key, default)
+    for key, reason in REFERENCE_PROVIDERS[provider].check(out, registry):
+        reasons.add(f"{WHERE}.{key}" if key else WHERE, reason)
+    return out
+
+
+def study_reference(
+    value: Any, problems: Sequence[ProblemEntry], registry: Registry | None, reasons: Reasons
+) -> dict[str, Any] | None:
+    """The study's ``reference_front``; without one, the marker of the suites whose members
+    bring their own references."""
+    reference = parse_reference_front(value, registry, reasons)
+    suite_names = sorted({p.reference["suite"] for p in problems if p.reference is not None})
+    if reference is None and suite_names:
+        # The members bring their own references; the study says where they come from.
+        reference = {"provider": "suite", "suite": ", ".join(suite_names)}
+    return reference
