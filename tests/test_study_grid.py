@@ -9,6 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 from helpers import copy_workspace, write
+from hypothesis import given
+from hypothesis import strategies as st
 
 import pathbench
 from pathbench import ValidationError
@@ -119,14 +121,15 @@ def test_a_list_valued_parameter_is_one_value_and_a_grid_of_lists_expands(tmp_pa
         ("exp1", {"y_bounds": [-50, 50]}, {})]
     assert "grid" not in one.normalised()["problems"]["exp1"]  # hash of plain studies unchanged
     two = load_study(write(tmp_path, PATHS.format(
-        lines="y_bounds = { grid = [[-50, 50], [-60, 60.5]] }\nlines = { grid = [4, 9] }")), workspace=ROOT)
+        lines="y_bounds = { grid = [[-50, 50], [-60, 60.5]] }\nlines = { grid = [4, 9] }")),
+        workspace=ROOT)
     assert [p.label for p in two.problems] == [
         "exp1[y_bounds=[-50,50],lines=4]", "exp1[y_bounds=[-50,50],lines=9]",
         "exp1[y_bounds=[-60,60.5],lines=4]", "exp1[y_bounds=[-60,60.5],lines=9]"]
     assert two.problems[2].overrides == {"y_bounds": [-60, 60.5], "lines": 4}
     with pytest.raises(ValidationError) as info:
-        load_study(write(tmp_path, PATHS.format(lines="y_bounds = { grid = [[-50, 50], [50, -50]] }")),
-                   workspace=ROOT)
+        load_study(write(tmp_path, PATHS.format(
+            lines="y_bounds = { grid = [[-50, 50], [50, -50]] }")), workspace=ROOT)
     assert all("problems.exp1[y_bounds=[50,-50]]" in r for r in info.value.reasons), \
         info.value.reasons
 
@@ -174,3 +177,140 @@ def test_each_grid_point_gets_its_own_lattice_reference(tmp_path):
         F = F[np.lexsort((F[:, 1], F[:, 0]))]
         np.testing.assert_array_equal(results.reference_front(f"exp1[lines={lines}]"), F)
     assert pd.api.types.is_integer_dtype(results.runs["problem.lines"])
+
+
+# -- the explicit spelling -----------------------------------------------------------------
+
+
+def test_the_sensitivity_study_expands_to_the_jobs_the_bare_array_spelling_gave():
+    """The converted sensitivity study has the jobs, seeds and hash recorded before the change."""
+    import json
+
+    old = json.loads((ROOT / "tests" / "data" / "sensitivity-jobs.json").read_text())
+    spec = load_study(ROOT / "studies" / "sensitivity.toml", workspace=ROOT)
+    assert spec.config_hash() == old["config_hash"]  # a store of the old spelling resumes
+    cells: dict = {}
+    for job in make_jobs(spec):
+        cell = cells.setdefault((job.problem, job.algorithm), {
+            "problem": job.problem, "problem_name": job.problem_name,
+            "problem_overrides": dict(job.problem_overrides), "algorithm": job.algorithm,
+            "algorithm_name": job.algorithm_name, "algorithm_params": dict(job.algorithm_params),
+            "budget": job.budget, "hv_ref": list(job.hv_ref), "seeds": []})
+        assert job.run == len(cell["seeds"])
+        cell["seeds"].append(job.seed)
+    assert list(cells.values()) == old["cells"]
+    assert len(old["cells"]) == 12 * 9 and all(len(c["seeds"]) == old["runs"] for c in old["cells"])
+
+
+def test_the_paper_study_keeps_its_configuration_hash():
+    """A study without grids hashes as before the grid spelling changed (resume depends on it)."""
+    spec = load_study(ROOT / "studies" / "paper.toml", workspace=ROOT)
+    assert spec.config_hash() == "707c3f60fdfe20f5"
+
+
+@pytest.mark.parametrize(("old", "new", "field", "spelling"), [
+    ("pop_size = { grid = [4, 8, 16] }", "pop_size = [4, 8, 16]",
+     "algorithms.search.pop_size: is an array, but pop_size takes one value (its default is 8)",
+     "pop_size = { grid = [4, 8, 16] }"),
+    ("shift = { grid = [0.0, 0.5] }", "shift = [0.0, 0.5]",
+     "problems.toy.shift: is an array", "shift = { grid = [0.0, 0.5] }"),
+    ('[algorithms.fixed]\nname = "search"', '[algorithms.fixed]\nname = "search"\ndelay = [0, 0.5]',
+     "algorithms.fixed.delay: is an array", "delay = { grid = [0, 0.5] }"),
+])
+def test_the_bare_array_spelling_of_a_grid_is_refused_with_the_one_to_write(
+        tmp_path, registry, old, new, field, spelling):
+    with pytest.raises(ValidationError) as info:
+        load_study(write(tmp_path, GRID.replace(old, new)), registry)
+    reasons = info.value.reasons
+    assert any(field in r and f"write {spelling}" in r for r in reasons), reasons
+    assert len(reasons) == 1, reasons  # refused once, nothing else follows from it
+
+
+@pytest.mark.parametrize(("lines", "field", "spelling"), [
+    ("lines = [4, 9]", "problems.exp1.lines", "lines = { grid = [4, 9] }"),
+    ("y_bounds = [[-50, 50], [-60, 60]]", "problems.exp1.y_bounds",
+     "y_bounds = { grid = [[-50, 50], [-60, 60]] }"),
+])
+def test_a_refused_array_without_a_default_to_compare_is_told_the_grid_spelling(
+        tmp_path, lines, field, spelling):
+    # The path problem's signature gives no defaults: its own check refuses the array.
+    with pytest.raises(ValidationError) as info:
+        load_study(write(tmp_path, PATHS.format(lines=lines)), workspace=ROOT)
+    reasons = info.value.reasons
+    assert any(r.endswith(f"{field}: an array is one value of {field.rsplit('.', 1)[1]}; if it "
+                          f"is meant as a grid, one entry per value, write {spelling}")
+               for r in reasons), reasons
+    assert any("problems.exp1: paper-exp1.toml: grid." in r for r in reasons), reasons
+
+
+@pytest.mark.parametrize(("value", "message"), [
+    ("{ grid = [] }", "algorithms.search.pop_size: is an empty grid: give at least one value"),
+    ('{ grid = "x" }', "algorithms.search.pop_size: a grid must be an array of values such as "
+                       "{ grid = [1, 2] }, got string 'x'"),
+    ("{ grid = 4 }", "algorithms.search.pop_size: a grid must be an array of values"),
+    ("{ gird = [4, 8] }", "algorithms.search.pop_size: unknown key of a grid table 'gird'; "
+                          "did you mean 'grid'?"),
+    ("{ Grid = [4, 8] }", "did you mean 'grid'?"),
+    ("{ grid = [4, 8], step = 2 }", "algorithms.search.pop_size: unknown key of a grid table "
+                                    "'step'"),
+])
+def test_a_malformed_grid_table_is_refused_by_its_field(tmp_path, registry, value, message):
+    text = GRID.replace("pop_size = { grid = [4, 8, 16] }", f"pop_size = {value}")
+    with pytest.raises(ValidationError) as info:
+        load_study(write(tmp_path, text), registry)
+    assert any(message in r for r in info.value.reasons), info.value.reasons
+
+
+def test_grids_of_a_scenario_file_and_a_one_value_grid(tmp_path):
+    (tmp_path / "maps").mkdir()
+    scenario = (ROOT / "problems" / "path_planning" / "scenarios" / "paper-exp1.toml").read_text()
+    (tmp_path / "maps" / "world.toml").write_text(scenario)
+    text = PATHS.format(lines="").replace(
+        'name = "paper-exp1"', 'file = "maps/world.toml"\nlines = { grid = [4, 9] }\n'
+                               "beta = { grid = [3.0] }")
+    spec = load_study(write(tmp_path, text), workspace=ROOT)
+    assert [p.label for p in spec.problems] == ["exp1[lines=4,beta=3.0]", "exp1[lines=9,beta=3.0]"]
+    assert [(p.grid, p.file) for p in spec.problems] == [
+        ({"lines": 4, "beta": 3.0}, "maps/world.toml"),
+        ({"lines": 9, "beta": 3.0}, "maps/world.toml")]
+
+
+def test_which_values_are_grids():
+    """Only a grid table varies; an array whose default is an array, or that has no default
+    to compare with, is one value; a table without a key like ``grid`` is one value."""
+    from pathbench.study.spec._base import Reasons
+    from pathbench.study.spec.grids import grid_axes
+
+    reasons = Reasons("s.toml")
+    params = {"ref": [200, 2], "weights": [1.0, 2.0], "opts": {"id": 1}, "k": {"grid": [1, 2]}}
+    axes = grid_axes(params, {"weights": (1.0, 1.0), "k": 3}, "algorithms.a", reasons)
+    assert axes == {"k": [1, 2]} and reasons == []
+    assert grid_axes({"k": [1, 2]}, {"k": 3}, "algorithms.a", reasons) == {"k": [1, 2]}
+    assert reasons == ["s.toml: algorithms.a.k: is an array, but k takes one value (its default "
+                       "is 3); for one entry per value write k = { grid = [1, 2] }"]
+    assert grid_axes({"k": []}, {"k": 3}, "algorithms.a", reasons) is None
+
+
+@given(st.lists(st.lists(st.integers(-3, 3), min_size=1, max_size=3, unique=True),
+                min_size=0, max_size=3))
+def test_a_grid_expands_to_the_product_of_its_values_in_file_order(lists):
+    """Expanding grids gives one combination per element of the Cartesian product, in
+    itertools order, each holding the fixed parameters and its values, with distinct labels."""
+    import itertools
+
+    from pathbench.study.spec._base import Reasons
+    from pathbench.study.spec.grids import expand, grid_axes
+
+    params = {"fixed": 1, **{f"p{i}": {"grid": values} for i, values in enumerate(lists)}}
+    reasons = Reasons("s.toml")
+    axes = grid_axes(params, {}, "algorithms.a", reasons)
+    assert axes is not None
+    out = expand("a", params, axes, "algorithms.a", reasons)
+    product = list(itertools.product(*lists))
+    assert len(out) == len(product) and reasons == []
+    assert len({label for label, _, _ in out}) == len(out)
+    for (label, grid, combination), values in zip(out, product, strict=True):
+        assert list(grid.values()) == list(values)
+        assert combination == {**params, **grid} and combination["fixed"] == 1
+        assert label == ("a" if not lists else
+                         "a[" + ",".join(f"p{i}={v}" for i, v in enumerate(values)) + "]")
