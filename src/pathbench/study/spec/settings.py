@@ -158,7 +158,8 @@ def parse_baseline(
     labels = [a.label for a in algorithms]
     if not isinstance(value, str):
         reasons.add("baseline", f"must be an algorithm label, got {type_name(value)}")
-    elif algorithms and value not in labels:
+        return None
+    if algorithms and value not in labels:
         unknown = UnknownNameError("algorithm label", value, labels, where="baseline")
         reasons.append(f"{reasons.source}: {unknown}")
     return value
