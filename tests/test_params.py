@@ -305,6 +305,16 @@ def test_a_signature_given_after_the_first_construction_is_the_one_checked():
         Late(size=2)
 
 
+def test_the_class_keeps_the_signature_of_its_constructor():
+    """``inspect.signature`` of an algorithm class lists ``__init__``'s parameters, self aside."""
+    import inspect
+
+    assert list(inspect.signature(Declared).parameters) == ["batch", "keep"]
+    assert inspect.signature(Declared).parameters["batch"].default == 10
+    wmpso = type(pathbench.load_algorithm("wmpso"))
+    assert "mutation" not in inspect.signature(wmpso).parameters
+
+
 def test_a_plugin_that_declares_its_parameters_conforms():
     """The check of a well-declared plugin passes."""
     check_algorithm_parameters(_entry(Declared))

@@ -131,6 +131,13 @@ class _Declared(abc.ABCMeta):
             check(_given(cls, args, kwargs))
         return super().__call__(*args, **kwargs)
 
+    @property
+    def __signature__(cls) -> inspect.Signature:
+        # What inspect.signature(cls) gives: the constructor's parameters, as for any
+        # class (without this, the signature of __call__ above, *args and **kwargs).
+        sig = init_signature(cls)
+        return sig.replace(parameters=list(sig.parameters.values())[1:])
+
 
 _SIGNATURES: weakref.WeakKeyDictionary[type, tuple[Any, inspect.Signature]] = (
     weakref.WeakKeyDictionary()

@@ -79,7 +79,7 @@ def did_you_mean(name: str, known: Iterable[str], template: str = "; did you mea
     return template.format(suggestion) if suggestion is not None else ""
 
 
-class Reasons(list):
+class Reasons(list[str]):
     """Reasons about one source (a file, a plugin), collected and then raised together.
 
     Each reason reads ``"source: where: message"`` (``"source: message"``
@@ -93,6 +93,10 @@ class Reasons(list):
     def add(self, where: str, message: str) -> None:
         """Add ``message`` about the field ``where`` of the source."""
         self.append(": ".join(part for part in (self.source, where, message) if part))
+
+    def extend_sourced(self, messages: Iterable[str]) -> None:
+        """Add reasons that already name their field, each prefixed with the source."""
+        self.extend(f"{self.source}: {m}" if self.source else m for m in messages)
 
     def unknown_keys(self, keys: Iterable[str], known: Iterable[str], *, what: str,
                      where: str = "") -> None:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from ...errors import Reasons  # the reasons, each prefixed with the study file (``source``)
+
 __all__ = [
     "MAX_RUNS",
     "MAX_GRID",
@@ -24,23 +26,6 @@ MAX_RUNS = 10_000
 MAX_GRID = 10_000
 MAX_JOBS = 200_000
 INT64 = (-(2**63), 2**63 - 1)
-
-
-class Reasons(list[str]):
-    """The reasons found so far, each prefixed with the study file (``source``)."""
-
-    def __init__(self, source: str):
-        super().__init__()
-        self.source = source
-
-    def add(self, where: str, message: str) -> None:
-        """A reason about the field ``where`` (a dotted path; "" for the file itself)."""
-        self.append(f"{self.source}: {where}: {message}" if where else f"{self.source}: {message}")
-
-    def extend_sourced(self, messages: list[str]) -> None:
-        """Reasons that already name their field, prefixed with the file."""
-        for message in messages:
-            self.append(f"{self.source}: {message}")
 
 
 def is_int(value: Any) -> bool:

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from ...errors import UnknownNameError, ValidationError, closest
+from ...errors import UnknownNameError, ValidationError, did_you_mean
 from ._base import Reasons, type_name
 from .grids import expand, grid_axes, grid_hints, signature_defaults
 
@@ -60,8 +60,7 @@ def known_entry(
     if known is not None:
         unknown = [k for k in params if k not in known]
         for key in unknown:
-            hint = closest(key, known)
-            hint = f"; did you mean {hint!r}?" if hint else ""
+            hint = did_you_mean(key, known)
             listed = ", ".join(known) or "none"
             reasons.add(
                 f"{where}.{key}", f"unknown parameter of {kind} {name!r}{hint} (known: {listed})"

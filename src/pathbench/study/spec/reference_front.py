@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from ...errors import check_known_keys, closest
+from ...errors import check_known_keys, did_you_mean
 from ..providers import PROVIDERS
 from ._base import Reasons, type_name
 from .model import ProblemEntry
@@ -52,8 +52,7 @@ def parse_reference_front(
         return None
     provider = table.pop("provider")
     if provider not in REFERENCE_PROVIDERS:
-        hint = closest(str(provider), REFERENCE_PROVIDERS) if isinstance(provider, str) else None
-        hint = f"; did you mean {hint!r}?" if hint else ""
+        hint = did_you_mean(provider, REFERENCE_PROVIDERS)  # "" for a provider that is no string
         reasons.add(
             f"{WHERE}.provider" if isinstance(value, dict) else WHERE,
             f"unknown reference-front provider {provider!r}{hint} "
