@@ -8,6 +8,8 @@ encoding only. Only the Axes passed in is touched; no pyplot state is used.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.patches import Circle
@@ -46,12 +48,12 @@ def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
 
     if grid and hasattr(problem, "x_lines"):
         ax.add_collection(
-            LineCollection(_grid_segments(problem), colors="0.8", linewidths=0.4, zorder=0)
+            LineCollection(list(_grid_segments(problem)), colors="0.8", linewidths=0.4, zorder=0)
         )
 
     if X is not None:
         paths = problem.to_world(np.atleast_2d(np.asarray(X, dtype=float)))
-        style = {"color": "tab:blue", "linewidth": 1.2, "alpha": 0.8, "zorder": 4}
+        style: dict[str, Any] = {"color": "tab:blue", "linewidth": 1.2, "alpha": 0.8, "zorder": 4}
         style.update(path_kwargs or {})
         ax.add_collection(LineCollection(list(paths), label="path", **style))
 

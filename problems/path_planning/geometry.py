@@ -76,7 +76,7 @@ def occupancy_grid(polygons, x_edges, y_edges, tolerance: float = AREA_TOLERANCE
     x1, y1 = np.meshgrid(x_edges[1:], y_edges[1:], indexing="ij")
     cells = shapely.box(x0.ravel(), y0.ravel(), x1.ravel(), y1.ravel())
     cell_area = (x1 - x0).ravel() * (y1 - y0).ravel()
-    owner = np.full(n_cols * n_rows, -1, dtype=np.intp)
+    owner: np.ndarray = np.full(n_cols * n_rows, -1, dtype=np.intp)
     polygons = np.asarray(list(polygons), dtype=object)
     if len(polygons):
         # Only pairs whose bounding boxes meet need an intersection.

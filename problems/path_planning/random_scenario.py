@@ -122,7 +122,8 @@ def random_scenario_data(
 
     rng = np.random.default_rng(seed)
     keep_out = _endpoint_cells(lines, rows, y_bounds)
-    placed_vertices, placed_polygons = [], []
+    placed_vertices: list[np.ndarray] = []
+    placed_polygons: list[shapely.Polygon] = []
     for _ in range(MAX_ROUNDS):
         need = n_obstacles - len(placed_vertices)
         if need == 0:
@@ -146,7 +147,7 @@ def random_scenario_data(
         if need == 0:
             break
         candidates = np.column_stack(
-            [rng.uniform(START[0], TARGET[0], need), rng.uniform(*y_bounds, need)]
+            [rng.uniform(START[0], TARGET[0], need), rng.uniform(y_bounds[0], y_bounds[1], need)]
         )
         hit, _ = tree.query(shapely.points(candidates), predicate="intersects")
         points = np.vstack([points, np.delete(candidates, np.unique(hit), axis=0)])

@@ -65,7 +65,9 @@ class Budget:
 
     @property
     def value(self) -> int:
-        return int(self.generations if self.generations is not None else self.evaluations)
+        value = self.generations if self.generations is not None else self.evaluations
+        assert value is not None, "__post_init__ checks that exactly one is given"
+        return int(value)
 
     def as_dict(self) -> dict[str, int]:
         return {self.kind: self.value}

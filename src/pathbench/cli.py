@@ -112,8 +112,9 @@ def validate_command(args) -> int:
             problem = registry.read_scenario(path, **pair)
             print(f"{path}: valid scenario {problem.name!r}")
     except ValidationError as exc:
-        if getattr(exc, "valid_summary", None):  # a valid file that is no problem by itself
-            print(f"{path}: {exc.valid_summary}")
+        summary = getattr(exc, "valid_summary", None)
+        if summary:  # a valid file that is no problem by itself
+            print(f"{path}: {summary}")
             return 0
         for reason in exc.reasons:
             print(reason, file=sys.stderr)

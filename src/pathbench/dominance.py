@@ -6,6 +6,8 @@ All objectives are minimised. Functions take objective arrays of shape
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 __all__ = [
@@ -89,7 +91,8 @@ def non_dominated(F) -> np.ndarray:
     if n == 0:
         return np.zeros(0, dtype=bool)
     if F.shape[1] != 2:
-        return ~dominance_matrix(F).any(axis=0)
+        # A 2-D matrix reduced along one axis is an array, not the scalar the stubs allow.
+        return cast(np.ndarray, ~dominance_matrix(F).any(axis=0))
     order = np.lexsort((F[:, 1], F[:, 0]))
     S = F[order]
     # A row is dominated iff some row before its group of equal rows (in
@@ -112,7 +115,8 @@ def constrained_non_dominated(F, cr) -> np.ndarray:
     F = _as_2d(F)
     if F.shape[0] == 0:
         return np.zeros(0, dtype=bool)
-    return ~constrained_dominance_matrix(F, cr).any(axis=0)
+    # A 2-D matrix reduced along one axis is an array, not the scalar the stubs allow.
+    return cast(np.ndarray, ~constrained_dominance_matrix(F, cr).any(axis=0))
 
 
 def crowding_distance(F) -> np.ndarray:

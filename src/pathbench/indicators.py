@@ -191,7 +191,8 @@ def spacing(F, normalise=None) -> float:
         return float("nan")
     # The nearest neighbour of a point other than itself is the second hit;
     # for a duplicate both hits are at distance 0, whichever comes first.
-    d = KDTree(F).query(F, k=2, p=1)[0][:, 1]
+    distances, _ = KDTree(F).query(F, k=2, p=1)
+    d = np.asarray(distances)[:, 1]
     return float(np.sqrt(np.sum((d - d.mean()) ** 2) / (n - 1)))
 
 

@@ -323,8 +323,9 @@ class Registry:
         entry = self.entry("problem", name)
         if encoding is None:
             return entry.build(**overrides)
-        known = entry.parameter_names()
-        options = {k: v for k, v in overrides.items() if known is not None and k not in known}
+        accepted = entry.parameter_names()
+        options = {k: v for k, v in overrides.items()
+                   if accepted is not None and k not in accepted}
         problem = entry.build(**{k: v for k, v in overrides.items() if k not in options})
         if not callable(getattr(problem, "with_encoding", None)):
             raise ValidationError(f"{name}: problem {type(problem).__name__} has only one "

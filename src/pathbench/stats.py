@@ -20,7 +20,7 @@ import inspect
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
-from typing import NamedTuple
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 import pandas as pd
@@ -263,7 +263,8 @@ def pairwise(
         raise UnknownNameError("algorithm", str(baseline), known, where="baseline")
     rows = []
     for (problem, indicator), group in tidy.groupby(["problem", "indicator"], sort=False):
-        better_high = _direction(indicator, higher_is_better)
+        # Indicator names are strings; pandas types the keys of a group as Hashable.
+        better_high = _direction(cast(str, indicator), higher_is_better)
         samples = {
             a: _clean_sample(g["value"].to_numpy(), f"{a}")
             for a, g in group.groupby("algorithm", sort=False)
@@ -436,6 +437,7 @@ def bootstrap_median_ci(
         return MedianCI(median, np.nan, np.nan)
     if np.all(x == x[0]):
         return MedianCI(median, median, median)
+    rng: dict[str, Any] = {_RNG_KEYWORD: np.random.default_rng(seed)}
     res = sps.bootstrap(
         (x,),
         np.median,
@@ -443,7 +445,7 @@ def bootstrap_median_ci(
         n_resamples=int(n_resamples),
         method="percentile",
         vectorized=True,
-        **{_RNG_KEYWORD: np.random.default_rng(seed)},
+        **rng,
     )
     ci = res.confidence_interval
     return MedianCI(median, float(ci.low), float(ci.high))

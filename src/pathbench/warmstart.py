@@ -31,7 +31,7 @@ WARM = ("init", "seeded")
 
 def is_warm(params: Mapping[str, Any] | None) -> bool:
     """Whether parameters ask for a warm start."""
-    return bool(params) and params.get(WARM[0]) == WARM[1]
+    return params is not None and params.get(WARM[0]) == WARM[1]
 
 
 def refuse_unseedable(problem, where: str) -> None:

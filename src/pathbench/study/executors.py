@@ -215,6 +215,7 @@ class ProcessPoolExecutor:
                             + (last[-1].strip() if last else "no reason given")
                         )
                     else:
+                        assert job is not None, "a worker sends an outcome only for its job"
                         worker.job = None
                         yield job, payload
                     continue

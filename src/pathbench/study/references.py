@@ -257,7 +257,9 @@ def prepare_references(
     table = registry.indicators() if registry is not None else None
     for label in computed:
         _refresh_indicators(store, spec, label, missing_only=True, indicators=table)
-        F, hv = store.reference(label)
+        reference = store.reference(label)
+        assert reference is not None, f"the reference of {label} was stored above"
+        F, hv = reference
         references[label] = _Reference(F, hv, table)
     return references
 

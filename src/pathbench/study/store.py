@@ -438,7 +438,9 @@ class Store:
             " ORDER BY r.algorithm, r.run",
             (problem,),
         ).fetchall()
-        fronts = {(a, int(r)): [] for a, r in runs}
+        fronts: dict[tuple[str, int], list[tuple[float, float]]] = {
+            (a, int(r)): [] for a, r in runs
+        }
         rows = self.conn.execute(
             "SELECT algorithm, run, f1, f2 FROM fronts WHERE problem = ? "
             "ORDER BY algorithm, run, point",
@@ -462,8 +464,8 @@ class Store:
             (problem,),
         ).fetchall()
         F = np.asarray([(f1, f2) for f1, f2, _ in rows], dtype=np.float64).reshape(-1, 2)
-        X = [np.frombuffer(blob, dtype=np.float64) for _, _, blob in rows]
-        X = np.stack(X) if X else np.empty((0, 0))
+        vectors = [np.frombuffer(blob, dtype=np.float64) for _, _, blob in rows]
+        X = np.stack(vectors) if vectors else np.empty((0, 0))
         return X, F
 
     def set_indicators(self, rows) -> None:
