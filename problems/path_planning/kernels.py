@@ -5,12 +5,14 @@ Two kernels:
 * :func:`polyline_length_danger`: length and danger degree of general
   polylines ``(N, V, 2)`` in world coordinates (any encoding);
 * :func:`evaluate_lines`: the whole evaluation of the paper's encoding
-  (ordinates on the lines of the S-T frame): length, danger, the blocked
-  degree ``cr`` from the occupancy grid's prefix sums, the collision mask
-  and the distance to each source, in one pass over each path without
-  temporaries (the danger grade then takes one NumPy pass over the
-  ``(N, K)`` distances). Its reference is the NumPy code of
-  :meth:`PathPlanningProblem._evaluate`.
+  (ordinates on the lines of the S-T frame) in one pass over each path:
+  its vertices in world coordinates, their length and the squared distance
+  to each source as the polyline kernel computes them, the blocked degree
+  ``cr`` from the occupancy grid's prefix sums and the collision mask,
+  without temporaries (the danger grade then takes one NumPy ``exp`` over
+  the ``(N, K)`` arguments). Its reference is the NumPy code of
+  :meth:`PathPlanningProblem._evaluate` (the world's evaluator on
+  ``to_world``, and the grid).
 
 The compiled twins need numba (``pip install "pathbench[fast]"``). Which
 implementation runs is chosen by the environment variable
@@ -21,14 +23,17 @@ switch it at any time.
 
 What the compiled code gives, against the NumPy reference: the same bits.
 The kernels do the reference's operations in its order (no fused
-multiply-adds, NumPy's pairwise summation of the segment lengths, the C
-library's ``hypot`` as NumPy calls it), and leave the one step whose
-routine differs to NumPy itself: ``exp`` of the danger grades (NumPy's is
-its own vectorised routine), one call per batch on the arguments the
-kernels computed. So a run gives the same numbers whether
-numba is installed or not (the tests compare bit for bit; a platform whose
-numba and NumPy reached different ``hypot`` routines would differ in the
-last bit of a length, within the 1e-12 the tests also state).
+multiply-adds where NumPy has none, NumPy's pairwise summation of the
+segment lengths, the C library's ``hypot`` as NumPy calls it, the world
+vertices rounded as NumPy's matrix product rounds them, see
+:func:`_frame_rounding`), and leave the one step whose routine differs to
+NumPy itself: ``exp`` of the danger grades (NumPy's is its own vectorised
+routine), one call per batch on the arguments the kernels computed. So a
+run gives the same numbers whether numba is installed or not (the tests
+compare bit for bit; a platform whose numba and NumPy reached different
+``hypot`` routines, or whose BLAS rounds a 2 x 2 product in another order,
+would differ in the last bits of a length or a danger, within the 1e-15
+relative the tests also state).
 
 Compilation is cached on disk (numba's ``cache=True``; when the package
 folder is read-only numba writes to its user-wide cache folder, and when no
@@ -129,8 +134,12 @@ def warm_up() -> None:
         _polyline_compiled(k, points, positions, np.zeros(1), np.ones(1), 1.0)
         X = np.zeros((1, 1))
         F, G, col = np.empty((1, 2)), np.empty((1, 1)), np.empty((1, 1), dtype=np.bool_)
-        k.lines(X, 0.5, np.zeros((2, 1)), positions[:, 1].copy(), -1.0, 1.0, 2,
-                np.zeros(6, dtype=np.int64), F, G, col, np.empty((1, 1)))
+        frame = np.array([1.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1.0, 1.0, 2.0, 1.0, 1.0])
+        graded, case = np.empty((1, 1)), np.empty((1, 1), dtype=np.int8)
+        k.lines(X, np.array([0.0, 0.5, 1.0]), frame, np.array([[0.0], [0.0], [0.1], [1.0]]),
+                np.zeros(6, dtype=np.int64), F, G, col, graded, case)
+        k.largest_grade_into(graded, case, F)
+        k.frame_points(points, np.eye(2), np.zeros(2), 1.0, np.empty_like(points))
         k.warm = True
 
 
@@ -246,45 +255,79 @@ def _polyline_compiled(k, points, positions, d_min, d_max, beta):
 def evaluate_lines(problem, X):
     """``(F (N, 2), G (N, 1), collisions (N, m))`` of ordinates ``X`` (N, m), compiled.
 
-    The same numbers, bit for bit, as the NumPy code of
-    :meth:`PathPlanningProblem._evaluate` (module note): the kernel computes
-    the lengths, the blocked degrees, the collisions and the squared
-    distance from each source to each path; the danger degree follows with
-    NumPy's ``exp`` (see :func:`_compiled_danger`).
+    One pass over each path gives everything: its vertices in world
+    coordinates (as :meth:`Frame.to_world` rounds them, see
+    :func:`_frame_rounding`), the length and the squared distance from each
+    source as :func:`polyline_length_danger` computes them on those
+    vertices, and the blocked degree ``cr`` and the collisions from the
+    ordinates and the grid's prefix sums, as the NumPy code of
+    :meth:`PathPlanningProblem._evaluate` does; the danger degree follows
+    with NumPy's ``exp`` (see :func:`_compiled_danger`).
     """
     X = np.ascontiguousarray(X, dtype=np.float64)
     n, m = X.shape
-    F = np.empty((n, 2))
-    G = np.empty((n, 1))
-    collisions = np.empty((n, m), dtype=np.bool_)
-    best = np.empty((n, problem.sources_st.shape[0]))
     args = problem.__dict__.get("_lines_kernel_args")
     if args is None:
         args = problem.__dict__["_lines_kernel_args"] = _lines_arguments(problem)
+    x_lines, frame, sources, prefix = args
+    F = np.empty((n, 2))
+    G = np.empty((n, 1))
+    collisions = np.empty((n, m), dtype=np.bool_)
+    graded = np.empty((n, sources.shape[1]))
+    case = np.empty((n, sources.shape[1]), dtype=np.int8)
     k = _kernels()
-    k.lines(X, *args[:-2], F, G, collisions, best)
-    danger = np.empty(n)
-    _compiled_danger(k, best, args[-2], args[-1], problem.beta, danger)
-    F[:, 1] = danger
+    k.lines(X, x_lines, frame, sources, prefix, F, G, collisions, graded, case)
+    if sources.shape[1]:
+        np.exp(graded, out=graded)
+        k.largest_grade_into(graded, case, F)
+    else:
+        F[:, 1] = 0.0
     return F, G, collisions
 
 
 def _lines_arguments(problem) -> tuple:
-    """The problem's constants as the lines kernel takes them (computed once per problem)."""
-    # Source minus segment start, x part: (m + 1, K), as the NumPy code computes it.
-    apx = problem.sources_st[None, :, 0] - problem.x_lines[:-1, None]
+    """The problem's constants as the lines kernel takes them (computed once per problem).
+
+    ``frame``: the S-T frame's rotation (row-major), origin, the grid band's
+    bounds and rows, the danger's beta and whether the frame's rounding is
+    fused (:func:`_frame_rounding`); ``sources``: rows x, y, d_min, d_max.
+    """
     low, up = problem.y_bounds
-    return (
-        problem.length / (problem.m + 1),
-        np.ascontiguousarray(apx, dtype=np.float64),
-        np.ascontiguousarray(problem.sources_st[:, 1], dtype=np.float64),
-        float(low),
-        float(up),
-        int(problem.n_rows),
-        np.ascontiguousarray(problem._prefix_flat, dtype=np.int64),
-        np.ascontiguousarray(problem.sources.d_min, dtype=np.float64),  # for the danger step
-        np.ascontiguousarray(problem.sources.d_max, dtype=np.float64),
-    )
+    f = problem.frame
+    frame = np.array([*f.rotation.ravel(), *f.origin, low, up, problem.n_rows, problem.beta,
+                      0.0])
+    frame[-1] = _frame_rounding(problem)
+    s = problem.sources
+    sources = np.ascontiguousarray(np.vstack([s.positions[:, 0], s.positions[:, 1], s.d_min,
+                                              s.d_max]), dtype=np.float64).reshape(4, -1)
+    return (np.ascontiguousarray(problem.x_lines, dtype=np.float64), frame, sources,
+            np.ascontiguousarray(problem._prefix_flat, dtype=np.int64))
+
+
+def _frame_rounding(problem) -> float:
+    """1.0 when NumPy's ``to_world`` rounds ``x r0 + y r1`` as ``fma(y, r1, x r0)``, else 0.0.
+
+    ``Frame.to_world`` is a matrix product, which NumPy hands to its BLAS:
+    one whose kernels use fused multiply-adds rounds each coordinate once
+    less than two products and a sum. Which one this NumPy does is found
+    on a probe batch of the problem's own frame and shape; the lines kernel
+    then rounds the same way, so its world vertices are NumPy's bit for bit
+    (when neither form matches, a BLAS of another order, they differ in the
+    last bit, within the tolerance the tests state).
+    """
+    k = _kernels()
+    rng = np.random.default_rng(0)
+    low, up = problem.y_bounds
+    X = rng.uniform(low, up, (64, problem.m))
+    expected = problem.to_world(X)
+    matches = []
+    for fused in (1.0, 0.0):
+        got = np.empty_like(expected)
+        k.frame_points(np.ascontiguousarray(problem.waypoints_st(X)),
+                       np.ascontiguousarray(problem.frame.rotation, dtype=np.float64),
+                       np.ascontiguousarray(problem.frame.origin, dtype=np.float64), fused, got)
+        matches.append(np.count_nonzero(got == expected))
+    return 1.0 if matches[0] >= matches[1] else 0.0
 
 
 # -- the kernels (plain Python, compiled by numba) ------------------------------------
@@ -392,35 +435,67 @@ def _row_of(y, low, up, n_rows):
     return int(r)
 
 
-def _lines_kernel(X, dx, apx, src_y, low, up, n_rows, prefix, F, G, col, best):
+def _to_world(x, y, r00, r01, r10, r11, ox, oy, fused):
+    """A point of the S-T frame in world coordinates, rounded as ``Frame.to_world`` does."""
+    if fused:
+        return _fma(y, r10, x * r00) + ox, _fma(y, r11, x * r01) + oy
+    return (x * r00 + y * r10) + ox, (x * r01 + y * r11) + oy
+
+
+def _frame_points(local, rotation, origin, fused, out):
+    """``out[...] = Frame.to_world(local)`` for points ``(N, V, 2)``, rounded per ``fused``."""
+    n, v = local.shape[0], local.shape[1]
+    r00, r01, r10, r11 = rotation[0, 0], rotation[0, 1], rotation[1, 0], rotation[1, 1]
+    for i in range(n):
+        for s in range(v):
+            out[i, s, 0], out[i, s, 1] = _to_world(local[i, s, 0], local[i, s, 1], r00, r01,
+                                                   r10, r11, origin[0], origin[1], fused != 0.0)
+
+
+def _lines_kernel(X, x_lines, frame, sources, prefix, F, G, col, graded, case):
+    """The paper's encoding, path by path: see :func:`evaluate_lines`.
+
+    Per segment: its world ends, its length (summed in NumPy's pairwise
+    order), the squared distance from each source (the reference's
+    arithmetic of :func:`polyline_length_danger_numpy`), and the occupied
+    cells of its grid column between its ends' rows. Per path, the
+    arguments of ``exp`` and the cases of each source (:func:`_grade_row`).
+    """
     n, m = X.shape
-    k = src_y.shape[0]
+    k = sources.shape[1]
+    r00, r01, r10, r11 = frame[0], frame[1], frame[2], frame[3]
+    ox, oy, low, up = frame[4], frame[5], frame[6], frame[7]
+    n_rows, beta, fused = int(frame[8]), frame[9], frame[10] != 0.0
     stride = n_rows + 1
     seg = np.empty(m + 1)
-    dx2 = dx * dx
+    best = np.empty(k)
     r_zero = _row_of(0.0, low, up, n_rows)
+    x_start, y_start = _to_world(x_lines[0], 0.0, r00, r01, r10, r11, ox, oy, fused)
     for i in range(n):
         for j in range(k):
-            best[i, j] = np.inf
+            best[j] = np.inf
         occupied_total = 0
         passed_total = 0
         y0 = 0.0
         r0 = r_zero
+        wx0, wy0 = x_start, y_start
         before = False  # whether the previous segment passes an occupied cell
         for s in range(m + 1):
             y1 = X[i, s] if s < m else 0.0
-            dy = y1 - y0
+            wx1, wy1 = _to_world(x_lines[s + 1], y1, r00, r01, r10, r11, ox, oy, fused)
+            dx = wx1 - wx0
+            dy = wy1 - wy0
             seg[s] = math.hypot(dx, dy)
-            denom = dx2 + dy * dy
+            denom = dx * dx + dy * dy
             for j in range(k):
-                px = apx[s, j]
-                py = src_y[j] - y0
-                t = (px * dx + py * dy) / denom
+                px = sources[0, j] - wx0
+                py = sources[1, j] - wy0
+                t = (px * dx + py * dy) / denom if denom > 0 else 0.0
                 t = min(max(t, 0.0), 1.0)  # selects, not branches: t is random
                 gx = px - t * dx
                 gy = py - t * dy
                 q = gx * gx + gy * gy
-                best[i, j] = min(best[i, j], q)
+                best[j] = min(best[j], q)
             r1 = _row_of(y1, low, up, n_rows)
             lo, hi = min(r0, r1), max(r0, r1)
             occupied = prefix[s * stride + hi + 1] - prefix[s * stride + lo]
@@ -431,8 +506,38 @@ def _lines_kernel(X, dx, apx, src_y, low, up, n_rows, prefix, F, G, col, best):
                 col[i, s - 1] = before | here  # waypoint s ends segments s - 1 and s
             before = here
             y0, r0 = y1, r1
+            wx0, wy0 = wx1, wy1
         F[i, 0] = _pairwise_sum(seg, m + 1)
         G[i, 0] = occupied_total / passed_total
+        _grade_row(best, sources[2], sources[3], beta, graded[i], case[i])
+
+
+def _grade_row(best, d_min, d_max, beta, graded, case):
+    """One row of :func:`_grade_arguments`: squared distances ``best`` (K,) into ``graded``."""
+    for j in range(best.shape[0]):
+        d = math.sqrt(best[j])
+        if d <= d_min[j]:
+            case[j] = 1
+            graded[j] = 0.0
+        elif d >= d_max[j]:
+            case[j] = 0
+            graded[j] = 0.0
+        else:
+            case[j] = 2
+            graded[j] = -beta * (d - d_min[j]) / (d_max[j] - d_min[j])
+
+
+def _largest_grade_into(graded, case, F):
+    """``F[i, 1]``: the largest ``F_j`` of row ``i`` (:func:`_largest_grade`)."""
+    n, k = graded.shape
+    for i in range(n):
+        top = 0.0
+        for j in range(k):
+            c = case[i, j]
+            f = 1.0 if c == 1 else (graded[i, j] if c == 2 else 0.0)
+            if j == 0 or f > top:
+                top = f
+        F[i, 1] = top
 
 
 def _stable_namespace():
@@ -469,13 +574,39 @@ class _Compiled:
 
         # The helpers are compiled into the kernels that call them: the kernels' globals
         # are read when they are compiled, so they must name the compiled helpers.
+        ns._fma = _fused_multiply_add(numba)
         ns._pairwise_sum = jit(ns._pairwise_sum)
         ns._row_of = jit(ns._row_of)
+        ns._to_world = jit(ns._to_world)
+        ns._grade_row = jit(ns._grade_row)
         self.grade_arguments = jit(ns._grade_arguments)
         self.largest_grade = jit(ns._largest_grade)
+        self.largest_grade_into = jit(ns._largest_grade_into)
         self.polyline = jit(ns._polyline_kernel)
+        self.frame_points = jit(ns._frame_points)
         self.lines = jit(ns._lines_kernel)
         self.warm = False
+
+
+def _fused_multiply_add(numba):
+    """``fma(a, b, c)``, ``a b + c`` rounded once, for compiled code (LLVM's ``llvm.fma``)."""
+    from llvmlite import ir
+    from numba.core import types as nb_types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def fma(typingctx, a, b, c):
+        sig = nb_types.float64(nb_types.float64, nb_types.float64, nb_types.float64)
+
+        def codegen(context, builder, signature, args):
+            double = ir.DoubleType()
+            fnty = ir.FunctionType(double, [double, double, double])
+            fn = builder.module.declare_intrinsic("llvm.fma", [double], fnty)
+            return builder.call(fn, args)
+
+        return sig, codegen
+
+    return fma
 
 
 def _kernels():

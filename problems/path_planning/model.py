@@ -178,11 +178,9 @@ class PathPlanningProblem(Problem):
     def _evaluate(self, X: np.ndarray) -> Evaluation:
         # The compiled twin of the code below (kernels.py; PATHBENCH_KERNELS=numpy forces this).
         if _kernels.backend() == "numba":
-            # The kernel's fused pass gives the grid constraint and the collisions; the
-            # objectives come from the world's evaluator, as in the code below.
-            _, G, collisions = _kernels.evaluate_lines(self, X)
-            F = np.empty((X.shape[0], 2))
-            F[:, 0], F[:, 1] = self.world.objectives(self.to_world(X))
+            # One pass per path: the world's length and danger of its polyline (as the
+            # world's evaluator computes them below), the grid constraint, the collisions.
+            F, G, collisions = _kernels.evaluate_lines(self, X)
             return Evaluation(F, G, {"collisions": collisions})
         n = X.shape[0]
         F = np.empty((n, 2))
