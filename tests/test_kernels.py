@@ -14,7 +14,7 @@ import shapely
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
-from strategies import feasible_path_sample, path_scenario_data
+from strategies import feasible_path_sample, path_scenario_data, polygon_worlds
 
 import pathbench
 from pathbench import Budget, ValidationError
@@ -24,7 +24,7 @@ pp = sys.modules[pathbench.get_registry(ROOT).entry("problem", "paper-exp1").fac
 kernels = sys.modules[pp.__name__ + ".kernels"]
 HAVE_NUMBA = kernels.numba_available()
 needs_numba = pytest.mark.skipif(not HAVE_NUMBA, reason="numba is not installed")
-RTOL = 1e-12
+RTOL = 1e-15  # the tolerance the compiled kernels are held to (kernels.py's note)
 
 
 def evaluate_with(problem, X, which: str):
@@ -45,7 +45,7 @@ def assert_same_evaluation(a, b):
     np.testing.assert_array_equal(a.G, b.G)
     np.testing.assert_array_equal(a.extras["collisions"], b.extras["collisions"])
     np.testing.assert_allclose(a.F, b.F, rtol=RTOL, atol=0.0)
-    np.testing.assert_array_equal(a.F, b.F)  # in fact the same bits (kernels.py's note)
+    np.testing.assert_array_equal(a.F, b.F)  # in fact the same bits here (kernels.py's note)
 
 
 def build_or_reject(data):
@@ -76,7 +76,7 @@ def scenario_and_batch(draw):
 @given(scenario_and_batch())
 def test_lines_kernel_matches_the_numpy_evaluation(case):
     """On any scenario and batch, the compiled evaluation gives the NumPy code's G and
-    collisions bit for bit, and its length and danger within 1e-12 relative (in fact the
+    collisions bit for bit, and its length and danger within 1e-15 relative (in fact the
     same bits)."""
     problem, X = case
     assert_same_evaluation(evaluate_with(problem, X, "numpy"), evaluate_with(problem, X, "numba"))
@@ -148,7 +148,7 @@ def test_polyline_reference_agrees_with_shapely(case):
 @settings(max_examples=60)
 @given(polylines_and_sources())
 def test_polyline_kernel_matches_its_reference(case):
-    """The compiled polyline kernel gives the reference's length and danger (within 1e-12
+    """The compiled polyline kernel gives the reference's length and danger (within 1e-15
     relative, in fact bit for bit), zero-length segments and sourceless worlds included."""
     if not HAVE_NUMBA:
         pytest.skip("numba is not installed")
@@ -186,6 +186,83 @@ def test_polyline_arguments_are_checked():
         kernels.polyline_length_danger(np.zeros((3, 2, 2)), np.zeros((2, 2)), [1.0], [2.0], 1.0)
     with pytest.raises(ValueError, match="beta"):
         kernels.polyline_length_danger(np.zeros((3, 2, 2)), np.zeros((0, 2)), [], [], 0.0)
+
+
+# -- blocked length against polygons ----------------------------------------------------
+
+World = sys.modules[pp.__name__ + ".world"].World
+
+
+def blocked_with(world, lines, which: str):
+    """Per-segment blocked lengths of polylines with the kernels ``which``."""
+    saved = os.environ.get(kernels.ENV)
+    os.environ[kernels.ENV] = which
+    try:
+        return world.segments_blocked(lines)
+    finally:
+        if saved is None:
+            del os.environ[kernels.ENV]
+        else:
+            os.environ[kernels.ENV] = saved
+
+
+@needs_numba
+@settings(max_examples=60, deadline=None)
+@given(polygon_worlds())
+def test_polygon_kernels_match_the_numpy_clip(case):
+    """On worlds of convex and non-convex obstacles and polylines along their edges, chords and
+    corners, the compiled clip and inner-edge test give the NumPy code's blocked length of
+    every segment, bit for bit."""
+    world, lines = case
+    np.testing.assert_array_equal(blocked_with(world, lines, "numba"),
+                                  blocked_with(world, lines, "numpy"))
+
+
+@needs_numba
+def test_polygon_kernels_with_many_parts_match_the_numpy_clip():
+    """With more than 32 convex parts (candidates from the R-tree) and segments between their
+    vertices, on edges and anywhere: the same blocked lengths, bit for bit, and the paths the
+    kernels find free are those shapely finds in no obstacle's interior."""
+    rng = np.random.default_rng(5)
+    polygons, vertices = [], []
+    for cx in range(7):
+        for cy in range(7):
+            k = int(rng.integers(3, 7))
+            angles = np.sort(rng.uniform(0, 2 * np.pi, k))
+            poly = np.column_stack([np.cos(angles), np.sin(angles)]) * rng.uniform(1, 4)
+            poly += [cx * 10.0, cy * 10.0]
+            if shapely.Polygon(poly).area > 0.5:
+                polygons.append(poly)
+                vertices.append(poly)
+    vertices = np.concatenate(vertices)
+    world = World((-5, -5), (65, 65), (-5, -5, 65, 65), polygons=polygons)
+    assert world._n_parts > 32
+    anywhere = rng.uniform(-5, 65, (3_000, 3, 2))
+    short = anywhere[:, :1] + rng.uniform(-3, 3, (3_000, 3, 2))
+    on_vertices = vertices[rng.integers(0, len(vertices), (3_000, 3))]
+    lines = np.concatenate([anywhere, short, on_vertices])
+    got = blocked_with(world, lines, "numba")
+    np.testing.assert_array_equal(got, blocked_with(world, lines, "numpy"))
+    free = got.sum(axis=1) <= 0.0
+    union = shapely.union_all(world.shapely_polygons)
+    entering = shapely.relate_pattern(shapely.linestrings(lines[free]), union, "T********")
+    assert 0 < free.sum() < len(lines) and not entering.any()
+
+
+@needs_numba
+@pytest.mark.parametrize("name", ["paper-exp1", "paper-exp2"])
+def test_waypoint_runs_agree_between_the_implementations(name, monkeypatch):
+    """The paper's worlds in the waypoint encoding (paper-exp2's obstacles are triangulated):
+    20,000 random paths get the same F, G and collisions, bit for bit."""
+    problem = pathbench.get_registry(ROOT).load_problem(name, encoding="waypoints", waypoints=8)
+    rng = np.random.default_rng(1)
+    X = problem.xl + rng.random((20_000, problem.n_var)) * (problem.xu - problem.xl)
+    a = evaluate_with(problem, X, "numpy")
+    b = evaluate_with(problem, X, "numba")
+    np.testing.assert_array_equal(a.F, b.F)
+    np.testing.assert_array_equal(a.G, b.G)
+    np.testing.assert_array_equal(a.extras["collisions"], b.extras["collisions"])
+    assert 0 < a.feasible.sum() < len(X)
 
 
 # -- choosing the implementation ---------------------------------------------------------

@@ -60,6 +60,8 @@ __all__ = [
     "BACKENDS",
     "ENV",
     "backend",
+    "convex_length",
+    "near_lines",
     "evaluate_lines",
     "numba_available",
     "polyline_length_danger",
@@ -140,6 +142,11 @@ def warm_up() -> None:
                 np.zeros(6, dtype=np.int64), F, G, col, graded, case)
         k.largest_grade_into(graded, case, F)
         k.frame_points(points, np.eye(2), np.zeros(2), 1.0, np.empty_like(points))
+        seg = np.zeros((1, 2))
+        k.convex(seg, seg, seg, np.zeros(1), np.zeros((1, 1, 2)), np.ones((1, 1)),
+                 np.zeros((1, 4)), 0.0, np.zeros(0, dtype=np.int64),
+                 np.zeros(0, dtype=np.int64), np.empty(1))
+        k.near_lines(seg, seg, np.zeros(1), seg, seg, 0.0, np.empty(1, dtype=np.bool_))
         k.warm = True
 
 
@@ -328,6 +335,60 @@ def _frame_rounding(problem) -> float:
                        np.ascontiguousarray(problem.frame.origin, dtype=np.float64), fused, got)
         matches.append(np.count_nonzero(got == expected))
     return 1.0 if matches[0] >= matches[1] else 0.0
+
+
+# -- blocked length inside convex obstacles ---------------------------------------------
+
+
+def convex_length(a, b, d, seg_len, normals, offsets, bbox, tolerance, candidates=None):
+    """Length of each segment ``a[i] -> b[i]`` inside the open interiors of convex parts, compiled.
+
+    The compiled twin of the half-plane clip of ``World._polygon_length``
+    (``_ConvexSet.intervals`` on the candidates of each part, the fractions
+    summed per segment in the parts' order and multiplied by the segment's
+    length), bit for bit: ``d = b - a``, ``seg_len`` its length; ``normals``
+    ``(P, E, 2)``, ``offsets`` ``(P, E)`` the parts' padded half-planes,
+    ``bbox`` ``(P, 4)`` their bounding boxes; ``tolerance`` the boundary
+    band. ``candidates``: None to test every part's bounding box against the
+    segment's, else ``(segment, part)`` index pairs to clip (an R-tree's
+    answer, for many parts).
+    """
+    m = len(a)
+    out = np.empty(m)
+    if candidates is None:
+        ptr, parts = np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    else:
+        seg_idx, part_idx = candidates
+        order = np.lexsort((part_idx, seg_idx))
+        parts = np.ascontiguousarray(np.asarray(part_idx)[order], dtype=np.int64)
+        ptr = np.zeros(m + 1, dtype=np.int64)
+        np.cumsum(np.bincount(np.asarray(seg_idx), minlength=m), out=ptr[1:])
+    _kernels().convex(np.ascontiguousarray(a, dtype=np.float64),
+                      np.ascontiguousarray(b, dtype=np.float64),
+                      np.ascontiguousarray(d, dtype=np.float64),
+                      np.ascontiguousarray(seg_len, dtype=np.float64),
+                      np.ascontiguousarray(normals, dtype=np.float64),
+                      np.ascontiguousarray(offsets, dtype=np.float64),
+                      np.ascontiguousarray(bbox, dtype=np.float64), float(tolerance), ptr, parts,
+                      out)
+    return out
+
+
+def near_lines(a, d, seg_len, points, directions, tolerance):
+    """Whether each segment ``a[i] + t d[i]`` (positive length) has both ends within
+    ``tolerance`` of one of the lines ``points[e] + s directions[e]`` (unit directions), compiled.
+
+    The test of ``World._along_diagonals``, in its arithmetic: a segment it
+    finds on an inner edge is one this finds.
+    """
+    out = np.empty(len(a), dtype=np.bool_)
+    _kernels().near_lines(np.ascontiguousarray(a, dtype=np.float64),
+                          np.ascontiguousarray(d, dtype=np.float64),
+                          np.ascontiguousarray(seg_len, dtype=np.float64),
+                          np.ascontiguousarray(points, dtype=np.float64),
+                          np.ascontiguousarray(directions, dtype=np.float64), float(tolerance),
+                          out)
+    return out
 
 
 # -- the kernels (plain Python, compiled by numba) ------------------------------------
@@ -540,6 +601,69 @@ def _largest_grade_into(graded, case, F):
         F[i, 1] = top
 
 
+def _clip_fraction(ax, ay, dx, dy, normals, offsets, j, tol):
+    """The fraction of ``a + t d``, ``t`` in [0, 1], inside part ``j`` (``_ConvexSet.intervals``)."""
+    t_lo, t_hi = 0.0, 1.0
+    for e in range(normals.shape[1]):
+        nx, ny = normals[j, e, 0], normals[j, e, 1]
+        if nx == 0.0 and ny == 0.0:
+            continue  # padding
+        s_a = ax * nx + ay * ny - offsets[j, e]
+        slope = dx * nx + dy * ny
+        if slope == 0.0:
+            ratio = -np.inf if s_a < -tol else np.inf
+        else:
+            ratio = (-tol - s_a) / slope
+        if slope > 0.0:
+            t_hi = min(t_hi, ratio)
+        else:
+            t_lo = max(t_lo, ratio)
+        if t_hi <= t_lo:
+            return 0.0  # empty: the other edges only shrink it
+    frac = t_hi - t_lo
+    return frac if frac > 0.0 else 0.0
+
+
+def _convex_kernel(a, b, d, seg_len, normals, offsets, bbox, tol, ptr, parts, out):
+    m = a.shape[0]
+    n_parts = normals.shape[0]
+    pairs = ptr.shape[0] > 0
+    for i in range(m):
+        ax, ay, dx, dy = a[i, 0], a[i, 1], d[i, 0], d[i, 1]
+        lox, hix = min(ax, b[i, 0]), max(ax, b[i, 0])
+        loy, hiy = min(ay, b[i, 1]), max(ay, b[i, 1])
+        total = 0.0
+        count = ptr[i + 1] - ptr[i] if pairs else n_parts
+        for c in range(count):
+            if pairs:
+                j = parts[ptr[i] + c]
+            else:
+                j = c
+                if not (lox <= bbox[j, 2] and hix >= bbox[j, 0] and loy <= bbox[j, 3]
+                        and hiy >= bbox[j, 1]):
+                    continue
+            frac = _clip_fraction(ax, ay, dx, dy, normals, offsets, j, tol)
+            # Round-off along an edge (parallel only up to an ulp): touching.
+            if frac * seg_len[i] <= tol:
+                frac = 0.0
+            total += frac
+        out[i] = total * seg_len[i]
+
+
+def _near_lines_kernel(a, d, seg_len, points, directions, tol, out):
+    for i in range(a.shape[0]):
+        hit = False
+        if seg_len[i] > 0:
+            for e in range(points.shape[0]):
+                ux, uy = directions[e, 0], directions[e, 1]
+                off_a = (a[i, 0] - points[e, 0]) * uy - (a[i, 1] - points[e, 1]) * ux
+                off_b = off_a + d[i, 0] * uy - d[i, 1] * ux
+                if abs(off_a) <= tol and abs(off_b) <= tol:
+                    hit = True
+                    break
+        out[i] = hit
+
+
 def _stable_namespace():
     """This file's code, run again as a module of a name that does not change between processes.
 
@@ -579,12 +703,15 @@ class _Compiled:
         ns._row_of = jit(ns._row_of)
         ns._to_world = jit(ns._to_world)
         ns._grade_row = jit(ns._grade_row)
+        ns._clip_fraction = jit(ns._clip_fraction)
         self.grade_arguments = jit(ns._grade_arguments)
         self.largest_grade = jit(ns._largest_grade)
         self.largest_grade_into = jit(ns._largest_grade_into)
         self.polyline = jit(ns._polyline_kernel)
         self.frame_points = jit(ns._frame_points)
         self.lines = jit(ns._lines_kernel)
+        self.convex = jit(ns._convex_kernel)
+        self.near_lines = jit(ns._near_lines_kernel)
         self.warm = False
 
 

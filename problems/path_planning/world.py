@@ -885,9 +885,49 @@ class World:
     def _polygon_length(self, a, b, d, seg_len):
         """Length of each segment inside the interior of the union of the obstacle polygons."""
         m = len(a)
-        out = np.zeros(m)
         lo = np.minimum(a, b)
         hi = np.maximum(a, b)
+        # Convex obstacles: clip against half-planes, obstacle by obstacle.
+        from . import kernels
+
+        if kernels.backend() == "numba":  # the compiled twin of the clip below, bit for bit
+            candidates = None
+            if self._n_parts > 32:
+                boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+                candidates = self._tree.query(boxes)
+            out = kernels.convex_length(a, b, d, seg_len, self._convex.normals,
+                                        self._convex.offsets, self._bbox, self.tolerance,
+                                        candidates)
+        else:
+            out = np.zeros(m)
+            out += self._convex_length(a, d, seg_len, lo, hi)
+        # Inner edges of triangulated obstacles: length run along them is inside too.
+        if len(self._diagonals):
+            out += self._along_diagonals(a, d, seg_len)
+        # Pieces GEOS could not triangulate (rare): interior = all minus boundary.
+        for piece in self._others:
+            x0, y0, x1, y1 = piece.bounds
+            s = np.flatnonzero((lo[:, 0] <= x1) & (hi[:, 0] >= x0)
+                               & (lo[:, 1] <= y1) & (hi[:, 1] >= y0))
+            if len(s) == 0:
+                continue
+            lines = shapely.linestrings(np.stack([a[s], b[s]], axis=1))
+            inner = shapely.length(shapely.intersection(lines, piece)) - shapely.length(
+                shapely.intersection(lines, piece.boundary))
+            out[s] += np.where(inner > self.tolerance, inner, 0.0)
+        # A zero-length segment strictly inside an obstacle: one penalty.
+        still = np.flatnonzero(seg_len == 0)
+        if len(still):
+            points = shapely.points(a[still])
+            inside = np.zeros(len(still), dtype=bool)
+            for piece in self._pieces:
+                inside |= shapely.contains_properly(piece, points)
+            out[still[inside]] = POINT_PENALTY
+        return out
+
+    def _convex_length(self, a, d, seg_len, lo, hi):
+        """Per segment, its length inside the convex parts (half-plane clips, NumPy)."""
+        m = len(a)
         if self._n_parts <= 32:
             bb = self._bbox
 
@@ -919,43 +959,31 @@ class World:
         frac = np.clip(t_hi - t_lo, 0.0, None)
         # Round-off along an edge (the direction is parallel only up to an ulp): touching.
         frac[frac * seg_len[s] <= self.tolerance] = 0.0
-        out += np.bincount(s, weights=frac, minlength=m) * seg_len
-        # Inner edges of triangulated obstacles: length run along them is inside too.
-        if len(self._diagonals):
-            out += self._along_diagonals(a, d, seg_len)
-        # Pieces GEOS could not triangulate (rare): interior = all minus boundary.
-        for piece in self._others:
-            x0, y0, x1, y1 = piece.bounds
-            s = np.flatnonzero((lo[:, 0] <= x1) & (hi[:, 0] >= x0)
-                               & (lo[:, 1] <= y1) & (hi[:, 1] >= y0))
-            if len(s) == 0:
-                continue
-            lines = shapely.linestrings(np.stack([a[s], b[s]], axis=1))
-            inner = shapely.length(shapely.intersection(lines, piece)) - shapely.length(
-                shapely.intersection(lines, piece.boundary))
-            out[s] += np.where(inner > self.tolerance, inner, 0.0)
-        # A zero-length segment strictly inside an obstacle: one penalty.
-        still = np.flatnonzero(seg_len == 0)
-        if len(still):
-            points = shapely.points(a[still])
-            inside = np.zeros(len(still), dtype=bool)
-            for piece in self._pieces:
-                inside |= shapely.contains_properly(piece, points)
-            out[still[inside]] = POINT_PENALTY
-        return out
+        return np.bincount(s, weights=frac, minlength=m) * seg_len
 
     def _along_diagonals(self, a, d, seg_len):
         """Length of each segment lying on an inner edge of a triangulated obstacle."""
+        from . import kernels
+
         tol = self.tolerance
-        hits = []  # (segment, t_from, t_to) along some inner edge; edges may overlap
+        units = []
         for p, q in self._diagonals:
             e = q - p
             e_len = float(np.hypot(*e))
-            u = e / e_len
+            units.append(e / e_len)
+        # The segments to test: all, or (compiled) those the same test finds near some edge.
+        near, an, dn, ln = None, a, d, seg_len
+        if kernels.backend() == "numba" and len(a):
+            near = np.flatnonzero(kernels.near_lines(a, d, seg_len, self._diagonals[:, 0],
+                                                     np.array(units), tol))
+            an, dn, ln = a[near], d[near], seg_len[near]
+        hits = []  # (segment, t_from, t_to) along some inner edge; edges may overlap
+        for (p, q), u in zip(self._diagonals, units, strict=True):
             # Both ends of the segment within the tolerance of the edge's line.
-            off_a = (a[:, 0] - p[0]) * u[1] - (a[:, 1] - p[1]) * u[0]
-            off_b = off_a + d[:, 0] * u[1] - d[:, 1] * u[0]
-            on = np.flatnonzero((np.abs(off_a) <= tol) & (np.abs(off_b) <= tol) & (seg_len > 0))
+            off_a = (an[:, 0] - p[0]) * u[1] - (an[:, 1] - p[1]) * u[0]
+            off_b = off_a + dn[:, 0] * u[1] - dn[:, 1] * u[0]
+            close = (np.abs(off_a) <= tol) & (np.abs(off_b) <= tol) & (ln > 0)
+            on = np.flatnonzero(close) if near is None else near[close]
             if len(on) == 0:
                 continue
             # The edge's ends in the segment's parameter t.
