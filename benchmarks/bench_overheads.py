@@ -4,7 +4,9 @@
 
 * NSGA-II through the pymoo adapter against the same pymoo algorithm object
   driven by ``pymoo.optimize.minimize`` (paper-exp1, 300 generations,
-  population 50), alternating; target adapter <= 1.02 x raw pymoo.
+  population 50, the same seed on both sides), in interleaved pairs whose
+  order alternates; the median of the pairs' ratios, target adapter <= 1.02
+  x raw pymoo.
 * MPSO's archive upkeep: the archive updates of a 300-generation run,
   replayed through ``update_archive`` and through the array-based version it
   replaced (kept here as the peer), and the share of the run they take.
@@ -45,7 +47,17 @@ def _cpu(fn) -> float:
 # -- the pymoo adapter ---------------------------------------------------------------
 
 
-def adapter_against_pymoo(repeats: int = 5, generations: int = 300) -> dict:
+def adapter_against_pymoo(repeats: int = 9, generations: int = 300) -> dict:
+    """CPU seconds of NSGA-II through the adapter and through ``pymoo.optimize.minimize``.
+
+    The same pymoo algorithm, problem and seed (both draw from
+    ``default_rng(seed)``, so the two runs make the same evaluations) in
+    ``repeats`` interleaved pairs, the order inside a pair alternating
+    (adapter first, then raw first) so that a drift of the machine's speed
+    does not favour one side. Reported: the medians of each side and their
+    ratio, and the median of the pairs' ratios (the headline: each pair
+    ran at nearly the same time).
+    """
     from pymoo.optimize import minimize
 
     problem = pathbench.get_registry(ROOT).load_problem("paper-exp1")
@@ -64,10 +76,17 @@ def adapter_against_pymoo(repeats: int = 5, generations: int = 300) -> dict:
     raw(10_000)
     a, r = [], []
     for seed in range(repeats):
-        a.append(_cpu(lambda s=seed: adapter(s)))
-        r.append(_cpu(lambda s=seed: raw(s)))
+        if seed % 2 == 0:
+            a.append(_cpu(lambda s=seed: adapter(s)))
+            r.append(_cpu(lambda s=seed: raw(s)))
+        else:
+            r.append(_cpu(lambda s=seed: raw(s)))
+            a.append(_cpu(lambda s=seed: adapter(s)))
+    pairs = sorted(x / y for x, y in zip(a, r, strict=True))
     return {"adapter": statistics.median(a), "raw": statistics.median(r),
-            "ratio": statistics.median(a) / statistics.median(r), "repeats": repeats}
+            "ratio": statistics.median(pairs),
+            "ratio_of_medians": statistics.median(a) / statistics.median(r),
+            "pair_range": (pairs[0], pairs[-1]), "repeats": repeats}
 
 
 # -- MPSO's archive upkeep --------------------------------------------------------------
@@ -181,7 +200,7 @@ def job_overhead(repeats: int = 5) -> dict:
 def measure(quick: bool = False) -> dict:
     repeats = 3 if quick else 5
     return {
-        "adapter": adapter_against_pymoo(repeats, 100 if quick else 300),
+        "adapter": adapter_against_pymoo(5 if quick else 9, 100 if quick else 300),
         "upkeep": archive_upkeep(repeats),
         "job": job_overhead(repeats),
         "load": os.getloadavg(),
@@ -198,8 +217,10 @@ def markdown(result: dict) -> str:
         "| measured | time | peer | ratio |",
         "|---|---:|---:|---:|",
         f"| NSGA-II run through the adapter (paper-exp1, population 50) against "
-        f"`pymoo.optimize.minimize` | {a['adapter']:.3f} s | {a['raw']:.3f} s | "
-        f"**{a['ratio']:.3f}** (target <= {ADAPTER_TARGET}: {met}) |",
+        f"`pymoo.optimize.minimize`, {a['repeats']} interleaved pairs | {a['adapter']:.3f} s | "
+        f"{a['raw']:.3f} s | **{a['ratio']:.3f}** median of the pairs' ratios (range "
+        f"{a['pair_range'][0]:.3f} to {a['pair_range'][1]:.3f}; ratio of the medians "
+        f"{a['ratio_of_medians']:.3f}; target <= {ADAPTER_TARGET}: {met}) |",
         f"| MPSO archive upkeep, {u['calls']} updates of a {u['generations']}-generation run, "
         f"against the array version | {u['new'] * 1e3:.1f} ms | {u['old'] * 1e3:.1f} ms | "
         f"**{u['ratio']:.2f}x** faster; {100 * u['share']:.0f} % of the run |",

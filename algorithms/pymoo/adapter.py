@@ -68,7 +68,8 @@ class _BudgetGuard(Problem):
                 f"would pass the budget of {self.limit}"
             )
         with np.errstate(**self.errors):  # the problem under the caller's settings
-            return self.counted.evaluate(X)
+            # X was checked by this problem's evaluate: count it and hand it to the problem.
+            return self.counted._evaluate(X)
 
 
 def _distinct_members(*groups) -> tuple[list, int]:
@@ -95,6 +96,73 @@ def _first_occurrences(X: np.ndarray) -> np.ndarray:
     repeated = np.zeros(n, dtype=bool)
     repeated[1:] = np.all(S[1:] == S[:-1], axis=1)
     return np.sort(order[~repeated])
+
+
+def _optimum_is_population_front(algorithm) -> bool:
+    """Whether pymoo sets ``algorithm.opt`` to the feasible non-dominated members of its
+    population whenever one is feasible.
+
+    True for the two ways pymoo 0.6 does it: the base class's
+    ``filter_optimum(pop)`` (when no archive is merged in), and NSGA-II's rank 0
+    of its rank-and-crowding survival (that survival sorts the feasible members
+    alone, so rank 0 of the survivors is their non-dominated set). Both keep
+    equal objective vectors alike, as :func:`~pathbench.dominance.non_dominated`
+    does. Any other algorithm takes the general gathering.
+    """
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.algorithm import Algorithm as PymooBase
+    from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
+
+    set_optimum = type(algorithm)._set_optimum
+    if set_optimum is PymooBase._set_optimum:
+        return getattr(algorithm, "archive", None) is None
+    if set_optimum is NSGA2._set_optimum:
+        survival = getattr(algorithm, "survival", None)
+        return type(survival) is RankAndCrowding and bool(getattr(survival,
+                                                                  "filter_infeasible", False))
+    return False
+
+
+def _front_from_optimum(algorithm, n_obj: int, n_constr: int):
+    """``(F, population_feasible)`` of the history front read from pymoo's optimum, or None.
+
+    The front is the optimum's members in population order, which is what the
+    general gathering gives when the optimum is the population's feasible
+    non-dominated set (:func:`_optimum_is_population_front`): it is used only
+    when every optimum member is a distinct, feasible member of the
+    population, their objectives are finite and no two are equal (equal ones
+    are told apart by their decision vectors, in the general gathering).
+    """
+    pop = algorithm.pop
+    members = pop.tolist() if pop is not None else []
+    n = len(members)
+    if n == 0:
+        return None
+    if n_constr:
+        G = np.array([ind.G for ind in members], dtype=float).reshape(n, n_constr)
+        feasible = np.all(G <= 0.0, axis=1)
+    else:
+        feasible = np.ones(n, dtype=bool)
+    n_feasible = int(np.count_nonzero(feasible))
+    opt = algorithm.opt
+    best = opt.tolist() if opt is not None else []
+    if not best:
+        return None
+    index = {id(ind): i for i, ind in enumerate(members)}
+    if len(index) != n:
+        return None  # an object twice in the population
+    where = [index.get(id(ind), -1) for ind in best]
+    if min(where) < 0 or len(set(where)) != len(where):
+        return None
+    if n_feasible == 0:
+        return np.zeros((0, n_obj)), 0  # the optimum is the least infeasible member
+    if not feasible[where].all():
+        return None
+    where.sort()
+    F = np.array([members[i].F for i in where], dtype=float).reshape(len(where), n_obj)
+    if not np.isfinite(F).all() or _first_occurrences(F).size != len(where):
+        return None
+    return F, n_feasible
 
 
 def _under(errors: dict[str, str], callback):
@@ -211,6 +279,10 @@ class PymooAlgorithm(Algorithm):
         read only when two non-dominated members have equal objectives.
         """
         n_var, n_obj, n_constr = problem.n_var, problem.n_obj, problem.n_constr
+        if not need_X and extra is None and _optimum_is_population_front(algorithm):
+            quick = _front_from_optimum(algorithm, n_obj, n_constr)
+            if quick is not None:
+                return None, *quick
         # The optimum is mostly made of population members: read each object once.
         members, n_pop = _distinct_members(algorithm.pop, algorithm.opt, extra)
         n = len(members)
