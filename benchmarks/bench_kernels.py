@@ -52,7 +52,7 @@ def _alternate(fns: dict, repeats: int, inner: int) -> dict:
     """Median time per call of each function, the functions taking turns repeat by repeat."""
     for fn in fns.values():
         fn()  # warm
-    times = {name: [] for name in fns}
+    times: dict[str, list[float]] = {name: [] for name in fns}
     for _ in range(repeats):
         for name, fn in fns.items():
             times[name].append(_median_time(fn, 1, inner))

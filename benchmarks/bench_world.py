@@ -10,13 +10,17 @@ three numbers one path at a time with shapely: the LineString's length,
 shapely's point-to-line distances for the danger, and the length of the
 polyline inside the obstacles (the union of the polygons, or of a map's
 occupied cells, prepared once) for G. The two agree on the reference paths
-(checked before timing).
+(checked before timing). The world's evaluation is timed with the compiled
+kernels (when numba is installed) and with the NumPy reference
+(``PATHBENCH_KERNELS``), in the same run.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -95,33 +99,52 @@ def measure(batch: int = 10_000, k: int = 8, reference_paths: int = 300, repeats
         # Within the world's boundary tolerance (1e-9 of its size) and point penalties.
         if not np.allclose(ours, reference, rtol=1e-6, atol=1e-6 * problem.world.scale):
             raise RuntimeError(f"{name}: the world's evaluation disagrees with shapely")
-        seconds, cpu = _time(lambda problem=problem, X=X: problem.evaluate(X), repeats)
+        kernels = sys.modules[type(problem).__module__.rpartition(".")[0] + ".kernels"]
+        backends = ["numba", "numpy"] if kernels.numba_available() else ["numpy"]
+        saved = os.environ.get(kernels.ENV)
+        timed = {}
+        try:
+            for which in backends:
+                os.environ[kernels.ENV] = which
+                timed[which] = _time(lambda problem=problem, X=X: problem.evaluate(X), repeats)
+        finally:
+            if saved is None:
+                os.environ.pop(kernels.ENV, None)
+            else:
+                os.environ[kernels.ENV] = saved
+        seconds, cpu = timed[backends[0]]
         ref_seconds, ref_cpu = _time(lambda problem=problem, X=X: shapely_evaluate(
             problem, X[:reference_paths]), 1)
         ref_rate = reference_paths / ref_seconds
         rows[name] = {
-            "seconds": seconds, "paths_per_s": batch / seconds,
+            "kernels": backends[0], "seconds": seconds, "paths_per_s": batch / seconds,
             "paths_per_cpu_s": batch / cpu,
+            "numpy_paths_per_cpu_s": batch / timed["numpy"][1],
             "shapely_paths_per_s": ref_rate, "ratio": batch / seconds / ref_rate,
             "cpu_ratio": (batch / cpu) / (reference_paths / ref_cpu),
         }
-    return {"batch": batch, "k": k, "reference_paths": reference_paths, "rows": rows}
+    return {"batch": batch, "k": k, "reference_paths": reference_paths, "rows": rows,
+            "load": os.getloadavg()}
 
 
 def markdown(result: dict) -> str:
+    load = result.get("load")
+    load = "{:.2f} {:.2f} {:.2f}".format(*load) if load else "not recorded"
     lines = [
         f"Waypoint evaluation (K = {result['k']}, batch {result['batch']:,}, waypoints uniform "
-        f"in the bounds; shapely peer on {result['reference_paths']} of them)",
+        f"in the bounds; shapely peer on {result['reference_paths']} of them); load average "
+        f"at the end (1, 5, 15 min): {load}",
         "",
-        "| problem | time per batch | paths/s | paths per CPU s | shapely paths/s "
-        "| ratio (wall) | ratio (CPU) |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        "| problem | kernels | time per batch | paths/s | paths per CPU s | NumPy kernels: "
+        "paths per CPU s | shapely paths/s | ratio (wall) | ratio (CPU) |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for name, r in result["rows"].items():
         lines.append(
-            f"| {name} | {r['seconds'] * 1e3:.1f} ms | {r['paths_per_s']:,.0f} | "
-            f"{r['paths_per_cpu_s']:,.0f} | {r['shapely_paths_per_s']:,.0f} | "
-            f"{r['ratio']:,.0f}x | {r['cpu_ratio']:,.0f}x |"
+            f"| {name} | {r.get('kernels', '')} | {r['seconds'] * 1e3:.1f} ms | "
+            f"{r['paths_per_s']:,.0f} | {r['paths_per_cpu_s']:,.0f} | "
+            f"{r.get('numpy_paths_per_cpu_s', float('nan')):,.0f} | "
+            f"{r['shapely_paths_per_s']:,.0f} | {r['ratio']:,.0f}x | {r['cpu_ratio']:,.0f}x |"
         )
     return "\n".join(lines)
 

@@ -86,12 +86,13 @@ def test_lines_kernel_matches_the_numpy_evaluation(case):
 @pytest.mark.parametrize("name", ["paper-exp1", "paper-exp2"])
 @pytest.mark.parametrize("lines", [9, 49])
 def test_lines_kernel_on_the_paper_scenarios(name, lines):
-    """The paper's scenarios at 9 and 49 lines, 20,000 random paths (some with every ordinate
-    on a grid edge) and feasible ones: the same G, collisions and F, bit for bit."""
+    """The paper's scenarios at 9 and 49 lines, 50,000 random paths (some with every ordinate
+    on a grid edge) and feasible ones (over 200,000 paths in all): the same G, collisions and
+    F, bit for bit."""
     problem = pp.load_scenario(pp.SCENARIO_DIR / f"{name}.toml", lines=lines)
     rng = np.random.default_rng(lines)
-    X = rng.uniform(problem.xl, problem.xu, (20_000, problem.n_var))
-    X[:2_000] = rng.choice(problem.y_edges, size=(2_000, problem.n_var))
+    X = rng.uniform(problem.xl, problem.xu, (50_000, problem.n_var))
+    X[:5_000] = rng.choice(problem.y_edges, size=(5_000, problem.n_var))
     # Feasible paths too, some grazing occupied cells along row edges.
     X = np.concatenate([X, feasible_path_sample(problem, rng, 2_000)])
     a = evaluate_with(problem, X, "numpy")

@@ -34,7 +34,8 @@ from __future__ import annotations
 
 import abc
 import copy
-from typing import ClassVar
+import math
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -53,7 +54,7 @@ class EvaluationLimitReached(BudgetExceeded):
 class _BudgetGuard(Problem):
     """Forwards to the counted problem, refusing any batch that would pass ``limit``."""
 
-    def __init__(self, counted: CountingProblem, limit: int | None, errors: dict[str, str]):
+    def __init__(self, counted: CountingProblem, limit: int | None, errors: dict[str, Any]):
         self.counted = counted
         self.limit = limit
         self.errors = errors
@@ -98,29 +99,34 @@ def _first_occurrences(X: np.ndarray) -> np.ndarray:
     return np.sort(order[~repeated])
 
 
+_FRONT_RULES: dict[tuple, bool] = {}  # _optimum_is_population_front's answer per kind of algorithm
+
+
 def _optimum_is_population_front(algorithm) -> bool:
     """Whether pymoo sets ``algorithm.opt`` to the feasible non-dominated members of its
     population whenever one is feasible.
 
     True for the two ways pymoo 0.6 does it: the base class's
-    ``filter_optimum(pop)`` (when no archive is merged in), and NSGA-II's rank 0
-    of its rank-and-crowding survival (that survival sorts the feasible members
-    alone, so rank 0 of the survivors is their non-dominated set). Both keep
-    equal objective vectors alike, as :func:`~pathbench.dominance.non_dominated`
-    does. Any other algorithm takes the general gathering.
+    ``filter_optimum(pop)``, and NSGA-II's rank 0 of its rank-and-crowding
+    survival with infeasible members filtered out first (that survival sorts
+    the feasible members alone, so rank 0 of the survivors is their
+    non-dominated set). Both keep equal objective vectors alike, as
+    :func:`~pathbench.dominance.non_dominated` does. Any other algorithm takes
+    the general gathering. The answer depends on classes only and is kept.
     """
-    from pymoo.algorithms.moo.nsga2 import NSGA2
-    from pymoo.core.algorithm import Algorithm as PymooBase
-    from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
+    survival = getattr(algorithm, "survival", None)
+    key = (type(algorithm), type(survival), bool(getattr(survival, "filter_infeasible", False)))
+    known = _FRONT_RULES.get(key)
+    if known is None:
+        from pymoo.algorithms.moo.nsga2 import NSGA2
+        from pymoo.core.algorithm import Algorithm as PymooBase
+        from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
 
-    set_optimum = type(algorithm)._set_optimum
-    if set_optimum is PymooBase._set_optimum:
-        return getattr(algorithm, "archive", None) is None
-    if set_optimum is NSGA2._set_optimum:
-        survival = getattr(algorithm, "survival", None)
-        return type(survival) is RankAndCrowding and bool(getattr(survival,
-                                                                  "filter_infeasible", False))
-    return False
+        set_optimum = type(algorithm)._set_optimum
+        known = set_optimum is PymooBase._set_optimum or (
+            set_optimum is NSGA2._set_optimum and key[1] is RankAndCrowding and key[2])
+        _FRONT_RULES[key] = known
+    return known
 
 
 def _front_from_optimum(algorithm, n_obj: int, n_constr: int):
@@ -133,39 +139,35 @@ def _front_from_optimum(algorithm, n_obj: int, n_constr: int):
     population, their objectives are finite and no two are equal (equal ones
     are told apart by their decision vectors, in the general gathering).
     """
-    pop = algorithm.pop
-    members = pop.tolist() if pop is not None else []
-    n = len(members)
-    if n == 0:
+    pop, opt = algorithm.pop, algorithm.opt
+    if pop is None or opt is None or len(opt) == 0:
         return None
+    members = pop.tolist()
+    n = len(members)
+    index = {id(ind): i for i, ind in enumerate(members)}
+    where = sorted([index.get(id(ind), -1) for ind in opt.tolist()])
+    repeated = any(a == b for a, b in zip(where, where[1:], strict=False))
+    if len(index) != n or where[0] < 0 or repeated:
+        return None  # an object twice in the population, or an optimum member outside it
     if n_constr:
         G = np.array([ind.G for ind in members], dtype=float).reshape(n, n_constr)
-        feasible = np.all(G <= 0.0, axis=1)
+        feasible = np.all(G <= 0.0, axis=1).tolist()
+        n_feasible = sum(feasible)
+        if n_feasible == 0:
+            return np.zeros((0, n_obj)), 0  # the optimum is the least infeasible member
+        if not all([feasible[i] for i in where]):
+            return None
     else:
-        feasible = np.ones(n, dtype=bool)
-    n_feasible = int(np.count_nonzero(feasible))
-    opt = algorithm.opt
-    best = opt.tolist() if opt is not None else []
-    if not best:
-        return None
-    index = {id(ind): i for i, ind in enumerate(members)}
-    if len(index) != n:
-        return None  # an object twice in the population
-    where = [index.get(id(ind), -1) for ind in best]
-    if min(where) < 0 or len(set(where)) != len(where):
-        return None
-    if n_feasible == 0:
-        return np.zeros((0, n_obj)), 0  # the optimum is the least infeasible member
-    if not feasible[where].all():
-        return None
-    where.sort()
+        n_feasible = n
     F = np.array([members[i].F for i in where], dtype=float).reshape(len(where), n_obj)
-    if not np.isfinite(F).all() or _first_occurrences(F).size != len(where):
+    rows = F.tolist()
+    if len(set(map(tuple, rows))) != len(rows) or not all(
+            math.isfinite(v) for row in rows for v in row):
         return None
     return F, n_feasible
 
 
-def _under(errors: dict[str, str], callback):
+def _under(errors: dict[str, Any], callback):
     """``callback`` run under the floating-point error settings ``errors``."""
 
     def call(generation):

@@ -76,7 +76,8 @@ _PAIRWISE_BLOCK = 128  # NumPy's block size of pairwise summation
 
 _lock = threading.Lock()
 _compiled = None  # the namespace of compiled functions once built, False when numba is missing
-_resolved = (None, "")  # the last value of PATHBENCH_KERNELS read and what it chose
+# The last value of PATHBENCH_KERNELS read and what it chose.
+_resolved: tuple[str | None, str] = (None, "")
 
 
 # -- choosing the implementation ----------------------------------------------------
@@ -496,6 +497,13 @@ def _row_of(y, low, up, n_rows):
     return int(r)
 
 
+def _fma(a, b, c):
+    """``a b + c`` rounded once (exact rationals; the compiled kernels use LLVM's ``fma``)."""
+    from fractions import Fraction
+
+    return float(Fraction(a) * Fraction(b) + Fraction(c))
+
+
 def _to_world(x, y, r00, r01, r10, r11, ox, oy, fused):
     """A point of the S-T frame in world coordinates, rounded as ``Frame.to_world`` does."""
     if fused:
@@ -537,7 +545,6 @@ def _lines_kernel(X, x_lines, frame, sources, prefix, F, G, col, graded, case):
             best[j] = np.inf
         occupied_total = 0
         passed_total = 0
-        y0 = 0.0
         r0 = r_zero
         wx0, wy0 = x_start, y_start
         before = False  # whether the previous segment passes an occupied cell
@@ -566,7 +573,7 @@ def _lines_kernel(X, x_lines, frame, sources, prefix, F, G, col, graded, case):
             if s > 0:
                 col[i, s - 1] = before | here  # waypoint s ends segments s - 1 and s
             before = here
-            y0, r0 = y1, r1
+            r0 = r1
             wx0, wy0 = wx1, wy1
         F[i, 0] = _pairwise_sum(seg, m + 1)
         G[i, 0] = occupied_total / passed_total
@@ -602,7 +609,7 @@ def _largest_grade_into(graded, case, F):
 
 
 def _clip_fraction(ax, ay, dx, dy, normals, offsets, j, tol):
-    """The fraction of ``a + t d``, ``t`` in [0, 1], inside part ``j`` (``_ConvexSet.intervals``)."""
+    """The fraction of ``a + t d``, t in [0, 1], inside part ``j`` (``_ConvexSet.intervals``)."""
     t_lo, t_hi = 0.0, 1.0
     for e in range(normals.shape[1]):
         nx, ny = normals[j, e, 0], normals[j, e, 1]
