@@ -33,6 +33,7 @@ def evaluate_with(problem, X, which: str):
     os.environ[kernels.ENV] = which
     try:
         assert kernels.backend() == which
+        kernels.warm_up()  # loading the kernels is not part of any example's time
         return problem.evaluate(X)
     finally:
         if saved is None:
@@ -72,7 +73,7 @@ def scenario_and_batch(draw):
 
 
 @needs_numba
-@settings(max_examples=60)
+@settings(max_examples=60, deadline=None)
 @given(scenario_and_batch())
 def test_lines_kernel_matches_the_numpy_evaluation(case):
     """On any scenario and batch, the compiled evaluation gives the NumPy code's G and
@@ -146,7 +147,7 @@ def test_polyline_reference_agrees_with_shapely(case):
         assert danger[i] >= expected - 1e-9
 
 
-@settings(max_examples=60)
+@settings(max_examples=60, deadline=None)
 @given(polylines_and_sources())
 def test_polyline_kernel_matches_its_reference(case):
     """The compiled polyline kernel gives the reference's length and danger (within 1e-15
@@ -157,6 +158,7 @@ def test_polyline_kernel_matches_its_reference(case):
     ref = kernels.polyline_length_danger_numpy(points, positions, d_min, d_max, beta)
     os.environ[kernels.ENV] = "numba"
     try:
+        kernels.warm_up()
         got = kernels.polyline_length_danger(points, positions, d_min, d_max, beta)
     finally:
         del os.environ[kernels.ENV]
