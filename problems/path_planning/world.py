@@ -71,6 +71,11 @@ How it is computed
   twice.
 * Danger and length: point-to-segment distances for all sources and
   segments of a block of rows at once.
+
+Where numba is installed (``PATHBENCH_KERNELS``, see ``kernels.py``) the
+length and danger, the half-plane clip against the convex parts and the
+first test of the inner-edge check run compiled, with the same results bit
+for bit; the rest is NumPy either way.
 """
 
 from __future__ import annotations
