@@ -7,6 +7,9 @@
   population 50, the same seed on both sides), in interleaved pairs whose
   order alternates; the median of the pairs' ratios, target adapter <= 1.02
   x raw pymoo.
+* The adapter's own per-generation work (its history front), timed inside
+  its runs, as a share of the run: a bound on what it adds that does not
+  depend on two runs meeting the same load.
 * MPSO's archive upkeep: the archive updates of a 300-generation run,
   replayed through ``update_archive`` and through the array-based version it
   replaced (kept here as the peer), and the share of the run they take.
@@ -27,6 +30,7 @@ import statistics
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -87,6 +91,41 @@ def adapter_against_pymoo(repeats: int = 9, generations: int = 300) -> dict:
             "ratio": statistics.median(pairs),
             "ratio_of_medians": statistics.median(a) / statistics.median(r),
             "pair_range": (pairs[0], pairs[-1]), "repeats": repeats}
+
+
+def adapter_bookkeeping(repeats: int = 3, generations: int = 300) -> dict:
+    """CPU time of the adapter's per-generation record (its history front) within its runs.
+
+    The record is the adapter's own work between pymoo's ask and tell (the
+    budget guard adds two calls); its share of the run bounds what the
+    adapter adds, without the noise of comparing two separate runs.
+    """
+    problem = pathbench.get_registry(ROOT).load_problem("paper-exp1")
+    algorithm = pathbench.get_registry(ROOT).load_algorithm("nsga2")
+    base: Any = next(c for c in type(algorithm).__mro__ if c.__name__ == "PymooAlgorithm")
+    original = base._record
+    spent = [0.0]
+
+    def timed(self, *args, **kwargs):
+        start = time.process_time()
+        try:
+            return original(self, *args, **kwargs)
+        finally:
+            spent[0] += time.process_time() - start
+
+    shares, per_generation = [], []
+    base._record = timed
+    try:
+        for seed in range(repeats):
+            spent[0] = 0.0
+            total = _cpu(lambda s=seed: algorithm.run(problem, seed=s,
+                                                      budget=Budget(generations=generations)))
+            shares.append(spent[0] / total)
+            per_generation.append(spent[0] / generations)
+    finally:
+        base._record = original
+    return {"share": statistics.median(shares), "per_generation": statistics.median(per_generation),
+            "repeats": repeats}
 
 
 # -- MPSO's archive upkeep --------------------------------------------------------------
@@ -201,6 +240,7 @@ def measure(quick: bool = False) -> dict:
     repeats = 3 if quick else 5
     return {
         "adapter": adapter_against_pymoo(5 if quick else 9, 100 if quick else 300),
+        "bookkeeping": adapter_bookkeeping(2 if quick else 3, 100 if quick else 300),
         "upkeep": archive_upkeep(repeats),
         "job": job_overhead(repeats),
         "load": os.getloadavg(),
@@ -209,6 +249,7 @@ def measure(quick: bool = False) -> dict:
 
 def markdown(result: dict) -> str:
     a, u, j = result["adapter"], result["upkeep"], result["job"]
+    b = result.get("bookkeeping", {"per_generation": float("nan"), "share": float("nan")})
     met = "met" if a["ratio"] <= ADAPTER_TARGET else "not met"
     load = "{:.2f} {:.2f} {:.2f}".format(*result["load"])
     lines = [
@@ -221,6 +262,9 @@ def markdown(result: dict) -> str:
         f"{a['raw']:.3f} s | **{a['ratio']:.3f}** median of the pairs' ratios (range "
         f"{a['pair_range'][0]:.3f} to {a['pair_range'][1]:.3f}; ratio of the medians "
         f"{a['ratio_of_medians']:.3f}; target <= {ADAPTER_TARGET}: {met}) |",
+        f"| the adapter's per-generation record (history front) inside its runs | "
+        f"{b['per_generation'] * 1e6:.0f} us per generation | | **{100 * b['share']:.1f} %** "
+        "of the run's CPU time |",
         f"| MPSO archive upkeep, {u['calls']} updates of a {u['generations']}-generation run, "
         f"against the array version | {u['new'] * 1e3:.1f} ms | {u['old'] * 1e3:.1f} ms | "
         f"**{u['ratio']:.2f}x** faster; {100 * u['share']:.0f} % of the run |",
