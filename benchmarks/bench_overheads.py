@@ -98,12 +98,16 @@ def adapter_bookkeeping(repeats: int = 3, generations: int = 300) -> dict:
 
     The record is the adapter's own work between pymoo's ask and tell (the
     budget guard adds two calls); its share of the run bounds what the
-    adapter adds, without the noise of comparing two separate runs.
+    adapter adds, without the noise of comparing two separate runs. Timed
+    with the front read from pymoo's optimum (the adapter's way where pymoo's
+    rule allows it) and, alternating, with the general gathering of every
+    member (the way before, and the adapter's way for other algorithms).
     """
     problem = pathbench.get_registry(ROOT).load_problem("paper-exp1")
     algorithm = pathbench.get_registry(ROOT).load_algorithm("nsga2")
     base: Any = next(c for c in type(algorithm).__mro__ if c.__name__ == "PymooAlgorithm")
-    original = base._record
+    module: Any = sys.modules[base.__module__]
+    original, quick = base._record, module._front_from_optimum
     spent = [0.0]
 
     def timed(self, *args, **kwargs):
@@ -113,19 +117,23 @@ def adapter_bookkeeping(repeats: int = 3, generations: int = 300) -> dict:
         finally:
             spent[0] += time.process_time() - start
 
-    shares, per_generation = [], []
+    out: dict[str, dict[str, list[float]]] = {
+        way: {"share": [], "per_generation": []} for way in ("optimum", "general")}
     base._record = timed
     try:
         for seed in range(repeats):
-            spent[0] = 0.0
-            total = _cpu(lambda s=seed: algorithm.run(problem, seed=s,
-                                                      budget=Budget(generations=generations)))
-            shares.append(spent[0] / total)
-            per_generation.append(spent[0] / generations)
+            for way in ("optimum", "general") if seed % 2 == 0 else ("general", "optimum"):
+                module._front_from_optimum = quick if way == "optimum" else (lambda *a: None)
+                spent[0] = 0.0
+                total = _cpu(lambda s=seed: algorithm.run(
+                    problem, seed=s, budget=Budget(generations=generations)))
+                out[way]["share"].append(spent[0] / total)
+                out[way]["per_generation"].append(spent[0] / generations)
     finally:
         base._record = original
-    return {"share": statistics.median(shares), "per_generation": statistics.median(per_generation),
-            "repeats": repeats}
+        module._front_from_optimum = quick
+    result = {way: {k: statistics.median(v) for k, v in d.items()} for way, d in out.items()}
+    return {**result["optimum"], "general": result["general"], "repeats": repeats}
 
 
 # -- MPSO's archive upkeep --------------------------------------------------------------
@@ -249,7 +257,9 @@ def measure(quick: bool = False) -> dict:
 
 def markdown(result: dict) -> str:
     a, u, j = result["adapter"], result["upkeep"], result["job"]
-    b = result.get("bookkeeping", {"per_generation": float("nan"), "share": float("nan")})
+    nan = {"per_generation": float("nan"), "share": float("nan")}
+    b = result.get("bookkeeping", {**nan, "general": nan})
+    g = b["general"]
     met = "met" if a["ratio"] <= ADAPTER_TARGET else "not met"
     load = "{:.2f} {:.2f} {:.2f}".format(*result["load"])
     lines = [
@@ -262,9 +272,10 @@ def markdown(result: dict) -> str:
         f"{a['raw']:.3f} s | **{a['ratio']:.3f}** median of the pairs' ratios (range "
         f"{a['pair_range'][0]:.3f} to {a['pair_range'][1]:.3f}; ratio of the medians "
         f"{a['ratio_of_medians']:.3f}; target <= {ADAPTER_TARGET}: {met}) |",
-        f"| the adapter's per-generation record (history front) inside its runs | "
-        f"{b['per_generation'] * 1e6:.0f} us per generation | | **{100 * b['share']:.1f} %** "
-        "of the run's CPU time |",
+        f"| the adapter's per-generation record (history front) inside its runs, front read "
+        f"from pymoo's optimum, against the general gathering | {b['per_generation'] * 1e6:.0f} "
+        f"us per generation | {g['per_generation'] * 1e6:.0f} us | **{100 * b['share']:.1f} %** "
+        f"of the run's CPU time (general: {100 * g['share']:.1f} %) |",
         f"| MPSO archive upkeep, {u['calls']} updates of a {u['generations']}-generation run, "
         f"against the array version | {u['new'] * 1e3:.1f} ms | {u['old'] * 1e3:.1f} ms | "
         f"**{u['ratio']:.2f}x** faster; {100 * u['share']:.0f} % of the run |",
