@@ -120,35 +120,48 @@ def backend() -> str:
     return chosen
 
 
-def warm_up() -> None:
-    """Load (or compile) the kernels now if the compiled backend is in use; else nothing."""
+WARM_GROUPS = ("lines", "world")
+
+
+def warm_up(*groups: str) -> None:
+    """Load (or compile) kernels now if the compiled backend is in use; else nothing.
+
+    ``groups``: ``"lines"`` (the paper encoding's pass) and/or ``"world"``
+    (the polyline length and danger, the polygon clip); none means both. A
+    problem warms the groups its evaluation uses when it is built; any other
+    kernel loads on its first call.
+    """
     if backend() != "numba":
         return
+    wanted = set(groups or WARM_GROUPS)
+    unknown = wanted - set(WARM_GROUPS)
+    if unknown:
+        raise ValueError(f"unknown kernel groups {sorted(unknown)}; known: {WARM_GROUPS}")
     k = _kernels()
-    if k.warm:
+    if wanted <= k.warm:
         return
     with _lock:
-        if k.warm:
-            return
         # One tiny call per kernel and argument type compiles or loads it.
         points = np.zeros((1, 2, 2))
         points[0, 1] = 1.0
-        positions = np.zeros((1, 2))
-        _polyline_compiled(k, points, positions, np.zeros(1), np.ones(1), 1.0)
-        X = np.zeros((1, 1))
-        F, G, col = np.empty((1, 2)), np.empty((1, 1)), np.empty((1, 1), dtype=np.bool_)
-        frame = np.array([1.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1.0, 1.0, 2.0, 1.0, 1.0])
-        graded, case = np.empty((1, 1)), np.empty((1, 1), dtype=np.int8)
-        k.lines(X, np.array([0.0, 0.5, 1.0]), frame, np.array([[0.0], [0.0], [0.1], [1.0]]),
-                np.zeros(6, dtype=np.int64), F, G, col, graded, case)
-        k.largest_grade_into(graded, case, F)
-        k.frame_points(points, np.eye(2), np.zeros(2), 1.0, np.empty_like(points))
-        seg = np.zeros((1, 2))
-        k.convex(seg, seg, seg, np.zeros(1), np.zeros((1, 1, 2)), np.ones((1, 1)),
-                 np.zeros((1, 4)), 0.0, np.zeros(0, dtype=np.int64),
-                 np.zeros(0, dtype=np.int64), np.empty(1))
-        k.near_lines(seg, seg, np.zeros(1), seg, seg, 0.0, np.empty(1, dtype=np.bool_))
-        k.warm = True
+        if "lines" in wanted - k.warm:
+            X = np.zeros((1, 1))
+            F, G, col = np.empty((1, 2)), np.empty((1, 1)), np.empty((1, 1), dtype=np.bool_)
+            frame = np.array([1.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1.0, 1.0, 2.0, 1.0, 1.0])
+            graded, case = np.empty((1, 1)), np.empty((1, 1), dtype=np.int8)
+            k.lines(X, np.array([0.0, 0.5, 1.0]), frame, np.array([[0.0], [0.0], [0.1], [1.0]]),
+                    np.zeros(6, dtype=np.int64), F, G, col, graded, case)
+            k.largest_grade_into(graded, case, F)
+            k.frame_points(points, np.eye(2), np.zeros(2), 1.0, np.empty_like(points))
+            k.warm.add("lines")
+        if "world" in wanted - k.warm:
+            _polyline_compiled(k, points, np.zeros((1, 2)), np.zeros(1), np.ones(1), 1.0)
+            seg = np.zeros((1, 2))
+            k.convex(seg, seg, seg, np.zeros(1), np.zeros((1, 1, 2)), np.ones((1, 1)),
+                     np.zeros((1, 4)), 0.0, np.zeros(0, dtype=np.int64),
+                     np.zeros(0, dtype=np.int64), np.empty(1))
+            k.near_lines(seg, seg, np.zeros(1), seg, seg, 0.0, np.empty(1, dtype=np.bool_))
+            k.warm.add("world")
 
 
 # -- polylines: the NumPy reference ------------------------------------------------
@@ -719,7 +732,7 @@ class _Compiled:
         self.lines = jit(ns._lines_kernel)
         self.convex = jit(ns._convex_kernel)
         self.near_lines = jit(ns._near_lines_kernel)
-        self.warm = False
+        self.warm: set[str] = set()  # the groups of warm_up done
 
 
 def _fused_multiply_add(numba):

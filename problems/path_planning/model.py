@@ -107,7 +107,7 @@ class PathPlanningProblem(Problem):
         self._prefix_flat = prefix.ravel()
         self._column_offset = np.arange(self.m + 1) * (self.n_rows + 1)
         self._check_endpoints()
-        _kernels.warm_up()  # load or compile the kernels now, outside any run's timer
+        _kernels.warm_up("lines")  # load or compile the kernels now, outside any run's timer
 
     # -- construction checks ------------------------------------------------
     def _check_endpoints(self) -> None:

@@ -22,6 +22,7 @@ import numpy as np
 from pathbench.errors import ValidationError
 from pathbench.problem import Evaluation, Problem
 
+from . import kernels as _kernels
 from .model import default_generations_for, endpoint_reasons, world_of
 from .scenario import Scenario
 from .world import World
@@ -64,6 +65,7 @@ class WaypointProblem(Problem):
         # default_generations_for): it depends on the number of decision
         # variables, never on how the obstacles are cut.
         self.default_generations = default_generations_for(self.n_var)
+        _kernels.warm_up("world")  # load or compile the kernels now, outside any run's timer
 
     # -- encoding -----------------------------------------------------------
     def to_world(self, X) -> np.ndarray:
