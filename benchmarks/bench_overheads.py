@@ -4,7 +4,12 @@
 
 * NSGA-II through the pymoo adapter against the same pymoo algorithm object
   driven by ``pymoo.optimize.minimize`` (paper-exp1, 300 generations,
-  population 50), alternating; target adapter <= 1.02 x raw pymoo.
+  population 50, the same seed on both sides), in interleaved pairs whose
+  order alternates; the median of the pairs' ratios, target adapter <= 1.02
+  x raw pymoo.
+* The adapter's own per-generation work (its history front), timed inside
+  its runs, as a share of the run: a bound on what it adds that does not
+  depend on two runs meeting the same load.
 * MPSO's archive upkeep: the archive updates of a 300-generation run,
   replayed through ``update_archive`` and through the array-based version it
   replaced (kept here as the peer), and the share of the run they take.
@@ -25,6 +30,7 @@ import statistics
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -45,7 +51,17 @@ def _cpu(fn) -> float:
 # -- the pymoo adapter ---------------------------------------------------------------
 
 
-def adapter_against_pymoo(repeats: int = 5, generations: int = 300) -> dict:
+def adapter_against_pymoo(repeats: int = 9, generations: int = 300) -> dict:
+    """CPU seconds of NSGA-II through the adapter and through ``pymoo.optimize.minimize``.
+
+    The same pymoo algorithm, problem and seed (both draw from
+    ``default_rng(seed)``, so the two runs make the same evaluations) in
+    ``repeats`` interleaved pairs, the order inside a pair alternating
+    (adapter first, then raw first) so that a drift of the machine's speed
+    does not favour one side. Reported: the medians of each side and their
+    ratio, and the median of the pairs' ratios (the headline: each pair
+    ran at nearly the same time).
+    """
     from pymoo.optimize import minimize
 
     problem = pathbench.get_registry(ROOT).load_problem("paper-exp1")
@@ -64,10 +80,60 @@ def adapter_against_pymoo(repeats: int = 5, generations: int = 300) -> dict:
     raw(10_000)
     a, r = [], []
     for seed in range(repeats):
-        a.append(_cpu(lambda s=seed: adapter(s)))
-        r.append(_cpu(lambda s=seed: raw(s)))
+        if seed % 2 == 0:
+            a.append(_cpu(lambda s=seed: adapter(s)))
+            r.append(_cpu(lambda s=seed: raw(s)))
+        else:
+            r.append(_cpu(lambda s=seed: raw(s)))
+            a.append(_cpu(lambda s=seed: adapter(s)))
+    pairs = sorted(x / y for x, y in zip(a, r, strict=True))
     return {"adapter": statistics.median(a), "raw": statistics.median(r),
-            "ratio": statistics.median(a) / statistics.median(r), "repeats": repeats}
+            "ratio": statistics.median(pairs),
+            "ratio_of_medians": statistics.median(a) / statistics.median(r),
+            "pair_range": (pairs[0], pairs[-1]), "repeats": repeats}
+
+
+def adapter_bookkeeping(repeats: int = 3, generations: int = 300) -> dict:
+    """CPU time of the adapter's per-generation record (its history front) within its runs.
+
+    The record is the adapter's own work between pymoo's ask and tell (the
+    budget guard adds two calls); its share of the run bounds what the
+    adapter adds, without the noise of comparing two separate runs. Timed
+    with the front read from pymoo's optimum (the adapter's way where pymoo's
+    rule allows it) and, alternating, with the general gathering of every
+    member (the way before, and the adapter's way for other algorithms).
+    """
+    problem = pathbench.get_registry(ROOT).load_problem("paper-exp1")
+    algorithm = pathbench.get_registry(ROOT).load_algorithm("nsga2")
+    base: Any = next(c for c in type(algorithm).__mro__ if c.__name__ == "PymooAlgorithm")
+    module: Any = sys.modules[base.__module__]
+    original, quick = base._record, module._front_from_optimum
+    spent = [0.0]
+
+    def timed(self, *args, **kwargs):
+        start = time.process_time()
+        try:
+            return original(self, *args, **kwargs)
+        finally:
+            spent[0] += time.process_time() - start
+
+    out: dict[str, dict[str, list[float]]] = {
+        way: {"share": [], "per_generation": []} for way in ("optimum", "general")}
+    base._record = timed
+    try:
+        for seed in range(repeats):
+            for way in ("optimum", "general") if seed % 2 == 0 else ("general", "optimum"):
+                module._front_from_optimum = quick if way == "optimum" else (lambda *a: None)
+                spent[0] = 0.0
+                total = _cpu(lambda s=seed: algorithm.run(
+                    problem, seed=s, budget=Budget(generations=generations)))
+                out[way]["share"].append(spent[0] / total)
+                out[way]["per_generation"].append(spent[0] / generations)
+    finally:
+        base._record = original
+        module._front_from_optimum = quick
+    result = {way: {k: statistics.median(v) for k, v in d.items()} for way, d in out.items()}
+    return {**result["optimum"], "general": result["general"], "repeats": repeats}
 
 
 # -- MPSO's archive upkeep --------------------------------------------------------------
@@ -181,7 +247,8 @@ def job_overhead(repeats: int = 5) -> dict:
 def measure(quick: bool = False) -> dict:
     repeats = 3 if quick else 5
     return {
-        "adapter": adapter_against_pymoo(repeats, 100 if quick else 300),
+        "adapter": adapter_against_pymoo(5 if quick else 9, 100 if quick else 300),
+        "bookkeeping": adapter_bookkeeping(2 if quick else 3, 100 if quick else 300),
         "upkeep": archive_upkeep(repeats),
         "job": job_overhead(repeats),
         "load": os.getloadavg(),
@@ -190,6 +257,9 @@ def measure(quick: bool = False) -> dict:
 
 def markdown(result: dict) -> str:
     a, u, j = result["adapter"], result["upkeep"], result["job"]
+    nan = {"per_generation": float("nan"), "share": float("nan")}
+    b = result.get("bookkeeping", {**nan, "general": nan})
+    g = b["general"]
     met = "met" if a["ratio"] <= ADAPTER_TARGET else "not met"
     load = "{:.2f} {:.2f} {:.2f}".format(*result["load"])
     lines = [
@@ -198,8 +268,14 @@ def markdown(result: dict) -> str:
         "| measured | time | peer | ratio |",
         "|---|---:|---:|---:|",
         f"| NSGA-II run through the adapter (paper-exp1, population 50) against "
-        f"`pymoo.optimize.minimize` | {a['adapter']:.3f} s | {a['raw']:.3f} s | "
-        f"**{a['ratio']:.3f}** (target <= {ADAPTER_TARGET}: {met}) |",
+        f"`pymoo.optimize.minimize`, {a['repeats']} interleaved pairs | {a['adapter']:.3f} s | "
+        f"{a['raw']:.3f} s | **{a['ratio']:.3f}** median of the pairs' ratios (range "
+        f"{a['pair_range'][0]:.3f} to {a['pair_range'][1]:.3f}; ratio of the medians "
+        f"{a['ratio_of_medians']:.3f}; target <= {ADAPTER_TARGET}: {met}) |",
+        f"| the adapter's per-generation record (history front) inside its runs, front read "
+        f"from pymoo's optimum, against the general gathering | {b['per_generation'] * 1e6:.0f} "
+        f"us per generation | {g['per_generation'] * 1e6:.0f} us | **{100 * b['share']:.1f} %** "
+        f"of the run's CPU time (general: {100 * g['share']:.1f} %) |",
         f"| MPSO archive upkeep, {u['calls']} updates of a {u['generations']}-generation run, "
         f"against the array version | {u['new'] * 1e3:.1f} ms | {u['old'] * 1e3:.1f} ms | "
         f"**{u['ratio']:.2f}x** faster; {100 * u['share']:.0f} % of the run |",

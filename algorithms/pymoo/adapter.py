@@ -34,7 +34,8 @@ from __future__ import annotations
 
 import abc
 import copy
-from typing import ClassVar
+import math
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -53,7 +54,7 @@ class EvaluationLimitReached(BudgetExceeded):
 class _BudgetGuard(Problem):
     """Forwards to the counted problem, refusing any batch that would pass ``limit``."""
 
-    def __init__(self, counted: CountingProblem, limit: int | None, errors: dict[str, str]):
+    def __init__(self, counted: CountingProblem, limit: int | None, errors: dict[str, Any]):
         self.counted = counted
         self.limit = limit
         self.errors = errors
@@ -68,7 +69,8 @@ class _BudgetGuard(Problem):
                 f"would pass the budget of {self.limit}"
             )
         with np.errstate(**self.errors):  # the problem under the caller's settings
-            return self.counted.evaluate(X)
+            # X was checked by this problem's evaluate: count it and hand it to the problem.
+            return self.counted._evaluate(X)
 
 
 def _distinct_members(*groups) -> tuple[list, int]:
@@ -97,7 +99,75 @@ def _first_occurrences(X: np.ndarray) -> np.ndarray:
     return np.sort(order[~repeated])
 
 
-def _under(errors: dict[str, str], callback):
+_FRONT_RULES: dict[tuple, bool] = {}  # _optimum_is_population_front's answer per kind of algorithm
+
+
+def _optimum_is_population_front(algorithm) -> bool:
+    """Whether pymoo sets ``algorithm.opt`` to the feasible non-dominated members of its
+    population whenever one is feasible.
+
+    True for the two ways pymoo 0.6 does it: the base class's
+    ``filter_optimum(pop)``, and NSGA-II's rank 0 of its rank-and-crowding
+    survival with infeasible members filtered out first (that survival sorts
+    the feasible members alone, so rank 0 of the survivors is their
+    non-dominated set). Both keep equal objective vectors alike, as
+    :func:`~pathbench.dominance.non_dominated` does. Any other algorithm takes
+    the general gathering. The answer depends on classes only and is kept.
+    """
+    survival = getattr(algorithm, "survival", None)
+    key = (type(algorithm), type(survival), bool(getattr(survival, "filter_infeasible", False)))
+    known = _FRONT_RULES.get(key)
+    if known is None:
+        from pymoo.algorithms.moo.nsga2 import NSGA2
+        from pymoo.core.algorithm import Algorithm as PymooBase
+        from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
+
+        set_optimum = type(algorithm)._set_optimum
+        known = set_optimum is PymooBase._set_optimum or (
+            set_optimum is NSGA2._set_optimum and key[1] is RankAndCrowding and key[2])
+        _FRONT_RULES[key] = known
+    return known
+
+
+def _front_from_optimum(algorithm, n_obj: int, n_constr: int):
+    """``(F, population_feasible)`` of the history front read from pymoo's optimum, or None.
+
+    The front is the optimum's members in population order, which is what the
+    general gathering gives when the optimum is the population's feasible
+    non-dominated set (:func:`_optimum_is_population_front`): it is used only
+    when every optimum member is a distinct, feasible member of the
+    population, their objectives are finite and no two are equal (equal ones
+    are told apart by their decision vectors, in the general gathering).
+    """
+    pop, opt = algorithm.pop, algorithm.opt
+    if pop is None or opt is None or len(opt) == 0:
+        return None
+    members = pop.tolist()
+    n = len(members)
+    index = {id(ind): i for i, ind in enumerate(members)}
+    where = sorted([index.get(id(ind), -1) for ind in opt.tolist()])
+    repeated = any(a == b for a, b in zip(where, where[1:], strict=False))
+    if len(index) != n or where[0] < 0 or repeated:
+        return None  # an object twice in the population, or an optimum member outside it
+    if n_constr:
+        G = np.array([ind.G for ind in members], dtype=float).reshape(n, n_constr)
+        feasible = np.all(G <= 0.0, axis=1).tolist()
+        n_feasible = sum(feasible)
+        if n_feasible == 0:
+            return np.zeros((0, n_obj)), 0  # the optimum is the least infeasible member
+        if not all([feasible[i] for i in where]):
+            return None
+    else:
+        n_feasible = n
+    F = np.array([members[i].F for i in where], dtype=float).reshape(len(where), n_obj)
+    rows = F.tolist()
+    if len(set(map(tuple, rows))) != len(rows) or not all(
+            math.isfinite(v) for row in rows for v in row):
+        return None
+    return F, n_feasible
+
+
+def _under(errors: dict[str, Any], callback):
     """``callback`` run under the floating-point error settings ``errors``."""
 
     def call(generation):
@@ -211,6 +281,10 @@ class PymooAlgorithm(Algorithm):
         read only when two non-dominated members have equal objectives.
         """
         n_var, n_obj, n_constr = problem.n_var, problem.n_obj, problem.n_constr
+        if not need_X and extra is None and _optimum_is_population_front(algorithm):
+            quick = _front_from_optimum(algorithm, n_obj, n_constr)
+            if quick is not None:
+                return None, *quick
         # The optimum is mostly made of population members: read each object once.
         members, n_pop = _distinct_members(algorithm.pop, algorithm.opt, extra)
         n = len(members)

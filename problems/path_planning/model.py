@@ -107,7 +107,7 @@ class PathPlanningProblem(Problem):
         self._prefix_flat = prefix.ravel()
         self._column_offset = np.arange(self.m + 1) * (self.n_rows + 1)
         self._check_endpoints()
-        _kernels.warm_up()  # load or compile the kernels now, outside any run's timer
+        _kernels.warm_up("lines")  # load or compile the kernels now, outside any run's timer
 
     # -- construction checks ------------------------------------------------
     def _check_endpoints(self) -> None:
@@ -178,11 +178,9 @@ class PathPlanningProblem(Problem):
     def _evaluate(self, X: np.ndarray) -> Evaluation:
         # The compiled twin of the code below (kernels.py; PATHBENCH_KERNELS=numpy forces this).
         if _kernels.backend() == "numba":
-            # The kernel's fused pass gives the grid constraint and the collisions; the
-            # objectives come from the world's evaluator, as in the code below.
-            _, G, collisions = _kernels.evaluate_lines(self, X)
-            F = np.empty((X.shape[0], 2))
-            F[:, 0], F[:, 1] = self.world.objectives(self.to_world(X))
+            # One pass per path: the world's length and danger of its polyline (as the
+            # world's evaluator computes them below), the grid constraint, the collisions.
+            F, G, collisions = _kernels.evaluate_lines(self, X)
             return Evaluation(F, G, {"collisions": collisions})
         n = X.shape[0]
         F = np.empty((n, 2))
