@@ -5,6 +5,7 @@ Planner solves take milliseconds at the budgets used here (a few hundred checks)
 
 from __future__ import annotations
 
+import importlib
 import pickle
 import sys
 from pathlib import Path
@@ -291,3 +292,27 @@ def test_all_six_planners_are_registered():
     found = [n for n in REGISTRY.names("algorithm") if n.startswith("ompl-")]
     assert sorted(OMPL_NAMES) == found
     assert len(OMPL_NAMES) == 6
+
+
+def _suite_problem(name, encoding):
+    suite = importlib.import_module(f"{pp.__name__}.suite")
+    instance = next(i for i in suite.load_suite("pathbench-v1").instances if i.name == name)
+    return instance.load_problem(encoding)
+
+
+def test_the_ends_of_a_rotated_lines_band_are_free_one_point_at_a_time():
+    """S and T of a tilted S-T frame (maps-1) pass the planner's test alone and in a batch.
+
+    The rotation puts T on the band's end only up to rounding, which differs between a batch
+    and a single point; a goal the state checker refuses made RRT-Connect, AORRTC and BIT*
+    wait for a valid goal forever.
+    """
+    problem = _suite_problem("maps-1", "lines")
+    space = solver.world_view(problem).space
+    ends = np.vstack([space.start, space.goal])
+    assert space.free(ends, ends).all()
+    assert all(space.free(p[None], p[None])[0] for p in ends)
+    result = pathbench.load_algorithm("ompl-rrtconnect", caps=2).run(
+        problem, seed=0, budget=Budget(evaluations=200)
+    )
+    assert result.info["checks"] > 0 and result.n_evals + result.info["checks"] <= 200

@@ -118,8 +118,11 @@ def solve(space: PlanningSpace, planner: str, *, seed: int, checks: int) -> Solv
         raise ValueError(f"OMPL seed must be in 1 .. 2**32 - 1, got {seed}")
     start = np.asarray(space.start, dtype=float)
     goal = np.asarray(space.goal, dtype=float)
-    ends_free = space.free(np.vstack([start, goal]), np.vstack([start, goal]))
-    if not np.all(ends_free):
+    # Each end is tested as the state checker will test it (one point per
+    # call): a goal the checker refuses would leave some planners waiting
+    # for a valid goal forever, as no check is spent while they wait.
+    ends_free = [bool(space.free(p[None], p[None])[0]) for p in (start, goal)]
+    if not all(ends_free):
         return Solve(None, 0, "start or goal not free")
     counter = CheckCounter(checks)
     if checks < 1:

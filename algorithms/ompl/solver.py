@@ -62,6 +62,8 @@ PLANNER_SHARE = 0.9
 # a path touching a cell's edge, which the grid's floor() rounding may put in
 # that cell, is refused.
 CELL_MARGIN = 1e-9
+# The tolerance of ``problem.encode`` on S and T, as a fraction of the S-T length.
+ENDPOINT_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -108,7 +110,11 @@ def _encoding_grid(problem):
     if not all(hasattr(problem, name) for name in needed):
         return None
     low, up = (float(v) for v in problem.y_bounds)
-    band = (0.0, low, float(problem.length), up)
+    # S and T lie on the band's ends; the frame's rotation puts them there only
+    # up to rounding (which differs between a batch and a single point), so the
+    # ends get the encoding's own tolerance, or T may test as outside the band.
+    tol = ENDPOINT_TOLERANCE * max(float(problem.length), 1.0)
+    band = (-tol, low, float(problem.length) + tol, up)
     return band, _grid_boxes(problem), problem.frame.to_local
 
 
