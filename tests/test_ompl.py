@@ -316,3 +316,81 @@ def test_the_ends_of_a_rotated_lines_band_are_free_one_point_at_a_time():
         problem, seed=0, budget=Budget(evaluations=200)
     )
     assert result.info["checks"] > 0 and result.n_evals + result.info["checks"] <= 200
+
+
+# -- the shortest sub-polyline within K vertices ---------------------------------------
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(2, 7),
+    st.integers(0, 2**32 - 1),
+    st.integers(1, 6),
+    st.booleans(),
+)
+def test_best_subsequence_is_the_brute_force_shortest(v, seed, max_edges, with_keys):
+    """The DP's sub-polyline is as short as the shortest one brute force finds among all."""
+    import itertools
+
+    rng = np.random.default_rng(seed)
+    path = rng.uniform(0, 10, (v, 2))
+    visible = rng.random((v, v)) < 0.5
+    keys = rng.permutation(v).astype(float) if with_keys else None
+    index = {tuple(p): n for n, p in enumerate(path)}
+
+    def free(a, b):
+        pairs = zip(a, b, strict=True)
+        return np.array([visible[index[tuple(p)], index[tuple(q)]] for p, q in pairs])
+
+    def allowed(i, j):
+        return (j == i + 1 or visible[i, j]) and (keys is None or keys[j] > keys[i])
+
+    best = np.inf
+    for r in range(v - 1):
+        for inner in itertools.combinations(range(1, v - 1), r):
+            order = (0, *inner, v - 1)
+            if len(order) - 1 > max_edges or not all(map(allowed, order[:-1], order[1:])):
+                continue
+            best = min(best, np.linalg.norm(np.diff(path[list(order)], axis=0), axis=1).sum())
+    got, tests = geometry.best_subsequence(path, free, max_edges=max_edges, forward=keys)
+    assert tests == max(0, (v - 1) * (v - 2) // 2)
+    if not np.isfinite(best):
+        assert got is None
+        return
+    assert got is not None and len(got) - 1 <= max_edges
+    np.testing.assert_array_equal(got[[0, -1]], path[[0, -1]])
+    rows = [index[tuple(p)] for p in got]
+    assert rows == sorted(rows) and all(map(allowed, rows[:-1], rows[1:]))
+    assert np.linalg.norm(np.diff(got, axis=0), axis=1).sum() == pytest.approx(best)
+
+
+# -- the raster screen ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("scenario", ["room-32-32-4"])
+def test_the_raster_screen_never_contradicts_the_worlds_exact_test(scenario):
+    """Where the screen answers (free or blocked), the world's exact test gives the same answer.
+
+    Segments of all lengths, some with ends on grid lines or corners and some of zero length;
+    the screen must also settle most of them, or it would save nothing. Its one-segment path
+    (plain Python) answers as its batch path does.
+    """
+    world = pathbench.load_problem(scenario).world
+    screen = solver.raster_screen(world)
+    assert screen is not None
+    rng = np.random.default_rng(3)
+    lo, hi = np.array(world.bounds[:2]), np.array(world.bounds[2:])
+    n = 6000
+    a = rng.uniform(lo - 1, hi + 1, (n, 2))
+    b = a + rng.normal(0, 1, (n, 1)) * rng.uniform(0, 0.3, (n, 2)) * (hi - lo)
+    a[:1500], b[:1500] = np.round(a[:1500]), np.round(b[:1500])  # on grid lines and corners
+    b[:200] = a[:200]
+    b[1500:2500] = a[1500:2500] + rng.uniform(-2, 2, (1000, 2))  # short, planner-sized edges
+    exact = world.segments_free(a, b)
+    known = screen.classify(a, b)
+    np.testing.assert_array_equal(exact[known >= 0], known[known >= 0] == 1)
+    one_by_one = [screen.classify_one(*p, *q) for p, q in zip(a, b, strict=True)]
+    np.testing.assert_array_equal(one_by_one, known)  # the planners' one-edge path
+    assert (known == 1).sum() > 50 and (known == 0).sum() > 0.5 * n
+    free = solver.world_view(pathbench.load_problem(scenario)).space.free
+    np.testing.assert_array_equal(free(a, b), exact)

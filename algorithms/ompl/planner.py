@@ -62,6 +62,9 @@ class PlanningSpace:
     start: np.ndarray
     goal: np.ndarray
     free: SegmentTest
+    #: The longest edge a tree planner grows in one step (OMPL's ``range``); None
+    #: keeps OMPL's default (a fifth of the bounds' diagonal).
+    range: float | None = None
 
 
 class CheckCounter:
@@ -93,8 +96,10 @@ class Solve:
     status: str
 
 
-def _configure(planner, name: str, limit: int) -> None:
-    """Sample counts sized to the budget for the planners that sample in batches."""
+def _configure(planner, name: str, limit: int, step: float | None) -> None:
+    """Sample counts sized to the budget for the planners that sample in batches; the range."""
+    if step is not None and hasattr(planner, "setRange"):
+        planner.setRange(float(step))
     if name == "fmt":
         # FMT* draws all its samples up front, one state check each, then
         # connects them (several motion checks per sample).
@@ -165,7 +170,7 @@ def solve(space: PlanningSpace, planner: str, *, seed: int, checks: int) -> Solv
     pdef.setStartAndGoalStates(s, g)
     pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
     algorithm = PLANNERS[planner](si)
-    _configure(algorithm, planner, checks)
+    _configure(algorithm, planner, checks, space.range)
     algorithm.setProblemDefinition(pdef)
     algorithm.setup()
     status = algorithm.solve(ob.PlannerTerminationCondition(lambda: counter.spent))

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import numbers
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import ClassVar
 
 import numpy as np
@@ -46,6 +46,9 @@ from pathbench import Algorithm, Budget, Generation, RunResult, ValidationError
 from pathbench.dominance import non_dominated
 
 from .geometry import (
+    RasterScreen,
+    best_subsequence,
+    screened,
     segments_clear_of_boxes,
     segments_clear_of_discs,
     segments_inside_bounds,
@@ -54,7 +57,14 @@ from .geometry import (
 from .planner import PlanningSpace, solve
 from .sweep import cap_levels
 
-__all__ = ["CHECKS_PER_GENERATION", "OmplAlgorithm", "WorldView", "world_view", "ALGORITHMS"]
+__all__ = [
+    "ALGORITHMS",
+    "CHECKS_PER_GENERATION",
+    "OmplAlgorithm",
+    "WorldView",
+    "raster_screen",
+    "world_view",
+]
 
 CHECKS_PER_GENERATION = 1_000
 PLANNER_SHARE = 0.9
@@ -62,6 +72,11 @@ PLANNER_SHARE = 0.9
 # a path touching a cell's edge, which the grid's floor() rounding may put in
 # that cell, is refused.
 CELL_MARGIN = 1e-9
+# On a raster map a tree planner grows edges of at most this many cells (OMPL's
+# range; its default, a fifth of the map's diagonal, makes most steps through
+# a one-cell doorway fail). An assumption sized on the 32 x 32 room and maze
+# maps, whose doorways and corridors are one to four cells wide.
+RANGE_CELLS = 2.0
 # The tolerance of ``problem.encode`` on S and T, as a fraction of the S-T length.
 ENDPOINT_TOLERANCE = 1e-9
 
@@ -75,6 +90,10 @@ class WorldView:
     ``radius(tau)`` their forbidden radii under a cap; ``breakpoints`` the
     danger levels the caps are chosen from; ``encode(paths)`` puts a list of
     ``(V, 2)`` polylines from S to T into decision vectors ``(X, ok)``.
+    ``max_edges`` is the most edges an encodable polyline may have (K + 1
+    for K waypoints, None for no limit) and ``forward(points)`` a key per
+    vertex that must strictly increase along an encodable polyline (the S-T
+    abscissa for the lines encoding), or None.
     """
 
     space: PlanningSpace
@@ -82,6 +101,8 @@ class WorldView:
     radius: Callable[[float], np.ndarray]
     breakpoints: np.ndarray
     encode: Callable[[list[np.ndarray]], tuple[np.ndarray, np.ndarray]]
+    max_edges: int | None = None
+    forward: Callable[[np.ndarray], np.ndarray] | None = None
 
 
 def _grid_boxes(problem) -> np.ndarray:
@@ -146,6 +167,9 @@ def world_view(problem) -> WorldView:
         )
     bounds = tuple(float(v) for v in world.bounds)
     free = world.segments_free
+    screen = raster_screen(world)
+    if screen is not None:
+        free = screened(screen, free)
     grid = _encoding_grid(problem)
     if grid is not None:
         band, boxes, to_local = grid
@@ -155,8 +179,18 @@ def world_view(problem) -> WorldView:
             return segments_inside_bounds(la, lb, band) & segments_clear_of_boxes(la, lb, boxes)
 
         free = _and(in_band, free)
+    forward = None
+    if grid is not None:
+        to_local = grid[2]
+
+        def forward(points):
+            return to_local(np.asarray(points, float)).reshape(-1, 2)[:, 0]
+
+    k = getattr(problem, "k", None) if getattr(problem, "encoding", "") == "waypoints" else None
+    raster = getattr(world, "raster", None)
     space = PlanningSpace(
-        bounds, np.asarray(world.start, float), np.asarray(world.target, float), free
+        bounds, np.asarray(world.start, float), np.asarray(world.target, float), free,
+        range=None if raster is None else RANGE_CELLS * float(raster.resolution),
     )
     return WorldView(
         space=space,
@@ -164,7 +198,26 @@ def world_view(problem) -> WorldView:
         radius=lambda tau: np.asarray(world.danger_radius(tau), float),
         breakpoints=np.asarray(world.danger_breakpoints(), float),
         encode=lambda paths: problem.encode(paths),
+        max_edges=None if k is None else int(k) + 1,
+        forward=forward,
     )
+
+
+def raster_screen(world) -> RasterScreen | None:
+    """The quick screen of a world that is an occupancy grid alone (no polygons), else None.
+
+    Its free box is the world's bounds cut to the grid's extent, as in the
+    world's own test, whose answers it never contradicts (``RasterScreen``).
+    """
+    raster = getattr(world, "raster", None)
+    if raster is None or len(getattr(world, "polygons", ())) > 0:
+        return None
+    ex = raster.extent
+    xmin, ymin, xmax, ymax = (float(v) for v in world.bounds)
+    box = (max(xmin, ex[0]), max(ymin, ex[1]), min(xmax, ex[2]), min(ymax, ex[3]))
+    # A thousand times the world's own tolerance (1e-9 of its scale) around the box.
+    margin = 1e-6 * float(getattr(world, "scale", 1.0))
+    return RasterScreen(raster.occupied, raster.origin, raster.resolution, box, box_margin=margin)
 
 
 def _with_discs(space: PlanningSpace, centers, radii) -> PlanningSpace:
@@ -173,7 +226,7 @@ def _with_discs(space: PlanningSpace, centers, radii) -> PlanningSpace:
     if len(radii) == 0:
         return space
     free = _and(lambda a, b: segments_clear_of_discs(a, b, centers, radii), space.free)
-    return PlanningSpace(space.bounds, space.start, space.goal, free)
+    return replace(space, free=free)
 
 
 class OmplAlgorithm(Algorithm):
@@ -239,9 +292,11 @@ class OmplAlgorithm(Algorithm):
             result = solve(space, self.planner, seed=ompl_seed, checks=int(share * PLANNER_SHARE))
             used = result.checks
             record = {"tau": -1.0 if tau is None else float(tau), "status": result.status}
+            path = None
             if result.path is not None:
-                path, tests = shortcut(result.path, space.free, share - used)
+                path, tests = _fit(result.path, space.free, view, share - used)
                 used += tests
+            if path is not None:
                 record["vertices"] = len(path)
                 X, ok = view.encode([path])
                 record["encoded"] = bool(ok[0])
@@ -272,6 +327,29 @@ class OmplAlgorithm(Algorithm):
         return RunResult(
             X=front_X, F=front_F, history=history, n_generations=len(history), info=info
         )
+
+
+def _fit(path, free, view: WorldView, allowance: int) -> tuple[np.ndarray | None, int]:
+    """A planner's path made as short as its own vertices allow and fitted to the encoding.
+
+    The shortest sub-polyline (``best_subsequence``) with at most
+    ``view.max_edges`` edges, whose vertices move forward when the encoding
+    asks it, every edge free under the solve's own test: with the pairs of
+    the planner's vertices when ``allowance`` covers them, otherwise with
+    those of its greedy shortcut. None when no sub-polyline fits (the path
+    has more turns than the encoding holds, or turns back for the lines).
+    Returns ``(path, tests)``, the tests never past ``allowance``.
+    """
+    keys = None if view.forward is None else view.forward
+    pairs = (len(path) - 1) * (len(path) - 2) // 2
+    tests = 0
+    if pairs > allowance:
+        path, tests = shortcut(path, free, allowance)
+    fitted, more = best_subsequence(
+        path, free, max_edges=view.max_edges,
+        forward=None if keys is None else keys(path), allowance=allowance - tests,
+    )
+    return fitted, tests + more
 
 
 def _front(X_list, F_list, n_var) -> tuple[np.ndarray, np.ndarray]:
