@@ -394,3 +394,31 @@ def test_the_raster_screen_never_contradicts_the_worlds_exact_test(scenario):
     assert (known == 1).sum() > 50 and (known == 0).sum() > 0.5 * n
     free = solver.world_view(pathbench.load_problem(scenario)).space.free
     np.testing.assert_array_equal(free(a, b), exact)
+
+
+def test_a_planners_path_on_the_room_map_is_fitted_into_k_waypoints_and_stays_feasible():
+    """Fitted paths have at most K + 1 edges, are exactly feasible, no longer, and encode.
+
+    RRT-Connect's paths on room-32-32-4 wind through doorways with more vertices than the
+    K = 8 waypoints hold; with no checks left for shortening (allowance 0) each is fitted as
+    the encoding would simplify it.
+    """
+    problem = pathbench.load_problem("room-32-32-4")
+    view = solver.world_view(problem)
+    assert view.max_edges == problem.k + 1 and view.space.range == 2.0
+    length = lambda p: np.linalg.norm(np.diff(p, axis=0), axis=1).sum()  # noqa: E731
+    fitted_any = 0
+    for seed in (1, 2, 3):
+        found = planner.solve(view.space, "rrtconnect", seed=seed, checks=3000)
+        assert found.path is not None, found.status
+        fitted, tests = solver._fit(found.path, view.space.free, view, allowance=0)
+        assert tests == 0
+        if fitted is None:
+            continue
+        fitted_any += 1
+        assert len(fitted) - 1 <= problem.k + 1 < len(found.path) - 1
+        assert problem.world.exact_feasible(fitted[None])[0]
+        assert length(fitted) <= length(found.path) + 1e-9
+        X, ok = problem.encode([fitted])
+        assert ok[0] and problem.evaluate(X).feasible[0]
+    assert fitted_any >= 2

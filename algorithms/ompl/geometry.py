@@ -16,6 +16,7 @@ __all__ = [
     "RasterScreen",
     "SegmentTest",
     "best_subsequence",
+    "densify",
     "screened",
     "segments_clear_of_boxes",
     "segments_clear_of_discs",
@@ -310,3 +311,18 @@ def screened(screen: RasterScreen, exact: SegmentTest) -> SegmentTest:
         return out
 
     return free
+
+
+def densify(path, spacing: float, most: int) -> np.ndarray:
+    """The polyline with points added on its edges, at most ``spacing`` apart where ``most``
+    vertices allow (the spacing grows until they do); the same curve, so as free as it."""
+    path = np.asarray(path, dtype=float).reshape(-1, 2)
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    total = float(seg.sum())
+    step = max(float(spacing), total / max(1, most - len(path)), 1e-12)
+    pieces = np.maximum(1, np.ceil(seg / step).astype(np.int64))
+    out = [path[:1]]
+    for p, q, n in zip(path[:-1], path[1:], pieces, strict=True):
+        t = (np.arange(1, n + 1) / n)[:, None]
+        out.append(p + t * (q - p))
+    return np.vstack(out)

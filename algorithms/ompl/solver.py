@@ -18,19 +18,32 @@ shared among the solves in order, each taking an even share of what is
 left (so checks a solve did not need, as RRT-Connect stopping at its first
 solution, go to the solves after it). Within a share
 90% goes to the planner and the rest, with the planner's unused checks, to
-the shortcut. ``RunResult.n_evals`` (counted by pathbench) is the number of
+shortening its path: the shortest sub-polyline of its vertices that the
+encoding can hold (at most K + 1 edges for K waypoints, moving forward for
+the lines), every pair of vertices tested in one batch (see ``_fit``).
+``RunResult.n_evals`` (counted by pathbench) is the number of
 problem evaluations only; ``info["checks"]`` is the number of checks, and
 the two together never pass E. ``Budget(generations=G)`` makes each of G
 solves one generation (G caps, replacing ``caps``) with
 :data:`CHECKS_PER_GENERATION` checks each. The default budget is
 ``Budget(evaluations=16_000)``: about 2 000 checks per solve at 8 caps.
 
+Checks on raster maps. A raster screen (``geometry.RasterScreen``) settles
+most segments of a map made of cells alone, free or blocked, in plain
+Python, and asks the world's exact test only about the rest; it never
+answers otherwise than the exact test would, so runs are the same with or
+without it, only faster. Tree planners take steps of at most two cells (or
+1/24 of the map's diagonal, if longer) on raster maps (``RANGE_CELLS``).
+
 Assumptions. The lines encoding keeps the paper's grid constraint, so for it
 the occupied grid cells are obstacles too (as closed boxes), which keeps an
 x-monotone path feasible once put on the lines; only x-monotone paths fit
 that encoding, the others are dropped (``info["unencodable"]``). Encoding
 itself (padding, simplifying under the problem's own feasibility test) is the
-problem's and is not charged.
+problem's and is not charged; nor is the fitting of a path whose own
+vertices hold no sub-polyline of K + 1 edges (``_fit``: the same search over
+the path with points added along its edges), which stands in for the
+problem's simplification and keeps feasibility where that may not.
 """
 
 from __future__ import annotations
@@ -48,6 +61,7 @@ from pathbench.dominance import non_dominated
 from .geometry import (
     RasterScreen,
     best_subsequence,
+    densify,
     screened,
     segments_clear_of_boxes,
     segments_clear_of_discs,
@@ -72,11 +86,18 @@ PLANNER_SHARE = 0.9
 # a path touching a cell's edge, which the grid's floor() rounding may put in
 # that cell, is refused.
 CELL_MARGIN = 1e-9
-# On a raster map a tree planner grows edges of at most this many cells (OMPL's
-# range; its default, a fifth of the map's diagonal, makes most steps through
-# a one-cell doorway fail). An assumption sized on the 32 x 32 room and maze
-# maps, whose doorways and corridors are one to four cells wide.
+# On a raster map a tree planner grows edges of at most RANGE_CELLS cells or
+# RANGE_DIAGONAL of the map's diagonal, whichever is longer (OMPL's range; its
+# default, a fifth of the diagonal, makes most steps through a one-cell
+# doorway fail). An assumption sized on the 32 x 32 room and maze maps, whose
+# doorways and corridors are one to four cells wide (two cells there), that
+# keeps the steps on large maps from shrinking to a few of their cells.
 RANGE_CELLS = 2.0
+RANGE_DIAGONAL = 1.0 / 24.0
+# Fitting a path to the encoding: points every 1/64 of the map's size on its
+# edges, at most 160 vertices (about 12,700 pairs tested in one batch).
+FIT_SPACING = 1.0 / 64.0
+FIT_VERTICES = 160
 # The tolerance of ``problem.encode`` on S and T, as a fraction of the S-T length.
 ENDPOINT_TOLERANCE = 1e-9
 
@@ -190,7 +211,10 @@ def world_view(problem) -> WorldView:
     raster = getattr(world, "raster", None)
     space = PlanningSpace(
         bounds, np.asarray(world.start, float), np.asarray(world.target, float), free,
-        range=None if raster is None else RANGE_CELLS * float(raster.resolution),
+        range=None if raster is None else max(
+            RANGE_CELLS * float(raster.resolution),
+            RANGE_DIAGONAL * float(np.hypot(bounds[2] - bounds[0], bounds[3] - bounds[1])),
+        ),
     )
     return WorldView(
         space=space,
@@ -332,15 +356,21 @@ class OmplAlgorithm(Algorithm):
 def _fit(path, free, view: WorldView, allowance: int) -> tuple[np.ndarray | None, int]:
     """A planner's path made as short as its own vertices allow and fitted to the encoding.
 
-    The shortest sub-polyline (``best_subsequence``) with at most
-    ``view.max_edges`` edges, whose vertices move forward when the encoding
-    asks it, every edge free under the solve's own test: with the pairs of
-    the planner's vertices when ``allowance`` covers them, otherwise with
-    those of its greedy shortcut. None when no sub-polyline fits (the path
-    has more turns than the encoding holds, or turns back for the lines).
-    Returns ``(path, tests)``, the tests never past ``allowance``.
+    First, charged to the budget: the shortest sub-polyline of the planner's
+    vertices (``best_subsequence``) with at most ``view.max_edges`` edges,
+    moving forward when the encoding asks it, every edge free under the
+    solve's own test; with the pairs of its greedy shortcut instead when
+    ``allowance`` does not cover the pairs of all its vertices. When no
+    sub-polyline of those vertices fits in the waypoints' K + 1 edges (a
+    wiggly path has more turns than the encoding holds), the path is fitted
+    as ``problem.encode`` would simplify it, and like the encoding that is
+    not charged: the same search over the planner's path with points added
+    every :data:`FIT_SPACING` of the map's size (at most
+    :data:`FIT_VERTICES` vertices), which may turn at points along its
+    edges. Returns ``(path or None, tests charged)``.
     """
-    keys = None if view.forward is None else view.forward
+    keys = view.forward
+    raw = path
     pairs = (len(path) - 1) * (len(path) - 2) // 2
     tests = 0
     if pairs > allowance:
@@ -349,6 +379,13 @@ def _fit(path, free, view: WorldView, allowance: int) -> tuple[np.ndarray | None
         path, free, max_edges=view.max_edges,
         forward=None if keys is None else keys(path), allowance=allowance - tests,
     )
+    if fitted is None and view.max_edges is not None:
+        xmin, ymin, xmax, ymax = view.space.bounds
+        spacing = FIT_SPACING * max(xmax - xmin, ymax - ymin)
+        dense = densify(raw, spacing, FIT_VERTICES)
+        fitted, _ = best_subsequence(
+            dense, free, max_edges=view.max_edges, forward=None if keys is None else keys(dense)
+        )
     return fitted, tests + more
 
 
