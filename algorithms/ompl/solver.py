@@ -186,7 +186,8 @@ def world_view(problem) -> WorldView:
         raise ValidationError(
             f"{problem.name}: OMPL planners need a path problem (one with a world and an encode)"
         )
-    bounds = tuple(float(v) for v in world.bounds)
+    xmin, ymin, xmax, ymax = (float(v) for v in world.bounds)
+    bounds = (xmin, ymin, xmax, ymax)
     free = world.segments_free
     screen = raster_screen(world)
     if screen is not None:
