@@ -5,6 +5,7 @@ Planner solves take milliseconds at the budgets used here (a few hundred checks)
 
 from __future__ import annotations
 
+import importlib
 import pickle
 import sys
 from pathlib import Path
@@ -291,3 +292,133 @@ def test_all_six_planners_are_registered():
     found = [n for n in REGISTRY.names("algorithm") if n.startswith("ompl-")]
     assert sorted(OMPL_NAMES) == found
     assert len(OMPL_NAMES) == 6
+
+
+def _suite_problem(name, encoding):
+    suite = importlib.import_module(f"{pp.__name__}.suite")
+    instance = next(i for i in suite.load_suite("pathbench-v1").instances if i.name == name)
+    return instance.load_problem(encoding)
+
+
+def test_the_ends_of_a_rotated_lines_band_are_free_one_point_at_a_time():
+    """S and T of a tilted S-T frame (maps-1) pass the planner's test alone and in a batch.
+
+    The rotation puts T on the band's end only up to rounding, which differs between a batch
+    and a single point; a goal the state checker refuses made RRT-Connect, AORRTC and BIT*
+    wait for a valid goal forever.
+    """
+    problem = _suite_problem("maps-1", "lines")
+    space = solver.world_view(problem).space
+    ends = np.vstack([space.start, space.goal])
+    assert space.free(ends, ends).all()
+    assert all(space.free(p[None], p[None])[0] for p in ends)
+    result = pathbench.load_algorithm("ompl-rrtconnect", caps=2).run(
+        problem, seed=0, budget=Budget(evaluations=200)
+    )
+    assert result.info["checks"] > 0 and result.n_evals + result.info["checks"] <= 200
+
+
+# -- the shortest sub-polyline within K vertices ---------------------------------------
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(2, 7),
+    st.integers(0, 2**32 - 1),
+    st.integers(1, 6),
+    st.booleans(),
+)
+def test_best_subsequence_is_the_brute_force_shortest(v, seed, max_edges, with_keys):
+    """The DP's sub-polyline is as short as the shortest one brute force finds among all."""
+    import itertools
+
+    rng = np.random.default_rng(seed)
+    path = rng.uniform(0, 10, (v, 2))
+    visible = rng.random((v, v)) < 0.5
+    keys = rng.permutation(v).astype(float) if with_keys else None
+    index = {tuple(p): n for n, p in enumerate(path)}
+
+    def free(a, b):
+        pairs = zip(a, b, strict=True)
+        return np.array([visible[index[tuple(p)], index[tuple(q)]] for p, q in pairs])
+
+    def allowed(i, j):
+        return (j == i + 1 or visible[i, j]) and (keys is None or keys[j] > keys[i])
+
+    best = np.inf
+    for r in range(v - 1):
+        for inner in itertools.combinations(range(1, v - 1), r):
+            order = (0, *inner, v - 1)
+            if len(order) - 1 > max_edges or not all(map(allowed, order[:-1], order[1:])):
+                continue
+            best = min(best, np.linalg.norm(np.diff(path[list(order)], axis=0), axis=1).sum())
+    got, tests = geometry.best_subsequence(path, free, max_edges=max_edges, forward=keys)
+    assert tests == max(0, (v - 1) * (v - 2) // 2)
+    if not np.isfinite(best):
+        assert got is None
+        return
+    assert got is not None and len(got) - 1 <= max_edges
+    np.testing.assert_array_equal(got[[0, -1]], path[[0, -1]])
+    rows = [index[tuple(p)] for p in got]
+    assert rows == sorted(rows) and all(map(allowed, rows[:-1], rows[1:]))
+    assert np.linalg.norm(np.diff(got, axis=0), axis=1).sum() == pytest.approx(best)
+
+
+# -- the raster screen ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("scenario", ["room-32-32-4"])
+def test_the_raster_screen_never_contradicts_the_worlds_exact_test(scenario):
+    """Where the screen answers (free or blocked), the world's exact test gives the same answer.
+
+    Segments of all lengths, some with ends on grid lines or corners and some of zero length;
+    the screen must also settle most of them, or it would save nothing. Its one-segment path
+    (plain Python) answers as its batch path does.
+    """
+    world = pathbench.load_problem(scenario).world
+    screen = solver.raster_screen(world)
+    assert screen is not None
+    rng = np.random.default_rng(3)
+    lo, hi = np.array(world.bounds[:2]), np.array(world.bounds[2:])
+    n = 6000
+    a = rng.uniform(lo - 1, hi + 1, (n, 2))
+    b = a + rng.normal(0, 1, (n, 1)) * rng.uniform(0, 0.3, (n, 2)) * (hi - lo)
+    a[:1500], b[:1500] = np.round(a[:1500]), np.round(b[:1500])  # on grid lines and corners
+    b[:200] = a[:200]
+    b[1500:2500] = a[1500:2500] + rng.uniform(-2, 2, (1000, 2))  # short, planner-sized edges
+    exact = world.segments_free(a, b)
+    known = screen.classify(a, b)
+    np.testing.assert_array_equal(exact[known >= 0], known[known >= 0] == 1)
+    one_by_one = [screen.classify_one(*p, *q) for p, q in zip(a, b, strict=True)]
+    np.testing.assert_array_equal(one_by_one, known)  # the planners' one-edge path
+    assert (known == 1).sum() > 50 and (known == 0).sum() > 0.5 * n
+    free = solver.world_view(pathbench.load_problem(scenario)).space.free
+    np.testing.assert_array_equal(free(a, b), exact)
+
+
+def test_a_planners_path_on_the_room_map_is_fitted_into_k_waypoints_and_stays_feasible():
+    """Fitted paths have at most K + 1 edges, are exactly feasible, no longer, and encode.
+
+    RRT-Connect's paths on room-32-32-4 wind through doorways with more vertices than the
+    K = 8 waypoints hold; with no checks left for shortening (allowance 0) each is fitted as
+    the encoding would simplify it.
+    """
+    problem = pathbench.load_problem("room-32-32-4")
+    view = solver.world_view(problem)
+    assert view.max_edges == problem.k + 1 and view.space.range == 2.0
+    length = lambda p: np.linalg.norm(np.diff(p, axis=0), axis=1).sum()  # noqa: E731
+    fitted_any = 0
+    for seed in (1, 2, 3):
+        found = planner.solve(view.space, "rrtconnect", seed=seed, checks=3000)
+        assert found.path is not None, found.status
+        fitted, tests = solver._fit(found.path, view.space.free, view, allowance=0)
+        assert tests == 0
+        if fitted is None:
+            continue
+        fitted_any += 1
+        assert len(fitted) - 1 <= problem.k + 1 < len(found.path) - 1
+        assert problem.world.exact_feasible(fitted[None])[0]
+        assert length(fitted) <= length(found.path) + 1e-9
+        X, ok = problem.encode([fitted])
+        assert ok[0] and problem.evaluate(X).feasible[0]
+    assert fitted_any >= 2

@@ -62,6 +62,9 @@ class PlanningSpace:
     start: np.ndarray
     goal: np.ndarray
     free: SegmentTest
+    #: The longest edge a tree planner grows in one step (OMPL's ``range``); None
+    #: keeps OMPL's default (a fifth of the bounds' diagonal).
+    range: float | None = None
 
 
 class CheckCounter:
@@ -93,8 +96,10 @@ class Solve:
     status: str
 
 
-def _configure(planner, name: str, limit: int) -> None:
-    """Sample counts sized to the budget for the planners that sample in batches."""
+def _configure(planner, name: str, limit: int, step: float | None) -> None:
+    """Sample counts sized to the budget for the planners that sample in batches; the range."""
+    if step is not None and hasattr(planner, "setRange"):
+        planner.setRange(float(step))
     if name == "fmt":
         # FMT* draws all its samples up front, one state check each, then
         # connects them (several motion checks per sample).
@@ -118,8 +123,11 @@ def solve(space: PlanningSpace, planner: str, *, seed: int, checks: int) -> Solv
         raise ValueError(f"OMPL seed must be in 1 .. 2**32 - 1, got {seed}")
     start = np.asarray(space.start, dtype=float)
     goal = np.asarray(space.goal, dtype=float)
-    ends_free = space.free(np.vstack([start, goal]), np.vstack([start, goal]))
-    if not np.all(ends_free):
+    # Each end is tested as the state checker will test it (one point per
+    # call): a goal the checker refuses would leave some planners waiting
+    # for a valid goal forever, as no check is spent while they wait.
+    ends_free = [bool(space.free(p[None], p[None])[0]) for p in (start, goal)]
+    if not all(ends_free):
         return Solve(None, 0, "start or goal not free")
     counter = CheckCounter(checks)
     if checks < 1:
@@ -162,7 +170,7 @@ def solve(space: PlanningSpace, planner: str, *, seed: int, checks: int) -> Solv
     pdef.setStartAndGoalStates(s, g)
     pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
     algorithm = PLANNERS[planner](si)
-    _configure(algorithm, planner, checks)
+    _configure(algorithm, planner, checks, space.range)
     algorithm.setProblemDefinition(pdef)
     algorithm.setup()
     status = algorithm.solve(ob.PlannerTerminationCondition(lambda: counter.spent))

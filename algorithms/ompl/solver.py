@@ -18,25 +18,38 @@ shared among the solves in order, each taking an even share of what is
 left (so checks a solve did not need, as RRT-Connect stopping at its first
 solution, go to the solves after it). Within a share
 90% goes to the planner and the rest, with the planner's unused checks, to
-the shortcut. ``RunResult.n_evals`` (counted by pathbench) is the number of
+shortening its path: the shortest sub-polyline of its vertices that the
+encoding can hold (at most K + 1 edges for K waypoints, moving forward for
+the lines), every pair of vertices tested in one batch (see ``_fit``).
+``RunResult.n_evals`` (counted by pathbench) is the number of
 problem evaluations only; ``info["checks"]`` is the number of checks, and
 the two together never pass E. ``Budget(generations=G)`` makes each of G
 solves one generation (G caps, replacing ``caps``) with
 :data:`CHECKS_PER_GENERATION` checks each. The default budget is
 ``Budget(evaluations=16_000)``: about 2 000 checks per solve at 8 caps.
 
+Checks on raster maps. A raster screen (``geometry.RasterScreen``) settles
+most segments of a map made of cells alone, free or blocked, in plain
+Python, and asks the world's exact test only about the rest; it never
+answers otherwise than the exact test would, so runs are the same with or
+without it, only faster. Tree planners take steps of at most two cells (or
+1/24 of the map's diagonal, if longer) on raster maps (``RANGE_CELLS``).
+
 Assumptions. The lines encoding keeps the paper's grid constraint, so for it
 the occupied grid cells are obstacles too (as closed boxes), which keeps an
 x-monotone path feasible once put on the lines; only x-monotone paths fit
 that encoding, the others are dropped (``info["unencodable"]``). Encoding
 itself (padding, simplifying under the problem's own feasibility test) is the
-problem's and is not charged.
+problem's and is not charged; nor is the fitting of a path whose own
+vertices hold no sub-polyline of K + 1 edges (``_fit``: the same search over
+the path with points added along its edges), which stands in for the
+problem's simplification and keeps feasibility where that may not.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import ClassVar
 
 import numpy as np
@@ -46,6 +59,10 @@ from pathbench.dominance import non_dominated
 from pathbench.params import Integer
 
 from .geometry import (
+    RasterScreen,
+    best_subsequence,
+    densify,
+    screened,
     segments_clear_of_boxes,
     segments_clear_of_discs,
     segments_inside_bounds,
@@ -54,7 +71,14 @@ from .geometry import (
 from .planner import PlanningSpace, solve
 from .sweep import cap_levels
 
-__all__ = ["CHECKS_PER_GENERATION", "OmplAlgorithm", "WorldView", "world_view", "ALGORITHMS"]
+__all__ = [
+    "ALGORITHMS",
+    "CHECKS_PER_GENERATION",
+    "OmplAlgorithm",
+    "WorldView",
+    "raster_screen",
+    "world_view",
+]
 
 CHECKS_PER_GENERATION = 1_000
 PLANNER_SHARE = 0.9
@@ -62,6 +86,20 @@ PLANNER_SHARE = 0.9
 # a path touching a cell's edge, which the grid's floor() rounding may put in
 # that cell, is refused.
 CELL_MARGIN = 1e-9
+# On a raster map a tree planner grows edges of at most RANGE_CELLS cells or
+# RANGE_DIAGONAL of the map's diagonal, whichever is longer (OMPL's range; its
+# default, a fifth of the diagonal, makes most steps through a one-cell
+# doorway fail). An assumption sized on the 32 x 32 room and maze maps, whose
+# doorways and corridors are one to four cells wide (two cells there), that
+# keeps the steps on large maps from shrinking to a few of their cells.
+RANGE_CELLS = 2.0
+RANGE_DIAGONAL = 1.0 / 24.0
+# Fitting a path to the encoding: points every 1/64 of the map's size on its
+# edges, at most 160 vertices (about 12,700 pairs tested in one batch).
+FIT_SPACING = 1.0 / 64.0
+FIT_VERTICES = 160
+# The tolerance of ``problem.encode`` on S and T, as a fraction of the S-T length.
+ENDPOINT_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -73,6 +111,10 @@ class WorldView:
     ``radius(tau)`` their forbidden radii under a cap; ``breakpoints`` the
     danger levels the caps are chosen from; ``encode(paths)`` puts a list of
     ``(V, 2)`` polylines from S to T into decision vectors ``(X, ok)``.
+    ``max_edges`` is the most edges an encodable polyline may have (K + 1
+    for K waypoints, None for no limit) and ``forward(points)`` a key per
+    vertex that must strictly increase along an encodable polyline (the S-T
+    abscissa for the lines encoding), or None.
     """
 
     space: PlanningSpace
@@ -80,6 +122,8 @@ class WorldView:
     radius: Callable[[float], np.ndarray]
     breakpoints: np.ndarray
     encode: Callable[[list[np.ndarray]], tuple[np.ndarray, np.ndarray]]
+    max_edges: int | None = None
+    forward: Callable[[np.ndarray], np.ndarray] | None = None
 
 
 def _grid_boxes(problem) -> np.ndarray:
@@ -108,7 +152,11 @@ def _encoding_grid(problem):
     if not all(hasattr(problem, name) for name in needed):
         return None
     low, up = (float(v) for v in problem.y_bounds)
-    band = (0.0, low, float(problem.length), up)
+    # S and T lie on the band's ends; the frame's rotation puts them there only
+    # up to rounding (which differs between a batch and a single point), so the
+    # ends get the encoding's own tolerance, or T may test as outside the band.
+    tol = ENDPOINT_TOLERANCE * max(float(problem.length), 1.0)
+    band = (-tol, low, float(problem.length) + tol, up)
     return band, _grid_boxes(problem), problem.frame.to_local
 
 
@@ -138,8 +186,12 @@ def world_view(problem) -> WorldView:
         raise ValidationError(
             f"{problem.name}: OMPL planners need a path problem (one with a world and an encode)"
         )
-    bounds = tuple(float(v) for v in world.bounds)
+    xmin, ymin, xmax, ymax = (float(v) for v in world.bounds)
+    bounds = (xmin, ymin, xmax, ymax)
     free = world.segments_free
+    screen = raster_screen(world)
+    if screen is not None:
+        free = screened(screen, free)
     grid = _encoding_grid(problem)
     if grid is not None:
         band, boxes, to_local = grid
@@ -149,8 +201,21 @@ def world_view(problem) -> WorldView:
             return segments_inside_bounds(la, lb, band) & segments_clear_of_boxes(la, lb, boxes)
 
         free = _and(in_band, free)
+    forward = None
+    if grid is not None:
+        to_local = grid[2]
+
+        def forward(points):
+            return to_local(np.asarray(points, float)).reshape(-1, 2)[:, 0]
+
+    k = getattr(problem, "k", None) if getattr(problem, "encoding", "") == "waypoints" else None
+    raster = getattr(world, "raster", None)
     space = PlanningSpace(
-        bounds, np.asarray(world.start, float), np.asarray(world.target, float), free
+        bounds, np.asarray(world.start, float), np.asarray(world.target, float), free,
+        range=None if raster is None else max(
+            RANGE_CELLS * float(raster.resolution),
+            RANGE_DIAGONAL * float(np.hypot(bounds[2] - bounds[0], bounds[3] - bounds[1])),
+        ),
     )
     return WorldView(
         space=space,
@@ -158,7 +223,26 @@ def world_view(problem) -> WorldView:
         radius=lambda tau: np.asarray(world.danger_radius(tau), float),
         breakpoints=np.asarray(world.danger_breakpoints(), float),
         encode=lambda paths: problem.encode(paths),
+        max_edges=None if k is None else int(k) + 1,
+        forward=forward,
     )
+
+
+def raster_screen(world) -> RasterScreen | None:
+    """The quick screen of a world that is an occupancy grid alone (no polygons), else None.
+
+    Its free box is the world's bounds cut to the grid's extent, as in the
+    world's own test, whose answers it never contradicts (``RasterScreen``).
+    """
+    raster = getattr(world, "raster", None)
+    if raster is None or len(getattr(world, "polygons", ())) > 0:
+        return None
+    ex = raster.extent
+    xmin, ymin, xmax, ymax = (float(v) for v in world.bounds)
+    box = (max(xmin, ex[0]), max(ymin, ex[1]), min(xmax, ex[2]), min(ymax, ex[3]))
+    # A thousand times the world's own tolerance (1e-9 of its scale) around the box.
+    margin = 1e-6 * float(getattr(world, "scale", 1.0))
+    return RasterScreen(raster.occupied, raster.origin, raster.resolution, box, box_margin=margin)
 
 
 def _with_discs(space: PlanningSpace, centers, radii) -> PlanningSpace:
@@ -167,7 +251,7 @@ def _with_discs(space: PlanningSpace, centers, radii) -> PlanningSpace:
     if len(radii) == 0:
         return space
     free = _and(lambda a, b: segments_clear_of_discs(a, b, centers, radii), space.free)
-    return PlanningSpace(space.bounds, space.start, space.goal, free)
+    return replace(space, free=free)
 
 
 class OmplAlgorithm(Algorithm):
@@ -230,9 +314,11 @@ class OmplAlgorithm(Algorithm):
             result = solve(space, self.planner, seed=ompl_seed, checks=int(share * PLANNER_SHARE))
             used = result.checks
             record = {"tau": -1.0 if tau is None else float(tau), "status": result.status}
+            path = None
             if result.path is not None:
-                path, tests = shortcut(result.path, space.free, share - used)
+                path, tests = _fit(result.path, space.free, view, share - used)
                 used += tests
+            if path is not None:
                 record["vertices"] = len(path)
                 X, ok = view.encode([path])
                 record["encoded"] = bool(ok[0])
@@ -263,6 +349,42 @@ class OmplAlgorithm(Algorithm):
         return RunResult(
             X=front_X, F=front_F, history=history, n_generations=len(history), info=info
         )
+
+
+def _fit(path, free, view: WorldView, allowance: int) -> tuple[np.ndarray | None, int]:
+    """A planner's path made as short as its own vertices allow and fitted to the encoding.
+
+    First, charged to the budget: the shortest sub-polyline of the planner's
+    vertices (``best_subsequence``) with at most ``view.max_edges`` edges,
+    moving forward when the encoding asks it, every edge free under the
+    solve's own test; with the pairs of its greedy shortcut instead when
+    ``allowance`` does not cover the pairs of all its vertices. When no
+    sub-polyline of those vertices fits in the waypoints' K + 1 edges (a
+    wiggly path has more turns than the encoding holds), the path is fitted
+    as ``problem.encode`` would simplify it, and like the encoding that is
+    not charged: the same search over the planner's path with points added
+    every :data:`FIT_SPACING` of the map's size (at most
+    :data:`FIT_VERTICES` vertices), which may turn at points along its
+    edges. Returns ``(path or None, tests charged)``.
+    """
+    keys = view.forward
+    raw = path
+    pairs = (len(path) - 1) * (len(path) - 2) // 2
+    tests = 0
+    if pairs > allowance:
+        path, tests = shortcut(path, free, allowance)
+    fitted, more = best_subsequence(
+        path, free, max_edges=view.max_edges,
+        forward=None if keys is None else keys(path), allowance=allowance - tests,
+    )
+    if fitted is None and view.max_edges is not None:
+        xmin, ymin, xmax, ymax = view.space.bounds
+        spacing = FIT_SPACING * max(xmax - xmin, ymax - ymin)
+        dense = densify(raw, spacing, FIT_VERTICES)
+        fitted, _ = best_subsequence(
+            dense, free, max_edges=view.max_edges, forward=None if keys is None else keys(dense)
+        )
+    return fitted, tests + more
 
 
 def _front(X_list, F_list, n_var) -> tuple[np.ndarray, np.ndarray]:
