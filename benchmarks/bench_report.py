@@ -7,13 +7,16 @@ Without RESULTS_DIR the smoke study is run into a temporary folder first
 --runs 5 --out /tmp/paper`` and pass ``/tmp/paper``. Each repeat builds the
 whole report and then the same report without figures (the peer), one after
 the other, so that the load of the machine weighs on both alike; the medians
-and their ratio are printed with the load average.
+and their ratio are printed with the load average. Beside the wall time, the
+CPU time of each build (this process's and that of the processes it forked to
+write figures) is printed: on a loaded machine it is the number to read.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import sys
 import tempfile
@@ -23,6 +26,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def cpu_time() -> float:
+    """CPU seconds of this process and of its children that have been waited for."""
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + children.ru_utime + children.ru_stime
+
+
 def measure(results_dir: Path, repeats: int = 3) -> dict[str, float]:
     from pathbench.report import build_report
     from pathbench.study import load_results
@@ -30,19 +39,23 @@ def measure(results_dir: Path, repeats: int = 3) -> dict[str, float]:
     results = load_results(results_dir)
     cases = {"whole": {}, "whole_one_process": {"workers": 1}, "tables_only": {"figures": False}}
     times: dict[str, list[float]] = {case: [] for case in cases}
+    cpu: dict[str, list[float]] = {case: [] for case in cases}
     with tempfile.TemporaryDirectory() as out:
         for i in range(repeats):
             for case, options in cases.items():
-                start = time.perf_counter()
+                start, start_cpu = time.perf_counter(), cpu_time()
                 report = build_report(results, Path(out) / f"{case}-{i}", **options)
                 times[case].append(time.perf_counter() - start)
+                cpu[case].append(cpu_time() - start_cpu)
                 if case == "whole":
                     n_figures, n_tables = len(report.figures), len(report.tables)
     medians = {case: statistics.median(values) for case, values in times.items()}
+    cpu_medians = {case: statistics.median(values) for case, values in cpu.items()}
     return {
         "figures": n_figures,
         "tables": n_tables,
         **{f"{case}_s": value for case, value in medians.items()},
+        **{f"{case}_cpu_s": value for case, value in cpu_medians.items()},
         "figures_share_one_process": 1 - medians["tables_only"] / medians["whole_one_process"],
         "ratio_whole_to_one_process": medians["whole"] / medians["whole_one_process"],
         "load_average_1min": os.getloadavg()[0],
@@ -69,6 +82,9 @@ def main(argv=None) -> int:
           f"{numbers['ratio_whole_to_one_process']:.2f}); without figures "
           f"{numbers['tables_only_s']:.2f} s, so figures are "
           f"{100 * numbers['figures_share_one_process']:.0f} % of the one-process time")
+    print(f"  CPU time (with children): whole report {numbers['whole_cpu_s']:.2f} s; in one "
+          f"process {numbers['whole_one_process_cpu_s']:.2f} s; without figures "
+          f"{numbers['tables_only_cpu_s']:.2f} s")
     print(f"  load average (1 min): {numbers['load_average_1min']:.2f}")
     return 0
 

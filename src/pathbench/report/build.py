@@ -36,7 +36,7 @@ from .suite import (
     _suite_ecdfs,
     common_budget_column,
 )
-from .writing import default_workers, figure_paths, write_figures
+from .writing import default_workers, figure_paths, gc_paused, write_figures
 
 __all__ = ["FIGURE_KINDS", "Report", "build_report"]
 
@@ -150,6 +150,13 @@ def build_report(results: ReportResults, out, *, baseline: str | None = None, al
     ``report.md`` (its path in ``Report.html``). The top of the report says
     which (problem, algorithm) cells have runs missing or failed.
     """
+    with gc_paused():  # see pathbench.report.writing
+        return _build_report(results, out, baseline=baseline, alpha=alpha, claims=claims,
+                             figures=figures, workers=workers)
+
+
+def _build_report(results: ReportResults, out, *, baseline: str | None, alpha: float,
+                  claims, figures, workers: int | None) -> Report:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     algorithms = algorithm_labels(results)

@@ -299,9 +299,17 @@ class ScenarioData:
         """Every point of every successful run's final front."""
         return self.ok_fronts[self.ok_fronts["algorithm"] == algorithm]
 
+    @cached_property
+    def _run_rows(self) -> dict[tuple[str, int], int]:
+        """The position in :attr:`runs` of each (algorithm, run): its first row."""
+        positions: dict[tuple[str, int], int] = {}
+        for i, key in enumerate(zip(self.runs["algorithm"], self.runs["run"], strict=True)):
+            positions.setdefault((key[0], key[1]), i)
+        return positions
+
     def run_value(self, algorithm: str, run: int, column: str) -> float:
-        row = self.runs[(self.runs["algorithm"] == algorithm) & (self.runs["run"] == run)]
-        return float(row[column].iloc[0]) if len(row) else float("nan")
+        i = self._run_rows.get((algorithm, run))
+        return float(self.runs[column].iat[i]) if i is not None else float("nan")
 
 
 def error_summary(text) -> str:

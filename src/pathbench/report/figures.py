@@ -21,6 +21,8 @@ matplotlib.use("Agg", force=False)
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
+import matplotlib.image  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from .data import ScenarioData, objective_labels  # noqa: E402
@@ -47,25 +49,29 @@ MAX_GRID_POINTS = 1000
 def save_figure(fig: Figure, folder: Path, name: str) -> dict[str, Path]:
     """Write ``fig`` as ``<name>.png`` and ``<name>.svg`` in ``folder``.
 
-    The layout is computed once: the figure's layout engine (constrained
-    layout) is run once and then switched off,
-    and both files are written from that layout at the figure's own size
-    (no tight bounding box, which would draw each file twice more).
+    The figure is drawn once for each file and laid out once: it is drawn on
+    an Agg canvas at the PNG's resolution, its layout engine (constrained
+    layout) running inside that draw with the same renderer (so the sizes of
+    its texts, measured for the layout, are reused by the draw), and the
+    PNG is written from that canvas's pixels; the layout engine is then
+    switched off and the SVG drawn from the same layout. Both files are at
+    the figure's own size (no tight bounding box, which would draw each file
+    twice more).
     """
     folder.mkdir(parents=True, exist_ok=True)
-    engine = fig.get_layout_engine()
-    if engine is not None and fig.axes:
-        engine.execute(fig)  # the layout alone, without the dry draw of draw_without_rendering
-    with matplotlib.rc_context({"figure.autolayout": False,
-                                "figure.constrained_layout.use": False}):
-        fig.set_layout_engine(None)  # None, not "none": savefig then draws each file once
-    paths = {}
+    paths = {ext: folder / f"{name}.{ext}" for ext in FIGURE_FORMATS}
+    own_dpi = fig.dpi  # the SVG's (and its rasterized parts') resolution, as before
     with matplotlib.rc_context(_SAVE_RC):
-        for ext in FIGURE_FORMATS:
-            path = folder / f"{name}.{ext}"
-            fig.savefig(path, dpi=PNG_DPI if ext == "png" else None, metadata=_metadata(ext),
-                        bbox_inches=None)
-            paths[ext] = path
+        fig.set_dpi(PNG_DPI)
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()  # runs the layout engine first, then draws
+        with matplotlib.rc_context({"figure.autolayout": False,
+                                    "figure.constrained_layout.use": False}):
+            fig.set_layout_engine(None)  # None, not "none": the SVG is drawn once, as laid out
+        # What savefig does for a PNG after its own draw (backend_agg's print_png).
+        matplotlib.image.imsave(paths["png"], canvas.buffer_rgba(), format="png",
+                                origin="upper", dpi=fig.dpi, metadata=_metadata("png"))
+        fig.savefig(paths["svg"], dpi=own_dpi, metadata=_metadata("svg"), bbox_inches=None)
     return paths
 
 

@@ -7,19 +7,29 @@ process and forked children (which inherit the figures' builders, so nothing
 is pickled); elsewhere, in a daemonic process, or for a single figure, they
 are written here one after another. The files do not depend on which
 process wrote them (the figures' SVG ids are salted, PNGs carry no date).
+
+While a report is built Python's cyclic garbage collector is paused
+(:func:`gc_paused`): matplotlib makes many objects, and each automatic pass
+of the collector walks every object alive, pandas' and matplotlib's own
+included, so that about a tenth of the time went into it. The cycles a
+figure leaves are collected after it is written, in one pass over the
+objects made since the previous one.
 """
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import multiprocessing
 import os
 import traceback
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 
 from . import figures as fig
 
-__all__ = ["FigureJob", "figure_paths", "write_figures", "default_workers"]
+__all__ = ["FigureJob", "figure_paths", "write_figures", "default_workers", "gc_paused"]
 
 #: (file name without suffix, a Figure or a callable building one).
 FigureJob = tuple
@@ -42,6 +52,19 @@ def default_workers() -> int:
     return 2 if cores >= 2 and load <= cores - 1 else 1
 
 
+@contextlib.contextmanager
+def gc_paused() -> Iterator[None]:
+    """Pause the automatic garbage collection inside the block (restored after it, as it
+    was); :func:`write_figures` collects what each figure leaves."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def _can_fork() -> bool:
     return ("fork" in multiprocessing.get_all_start_methods()
             and not multiprocessing.current_process().daemon)
@@ -52,6 +75,8 @@ def _write(jobs, folder: Path) -> None:
         if callable(figure):
             figure = figure()
         fig.save_figure(figure, folder, name)
+        del figure
+        gc.collect(0)  # the figure's cycles, among the objects made since the last pass
 
 
 def _child(jobs, folder: Path, connection) -> None:
