@@ -22,6 +22,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -37,7 +38,8 @@ def measure(results_dir: Path, repeats: int = 3) -> dict[str, float]:
     from pathbench.study import load_results
 
     results = load_results(results_dir)
-    cases = {"whole": {}, "whole_one_process": {"workers": 1}, "tables_only": {"figures": False}}
+    cases: dict[str, dict[str, Any]] = {"whole": {}, "whole_one_process": {"workers": 1},
+                                        "tables_only": {"figures": False}}
     times: dict[str, list[float]] = {case: [] for case in cases}
     cpu: dict[str, list[float]] = {case: [] for case in cases}
     with tempfile.TemporaryDirectory() as out:

@@ -13,15 +13,16 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
 matplotlib.use("Agg", force=False)
 
+import matplotlib.image  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
-import matplotlib.image  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
@@ -77,7 +78,8 @@ def save_figure(fig: Figure, folder: Path, name: str) -> dict[str, Path]:
 
 #: Settings read when a file is written (not when the figure is drawn): text stays text
 #: in the SVG (smaller, quicker to write, searchable), with reproducible ids.
-_SAVE_RC = {"svg.fonttype": "none", "svg.hashsalt": "pathbench", "savefig.bbox": None}
+_SAVE_RC: dict[Any, Any] = {"svg.fonttype": "none", "svg.hashsalt": "pathbench",
+                            "savefig.bbox": None}
 
 
 def _metadata(ext: str) -> dict:
@@ -135,7 +137,7 @@ def map_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure | None
             X = None
             if best is not None:
                 X, _F = data.front(label, best)
-            if X is not None and len(X):
+            if best is not None and X is not None and len(X):
                 problem.draw(
                     ax, X, grid=False,
                     path_kwargs={"color": colors[label], "linewidth": 1.0, "alpha": 0.85},
