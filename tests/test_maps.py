@@ -16,10 +16,12 @@ MAPS = pp.SCENARIO_DIR.parent / "maps"
 @pytest.mark.parametrize(
     ("name", "shape", "passable"),
     [
+        ("empty-32-32.map", (32, 32), 1024),
         ("room-32-32-4.map", (32, 32), 682),
         ("maze-32-32-4.map", (32, 32), 790),
         ("random-32-32-10.map", (32, 32), 922),
         ("den312d.map", (81, 65), 2445),  # 65 wide, 81 high; obstacles '@' and 'T'
+        ("warehouse-10-20-10-2-1.map", (63, 161), 5699),  # 161 wide, 63 high; obstacles 'T'
         ("Boston_0_256.map", (256, 256), 47768),
     ],
 )
@@ -217,3 +219,119 @@ def test_scenario_bounds_must_contain_start_and_target(tmp_path):
     toml.write_text('start = [0.0, 0.0]\ntarget = [10.0, 0.0]\nbounds = [0.0, -5.0, 10.0]\n')
     with pytest.raises(pathbench.ValidationError, match=r"bounds: must be \[xmin, ymin"):
         pathbench.load_problem(str(toml))
+
+
+# -- every bundled file against the README's table -------------------------------------------
+
+#: Each Moving AI map of the samples and the pairs of its "random-1" scenario (README table).
+SCEN_PAIRS = {
+    "empty-32-32": 512, "random-32-32-10": 461, "room-32-32-4": 341, "maze-32-32-4": 395,
+    "warehouse-10-20-10-2-1": 1000, "Boston_0_256": 1000, "den312d": 1000,
+}
+
+
+def _readme_rows() -> dict[str, int]:
+    """``{file name: bytes}`` of the README's table."""
+    rows = {}
+    for line in (MAPS / "README.md").read_text(encoding="utf-8").splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) > 2 and cells[0].startswith("`") and cells[1].replace(",", "").isdigit():
+            rows[cells[0].strip("`")] = int(cells[1].replace(",", ""))
+    return rows
+
+
+def test_the_readme_lists_every_bundled_map_file_with_its_size():
+    """The README's table and the folder hold the same 18 files, of the sizes the table gives."""
+    rows = _readme_rows()
+    files = {p.name: p.stat().st_size for p in MAPS.iterdir() if p.name != "README.md"}
+    assert len(files) == 18
+    assert rows == files
+    assert sum(files.values()) == 820751
+
+
+@pytest.mark.parametrize("stem", sorted(SCEN_PAIRS))
+def test_each_scenario_names_its_map_and_every_pair_is_on_free_cells(stem):
+    """Every line of a bundled .scen file names its map, and its start and goal are passable."""
+    scen = MAPS / f"{stem}-random-1.scen"
+    count = mapfiles.scen_pair_count(scen)
+    assert count == SCEN_PAIRS[stem]
+    raster = mapfiles.read_map(MAPS / f"{stem}.map")
+    rows, cols = raster.shape
+    points = []
+    for k in range(count):
+        pair = mapfiles.read_scen_pair(scen, k)
+        assert pair.map_path.name == f"{stem}.map"
+        points += [pair.start, pair.goal]
+    points = np.array(points)
+    # Cell centres: column floor(x), raster row floor(y) (row 0 the bottom).
+    c, r = np.floor(points[:, 0]).astype(int), np.floor(points[:, 1]).astype(int)
+    assert ((0 <= c) & (c < cols) & (0 <= r) & (r < rows)).all()
+    assert not raster.occupied[r, c].any()
+
+
+def _octile(free: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> float:
+    """Octile distance by Dijkstra (diagonals only past two free sides), from the rules alone."""
+    import heapq
+
+    rows, cols = free.shape
+    best = {start: 0.0}
+    heap = [(0.0, start)]
+    while heap:
+        d, (r, c) = heapq.heappop(heap)
+        if (r, c) == goal:
+            return d
+        if d > best[(r, c)]:
+            continue
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                nr, nc = r + dr, c + dc
+                if (dr, dc) == (0, 0) or not (0 <= nr < rows and 0 <= nc < cols):
+                    continue
+                if not free[nr, nc] or (dr and dc and not (free[r + dr, c] and free[r, c + dc])):
+                    continue
+                nd = d + (2 ** 0.5 if dr and dc else 1.0)
+                if nd < best.get((nr, nc), np.inf):
+                    best[(nr, nc)] = nd
+                    heapq.heappush(heap, (nd, (nr, nc)))
+    return np.inf
+
+
+@pytest.mark.parametrize("stem", ["empty-32-32", "random-32-32-10", "room-32-32-4",
+                                  "maze-32-32-4", "warehouse-10-20-10-2-1", "den312d"])
+def test_scenario_optimal_lengths_are_octile_distances_on_the_map(stem):
+    """The last column of a .scen line is the octile distance between its cells (three lines)."""
+    scen = MAPS / f"{stem}-random-1.scen"
+    free = ~mapfiles.read_map(MAPS / f"{stem}.map").occupied
+    for k in (0, SCEN_PAIRS[stem] // 2, SCEN_PAIRS[stem] - 1):
+        pair = mapfiles.read_scen_pair(scen, k)
+        cell = {name: (int(y), int(x)) for name, (x, y) in (("s", pair.start), ("g", pair.goal))}
+        assert _octile(free, cell["s"], cell["g"]) == pytest.approx(pair.optimal_length,
+                                                                  abs=1e-6)
+
+
+def test_willow_grey_walls_are_unknown_and_blocked_by_default():
+    """Willow's mid-grey walls fall between its thresholds (unknown): blocked by default, open
+    with unknown = "free", where only its 544 darkest pixels stay blocked."""
+    pixels, maxval = mapfiles.read_pgm(MAPS / "willow-2010-02-18-0.10.pgm")
+    assert pixels.shape == (608, 566) and maxval == 255 and len(np.unique(pixels)) == 150
+    grey = (pixels >= 90) & (pixels <= 204)
+    assert int(grey.sum()) == 9851 and int((pixels == 205).sum()) == 224526
+    blocked = mapfiles.read_map(MAPS / "willow-2010-02-18-0.10.yaml")
+    assert blocked.shape == (608, 566) and blocked.origin == (0.0, 0.0)
+    assert blocked.resolution == pytest.approx(0.1)
+    assert int((~blocked.occupied).sum()) == 109207  # pixels 206 .. 255
+    # Image row 0 is the top: the raster's rows run the other way.
+    assert np.array_equal(blocked.occupied[::-1][grey], np.ones(int(grey.sum()), bool))
+    opened = mapfiles.read_map(MAPS / "willow-2010-02-18-0.10.yaml", unknown="free")
+    assert int(opened.occupied.sum()) == 544
+    assert not opened.occupied[::-1][grey].any()
+
+
+def test_the_command_line_draws_a_bare_map(tmp_path, capsys):
+    """``pathbench show`` on a map without start and target draws its raster and exits 0."""
+    from pathbench.cli import main
+
+    out = tmp_path / "den.png"
+    assert main(["show", str(MAPS / "den312d.map"), "--out", str(out)]) == 0
+    assert "valid map (65 x 81 cells of side 1, 2820 blocked)" in capsys.readouterr().out
+    assert out.stat().st_size > 1000

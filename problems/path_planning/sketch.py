@@ -8,6 +8,11 @@ is outlined in red and tagged with the number of its reason in the list, and
 so is a grid cell a reason names (``column 0, row 50``); the grid's band is
 dotted.
 Nothing here validates: the reasons come from the scenario reader.
+
+A bare map file (``.map``, map_server ``.yaml``) is valid but no problem by
+itself (it has no start and target); :func:`sketch_scenario_file` draws its
+occupancy raster alone, so ``pathbench show`` can show a map before a
+start and target are chosen on it.
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from pathbench.errors import ValidationError
 from .geometry import Frame
 from .scenario import DEFAULTS, is_scenario_data, read_toml
 
-__all__ = ["faulty_parts", "sketch_scenario_file"]
+__all__ = ["faulty_parts", "sketch_map_file", "sketch_scenario_file"]
 
 FAULT = "tab:red"
 _PART = re.compile(r"(start|target|obstacles\[\d+\]|danger\.sources\[\d+\])")
@@ -104,12 +109,41 @@ def _grid_band_and_cells(ax, data: dict, reasons: list[str]) -> list[np.ndarray]
     return [band]
 
 
+def sketch_map_file(path, ax) -> bool:
+    """Draw the occupancy raster of a map file alone; False when it cannot be read as one."""
+    from .mapfiles import MAP_SUFFIXES, read_map
+
+    path = Path(path)
+    if path.suffix.lower() not in MAP_SUFFIXES:
+        return False
+    try:
+        raster = read_map(path)
+    except ValidationError:
+        return False
+    xmin, ymin, xmax, ymax = raster.extent
+    # Row 0 of the raster is the bottom: origin="lower" keeps it there.
+    ax.imshow(raster.occupied, cmap="Greys", vmin=0, vmax=1.6, origin="lower",
+              extent=(xmin, xmax, ymin, ymax), interpolation="nearest", zorder=0.5)
+    ax.set_xlim(xmin, xmax)
+    ax.set_ylim(ymin, ymax)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    rows, cols = raster.shape
+    ax.set_title(f"{path.name}: {cols} x {rows} cells of side {raster.resolution:g}, "
+                 f"{int(raster.occupied.sum())} blocked (no start or target)", fontsize=8)
+    return True
+
+
 def sketch_scenario_file(path, ax, reasons: list[str]) -> bool:
     """Draw what can be read of the scenario file ``path`` on ``ax``, marking ``reasons``' parts.
 
-    Returns False (and draws nothing) when the file is not a readable
-    path-planning scenario, such as a TOML syntax error.
+    A map file is drawn by :func:`sketch_map_file`. Returns False (and draws
+    nothing) when the file is not a readable path-planning scenario, such as a
+    TOML syntax error.
     """
+    if Path(path).suffix.lower() != ".toml":
+        return sketch_map_file(path, ax)
     try:
         data = read_toml(Path(path))
     except ValidationError:
@@ -150,11 +184,12 @@ def sketch_scenario_file(path, ax, reasons: list[str]) -> bool:
         color = FAULT if bad else "tab:red"
         d_min = _number(table.get("d_min"), DEFAULTS["d_min"])
         d_max = _number(table.get("d_max"), DEFAULTS["d_max"])
+        centre = (float(at[0]), float(at[1]))
         if d_min is not None and d_min > 0:
-            ax.add_patch(Circle(at, d_min, facecolor="tab:red", alpha=0.25, edgecolor=color,
+            ax.add_patch(Circle(centre, d_min, facecolor="tab:red", alpha=0.25, edgecolor=color,
                                 zorder=2))
         if d_max is not None and d_max > 0:
-            ax.add_patch(Circle(at, d_max, fill=False, edgecolor=color, linestyle="--",
+            ax.add_patch(Circle(centre, d_max, fill=False, edgecolor=color, linestyle="--",
                                 linewidth=2.0 if bad else 0.8, zorder=2))
         radius = max(r for r in (d_min, d_max, 0.0) if r is not None)
         drawn.append(np.array([at - radius, at + radius]))

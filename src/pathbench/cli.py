@@ -173,7 +173,29 @@ def show_command(args) -> int:
         path = Path(args.scenario)
         if not path.is_file():
             raise
+        summary = getattr(exc, "valid_summary", None)
+        if summary:  # a valid map without a start and a target
+            return _show_map(args, path, summary)
         return _show_invalid(args, path, exc.reasons)
+
+
+def _show_map(args, path: Path, summary: str) -> int:
+    """Draw a valid map file that is no problem by itself (no start and target); 0 if drawn."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.5, 6.5), layout="constrained")
+    if not _registry(args).sketch_scenario(path, fig.subplots(), []):
+        print(f"(no plugin can draw {path}: nothing written)", file=sys.stderr)
+        return 1
+    out = Path(args.out) if args.out is not None else Path(f"{path.stem}.png")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        fig.savefig(out, dpi=150)
+    except ValueError as exc:  # unknown image format from the suffix
+        print(f"error: {out}: {exc}", file=sys.stderr)
+        return 1
+    print(f"wrote {out} ({summary})")
+    return 0
 
 
 def _show_invalid(args, path: Path, reasons: list[str]) -> int:
