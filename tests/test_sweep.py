@@ -326,3 +326,122 @@ def test_visibility_keeps_off_the_bounds_past_an_obstacle_on_them():
     free = shapely_free((0.0, 0.0, 7.0, 4.0), shapely.Polygon(square))
     assert all(free(p, q) for p, q in zip(path[:-1], path[1:], strict=True))
     assert not free(np.array([0.0, 0.0]), np.array([7.0, 0.0]))
+
+
+# -- discs on rasters: exact, against a fine grid -------------------------------------------
+
+
+def fine_grid_connects(occupied, start, target, centres, radii, split: int = 5) -> bool:
+    """Whether S and T are joined in the free cells minus the closed discs, on a grid of
+    ``split`` x ``split`` sub-cells per cell (a sub-cell is open when its closed square lies in a
+    free cell and meets no closed disc; open sub-cells sharing an edge are joined). A join
+    proves a path keeping off every closed disc exists (centres joined across shared edges)."""
+    from collections import deque
+
+    rows, cols = occupied.shape
+    sub = 1.0 / split
+    open_ = np.repeat(np.repeat(~occupied, split, 0), split, 1)
+    lo = np.arange(rows * split) * sub, np.arange(cols * split) * sub
+    for (cx, cy), r in zip(centres, radii, strict=True):
+        dy = np.maximum(np.maximum(lo[0] - cy, 0.0), cy - (lo[0] + sub))
+        dx = np.maximum(np.maximum(lo[1] - cx, 0.0), cx - (lo[1] + sub))
+        open_ &= ~(dy[:, None] ** 2 + dx[None, :] ** 2 <= r * r)
+    a = (int(start[1] // sub), int(start[0] // sub))
+    b = (int(target[1] // sub), int(target[0] // sub))
+    if not (open_[a] and open_[b]):
+        return False
+    seen = {a}
+    queue = deque([a])
+    while queue:
+        i, j = queue.popleft()
+        if (i, j) == b:
+            return True
+        for u, v in ((i + 1, j), (i - 1, j), (i, j + 1), (i, j - 1)):
+            if 0 <= u < rows * split and 0 <= v < cols * split and open_[u, v] \
+                    and (u, v) not in seen:
+                seen.add((u, v))
+                queue.append((u, v))
+    return False
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(4, 7).flatmap(
+        lambda n: st.lists(st.booleans(), min_size=n * n, max_size=n * n).map(
+            lambda v: np.array(v, dtype=bool).reshape(n, n) & (np.arange(n * n) % 3 == 0)
+            .reshape(n, n))
+    ),
+    st.data(),
+)
+def test_raster_search_passes_every_gap_a_fine_grid_finds(occupied, data):
+    """With one or two discs, where a fine sub-cell grid joins S and T around the closed discs,
+    the raster search finds a path, and every path it returns keeps off the open discs and the
+    blocked cells (exact distances, shapely's line of sight)."""
+    rows, cols = occupied.shape
+    free_cells = np.argwhere(~occupied)
+    assume(len(free_cells) >= 2)
+    i, j = data.draw(st.lists(st.integers(0, len(free_cells) - 1), min_size=2, max_size=2,
+                              unique=True))
+    (r0, c0), (r1, c1) = free_cells[i], free_cells[j]
+    start, target = np.array([c0 + 0.5, r0 + 0.5]), np.array([c1 + 0.5, r1 + 0.5])
+    count = data.draw(st.integers(1, 2))
+    centres = np.array([[data.draw(st.floats(0.0, cols)), data.draw(st.floats(0.0, rows))]
+                        for _ in range(count)])
+    radii = np.array([data.draw(st.floats(0.2, 1.6)) for _ in range(count)])
+    path = sweep.RasterPlanner(occupied, (0.0, 0.0), 1.0, sides=32).shortest_path(
+        start, target, centres, radii)
+    if fine_grid_connects(occupied, start, target, centres, radii):
+        assert path is not None
+    if path is None:
+        return
+    bounds, blocked, pinches = raster_geometry(occupied)
+    free = shapely_free(bounds, blocked, pinches)
+    assert all(free(a, b) for a, b in itertools.pairwise(path))
+    for a, b in itertools.pairwise(path):
+        line = shapely.LineString([a, b])
+        for c, r in zip(centres, radii, strict=True):
+            assert line.distance(shapely.Point(c)) >= r - 1e-9
+
+
+def test_raster_search_threads_a_gap_narrower_than_a_cell():
+    """A disc leaving 0.3 cells between itself and a wall: the only way through is found (the
+    old rule, closing every cell that meets the disc, shut it)."""
+    occupied = np.zeros((5, 7), dtype=bool)
+    occupied[3:, :] = True  # a corridor of rows 0 .. 2
+    centre, radius = np.array([3.5, 1.2]), 1.5  # 0.3 below the wall at y = 3, 0 .. 1.2 free below
+    planner = sweep.RasterPlanner(occupied, (0.0, 0.0), 1.0)
+    path = planner.shortest_path([0.5, 1.5], [6.5, 1.5], [centre], [radius])
+    assert path is not None
+    assert all(shapely.LineString([a, b]).distance(shapely.Point(centre)) >= radius - 1e-12
+               for a, b in itertools.pairwise(path))
+    assert planner.segments_free(path[:-1], path[1:], [centre], [radius]).all()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(3, 40), st.floats(0.5, 3.0), st.integers(1, 6))
+def test_reduce_vertices_keeps_a_polygon_path_off_its_disc(sides, radius, k):
+    """A path round a disc along its circumscribed polygon, brought to k inner vertices by drops
+    and merges, keeps off the disc (exact distance), runs from S to T and is no shorter than the
+    exact shortest path round the disc (two tangents and an arc)."""
+    centre = np.zeros(2)
+    start, target = np.array([-3.0 * radius, 0.0]), np.array([3.0 * radius, 0.0])
+    half = np.linspace(np.pi, 0.0, sides + 1)  # the upper half of the polygon
+    outer = radius / np.cos(np.pi / (2 * sides)) * (1 + 1e-12)
+    mids = (half[:-1] + half[1:]) / 2
+    arc = np.column_stack([np.cos(mids), np.sin(mids)]) * outer
+    path = np.vstack([start, [-radius * (1 + 1e-12), 0.0]] + list(arc)
+                     + [[radius * (1 + 1e-12), 0.0], target])
+
+    def free(a, b):
+        return np.ones(len(a), dtype=bool)
+
+    test = sweep.simplify.disc_free(free, [centre], [radius])
+    assert test(path[:-1], path[1:]).all()
+    reduced = sweep.simplify.reduce_vertices(path, k, test)
+    assert reduced is not None and len(reduced) - 2 <= k
+    assert np.array_equal(reduced[0], start) and np.array_equal(reduced[-1], target)
+    assert test(reduced[:-1], reduced[1:]).all()
+    for a, b in itertools.pairwise(reduced):
+        assert shapely.LineString([a, b]).distance(shapely.Point(centre)) >= radius - 1e-9
+    shortest = radius * (2.0 * np.sqrt(8.0) + np.pi - 2.0 * np.arccos(1.0 / 3.0))
+    assert path_length(reduced) >= shortest - 1e-9

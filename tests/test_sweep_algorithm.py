@@ -366,3 +366,15 @@ def test_maps_warm_scenarios_have_interior_sweep_fronts(scenario):
     assert result.F[:, 0].min() >= float(np.hypot(*(world.target - world.start))) - 1e-9
     free = _shapely_map_check(world)
     assert all(free(p) for p in problem.to_world(result.X))
+
+
+def test_maze_front_reaches_danger_zero_with_eight_waypoints():
+    """On the maze of maps-warm a path of danger 0 exists (the source's d_max disc leaves a
+    corridor round it); the sweep's front, put into K = 8 waypoints, reaches danger 0 and is
+    exact-feasible."""
+    problem = pathbench.load_problem(str(ROOT / "studies" / "maps-warm"
+                                         / "maze-32-32-4-danger.toml"), waypoints=8)
+    result = REGISTRY.load_algorithm("danger-sweep", levels=4).run(problem, seed=0)
+    assert result.F[:, 1].min() == 0.0
+    assert problem.exact_check(result.X).all()
+    assert problem.evaluate(result.X).feasible.all()

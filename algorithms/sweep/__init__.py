@@ -5,6 +5,7 @@ from __future__ import annotations
 from .front import SweepFront, admissible_radii, danger_levels, length_danger, sweep
 from .grid import RasterPlanner
 from .lines import grid_world
+from .simplify import reduce_vertices
 from .solver import DangerSweep
 from .visibility import circumscribed_polygons, shortest_path
 from .worlds import PlainWorld, RasterData, free_path_front, plain_world, polygon_checker
@@ -23,6 +24,7 @@ __all__ = [
     "length_danger",
     "plain_world",
     "polygon_checker",
+    "reduce_vertices",
     "register",
     "shortest_path",
     "sweep",

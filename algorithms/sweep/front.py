@@ -123,7 +123,9 @@ def sweep(planner: Planner, checker: Checker, sources, beta: float, caps) -> Swe
     """
     positions, d_min, d_max = (np.asarray(a, dtype=float) for a in sources)
     positions = positions.reshape(-1, 2)
-    paths, F, found_caps = [], [], []
+    paths: list[np.ndarray] = []
+    rows: list[tuple[float, float]] = []
+    found_caps: list[float] = []
     infeasible = unreachable = 0
     planned: dict[bytes, np.ndarray | None] = {}  # caps with the same discs share one search
     for tau in caps:
@@ -140,9 +142,9 @@ def sweep(planner: Planner, checker: Checker, sources, beta: float, caps) -> Swe
             infeasible += 1
             continue
         paths.append(path)
-        F.append(length_danger(path, positions, d_min, d_max, beta))
+        rows.append(length_danger(path, positions, d_min, d_max, beta))
         found_caps.append(float(tau))
-    F = np.asarray(F, dtype=float).reshape(-1, 2)
+    F = np.asarray(rows, dtype=float).reshape(-1, 2)
     info = {
         "caps": len(caps),
         "searches": len(planned),

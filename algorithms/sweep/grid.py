@@ -11,21 +11,30 @@ it): the raster's border may be touched and run along next to a free cell,
 but not along an occupied one (that edge lies inside the blocked union).
 
 The search (:meth:`RasterPlanner.shortest_path`) runs Dijkstra
-(``scipy.sparse.csgraph``) on the 8-connected graph of cell corners, moves
-along cell edges and across free cells' diagonals, with the danger discs
-rasterised conservatively (a cell is closed to the search when its square
-meets an open disc). Its path is then shortened by string pulling: each
-vertex is joined to the farthest later vertex in exact line of sight, and
-each remaining vertex is moved to the path corner that shortens its two
-segments most. Last, a visibility graph over the convex corners within two
-cells of that path (with exact line of sight) gives the shortest path in
-that corridor. Line of sight (:meth:`RasterPlanner.segments_free`) is exact:
-it checks every piece of the segment between consecutive grid lines and
-every grid corner it passes, and the true distance to each disc. The result
-is a feasible path whose length is an upper bound of the shortest one. It
-is optimal when the shortest path lies in the corridor (without discs, the
-shortest path bends only at convex corners of the blocked region); it is not
-guaranteed to be, and no error bound is known.
+(``scipy.sparse.csgraph``) on a graph of two kinds of nodes. The first are
+the cell corners of the raster, joined along cell edges and across free
+cells' diagonals; only the map closes cells (this graph is built once per
+raster), and an edge is dropped when it comes closer to a disc centre than
+the disc's radius (the exact segment-to-point distance). The second are the
+vertices of each disc's circumscribed regular ``sides``-gon (as on polygon
+worlds), S and T: each is joined to the corners and to the other such nodes
+within a few cells of it that it sees (exact line of sight, discs
+included), so the search follows a disc's outline and threads gaps between
+a disc and a wall, or between two discs, narrower than a cell. The path is
+then shortened by string pulling: each vertex is joined to the farthest
+later vertex in exact line of sight, and each remaining vertex is moved to
+the path vertex that shortens its two segments most. Last, a visibility
+graph over the convex corners of the map and the disc polygons' vertices
+within two cells of that path (with exact line of sight) gives the shortest
+path in that corridor. Line of sight (:meth:`RasterPlanner.segments_free`)
+is exact: it checks every piece of the segment between consecutive grid
+lines and every grid corner it passes, and the true distance to each disc.
+The result is a feasible path whose length is an upper bound of the
+shortest one. Without discs it is optimal when the shortest path lies in
+the corridor (the shortest path bends only at convex corners of the blocked
+region); it is not guaranteed to be, and no error bound is known. A gap
+narrower than what the polygons leave (they stand ``r (1 / cos(pi / sides)
+- 1)`` outside each disc) is not found.
 """
 
 from __future__ import annotations
@@ -55,7 +64,7 @@ def segment_disc_distance(a, b, centres) -> np.ndarray:
 class RasterPlanner:
     """Shortest paths on one occupancy raster, for any set of danger discs."""
 
-    def __init__(self, occupied, origin, resolution: float):
+    def __init__(self, occupied, origin, resolution: float, sides: int = 64):
         self.occupied = np.asarray(occupied, dtype=bool)
         if self.occupied.ndim != 2:
             raise ValueError(f"occupied must be a 2-D array, got shape {self.occupied.shape}")
@@ -68,6 +77,10 @@ class RasterPlanner:
         # border next to an occupied cell is blocked interior (segments_free also checks the
         # extent itself).
         self._padded = np.pad(self.occupied, 1, constant_values=True)
+        if isinstance(sides, bool) or not isinstance(sides, int | np.integer) or sides < 8:
+            raise ValueError(f"sides must be an integer >= 8, got {sides!r}")
+        self.sides = int(sides)
+        self._base: tuple[np.ndarray, ...] | None = None  # the map's corner graph, built once
 
     # -- geometry --------------------------------------------------------
     def to_grid(self, points) -> np.ndarray:
@@ -136,6 +149,11 @@ class RasterPlanner:
             dist = segment_disc_distance(a, b, centres)
             free &= np.all(dist >= np.asarray(radii, float)[None, :], axis=1)
         idx = np.flatnonzero(free)
+        if len(idx):
+            # A quick necessary test first: sample points strictly inside an occupied cell.
+            hit = self._samples_blocked(ga[idx], gb[idx])
+            free[idx[hit]] = False
+            idx = idx[~hit]
         # Chunks keep the (segments x crossings) arrays small.
         span = np.ceil(hi - lo).sum(axis=1) + 4
         start = 0
@@ -148,6 +166,20 @@ class RasterPlanner:
             free[sel] = self._raster_free(ga[sel], gb[sel], lo[sel], hi[sel])
             start = stop
         return free
+
+    def _samples_blocked(self, ga, gb, samples: int = 16) -> np.ndarray:
+        """``(M,)`` True where one of ``samples`` points evenly inside the segment (grid
+        coordinates) lies strictly inside an occupied cell: such a segment is not free. False
+        says nothing."""
+        t = np.arange(1, samples + 1) / (samples + 1)
+        px = ga[:, 0:1] + t[None] * (gb[:, 0:1] - ga[:, 0:1])
+        py = ga[:, 1:2] + t[None] * (gb[:, 1:2] - ga[:, 1:2])
+        off = (np.abs(px - np.rint(px)) > _ON_LINE) & (np.abs(py - np.rint(py)) > _ON_LINE)
+        c = np.floor(px).astype(np.intp)
+        r = np.floor(py).astype(np.intp)
+        inside = off & (c >= 0) & (c < self.cols) & (r >= 0) & (r < self.rows)
+        occupied = self.occupied[np.clip(r, 0, self.rows - 1), np.clip(c, 0, self.cols - 1)]
+        return np.any(inside & occupied, axis=1)
 
     def _raster_free(self, ga, gb, lo, hi) -> np.ndarray:
         m = len(ga)
@@ -253,37 +285,82 @@ class RasterPlanner:
         add(free_cell, node[:-1, 1:].ravel(), node[1:, :-1].ravel(), diag)
         return np.concatenate(src), np.concatenate(dst), np.concatenate(w), ok.ravel()
 
-    def _end_links(self, p, ok, centres, radii):
-        """Edges from an end point to the corners of the free raster cells that hold it."""
-        g = self.to_grid(p)
-        cands = set()
-        for cxo in (0.0, -_ON_LINE * 10, _ON_LINE * 10):
-            for cyo in (0.0, -_ON_LINE * 10, _ON_LINE * 10):
-                c, r = int(np.floor(g[0] + cxo)), int(np.floor(g[1] + cyo))
-                if 0 <= r < self.rows and 0 <= c < self.cols and not self.occupied[r, c]:
-                    cands.add((r, c))
-        nodes = set()
-        for r, c in cands:
-            for dr in (0, 1):
-                for dc in (0, 1):
-                    nodes.add((r + dr) * (self.cols + 1) + (c + dc))
-        nodes = np.array(sorted(n for n in nodes if ok[n]), dtype=np.intp)
-        if len(nodes) == 0:
-            return nodes, np.empty(0)
-        pts = self.corners_of(nodes)
-        free = self.segments_free(np.repeat(p[None], len(nodes), 0), pts, centres, radii)
-        return nodes[free], np.hypot(*(pts[free] - p).T)
+    def _base_graph(self) -> tuple[np.ndarray, ...]:
+        """The corner graph of the map alone ``(src, dst, w, ok, corner coordinates)``."""
+        if self._base is None:
+            src, dst, w, ok = self._graph(self._padded)
+            self._base = (src, dst, w, ok, self.corners())
+        return self._base
 
     def corners_of(self, nodes) -> np.ndarray:
         nodes = np.asarray(nodes, dtype=np.intp)
         i, j = np.divmod(nodes, self.cols + 1)
         return self.origin + self.res * np.column_stack([j, i]).astype(float)
 
+    def disc_vertices(self, centres, radii) -> np.ndarray:
+        """Vertices ``(V, 2)`` of the discs' circumscribed ``sides``-gons that may be passed.
+
+        Each polygon's edges stay outside its disc (its vertices lie a hair
+        beyond ``radius / cos(pi / sides)``, so rounding never puts an edge
+        inside); vertices inside another disc, outside the raster or strictly
+        inside an occupied cell are left out.
+        """
+        centres = np.asarray(centres, float).reshape(-1, 2)
+        radii = np.asarray(radii, float).reshape(-1)
+        if len(centres) == 0:
+            return np.empty((0, 2))
+        angles = 2.0 * np.pi * np.arange(self.sides) / self.sides
+        unit = np.column_stack([np.cos(angles), np.sin(angles)])
+        outer = radii * (1.0 + 1e-12) / np.cos(np.pi / self.sides)
+        pts = (centres[:, None, :] + outer[:, None, None] * unit[None]).reshape(-1, 2)
+        keep = np.all(
+            np.hypot(*(pts[:, None, :] - centres[None]).transpose(2, 0, 1)) >= radii[None], axis=1
+        )
+        g = self.to_grid(pts)
+        keep &= (g[:, 0] >= -_ON_LINE) & (g[:, 0] <= self.cols + _ON_LINE)
+        keep &= (g[:, 1] >= -_ON_LINE) & (g[:, 1] <= self.rows + _ON_LINE)
+        c = np.clip(np.floor(g[:, 0]).astype(np.intp), 0, self.cols - 1)
+        r = np.clip(np.floor(g[:, 1]).astype(np.intp), 0, self.rows - 1)
+        on_line = (np.abs(g - np.rint(g)) < _ON_LINE).any(axis=1)
+        keep &= on_line | ~self.occupied[r, c]
+        return pts[keep]
+
+    def _reach(self, radii) -> float:
+        """How far (world units) a disc vertex, S or T is joined to the nodes around it."""
+        edge = 2.0 * float(np.max(radii, initial=0.0)) * np.tan(np.pi / self.sides)
+        return max(1.01 * edge, float(np.hypot(0.5 * edge, 2.0 * self.res)) + self.res)
+
+    def _extra_edges(self, extra, ok, centres, radii, reach):
+        """Edges from each extra node to the corners and extra nodes within ``reach`` it sees."""
+        R, C = self.rows, self.cols
+        g = self.to_grid(extra)
+        k = int(np.ceil(reach / self.res)) + 1
+        di, dj = np.mgrid[-k : k + 1, -k : k + 1]
+        i = np.floor(g[:, 1])[:, None].astype(np.intp) + di.ravel()[None]
+        j = np.floor(g[:, 0])[:, None].astype(np.intp) + dj.ravel()[None]
+        inside = (i >= 0) & (i <= R) & (j >= 0) & (j <= C)
+        node = np.where(inside, i * (C + 1) + j, 0)
+        xy = self.origin + self.res * np.stack([j, i], axis=-1).astype(float)
+        near = inside & ok[node] & (np.hypot(*(xy - extra[:, None, :]).transpose(2, 0, 1))
+                                    <= reach)
+        rows, cols = np.nonzero(near)
+        a_idx, b_node = rows, node[rows, cols]
+        # Extra nodes among themselves.
+        gap = np.hypot(*(extra[:, None, :] - extra[None]).transpose(2, 0, 1))
+        p, q = np.nonzero(np.triu(gap <= reach, k=1))
+        n = (R + 1) * (C + 1)
+        a = np.concatenate([extra[a_idx], extra[p]])
+        b = np.concatenate([xy[rows, cols], extra[q]])
+        u = np.concatenate([n + a_idx, n + p])
+        v = np.concatenate([b_node, n + q])
+        free = self.segments_free(a, b, centres, radii)
+        return u[free], v[free], np.hypot(*(b[free] - a[free]).T)
+
     def shortest_path(self, start, target, centres=(), radii=()) -> np.ndarray | None:
         """A short free polyline from ``start`` to ``target`` avoiding the open discs, or None.
 
-        None when an end is blocked or inside a disc, or when the corner graph
-        does not connect them.
+        None when an end is blocked or inside a disc, or when the graph does
+        not connect them.
         """
         start = np.asarray(start, float).reshape(2)
         target = np.asarray(target, float).reshape(2)
@@ -297,37 +374,48 @@ class RasterPlanner:
                 return None
         if self.segments_free(start[None], target[None], centres, radii)[0]:
             return np.vstack([start, target])
-        padded = np.pad(self.occupied, 1, constant_values=True)
-        padded |= self.disc_cells(centres, radii, margin=1)
-        blocked = padded[1:-1, 1:-1]
-        src, dst, w, ok = self._graph(padded)
+        src, dst, w, ok, xy = self._base_graph()
+        if len(centres):
+            # Drop the corner edges that enter a disc (exact distance; only edges near one).
+            a, b = xy[src], xy[dst]
+            close = np.zeros(len(src), dtype=bool)
+            for c, r in zip(centres, radii, strict=True):
+                lim = (r + self.res) ** 2
+                close |= ((a - c) ** 2).sum(axis=1) < lim
+                close |= ((b - c) ** 2).sum(axis=1) < lim
+            idx = np.flatnonzero(close)
+            dist = segment_disc_distance(a[idx], b[idx], centres)
+            keep = np.ones(len(src), dtype=bool)
+            keep[idx] = np.all(dist >= radii[None, :], axis=1)
+            src, dst, w = src[keep], dst[keep], w[keep]
+        discs = self.disc_vertices(centres, radii)
+        extra = np.vstack([start, target, discs])
+        u, v, wx = self._extra_edges(extra, ok, centres, radii, self._reach(radii))
         n = (self.rows + 1) * (self.cols + 1)
-        s_nodes, s_len = self._end_links(start, ok, centres, radii)
-        t_nodes, t_len = self._end_links(target, ok, centres, radii)
-        if len(s_nodes) == 0 or len(t_nodes) == 0:
-            return None
-        src = np.concatenate([src, np.full(len(s_nodes), n), np.full(len(t_nodes), n + 1)])
-        dst = np.concatenate([dst, s_nodes, t_nodes])
-        w = np.concatenate([w, s_len, t_len])
-        graph = coo_matrix((w, (src, dst)), shape=(n + 2, n + 2)).tocsr()
+        graph = coo_matrix(
+            (np.concatenate([w, wx]), (np.concatenate([src, u]), np.concatenate([dst, v]))),
+            shape=(n + len(extra), n + len(extra)),
+        ).tocsr()
         dist, pred = dijkstra(graph, directed=False, indices=n, return_predecessors=True)
         if not np.isfinite(dist[n + 1]):
             return None
         order = [n + 1]
         while order[-1] != n:
             order.append(int(pred[order[-1]]))
-        order = order[::-1]
-        inner = self.corners_of(order[1:-1])
-        path = self.pull(np.vstack([start, inner, target]), centres, radii)
-        return self.refine(path, blocked, centres, radii)
+        coords = np.vstack([xy, extra])
+        path = self.pull(coords[np.array(order[::-1])], centres, radii)
+        return self.refine(path, self.occupied, centres, radii, extra=discs)
 
-    def refine(self, path, blocked, centres=(), radii=(), width: int = 2) -> np.ndarray:
+    def refine(self, path, blocked, centres=(), radii=(), width: int = 2,
+               extra=None) -> np.ndarray:
         """The shortest path through the convex corners near ``path`` (or ``path`` itself).
 
-        Candidates are the path's own vertices and every corner within ``width``
+        Candidates are the path's own vertices, every corner within ``width``
         cells of it where exactly one of the four cells is closed to the search
-        (``blocked``) -- the corners a taut path bends at. A visibility graph on
-        them, with exact line of sight, gives a path no longer than ``path``.
+        (``blocked``) -- the corners a taut path bends at -- and the points of
+        ``extra`` (the disc polygons' vertices) within ``width`` cells of it. A
+        visibility graph on them, with exact line of sight, gives a path no
+        longer than ``path``.
         """
         path = np.asarray(path, float)
         if len(path) <= 2:
@@ -353,6 +441,11 @@ class RasterPlanner:
         )
         i, j = np.nonzero(convex)
         corners = self.origin + self.res * np.column_stack([j, i]).astype(float)
+        if extra is not None and len(extra):
+            ge = np.floor(self.to_grid(extra)).astype(np.intp)
+            ie = np.clip(ge[:, 1], 0, self.rows)
+            je = np.clip(ge[:, 0], 0, self.cols)
+            corners = np.vstack([corners, np.asarray(extra, float)[near[ie, je]]])
         nodes = np.unique(np.vstack([path[1:-1], corners]), axis=0)
         nodes = np.vstack([path[:1], path[-1:], nodes])
         a, b = np.triu_indices(len(nodes), k=1)
@@ -385,7 +478,6 @@ class RasterPlanner:
             free[0] = True  # consecutive vertices are joined by a free edge of the search
             i = int(later[np.flatnonzero(free)[-1]])
             keep.append(i)
-        keep = np.array(keep)
         # Move each kept vertex to the original vertex between its neighbours that shortens most.
         for _ in range(passes):
             moved = False
@@ -404,8 +496,8 @@ class RasterPlanner:
                 ok2 = self.segments_free(path[better], np.repeat(q[None], m, 0), centres, radii)
                 good = np.flatnonzero(ok1 & ok2)
                 if len(good):
-                    keep[k] = better[good[0]]
+                    keep[k] = int(better[good[0]])
                     moved = True
             if not moved:
                 break
-        return path[keep].copy()
+        return path[np.array(keep)].copy()

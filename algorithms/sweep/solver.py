@@ -10,8 +10,9 @@ from pathbench import Algorithm, Generation, RunResult, ValidationError
 from pathbench.dominance import non_dominated
 from pathbench.problem import CountingProblem
 
-from .front import danger_levels, sweep
+from .front import DISC_MARGIN, admissible_radii, danger_levels, sweep
 from .lines import column_boxes, encode_lines, grid_world, lines_candidates
+from .simplify import disc_free, reduce_vertices
 from .visibility import shortest_path
 from .worlds import free_path_front, plain_world, polygon_checker
 
@@ -135,13 +136,41 @@ class DangerSweep(Algorithm):
             danger_levels(world.beta, self.levels),
         )
 
-    def _encode(self, problem, paths):
+    def _encode(self, problem, paths, caps=None):
         if _is_lines(problem):
             if hasattr(problem, "encode"):
                 to_world = problem.frame.to_world
                 return problem.encode([to_world(p) for p in paths])
             return encode_lines(problem, paths)
+        if caps is not None:
+            paths = self._within_k(problem, paths, caps)
         return problem.encode(paths)
+
+    def _within_k(self, problem, paths, caps) -> list[np.ndarray]:
+        """Each path brought to the problem's ``k`` inner vertices keeping off its cap's discs.
+
+        The encoding's own simplification keeps off obstacles only, so a path
+        round a disc (one vertex per polygon side) could lose its danger cap;
+        ``simplify.reduce_vertices`` keeps it. A path it cannot reduce is
+        left to the encoding.
+        """
+        k = getattr(problem, "k", None)
+        world = problem.world
+        if not isinstance(k, int) or not hasattr(world, "segments_free"):
+            return list(paths)
+        s = world.sources
+        out = []
+        for path, cap in zip(paths, caps, strict=True):
+            if len(path) - 2 <= k:
+                out.append(path)
+                continue
+            radii = admissible_radii(float(cap), s.d_min, s.d_max, float(world.beta))
+            active = radii > 0
+            test = disc_free(world.segments_free, np.asarray(s.positions).reshape(-1, 2)[active],
+                             radii[active] * (1.0 + DISC_MARGIN))
+            reduced = reduce_vertices(path, k, test)
+            out.append(path if reduced is None else reduced)
+        return out
 
     def _run(self, problem, *, rng, seed, budget, callback):
         inner = _path_problem(problem)
@@ -150,7 +179,7 @@ class DangerSweep(Algorithm):
         X = np.empty((0, problem.n_var))
         caps = front.caps
         if front.paths:
-            X, ok = self._encode(inner, front.paths)
+            X, ok = self._encode(inner, front.paths, caps)
             ok = np.asarray(ok, bool)
             X = np.asarray(X, dtype=float).reshape(len(front.paths), -1)[ok]
             caps = caps[ok]

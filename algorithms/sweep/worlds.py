@@ -75,10 +75,11 @@ def plain_world(world) -> PlainWorld:
         r = world.raster
         raster = RasterData(np.asarray(r.occupied, bool), tuple(r.origin), float(r.resolution))
     s = world.sources
+    xmin, ymin, xmax, ymax = world.bounds
     return PlainWorld(
         start=np.asarray(world.start, float),
         target=np.asarray(world.target, float),
-        bounds=tuple(float(b) for b in world.bounds),
+        bounds=(float(xmin), float(ymin), float(xmax), float(ymax)),
         polygons=tuple(np.asarray(p, float) for p in world.polygons),
         raster=raster,
         positions=np.asarray(s.positions, float).reshape(-1, 2),
@@ -94,8 +95,9 @@ def free_path_front(
     """The non-dominated (length, danger) paths of ``world`` found by the danger sweep.
 
     On a polygon world each disc is replaced by its circumscribed regular
-    ``sides``-gon; on a raster world the discs are kept exact in the line-of-
-    sight test and rasterised conservatively for the search. ``levels`` caps
+    ``sides``-gon; on a raster world the map alone closes cells, the discs
+    are kept exact in the line-of-sight test and their ``sides``-gons'
+    vertices join the search (``grid.py``). ``levels`` caps
     lie strictly between ``exp(-beta)`` and 1, besides the breakpoints
     (:func:`danger_levels`).
     ``checker(path) -> bool``, when given, is required of every path on top
@@ -110,7 +112,8 @@ def free_path_front(
                 "danger-sweep: a world with both a raster and polygons is not supported "
                 f"(this one has a raster and {len(world.polygons)} polygons)"
             )
-        raster = RasterPlanner(world.raster.occupied, world.raster.origin, world.raster.resolution)
+        raster = RasterPlanner(world.raster.occupied, world.raster.origin, world.raster.resolution,
+                               sides=sides)
 
         def planner(centres, radii):
             return raster.shortest_path(start, target, centres, radii)
