@@ -92,7 +92,12 @@ def test_stored_fronts_are_confirmed_by_the_problem(instance, encoding):
     assert {"python", "numpy", "pathbench"} <= set(ref["versions"])
 
 
-REGENERATE = [(i, e) for i, e in PAIRS if ALL or (i.name, e) in FAST]
+#: v1's waypoints fronts on maps came from danger-sweep's earlier raster planner, since
+#: replaced (pathbench-v2's are recomputed below); like every v1 front they are re-evaluated
+#: above, and their files are pinned by test_v1_is_byte_identical.
+EARLIER_PLANNER = {(i.name, "waypoints") for i in SUITE.instances if i.cls == "maps"}
+REGENERATE = [(i, e) for i, e in PAIRS
+              if (ALL and (i.name, e) not in EARLIER_PLANNER) or (i.name, e) in FAST]
 
 
 @pytest.mark.parametrize("instance,encoding", REGENERATE,
@@ -211,3 +216,133 @@ def test_a_stored_front_whose_content_changed_is_refused(tmp_path):
     config["sha256"] = "0" * 64
     with pytest.raises(ValidationError, match="has changed since the study was read"):
         stored_front(get_registry(ROOT), config)
+
+
+# -- pathbench-v2 ---------------------------------------------------------------------------
+
+V2 = suite_module.load_suite("pathbench-v2")
+V2_WAYPOINTS = [i for i in V2.instances if "waypoints" in i.encodings]
+#: SHA-256 over pathbench-v1's files (path and content, in sorted order): v1 is frozen.
+V1_DIGEST = "638c2b8a3ed47f2531c0c845341ffa14f623ac9f41637fb507daf403aec0eb76"
+
+
+def _folder_digest(folder):
+    import hashlib
+
+    digest = hashlib.sha256()
+    for path in sorted(p for p in folder.rglob("*") if p.is_file()):
+        digest.update(path.relative_to(folder).as_posix().encode() + b"\0")
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def test_v1_is_byte_identical():
+    """Every file of pathbench-v1 is as released (a new front makes a new version)."""
+    assert _folder_digest(suite_module.SUITES_DIR / "pathbench-v1") == V1_DIGEST
+
+
+def test_v2_has_v1s_instances_scenarios_lines_fronts_and_reference_points():
+    """v2 changes only the waypoints fronts: same scenario files, lines fronts and points."""
+    assert "pathbench-v2" in suite_module.available_suites()
+    assert [i.name for i in V2.instances] == [i.name for i in SUITE.instances]
+    for new, old in zip(V2.instances, SUITE.instances, strict=True):
+        assert new.id == f"pathbench-v2/{old.name}"
+        assert (new.cls, new.note, new.hv_ref, new.straight, new.waypoints) == (
+            old.cls, old.note, old.hv_ref, old.straight, old.waypoints)
+        assert new.scenario.resolve() == old.scenario.resolve()
+        assert new.encodings == old.encodings and new.excluded == old.excluded
+        if "lines" in old.encodings:
+            assert new.fronts["lines"].resolve() == old.fronts["lines"].resolve()
+        shortest = [new.reference(e)["F"][0, 0] for e in new.encodings]
+        assert new.hv_ref == pytest.approx(
+            suite_module.hv_reference(new.straight, min(shortest)), abs=1e-6)
+    assert V2.providers["waypoints"]["algorithm"] == "best-known"
+    assert V2.providers["lines"] == suite_module.REFERENCE_PROVIDERS["lines"]
+
+
+@pytest.mark.parametrize("instance", V2_WAYPOINTS, ids=[i.name for i in V2_WAYPOINTS])
+def test_v2_waypoints_fronts_are_exact_with_provenance_and_dominate_v1s(instance):
+    """Every v2 point re-evaluates to its objectives, is feasible (also exactly) and
+    non-dominated, names its source, and the front's hypervolume is at least v1's."""
+    ref = instance.reference("waypoints")
+    problem = instance.load_problem("waypoints")
+    ev = problem.evaluate(ref["X"])
+    np.testing.assert_allclose(ev.F, ref["F"], rtol=1e-9, atol=1e-12)
+    assert ev.feasible.all() and problem.exact_check(ref["X"]).all()
+    assert non_dominated(ref["F"]).all()
+    assert ref["hv"] == pytest.approx(hypervolume(ref["F"], instance.hv_ref), rel=1e-12)
+    assert len(ref["source"]) == len(ref["F"])
+    assert all(0 <= s < len(ref["sources"]) for s in ref["source"])
+    names = get_registry(ROOT).names("algorithm")
+    for source in ref["sources"]:
+        assert source["algorithm"] in names or source["algorithm"] == "pathbench-v1"
+        assert source["fit"] in ("run", "encode", "keep-danger", "planner", "v1-front")
+    old = next(i for i in SUITE.instances if i.name == instance.name).reference("waypoints")
+    assert ref["hv"] >= old["hv"] - 1e-9
+
+
+#: v2 points recomputed from one of their sources in every test run (cheap settings).
+V2_FAST = (("danger-3", (8, 16)), ("paper-exp2", (16, 16)), ("maps-6", (8, 16)))
+
+
+@pytest.mark.parametrize("name,setting", V2_FAST, ids=[n for n, _ in V2_FAST])
+def test_v2_points_are_recomputed_from_their_source(name, setting):
+    """The points a cheap danger-sweep setting contributed to a v2 front come out of that
+    setting again (fronts of every setting: PATHBENCH_SUITE_ALL=1)."""
+    instance = next(i for i in V2.instances if i.name == name)
+    ref = instance.reference("waypoints")
+    problem = instance.load_problem("waypoints")
+    levels, sides = setting
+    front = suite_module.best_known_front(problem, sweeps=(setting,), planners=())
+    again = np.asarray(front["F"]).reshape(-1, 2)
+    mine = [k for k, s in enumerate(ref["sources"])
+            if s["algorithm"] == "danger-sweep" and s["params"] == {"levels": levels,
+                                                                     "sides": sides}]
+    stored = ref["F"][np.isin(ref["source"], mine)]
+    assert len(stored), f"{name}: no point of danger-sweep {setting} in the v2 front"
+    for point in stored:
+        assert np.isclose(again, point, rtol=RTOL, atol=0).all(axis=1).any(), point
+
+
+@pytest.mark.skipif(not ALL, reason="a few minutes: PATHBENCH_SUITE_ALL=1")
+@pytest.mark.parametrize("instance", V2_WAYPOINTS, ids=[i.name for i in V2_WAYPOINTS])
+def test_v2_fronts_recomputed_equal_the_stored_ones(instance):
+    stored = instance.reference("waypoints")
+    old = next(i for i in SUITE.instances if i.name == instance.name)
+    again = suite_module.best_known_front(instance.load_problem("waypoints"), planners=(),
+                                          known=[suite_module.v1_known(old)])
+    np.testing.assert_allclose(np.asarray(again["F"]).reshape(-1, 2), stored["F"], rtol=RTOL)
+    assert again["source"] == stored["source"]
+
+
+def test_fit_waypoints_keeps_the_danger_where_encode_raises_it():
+    """On danger-3, whose swept paths wind round many discs, every path fitted to K = 8
+    waypoints is feasible and no more dangerous than the swept path; the plain encoding
+    makes some of them more dangerous."""
+    instance = next(i for i in V2.instances if i.name == "danger-3")
+    problem = instance.load_problem("waypoints")
+    free = get_registry(ROOT).load_algorithm("danger-sweep", levels=8, sides=16).free_front(
+        problem)
+    assert max(len(p) - 2 for p in free.paths) > problem.k
+    fitted = [suite_module.fit_waypoints(problem, p, d)
+              for p, d in zip(free.paths, free.F[:, 1], strict=True)]
+    assert all(x is not None for x in fitted)
+    ev = problem.evaluate(np.asarray(fitted))
+    assert ev.feasible.all() and problem.exact_check(np.asarray(fitted)).all()
+    assert (ev.F[:, 1] <= free.F[:, 1] + 1e-12).all()
+    X, ok = problem.encode(free.paths)
+    plain = problem.evaluate(X[ok])
+    assert (plain.F[:, 1] > free.F[ok, 1] + 1e-6).any()
+
+
+def test_a_study_names_v2_and_list_prints_it(tmp_path, capsys):
+    text = STUDY.format(select='classes = ["danger"]').replace("pathbench-v1", "pathbench-v2")
+    spec = load_study(write(tmp_path, text), get_registry(ROOT))
+    danger = [i for i in V2.instances if i.cls == "danger"]
+    assert [p.label for p in spec.problems] == [f"{i.name}.{e}" for i in danger
+                                                for e in i.encodings]
+    reference = spec.reference_of("danger-3.waypoints")
+    assert reference["suite"] == "pathbench-v2" and reference["algorithm"] == "best-known"
+    assert main(["--workspace", str(ROOT), "list", "--suite", "pathbench-v2"]) == 0
+    out = capsys.readouterr().out
+    assert all(i.id in out for i in V2.instances)

@@ -63,7 +63,7 @@ SUITES_DIR = Path(__file__).resolve().parent / "suites"
 ENCODINGS = ("lines", "waypoints")
 CLASSES = ("paper", "scattered", "traps", "passages", "danger", "maps")
 #: The provider of each encoding's reference front, with its parameters.
-REFERENCE_PROVIDERS = {
+REFERENCE_PROVIDERS: dict[str, dict[str, Any]] = {
     "lines": {"algorithm": "lattice", "params": {"levels": 201, "rows": True}},
     "waypoints": {"algorithm": "danger-sweep", "params": {"levels": 64, "sides": 64}},
 }
@@ -144,6 +144,9 @@ class Suite:
     description: str
     rules: dict[str, str]
     instances: tuple[Instance, ...]
+    #: encoding -> the provider of its reference fronts (``algorithm``, ``params``).
+    providers: dict[str, dict[str, Any]] = field(
+        default_factory=lambda: dict(REFERENCE_PROVIDERS))
 
     def select(
         self, classes=None, encodings=None, *, where: str = ""
@@ -186,7 +189,7 @@ class Suite:
                 "overrides": instance.problem_overrides(encoding),
                 "hv_ref": list(instance.hv_ref),
                 "front": instance.fronts[encoding],
-                "provider": REFERENCE_PROVIDERS[encoding]["algorithm"],
+                "provider": self.providers[encoding]["algorithm"],
             })
         return out
 
@@ -224,8 +227,11 @@ def load_suite(name: str) -> Suite:
             fronts=fronts, excluded=excluded, straight=float(item["straight"]),
             waypoints=int(item["waypoint_count"]),
         ))
+    providers = {**REFERENCE_PROVIDERS, **{
+        encoding: {"algorithm": table["algorithm"], "params": dict(table.get("params", {}))}
+        for encoding, table in data.get("providers", {}).items()}}
     return Suite(name, data.get("description", ""), dict(data.get("rules", {})),
-                 tuple(instances))
+                 tuple(instances), providers)
 
 
 # -- the generator of pathbench-v1 ------------------------------------------------------------
@@ -247,7 +253,7 @@ def _sources(rng, n: int, obstacles, *, x=(15.0, 85.0), y=(-20.0, 20.0)) -> list
     import shapely
 
     polygons = [shapely.Polygon(o) for o in obstacles]
-    out = []
+    out: list[dict] = []
     while len(out) < n:
         at = [float(rng.uniform(*x)), float(rng.uniform(*y))]
         if not any(p.buffer(1.0).contains(shapely.Point(at)) for p in polygons):
@@ -402,9 +408,17 @@ def generate_v1() -> list[tuple[str, str, dict]]:
 
 
 def compute_front(problem, encoding: str, registry=None) -> dict[str, Any]:
-    """The reference front of ``problem`` in ``encoding`` by the suite's provider (seed 0)."""
+    """The reference front of ``problem`` in ``encoding`` by pathbench-v1's provider (seed 0).
+
+    In the waypoints encoding that is danger-sweep as it was when v1 was made:
+    its free paths put into the encoding by ``problem.encode`` (the encoding's
+    own simplification), evaluated by the problem, the feasible non-dominated
+    ones kept. (danger-sweep's run now brings each path to K waypoints off its
+    cap's discs first, which gives a better front: see pathbench-v2.)
+    """
     import time
 
+    from pathbench.dominance import non_dominated
     from pathbench.registry import get_registry
     from pathbench.study.jobs import versions
 
@@ -412,14 +426,25 @@ def compute_front(problem, encoding: str, registry=None) -> dict[str, Any]:
     provider = REFERENCE_PROVIDERS[encoding]
     algorithm = registry.load_algorithm(provider["algorithm"], **provider["params"])
     started = time.perf_counter()
-    result = algorithm.run(problem, seed=0)
+    if encoding == "waypoints":
+        free = algorithm.free_front(problem)
+        X, ok = problem.encode(free.paths) if free.paths else (np.empty((0, problem.n_var)), [])
+        X = np.asarray(X, dtype=np.float64).reshape(-1, problem.n_var)[np.asarray(ok, bool)]
+        ev = problem.evaluate(X)
+        X, F = X[ev.feasible], ev.F[ev.feasible]
+        keep = np.flatnonzero(non_dominated(F)) if len(F) else np.empty(0, dtype=int)
+        _, first = np.unique(F[keep], axis=0, return_index=True)
+        X, F = X[keep[np.sort(first)]], F[keep[np.sort(first)]]
+        info = dict(free.info)
+    else:
+        result = algorithm.run(problem, seed=0)
+        F = np.asarray(result.F, dtype=np.float64).reshape(-1, 2)
+        X = np.asarray(result.X, dtype=np.float64).reshape(F.shape[0], problem.n_var)
+        info = dict(result.info or {})
     elapsed = time.perf_counter() - started
-    F = np.asarray(result.F, dtype=np.float64).reshape(-1, 2)
-    X = np.asarray(result.X, dtype=np.float64).reshape(F.shape[0], problem.n_var)
     order = np.lexsort((F[:, 1], F[:, 0]))
     return {"provider": provider["algorithm"], "params": provider["params"],
-            "info": {k: v for k, v in (result.info or {}).items()
-                     if isinstance(v, (bool, int, float, str))},
+            "info": {k: v for k, v in info.items() if isinstance(v, (bool, int, float, str))},
             "seconds": round(elapsed, 2), "versions": versions(),
             "F": F[order].tolist(), "X": X[order].tolist()}
 
@@ -563,12 +588,6 @@ def _write_manifest(folder: Path, entries: list[dict]) -> None:
     (folder / "suite.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
-if __name__ == "__main__":
-    import sys
-
-    write_v1(only=sys.argv[1:] or None)
-
-
 def draw_thumbnails(suite: Suite, out: Path, *, size: float = 2.6) -> list[Path]:
     """A PNG per instance in ``out``: its map (the problem's own drawing) with the shortest and
     the safest path of its reference front (waypoints encoding where it has one)."""
@@ -592,10 +611,315 @@ def draw_thumbnails(suite: Suite, out: Path, *, size: float = 2.6) -> list[Path]
         ax.set_title(instance.name, fontsize=9)
         ax.set_xticks([])
         ax.set_yticks([])
-        if ax.get_legend() is not None:
-            ax.get_legend().remove()
+        legend = ax.get_legend()
+        if legend is not None:
+            legend.remove()
         path = out / f"{instance.name}.png"
         fig.savefig(path, dpi=80, bbox_inches="tight")
         plt.close(fig)
         written.append(path)
     return written
+
+
+# -- pathbench-v2: best-known waypoints fronts -------------------------------------------------
+
+#: The danger-sweep settings (levels, sides) whose fronts pathbench-v2's waypoints reference
+#: unites: the v1 reference's (64, 64), finer caps with coarser discs, and the suite study's
+#: own (8, 16).
+V2_SWEEPS = ((64, 64), (64, 16), (32, 32), (16, 16), (8, 16))
+#: OMPL planners added to the union at a large budget, each with a few seeds (if installed).
+V2_PLANNERS = (("ompl-bitstar", {"caps": 16}), ("ompl-aorrtc", {"caps": 16}))
+V2_PLANNER_SEEDS = (0, 1, 2)
+V2_PLANNER_EVALUATIONS = 20_000
+
+
+def _segments_clear(world, a, b, radii) -> np.ndarray:
+    """``(M,)`` bool: segments ``a[i] -> b[i]`` free of obstacles and outside every disc.
+
+    The discs are the open discs of radius ``radii[j]`` around the world's danger
+    sources (a path outside all of them has a danger degree at most the cap they stand
+    for; distances are compared with a relative slack of 1e-12).
+    """
+    a = np.asarray(a, dtype=float).reshape(-1, 2)
+    b = np.asarray(b, dtype=float).reshape(-1, 2)
+    ok = world.segments_free(a, b)
+    positions = np.asarray(world.sources.positions, dtype=float).reshape(-1, 2)
+    if len(positions) and len(a):
+        d = b - a
+        dd = (d * d).sum(axis=1)
+        ap = positions[:, None, :] - a[None, :, :]
+        t = np.clip(np.where(dd > 0, (ap * d).sum(axis=2) / np.where(dd > 0, dd, 1.0), 0.0),
+                    0.0, 1.0)
+        gap = ap - t[..., None] * d[None]
+        dist = np.hypot(gap[..., 0], gap[..., 1])  # (sources, segments)
+        ok &= (dist >= np.asarray(radii, float)[:, None] * (1.0 - 1e-12)).all(axis=0)
+    return ok
+
+
+def fit_waypoints(problem, path, danger: float):
+    """A waypoints decision vector for ``path`` that keeps its danger degree, or None.
+
+    ``problem.encode`` brings a polyline with more than K inner vertices to K by
+    removing the vertices whose shortcut is free of obstacles, which may cut
+    into the discs the path went round: its danger degree can rise up to 1.
+    Here every move keeps each new segment free of obstacles and outside the
+    discs of radius ``world.danger_radius(danger)``, so the danger degree stays
+    at most ``danger``. The moves, repeated until K inner vertices are left:
+    remove the inner vertex whose shortcut saves the most length; where no
+    shortcut is clear, replace two consecutive inner vertices by the
+    intersection of the lines of their outer segments (it moves the path away
+    from a convex disc it went round), choosing the one adding the least length.
+    Fewer than K inner vertices are padded by ``problem.encode``.
+    """
+    world = problem.world
+    pts = np.asarray(path, dtype=float).reshape(-1, 2)
+    radii = np.asarray(world.danger_radius(float(danger)), dtype=float)
+    lo, hi = problem.xl.reshape(-1, 2)[0], problem.xu.reshape(-1, 2)[0]
+    while len(pts) - 2 > problem.k:
+        prev, mid, nxt = pts[:-2], pts[1:-1], pts[2:]
+        clear = _segments_clear(world, prev, nxt, radii)
+        if clear.any():
+            saving = (np.hypot(*(mid - prev).T) + np.hypot(*(nxt - mid).T)
+                      - np.hypot(*(nxt - prev).T))
+            j = int(np.argmax(np.where(clear, saving, -np.inf)))
+            pts = np.delete(pts, j + 1, axis=0)
+            continue
+        a, b, c, d = pts[:-3], pts[1:-2], pts[2:-1], pts[3:]
+        u, v = b - a, c - d  # b + s u = c + t v, s, t >= 0
+        det = u[:, 0] * (-v[:, 1]) + v[:, 0] * u[:, 1]
+        rhs = c - b
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = (rhs[:, 0] * (-v[:, 1]) + v[:, 0] * rhs[:, 1]) / det
+            t = (u[:, 0] * rhs[:, 1] - u[:, 1] * rhs[:, 0]) / det
+        finite = np.isfinite(s) & np.isfinite(t)
+        q = b + np.where(finite, s, 0.0)[:, None] * u
+        good = (finite & (s >= 0) & (t >= 0)
+                & (q >= lo).all(axis=1) & (q <= hi).all(axis=1))
+        if good.any():
+            idx = np.flatnonzero(good)
+            ok = (_segments_clear(world, a[idx], q[idx], radii)
+                  & _segments_clear(world, q[idx], d[idx], radii))
+            good[idx] = ok
+        if not good.any():
+            return None
+        added = (np.hypot(*(q - a).T) + np.hypot(*(d - q).T)
+                 - np.hypot(*(b - a).T) - np.hypot(*(c - b).T) - np.hypot(*(d - c).T))
+        j = int(np.argmin(np.where(good, added, np.inf)))
+        pts = np.concatenate([pts[:j + 1], q[j][None], pts[j + 3:]])
+    X, ok = problem.encode([pts])
+    return X[0] if ok[0] else None
+
+
+def best_known_front(problem, *, sweeps=V2_SWEEPS, planners=V2_PLANNERS,
+                     planner_seeds=V2_PLANNER_SEEDS, known=(), registry=None,
+                     log=None) -> dict[str, Any]:
+    """pathbench-v2's reference front of a waypoints problem, with each point's provenance.
+
+    The candidates: for every danger-sweep setting of ``sweeps``, the front
+    its run returns (``fit = "run"``), its free paths put into the encoding by
+    ``problem.encode`` (``"encode"``, v1's way) and the same free paths fitted
+    to K waypoints by :func:`fit_waypoints` (``"keep-danger"``); and the
+    fronts of the OMPL ``planners`` (each at ``V2_PLANNER_EVALUATIONS``
+    evaluations, seeds ``planner_seeds``) where OMPL is installed; and last
+    the ``known`` ``(source, X)`` pairs (pathbench-v2 passes v1's front). Every
+    candidate is evaluated by the problem and kept only if feasible and
+    exactly feasible (``problem.exact_check``); the front is their
+    non-dominated union (the first source of a point found twice is kept),
+    sorted by length. ``sources`` lists the settings, ``source`` gives each
+    point's index into it.
+    """
+    import time
+
+    from pathbench.algorithm import Budget
+    from pathbench.registry import get_registry
+    from pathbench.study.jobs import versions
+
+    registry = registry or get_registry()
+    started = time.perf_counter()
+    sources: list[dict[str, Any]] = []
+    Xs: list[np.ndarray] = []
+    tags: list[np.ndarray] = []
+
+    def add(source: dict[str, Any], X) -> None:
+        X = np.asarray(X, dtype=np.float64).reshape(-1, problem.n_var)
+        sources.append(source)
+        Xs.append(X)
+        tags.append(np.full(len(X), len(sources) - 1))
+
+    for levels, sides in sweeps:
+        algorithm = registry.load_algorithm("danger-sweep", levels=levels, sides=sides)
+        params = {"levels": levels, "sides": sides}
+        # danger-sweep's own front, as a study's run of it returns it
+        add({"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "run"},
+            algorithm.run(problem, seed=0).X)
+        free = algorithm.free_front(problem)
+        # the free paths put into the encoding by the encoding's own simplification (v1's way)
+        encoded, ok = problem.encode(free.paths) if free.paths else (np.empty((0, 0)), [])
+        add({"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "encode"},
+            np.asarray(encoded)[np.asarray(ok, bool)] if free.paths else [])
+        fitted = [fit_waypoints(problem, path, danger)
+                  for path, danger in zip(free.paths, free.F[:, 1], strict=True)]
+        add({"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "keep-danger"},
+            [x for x in fitted if x is not None])
+        if log:
+            log(f"  danger-sweep {params}: {len(Xs[-2])} encoded, {len(Xs[-1])} fitted")
+    names = set(registry.names("algorithm"))
+    for name, params in planners:
+        if name not in names:
+            continue
+        for seed in planner_seeds:
+            try:
+                algorithm = registry.load_algorithm(name, **params)
+            except Exception as exc:  # OMPL not installed: the planners are optional
+                if log:
+                    log(f"  {name}: left out ({exc})")
+                break
+            result = algorithm.run(problem, seed=seed,
+                                   budget=Budget(evaluations=V2_PLANNER_EVALUATIONS))
+            add({"algorithm": name, "params": {**params, "evaluations":
+                                                V2_PLANNER_EVALUATIONS}, "seed": seed,
+                 "fit": "planner"}, result.X)
+            if log:
+                log(f"  {name} seed {seed}: {len(result.X)} points")
+    for source, X in known:
+        add(dict(source), X)
+    X, F, tag = union_front(problem, Xs, tags)
+    return {"provider": "best-known", "params": {"waypoints": int(problem.k)},
+            "sources": sources, "source": [int(t) for t in tag],
+            "seconds": round(time.perf_counter() - started, 2), "versions": versions(),
+            "F": F.tolist(), "X": X.tolist()}
+
+
+def union_front(problem, Xs, tags):
+    """``(X, F, tag)``: the non-dominated union of the candidate blocks ``Xs`` (``tags`` their
+    source indices), each evaluated by ``problem`` and kept if feasible and exactly feasible;
+    of a point found twice the first is kept; sorted by length, then danger."""
+    from pathbench.dominance import non_dominated
+
+    X = np.concatenate(Xs) if len(Xs) else np.empty((0, problem.n_var))
+    tag = np.concatenate(tags) if len(tags) else np.empty(0, dtype=int)
+    F = np.empty((0, 2))
+    if len(X):
+        ev = problem.evaluate(X)
+        keep = ev.feasible & np.asarray(problem.exact_check(X), bool)
+        X, F, tag = X[keep], ev.F[keep], tag[keep]
+    if len(F):
+        nd = np.flatnonzero(non_dominated(F))
+        _, first = np.unique(F[nd], axis=0, return_index=True)
+        nd = nd[np.sort(first)]
+        nd = nd[np.lexsort((F[nd, 1], F[nd, 0]))]
+        X, F, tag = X[nd], F[nd], tag[nd]
+    return X, F, tag
+
+
+V2 = "pathbench-v2"
+
+
+def v1_known(instance) -> tuple[dict[str, Any], np.ndarray]:
+    """pathbench-v1's waypoints front of ``instance`` as a known source of the v2 union."""
+    return ({"algorithm": "pathbench-v1", "params": {"front": f"fronts/{instance.name}"
+                                                                ".waypoints.json"},
+             "seed": 0, "fit": "v1-front"}, instance.reference("waypoints")["X"])
+
+
+def write_v2_front(name: str, folder: Path | None = None, *, log=print, **options) -> Path:
+    """Compute pathbench-v2's waypoints front of instance ``name`` (:func:`best_known_front`)
+    into ``folder/fronts/<name>.waypoints.json``, with v1's reference point; its path.
+
+    The reference point is v1's: the rule's shortest length comes from both encodings'
+    fronts, and :func:`write_v2_manifest` checks that the new front leaves it unchanged.
+    """
+    from pathbench.indicators import hypervolume
+
+    folder = Path(folder) if folder is not None else SUITES_DIR / V2
+    (folder / "fronts").mkdir(parents=True, exist_ok=True)
+    v1 = {i.name: i for i in load_suite("pathbench-v1").instances}
+    instance = v1[name]
+    front = best_known_front(instance.load_problem("waypoints"), log=log,
+                             known=[v1_known(instance)], **options)
+    front["hv_ref"] = list(instance.hv_ref)
+    front["hv"] = float(hypervolume(np.asarray(front["F"]), instance.hv_ref)) if front["F"] else 0.0
+    path = folder / "fronts" / f"{name}.waypoints.json"
+    path.write_text(json.dumps(front, indent=None) + "\n", encoding="utf-8")
+    log(f"{name} waypoints: {len(front['F'])} points, HV {front['hv']:.6f} in {front['seconds']} s")
+    return path
+
+
+def write_v2_manifest(folder: Path | None = None) -> Path:
+    """pathbench-v2's ``suite.toml``: v1's instances and lines fronts (its files, by relative
+    path), the waypoints fronts of ``folder/fronts``; refuses a front that moves a reference
+    point by the suite's rule."""
+    folder = Path(folder) if folder is not None else SUITES_DIR / V2
+    v1_folder = SUITES_DIR / "pathbench-v1"
+    v1 = tomllib.loads((v1_folder / "suite.toml").read_text(encoding="utf-8"))
+    up = Path("..") / "pathbench-v1"
+    reasons = []
+    lines = [
+        f"# {V2}: a frozen suite of path-planning instances. Never edited in place:",
+        "# a change of instance, model or reference solver makes the next version.",
+        f'name = "{V2}"',
+        f'description = "pathbench-v1\'s {len(v1["instances"])} instances with best-known '
+        'waypoints reference fronts"',
+        "",
+        "[rules]",
+        'instances = "pathbench-v1\'s scenario files, unchanged"',
+        'lines = "reference front: pathbench-v1\'s (lattice, levels = 201, rows = true), '
+        'unchanged"',
+        'waypoints = "reference front: the non-dominated union of danger-sweep at (levels, '
+        "sides) in " + ", ".join(f"({a}, {b})" for a, b in V2_SWEEPS) + ": each run's "
+        "front, and each sweep's free paths put into the encoding by problem.encode and by "
+        'fit_waypoints (which keeps each path\'s danger degree), and pathbench-v1\'s front; '
+        'every point feasible and exactly feasible; K = 8 waypoints, 16 on maps"',
+        f'hv_ref = "{v1["rules"]["hv_ref"]}"',
+        f'map_danger = "{v1["rules"]["map_danger"]}"',
+        "",
+        "[providers.lines]",
+        'algorithm = "lattice"',
+        "params = { levels = 201, rows = true }",
+        "",
+        "[providers.waypoints]",
+        'algorithm = "best-known"',
+        "params = { waypoints = 8, map_waypoints = 16 }",
+    ]
+    for entry in v1["instances"]:
+        entry = dict(entry)
+        name = entry["name"]
+        entry["scenario"] = (up / entry["scenario"]).as_posix()
+        if "front" in entry["lines"]:
+            entry["lines"] = {**entry["lines"], "front": (up / entry["lines"]["front"]).as_posix()}
+        file = folder / "fronts" / f"{name}.waypoints.json"
+        if "front" in entry["waypoints"]:
+            if not file.is_file():
+                reasons.append(f"{file}: missing (write_v2_front({name!r}))")
+                continue
+            front = json.loads(file.read_text(encoding="utf-8"))
+            shortest = [front["F"][0][0]] + (
+                [entry["lines"]["shortest"]] if "shortest" in entry["lines"] else [])
+            ref = hv_reference(entry["straight"], min(shortest))
+            if abs(ref[0] - entry["hv_ref"][0]) > 1e-6 or front["hv_ref"] != entry["hv_ref"]:
+                reasons.append(f"{name}: the v2 front moves the reference point to {ref}")
+            entry["waypoints"] = {"front": f"fronts/{name}.waypoints.json",
+                                  "points": len(front["F"]), "hv": round(front["hv"], 6),
+                                  "shortest": round(front["F"][0][0], 6)}
+        lines += ["", "[[instances]]"]
+        for key in ("name", "class", "note", "scenario", "straight", "waypoint_count",
+                    "hv_ref"):
+            lines.append(f"{key} = {_toml_value(entry[key])}")
+        for encoding in ENCODINGS:
+            lines.append(f"{encoding} = {{ " + ", ".join(
+                f"{k} = {_toml_value(v)}" for k, v in entry[encoding].items()) + " }")
+    if reasons:
+        raise ValidationError(reasons)
+    (folder / "suite.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return folder
+
+
+if __name__ == "__main__":
+    import sys
+
+    if sys.argv[1:2] == ["v2"]:
+        for name in sys.argv[2:]:
+            write_v2_front(name)
+        write_v2_manifest()
+    else:
+        write_v1(only=sys.argv[1:] or None)
