@@ -147,7 +147,7 @@ def test_a_bad_suite_selection_names_the_field_and_the_closest_name(tmp_path):
     with pytest.raises(ValidationError) as err:
         load_study(write(tmp_path, STUDY.format(select='classes = ["trap"]')), get_registry(ROOT))
     assert "problems" in str(err.value) and "'traps'" in str(err.value)
-    text = STUDY.format(select="").replace('"pathbench-v1"', '"pathbench-v0"')
+    text = STUDY.format(select="").replace('"pathbench-v1"', '"pathbench-1"')
     with pytest.raises(ValidationError) as err:
         load_study(write(tmp_path, text), get_registry(ROOT))
     assert "problems.suite" in str(err.value) and "'pathbench-v1'" in str(err.value)
@@ -304,8 +304,11 @@ def test_v2_points_are_recomputed_from_their_source(name, setting):
         assert np.isclose(again, point, rtol=RTOL, atol=0).all(axis=1).any(), point
 
 
-@pytest.mark.skipif(not ALL, reason="a few minutes: PATHBENCH_SUITE_ALL=1")
-@pytest.mark.parametrize("instance", V2_WAYPOINTS, ids=[i.name for i in V2_WAYPOINTS])
+#: Every v2 front recomputed with PATHBENCH_SUITE_ALL=1 (several minutes).
+V2_REGENERATE = V2_WAYPOINTS if ALL else []
+
+
+@pytest.mark.parametrize("instance", V2_REGENERATE, ids=[i.name for i in V2_REGENERATE])
 def test_v2_fronts_recomputed_equal_the_stored_ones(instance):
     stored = instance.reference("waypoints")
     old = next(i for i in SUITE.instances if i.name == instance.name)
