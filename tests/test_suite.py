@@ -304,8 +304,9 @@ def test_v2_points_are_recomputed_from_their_source(name, setting):
         assert np.isclose(again, point, rtol=RTOL, atol=0).all(axis=1).any(), point
 
 
-#: Every v2 front recomputed with PATHBENCH_SUITE_ALL=1 (several minutes).
-V2_REGENERATE = V2_WAYPOINTS if ALL else []
+#: v2 fronts recomputed in full: traps-4 (one point) in every run, all with
+#: PATHBENCH_SUITE_ALL=1 (several minutes).
+V2_REGENERATE = V2_WAYPOINTS if ALL else [i for i in V2_WAYPOINTS if i.name == "traps-4"]
 
 
 @pytest.mark.parametrize("instance", V2_REGENERATE, ids=[i.name for i in V2_REGENERATE])

@@ -246,6 +246,10 @@ class ScenarioData:
 
     @cached_property
     def ref(self) -> list[float] | None:
+        """The problem's hypervolume reference point: a suite member's own, else the study's."""
+        for entry in getattr(self.results.study, "problems", ()):
+            if entry.label == self.label and getattr(entry, "hv_ref", None) is not None:
+                return [float(v) for v in entry.hv_ref]
         return reference_point(self.results)
 
     @cached_property

@@ -170,6 +170,8 @@ class ProblemEntry:
     #: A suite member's stored reference front: the provider configuration,
     #: with the front file's path and SHA-256 (None: the study's reference_front).
     reference: dict[str, Any] | None = None
+    #: A suite member's class (``traps``), which the report groups by ("": none).
+    problem_class: str = ""
 
     def __post_init__(self):
         if not self.group:
@@ -182,6 +184,8 @@ def _file_fields(entry: ProblemEntry) -> dict[str, Any]:
         out["hv_ref"] = list(entry.hv_ref)
     if entry.reference is not None:
         out["reference"] = entry.reference
+    if entry.problem_class:
+        out["problem_class"] = entry.problem_class
     return out
 
 
@@ -289,6 +293,7 @@ class StudySpec:
         for problem in data["problems"].values():
             if problem.get("file"):  # the content decides, not where the file lies
                 del problem["name"]
+            problem.pop("problem_class", None)  # a label for the report, not what a run holds
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -312,6 +317,7 @@ class StudySpec:
                     p.get("sha256", ""),
                     tuple(p["hv_ref"]) if p.get("hv_ref") is not None else None,
                     copy.deepcopy(p.get("reference")),
+                    p.get("problem_class", ""),
                 )
                 for label, p in data["problems"].items()
             ],
@@ -912,6 +918,7 @@ def _suite_entries(value, registry, reasons: _Reasons) -> tuple[list[ProblemEntr
                 sha256=digest,
                 hv_ref=tuple(float(v) for v in member["hv_ref"]),
                 reference=reference,
+                problem_class=str(member.get("class", "")),
             )
         )
     return entries, rest
