@@ -137,6 +137,7 @@ def _member_entry(name: str, member: dict[str, Any]) -> ProblemEntry:
         sha256=digest,
         hv_ref=tuple(float(v) for v in member["hv_ref"]),
         reference=reference,
+        problem_class=str(member.get("class", "")),
     )
 
 
