@@ -142,14 +142,11 @@ def segments_blocked(a, b, rings) -> np.ndarray:
     scale = max(1.0, float(np.abs(w).max()), float(np.abs(a).max()), float(np.abs(b).max()))
     tol = ANGLE_TOL * scale
     slo, shi = np.minimum(a, b) - tol, np.maximum(a, b) + tol
-    elo, ehi = np.minimum(w, nxt), np.maximum(w, nxt)
-    meet = (
-        (slo[:, None, 0] <= ehi[None, :, 0])
-        & (elo[None, :, 0] <= shi[:, None, 0])
-        & (slo[:, None, 1] <= ehi[None, :, 1])
-        & (elo[None, :, 1] <= shi[:, None, 1])
-    )
-    si, ei = np.nonzero(meet)
+    # (segment, edge) pairs whose bounding boxes meet, from an R-tree of the edges.
+    tree = shapely.STRtree(shapely.linestrings(np.stack([w, nxt], axis=1)))
+    si, ei = tree.query(shapely.box(slo[:, 0], slo[:, 1], shi[:, 0], shi[:, 1]))
+    order = np.lexsort((ei, si))
+    si, ei = si[order], ei[order]
     if len(si) == 0:
         return blocked
     A, B, W, P, Q = a[si], b[si], w[ei], prev[ei], nxt[ei]
@@ -279,10 +276,20 @@ def shortest_path(start, target, bounds, polygons) -> np.ndarray | None:
     keep = _tangent(nodes, is_vertex, nprev, nnext, i, j)
     keep &= _tangent(nodes, is_vertex, nprev, nnext, j, i)
     i, j = i[keep], j[keep]
+    # A quick necessary test first: a segment with a sample point inside the blocked region
+    # shrunk by a margin (so that rounding on a boundary edge never counts) is not free.
+    core = shapely.buffer(blocked, -1e-7 * max(1.0, float(np.abs(w).max(initial=0.0))),
+                          join_style="mitre")
+    shapely.prepare(core)
+    t = np.arange(1, 8) / 8.0
+    px = nodes[i, 0][:, None] + t[None] * (nodes[j, 0] - nodes[i, 0])[:, None]
+    py = nodes[i, 1][:, None] + t[None] * (nodes[j, 1] - nodes[i, 1])[:, None]
+    inside = shapely.contains_xy(core, px.ravel(), py.ravel()).reshape(px.shape).any(axis=1)
     visible = np.zeros(len(i), dtype=bool)
-    chunk = max(1, 1_000_000 // max(1, len(w)))
-    for lo in range(0, len(i), chunk):
-        sl = slice(lo, lo + chunk)
+    rest = np.flatnonzero(~inside)
+    chunk = 20_000
+    for lo in range(0, len(rest), chunk):
+        sl = rest[lo : lo + chunk]
         visible[sl] = ~segments_blocked(nodes[i[sl]], nodes[j[sl]], rings)
     i, j = i[visible], j[visible]
     weight = np.hypot(*(nodes[j] - nodes[i]).T)
