@@ -335,3 +335,47 @@ def test_the_command_line_draws_a_bare_map(tmp_path, capsys):
     assert main(["show", str(MAPS / "den312d.map"), "--out", str(out)]) == 0
     assert "valid map (65 x 81 cells of side 1, 2820 blocked)" in capsys.readouterr().out
     assert out.stat().st_size > 1000
+
+
+#: The maps of studies/maps.toml in the order of its seeded rule, with the sources' radii.
+STUDY_MAPS = (("empty-32-32", 1.0, 3.0), ("random-32-32-10", 1.0, 3.0),
+              ("room-32-32-4", 1.0, 3.0), ("maze-32-32-4", 1.0, 3.0),
+              ("warehouse-10-20-10-2-1", 1.0, 3.0), ("den312d", 1.0, 3.0),
+              ("Boston_0_256", 1.0, 3.0), ("house", 0.25, 0.75),
+              ("willow-2010-02-18-0.10", 0.5, 1.5))
+
+
+@pytest.mark.parametrize("index", range(1, len(STUDY_MAPS) + 1))
+def test_study_map_sources_follow_the_stated_seeded_rule(index):
+    """The sources listed in studies/maps/<map>.toml are those the rule of studies/maps.toml
+    draws: default_rng(4000 + i) picks six free cells, without replacement, among those (in
+    row-major raster order) whose centre is more than d_max from S and T."""
+    import math
+    import tomllib
+
+    stem, d_min, d_max = STUDY_MAPS[index - 1]
+    root = MAPS.parents[2] / "studies" / "maps"
+    data = tomllib.loads((root / f"{stem}.toml").read_text(encoding="utf-8"))
+    problem = pathbench.load_problem(str(root / f"{stem}.toml"))
+    raster = problem.world.raster
+    start, target = data["start"], data["target"]
+    if (MAPS / f"{stem}-random-1.scen").is_file():
+        scen = MAPS / f"{stem}-random-1.scen"
+        best = max(range(30), key=lambda k: mapfiles.read_scen_pair(scen, k).optimal_length)
+        chosen = mapfiles.read_scen_pair(scen, best)
+        assert [chosen.start, chosen.goal] == [tuple(start), tuple(target)]
+    cells = []
+    rows, cols = raster.shape
+    for r in range(rows):
+        for c in range(cols):
+            if raster.occupied[r, c]:
+                continue
+            x = raster.origin[0] + (c + 0.5) * raster.resolution
+            y = raster.origin[1] + (r + 0.5) * raster.resolution
+            if min(math.dist((x, y), start), math.dist((x, y), target)) > d_max:
+                cells.append((x, y))
+    picks = sorted(np.random.default_rng(4000 + index).choice(len(cells), 6, replace=False))
+    sources = data["danger"]["sources"]
+    expected = np.array([cells[i] for i in picks])
+    assert np.allclose(np.array([s["at"] for s in sources]), expected, rtol=0, atol=1e-6)
+    assert {(s["d_min"], s["d_max"]) for s in sources} == {(d_min, d_max)}
