@@ -243,8 +243,10 @@ def lines_candidates(problem, X, caps) -> np.ndarray:
     on without polishing again, as a higher cap leaves it optimal. No
     evaluation of the problem is made; the result is deduplicated.
     """
-    X = np.asarray(X, dtype=float).reshape(len(caps), -1)
     caps = np.asarray(caps, dtype=float)
+    if len(caps) == 0:
+        return np.empty((0, len(problem.x_lines) - 2))
+    X = np.asarray(X, dtype=float).reshape(len(caps), -1)
     feasible = np.array([lines_feasible(problem, y) for y in X], dtype=bool)
     X, caps = X[feasible], caps[feasible]
     if len(X) == 0:
