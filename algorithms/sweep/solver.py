@@ -147,7 +147,7 @@ class DangerSweep(Algorithm):
         return problem.encode(paths)
 
     def _within_k(self, problem, paths, caps) -> list[np.ndarray]:
-        """Each path brought to the problem's ``k`` inner vertices keeping off its cap's discs.
+        """On a raster world, each path brought to ``k`` inner vertices off its cap's discs.
 
         The encoding's own simplification keeps off obstacles only, so a path
         round a disc (one vertex per polygon side) could lose its danger cap;
@@ -156,8 +156,8 @@ class DangerSweep(Algorithm):
         """
         k = getattr(problem, "k", None)
         world = problem.world
-        if not isinstance(k, int) or not hasattr(world, "segments_free"):
-            return list(paths)
+        if not isinstance(k, int) or getattr(world, "raster", None) is None:
+            return list(paths)  # polygon worlds: the encoding's own simplification, as before
         s = world.sources
         out = []
         for path, cap in zip(paths, caps, strict=True):
