@@ -241,7 +241,8 @@ def read_pgm(path) -> tuple[np.ndarray, int]:
         raise ValidationError(f"{path.name}: not a PGM image (starts with {raw[:2]!r}; "
                               "only P5 and P2 are read)")
     # Header: magic, width, height, maxval, separated by whitespace and comments.
-    tokens, pos = [], 2
+    tokens: list[bytes] = []
+    pos = 2
     while len(tokens) < 3:
         while pos < len(raw) and raw[pos:pos + 1].isspace():
             pos += 1

@@ -403,7 +403,7 @@ def parse_scenario(
         reasons.add("description", f"must be a string, got {_describe(description)}")
         description = ""
 
-    points = {}
+    points: dict[str, tuple[float, float] | None] = {}
     for key in ("start", "target"):
         if key not in data and key not in overrides:
             reasons.add(key, "is required")
@@ -500,6 +500,10 @@ def parse_scenario(
             label("grid.y_bounds", "y_bounds"), reasons,
         )
     reasons.raise_if_any()
+    # Each check above that gives None also adds a reason, so none is None here.
+    assert start is not None and target is not None
+    assert lines is not None and rows is not None and beta is not None
+    assert waypoints is not None
     return Scenario(
         name=name,
         origin=origin,
@@ -532,7 +536,8 @@ def _rectangle(value, where: str, reasons: _Reasons):
     numbers = [_number(v, f"{where}[{i}]", reasons) for i, v in enumerate(value)]
     if len(reasons.items) > before:
         return None
-    xmin, ymin, xmax, ymax = numbers
+    # _number adds a reason for each None, so all four are numbers here.
+    xmin, ymin, xmax, ymax = (n for n in numbers if n is not None)
     if not (xmin < xmax and ymin < ymax):
         reasons.add(where, f"must have xmin < xmax and ymin < ymax, got {numbers}")
         return None

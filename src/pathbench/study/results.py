@@ -331,8 +331,8 @@ def _load(directory: Path, path: Path, workspace) -> Results:
     runs["run"] = runs["run"].astype(int)
     runs["seed"] = runs["seed"].astype("int64")
     runs["error"] = runs["error"].astype(object).where(runs["error"].notna(), None)
-    # pandas stores a list of arrays as a column of objects; pandas-stubs take no such list.
-    fronts["x"] = [  # type: ignore[assignment]
+    # pandas stores a list of arrays as a column of objects.
+    fronts["x"] = [
         np.frombuffer(blob, dtype=np.float64).copy() for blob in fronts["x"]
     ]
     info = [json.loads(text) for text in history.pop("info")]
@@ -343,7 +343,7 @@ def _load(directory: Path, path: Path, workspace) -> Results:
     history["hv"] = history["hv"].astype(float)
     runs = _with_grid_columns(runs, spec)
     references = references.astype({"point": int, "f1": float, "f2": float})
-    references["x"] = [  # type: ignore[assignment]  # as fronts["x"] above
+    references["x"] = [  # as fronts["x"] above
         None if blob is None else np.frombuffer(blob, dtype=np.float64).copy()
         for blob in references["x"]
     ]
