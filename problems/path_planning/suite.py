@@ -510,7 +510,8 @@ def write_v1(folder: Path | None = None, *, only=None, log=print) -> Path:
                         encoding="utf-8")
         start, target = data["start"], data["target"]
         straight = math.dist(start, target)
-        fronts, shortest = {}, []
+        fronts: dict[str, dict[str, Any]] = {}
+        shortest: list[float] = []
         for encoding in ENCODINGS:
             k = MAP_WAYPOINTS if cls == "maps" else WAYPOINTS
             overrides = ({"encoding": "waypoints", "waypoints": k}
