@@ -69,6 +69,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import shapely
@@ -234,8 +235,8 @@ def grid_shortest_path(
     nodes = [g]
     while nodes[-1] != s:
         nodes.append(int(pred[nodes[-1]]))
-    nodes = np.array(nodes[::-1])
-    return np.column_stack([nodes // cols, nodes % cols]), float(dist[g])
+    order = np.array(nodes[::-1])
+    return np.column_stack([order // cols, order % cols]), float(dist[g])
 
 
 def cell_path_polyline(grid: SearchGrid, cells: np.ndarray, start, target) -> np.ndarray:
@@ -420,8 +421,8 @@ def _world_search(problem) -> _Search:
     raster = world.raster
     if raster is not None:
         side = float(raster.resolution)
-        grid = SearchGrid(np.asarray(raster.occupied, bool),
-                          tuple(float(v) for v in raster.origin), (side, side))
+        x0, y0 = (float(v) for v in raster.origin)
+        grid = SearchGrid(np.asarray(raster.occupied, bool), (x0, y0), (side, side))
         grid = grid.adding(block_outside(grid, world.bounds))
     else:
         side = max(xmax - xmin, ymax - ymin) / POLYGON_CELLS
@@ -524,7 +525,9 @@ def find_routes(search: _Search) -> list[Route]:
 class Seeder:
     """The routes of one problem (found once) and samples drawn around them."""
 
-    problem: object
+    #: A path problem of either encoding, read by its attributes (``n_var``, ``xl``, ``xu``,
+    #: ``name``; ``frame`` in the lines encoding).
+    problem: Any
     notes: list[str] = field(default_factory=list)
     _routes: list[Route] | None = None
     _encoded: np.ndarray | None = None
