@@ -81,10 +81,13 @@ for bit; the rest is NumPy either way.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 import shapely
+
+if TYPE_CHECKING:
+    from shapely.geometry.base import BaseGeometry
 
 __all__ = [
     "POINT_PENALTY",
@@ -593,7 +596,7 @@ def _triangulate(polygon):
                 common = parts[i].intersection(parts[j])
                 if common.length > 0:
                     union = shapely.union(parts[i], parts[j])
-                    if union.geom_type == "Polygon" and _is_convex(union):
+                    if isinstance(union, shapely.Polygon) and _is_convex(union):
                         parts[i] = shapely.simplify(union, 0.0)
                         del parts[j]
                         merged = True
@@ -601,9 +604,9 @@ def _triangulate(polygon):
             if merged:
                 break
     # An inner edge stays one only where it lies on the boundary of a merged part.
-    rings = shapely.union_all([p.boundary for p in parts])
+    merged_rings = shapely.union_all([p.boundary for p in parts])
     inner = [np.array(e) for e in sorted(edges)
-             if rings.distance(shapely.Point(np.mean(e, axis=0))) <= 1e-12]
+             if merged_rings.distance(shapely.Point(np.mean(e, axis=0))) <= 1e-12]
     return [np.asarray(p.exterior.coords)[:-1] for p in parts], inner
 
 
@@ -712,9 +715,9 @@ class World:
                 continue
             geom = shapely.union_all(parts)
             inner = shapely.intersection(geom, box)
-            inner = shapely.union_all([g for g in shapely.get_parts(inner)
-                                       if isinstance(g, shapely.Polygon)]
-                                      or [shapely.GeometryCollection()])
+            areas: list[BaseGeometry] = [g for g in shapely.get_parts(inner)
+                                         if isinstance(g, shapely.Polygon)]
+            inner = shapely.union_all(areas or [shapely.GeometryCollection()])
             touch = shapely.intersection(shapely.intersection(inner, line), geom.boundary)
             ivs = []
             for g in shapely.get_parts(shapely.line_merge(touch) if isinstance(
@@ -729,6 +732,7 @@ class World:
     def _raster_cells_near(self, axis, coord):
         """The raster's occupied cells whose closed square is within one cell of a side line."""
         r = self.raster
+        assert r is not None  # called for a world with a raster only
         rows, cols = r.shape
         k = (coord - r.origin[axis]) / r.resolution
         lo, hi = int(np.floor(k)) - 1, int(np.ceil(k)) + 1
@@ -898,6 +902,7 @@ class World:
         if kernels.backend() == "numba":  # the compiled twin of the clip below, bit for bit
             candidates = None
             if self._n_parts > 32:
+                assert self._tree is not None  # built whenever there are parts
                 boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
                 candidates = self._tree.query(boxes)
             out = kernels.convex_length(a, b, d, seg_len, self._convex.normals,
@@ -940,6 +945,7 @@ class World:
                 return np.flatnonzero((lo[:, 0] <= bb[j, 2]) & (hi[:, 0] >= bb[j, 0])
                                       & (lo[:, 1] <= bb[j, 3]) & (hi[:, 1] >= bb[j, 1]))
         else:  # bounding boxes of the segments against the obstacles' tree
+            assert self._tree is not None  # built whenever there are parts
             boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
             seg_idx, poly_idx = self._tree.query(boxes)
             order = np.argsort(poly_idx, kind="stable")
