@@ -98,7 +98,10 @@ class _IterativeCrowding:
 
     def __init__(self, F: np.ndarray | None, columns: list[list[float]] | None = None):
         # Per objective, a list of values (given as such, or taken from the array F).
-        self.F = F.T.tolist() if columns is None else columns
+        if columns is None:
+            assert F is not None, "_IterativeCrowding needs F or columns"
+            columns = F.T.tolist()
+        self.F = columns
         self.alive = list(range(len(self.F[0]) if self.F else 0))
         self._build()
 
@@ -192,10 +195,10 @@ def update_archive(
     F = np.concatenate([archive.F, F])
     cr = np.concatenate([archive.cr, cr])
     if F.shape[1] != 2:
-        keep = np.flatnonzero(constrained_non_dominated(F, cr) if constrained else non_dominated(F))
-        keep = keep[drop_duplicates(F[keep])]
-        keep = keep[truncate(F[keep], capacity, truncation)]
-        return Archive.of(X[keep], F[keep], cr[keep])
+        rows = np.flatnonzero(constrained_non_dominated(F, cr) if constrained else non_dominated(F))
+        rows = rows[drop_duplicates(F[rows])]
+        rows = rows[truncate(F[rows], capacity, truncation)]
+        return Archive.of(X[rows], F[rows], cr[rows])
     f0, f1 = F.T.tolist()
     if constrained:
         keep = _c_non_dominated_2d(f0, f1, cr.tolist())
