@@ -253,6 +253,7 @@ class PymooAlgorithm(Algorithm):
             history.append(self._record(algorithm, problem, len(history), None, callback))
 
         X, F, _ = self._front(algorithm, problem, untold)
+        assert X is not None  # _front returns the decision vectors unless need_X=False
         return RunResult(
             X=X,
             F=F,
