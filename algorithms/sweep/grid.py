@@ -454,7 +454,9 @@ class RasterPlanner:
         w = np.hypot(*(nodes[b] - nodes[a]).T)
         n = len(nodes)
         graph = coo_matrix((w, (a, b)), shape=(n, n)).tocsr()
-        dist, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
+        # scipy-stubs' dijkstra takes no int ``indices``; scipy does (a scalar source).
+        dist, pred = dijkstra(  # type: ignore[call-overload]
+            graph, directed=False, indices=0, return_predecessors=True)
         current = float(np.hypot(*np.diff(path, axis=0).T).sum())
         if not np.isfinite(dist[1]) or dist[1] >= current:
             return path

@@ -202,14 +202,13 @@ def polish_lines(problem, y0, tau: float) -> np.ndarray | None:
         jac[seg, :, seg + 1] = -2.0 * gy * t
         return jac[:, :, 1:-1].reshape((m + 1) * k, m)
 
-    constraints = [{"type": "ineq", "fun": clearance, "jac": clearance_jac}] if k else []
     result = minimize(
         length,
         start,
         jac=True,
         method="SLSQP",
         bounds=list(zip(lo, hi, strict=True)),
-        constraints=constraints,
+        constraints=[{"type": "ineq", "fun": clearance, "jac": clearance_jac}] if k else [],
         options={"ftol": 1e-11, "maxiter": 200},
     )
     y = np.clip(result.x, lo, hi)

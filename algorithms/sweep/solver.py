@@ -23,6 +23,7 @@ def _path_problem(problem):
     inner = problem
     while isinstance(inner, CountingProblem):
         inner = inner.inner
+    needed: tuple[str, ...]
     if _is_lines(inner):
         needed = ("occupancy", "x_lines", "y_edges", "y_bounds", "sources_st", "frame")
     else:

@@ -143,7 +143,9 @@ def segments_blocked(a, b, rings) -> np.ndarray:
     tol = ANGLE_TOL * scale
     slo, shi = np.minimum(a, b) - tol, np.maximum(a, b) + tol
     # (segment, edge) pairs whose bounding boxes meet, from an R-tree of the edges.
-    tree = shapely.STRtree(shapely.linestrings(np.stack([w, nxt], axis=1)))
+    edges = shapely.linestrings(np.stack([w, nxt], axis=1))
+    assert isinstance(edges, np.ndarray)  # coordinates (n, 2, 2) give n lines, not one
+    tree = shapely.STRtree(edges)
     si, ei = tree.query(shapely.box(slo[:, 0], slo[:, 1], shi[:, 0], shi[:, 1]))
     order = np.lexsort((ei, si))
     si, ei = si[order], ei[order]
@@ -294,7 +296,9 @@ def shortest_path(start, target, bounds, polygons) -> np.ndarray | None:
     i, j = i[visible], j[visible]
     weight = np.hypot(*(nodes[j] - nodes[i]).T)
     graph = coo_matrix((weight, (i, j)), shape=(n, n)).tocsr()
-    dist, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
+    # scipy-stubs' dijkstra takes no int ``indices``; scipy does (a scalar source).
+    dist, pred = dijkstra(  # type: ignore[call-overload]
+        graph, directed=False, indices=0, return_predecessors=True)
     if not np.isfinite(dist[1]):
         return None
     order = [1]
