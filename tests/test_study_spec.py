@@ -213,3 +213,28 @@ def _baseline_after_round_trip(spec):
     from pathbench.study.spec import StudySpec
 
     return StudySpec.from_normalised(spec.normalised()).baseline
+
+
+def test_a_problem_table_may_carry_its_own_reference_point(tmp_path, registry):
+    """``hv_ref`` in a problem table is that problem's point, in its jobs and its hash."""
+    from pathbench.study.jobs import make_jobs
+
+    text = GOOD.replace('[problems.toy-shift]\n', '[problems.toy-shift]\nhv_ref = [8.0, 2.5]\n')
+    spec = load_study(write(tmp_path, text), registry)
+    assert spec.hv_ref_of("toy") == (4.0, 4.0)
+    assert spec.hv_ref_of("toy-shift") == (8.0, 2.5)
+    refs = {job.problem: job.hv_ref for job in make_jobs(spec, runs=1)}
+    assert refs == {"toy": (4.0, 4.0), "toy-shift": (8.0, 2.5)}
+    plain = load_study(write(tmp_path, GOOD, "plain.toml"), registry)
+    assert spec.config_hash() != plain.config_hash()
+    # With a point in every problem table, [indicators.hv] may be left out.
+    own = text.replace('[problems.toy]\n', '[problems.toy]\nhv_ref = [4.0, 4.0]\n')
+    own = own.replace('[indicators.hv]\nref = [4.0, 4.0]\n', '')
+    assert load_study(write(tmp_path, own, "own.toml"), registry).hv_ref_of("toy") == (4.0, 4.0)
+
+
+@pytest.mark.parametrize("value", ['[1.0]', '[1.0, "x"]', '"far"', '[1e308, 1e308]'])
+def test_a_bad_own_reference_point_is_refused_by_field(tmp_path, registry, value):
+    text = GOOD.replace('[problems.toy-shift]\n', f'[problems.toy-shift]\nhv_ref = {value}\n')
+    with pytest.raises(ValidationError, match=r"problems\.toy-shift\.hv_ref"):
+        load_study(write(tmp_path, text), registry)

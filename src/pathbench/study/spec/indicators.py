@@ -50,7 +50,7 @@ def _tables(value: dict[str, Any], reasons: Reasons) -> dict[str, dict[str, Any]
     return out
 
 
-def _ref_problem(ref: Any) -> str | None:
+def reference_point_problem(ref: Any) -> str | None:
     """Why ``ref`` is no usable reference point, or None."""
     if (
         not isinstance(ref, list)
@@ -88,7 +88,7 @@ def parse_indicators(
         else:
             out.pop("hv", None)
         return out
-    problem = _ref_problem(ref)
+    problem = reference_point_problem(ref)
     if problem is not None:
         reasons.add("indicators.hv.ref", problem)
     else:

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 from ...errors import UnknownNameError, ValidationError
 from ._base import Reasons, type_name
 from .entries import Expander, entry_tables, known_entry
+from .indicators import reference_point_problem
 from .model import ProblemEntry
 
 if TYPE_CHECKING:
@@ -74,7 +75,8 @@ def _table_entries(
     """The entries of one problem table: a registered problem or a scenario file, expanded."""
     reasons = expander.reasons
     where = f"problems.{label}"
-    params = {k: v for k, v in table.items() if k not in ("name", "file")}
+    params = {k: v for k, v in table.items() if k not in ("name", "file", "hv_ref")}
+    hv_ref = _own_reference_point(table, where, reasons)
     if "file" in table:
         scenario = _scenario_file(table, registry, where, reasons)
         if scenario is None:
@@ -84,7 +86,7 @@ def _table_entries(
         )
         return [
             ProblemEntry(c.label, scenario.name, c.params, label, c.grid,
-                         file=scenario.given, sha256=scenario.sha256)
+                         file=scenario.given, sha256=scenario.sha256, hv_ref=hv_ref)
             for c in combinations
         ]
     name = table.get("name", label)
@@ -95,7 +97,27 @@ def _table_entries(
     if registry is not None and plugin is None:
         return []
     combinations = expander.expand(label, name, params, plugin)
-    return [ProblemEntry(c.label, name, c.params, label, c.grid) for c in combinations]
+    return [
+        ProblemEntry(c.label, name, c.params, label, c.grid, hv_ref=hv_ref) for c in combinations
+    ]
+
+
+def _own_reference_point(
+    table: dict[str, Any], where: str, reasons: Reasons
+) -> tuple[float, ...] | None:
+    """A problem table's own hypervolume reference point (``hv_ref = [L, D]``), or None.
+
+    It replaces ``[indicators.hv] ref`` for that problem's runs, as a suite member's
+    stored point does: on maps of different sizes one point for all would judge
+    small maps on a scale set by the largest.
+    """
+    if "hv_ref" not in table:
+        return None
+    problem = reference_point_problem(table["hv_ref"])
+    if problem is not None:
+        reasons.add(f"{where}.hv_ref", problem)
+        return None
+    return tuple(float(v) for v in table["hv_ref"])
 
 
 def _suite_selection(value: dict[str, Any], reasons: Reasons) -> dict[str, list[str]] | None:
