@@ -145,8 +145,8 @@ def build_report(results: ReportResults, out, *, baseline: str | None = None, al
     the study file's ``claims``, none when it names none). ``figures=False``
     writes the text and tables only; a collection of kinds of
     :data:`FIGURE_KINDS` draws only those. The figures are written by
-    ``workers`` processes (default: two where two cores are there and one is
-    idle; see :mod:`pathbench.report.writing`). ``report.html`` is written beside
+    ``workers`` processes (default: two where there are two cores; see
+    :mod:`pathbench.report.writing`). ``report.html`` is written beside
     ``report.md`` (its path in ``Report.html``). The top of the report says
     which (problem, algorithm) cells have runs missing or failed.
     """
@@ -293,19 +293,17 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
     if empty or any(data.n_ok(a) == 0 for a in data.algorithms):
         w("")
 
-    map_fig = None
     if w.wants("map"):
         w("### Paths of the run of largest hypervolume", "")
-        map_fig = fig.map_figure(data, colors)
-    if w.wants("map") and map_fig is None:
-        reason = data.problem_error or (
-            f"problem {type(data.problem).__name__} has no draw method")
-        w(f"_No map: {reason}._", "")
-        report.notes.append(f"{data.label}: no map ({reason})")
-    elif map_fig is not None:
-        w.figure(report, "map", map_fig, f"{slug}-map",
-                 f"{data.label}: the paths of each algorithm's run of largest hypervolume "
-                 "(its whole final front)")
+        if not fig.map_drawable(data):
+            reason = data.problem_error or (
+                f"problem {type(data.problem).__name__} has no draw method")
+            w(f"_No map: {reason}._", "")
+            report.notes.append(f"{data.label}: no map ({reason})")
+        else:  # drawn with the other figures, in whichever process writes it
+            w.figure(report, "map", lambda: fig.map_figure(data, colors), f"{slug}-map",
+                     f"{data.label}: the paths of each algorithm's run of largest hypervolume "
+                     "(its whole final front)")
 
     w("### Tables", "")
     coverage = tables.coverage_table(data, tidy)

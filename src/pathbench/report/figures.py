@@ -11,6 +11,7 @@ empty front) are drawn as notes in the panel rather than left out.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -25,14 +26,16 @@ import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.layout_engine import TightLayoutEngine  # noqa: E402
 
 from .data import ScenarioData, objective_labels  # noqa: E402
-from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style  # noqa: E402
+from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style, tight_layout  # noqa: E402
 
 __all__ = [
     "FIGURE_FORMATS",
     "save_figure",
     "map_figure",
+    "map_drawable",
     "hypervolume_figure",
     "fronts_figure",
     "convergence_figure",
@@ -45,19 +48,30 @@ __all__ = [
 FIGURE_FORMATS = ("png", "svg")
 PNG_DPI = 150
 MAX_GRID_POINTS = 1000
+#: Half the width of the band over which a box plot's points are spread, and the seed of
+#: that spread (fixed: the files of a report do not change between builds).
+JITTER = 0.18
+JITTER_SEED = 0
+#: How matplotlib words a tight layout it could not apply (its warnings, lower-cased).
+_TIGHT_FAILED = "tight layout not applied"
 
 
 def save_figure(fig: Figure, folder: Path, name: str) -> dict[str, Path]:
     """Write ``fig`` as ``<name>.png`` and ``<name>.svg`` in ``folder``.
 
     The figure is drawn once for each file and laid out once: it is drawn on
-    an Agg canvas at the PNG's resolution, its layout engine (constrained
-    layout) running inside that draw with the same renderer (so the sizes of
-    its texts, measured for the layout, are reused by the draw), and the
-    PNG is written from that canvas's pixels; the layout engine is then
-    switched off and the SVG drawn from the same layout. Both files are at
-    the figure's own size (no tight bounding box, which would draw each file
-    twice more).
+    an Agg canvas at the PNG's resolution, its layout engine running inside
+    that draw with the same renderer (so the sizes of its texts, measured for
+    the layout, are reused by the draw), and the PNG is written from that
+    canvas's pixels; the layout engine is then switched off and the SVG drawn
+    from the same layout. Both files are at the figure's own size (no tight
+    bounding box, which would draw each file twice more).
+
+    Most figures are laid out by matplotlib's tight layout (see
+    :func:`pathbench.report.palette.tight_layout`), which measures each axes
+    once where constrained layout measures it twice; a figure that tight
+    layout cannot lay out (its texts larger than the figure) is laid out again
+    by constrained layout and drawn once more.
     """
     folder.mkdir(parents=True, exist_ok=True)
     paths = {ext: folder / f"{name}.{ext}" for ext in FIGURE_FORMATS}
@@ -65,7 +79,26 @@ def save_figure(fig: Figure, folder: Path, name: str) -> dict[str, Path]:
     with matplotlib.rc_context(_SAVE_RC):
         fig.set_dpi(PNG_DPI)
         canvas = FigureCanvasAgg(fig)
-        canvas.draw()  # runs the layout engine first, then draws
+        if isinstance(fig.get_layout_engine(), TightLayoutEngine):
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                canvas.draw()  # runs the layout engine first, then draws
+            failed = [w for w in caught if _TIGHT_FAILED in str(w.message).lower()]
+            redrawn = False
+            if failed:
+                try:  # not possible once a colour bar was made for tight layout
+                    fig.set_layout_engine("constrained")
+                except RuntimeError:
+                    pass
+                else:
+                    canvas.draw()
+                    redrawn = True
+            for warning in caught:  # passed on: any other warning, and a failure not mended
+                if not (redrawn and warning in failed):
+                    warnings.warn_explicit(warning.message, warning.category,
+                                           warning.filename, warning.lineno)
+        else:
+            canvas.draw()
         with matplotlib.rc_context({"figure.autolayout": False,
                                     "figure.constrained_layout.use": False}):
             fig.set_layout_engine(None)  # None, not "none": the SVG is drawn once, as laid out
@@ -109,7 +142,7 @@ def _grid_shape(n: int, max_cols: int = 3) -> tuple[int, int]:
 def scenario_map(problem, *, grid: bool = False, title: str | None = None) -> Figure:
     """The map of a problem (obstacles, danger sources, start and target) alone."""
     with paper_style():
-        fig = Figure(figsize=(COLUMN_WIDTH, COLUMN_WIDTH), layout="constrained")
+        fig = Figure(figsize=(COLUMN_WIDTH, COLUMN_WIDTH), layout=tight_layout())
         ax = fig.add_subplot()
         problem.draw(ax, None, grid=grid)
         _units_on_map_axes(ax)
@@ -122,14 +155,14 @@ def map_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure | None
 
     None when the problem cannot draw itself (it has no ``draw`` method).
     """
-    problem = data.problem
-    if problem is None or not callable(getattr(problem, "draw", None)):
+    if not map_drawable(data):
         return None
+    problem = data.problem
     labels = data.algorithms
     rows, cols = _grid_shape(len(labels))
     with paper_style():
         fig = Figure(
-            figsize=(COLUMN_WIDTH * cols, COLUMN_WIDTH * 0.95 * rows), layout="constrained"
+            figsize=(COLUMN_WIDTH * cols, COLUMN_WIDTH * 0.95 * rows), layout=tight_layout()
         )
         axes = fig.subplots(rows, cols, squeeze=False).ravel()
         for ax, label in zip(axes, labels, strict=False):
@@ -156,6 +189,12 @@ def map_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure | None
     return fig
 
 
+def map_drawable(data: ScenarioData) -> bool:
+    """Whether :func:`map_figure` draws a map of ``data`` (its problem has a ``draw`` method)."""
+    problem = data.problem
+    return problem is not None and callable(getattr(problem, "draw", None))
+
+
 def _units_on_map_axes(ax) -> None:
     """Say the unit of bare coordinate labels: a map is drawn in its own length unit."""
     for get, set_ in ((ax.get_xlabel, ax.set_xlabel), (ax.get_ylabel, ax.set_ylabel)):
@@ -171,7 +210,7 @@ def hypervolume_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
     runs = data.ok_runs[["algorithm", "hv"]].dropna()
     labels = data.algorithms
     with paper_style():
-        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout="constrained")
+        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout=tight_layout())
         ax = fig.add_subplot()
         if runs.empty:
             _note(ax, "no successful run")
@@ -185,14 +224,20 @@ def hypervolume_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
             )
             for i, box in zip(present, boxes["boxes"], strict=True):
                 box.set(facecolor=(*colors[labels[i]], 0.4), edgecolor="0.25", linewidth=0.8)
-            sns.stripplot(data=runs, x="algorithm", y="hv", hue="algorithm", order=labels,
-                          hue_order=labels, palette=dict(colors), legend=False, ax=ax, size=3,
-                          jitter=0.18, edgecolor="0.2", linewidth=0.3, native_scale=False)
+            # The runs as points jittered across their box, from a generator seeded here so
+            # that two builds of one report draw the same file.
+            rng = np.random.default_rng(JITTER_SEED)
+            for i in present:
+                values = runs.loc[runs["algorithm"] == labels[i], "hv"].to_numpy()
+                ax.scatter(i + rng.uniform(-JITTER, JITTER, len(values)), values, s=9,
+                           color=colors[labels[i]], edgecolors="0.2", linewidths=0.3,
+                           zorder=3)
         for i, label in enumerate(labels):
             if data.n_ok(label) == 0:
                 ax.annotate("no run", (i, 0), xycoords=("data", "axes fraction"),
                             xytext=(0, 4), textcoords="offset points", ha="center", fontsize=8)
         ax.set_xticks(range(len(labels)), labels)
+        ax.set_xlim(-0.5, len(labels) - 0.5)
         ax.set_xlabel("algorithm")
         ax.set_ylabel(f"hypervolume (ref = {data.ref_text})")
     return fig
@@ -206,7 +251,7 @@ def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
     and the study's reference front in black when it has one."""
     xlabel, ylabel = objective_labels(data.problem)
     with paper_style():
-        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout="constrained")
+        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout=tight_layout())
         ax = fig.add_subplot()
         drawn = False
         reference = data.reference
@@ -286,7 +331,7 @@ def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
     """
     history = data.ok_history
     with paper_style():
-        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout="constrained")
+        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout=tight_layout())
         ax = fig.add_subplot()
         drawn = False
         for label in data.algorithms:
@@ -337,7 +382,7 @@ def coverage_figure(matrices: Mapping[str, pd.DataFrame]) -> Figure:
     n = max(len(matrices), 1)
     with paper_style():
         size = max(COLUMN_WIDTH * 0.9, 0.75 * max((len(m) for m in matrices.values()), default=1))
-        fig = Figure(figsize=(size * n, size * 0.85), layout="constrained")
+        fig = Figure(figsize=(size * n, size * 0.85), layout=tight_layout())
         axes = fig.subplots(1, n, squeeze=False).ravel()
         for ax, (title, matrix) in zip(axes, matrices.items(), strict=False):
             _annotated_heatmap(
@@ -367,7 +412,7 @@ def sensitivity_figure(matrix: pd.DataFrame, *, title: str, value_label: str,
     with paper_style():
         width = max(COLUMN_WIDTH, 1.6 + 0.62 * cols)
         height = max(1.8, 1.3 + 0.42 * rows)
-        fig = Figure(figsize=(width, height), layout="constrained")
+        fig = Figure(figsize=(width, height), layout=tight_layout())
         ax = fig.add_subplot()
         _annotated_heatmap(ax, matrix, ".3g", annot_size=7, vmin=vmin, vmax=vmax,
                            cbar_kws={"label": value_label})

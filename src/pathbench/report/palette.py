@@ -9,17 +9,19 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Iterator, Sequence
+from typing import Any
 
 import matplotlib as mpl
 import seaborn as sns
+from matplotlib.layout_engine import TightLayoutEngine
 
-__all__ = ["COLUMN_WIDTH", "PANEL_HEIGHT", "algorithm_colors", "paper_style"]
+__all__ = ["COLUMN_WIDTH", "PANEL_HEIGHT", "tight_layout", "algorithm_colors", "paper_style"]
 
 #: Width of one panel in inches: a column of a two-column paper.
 COLUMN_WIDTH = 3.5
 PANEL_HEIGHT = 2.8
 
-_RC = {
+_RC: dict[Any, Any] = {
     "font.size": 8,
     "axes.titlesize": 9,
     "axes.labelsize": 8,
@@ -40,7 +42,21 @@ def algorithm_colors(labels: Sequence[str]) -> dict[str, tuple[float, float, flo
     """A colour for each algorithm label, in the given order, colour-blind safe."""
     labels = list(dict.fromkeys(labels))
     colors = sns.color_palette("colorblind", n_colors=max(len(labels), 1))
-    return {label: tuple(colors[i % len(colors)]) for i, label in enumerate(labels)}
+    rgb = [(float(r), float(g), float(b)) for r, g, b in colors]
+    return {label: rgb[i % len(rgb)] for i, label in enumerate(labels)}
+
+
+def tight_layout() -> TightLayoutEngine:
+    """The layout engine of the figures whose axes are all in one grid.
+
+    Matplotlib's tight layout without a ``rect`` measures each axes once (with
+    its default ``rect`` it measures twice, and constrained layout twice too);
+    the margins it leaves are those of ``Figure.tight_layout()``. Figures with a
+    colour bar beside several axes, or drawn by another library, keep
+    constrained layout.
+    """
+    # None is what matplotlib's own default of tight_layout() passes; its stubs omit it.
+    return TightLayoutEngine(rect=None)  # type: ignore[arg-type]
 
 
 @contextlib.contextmanager

@@ -9,6 +9,7 @@ and :mod:`pathbench.stats` computed.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any, cast
 
 import numpy as np
 import pandas as pd
@@ -19,7 +20,7 @@ from matplotlib.ticker import FuncFormatter
 from .attainment import attainment_surface, eaf_difference
 from .data import ScenarioData, objective_labels
 from .figures import _note
-from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style
+from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style, tight_layout
 from .runtime import ecdf
 
 __all__ = ["ecdf_figure", "eaf_figure", "eafdiff_figure", "cd_figure"]
@@ -35,7 +36,7 @@ def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *
     Each curve ends at the algorithm's largest budget, marked with a cross.
     """
     with paper_style():
-        fig = Figure(figsize=(2 * COLUMN_WIDTH, PANEL_HEIGHT), layout="constrained")
+        fig = Figure(figsize=(2 * COLUMN_WIDTH, PANEL_HEIGHT), layout=tight_layout())
         axes = fig.subplots(1, 2, sharey=True)
         for ax, column in zip(axes, _BUDGETS, strict=True):
             budget_column = f"budget_{column}"
@@ -117,7 +118,7 @@ def eaf_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
     points = [F for runs in fronts.values() for F in runs if len(F)]
     xlabel, ylabel = objective_labels(data.problem)
     with paper_style():
-        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT * 1.1), layout="constrained")
+        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT * 1.1), layout=tight_layout())
         ax = fig.add_subplot()
         if not points:
             _note(ax, "no feasible point in any run")
@@ -148,7 +149,7 @@ def _rectangles(ax, rect: np.ndarray, x1: float, y1: float, cmap, norm) -> None:
     r[:, 2] = np.minimum(r[:, 2], x1)
     r[:, 3] = np.minimum(r[:, 3], y1)
     verts = np.stack([r[:, [0, 1]], r[:, [2, 1]], r[:, [2, 3]], r[:, [0, 3]]], axis=1)
-    ax.add_collection(PolyCollection(verts, facecolors=cmap(norm(np.abs(r[:, 4]))),
+    ax.add_collection(PolyCollection(cast(Any, verts), facecolors=cmap(norm(np.abs(r[:, 4]))),
                                      edgecolors="none", linewidths=0, zorder=1,
                                      rasterized=True))  # thousands of rectangles: an image
 
@@ -167,6 +168,7 @@ def eafdiff_figure(data: ScenarioData, colors: Mapping[str, tuple], baseline: st
     norm = mpl.colors.Normalize(vmin=0.0, vmax=1.0)
     rows = max(len(others), 1)
     with paper_style():
+        # Constrained layout: the colour bar spans several axes, which tight layout ignores.
         fig = Figure(figsize=(2 * COLUMN_WIDTH + 0.6, PANEL_HEIGHT * rows),
                      layout="constrained")
         axes = fig.subplots(rows, 2, squeeze=False, sharex=True, sharey=True)
