@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
-from matplotlib.ticker import FuncFormatter
+from matplotlib.ticker import FuncFormatter, LogLocator
 
 from .attainment import attainment_surface, eaf_difference
 from .data import ScenarioData, objective_labels
@@ -68,7 +68,9 @@ def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *
             if drawn:
                 ax.set_xscale("log")
                 # Plain numbers (mathtext labels, 10^k, cost a parse per file written);
-                # minor ticks 2 and 5 labelled too when the axis spans a decade or less.
+                # minor ticks at 2 and 5 of each decade only (each tick is several artists
+                # to lay out and draw twice), labelled when the axis spans a decade or less.
+                ax.xaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
                 ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
                 ax.xaxis.set_minor_formatter(FuncFormatter(_minor_label(ax)))
             else:
