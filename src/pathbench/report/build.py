@@ -145,8 +145,8 @@ def build_report(results: ReportResults, out, *, baseline: str | None = None, al
     the study file's ``claims``, none when it names none). ``figures=False``
     writes the text and tables only; a collection of kinds of
     :data:`FIGURE_KINDS` draws only those. The figures are written by
-    ``workers`` processes (default: two where there are two cores; see
-    :mod:`pathbench.report.writing`). ``report.html`` is written beside
+    ``workers`` processes (default: two where two cores are there and one is
+    idle; see :mod:`pathbench.report.writing`). ``report.html`` is written beside
     ``report.md`` (its path in ``Report.html``). The top of the report says
     which (problem, algorithm) cells have runs missing or failed.
     """

@@ -41,13 +41,15 @@ def figure_paths(folder: Path, name: str) -> dict[str, Path]:
 
 
 def default_workers() -> int:
-    """Two processes where there are at least two cores, else one.
-
-    The second process costs a fork and a little CPU (about a tenth more in all)
-    but halves the time spent waiting for the figures; on a machine busy with
-    other work the two still finish sooner than one alone, if by less.
-    """
-    return 2 if (os.cpu_count() or 1) >= 2 else 1
+    """Two processes where there are at least two cores and about one of them is idle
+    (the load average of the last minute is at most the cores less one), else one: on a
+    busy machine a second process only competes with the first."""
+    cores = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # not on this platform
+        load = 0.0
+    return 2 if cores >= 2 and load <= cores - 1 else 1
 
 
 @contextlib.contextmanager
