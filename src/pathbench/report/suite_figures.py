@@ -170,10 +170,18 @@ def eafdiff_figure(data: ScenarioData, colors: Mapping[str, tuple], baseline: st
     norm = mpl.colors.Normalize(vmin=0.0, vmax=1.0)
     rows = max(len(others), 1)
     with paper_style():
-        # Constrained layout: the colour bar spans several axes, which tight layout ignores.
         fig = Figure(figsize=(2 * COLUMN_WIDTH + 0.6, PANEL_HEIGHT * rows),
-                     layout="constrained")
-        axes = fig.subplots(rows, 2, squeeze=False, sharex=True, sharey=True)
+                     layout=tight_layout())
+        # The colour bar in a column of the panels' own grid (tight layout lays out only
+        # axes in a grid), over the middle four fifths of its height.
+        grid = fig.add_gridspec(rows, 3, width_ratios=(1.0, 1.0, 0.05))
+        first = fig.add_subplot(grid[0, 0])
+        axes = np.array([[first if (r, c) == (0, 0) else
+                          fig.add_subplot(grid[r, c], sharex=first, sharey=first)
+                          for c in range(2)] for r in range(rows)])
+        for ax in axes.flat:
+            ax.label_outer()
+        cax = fig.add_subplot(grid[:, 2].subgridspec(3, 1, height_ratios=(0.1, 0.8, 0.1))[1])
         limits = _limits(np.vstack(points)) if points else None
         for row, other in zip(axes, others, strict=False):
             base_runs, other_runs = fronts[baseline], fronts[other]
@@ -196,8 +204,8 @@ def eafdiff_figure(data: ScenarioData, colors: Mapping[str, tuple], baseline: st
             row[0].legend(frameon=False, loc="upper right", fontsize=7)
         for ax in axes[-1]:
             ax.set_xlabel(xlabel)
-        fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axes.ravel().tolist(),
-                     label="difference of the EAFs (share of runs)", shrink=0.8)
+        fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), cax=cax,
+                     label="difference of the EAFs (share of runs)")
     return fig
 
 
