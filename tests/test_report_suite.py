@@ -392,6 +392,24 @@ def test_figures_written_in_two_processes_equal_those_written_in_one(tmp_path):
         (tmp_path / "parallel" / "report.md").read_text()
 
 
+def test_two_builds_write_the_same_box_plots(tmp_path):
+    """The box plots' jittered points come from a seeded generator: two builds of one report
+    write the same files, whatever numpy's global generator holds."""
+    results = make_results(seed=4)
+    state = np.random.get_state()  # noqa: NPY002 (the global generator, left as it was)
+    try:
+        np.random.seed(1)  # noqa: NPY002
+        first = build_report(results, tmp_path / "first", figures=("hypervolume",), workers=1)
+        np.random.seed(2)  # noqa: NPY002
+        second = build_report(results, tmp_path / "second", figures=("hypervolume",), workers=1)
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
+    assert len(first.figures) == 2
+    for name, paths in first.figures.items():
+        for ext, path in paths.items():
+            assert path.read_bytes() == second.figures[name][ext].read_bytes(), (name, ext)
+
+
 def test_a_figure_failing_in_the_other_process_is_raised(tmp_path):
     from matplotlib.figure import Figure
 
