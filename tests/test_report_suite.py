@@ -410,6 +410,24 @@ def test_two_builds_write_the_same_box_plots(tmp_path):
             assert path.read_bytes() == second.figures[name][ext].read_bytes(), (name, ext)
 
 
+def test_a_figure_tight_layout_cannot_fit_is_laid_out_by_constrained_layout(tmp_path):
+    """A figure whose texts tight layout cannot fit is handed to constrained layout: the
+    warning that reaches the caller is constrained layout's, not tight layout's."""
+    from matplotlib.figure import Figure
+
+    from pathbench.report.figures import save_figure
+    from pathbench.report.palette import tight_layout
+
+    fig = Figure(figsize=(2.0, 1.5), layout=tight_layout())
+    fig.add_subplot().set_ylabel("\n".join(["a label of many lines"] * 12))
+    with pytest.warns(UserWarning) as caught:
+        paths = save_figure(fig, tmp_path, "crowded")
+    messages = [str(w.message) for w in caught]
+    assert any(m.startswith("constrained_layout not applied") for m in messages), messages
+    assert not any("tight layout not applied" in m.lower() for m in messages), messages
+    assert paths["png"].stat().st_size > 0 and paths["svg"].stat().st_size > 0
+
+
 def test_a_figure_failing_in_the_other_process_is_raised(tmp_path):
     from matplotlib.figure import Figure
 
