@@ -293,19 +293,17 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
     if empty or any(data.n_ok(a) == 0 for a in data.algorithms):
         w("")
 
-    map_fig = None
     if w.wants("map"):
         w("### Paths of the run of largest hypervolume", "")
-        map_fig = fig.map_figure(data, colors)
-    if w.wants("map") and map_fig is None:
-        reason = data.problem_error or (
-            f"problem {type(data.problem).__name__} has no draw method")
-        w(f"_No map: {reason}._", "")
-        report.notes.append(f"{data.label}: no map ({reason})")
-    elif map_fig is not None:
-        w.figure(report, "map", map_fig, f"{slug}-map",
-                 f"{data.label}: the paths of each algorithm's run of largest hypervolume "
-                 "(its whole final front)")
+        if not fig.map_drawable(data):
+            reason = data.problem_error or (
+                f"problem {type(data.problem).__name__} has no draw method")
+            w(f"_No map: {reason}._", "")
+            report.notes.append(f"{data.label}: no map ({reason})")
+        else:  # drawn with the other figures, in whichever process writes it
+            w.figure(report, "map", lambda: fig.map_figure(data, colors), f"{slug}-map",
+                     f"{data.label}: the paths of each algorithm's run of largest hypervolume "
+                     "(its whole final front)")
 
     w("### Tables", "")
     coverage = tables.coverage_table(data, tidy)

@@ -9,17 +9,18 @@ and :mod:`pathbench.stats` computed.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any, cast
 
 import numpy as np
 import pandas as pd
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
-from matplotlib.ticker import FuncFormatter
+from matplotlib.ticker import FuncFormatter, LogLocator
 
 from .attainment import attainment_surface, eaf_difference
 from .data import ScenarioData, objective_labels
 from .figures import _note
-from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style
+from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style, tight_layout
 from .runtime import ecdf
 
 __all__ = ["ecdf_figure", "eaf_figure", "eafdiff_figure", "cd_figure"]
@@ -35,7 +36,7 @@ def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *
     Each curve ends at the algorithm's largest budget, marked with a cross.
     """
     with paper_style():
-        fig = Figure(figsize=(2 * COLUMN_WIDTH, PANEL_HEIGHT), layout="constrained")
+        fig = Figure(figsize=(2 * COLUMN_WIDTH, PANEL_HEIGHT), layout=tight_layout())
         axes = fig.subplots(1, 2, sharey=True)
         for ax, column in zip(axes, _BUDGETS, strict=True):
             budget_column = f"budget_{column}"
@@ -67,7 +68,9 @@ def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *
             if drawn:
                 ax.set_xscale("log")
                 # Plain numbers (mathtext labels, 10^k, cost a parse per file written);
-                # minor ticks 2 and 5 labelled too when the axis spans a decade or less.
+                # minor ticks at 2 and 5 of each decade only (each tick is several artists
+                # to lay out and draw twice), labelled when the axis spans a decade or less.
+                ax.xaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
                 ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
                 ax.xaxis.set_minor_formatter(FuncFormatter(_minor_label(ax)))
             else:
@@ -117,7 +120,7 @@ def eaf_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
     points = [F for runs in fronts.values() for F in runs if len(F)]
     xlabel, ylabel = objective_labels(data.problem)
     with paper_style():
-        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT * 1.1), layout="constrained")
+        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT * 1.1), layout=tight_layout())
         ax = fig.add_subplot()
         if not points:
             _note(ax, "no feasible point in any run")
@@ -148,7 +151,7 @@ def _rectangles(ax, rect: np.ndarray, x1: float, y1: float, cmap, norm) -> None:
     r[:, 2] = np.minimum(r[:, 2], x1)
     r[:, 3] = np.minimum(r[:, 3], y1)
     verts = np.stack([r[:, [0, 1]], r[:, [2, 1]], r[:, [2, 3]], r[:, [0, 3]]], axis=1)
-    ax.add_collection(PolyCollection(verts, facecolors=cmap(norm(np.abs(r[:, 4]))),
+    ax.add_collection(PolyCollection(cast(Any, verts), facecolors=cmap(norm(np.abs(r[:, 4]))),
                                      edgecolors="none", linewidths=0, zorder=1,
                                      rasterized=True))  # thousands of rectangles: an image
 
@@ -168,8 +171,17 @@ def eafdiff_figure(data: ScenarioData, colors: Mapping[str, tuple], baseline: st
     rows = max(len(others), 1)
     with paper_style():
         fig = Figure(figsize=(2 * COLUMN_WIDTH + 0.6, PANEL_HEIGHT * rows),
-                     layout="constrained")
-        axes = fig.subplots(rows, 2, squeeze=False, sharex=True, sharey=True)
+                     layout=tight_layout())
+        # The colour bar in a column of the panels' own grid (tight layout lays out only
+        # axes in a grid), over the middle four fifths of its height.
+        grid = fig.add_gridspec(rows, 3, width_ratios=(1.0, 1.0, 0.05))
+        first = fig.add_subplot(grid[0, 0])
+        axes = np.array([[first if (r, c) == (0, 0) else
+                          fig.add_subplot(grid[r, c], sharex=first, sharey=first)
+                          for c in range(2)] for r in range(rows)])
+        for ax in axes.flat:
+            ax.label_outer()
+        cax = fig.add_subplot(grid[:, 2].subgridspec(3, 1, height_ratios=(0.1, 0.8, 0.1))[1])
         limits = _limits(np.vstack(points)) if points else None
         for row, other in zip(axes, others, strict=False):
             base_runs, other_runs = fronts[baseline], fronts[other]
@@ -192,8 +204,8 @@ def eafdiff_figure(data: ScenarioData, colors: Mapping[str, tuple], baseline: st
             row[0].legend(frameon=False, loc="upper right", fontsize=7)
         for ax in axes[-1]:
             ax.set_xlabel(xlabel)
-        fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axes.ravel().tolist(),
-                     label="difference of the EAFs (share of runs)", shrink=0.8)
+        fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), cax=cax,
+                     label="difference of the EAFs (share of runs)")
     return fig
 
 
