@@ -124,7 +124,12 @@ def coverage_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
     """C between every ordered pair of algorithms and SP of each, in both readings."""
     present = [a for a in data.algorithms if data.n_ok(a) > 0]
     fronts = {a: data.fronts_by_run(a) for a in present}
-    best = {a: data.best_run(a) for a in present}
+    # Every algorithm in ``present`` has a successful run, so each has a best one.
+    best: dict[str, int] = {}
+    for a in present:
+        run = data.best_run(a)
+        assert run is not None, "present algorithms have a successful run"
+        best[a] = run
     cells: dict[tuple[str, str], dict] = {}
     if len(present) >= 2:
         matrix = stats.coverage_matrix(
@@ -274,7 +279,7 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
     ``tests`` is :func:`baseline_tests`'s frame when already computed.
     """
     own = tidy[tidy["problem"] == data.label]
-    notes = []
+    notes: list[str] = []
     if tests is None:
         tests, notes = baseline_tests(data, tidy, baseline=baseline, alpha=alpha)
     described = _described(data, tidy)
@@ -507,11 +512,13 @@ def claims_table(tidy: pd.DataFrame, group: str, indicator: str, problems: Varia
     samples = {k: g["value"].to_numpy(dtype=float)
                for k, g in values.groupby(["problem", "algorithm"])}
     subjects = list(dict.fromkeys(s for s, _ in usable))
-    rows, tests = [], []
+    rows: list[dict[str, object]] = []
+    tests: list[tuple[int, str]] = []
     for p in problems.members(group):
         for subject in subjects:
             for s in algorithms.members(subject):
-                row = {"problem": p, "problem_grid": grid_text(problems.grid[p]),
+                row: dict[str, object] = {
+                       "problem": p, "problem_grid": grid_text(problems.grid[p]),
                        "algorithm": s, "algorithm_grid": grid_text(algorithms.grid[s])}
                 for subj, rival in usable:
                     if subj != subject:
@@ -539,7 +546,7 @@ def claims_table(tidy: pd.DataFrame, group: str, indicator: str, problems: Varia
                 rows.append(row)
     frame = pd.DataFrame(rows)
     pvalues = [frame.at[i, f"{key}_p"] for i, key in tests]
-    adjusted = stats.holm(pvalues) if tests else []
+    adjusted: list[float] = list(stats.holm(pvalues)) if tests else []
     for (subj, rival) in usable:
         key = f"{subj}_vs_{rival}"
         frame[f"{key}_p_holm"] = np.nan
@@ -584,11 +591,13 @@ RANKED_INDICATORS = {"hv": "hypervolume", "spacing": "spacing SP"}
 def ranks_table(results, tidy: pd.DataFrame) -> tuple[list[Table], list[str]]:
     """Mean ranks over the problems per indicator, Friedman's test of each, and the
     Nemenyi post-hoc p-values where the test applies."""
-    notes, columns, posthocs = [], {}, []
-    table = registered(results)
+    notes: list[str] = []
+    columns: dict[str, pd.Series] = {}
+    posthocs: list[Table] = []
+    registry_table = registered(results)
     ranked = {**RANKED_INDICATORS, **{
         i: REFERENCE_INDICATORS[i] for i in present_indicators(tidy, REFERENCE_INDICATORS)}}
-    ranked |= {name: info.label for name, info in table.items()  # plugins' per-run indicators
+    ranked |= {name: info.label for name, info in registry_table.items()  # plugins' per-run indicators
                if name not in ranked and name not in indicators.INDICATORS
                and info.compute is not None and info.higher_is_better is not None
                and (tidy["indicator"] == name).any()}
@@ -596,7 +605,7 @@ def ranks_table(results, tidy: pd.DataFrame) -> tuple[list[Table], list[str]]:
         if not (tidy["indicator"] == indicator).any():
             notes.append(f"Friedman test on {title}: not applicable (no values)")
             continue
-        result = stats.friedman(tidy, indicator, higher_is_better=directions(table))
+        result = stats.friedman(tidy, indicator, higher_is_better=directions(registry_table))
         columns[indicator] = result.mean_ranks
         if result.applicable:
             notes.append(f"Friedman test on {title} (problems as blocks, median of the runs per "
