@@ -597,7 +597,8 @@ def ranks_table(results, tidy: pd.DataFrame) -> tuple[list[Table], list[str]]:
     registry_table = registered(results)
     ranked = {**RANKED_INDICATORS, **{
         i: REFERENCE_INDICATORS[i] for i in present_indicators(tidy, REFERENCE_INDICATORS)}}
-    ranked |= {name: info.label for name, info in registry_table.items()  # plugins' per-run indicators
+    # plugins' per-run indicators
+    ranked |= {name: info.label for name, info in registry_table.items()
                if name not in ranked and name not in indicators.INDICATORS
                and info.compute is not None and info.higher_is_better is not None
                and (tidy["indicator"] == name).any()}
