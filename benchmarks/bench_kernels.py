@@ -71,8 +71,9 @@ ENV = "PATHBENCH_KERNELS"
 
 
 def _evaluations(problem, batch) -> dict:
-    return {which: _with_backend(which, lambda: problem.evaluate(batch))
-            for which in ("numpy", "numba")}
+    return {
+        which: _with_backend(which, lambda: problem.evaluate(batch)) for which in ("numpy", "numba")
+    }
 
 
 def _polylines(problem, kernels, points) -> dict:
@@ -100,13 +101,24 @@ def measure(quick: bool = False, batches=(50, 1_000, 100_000), lines=(9, 49), se
             for n in batches:
                 inner = max(1, (2_000 if quick else 20_000) // n)
                 t = _alternate(_evaluations(problem, X[:n]), 3 if quick else 7, inner)
-                rows.append({"kind": "lines", "lines": m, "batch": n, **t,
-                             "ratio": t["numpy"] / t["numba"]})
+                rows.append(
+                    {"kind": "lines", "lines": m, "batch": n, **t, "ratio": t["numpy"] / t["numba"]}
+                )
             # General polylines, the same paths in world coordinates.
-            t = _alternate(_polylines(problem, kernels, problem.to_world(X[:1_000])),
-                           3 if quick else 7, 2 if quick else 20)
-            rows.append({"kind": "polylines", "lines": m, "batch": 1_000, **t,
-                         "ratio": t["numpy"] / t["numba"]})
+            t = _alternate(
+                _polylines(problem, kernels, problem.to_world(X[:1_000])),
+                3 if quick else 7,
+                2 if quick else 20,
+            )
+            rows.append(
+                {
+                    "kind": "polylines",
+                    "lines": m,
+                    "batch": 1_000,
+                    **t,
+                    "ratio": t["numpy"] / t["numba"],
+                }
+            )
     finally:
         if saved is None:
             os.environ.pop(ENV, None)
@@ -142,8 +154,11 @@ def startup_costs() -> dict:
         env.pop(ENV, None)
         for label in ("compile", "cached"):
             done = subprocess.run(
-                [sys.executable, "-c", _STARTUP, str(ROOT)], env=env,
-                capture_output=True, text=True, check=False,
+                [sys.executable, "-c", _STARTUP, str(ROOT)],
+                env=env,
+                capture_output=True,
+                text=True,
+                check=False,
             )
             if done.returncode != 0:
                 out[label] = float("nan")

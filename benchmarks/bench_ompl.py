@@ -60,8 +60,9 @@ def compare(
     for seed in seeds:
         for name in names:
             params = {} if name == PEER else {"caps": caps}
-            runs[name].append(registry.load_algorithm(name, **params).run(problem, seed=seed,
-                                                                          budget=budget))
+            runs[name].append(
+                registry.load_algorithm(name, **params).run(problem, seed=seed, budget=budget)
+            )
     peer_time = statistics.median(r.wall_time for r in runs[PEER])
     out = {}
     for name, results in runs.items():

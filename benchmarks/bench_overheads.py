@@ -73,8 +73,9 @@ def adapter_against_pymoo(repeats: int = 9, generations: int = 300) -> dict:
 
     def raw(seed):
         pymoo_algorithm = copy.deepcopy(algorithm._pymoo_algorithm(problem))
-        minimize(pymoo_problem, pymoo_algorithm, ("n_gen", generations),
-                 seed=np.random.default_rng(seed))
+        minimize(
+            pymoo_problem, pymoo_algorithm, ("n_gen", generations), seed=np.random.default_rng(seed)
+        )
 
     adapter(10_000)
     raw(10_000)
@@ -87,10 +88,14 @@ def adapter_against_pymoo(repeats: int = 9, generations: int = 300) -> dict:
             r.append(_cpu(lambda s=seed: raw(s)))
             a.append(_cpu(lambda s=seed: adapter(s)))
     pairs = sorted(x / y for x, y in zip(a, r, strict=True))
-    return {"adapter": statistics.median(a), "raw": statistics.median(r),
-            "ratio": statistics.median(pairs),
-            "ratio_of_medians": statistics.median(a) / statistics.median(r),
-            "pair_range": (pairs[0], pairs[-1]), "repeats": repeats}
+    return {
+        "adapter": statistics.median(a),
+        "raw": statistics.median(r),
+        "ratio": statistics.median(pairs),
+        "ratio_of_medians": statistics.median(a) / statistics.median(r),
+        "pair_range": (pairs[0], pairs[-1]),
+        "repeats": repeats,
+    }
 
 
 def adapter_bookkeeping(repeats: int = 3, generations: int = 300) -> dict:
@@ -118,15 +123,19 @@ def adapter_bookkeeping(repeats: int = 3, generations: int = 300) -> dict:
             spent[0] += time.process_time() - start
 
     out: dict[str, dict[str, list[float]]] = {
-        way: {"share": [], "per_generation": []} for way in ("optimum", "general")}
+        way: {"share": [], "per_generation": []} for way in ("optimum", "general")
+    }
     base._record = timed
     try:
         for seed in range(repeats):
             for way in ("optimum", "general") if seed % 2 == 0 else ("general", "optimum"):
                 module._front_from_optimum = quick if way == "optimum" else (lambda *a: None)
                 spent[0] = 0.0
-                total = _cpu(lambda s=seed: algorithm.run(
-                    problem, seed=s, budget=Budget(generations=generations)))
+                total = _cpu(
+                    lambda s=seed: algorithm.run(
+                        problem, seed=s, budget=Budget(generations=generations)
+                    )
+                )
                 out[way]["share"].append(spent[0] / total)
                 out[way]["per_generation"].append(spent[0] / generations)
     finally:
@@ -150,8 +159,9 @@ def _array_update(archive_module, old, X, F, cr, *, capacity, constrained, trunc
     keep = keep[archive_module.drop_duplicates(F[keep])]
     keep = keep[archive_module.truncate(F[keep], capacity, truncation)]
     Fk = F[keep]
-    return archive_module.Archive(X[keep], Fk, cr[keep],
-                                  crowding_distance(Fk) if len(Fk) else np.empty(0))
+    return archive_module.Archive(
+        X[keep], Fk, cr[keep], crowding_distance(Fk) if len(Fk) else np.empty(0)
+    )
 
 
 def archive_upkeep(repeats: int = 5) -> dict:
@@ -186,8 +196,15 @@ def archive_upkeep(repeats: int = 5) -> dict:
         new.append(_cpu(lambda: replay(archive.update_archive)))
         old.append(_cpu(lambda: replay(lambda *a, **k: _array_update(archive, *a, **k))))
     new_s, old_s = statistics.median(new), statistics.median(old)
-    return {"calls": len(calls), "new": new_s, "old": old_s, "ratio": old_s / new_s,
-            "run": run_seconds, "share": new_s / run_seconds, "generations": run.n_generations}
+    return {
+        "calls": len(calls),
+        "new": new_s,
+        "old": old_s,
+        "ratio": old_s / new_s,
+        "run": run_seconds,
+        "share": new_s / run_seconds,
+        "generations": run.n_generations,
+    }
 
 
 # -- per-job overhead ---------------------------------------------------------------------
@@ -212,7 +229,8 @@ def job_overhead(repeats: int = 5) -> dict:
 
     problem = build()
     result = registry.load_algorithm(job.algorithm_name, **job.algorithm_params).run(
-        problem, seed=job.seed, budget=Budget(**job.budget) if job.budget else None)
+        problem, seed=job.seed, budget=Budget(**job.budget) if job.budget else None
+    )
     ref = np.asarray(job.hv_ref, dtype=float)
 
     def each_generation():
@@ -226,12 +244,14 @@ def job_overhead(repeats: int = 5) -> dict:
         "build the problem (grid computed)": build_fresh,
         "build the problem (grid cached)": build,
         "history hypervolumes (once per distinct front)": lambda: J.history_records(
-            result.history, ref),
+            result.history, ref
+        ),
         "history hypervolumes (one per generation, before)": each_generation,
         "version record": J.versions,
     }
-    times = {name: statistics.median(_cpu(fn) for _ in range(repeats * 4))
-             for name, fn in parts.items()}
+    times = {
+        name: statistics.median(_cpu(fn) for _ in range(repeats * 4)) for name, fn in parts.items()
+    }
     overhead = []
     for _ in range(repeats):
         start = time.perf_counter()  # wall time here, as the run's own is

@@ -38,8 +38,11 @@ def measure(results_dir: Path, repeats: int = 3) -> dict[str, float]:
     from pathbench.study import load_results
 
     results = load_results(results_dir)
-    cases: dict[str, dict[str, Any]] = {"whole": {}, "whole_one_process": {"workers": 1},
-                                        "tables_only": {"figures": False}}
+    cases: dict[str, dict[str, Any]] = {
+        "whole": {},
+        "whole_one_process": {"workers": 1},
+        "tables_only": {"figures": False},
+    }
     times: dict[str, list[float]] = {case: [] for case in cases}
     cpu: dict[str, list[float]] = {case: [] for case in cases}
     with tempfile.TemporaryDirectory() as out:
@@ -74,19 +77,26 @@ def main(argv=None) -> int:
         from pathbench.study import run_study
 
         folder = Path(tempfile.mkdtemp()) / "smoke"
-        run_study(ROOT / "studies" / "smoke.toml", out=folder, workers=2, quiet=True,
-                  workspace=ROOT)
+        run_study(
+            ROOT / "studies" / "smoke.toml", out=folder, workers=2, quiet=True, workspace=ROOT
+        )
     numbers = measure(folder, args.repeats)
-    print(f"report of {folder}: {numbers['figures']} figures, {numbers['tables']} tables "
-          f"(medians of {args.repeats})")
-    print(f"  whole report {numbers['whole_s']:.2f} s; in one process "
-          f"{numbers['whole_one_process_s']:.2f} s (ratio "
-          f"{numbers['ratio_whole_to_one_process']:.2f}); without figures "
-          f"{numbers['tables_only_s']:.2f} s, so figures are "
-          f"{100 * numbers['figures_share_one_process']:.0f} % of the one-process time")
-    print(f"  CPU time (with children): whole report {numbers['whole_cpu_s']:.2f} s; in one "
-          f"process {numbers['whole_one_process_cpu_s']:.2f} s; without figures "
-          f"{numbers['tables_only_cpu_s']:.2f} s")
+    print(
+        f"report of {folder}: {numbers['figures']} figures, {numbers['tables']} tables "
+        f"(medians of {args.repeats})"
+    )
+    print(
+        f"  whole report {numbers['whole_s']:.2f} s; in one process "
+        f"{numbers['whole_one_process_s']:.2f} s (ratio "
+        f"{numbers['ratio_whole_to_one_process']:.2f}); without figures "
+        f"{numbers['tables_only_s']:.2f} s, so figures are "
+        f"{100 * numbers['figures_share_one_process']:.0f} % of the one-process time"
+    )
+    print(
+        f"  CPU time (with children): whole report {numbers['whole_cpu_s']:.2f} s; in one "
+        f"process {numbers['whole_one_process_cpu_s']:.2f} s; without figures "
+        f"{numbers['tables_only_cpu_s']:.2f} s"
+    )
     print(f"  load average (1 min): {numbers['load_average_1min']:.2f}")
     return 0
 

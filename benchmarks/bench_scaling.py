@@ -56,6 +56,7 @@ def measure(
     registry = pathbench.get_registry(ROOT)
     out = {"batch": batch, "repeats": repeats, "obstacles": {}, "lines": {}}
     for n in obstacles:
+
         def build(n=n):
             return registry.load_problem("random", obstacles=n, seed=seed)
 

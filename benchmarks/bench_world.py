@@ -33,11 +33,14 @@ ROOT = Path(__file__).resolve().parents[1]
 MAPS = ROOT / "problems" / "path_planning" / "maps"
 PROBLEMS = {
     "paper-exp1": lambda k: pathbench.get_registry(ROOT).load_problem(
-        "paper-exp1", encoding="waypoints", waypoints=k),
+        "paper-exp1", encoding="waypoints", waypoints=k
+    ),
     "paper-exp2": lambda k: pathbench.get_registry(ROOT).load_problem(
-        "paper-exp2", encoding="waypoints", waypoints=k),
+        "paper-exp2", encoding="waypoints", waypoints=k
+    ),
     "Boston_0_256 (pair 0)": lambda k: pathbench.get_registry(ROOT).load_problem(
-        str(MAPS / "Boston_0_256-random-1.scen"), pair=0, encoding="waypoints", waypoints=k),
+        str(MAPS / "Boston_0_256-random-1.scen"), pair=0, encoding="waypoints", waypoints=k
+    ),
 }
 
 
@@ -85,8 +88,9 @@ def _time(fn, repeats: int) -> tuple[float, float]:
     return statistics.median(wall), statistics.median(cpu)
 
 
-def measure(batch: int = 10_000, k: int = 8, reference_paths: int = 300, repeats: int = 5,
-            seed: int = 0) -> dict:
+def measure(
+    batch: int = 10_000, k: int = 8, reference_paths: int = 300, repeats: int = 5, seed: int = 0
+) -> dict:
     """Paths per second of the world's evaluation and of the shapely peer, per problem."""
     rows = {}
     for name, build in PROBLEMS.items():
@@ -113,18 +117,27 @@ def measure(batch: int = 10_000, k: int = 8, reference_paths: int = 300, repeats
             else:
                 os.environ[kernels.ENV] = saved
         seconds, cpu = timed[backends[0]]
-        ref_seconds, ref_cpu = _time(lambda problem=problem, X=X: shapely_evaluate(
-            problem, X[:reference_paths]), 1)
+        ref_seconds, ref_cpu = _time(
+            lambda problem=problem, X=X: shapely_evaluate(problem, X[:reference_paths]), 1
+        )
         ref_rate = reference_paths / ref_seconds
         rows[name] = {
-            "kernels": backends[0], "seconds": seconds, "paths_per_s": batch / seconds,
+            "kernels": backends[0],
+            "seconds": seconds,
+            "paths_per_s": batch / seconds,
             "paths_per_cpu_s": batch / cpu,
             "numpy_paths_per_cpu_s": batch / timed["numpy"][1],
-            "shapely_paths_per_s": ref_rate, "ratio": batch / seconds / ref_rate,
+            "shapely_paths_per_s": ref_rate,
+            "ratio": batch / seconds / ref_rate,
             "cpu_ratio": (batch / cpu) / (reference_paths / ref_cpu),
         }
-    return {"batch": batch, "k": k, "reference_paths": reference_paths, "rows": rows,
-            "load": os.getloadavg()}
+    return {
+        "batch": batch,
+        "k": k,
+        "reference_paths": reference_paths,
+        "rows": rows,
+        "load": os.getloadavg(),
+    }
 
 
 def markdown(result: dict) -> str:

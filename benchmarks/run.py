@@ -97,8 +97,10 @@ def machine_section() -> str:
         ("load average at start (1, 5, 15 min)", load),
         ("OS", platform.platform()),
         ("python", platform.python_version()),
-    ] + [(p, _version(p)) for p in ("numpy", "pymoo", "pathbench", "shapely", "moocore", "scipy",
-                                    "numba")]
+    ] + [
+        (p, _version(p))
+        for p in ("numpy", "pymoo", "pathbench", "shapely", "moocore", "scipy", "numba")
+    ]
     lines = ["## Machine and versions", "", "| | |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in rows]
     return "\n".join(lines)
@@ -129,20 +131,24 @@ def mpso_section(quick: bool) -> str:
         return "## MPSO against NSGA-II\n\nnot measured: benchmarks/bench_mpso.py is missing"
     out = bench.compare(repeats=3 if quick else 5)
     met = "met" if out["ratio"] <= MPSO_TARGET else "not met"
-    return "\n".join([
-        "## MPSO against NSGA-II at equal evaluations",
-        "",
-        f"{out['scenario']}, MPSO with {out['generations']} generations, NSGA-II (population 50) "
-        f"with as many evaluations; medians of {out['repeats']} alternating runs.",
-        "",
-        "| algorithm | median time | evaluations per run |",
-        "|---|---:|---|",
-        f"| MPSO | {out['mpso_median']:.3f} s | {', '.join(map(str, out['mpso_evaluations']))} |",
-        f"| NSGA-II (pymoo) | {out['nsga2_median']:.3f} s | "
-        f"{', '.join(map(str, out['nsga2_evaluations']))} |",
-        "",
-        f"Ratio MPSO / NSGA-II = **{out['ratio']:.3f}** (target <= {MPSO_TARGET}: {met}).",
-    ])
+    return "\n".join(
+        [
+            "## MPSO against NSGA-II at equal evaluations",
+            "",
+            f"{out['scenario']}, MPSO with {out['generations']} generations, "
+            f"NSGA-II (population 50) with as many evaluations; medians of "
+            f"{out['repeats']} alternating runs.",
+            "",
+            "| algorithm | median time | evaluations per run |",
+            "|---|---:|---|",
+            f"| MPSO | {out['mpso_median']:.3f} s | "
+            f"{', '.join(map(str, out['mpso_evaluations']))} |",
+            f"| NSGA-II (pymoo) | {out['nsga2_median']:.3f} s | "
+            f"{', '.join(map(str, out['nsga2_evaluations']))} |",
+            "",
+            f"Ratio MPSO / NSGA-II = **{out['ratio']:.3f}** (target <= {MPSO_TARGET}: {met}).",
+        ]
+    )
 
 
 def _pathbench_command() -> list[str]:
@@ -160,8 +166,14 @@ def study_section(quick: bool) -> str:
     for workers in (1, 2):
         with tempfile.TemporaryDirectory(prefix="pathbench-study-") as tmp:
             command = _pathbench_command() + [
-                "run", str(STUDY), "--out", str(Path(tmp) / "out"), "--workers", str(workers),
-                "--quiet", *extra,
+                "run",
+                str(STUDY),
+                "--out",
+                str(Path(tmp) / "out"),
+                "--workers",
+                str(workers),
+                "--quiet",
+                *extra,
             ]
             load_before = load_average()
             start = time.perf_counter()
@@ -199,14 +211,16 @@ def scaling_section(quick: bool) -> str:
     result = bench.measure(batch=2_000 if quick else 10_000, repeats=3 if quick else 7)
     ratio = result["obstacles"][max(result["obstacles"])]["eval_ratio"]
     met = "met" if ratio <= OBSTACLE_TARGET else "not met"
-    return "\n".join([
-        "## Scaling with obstacles and lines",
-        "",
-        bench.markdown(result),
-        "",
-        f"Evaluation cost at {max(result['obstacles'])} obstacles = **{ratio:.2f}x** the cost at "
-        f"{min(result['obstacles'])} (target <= {OBSTACLE_TARGET}x: {met}).",
-    ])
+    return "\n".join(
+        [
+            "## Scaling with obstacles and lines",
+            "",
+            bench.markdown(result),
+            "",
+            f"Evaluation cost at {max(result['obstacles'])} obstacles = **{ratio:.2f}x** "
+            f"the cost at {min(result['obstacles'])} (target <= {OBSTACLE_TARGET}x: {met}).",
+        ]
+    )
 
 
 def lattice_section(quick: bool) -> str:

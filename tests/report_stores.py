@@ -39,42 +39,73 @@ def stored_results(spec, runs, fronts, history, *, reference=None):
     algorithms = {e.label: e for e in spec.algorithms}
     ref = np.asarray(spec.hv_ref, dtype=float)
     with Store(out / STORE_NAME) as store:
-        store.set_meta(spec=spec.normalised(), config_hash=spec.config_hash(),
-                       workspace=str(WORKSPACE))
+        store.set_meta(
+            spec=spec.normalised(), config_hash=spec.config_hash(), workspace=str(WORKSPACE)
+        )
         reference_hv = None
         if reference is not None:
             reference_hv = indicators.hypervolume(reference, ref)
             for label in entries:
-                store.set_reference(label, spec.reference_front, None, reference,
-                                    reference_hv, "2011-01-01T00:00:00+00:00")
+                store.set_reference(
+                    label,
+                    spec.reference_front,
+                    None,
+                    reference,
+                    reference_hv,
+                    "2011-01-01T00:00:00+00:00",
+                )
         for row in runs:
             key = (row["problem"], row["algorithm"], row["run"])
             points = [f for f in fronts if (f["problem"], f["algorithm"], f["run"]) == key]
             points.sort(key=lambda f: f["point"])
             F = np.array([[f["f1"], f["f2"]] for f in points], dtype=float).reshape(-1, 2)
-            X = (np.array([f["x"] for f in points], dtype=float) if points
-                 else np.empty((0, 0)))
+            X = np.array([f["x"] for f in points], dtype=float) if points else np.empty((0, 0))
             ok = row["status"] == "ok"
             problem, algorithm = entries[row["problem"]], algorithms[row["algorithm"]]
-            job = Job(problem=problem.label, problem_name=problem.name,
-                      problem_overrides=problem.overrides, algorithm=algorithm.label,
-                      algorithm_name=algorithm.name, algorithm_params=algorithm.params,
-                      budget=None, run=row["run"], seed=row["seed"], hv_ref=tuple(ref),
-                      config_hash=spec.config_hash())
+            job = Job(
+                problem=problem.label,
+                problem_name=problem.name,
+                problem_overrides=problem.overrides,
+                algorithm=algorithm.label,
+                algorithm_name=algorithm.name,
+                algorithm_params=algorithm.params,
+                budget=None,
+                run=row["run"],
+                seed=row["seed"],
+                hv_ref=tuple(ref),
+                config_hash=spec.config_hash(),
+            )
             outcome = RunOutcome(
-                status=row["status"], error=row["error"], wall_time=row["wall_time"],
-                n_evals=row["n_evals"], n_generations=row["n_generations"],
-                values=({"hv": indicators.hypervolume(F, ref),
-                         "spacing": indicators.spacing(F) if len(F) >= 2 else float("nan"),
-                         "front_size": float(len(F))} if ok else {}),
-                front_size=row["front_size"], X=X, F=F,
-                history=[{**h, "info": {}} for h in history
-                         if (h["problem"], h["algorithm"], h["run"]) == key],
-                versions={"python": "test"}, finished_at="2011-01-01T00:00:00+00:00",
+                status=row["status"],
+                error=row["error"],
+                wall_time=row["wall_time"],
+                n_evals=row["n_evals"],
+                n_generations=row["n_generations"],
+                values=(
+                    {
+                        "hv": indicators.hypervolume(F, ref),
+                        "spacing": indicators.spacing(F) if len(F) >= 2 else float("nan"),
+                        "front_size": float(len(F)),
+                    }
+                    if ok
+                    else {}
+                ),
+                front_size=row["front_size"],
+                X=X,
+                F=F,
+                history=[
+                    {**h, "info": {}}
+                    for h in history
+                    if (h["problem"], h["algorithm"], h["run"]) == key
+                ],
+                versions={"python": "test"},
+                finished_at="2011-01-01T00:00:00+00:00",
             )
             values = None
             if reference is not None and ok:
-                values = {"igd_plus": indicators.igd_plus(F, reference) if len(F) else np.nan,
-                          "hv_ratio": indicators.hypervolume(F, ref) / reference_hv}
+                values = {
+                    "igd_plus": indicators.igd_plus(F, reference) if len(F) else np.nan,
+                    "hv_ratio": indicators.hypervolume(F, ref) / reference_hv,
+                }
             store.record(job, outcome, values)
     return load_results(out, workspace=WORKSPACE)

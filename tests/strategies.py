@@ -171,7 +171,8 @@ def path_planning(submodule: str = ""):
 # Rounded to 1e-6, so a vertex is either exactly on a feature or clearly off it (the world
 # counts anything within 1e-9 of a boundary as on it).
 coordinates = st.floats(-60.0, 60.0, allow_nan=False, allow_infinity=False).map(
-    lambda x: round(x, 6))
+    lambda x: round(x, 6)
+)
 
 
 def polylines(max_rows: int = 8, max_vertices: int = 6):
@@ -182,8 +183,15 @@ def polylines(max_rows: int = 8, max_vertices: int = 6):
         n = draw(st.integers(1, max_rows))
         v = draw(st.integers(2, max_vertices))
         pool = [[draw(coordinates), draw(coordinates)] for _ in range(draw(st.integers(1, 8)))]
-        pts = [[draw(st.sampled_from(pool)) if draw(st.booleans()) else
-                [draw(coordinates), draw(coordinates)] for _ in range(v)] for _ in range(n)]
+        pts = [
+            [
+                draw(st.sampled_from(pool))
+                if draw(st.booleans())
+                else [draw(coordinates), draw(coordinates)]
+                for _ in range(v)
+            ]
+            for _ in range(n)
+        ]
         return np.array(pts, dtype=float)
 
     return build()
@@ -193,8 +201,9 @@ def _star(draw, centre, radius, convex: bool) -> np.ndarray:
     k = draw(st.integers(3, 7))
     gaps = np.array([draw(st.floats(0.6, 1.0)) for _ in range(k)])
     angles = draw(st.floats(0.0, 2 * np.pi)) + 2 * np.pi * np.cumsum(gaps) / gaps.sum()
-    radii = radius * (np.ones(k) if convex else np.array([draw(st.floats(0.3, 1.0))
-                                                           for _ in range(k)]))
+    radii = radius * (
+        np.ones(k) if convex else np.array([draw(st.floats(0.3, 1.0)) for _ in range(k)])
+    )
     return np.asarray(centre) + radii[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
 
 
@@ -214,8 +223,12 @@ def polygon_worlds(draw, max_obstacles: int = 4):
         # Disjoint obstacles only (those meeting an earlier one are left out).
         if not any(shapely.Polygon(star).intersects(shapely.Polygon(p)) for p in polygons):
             polygons.append(star)
-    bounds = (-draw(st.floats(20, 60)), -draw(st.floats(20, 60)),
-              draw(st.floats(20, 60)), draw(st.floats(20, 60)))
+    bounds = (
+        -draw(st.floats(20, 60)),
+        -draw(st.floats(20, 60)),
+        draw(st.floats(20, 60)),
+        draw(st.floats(20, 60)),
+    )
     world = World((bounds[0], bounds[1]), (bounds[2], bounds[3]), bounds, polygons=polygons)
     corners = np.vstack(polygons)
     n = draw(st.integers(1, 6))

@@ -74,13 +74,18 @@ def env(workspace: Path | None = None) -> dict[str, str]:
 
 
 @pytest.mark.parametrize(
-    "args", [["list"], ["validate", "study.toml"], ["show", "slow", "--out", "slow.png"]],
+    "args",
+    [["list"], ["validate", "study.toml"], ["show", "slow", "--out", "slow.png"]],
     ids=["list", "validate", "show"],
 )
 def test_ctrl_c_ends_the_command_without_a_traceback(slow_workspace, args):
     process = subprocess.Popen(
-        [sys.executable, "-c", LAUNCH, *args], cwd=slow_workspace, env=env(slow_workspace),
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        [sys.executable, "-c", LAUNCH, *args],
+        cwd=slow_workspace,
+        env=env(slow_workspace),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
     try:
         assert process.stderr.readline().strip() == "ready"
@@ -96,8 +101,14 @@ def test_ctrl_c_ends_the_command_without_a_traceback(slow_workspace, args):
 def test_a_closed_pipe_ends_list_without_a_traceback():
     """``pathbench list | head -1``: one line out, nothing on stderr."""
     done = subprocess.run(
-        f"'{sys.executable}' -m pathbench.cli list | head -1", shell=True, cwd=ROOT,
-        env=env(), capture_output=True, text=True, timeout=120, check=False,
+        f"'{sys.executable}' -m pathbench.cli list | head -1",
+        shell=True,
+        cwd=ROOT,
+        env=env(),
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
     )
     assert len(done.stdout.splitlines()) == 1 and done.stdout.startswith("problems")
     assert done.stderr == ""
@@ -108,8 +119,14 @@ def test_a_reader_that_goes_away_first_gets_the_broken_pipe_status(slow_workspac
     read, write = os.pipe()
     os.close(read)
     done = subprocess.run(
-        [sys.executable, "-m", "pathbench.cli", "list"], cwd=ROOT, env=env(),
-        stdout=write, stderr=subprocess.PIPE, text=True, timeout=120, check=False,
+        [sys.executable, "-m", "pathbench.cli", "list"],
+        cwd=ROOT,
+        env=env(),
+        stdout=write,
+        stderr=subprocess.PIPE,
+        text=True,
+        timeout=120,
+        check=False,
     )
     os.close(write)
     assert done.returncode == EXIT_BROKEN_PIPE
@@ -153,8 +170,12 @@ def test_show_draws_an_invalid_scenario_and_lists_every_reason(tmp_path, capsys)
     reasons = [line for line in err.splitlines() if line.startswith("  [")]
     assert [r.split("]")[0] for r in reasons] == ["  [1", "  [2", "  [3", "  [4"]
     joined = "\n".join(reasons)
-    for part in ("danger.sources[0].d_min", "obstacles[0].vertices: polygon self-intersects",
-                 "target: lies inside obstacles[2]", "obstacles[3].vertices"):
+    for part in (
+        "danger.sources[0].d_min",
+        "obstacles[0].vertices: polygon self-intersects",
+        "target: lies inside obstacles[2]",
+        "obstacles[3].vertices",
+    ):
         assert part in joined
     image = tmp_path / "broken.png"
     assert image.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and image.stat().st_size > 10_000
@@ -175,8 +196,11 @@ def test_the_sketch_marks_the_parts_the_reasons_name(tmp_path):
     ax = Figure().add_subplot()
     assert registry.sketch_scenario(scenario, ax, info.value.reasons)
     red = mcolors.to_rgba("tab:red")
-    edges = [mcolors.to_rgba(p.get_edgecolor()[:3]) for p in ax.patches
-             if p.__class__.__name__ == "Polygon"]
+    edges = [
+        mcolors.to_rgba(p.get_edgecolor()[:3])
+        for p in ax.patches
+        if p.__class__.__name__ == "Polygon"
+    ]
     # The obstacles come first: 0 (self-intersecting), 2 (holds T) and 3 (two vertices) are
     # faulty, 1 is not; then the grid's band, not red either.
     assert [e[:3] == red[:3] for e in edges] == [True, False, True, True, False]

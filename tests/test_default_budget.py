@@ -25,8 +25,12 @@ def rectangle_scenario(pieces: int, lines: int = 9):
         {"vertices": [[a, -20.0], [b, -20.0], [b, 20.0], [a, 20.0]]}
         for a, b in zip(edges[:-1], edges[1:], strict=True)
     ]
-    data = {"start": [0.0, 30.0], "target": [100.0, 30.0], "grid": {"lines": lines},
-            "obstacles": obstacles}
+    data = {
+        "start": [0.0, 30.0],
+        "target": [100.0, 30.0],
+        "grid": {"lines": lines},
+        "obstacles": obstacles,
+    }
     return pp.build_problem(data, origin="rectangle.toml")
 
 

@@ -153,12 +153,21 @@ def test_checkers_catch_broken_and_outside_links(tmp_path):
     )
     reasons = broken_links(page, root=tmp_path)
     assert [r.split(": ")[1] for r in reasons] == [
-        "missing.md", "other.md#nowhere", "/etc/passwd", "../elsewhere.md", "missing.png",
+        "missing.md",
+        "other.md#nowhere",
+        "/etc/passwd",
+        "../elsewhere.md",
+        "missing.png",
         "gone-too.md",
     ]
     text = "see MODEL.md, ../shared/maps and /work/shared/spec; docs/model.md is fine"
-    assert outside_references(text) == ["MODEL.md", "../shared", "/work/", "shared/maps",
-                                        "shared/spec"]
+    assert outside_references(text) == [
+        "MODEL.md",
+        "../shared",
+        "/work/",
+        "shared/maps",
+        "shared/spec",
+    ]
 
 
 # -- the values the docs state are the code's ----------------------------------------
@@ -169,7 +178,7 @@ def _table_rows(text: str, header_start: str) -> list[list[str]]:
     lines = text.splitlines()
     start = next(i for i, line in enumerate(lines) if line.startswith(header_start))
     rows = []
-    for line in lines[start + 2:]:
+    for line in lines[start + 2 :]:
         if not line.startswith("|"):
             break
         rows.append([cell.strip() for cell in line.strip().strip("|").split("|")])

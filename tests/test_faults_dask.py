@@ -36,15 +36,17 @@ ref = [4.0, 4.0]
 
 def dask_process(*args: str) -> subprocess.Popen:
     exe = Path(sys.executable).with_name("dask")
-    return subprocess.Popen([str(exe), *args, "--no-dashboard"], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    return subprocess.Popen(
+        [str(exe), *args, "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
 
 
 def run(workspace: Path, study: Path, out: Path, *extra: str, capsys) -> tuple[int, str]:
     parser = argparse.ArgumentParser()
     add_run_arguments(parser)
-    args = parser.parse_args([str(study), "--out", str(out), "--workspace", str(workspace),
-                              "--quiet", *extra])
+    args = parser.parse_args(
+        [str(study), "--out", str(out), "--workspace", str(workspace), "--quiet", *extra]
+    )
     code = run_command(args)
     return code, capsys.readouterr().err
 
@@ -76,8 +78,9 @@ def test_a_lost_scheduler_records_nothing_for_unfinished_runs(tmp_path_factory, 
         killer = threading.Thread(target=kill_scheduler_after_two_runs, daemon=True)
         killer.start()
         with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
-            code, err = run(workspace, study, out, "--executor", "dask", "--scheduler", address,
-                            capsys=capsys)
+            code, err = run(
+                workspace, study, out, "--executor", "dask", "--scheduler", address, capsys=capsys
+            )
         killer.join(5)
     finally:
         for process in (scheduler, worker):

@@ -68,8 +68,11 @@ def cli(workspace, *argv) -> tuple[int, str]:
 
 
 def digest(folder: Path) -> dict[str, str]:
-    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.iterdir()) if p.is_file() and not p.name.endswith(".lock")}
+    return {
+        p.name: hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.iterdir())
+        if p.is_file() and not p.name.endswith(".lock")
+    }
 
 
 def one_clear_line(err: str, *needles: str) -> None:
@@ -83,11 +86,14 @@ def one_clear_line(err: str, *needles: str) -> None:
 # -- sizes -----------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("override, limit", [
-    ({"rows": 10_000_000}, "100,000"),
-    ({"lines": 1_000_000}, "1,000"),
-    ({"lines": 999, "rows": 50_000}, "1,000,000"),
-])
+@pytest.mark.parametrize(
+    "override, limit",
+    [
+        ({"rows": 10_000_000}, "100,000"),
+        ({"lines": 1_000_000}, "1,000"),
+        ({"lines": 999, "rows": 50_000}, "1,000,000"),
+    ],
+)
 def test_grid_sizes_beyond_the_limits_are_refused_before_anything_is_allocated(override, limit):
     start = time.perf_counter()
     with pytest.raises(ValidationError) as info:
@@ -103,14 +109,18 @@ def test_run_counts_beyond_the_limits_are_refused(workspace, tmp_path):
     code, err = cli(workspace, write(tmp_path, SMALL.replace("runs = 2", "runs = 20000"), "b.toml"))
     assert code == 2 and "runs" in err and f"{MAX_RUNS:,}" in err
     many = SMALL.replace("runs = 2", f"runs = {MAX_RUNS}").replace(
-        "[algorithms.search]", "[algorithms.search]\npop_size = { grid = [" + ",".join(
-            str(i) for i in range(1, 2 + MAX_JOBS // MAX_RUNS)) + "] }")
+        "[algorithms.search]",
+        "[algorithms.search]\npop_size = { grid = ["
+        + ",".join(str(i) for i in range(1, 2 + MAX_JOBS // MAX_RUNS))
+        + "] }",
+    )
     code, err = cli(workspace, write(tmp_path, many, "c.toml"))
     assert code == 2 and f"{MAX_JOBS:,}" in err
     values = "[" + ",".join(str(i) for i in range(1, 102)) + "]"
-    grid = SMALL.replace("[algorithms.search]",
-                         f"[algorithms.search]\npop_size = {{ grid = {values} }}\n"
-                         f"delay = {{ grid = {values} }}")
+    grid = SMALL.replace(
+        "[algorithms.search]",
+        f"[algorithms.search]\npop_size = {{ grid = {values} }}\ndelay = {{ grid = {values} }}",
+    )
     code, err = cli(workspace, write(tmp_path, grid, "d.toml"))
     assert code == 2 and f"{MAX_GRID:,}" in err and "10,201 combinations" in err
 
@@ -123,30 +133,46 @@ def test_overflowing_coordinates_are_refused_by_their_arithmetic():
     with pytest.raises(ValidationError, match="indicators.hv.ref: spans an area that overflows"):
         from pathbench.study.spec import parse_study
 
-        parse_study({"name": "x", "runs": 1, "problems": ["toy"], "algorithms": ["search"],
-                     "indicators": {"hv": {"ref": [1e300, 1e300]}}})
+        parse_study(
+            {
+                "name": "x",
+                "runs": 1,
+                "problems": ["toy"],
+                "algorithms": ["search"],
+                "indicators": {"hv": {"ref": [1e300, 1e300]}},
+            }
+        )
     problem = get_registry().load_problem("paper-exp1", y_bounds=[-1e150, 1e150])
     import numpy as np
 
     X = problem.xl + np.random.default_rng(0).random((20, problem.n_var)) * (
-        problem.xu - problem.xl)
+        problem.xu - problem.xl
+    )
     assert np.all(np.isfinite(problem.evaluate(X).F))
 
 
 # -- files that are not what they say -----------------------------------------------------
 
 
-@pytest.mark.parametrize("content, needle", [
-    (bytes(range(256)) * 4, "not a text file in UTF-8"),
-    (b'name = "\xff\xfe"\n', "not a text file in UTF-8"),
-    (b"x = " + b"[" * 5000 + b"]" * 5000, "nested too deeply"),
-    (SMALL.replace("runs = 2", "runs = 2\nseed = 1180591620717411303424").encode(),
-     "seed: is an integer beyond 64 bits"),
-    (SMALL.replace("[algorithms.search]", "[algorithms.search]\npop_size = 99999999999999999999")
-     .encode(), "algorithms.search.pop_size: is an integer beyond 64 bits"),
-])
-def test_unreadable_study_files_get_one_line_naming_the_file(workspace, tmp_path, content,
-                                                              needle):
+@pytest.mark.parametrize(
+    "content, needle",
+    [
+        (bytes(range(256)) * 4, "not a text file in UTF-8"),
+        (b'name = "\xff\xfe"\n', "not a text file in UTF-8"),
+        (b"x = " + b"[" * 5000 + b"]" * 5000, "nested too deeply"),
+        (
+            SMALL.replace("runs = 2", "runs = 2\nseed = 1180591620717411303424").encode(),
+            "seed: is an integer beyond 64 bits",
+        ),
+        (
+            SMALL.replace(
+                "[algorithms.search]", "[algorithms.search]\npop_size = 99999999999999999999"
+            ).encode(),
+            "algorithms.search.pop_size: is an integer beyond 64 bits",
+        ),
+    ],
+)
+def test_unreadable_study_files_get_one_line_naming_the_file(workspace, tmp_path, content, needle):
     study = tmp_path / "bad.toml"
     study.write_bytes(content)
     code, err = cli(workspace, study, "--out", tmp_path / "r")
@@ -258,9 +284,26 @@ def test_a_full_disk_is_named_and_the_same_command_resumes(workspace, stored, tm
 
     env = {k: v for k, v in os.environ.items() if k != "PATHBENCH_WORKSPACE"}
     done = subprocess.run(
-        [sys.executable, "-m", "pathbench.cli", "run", str(study), "--out", str(out),
-         "--runs", "6", "--workers", "1", "--workspace", str(workspace), "--quiet"],
-        capture_output=True, env=env, preexec_fn=small_disk, timeout=120,
+        [
+            sys.executable,
+            "-m",
+            "pathbench.cli",
+            "run",
+            str(study),
+            "--out",
+            str(out),
+            "--runs",
+            "6",
+            "--workers",
+            "1",
+            "--workspace",
+            str(workspace),
+            "--quiet",
+        ],
+        capture_output=True,
+        env=env,
+        preexec_fn=small_disk,
+        timeout=120,
     )
     err = done.stderr.decode()
     assert done.returncode == 1, err
@@ -282,7 +325,15 @@ def test_an_unreachable_scheduler_is_named_quickly(workspace, tmp_path):
     study = write(tmp_path, SMALL)
     start = time.monotonic()
     with dask.config.set({"distributed.comm.timeouts.connect": "2s"}):
-        code, err = cli(workspace, study, "--out", tmp_path / "r", "--executor", "dask",
-                        "--scheduler", f"tcp://127.0.0.1:{port}")
+        code, err = cli(
+            workspace,
+            study,
+            "--out",
+            tmp_path / "r",
+            "--executor",
+            "dask",
+            "--scheduler",
+            f"tcp://127.0.0.1:{port}",
+        )
     assert code == 1 and time.monotonic() - start < 20
     one_clear_line(err, f"tcp://127.0.0.1:{port}", "--scheduler")

@@ -63,8 +63,9 @@ def test_a_crashing_run_is_recorded_with_one_worker_and_again_on_retry(workspace
     runs = load_results(tmp_path / "r").runs.set_index("algorithm")
     assert "exit code 3" in runs.loc["exits", "error"]
     assert f"exit code -{int(signal.SIGSEGV)}" in runs.loc["segfaults", "error"]
-    again = run_study(study, out=tmp_path / "r", workers=1, workspace=workspace, quiet=True,
-                      retry_failed=True)
+    again = run_study(
+        study, out=tmp_path / "r", workers=1, workspace=workspace, quiet=True, retry_failed=True
+    )
     assert (again.done, again.counts) == (2, {"ok": 1, "failed": 2})
 
 
@@ -103,9 +104,23 @@ def start_runner(workspace: Path, study: Path, out: Path) -> subprocess.Popen:
     env = {k: v for k, v in os.environ.items() if k != "PATHBENCH_WORKSPACE"}
     with open(f"{out}.err", "wb") as err:
         return subprocess.Popen(
-            [sys.executable, "-m", "pathbench.cli", "run", str(study), "--out", str(out),
-             "--workers", "2", "--workspace", str(workspace), "--quiet"],
-            stdout=subprocess.DEVNULL, stderr=err, env=env,
+            [
+                sys.executable,
+                "-m",
+                "pathbench.cli",
+                "run",
+                str(study),
+                "--out",
+                str(out),
+                "--workers",
+                "2",
+                "--workspace",
+                str(workspace),
+                "--quiet",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=err,
+            env=env,
         )
 
 
@@ -149,8 +164,9 @@ def test_sigkill_of_the_runner_leaves_no_process_and_its_lock_is_taken_over(
     # A second runner on the same folder is refused, naming the first.
     parser = argparse.ArgumentParser()
     add_run_arguments(parser)
-    args = parser.parse_args([str(study), "--out", str(out), "--workspace", str(workspace),
-                              "--quiet"])
+    args = parser.parse_args(
+        [str(study), "--out", str(out), "--workspace", str(workspace), "--quiet"]
+    )
     assert run_command(args) == 1
     err = capsys.readouterr().err
     assert f"pid {proc.pid} on " in err and "since 20" in err and "--out" in err
@@ -167,9 +183,7 @@ def test_sigkill_of_the_runner_leaves_no_process_and_its_lock_is_taken_over(
         lock.release()
 
 
-def test_sigterm_stops_like_ctrl_c_keeps_finished_runs_and_leaves_no_process(
-    workspace, tmp_path
-):
+def test_sigterm_stops_like_ctrl_c_keeps_finished_runs_and_leaves_no_process(workspace, tmp_path):
     study = write(tmp_path, HANGS)
     out = tmp_path / "r"
     proc = start_runner(workspace, study, out)

@@ -57,11 +57,14 @@ def honest_front(problem, seed: int, n: int = 40):
 
 
 @settings(max_examples=40, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), row=st.integers(0, 100), col=st.integers(0, 1),
-       factor=st.floats(2.0, 1e6), sign=st.sampled_from([-1.0, 1.0]))
-def test_an_honest_front_passes_and_any_changed_objective_fails(
-    toy, seed, row, col, factor, sign
-):
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    row=st.integers(0, 100),
+    col=st.integers(0, 1),
+    factor=st.floats(2.0, 1e6),
+    sign=st.sampled_from([-1.0, 1.0]),
+)
+def test_an_honest_front_passes_and_any_changed_objective_fails(toy, seed, row, col, factor, sign):
     """A front of evaluated feasible non-dominated points passes; moving one objective by
     more than the tolerance makes it fail, naming that row."""
     X, F = honest_front(toy, seed)
@@ -108,8 +111,7 @@ def test_a_claimed_ideal_point_beside_an_infeasible_path_fails_on_the_paper_prob
 def test_a_study_records_wrong_fronts_as_failed_with_the_reason(tmp_path_factory):
     workspace = copy_workspace(tmp_path_factory, "hostile")
     study = write(workspace.parent, HOSTILE)
-    run = run_study(study, out=workspace.parent / "r", workers=1, workspace=workspace,
-                    quiet=True)
+    run = run_study(study, out=workspace.parent / "r", workers=1, workspace=workspace, quiet=True)
     assert run.counts == {"ok": 1, "failed": 5}
     runs = load_results(workspace.parent / "r").runs.set_index("algorithm")
     assert runs.loc["honest", "status"] == "ok" and runs.loc["honest", "n_evals"] == 32

@@ -35,8 +35,13 @@ def outside_env() -> dict[str, str]:
 
 def pathbench_cli(*args, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "pathbench.cli", *args], cwd=cwd, env=outside_env(),
-        capture_output=True, text=True, timeout=timeout, check=False,
+        [sys.executable, "-m", "pathbench.cli", *args],
+        cwd=cwd,
+        env=outside_env(),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
     )
 
 
@@ -84,8 +89,15 @@ def test_the_installed_package_works_from_an_empty_folder(tmp_path):
         print(problem.n_var, problem.default_generations, registry.workspace)
         print(registry.entry("algorithm", "mpso").source)
     """)
-    loaded = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=outside_env(),
-                            capture_output=True, text=True, timeout=60, check=False)
+    loaded = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=tmp_path,
+        env=outside_env(),
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert loaded.returncode == 0, loaded.stderr
     first, second = loaded.stdout.splitlines()
     assert first == "11 367 None"
@@ -114,11 +126,14 @@ def test_every_plugin_folder_of_the_repository_is_installed():
     """Each package in problems/ and algorithms/ that registers is an entry point of pyproject."""
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     values = {
-        value for group in ("pathbench.problems", "pathbench.algorithms")
+        value
+        for group in ("pathbench.problems", "pathbench.algorithms")
         for value in project["entry-points"][group].values()
     }
     folders = [
-        p for kind in ("problems", "algorithms") for p in sorted((ROOT / kind).iterdir())
+        p
+        for kind in ("problems", "algorithms")
+        for p in sorted((ROOT / kind).iterdir())
         if (p / "__init__.py").is_file() and "def register" in (p / "__init__.py").read_text()
     ]
     assert len(folders) >= 4

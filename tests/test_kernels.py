@@ -217,8 +217,9 @@ def test_polygon_kernels_match_the_numpy_clip(case):
     corners, the compiled clip and inner-edge test give the NumPy code's blocked length of
     every segment, bit for bit."""
     world, lines = case
-    np.testing.assert_array_equal(blocked_with(world, lines, "numba"),
-                                  blocked_with(world, lines, "numpy"))
+    np.testing.assert_array_equal(
+        blocked_with(world, lines, "numba"), blocked_with(world, lines, "numpy")
+    )
 
 
 @needs_numba
@@ -313,8 +314,9 @@ def test_a_fresh_interpreter_without_numba_runs():
         "print(k.backend(), ev.F[0, 0])\n"
     )
     env = {k: v for k, v in os.environ.items() if k != kernels.ENV}
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
-                          check=False)
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False
+    )
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["numpy", "100.0"]
 
@@ -357,8 +359,9 @@ def test_the_disk_cache_serves_a_plugin_loaded_from_another_workspace(tmp_path):
         "print(k.backend(), *p.evaluate(X).F.ravel().tolist())\n"
     )
     env = {k: v for k, v in os.environ.items() if k != kernels.ENV}
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
-                          check=False)
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False
+    )
     assert done.returncode == 0, done.stderr
     backend, *values = done.stdout.split()
     X = np.linspace(-20, 20, 9 * 4).reshape(4, 9)

@@ -56,8 +56,10 @@ def clean(F: np.ndarray, tol: float = TOL) -> np.ndarray:
 
 def assert_same_front(A: np.ndarray, B: np.ndarray, tol: float = TOL) -> None:
     A, B = clean(A, tol), clean(B, tol)
-    for P, Q, label in ((A, B, "solver point missing from brute force"),
-                        (B, A, "brute-force point missing from solver")):
+    for P, Q, label in (
+        (A, B, "solver point missing from brute force"),
+        (B, A, "brute-force point missing from solver"),
+    ):
         for p in P:
             assert len(Q) and np.abs(Q - p).max(axis=1).min() <= tol, f"{label}: {p}"
 
@@ -98,8 +100,11 @@ def tiny_instances(draw):
     levels = draw(st.integers(2, {1: 9, 2: 7, 3: 6}[lines]))
     coordinate = st.floats(-3.5, 3.5)
     sources = [
-        {"at": [draw(st.floats(0.0, 12.0)), draw(coordinate)],
-         "d_min": d_min, "d_max": d_min + draw(st.floats(0.5, 4.0))}
+        {
+            "at": [draw(st.floats(0.0, 12.0)), draw(coordinate)],
+            "d_min": d_min,
+            "d_max": d_min + draw(st.floats(0.5, 4.0)),
+        }
         for d_min in draw(st.lists(st.floats(0.0, 2.0), max_size=2))
     ]
     obstacles = []

@@ -59,9 +59,7 @@ def brute_force_rows_front(problem) -> np.ndarray:
 
 def clean(F, tol=TOL):
     """The points of F not dominated by another beyond ``tol`` (rounding-level ties merged)."""
-    keep = [
-        not (np.all(F <= p + tol, axis=1) & np.any(F < p - tol, axis=1)).any() for p in F
-    ]
+    keep = [not (np.all(F <= p + tol, axis=1) & np.any(F < p - tol, axis=1)).any() for p in F]
     return F[np.array(keep, dtype=bool)] if len(F) else F
 
 
@@ -85,8 +83,17 @@ def tiny_grids(draw):
         y0 = draw(st.floats(-4.5, 3.5))
         w, h = draw(st.floats(0.3, 4.0)), draw(st.floats(0.3, 5.0))
         obstacles.append([[x0, y0], [x0 + w, y0], [x0 + w, y0 + h], [x0, y0 + h]])
-    sources = [{"at": [draw(st.floats(0.0, 12.0)), draw(st.floats(-3.5, 3.5))],
-                "d_min": 0.5, "d_max": 3.0}] if draw(st.booleans()) else []
+    sources = (
+        [
+            {
+                "at": [draw(st.floats(0.0, 12.0)), draw(st.floats(-3.5, 3.5))],
+                "d_min": 0.5,
+                "d_max": 3.0,
+            }
+        ]
+        if draw(st.booleans())
+        else []
+    )
     return lines, rows, obstacles, sources
 
 
@@ -144,8 +151,10 @@ def test_rows_true_adds_the_missing_rows_to_an_even_lattice(instance, levels):
 
 def corridor():
     """Three columns; the middle one is blocked but for one row, [10, 12), that 5 levels miss."""
-    wall = [[[34.0, -50.0], [66.0, -50.0], [66.0, 10.0], [34.0, 10.0]],
-            [[34.0, 12.0], [66.0, 12.0], [66.0, 50.0], [34.0, 50.0]]]
+    wall = [
+        [[34.0, -50.0], [66.0, -50.0], [66.0, 10.0], [34.0, 10.0]],
+        [[34.0, 12.0], [66.0, 12.0], [66.0, 50.0], [34.0, 50.0]],
+    ]
     return scenario(2, 50, wall, length=100.0, bounds=(-50.0, 50.0))
 
 

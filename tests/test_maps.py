@@ -40,7 +40,9 @@ def test_moving_ai_rows_are_flipped_so_world_y_grows_upward(tmp_path):
     assert raster.occupied.tolist() == [[False, False, True], [True, False, False]]
     world = pp.World((1.5, 0.5), (1.5, 1.5), raster.extent, raster=raster)
     assert world.points_free(np.array([[0.5, 1.5], [2.5, 0.5], [0.5, 0.5]])).tolist() == [
-        False, False, True
+        False,
+        False,
+        True,
     ]
 
 
@@ -69,8 +71,9 @@ def test_a_scen_pair_gives_cell_centres_on_the_map_beside_it():
     assert pair.optimal_length == pytest.approx(23.65685425)
     assert pair.map_path.name == "room-32-32-4.map"
     assert mapfiles.scen_pair_count(MAPS / "room-32-32-4-random-1.scen") == 341
-    problem = pathbench.load_problem(str(MAPS / "room-32-32-4-random-1.scen"), pair=0,
-                                     encoding="waypoints")
+    problem = pathbench.load_problem(
+        str(MAPS / "room-32-32-4-random-1.scen"), pair=0, encoding="waypoints"
+    )
     assert problem.world.points_free(np.array([pair.start, pair.goal])).all()
     assert problem.parameters["octile_optimal"] == pytest.approx(23.65685425)
 
@@ -100,10 +103,18 @@ def _ros(tmp_path, pixels, maxval=255, plain=False, **yaml):
         body = "\n".join(" ".join(str(v) for v in row) for row in pixels)
         image.write_text(f"P2\n# made by hand\n{cols} {rows}\n{maxval}\n{body}\n")
     else:
-        image.write_bytes(f"P5\n# c\n{cols} {rows}\n{maxval}\n".encode()
-                          + pixels.astype(np.uint8).tobytes())
-    fields = {"image": "m.pgm", "resolution": 0.5, "origin": "[1.0, 2.0, 0.0]", "negate": 0,
-              "occupied_thresh": 0.65, "free_thresh": 0.196, **yaml}
+        image.write_bytes(
+            f"P5\n# c\n{cols} {rows}\n{maxval}\n".encode() + pixels.astype(np.uint8).tobytes()
+        )
+    fields = {
+        "image": "m.pgm",
+        "resolution": 0.5,
+        "origin": "[1.0, 2.0, 0.0]",
+        "negate": 0,
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+        **yaml,
+    }
     path = tmp_path / "m.yaml"
     path.write_text("".join(f"{k}: {v}\n" for k, v in fields.items()))
     return path
@@ -151,12 +162,21 @@ def test_oversized_pgm_is_refused_before_reading_pixels(tmp_path):
 def test_a_bare_map_needs_a_start_and_a_target():
     with pytest.raises(pathbench.ValidationError, match="a map alone has no start and target"):
         pathbench.load_problem(str(MAPS / "maze-32-32-4.map"))
-    problem = pathbench.load_problem(str(MAPS / "maze-32-32-4.map"), start=[1.5, 30.5],
-                                     target=[28.5, 0.5], encoding="waypoints", waypoints=3)
+    problem = pathbench.load_problem(
+        str(MAPS / "maze-32-32-4.map"),
+        start=[1.5, 30.5],
+        target=[28.5, 0.5],
+        encoding="waypoints",
+        waypoints=3,
+    )
     assert problem.n_var == 6 and problem.world.raster.shape == (32, 32)
     with pytest.raises(pathbench.ValidationError, match=r"lies in a blocked cell of maze"):
-        pathbench.load_problem(str(MAPS / "maze-32-32-4.map"), start=[0.5, 30.5],
-                               target=[28.5, 0.5], encoding="waypoints")
+        pathbench.load_problem(
+            str(MAPS / "maze-32-32-4.map"),
+            start=[0.5, 30.5],
+            target=[28.5, 0.5],
+            encoding="waypoints",
+        )
 
 
 def test_a_toml_scenario_references_a_map_beside_it(tmp_path):
@@ -192,8 +212,9 @@ def test_the_paper_encoding_on_a_map_counts_map_cells_and_the_outside_as_occupie
     rows = ["." * 20] * 20
     rows[8] = "." * 8 + "@@@@" + "." * 8  # a block in file rows 8..11, columns 8..11
     rows[9] = rows[10] = rows[11] = rows[8]
-    (tmp_path / "block.map").write_text("type octile\nheight 20\nwidth 20\nmap\n"
-                                        + "\n".join(rows) + "\n")
+    (tmp_path / "block.map").write_text(
+        "type octile\nheight 20\nwidth 20\nmap\n" + "\n".join(rows) + "\n"
+    )
     (tmp_path / "block.toml").write_text(
         'map = "block.map"\nstart = [1.5, 10.0]\ntarget = [18.5, 10.0]\n'
         "[grid]\nlines = 9\nrows = 40\ny_bounds = [-12.0, 12.0]\n"
@@ -212,11 +233,13 @@ def test_the_paper_encoding_on_a_map_counts_map_cells_and_the_outside_as_occupie
 
 def test_scenario_bounds_must_contain_start_and_target(tmp_path):
     toml = tmp_path / "b.toml"
-    toml.write_text('start = [0.0, 0.0]\ntarget = [10.0, 0.0]\nbounds = [0.0, -5.0, 8.0, 5.0]\n'
-                    'encoding = "waypoints"\n')
+    toml.write_text(
+        "start = [0.0, 0.0]\ntarget = [10.0, 0.0]\nbounds = [0.0, -5.0, 8.0, 5.0]\n"
+        'encoding = "waypoints"\n'
+    )
     with pytest.raises(pathbench.ValidationError, match=r"target: \[10.0, 0.0\] lies outside"):
         pathbench.load_problem(str(toml))
-    toml.write_text('start = [0.0, 0.0]\ntarget = [10.0, 0.0]\nbounds = [0.0, -5.0, 10.0]\n')
+    toml.write_text("start = [0.0, 0.0]\ntarget = [10.0, 0.0]\nbounds = [0.0, -5.0, 10.0]\n")
     with pytest.raises(pathbench.ValidationError, match=r"bounds: must be \[xmin, ymin"):
         pathbench.load_problem(str(toml))
 
@@ -225,8 +248,13 @@ def test_scenario_bounds_must_contain_start_and_target(tmp_path):
 
 #: Each Moving AI map of the samples and the pairs of its "random-1" scenario (README table).
 SCEN_PAIRS = {
-    "empty-32-32": 512, "random-32-32-10": 461, "room-32-32-4": 341, "maze-32-32-4": 395,
-    "warehouse-10-20-10-2-1": 1000, "Boston_0_256": 1000, "den312d": 1000,
+    "empty-32-32": 512,
+    "random-32-32-10": 461,
+    "room-32-32-4": 341,
+    "maze-32-32-4": 395,
+    "warehouse-10-20-10-2-1": 1000,
+    "Boston_0_256": 1000,
+    "den312d": 1000,
 }
 
 
@@ -289,15 +317,24 @@ def _octile(free: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> 
                     continue
                 if not free[nr, nc] or (dr and dc and not (free[r + dr, c] and free[r, c + dc])):
                     continue
-                nd = d + (2 ** 0.5 if dr and dc else 1.0)
+                nd = d + (2**0.5 if dr and dc else 1.0)
                 if nd < best.get((nr, nc), np.inf):
                     best[(nr, nc)] = nd
                     heapq.heappush(heap, (nd, (nr, nc)))
     return np.inf
 
 
-@pytest.mark.parametrize("stem", ["empty-32-32", "random-32-32-10", "room-32-32-4",
-                                  "maze-32-32-4", "warehouse-10-20-10-2-1", "den312d"])
+@pytest.mark.parametrize(
+    "stem",
+    [
+        "empty-32-32",
+        "random-32-32-10",
+        "room-32-32-4",
+        "maze-32-32-4",
+        "warehouse-10-20-10-2-1",
+        "den312d",
+    ],
+)
 def test_scenario_optimal_lengths_are_octile_distances_on_the_map(stem):
     """The last column of a .scen line is the octile distance between its cells (three lines)."""
     scen = MAPS / f"{stem}-random-1.scen"
@@ -305,8 +342,7 @@ def test_scenario_optimal_lengths_are_octile_distances_on_the_map(stem):
     for k in (0, SCEN_PAIRS[stem] // 2, SCEN_PAIRS[stem] - 1):
         pair = mapfiles.read_scen_pair(scen, k)
         cell = {name: (int(y), int(x)) for name, (x, y) in (("s", pair.start), ("g", pair.goal))}
-        assert _octile(free, cell["s"], cell["g"]) == pytest.approx(pair.optimal_length,
-                                                                  abs=1e-6)
+        assert _octile(free, cell["s"], cell["g"]) == pytest.approx(pair.optimal_length, abs=1e-6)
 
 
 def test_willow_grey_walls_are_unknown_and_blocked_by_default():
@@ -338,11 +374,17 @@ def test_the_command_line_draws_a_bare_map(tmp_path, capsys):
 
 
 #: The maps of studies/maps.toml in the order of its seeded rule, with the sources' radii.
-STUDY_MAPS = (("empty-32-32", 1.0, 3.0), ("random-32-32-10", 1.0, 3.0),
-              ("room-32-32-4", 1.0, 3.0), ("maze-32-32-4", 1.0, 3.0),
-              ("warehouse-10-20-10-2-1", 1.0, 3.0), ("den312d", 1.0, 3.0),
-              ("Boston_0_256", 1.0, 3.0), ("house", 0.25, 0.75),
-              ("willow-2010-02-18-0.10", 0.5, 1.5))
+STUDY_MAPS = (
+    ("empty-32-32", 1.0, 3.0),
+    ("random-32-32-10", 1.0, 3.0),
+    ("room-32-32-4", 1.0, 3.0),
+    ("maze-32-32-4", 1.0, 3.0),
+    ("warehouse-10-20-10-2-1", 1.0, 3.0),
+    ("den312d", 1.0, 3.0),
+    ("Boston_0_256", 1.0, 3.0),
+    ("house", 0.25, 0.75),
+    ("willow-2010-02-18-0.10", 0.5, 1.5),
+)
 
 
 @pytest.mark.parametrize("index", range(1, len(STUDY_MAPS) + 1))

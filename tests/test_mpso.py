@@ -83,9 +83,20 @@ def test_registered_names_and_wmpso_is_mpso_without_mutation():
 
 @pytest.mark.parametrize(
     "param, value",
-    [("swarm_size", 0), ("swarm_size", 2.5), ("c1", -1.0), ("c2", float("nan")), ("w_max", "x"),
-     ("gamma", 0.0), ("archive_size", 0), ("infeasible_archive_size", True), ("vmax", -0.1),
-     ("generations", 0), ("mutation", 1), ("infeasible_archive", "yes")],
+    [
+        ("swarm_size", 0),
+        ("swarm_size", 2.5),
+        ("c1", -1.0),
+        ("c2", float("nan")),
+        ("w_max", "x"),
+        ("gamma", 0.0),
+        ("archive_size", 0),
+        ("infeasible_archive_size", True),
+        ("vmax", -0.1),
+        ("generations", 0),
+        ("mutation", 1),
+        ("infeasible_archive", "yes"),
+    ],
 )
 def test_bad_parameter_is_named(param, value):
     with pytest.raises(ValidationError, match=param):
@@ -212,8 +223,9 @@ def test_mutation_dimension_uniform_among_collision_points():
     allowed[:, [1, 4, 5]] = True
     allowed[:10_000] = False  # rows without collision points: any dimension
     dims = rules.mutation_dimensions(allowed, rng)
-    np.testing.assert_allclose(np.bincount(dims[10_000:], minlength=6) / 20_000,
-                               [0, 1 / 3, 0, 0, 1 / 3, 1 / 3], atol=0.015)
+    np.testing.assert_allclose(
+        np.bincount(dims[10_000:], minlength=6) / 20_000, [0, 1 / 3, 0, 0, 1 / 3, 1 / 3], atol=0.015
+    )
     np.testing.assert_allclose(np.bincount(dims[:10_000], minlength=6) / 10_000, 1 / 6, atol=0.015)
 
 
@@ -274,8 +286,9 @@ def test_mutation_keeps_the_forward_mutant_iff_it_c_dominates_the_reverse():
     X = problem.xl + rng.random((20, 5)) * (problem.xu - problem.xl)
     ev = problem.evaluate(X)
     span = problem.xu - problem.xl
-    X2, F2, cr2, n = algo._mutate(problem, X, ev.F, ev.violation, ev, 3, 10, span, problem.xl,
-                                  problem.xu, rng, None)
+    X2, F2, cr2, n = algo._mutate(
+        problem, X, ev.F, ev.violation, ev, 3, 10, span, problem.xl, problem.xu, rng, None
+    )
     Y, evY = problem.batches[-1]
     assert n == Y.shape[0] // 2 > 0
     changed = np.flatnonzero(np.any(X2 != X, axis=1))
@@ -386,16 +399,19 @@ def test_generation_budget_means_tmax_swarms_and_evaluations_are_counted():
     for mutation in (True, False):
         counter = CountingProblem(Band())
         seen = []
-        result = small(mutation=mutation).run(counter, seed=10, budget=Budget(generations=12),
-                                              callback=seen.append)
+        result = small(mutation=mutation).run(
+            counter, seed=10, budget=Budget(generations=12), callback=seen.append
+        )
         assert result.n_generations == len(result.history) == len(seen) == 12
         assert [g.index for g in result.history] == list(range(12))
         mutations = sum(g.info["mutations"] for g in result.history)
         assert result.n_evals == counter.count == 20 * 12 + 2 * mutations
         assert result.history[-1].n_evals == result.n_evals
         assert (mutations > 0) == mutation
-        assert all(g.info["feasible_archive"] <= 8 and g.info["infeasible_archive"] <= 8
-                   for g in result.history)
+        assert all(
+            g.info["feasible_archive"] <= 8 and g.info["infeasible_archive"] <= 8
+            for g in result.history
+        )
 
 
 @pytest.mark.parametrize("evaluations", [20, 57, 333, 1000])

@@ -63,16 +63,20 @@ def upkeep_cases(draw):
     """An archive and candidates with coarse values (ties, duplicates, equal cr), the options."""
     n_old, n_new = draw(st.integers(0, 10)), draw(st.integers(0, 60))
     F = draw(hnp.arrays(np.float64, (n_old + n_new, 2), elements=coarse))
-    cr = draw(hnp.arrays(np.float64, (n_old + n_new,),
-                         elements=st.one_of(st.sampled_from([0.0, 0.25, 0.5]), st.floats(0, 1))))
+    cr = draw(
+        hnp.arrays(
+            np.float64,
+            (n_old + n_new,),
+            elements=st.one_of(st.sampled_from([0.0, 0.25, 0.5]), st.floats(0, 1)),
+        )
+    )
     X = np.arange((n_old + n_new) * 3, dtype=float).reshape(-1, 3)
     capacity = draw(st.integers(1, 10))
     constrained = draw(st.booleans())
     truncation = draw(st.sampled_from(archive.TRUNCATIONS))
     # The old archive is itself a result of an update, as in a run.
     options = dict(capacity=capacity, constrained=constrained, truncation=truncation)
-    old = reference_update(archive.Archive.empty(3, 2), X[:n_old], F[:n_old], cr[:n_old],
-                           **options)
+    old = reference_update(archive.Archive.empty(3, 2), X[:n_old], F[:n_old], cr[:n_old], **options)
     return old, X[n_old:], F[n_old:], cr[n_old:], options
 
 
@@ -82,25 +86,29 @@ def test_archive_update_equals_the_array_version(case):
     """Any merge of candidates into an archive gives the reference's members in the same
     order, and the same crowding distances, bit for bit."""
     old, X, F, cr, options = case
-    assert_same_archive(archive.update_archive(old, X, F, cr, **options),
-                        reference_update(old, X, F, cr, **options))
+    assert_same_archive(
+        archive.update_archive(old, X, F, cr, **options), reference_update(old, X, F, cr, **options)
+    )
 
 
-@given(hnp.arrays(np.float64, st.tuples(st.integers(0, 40), st.just(2)), elements=coarse),
-       st.data())
+@given(
+    hnp.arrays(np.float64, st.tuples(st.integers(0, 40), st.just(2)), elements=coarse), st.data()
+)
 def test_c_non_dominated_sweep_equals_the_matrix(F, data):
     """The O(n log n) constrained non-dominated filter keeps exactly the rows the pairwise
     matrix keeps."""
-    cr = data.draw(hnp.arrays(np.float64, (F.shape[0],), elements=st.sampled_from([0., .5, 1.])))
+    cr = data.draw(hnp.arrays(np.float64, (F.shape[0],), elements=st.sampled_from([0.0, 0.5, 1.0])))
     f0, f1 = F.T.tolist() if len(F) else ([], [])
     expected = np.flatnonzero(constrained_non_dominated(F, cr)).tolist()
     assert archive._c_non_dominated_2d(f0, f1, cr.tolist()) == expected
 
 
 @settings(max_examples=40)
-@given(hnp.arrays(np.float64, st.tuples(st.integers(0, 40), st.just(2)), elements=coarse),
-       hnp.arrays(np.float64, st.tuples(st.just(40), st.just(2)), elements=coarse),
-       st.integers(0, 2**32))
+@given(
+    hnp.arrays(np.float64, st.tuples(st.integers(0, 40), st.just(2)), elements=coarse),
+    hnp.arrays(np.float64, st.tuples(st.just(40), st.just(2)), elements=coarse),
+    st.integers(0, 2**32),
+)
 def test_pbest_replacement_equals_the_two_way_rule(F, PF, seed):
     """The personal-best rule with shared comparisons replaces the same particles and draws
     the same numbers as the rule written with constrained_dominates both ways."""
@@ -109,13 +117,21 @@ def test_pbest_replacement_equals_the_two_way_rule(F, PF, seed):
     rng = np.random.default_rng(seed)
     cr, Pcr = rng.choice([0.0, 0.5, 1.0], n), rng.choice([0.0, 0.5, 1.0], n)
     a, b = np.random.default_rng(seed), np.random.default_rng(seed)
-    np.testing.assert_array_equal(rules.pbest_replacement(F, cr, PF, Pcr, a),
-                                  reference_pbest(F, cr, PF, Pcr, b))
+    np.testing.assert_array_equal(
+        rules.pbest_replacement(F, cr, PF, Pcr, a), reference_pbest(F, cr, PF, Pcr, b)
+    )
     assert a.random() == b.random()
 
 
-@pytest.mark.parametrize("params", [{}, {"truncation": "one-shot"}, {"mutation": False},
-                                    {"leader": "tournament", "archive_size": 3}])
+@pytest.mark.parametrize(
+    "params",
+    [
+        {},
+        {"truncation": "one-shot"},
+        {"mutation": False},
+        {"leader": "tournament", "archive_size": 3},
+    ],
+)
 def test_runs_equal_those_of_the_array_versions(params, monkeypatch):
     """MPSO runs on paper-exp1 give, seed for seed, the fronts and histories (every
     generation's front and numbers) of runs with the reference upkeep."""

@@ -272,9 +272,7 @@ def test_caps_is_validated():
         pathbench.load_algorithm("ompl-fmt", caps=0)
 
 
-def test_without_ompl_pathbench_list_names_no_planner_but_says_how_to_install(
-    monkeypatch, capsys
-):
+def test_without_ompl_pathbench_list_names_no_planner_but_says_how_to_install(monkeypatch, capsys):
     """With ``ompl`` unimportable the plugin offers nothing, and ``pathbench list`` says why."""
     monkeypatch.setitem(sys.modules, "ompl", None)  # import ompl now raises ImportError
     assert not package.available()

@@ -34,8 +34,9 @@ def test_cached_grids_are_the_computed_ones(data, lines, rows):
     except ValidationError:
         assume(False)
     polygons = [shapely.Polygon(v) for v in problem.obstacles_st]
-    occupied, owner = geometry.occupancy_grid(polygons, problem.x_lines, problem.y_edges,
-                                              geometry.AREA_TOLERANCE)
+    occupied, owner = geometry.occupancy_grid(
+        polygons, problem.x_lines, problem.y_edges, geometry.AREA_TOLERANCE
+    )
     np.testing.assert_array_equal(problem.occupancy, occupied)
     np.testing.assert_array_equal(problem.occupancy_owner, owner)
 
@@ -65,14 +66,16 @@ def test_the_cache_is_bounded(monkeypatch):
 
 
 fronts = st.lists(
-    st.sampled_from([
-        [],
-        [[10.0, 1.0]],
-        [[10.0, 1.0], [20.0, 0.5]],
-        [[20.0, 0.5], [10.0, 1.0]],
-        [[5.0, np.nan], [30.0, 0.1]],
-        [[250.0, 0.1]],
-    ]),
+    st.sampled_from(
+        [
+            [],
+            [[10.0, 1.0]],
+            [[10.0, 1.0], [20.0, 0.5]],
+            [[20.0, 0.5], [10.0, 1.0]],
+            [[5.0, np.nan], [30.0, 0.1]],
+            [[250.0, 0.1]],
+        ]
+    ),
     max_size=30,
 )
 
@@ -82,8 +85,12 @@ def test_history_records_equal_one_hypervolume_per_generation(history):
     """The history's records equal those of computing every generation's hypervolume on its
     own (non-finite rows left out), however fronts repeat."""
     ref = np.array([200.0, 2.0])
-    generations = [Generation(i, 50 * (i + 1), np.array(F, dtype=float).reshape(-1, 2),
-                              {"size": float(len(F))}) for i, F in enumerate(history)]
+    generations = [
+        Generation(
+            i, 50 * (i + 1), np.array(F, dtype=float).reshape(-1, 2), {"size": float(len(F))}
+        )
+        for i, F in enumerate(history)
+    ]
     records = history_records(generations, ref)
     assert len(records) == len(generations)
     for gen, record in zip(generations, records, strict=True):
@@ -101,8 +108,9 @@ def test_history_records_equal_one_hypervolume_per_generation(history):
 def test_history_records_of_a_run(name):
     """On a real run, the records equal the per-generation computation."""
     problem = pathbench.load_problem("paper-exp1")
-    result = pathbench.load_algorithm(name).run(problem, seed=1,
-                                                budget=pathbench.Budget(generations=40))
+    result = pathbench.load_algorithm(name).run(
+        problem, seed=1, budget=pathbench.Budget(generations=40)
+    )
     ref = np.array([200.0, 2.0])
     records = history_records(result.history, ref)
     expected = [indicators.hypervolume(g.F, ref) for g in result.history]

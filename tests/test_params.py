@@ -116,8 +116,11 @@ def test_every_derived_invalid_example_is_refused_by_name(constraint):
     for value in examples:
         assert not constraint.accepts(value)
         with pytest.raises(ValidationError) as info:
-            validate_params({"rate": constraint, "other": Boolean()},
-                            {"rate": value, "other": True}, where="algo")
+            validate_params(
+                {"rate": constraint, "other": Boolean()},
+                {"rate": value, "other": True},
+                where="algo",
+            )
         (reason,) = info.value.reasons
         assert reason.startswith("algo: rate must be ") and repr(value)[:40] in reason
 
@@ -163,9 +166,15 @@ def test_numbers_beyond_floats_and_arrays_are_judged_without_an_error():
 
 def test_a_constraint_refuses_an_empty_or_malformed_range():
     """A declaration that no value could satisfy is a mistake of the plugin, caught at once."""
-    for make in (lambda: Integer(ge=3, le=2), lambda: Real(gt=1.0, lt=1.0),
-                 lambda: Real(ge=0.0, gt=0.0), lambda: Integer(ge=1.5), lambda: Real(le=math.nan),
-                 lambda: Options([]), lambda: AnyOf()):
+    for make in (
+        lambda: Integer(ge=3, le=2),
+        lambda: Real(gt=1.0, lt=1.0),
+        lambda: Real(ge=0.0, gt=0.0),
+        lambda: Integer(ge=1.5),
+        lambda: Real(le=math.nan),
+        lambda: Options([]),
+        lambda: AnyOf(),
+    ):
         with pytest.raises((TypeError, ValueError)):
             make()
 
@@ -179,8 +188,12 @@ DECLARED = {"pop_size": Integer(ge=2), "rate": Real(gt=0.0, le=1.0), "mode": Opt
 def test_every_bad_parameter_is_one_reason_in_declaration_order():
     """Unknown names first (with the closest), then each refused value in declaration order."""
     with pytest.raises(ValidationError) as info:
-        validate_params(DECLARED, {"mode": "c", "pop_sise": 3, "rate": 0.0, "pop_size": 1},
-                        where="algo", known=list(DECLARED))
+        validate_params(
+            DECLARED,
+            {"mode": "c", "pop_sise": 3, "rate": 0.0, "pop_size": 1},
+            where="algo",
+            known=list(DECLARED),
+        )
     assert [r.split()[1] for r in info.value.reasons] == ["unknown", "pop_size", "rate", "mode"]
     assert "'pop_sise'; did you mean 'pop_size'?" in info.value.reasons[0]
 
@@ -206,8 +219,11 @@ def test_one_collector_and_one_suggestion():
     reasons.add("algorithms.mpso", "bad")
     reasons.add("", "worse")
     reasons.unknown_keys({"seeed": 1}, ["seed"], what="key")
-    assert reasons == ["study.toml: algorithms.mpso: bad", "study.toml: worse",
-                       "study.toml: unknown key 'seeed'; did you mean 'seed'? (known: seed)"]
+    assert reasons == [
+        "study.toml: algorithms.mpso: bad",
+        "study.toml: worse",
+        "study.toml: unknown key 'seeed'; did you mean 'seed'? (known: seed)",
+    ]
     with pytest.raises(ValidationError) as info:
         reasons.raise_if_any()
     assert info.value.reasons == list(reasons)
@@ -277,8 +293,11 @@ def _entry(cls) -> PluginEntry:
 def test_construction_checks_the_declared_parameters_however_they_are_given():
     """Positional, keyword or by the registry: a refused value is a ValidationError by name."""
     assert Declared(3, keep="all").params == {"batch": 3, "keep": "all"}
-    for call in (lambda: Declared(0), lambda: Declared(batch=0), lambda: _entry(Declared).build(
-            batch=0)):
+    for call in (
+        lambda: Declared(0),
+        lambda: Declared(batch=0),
+        lambda: _entry(Declared).build(batch=0),
+    ):
         with pytest.raises(ValidationError, match="declared: batch must be an integer >= 1"):
             call()
     with pytest.raises(ValidationError, match="unknown parameter 'kep'; did you mean 'keep'"):

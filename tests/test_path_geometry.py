@@ -73,8 +73,10 @@ def test_occupancy_matches_cell_by_cell_areas():
         for c in range(problem.m + 1):
             for r in range(problem.n_rows):
                 cell = shapely.box(
-                    problem.x_lines[c], problem.y_edges[r],
-                    problem.x_lines[c + 1], problem.y_edges[r + 1],
+                    problem.x_lines[c],
+                    problem.y_edges[r],
+                    problem.x_lines[c + 1],
+                    problem.y_edges[r + 1],
                 )
                 expected[c, r] = any(cell.intersection(p).area > 1e-9 for p in polygons)
         assert np.array_equal(problem.occupancy, expected)

@@ -100,7 +100,9 @@ def test_blocked_degree_by_hand():
         lines=2,
     )
     assert problem.occupancy.tolist() == [
-        [False] * 4, [False, False, True, False], [True] + [False] * 3
+        [False] * 4,
+        [False, False, True, False],
+        [True] + [False] * 3,
     ]
     X = [[0.0, 0.0], [-3.0, -3.0], [3.9, 4.0], [0.0, -3.0], [-3.0, 3.9], [-1.0, -1.0]]
     ev = problem.evaluate(X)
@@ -109,7 +111,12 @@ def test_blocked_degree_by_hand():
     # y = 4.0 is clamped to the top row 3.
     assert ev.G[:, 0].tolist() == pytest.approx([1 / 3, 1 / 7, 0 / 5, 2 / 7, 1 / 9, 0 / 5])
     assert ev.extras["collisions"].tolist() == [
-        [True, True], [False, True], [False, False], [True, True], [True, True], [False, False],
+        [True, True],
+        [False, True],
+        [False, False],
+        [True, True],
+        [True, True],
+        [False, False],
     ]
 
 

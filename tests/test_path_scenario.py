@@ -103,7 +103,14 @@ def test_registered_problems_and_descriptions():
     entry = REGISTRY.entry("problem", "paper-exp2")
     assert "U-shaped" in entry.description
     assert set(entry.parameter_names()) == {
-        "lines", "rows", "y_bounds", "beta", "d_min", "d_max", "start", "target",
+        "lines",
+        "rows",
+        "y_bounds",
+        "beta",
+        "d_min",
+        "d_max",
+        "start",
+        "target",
     }
 
 
@@ -112,7 +119,10 @@ def test_overrides_take_effect():
         "paper-exp1", lines=19, rows=200, y_bounds=[-60.0, 40.0], beta=2.0, d_min=1.0, d_max=20.0
     )
     assert (problem.m, problem.n_rows, problem.y_bounds, problem.beta) == (
-        19, 200, (-60.0, 40.0), 2.0
+        19,
+        200,
+        (-60.0, 40.0),
+        2.0,
     )
     assert problem.sources.d_min.tolist() == [1.0, 1.0]
     assert problem.sources.d_max.tolist() == [20.0, 20.0]
@@ -157,12 +167,21 @@ def _set(data, path, value):
 
 
 BAD = [
-    (("obstacles", 2, "vertices"), [[0.0, 0.0], [1.0, 1.0]],
-     "obstacles[2].vertices: polygon has 2 vertices"),
-    (("obstacles", 1, "vertices"), [[40, 40], [45, 45], [40, 45], [45, 40]],
-     "obstacles[1].vertices: polygon self-intersects"),
-    (("obstacles", 3, "vertices"), [[40, 40], [42, 42], [44, 44]],
-     "obstacles[3].vertices: polygon has zero area"),
+    (
+        ("obstacles", 2, "vertices"),
+        [[0.0, 0.0], [1.0, 1.0]],
+        "obstacles[2].vertices: polygon has 2 vertices",
+    ),
+    (
+        ("obstacles", 1, "vertices"),
+        [[40, 40], [45, 45], [40, 45], [45, 40]],
+        "obstacles[1].vertices: polygon self-intersects",
+    ),
+    (
+        ("obstacles", 3, "vertices"),
+        [[40, 40], [42, 42], [44, 44]],
+        "obstacles[3].vertices: polygon has zero area",
+    ),
     (("obstacles", 0, "vertices", 1, 0), math.nan, "obstacles[0].vertices[1][0]: must be finite"),
     (("obstacles", 0, "vertices", 1), [1.0], "obstacles[0].vertices[1]: must be a point [x, y]"),
     (("danger", "sources", 1, "at", 1), math.inf, "danger.sources[1].at[1]: must be finite"),
@@ -258,7 +277,10 @@ def test_missing_start_and_defaults(tmp_path):
     plain = {"start": [0.0, 0.0], "target": [100.0, 0.0]}
     problem = pp.load_scenario(write(tmp_path, plain, "plain.toml"))
     assert (problem.m, problem.n_rows, problem.y_bounds, problem.beta) == (
-        9, 100, (-50.0, 50.0), 3.0
+        9,
+        100,
+        (-50.0, 50.0),
+        3.0,
     )
     assert problem.name == "plain" and problem.n_obstacles == 0
     assert problem.evaluate(np.zeros(9)).F[0].tolist() == [100.0, 0.0]
@@ -266,7 +288,7 @@ def test_missing_start_and_defaults(tmp_path):
 
 def test_toml_syntax_error_names_the_file_without_a_traceback(tmp_path):
     path = tmp_path / "broken.toml"
-    path.write_text('start = [0.0, 0.0\ntarget = [1.0, 0.0]\n')
+    path.write_text("start = [0.0, 0.0\ntarget = [1.0, 0.0]\n")
     with pytest.raises(pathbench.ValidationError) as info:
         pp.load_scenario(path)
     (reason,) = info.value.reasons
@@ -282,7 +304,7 @@ def test_reader_reads_scenarios_and_ignores_other_files(tmp_path):
     problem = REGISTRY.load_problem(str(scenario))
     assert problem.name == "paper-exp1" and problem.n_obstacles == 6
     other = tmp_path / "study.toml"
-    other.write_text('[study]\nruns = 3\n')
+    other.write_text("[study]\nruns = 3\n")
     assert pp.read_scenario_file(other) is None
     assert pp.read_scenario_file(tmp_path / "notes.txt") is None
 

@@ -58,8 +58,9 @@ def run_both(name, problem, budget, seed, monkeypatch, **params):
     algorithm = pathbench.load_algorithm(name, **params)
     quick = algorithm.run(problem, seed=seed, budget=budget)
     with monkeypatch.context() as m:
-        m.setattr(type(algorithm), "_front",
-                  lambda self, a, p, extra=None, **_: plain_front(a, p, extra))
+        m.setattr(
+            type(algorithm), "_front", lambda self, a, p, extra=None, **_: plain_front(a, p, extra)
+        )
         plain = algorithm.run(problem, seed=seed, budget=budget)
     return quick, plain
 

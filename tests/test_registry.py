@@ -66,8 +66,10 @@ def test_plugins_are_not_importable_as_top_level_modules(tmp_path):
     root = make_workspace(tmp_path / "ws", {"problems/line.py": PLUGIN.format(name="line")})
     discover(root, entry_points=False)
     assert "problems" not in sys.modules and "line" not in sys.modules
-    assert any(name.endswith(".problems.line") and name.startswith("_pathbench_ws_")
-               for name in sys.modules)
+    assert any(
+        name.endswith(".problems.line") and name.startswith("_pathbench_ws_")
+        for name in sys.modules
+    )
 
 
 def test_package_plugins_use_relative_imports(tmp_path):

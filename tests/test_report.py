@@ -50,28 +50,57 @@ def make_results(seed=0):
         F = _front(rng, n)
         X = rng.uniform(-20, 20, (n, 3))
         n_evals = 200 + 10 * r
-        runs.append({
-            "problem": p, "algorithm": a, "run": r, "seed": 100 + r,
-            "status": "failed" if failed else "ok",
-            "error": "Traceback (most recent call last):\n  File x\nRuntimeError: boom"
-            if failed else None,
-            "n_evals": n_evals, "n_generations": 10, "wall_time": float(rng.uniform(0.1, 1)),
-            "hv": np.nan if failed else indicators.hypervolume(F, REF),
-            "spacing": np.nan if failed else indicators.spacing(F),
-            "front_size": 0 if failed else n,
-        })
+        runs.append(
+            {
+                "problem": p,
+                "algorithm": a,
+                "run": r,
+                "seed": 100 + r,
+                "status": "failed" if failed else "ok",
+                "error": "Traceback (most recent call last):\n  File x\nRuntimeError: boom"
+                if failed
+                else None,
+                "n_evals": n_evals,
+                "n_generations": 10,
+                "wall_time": float(rng.uniform(0.1, 1)),
+                "hv": np.nan if failed else indicators.hypervolume(F, REF),
+                "spacing": np.nan if failed else indicators.spacing(F),
+                "front_size": 0 if failed else n,
+            }
+        )
         for i in range(n):
-            fronts.append({"problem": p, "algorithm": a, "run": r, "point": i,
-                           "f1": F[i, 0], "f2": F[i, 1], "x": X[i]})
+            fronts.append(
+                {
+                    "problem": p,
+                    "algorithm": a,
+                    "run": r,
+                    "point": i,
+                    "f1": F[i, 0],
+                    "f2": F[i, 1],
+                    "x": X[i],
+                }
+            )
         if not failed:
             final = runs[-1]["hv"]
             for g in range(10):
-                history.append({"problem": p, "algorithm": a, "run": r, "generation": g,
-                                "n_evals": (g + 1) * n_evals // 10,
-                                "hv": final * (g + 1) / 10, "front_size": n})
+                history.append(
+                    {
+                        "problem": p,
+                        "algorithm": a,
+                        "run": r,
+                        "generation": g,
+                        "n_evals": (g + 1) * n_evals // 10,
+                        "hv": final * (g + 1) / 10,
+                        "front_size": n,
+                    }
+                )
     study = StudySpec(
-        name="toy-study", description="", runs=N_RUNS, seed=7,
-        indicators={"hv": {"ref": REF}}, reference_front=None,
+        name="toy-study",
+        description="",
+        runs=N_RUNS,
+        seed=7,
+        indicators={"hv": {"ref": REF}},
+        reference_front=None,
         problems=[ProblemEntry(p, "toy-map", {}) for p in PROBLEMS],
         algorithms=[AlgorithmEntry(a, a.lower(), {"n": 5}, None) for a in ALGORITHMS],
     )
@@ -110,8 +139,13 @@ def smoke(tmp_path_factory):
     from pathbench.study import load_results, run_study
 
     folder = tmp_path_factory.mktemp("smoke")
-    run_study(ROOT / "studies" / "smoke.toml", out=folder / "results", workers=2, quiet=True,
-              workspace=ROOT)
+    run_study(
+        ROOT / "studies" / "smoke.toml",
+        out=folder / "results",
+        workers=2,
+        quiet=True,
+        workspace=ROOT,
+    )
     results = load_results(folder / "results", workspace=ROOT)
     report = build_report(results, folder / "results" / "report", figures=FIGURES)
     return results, folder / "results" / "report", report
@@ -152,8 +186,13 @@ def test_every_figure_is_a_png_and_an_svg_of_sensible_size(smoke):
     results, _, report = smoke
     names = set(report.figures)
     for p in [e.label for e in results.study.problems]:
-        assert {f"{p}-map", f"{p}-hypervolume", f"{p}-fronts", f"{p}-convergence",
-                f"{p}-coverage"} <= names
+        assert {
+            f"{p}-map",
+            f"{p}-hypervolume",
+            f"{p}-fronts",
+            f"{p}-convergence",
+            f"{p}-coverage",
+        } <= names
     for paths in report.figures.values():
         width, height = _png_size(paths["png"])
         assert 300 <= width <= 4000 and 200 <= height <= 4000, (paths["png"], width, height)
@@ -172,8 +211,11 @@ def _csv(out, name):
 
 
 def _ok_fronts(results, p, a):
-    ok = results.runs[(results.runs["problem"] == p) & (results.runs["algorithm"] == a)
-                      & (results.runs["status"] == "ok")]
+    ok = results.runs[
+        (results.runs["problem"] == p)
+        & (results.runs["algorithm"] == a)
+        & (results.runs["status"] == "ok")
+    ]
     return {int(r): results.front(p, a, int(r))[1] for r in ok["run"]}
 
 
@@ -196,8 +238,12 @@ def test_coverage_and_spacing_table_equals_recomputation(which, request):
         for a, b in itertools.permutations(ALGORITHMS, 2):
             row = table[(table["measure"] == "C") & (table["a"] == a) & (table["b"] == b)]
             assert len(row) == 1
-            values = [indicators.coverage(fa, fb) for fa in fronts[a].values()
-                      for fb in fronts[b].values() if len(fb)]
+            values = [
+                indicators.coverage(fa, fb)
+                for fa in fronts[a].values()
+                for fb in fronts[b].values()
+                if len(fb)
+            ]
             expected = np.mean(values) if values else np.nan
             np.testing.assert_allclose(row["all_runs"].iloc[0], expected, rtol=1e-12)
             expected_best = indicators.coverage(fronts[a][best[a]], fronts[b][best[b]])
@@ -206,10 +252,12 @@ def test_coverage_and_spacing_table_equals_recomputation(which, request):
             row = table[(table["measure"] == "SP") & (table["a"] == a)]
             sps = [indicators.spacing(f) for f in fronts[a].values()]
             sps = [s for s in sps if not np.isnan(s)]
-            np.testing.assert_allclose(row["all_runs"].iloc[0],
-                                       np.mean(sps) if sps else np.nan, rtol=1e-12)
-            np.testing.assert_allclose(row["best_runs"].iloc[0],
-                                       indicators.spacing(fronts[a][best[a]]), rtol=1e-12)
+            np.testing.assert_allclose(
+                row["all_runs"].iloc[0], np.mean(sps) if sps else np.nan, rtol=1e-12
+            )
+            np.testing.assert_allclose(
+                row["best_runs"].iloc[0], indicators.spacing(fronts[a][best[a]]), rtol=1e-12
+            )
 
 
 @pytest.mark.parametrize("which", ["smoke", "built"])
@@ -222,10 +270,16 @@ def test_hypervolume_table_equals_recomputation(which, request):
         for a in ALGORITHMS:
             fronts = _ok_fronts(results, p, a)
             hv = [indicators.hypervolume(F, REF) for F in fronts.values()]
-            ok = results.runs[(results.runs["problem"] == p) & (results.runs["algorithm"] == a)
-                              & (results.runs["status"] == "ok")]
-            np.testing.assert_allclose(table.loc[a, ["hv_max", "hv_min", "hv_mean"]].to_numpy(
-                dtype=float), [max(hv), min(hv), np.mean(hv)], rtol=1e-12)
+            ok = results.runs[
+                (results.runs["problem"] == p)
+                & (results.runs["algorithm"] == a)
+                & (results.runs["status"] == "ok")
+            ]
+            np.testing.assert_allclose(
+                table.loc[a, ["hv_max", "hv_min", "hv_mean"]].to_numpy(dtype=float),
+                [max(hv), min(hv), np.mean(hv)],
+                rtol=1e-12,
+            )
             np.testing.assert_allclose(table.loc[a, "time_mean"], ok["wall_time"].mean())
             assert table.loc[a, "ok"] == len(fronts)
 
@@ -242,13 +296,18 @@ def test_summary_table_equals_recomputation(which, request):
     for p in PROBLEMS:
         table = _csv(out, f"{p}-summary").set_index(["indicator", "algorithm"])
         fronts = {a: _ok_fronts(results, p, a) for a in ALGORITHMS}
-        hv = {a: np.array([indicators.hypervolume(F, _ref(results)) for F in fronts[a].values()])
-              for a in ALGORITHMS}
+        hv = {
+            a: np.array([indicators.hypervolume(F, _ref(results)) for F in fronts[a].values()])
+            for a in ALGORITHMS
+        }
         for a in ALGORITHMS:
             row = table.loc[("hv", a)]
             q1, median, q3 = np.quantile(hv[a], [0.25, 0.5, 0.75])
-            np.testing.assert_allclose(row[["median", "q1", "q3", "mean", "std"]].to_numpy(
-                dtype=float), [median, q1, q3, hv[a].mean(), hv[a].std(ddof=1)], rtol=1e-9)
+            np.testing.assert_allclose(
+                row[["median", "q1", "q3", "mean", "std"]].to_numpy(dtype=float),
+                [median, q1, q3, hv[a].mean(), hv[a].std(ddof=1)],
+                rtol=1e-9,
+            )
             share = np.mean([len(F) > 0 for F in fronts[a].values()])
             np.testing.assert_allclose(row["feasible_share"], share)
         others = [a for a in ALGORITHMS if a != baseline]
@@ -275,8 +334,7 @@ def test_friedman_not_applicable_is_said(tmp_path):
     results = _only_open(make_results(seed=2))
     keep = results.runs["algorithm"] != "C"
     results.runs = results.runs[keep]
-    results.study = dataclasses.replace(results.study,
-                                        algorithms=results.study.algorithms[:2])
+    results.study = dataclasses.replace(results.study, algorithms=results.study.algorithms[:2])
     text = build_report(results, tmp_path, figures=False).path.read_text()
     assert "not applicable (needs at least 3 algorithms, has 2)" in text
 
@@ -290,7 +348,8 @@ def test_failed_run_and_empty_algorithm_are_shown(built):
     assert "## Failures" in text
     failures = _csv(out, "failures")
     assert failures[["problem", "algorithm", "run", "status"]].values.tolist() == [
-        ["open", "B", 2, "failed"]]
+        ["open", "B", 2, "failed"]
+    ]
     assert failures["error"].iloc[0] == "RuntimeError: boom"
     assert "RuntimeError: boom" in text
     assert "C found no feasible path in any run" in text
@@ -313,8 +372,10 @@ def _only_open(results):
 
 def test_a_problem_without_draw_gets_a_note(tmp_path):
     results = _only_open(make_results(seed=1))
-    results.study = dataclasses.replace(results.study, problems=[
-        dataclasses.replace(e, name="blind") for e in results.study.problems])
+    results.study = dataclasses.replace(
+        results.study,
+        problems=[dataclasses.replace(e, name="blind") for e in results.study.problems],
+    )
     report = build_report(results, tmp_path, figures=("map", "fronts"))
     text = report.path.read_text()
     assert "_No map:" in text and "open-map" not in report.figures
@@ -403,8 +464,11 @@ GRID_ALGORITHMS = {  # label -> (group, grid, plugin, params, shift of the front
     "wmpso[vmax=0.1]": ("wmpso", {"vmax": 0.1}, "wmpso", {"vmax": 0.1}, 1.0),
     "nsga2": ("nsga2", {}, "nsga2", {}, 1.0),
 }
-GRID_PROBLEMS = {"exp[lines=4]": ("exp", {"lines": 4}), "exp[lines=9]": ("exp", {"lines": 9}),
-                 "plain": ("plain", {})}
+GRID_PROBLEMS = {
+    "exp[lines=4]": ("exp", {"lines": 4}),
+    "exp[lines=9]": ("exp", {"lines": 9}),
+    "plain": ("plain", {}),
+}
 GRID_RUNS = 6
 
 
@@ -420,39 +484,78 @@ def make_grid_results(seed=0, *, reference="lattice", algorithms=GRID_ALGORITHMS
     R = _reference_front() if reference else None
     runs, fronts, history = [], [], []
     for (p, (pgroup, pgrid)), (a, (agroup, agrid, _, _, shift)), r in itertools.product(
-            GRID_PROBLEMS.items(), algorithms.items(), range(GRID_RUNS)):
+        GRID_PROBLEMS.items(), algorithms.items(), range(GRID_RUNS)
+    ):
         n = 6
         f1 = np.linspace(100.0, 180.0, n)
         F = np.column_stack([f1, 0.05 + 1.7 * ((180.0 - f1) / 80.0) ** 2])
         F = F + (shift + rng.uniform(0, 0.4)) * np.array([12.0, 0.12])
         X = rng.uniform(-20, 20, (n, 3))
         row = {
-            "problem": p, "algorithm": a, "run": r, "seed": 100 + r, "status": "ok",
-            "error": None, "n_evals": 500, "n_generations": 10,
-            "wall_time": float(rng.uniform(0.1, 1)), "hv": indicators.hypervolume(F, REF),
-            "spacing": indicators.spacing(F), "front_size": n,
-            "problem_group": pgroup, "algorithm_group": agroup,
+            "problem": p,
+            "algorithm": a,
+            "run": r,
+            "seed": 100 + r,
+            "status": "ok",
+            "error": None,
+            "n_evals": 500,
+            "n_generations": 10,
+            "wall_time": float(rng.uniform(0.1, 1)),
+            "hv": indicators.hypervolume(F, REF),
+            "spacing": indicators.spacing(F),
+            "front_size": n,
+            "problem_group": pgroup,
+            "algorithm_group": agroup,
             "problem.lines": pgrid.get("lines", np.nan),
             "algorithm.vmax": agrid.get("vmax", np.nan),
         }
         if R is not None:
-            row |= {"igd_plus": indicators.igd_plus(F, R),
-                    "hv_ratio": indicators.hv_ratio(F, REF, R)}
+            row |= {
+                "igd_plus": indicators.igd_plus(F, R),
+                "hv_ratio": indicators.hv_ratio(F, REF, R),
+            }
         runs.append(row)
-        fronts += [{"problem": p, "algorithm": a, "run": r, "point": i, "f1": F[i, 0],
-                    "f2": F[i, 1], "x": X[i]} for i in range(n)]
-        history += [{"problem": p, "algorithm": a, "run": r, "generation": g,
-                     "n_evals": 50 * (g + 1), "hv": row["hv"] * (g + 1) / 4, "front_size": n}
-                    for g in range(4)]
+        fronts += [
+            {
+                "problem": p,
+                "algorithm": a,
+                "run": r,
+                "point": i,
+                "f1": F[i, 0],
+                "f2": F[i, 1],
+                "x": X[i],
+            }
+            for i in range(n)
+        ]
+        history += [
+            {
+                "problem": p,
+                "algorithm": a,
+                "run": r,
+                "generation": g,
+                "n_evals": 50 * (g + 1),
+                "hv": row["hv"] * (g + 1) / 4,
+                "front_size": n,
+            }
+            for g in range(4)
+        ]
 
     study = StudySpec(
-        name="grid-study", description="", runs=GRID_RUNS, seed=7,
-        indicators={"hv": {"ref": REF}}, claims=(("mpso", "wmpso"), ("mpso", "nsga2")),
+        name="grid-study",
+        description="",
+        runs=GRID_RUNS,
+        seed=7,
+        indicators={"hv": {"ref": REF}},
+        claims=(("mpso", "wmpso"), ("mpso", "nsga2")),
         reference_front={"provider": reference, "levels": 201} if reference else None,
-        problems=[ProblemEntry(p, "toy-map", dict(grid), g, grid)
-                  for p, (g, grid) in GRID_PROBLEMS.items()],
-        algorithms=[AlgorithmEntry(a, name, params, None, g, grid)
-                    for a, (g, grid, name, params, _) in algorithms.items()],
+        problems=[
+            ProblemEntry(p, "toy-map", dict(grid), g, grid)
+            for p, (g, grid) in GRID_PROBLEMS.items()
+        ],
+        algorithms=[
+            AlgorithmEntry(a, name, params, None, g, grid)
+            for a, (g, grid, name, params, _) in algorithms.items()
+        ],
     )
     return stored_results(study, runs, fronts, history, reference=R)
 
@@ -461,8 +564,9 @@ def make_grid_results(seed=0, *, reference="lattice", algorithms=GRID_ALGORITHMS
 def grid_built(tmp_path_factory):
     results = make_grid_results()
     out = tmp_path_factory.mktemp("grid-report")
-    report = build_report(results, out, baseline="mpso[vmax=0.02]",
-                          figures=("fronts", "sensitivity"))
+    report = build_report(
+        results, out, baseline="mpso[vmax=0.02]", figures=("fronts", "sensitivity")
+    )
     return results, out, report
 
 
@@ -476,8 +580,9 @@ def grid_raw(tmp_path_factory):
 
 def _values(results, p, a, column):
     runs = results.runs
-    return runs.loc[(runs["problem"] == p) & (runs["algorithm"] == a)
-                    & (runs["status"] == "ok"), column].to_numpy(dtype=float)
+    return runs.loc[
+        (runs["problem"] == p) & (runs["algorithm"] == a) & (runs["status"] == "ok"), column
+    ].to_numpy(dtype=float)
 
 
 def _recomputed(results, p, a, indicator):
@@ -505,11 +610,13 @@ def test_summary_has_the_reference_indicators_against_the_baseline(grid_built):
         for indicator in ("hv_ratio", "igd_plus"):
             values = {a: _recomputed(results, p, a, indicator) for a in GRID_ALGORITHMS}
             for a in GRID_ALGORITHMS:
-                np.testing.assert_allclose(table.loc[(indicator, a), "median"],
-                                           np.median(values[a]), rtol=1e-12)
+                np.testing.assert_allclose(
+                    table.loc[(indicator, a), "median"], np.median(values[a]), rtol=1e-12
+                )
             p_holm = holm([mannwhitneyu(values[a], values[baseline]).pvalue for a in others])
-            np.testing.assert_allclose(table.loc[[(indicator, a) for a in others], "p_holm"],
-                                       p_holm, rtol=1e-9)
+            np.testing.assert_allclose(
+                table.loc[[(indicator, a) for a in others], "p_holm"], p_holm, rtol=1e-9
+            )
     text = (out / "report.md").read_text()
     assert "Reference front: lattice" in text
     assert "Smaller is better for IGD+, spacing" in text
@@ -554,11 +661,16 @@ def test_ranks_include_the_reference_indicators(grid_built):
     ranks = _csv(out, "ranks").set_index("algorithm")
     tidy = results.tidy()
     for indicator, higher in (("hv_ratio", True), ("igd_plus", False)):
-        medians = tidy[tidy["indicator"] == indicator].groupby(
-            ["problem", "algorithm"])["value"].median().unstack()
+        medians = (
+            tidy[tidy["indicator"] == indicator]
+            .groupby(["problem", "algorithm"])["value"]
+            .median()
+            .unstack()
+        )
         expected = (-medians if higher else medians).rank(axis=1).mean()
-        np.testing.assert_allclose(ranks[f"mean_rank_{indicator}"],
-                                   expected[ranks.index], rtol=1e-12)
+        np.testing.assert_allclose(
+            ranks[f"mean_rank_{indicator}"], expected[ranks.index], rtol=1e-12
+        )
     text = (out / "report.md").read_text()
     assert "Friedman test on IGD+" in text and "Friedman test on HV ratio" in text
 
@@ -573,8 +685,9 @@ def _claims_expected(results, group, indicator, alpha=0.05):
         for v in (0.02, 0.1):
             s = f"mpso[vmax={v}]"
             pairs += [(p, s, "mpso_vs_wmpso", f"wmpso[vmax={v}]"), (p, s, "mpso_vs_nsga2", "nsga2")]
-    values = {(p, a): _values(results, p, a, indicator) for p in GRID_PROBLEMS
-              for a in GRID_ALGORITHMS}
+    values = {
+        (p, a): _values(results, p, a, indicator) for p in GRID_PROBLEMS for a in GRID_ALGORITHMS
+    }
     raw = [mannwhitneyu(values[(p, s)], values[(p, r)]).pvalue for p, s, _, r in pairs]
     out = {}
     for (p, s, key, r), p_holm in zip(pairs, holm(raw), strict=True):
@@ -606,8 +719,7 @@ def test_sensitivity_tables_equal_recomputation(which, indicator, request):
     # by construction MPSO at vmax = 0.02 beats both rivals everywhere, at 0.1 neither
     claims = _csv(out, "exp-claims").set_index("algorithm_grid")
     assert claims.loc["vmax=0.02", ["mpso_vs_wmpso_holds", "mpso_vs_nsga2_holds"]].all(axis=None)
-    assert not claims.loc["vmax=0.1", ["mpso_vs_wmpso_holds", "mpso_vs_nsga2_holds"]].any(
-        axis=None)
+    assert not claims.loc["vmax=0.1", ["mpso_vs_wmpso_holds", "mpso_vs_nsga2_holds"]].any(axis=None)
     text = (out / "report.md").read_text()
     assert "## Sensitivity to the parameters" in text and "exp (lines), mpso (vmax)" in text
 
@@ -617,8 +729,7 @@ def test_claims_without_their_groups_are_skipped_with_a_note(tmp_path):
     results = make_grid_results(algorithms=algorithms)
     report = build_report(results, tmp_path, figures=False)
     text = report.path.read_text()
-    assert "claim \"mpso beats wmpso\" not tested: the study has no algorithm group 'wmpso'" \
-        in text
+    assert "claim \"mpso beats wmpso\" not tested: the study has no algorithm group 'wmpso'" in text
     claims = _csv(tmp_path, "exp-claims")
     assert "mpso_vs_nsga2_holds" in claims and "mpso_vs_wmpso_holds" not in claims
     report = build_report(results, tmp_path / "none", figures=False, claims=[("ga", "pso")])
@@ -649,8 +760,13 @@ def test_a_study_without_reference_or_grids_reports_as_before(built, smoke):
         assert not any(name.endswith("sensitivity") for name in report.figures)
         for p in _labels(results)[0]:
             summary = _csv(out, f"{slug(p)}-summary")
-            assert set(summary["indicator"]) == {"hv", "spacing", "front_size", "n_evals",
-                                                 "wall_time"}
+            assert set(summary["indicator"]) == {
+                "hv",
+                "spacing",
+                "front_size",
+                "n_evals",
+                "wall_time",
+            }
             assert "reference (" not in report.figures[f"{slug(p)}-fronts"]["svg"].read_text()
 
 
@@ -667,13 +783,16 @@ def test_a_real_study_with_a_lattice_reference_is_reported_against_it(smoke_latt
             fronts = list(_ok_fronts(results, p, a).values())
             ratio = [indicators.hv_ratio(F, _ref(results), R) for F in fronts]
             igd = [v for v in (indicators.igd_plus(F, R) for F in fronts) if not np.isnan(v)]
-            np.testing.assert_allclose(table.loc[("hv_ratio", a), "mean"], np.mean(ratio),
-                                       rtol=1e-9)
-            np.testing.assert_allclose(table.loc[("igd_plus", a), "median"],
-                                       np.median(igd) if igd else np.nan, rtol=1e-9)
+            np.testing.assert_allclose(
+                table.loc[("hv_ratio", a), "mean"], np.mean(ratio), rtol=1e-9
+            )
+            np.testing.assert_allclose(
+                table.loc[("igd_plus", a), "median"], np.median(igd) if igd else np.nan, rtol=1e-9
+            )
             for ind in ("hv", "hv_ratio", "igd_plus"):
-                np.testing.assert_allclose(ablation.loc[a, f"{ind}_p_holm"],
-                                           table.loc[(ind, a), "p_holm"], equal_nan=True)
+                np.testing.assert_allclose(
+                    ablation.loc[a, f"{ind}_p_holm"], table.loc[(ind, a), "p_holm"], equal_nan=True
+                )
         assert ablation.loc[baseline, "differs"] == "(baseline)"
         svg = report.figures[f"{slug(p)}-fronts"]["svg"].read_text()
         assert "reference (lattice)" in svg
@@ -711,8 +830,9 @@ def test_a_real_grid_study_gets_its_sensitivity_view(tmp_path):
     from pathbench.study import load_results, run_study
 
     (tmp_path / "grid.toml").write_text(GRID_STUDY)
-    run_study(tmp_path / "grid.toml", out=tmp_path / "results", workers=2, quiet=True,
-              workspace=ROOT)
+    run_study(
+        tmp_path / "grid.toml", out=tmp_path / "results", workers=2, quiet=True, workspace=ROOT
+    )
     results = load_results(tmp_path / "results", workspace=ROOT)
     report = build_report(results, tmp_path / "report", figures=("sensitivity",))
     out = tmp_path / "report"
@@ -724,10 +844,12 @@ def test_a_real_grid_study_gets_its_sensitivity_view(tmp_path):
         np.testing.assert_allclose(row.mean, expected.mean(), rtol=1e-12)
     claims = _csv(out, "exp1-claims").set_index(["problem", "algorithm"])
     assert list(claims["algorithm_grid"]) == ["vmax=0.05", "vmax=0.2"] * 2
-    assert claims.loc[("exp1[lines=9]", "mpso[vmax=0.2]"), "mpso_vs_wmpso_rival"] \
-        == "wmpso[vmax=0.2]"
+    assert (
+        claims.loc[("exp1[lines=9]", "mpso[vmax=0.2]"), "mpso_vs_wmpso_rival"] == "wmpso[vmax=0.2]"
+    )
     assert (claims["mpso_vs_nsga2_rival"] == "nsga2").all()
     assert "exp1-sensitivity" in report.figures
     text = (out / "report.md").read_text()
-    assert "- Reference front: union (" in text and "exp1 (lines), mpso (vmax), wmpso (vmax)" \
-        in text
+    assert (
+        "- Reference front: union (" in text and "exp1 (lines), mpso (vmax), wmpso (vmax)" in text
+    )

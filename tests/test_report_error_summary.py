@@ -58,12 +58,18 @@ class _Results:
 def test_failures_table_shows_the_summary_of_each_error():
     """The failures table holds each failed run's summary, not its whole traceback."""
     text = _traceback_of(ZeroDivisionError("division by zero"))
-    runs = pd.DataFrame({
-        "problem": ["p", "p", "p"], "algorithm": ["a", "a", "a"], "run": [0, 1, 2],
-        "seed": [1, 2, 3], "status": ["failed", "ok", "timeout"],
-        "error": [text, None, "timed out after 5 s\n(more)"],
-    })
+    runs = pd.DataFrame(
+        {
+            "problem": ["p", "p", "p"],
+            "algorithm": ["a", "a", "a"],
+            "run": [0, 1, 2],
+            "seed": [1, 2, 3],
+            "status": ["failed", "ok", "timeout"],
+            "error": [text, None, "timed out after 5 s\n(more)"],
+        }
+    )
     table = failures_table(_Results(runs))
     assert table.data["error"].tolist() == [
-        "ZeroDivisionError: division by zero", "timed out after 5 s",
+        "ZeroDivisionError: division by zero",
+        "timed out after 5 s",
     ]

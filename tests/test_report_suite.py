@@ -48,8 +48,11 @@ def toy(tmp_path_factory):
     reported with the suite's figures and the fronts."""
     results = make_results()
     out = tmp_path_factory.mktemp("suite")
-    return results, out, build_report(results, out,
-                                      figures=("fronts", "ecdf", "eaf", "eafdiff", "cd"))
+    return (
+        results,
+        out,
+        build_report(results, out, figures=("fronts", "ecdf", "eaf", "eafdiff", "cd")),
+    )
 
 
 @pytest.fixture(scope="module")
@@ -58,8 +61,7 @@ def smoke_store(tmp_path_factory):
     from pathbench.study import run_study
 
     folder = tmp_path_factory.mktemp("smoke-suite") / "results"
-    run_study(ROOT / "studies" / "smoke.toml", out=folder, workers=2, quiet=True,
-              workspace=ROOT)
+    run_study(ROOT / "studies" / "smoke.toml", out=folder, workers=2, quiet=True, workspace=ROOT)
     return folder
 
 
@@ -70,8 +72,10 @@ def _csv(out, name):
 def _union_hv(results, problem):
     runs = results.runs
     ok = runs[(runs["problem"] == problem) & (runs["status"] == "ok")]
-    F = [results.front(problem, a, int(r))[1] for a, r in zip(ok["algorithm"], ok["run"],
-                                                                 strict=True)]
+    F = [
+        results.front(problem, a, int(r))[1]
+        for a, r in zip(ok["algorithm"], ok["run"], strict=True)
+    ]
     return indicators.hypervolume(np.vstack(F), REF)
 
 
@@ -93,16 +97,29 @@ def test_first_hits_equal_a_scan_of_the_history(toy):
         reference_hv = _union_hv(results, problem)
         table = _csv(out, f"{problem}-fixed-target").set_index(["level", "algorithm"])
         for algorithm in "ABC":
-            ok = runs[(runs["problem"] == problem) & (runs["algorithm"] == algorithm)
-                      & (runs["status"] == "ok")]
+            ok = runs[
+                (runs["problem"] == problem)
+                & (runs["algorithm"] == algorithm)
+                & (runs["status"] == "ok")
+            ]
             for level in TARGET_LEVELS:
                 target = level * reference_hv
-                hits = [_scan(history[(history["problem"] == problem)
-                                      & (history["algorithm"] == algorithm)
-                                      & (history["run"] == r)], target) for r in ok["run"]]
+                hits = [
+                    _scan(
+                        history[
+                            (history["problem"] == problem)
+                            & (history["algorithm"] == algorithm)
+                            & (history["run"] == r)
+                        ],
+                        target,
+                    )
+                    for r in ok["run"]
+                ]
                 reached = [h for h in hits if not math.isnan(h)]
-                spent = sum(h if not math.isnan(h) else float(n)
-                            for h, n in zip(hits, ok["n_evals"], strict=True))
+                spent = sum(
+                    h if not math.isnan(h) else float(n)
+                    for h, n in zip(hits, ok["n_evals"], strict=True)
+                )
                 row = table.loc[(level, algorithm)]
                 assert row["runs"] == len(ok) and row["reached"] == len(reached)
                 np.testing.assert_allclose(row["target_hv"], target, rtol=1e-12)
@@ -117,8 +134,9 @@ def test_without_a_stored_time_it_is_approximated_and_said(toy):
     hits = first_hits(data, targets_of(data))
     assert hits["time_approximate"].all()
     reached = hits.dropna(subset=["evals"])
-    np.testing.assert_allclose(reached["time"],
-                               reached["budget_time"] * reached["evals"] / reached["budget_evals"])
+    np.testing.assert_allclose(
+        reached["time"], reached["budget_time"] * reached["evals"] / reached["budget_evals"]
+    )
     text = (out / "report.md").read_text()
     assert "linear in evaluations" in text and "union of all runs' final fronts" in text
     assert {"open-ecdf", "trap-ecdf", "all-problems-ecdf"} <= set(report.figures)
@@ -140,8 +158,7 @@ def test_a_real_store_records_the_wall_time_of_each_generation(smoke_store):
     for (p, a, r), rows in history.groupby(["problem", "algorithm", "run"]):
         times = rows.sort_values("generation")["wall_time"].to_numpy()
         assert np.all(np.diff(times) >= 0) and times[0] >= 0
-        total = results.runs.set_index(["problem", "algorithm", "run"]).loc[
-            (p, a, r), "wall_time"]
+        total = results.runs.set_index(["problem", "algorithm", "run"]).loc[(p, a, r), "wall_time"]
         assert times[-1] <= total + 1e-6
     data = ScenarioData(results, "paper-exp1")
     hits = first_hits(data, targets_of(data))
@@ -158,8 +175,12 @@ def test_hv_at_the_common_budget_equals_recomputation(toy):
         for algorithm in "ABC":
             values = []
             for r in ok.loc[ok["algorithm"] == algorithm, "run"]:
-                h = history[(history["problem"] == problem) & (history["algorithm"] == algorithm)
-                            & (history["run"] == r) & (history["n_evals"] <= budget)]
+                h = history[
+                    (history["problem"] == problem)
+                    & (history["algorithm"] == algorithm)
+                    & (history["run"] == r)
+                    & (history["n_evals"] <= budget)
+                ]
                 values.append(h.sort_values("n_evals")["hv"].iloc[-1])
             row = summary.loc[("hv", algorithm)]
             assert row["common_budget"] == budget
@@ -174,17 +195,28 @@ def test_hv_ratio_at_the_common_budget_is_against_the_reference_front(tmp_path):
     summary = _csv(tmp_path, "plain-summary").set_index(["indicator", "algorithm"])
     history = results.history[results.history["problem"] == "plain"]
     for algorithm in results.runs["algorithm"].unique():
-        last = history[history["algorithm"] == algorithm].sort_values("n_evals").groupby(
-            "run")["hv"].last()
-        np.testing.assert_allclose(summary.loc[("hv_ratio", algorithm), "at_common_budget"],
-                                   np.median(last) / whole, rtol=1e-12)
+        last = (
+            history[history["algorithm"] == algorithm]
+            .sort_values("n_evals")
+            .groupby("run")["hv"]
+            .last()
+        )
+        np.testing.assert_allclose(
+            summary.loc[("hv_ratio", algorithm), "at_common_budget"],
+            np.median(last) / whole,
+            rtol=1e-12,
+        )
 
 
 # -- attainment -------------------------------------------------------------------------
 
 runs_of_fronts = st.lists(
     st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=0, max_size=4).map(
-        lambda pts: np.array(pts, dtype=float).reshape(-1, 2)), min_size=1, max_size=5)
+        lambda pts: np.array(pts, dtype=float).reshape(-1, 2)
+    ),
+    min_size=1,
+    max_size=5,
+)
 
 
 def _attained(fronts, z):
@@ -213,8 +245,7 @@ def test_eaf_difference_is_the_difference_of_shares(left, right):
     covered = np.zeros(64, dtype=bool)
     grid = np.array(np.meshgrid(np.arange(-0.5, 7.5), np.arange(-0.5, 7.5))).reshape(2, -1).T
     for x0, y0, x1, y1, _ in rect:
-        covered |= (grid[:, 0] >= x0) & (grid[:, 0] < x1) & (grid[:, 1] >= y0) \
-            & (grid[:, 1] < y1)
+        covered |= (grid[:, 0] >= x0) & (grid[:, 0] < x1) & (grid[:, 1] >= y0) & (grid[:, 1] < y1)
     for z in grid[~covered]:  # outside every rectangle the two EAFs agree
         assert _attained(left, z) / len(left) == pytest.approx(_attained(right, z) / len(right))
     for x0, y0, x1, y1, d in rect:
@@ -312,8 +343,8 @@ def test_report_html_holds_every_table_and_figure_and_loads_nothing(toy):
     assert page.scripts_with_src == 0 and "<link" not in text and "@import" not in text
     for ref in page.refs:  # in-page anchors and images, the tables' files, nothing remote
         assert ref.startswith(("#", "data:image/png;base64,")) or (
-            not ref.startswith(("http:", "https:", "//", "data:")) and (out / ref).is_file()), \
-            ref
+            not ref.startswith(("http:", "https:", "//", "data:")) and (out / ref).is_file()
+        ), ref
     bare = re.sub(r'xmlns(:\w+)?="[^"]*"', "", text)  # XML namespaces name, never fetch
     assert not re.findall(r"https?://", bare)
     assert 'href="#scenario-open"' in text and 'class="sortable"' in text
@@ -339,8 +370,7 @@ def tables_only(monkeypatch):
 
     from pathbench.report import build
 
-    monkeypatch.setattr(build, "build_report",
-                        functools.partial(build.build_report, figures=False))
+    monkeypatch.setattr(build, "build_report", functools.partial(build.build_report, figures=False))
 
 
 def test_against_merges_archived_runs_with_suffixed_labels(smoke_store, tmp_path, tables_only):
@@ -355,20 +385,22 @@ def test_against_merges_archived_runs_with_suffixed_labels(smoke_store, tmp_path
     own = load_results(smoke_store, workspace=ROOT)
     hv = _csv(out, "paper-exp1-hypervolume").set_index("algorithm")
     for label in ("mpso", "wmpso", "nsga2"):
-        values = own.runs[(own.runs["problem"] == "paper-exp1")
-                          & (own.runs["algorithm"] == label)]["hv"]
+        values = own.runs[(own.runs["problem"] == "paper-exp1") & (own.runs["algorithm"] == label)][
+            "hv"
+        ]
         for shown in (label, f"{label}@archive"):
             np.testing.assert_allclose(hv.loc[shown, "hv_mean"], values.mean(), rtol=1e-12)
     assert "Incomplete store" not in text
 
 
-def test_against_refuses_a_problem_defined_differently(smoke_store, tmp_path, capsys,
-                                                        tables_only):
+def test_against_refuses_a_problem_defined_differently(smoke_store, tmp_path, capsys, tables_only):
     old = tmp_path / "archive"
     shutil.copytree(smoke_store, old, ignore=shutil.ignore_patterns("report"))
     with sqlite3.connect(old / "results.sqlite") as conn:
-        conn.execute("UPDATE runs SET problem_params = ? WHERE problem = 'paper-exp2'",
-                     (json.dumps({"lines": 9}),))
+        conn.execute(
+            "UPDATE runs SET problem_params = ? WHERE problem = 'paper-exp2'",
+            (json.dumps({"lines": 9}),),
+        )
     assert _report([str(smoke_store), "--against", str(old), "--out", str(tmp_path / "r")]) == 1
     err = capsys.readouterr().err
     assert "problem 'paper-exp2' is defined differently" in err and '"lines": 9' in err
@@ -388,8 +420,9 @@ def test_figures_written_in_two_processes_equal_those_written_in_one(tmp_path):
     for name, paths in serial.figures.items():
         for ext, path in paths.items():
             assert path.read_bytes() == parallel.figures[name][ext].read_bytes(), (name, ext)
-    assert (tmp_path / "serial" / "report.md").read_text() == \
-        (tmp_path / "parallel" / "report.md").read_text()
+    assert (tmp_path / "serial" / "report.md").read_text() == (
+        tmp_path / "parallel" / "report.md"
+    ).read_text()
 
 
 def test_two_builds_write_the_same_box_plots(tmp_path):

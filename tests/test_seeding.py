@@ -23,8 +23,10 @@ from pathbench.errors import ValidationError
 ROOT = Path(__file__).resolve().parents[1]
 pp = sys.modules[pathbench.get_registry(ROOT).entry("problem", "paper-exp1").factory.__module__]
 seeding = importlib.import_module(pp.__name__ + ".seeding")
-PAPER = {name: pp.load_scenario(pp.SCENARIO_DIR / f"{name}.toml")
-         for name in ("paper-exp1", "paper-exp2")}
+PAPER = {
+    name: pp.load_scenario(pp.SCENARIO_DIR / f"{name}.toml")
+    for name in ("paper-exp1", "paper-exp2")
+}
 
 
 # -- an independent search to compare with ---------------------------------------------
@@ -112,8 +114,7 @@ def test_search_path_is_a_legal_walk(case):
 
 def test_search_refuses_a_diagonal_gap_between_two_blocked_cells():
     """Two blocked cells meeting at a corner close the way: the only way round is refused."""
-    free = np.array([[True, False],
-                     [False, True]])
+    free = np.array([[True, False], [False, True]])
     assert seeding.grid_shortest_path(free, (0, 0), (1, 1)) is None
     free[0, 1] = True
     cells, length = seeding.grid_shortest_path(free, (0, 0), (1, 1))
@@ -140,8 +141,7 @@ def polygon_worlds(draw):
             polygons.append(np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]]))
         else:
             polygons.append(np.array([[x, y], [x + w, y + draw(st.floats(-2, 2))], [x, y + h]]))
-    points = [np.array([draw(st.floats(0.0, 10.0)), draw(st.floats(0.0, 10.0))])
-              for _ in range(2)]
+    points = [np.array([draw(st.floats(0.0, 10.0)), draw(st.floats(0.0, 10.0))]) for _ in range(2)]
     return polygons, points
 
 
@@ -151,8 +151,9 @@ def test_route_through_cell_centres_never_touches_a_polygon(world, side):
     """The polyline S, cell centres, T of a route on the conservative raster keeps a positive
     distance from every polygon (exact geometry), when S and T are off the polygons' cells."""
     polygons, (s, t) = world
-    grid = seeding.SearchGrid(np.zeros((int(10 / side), int(10 / side)), bool), (0.0, 0.0),
-                              (side, side))
+    grid = seeding.SearchGrid(
+        np.zeros((int(10 / side), int(10 / side)), bool), (0.0, 0.0), (side, side)
+    )
     blocked = seeding.rasterise_polygons(grid, polygons)
     a, b = grid.cell_of(s), grid.cell_of(t)
     assume(not blocked[a] and not blocked[b])
@@ -165,8 +166,9 @@ def test_route_through_cell_centres_never_touches_a_polygon(world, side):
 
 def test_rasterisation_blocks_every_cell_a_polygon_touches():
     grid = seeding.SearchGrid(np.zeros((4, 4), bool), (0.0, 0.0), (1.0, 1.0))
-    blocked = seeding.rasterise_polygons(grid, [np.array([[1.0, 1.0], [2.0, 1.0], [2.0, 2.0],
-                                                          [1.0, 2.0]])])
+    blocked = seeding.rasterise_polygons(
+        grid, [np.array([[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]])]
+    )
     # The unit square [1, 2]^2 touches the cells around it along edges and corners.
     assert blocked[0:3, 0:3].all() and blocked.sum() == 9
 
@@ -224,8 +226,9 @@ def test_paper_routes_are_feasible_and_distinct(name):
         if not route.kind.startswith("danger"):
             continue
         tau = float(route.kind.split("<=")[1])
-        radii = seeding.admissible_radius(tau * (1 + 1e-6), p.sources.d_min, p.sources.d_max,
-                                          p.beta)
+        radii = seeding.admissible_radius(
+            tau * (1 + 1e-6), p.sources.d_min, p.sources.d_max, p.beta
+        )
         line = shapely.LineString(route.polyline)
         for at, r in zip(p.sources.positions, radii, strict=True):
             assert shapely.distance(line, shapely.Point(at)) >= r - 1e-6
@@ -251,7 +254,7 @@ def paper_path_exists(problem) -> bool:
     free = ~problem.occupancy  # (m + 1 columns, rows)
 
     def spans_free(column, a, b):
-        return free[column, min(a, b):max(a, b) + 1].all()
+        return free[column, min(a, b) : max(a, b) + 1].all()
 
     reach = {r0}
     for column in range(m):
@@ -313,17 +316,31 @@ def test_seed_paths_refuses_a_bad_count(n):
 def raster_world(occupied, start, target, sources=((5.0, 5.0, 1.0, 2.0),), beta=3.0):
     occupied = np.asarray(occupied, bool)
     rows, cols = occupied.shape
-    sources = pp.DangerSources(np.array([s[:2] for s in sources], float).reshape(-1, 2),
-                               np.array([s[2] for s in sources], float),
-                               np.array([s[3] for s in sources], float))
-    return pp.World(start, target, (0.0, 0.0, float(cols), float(rows)),
-                    raster=pp.Raster(occupied, (0.0, 0.0), 1.0), sources=sources, beta=beta)
+    sources = pp.DangerSources(
+        np.array([s[:2] for s in sources], float).reshape(-1, 2),
+        np.array([s[2] for s in sources], float),
+        np.array([s[3] for s in sources], float),
+    )
+    return pp.World(
+        start,
+        target,
+        (0.0, 0.0, float(cols), float(rows)),
+        raster=pp.Raster(occupied, (0.0, 0.0), 1.0),
+        sources=sources,
+        beta=beta,
+    )
 
 
 def waypoint_problem(world, k):
     xmin, ymin, xmax, ymax = world.bounds
-    return SimpleNamespace(world=world, encoding="waypoints", n_var=2 * k, name="plain",
-                           xl=np.tile([xmin, ymin], k), xu=np.tile([xmax, ymax], k))
+    return SimpleNamespace(
+        world=world,
+        encoding="waypoints",
+        n_var=2 * k,
+        name="plain",
+        xl=np.tile([xmin, ymin], k),
+        xu=np.tile([xmax, ymax], k),
+    )
 
 
 def points_free(occupied, polyline, step=0.01):
@@ -371,8 +388,11 @@ def test_world_encode_is_used_when_the_problem_has_one():
     assert calls == [1] and np.all(X[0] == 3.0)
 
 
-@given(st.lists(st.floats(-1.0, 6.0), min_size=4, max_size=4),
-       st.sampled_from([(0.5, 0.5), (1.0, 0.25)]), st.booleans())
+@given(
+    st.lists(st.floats(-1.0, 6.0), min_size=4, max_size=4),
+    st.sampled_from([(0.5, 0.5), (1.0, 0.25)]),
+    st.booleans(),
+)
 @settings(max_examples=80, deadline=None)
 def test_segment_blocking_equals_exact_intersection(ends, cell, vertical):
     """The cells a segment blocks are the closed cells shapely finds it meets, and only cells
@@ -384,8 +404,9 @@ def test_segment_blocking_equals_exact_intersection(ends, cell, vertical):
     got = seeding.block_segments(grid, [[ax, ay]], [[bx, by]])
     x0, y0, x1, y1 = grid.cell_boxes()
     boxes = shapely.box(x0, y0, x1, y1)
-    line = shapely.LineString([(ax, ay), (bx, by)]) if (ax, ay) != (bx, by) \
-        else shapely.Point(ax, ay)
+    line = (
+        shapely.LineString([(ax, ay), (bx, by)]) if (ax, ay) != (bx, by) else shapely.Point(ax, ay)
+    )
     exact = shapely.intersects(boxes, line)
     assert np.all(got[exact])
     assert np.all(shapely.distance(boxes[got & ~exact], line) <= 1e-8)
@@ -395,12 +416,16 @@ def test_admissible_radius_agrees_with_the_world():
     p = PAPER["paper-exp2"]
     s = p.world.sources
     for tau in (0.0, 0.01, np.exp(-p.beta), 0.3, 0.999, 1.0, 2.0):
-        assert np.allclose(seeding.admissible_radius(tau, s.d_min, s.d_max, p.beta),
-                           p.world.danger_radius(tau))
+        assert np.allclose(
+            seeding.admissible_radius(tau, s.d_min, s.d_max, p.beta), p.world.danger_radius(tau)
+        )
 
 
-@given(hnp.arrays(np.bool_, (8, 8), elements=st.sampled_from([False, False, False, True])),
-       st.integers(0, 63), st.integers(0, 63))
+@given(
+    hnp.arrays(np.bool_, (8, 8), elements=st.sampled_from([False, False, False, True])),
+    st.integers(0, 63),
+    st.integers(0, 63),
+)
 @settings(max_examples=40, deadline=None)
 def test_routes_on_a_raster_world_are_exactly_feasible_and_pulling_keeps_them_so(occ, a, b):
     """On random 8 x 8 rasters, every route is feasible by the world's exact rule, and string
@@ -409,8 +434,9 @@ def test_routes_on_a_raster_world_are_exactly_feasible_and_pulling_keeps_them_so
     s, t = divmod(a, 8), divmod(b, 8)
     assume(s != t)
     occ[s] = occ[t] = False
-    world = raster_world(occ, (s[1] + 0.5, s[0] + 0.5), (t[1] + 0.5, t[0] + 0.5),
-                         sources=((4.0, 4.0, 0.5, 1.5),))
+    world = raster_world(
+        occ, (s[1] + 0.5, s[0] + 0.5), (t[1] + 0.5, t[0] + 0.5), sources=((4.0, 4.0, 0.5, 1.5),)
+    )
     for route in seeding.find_routes(seeding.search_of(waypoint_problem(world, 3))):
         assert world.exact_feasible(route.polyline[None])[0]
         pulled = seeding.string_pull(route.polyline, world.segments_free)

@@ -125,8 +125,14 @@ def test_pairwise_is_antisymmetric_and_agrees_with_scipy(x, y):
 
 def test_a12_magnitude_thresholds_are_symmetric():
     for a12, label in [
-        (0.5, "negligible"), (0.559, "negligible"), (0.56, "small"), (0.639, "small"),
-        (0.64, "medium"), (0.709, "medium"), (0.71, "large"), (1.0, "large"),
+        (0.5, "negligible"),
+        (0.559, "negligible"),
+        (0.56, "small"),
+        (0.639, "small"),
+        (0.64, "medium"),
+        (0.709, "medium"),
+        (0.71, "large"),
+        (1.0, "large"),
     ]:
         assert a12_magnitude(a12) == label
     for a12, label in [(0.45, "negligible"), (0.40, "small"), (0.32, "medium"), (0.0, "large")]:

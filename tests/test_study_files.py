@@ -109,8 +109,10 @@ def test_errors_name_the_study_field_and_the_scenario_field(tmp_path, change, ex
 def test_an_invalid_scenario_lists_its_own_fields(tmp_path):
     study = study_folder(tmp_path)
     world = tmp_path / "maps" / "world.toml"
-    world.write_text(world.read_text().replace("d_max = 15.0", "d_max = 1.0", 1)
-                     + "\n[[obstacles]]\nvertices = [[1.0, 1.0], [2.0, 2.0]]\n")
+    world.write_text(
+        world.read_text().replace("d_max = 15.0", "d_max = 1.0", 1)
+        + "\n[[obstacles]]\nvertices = [[1.0, 1.0], [2.0, 2.0]]\n"
+    )
     with pytest.raises(pathbench.ValidationError) as info:
         load_study(study, REGISTRY)
     text = "\n".join(info.value.reasons)

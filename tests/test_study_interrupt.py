@@ -42,9 +42,24 @@ def setup(tmp_path_factory):
 def start(base: Path, study: Path, out: Path) -> subprocess.Popen:
     env = {k: v for k, v in os.environ.items() if k != "PATHBENCH_WORKSPACE"}
     return subprocess.Popen(
-        [sys.executable, "-m", "pathbench.cli", "run", str(study), "--out", str(out),
-         "--workers", "2", "--workspace", str(base / "ws"), "--quiet"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=base,
+        [
+            sys.executable,
+            "-m",
+            "pathbench.cli",
+            "run",
+            str(study),
+            "--out",
+            str(out),
+            "--workers",
+            "2",
+            "--workspace",
+            str(base / "ws"),
+            "--quiet",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+        cwd=base,
     )
 
 
@@ -78,8 +93,10 @@ def same(a, b) -> None:
     drop = ["wall_time", "finished_at", "versions"]
     pd.testing.assert_frame_equal(a.runs.drop(columns=drop), b.runs.drop(columns=drop))
     pd.testing.assert_frame_equal(a.history, b.history)
-    pd.testing.assert_frame_equal(a.fronts.assign(x=[x.tobytes() for x in a.fronts["x"]]),
-                                  b.fronts.assign(x=[x.tobytes() for x in b.fronts["x"]]))
+    pd.testing.assert_frame_equal(
+        a.fronts.assign(x=[x.tobytes() for x in a.fronts["x"]]),
+        b.fronts.assign(x=[x.tobytes() for x in b.fronts["x"]]),
+    )
 
 
 def test_sigkill_then_resume_loses_and_duplicates_nothing(setup):

@@ -97,8 +97,9 @@ def test_union_reference_holds_every_runs_non_dominated_points(union):
         assert all((points == z).all(axis=1).any() for z in Z)
         assert pathbench.dominance.non_dominated(Z).all()
         assert len(np.unique(Z, axis=0)) == len(Z)
-        assert set(results.reference_fronts.loc[
-            results.reference_fronts["problem"] == problem, "provider"]) == {"union"}
+        assert set(
+            results.reference_fronts.loc[results.reference_fronts["problem"] == problem, "provider"]
+        ) == {"union"}
 
 
 def test_union_indicators_equal_a_recomputation_and_follow_an_extension(union):
@@ -167,10 +168,16 @@ def test_lattice_on_a_problem_that_is_not_a_path_problem_is_refused_before_any_r
 
 
 BAD = [
-    ('"union"', '"latice"', "reference_front: unknown reference-front provider 'latice'; "
-     "did you mean 'lattice'?"),
-    ('"union"', '{ provider = "unoin" }', "reference_front.provider: unknown reference-front "
-     "provider 'unoin'; did you mean 'union'?"),
+    (
+        '"union"',
+        '"latice"',
+        "reference_front: unknown reference-front provider 'latice'; did you mean 'lattice'?",
+    ),
+    (
+        '"union"',
+        '{ provider = "unoin" }',
+        "reference_front.provider: unknown reference-front provider 'unoin'; did you mean 'union'?",
+    ),
     ('"union"', "{ levels = 5 }", "reference_front.provider: is missing"),
     ('"union"', '{ provider = "union", levels = 5 }', "unknown parameter of provider 'union'"),
     ('"union"', "3", "reference_front: must be a provider name"),
@@ -188,9 +195,11 @@ def test_bad_reference_front_is_named(tmp_path, workspace, old, new, message):
 
 
 def test_bad_lattice_levels_is_named(tmp_path):
-    for bad, message in [("1", "reference_front.levels: must be an integer of at least 2"),
-                         ("2.5", "reference_front.levels: must be an integer"),
-                         ('"x", level = 3', "did you mean 'levels'")]:
+    for bad, message in [
+        ("1", "reference_front.levels: must be an integer of at least 2"),
+        ("2.5", "reference_front.levels: must be an integer"),
+        ('"x", level = 3', "did you mean 'levels'"),
+    ]:
         text = LATTICE.format(reference=f'{{ provider = "lattice", levels = {bad} }}')
         with pytest.raises(ValidationError) as info:
             load_study(write(tmp_path, text), workspace=ROOT)

@@ -67,9 +67,10 @@ def serial(workspace, tmp_path_factory):
 def test_results_follow_the_contract(serial):
     runs = serial.runs
     assert len(runs) == 12 and set(runs["status"]) == {"ok"}
-    assert (
-        set(runs["problem"]) == {"toy", "toy-shift"} and set(runs["algorithm"]) == {"search", "big"}
-    )
+    assert set(runs["problem"]) == {"toy", "toy-shift"} and set(runs["algorithm"]) == {
+        "search",
+        "big",
+    }
     big = runs[runs["algorithm"] == "big"]
     assert set(big["budget_kind"]) == {"evaluations"} and set(big["n_evals"]) == {64}
     assert set(runs.loc[runs["algorithm"] == "search", "n_generations"]) == {4}
@@ -110,13 +111,23 @@ def test_dask_cluster_gives_the_same_results(serial, workspace, tmp_path):
     # Worker processes start slowly on a loaded two-core machine; the default
     # 30 s connection timeout is not what this test is about.
     patience = {
-        "distributed.comm.timeouts.connect": "180s", "distributed.comm.timeouts.tcp": "180s"
+        "distributed.comm.timeouts.connect": "180s",
+        "distributed.comm.timeouts.tcp": "180s",
     }
-    with dask.config.set(patience), distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as cluster:
-        run = run_study(study, out=tmp_path / "r", executor="dask",
-                        scheduler=cluster.scheduler_address, workspace=workspace, quiet=True)
+    with (
+        dask.config.set(patience),
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+    ):
+        run = run_study(
+            study,
+            out=tmp_path / "r",
+            executor="dask",
+            scheduler=cluster.scheduler_address,
+            workspace=workspace,
+            quiet=True,
+        )
     assert run.complete
     assert_same_results(serial, load_results(tmp_path / "r"))
 
@@ -125,8 +136,18 @@ def test_failures_are_recorded_and_the_study_completes(workspace, tmp_path, caps
     study = write(tmp_path, FLAKY)
     parser = argparse.ArgumentParser()
     add_run_arguments(parser)
-    args = parser.parse_args([str(study), "--out", str(tmp_path / "r"), "--workers", "2",
-                              "--workspace", str(workspace), "--quiet"])
+    args = parser.parse_args(
+        [
+            str(study),
+            "--out",
+            str(tmp_path / "r"),
+            "--workers",
+            "2",
+            "--workspace",
+            str(workspace),
+            "--quiet",
+        ]
+    )
     assert run_command(args) == 1
     err = capsys.readouterr().err
     assert "2 failed" not in err and "4 failed" in err and "2 timed out" in err
@@ -167,8 +188,9 @@ def test_changed_study_is_refused_with_what_changed_and_fresh_starts_anew(worksp
         run_study(study, out=tmp_path / "r", workers=1, workspace=workspace, quiet=True)
     assert "problems.toy-shift.overrides.shift: 0.2 -> 0.3" in str(info.value)
     assert "--fresh" in str(info.value)
-    run = run_study(study, out=tmp_path / "r", workers=1, workspace=workspace, quiet=True,
-                    fresh=True)
+    run = run_study(
+        study, out=tmp_path / "r", workers=1, workspace=workspace, quiet=True, fresh=True
+    )
     assert run.done == 4 and run.moved_aside is not None
     assert (run.moved_aside / "results.sqlite").is_file()
     assert (run.moved_aside / "study.toml").read_text() != study.read_text()

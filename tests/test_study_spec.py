@@ -26,7 +26,9 @@ def test_good_study_parses_with_labels_budgets_and_overrides(tmp_path, registry)
     search, big = spec.algorithms
     assert (search.label, search.name, search.budget) == ("search", "search", Budget(generations=4))
     assert (big.name, big.params, big.budget) == (
-        "search", {"pop_size": 16}, Budget(evaluations=64)
+        "search",
+        {"pop_size": 16},
+        Budget(evaluations=64),
     )
     assert spec.hv_ref == (4.0, 4.0) and spec.runs == 3 and spec.seed == 7
 
@@ -63,8 +65,9 @@ def test_normalised_round_trip_and_hash_ignores_runs(tmp_path, registry):
         write(tmp_path, GOOD.replace("runs = 3", "runs = 9"), "b.toml"), registry
     )
     assert more_runs.config_hash() == spec.config_hash()
-    changed = load_study(write(tmp_path, GOOD.replace("pop_size = 16", "pop_size = 8"), "c.toml"),
-                         registry)
+    changed = load_study(
+        write(tmp_path, GOOD.replace("pop_size = 16", "pop_size = 8"), "c.toml"), registry
+    )
     assert changed.config_hash() != spec.config_hash()
     assert spec_diff(spec.normalised(), changed.normalised()) == [
         "algorithms.big.params.pop_size: 16 -> 8"
@@ -83,14 +86,17 @@ BAD = [
     ("pop_size = 16", "pop_size = -2", "algorithms.big: search: pop_size must be a positive"),
     ("budget = { generations = 4 }", "budget = { generations = 0 }", "budget.generations: must be"),
     ("budget = { generations = 4 }", "budget = { gens = 4 }", "unknown budget key 'gens'"),
-    ("budget = { generations = 4 }", "budget = { generations = 4, evaluations = 9 }",
-     "budget: needs exactly one of"),
+    (
+        "budget = { generations = 4 }",
+        "budget = { generations = 4, evaluations = 9 }",
+        "budget: needs exactly one of",
+    ),
     ("budget = { evaluations = 64 }", "budget = 64", "algorithms.big.budget: must be a table"),
     ("ref = [4.0, 4.0]", "ref = [4.0]", "indicators.hv.ref: must be an array of 2"),
     ("ref = [4.0, 4.0]", "", "indicators.hv.ref: is missing"),
     ("[indicators.hv]", "[indicators.igd]\n[indicators.hv]", "unknown indicator 'igd'"),
-    ('seed = 7', 'seed = 7\nrun = 3', "unknown key 'run'; did you mean 'runs'"),
-    ('seed = 7', 'seed = 7\ntimeout = -5', "timeout: must be a positive number"),
+    ("seed = 7", "seed = 7\nrun = 3", "unknown key 'run'; did you mean 'runs'"),
+    ("seed = 7", "seed = 7\ntimeout = -5", "timeout: must be a positive number"),
 ]
 
 
@@ -123,8 +129,12 @@ def test_seeds_depend_on_labels_and_run_only():
     """A run's seed is fixed by base seed, problem label, algorithm label and run index."""
     a = job_seed(2011, "paper-exp1", "mpso", 3)
     assert a == job_seed(2011, "paper-exp1", "mpso", 3)
-    others = {job_seed(2011, "paper-exp1", "mpso", 4), job_seed(2011, "paper-exp2", "mpso", 3),
-              job_seed(2011, "paper-exp1", "wmpso", 3), job_seed(2012, "paper-exp1", "mpso", 3)}
+    others = {
+        job_seed(2011, "paper-exp1", "mpso", 4),
+        job_seed(2011, "paper-exp2", "mpso", 3),
+        job_seed(2011, "paper-exp1", "wmpso", 3),
+        job_seed(2012, "paper-exp1", "mpso", 3),
+    }
     assert a not in others and len(others) == 4
     assert 0 <= a < 2**63
 
@@ -136,8 +146,11 @@ def test_shipped_study_files_are_valid_studies():
     assert [p.label for p in paper.problems] == ["paper-exp1", "paper-exp2"]
     assert paper.runs == 30 and paper.hv_ref == (200.0, 2.0)
     budgets = {a.label: a.budget for a in paper.algorithms}
-    assert budgets == {"mpso": Budget(generations=300), "wmpso": Budget(generations=300),
-                       "nsga2": Budget(evaluations=15_000)}
+    assert budgets == {
+        "mpso": Budget(generations=300),
+        "wmpso": Budget(generations=300),
+        "nsga2": Budget(evaluations=15_000),
+    }
     smoke = load_study(root / "studies" / "smoke.toml", workspace=root)
     assert smoke.runs == 2 and smoke.algorithms[0].budget == Budget(generations=10)
     assert is_study_file(root / "studies" / "paper.toml")
@@ -147,8 +160,9 @@ def test_smoke_study_runs_on_the_real_plugins(tmp_path):
     from pathbench.study import load_results, run_study
 
     root = Path(__file__).parents[1]
-    run = run_study(root / "studies" / "smoke.toml", out=tmp_path, runs=1, workers=1,
-                    workspace=root, quiet=True)
+    run = run_study(
+        root / "studies" / "smoke.toml", out=tmp_path, runs=1, workers=1, workspace=root, quiet=True
+    )
     assert run.complete and run.counts == {"ok": 6}, run.problems
     results = load_results(tmp_path)
     assert (results.runs["hv"] >= 0).all() and (results.runs["hv"] > 0).any()
@@ -162,8 +176,15 @@ def test_shipped_ablation_and_sensitivity_studies_are_valid():
     root = Path(__file__).parents[1]
     ablation = load_study(root / "studies" / "ablation.toml", workspace=root)
     assert [a.label for a in ablation.algorithms] == [
-        "mpso", "wmpso", "mpso-no-infeasible-archive", "mpso-tournament", "mpso-one-shot",
-        "mpso-bounds-zero", "mpso-bounds-absorb", "nsga2"]
+        "mpso",
+        "wmpso",
+        "mpso-no-infeasible-archive",
+        "mpso-tournament",
+        "mpso-one-shot",
+        "mpso-bounds-zero",
+        "mpso-bounds-absorb",
+        "nsga2",
+    ]
     assert ablation.runs == 30 and ablation.hv_ref == (200.0, 2.0)
     assert ablation.reference_front == {"provider": "lattice", "levels": 201}
     params = {a.label: a.params for a in ablation.algorithms}
@@ -178,11 +199,21 @@ def test_shipped_ablation_and_sensitivity_studies_are_valid():
     assert vmax == {0.02, 0.05, 0.1, 0.2}
     assert {a.group for a in sensitivity.algorithms} == {"mpso", "wmpso", "nsga2"}
     lines = {(p.name, p.grid["lines"]) for p in sensitivity.problems if "lines" in p.grid}
-    assert lines == {("paper-exp1", 4), ("paper-exp1", 9), ("paper-exp1", 19),
-                     ("paper-exp2", 9), ("paper-exp2", 19)}
+    assert lines == {
+        ("paper-exp1", 4),
+        ("paper-exp1", 9),
+        ("paper-exp1", 19),
+        ("paper-exp2", 9),
+        ("paper-exp2", 19),
+    }
     rows = {(p.name, p.grid["rows"]) for p in sensitivity.problems if "rows" in p.grid}
-    assert rows == {("paper-exp1", 20), ("paper-exp1", 100), ("paper-exp1", 200),
-                    ("paper-exp2", 100), ("paper-exp2", 200)}
+    assert rows == {
+        ("paper-exp1", 20),
+        ("paper-exp1", 100),
+        ("paper-exp1", 200),
+        ("paper-exp2", 100),
+        ("paper-exp2", 200),
+    }
 
 
 @pytest.mark.parametrize("overrides", [{"lines": 4}, {"rows": 20}])
@@ -219,7 +250,7 @@ def test_a_problem_table_may_carry_its_own_reference_point(tmp_path, registry):
     """``hv_ref`` in a problem table is that problem's point, in its jobs and its hash."""
     from pathbench.study.jobs import make_jobs
 
-    text = GOOD.replace('[problems.toy-shift]\n', '[problems.toy-shift]\nhv_ref = [8.0, 2.5]\n')
+    text = GOOD.replace("[problems.toy-shift]\n", "[problems.toy-shift]\nhv_ref = [8.0, 2.5]\n")
     spec = load_study(write(tmp_path, text), registry)
     assert spec.hv_ref_of("toy") == (4.0, 4.0)
     assert spec.hv_ref_of("toy-shift") == (8.0, 2.5)
@@ -228,13 +259,13 @@ def test_a_problem_table_may_carry_its_own_reference_point(tmp_path, registry):
     plain = load_study(write(tmp_path, GOOD, "plain.toml"), registry)
     assert spec.config_hash() != plain.config_hash()
     # With a point in every problem table, [indicators.hv] may be left out.
-    own = text.replace('[problems.toy]\n', '[problems.toy]\nhv_ref = [4.0, 4.0]\n')
-    own = own.replace('[indicators.hv]\nref = [4.0, 4.0]\n', '')
+    own = text.replace("[problems.toy]\n", "[problems.toy]\nhv_ref = [4.0, 4.0]\n")
+    own = own.replace("[indicators.hv]\nref = [4.0, 4.0]\n", "")
     assert load_study(write(tmp_path, own, "own.toml"), registry).hv_ref_of("toy") == (4.0, 4.0)
 
 
-@pytest.mark.parametrize("value", ['[1.0]', '[1.0, "x"]', '"far"', '[1e308, 1e308]'])
+@pytest.mark.parametrize("value", ["[1.0]", '[1.0, "x"]', '"far"', "[1e308, 1e308]"])
 def test_a_bad_own_reference_point_is_refused_by_field(tmp_path, registry, value):
-    text = GOOD.replace('[problems.toy-shift]\n', f'[problems.toy-shift]\nhv_ref = {value}\n')
+    text = GOOD.replace("[problems.toy-shift]\n", f"[problems.toy-shift]\nhv_ref = {value}\n")
     with pytest.raises(ValidationError, match=r"problems\.toy-shift\.hv_ref"):
         load_study(write(tmp_path, text), registry)

@@ -198,10 +198,13 @@ def test_a_registered_reference_provider_is_validated_and_used(tmp_path_factory,
     out = tmp_path_factory.mktemp("provider-run")
     text = TOY_STUDY.replace("runs = 3", 'runs = 1\nreference_front = "fixed"')
     with pytest.raises(ValidationError, match="did you mean 'x'"):
-        load_study(write(out, text.replace('"fixed"', '{ provider = "fixed", xx = 1 }'),
-                         "bad.toml"), workspace=workspace)
-    run = run_study(write(out, text), out=out / "results", workers=1, workspace=workspace,
-                    quiet=True)
+        load_study(
+            write(out, text.replace('"fixed"', '{ provider = "fixed", xx = 1 }'), "bad.toml"),
+            workspace=workspace,
+        )
+    run = run_study(
+        write(out, text), out=out / "results", workers=1, workspace=workspace, quiet=True
+    )
     assert run.complete
     results = load_results(out / "results", workspace=workspace)
     np.testing.assert_array_equal(results.reference_front("toy"), Z)
@@ -227,6 +230,9 @@ def test_the_earlier_name_of_hv_in_a_study_file_says_what_to_write(tmp_path):
     from pathbench.study.spec import load_study
 
     text = TOY_STUDY.replace("[indicators.hv]", "[indicators.hypervolume]")
-    with pytest.raises(ValidationError, match=r"'hypervolume' is another name of 'hv'; "
-                       r"write \[indicators.hv\]"):
+    with pytest.raises(
+        ValidationError,
+        match=r"'hypervolume' is another name of 'hv'; "
+        r"write \[indicators.hv\]",
+    ):
         load_study(write(tmp_path, text), workspace=WORKSPACE)

@@ -56,8 +56,9 @@ def test_the_suite_has_its_classes_ids_notes_and_both_encodings_where_feasible()
 
 def test_the_instance_files_are_what_the_generator_makes():
     """The stored scenarios are exactly the generator's output (the suite is frozen)."""
-    for (cls, note, data), instance in zip(suite_module.generate_v1(), SUITE.instances,
-                                           strict=True):
+    for (cls, note, data), instance in zip(
+        suite_module.generate_v1(), SUITE.instances, strict=True
+    ):
         stored = tomllib.loads(instance.scenario.read_text(encoding="utf-8"))
         assert (cls, note, data["name"]) == (instance.cls, instance.note, instance.name)
         assert tomllib.loads(suite_module.scenario_toml(data, "")) == stored
@@ -77,8 +78,7 @@ def test_hv_reference_rule_gives_the_papers_point_and_scales_on_maps():
     assert suite_module.hv_reference(10.0, 15.0) == (20.0, 2.0)  # where both branches meet
 
 
-@pytest.mark.parametrize("instance,encoding", CONFIRM,
-                         ids=[f"{i.name}.{e}" for i, e in CONFIRM])
+@pytest.mark.parametrize("instance,encoding", CONFIRM, ids=[f"{i.name}.{e}" for i, e in CONFIRM])
 def test_stored_fronts_are_confirmed_by_the_problem(instance, encoding):
     """Every stored point re-evaluates to its objectives, is feasible and non-dominated."""
     ref = instance.reference(encoding)
@@ -96,12 +96,14 @@ def test_stored_fronts_are_confirmed_by_the_problem(instance, encoding):
 #: replaced (pathbench-v2's are recomputed below); like every v1 front they are re-evaluated
 #: above, and their files are pinned by test_v1_is_byte_identical.
 EARLIER_PLANNER = {(i.name, "waypoints") for i in SUITE.instances if i.cls == "maps"}
-REGENERATE = [(i, e) for i, e in PAIRS
-              if (ALL and (i.name, e) not in EARLIER_PLANNER) or (i.name, e) in FAST]
+REGENERATE = [
+    (i, e) for i, e in PAIRS if (ALL and (i.name, e) not in EARLIER_PLANNER) or (i.name, e) in FAST
+]
 
 
-@pytest.mark.parametrize("instance,encoding", REGENERATE,
-                         ids=[f"{i.name}.{e}" for i, e in REGENERATE])
+@pytest.mark.parametrize(
+    "instance,encoding", REGENERATE, ids=[f"{i.name}.{e}" for i, e in REGENERATE]
+)
 def test_recomputed_fronts_equal_the_stored_ones(instance, encoding):
     stored = instance.reference(encoding)
     again = suite_module.compute_front(instance.load_problem(encoding), encoding)
@@ -137,10 +139,15 @@ def test_a_study_names_the_suite_in_one_line(tmp_path):
     for entry, (instance, _) in zip(spec.problems, PAIRS, strict=True):
         assert spec.hv_ref_of(entry.label) == instance.hv_ref
         assert spec.reference_of(entry.label)["provider"] == "suite"
-    chosen = load_study(write(tmp_path, STUDY.format(
-        select='classes = ["traps", "maps"]\nencodings = ["waypoints"]')), get_registry(ROOT))
+    chosen = load_study(
+        write(
+            tmp_path, STUDY.format(select='classes = ["traps", "maps"]\nencodings = ["waypoints"]')
+        ),
+        get_registry(ROOT),
+    )
     assert [p.label for p in chosen.problems] == [
-        f"{i.name}.waypoints" for i in SUITE.instances if i.cls in ("traps", "maps")]
+        f"{i.name}.waypoints" for i in SUITE.instances if i.cls in ("traps", "maps")
+    ]
 
 
 def test_a_bad_suite_selection_names_the_field_and_the_closest_name(tmp_path):
@@ -163,8 +170,9 @@ def test_a_suite_study_uses_the_stored_fronts_and_each_instances_reference_point
 
     monkeypatch.setattr(references, "lattice_front", refuse)
     monkeypatch.setattr(references, "sweep_front", refuse)
-    study = write(tmp_path, STUDY.format(
-        select='classes = ["paper", "maps"]\nencodings = ["waypoints"]'))
+    study = write(
+        tmp_path, STUDY.format(select='classes = ["paper", "maps"]\nencodings = ["waypoints"]')
+    )
     done = run_study(study, out=tmp_path / "r", workers=1, workspace=ROOT, quiet=True)
     assert done.complete
     results = load_results(tmp_path / "r")
@@ -198,8 +206,9 @@ def test_a_suite_beside_other_problems_needs_the_studys_reference_point_for_them
     with pytest.raises(ValidationError) as err:
         load_study(write(tmp_path, mixed), get_registry(ROOT))
     assert "indicators.hv.ref" in str(err.value)
-    spec = load_study(write(tmp_path, mixed + "[indicators.hv]\nref = [300.0, 3.0]\n"),
-                      get_registry(ROOT))
+    spec = load_study(
+        write(tmp_path, mixed + "[indicators.hv]\nref = [300.0, 3.0]\n"), get_registry(ROOT)
+    )
     assert spec.hv_ref_of("exp1") == (300.0, 3.0) and spec.reference_of("exp1") is None
     assert spec.hv_ref_of("paper-exp1.lines") == (200.0, 2.0)
     assert [p.label for p in spec.problems][-1] == "exp1"
@@ -208,8 +217,9 @@ def test_a_suite_beside_other_problems_needs_the_studys_reference_point_for_them
 def test_a_stored_front_whose_content_changed_is_refused(tmp_path):
     from pathbench.study.references import stored_front
 
-    spec = load_study(write(tmp_path, STUDY.format(select='classes = ["paper"]')),
-                      get_registry(ROOT))
+    spec = load_study(
+        write(tmp_path, STUDY.format(select='classes = ["paper"]')), get_registry(ROOT)
+    )
     config = dict(spec.reference_of("paper-exp1.lines"))
     X, F = stored_front(get_registry(ROOT), config)
     np.testing.assert_array_equal(F, SUITE.instances[0].reference("lines")["F"])
@@ -248,14 +258,20 @@ def test_v2_has_v1s_instances_scenarios_lines_fronts_and_reference_points():
     for new, old in zip(V2.instances, SUITE.instances, strict=True):
         assert new.id == f"pathbench-v2/{old.name}"
         assert (new.cls, new.note, new.hv_ref, new.straight, new.waypoints) == (
-            old.cls, old.note, old.hv_ref, old.straight, old.waypoints)
+            old.cls,
+            old.note,
+            old.hv_ref,
+            old.straight,
+            old.waypoints,
+        )
         assert new.scenario.resolve() == old.scenario.resolve()
         assert new.encodings == old.encodings and new.excluded == old.excluded
         if "lines" in old.encodings:
             assert new.fronts["lines"].resolve() == old.fronts["lines"].resolve()
         shortest = [new.reference(e)["F"][0, 0] for e in new.encodings]
         assert new.hv_ref == pytest.approx(
-            suite_module.hv_reference(new.straight, min(shortest)), abs=1e-6)
+            suite_module.hv_reference(new.straight, min(shortest)), abs=1e-6
+        )
     assert V2.providers["waypoints"]["algorithm"] == "best-known"
     assert V2.providers["lines"] == suite_module.REFERENCE_PROVIDERS["lines"]
 
@@ -295,9 +311,11 @@ def test_v2_points_are_recomputed_from_their_source(name, setting):
     levels, sides = setting
     front = suite_module.best_known_front(problem, sweeps=(setting,), planners=())
     again = np.asarray(front["F"]).reshape(-1, 2)
-    mine = [k for k, s in enumerate(ref["sources"])
-            if s["algorithm"] == "danger-sweep" and s["params"] == {"levels": levels,
-                                                                     "sides": sides}]
+    mine = [
+        k
+        for k, s in enumerate(ref["sources"])
+        if s["algorithm"] == "danger-sweep" and s["params"] == {"levels": levels, "sides": sides}
+    ]
     stored = ref["F"][np.isin(ref["source"], mine)]
     assert len(stored), f"{name}: no point of danger-sweep {setting} in the v2 front"
     for point in stored:
@@ -313,8 +331,9 @@ V2_REGENERATE = V2_WAYPOINTS if ALL else [i for i in V2_WAYPOINTS if i.name == "
 def test_v2_fronts_recomputed_equal_the_stored_ones(instance):
     stored = instance.reference("waypoints")
     old = next(i for i in SUITE.instances if i.name == instance.name)
-    again = suite_module.best_known_front(instance.load_problem("waypoints"), planners=(),
-                                          known=[suite_module.v1_known(old)])
+    again = suite_module.best_known_front(
+        instance.load_problem("waypoints"), planners=(), known=[suite_module.v1_known(old)]
+    )
     np.testing.assert_allclose(np.asarray(again["F"]).reshape(-1, 2), stored["F"], rtol=RTOL)
     assert again["source"] == stored["source"]
 
@@ -325,11 +344,12 @@ def test_fit_waypoints_keeps_the_danger_where_encode_raises_it():
     makes some of them more dangerous."""
     instance = next(i for i in V2.instances if i.name == "danger-3")
     problem = instance.load_problem("waypoints")
-    free = get_registry(ROOT).load_algorithm("danger-sweep", levels=8, sides=16).free_front(
-        problem)
+    free = get_registry(ROOT).load_algorithm("danger-sweep", levels=8, sides=16).free_front(problem)
     assert max(len(p) - 2 for p in free.paths) > problem.k
-    fitted = [suite_module.fit_waypoints(problem, p, d)
-              for p, d in zip(free.paths, free.F[:, 1], strict=True)]
+    fitted = [
+        suite_module.fit_waypoints(problem, p, d)
+        for p, d in zip(free.paths, free.F[:, 1], strict=True)
+    ]
     assert all(x is not None for x in fitted)
     ev = problem.evaluate(np.asarray(fitted))
     assert ev.feasible.all() and problem.exact_check(np.asarray(fitted)).all()
@@ -343,8 +363,9 @@ def test_a_study_names_v2_and_list_prints_it(tmp_path, capsys):
     text = STUDY.format(select='classes = ["danger"]').replace("pathbench-v1", "pathbench-v2")
     spec = load_study(write(tmp_path, text), get_registry(ROOT))
     danger = [i for i in V2.instances if i.cls == "danger"]
-    assert [p.label for p in spec.problems] == [f"{i.name}.{e}" for i in danger
-                                                for e in i.encodings]
+    assert [p.label for p in spec.problems] == [
+        f"{i.name}.{e}" for i in danger for e in i.encodings
+    ]
     reference = spec.reference_of("danger-3.waypoints")
     assert reference["suite"] == "pathbench-v2" and reference["algorithm"] == "best-known"
     assert main(["--workspace", str(ROOT), "list", "--suite", "pathbench-v2"]) == 0

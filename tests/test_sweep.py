@@ -357,8 +357,12 @@ def fine_grid_connects(occupied, start, target, centres, radii, split: int = 5) 
         if (i, j) == b:
             return True
         for u, v in ((i + 1, j), (i - 1, j), (i, j + 1), (i, j - 1)):
-            if 0 <= u < rows * split and 0 <= v < cols * split and open_[u, v] \
-                    and (u, v) not in seen:
+            if (
+                0 <= u < rows * split
+                and 0 <= v < cols * split
+                and open_[u, v]
+                and (u, v) not in seen
+            ):
                 seen.add((u, v))
                 queue.append((u, v))
     return False
@@ -368,8 +372,10 @@ def fine_grid_connects(occupied, start, target, centres, radii, split: int = 5) 
 @given(
     st.integers(4, 7).flatmap(
         lambda n: st.lists(st.booleans(), min_size=n * n, max_size=n * n).map(
-            lambda v: np.array(v, dtype=bool).reshape(n, n) & (np.arange(n * n) % 3 == 0)
-            .reshape(n, n))
+            lambda v: (
+                np.array(v, dtype=bool).reshape(n, n) & (np.arange(n * n) % 3 == 0).reshape(n, n)
+            )
+        )
     ),
     st.data(),
 )
@@ -380,16 +386,19 @@ def test_raster_search_passes_every_gap_a_fine_grid_finds(occupied, data):
     rows, cols = occupied.shape
     free_cells = np.argwhere(~occupied)
     assume(len(free_cells) >= 2)
-    i, j = data.draw(st.lists(st.integers(0, len(free_cells) - 1), min_size=2, max_size=2,
-                              unique=True))
+    i, j = data.draw(
+        st.lists(st.integers(0, len(free_cells) - 1), min_size=2, max_size=2, unique=True)
+    )
     (r0, c0), (r1, c1) = free_cells[i], free_cells[j]
     start, target = np.array([c0 + 0.5, r0 + 0.5]), np.array([c1 + 0.5, r1 + 0.5])
     count = data.draw(st.integers(1, 2))
-    centres = np.array([[data.draw(st.floats(0.0, cols)), data.draw(st.floats(0.0, rows))]
-                        for _ in range(count)])
+    centres = np.array(
+        [[data.draw(st.floats(0.0, cols)), data.draw(st.floats(0.0, rows))] for _ in range(count)]
+    )
     radii = np.array([data.draw(st.floats(0.2, 1.6)) for _ in range(count)])
     path = sweep.RasterPlanner(occupied, (0.0, 0.0), 1.0, sides=32).shortest_path(
-        start, target, centres, radii)
+        start, target, centres, radii
+    )
     if fine_grid_connects(occupied, start, target, centres, radii):
         assert path is not None
     if path is None:
@@ -412,8 +421,10 @@ def test_raster_search_threads_a_gap_narrower_than_a_cell():
     planner = sweep.RasterPlanner(occupied, (0.0, 0.0), 1.0)
     path = planner.shortest_path([0.5, 1.5], [6.5, 1.5], [centre], [radius])
     assert path is not None
-    assert all(shapely.LineString([a, b]).distance(shapely.Point(centre)) >= radius - 1e-12
-               for a, b in itertools.pairwise(path))
+    assert all(
+        shapely.LineString([a, b]).distance(shapely.Point(centre)) >= radius - 1e-12
+        for a, b in itertools.pairwise(path)
+    )
     assert planner.segments_free(path[:-1], path[1:], [centre], [radius]).all()
 
 
@@ -429,8 +440,9 @@ def test_reduce_vertices_keeps_a_polygon_path_off_its_disc(sides, radius, k):
     outer = radius / np.cos(np.pi / (2 * sides)) * (1 + 1e-12)
     mids = (half[:-1] + half[1:]) / 2
     arc = np.column_stack([np.cos(mids), np.sin(mids)]) * outer
-    path = np.vstack([start, [-radius * (1 + 1e-12), 0.0]] + list(arc)
-                     + [[radius * (1 + 1e-12), 0.0], target])
+    path = np.vstack(
+        [start, [-radius * (1 + 1e-12), 0.0]] + list(arc) + [[radius * (1 + 1e-12), 0.0], target]
+    )
 
     def free(a, b):
         return np.ones(len(a), dtype=bool)

@@ -304,9 +304,16 @@ def test_room_map_path_is_shorter_than_the_octile_distance():
 # -- the sample maps: paths stay inside the map ------------------------------------------
 
 MAPS = ROOT / "problems" / "path_planning" / "maps"
-SCEN_PAIRS = [("room-32-32-4", 0), ("room-32-32-4", 1), ("room-32-32-4", 3),
-              ("maze-32-32-4", 0), ("maze-32-32-4", 6), ("random-32-32-10", 0),
-              ("random-32-32-10", 7), ("Boston_0_256", 0)]
+SCEN_PAIRS = [
+    ("room-32-32-4", 0),
+    ("room-32-32-4", 1),
+    ("room-32-32-4", 3),
+    ("maze-32-32-4", 0),
+    ("maze-32-32-4", 6),
+    ("random-32-32-10", 0),
+    ("random-32-32-10", 7),
+    ("Boston_0_256", 0),
+]
 
 
 def _shapely_map_check(world):
@@ -315,17 +322,20 @@ def _shapely_map_check(world):
     corner where two occupied cells meet diagonally only."""
     raster = world.raster
     x0, y0, x1, y1 = raster.extent
-    frame = shapely.difference(shapely.box(x0 - 5, y0 - 5, x1 + 5, y1 + 5),
-                               shapely.box(x0, y0, x1, y1))
+    frame = shapely.difference(
+        shapely.box(x0 - 5, y0 - 5, x1 + 5, y1 + 5), shapely.box(x0, y0, x1, y1)
+    )
     blocked = shapely.union(raster.polygons(), frame)
     k, c = np.nonzero(raster.corner_contacts())
-    pinches = shapely.MultiPoint(np.column_stack([x0 + c * raster.resolution,
-                                                  y0 + k * raster.resolution]))
+    pinches = shapely.MultiPoint(
+        np.column_stack([x0 + c * raster.resolution, y0 + k * raster.resolution])
+    )
 
     def free(path) -> bool:
         line = shapely.LineString(path)
-        return not (shapely.relate_pattern(line, blocked, "T********")
-                    or shapely.intersects(line, pinches))
+        return not (
+            shapely.relate_pattern(line, blocked, "T********") or shapely.intersects(line, pinches)
+        )
 
     return free
 
@@ -351,8 +361,9 @@ def test_map_fronts_stay_inside_the_map(name, pair):
     assert all(free(p) for p in problem.to_world(result.X))
 
 
-@pytest.mark.parametrize("scenario", sorted((ROOT / "studies" / "maps-warm").glob("*.toml")),
-                         ids=lambda p: p.stem)
+@pytest.mark.parametrize(
+    "scenario", sorted((ROOT / "studies" / "maps-warm").glob("*.toml")), ids=lambda p: p.stem
+)
 def test_maps_warm_scenarios_have_interior_sweep_fronts(scenario):
     """On the maps-warm scenarios (no bounds inside the map's edge), danger-sweep returns a
     non-empty front of paths feasible by the world and by shapely with the outside blocked,
@@ -372,8 +383,9 @@ def test_maze_front_reaches_danger_zero_with_eight_waypoints():
     """On the maze of maps-warm a path of danger 0 exists (the source's d_max disc leaves a
     corridor round it); the sweep's front, put into K = 8 waypoints, reaches danger 0 and is
     exact-feasible."""
-    problem = pathbench.load_problem(str(ROOT / "studies" / "maps-warm"
-                                         / "maze-32-32-4-danger.toml"), waypoints=8)
+    problem = pathbench.load_problem(
+        str(ROOT / "studies" / "maps-warm" / "maze-32-32-4-danger.toml"), waypoints=8
+    )
     result = REGISTRY.load_algorithm("danger-sweep", levels=4).run(problem, seed=0)
     assert result.F[:, 1].min() == 0.0
     assert problem.exact_check(result.X).all()

@@ -77,8 +77,11 @@ def test_is_warm_reads_parameters():
 @pytest.mark.parametrize("name", SWARMS + PYMOO)
 def test_seeded_without_seed_paths_is_a_clear_error(name):
     algorithm = pathbench.load_algorithm(name, init="seeded", **pop(name, 10))
-    with pytest.raises(ValidationError, match=r"init='seeded' needs a problem that offers "
-                                              r"seed_paths.*'band'"):
+    with pytest.raises(
+        ValidationError,
+        match=r"init='seeded' needs a problem that offers "
+        r"seed_paths.*'band'",
+    ):
         algorithm.run(Band(), seed=0, budget=Budget(generations=2))
 
 
@@ -93,7 +96,8 @@ def pop(name: str, size: int) -> dict:
 def test_swarm_starts_from_the_seeds_drawn_first_from_the_run_generator(name):
     problem = SeededBand()
     pathbench.load_algorithm(name, swarm_size=12, init="seeded").run(
-        problem, seed=5, budget=Budget(generations=3))
+        problem, seed=5, budget=Budget(generations=3)
+    )
     expected = SeededBand().seed_paths(12, np.random.default_rng(5))
     assert np.array_equal(problem.batches[0], expected)
     assert problem.seed_calls == 1
@@ -112,7 +116,8 @@ def test_pymoo_initial_population_comes_from_the_seeds_and_is_counted(name):
     problem = SeededBand()
     size = 12
     result = pathbench.load_algorithm(name, init="seeded", **pop(name, size)).run(
-        problem, seed=3, budget=Budget(evaluations=60))
+        problem, seed=3, budget=Budget(evaluations=60)
+    )
     first = problem.batches[0]
     assert len(first) == size and np.all(first[:, 0] == MARK)
     # The run's own evaluations, then run()'s re-evaluation of the front it returns.
@@ -120,7 +125,8 @@ def test_pymoo_initial_population_comes_from_the_seeds_and_is_counted(name):
     assert result.n_evals <= 60
     again = SeededBand()
     other = pathbench.load_algorithm(name, init="seeded", **pop(name, size)).run(
-        again, seed=3, budget=Budget(evaluations=60))
+        again, seed=3, budget=Budget(evaluations=60)
+    )
     assert np.array_equal(result.F, other.F)
     assert all(np.array_equal(a, b) for a, b in zip(problem.batches, again.batches, strict=True))
 
@@ -151,7 +157,8 @@ def test_seeded_run_on_the_paper_problem_is_feasible_from_the_first_generation(n
     budget = Budget(evaluations=90)
     cold = pathbench.load_algorithm(name, **pop(name, 30)).run(paper(), seed=1, budget=budget)
     warm = pathbench.load_algorithm(name, init="seeded", **pop(name, 30)).run(
-        paper(), seed=1, budget=budget)
+        paper(), seed=1, budget=budget
+    )
     assert len(cold.history[0].F) == 0
     assert len(warm.history[0].F) >= 1 and len(warm.F) >= 1
     problem = paper()
@@ -160,8 +167,12 @@ def test_seeded_run_on_the_paper_problem_is_feasible_from_the_first_generation(n
 
 
 def test_seeded_swarm_same_seed_same_run():
-    runs = [pathbench.load_algorithm("mpso", swarm_size=20, init="seeded").run(
-        paper(), seed=4, budget=Budget(evaluations=200)) for _ in range(2)]
+    runs = [
+        pathbench.load_algorithm("mpso", swarm_size=20, init="seeded").run(
+            paper(), seed=4, budget=Budget(evaluations=200)
+        )
+        for _ in range(2)
+    ]
     assert np.array_equal(runs[0].F, runs[1].F) and runs[0].n_evals == runs[1].n_evals <= 200
     assert runs[0].info["init"] == "seeded"
 
@@ -194,9 +205,14 @@ def test_a_warm_start_always_shows_in_its_label():
 
     spec = parse_study(tomllib.loads(STUDY), registry=pathbench.get_registry(ROOT))
     labels = [a.label for a in spec.algorithms]
-    assert labels == ["nsga2[init=random]", "nsga2[init=seeded]", "fast[init=seeded]",
-                      "wide[swarm_size=10,init=seeded]", "wide[swarm_size=20,init=seeded]",
-                      "mpso"]
+    assert labels == [
+        "nsga2[init=random]",
+        "nsga2[init=seeded]",
+        "fast[init=seeded]",
+        "wide[swarm_size=10,init=seeded]",
+        "wide[swarm_size=20,init=seeded]",
+        "mpso",
+    ]
     fast = spec.algorithms[2]
     assert (fast.group, fast.grid, fast.params) == ("fast", {}, {"init": "seeded"})
 
@@ -208,22 +224,42 @@ def test_the_report_marks_warm_rows_and_says_what_a_cross_track_test_compares():
     from pathbench.report.tables import hypervolume_table, summary_table, warm_starts
 
     algorithms = [("nsga2", {}), ("nsga2[init=seeded]", {"init": "seeded"})]
-    runs = pd.DataFrame([
-        {"problem": "p", "algorithm": a, "run": r, "status": "ok", "hv": 10.0 + r + i,
-         "spacing": 1.0, "front_size": 3, "n_evals": 100, "wall_time": 0.5}
-        for i, (a, _) in enumerate(algorithms) for r in range(4)])
-    tidy = runs.melt(id_vars=["problem", "algorithm", "run"],
-                     value_vars=["hv", "spacing", "front_size", "n_evals", "wall_time"],
-                     var_name="indicator", value_name="value")
+    runs = pd.DataFrame(
+        [
+            {
+                "problem": "p",
+                "algorithm": a,
+                "run": r,
+                "status": "ok",
+                "hv": 10.0 + r + i,
+                "spacing": 1.0,
+                "front_size": 3,
+                "n_evals": 100,
+                "wall_time": 0.5,
+            }
+            for i, (a, _) in enumerate(algorithms)
+            for r in range(4)
+        ]
+    )
+    tidy = runs.melt(
+        id_vars=["problem", "algorithm", "run"],
+        value_vars=["hv", "spacing", "front_size", "n_evals", "wall_time"],
+        var_name="indicator",
+        value_name="value",
+    )
     study = SimpleNamespace(
-        algorithms=[SimpleNamespace(label=a, name="nsga2", params=p, budget=None)
-                    for a, p in algorithms],
+        algorithms=[
+            SimpleNamespace(label=a, name="nsga2", params=p, budget=None) for a, p in algorithms
+        ],
         problems=[SimpleNamespace(label="p", name="p", overrides={})],
-        indicators={"hv": {"ref": [200.0, 2.0]}}, reference_front=None)
+        indicators={"hv": {"ref": [200.0, 2.0]}},
+        reference_front=None,
+    )
     from pathbench.indicators import INDICATORS
 
     data = ScenarioData(
-        SimpleNamespace(study=study, runs=runs, indicators=lambda: dict(INDICATORS)), "p")
+        SimpleNamespace(study=study, runs=runs, indicators=lambda: dict(INDICATORS)), "p"
+    )
     assert warm_starts(data) == ["nsga2[init=seeded]"]
     hv = hypervolume_table(data, tidy)
     assert list(hv.display["algorithm"]) == ["nsga2", "nsga2[init=seeded] (warm start)"]
@@ -238,8 +274,12 @@ def test_the_maps_study_holds_both_tracks_of_each_algorithm_at_both_k():
 
     spec = load_study(ROOT / "studies" / "maps-warm.toml", pathbench.get_registry(ROOT))
     assert [a.label for a in spec.algorithms] == [
-        "mpso[init=random]", "mpso[init=seeded]", "nsga2[init=random]", "nsga2[init=seeded]",
-        "danger-sweep"]
+        "mpso[init=random]",
+        "mpso[init=seeded]",
+        "nsga2[init=random]",
+        "nsga2[init=seeded]",
+        "danger-sweep",
+    ]
     assert {p.grid["waypoints"] for p in spec.problems} == {8, 16} and len(spec.problems) == 6
     for entry in spec.problems:
         problem = pathbench.get_registry(ROOT).load_problem(entry.name, **entry.overrides)

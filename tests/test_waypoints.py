@@ -19,8 +19,9 @@ MAPS = pp.SCENARIO_DIR.parent / "maps"
 
 
 def scen_problem(name: str, pair: int, k: int = 4):
-    return pathbench.load_problem(str(MAPS / f"{name}-random-1.scen"), pair=pair,
-                                  encoding="waypoints", waypoints=k)
+    return pathbench.load_problem(
+        str(MAPS / f"{name}-random-1.scen"), pair=pair, encoding="waypoints", waypoints=k
+    )
 
 
 @pytest.fixture(scope="module")
@@ -56,8 +57,13 @@ def test_paper_scenario_in_waypoints(paper):
 def test_the_constraint_is_graded():
     """A V-shaped path dipping deeper into a square obstacle gets a larger G: a slope."""
     problem = pp.build_problem(
-        {"start": [0.0, 3.0], "target": [10.0, 3.0], "encoding": "waypoints", "waypoints": 1,
-         "obstacles": [{"vertices": [[4.0, -1.0], [6.0, -1.0], [6.0, 1.0], [4.0, 1.0]]}]},
+        {
+            "start": [0.0, 3.0],
+            "target": [10.0, 3.0],
+            "encoding": "waypoints",
+            "waypoints": 1,
+            "obstacles": [{"vertices": [[4.0, -1.0], [6.0, -1.0], [6.0, 1.0], [4.0, 1.0]]}],
+        },
         origin="v.toml",
     )
     X = np.array([[5.0, y] for y in (3.0, 0.9, 0.5, 0.0, -0.9)])
@@ -86,8 +92,9 @@ def test_encode_pads_short_paths_on_their_own_segments(room):
     X, ok = room.encode([line])
     assert ok.all()
     padded = room.to_world(X)
-    np.testing.assert_allclose(room.world.objectives(padded)[0],
-                               room.world.objectives(line[None])[0], rtol=1e-12)
+    np.testing.assert_allclose(
+        room.world.objectives(padded)[0], room.world.objectives(line[None])[0], rtol=1e-12
+    )
     assert room.exact_check(X).tolist() == room.world.exact_feasible(line[None]).tolist()
 
 
@@ -101,10 +108,10 @@ def _grid_path(problem):
         r0, r1 = max(0, -dr), rows - max(0, dr)
         c0, c1 = max(0, -dc), cols - max(0, dc)
         a = idx[r0:r1, c0:c1]
-        b = idx[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
-        ok = ~occ[r0:r1, c0:c1] & ~occ[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+        b = idx[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
+        ok = ~occ[r0:r1, c0:c1] & ~occ[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
         if dr and dc:  # both cells beside a diagonal move must be free
-            ok &= ~occ[r0 + dr:r1 + dr, c0:c1] & ~occ[r0:r1, c0 + dc:c1 + dc]
+            ok &= ~occ[r0 + dr : r1 + dr, c0:c1] & ~occ[r0:r1, c0 + dc : c1 + dc]
         src += [a[ok]]
         dst += [b[ok]]
         w += [np.full(ok.sum(), np.hypot(dr, dc))]

@@ -66,8 +66,13 @@ def test_danger_of_a_zero_length_segment_is_the_distance_to_the_point():
 @given(tau=st.floats(-0.5, 1.5), d=st.floats(0.0, 40.0), beta=st.floats(0.1, 8.0))
 def test_danger_radius_is_the_exact_threshold(tau, d, beta):
     """F_j(d) > tau exactly when d < r_j (tested away from float ties at r_j)."""
-    world = World((0, 0), (1, 0), (-50, -50, 50, 50), beta=beta,
-                  sources=DangerSources(np.array([[0.0, 0.0]]), np.array([5.0]), np.array([15.0])))
+    world = World(
+        (0, 0),
+        (1, 0),
+        (-50, -50, 50, 50),
+        beta=beta,
+        sources=DangerSources(np.array([[0.0, 0.0]]), np.array([5.0]), np.array([15.0])),
+    )
     r = world.danger_radius(tau)[0]
     if abs(d - r) > 1e-9:
         f = source_danger(np.array([[d]]), world.sources.d_min, world.sources.d_max, beta)[0, 0]
@@ -80,17 +85,25 @@ def test_danger_radius_is_the_exact_threshold(tau, d, beta):
 
 # A segment running into a vertex at 7e-5 rad from one of its edges: it lies within the
 # tolerance (4e-8) of that edge's line over 5.6e-4 of its length, which counts as on the edge.
-_SHALLOW = np.array([[-2.098621246562713, 13.352650615011566],
-                     [-22.87499548132849, 4.541634134302109],
-                     [-24.373168995422702, -11.018113939397214],
-                     [-3.51031280726158, -23.396179099989592],
-                     [12.15625, -4.875000000000004]])
+_SHALLOW = np.array(
+    [
+        [-2.098621246562713, 13.352650615011566],
+        [-22.87499548132849, 4.541634134302109],
+        [-24.373168995422702, -11.018113939397214],
+        [-3.51031280726158, -23.396179099989592],
+        [12.15625, -4.875000000000004],
+    ]
+)
 
 
 @settings(max_examples=60, deadline=None)
 @given(case=polygon_worlds())
-@example(case=(World((-20, -20), (20, 20), (-20, -20, 20, 20), polygons=[_SHALLOW]),
-               np.array([[[0.0, 0.0], [-42.9375, 0.0], _SHALLOW[3]]])))
+@example(
+    case=(
+        World((-20, -20), (20, 20), (-20, -20, 20, 20), polygons=[_SHALLOW]),
+        np.array([[[0.0, 0.0], [-42.9375, 0.0], _SHALLOW[3]]]),
+    )
+)
 def test_polygon_blocked_length_matches_shapely(case):
     """Blocked length = length inside the obstacles (disjoint, convex or not) plus length outside
     the bounds, up to the tolerance band; feasible iff the polyline meets no obstacle's interior
@@ -131,8 +144,10 @@ def test_polygon_blocked_length_matches_shapely(case):
     edges = [shapely.boundary(p) for p in world.shapely_polygons]
     edges += [shapely.LineString(e) for e in world._diagonals]
     band = shapely.buffer(shapely.union_all(edges), world.tolerance)
-    in_band = sum(shapely.length(shapely.intersection(segs, shapely.intersection(band, p)))
-                  for p in world.shapely_polygons).sum(axis=1)
+    in_band = sum(
+        shapely.length(shapely.intersection(segs, shapely.intersection(band, p)))
+        for p in world.shapely_polygons
+    ).sum(axis=1)
     round_off = 1e-9 * world.scale
     exact = expected + POINT_PENALTY * point_hits
     assert np.all(blocked <= exact + round_off), (blocked, exact)
@@ -151,19 +166,22 @@ def test_running_along_edges_and_touching_vertices_is_free():
     square = np.array([[2.0, 2.0], [6.0, 2.0], [6.0, 6.0], [2.0, 6.0]])
     notch = np.array([[8, 0], [12, 0], [12, 4], [10, 2], [8, 4]], dtype=float)  # non-convex
     world = World((0, 0), (14, 8), (0, 0, 14, 8), polygons=[square, notch])
-    lines = np.array([
-        [[0, 2], [6, 2], [6, 6], [14, 6]],  # along two edges of the square
-        [[0, 0], [2, 2], [6, 6], [14, 8]],  # the square's diagonal: inside
-        [[7, 0], [8, 0], [8, 4], [10, 2]],  # along the notch's edges
-        [[7, 7], [10, 2], [12, 4], [14, 8]],  # into the notch and out at a vertex
-        [[0, 0], [4, 4], [4, 4], [14, 8]],  # a repeated vertex inside
-        [[0, 8], [14, 8], [14, 8], [14, 8]],  # along the top bound
-    ])
+    lines = np.array(
+        [
+            [[0, 2], [6, 2], [6, 6], [14, 6]],  # along two edges of the square
+            [[0, 0], [2, 2], [6, 6], [14, 8]],  # the square's diagonal: inside
+            [[7, 0], [8, 0], [8, 4], [10, 2]],  # along the notch's edges
+            [[7, 7], [10, 2], [12, 4], [14, 8]],  # into the notch and out at a vertex
+            [[0, 0], [4, 4], [4, 4], [14, 8]],  # a repeated vertex inside
+            [[0, 8], [14, 8], [14, 8], [14, 8]],  # along the top bound
+        ]
+    )
     assert world.exact_feasible(lines).tolist() == [True, False, True, True, False, True]
     np.testing.assert_allclose(
         world.blocked_length(lines)[[1, 4]],
         # The repeated vertex inside adds the point penalty.
-        [4 * math.sqrt(2), 2 * math.sqrt(2) + math.hypot(2, 0.8) + POINT_PENALTY], rtol=1e-7,
+        [4 * math.sqrt(2), 2 * math.sqrt(2) + math.hypot(2, 0.8) + POINT_PENALTY],
+        rtol=1e-7,
     )
 
 
@@ -206,12 +224,18 @@ def _raster_reference(raster: Raster, bounds=None):
     res = raster.resolution
     boxes = [
         shapely.box(x0 + c * res, y0 + r * res, x0 + (c + 1) * res, y0 + (r + 1) * res)
-        for r in range(rows) for c in range(cols) if occ[r, c]
+        for r in range(rows)
+        for c in range(cols)
+        if occ[r, c]
     ]
     if bounds is not None:
         ex = raster.extent
-        free_box = shapely.box(max(bounds[0], ex[0]), max(bounds[1], ex[1]),
-                               min(bounds[2], ex[2]), min(bounds[3], ex[3]))
+        free_box = shapely.box(
+            max(bounds[0], ex[0]),
+            max(bounds[1], ex[1]),
+            min(bounds[2], ex[2]),
+            min(bounds[3], ex[3]),
+        )
         boxes.append(shapely.difference(shapely.box(-1e3, -1e3, 1e3, 1e3), free_box))
     union = shapely.union_all(boxes) if boxes else shapely.GeometryCollection()
 
@@ -220,7 +244,8 @@ def _raster_reference(raster: Raster, bounds=None):
 
     contacts = [
         (x0 + c * res, y0 + k * res)
-        for k in range(rows + 1) for c in range(cols + 1)
+        for k in range(rows + 1)
+        for c in range(cols + 1)
         if (cell(k - 1, c - 1) and cell(k, c) and not cell(k - 1, c) and not cell(k, c - 1))
         or (cell(k - 1, c) and cell(k, c - 1) and not cell(k - 1, c - 1) and not cell(k, c))
     ]
@@ -250,21 +275,27 @@ def test_raster_matches_the_union_of_cell_boxes(case, data):
     segs = shapely.linestrings(np.stack([lines[:, :-1], lines[:, 1:]], axis=2))
     inner = np.zeros(len(lines))
     if not union.is_empty:
-        inner = (shapely.length(shapely.intersection(segs, union)) - shapely.length(
-            shapely.intersection(segs, shapely.boundary(union)))).sum(axis=1)
+        inner = (
+            shapely.length(shapely.intersection(segs, union))
+            - shapely.length(shapely.intersection(segs, shapely.boundary(union)))
+        ).sum(axis=1)
     # Length inside occupied cells and outside the bounds counts twice (as both).
     cells, _ = _raster_reference(raster)
     if not cells.is_empty:
         out = shapely.difference(segs, shapely.box(*world.bounds))
-        inner += (shapely.length(shapely.intersection(out, cells)) - shapely.length(
-            shapely.intersection(out, shapely.boundary(cells)))).sum(axis=1)
+        inner += (
+            shapely.length(shapely.intersection(out, cells))
+            - shapely.length(shapely.intersection(out, shapely.boundary(cells)))
+        ).sum(axis=1)
     blocked = world.blocked_length(lines)
     entering = (
-        shapely.relate_pattern(geoms, union, "T********") if not union.is_empty
+        shapely.relate_pattern(geoms, union, "T********")
+        if not union.is_empty
         else np.zeros(len(lines), dtype=bool)
     )
     corner = (
-        shapely.intersects(geoms, contacts) if contacts is not None
+        shapely.intersects(geoms, contacts)
+        if contacts is not None
         else np.zeros(len(lines), dtype=bool)
     )
     expected_free = ~entering & ~corner
@@ -279,8 +310,9 @@ def test_raster_matches_the_union_of_cell_boxes(case, data):
 def _frame_reference(bounds, obstacles):
     """Shapely: the union of closed obstacles and the outside of ``bounds`` (a frame polygon)."""
     xmin, ymin, xmax, ymax = bounds
-    frame = shapely.difference(shapely.box(xmin - 10, ymin - 10, xmax + 10, ymax + 10),
-                               shapely.box(*bounds))
+    frame = shapely.difference(
+        shapely.box(xmin - 10, ymin - 10, xmax + 10, ymax + 10), shapely.box(*bounds)
+    )
     return shapely.union_all([frame, *obstacles])
 
 
@@ -293,16 +325,18 @@ def test_a_path_along_the_map_edge_past_a_wall_is_blocked():
     occ[0, 1:4] = True  # cells [1, 4] x [0, 1]: a wall on the bottom edge
     occ[2, 0] = True  # a wall cell in the top-left corner
     raster = Raster(occ)
-    lines = np.array([
-        [[0.5, 0.5], [1.0, 0.0], [4.0, 0.0], [4.5, 0.5]],  # along the edge past the wall
-        [[0.5, 0.5], [1.0, 1.0], [4.0, 1.0], [4.5, 0.5]],  # along the wall's inner side
-        [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [4.5, 1.5]],  # along the edge next to a free cell
-        [[0.0, 2.0], [1.0, 2.0], [1.0, 3.0], [2.0, 3.0]],  # round the corner cell's inner edges
-        [[0.0, 1.0], [0.0, 3.0], [1.0, 3.0], [2.0, 3.0]],  # along the corner cell on the edges
-        [[0.5, 1.5], [0.0, 2.5], [0.0, 2.5], [0.5, 1.5]],  # into the edge of the corner cell
-        [[0.0, 3.0], [0.0, 3.0], [0.0, 3.0], [0.0, 3.0]],  # the map's corner, in the wall
-        [[5.0, 3.0], [5.0, 3.0], [5.0, 0.0], [5.0, 0.0]],  # the right edge, next to free cells
-    ])
+    lines = np.array(
+        [
+            [[0.5, 0.5], [1.0, 0.0], [4.0, 0.0], [4.5, 0.5]],  # along the edge past the wall
+            [[0.5, 0.5], [1.0, 1.0], [4.0, 1.0], [4.5, 0.5]],  # along the wall's inner side
+            [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [4.5, 1.5]],  # along the edge next to a free cell
+            [[0.0, 2.0], [1.0, 2.0], [1.0, 3.0], [2.0, 3.0]],  # round the corner cell's inner edges
+            [[0.0, 1.0], [0.0, 3.0], [1.0, 3.0], [2.0, 3.0]],  # along the corner cell on the edges
+            [[0.5, 1.5], [0.0, 2.5], [0.0, 2.5], [0.5, 1.5]],  # into the edge of the corner cell
+            [[0.0, 3.0], [0.0, 3.0], [0.0, 3.0], [0.0, 3.0]],  # the map's corner, in the wall
+            [[5.0, 3.0], [5.0, 3.0], [5.0, 0.0], [5.0, 0.0]],  # the right edge, next to free cells
+        ]
+    )
     reference = _frame_reference(raster.extent, [raster.polygons()])
     expected_blocked = [3.0, 0.0, 0.0, 0.0, 2.0, None, 3 * POINT_PENALTY, 0.0]
     for bounds in (raster.extent, (-5.0, -5.0, 10.0, 10.0)):  # the map's outside is blocked
@@ -314,8 +348,12 @@ def test_a_path_along_the_map_edge_past_a_wall_is_blocked():
         free = world.exact_feasible(lines)
         assert free.tolist() == [False, True, True, True, False, False, False, True]
         for i, line in enumerate(lines):
-            segs = [shapely.LineString(line[k:k + 2]) if np.any(line[k] != line[k + 1])
-                    else shapely.Point(line[k]) for k in range(len(line) - 1)]
+            segs = [
+                shapely.LineString(line[k : k + 2])
+                if np.any(line[k] != line[k + 1])
+                else shapely.Point(line[k])
+                for k in range(len(line) - 1)
+            ]
             # Every piece (a zero-length one is a point) must stay out of the interior.
             ok = not any(shapely.relate_pattern(g, reference, "T********") for g in segs)
             assert free[i] == ok, i
@@ -328,22 +366,30 @@ def test_a_polygon_on_the_bounds_closes_the_edge_beside_it():
     bounds = (0.0, 0.0, 10.0, 6.0)
     square = np.array([[2.0, 0.0], [5.0, 0.0], [5.0, 2.0], [2.0, 2.0]])
     world = World((0, 0), (10, 0), bounds, polygons=[square])
-    lines = np.array([
-        [[0.0, 0.0], [10.0, 0.0]],  # along the bottom edge past the square
-        [[0.0, 0.0], [2.0, 0.0]],  # along the edge up to its corner
-        [[5.0, 0.0], [5.0, 2.0]],  # up its side
-        [[3.0, 0.0], [3.0, 0.0]],  # a point on the closed gap
-        [[2.0, 0.0], [2.0, 0.0]],  # its corner on the edge: touching
-        [[0.0, 6.0], [10.0, 6.0]],  # along the free top edge
-    ])
+    lines = np.array(
+        [
+            [[0.0, 0.0], [10.0, 0.0]],  # along the bottom edge past the square
+            [[0.0, 0.0], [2.0, 0.0]],  # along the edge up to its corner
+            [[5.0, 0.0], [5.0, 2.0]],  # up its side
+            [[3.0, 0.0], [3.0, 0.0]],  # a point on the closed gap
+            [[2.0, 0.0], [2.0, 0.0]],  # its corner on the edge: touching
+            [[0.0, 6.0], [10.0, 6.0]],  # along the free top edge
+        ]
+    )
     blocked = world.blocked_length(lines)
     np.testing.assert_allclose(blocked, [3.0, 0.0, 0.0, POINT_PENALTY, 0.0, 0.0], atol=1e-12)
     reference = _frame_reference(bounds, [shapely.Polygon(square)])
-    expected = [not shapely.relate_pattern(
-        shapely.LineString(p) if np.any(p[0] != p[1]) else shapely.Point(p[0]),
-        reference, "T********") for p in lines]
-    assert world.exact_feasible(lines).tolist() == expected == [False, True, True, False, True,
-                                                                True]
+    expected = [
+        not shapely.relate_pattern(
+            shapely.LineString(p) if np.any(p[0] != p[1]) else shapely.Point(p[0]),
+            reference,
+            "T********",
+        )
+        for p in lines
+    ]
+    assert (
+        world.exact_feasible(lines).tolist() == expected == [False, True, True, False, True, True]
+    )
 
 
 def test_corner_contacts_by_hand():
@@ -356,14 +402,17 @@ def test_corner_contacts_by_hand():
     occ[1, 1] = True  # three cells around (2, 2): the diagonal now crosses cell (1, 1)
     world = World((0.5, 0.5), (3.5, 3.5), (0, 0, 4, 4), raster=Raster(occ))
     assert world.blocked_length(diagonal)[0] == pytest.approx(math.sqrt(2))
-    along = np.array([
-        [[0.5, 2.0], [3.5, 2.0]],  # on y = 2 between rows 1 and 2: blocked where both occupied
-        [[0.0, 1.0], [4.0, 1.0]],  # on y = 1 below row 1, above free row 0: free
-        [[1.0, 0.5], [1.0, 3.5]],  # on x = 1 left of cells (1, 1), (2, 1): free
-    ])
+    along = np.array(
+        [
+            [[0.5, 2.0], [3.5, 2.0]],  # on y = 2 between rows 1 and 2: blocked where both occupied
+            [[0.0, 1.0], [4.0, 1.0]],  # on y = 1 below row 1, above free row 0: free
+            [[1.0, 0.5], [1.0, 3.5]],  # on x = 1 left of cells (1, 1), (2, 1): free
+        ]
+    )
     assert world.blocked_length(along).tolist() == pytest.approx([1.0, 0.0, 0.0])
-    assert world.points_free(np.array([[1.5, 1.5], [1.0, 1.0], [2.0, 2.0], [0.5, 0.5]])).tolist() \
-        == [False, True, True, True]  # (2, 2) is now a corner of the blocked region
+    assert world.points_free(
+        np.array([[1.5, 1.5], [1.0, 1.0], [2.0, 2.0], [0.5, 0.5]])
+    ).tolist() == [False, True, True, True]  # (2, 2) is now a corner of the blocked region
 
 
 def test_raster_origin_and_resolution_place_the_cells():

@@ -185,7 +185,17 @@ class MPSO(Algorithm):
             # Step 4: fly and evaluate.
             w = inertia(t, tmax, self.w_max, self.w_min)
             X, V = move(
-                X, V, P, G, w=w, c1=self.c1, c2=self.c2, vmax=vmax, xl=xl, xu=xu, rng=rng,
+                X,
+                V,
+                P,
+                G,
+                w=w,
+                c1=self.c1,
+                c2=self.c2,
+                vmax=vmax,
+                xl=xl,
+                xu=xu,
+                rng=rng,
                 bounds=self.bounds,
             )
             ev = problem.evaluate(X)
@@ -193,8 +203,9 @@ class MPSO(Algorithm):
             # Step 5: self-adaptive mutation of infeasible particles.
             n_mutated = 0
             if self.mutation:
-                X, F, cr, n_mutated = self._mutate(problem, X, F, cr, ev, t, tmax, span, xl, xu,
-                                                   rng, left())
+                X, F, cr, n_mutated = self._mutate(
+                    problem, X, F, cr, ev, t, tmax, span, xl, xu, rng, left()
+                )
                 total_mutations += n_mutated
             # Step 6: personal bests.
             replace = pbest_replacement(F, cr, PF, Pcr, rng)
@@ -222,14 +233,24 @@ class MPSO(Algorithm):
     def _update_archives(self, feasible, infeasible, X, F, cr):
         ok = cr <= 0.0
         feasible = update_archive(
-            feasible, X[ok], F[ok], cr[ok], capacity=self.archive_size, constrained=False,
+            feasible,
+            X[ok],
+            F[ok],
+            cr[ok],
+            capacity=self.archive_size,
+            constrained=False,
             truncation=self.truncation,
         )
         if self.infeasible_archive:
             bad = ~ok
             infeasible = update_archive(
-                infeasible, X[bad], F[bad], cr[bad], capacity=self.infeasible_archive_size,
-                constrained=True, truncation=self.truncation,
+                infeasible,
+                X[bad],
+                F[bad],
+                cr[bad],
+                capacity=self.infeasible_archive_size,
+                constrained=True,
+                truncation=self.truncation,
             )
         return feasible, infeasible
 
@@ -302,9 +323,7 @@ class WMPSO(MPSO):
     """Multi-objective particle swarm without mutation (MPSO with mutation off)."""
 
     name = "wmpso"
-    parameter_constraints = {
-        k: v for k, v in MPSO.parameter_constraints.items() if k != "mutation"
-    }
+    parameter_constraints = {k: v for k, v in MPSO.parameter_constraints.items() if k != "mutation"}
 
     def __init__(self, **params):
         # The names were checked against the signature below (mutation is not among them).

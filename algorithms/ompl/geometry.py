@@ -203,8 +203,9 @@ class RasterScreen:
 
     STEP = 0.25
 
-    def __init__(self, occupied, origin, resolution, box, margin: float = 1e-6,
-                 box_margin: float = 0.0):
+    def __init__(
+        self, occupied, origin, resolution, box, margin: float = 1e-6, box_margin: float = 0.0
+    ):
         occ = np.asarray(occupied, dtype=bool)
         self.occupied = occ
         # Padded by one blocked cell all round: a cell outside the grid is never "free".
@@ -238,8 +239,12 @@ class RasterScreen:
         lo = np.clip(np.ceil(pts - half).astype(np.int64), 0, limit)  # padded index = cell + 1
         hi = np.clip(np.floor(pts + half).astype(np.int64) + 1, 0, limit)
         pad = self.padded
-        touched = (pad[lo[:, 1], lo[:, 0]] | pad[lo[:, 1], hi[:, 0]]
-                   | pad[hi[:, 1], lo[:, 0]] | pad[hi[:, 1], hi[:, 0]])
+        touched = (
+            pad[lo[:, 1], lo[:, 0]]
+            | pad[lo[:, 1], hi[:, 0]]
+            | pad[hi[:, 1], lo[:, 0]]
+            | pad[hi[:, 1], hi[:, 0]]
+        )
         cell = np.clip(np.floor(pts).astype(np.int64) + 1, 0, limit)
         frac = pts - np.floor(pts)
         deep = np.all((frac > self.margin) & (frac < 1.0 - self.margin), axis=1)
@@ -248,11 +253,20 @@ class RasterScreen:
         xmin, ymin, xmax, ymax = self.box
         m = self.box_margin
         world = pts * self.resolution + self.origin
-        out_box = ((world[:, 0] < xmin - m) | (world[:, 0] > xmax + m)
-                   | (world[:, 1] < ymin - m) | (world[:, 1] > ymax + m))
+        out_box = (
+            (world[:, 0] < xmin - m)
+            | (world[:, 0] > xmax + m)
+            | (world[:, 1] < ymin - m)
+            | (world[:, 1] > ymax + m)
+        )
         ends = np.concatenate([a, b], axis=1)
-        ends_in = np.all((ends[:, [0, 2]] > xmin + m) & (ends[:, [0, 2]] < xmax - m)
-                         & (ends[:, [1, 3]] > ymin + m) & (ends[:, [1, 3]] < ymax - m), axis=1)
+        ends_in = np.all(
+            (ends[:, [0, 2]] > xmin + m)
+            & (ends[:, [0, 2]] < xmax - m)
+            & (ends[:, [1, 3]] > ymin + m)
+            & (ends[:, [1, 3]] < ymax - m),
+            axis=1,
+        )
         all_clear = np.bincount(owner, weights=touched, minlength=n) == 0
         blocked = np.bincount(owner, weights=in_obstacle | out_box, minlength=n) > 0
         out = np.full(n, -1, dtype=np.int8)
@@ -282,8 +296,13 @@ class RasterScreen:
             wx, wy = px * res + x0, py * res + y0
             if wx < xmin - m or wx > xmax + m or wy < ymin - m or wy > ymax + m:
                 return 0
-            if (0 <= px < cols_n and 0 <= py < rows_n and margin < px - fx < 1.0 - margin
-                    and margin < py - fy < 1.0 - margin and rows[fy + 1][fx + 1]):
+            if (
+                0 <= px < cols_n
+                and 0 <= py < rows_n
+                and margin < px - fx < 1.0 - margin
+                and margin < py - fy < 1.0 - margin
+                and rows[fy + 1][fx + 1]
+            ):
                 return 0
             if not touched:
                 lx = min(max(math.ceil(px - half), 0), lim_x)
@@ -292,8 +311,12 @@ class RasterScreen:
                 hy = min(max(math.floor(py + half) + 1, 0), lim_y)
                 lo_row, hi_row = rows[ly], rows[hy]
                 touched = bool(lo_row[lx] or lo_row[hx] or hi_row[lx] or hi_row[hx])
-        ends_in = (xmin + m < ax < xmax - m and xmin + m < bx < xmax - m
-                   and ymin + m < ay < ymax - m and ymin + m < by < ymax - m)
+        ends_in = (
+            xmin + m < ax < xmax - m
+            and xmin + m < bx < xmax - m
+            and ymin + m < ay < ymax - m
+            and ymin + m < by < ymax - m
+        )
         return 1 if (ends_in and not touched) else -1
 
 

@@ -211,8 +211,13 @@ def world_view(problem) -> WorldView:
     k = getattr(problem, "k", None) if getattr(problem, "encoding", "") == "waypoints" else None
     raster = getattr(world, "raster", None)
     space = PlanningSpace(
-        bounds, np.asarray(world.start, float), np.asarray(world.target, float), free,
-        range=None if raster is None else max(
+        bounds,
+        np.asarray(world.start, float),
+        np.asarray(world.target, float),
+        free,
+        range=None
+        if raster is None
+        else max(
             RANGE_CELLS * float(raster.resolution),
             RANGE_DIAGONAL * float(np.hypot(bounds[2] - bounds[0], bounds[3] - bounds[1])),
         ),
@@ -334,7 +339,9 @@ class OmplAlgorithm(Algorithm):
             solves.append(record)
             front_X, front_F = _front(found_X, found_F, problem.n_var)
             generation = Generation(
-                k, getattr(problem, "count", 0), front_F.copy(),
+                k,
+                getattr(problem, "count", 0),
+                front_F.copy(),
                 {"checks": float(checks_total), "front_size": float(len(front_F))},
             )
             history.append(generation)
@@ -374,8 +381,11 @@ def _fit(path, free, view: WorldView, allowance: int) -> tuple[np.ndarray | None
     if pairs > allowance:
         path, tests = shortcut(path, free, allowance)
     fitted, more = best_subsequence(
-        path, free, max_edges=view.max_edges,
-        forward=None if keys is None else keys(path), allowance=allowance - tests,
+        path,
+        free,
+        max_edges=view.max_edges,
+        forward=None if keys is None else keys(path),
+        allowance=allowance - tests,
     )
     if fitted is None and view.max_edges is not None:
         xmin, ymin, xmax, ymax = view.space.bounds

@@ -124,7 +124,8 @@ def _optimum_is_population_front(algorithm) -> bool:
 
         set_optimum = type(algorithm)._set_optimum
         known = set_optimum is PymooBase._set_optimum or (
-            set_optimum is NSGA2._set_optimum and key[1] is RankAndCrowding and key[2])
+            set_optimum is NSGA2._set_optimum and key[1] is RankAndCrowding and key[2]
+        )
         _FRONT_RULES[key] = known
     return known
 
@@ -162,7 +163,8 @@ def _front_from_optimum(algorithm, n_obj: int, n_constr: int):
     F = np.array([members[i].F for i in where], dtype=float).reshape(len(where), n_obj)
     rows = F.tolist()
     if len(set(map(tuple, rows))) != len(rows) or not all(
-            math.isfinite(v) for row in rows for v in row):
+        math.isfinite(v) for row in rows for v in row
+    ):
         return None
     return F, n_feasible
 

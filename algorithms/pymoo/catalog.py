@@ -88,7 +88,11 @@ class _GeneticAlgorithm(PymooAlgorithm):
     eliminate_duplicates: bool
     init: str
     parameter_constraints = _genetic(
-        "pop_size", "crossover_prob", "crossover_eta", "mutation_eta", "eliminate_duplicates",
+        "pop_size",
+        "crossover_prob",
+        "crossover_eta",
+        "mutation_eta",
+        "eliminate_duplicates",
         "init",
     )
 
@@ -144,8 +148,14 @@ class SMSEMOA(_GeneticAlgorithm):
     n_offsprings: int | None
     normalize: bool
     parameter_constraints = _genetic(
-        "pop_size", "n_offsprings", "crossover_prob", "crossover_eta", "mutation_eta",
-        "normalize", "eliminate_duplicates", "init",
+        "pop_size",
+        "n_offsprings",
+        "crossover_prob",
+        "crossover_eta",
+        "mutation_eta",
+        "normalize",
+        "eliminate_duplicates",
+        "init",
     )
 
     def __init__(

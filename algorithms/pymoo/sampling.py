@@ -34,8 +34,9 @@ class _SeededSampling:
         self.where = where
 
     def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
-        return initial_population(self.source, int(n_samples), random_state, "seeded",
-                                  where=self.where)
+        return initial_population(
+            self.source, int(n_samples), random_state, "seeded", where=self.where
+        )
 
     def __deepcopy__(self, memo):
         # The adapter deep-copies the pymoo algorithm before each run; the problem
@@ -48,5 +49,8 @@ def seeded_sampling_class() -> type:
     """``SeededSampling``, a pymoo ``Sampling`` subclass (built on first use)."""
     from pymoo.core.sampling import Sampling
 
-    return type("SeededSampling", (_SeededSampling, Sampling),
-                {"__doc__": _SeededSampling.__doc__, "__module__": __name__})
+    return type(
+        "SeededSampling",
+        (_SeededSampling, Sampling),
+        {"__doc__": _SeededSampling.__doc__, "__module__": __name__},
+    )

@@ -341,8 +341,7 @@ class RasterPlanner:
         inside = (i >= 0) & (i <= R) & (j >= 0) & (j <= C)
         node = np.where(inside, i * (C + 1) + j, 0)
         xy = self.origin + self.res * np.stack([j, i], axis=-1).astype(float)
-        near = inside & ok[node] & (np.hypot(*(xy - extra[:, None, :]).transpose(2, 0, 1))
-                                    <= reach)
+        near = inside & ok[node] & (np.hypot(*(xy - extra[:, None, :]).transpose(2, 0, 1)) <= reach)
         rows, cols = np.nonzero(near)
         a_idx, b_node = rows, node[rows, cols]
         # Extra nodes among themselves.
@@ -406,8 +405,7 @@ class RasterPlanner:
         path = self.pull(coords[np.array(order[::-1])], centres, radii)
         return self.refine(path, self.occupied, centres, radii, extra=discs)
 
-    def refine(self, path, blocked, centres=(), radii=(), width: int = 2,
-               extra=None) -> np.ndarray:
+    def refine(self, path, blocked, centres=(), radii=(), width: int = 2, extra=None) -> np.ndarray:
         """The shortest path through the convex corners near ``path`` (or ``path`` itself).
 
         Candidates are the path's own vertices, every corner within ``width``
@@ -456,7 +454,8 @@ class RasterPlanner:
         graph = coo_matrix((w, (a, b)), shape=(n, n)).tocsr()
         # scipy-stubs' dijkstra takes no int ``indices``; scipy does (a scalar source).
         dist, pred = dijkstra(  # type: ignore[call-overload]
-            graph, directed=False, indices=0, return_predecessors=True)
+            graph, directed=False, indices=0, return_predecessors=True
+        )
         current = float(np.hypot(*np.diff(path, axis=0).T).sum())
         if not np.isfinite(dist[1]) or dist[1] >= current:
             return path

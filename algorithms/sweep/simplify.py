@@ -89,8 +89,13 @@ def reduce_vertices(path, k: int, free: SegmentTest) -> np.ndarray | None:
         if len(idx):
             ok = free(path[idx], x[idx]) & free(x[idx], path[idx + 3])
             idx = idx[ok]
-            merge_cost[idx] = (_lengths(path[idx], x[idx]) + _lengths(x[idx], path[idx + 3])
-                               - seg[idx] - seg[idx + 1] - seg[idx + 2])
+            merge_cost[idx] = (
+                _lengths(path[idx], x[idx])
+                + _lengths(x[idx], path[idx + 3])
+                - seg[idx]
+                - seg[idx + 1]
+                - seg[idx + 2]
+            )
         candidates = np.concatenate([best_drop, merge_cost])
         j = int(np.argmin(candidates))
         if not np.isfinite(candidates[j]):

@@ -163,8 +163,11 @@ class DangerSweep(Algorithm):
                 continue
             radii = admissible_radii(float(cap), s.d_min, s.d_max, float(world.beta))
             active = radii > 0
-            test = disc_free(world.segments_free, np.asarray(s.positions).reshape(-1, 2)[active],
-                             radii[active] * (1.0 + DISC_MARGIN))
+            test = disc_free(
+                world.segments_free,
+                np.asarray(s.positions).reshape(-1, 2)[active],
+                radii[active] * (1.0 + DISC_MARGIN),
+            )
             reduced = reduce_vertices(path, k, test)
             out.append(path if reduced is None else reduced)
         return out

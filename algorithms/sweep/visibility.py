@@ -62,8 +62,12 @@ def frame_polygons(bounds) -> list[np.ndarray]:
     """
     xmin, ymin, xmax, ymax = (float(v) for v in bounds)
     w = max(xmax - xmin, ymax - ymin, 1.0)
-    boxes = ((xmin - w, ymin - w, xmax + w, ymin), (xmin - w, ymax, xmax + w, ymax + w),
-             (xmin - w, ymin, xmin, ymax), (xmax, ymin, xmax + w, ymax))
+    boxes = (
+        (xmin - w, ymin - w, xmax + w, ymin),
+        (xmin - w, ymax, xmax + w, ymax + w),
+        (xmin - w, ymin, xmin, ymax),
+        (xmax, ymin, xmax + w, ymax),
+    )
     return [np.array([(x0, y0), (x1, y0), (x1, y1), (x0, y1)]) for x0, y0, x1, y1 in boxes]
 
 
@@ -280,8 +284,9 @@ def shortest_path(start, target, bounds, polygons) -> np.ndarray | None:
     i, j = i[keep], j[keep]
     # A quick necessary test first: a segment with a sample point inside the blocked region
     # shrunk by a margin (so that rounding on a boundary edge never counts) is not free.
-    core = shapely.buffer(blocked, -1e-7 * max(1.0, float(np.abs(w).max(initial=0.0))),
-                          join_style="mitre")
+    core = shapely.buffer(
+        blocked, -1e-7 * max(1.0, float(np.abs(w).max(initial=0.0))), join_style="mitre"
+    )
     shapely.prepare(core)
     t = np.arange(1, 8) / 8.0
     px = nodes[i, 0][:, None] + t[None] * (nodes[j, 0] - nodes[i, 0])[:, None]
@@ -298,7 +303,8 @@ def shortest_path(start, target, bounds, polygons) -> np.ndarray | None:
     graph = coo_matrix((weight, (i, j)), shape=(n, n)).tocsr()
     # scipy-stubs' dijkstra takes no int ``indices``; scipy does (a scalar source).
     dist, pred = dijkstra(  # type: ignore[call-overload]
-        graph, directed=False, indices=0, return_predecessors=True)
+        graph, directed=False, indices=0, return_predecessors=True
+    )
     if not np.isfinite(dist[1]):
         return None
     order = [1]

@@ -55,9 +55,7 @@ def polygon_checker(bounds, polygons):
     their union).
     """
     box = shapely.box(*bounds)
-    union = shapely.unary_union(
-        [shapely.Polygon(p) for p in (*polygons, *frame_polygons(bounds))]
-    )
+    union = shapely.unary_union([shapely.Polygon(p) for p in (*polygons, *frame_polygons(bounds))])
 
     def check(path) -> bool:
         line = shapely.LineString(np.asarray(path, float))
@@ -112,8 +110,9 @@ def free_path_front(
                 "danger-sweep: a world with both a raster and polygons is not supported "
                 f"(this one has a raster and {len(world.polygons)} polygons)"
             )
-        raster = RasterPlanner(world.raster.occupied, world.raster.origin, world.raster.resolution,
-                               sides=sides)
+        raster = RasterPlanner(
+            world.raster.occupied, world.raster.origin, world.raster.resolution, sides=sides
+        )
 
         def planner(centres, radii):
             return raster.shortest_path(start, target, centres, radii)

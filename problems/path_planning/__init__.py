@@ -61,9 +61,18 @@ def load_scenario(
     :class:`pathbench.ValidationError` with every reason the file or the
     overrides are invalid.
     """
-    overrides = dict(lines=lines, rows=rows, y_bounds=y_bounds, beta=beta,
-                     d_min=d_min, d_max=d_max, start=start, target=target,
-                     encoding=encoding, waypoints=waypoints)
+    overrides = dict(
+        lines=lines,
+        rows=rows,
+        y_bounds=y_bounds,
+        beta=beta,
+        d_min=d_min,
+        d_max=d_max,
+        start=start,
+        target=target,
+        encoding=encoding,
+        waypoints=waypoints,
+    )
     return make_problem(_read_scenario_file(path, **overrides))
 
 
@@ -110,8 +119,17 @@ def _factory_for(path: Path):
         start=None,
         target=None,
     ) -> PathPlanningProblem:
-        return load_scenario(path, lines=lines, rows=rows, y_bounds=y_bounds, beta=beta,
-                             d_min=d_min, d_max=d_max, start=start, target=target)
+        return load_scenario(
+            path,
+            lines=lines,
+            rows=rows,
+            y_bounds=y_bounds,
+            beta=beta,
+            d_min=d_min,
+            d_max=d_max,
+            start=start,
+            target=target,
+        )
 
     factory.__doc__ = f"The path-planning problem of {path.name}, with optional overrides."
     return factory

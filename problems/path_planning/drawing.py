@@ -25,26 +25,58 @@ def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
     if raster is not None:
         xmin, ymin, xmax, ymax = raster.extent
         # Row 0 of the raster is the bottom: origin="lower" keeps it there.
-        ax.imshow(raster.occupied, cmap="Greys", vmin=0, vmax=1.6, origin="lower",
-                  extent=(xmin, xmax, ymin, ymax), interpolation="nearest", zorder=0.5)
+        ax.imshow(
+            raster.occupied,
+            cmap="Greys",
+            vmin=0,
+            vmax=1.6,
+            origin="lower",
+            extent=(xmin, xmax, ymin, ymax),
+            interpolation="nearest",
+            zorder=0.5,
+        )
     for k, vertices in enumerate(world.polygons):
         ax.add_patch(
             PolygonPatch(
-                vertices, closed=True, facecolor="0.6", edgecolor="0.2", linewidth=0.8,
-                label="obstacle" if k == 0 else None, zorder=1,
+                vertices,
+                closed=True,
+                facecolor="0.6",
+                edgecolor="0.2",
+                linewidth=0.8,
+                label="obstacle" if k == 0 else None,
+                zorder=1,
             )
         )
     positions, d_min, d_max = world.sources
     for j in range(len(positions)):
         # Radii differ per source, so each pair of rings is its own patch.
-        ax.add_patch(Circle(positions[j], d_min[j], facecolor="tab:red", alpha=0.25,
-                            edgecolor="tab:red", label="d_min" if j == 0 else None, zorder=2))
-        ax.add_patch(Circle(positions[j], d_max[j], fill=False, edgecolor="tab:red",
-                            linestyle="--", linewidth=0.8, label="d_max" if j == 0 else None,
-                            zorder=2))
+        ax.add_patch(
+            Circle(
+                positions[j],
+                d_min[j],
+                facecolor="tab:red",
+                alpha=0.25,
+                edgecolor="tab:red",
+                label="d_min" if j == 0 else None,
+                zorder=2,
+            )
+        )
+        ax.add_patch(
+            Circle(
+                positions[j],
+                d_max[j],
+                fill=False,
+                edgecolor="tab:red",
+                linestyle="--",
+                linewidth=0.8,
+                label="d_max" if j == 0 else None,
+                zorder=2,
+            )
+        )
     if len(positions):
-        ax.plot(positions[:, 0], positions[:, 1], "x", color="tab:red", label="danger source",
-                zorder=3)
+        ax.plot(
+            positions[:, 0], positions[:, 1], "x", color="tab:red", label="danger source", zorder=3
+        )
 
     if grid and hasattr(problem, "x_lines"):
         ax.add_collection(

@@ -104,8 +104,10 @@ def backend() -> str:
             from pathbench.errors import ValidationError
 
             raise ValidationError(
-                [f"{ENV}=numba: numba is not installed (pip install \"pathbench[fast]\"), "
-                 f"or set {ENV}=numpy"]
+                [
+                    f'{ENV}=numba: numba is not installed (pip install "pathbench[fast]"), '
+                    f"or set {ENV}=numpy"
+                ]
             )
         chosen = "numba"
     else:
@@ -148,17 +150,37 @@ def warm_up(*groups: str) -> None:
             F, G, col = np.empty((1, 2)), np.empty((1, 1)), np.empty((1, 1), dtype=np.bool_)
             frame = np.array([1.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1.0, 1.0, 2.0, 1.0, 1.0])
             graded, case = np.empty((1, 1)), np.empty((1, 1), dtype=np.int8)
-            k.lines(X, np.array([0.0, 0.5, 1.0]), frame, np.array([[0.0], [0.0], [0.1], [1.0]]),
-                    np.zeros(6, dtype=np.int64), F, G, col, graded, case)
+            k.lines(
+                X,
+                np.array([0.0, 0.5, 1.0]),
+                frame,
+                np.array([[0.0], [0.0], [0.1], [1.0]]),
+                np.zeros(6, dtype=np.int64),
+                F,
+                G,
+                col,
+                graded,
+                case,
+            )
             k.largest_grade_into(graded, case, F)
             k.frame_points(points, np.eye(2), np.zeros(2), 1.0, np.empty_like(points))
             k.warm.add("lines")
         if "world" in wanted - k.warm:
             _polyline_compiled(k, points, np.zeros((1, 2)), np.zeros(1), np.ones(1), 1.0)
             seg = np.zeros((1, 2))
-            k.convex(seg, seg, seg, np.zeros(1), np.zeros((1, 1, 2)), np.ones((1, 1)),
-                     np.zeros((1, 4)), 0.0, np.zeros(0, dtype=np.int64),
-                     np.zeros(0, dtype=np.int64), np.empty(1))
+            k.convex(
+                seg,
+                seg,
+                seg,
+                np.zeros(1),
+                np.zeros((1, 1, 2)),
+                np.ones((1, 1)),
+                np.zeros((1, 4)),
+                0.0,
+                np.zeros(0, dtype=np.int64),
+                np.zeros(0, dtype=np.int64),
+                np.empty(1),
+            )
             k.near_lines(seg, seg, np.zeros(1), seg, seg, 0.0, np.empty(1, dtype=np.bool_))
             k.warm.add("world")
 
@@ -187,8 +209,7 @@ def _check_polylines(points, positions, d_min, d_max, beta):
 
 def polyline_length_danger_numpy(points, positions, d_min, d_max, beta):
     """The NumPy reference of :func:`polyline_length_danger` (same arguments, same result)."""
-    points, positions, d_min, d_max, beta = _check_polylines(points, positions, d_min, d_max,
-                                                             beta)
+    points, positions, d_min, d_max, beta = _check_polylines(points, positions, d_min, d_max, beta)
     n = points.shape[0]
     length = np.empty(n)
     danger = np.zeros(n)
@@ -262,8 +283,13 @@ def _compiled_danger(k, best, d_min, d_max, beta, out):
 def _polyline_compiled(k, points, positions, d_min, d_max, beta):
     n = points.shape[0]
     length, best = np.empty(n), np.empty((n, positions.shape[0]))
-    k.polyline(np.ascontiguousarray(points), np.ascontiguousarray(positions[:, 0]),
-               np.ascontiguousarray(positions[:, 1]), length, best)
+    k.polyline(
+        np.ascontiguousarray(points),
+        np.ascontiguousarray(positions[:, 0]),
+        np.ascontiguousarray(positions[:, 1]),
+        length,
+        best,
+    )
     danger = np.empty(n)
     _compiled_danger(k, best, d_min, d_max, beta, danger)
     return length, danger
@@ -314,14 +340,18 @@ def _lines_arguments(problem) -> tuple:
     """
     low, up = problem.y_bounds
     f = problem.frame
-    frame = np.array([*f.rotation.ravel(), *f.origin, low, up, problem.n_rows, problem.beta,
-                      0.0])
+    frame = np.array([*f.rotation.ravel(), *f.origin, low, up, problem.n_rows, problem.beta, 0.0])
     frame[-1] = _frame_rounding(problem)
     s = problem.sources
-    sources = np.ascontiguousarray(np.vstack([s.positions[:, 0], s.positions[:, 1], s.d_min,
-                                              s.d_max]), dtype=np.float64).reshape(4, -1)
-    return (np.ascontiguousarray(problem.x_lines, dtype=np.float64), frame, sources,
-            np.ascontiguousarray(problem._prefix_flat, dtype=np.int64))
+    sources = np.ascontiguousarray(
+        np.vstack([s.positions[:, 0], s.positions[:, 1], s.d_min, s.d_max]), dtype=np.float64
+    ).reshape(4, -1)
+    return (
+        np.ascontiguousarray(problem.x_lines, dtype=np.float64),
+        frame,
+        sources,
+        np.ascontiguousarray(problem._prefix_flat, dtype=np.int64),
+    )
 
 
 def _frame_rounding(problem) -> float:
@@ -343,9 +373,13 @@ def _frame_rounding(problem) -> float:
     matches = []
     for fused in (1.0, 0.0):
         got = np.empty_like(expected)
-        k.frame_points(np.ascontiguousarray(problem.waypoints_st(X)),
-                       np.ascontiguousarray(problem.frame.rotation, dtype=np.float64),
-                       np.ascontiguousarray(problem.frame.origin, dtype=np.float64), fused, got)
+        k.frame_points(
+            np.ascontiguousarray(problem.waypoints_st(X)),
+            np.ascontiguousarray(problem.frame.rotation, dtype=np.float64),
+            np.ascontiguousarray(problem.frame.origin, dtype=np.float64),
+            fused,
+            got,
+        )
         matches.append(np.count_nonzero(got == expected))
     return 1.0 if matches[0] >= matches[1] else 0.0
 
@@ -376,14 +410,19 @@ def convex_length(a, b, d, seg_len, normals, offsets, bbox, tolerance, candidate
         parts = np.ascontiguousarray(np.asarray(part_idx)[order], dtype=np.int64)
         ptr = np.zeros(m + 1, dtype=np.int64)
         np.cumsum(np.bincount(np.asarray(seg_idx), minlength=m), out=ptr[1:])
-    _kernels().convex(np.ascontiguousarray(a, dtype=np.float64),
-                      np.ascontiguousarray(b, dtype=np.float64),
-                      np.ascontiguousarray(d, dtype=np.float64),
-                      np.ascontiguousarray(seg_len, dtype=np.float64),
-                      np.ascontiguousarray(normals, dtype=np.float64),
-                      np.ascontiguousarray(offsets, dtype=np.float64),
-                      np.ascontiguousarray(bbox, dtype=np.float64), float(tolerance), ptr, parts,
-                      out)
+    _kernels().convex(
+        np.ascontiguousarray(a, dtype=np.float64),
+        np.ascontiguousarray(b, dtype=np.float64),
+        np.ascontiguousarray(d, dtype=np.float64),
+        np.ascontiguousarray(seg_len, dtype=np.float64),
+        np.ascontiguousarray(normals, dtype=np.float64),
+        np.ascontiguousarray(offsets, dtype=np.float64),
+        np.ascontiguousarray(bbox, dtype=np.float64),
+        float(tolerance),
+        ptr,
+        parts,
+        out,
+    )
     return out
 
 
@@ -395,12 +434,15 @@ def near_lines(a, d, seg_len, points, directions, tolerance):
     finds on an inner edge is one this finds.
     """
     out = np.empty(len(a), dtype=np.bool_)
-    _kernels().near_lines(np.ascontiguousarray(a, dtype=np.float64),
-                          np.ascontiguousarray(d, dtype=np.float64),
-                          np.ascontiguousarray(seg_len, dtype=np.float64),
-                          np.ascontiguousarray(points, dtype=np.float64),
-                          np.ascontiguousarray(directions, dtype=np.float64), float(tolerance),
-                          out)
+    _kernels().near_lines(
+        np.ascontiguousarray(a, dtype=np.float64),
+        np.ascontiguousarray(d, dtype=np.float64),
+        np.ascontiguousarray(seg_len, dtype=np.float64),
+        np.ascontiguousarray(points, dtype=np.float64),
+        np.ascontiguousarray(directions, dtype=np.float64),
+        float(tolerance),
+        out,
+    )
     return out
 
 
@@ -529,8 +571,17 @@ def _frame_points(local, rotation, origin, fused, out):
     r00, r01, r10, r11 = rotation[0, 0], rotation[0, 1], rotation[1, 0], rotation[1, 1]
     for i in range(n):
         for s in range(v):
-            out[i, s, 0], out[i, s, 1] = _to_world(local[i, s, 0], local[i, s, 1], r00, r01,
-                                                   r10, r11, origin[0], origin[1], fused != 0.0)
+            out[i, s, 0], out[i, s, 1] = _to_world(
+                local[i, s, 0],
+                local[i, s, 1],
+                r00,
+                r01,
+                r10,
+                r11,
+                origin[0],
+                origin[1],
+                fused != 0.0,
+            )
 
 
 def _lines_kernel(X, x_lines, frame, sources, prefix, F, G, col, graded, case):
@@ -658,8 +709,12 @@ def _convex_kernel(a, b, d, seg_len, normals, offsets, bbox, tol, ptr, parts, ou
                 j = parts[ptr[i] + c]
             else:
                 j = c
-                if not (lox <= bbox[j, 2] and hix >= bbox[j, 0] and loy <= bbox[j, 3]
-                        and hiy >= bbox[j, 1]):
+                if not (
+                    lox <= bbox[j, 2]
+                    and hix >= bbox[j, 0]
+                    and loy <= bbox[j, 3]
+                    and hiy >= bbox[j, 1]
+                ):
                     continue
             frac = _clip_fraction(ax, ay, dx, dy, normals, offsets, j, tol)
             # Round-off along an edge (parallel only up to an ulp): touching.

@@ -32,8 +32,7 @@ from .model import PathPlanningProblem
 from .scenario import Scenario, is_scenario_data, parse_scenario, read_toml
 from .waypoints import WaypointProblem
 
-__all__ = ["FILE_SUFFIXES", "MapWithoutEndpoints", "make_problem", "read_problem_file",
-           "reencode"]
+__all__ = ["FILE_SUFFIXES", "MapWithoutEndpoints", "make_problem", "read_problem_file", "reencode"]
 
 
 class MapWithoutEndpoints(ValidationError):
@@ -42,6 +41,7 @@ class MapWithoutEndpoints(ValidationError):
     def __init__(self, reasons, summary: str):
         super().__init__(reasons)
         self.valid_summary = summary
+
 
 FILE_SUFFIXES = (".toml", ".scen", ".map", ".yaml", ".yml")
 
@@ -61,8 +61,9 @@ def reencode(scenario: Scenario, encoding: str, **options):
 
     from .scenario import ENCODINGS
 
-    reasons = check_known_keys(options, ("waypoints",), what="encoding option",
-                               where=scenario.origin)
+    reasons = check_known_keys(
+        options, ("waypoints",), what="encoding option", where=scenario.origin
+    )
     if encoding not in ENCODINGS:
         reasons += check_known_keys([encoding], ENCODINGS, what="encoding", where=scenario.origin)
     waypoints = options.get("waypoints", scenario.waypoints)
@@ -71,8 +72,9 @@ def reencode(scenario: Scenario, encoding: str, **options):
     if reasons:
         raise ValidationError(reasons)
     overridden = tuple(sorted(set(scenario.overridden) | {"encoding"} | set(options)))
-    return make_problem(replace(scenario, encoding=encoding, waypoints=waypoints,
-                                overridden=overridden))
+    return make_problem(
+        replace(scenario, encoding=encoding, waypoints=waypoints, overridden=overridden)
+    )
 
 
 def read_problem_file(path, **overrides):
@@ -87,21 +89,34 @@ def read_problem_file(path, **overrides):
         data = read_toml(path)
         if not is_scenario_data(data):
             return None
-        scenario = parse_scenario(data, origin=path.name, default_name=path.stem,
-                                  overrides=overrides, base_dir=path.parent)
+        scenario = parse_scenario(
+            data,
+            origin=path.name,
+            default_name=path.stem,
+            overrides=overrides,
+            base_dir=path.parent,
+        )
         return make_problem(scenario)
     if suffix in (".scen", ".map", ".yaml", ".yml"):
         overrides.setdefault("encoding", "waypoints")
     if suffix == ".scen":
         if pair is None:
-            raise ValidationError(f"{path.name}: a .scen file holds many start/goal pairs: "
-                                  "choose one with pair=K (--pair K on the command line)")
+            raise ValidationError(
+                f"{path.name}: a .scen file holds many start/goal pairs: "
+                "choose one with pair=K (--pair K on the command line)"
+            )
         chosen = read_scen_pair(path, pair)
-        data = {"start": list(chosen.start), "target": list(chosen.goal),
-                "map": chosen.map_path.name}
+        data = {
+            "start": list(chosen.start),
+            "target": list(chosen.goal),
+            "map": chosen.map_path.name,
+        }
         scenario = parse_scenario(
-            data, origin=f"{path.name} pair {pair}", default_name=f"{path.stem}-{pair}",
-            overrides=overrides, base_dir=path.parent,
+            data,
+            origin=f"{path.name} pair {pair}",
+            default_name=f"{path.stem}-{pair}",
+            overrides=overrides,
+            base_dir=path.parent,
             extra={"scen": path.name, "pair": pair, "octile_optimal": chosen.optimal_length},
         )
         return make_problem(scenario)
@@ -109,18 +124,21 @@ def read_problem_file(path, **overrides):
         raster = read_map(path, unknown=overrides.pop("unknown", "blocked"))
         if "start" not in overrides or "target" not in overrides:
             rows, cols = raster.shape
-            summary = (f"valid map ({cols} x {rows} cells of side {raster.resolution:g}, "
-                       f"{int(raster.occupied.sum())} blocked); a problem on it needs a start "
-                       "and a target (a .scen file with a pair, or a scenario TOML with map =)")
+            summary = (
+                f"valid map ({cols} x {rows} cells of side {raster.resolution:g}, "
+                f"{int(raster.occupied.sum())} blocked); a problem on it needs a start "
+                "and a target (a .scen file with a pair, or a scenario TOML with map =)"
+            )
             raise MapWithoutEndpoints(
                 f"{path.name}: the map is valid ({cols} x {rows} cells, "
                 f"{int(raster.occupied.sum())} blocked), but a map alone has no start and "
                 "target: give start= and target= (world coordinates), use a .scen file with "
-                "pair=, or a scenario TOML with map = \"" + path.name + "\" and start/target",
+                'pair=, or a scenario TOML with map = "' + path.name + '" and start/target',
                 summary,
             )
-        scenario = parse_scenario({}, origin=path.name, default_name=path.stem,
-                                  overrides=overrides, raster=raster)
+        scenario = parse_scenario(
+            {}, origin=path.name, default_name=path.stem, overrides=overrides, raster=raster
+        )
         scenario = _with_map_name(scenario, path.name)
         return make_problem(scenario)
     return None

@@ -77,8 +77,9 @@ def _read_text(path: Path) -> str:
 
 def _check_size(path: Path, width: int, height: int) -> None:
     if width < 1 or height < 1:
-        raise ValidationError(f"{path.name}: map size must be at least 1 x 1, "
-                              f"got {width} x {height}")
+        raise ValidationError(
+            f"{path.name}: map size must be at least 1 x 1, got {width} x {height}"
+        )
     if width > MAX_CELLS or height > MAX_CELLS:
         raise ValidationError(
             f"{path.name}: map of {width} x {height} cells exceeds the limit of "
@@ -100,14 +101,16 @@ def read_movingai_map(path) -> Raster:
         if len(parts) == 2:
             header[parts[0].lower()] = parts[1]
         elif lines[i].strip():
-            raise ValidationError(f"{path.name}: line {i + 1}: expected 'key value' or 'map', "
-                                  f"got {lines[i][:40]!r}")
+            raise ValidationError(
+                f"{path.name}: line {i + 1}: expected 'key value' or 'map', got {lines[i][:40]!r}"
+            )
         i += 1
     if i == len(lines):
         raise ValidationError(f"{path.name}: no 'map' line: not a Moving AI map")
     if header.get("type", "octile") != "octile":
-        raise ValidationError(f"{path.name}: type {header['type']!r} is not supported "
-                              "(only 'octile' grids)")
+        raise ValidationError(
+            f"{path.name}: type {header['type']!r} is not supported (only 'octile' grids)"
+        )
     try:
         height, width = int(header["height"]), int(header["width"])
     except KeyError as exc:
@@ -115,20 +118,23 @@ def read_movingai_map(path) -> Raster:
     except ValueError:
         raise ValidationError(f"{path.name}: height and width must be integers") from None
     _check_size(path, width, height)
-    rows = lines[i + 1: i + 1 + height]
+    rows = lines[i + 1 : i + 1 + height]
     if len(rows) < height:
         raise ValidationError(f"{path.name}: {len(rows)} map rows, the header says {height}")
     reasons = []
     for r, row in enumerate(rows):
         if len(row) != width:
-            reasons.append(f"{path.name}: line {i + 2 + r}: {len(row)} cells, the header says "
-                           f"width {width}")
+            reasons.append(
+                f"{path.name}: line {i + 2 + r}: {len(row)} cells, the header says width {width}"
+            )
         else:
             bad = set(row) - PASSABLE - BLOCKED
             if bad:
                 col = min(row.index(ch) for ch in bad)
-                reasons.append(f"{path.name}: line {i + 2 + r}, column {col}: unknown terrain "
-                               f"{row[col]!r} (passable: . G S; blocked: @ O T W)")
+                reasons.append(
+                    f"{path.name}: line {i + 2 + r}, column {col}: unknown terrain "
+                    f"{row[col]!r} (passable: . G S; blocked: @ O T W)"
+                )
         if len(reasons) >= 10:
             break
     if reasons:
@@ -168,8 +174,10 @@ def read_scen_pair(path, pair: int) -> MapPair:
     if isinstance(pair, bool) or not isinstance(pair, int):
         raise ValidationError(f"{path.name}: pair must be an integer, got {pair!r}")
     if not 0 <= pair < len(lines):
-        raise ValidationError(f"{path.name}: pair {pair} does not exist: the file has "
-                              f"{len(lines)} pairs, 0 .. {len(lines) - 1}")
+        raise ValidationError(
+            f"{path.name}: pair {pair} does not exist: the file has "
+            f"{len(lines)} pairs, 0 .. {len(lines) - 1}"
+        )
     fields = lines[pair].split("\t")
     where = f"{path.name}: line {pair + 2}"
     if len(fields) != 9:
@@ -181,12 +189,14 @@ def read_scen_pair(path, pair: int) -> MapPair:
         raise ValidationError(f"{where}: width, height and coordinates must be integers") from None
     map_path = path.parent / Path(fields[1]).name
     if not map_path.is_file():
-        raise ValidationError(f"{where}: its map {fields[1]!r} is not beside it "
-                              f"(looked for {map_path})")
+        raise ValidationError(
+            f"{where}: its map {fields[1]!r} is not beside it (looked for {map_path})"
+        )
     for name, (x, y) in (("start", (sx, sy)), ("goal", (gx, gy))):
         if not (0 <= x < width and 0 <= y < height):
-            raise ValidationError(f"{where}: {name} ({x}, {y}) is outside the "
-                                  f"{width} x {height} map")
+            raise ValidationError(
+                f"{where}: {name} ({x}, {y}) is outside the {width} x {height} map"
+            )
     return MapPair(
         map_path=map_path,
         index=pair,
@@ -222,8 +232,9 @@ def _read_flat_yaml(path: Path) -> dict:
         if not body.strip():
             continue
         if ":" not in body or body.startswith((" ", "\t", "-")):
-            raise ValidationError(f"{path.name}: line {n}: expected 'key: value', "
-                                  f"got {line[:40]!r}")
+            raise ValidationError(
+                f"{path.name}: line {n}: expected 'key: value', got {line[:40]!r}"
+            )
         key, value = body.split(":", 1)
         data[key.strip()] = _yaml_value(value)
     return data
@@ -238,19 +249,20 @@ def read_pgm(path) -> tuple[np.ndarray, int]:
         raise ValidationError(f"{path}: cannot be read: {exc.strerror or exc}") from None
     magic = raw[:2]
     if magic not in (b"P5", b"P2"):
-        raise ValidationError(f"{path.name}: not a PGM image (starts with {raw[:2]!r}; "
-                              "only P5 and P2 are read)")
+        raise ValidationError(
+            f"{path.name}: not a PGM image (starts with {raw[:2]!r}; only P5 and P2 are read)"
+        )
     # Header: magic, width, height, maxval, separated by whitespace and comments.
     tokens: list[bytes] = []
     pos = 2
     while len(tokens) < 3:
-        while pos < len(raw) and raw[pos:pos + 1].isspace():
+        while pos < len(raw) and raw[pos : pos + 1].isspace():
             pos += 1
-        if raw[pos:pos + 1] == b"#":
+        if raw[pos : pos + 1] == b"#":
             pos = raw.find(b"\n", pos) + 1 or len(raw)
             continue
         start = pos
-        while pos < len(raw) and not raw[pos:pos + 1].isspace() and raw[pos:pos + 1] != b"#":
+        while pos < len(raw) and not raw[pos : pos + 1].isspace() and raw[pos : pos + 1] != b"#":
             pos += 1
         if start == pos:
             raise ValidationError(f"{path.name}: PGM header ends early")
@@ -258,8 +270,9 @@ def read_pgm(path) -> tuple[np.ndarray, int]:
     try:
         width, height, maxval = (int(t) for t in tokens)
     except ValueError:
-        raise ValidationError(f"{path.name}: PGM header must give integer width, height and "
-                              "maxval") from None
+        raise ValidationError(
+            f"{path.name}: PGM header must give integer width, height and maxval"
+        ) from None
     _check_size(path, width, height)
     if not 0 < maxval < 65536:
         raise ValidationError(f"{path.name}: PGM maxval must be in 1 .. 65535, got {maxval}")
@@ -268,13 +281,12 @@ def read_pgm(path) -> tuple[np.ndarray, int]:
         dtype = np.dtype(">u2") if maxval > 255 else np.dtype(np.uint8)
         need = width * height * dtype.itemsize
         if len(raw) - pos < need:
-            raise ValidationError(f"{path.name}: {len(raw) - pos} bytes of pixels, "
-                                  f"{width} x {height} needs {need}")
+            raise ValidationError(
+                f"{path.name}: {len(raw) - pos} bytes of pixels, {width} x {height} needs {need}"
+            )
         pixels = np.frombuffer(raw, dtype=dtype, count=width * height, offset=pos)
     else:
-        body = b" ".join(
-            line.split(b"#", 1)[0] for line in raw[pos:].splitlines()
-        ).split()
+        body = b" ".join(line.split(b"#", 1)[0] for line in raw[pos:].splitlines()).split()
         if len(body) < width * height:
             raise ValidationError(f"{path.name}: {len(body)} pixels, {width} x {height} needed")
         pixels = np.array(body[: width * height], dtype=np.int64)
@@ -299,8 +311,10 @@ def read_ros_map(path, *, unknown: str = "blocked") -> Raster:
 
     def number(key):
         value = data[key]
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(
-            value
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float)
+            or not math.isfinite(value)
         ):
             reasons.append(f"{path.name}: {key}: must be a number, got {value!r}")
             return None
@@ -316,33 +330,40 @@ def read_ros_map(path, *, unknown: str = "blocked") -> Raster:
         reasons.append(f"{path.name}: resolution: must be > 0, got {resolution}")
     if negate not in (0, 1):
         reasons.append(f"{path.name}: negate: must be 0 or 1, got {negate!r}")
-    if not (isinstance(origin, list) and len(origin) == 3
-            and all(isinstance(v, int | float) for v in origin)):
+    if not (
+        isinstance(origin, list)
+        and len(origin) == 3
+        and all(isinstance(v, int | float) for v in origin)
+    ):
         reasons.append(f"{path.name}: origin: must be [x, y, yaw], got {origin!r}")
     elif origin[2] != 0:
         reasons.append(f"{path.name}: origin: a rotated map (yaw {origin[2]}) is not supported")
     if mode not in ("trinary", "scale"):
         reasons.append(f"{path.name}: mode: {mode!r} is not supported (trinary or scale)")
-    if occupied_thresh is not None and free_thresh is not None and not (
-        0 <= free_thresh <= occupied_thresh <= 1
+    if (
+        occupied_thresh is not None
+        and free_thresh is not None
+        and not (0 <= free_thresh <= occupied_thresh <= 1)
     ):
-        reasons.append(f"{path.name}: thresholds must satisfy 0 <= free_thresh <= "
-                       f"occupied_thresh <= 1, got {free_thresh} and {occupied_thresh}")
+        reasons.append(
+            f"{path.name}: thresholds must satisfy 0 <= free_thresh <= "
+            f"occupied_thresh <= 1, got {free_thresh} and {occupied_thresh}"
+        )
     if not isinstance(data["image"], str) or not data["image"]:
         reasons.append(f"{path.name}: image: must be a file name, got {data['image']!r}")
     if reasons:
         raise ValidationError(reasons)
     image = path.parent / data["image"]
     if not image.is_file():
-        raise ValidationError(f"{path.name}: image: {data['image']!r} not found (looked for "
-                              f"{image})")
+        raise ValidationError(
+            f"{path.name}: image: {data['image']!r} not found (looked for {image})"
+        )
     pixels, maxval = read_pgm(image)
     p = pixels / maxval if negate else (maxval - pixels) / maxval
     occupied = p > occupied_thresh
     free = p < free_thresh
     blocked = occupied if unknown == "free" else ~free
-    return Raster(blocked[::-1], origin=(float(origin[0]), float(origin[1])),
-                  resolution=resolution)
+    return Raster(blocked[::-1], origin=(float(origin[0]), float(origin[1])), resolution=resolution)
 
 
 def read_map(path, *, unknown: str = "blocked") -> Raster:

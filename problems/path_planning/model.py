@@ -124,9 +124,11 @@ class PathPlanningProblem(Problem):
                     f"occupied grid cell (column {column}, row {r0}) overlapping {names[owner]}"
                 )
         if reasons and self.scenario.raster is not None:
-            reasons.append(f"{self.scenario.origin}: the paper's grid ({self.m + 1} columns x "
-                           f"{self.n_rows} rows across the S-T band) is coarse on a map: "
-                           "encoding=\"waypoints\" has no grid")
+            reasons.append(
+                f"{self.scenario.origin}: the paper's grid ({self.m + 1} columns x "
+                f"{self.n_rows} rows across the S-T band) is coarse on a map: "
+                'encoding="waypoints" has no grid'
+            )
         reasons += endpoint_reasons(self.scenario, self.world)
         if reasons:
             raise ValidationError(reasons)
@@ -277,9 +279,12 @@ class PathPlanningProblem(Problem):
             x, y = local[:, 0], local[:, 1]
             if len(local) < 2 or np.any(np.diff(x) <= 0):
                 continue
-            if abs(x[0]) > tol or abs(y[0]) > tol or abs(x[-1] - self.length) > tol or abs(
-                y[-1]
-            ) > tol:
+            if (
+                abs(x[0]) > tol
+                or abs(y[0]) > tol
+                or abs(x[-1] - self.length) > tol
+                or abs(y[-1]) > tol
+            ):
                 continue
             ordinates = np.interp(self.x_lines[1:-1], x, y)
             low, up = self.y_bounds
@@ -330,9 +335,13 @@ def world_of(scenario: Scenario, band_bounds=None) -> World:
     else:
         bounds = band_bounds if band_bounds is not None else _band_rectangle(scenario)
     return World(
-        scenario.start, scenario.target, bounds,
+        scenario.start,
+        scenario.target,
+        bounds,
         polygons=[np.array(v, dtype=float) for v in scenario.obstacles],
-        raster=raster, sources=sources, beta=scenario.beta,
+        raster=raster,
+        sources=sources,
+        beta=scenario.beta,
     )
 
 
@@ -373,8 +382,9 @@ def endpoint_reasons(scenario: Scenario, world: World) -> list[str]:
         label = f"{scenario.origin}: {scenario.field_label(key)}"
         x, y = point
         if not (xmin <= x <= xmax and ymin <= y <= ymax):
-            reasons.append(f"{label}: {point.tolist()} lies outside the bounds "
-                           f"{list(world.bounds)}")
+            reasons.append(
+                f"{label}: {point.tolist()} lies outside the bounds {list(world.bounds)}"
+            )
         elif world.raster is not None and not world.points_free(point[None])[0]:
             where = scenario.map or "the map"
             reasons.append(f"{label}: {point.tolist()} lies in a blocked cell of {where}")

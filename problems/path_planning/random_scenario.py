@@ -44,8 +44,10 @@ def _count(value, name: str, reasons: list[str], minimum: int = 0) -> int:
 def _radius_range(size, reasons: list[str], limit: float) -> tuple[float, float]:
     if isinstance(size, numbers.Real) and not isinstance(size, bool):
         low = high = float(size)
-    elif isinstance(size, list | tuple) and len(size) == 2 and all(
-        isinstance(v, numbers.Real) and not isinstance(v, bool) for v in size
+    elif (
+        isinstance(size, list | tuple)
+        and len(size) == 2
+        and all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in size)
     ):
         low, high = float(size[0]), float(size[1])
     else:

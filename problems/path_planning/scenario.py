@@ -99,8 +99,19 @@ OVERRIDES = {
     "unknown": "map.unknown",
 }
 
-TOP_KEYS = ("name", "description", "start", "target", "grid", "danger", "obstacles", "map",
-            "bounds", "encoding", "waypoints")
+TOP_KEYS = (
+    "name",
+    "description",
+    "start",
+    "target",
+    "grid",
+    "danger",
+    "obstacles",
+    "map",
+    "bounds",
+    "encoding",
+    "waypoints",
+)
 MAP_KEYS = ("file", "unknown")
 ENCODINGS = ("lines", "waypoints")
 DEFAULT_WAYPOINTS = 8
@@ -169,8 +180,11 @@ class Scenario:
             "obstacles": [[list(v) for v in poly] for poly in self.obstacles],
             **({"bounds": list(self.bounds)} if self.bounds is not None else {}),
             **({"map": self.map} if self.map is not None else {}),
-            **({"encoding": self.encoding, "waypoints": self.waypoints}
-               if self.encoding != "lines" else {}),
+            **(
+                {"encoding": self.encoding, "waypoints": self.waypoints}
+                if self.encoding != "lines"
+                else {}
+            ),
             **self.extra,
         }
 
@@ -375,9 +389,7 @@ def parse_scenario(
     """
     overrides = {k: v for k, v in (overrides or {}).items() if v is not None}
     reasons = _Reasons(origin)
-    unknown_overrides = check_known_keys(
-        overrides, OVERRIDES, what="override", where=origin
-    )
+    unknown_overrides = check_known_keys(overrides, OVERRIDES, what="override", where=origin)
     reasons.items.extend(unknown_overrides)
     if not isinstance(data, dict):
         reasons.add("(top level)", "must be a table")
@@ -385,9 +397,11 @@ def parse_scenario(
     reasons.keys(data, TOP_KEYS, "", "key")
 
     def label(name: str, override: str | None = None) -> str:
-        return f"{name} (override {override}={_describe(overrides[override])})" if (
-            override in overrides
-        ) else name
+        return (
+            f"{name} (override {override}={_describe(overrides[override])})"
+            if (override in overrides)
+            else name
+        )
 
     def pick(table: dict, key: str, override: str | None, default):
         if override is not None and override in overrides:
@@ -418,15 +432,22 @@ def parse_scenario(
     reasons.keys(grid, GRID_KEYS, "grid", "key")
     lines = _integer(
         pick(grid, "lines", "lines", DEFAULTS["lines"]),
-        label("grid.lines", "lines"), reasons, 1, "m >= 1 inner lines",
+        label("grid.lines", "lines"),
+        reasons,
+        1,
+        "m >= 1 inner lines",
     )
     rows = _integer(
         pick(grid, "rows", "rows", DEFAULTS["rows"]),
-        label("grid.rows", "rows"), reasons, 1, "rows = n + 1 with n >= 0",
+        label("grid.rows", "rows"),
+        reasons,
+        1,
+        "rows = n + 1 with n >= 0",
     )
     y_bounds = _check_bounds(
         pick(grid, "y_bounds", "y_bounds", DEFAULTS["y_bounds"]),
-        label("grid.y_bounds", "y_bounds"), reasons,
+        label("grid.y_bounds", "y_bounds"),
+        reasons,
     )
     _check_size(lines, rows, label("grid.lines", "lines"), label("grid.rows", "rows"), reasons)
 
@@ -481,23 +502,37 @@ def parse_scenario(
     map_name, raster = _parse_map(data, overrides, base_dir, raster, reasons)
     bounds = None
     if "bounds" in data or "bounds" in overrides:
-        bounds = _rectangle(pick(data, "bounds", "bounds", None), label("bounds", "bounds"),
-                            reasons)
+        bounds = _rectangle(
+            pick(data, "bounds", "bounds", None), label("bounds", "bounds"), reasons
+        )
     encoding = pick(data, "encoding", "encoding", "lines")
     if encoding not in ENCODINGS:
         from pathbench.errors import did_you_mean
 
         hint = did_you_mean(str(encoding), ENCODINGS, " (did you mean {!r}?)")
-        reasons.add(label("encoding", "encoding"), f"must be one of {', '.join(ENCODINGS)}, got "
-                    f"{_describe(encoding)}" + hint)
+        reasons.add(
+            label("encoding", "encoding"),
+            f"must be one of {', '.join(ENCODINGS)}, got {_describe(encoding)}" + hint,
+        )
         encoding = "lines"
-    waypoints = _integer(pick(data, "waypoints", "waypoints", DEFAULT_WAYPOINTS),
-                         label("waypoints", "waypoints"), reasons, 1, "K >= 1 waypoints")
+    waypoints = _integer(
+        pick(data, "waypoints", "waypoints", DEFAULT_WAYPOINTS),
+        label("waypoints", "waypoints"),
+        reasons,
+        1,
+        "K >= 1 waypoints",
+    )
 
     if not reasons.items:
         _check_overflow(
-            start, target, y_bounds, lines, sources, obstacles,
-            label("grid.y_bounds", "y_bounds"), reasons,
+            start,
+            target,
+            y_bounds,
+            lines,
+            sources,
+            obstacles,
+            label("grid.y_bounds", "y_bounds"),
+            reasons,
         )
     reasons.raise_if_any()
     # Each check above that gives None also adds a reason, so none is None here.
@@ -582,5 +617,6 @@ def read_scenario(path, **overrides) -> Scenario:
     """The validated scenario of a TOML file, with keyword overrides applied."""
     path = Path(path)
     data = read_toml(path)
-    return parse_scenario(data, origin=path.name, default_name=path.stem, overrides=overrides,
-                          base_dir=path.parent)
+    return parse_scenario(
+        data, origin=path.name, default_name=path.stem, overrides=overrides, base_dir=path.parent
+    )

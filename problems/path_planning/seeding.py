@@ -179,9 +179,9 @@ def _steps(rows: int, cols: int, cell: tuple[float, float], forward: tuple[float
         if r1 <= r0 or c1 <= c0:
             continue
         tail = index[r0:r1, c0:c1].ravel()
-        head = index[r0 + dr:r1 + dr, c0 + dc:c1 + dc].ravel()
-        side_a = index[r0 + dr:r1 + dr, c0:c1].ravel()
-        side_b = index[r0:r1, c0 + dc:c1 + dc].ravel()
+        head = index[r0 + dr : r1 + dr, c0 + dc : c1 + dc].ravel()
+        side_a = index[r0 + dr : r1 + dr, c0:c1].ravel()
+        side_b = index[r0:r1, c0 + dc : c1 + dc].ravel()
         length = np.full(tail.size, np.hypot(dc * cell[0], dr * cell[1]))
         parts.append((tail, head, length, side_a, side_b))
     if not parts:
@@ -213,8 +213,12 @@ def grid_graph(free: np.ndarray, cell=(1.0, 1.0), forward=None) -> csr_matrix:
 
 
 def grid_shortest_path(
-    free: np.ndarray, start: tuple[int, int], goal: tuple[int, int], *,
-    cell=(1.0, 1.0), forward=None,
+    free: np.ndarray,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    *,
+    cell=(1.0, 1.0),
+    forward=None,
 ) -> tuple[np.ndarray, float] | None:
     """The shortest path of :func:`grid_graph` from cell ``start`` to ``goal`` (row, col).
 
@@ -270,8 +274,9 @@ def block_discs(grid: SearchGrid, centres, radii) -> np.ndarray:
     """The cells whose closed box comes nearer than ``radii[j]`` to ``centres[j]``, any j."""
     x0, y0, x1, y1 = grid.cell_boxes()
     blocked = np.zeros(grid.shape, dtype=bool)
-    for (px, py), r in zip(np.asarray(centres, float).reshape(-1, 2),
-                           np.asarray(radii, float).ravel(), strict=True):
+    for (px, py), r in zip(
+        np.asarray(centres, float).reshape(-1, 2), np.asarray(radii, float).ravel(), strict=True
+    ):
         dx = np.maximum(np.maximum(x0 - px, px - x1), 0.0)
         dy = np.maximum(np.maximum(y0 - py, py - y1), 0.0)
         blocked |= np.hypot(dx, dy) < r
@@ -292,8 +297,9 @@ def block_segments(grid: SearchGrid, a, b) -> np.ndarray:
     a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
     for (ax, ay), (bx, by) in zip(a, b, strict=True):
         xlo, xhi = min(ax, bx), max(ax, bx)
-        c = np.arange(max(0, int(np.floor((xlo - ox) / w)) - 1),
-                      min(cols, int(np.floor((xhi - ox) / w)) + 2))
+        c = np.arange(
+            max(0, int(np.floor((xlo - ox) / w)) - 1), min(cols, int(np.floor((xhi - ox) / w)) + 2)
+        )
         x0, x1 = ox + c * w, ox + (c + 1) * w
         meets = (x0 <= xhi + eps) & (x1 >= xlo - eps)
         c, x0, x1 = c[meets], x0[meets], x1[meets]
@@ -304,8 +310,10 @@ def block_segments(grid: SearchGrid, a, b) -> np.ndarray:
             yb = _ordinate(np.minimum(x1, xhi), ax, ay, bx, by)
             ylo, yhi = np.minimum(ya, yb), np.maximum(ya, yb)
         for col, lo, hi in zip(c, ylo, yhi, strict=True):
-            r = np.arange(max(0, int(np.floor((lo - oy) / h)) - 1),
-                          min(rows, int(np.floor((hi - oy) / h)) + 2))
+            r = np.arange(
+                max(0, int(np.floor((lo - oy) / h)) - 1),
+                min(rows, int(np.floor((hi - oy) / h)) + 2),
+            )
             r = r[(oy + r * h <= hi + eps) & (oy + (r + 1) * h >= lo - eps)]
             blocked[r, col] = True
     return blocked
@@ -401,13 +409,23 @@ def _paper_search(problem) -> _Search:
     r0 = int(problem.rows_of(np.zeros(1))[0])
     sources = problem.sources
     world = getattr(problem, "world", None)
-    radius = (world.danger_radius if world is not None else
-              lambda tau: admissible_radius(tau, sources.d_min, sources.d_max, problem.beta))
+    radius = (
+        world.danger_radius
+        if world is not None
+        else lambda tau: admissible_radius(tau, sources.d_min, sources.d_max, problem.beta)
+    )
     return _Search(
-        grid, np.zeros(2), np.array([problem.length, 0.0]),
-        np.asarray(problem.sources_st, float).reshape(-1, 2), np.asarray(sources.d_min, float),
-        radius, float(problem.beta), np.array([0.0, 1.0]), np.array([1.0, 0.0]),
-        problem.frame.to_world, cell[1],
+        grid,
+        np.zeros(2),
+        np.array([problem.length, 0.0]),
+        np.asarray(problem.sources_st, float).reshape(-1, 2),
+        np.asarray(sources.d_min, float),
+        radius,
+        float(problem.beta),
+        np.array([0.0, 1.0]),
+        np.array([1.0, 0.0]),
+        problem.frame.to_world,
+        cell[1],
         # S and T in the rows the problem itself gives them (the same arithmetic).
         ends=((r0, 0), (r0, problem.m)),
     )
@@ -426,8 +444,10 @@ def _world_search(problem) -> _Search:
         grid = grid.adding(block_outside(grid, world.bounds))
     else:
         side = max(xmax - xmin, ymax - ymin) / POLYGON_CELLS
-        shape = (max(1, int(np.ceil((ymax - ymin) / side - 1e-9))),
-                 max(1, int(np.ceil((xmax - xmin) / side - 1e-9))))
+        shape = (
+            max(1, int(np.ceil((ymax - ymin) / side - 1e-9))),
+            max(1, int(np.ceil((xmax - xmin) / side - 1e-9))),
+        )
         grid = SearchGrid(np.zeros(shape, bool), (xmin, ymin), (side, side))
         grid = grid.adding(block_outside(grid, world.bounds))
         obstacles = rasterise_polygons(grid, world.polygons)
@@ -446,9 +466,17 @@ def _world_search(problem) -> _Search:
         grid = grid.adding(_outside_band(grid, start, v, np.min(problem.xl), np.max(problem.xu)))
     sources = world.sources
     return _Search(
-        grid, start, target, np.asarray(sources.positions, float).reshape(-1, 2),
-        np.asarray(sources.d_min, float), world.danger_radius, float(world.beta), v, forward,
-        lambda points: np.asarray(points, float), side,
+        grid,
+        start,
+        target,
+        np.asarray(sources.positions, float).reshape(-1, 2),
+        np.asarray(sources.d_min, float),
+        world.danger_radius,
+        float(world.beta),
+        v,
+        forward,
+        lambda points: np.asarray(points, float),
+        side,
     )
 
 
@@ -500,7 +528,7 @@ def find_routes(search: _Search) -> list[Route]:
         radii = np.asarray(search.danger_radius(tau), float)
         candidates.append((f"danger<={tau:.3g}", block_discs(grid, search.positions, radii)))
     for j, p in enumerate(search.positions):
-        disc = block_discs(grid, p[None], search.d_min[j:j + 1])
+        disc = block_discs(grid, p[None], search.d_min[j : j + 1])
         for side, sign in (("right", 1.0), ("left", -1.0)):
             # A ray to the left of S -> T forces the route past the source's right.
             ray = block_segments(grid, p[None], (p + sign * reach * search.side)[None])
@@ -544,8 +572,9 @@ class Seeder:
             self._noise = search.noise
             self._routes = find_routes(search)
             if not self._routes:
-                what = ("x-monotone route in the S-T frame" if search.forward is not None
-                        else "route")
+                what = (
+                    "x-monotone route in the S-T frame" if search.forward is not None else "route"
+                )
                 self.notes.append(f"the grid search found no {what}: seeds are uniformly random")
         return self._routes
 
@@ -630,8 +659,10 @@ def string_pull(polyline: np.ndarray, segments_free) -> np.ndarray:
     while kept[-1] < last:
         i = kept[-1]
         later = np.arange(i + 1, last + 1)
-        free = np.asarray(segments_free(np.repeat(polyline[i:i + 1], len(later), axis=0),
-                                        polyline[later]), dtype=bool)
+        free = np.asarray(
+            segments_free(np.repeat(polyline[i : i + 1], len(later), axis=0), polyline[later]),
+            dtype=bool,
+        )
         free[0] = True
         kept.append(int(later[np.flatnonzero(free)[-1]]))
     return polyline[kept]

@@ -66,8 +66,14 @@ def _number(value, default) -> float | None:
 
 def _tag(ax, at, numbers: list[int]) -> None:
     ax.annotate(
-        ",".join(str(n) for n in numbers), at, textcoords="offset points", xytext=(4, 4),
-        color=FAULT, fontsize=8, fontweight="bold", zorder=7,
+        ",".join(str(n) for n in numbers),
+        at,
+        textcoords="offset points",
+        xytext=(4, 4),
+        color=FAULT,
+        fontsize=8,
+        fontweight="bold",
+        zorder=7,
     )
 
 
@@ -96,15 +102,27 @@ def _grid_band_and_cells(ax, data: dict, reasons: list[str]) -> list[np.ndarray]
         return frame.to_world(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]))
 
     band = box(0.0, frame.length, low, up)
-    ax.add_patch(PolygonPatch(band, closed=True, fill=False, edgecolor="0.7", linestyle=":",
-                              linewidth=0.8, zorder=0))
+    ax.add_patch(
+        PolygonPatch(
+            band, closed=True, fill=False, edgecolor="0.7", linestyle=":", linewidth=0.8, zorder=0
+        )
+    )
     for number, reason in enumerate(reasons, start=1):
         for column, row in _CELL.findall(reason):
             c, r = int(column), int(row)
             if 0 <= c <= lines and 0 <= r < rows:
                 cell = box(x_lines[c], x_lines[c + 1], y_edges[r], y_edges[r + 1])
-                ax.add_patch(PolygonPatch(cell, closed=True, facecolor=FAULT, alpha=0.35,
-                                          edgecolor=FAULT, linewidth=1.5, zorder=4))
+                ax.add_patch(
+                    PolygonPatch(
+                        cell,
+                        closed=True,
+                        facecolor=FAULT,
+                        alpha=0.35,
+                        edgecolor=FAULT,
+                        linewidth=1.5,
+                        zorder=4,
+                    )
+                )
                 _tag(ax, cell.max(axis=0), [number])
     return [band]
 
@@ -122,16 +140,27 @@ def sketch_map_file(path, ax) -> bool:
         return False
     xmin, ymin, xmax, ymax = raster.extent
     # Row 0 of the raster is the bottom: origin="lower" keeps it there.
-    ax.imshow(raster.occupied, cmap="Greys", vmin=0, vmax=1.6, origin="lower",
-              extent=(xmin, xmax, ymin, ymax), interpolation="nearest", zorder=0.5)
+    ax.imshow(
+        raster.occupied,
+        cmap="Greys",
+        vmin=0,
+        vmax=1.6,
+        origin="lower",
+        extent=(xmin, xmax, ymin, ymax),
+        interpolation="nearest",
+        zorder=0.5,
+    )
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
     ax.set_aspect("equal")
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     rows, cols = raster.shape
-    ax.set_title(f"{path.name}: {cols} x {rows} cells of side {raster.resolution:g}, "
-                 f"{int(raster.occupied.sum())} blocked (no start or target)", fontsize=8)
+    ax.set_title(
+        f"{path.name}: {cols} x {rows} cells of side {raster.resolution:g}, "
+        f"{int(raster.occupied.sum())} blocked (no start or target)",
+        fontsize=8,
+    )
     return True
 
 
@@ -164,11 +193,18 @@ def sketch_scenario_file(path, ax, reasons: list[str]) -> bool:
         vertices = np.array(points)
         drawn.append(vertices)
         bad = part in faults
-        ax.add_patch(PolygonPatch(
-            vertices, closed=True, facecolor="0.6", alpha=0.7 if bad else 1.0,
-            edgecolor=FAULT if bad else "0.2", linewidth=2.0 if bad else 0.8,
-            hatch="//" if bad else None, zorder=1,
-        ))
+        ax.add_patch(
+            PolygonPatch(
+                vertices,
+                closed=True,
+                facecolor="0.6",
+                alpha=0.7 if bad else 1.0,
+                edgecolor=FAULT if bad else "0.2",
+                linewidth=2.0 if bad else 0.8,
+                hatch="//" if bad else None,
+                zorder=1,
+            )
+        )
         if bad:
             ax.plot(vertices[:, 0], vertices[:, 1], "x", color=FAULT, markersize=5, zorder=6)
             _tag(ax, vertices.mean(axis=0), faults[part])
@@ -186,11 +222,21 @@ def sketch_scenario_file(path, ax, reasons: list[str]) -> bool:
         d_max = _number(table.get("d_max"), DEFAULTS["d_max"])
         centre = (float(at[0]), float(at[1]))
         if d_min is not None and d_min > 0:
-            ax.add_patch(Circle(centre, d_min, facecolor="tab:red", alpha=0.25, edgecolor=color,
-                                zorder=2))
+            ax.add_patch(
+                Circle(centre, d_min, facecolor="tab:red", alpha=0.25, edgecolor=color, zorder=2)
+            )
         if d_max is not None and d_max > 0:
-            ax.add_patch(Circle(centre, d_max, fill=False, edgecolor=color, linestyle="--",
-                                linewidth=2.0 if bad else 0.8, zorder=2))
+            ax.add_patch(
+                Circle(
+                    centre,
+                    d_max,
+                    fill=False,
+                    edgecolor=color,
+                    linestyle="--",
+                    linewidth=2.0 if bad else 0.8,
+                    zorder=2,
+                )
+            )
         radius = max(r for r in (d_min, d_max, 0.0) if r is not None)
         drawn.append(np.array([at - radius, at + radius]))
         drawn.append(at[None, :])
@@ -206,8 +252,15 @@ def sketch_scenario_file(path, ax, reasons: list[str]) -> bool:
         ax.plot(*point, marker, color=color, markersize=8, zorder=5)
         ax.annotate(key[0].upper(), point, textcoords="offset points", xytext=(-10, -12))
         if key in faults:
-            ax.plot(*point, "o", markersize=16, markerfacecolor="none", markeredgecolor=FAULT,
-                    markeredgewidth=2.0, zorder=6)
+            ax.plot(
+                *point,
+                "o",
+                markersize=16,
+                markerfacecolor="none",
+                markeredgecolor=FAULT,
+                markeredgewidth=2.0,
+                zorder=6,
+            )
             _tag(ax, point, faults[key])
 
     drawn.extend(_grid_band_and_cells(ax, data, reasons))
@@ -223,6 +276,7 @@ def sketch_scenario_file(path, ax, reasons: list[str]) -> bool:
     ax.set_ylabel("y")
     name = data.get("name") if isinstance(data.get("name"), str) else Path(path).stem
     count = len(reasons)
-    ax.set_title(f"{name}: invalid, {count} reason{'s' if count != 1 else ''} "
-                 "(numbers in red)", color=FAULT)
+    ax.set_title(
+        f"{name}: invalid, {count} reason{'s' if count != 1 else ''} (numbers in red)", color=FAULT
+    )
     return True

@@ -129,9 +129,10 @@ class Instance:
         """The stored reference front of ``encoding``: the JSON data, ``F`` and ``X`` as arrays."""
         path = self.fronts.get(encoding)
         if path is None:
-            raise ValidationError(f"{self.id}: no reference front for encoding {encoding!r}"
-                                  + (f" ({self.excluded[encoding]})" if encoding in
-                                     self.excluded else ""))
+            raise ValidationError(
+                f"{self.id}: no reference front for encoding {encoding!r}"
+                + (f" ({self.excluded[encoding]})" if encoding in self.excluded else "")
+            )
         data = json.loads(path.read_text(encoding="utf-8"))
         data["F"] = np.asarray(data["F"], dtype=np.float64).reshape(-1, 2)
         data["X"] = np.asarray(data["X"], dtype=np.float64).reshape(data["F"].shape[0], -1)
@@ -145,8 +146,7 @@ class Suite:
     rules: dict[str, str]
     instances: tuple[Instance, ...]
     #: encoding -> the provider of its reference fronts (``algorithm``, ``params``).
-    providers: dict[str, dict[str, Any]] = field(
-        default_factory=lambda: dict(REFERENCE_PROVIDERS))
+    providers: dict[str, dict[str, Any]] = field(default_factory=lambda: dict(REFERENCE_PROVIDERS))
 
     def select(
         self, classes=None, encodings=None, *, where: str = ""
@@ -170,7 +170,6 @@ class Suite:
                 out.append((instance, encoding))
         return out
 
-
     def members(self, classes=None, encodings=None, *, where: str = "") -> list[dict[str, Any]]:
         """One problem per chosen (instance, encoding): what a study needs to run and judge it.
 
@@ -179,25 +178,29 @@ class Suite:
         """
         out = []
         for instance, encoding in self.select(classes, encodings, where=where):
-            out.append({
-                "label": f"{instance.name}.{encoding}",
-                "id": instance.id,
-                "class": instance.cls,
-                "note": instance.note,
-                "encoding": encoding,
-                "scenario": instance.scenario,
-                "overrides": instance.problem_overrides(encoding),
-                "hv_ref": list(instance.hv_ref),
-                "front": instance.fronts[encoding],
-                "provider": self.providers[encoding]["algorithm"],
-            })
+            out.append(
+                {
+                    "label": f"{instance.name}.{encoding}",
+                    "id": instance.id,
+                    "class": instance.cls,
+                    "note": instance.note,
+                    "encoding": encoding,
+                    "scenario": instance.scenario,
+                    "overrides": instance.problem_overrides(encoding),
+                    "hv_ref": list(instance.hv_ref),
+                    "front": instance.fronts[encoding],
+                    "provider": self.providers[encoding]["algorithm"],
+                }
+            )
         return out
-
 
     def excluded(self) -> list[str]:
         """One line per (instance, encoding) left out of the suite, with the reason."""
-        return [f"{i.id} {encoding}: {reason}" for i in self.instances
-                for encoding, reason in i.excluded.items()]
+        return [
+            f"{i.id} {encoding}: {reason}"
+            for i in self.instances
+            for encoding, reason in i.excluded.items()
+        ]
 
 
 def available_suites() -> list[str]:
@@ -221,17 +224,30 @@ def load_suite(name: str) -> Suite:
             else:
                 fronts[encoding] = None
                 excluded[encoding] = table.get("excluded", "not in the suite")
-        instances.append(Instance(
-            suite=name, name=item["name"], cls=item["class"], note=item["note"],
-            scenario=folder / item["scenario"], hv_ref=tuple(item["hv_ref"]),
-            fronts=fronts, excluded=excluded, straight=float(item["straight"]),
-            waypoints=int(item["waypoint_count"]),
-        ))
-    providers = {**REFERENCE_PROVIDERS, **{
-        encoding: {"algorithm": table["algorithm"], "params": dict(table.get("params", {}))}
-        for encoding, table in data.get("providers", {}).items()}}
-    return Suite(name, data.get("description", ""), dict(data.get("rules", {})),
-                 tuple(instances), providers)
+        instances.append(
+            Instance(
+                suite=name,
+                name=item["name"],
+                cls=item["class"],
+                note=item["note"],
+                scenario=folder / item["scenario"],
+                hv_ref=tuple(item["hv_ref"]),
+                fronts=fronts,
+                excluded=excluded,
+                straight=float(item["straight"]),
+                waypoints=int(item["waypoint_count"]),
+            )
+        )
+    providers = {
+        **REFERENCE_PROVIDERS,
+        **{
+            encoding: {"algorithm": table["algorithm"], "params": dict(table.get("params", {}))}
+            for encoding, table in data.get("providers", {}).items()
+        },
+    }
+    return Suite(
+        name, data.get("description", ""), dict(data.get("rules", {})), tuple(instances), providers
+    )
 
 
 # -- the generator of pathbench-v1 ------------------------------------------------------------
@@ -239,13 +255,21 @@ def load_suite(name: str) -> Suite:
 
 def _u_trap(rng, x_back: float, y_mid: float) -> list[list[float]]:
     """A U-shaped obstacle opening toward -x (toward S): back wall at ``x_back``."""
-    depth = float(rng.uniform(10.0, 16.0))     # how far the arms reach toward S
-    height = float(rng.uniform(16.0, 26.0))    # outer height
-    wall = float(rng.uniform(2.0, 3.0))        # thickness of the back wall and the arms
+    depth = float(rng.uniform(10.0, 16.0))  # how far the arms reach toward S
+    height = float(rng.uniform(16.0, 26.0))  # outer height
+    wall = float(rng.uniform(2.0, 3.0))  # thickness of the back wall and the arms
     x0, x1 = x_back - depth, x_back
     y0, y1 = y_mid - height / 2, y_mid + height / 2
-    return [[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y1 - wall], [x1 - wall, y1 - wall],
-            [x1 - wall, y0 + wall], [x0, y0 + wall]]
+    return [
+        [x0, y0],
+        [x1, y0],
+        [x1, y1],
+        [x0, y1],
+        [x0, y1 - wall],
+        [x1 - wall, y1 - wall],
+        [x1 - wall, y0 + wall],
+        [x0, y0 + wall],
+    ]
 
 
 def _sources(rng, n: int, obstacles, *, x=(15.0, 85.0), y=(-20.0, 20.0)) -> list[dict]:
@@ -263,12 +287,13 @@ def _sources(rng, n: int, obstacles, *, x=(15.0, 85.0), y=(-20.0, 20.0)) -> list
 
 def _plain(name: str, description: str, obstacles, sources) -> dict:
     return {
-        "name": name, "description": description,
-        "start": [0.0, 0.0], "target": [100.0, 0.0],
+        "name": name,
+        "description": description,
+        "start": [0.0, 0.0],
+        "target": [100.0, 0.0],
         "grid": {"lines": 9, "rows": 100, "y_bounds": [-50.0, 50.0]},
         "danger": {"beta": 3.0, "sources": sources},
-        "obstacles": [{"vertices": [[round(a, 3), round(b, 3)] for a, b in o]}
-                      for o in obstacles],
+        "obstacles": [{"vertices": [[round(a, 3), round(b, 3)] for a, b in o]} for o in obstacles],
     }
 
 
@@ -279,8 +304,12 @@ def _traps(index: int, seed: int) -> dict:
     obstacles = []
     for x_back in backs:
         obstacles.append(_u_trap(rng, float(x_back), float(rng.uniform(-8.0, 8.0))))
-    return _plain(f"traps-{index}", f"{count} U-shaped traps opening toward S (seed {seed})",
-                  obstacles, _sources(rng, 2, obstacles))
+    return _plain(
+        f"traps-{index}",
+        f"{count} U-shaped traps opening toward S (seed {seed})",
+        obstacles,
+        _sources(rng, 2, obstacles),
+    )
 
 
 def _passages(index: int, seed: int) -> dict:
@@ -303,19 +332,24 @@ def _passages(index: int, seed: int) -> dict:
         for y0, y1 in zip(edges[0::2], edges[1::2], strict=True):
             if y1 - y0 > 0.5:
                 obstacles.append([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
-    return _plain(f"passages-{index}",
-                  f"{count} walls across the band with narrow gaps (seed {seed})",
-                  obstacles, _sources(rng, 2, obstacles))
+    return _plain(
+        f"passages-{index}",
+        f"{count} walls across the band with narrow gaps (seed {seed})",
+        obstacles,
+        _sources(rng, 2, obstacles),
+    )
 
 
-def _random(name: str, *, obstacles: int, sources: int, size, seed: int, what: str,
-            y=(-20.0, 20.0)) -> dict:
+def _random(
+    name: str, *, obstacles: int, sources: int, size, seed: int, what: str, y=(-20.0, 20.0)
+) -> dict:
     """The random family's obstacles; its sources redrawn near the S-T line (:func:`_sources`,
     ``numpy.random.default_rng(seed + 10000)``), where they bear on the trade-off."""
     data = random_scenario_data(obstacles=obstacles, sources=0, size=size, seed=seed)
     rng = np.random.default_rng(seed + 10000)
     data["danger"]["sources"] = _sources(
-        rng, sources, [o["vertices"] for o in data["obstacles"]], y=y)
+        rng, sources, [o["vertices"] for o in data["obstacles"]], y=y
+    )
     data["name"] = name
     data["description"] = f"{what}: " + data["description"]
     return data
@@ -324,8 +358,14 @@ def _random(name: str, *, obstacles: int, sources: int, size, seed: int, what: s
 #: The map instances: (map stem, .scen index) at fixed indices.
 #: Among the first 30 pairs of each .scen file, the two of longest optimal length (the
 #: file's last column), so that each path has to wind through the map.
-MAP_PAIRS = (("room-32-32-4", 5), ("room-32-32-4", 15), ("maze-32-32-4", 1),
-             ("maze-32-32-4", 12), ("random-32-32-10", 7), ("random-32-32-10", 29))
+MAP_PAIRS = (
+    ("room-32-32-4", 5),
+    ("room-32-32-4", 15),
+    ("maze-32-32-4", 1),
+    ("maze-32-32-4", 12),
+    ("random-32-32-10", 7),
+    ("random-32-32-10", 29),
+)
 #: Danger on maps: sources per map instance and their radii (cells of side 1).
 MAP_SOURCES, MAP_D_MIN, MAP_D_MAX = 6, 1.0, 3.0
 #: The largest side of a cell of the lines encoding's grid on a map, in map cells.
@@ -360,16 +400,29 @@ def _map_instance(index: int, stem: str, pair: int, maps: Path) -> dict:
     # half-width the map's diagonal (it covers the whole map in the S-T frame).
     straight = math.dist(chosen.start, chosen.goal)
     half = math.hypot(rows, cols) * raster.resolution
-    grid = {"lines": math.ceil(straight / MAP_GRID_CELL) - 1,
-            "rows": math.ceil(2 * half / MAP_GRID_CELL), "y_bounds": [-half, half]}
+    grid = {
+        "lines": math.ceil(straight / MAP_GRID_CELL) - 1,
+        "rows": math.ceil(2 * half / MAP_GRID_CELL),
+        "y_bounds": [-half, half],
+    }
     return {
         "name": f"maps-{index}",
         "description": f"{stem}-random-1.scen pair {pair} with {MAP_SOURCES} danger sources",
         "map": f"../../../maps/{stem}.map",
-        "start": list(chosen.start), "target": list(chosen.goal), "grid": grid,
-        "danger": {"beta": 3.0, "sources": [
-            {"at": [float(free[i][0]), float(free[i][1])], "d_min": MAP_D_MIN,
-             "d_max": MAP_D_MAX} for i in sorted(picks)]},
+        "start": list(chosen.start),
+        "target": list(chosen.goal),
+        "grid": grid,
+        "danger": {
+            "beta": 3.0,
+            "sources": [
+                {
+                    "at": [float(free[i][0]), float(free[i][1])],
+                    "d_min": MAP_D_MIN,
+                    "d_max": MAP_D_MAX,
+                }
+                for i in sorted(picks)
+            ],
+        },
     }
 
 
@@ -378,32 +431,76 @@ def generate_v1() -> list[tuple[str, str, dict]]:
     from . import SCENARIO_DIR
 
     out = []
-    for name, note in (("paper-exp1", "the paper's first scenario: six convex obstacles, two "
-                        "sources beside the straight line"),
-                       ("paper-exp2", "the paper's second: two U-shaped traps opening toward S")):
+    for name, note in (
+        (
+            "paper-exp1",
+            "the paper's first scenario: six convex obstacles, two "
+            "sources beside the straight line",
+        ),
+        ("paper-exp2", "the paper's second: two U-shaped traps opening toward S"),
+    ):
         data = tomllib.loads((SCENARIO_DIR / f"{name}.toml").read_text(encoding="utf-8"))
         out.append(("paper", note, data))
     for i, (n, seed) in enumerate(((10, 101), (25, 102), (45, 103)), start=1):
-        out.append(("scattered", f"{n} random star-shaped obstacles (density {i} of 3): "
-                    "many homotopy classes, short detours",
-                    _random(f"scattered-{i}", obstacles=n, sources=3, size=(3.0, 9.0), seed=seed,
-                            what="scattered")))
+        out.append(
+            (
+                "scattered",
+                f"{n} random star-shaped obstacles (density {i} of 3): "
+                "many homotopy classes, short detours",
+                _random(
+                    f"scattered-{i}",
+                    obstacles=n,
+                    sources=3,
+                    size=(3.0, 9.0),
+                    seed=seed,
+                    what="scattered",
+                ),
+            )
+        )
     for i in range(1, 5):
-        out.append(("traps", "U-shaped traps opening toward S: the straight line leads into "
-                    "a dead end", _traps(i, 200 + i)))
+        out.append(
+            (
+                "traps",
+                "U-shaped traps opening toward S: the straight line leads into a dead end",
+                _traps(i, 200 + i),
+            )
+        )
     for i in range(1, 5):
-        out.append(("passages", "walls across the band: every path threads narrow gaps "
-                    "(few feasible rows per wall)", _passages(i, 300 + i)))
+        out.append(
+            (
+                "passages",
+                "walls across the band: every path threads narrow gaps "
+                "(few feasible rows per wall)",
+                _passages(i, 300 + i),
+            )
+        )
     for i, (n, seed) in enumerate(((2, 401), (3, 402), (3, 403), (4, 404)), start=1):
-        out.append(("danger", f"{10 + 2 * i} danger sources, {n} small obstacles: the trade-off "
-                    "is the whole problem", _random(f"danger-{i}", obstacles=n,
-                                                    sources=10 + 2 * i, size=(3.0, 7.0),
-                                                    seed=seed, what="danger",
-                                                    y=(-30.0, 30.0))))
+        out.append(
+            (
+                "danger",
+                f"{10 + 2 * i} danger sources, {n} small obstacles: the trade-off "
+                "is the whole problem",
+                _random(
+                    f"danger-{i}",
+                    obstacles=n,
+                    sources=10 + 2 * i,
+                    size=(3.0, 7.0),
+                    seed=seed,
+                    what="danger",
+                    y=(-30.0, 30.0),
+                ),
+            )
+        )
     maps = Path(__file__).resolve().parent / "maps"
     for i, (stem, pair) in enumerate(MAP_PAIRS, start=1):
-        out.append(("maps", f"{stem} map: walls force turning back; the paper's encoding "
-                    "cannot express the path", _map_instance(i, stem, pair, maps)))
+        out.append(
+            (
+                "maps",
+                f"{stem} map: walls force turning back; the paper's encoding "
+                "cannot express the path",
+                _map_instance(i, stem, pair, maps),
+            )
+        )
     return out
 
 
@@ -443,10 +540,15 @@ def compute_front(problem, encoding: str, registry=None) -> dict[str, Any]:
         info = dict(result.info or {})
     elapsed = time.perf_counter() - started
     order = np.lexsort((F[:, 1], F[:, 0]))
-    return {"provider": provider["algorithm"], "params": provider["params"],
-            "info": {k: v for k, v in info.items() if isinstance(v, (bool, int, float, str))},
-            "seconds": round(elapsed, 2), "versions": versions(),
-            "F": F[order].tolist(), "X": X[order].tolist()}
+    return {
+        "provider": provider["algorithm"],
+        "params": provider["params"],
+        "info": {k: v for k, v in info.items() if isinstance(v, (bool, int, float, str))},
+        "seconds": round(elapsed, 2),
+        "versions": versions(),
+        "F": F[order].tolist(),
+        "X": X[order].tolist(),
+    }
 
 
 # -- writing the data files ---------------------------------------------------------------------
@@ -506,16 +608,20 @@ def write_v1(folder: Path | None = None, *, only=None, log=print) -> Path:
             entries.append(kept[name])
             continue
         path = folder / "instances" / f"{name}.toml"
-        path.write_text(scenario_toml(data, f"pathbench-v1/{name} ({cls}): {note}"),
-                        encoding="utf-8")
+        path.write_text(
+            scenario_toml(data, f"pathbench-v1/{name} ({cls}): {note}"), encoding="utf-8"
+        )
         start, target = data["start"], data["target"]
         straight = math.dist(start, target)
         fronts: dict[str, dict[str, Any]] = {}
         shortest: list[float] = []
         for encoding in ENCODINGS:
             k = MAP_WAYPOINTS if cls == "maps" else WAYPOINTS
-            overrides = ({"encoding": "waypoints", "waypoints": k}
-                         if encoding == "waypoints" else {"encoding": "lines"})
+            overrides = (
+                {"encoding": "waypoints", "waypoints": k}
+                if encoding == "waypoints"
+                else {"encoding": "lines"}
+            )
             try:
                 problem = read_problem_file(path, **overrides)
             except ValidationError as exc:
@@ -530,30 +636,44 @@ def write_v1(folder: Path | None = None, *, only=None, log=print) -> Path:
                 shortest.append(min(f[0] for f in front["F"]))
             log(f"{name} {encoding}: {len(front['F'])} points in {front['seconds']} s")
         hv_ref = hv_reference(straight, min(shortest) if shortest else None)
-        entry = {"name": name, "class": cls, "note": note,
-                 "scenario": f"instances/{name}.toml", "straight": round(straight, 6),
-                 "waypoint_count": MAP_WAYPOINTS if cls == "maps" else WAYPOINTS,
-                 "hv_ref": [round(hv_ref[0], 6), hv_ref[1]]}
+        entry = {
+            "name": name,
+            "class": cls,
+            "note": note,
+            "scenario": f"instances/{name}.toml",
+            "straight": round(straight, 6),
+            "waypoint_count": MAP_WAYPOINTS if cls == "maps" else WAYPOINTS,
+            "hv_ref": [round(hv_ref[0], 6), hv_ref[1]],
+        }
         from pathbench.indicators import hypervolume
 
         for encoding, front in fronts.items():
             if "invalid" in front:
-                entry[encoding] = {"excluded": "not a problem of the lines encoding: "
-                                   + front["invalid"]}
+                entry[encoding] = {
+                    "excluded": "not a problem of the lines encoding: " + front["invalid"]
+                }
                 continue
             if not front["F"]:
                 complete = front["info"].get("complete")
-                entry[encoding] = {"excluded": (
-                    "no feasible path: the complete lattice (an ordinate in every grid row) "
-                    "has an empty front" if encoding == "lines" and complete else
-                    f"the reference provider {front['provider']} found no feasible path")}
+                entry[encoding] = {
+                    "excluded": (
+                        "no feasible path: the complete lattice (an ordinate in every grid row) "
+                        "has an empty front"
+                        if encoding == "lines" and complete
+                        else f"the reference provider {front['provider']} found no feasible path"
+                    )
+                }
                 continue
             front["hv_ref"] = entry["hv_ref"]
             front["hv"] = float(hypervolume(np.asarray(front["F"]), entry["hv_ref"]))
             file = f"fronts/{name}.{encoding}.json"
             (folder / file).write_text(json.dumps(front, indent=None) + "\n", encoding="utf-8")
-            entry[encoding] = {"front": file, "points": len(front["F"]),
-                               "hv": round(front["hv"], 6), "shortest": round(front["F"][0][0], 6)}
+            entry[encoding] = {
+                "front": file,
+                "points": len(front["F"]),
+                "hv": round(front["hv"], 6),
+                "shortest": round(front["F"][0][0], 6),
+            }
         entries.append(entry)
     _write_manifest(folder, entries)
     return folder
@@ -572,20 +692,22 @@ def _write_manifest(folder: Path, entries: list[dict]) -> None:
         'waypoints = "reference front: danger-sweep, levels = 64, sides = 64; K = 8 waypoints, '
         '16 on maps"',
         'hv_ref = "(max(2 L, 2 l - L), 2): L the straight S-T distance, l the shortest length on '
-        'the instance\'s reference fronts (both encodings)"',
+        "the instance's reference fronts (both encodings)\"",
         f'map_danger = "{MAP_SOURCES} sources per map instance, d_min = {MAP_D_MIN:g}, d_max = '
         f"{MAP_D_MAX:g}: free cells more than d_max from S and T, drawn uniformly without "
         'replacement by numpy.random.default_rng(3000 + i) for maps-i"',
     ]
     for entry in entries:
         lines += ["", "[[instances]]"]
-        for key in ("name", "class", "note", "scenario", "straight", "waypoint_count",
-                    "hv_ref"):
+        for key in ("name", "class", "note", "scenario", "straight", "waypoint_count", "hv_ref"):
             lines.append(f"{key} = {_toml_value(entry[key])}")
         for encoding in ENCODINGS:
             table = entry[encoding]
-            lines.append(f"{encoding} = {{ " + ", ".join(
-                f"{k} = {_toml_value(v)}" for k, v in table.items()) + " }")
+            lines.append(
+                f"{encoding} = {{ "
+                + ", ".join(f"{k} = {_toml_value(v)}" for k, v in table.items())
+                + " }"
+            )
     (folder / "suite.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
@@ -649,8 +771,9 @@ def _segments_clear(world, a, b, radii) -> np.ndarray:
         d = b - a
         dd = (d * d).sum(axis=1)
         ap = positions[:, None, :] - a[None, :, :]
-        t = np.clip(np.where(dd > 0, (ap * d).sum(axis=2) / np.where(dd > 0, dd, 1.0), 0.0),
-                    0.0, 1.0)
+        t = np.clip(
+            np.where(dd > 0, (ap * d).sum(axis=2) / np.where(dd > 0, dd, 1.0), 0.0), 0.0, 1.0
+        )
         gap = ap - t[..., None] * d[None]
         dist = np.hypot(gap[..., 0], gap[..., 1])  # (sources, segments)
         ok &= (dist >= np.asarray(radii, float)[:, None] * (1.0 - 1e-12)).all(axis=0)
@@ -680,8 +803,9 @@ def fit_waypoints(problem, path, danger: float):
         prev, mid, nxt = pts[:-2], pts[1:-1], pts[2:]
         clear = _segments_clear(world, prev, nxt, radii)
         if clear.any():
-            saving = (np.hypot(*(mid - prev).T) + np.hypot(*(nxt - mid).T)
-                      - np.hypot(*(nxt - prev).T))
+            saving = (
+                np.hypot(*(mid - prev).T) + np.hypot(*(nxt - mid).T) - np.hypot(*(nxt - prev).T)
+            )
             j = int(np.argmax(np.where(clear, saving, -np.inf)))
             pts = np.delete(pts, j + 1, axis=0)
             continue
@@ -694,26 +818,38 @@ def fit_waypoints(problem, path, danger: float):
             t = (u[:, 0] * rhs[:, 1] - u[:, 1] * rhs[:, 0]) / det
         finite = np.isfinite(s) & np.isfinite(t)
         q = b + np.where(finite, s, 0.0)[:, None] * u
-        good = (finite & (s >= 0) & (t >= 0)
-                & (q >= lo).all(axis=1) & (q <= hi).all(axis=1))
+        good = finite & (s >= 0) & (t >= 0) & (q >= lo).all(axis=1) & (q <= hi).all(axis=1)
         if good.any():
             idx = np.flatnonzero(good)
-            ok = (_segments_clear(world, a[idx], q[idx], radii)
-                  & _segments_clear(world, q[idx], d[idx], radii))
+            ok = _segments_clear(world, a[idx], q[idx], radii) & _segments_clear(
+                world, q[idx], d[idx], radii
+            )
             good[idx] = ok
         if not good.any():
             return None
-        added = (np.hypot(*(q - a).T) + np.hypot(*(d - q).T)
-                 - np.hypot(*(b - a).T) - np.hypot(*(c - b).T) - np.hypot(*(d - c).T))
+        added = (
+            np.hypot(*(q - a).T)
+            + np.hypot(*(d - q).T)
+            - np.hypot(*(b - a).T)
+            - np.hypot(*(c - b).T)
+            - np.hypot(*(d - c).T)
+        )
         j = int(np.argmin(np.where(good, added, np.inf)))
-        pts = np.concatenate([pts[:j + 1], q[j][None], pts[j + 3:]])
+        pts = np.concatenate([pts[: j + 1], q[j][None], pts[j + 3 :]])
     X, ok = problem.encode([pts])
     return X[0] if ok[0] else None
 
 
-def best_known_front(problem, *, sweeps=V2_SWEEPS, planners=V2_PLANNERS,
-                     planner_seeds=V2_PLANNER_SEEDS, known=(), registry=None,
-                     log=None) -> dict[str, Any]:
+def best_known_front(
+    problem,
+    *,
+    sweeps=V2_SWEEPS,
+    planners=V2_PLANNERS,
+    planner_seeds=V2_PLANNER_SEEDS,
+    known=(),
+    registry=None,
+    log=None,
+) -> dict[str, Any]:
     """pathbench-v2's reference front of a waypoints problem, with each point's provenance.
 
     The candidates: for every danger-sweep setting of ``sweeps``, the front
@@ -751,17 +887,25 @@ def best_known_front(problem, *, sweeps=V2_SWEEPS, planners=V2_PLANNERS,
         algorithm = registry.load_algorithm("danger-sweep", levels=levels, sides=sides)
         params = {"levels": levels, "sides": sides}
         # danger-sweep's own front, as a study's run of it returns it
-        add({"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "run"},
-            algorithm.run(problem, seed=0).X)
+        add(
+            {"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "run"},
+            algorithm.run(problem, seed=0).X,
+        )
         free = algorithm.free_front(problem)
         # the free paths put into the encoding by the encoding's own simplification (v1's way)
         encoded, ok = problem.encode(free.paths) if free.paths else (np.empty((0, 0)), [])
-        add({"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "encode"},
-            np.asarray(encoded)[np.asarray(ok, bool)] if free.paths else [])
-        fitted = [fit_waypoints(problem, path, danger)
-                  for path, danger in zip(free.paths, free.F[:, 1], strict=True)]
-        add({"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "keep-danger"},
-            [x for x in fitted if x is not None])
+        add(
+            {"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "encode"},
+            np.asarray(encoded)[np.asarray(ok, bool)] if free.paths else [],
+        )
+        fitted = [
+            fit_waypoints(problem, path, danger)
+            for path, danger in zip(free.paths, free.F[:, 1], strict=True)
+        ]
+        add(
+            {"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "keep-danger"},
+            [x for x in fitted if x is not None],
+        )
         if log:
             log(f"  danger-sweep {params}: {len(Xs[-2])} encoded, {len(Xs[-1])} fitted")
     names = set(registry.names("algorithm"))
@@ -775,20 +919,33 @@ def best_known_front(problem, *, sweeps=V2_SWEEPS, planners=V2_PLANNERS,
                 if log:
                     log(f"  {name}: left out ({exc})")
                 break
-            result = algorithm.run(problem, seed=seed,
-                                   budget=Budget(evaluations=V2_PLANNER_EVALUATIONS))
-            add({"algorithm": name, "params": {**params, "evaluations":
-                                                V2_PLANNER_EVALUATIONS}, "seed": seed,
-                 "fit": "planner"}, result.X)
+            result = algorithm.run(
+                problem, seed=seed, budget=Budget(evaluations=V2_PLANNER_EVALUATIONS)
+            )
+            add(
+                {
+                    "algorithm": name,
+                    "params": {**params, "evaluations": V2_PLANNER_EVALUATIONS},
+                    "seed": seed,
+                    "fit": "planner",
+                },
+                result.X,
+            )
             if log:
                 log(f"  {name} seed {seed}: {len(result.X)} points")
     for source, X in known:
         add(dict(source), X)
     X, F, tag = union_front(problem, Xs, tags)
-    return {"provider": "best-known", "params": {"waypoints": int(problem.k)},
-            "sources": sources, "source": [int(t) for t in tag],
-            "seconds": round(time.perf_counter() - started, 2), "versions": versions(),
-            "F": F.tolist(), "X": X.tolist()}
+    return {
+        "provider": "best-known",
+        "params": {"waypoints": int(problem.k)},
+        "sources": sources,
+        "source": [int(t) for t in tag],
+        "seconds": round(time.perf_counter() - started, 2),
+        "versions": versions(),
+        "F": F.tolist(),
+        "X": X.tolist(),
+    }
 
 
 def union_front(problem, Xs, tags):
@@ -818,9 +975,15 @@ V2 = "pathbench-v2"
 
 def v1_known(instance) -> tuple[dict[str, Any], np.ndarray]:
     """pathbench-v1's waypoints front of ``instance`` as a known source of the v2 union."""
-    return ({"algorithm": "pathbench-v1", "params": {"front": f"fronts/{instance.name}"
-                                                                ".waypoints.json"},
-             "seed": 0, "fit": "v1-front"}, instance.reference("waypoints")["X"])
+    return (
+        {
+            "algorithm": "pathbench-v1",
+            "params": {"front": f"fronts/{instance.name}.waypoints.json"},
+            "seed": 0,
+            "fit": "v1-front",
+        },
+        instance.reference("waypoints")["X"],
+    )
 
 
 def write_v2_front(name: str, folder: Path | None = None, *, log=print, **options) -> Path:
@@ -836,8 +999,9 @@ def write_v2_front(name: str, folder: Path | None = None, *, log=print, **option
     (folder / "fronts").mkdir(parents=True, exist_ok=True)
     v1 = {i.name: i for i in load_suite("pathbench-v1").instances}
     instance = v1[name]
-    front = best_known_front(instance.load_problem("waypoints"), log=log,
-                             known=[v1_known(instance)], **options)
+    front = best_known_front(
+        instance.load_problem("waypoints"), log=log, known=[v1_known(instance)], **options
+    )
     front["hv_ref"] = list(instance.hv_ref)
     front["hv"] = float(hypervolume(np.asarray(front["F"]), instance.hv_ref)) if front["F"] else 0.0
     path = folder / "fronts" / f"{name}.waypoints.json"
@@ -859,17 +1023,17 @@ def write_v2_manifest(folder: Path | None = None) -> Path:
         f"# {V2}: a frozen suite of path-planning instances. Never edited in place:",
         "# a change of instance, model or reference solver makes the next version.",
         f'name = "{V2}"',
-        f'description = "pathbench-v1\'s {len(v1["instances"])} instances with best-known '
+        f"description = \"pathbench-v1's {len(v1['instances'])} instances with best-known "
         'waypoints reference fronts"',
         "",
         "[rules]",
         'instances = "pathbench-v1\'s scenario files, unchanged"',
-        'lines = "reference front: pathbench-v1\'s (lattice, levels = 201, rows = true), '
+        "lines = \"reference front: pathbench-v1's (lattice, levels = 201, rows = true), "
         'unchanged"',
         'waypoints = "reference front: the non-dominated union of danger-sweep at (levels, '
         "sides) in " + ", ".join(f"({a}, {b})" for a, b in V2_SWEEPS) + ": each run's "
         "front, and each sweep's free paths put into the encoding by problem.encode and by "
-        'fit_waypoints (which keeps each path\'s danger degree), and pathbench-v1\'s front; '
+        "fit_waypoints (which keeps each path's danger degree), and pathbench-v1's front; "
         'every point feasible and exactly feasible; K = 8 waypoints, 16 on maps"',
         f'hv_ref = "{v1["rules"]["hv_ref"]}"',
         f'map_danger = "{v1["rules"]["map_danger"]}"',
@@ -895,20 +1059,26 @@ def write_v2_manifest(folder: Path | None = None) -> Path:
                 continue
             front = json.loads(file.read_text(encoding="utf-8"))
             shortest = [front["F"][0][0]] + (
-                [entry["lines"]["shortest"]] if "shortest" in entry["lines"] else [])
+                [entry["lines"]["shortest"]] if "shortest" in entry["lines"] else []
+            )
             ref = hv_reference(entry["straight"], min(shortest))
             if abs(ref[0] - entry["hv_ref"][0]) > 1e-6 or front["hv_ref"] != entry["hv_ref"]:
                 reasons.append(f"{name}: the v2 front moves the reference point to {ref}")
-            entry["waypoints"] = {"front": f"fronts/{name}.waypoints.json",
-                                  "points": len(front["F"]), "hv": round(front["hv"], 6),
-                                  "shortest": round(front["F"][0][0], 6)}
+            entry["waypoints"] = {
+                "front": f"fronts/{name}.waypoints.json",
+                "points": len(front["F"]),
+                "hv": round(front["hv"], 6),
+                "shortest": round(front["F"][0][0], 6),
+            }
         lines += ["", "[[instances]]"]
-        for key in ("name", "class", "note", "scenario", "straight", "waypoint_count",
-                    "hv_ref"):
+        for key in ("name", "class", "note", "scenario", "straight", "waypoint_count", "hv_ref"):
             lines.append(f"{key} = {_toml_value(entry[key])}")
         for encoding in ENCODINGS:
-            lines.append(f"{encoding} = {{ " + ", ".join(
-                f"{k} = {_toml_value(v)}" for k, v in entry[encoding].items()) + " }")
+            lines.append(
+                f"{encoding} = {{ "
+                + ", ".join(f"{k} = {_toml_value(v)}" for k, v in entry[encoding].items())
+                + " }"
+            )
     if reasons:
         raise ValidationError(reasons)
     (folder / "suite.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")

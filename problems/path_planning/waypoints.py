@@ -95,9 +95,11 @@ class WaypointProblem(Problem):
         tol = 1e-9 * self.world.scale
         for i, line in enumerate(polylines):
             pts = np.asarray(line, dtype=float).reshape(-1, 2)
-            if len(pts) < 2 or np.abs(pts[0] - self.start).max() > tol or np.abs(
-                pts[-1] - self.target
-            ).max() > tol:
+            if (
+                len(pts) < 2
+                or np.abs(pts[0] - self.start).max() > tol
+                or np.abs(pts[-1] - self.target).max() > tol
+            ):
                 continue
             pts = pts.copy()
             pts[0], pts[-1] = self.start, self.target
@@ -119,8 +121,9 @@ class WaypointProblem(Problem):
             free = self.world.segments_free(prev, nxt)
             if not free.any():
                 return None
-            saving = (np.hypot(*(mid - prev).T) + np.hypot(*(nxt - mid).T)
-                      - np.hypot(*(nxt - prev).T))
+            saving = (
+                np.hypot(*(mid - prev).T) + np.hypot(*(nxt - mid).T) - np.hypot(*(nxt - prev).T)
+            )
             j = int(np.argmax(np.where(free, saving, -np.inf)))
             pts = np.delete(pts, j + 1, axis=0)
         return pts[1:-1]

@@ -218,8 +218,9 @@ class Raster:
             return shapely.GeometryCollection()
         x0, y0 = self.origin
         res = self.resolution
-        boxes = shapely.box(x0 + cols * res, y0 + rows * res,
-                            x0 + (cols + 1) * res, y0 + (rows + 1) * res)
+        boxes = shapely.box(
+            x0 + cols * res, y0 + rows * res, x0 + (cols + 1) * res, y0 + (rows + 1) * res
+        )
         return shapely.union_all(boxes)
 
     def _row_tables(self, transposed: bool):
@@ -258,11 +259,15 @@ class Raster:
             # Small integer types (exact: counts are at most 4096 per row) keep a large map's
             # tables in memory; arithmetic on them is done in float64.
             self._tables[key] = dict(
-                rows=rows, cols=cols, occ=occ_pad[1:-1].ravel().astype(np.int8),
+                rows=rows,
+                cols=cols,
+                occ=occ_pad[1:-1].ravel().astype(np.int8),
                 pre=pre_pad[1:-1].ravel().astype(np.float32),
                 qpre=qpre.ravel().astype(np.int16 if cols < 32767 else np.int32),
-                qocc=qocc.ravel().astype(np.int8), both=both,
-                line_pre=line_pre.astype(np.float32), contact=contact,
+                qocc=qocc.ravel().astype(np.int8),
+                both=both,
+                line_pre=line_pre.astype(np.float32),
+                contact=contact,
                 contact_pre=contact_pre.astype(np.int32),
             )
         return self._tables[key]
@@ -450,7 +455,6 @@ class Raster:
         contacts[empty] = 0.0
         return measure, contacts
 
-
     @staticmethod
     def _crossings(tb, segs, counts, kmin, base, slope, contacts):
         """Sum of ``Q_k(u_k)`` over the grid lines each segment crosses; counts contacts met.
@@ -491,6 +495,7 @@ class Raster:
                 np.add.at(contacts, segs[lo + owner], 1.0)
             lo = hi
         return out
+
 
 class _ConvexSet:
     """Convex polygons as padded half-plane arrays, for exact clipping of many segments."""
@@ -541,6 +546,7 @@ class _ConvexSet:
             np.minimum(t_hi, np.where(rising, ratio, np.inf), out=t_hi)
         return t_lo, t_hi
 
+
 def _disjoint_pieces(polygons) -> np.ndarray:
     """The obstacles as polygons with disjoint interiors: touching or overlapping ones united."""
     polygons = np.asarray(polygons, dtype=object)
@@ -572,11 +578,15 @@ def _disjoint_pieces(polygons) -> np.ndarray:
 def _triangulate(polygon):
     """Convex parts ``(k, 2)`` of a polygon (holes allowed; triangles merged while convex) and
     the inner edges ``(2, 2)`` between them."""
-    triangles = [np.asarray(t.exterior.coords)[:-1]
-                 for t in shapely.get_parts(shapely.constrained_delaunay_triangles(polygon))]
-    if not np.isclose(sum(abs(_signed_area(t)) for t in triangles), polygon.area,
-                      rtol=1e-9, atol=1e-12):
+    triangles = [
+        np.asarray(t.exterior.coords)[:-1]
+        for t in shapely.get_parts(shapely.constrained_delaunay_triangles(polygon))
+    ]
+    if not np.isclose(
+        sum(abs(_signed_area(t)) for t in triangles), polygon.area, rtol=1e-9, atol=1e-12
+    ):
         raise shapely.errors.GEOSException("the triangles do not cover the polygon")
+
     def key(p, q):
         return tuple(sorted((tuple(p), tuple(q))))
 
@@ -605,8 +615,11 @@ def _triangulate(polygon):
                 break
     # An inner edge stays one only where it lies on the boundary of a merged part.
     merged_rings = shapely.union_all([p.boundary for p in parts])
-    inner = [np.array(e) for e in sorted(edges)
-             if merged_rings.distance(shapely.Point(np.mean(e, axis=0))) <= 1e-12]
+    inner = [
+        np.array(e)
+        for e in sorted(edges)
+        if merged_rings.distance(shapely.Point(np.mean(e, axis=0))) <= 1e-12
+    ]
     return [np.asarray(p.exterior.coords)[:-1] for p in parts], inner
 
 
@@ -633,14 +646,25 @@ class World:
     like an obstacle (the module docstring's rule).
     """
 
-    def __init__(self, start, target, bounds, *, polygons=(), raster: Raster | None = None,
-                 sources: DangerSources | None = None, beta: float = 3.0):
+    def __init__(
+        self,
+        start,
+        target,
+        bounds,
+        *,
+        polygons=(),
+        raster: Raster | None = None,
+        sources: DangerSources | None = None,
+        beta: float = 3.0,
+    ):
         self.start = np.array(start, dtype=float).reshape(2)
         self.target = np.array(target, dtype=float).reshape(2)
         xmin, ymin, xmax, ymax = (float(b) for b in bounds)
         if not (xmin < xmax and ymin < ymax):
-            raise ValueError(f"bounds must be (xmin, ymin, xmax, ymax) with xmin < xmax and "
-                             f"ymin < ymax, got {tuple(bounds)}")
+            raise ValueError(
+                f"bounds must be (xmin, ymin, xmax, ymax) with xmin < xmax and "
+                f"ymin < ymax, got {tuple(bounds)}"
+            )
         self.bounds = (xmin, ymin, xmax, ymax)
         self.polygons = tuple(np.array(p, dtype=float).reshape(-1, 2) for p in polygons)
         self.raster = raster
@@ -703,8 +727,12 @@ class World:
         """
         xmin, ymin, xmax, ymax = self._box
         box = shapely.box(xmin, ymin, xmax, ymax)
-        sides = ((1, ymin, (xmin, ymin, xmax, ymin)), (1, ymax, (xmin, ymax, xmax, ymax)),
-                 (0, xmin, (xmin, ymin, xmin, ymax)), (0, xmax, (xmax, ymin, xmax, ymax)))
+        sides = (
+            (1, ymin, (xmin, ymin, xmax, ymin)),
+            (1, ymax, (xmin, ymax, xmax, ymax)),
+            (0, xmin, (xmin, ymin, xmin, ymax)),
+            (0, xmax, (xmax, ymin, xmax, ymax)),
+        )
         out = []
         for axis, coord, (x0, y0, x1, y1) in sides:
             line = shapely.LineString([(x0, y0), (x1, y1)])
@@ -715,13 +743,15 @@ class World:
                 continue
             geom = shapely.union_all(parts)
             inner = shapely.intersection(geom, box)
-            areas: list[BaseGeometry] = [g for g in shapely.get_parts(inner)
-                                         if isinstance(g, shapely.Polygon)]
+            areas: list[BaseGeometry] = [
+                g for g in shapely.get_parts(inner) if isinstance(g, shapely.Polygon)
+            ]
             inner = shapely.union_all(areas or [shapely.GeometryCollection()])
             touch = shapely.intersection(shapely.intersection(inner, line), geom.boundary)
             ivs = []
-            for g in shapely.get_parts(shapely.line_merge(touch) if isinstance(
-                    touch, shapely.MultiLineString) else touch):
+            for g in shapely.get_parts(
+                shapely.line_merge(touch) if isinstance(touch, shapely.MultiLineString) else touch
+            ):
                 if isinstance(g, shapely.LineString) and g.length > 0:
                     c = np.asarray(g.coords)[:, 1 - axis]
                     ivs.append((c.min(), c.max()))
@@ -738,19 +768,20 @@ class World:
         lo, hi = int(np.floor(k)) - 1, int(np.ceil(k)) + 1
         occ = r.occupied
         if axis == 0:
-            sel = occ[:, max(lo, 0):min(hi, cols)]
+            sel = occ[:, max(lo, 0) : min(hi, cols)]
             rr, cc = np.nonzero(sel)
             cc = cc + max(lo, 0)
         else:
-            sel = occ[max(lo, 0):min(hi, rows), :]
+            sel = occ[max(lo, 0) : min(hi, rows), :]
             rr, cc = np.nonzero(sel)
             rr = rr + max(lo, 0)
         if len(rr) == 0:
             return []
         x0, y0 = r.origin
         res = r.resolution
-        return list(shapely.box(x0 + cc * res, y0 + rr * res, x0 + (cc + 1) * res,
-                                y0 + (rr + 1) * res))
+        return list(
+            shapely.box(x0 + cc * res, y0 + rr * res, x0 + (cc + 1) * res, y0 + (rr + 1) * res)
+        )
 
     def _frame_length(self, a, b, seg_len):
         """Length each segment runs along the free box's edge where an obstacle touches it.
@@ -760,15 +791,17 @@ class World:
         out = np.zeros(len(a))
         tol = self.tolerance
         for axis, coord, ivs in self._frame:
-            on = np.flatnonzero((np.abs(a[:, axis] - coord) <= tol)
-                                & (np.abs(b[:, axis] - coord) <= tol))
+            on = np.flatnonzero(
+                (np.abs(a[:, axis] - coord) <= tol) & (np.abs(b[:, axis] - coord) <= tol)
+            )
             if len(on) == 0:
                 continue
             other = 1 - axis
             s0 = np.minimum(a[on, other], b[on, other])[:, None]
             s1 = np.maximum(a[on, other], b[on, other])[:, None]
-            cover = np.clip(np.minimum(s1, ivs[None, :, 1]) - np.maximum(s0, ivs[None, :, 0]),
-                            0.0, None).sum(axis=1)
+            cover = np.clip(
+                np.minimum(s1, ivs[None, :, 1]) - np.maximum(s0, ivs[None, :, 0]), 0.0, None
+            ).sum(axis=1)
             # Along the edge the segment's length is its extent along the side.
             span = (s1 - s0)[:, 0]
             length = np.where(span > 0, cover * seg_len[on] / np.where(span > 0, span, 1.0), 0.0)
@@ -784,10 +817,12 @@ class World:
             for axis, coord, ivs in self._frame:
                 on = np.abs(p[:, axis] - coord) <= tol
                 c = p[:, 1 - axis][:, None]
-                strict |= on & np.any((c > ivs[None, :, 0] + tol) & (c < ivs[None, :, 1] - tol),
-                                      axis=1)
-                closed += on & np.any((c >= ivs[None, :, 0] - tol) & (c <= ivs[None, :, 1] + tol),
-                                      axis=1)
+                strict |= on & np.any(
+                    (c > ivs[None, :, 0] + tol) & (c < ivs[None, :, 1] - tol), axis=1
+                )
+                closed += on & np.any(
+                    (c >= ivs[None, :, 0] - tol) & (c <= ivs[None, :, 1] + tol), axis=1
+                )
             out[still[strict | (closed >= 2)]] = POINT_PENALTY
         return out
 
@@ -862,8 +897,12 @@ class World:
         tol = self.tolerance
         b = a + d
         ends = np.concatenate([a, b])
-        if (ends[:, 0].min() >= xmin - tol and ends[:, 0].max() <= xmax + tol
-                and ends[:, 1].min() >= ymin - tol and ends[:, 1].max() <= ymax + tol):
+        if (
+            ends[:, 0].min() >= xmin - tol
+            and ends[:, 0].max() <= xmax + tol
+            and ends[:, 1].min() >= ymin - tol
+            and ends[:, 1].max() <= ymax + tol
+        ):
             return np.zeros(len(a))  # every end inside the (convex) rectangle
 
         def outside(slack):
@@ -871,8 +910,10 @@ class World:
             t_hi = np.ones(len(a))
             never = np.zeros(len(a), dtype=bool)
             with np.errstate(all="ignore"):
-                for axis, low, up in ((0, xmin - slack, xmax + slack),
-                                      (1, ymin - slack, ymax + slack)):
+                for axis, low, up in (
+                    (0, xmin - slack, xmax + slack),
+                    (1, ymin - slack, ymax + slack),
+                ):
                     p, q = a[:, axis], d[:, axis]
                     t1 = (low - p) / q
                     t2 = (up - p) / q
@@ -905,9 +946,17 @@ class World:
                 assert self._tree is not None  # built whenever there are parts
                 boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
                 candidates = self._tree.query(boxes)
-            out = kernels.convex_length(a, b, d, seg_len, self._convex.normals,
-                                        self._convex.offsets, self._bbox, self.tolerance,
-                                        candidates)
+            out = kernels.convex_length(
+                a,
+                b,
+                d,
+                seg_len,
+                self._convex.normals,
+                self._convex.offsets,
+                self._bbox,
+                self.tolerance,
+                candidates,
+            )
         else:
             out = np.zeros(m)
             out += self._convex_length(a, d, seg_len, lo, hi)
@@ -917,13 +966,15 @@ class World:
         # Pieces GEOS could not triangulate (rare): interior = all minus boundary.
         for piece in self._others:
             x0, y0, x1, y1 = piece.bounds
-            s = np.flatnonzero((lo[:, 0] <= x1) & (hi[:, 0] >= x0)
-                               & (lo[:, 1] <= y1) & (hi[:, 1] >= y0))
+            s = np.flatnonzero(
+                (lo[:, 0] <= x1) & (hi[:, 0] >= x0) & (lo[:, 1] <= y1) & (hi[:, 1] >= y0)
+            )
             if len(s) == 0:
                 continue
             lines = shapely.linestrings(np.stack([a[s], b[s]], axis=1))
             inner = shapely.length(shapely.intersection(lines, piece)) - shapely.length(
-                shapely.intersection(lines, piece.boundary))
+                shapely.intersection(lines, piece.boundary)
+            )
             out[s] += np.where(inner > self.tolerance, inner, 0.0)
         # A zero-length segment strictly inside an obstacle: one penalty.
         still = np.flatnonzero(seg_len == 0)
@@ -942,8 +993,12 @@ class World:
             bb = self._bbox
 
             def candidates(j):
-                return np.flatnonzero((lo[:, 0] <= bb[j, 2]) & (hi[:, 0] >= bb[j, 0])
-                                      & (lo[:, 1] <= bb[j, 3]) & (hi[:, 1] >= bb[j, 1]))
+                return np.flatnonzero(
+                    (lo[:, 0] <= bb[j, 2])
+                    & (hi[:, 0] >= bb[j, 0])
+                    & (lo[:, 1] <= bb[j, 3])
+                    & (hi[:, 1] >= bb[j, 1])
+                )
         else:  # bounding boxes of the segments against the obstacles' tree
             assert self._tree is not None  # built whenever there are parts
             boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
@@ -953,7 +1008,7 @@ class World:
             cut = np.searchsorted(poly_idx, np.arange(self._n_parts + 1))
 
             def candidates(j):
-                return seg_idx[cut[j]:cut[j + 1]]
+                return seg_idx[cut[j] : cut[j + 1]]
 
         # Convex obstacles: clip against half-planes, obstacle by obstacle.
         parts = []
@@ -985,8 +1040,9 @@ class World:
         # The segments to test: all, or (compiled) those the same test finds near some edge.
         near, an, dn, ln = None, a, d, seg_len
         if kernels.backend() == "numba" and len(a):
-            near = np.flatnonzero(kernels.near_lines(a, d, seg_len, self._diagonals[:, 0],
-                                                     np.array(units), tol))
+            near = np.flatnonzero(
+                kernels.near_lines(a, d, seg_len, self._diagonals[:, 0], np.array(units), tol)
+            )
             an, dn, ln = a[near], d[near], seg_len[near]
         hits = []  # (segment, t_from, t_to) along some inner edge; edges may overlap
         for (p, q), u in zip(self._diagonals, units, strict=True):
@@ -1069,5 +1125,7 @@ class World:
 
     def __repr__(self) -> str:
         raster = "none" if self.raster is None else "x".join(map(str, self.raster.shape))
-        return (f"<World S={self.start.tolist()} T={self.target.tolist()} bounds={self.bounds} "
-                f"polygons={len(self.polygons)} raster={raster} sources={len(self.sources[0])}>")
+        return (
+            f"<World S={self.start.tolist()} T={self.target.tolist()} bounds={self.bounds} "
+            f"polygons={len(self.polygons)} raster={raster} sources={len(self.sources[0])}>"
+        )

@@ -215,9 +215,7 @@ class Algorithm(abc.ABC, metaclass=_Declared):
         is checked against its constraint, and then, if all passed, the
         relations between them.
         """
-        takes_any = any(
-            p.kind is p.VAR_KEYWORD for p in init_signature(cls).parameters.values()
-        )
+        takes_any = any(p.kind is p.VAR_KEYWORD for p in init_signature(cls).parameters.values())
         validate_params(
             cls.parameter_constraints,
             {**cls.parameter_defaults(), **values},
@@ -342,8 +340,12 @@ def check_front(
     X, F = np.asarray(X, dtype=float), np.asarray(F, dtype=float)
     if X.size == 0 and F.size == 0:
         return np.empty((0, n_var)), np.empty((0, n_obj))
-    if X.ndim != 2 or F.ndim != 2 or X.shape[1] != n_var or F.shape[1] != n_obj or (
-        X.shape[0] != F.shape[0]
+    if (
+        X.ndim != 2
+        or F.ndim != 2
+        or X.shape[1] != n_var
+        or F.shape[1] != n_obj
+        or (X.shape[0] != F.shape[0])
     ):
         raise InvalidFront(
             f"{who} returned a front with X of shape {X.shape} and F of shape {F.shape}; "
@@ -390,8 +392,7 @@ def check_front(
         if np.any(by):
             j = int(np.flatnonzero(by)[0])
             faults.append(
-                f"dominated points, first F[{i}] = {_row(F[i])} dominated by "
-                f"F[{j}] = {_row(F[j])}"
+                f"dominated points, first F[{i}] = {_row(F[i])} dominated by F[{j}] = {_row(F[j])}"
             )
             break
     if faults:

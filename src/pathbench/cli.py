@@ -44,14 +44,18 @@ def list_suite(registry, name: str) -> int:
         first = group[0]
         encodings = ",".join(m["encoding"] for m in group)
         ref = "(" + ", ".join(f"{v:g}" for v in first["hv_ref"]) + ")"
-        print(f"  {ident:<{width}}  {first['class']:<9}  {encodings:<15}  ref {ref:<16}  "
-              f"{first['note']}")
+        print(
+            f"  {ident:<{width}}  {first['class']:<9}  {encodings:<15}  ref {ref:<16}  "
+            f"{first['note']}"
+        )
     excluded = getattr(suite, "excluded", None)
     if callable(excluded):
         for line in excluded():
             print(f"  left out: {line}")
-    print(f"{len(by_id)} instances, {len(members)} problems (instance x encoding); a study "
-          f'takes them with [problems] suite = "{name}"')
+    print(
+        f"{len(by_id)} instances, {len(members)} problems (instance x encoding); a study "
+        f'takes them with [problems] suite = "{name}"'
+    )
     return 0
 
 
@@ -71,8 +75,9 @@ def list_command(args) -> int:
         width = max((len(e.name) for e in entries), default=0)
         for entry in entries:
             if kind == "problem":
-                print(f"  {entry.name:<{width}}  {default_budget_text(entry):>9}  "
-                      f"{entry.description}")
+                print(
+                    f"  {entry.name:<{width}}  {default_budget_text(entry):>9}  {entry.description}"
+                )
             else:
                 print(f"  {entry.name:<{width}}  {entry.description}")
     suites = registry.suite_names()
@@ -137,14 +142,23 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("list", help="problems, algorithms and indicators, one line each")
-    p.add_argument("--suite", default=None, metavar="NAME",
-                   help="list the instances of a suite (e.g. pathbench-v1) instead")
+    p.add_argument(
+        "--suite",
+        default=None,
+        metavar="NAME",
+        help="list the instances of a suite (e.g. pathbench-v1) instead",
+    )
     p.set_defaults(handler=list_command)
 
     p = sub.add_parser("validate", help="check a scenario or a study file")
     p.add_argument("file", help="a scenario or study TOML file, or a map (.map, .yaml, .scen)")
-    p.add_argument("--pair", type=int, default=None, metavar="K",
-                   help="the start/goal pair of a .scen file (0-based)")
+    p.add_argument(
+        "--pair",
+        type=int,
+        default=None,
+        metavar="K",
+        help="the start/goal pair of a .scen file (0-based)",
+    )
     p.set_defaults(handler=validate_command)
 
     from .report import cli as report_cli
@@ -227,8 +241,16 @@ def _show_invalid(args, path: Path, reasons: list[str]) -> int:
     map_height = min(max(width * abs(y1 - y0) / max(abs(x1 - x0), 1e-12), 2.5), 8.0)
     ax.get_gridspec().set_height_ratios([map_height, notes_height])
     fig.set_size_inches(width, map_height + notes_height + 0.6)
-    notes.text(0.0, 1.0, text, va="top", ha="left", fontsize=6.5, family="monospace",
-               transform=notes.transAxes)
+    notes.text(
+        0.0,
+        1.0,
+        text,
+        va="top",
+        ha="left",
+        fontsize=6.5,
+        family="monospace",
+        transform=notes.transAxes,
+    )
     out = Path(args.out) if args.out is not None else Path(f"{path.stem}.png")
     out.parent.mkdir(parents=True, exist_ok=True)
     try:

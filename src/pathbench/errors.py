@@ -64,8 +64,9 @@ def closest(name: str, known: Iterable[str]) -> str | None:
     """The known name closest to ``name``, or None when none is close (or it is no string)."""
     if not isinstance(name, str):
         return None
-    matches = difflib.get_close_matches(name, [k for k in known if isinstance(k, str)], n=1,
-                                        cutoff=0.5)
+    matches = difflib.get_close_matches(
+        name, [k for k in known if isinstance(k, str)], n=1, cutoff=0.5
+    )
     return matches[0] if matches else None
 
 
@@ -98,8 +99,9 @@ class Reasons(list[str]):
         """Add reasons that already name their field, each prefixed with the source."""
         self.extend(f"{self.source}: {m}" if self.source else m for m in messages)
 
-    def unknown_keys(self, keys: Iterable[str], known: Iterable[str], *, what: str,
-                     where: str = "") -> None:
+    def unknown_keys(
+        self, keys: Iterable[str], known: Iterable[str], *, what: str, where: str = ""
+    ) -> None:
         """Add one reason per key outside ``known``, each naming the closest known one."""
         label = ": ".join(part for part in (self.source, where) if part)
         self.extend(check_known_keys(keys, known, what=what, where=label))

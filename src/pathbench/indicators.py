@@ -229,9 +229,7 @@ def hv_ratio(F, ref, reference) -> float:
     """Hypervolume of ``F`` divided by that of a reference front, both bounded by ``ref``."""
     whole = hypervolume(reference, ref)
     if whole <= 0:
-        raise ValueError(
-            "reference: has no point strictly dominating ref, so its hypervolume is 0"
-        )
+        raise ValueError("reference: has no point strictly dominating ref, so its hypervolume is 0")
     return hypervolume(F, ref) / whole
 
 
@@ -340,34 +338,58 @@ INDICATORS: dict[str, Indicator] = {
     info.name: info
     for info in [
         Indicator(
-            "hv", hypervolume, MAXIMISE,
+            "hv",
+            hypervolume,
+            MAXIMISE,
             "hypervolume: area dominated by the front and bounded by a reference point",
-            label="hypervolume", compute=_per_run_hv, needs=("ref",), aliases=("hypervolume",),
+            label="hypervolume",
+            compute=_per_run_hv,
+            needs=("ref",),
+            aliases=("hypervolume",),
         ),
         Indicator(
-            "hv_ratio", hv_ratio, MAXIMISE,
+            "hv_ratio",
+            hv_ratio,
+            MAXIMISE,
             "hypervolume relative to that of a reference front",
-            label="HV ratio", compute=_per_run_hv_ratio, needs=("ref", "reference_front"),
+            label="HV ratio",
+            compute=_per_run_hv_ratio,
+            needs=("ref", "reference_front"),
         ),
         Indicator(
-            "igd_plus", igd_plus, MINIMISE,
+            "igd_plus",
+            igd_plus,
+            MINIMISE,
             "mean dominance-aware distance from a reference front to the front",
-            label="IGD+", compute=_per_run_igd_plus, needs=("reference_front",),
+            label="IGD+",
+            compute=_per_run_igd_plus,
+            needs=("reference_front",),
             aliases=("igd+",),
         ),
         Indicator(
-            "spacing", spacing, MINIMISE,
+            "spacing",
+            spacing,
+            MINIMISE,
             "spread of nearest-neighbour L1 distances along the front (Schott)",
-            label="spacing SP", compute=_per_run_spacing, aliases=("sp",),
+            label="spacing SP",
+            compute=_per_run_spacing,
+            aliases=("sp",),
         ),
         Indicator(
-            "front_size", front_size, MAXIMISE, "number of points of the front",
-            label="front size", compute=_per_run_front_size,
+            "front_size",
+            front_size,
+            MAXIMISE,
+            "number of points of the front",
+            label="front size",
+            compute=_per_run_front_size,
         ),
         Indicator(
-            "coverage", coverage, None,
+            "coverage",
+            coverage,
+            None,
             "share of one front weakly dominated by another (Zitzler's C)",
-            label="C", aliases=("c",),
+            label="C",
+            aliases=("c",),
         ),
     ]
 }

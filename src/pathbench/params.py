@@ -166,9 +166,13 @@ class Real(Constraint):
         self.low_open = gt is not None
         self.high = le if le is not None else lt
         self.high_open = lt is not None
-        if self.low is not None and self.high is not None and (
-            self.low > self.high
-            or (self.low == self.high and (self.low_open or self.high_open))
+        if (
+            self.low is not None
+            and self.high is not None
+            and (
+                self.low > self.high
+                or (self.low == self.high and (self.low_open or self.high_open))
+            )
         ):
             raise ValueError(f"Real: empty range between {self.low} and {self.high}")
 
@@ -237,7 +241,8 @@ class Options(Constraint):
     def accepts(self, value: Any) -> bool:
         # The same value of the same kind: True is not the option 1, nor 1.0 the option 1.
         return any(
-            isinstance(value, type(choice)) and not (_is_bool(value) and not _is_bool(choice))
+            isinstance(value, type(choice))
+            and not (_is_bool(value) and not _is_bool(choice))
             and value == choice
             for choice in self.choices
         )

@@ -232,9 +232,14 @@ class Registry:
             raise PluginLoadError(f"{self._source}: indicator {name!r} has no callable compute")
         try:
             indicator = Indicator(
-                name, compute, direction,
+                name,
+                compute,
+                direction,
                 description or _first_line(getattr(compute, "__doc__", None)),
-                label=label or "", compute=compute, needs=tuple(needs), aliases=tuple(aliases),
+                label=label or "",
+                compute=compute,
+                needs=tuple(needs),
+                aliases=tuple(aliases),
             )
         except ValueError as exc:
             raise PluginLoadError(f"{self._source}: {exc}") from None
@@ -333,13 +338,13 @@ class Registry:
         if encoding is None:
             return entry.build(**overrides)
         accepted = entry.parameter_names()
-        options = {
-            k: v for k, v in overrides.items() if accepted is not None and k not in accepted
-        }
+        options = {k: v for k, v in overrides.items() if accepted is not None and k not in accepted}
         problem = entry.build(**{k: v for k, v in overrides.items() if k not in options})
         if not callable(getattr(problem, "with_encoding", None)):
-            raise ValidationError(f"{name}: problem {type(problem).__name__} has only one "
-                                  f"encoding (no with_encoding method)")
+            raise ValidationError(
+                f"{name}: problem {type(problem).__name__} has only one "
+                f"encoding (no with_encoding method)"
+            )
         return problem.with_encoding(encoding, **options)
 
     def load_algorithm(self, name: str, **params):

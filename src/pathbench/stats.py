@@ -281,8 +281,19 @@ def pairwise(
         for a, b in pairs:
             rows.append(_compare(problem, indicator, a, b, samples[a], samples[b], better_high))
     columns = [
-        "problem", "indicator", "algorithm", "versus", "n_a", "n_b",
-        "U", "p", "p_holm", "a12", "magnitude", "mark", "higher_is_better",
+        "problem",
+        "indicator",
+        "algorithm",
+        "versus",
+        "n_a",
+        "n_b",
+        "U",
+        "p",
+        "p_holm",
+        "a12",
+        "magnitude",
+        "mark",
+        "higher_is_better",
     ]
     if not rows:
         return pd.DataFrame(columns=columns)
@@ -302,8 +313,13 @@ def pairwise(
 
 def _compare(problem, indicator, a, b, x, y, better_high) -> dict:
     row = {
-        "problem": problem, "indicator": indicator, "algorithm": a, "versus": b,
-        "n_a": x.size, "n_b": y.size, "higher_is_better": better_high,
+        "problem": problem,
+        "indicator": indicator,
+        "algorithm": a,
+        "versus": b,
+        "n_a": x.size,
+        "n_b": y.size,
+        "higher_is_better": better_high,
     }
     if x.size == 0 or y.size == 0:
         return row | {"U": np.nan, "p": np.nan, "a12": np.nan, "magnitude": "n/a"}
@@ -383,8 +399,18 @@ def friedman(
 
     def result(applicable: bool, reason: str, chi2=np.nan, p=np.nan, posthoc=None):
         return FriedmanResult(
-            indicator, statistic, applicable, reason, float(chi2), float(p), algorithms,
-            problems, mean_ranks, table, posthoc, dropped,
+            indicator,
+            statistic,
+            applicable,
+            reason,
+            float(chi2),
+            float(p),
+            algorithms,
+            problems,
+            mean_ranks,
+            table,
+            posthoc,
+            dropped,
         )
 
     if len(algorithms) < 3:

@@ -161,8 +161,9 @@ def check_algorithm_result(algorithm: Algorithm, problem: Problem) -> None:
         assert np.all(result.X >= xl - 1e-12) and np.all(result.X <= xu + 1e-12), "X out of bounds"
         ev = problem.evaluate(result.X)
         assert np.all(ev.feasible), "the returned front must hold feasible solutions only"
-        np.testing.assert_allclose(ev.F, result.F, rtol=1e-9, atol=1e-12,
-                                   err_msg="F must be the objectives of X")
+        np.testing.assert_allclose(
+            ev.F, result.F, rtol=1e-9, atol=1e-12, err_msg="F must be the objectives of X"
+        )
         assert np.all(non_dominated(result.F)), "the front must be mutually non-dominated"
     assert result.wall_time > 0
     assert result.n_generations >= 1, "a run does at least one generation"
@@ -253,8 +254,7 @@ def _defaults(factory: Callable[..., Any]) -> dict[str, Any]:
     return {
         p.name: p.default
         for p in inspect.signature(target).parameters.values()
-        if p.default is not p.empty
-        and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
+        if p.default is not p.empty and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
     }
 
 

@@ -44,8 +44,9 @@ def refuse_unseedable(problem, where: str) -> None:
         )
 
 
-def initial_population(problem, n: int, rng: np.random.Generator, init: str, *,
-                       where: str) -> np.ndarray:
+def initial_population(
+    problem, n: int, rng: np.random.Generator, init: str, *, where: str
+) -> np.ndarray:
     """``n`` initial decision vectors ``(n, n_var)`` for ``init``, inside the box.
 
     ``random``: ``xl + U[0, 1) (xu - xl)``, one ``rng.random((n, n_var))``

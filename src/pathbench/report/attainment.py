@@ -25,8 +25,11 @@ __all__ = ["attainment_surface", "eaf_difference"]
 
 def _stacked(fronts: list[np.ndarray]) -> np.ndarray:
     """The non-empty fronts as rows ``f1, f2, set`` (sets numbered from 1)."""
-    parts = [np.column_stack([np.asarray(F, float).reshape(-1, 2), np.full(len(F), i + 1.0)])
-             for i, F in enumerate(fronts) if len(F)]
+    parts = [
+        np.column_stack([np.asarray(F, float).reshape(-1, 2), np.full(len(F), i + 1.0)])
+        for i, F in enumerate(fronts)
+        if len(F)
+    ]
     return np.vstack(parts) if parts else np.empty((0, 3))
 
 
@@ -72,8 +75,7 @@ def eaf_difference(left: list[np.ndarray], right: list[np.ndarray]) -> np.ndarra
         return _stacked(filled * (total // len(fronts)))
 
     try:
-        rect = np.asarray(moocore.eafdiff(side(left), side(right), rectangles=True),
-                          dtype=float)
+        rect = np.asarray(moocore.eafdiff(side(left), side(right), rectangles=True), dtype=float)
     except ValueError as exc:  # moocore fails to shape an empty answer: no region differs
         if "size 0" not in str(exc):
             raise

@@ -53,8 +53,18 @@ class Report:
 
 
 #: The kinds of figure a report draws (each figure says its kind; ``figures=`` picks kinds).
-FIGURE_KINDS = ("map", "hypervolume", "fronts", "convergence", "coverage", "sensitivity",
-                "ecdf", "eaf", "eafdiff", "cd")
+FIGURE_KINDS = (
+    "map",
+    "hypervolume",
+    "fronts",
+    "convergence",
+    "coverage",
+    "sensitivity",
+    "ecdf",
+    "eaf",
+    "eafdiff",
+    "cd",
+)
 
 
 def _figure_kinds(figures) -> frozenset[str]:
@@ -115,8 +125,14 @@ class _Writer:
         self.pending.append((name, figure))
         paths = figure_paths(self.out / "figures", name)
         report.figures[name] = paths
-        self.lines.extend([f"![{caption}]({self.rel(paths['png'])})", "",
-                           f"_{caption}_ ([SVG]({self.rel(paths['svg'])}))", ""])
+        self.lines.extend(
+            [
+                f"![{caption}]({self.rel(paths['png'])})",
+                "",
+                f"_{caption}_ ([SVG]({self.rel(paths['svg'])}))",
+                "",
+            ]
+        )
         self.items.append(("figure", name, caption, paths))
 
     def rel(self, path: Path) -> str:
@@ -131,8 +147,16 @@ def _check_baseline(baseline: str | None, labels: list[str]) -> str:
     return baseline
 
 
-def build_report(results: ReportResults, out, *, baseline: str | None = None, alpha: float = 0.05,
-                 claims=None, figures=True, workers: int | None = None) -> Report:
+def build_report(
+    results: ReportResults,
+    out,
+    *,
+    baseline: str | None = None,
+    alpha: float = 0.05,
+    claims=None,
+    figures=True,
+    workers: int | None = None,
+) -> Report:
     """Write the report of ``results`` (a :class:`~pathbench.report.data.ReportResults`,
     such as what :func:`pathbench.study.load_results` returns) into the folder ``out``.
 
@@ -151,12 +175,27 @@ def build_report(results: ReportResults, out, *, baseline: str | None = None, al
     which (problem, algorithm) cells have runs missing or failed.
     """
     with gc_paused():  # see pathbench.report.writing
-        return _build_report(results, out, baseline=baseline, alpha=alpha, claims=claims,
-                             figures=figures, workers=workers)
+        return _build_report(
+            results,
+            out,
+            baseline=baseline,
+            alpha=alpha,
+            claims=claims,
+            figures=figures,
+            workers=workers,
+        )
 
 
-def _build_report(results: ReportResults, out, *, baseline: str | None, alpha: float,
-                  claims, figures, workers: int | None) -> Report:
+def _build_report(
+    results: ReportResults,
+    out,
+    *,
+    baseline: str | None,
+    alpha: float,
+    claims,
+    figures,
+    workers: int | None,
+) -> Report:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     algorithms = algorithm_labels(results)
@@ -193,8 +232,14 @@ def _build_report(results: ReportResults, out, *, baseline: str | None, alpha: f
         hits[label] = _scenario(w, report, data, tidy, colors, baseline, alpha, counts)
 
     if has_grids(results):
-        _sensitivity(w, report, results, tidy, alpha,
-                     tuple(study.claims) if claims is None else tuple(claims))
+        _sensitivity(
+            w,
+            report,
+            results,
+            tidy,
+            alpha,
+            tuple(study.claims) if claims is None else tuple(claims),
+        )
 
     w("## Across scenarios", "")
     ranked, notes = tables.ranks_table(results, tidy)
@@ -210,8 +255,12 @@ def _build_report(results: ReportResults, out, *, baseline: str | None, alpha: f
     report.path.write_text("\n".join(w.lines).rstrip() + "\n", encoding="utf-8")
     from .html import write_html
 
-    report.html = write_html(w.items, out / "report.html", title=f"Study report: {study.name}",
-                             sections=_sections(results, problems))
+    report.html = write_html(
+        w.items,
+        out / "report.html",
+        title=f"Study report: {study.name}",
+        sections=_sections(results, problems),
+    )
     return report
 
 
@@ -227,10 +276,14 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     w(f"- Hypervolume reference point: {ref}")
     provider = reference_provider(results)
     if provider is not None:
-        w(f"- Reference front: {provider} ({_provider_text(provider)}); "
-          "IGD+ and the HV ratio of each run are measured against it")
-    w(f"- Baseline of the tests: {baseline}; significance level {alpha:g}, Holm-corrected "
-      "over each family of comparisons")
+        w(
+            f"- Reference front: {provider} ({_provider_text(provider)}); "
+            "IGD+ and the HV ratio of each run are measured against it"
+        )
+    w(
+        f"- Baseline of the tests: {baseline}; significance level {alpha:g}, Holm-corrected "
+        "over each family of comparisons"
+    )
     w("", "| algorithm | plugin | parameters | budget |", "|---|---|---|---|")
     entries = {a.label: a for a in study.algorithms}
     for label in algorithms:
@@ -238,8 +291,10 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
         if entry is None:
             w(f"| {label} | — | — | — |")
             continue
-        w(f"| {label} | {entry.name} | {params_text(entry.params) or '—'} | "
-          f"{entry.budget if entry.budget is not None else 'default'} |")
+        w(
+            f"| {label} | {entry.name} | {params_text(entry.params) or '—'} | "
+            f"{entry.budget if entry.budget is not None else 'default'} |"
+        )
     w("", "| problem | plugin | overrides |", "|---|---|---|")
     pentries = {p.label: p for p in study.problems}
     for label in problems:
@@ -256,8 +311,9 @@ def _provider_text(provider: str) -> str:
     from ..study.providers import PROVIDERS
 
     known = PROVIDERS.get(provider)
-    return known.description if known is not None and known.description else (
-        "as the study gives it")
+    return (
+        known.description if known is not None and known.description else ("as the study gives it")
+    )
 
 
 def _failures(w, report, results) -> None:
@@ -266,19 +322,27 @@ def _failures(w, report, results) -> None:
     if table.data.empty:
         w("Every run finished with status ok.", "")
         return
-    w(f"{len(table.data)} run(s) did not finish; they are left out of every table and figure "
-      "below (the tables count them in *runs (ok / all)*).", "")
+    w(
+        f"{len(table.data)} run(s) did not finish; they are left out of every table and figure "
+        "below (the tables count them in *runs (ok / all)*).",
+        "",
+    )
     w.table(report, table, heading="###")
 
 
-def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baseline, alpha,
-              counts) -> pd.DataFrame | None:
+def _scenario(
+    w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baseline, alpha, counts
+) -> pd.DataFrame | None:
     """The section of one scenario; returns its first hits of the targets (None without
     targets), for the ECDFs across scenarios."""
     slug = tables._slug(data.label)
     w(f"## Scenario {data.label}", "")
-    empty = [a for a in data.algorithms if data.n_ok(a) and not
-             (data.ok_runs.loc[data.ok_runs["algorithm"] == a, "front_size"] > 0).any()]
+    empty = [
+        a
+        for a in data.algorithms
+        if data.n_ok(a)
+        and not (data.ok_runs.loc[data.ok_runs["algorithm"] == a, "front_size"] > 0).any()
+    ]
     for a in empty:
         w(f"- **{a} found no feasible path in any run.**")
     for a in data.algorithms:
@@ -288,8 +352,10 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
                 w(f"- **{a} was not run on this scenario (the store holds no run of it).**")
             else:
                 row = counts[(counts["problem"] == data.label) & (counts["algorithm"] == a)]
-                w(f"- **{a} has no successful run on this scenario: all "
-                  f"{int(row['failed'].iloc[0])} of its runs failed.**")
+                w(
+                    f"- **{a} has no successful run on this scenario: all "
+                    f"{int(row['failed'].iloc[0])} of its runs failed.**"
+                )
     if empty or any(data.n_ok(a) == 0 for a in data.algorithms):
         w("")
 
@@ -297,13 +363,19 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
         w("### Paths of the run of largest hypervolume", "")
         if not fig.map_drawable(data):
             reason = data.problem_error or (
-                f"problem {type(data.problem).__name__} has no draw method")
+                f"problem {type(data.problem).__name__} has no draw method"
+            )
             w(f"_No map: {reason}._", "")
             report.notes.append(f"{data.label}: no map ({reason})")
         else:  # drawn with the other figures, in whichever process writes it
-            w.figure(report, "map", lambda: fig.map_figure(data, colors), f"{slug}-map",
-                     f"{data.label}: the paths of each algorithm's run of largest hypervolume "
-                     "(its whole final front)")
+            w.figure(
+                report,
+                "map",
+                lambda: fig.map_figure(data, colors),
+                f"{slug}-map",
+                f"{data.label}: the paths of each algorithm's run of largest hypervolume "
+                "(its whole final front)",
+            )
 
     w("### Tables", "")
     coverage = tables.coverage_table(data, tidy)
@@ -323,22 +395,42 @@ def _scenario(w, report, data: ScenarioData, tidy: pd.DataFrame, colors, baselin
 
     if w.kinds & {"hypervolume", "fronts", "convergence", "coverage"}:
         w("### Figures", "")
-    w.figure(report, "hypervolume", lambda: fig.hypervolume_figure(data, colors),
-             f"{slug}-hypervolume",
-             f"{data.label}: final hypervolume of each run")
-    reference = (f", and the {data.reference_provider or 'given'} reference front (black)"
-                 if data.reference is not None and len(data.reference) else "")
-    w.figure(report, "fronts", lambda: fig.fronts_figure(data, colors), f"{slug}-fronts",
-             f"{data.label}: the front of each algorithm's best run over all runs' points "
-             f"(faded){reference}")
-    w.figure(report, "convergence", lambda: fig.convergence_figure(data, colors),
-             f"{slug}-convergence",
-             f"{data.label}: hypervolume of the feasible front against evaluations, median "
-             "and interquartile range over the runs")
+    w.figure(
+        report,
+        "hypervolume",
+        lambda: fig.hypervolume_figure(data, colors),
+        f"{slug}-hypervolume",
+        f"{data.label}: final hypervolume of each run",
+    )
+    reference = (
+        f", and the {data.reference_provider or 'given'} reference front (black)"
+        if data.reference is not None and len(data.reference)
+        else ""
+    )
+    w.figure(
+        report,
+        "fronts",
+        lambda: fig.fronts_figure(data, colors),
+        f"{slug}-fronts",
+        f"{data.label}: the front of each algorithm's best run over all runs' points "
+        f"(faded){reference}",
+    )
+    w.figure(
+        report,
+        "convergence",
+        lambda: fig.convergence_figure(data, colors),
+        f"{slug}-convergence",
+        f"{data.label}: hypervolume of the feasible front against evaluations, median "
+        "and interquartile range over the runs",
+    )
     if len(data.algorithms) >= 2:
-        w.figure(report, "coverage", lambda: fig.coverage_figure(
-            tables.coverage_matrices(coverage, data.algorithms)), f"{slug}-coverage",
-            f"{data.label}: set coverage C(row, column)")
+        w.figure(
+            report,
+            "coverage",
+            lambda: fig.coverage_figure(tables.coverage_matrices(coverage, data.algorithms)),
+            f"{slug}-coverage",
+            f"{data.label}: set coverage C(row, column)",
+        )
     hits = _fixed_target(w, report, data, colors)
     _attainment(w, report, data, colors, baseline)
     return hits
@@ -351,34 +443,56 @@ def _sensitivity(w, report, results, tidy, alpha, claims) -> None:
     indicator = tables.sensitivity_indicator(tidy)
     name = tables.SENSITIVITY_NAMES[indicator]
     w("## Sensitivity to the parameters", "")
-    varied = [f"{g} ({', '.join(sorted({k for m in v.members(g) for k in v.grid[m]}))})"
-              for v in (problems, algorithms) for g in v.groups
-              if any(v.grid[m] for m in v.members(g))]
-    w(f"Parameter grids of this study: {', '.join(varied)}. Each cell below is the mean "
-      f"{name} of one problem variant and one algorithm variant"
-      + (" (the reference front is the study's; 1 is as good as the reference)."
-         if indicator == "hv_ratio" else
-         " (no HV ratio to a reference front is defined in this study, so the raw "
-         "hypervolume is shown)."), "")
+    varied = [
+        f"{g} ({', '.join(sorted({k for m in v.members(g) for k in v.grid[m]}))})"
+        for v in (problems, algorithms)
+        for g in v.groups
+        if any(v.grid[m] for m in v.members(g))
+    ]
+    w(
+        f"Parameter grids of this study: {', '.join(varied)}. Each cell below is the mean "
+        f"{name} of one problem variant and one algorithm variant"
+        + (
+            " (the reference front is the study's; 1 is as good as the reference)."
+            if indicator == "hv_ratio"
+            else " (no HV ratio to a reference front is defined in this study, so the raw "
+            "hypervolume is shown)."
+        ),
+        "",
+    )
     for group in problems.groups:
         slug = tables._slug(group)
         members = problems.members(group)
         w(f"### Problem {group}", "")
         if len(members) > 1:
-            w("Variants: " + "; ".join(f"{m} ({grid_text(problems.grid[m]) or 'no grid'})"
-                                       for m in members) + ".", "")
-        means, matrix = tables.sensitivity_means(results, tidy, group, indicator, problems,
-                                                 algorithms)
-        w.figure(report, "sensitivity", lambda matrix=matrix, group=group: fig.sensitivity_figure(
-            matrix, title=f"{group}: mean {name}", value_label=f"mean {name}",
-            vmin=0.0 if indicator == "hv_ratio" else None,
-            vmax=max(1.0, float(np.nanmax(matrix.to_numpy(dtype=float), initial=0.0)))
-            if indicator == "hv_ratio" else None),
-            f"{slug}-sensitivity", f"{group}: mean {name} per problem variant and algorithm "
-            "variant")
+            w(
+                "Variants: "
+                + "; ".join(f"{m} ({grid_text(problems.grid[m]) or 'no grid'})" for m in members)
+                + ".",
+                "",
+            )
+        means, matrix = tables.sensitivity_means(
+            results, tidy, group, indicator, problems, algorithms
+        )
+        w.figure(
+            report,
+            "sensitivity",
+            lambda matrix=matrix, group=group: fig.sensitivity_figure(
+                matrix,
+                title=f"{group}: mean {name}",
+                value_label=f"mean {name}",
+                vmin=0.0 if indicator == "hv_ratio" else None,
+                vmax=max(1.0, float(np.nanmax(matrix.to_numpy(dtype=float), initial=0.0)))
+                if indicator == "hv_ratio"
+                else None,
+            ),
+            f"{slug}-sensitivity",
+            f"{group}: mean {name} per problem variant and algorithm variant",
+        )
         w.table(report, means)
-        claims_table, notes = tables.claims_table(tidy, group, indicator, problems, algorithms,
-                                                  alpha=alpha, claims=claims)
+        claims_table, notes = tables.claims_table(
+            tidy, group, indicator, problems, algorithms, alpha=alpha, claims=claims
+        )
         for note in notes:
             w(f"- {note}")
             if note not in report.notes:

@@ -34,11 +34,20 @@ def cell_counts(results) -> pd.DataFrame:
             missing = [r for r in range(expected_runs) if r not in present]
             ok = int(status.get("ok", 0))
             timeout = int(status.get("timeout", 0))
-            rows.append({"problem": p, "algorithm": a, "expected": expected_runs,
-                         "ok": ok, "failed": len(own) - ok, "timeout": timeout,
-                         "not_run": len(missing)})
-    return pd.DataFrame(rows, columns=["problem", "algorithm", "expected", "ok", "failed",
-                                       "timeout", "not_run"])
+            rows.append(
+                {
+                    "problem": p,
+                    "algorithm": a,
+                    "expected": expected_runs,
+                    "ok": ok,
+                    "failed": len(own) - ok,
+                    "timeout": timeout,
+                    "not_run": len(missing),
+                }
+            )
+    return pd.DataFrame(
+        rows, columns=["problem", "algorithm", "expected", "ok", "failed", "timeout", "not_run"]
+    )
 
 
 def cell_state(counts: pd.DataFrame, problem: str, algorithm: str) -> str:
@@ -59,15 +68,22 @@ def incomplete_lines(counts: pd.DataFrame) -> list[str]:
         cells = "; ".join(
             f"{r.problem} × {r.algorithm}: {r.not_run} of {r.expected} not run"
             + (" (none run)" if r.ok + r.failed == 0 else "")
-            for r in missing.itertuples())
-        lines.append(f"**Incomplete store: {int(missing['not_run'].sum())} of {total} runs "
-                     f"the study asks for are not in it, in {len(missing)} of {len(counts)} "
-                     f"cells** — {cells}.")
+            for r in missing.itertuples()
+        )
+        lines.append(
+            f"**Incomplete store: {int(missing['not_run'].sum())} of {total} runs "
+            f"the study asks for are not in it, in {len(missing)} of {len(counts)} "
+            f"cells** — {cells}."
+        )
     failed = counts[counts["failed"] > 0]
     if len(failed):
         cells = "; ".join(
             f"{r.problem} × {r.algorithm}: {r.failed} failed"
-            + (f" ({r.timeout} timed out)" if r.timeout else "") for r in failed.itertuples())
-        lines.append(f"**{int(failed['failed'].sum())} run(s) failed, in {len(failed)} "
-                     f"cell(s)** — {cells}. Failed runs are left out of every table and figure.")
+            + (f" ({r.timeout} timed out)" if r.timeout else "")
+            for r in failed.itertuples()
+        )
+        lines.append(
+            f"**{int(failed['failed'].sum())} run(s) failed, in {len(failed)} "
+            f"cell(s)** — {cells}. Failed runs are left out of every table and figure."
+        )
     return lines

@@ -26,20 +26,42 @@ def _alpha(text: str) -> float:
 def add_report_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``pathbench report RESULTS_DIR [--out DIR] [--baseline LABEL] [--alpha A]
     [--against OLD_DIR ...]``."""
-    parser.add_argument("results_dir", type=Path, metavar="RESULTS_DIR",
-                        help="a study output folder (holding results.sqlite and study.toml)")
-    parser.add_argument("--out", type=Path, default=None, metavar="DIR",
-                        help="where to write report.md, tables/ and figures/ "
-                        "(default: RESULTS_DIR/report)")
-    parser.add_argument("--baseline", default=None, metavar="LABEL",
-                        help="algorithm label the others are tested against "
-                        "(default: the study's first algorithm)")
-    parser.add_argument("--alpha", type=_alpha, default=0.05, metavar="A",
-                        help="significance level of the tests, Holm-corrected (default: 0.05)")
-    parser.add_argument("--against", type=Path, nargs="+", default=[], metavar="OLD_DIR",
-                        help="archived study folders whose runs on the same problems are "
-                        "merged in (problem definitions must match; a label taken already "
-                        "is suffixed with @<folder name>)")
+    parser.add_argument(
+        "results_dir",
+        type=Path,
+        metavar="RESULTS_DIR",
+        help="a study output folder (holding results.sqlite and study.toml)",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="where to write report.md, tables/ and figures/ (default: RESULTS_DIR/report)",
+    )
+    parser.add_argument(
+        "--baseline",
+        default=None,
+        metavar="LABEL",
+        help="algorithm label the others are tested against (default: the study's first algorithm)",
+    )
+    parser.add_argument(
+        "--alpha",
+        type=_alpha,
+        default=0.05,
+        metavar="A",
+        help="significance level of the tests, Holm-corrected (default: 0.05)",
+    )
+    parser.add_argument(
+        "--against",
+        type=Path,
+        nargs="+",
+        default=[],
+        metavar="OLD_DIR",
+        help="archived study folders whose runs on the same problems are "
+        "merged in (problem definitions must match; a label taken already "
+        "is suffixed with @<folder name>)",
+    )
 
 
 def report_command(args: argparse.Namespace) -> int:
@@ -96,13 +118,24 @@ def report_command(args: argparse.Namespace) -> int:
 
 def add_show_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``pathbench show SCENARIO [--out FILE] [--grid]``."""
-    parser.add_argument("scenario", metavar="SCENARIO",
-                        help="a scenario file or a registered problem name")
-    parser.add_argument("--out", type=Path, default=None, metavar="FILE",
-                        help="image to write, its format from the suffix (default: <name>.png)")
+    parser.add_argument(
+        "scenario", metavar="SCENARIO", help="a scenario file or a registered problem name"
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="image to write, its format from the suffix (default: <name>.png)",
+    )
     parser.add_argument("--grid", action="store_true", help="draw the problem's grid too")
-    parser.add_argument("--pair", type=int, default=None, metavar="K",
-                        help="the start/goal pair of a .scen file (0-based)")
+    parser.add_argument(
+        "--pair",
+        type=int,
+        default=None,
+        metavar="K",
+        help="the start/goal pair of a .scen file (0-based)",
+    )
 
 
 def show_command(args: argparse.Namespace) -> int:
@@ -113,8 +146,11 @@ def show_command(args: argparse.Namespace) -> int:
     pair = {} if getattr(args, "pair", None) is None else {"pair": args.pair}
     problem = get_registry(getattr(args, "workspace", None)).load_problem(args.scenario, **pair)
     if not callable(getattr(problem, "draw", None)):
-        print(f"error: {args.scenario}: problem {type(problem).__name__} has no map to draw "
-              "(no draw method)", file=sys.stderr)
+        print(
+            f"error: {args.scenario}: problem {type(problem).__name__} has no map to draw "
+            "(no draw method)",
+            file=sys.stderr,
+        )
         return 1
     name = getattr(problem, "name", "") or Path(args.scenario).stem
     out = Path(args.out) if args.out is not None else Path(f"{Path(name).name}.png")

@@ -161,8 +161,11 @@ def _variants(results: ReportResults, entries, labels: list[str], side: str) -> 
         group = rows[f"{side}_group"].iloc[0] if len(rows) and f"{side}_group" in rows else None
         groups[label] = str(group) if group is not None and not _missing(group) else label
         first = rows.iloc[0] if len(rows) else None
-        grids[label] = ({c[len(prefix):]: first[c] for c in params if not _missing(first[c])}
-                        if first is not None else {})
+        grids[label] = (
+            {c[len(prefix) :]: first[c] for c in params if not _missing(first[c])}
+            if first is not None
+            else {}
+        )
     return Variants(tuple(labels), groups, grids)
 
 

@@ -95,24 +95,35 @@ def save_figure(fig: Figure, folder: Path, name: str) -> dict[str, Path]:
                     redrawn = True
             for warning in caught:  # passed on: any other warning, and a failure not mended
                 if not (redrawn and warning in failed):
-                    warnings.warn_explicit(warning.message, warning.category,
-                                           warning.filename, warning.lineno)
+                    warnings.warn_explicit(
+                        warning.message, warning.category, warning.filename, warning.lineno
+                    )
         else:
             canvas.draw()
-        with matplotlib.rc_context({"figure.autolayout": False,
-                                    "figure.constrained_layout.use": False}):
+        with matplotlib.rc_context(
+            {"figure.autolayout": False, "figure.constrained_layout.use": False}
+        ):
             fig.set_layout_engine(None)  # None, not "none": the SVG is drawn once, as laid out
         # What savefig does for a PNG after its own draw (backend_agg's print_png).
-        matplotlib.image.imsave(paths["png"], canvas.buffer_rgba(), format="png",
-                                origin="upper", dpi=fig.dpi, metadata=_metadata("png"))
+        matplotlib.image.imsave(
+            paths["png"],
+            canvas.buffer_rgba(),
+            format="png",
+            origin="upper",
+            dpi=fig.dpi,
+            metadata=_metadata("png"),
+        )
         fig.savefig(paths["svg"], dpi=own_dpi, metadata=_metadata("svg"), bbox_inches=None)
     return paths
 
 
 #: Settings read when a file is written (not when the figure is drawn): text stays text
 #: in the SVG (smaller, quicker to write, searchable), with reproducible ids.
-_SAVE_RC: dict[Any, Any] = {"svg.fonttype": "none", "svg.hashsalt": "pathbench",
-                            "savefig.bbox": None}
+_SAVE_RC: dict[Any, Any] = {
+    "svg.fonttype": "none",
+    "svg.hashsalt": "pathbench",
+    "savefig.bbox": None,
+}
 
 
 def _metadata(ext: str) -> dict:
@@ -126,7 +137,13 @@ def _metadata(ext: str) -> dict:
 
 def _note(ax, text: str) -> None:
     ax.text(
-        0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=8,
+        0.5,
+        0.5,
+        text,
+        transform=ax.transAxes,
+        ha="center",
+        va="center",
+        fontsize=8,
         bbox={"boxstyle": "round", "facecolor": "white", "edgecolor": "0.6", "alpha": 0.9},
     )
 
@@ -172,19 +189,24 @@ def map_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure | None
                 X, _F = data.front(label, best)
             if best is not None and X is not None and len(X):
                 problem.draw(
-                    ax, X, grid=False,
+                    ax,
+                    X,
+                    grid=False,
                     path_kwargs={"color": colors[label], "linewidth": 1.0, "alpha": 0.85},
                 )
                 hv = data.run_value(label, best, "hv")
-                ax.set_title(f"{label}: run {best}, HV = {hv:.4g}, "
-                             f"{len(X)} path{'' if len(X) == 1 else 's'}")
+                ax.set_title(
+                    f"{label}: run {best}, HV = {hv:.4g}, {len(X)} path{'' if len(X) == 1 else 's'}"
+                )
             else:
                 problem.draw(ax, None, grid=False)
                 ax.set_title(label)
-                _note(ax, "no successful run" if data.n_ok(label) == 0
-                      else "no feasible path in any run")
+                _note(
+                    ax,
+                    "no successful run" if data.n_ok(label) == 0 else "no feasible path in any run",
+                )
             _units_on_map_axes(ax)
-        for ax in axes[len(labels):]:
+        for ax in axes[len(labels) :]:
             ax.set_visible(False)
     return fig
 
@@ -219,7 +241,10 @@ def hypervolume_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
             present = [i for i, label in enumerate(labels) if (runs["algorithm"] == label).any()]
             boxes = ax.boxplot(
                 [runs.loc[runs["algorithm"] == labels[i], "hv"].to_numpy() for i in present],
-                positions=present, widths=0.6, patch_artist=True, showfliers=False,
+                positions=present,
+                widths=0.6,
+                patch_artist=True,
+                showfliers=False,
                 medianprops={"color": "0.1", "linewidth": 1.0},
             )
             for i, box in zip(present, boxes["boxes"], strict=True):
@@ -229,13 +254,26 @@ def hypervolume_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
             rng = np.random.default_rng(JITTER_SEED)
             for i in present:
                 values = runs.loc[runs["algorithm"] == labels[i], "hv"].to_numpy()
-                ax.scatter(i + rng.uniform(-JITTER, JITTER, len(values)), values, s=9,
-                           color=colors[labels[i]], edgecolors="0.2", linewidths=0.3,
-                           zorder=3)
+                ax.scatter(
+                    i + rng.uniform(-JITTER, JITTER, len(values)),
+                    values,
+                    s=9,
+                    color=colors[labels[i]],
+                    edgecolors="0.2",
+                    linewidths=0.3,
+                    zorder=3,
+                )
         for i, label in enumerate(labels):
             if data.n_ok(label) == 0:
-                ax.annotate("no run", (i, 0), xycoords=("data", "axes fraction"),
-                            xytext=(0, 4), textcoords="offset points", ha="center", fontsize=8)
+                ax.annotate(
+                    "no run",
+                    (i, 0),
+                    xycoords=("data", "axes fraction"),
+                    xytext=(0, 4),
+                    textcoords="offset points",
+                    ha="center",
+                    fontsize=8,
+                )
         ax.set_xticks(range(len(labels)), labels)
         ax.set_xlim(-0.5, len(labels) - 0.5)
         ax.set_xlabel("algorithm")
@@ -257,22 +295,46 @@ def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
         reference = data.reference
         if reference is not None and len(reference):
             R = reference[np.argsort(reference[:, 0], kind="stable")]
-            ax.plot(R[:, 0], R[:, 1], drawstyle="steps-post", color="black", linewidth=0.8,
-                    marker="o", markersize=1.5, zorder=1,
-                    label=f"reference ({data.reference_provider or 'given'})")
+            ax.plot(
+                R[:, 0],
+                R[:, 1],
+                drawstyle="steps-post",
+                color="black",
+                linewidth=0.8,
+                marker="o",
+                markersize=1.5,
+                zorder=1,
+                label=f"reference ({data.reference_provider or 'given'})",
+            )
         for label in data.algorithms:
             points = data.fronts_of(label)
             color = colors[label]
             if len(points):
-                ax.scatter(points["f1"], points["f2"], s=4, color=color, alpha=0.18,
-                           linewidths=0, rasterized=len(points) > 5000)
+                ax.scatter(
+                    points["f1"],
+                    points["f2"],
+                    s=4,
+                    color=color,
+                    alpha=0.18,
+                    linewidths=0,
+                    rasterized=len(points) > 5000,
+                )
             best = data.best_run(label)
             F = data.front(label, best)[1] if best is not None else np.empty((0, 2))
             if len(F):
                 F = F[np.argsort(F[:, 0], kind="stable")]
-                ax.plot(F[:, 0], F[:, 1], drawstyle="steps-post", color=color, linewidth=1.0,
-                        marker="o", markersize=3, markeredgecolor="0.15", markeredgewidth=0.3,
-                        label=f"{label} (run {best})")
+                ax.plot(
+                    F[:, 0],
+                    F[:, 1],
+                    drawstyle="steps-post",
+                    color=color,
+                    linewidth=1.0,
+                    marker="o",
+                    markersize=3,
+                    markeredgecolor="0.15",
+                    markeredgewidth=0.3,
+                    label=f"{label} (run {best})",
+                )
                 drawn = True
             else:
                 ax.plot([], [], color=color, label=f"{label}: no feasible point")
@@ -288,8 +350,10 @@ def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
 
 
 def step_quantiles(
-    curves: Sequence[tuple[np.ndarray, np.ndarray]], quantiles=(0.25, 0.5, 0.75),
-    *, before: float = np.nan,
+    curves: Sequence[tuple[np.ndarray, np.ndarray]],
+    quantiles=(0.25, 0.5, 0.75),
+    *,
+    before: float = np.nan,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Step curves ``(x_i, y_i)`` resampled onto one grid, and their quantiles there.
 
@@ -306,9 +370,11 @@ def step_quantiles(
         return np.empty(0), np.empty((len(quantiles), 0))
     grid = np.unique(np.concatenate([x for x, _ in curves]))
     if grid.size > MAX_GRID_POINTS:
-        grid = np.unique(np.concatenate([
-            np.linspace(grid[0], grid[-1], MAX_GRID_POINTS), [x[-1] for x, _ in curves]
-        ]))
+        grid = np.unique(
+            np.concatenate(
+                [np.linspace(grid[0], grid[-1], MAX_GRID_POINTS), [x[-1] for x, _ in curves]]
+            )
+        )
     values = np.full((len(curves), grid.size), float(before))
     for i, (x, y) in enumerate(curves):
         order = np.argsort(x, kind="stable")
@@ -345,10 +411,15 @@ def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
             if grid.size == 0:
                 ax.plot([], [], color=colors[label], label=f"{label}: no history")
                 continue
-            ax.fill_between(grid, q1, q3, step="post", color=colors[label], alpha=0.25,
-                            linewidth=0)
-            ax.plot(grid, median, drawstyle="steps-post", color=colors[label], linewidth=1.2,
-                    label=f"{label} ({len(curves)} runs)")
+            ax.fill_between(grid, q1, q3, step="post", color=colors[label], alpha=0.25, linewidth=0)
+            ax.plot(
+                grid,
+                median,
+                drawstyle="steps-post",
+                color=colors[label],
+                linewidth=1.2,
+                label=f"{label} ({len(curves)} runs)",
+            )
             drawn = True
         if not drawn:
             _note(ax, "no history recorded")
@@ -362,13 +433,22 @@ def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
 # -- heatmaps -------------------------------------------------------------------
 
 
-def _annotated_heatmap(ax, matrix: pd.DataFrame, number_format: str, *, annot_size: float,
-                       **options) -> None:
+def _annotated_heatmap(
+    ax, matrix: pd.DataFrame, number_format: str, *, annot_size: float, **options
+) -> None:
     """A viridis heatmap of ``matrix`` with each value written in its cell, a dash where none."""
     values = matrix.to_numpy(dtype=float)
     annot = np.where(np.isnan(values), "", np.vectorize(lambda v: format(v, number_format))(values))
-    sns.heatmap(matrix.astype(float), ax=ax, cmap="viridis", annot=annot, fmt="", linewidths=0.5,
-                annot_kws={"fontsize": annot_size}, **options)
+    sns.heatmap(
+        matrix.astype(float),
+        ax=ax,
+        cmap="viridis",
+        annot=annot,
+        fmt="",
+        linewidths=0.5,
+        annot_kws={"fontsize": annot_size},
+        **options,
+    )
     for (i, j), value in np.ndenumerate(values):
         if np.isnan(value):
             ax.text(j + 0.5, i + 0.5, "—", ha="center", va="center", fontsize=8)
@@ -386,8 +466,15 @@ def coverage_figure(matrices: Mapping[str, pd.DataFrame]) -> Figure:
         axes = fig.subplots(1, n, squeeze=False).ravel()
         for ax, (title, matrix) in zip(axes, matrices.items(), strict=False):
             _annotated_heatmap(
-                ax, matrix, ".2f", annot_size=8, vmin=0.0, vmax=1.0, square=True,
-                cbar=ax is axes[-1], cbar_kws={"label": "C(row, column)"},
+                ax,
+                matrix,
+                ".2f",
+                annot_size=8,
+                vmin=0.0,
+                vmax=1.0,
+                square=True,
+                cbar=ax is axes[-1],
+                cbar_kws={"label": "C(row, column)"},
             )
             ax.set_title(title)
             ax.set_xlabel("B (covered)")
@@ -400,8 +487,14 @@ def coverage_figure(matrices: Mapping[str, pd.DataFrame]) -> Figure:
 # -- sensitivity heatmap ------------------------------------------------------------
 
 
-def sensitivity_figure(matrix: pd.DataFrame, *, title: str, value_label: str,
-                       vmin: float | None = None, vmax: float | None = None) -> Figure:
+def sensitivity_figure(
+    matrix: pd.DataFrame,
+    *,
+    title: str,
+    value_label: str,
+    vmin: float | None = None,
+    vmax: float | None = None,
+) -> Figure:
     """Heatmap of a (problem variant × algorithm variant) matrix of mean values.
 
     Rows are the problem variants, columns the algorithm variants; a cell
@@ -414,8 +507,9 @@ def sensitivity_figure(matrix: pd.DataFrame, *, title: str, value_label: str,
         height = max(1.8, 1.3 + 0.42 * rows)
         fig = Figure(figsize=(width, height), layout=tight_layout())
         ax = fig.add_subplot()
-        _annotated_heatmap(ax, matrix, ".3g", annot_size=7, vmin=vmin, vmax=vmax,
-                           cbar_kws={"label": value_label})
+        _annotated_heatmap(
+            ax, matrix, ".3g", annot_size=7, vmin=vmin, vmax=vmax, cbar_kws={"label": value_label}
+        )
         ax.set_title(title)
         ax.set_xlabel("algorithm variant")
         ax.set_ylabel("problem variant")

@@ -42,7 +42,7 @@ def fmt(value, digits: int = 4) -> str:
         return "∞" if number > 0 else "−∞"
     if number == 0:
         return "0"
-    if abs(number) >= 10 ** digits or abs(number) < 10 ** -(digits - 1):
+    if abs(number) >= 10**digits or abs(number) < 10 ** -(digits - 1):
         return f"{number:.{digits - 1}e}"
     return f"{number:.{digits}g}" if abs(number) >= 1 else f"{number:.{digits - 1}f}"
 
@@ -66,8 +66,9 @@ class Table:
         folder.mkdir(parents=True, exist_ok=True)
         csv_path, tex_path = folder / f"{self.name}.csv", folder / f"{self.name}.tex"
         self.data.to_csv(csv_path, index=False, float_format="%.17g")
-        tex_path.write_text(to_latex(self.display, caption=self.title, label=self.name,
-                                     groups=self.groups))
+        tex_path.write_text(
+            to_latex(self.display, caption=self.title, label=self.name, groups=self.groups)
+        )
         self.files = {"csv": csv_path, "tex": tex_path}
         return self.files
 
@@ -118,8 +119,13 @@ def latex_escape(text: str) -> str:
     return "".join(_LATEX_SPECIAL.get(ch, ch) for ch in str(text))
 
 
-def to_latex(frame: pd.DataFrame, *, caption: str = "", label: str = "",
-             groups: list[tuple[str, int]] | None = None) -> str:
+def to_latex(
+    frame: pd.DataFrame,
+    *,
+    caption: str = "",
+    label: str = "",
+    groups: list[tuple[str, int]] | None = None,
+) -> str:
     """A booktabs ``tabular`` (inside a ``table`` float when a caption is given).
 
     ``groups`` puts a header row of column groups, ``(title, span)`` from the
@@ -131,17 +137,24 @@ def to_latex(frame: pd.DataFrame, *, caption: str = "", label: str = "",
     names = [str(c) for c in frame.columns]
     if groups:
         if sum(span for _, span in groups) != len(names):
-            raise ValueError(f"groups: spans add up to {sum(s for _, s in groups)}, "
-                             f"the table has {len(names)} columns")
+            raise ValueError(
+                f"groups: spans add up to {sum(s for _, s in groups)}, "
+                f"the table has {len(names)} columns"
+            )
         cells, rules, start = [], [], 0
         for title, span in groups:
-            cells.append(rf"\multicolumn{{{span}}}{{c}}{{{latex_escape(title)}}}"
-                         if title else " & ".join([""] * span))
+            cells.append(
+                rf"\multicolumn{{{span}}}{{c}}{{{latex_escape(title)}}}"
+                if title
+                else " & ".join([""] * span)
+            )
             if title:
                 rules.append(rf"\cmidrule(lr){{{start + 1}-{start + span}}}")
                 prefix = f"{title}: "
-                names[start:start + span] = [n[len(prefix):] if n.startswith(prefix) else n
-                                             for n in names[start:start + span]]
+                names[start : start + span] = [
+                    n[len(prefix) :] if n.startswith(prefix) else n
+                    for n in names[start : start + span]
+                ]
             start += span
         lines.append(" & ".join(cells) + r" \\")
         lines.append(" ".join(rules))

@@ -86,13 +86,19 @@ def _pipe_table(lines: list[str], table_id: str | None = None) -> str:
     text = [not a.endswith(":") for a in align] + [True] * len(head)
     ident = f' id="{html.escape(table_id)}"' if table_id else ""
     parts = [f'<table class="sortable"{ident}><thead><tr>']
-    parts += [f'<th class="{"t" if text[i] else "n"}">{_inline(c)}</th>'
-              for i, c in enumerate(head)]
+    parts += [
+        f'<th class="{"t" if text[i] else "n"}">{_inline(c)}</th>' for i, c in enumerate(head)
+    ]
     parts.append("</tr></thead><tbody>")
     for row in body:
-        parts.append("<tr>" + "".join(
-            f'<td class="{"t" if i < len(text) and text[i] else "n"}">{_inline(c)}</td>'
-            for i, c in enumerate(row)) + "</tr>")
+        parts.append(
+            "<tr>"
+            + "".join(
+                f'<td class="{"t" if i < len(text) and text[i] else "n"}">{_inline(c)}</td>'
+                for i, c in enumerate(row)
+            )
+            + "</tr>"
+        )
     parts.append("</tbody></table>")
     return "".join(parts)
 
@@ -105,8 +111,9 @@ def _unique(ident: str, used: dict[str, int] | None) -> str:
     return ident if used[ident] == 1 else f"{ident}-{used[ident]}"
 
 
-def markdown_to_html(lines: list[str], headings: list | None = None,
-                     used: dict[str, int] | None = None) -> str:
+def markdown_to_html(
+    lines: list[str], headings: list | None = None, used: dict[str, int] | None = None
+) -> str:
     """The report's Markdown lines as HTML; each heading's (level, text, id) is appended
     to ``headings`` when given; ``used`` counts the ids given so far, to keep them
     unique on a page."""
@@ -137,8 +144,9 @@ def markdown_to_html(lines: list[str], headings: list | None = None,
                 i += 1
             out.append("<ul>" + "".join(items) + "</ul>")
         else:
-            note = line.startswith("Files: ") or (line.startswith("_") and
-                                                  line.rstrip().endswith("_"))
+            note = line.startswith("Files: ") or (
+                line.startswith("_") and line.rstrip().endswith("_")
+            )
             css = ' class="note"' if note else ""
             out.append(f"<p{css}>{_inline(line)}</p>")
             i += 1
@@ -155,22 +163,26 @@ def inline_svg(path: Path, prefix: str) -> str:
     text = _XML_HEAD.sub("", path.read_text(encoding="utf-8"), count=1)
     text = _METADATA.sub("", text, count=1)  # the creator's name and web address
     text = re.sub(r'\bid="([^"]+)"', lambda m: f'id="{prefix}{m.group(1)}"', text)
-    text = re.sub(r'(url\(#|href="#)([^")]+)', lambda m: f"{m.group(1)}{prefix}{m.group(2)}",
-                  text)
+    text = re.sub(r'(url\(#|href="#)([^")]+)', lambda m: f"{m.group(1)}{prefix}{m.group(2)}", text)
     return text
 
 
 def _figure(name: str, caption: str, paths: dict, index: int) -> str:
     svg = inline_svg(Path(paths["svg"]), f"f{index}-")
-    return (f'<figure id="figure-{html.escape(name)}">{svg}'
-            f"<figcaption>{_inline(caption)}</figcaption></figure>")
+    return (
+        f'<figure id="figure-{html.escape(name)}">{svg}'
+        f"<figcaption>{_inline(caption)}</figcaption></figure>"
+    )
 
 
 def _table(table, heading: str, ident: str) -> str:
     level = len(heading)
     title = f'<h{level} id="{ident}">{_inline(table.title)}</h{level}>'
-    return title + _pipe_table(table.markdown().splitlines(), f"table-{table.name}") \
-        if not table.display.empty else title + "<p><em>(no rows)</em></p>"
+    return (
+        title + _pipe_table(table.markdown().splitlines(), f"table-{table.name}")
+        if not table.display.empty
+        else title + "<p><em>(no rows)</em></p>"
+    )
 
 
 def _nav(headings: list, sections: dict[str, str]) -> str:
@@ -193,8 +205,9 @@ def _nav(headings: list, sections: dict[str, str]) -> str:
     return "".join(parts)
 
 
-def write_html(items: list[tuple], path: Path, *, title: str,
-               sections: dict[str, str] | None = None) -> Path:
+def write_html(
+    items: list[tuple], path: Path, *, title: str, sections: dict[str, str] | None = None
+) -> Path:
     """Write the page of the report's ``items`` (see the report writer) to ``path``."""
     path = Path(path)
     headings: list = []
@@ -213,10 +226,17 @@ def write_html(items: list[tuple], path: Path, *, title: str,
             _, name, caption, paths = item
             body.append(_figure(name, caption, paths, figures))
             figures += 1
-    page = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-            f"<title>{html.escape(title)}</title>", f"<style>{_STYLE}</style></head><body>",
-            _nav(headings, sections or {}), "<main>", *body, "</main>",
-            f"<script>{_SCRIPT}</script>", "</body></html>"]
+    page = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>{html.escape(title)}</title>",
+        f"<style>{_STYLE}</style></head><body>",
+        _nav(headings, sections or {}),
+        "<main>",
+        *body,
+        "</main>",
+        f"<script>{_SCRIPT}</script>",
+        "</body></html>",
+    ]
     path.write_text("\n".join(page) + "\n", encoding="utf-8")
     return path
-

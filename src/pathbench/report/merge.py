@@ -56,13 +56,16 @@ def problem_definitions(results) -> dict[str, tuple[str, str]]:
     for entry in results.study.problems:
         rows = runs[runs["problem"] == entry.label]
         if len(rows) and "problem_name" in rows.columns:
-            defs = {(str(n), json.dumps(json.loads(p) if isinstance(p, str) else p,
-                                        sort_keys=True))
-                    for n, p in zip(rows["problem_name"], rows["problem_params"], strict=True)}
+            defs = {
+                (str(n), json.dumps(json.loads(p) if isinstance(p, str) else p, sort_keys=True))
+                for n, p in zip(rows["problem_name"], rows["problem_params"], strict=True)
+            }
             if len(defs) > 1:
-                raise PathbenchError(f"{results.directory}: problem {entry.label!r} was stored "
-                                     f"with {len(defs)} different definitions")
-            (name, params), = defs
+                raise PathbenchError(
+                    f"{results.directory}: problem {entry.label!r} was stored "
+                    f"with {len(defs)} different definitions"
+                )
+            ((name, params),) = defs
         else:
             name, params = entry.name, json.dumps(dict(entry.overrides), sort_keys=True)
         out[entry.label] = (problem_hash(name, params), f"{name} {params}")
@@ -87,11 +90,15 @@ def _recomputed_reference_indicators(runs, fronts, new) -> pd.DataFrame:
             ratio.append(np.nan)
             continue
         rows = by_run.get((row.problem, row.algorithm, row.run))
-        F = rows.sort_values("point")[["f1", "f2"]].to_numpy(float) if rows is not None else \
-            np.empty((0, 2))
+        F = (
+            rows.sort_values("point")[["f1", "f2"]].to_numpy(float)
+            if rows is not None
+            else np.empty((0, 2))
+        )
         igd.append(indicators.igd_plus(F, R))
-        ratio.append(indicators.hv_ratio(F, ref, R) if indicators.hypervolume(R, ref) > 0
-                     else np.nan)
+        ratio.append(
+            indicators.hv_ratio(F, ref, R) if indicators.hypervolume(R, ref) > 0 else np.nan
+        )
     runs["igd_plus"], runs["hv_ratio"] = igd, ratio
     return runs
 
@@ -113,8 +120,7 @@ def merge_results(new, archived: list):
     labels = [a.label for a in new.study.algorithms]
     expected = {a: int(new.study.runs) for a in labels}
     notes = []
-    runs, fronts, history = [new.runs.assign(store=_store_name(new))], [new.fronts], \
-        [new.history]
+    runs, fronts, history = [new.runs.assign(store=_store_name(new))], [new.fronts], [new.history]
     entries = list(new.study.algorithms)
     for old in archived:
         store = _store_name(old)
@@ -122,7 +128,8 @@ def merge_results(new, archived: list):
             raise PathbenchError(
                 f"--against {old.directory}: its hypervolume reference point "
                 f"{list(old.study.hv_ref)} differs from the new study's "
-                f"{list(new.study.hv_ref)}; their hypervolumes cannot be compared")
+                f"{list(new.study.hv_ref)}; their hypervolumes cannot be compared"
+            )
         theirs = problem_definitions(old)
         shared = [p for p in theirs if p in definitions]
         for p in shared:
@@ -130,11 +137,14 @@ def merge_results(new, archived: list):
                 raise PathbenchError(
                     f"--against {old.directory}: problem {p!r} is defined differently there "
                     f"({theirs[p][1]}, hash {theirs[p][0]}) than in {new.directory} "
-                    f"({definitions[p][1]}, hash {definitions[p][0]})")
+                    f"({definitions[p][1]}, hash {definitions[p][0]})"
+                )
         left_out = [p for p in theirs if p not in definitions]
         if not shared:
-            raise PathbenchError(f"--against {old.directory}: it shares no problem with "
-                                 f"{new.directory} (it has {', '.join(theirs) or 'none'})")
+            raise PathbenchError(
+                f"--against {old.directory}: it shares no problem with "
+                f"{new.directory} (it has {', '.join(theirs) or 'none'})"
+            )
         rename = {}
         for entry in old.study.algorithms:
             label = entry.label
@@ -146,10 +156,14 @@ def merge_results(new, archived: list):
             rename[entry.label] = label
             labels.append(label)
             expected[label] = int(old.study.runs)
-            entries.append(dataclasses.replace(entry, label=label, group=label
-                                               if entry.group == entry.label else entry.group))
-        old_runs, old_fronts, old_history = (_kept(frame, shared, rename)
-                                             for frame in (old.runs, old.fronts, old.history))
+            entries.append(
+                dataclasses.replace(
+                    entry, label=label, group=label if entry.group == entry.label else entry.group
+                )
+            )
+        old_runs, old_fronts, old_history = (
+            _kept(frame, shared, rename) for frame in (old.runs, old.fronts, old.history)
+        )
         if new.study.reference_front is not None:
             old_runs = _recomputed_reference_indicators(old_runs, old_fronts, new)
         else:  # measured against the archive's own reference: not comparable here
@@ -161,24 +175,42 @@ def merge_results(new, archived: list):
         notes.append(
             f"Runs merged from {old.directory} (study {old.study.name}) on "
             f"{', '.join(shared)}: {', '.join(rename.values())}"
-            + (f"; labels taken by another store are suffixed with @{store}: "
-               f"{', '.join(renamed)}" if renamed else "")
-            + (f"; its problems {', '.join(left_out)} are not in this study and are left out"
-               if left_out else "")
+            + (
+                f"; labels taken by another store are suffixed with @{store}: {', '.join(renamed)}"
+                if renamed
+                else ""
+            )
+            + (
+                f"; its problems {', '.join(left_out)} are not in this study and are left out"
+                if left_out
+                else ""
+            )
             + ". Problem definitions checked equal (plugin and stored parameters); wall times "
-              "come from that store's machine.")
+            "come from that store's machine."
+        )
     columns = list(dict.fromkeys(c for frame in runs for c in frame.columns))
     merged_runs = pd.concat([f.reindex(columns=columns) for f in runs], ignore_index=True)
     merged_runs["algorithm_group"] = merged_runs["algorithm"].map(
-        {e.label: e.group for e in entries})
+        {e.label: e.group for e in entries}
+    )
     study = dataclasses.replace(new.study, algorithms=entries)
-    results = Results(study, merged_runs, pd.concat(fronts, ignore_index=True),
-                      pd.concat(history, ignore_index=True), new.directory, new.workspace,
-                      new.reference_fronts)
+    results = Results(
+        study,
+        merged_runs,
+        pd.concat(fronts, ignore_index=True),
+        pd.concat(history, ignore_index=True),
+        new.directory,
+        new.workspace,
+        new.reference_fronts,
+    )
     results._reference_sizes = dict(new._reference_sizes)
-    results.indicator_names = [n for n in dict.fromkeys(
-        [*new.indicator_names, *(n for old in archived for n in old.indicator_names)])
-        if n in merged_runs.columns]
+    results.indicator_names = [
+        n
+        for n in dict.fromkeys(
+            [*new.indicator_names, *(n for old in archived for n in old.indicator_names)]
+        )
+        if n in merged_runs.columns
+    ]
     results.merge_notes = notes
     results.expected_runs = expected
     return results

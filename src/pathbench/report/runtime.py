@@ -49,8 +49,19 @@ TARGET_LEVELS = (0.5, 0.7, 0.8, 0.9, 0.95, 0.99)
 #: The history column holding the wall time of a generation (see pathbench.study.jobs).
 HISTORY_WALL_TIME = "wall_time"
 
-_HIT_COLUMNS = ["problem", "algorithm", "run", "level", "target", "evals", "time",
-                "time_approximate", "budget_evals", "budget_time", "reference"]
+_HIT_COLUMNS = [
+    "problem",
+    "algorithm",
+    "run",
+    "level",
+    "target",
+    "evals",
+    "time",
+    "time_approximate",
+    "budget_evals",
+    "budget_time",
+    "reference",
+]
 
 
 @dataclass(frozen=True)
@@ -102,7 +113,8 @@ def _run_curves(data: ScenarioData):
     history = data.ok_history
     has_time = HISTORY_WALL_TIME in history.columns
     for (algorithm, run), rows in history.sort_values(["n_evals", "generation"]).groupby(
-            ["algorithm", "run"], sort=True):
+        ["algorithm", "run"], sort=True
+    ):
         evals = rows["n_evals"].to_numpy(dtype=float)
         hv = rows["hv"].to_numpy(dtype=float)
         budget_evals = data.run_value(algorithm, run, "n_evals")
@@ -125,14 +137,27 @@ def first_hits(data: ScenarioData, targets: Targets) -> pd.DataFrame:
     targets' source (:attr:`Targets.source`)."""
     rows = []
     values = targets.values
-    for algorithm, run, evals, hv, time, approximate, budget_evals, budget_time in \
-            _run_curves(data):
+    for algorithm, run, evals, hv, time, approximate, budget_evals, budget_time in _run_curves(
+        data
+    ):
         reached = hv[None, :] >= values[:, None]  # (targets, generations)
         first = np.where(reached.any(axis=1), reached.argmax(axis=1), -1)
         for level, target, g in zip(targets.levels, values, first, strict=True):
-            rows.append((data.label, algorithm, run, level, target,
-                         evals[g] if g >= 0 else np.nan, time[g] if g >= 0 else np.nan,
-                         approximate, budget_evals, budget_time, targets.source))
+            rows.append(
+                (
+                    data.label,
+                    algorithm,
+                    run,
+                    level,
+                    target,
+                    evals[g] if g >= 0 else np.nan,
+                    time[g] if g >= 0 else np.nan,
+                    approximate,
+                    budget_evals,
+                    budget_time,
+                    targets.source,
+                )
+            )
     return pd.DataFrame(rows, columns=_HIT_COLUMNS)
 
 

@@ -28,8 +28,13 @@ __all__ = ["ecdf_figure", "eaf_figure", "eafdiff_figure", "cd_figure"]
 _BUDGETS = {"evals": "evaluations", "time": "wall time (s)"}
 
 
-def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *,
-                title: str, time_note: str = "") -> Figure:
+def ecdf_figure(
+    hits: Mapping[str, pd.DataFrame],
+    colors: Mapping[str, tuple],
+    *,
+    title: str,
+    time_note: str = "",
+) -> Figure:
     """Fraction of (run, target) pairs reached against budget (log axis), one curve per
     algorithm; left panel in evaluations, right panel in wall time.
 
@@ -49,8 +54,7 @@ def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *
                 x, y = ecdf(own, column)
                 budgets = own[budget_column].to_numpy(dtype=float)
                 budgets = budgets[np.isfinite(budgets) & (budgets > 0)]
-                end = float(budgets.max()) if budgets.size else (float(x[-1]) if x.size else
-                                                                  np.nan)
+                end = float(budgets.max()) if budgets.size else (float(x[-1]) if x.size else np.nan)
                 positive = x > 0
                 x, y = x[positive], y[positive]
                 start = float(x[0]) if x.size else end
@@ -59,10 +63,15 @@ def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *
                 if not np.isfinite(end) or end <= 0:
                     continue
                 n_runs = len(own[[c for c in ("problem", "run") if c in own]].drop_duplicates())
-                ax.plot(xs, ys, drawstyle="steps-post", color=color, linewidth=1.2,
-                        label=f"{label} ({n_runs} runs)")
-                ax.plot([end], [ys[-1]], marker="x", color=color, markersize=6,
-                        markeredgewidth=1.5)
+                ax.plot(
+                    xs,
+                    ys,
+                    drawstyle="steps-post",
+                    color=color,
+                    linewidth=1.2,
+                    label=f"{label} ({n_runs} runs)",
+                )
+                ax.plot([end], [ys[-1]], marker="x", color=color, markersize=6, markeredgewidth=1.5)
                 ax.axvline(end, color=color, linewidth=0.6, linestyle=":")
                 drawn = True
             if drawn:
@@ -75,8 +84,9 @@ def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *
                 ax.xaxis.set_minor_formatter(FuncFormatter(_minor_label(ax)))
             else:
                 _note(ax, "no run to draw")
-            ax.set_xlabel(_BUDGETS[column] + (f"\n{time_note}" if column == "time" and
-                                              time_note else ""))
+            ax.set_xlabel(
+                _BUDGETS[column] + (f"\n{time_note}" if column == "time" and time_note else "")
+            )
             ax.set_ylim(-0.02, 1.02)
             ax.grid(True, linewidth=0.3, alpha=0.5)
         axes[0].set_ylabel("fraction of (run, target) pairs")
@@ -88,20 +98,24 @@ def ecdf_figure(hits: Mapping[str, pd.DataFrame], colors: Mapping[str, tuple], *
 def _minor_label(ax):
     """Labels of the minor ticks 2 and 5 of each decade of a log x axis spanning at most
     about one decade (wider axes have their decades labelled)."""
+
     def label(value, _position) -> str:
         lo, hi = ax.get_xlim()
         if not (lo > 0 and hi / lo <= 12.0):
             return ""
         mantissa = value / 10 ** np.floor(np.log10(value) + 1e-9)
         return f"{value:g}" if np.isclose(mantissa, 2.0) or np.isclose(mantissa, 5.0) else ""
+
     return label
 
 
 def _limits(points: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
     lo, hi = points.min(axis=0), points.max(axis=0)
     pad = 0.05 * np.where(hi > lo, hi - lo, np.maximum(np.abs(hi), 1.0))
-    return (float(lo[0] - pad[0]), float(hi[0] + pad[0])), (float(lo[1] - pad[1]),
-                                                             float(hi[1] + pad[1]))
+    return (float(lo[0] - pad[0]), float(hi[0] + pad[0])), (
+        float(lo[1] - pad[1]),
+        float(hi[1] + pad[1]),
+    )
 
 
 def _surface(ax, S: np.ndarray, xmax: float, ymax: float, **style) -> None:
@@ -129,12 +143,24 @@ def eaf_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
             for label, runs in fronts.items():
                 S = attainment_surface(runs, 50.0)
                 if len(S):
-                    _surface(ax, S, x1, y1, color=colors[label], linewidth=1.2,
-                             label=f"{label} ({len(runs)} runs)")
+                    _surface(
+                        ax,
+                        S,
+                        x1,
+                        y1,
+                        color=colors[label],
+                        linewidth=1.2,
+                        label=f"{label} ({len(runs)} runs)",
+                    )
                 else:
-                    ax.plot([], [], color=colors[label],
-                            label=f"{label}: attained by fewer than half of its runs"
-                            if runs else f"{label}: no successful run")
+                    ax.plot(
+                        [],
+                        [],
+                        color=colors[label],
+                        label=f"{label}: attained by fewer than half of its runs"
+                        if runs
+                        else f"{label}: no successful run",
+                    )
             ax.set_xlim(x0, x1)
             ax.set_ylim(y0, y1)
         ax.set_xlabel(xlabel)
@@ -151,13 +177,21 @@ def _rectangles(ax, rect: np.ndarray, x1: float, y1: float, cmap, norm) -> None:
     r[:, 2] = np.minimum(r[:, 2], x1)
     r[:, 3] = np.minimum(r[:, 3], y1)
     verts = np.stack([r[:, [0, 1]], r[:, [2, 1]], r[:, [2, 3]], r[:, [0, 3]]], axis=1)
-    ax.add_collection(PolyCollection(cast(Any, verts), facecolors=cmap(norm(np.abs(r[:, 4]))),
-                                     edgecolors="none", linewidths=0, zorder=1,
-                                     rasterized=True))  # thousands of rectangles: an image
+    ax.add_collection(
+        PolyCollection(
+            cast(Any, verts),
+            facecolors=cmap(norm(np.abs(r[:, 4]))),
+            edgecolors="none",
+            linewidths=0,
+            zorder=1,
+            rasterized=True,
+        )
+    )  # thousands of rectangles: an image
 
 
-def eafdiff_figure(data: ScenarioData, colors: Mapping[str, tuple], baseline: str,
-                   others: list[str]) -> Figure:
+def eafdiff_figure(
+    data: ScenarioData, colors: Mapping[str, tuple], baseline: str, others: list[str]
+) -> Figure:
     """One row per other algorithm: left, where the baseline's EAF exceeds the other's;
     right, where the other's exceeds the baseline's (darker: larger difference). The
     50 % attainment surfaces of both are drawn over the regions."""
@@ -170,15 +204,22 @@ def eafdiff_figure(data: ScenarioData, colors: Mapping[str, tuple], baseline: st
     norm = mpl.colors.Normalize(vmin=0.0, vmax=1.0)
     rows = max(len(others), 1)
     with paper_style():
-        fig = Figure(figsize=(2 * COLUMN_WIDTH + 0.6, PANEL_HEIGHT * rows),
-                     layout=tight_layout())
+        fig = Figure(figsize=(2 * COLUMN_WIDTH + 0.6, PANEL_HEIGHT * rows), layout=tight_layout())
         # The colour bar in a column of the panels' own grid (tight layout lays out only
         # axes in a grid), over the middle four fifths of its height.
         grid = fig.add_gridspec(rows, 3, width_ratios=(1.0, 1.0, 0.05))
         first = fig.add_subplot(grid[0, 0])
-        axes = np.array([[first if (r, c) == (0, 0) else
-                          fig.add_subplot(grid[r, c], sharex=first, sharey=first)
-                          for c in range(2)] for r in range(rows)])
+        axes = np.array(
+            [
+                [
+                    first
+                    if (r, c) == (0, 0)
+                    else fig.add_subplot(grid[r, c], sharex=first, sharey=first)
+                    for c in range(2)
+                ]
+                for r in range(rows)
+            ]
+        )
         for ax in axes.flat:
             ax.label_outer()
         cax = fig.add_subplot(grid[:, 2].subgridspec(3, 1, height_ratios=(0.1, 0.8, 0.1))[1])
@@ -193,24 +234,40 @@ def eafdiff_figure(data: ScenarioData, colors: Mapping[str, tuple], baseline: st
                     continue
                 (x0, x1), (y0, y1) = limits
                 _rectangles(ax, diff[sign * diff[:, 4] > 0], x1, y1, cmap, norm)
-                for label, runs, style in ((baseline, base_runs, "-"),
-                                           (other, other_runs, "--")):
-                    _surface(ax, attainment_surface(runs, 50.0), x1, y1,
-                             color=colors[label], linestyle=style, linewidth=1.0,
-                             label=f"{label} 50 %", zorder=3)
+                for label, runs, style in ((baseline, base_runs, "-"), (other, other_runs, "--")):
+                    _surface(
+                        ax,
+                        attainment_surface(runs, 50.0),
+                        x1,
+                        y1,
+                        color=colors[label],
+                        linestyle=style,
+                        linewidth=1.0,
+                        label=f"{label} 50 %",
+                        zorder=3,
+                    )
                 ax.set_xlim(x0, x1)
                 ax.set_ylim(y0, y1)
             row[0].set_ylabel(ylabel)
             row[0].legend(frameon=False, loc="upper right", fontsize=7)
         for ax in axes[-1]:
             ax.set_xlabel(xlabel)
-        fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), cax=cax,
-                     label="difference of the EAFs (share of runs)")
+        fig.colorbar(
+            mpl.cm.ScalarMappable(norm=norm, cmap=cmap),
+            cax=cax,
+            label="difference of the EAFs (share of runs)",
+        )
     return fig
 
 
-def cd_figure(ranks: pd.Series, pvalues: pd.DataFrame, *, alpha: float, title: str,
-              colors: Mapping[str, tuple]) -> Figure:
+def cd_figure(
+    ranks: pd.Series,
+    pvalues: pd.DataFrame,
+    *,
+    alpha: float,
+    title: str,
+    colors: Mapping[str, tuple],
+) -> Figure:
     """The critical-difference diagram of scikit-posthocs: mean ranks on the axis, algorithms
     not significantly different (Nemenyi, level ``alpha``) joined by a bar."""
     import scikit_posthocs as sp
@@ -219,8 +276,12 @@ def cd_figure(ranks: pd.Series, pvalues: pd.DataFrame, *, alpha: float, title: s
         fig = Figure(figsize=(2 * COLUMN_WIDTH, 0.9 + 0.28 * len(ranks)), layout="constrained")
         ax = fig.add_subplot()
         sp.critical_difference_diagram(
-            ranks, pvalues, alpha=alpha, ax=ax,
+            ranks,
+            pvalues,
+            alpha=alpha,
+            ax=ax,
             color_palette={a: colors[a] for a in ranks.index if a in colors},
-            label_props={"fontsize": 8})
+            label_props={"fontsize": 8},
+        )
         ax.set_title(title)
     return fig

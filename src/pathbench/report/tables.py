@@ -76,19 +76,26 @@ def summary_indicators(tidy: pd.DataFrame, table=None) -> dict[str, str]:
     table = indicators.INDICATORS if table is None else table
     have = set(present_indicators(tidy, pd.unique(tidy["indicator"])))
     out = {
-        name: info.label for name, info in table.items()
+        name: info.label
+        for name, info in table.items()
         if info.compute is not None and (not info.needs_reference_front or name in have)
     }
-    out |= {name: name for name in pd.unique(tidy["indicator"])
-            if name not in out and name not in RUN_MEASURES and name in have}
+    out |= {
+        name: name
+        for name in pd.unique(tidy["indicator"])
+        if name not in out and name not in RUN_MEASURES and name in have
+    }
     return out | RUN_MEASURES
 
 
 def directions(table=None) -> dict[str, bool]:
     """Whether larger is better, for the registered per-run indicators and the run measures."""
     table = indicators.INDICATORS if table is None else table
-    return {name: bool(info.higher_is_better) for name, info in table.items()
-            if info.higher_is_better is not None} | DIRECTIONS
+    return {
+        name: bool(info.higher_is_better)
+        for name, info in table.items()
+        if info.higher_is_better is not None
+    } | DIRECTIONS
 
 
 READINGS = {"all_runs": "mean over all run pairs", "best_runs": "runs of largest HV"}
@@ -106,11 +113,14 @@ def _warm_text(data: ScenarioData, baseline: str | None = None) -> tuple[list[st
     names = [f"{a} (warm start)" if a in warm else a for a in data.algorithms]
     if not warm:
         return names, ""
-    note = (" Rows marked (warm start) began from the problem's seeded paths (init = seeded): "
-            "a separate track from the cold starts' uniform initial population.")
+    note = (
+        " Rows marked (warm start) began from the problem's seeded paths (init = seeded): "
+        "a separate track from the cold starts' uniform initial population."
+    )
     if baseline is not None and len(warm) < len(data.algorithms):
-        note += " A test between a warm and a cold start compares the tracks, not the " \
-                "algorithms alone."
+        note += (
+            " A test between a warm and a cold start compares the tracks, not the algorithms alone."
+        )
     return names, note
 
 
@@ -144,28 +154,50 @@ def coverage_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
     rows = []
     for a, b in itertools.permutations(data.algorithms, 2):
         cell = cells.get((a, b), {})
-        rows.append({"problem": data.label, "measure": "C", "a": a, "b": b,
-                     "all_runs": cell.get("all_runs", np.nan),
-                     "best_runs": cell.get("best_runs", np.nan), "n": cell.get("n", 0)})
+        rows.append(
+            {
+                "problem": data.label,
+                "measure": "C",
+                "a": a,
+                "b": b,
+                "all_runs": cell.get("all_runs", np.nan),
+                "best_runs": cell.get("best_runs", np.nan),
+                "n": cell.get("n", 0),
+            }
+        )
     sp = _summary_rows(tidy, data.label, "spacing")
     for a in data.algorithms:
         mean, count = (sp.loc[a, "mean"], sp.loc[a, "count"]) if a in sp.index else (np.nan, 0)
         best_sp = data.run_value(a, best[a], "spacing") if a in best else np.nan
-        rows.append({"problem": data.label, "measure": "SP", "a": a, "b": "",
-                     "all_runs": float(mean), "best_runs": best_sp, "n": int(count)})
-    frame = pd.DataFrame(rows, columns=["problem", "measure", "a", "b", "all_runs", "best_runs",
-                                        "n"])
-    display = pd.DataFrame({
-        "measure": [f"C({r.a}, {r.b})" if r.measure == "C" else f"SP({r.a})"
-                    for r in frame.itertuples()],
-        READINGS["all_runs"]: [fmt(v) for v in frame["all_runs"]],
-        READINGS["best_runs"]: [fmt(v) for v in frame["best_runs"]],
-        "pairs / runs": [str(n) for n in frame["n"]],
-    })
+        rows.append(
+            {
+                "problem": data.label,
+                "measure": "SP",
+                "a": a,
+                "b": "",
+                "all_runs": float(mean),
+                "best_runs": best_sp,
+                "n": int(count),
+            }
+        )
+    frame = pd.DataFrame(
+        rows, columns=["problem", "measure", "a", "b", "all_runs", "best_runs", "n"]
+    )
+    display = pd.DataFrame(
+        {
+            "measure": [
+                f"C({r.a}, {r.b})" if r.measure == "C" else f"SP({r.a})" for r in frame.itertuples()
+            ],
+            READINGS["all_runs"]: [fmt(v) for v in frame["all_runs"]],
+            READINGS["best_runs"]: [fmt(v) for v in frame["best_runs"]],
+            "pairs / runs": [str(n) for n in frame["n"]],
+        }
+    )
     return Table(
         name=f"{_slug(data.label)}-coverage-spacing",
         title=f"{data.label}: set coverage C(A, B) and spacing SP",
-        data=frame, display=display,
+        data=frame,
+        display=display,
         note="C(A, B) is the share of B's points weakly dominated by A's; SP is Schott's "
         "spacing (smaller is more even). The first reading averages over every pair of runs "
         "(SP: over runs) where the value is defined; the second takes each algorithm's run "
@@ -204,28 +236,35 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
     rows = []
     for a in data.algorithms:
         has = a in hv.index
-        rows.append({
-            "problem": data.label, "algorithm": a,
-            "runs": int((data.runs["algorithm"] == a).sum()), "ok": data.n_ok(a),
-            "hv_max": float(hv.loc[a, "max"]) if has else np.nan,
-            "hv_min": float(hv.loc[a, "min"]) if has else np.nan,
-            "hv_mean": float(hv.loc[a, "mean"]) if has else np.nan,
-            "time_mean": float(time.loc[a, "mean"]) if a in time.index else np.nan,
-        })
+        rows.append(
+            {
+                "problem": data.label,
+                "algorithm": a,
+                "runs": int((data.runs["algorithm"] == a).sum()),
+                "ok": data.n_ok(a),
+                "hv_max": float(hv.loc[a, "max"]) if has else np.nan,
+                "hv_min": float(hv.loc[a, "min"]) if has else np.nan,
+                "hv_mean": float(hv.loc[a, "mean"]) if has else np.nan,
+                "time_mean": float(time.loc[a, "mean"]) if a in time.index else np.nan,
+            }
+        )
     frame = pd.DataFrame(rows)
     names, warm_note = _warm_text(data)
-    display = pd.DataFrame({
-        "algorithm": names,
-        "runs (ok / all)": [f"{r.ok} / {r.runs}" for r in frame.itertuples()],
-        "HV max": [fmt(v) for v in frame["hv_max"]],
-        "HV min": [fmt(v) for v in frame["hv_min"]],
-        "HV mean": [fmt(v) for v in frame["hv_mean"]],
-        "time per run (s)": [fmt(v, 3) for v in frame["time_mean"]],
-    })
+    display = pd.DataFrame(
+        {
+            "algorithm": names,
+            "runs (ok / all)": [f"{r.ok} / {r.runs}" for r in frame.itertuples()],
+            "HV max": [fmt(v) for v in frame["hv_max"]],
+            "HV min": [fmt(v) for v in frame["hv_min"]],
+            "HV mean": [fmt(v) for v in frame["hv_mean"]],
+            "time per run (s)": [fmt(v, 3) for v in frame["time_mean"]],
+        }
+    )
     return Table(
         name=f"{_slug(data.label)}-hypervolume",
         title=f"{data.label}: hypervolume (ref = {data.ref_text}) and run time",
-        data=frame, display=display,
+        data=frame,
+        display=display,
         note="Over the successful runs; an empty front has hypervolume 0." + warm_note,
     )
 
@@ -243,8 +282,9 @@ def _higher(indicator: str) -> bool:
     return indicators.higher_is_better(indicator)
 
 
-def baseline_tests(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
-                   alpha: float) -> tuple[pd.DataFrame, list[str]]:
+def baseline_tests(
+    data: ScenarioData, tidy: pd.DataFrame, *, baseline: str, alpha: float
+) -> tuple[pd.DataFrame, list[str]]:
     """pathbench.stats.pairwise of every algorithm against ``baseline`` on one problem,
     indexed by (indicator, algorithm); and notes on tests that could not be made.
 
@@ -257,8 +297,7 @@ def baseline_tests(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
     notes = []
     tests = pd.DataFrame(columns=["indicator", "algorithm"])
     if data.n_ok(baseline) == 0:
-        notes.append(f"{data.label}: no test against {baseline}, which has no successful run "
-                     "here.")
+        notes.append(f"{data.label}: no test against {baseline}, which has no successful run here.")
     elif own["algorithm"].nunique() >= 2:
         tests = stats.pairwise(own, alpha=alpha, baseline=baseline, higher_is_better=known)
     return tests.set_index(["indicator", "algorithm"]), notes
@@ -266,13 +305,18 @@ def baseline_tests(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
 
 def _described(data: ScenarioData, tidy: pd.DataFrame) -> pd.DataFrame:
     own = tidy[tidy["problem"] == data.label]
-    described = stats.summary(own) if len(own) else pd.DataFrame(
-        columns=["algorithm", "indicator"])
+    described = stats.summary(own) if len(own) else pd.DataFrame(columns=["algorithm", "indicator"])
     return described.set_index(["indicator", "algorithm"])
 
 
-def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
-                  alpha: float, tests: pd.DataFrame | None = None) -> tuple[Table, list[str]]:
+def summary_table(
+    data: ScenarioData,
+    tidy: pd.DataFrame,
+    *,
+    baseline: str,
+    alpha: float,
+    tests: pd.DataFrame | None = None,
+) -> tuple[Table, list[str]]:
     """Per indicator and algorithm: median (IQR), mean ± std, feasible share, evaluations,
     and the test against the baseline (mark, Holm-corrected p, A12).
 
@@ -291,49 +335,70 @@ def summary_table(data: ScenarioData, tidy: pd.DataFrame, *, baseline: str,
         for a in data.algorithms:
             d = described.loc[(indicator, a)] if (indicator, a) in described.index else None
             t = tests.loc[(indicator, a)] if (indicator, a) in tests.index else None
-            rows.append({
-                "problem": data.label, "indicator": indicator, "algorithm": a,
-                "runs_ok": data.n_ok(a),
-                "count": int(d["count"]) if d is not None else 0,
-                "median": d["median"] if d is not None else np.nan,
-                "q1": d["q1"] if d is not None else np.nan,
-                "q3": d["q3"] if d is not None else np.nan,
-                "mean": d["mean"] if d is not None else np.nan,
-                "std": d["std"] if d is not None else np.nan,
-                "feasible_share": share.loc[a, "feasible_share"] if a in share.index else np.nan,
-                "evaluations": evals.loc[a, "mean"] if a in evals.index else np.nan,
-                "mark": t["mark"] if t is not None else "",
-                "p_holm": t["p_holm"] if t is not None else np.nan,
-                "a12": t["a12"] if t is not None else np.nan,
-            })
+            rows.append(
+                {
+                    "problem": data.label,
+                    "indicator": indicator,
+                    "algorithm": a,
+                    "runs_ok": data.n_ok(a),
+                    "count": int(d["count"]) if d is not None else 0,
+                    "median": d["median"] if d is not None else np.nan,
+                    "q1": d["q1"] if d is not None else np.nan,
+                    "q3": d["q3"] if d is not None else np.nan,
+                    "mean": d["mean"] if d is not None else np.nan,
+                    "std": d["std"] if d is not None else np.nan,
+                    "feasible_share": share.loc[a, "feasible_share"]
+                    if a in share.index
+                    else np.nan,
+                    "evaluations": evals.loc[a, "mean"] if a in evals.index else np.nan,
+                    "mark": t["mark"] if t is not None else "",
+                    "p_holm": t["p_holm"] if t is not None else np.nan,
+                    "a12": t["a12"] if t is not None else np.nan,
+                }
+            )
     frame = pd.DataFrame(rows)
     names, warm_note = _warm_text(data, baseline)
     marked = dict(zip(data.algorithms, names, strict=True))
-    display = pd.DataFrame({
-        "indicator": [shown[i] for i in frame["indicator"]],
-        "algorithm": [marked[a] for a in frame["algorithm"]],
-        "median (IQR)": [f"{fmt(r.median)} ({fmt(r.q3 - r.q1)})" if r.count else DASH
-                         for r in frame.itertuples()],
-        "mean ± std": [f"{fmt(r.mean)} ± {fmt(r.std)}" if r.count else DASH
-                       for r in frame.itertuples()],
-        "feasible runs": [f"{fmt(100 * v, 3)} %" if not np.isnan(v) else DASH
-                          for v in frame["feasible_share"]],
-        "evaluations": [fmt(v, 5) for v in frame["evaluations"]],
-        f"vs {baseline}": [m or ("(baseline)" if a == baseline else DASH)
-                           for m, a in zip(frame["mark"], frame["algorithm"], strict=True)],
-        "p (Holm)": [fmt(v, 3) for v in frame["p_holm"]],
-        "A12": [fmt(v, 3) for v in frame["a12"]],
-    })
+    display = pd.DataFrame(
+        {
+            "indicator": [shown[i] for i in frame["indicator"]],
+            "algorithm": [marked[a] for a in frame["algorithm"]],
+            "median (IQR)": [
+                f"{fmt(r.median)} ({fmt(r.q3 - r.q1)})" if r.count else DASH
+                for r in frame.itertuples()
+            ],
+            "mean ± std": [
+                f"{fmt(r.mean)} ± {fmt(r.std)}" if r.count else DASH for r in frame.itertuples()
+            ],
+            "feasible runs": [
+                f"{fmt(100 * v, 3)} %" if not np.isnan(v) else DASH for v in frame["feasible_share"]
+            ],
+            "evaluations": [fmt(v, 5) for v in frame["evaluations"]],
+            f"vs {baseline}": [
+                m or ("(baseline)" if a == baseline else DASH)
+                for m, a in zip(frame["mark"], frame["algorithm"], strict=True)
+            ],
+            "p (Holm)": [fmt(v, 3) for v in frame["p_holm"]],
+            "A12": [fmt(v, 3) for v in frame["a12"]],
+        }
+    )
     table_ = registered(data.results)
-    smaller = [table_[i].label.replace(" SP", "") for i in shown
-               if i in table_ and table_[i].higher_is_better is False]
+    smaller = [
+        table_[i].label.replace(" SP", "")
+        for i in shown
+        if i in table_ and table_[i].higher_is_better is False
+    ]
     smaller += ["evaluations", "run time"]
-    reference = (" HV ratio and IGD+ are measured against the study's reference front."
-                 if "hv_ratio" in shown or "igd_plus" in shown else "")
+    reference = (
+        " HV ratio and IGD+ are measured against the study's reference front."
+        if "hv_ratio" in shown or "igd_plus" in shown
+        else ""
+    )
     table = Table(
         name=f"{_slug(data.label)}-summary",
         title=f"{data.label}: indicators per algorithm, tested against {baseline}",
-        data=frame, display=display,
+        data=frame,
+        display=display,
         note=f"Over the successful runs. + / − / ≈: the algorithm is significantly better / "
         f"worse than {baseline} / neither (two-sided Mann–Whitney U, Holm-corrected over the "
         f"comparisons of one indicator, level {alpha:g}); A12 is the Vargha–Delaney "
@@ -366,8 +431,9 @@ def _entry_difference(entry, base) -> str:
     return ", ".join(parts) or "same settings"
 
 
-def ablation_table(data: ScenarioData, tidy: pd.DataFrame, tests: pd.DataFrame, *,
-                   baseline: str, alpha: float) -> Table | None:
+def ablation_table(
+    data: ScenarioData, tidy: pd.DataFrame, tests: pd.DataFrame, *, baseline: str, alpha: float
+) -> Table | None:
     """Each variant against the baseline, one row per variant, a column group per
     indicator: the variant's median, the mark, the Holm-corrected p and A12 with its
     magnitude. None when no indicator of :data:`ABLATION_INDICATORS` has values.
@@ -382,10 +448,15 @@ def ablation_table(data: ScenarioData, tidy: pd.DataFrame, tests: pd.DataFrame, 
     entries = {e.label: e for e in data.results.study.algorithms}
     rows = []
     for a in data.algorithms:
-        row = {"problem": data.label, "algorithm": a, "versus": baseline,
-               "is_baseline": a == baseline,
-               "differs": "(baseline)" if a == baseline else _entry_difference(
-                   entries.get(a), entries.get(baseline))}
+        row = {
+            "problem": data.label,
+            "algorithm": a,
+            "versus": baseline,
+            "is_baseline": a == baseline,
+            "differs": "(baseline)"
+            if a == baseline
+            else _entry_difference(entries.get(a), entries.get(baseline)),
+        }
         for ind in shown:
             d = described.loc[(ind, a)] if (ind, a) in described.index else None
             t = tests.loc[(ind, a)] if (ind, a) in tests.index else None
@@ -399,27 +470,32 @@ def ablation_table(data: ScenarioData, tidy: pd.DataFrame, tests: pd.DataFrame, 
             }
         rows.append(row)
     frame = pd.DataFrame(rows)
-    display = pd.DataFrame({"algorithm": frame["algorithm"], "differs from baseline":
-                            frame["differs"]})
+    display = pd.DataFrame(
+        {"algorithm": frame["algorithm"], "differs from baseline": frame["differs"]}
+    )
     groups = [("", 2)]
     for ind in shown:
         name = ABLATION_INDICATORS[ind]
         display[f"{name}: median"] = [fmt(v) for v in frame[f"{ind}_median"]]
         display[f"{name}: vs baseline"] = [
             m or ("(baseline)" if b else DASH)
-            for m, b in zip(frame[f"{ind}_mark"], frame["is_baseline"], strict=True)]
+            for m, b in zip(frame[f"{ind}_mark"], frame["is_baseline"], strict=True)
+        ]
         display[f"{name}: p (Holm)"] = [fmt(v, 3) for v in frame[f"{ind}_p_holm"]]
         display[f"{name}: A12"] = [
             f"{fmt(v, 3)} ({m})" if not np.isnan(v) else DASH
-            for v, m in zip(frame[f"{ind}_a12"], frame[f"{ind}_magnitude"], strict=True)]
+            for v, m in zip(frame[f"{ind}_a12"], frame[f"{ind}_magnitude"], strict=True)
+        ]
         groups.append((name, 4))
     directions = ", ".join(
-        f"{ABLATION_INDICATORS[i]} {'larger' if _higher(i) else 'smaller'}"
-        for i in shown)
+        f"{ABLATION_INDICATORS[i]} {'larger' if _higher(i) else 'smaller'}" for i in shown
+    )
     return Table(
         name=f"{_slug(data.label)}-ablation",
         title=f"{data.label}: each variant against {baseline}",
-        data=frame, display=display, groups=groups,
+        data=frame,
+        display=display,
+        groups=groups,
         note=f"One row per algorithm; the numbers are those of the summary table. + / − / ≈: "
         f"significantly better / worse than {baseline} / neither (two-sided Mann–Whitney U, "
         f"Holm over the variants of one indicator, level {alpha:g}); A12 is the probability "
@@ -444,8 +520,14 @@ def sensitivity_indicator(tidy: pd.DataFrame) -> str:
     return "hv_ratio" if present_indicators(tidy, ["hv_ratio"]) else "hv"
 
 
-def sensitivity_means(results, tidy: pd.DataFrame, group: str, indicator: str,
-                      problems: Variants, algorithms: Variants) -> tuple[Table, pd.DataFrame]:
+def sensitivity_means(
+    results,
+    tidy: pd.DataFrame,
+    group: str,
+    indicator: str,
+    problems: Variants,
+    algorithms: Variants,
+) -> tuple[Table, pd.DataFrame]:
     """Mean of ``indicator`` over the successful runs of every (problem variant of
     ``group``, algorithm) cell; the table and the matrix (problems × algorithms)."""
     values = tidy[tidy["indicator"] == indicator]
@@ -454,14 +536,18 @@ def sensitivity_means(results, tidy: pd.DataFrame, group: str, indicator: str,
     for p in problems.members(group):
         for a in algorithms.labels:
             has = (p, a) in cells.index
-            rows.append({
-                "problem": p, "problem_group": group,
-                "problem_grid": grid_text(problems.grid[p]),
-                "algorithm": a, "algorithm_group": algorithms.group[a],
-                "algorithm_grid": grid_text(algorithms.grid[a]),
-                "n": int(cells.loc[(p, a), "count"]) if has else 0,
-                "mean": float(cells.loc[(p, a), "mean"]) if has else np.nan,
-            })
+            rows.append(
+                {
+                    "problem": p,
+                    "problem_group": group,
+                    "problem_grid": grid_text(problems.grid[p]),
+                    "algorithm": a,
+                    "algorithm_group": algorithms.group[a],
+                    "algorithm_grid": grid_text(algorithms.grid[a]),
+                    "n": int(cells.loc[(p, a), "count"]) if has else 0,
+                    "mean": float(cells.loc[(p, a), "mean"]) if has else np.nan,
+                }
+            )
     frame = pd.DataFrame(rows)
     matrix = frame.pivot(index="problem", columns="algorithm", values="mean")
     matrix = matrix.loc[problems.members(group), list(algorithms.labels)]
@@ -470,12 +556,15 @@ def sensitivity_means(results, tidy: pd.DataFrame, group: str, indicator: str,
     table = Table(
         name=f"{_slug(group)}-sensitivity-{indicator}",
         title=f"{group}: mean {name} per problem variant (rows) and algorithm (columns)",
-        data=frame, display=display,
+        data=frame,
+        display=display,
         note="Mean over the successful runs of each cell. "
-        + ("HV ratio: hypervolume of the run's front over that of the reference front."
-           if indicator == "hv_ratio" else
-           "No HV ratio to a reference front is defined in this study, so the raw "
-           "hypervolume is shown; it is not comparable across problem variants."),
+        + (
+            "HV ratio: hypervolume of the run's front over that of the reference front."
+            if indicator == "hv_ratio"
+            else "No HV ratio to a reference front is defined in this study, so the raw "
+            "hypervolume is shown; it is not comparable across problem variants."
+        ),
     )
     return table, matrix
 
@@ -485,13 +574,21 @@ def _match_rival(subject: str, rivals: list[str], algorithms: Variants) -> list[
     if len(rivals) == 1:
         return rivals
     mine = algorithms.grid[subject]
-    return [r for r in rivals
-            if all(k in mine and mine[k] == v for k, v in algorithms.grid[r].items())]
+    return [
+        r for r in rivals if all(k in mine and mine[k] == v for k, v in algorithms.grid[r].items())
+    ]
 
 
-def claims_table(tidy: pd.DataFrame, group: str, indicator: str, problems: Variants,
-                 algorithms: Variants, *, alpha: float,
-                 claims=()) -> tuple[Table | None, list[str]]:
+def claims_table(
+    tidy: pd.DataFrame,
+    group: str,
+    indicator: str,
+    problems: Variants,
+    algorithms: Variants,
+    *,
+    alpha: float,
+    claims=(),
+) -> tuple[Table | None, list[str]]:
     """For each cell (problem variant of ``group`` × variant of the subject), whether
     each claim "subject beats rival" holds: two-sided Mann–Whitney U on ``indicator``,
     Holm over every comparison of the table, significant at ``alpha`` with A12 > 0.5
@@ -501,16 +598,19 @@ def claims_table(tidy: pd.DataFrame, group: str, indicator: str, problems: Varia
     for subject, rival in claims:
         missing = [g for g in (subject, rival) if g not in algorithms.groups]
         if missing:
-            notes.append(f"{group}: claim \"{subject} beats {rival}\" not tested: the study "
-                         f"has no algorithm group {' or '.join(map(repr, missing))}.")
+            notes.append(
+                f'{group}: claim "{subject} beats {rival}" not tested: the study '
+                f"has no algorithm group {' or '.join(map(repr, missing))}."
+            )
         else:
             usable.append((subject, rival))
     if not usable:
         return None, notes
     higher = _higher(indicator)
     values = tidy[tidy["indicator"] == indicator]
-    samples = {k: g["value"].to_numpy(dtype=float)
-               for k, g in values.groupby(["problem", "algorithm"])}
+    samples = {
+        k: g["value"].to_numpy(dtype=float) for k, g in values.groupby(["problem", "algorithm"])
+    }
     subjects = list(dict.fromkeys(s for s, _ in usable))
     rows: list[dict[str, object]] = []
     tests: list[tuple[int, str]] = []
@@ -518,42 +618,57 @@ def claims_table(tidy: pd.DataFrame, group: str, indicator: str, problems: Varia
         for subject in subjects:
             for s in algorithms.members(subject):
                 row: dict[str, object] = {
-                       "problem": p, "problem_grid": grid_text(problems.grid[p]),
-                       "algorithm": s, "algorithm_grid": grid_text(algorithms.grid[s])}
+                    "problem": p,
+                    "problem_grid": grid_text(problems.grid[p]),
+                    "algorithm": s,
+                    "algorithm_grid": grid_text(algorithms.grid[s]),
+                }
                 for subj, rival in usable:
                     if subj != subject:
                         continue
                     key = f"{subject}_vs_{rival}"
                     matched = _match_rival(s, algorithms.members(rival), algorithms)
                     if len(matched) != 1:
-                        notes.append(f"{group}: {s} against {rival}: "
-                                     + ("no variant of " + rival + " shares its settings"
-                                        if not matched else
-                                        f"ambiguous ({', '.join(matched)} all match)") + ".")
-                        row |= {f"{key}_rival": "", f"{key}_p": np.nan,
-                                f"{key}_a12": np.nan}
+                        notes.append(
+                            f"{group}: {s} against {rival}: "
+                            + (
+                                "no variant of " + rival + " shares its settings"
+                                if not matched
+                                else f"ambiguous ({', '.join(matched)} all match)"
+                            )
+                            + "."
+                        )
+                        row |= {f"{key}_rival": "", f"{key}_p": np.nan, f"{key}_a12": np.nan}
                         continue
                     r = matched[0]
                     x = samples.get((p, s), np.empty(0))
                     y = samples.get((p, r), np.empty(0))
                     x, y = x[~np.isnan(x)], y[~np.isnan(y)]
-                    pvalue = (float(sps.mannwhitneyu(x, y, alternative="two-sided").pvalue)
-                              if x.size and y.size else np.nan)
-                    row |= {f"{key}_rival": r, f"{key}_n_a": x.size, f"{key}_n_b": y.size,
-                            f"{key}_p": pvalue,
-                            f"{key}_a12": stats.vargha_delaney_a12(x, y)}
+                    pvalue = (
+                        float(sps.mannwhitneyu(x, y, alternative="two-sided").pvalue)
+                        if x.size and y.size
+                        else np.nan
+                    )
+                    row |= {
+                        f"{key}_rival": r,
+                        f"{key}_n_a": x.size,
+                        f"{key}_n_b": y.size,
+                        f"{key}_p": pvalue,
+                        f"{key}_a12": stats.vargha_delaney_a12(x, y),
+                    }
                     tests.append((len(rows), key))
                 rows.append(row)
     frame = pd.DataFrame(rows)
     pvalues = [frame.at[i, f"{key}_p"] for i, key in tests]
     adjusted: list[float] = list(stats.holm(pvalues)) if tests else []
-    for (subj, rival) in usable:
+    for subj, rival in usable:
         key = f"{subj}_vs_{rival}"
         frame[f"{key}_p_holm"] = np.nan
     for (i, key), p_holm in zip(tests, adjusted, strict=True):
         frame.at[i, f"{key}_p_holm"] = p_holm
-    display = pd.DataFrame({"problem": frame["problem"],
-                            "setting": [g or DASH for g in frame["algorithm_grid"]]})
+    display = pd.DataFrame(
+        {"problem": frame["problem"], "setting": [g or DASH for g in frame["algorithm_grid"]]}
+    )
     groups = [("", 2)]
     for subj, rival in usable:
         key = f"{subj}_vs_{rival}"
@@ -563,16 +678,20 @@ def claims_table(tidy: pd.DataFrame, group: str, indicator: str, problems: Varia
         title = f"{subj} beats {rival}"
         display[f"{title}: holds"] = [
             DASH if np.isnan(p) else ("yes" if h else "no")
-            for p, h in zip(frame[f"{key}_p_holm"], frame[f"{key}_holds"], strict=True)]
+            for p, h in zip(frame[f"{key}_p_holm"], frame[f"{key}_holds"], strict=True)
+        ]
         display[f"{title}: p (Holm), A12"] = [
             DASH if np.isnan(p) else f"{fmt(p, 3)}, {fmt(a, 3)}"
-            for p, a in zip(frame[f"{key}_p_holm"], frame[f"{key}_a12"], strict=True)]
+            for p, a in zip(frame[f"{key}_p_holm"], frame[f"{key}_a12"], strict=True)
+        ]
         groups.append((title, 2))
     name = SENSITIVITY_NAMES[indicator]
     table = Table(
         name=f"{_slug(group)}-claims",
         title=f"{group}: do the claims hold at each setting? ({name})",
-        data=frame, display=display, groups=groups,
+        data=frame,
+        display=display,
+        groups=groups,
         note=f"A claim holds in a cell when the two-sided Mann–Whitney U test on the runs' "
         f"{name} is significant after Holm's correction over all {len(tests)} comparisons "
         f"of this table (level {alpha:g}) and A12 (the probability that the first "
@@ -595,13 +714,20 @@ def ranks_table(results, tidy: pd.DataFrame) -> tuple[list[Table], list[str]]:
     columns: dict[str, pd.Series] = {}
     posthocs: list[Table] = []
     registry_table = registered(results)
-    ranked = {**RANKED_INDICATORS, **{
-        i: REFERENCE_INDICATORS[i] for i in present_indicators(tidy, REFERENCE_INDICATORS)}}
+    ranked = {
+        **RANKED_INDICATORS,
+        **{i: REFERENCE_INDICATORS[i] for i in present_indicators(tidy, REFERENCE_INDICATORS)},
+    }
     # plugins' per-run indicators
-    ranked |= {name: info.label for name, info in registry_table.items()
-               if name not in ranked and name not in indicators.INDICATORS
-               and info.compute is not None and info.higher_is_better is not None
-               and (tidy["indicator"] == name).any()}
+    ranked |= {
+        name: info.label
+        for name, info in registry_table.items()
+        if name not in ranked
+        and name not in indicators.INDICATORS
+        and info.compute is not None
+        and info.higher_is_better is not None
+        and (tidy["indicator"] == name).any()
+    }
     for indicator, title in ranked.items():
         if not (tidy["indicator"] == indicator).any():
             notes.append(f"Friedman test on {title}: not applicable (no values)")
@@ -609,23 +735,31 @@ def ranks_table(results, tidy: pd.DataFrame) -> tuple[list[Table], list[str]]:
         result = stats.friedman(tidy, indicator, higher_is_better=directions(registry_table))
         columns[indicator] = result.mean_ranks
         if result.applicable:
-            notes.append(f"Friedman test on {title} (problems as blocks, median of the runs per "
-                         f"cell): χ² = {fmt(result.chi2)}, p = {fmt(result.p, 3)} over "
-                         f"{len(result.problems)} problems and {len(result.algorithms)} "
-                         "algorithms.")
+            notes.append(
+                f"Friedman test on {title} (problems as blocks, median of the runs per "
+                f"cell): χ² = {fmt(result.chi2)}, p = {fmt(result.p, 3)} over "
+                f"{len(result.problems)} problems and {len(result.algorithms)} "
+                "algorithms."
+            )
         else:
             notes.append(f"Friedman test on {title}: not applicable ({result.reason}).")
         if result.dropped_problems:
-            notes.append(f"Left out of the ranks of {title}: "
-                         f"{', '.join(result.dropped_problems)} (an algorithm has no value).")
+            notes.append(
+                f"Left out of the ranks of {title}: "
+                f"{', '.join(result.dropped_problems)} (an algorithm has no value)."
+            )
         if result.posthoc is not None:
             matrix = result.posthoc.astype(float)
             frame = matrix.rename_axis("algorithm").reset_index()
             display = frame.assign(**{c: [fmt(v, 3) for v in frame[c]] for c in matrix.columns})
-            posthocs.append(Table(
-                name=f"nemenyi-{indicator}",
-                title=f"Nemenyi post-hoc p-values after Friedman's test on {title}",
-                data=frame, display=display))
+            posthocs.append(
+                Table(
+                    name=f"nemenyi-{indicator}",
+                    title=f"Nemenyi post-hoc p-values after Friedman's test on {title}",
+                    data=frame,
+                    display=display,
+                )
+            )
     if not columns:
         return posthocs, notes
     labels = [a for a in _labels(results) if any(a in c.index for c in columns.values())]
@@ -635,14 +769,20 @@ def ranks_table(results, tidy: pd.DataFrame) -> tuple[list[Table], list[str]]:
     display = pd.DataFrame({"algorithm": frame["algorithm"]})
     for indicator in columns:
         display[f"mean rank, {ranked[indicator]}"] = [
-            fmt(v, 3) for v in frame[f"mean_rank_{indicator}"]]
-    table = Table(name="ranks", title="Mean ranks across scenarios (1 = best)", data=frame,
-                  display=display,
-                  note="Each algorithm ranked on each problem by the median over its runs, in "
-                  "the indicator's direction (larger hypervolume"
-                  + (" and HV ratio" if "hv_ratio" in columns else "")
-                  + ", smaller spacing" + (" and IGD+" if "igd_plus" in columns else "")
-                  + " is better).")
+            fmt(v, 3) for v in frame[f"mean_rank_{indicator}"]
+        ]
+    table = Table(
+        name="ranks",
+        title="Mean ranks across scenarios (1 = best)",
+        data=frame,
+        display=display,
+        note="Each algorithm ranked on each problem by the median over its runs, in "
+        "the indicator's direction (larger hypervolume"
+        + (" and HV ratio" if "hv_ratio" in columns else "")
+        + ", smaller spacing"
+        + (" and IGD+" if "igd_plus" in columns else "")
+        + " is better).",
+    )
     return [table, *posthocs], notes
 
 
@@ -660,17 +800,27 @@ def failures_table(results) -> Table:
     runs = results.runs
     failed = runs[runs["status"] != "ok"]
     order = {label: i for i, label in enumerate(problem_labels(results))}
-    failed = failed.assign(_order=failed["problem"].map(order)).sort_values(
-        ["_order", "algorithm", "run"]).drop(columns="_order")
-    frame = pd.DataFrame({
-        "problem": failed["problem"], "algorithm": failed["algorithm"],
-        "run": failed["run"].astype(int), "seed": failed["seed"].astype("int64"),
-        "status": failed["status"], "error": [error_summary(e) for e in failed["error"]],
-    })
-    display = frame.assign(error=[e or DASH for e in frame["error"]],
-                           run=frame["run"].astype(str), seed=frame["seed"].astype(str))
-    return Table(name="failures", title="Runs that did not finish", data=frame,
-                 display=display)
+    failed = (
+        failed.assign(_order=failed["problem"].map(order))
+        .sort_values(["_order", "algorithm", "run"])
+        .drop(columns="_order")
+    )
+    frame = pd.DataFrame(
+        {
+            "problem": failed["problem"],
+            "algorithm": failed["algorithm"],
+            "run": failed["run"].astype(int),
+            "seed": failed["seed"].astype("int64"),
+            "status": failed["status"],
+            "error": [error_summary(e) for e in failed["error"]],
+        }
+    )
+    display = frame.assign(
+        error=[e or DASH for e in frame["error"]],
+        run=frame["run"].astype(str),
+        seed=frame["seed"].astype(str),
+    )
+    return Table(name="failures", title="Runs that did not finish", data=frame, display=display)
 
 
 def slug(label: str) -> str:

@@ -66,8 +66,10 @@ def gc_paused() -> Iterator[None]:
 
 
 def _can_fork() -> bool:
-    return ("fork" in multiprocessing.get_all_start_methods()
-            and not multiprocessing.current_process().daemon)
+    return (
+        "fork" in multiprocessing.get_all_start_methods()
+        and not multiprocessing.current_process().daemon
+    )
 
 
 def _write(jobs, folder: Path) -> None:
@@ -103,8 +105,11 @@ def write_figures(jobs: list, folder: Path, workers: int = 1) -> None:
     with warnings.catch_warnings():
         # Python 3.12+ warns of fork() in a process with threads; the children only draw
         # with matplotlib and exit, taking no lock another thread may hold.
-        warnings.filterwarnings("ignore", message=".*use of fork\\(\\) may lead to deadlocks",
-                                category=DeprecationWarning)
+        warnings.filterwarnings(
+            "ignore",
+            message=".*use of fork\\(\\) may lead to deadlocks",
+            category=DeprecationWarning,
+        )
         for batch in batches[1:]:
             reader, writer = context.Pipe(duplex=False)
             process = context.Process(target=_child, args=(batch, folder, writer))

@@ -41,6 +41,7 @@ __all__ = [
 class InfrastructureError(PathbenchError):
     """The executor itself failed; the runs it had not finished are not recorded."""
 
+
 Outcome = RunOutcome
 
 
@@ -294,7 +295,7 @@ class DaskExecutor:
             from distributed import Client, LocalCluster
         except ImportError:
             raise InfrastructureError(
-                "--executor dask needs Dask distributed: pip install \"pathbench[dask]\""
+                '--executor dask needs Dask distributed: pip install "pathbench[dask]"'
             ) from None
 
         self.timeout = timeout

@@ -204,8 +204,11 @@ def history_records(
                 "hv": hv,
                 "front_size": int(GF.shape[0]),
                 "info": _numeric_info(gen.info)
-                | ({HISTORY_WALL_TIME: elapsed[int(gen.index)]}
-                   if elapsed and int(gen.index) in elapsed else {}),
+                | (
+                    {HISTORY_WALL_TIME: elapsed[int(gen.index)]}
+                    if elapsed and int(gen.index) in elapsed
+                    else {}
+                ),
             }
         )
     return records

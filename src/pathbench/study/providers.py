@@ -52,11 +52,13 @@ class ReferenceProvider:
 
 def _needs_algorithm(provider: str, algorithm: str, registry) -> list[tuple[str, str]]:
     if registry is not None and algorithm not in registry.names("algorithm"):
-        return [(
-            "",
-            f"provider {provider!r} needs the algorithm {algorithm!r}, "
-            "which is not registered in this workspace",
-        )]
+        return [
+            (
+                "",
+                f"provider {provider!r} needs the algorithm {algorithm!r}, "
+                "which is not registered in this workspace",
+            )
+        ]
     return []
 
 
@@ -71,11 +73,13 @@ def _check_lattice(config, registry) -> list[tuple[str, str]]:
 def _check_suite(config, registry) -> list[tuple[str, str]]:
     # The suite's members carry this provider in their own configuration (with the
     # suite, member, encoding and front file's SHA-256); a study does not name it.
-    return [(
-        "",
-        'provider "suite" comes with [problems] suite = "pathbench-v1", not from '
-        "reference_front; name lattice, sweep or union for the other problems",
-    )]
+    return [
+        (
+            "",
+            'provider "suite" comes with [problems] suite = "pathbench-v1", not from '
+            "reference_front; name lattice, sweep or union for the other problems",
+        )
+    ]
 
 
 #: The providers by name, in the order error messages list them.
@@ -97,19 +101,32 @@ def set_compute(name: str, compute: Callable[..., tuple[Any, Any]]) -> None:
 
 for _provider in (
     ReferenceProvider(
-        "lattice", {"levels": 201}, None, _check_lattice,
+        "lattice",
+        {"levels": 201},
+        None,
+        _check_lattice,
         "the exact (length, danger) front of each problem on a lattice of ordinates",
     ),
     ReferenceProvider(
-        "union", {}, None, _no_check,
-        "the non-dominated union of every run's final front, per problem", after_runs=True,
+        "union",
+        {},
+        None,
+        _no_check,
+        "the non-dominated union of every run's final front, per problem",
+        after_runs=True,
     ),
     ReferenceProvider(
-        "sweep", {"levels": 64, "sides": 64}, None, _no_check,  # parameters of danger-sweep
+        "sweep",
+        {"levels": 64, "sides": 64},
+        None,
+        _no_check,  # parameters of danger-sweep
         "the best-known front of free paths, from shortest paths under a sweep of danger caps",
     ),
     ReferenceProvider(
-        "suite", {}, None, _check_suite,
+        "suite",
+        {},
+        None,
+        _check_suite,
         "the reference front stored with each member of a frozen suite",
     ),
 ):

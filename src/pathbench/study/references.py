@@ -107,8 +107,9 @@ def stored_front(registry, config: Mapping[str, Any]) -> tuple[np.ndarray, np.nd
             path = member["front"]
             break
     else:
-        raise ValidationError(f"suite {config['suite']}: no member {config['id']} "
-                              f"({config['encoding']})")
+        raise ValidationError(
+            f"suite {config['suite']}: no member {config['id']} ({config['encoding']})"
+        )
     digest = file_digest(path)
     if digest != config["sha256"]:
         raise ValidationError(
@@ -248,7 +249,11 @@ def prepare_references(
             )
             continue
         store.set_reference(
-            entry.label, config, X, F, _indicators.hypervolume(F, spec.hv_ref_of(entry.label)),
+            entry.label,
+            config,
+            X,
+            F,
+            _indicators.hypervolume(F, spec.hv_ref_of(entry.label)),
             _now(),
         )
     if reasons:

@@ -237,8 +237,7 @@ def _values(conn, runs: pd.DataFrame) -> pd.DataFrame:
     if "run_indicators" in _tables(conn):
         old = pd.read_sql_query("SELECT * FROM run_indicators", conn)
         frames += [
-            old[_KEY].assign(indicator=c, value=old[c].astype(float))
-            for c in REFERENCE_INDICATORS
+            old[_KEY].assign(indicator=c, value=old[c].astype(float)) for c in REFERENCE_INDICATORS
         ]
     return pd.concat(frames, ignore_index=True)
 
@@ -255,14 +254,19 @@ def _with_values(runs: pd.DataFrame, values: pd.DataFrame, spec: StudySpec, work
     values = values.astype({"run": int, "value": float})
     stored = list(dict.fromkeys(values["indicator"]))
     expected = [
-        name for name, info in table.items()
+        name
+        for name, info in table.items()
         if info.compute is not None
         and (spec.reference_front is not None or not info.needs_reference_front)
     ]
     names = expected + [n for n in stored if n not in expected]
-    wide = values.pivot_table(
-        index=_KEY, columns="indicator", values="value", aggfunc="first", dropna=False
-    ) if len(values) else pd.DataFrame(index=pd.MultiIndex.from_arrays([[], [], []], names=_KEY))
+    wide = (
+        values.pivot_table(
+            index=_KEY, columns="indicator", values="value", aggfunc="first", dropna=False
+        )
+        if len(values)
+        else pd.DataFrame(index=pd.MultiIndex.from_arrays([[], [], []], names=_KEY))
+    )
     wide = wide.reindex(columns=names).reset_index()
     wide.columns.name = None
     wide = wide[_KEY + [n for n in names if n not in runs.columns]]
@@ -324,17 +328,19 @@ def _load(directory: Path, path: Path, workspace) -> Results:
     spec = StudySpec.from_normalised(json.loads(meta["spec"]), source=str(directory / "study.toml"))
     runs = runs.drop(columns=[c for c in ("hv", "spacing") if c in runs.columns])
     runs["wall_time"] = runs["wall_time"].astype(float)
-    runs, names = _with_values(runs, values, spec, workspace if workspace is not None
-                        else json.loads(meta.get("workspace", "null")))
+    runs, names = _with_values(
+        runs,
+        values,
+        spec,
+        workspace if workspace is not None else json.loads(meta.get("workspace", "null")),
+    )
     for column in ("n_evals", "n_generations", "budget_value"):
         runs[column] = runs[column].astype("Int64")
     runs["run"] = runs["run"].astype(int)
     runs["seed"] = runs["seed"].astype("int64")
     runs["error"] = runs["error"].astype(object).where(runs["error"].notna(), None)
     # pandas stores a list of arrays as a column of objects.
-    fronts["x"] = [
-        np.frombuffer(blob, dtype=np.float64).copy() for blob in fronts["x"]
-    ]
+    fronts["x"] = [np.frombuffer(blob, dtype=np.float64).copy() for blob in fronts["x"]]
     info = [json.loads(text) for text in history.pop("info")]
     if info:
         extra = pd.DataFrame.from_records(info, index=history.index)

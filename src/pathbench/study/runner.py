@@ -36,6 +36,7 @@ __all__ = ["ConfigurationChanged", "StudyRun", "Terminated", "run_study", "defau
 class Terminated(KeyboardInterrupt):
     """Raised in the runner by SIGTERM (see the ``pathbench run`` command): stop as on Ctrl-C."""
 
+
 STUDY_COPY = "study.toml"
 
 
@@ -166,9 +167,21 @@ def run_study(
     with StoreLock(out_dir):
         try:
             return _run_locked(
-                study, study_bytes, spec, registry, root, out_dir, n_runs,
-                executor=executor, workers=workers, scheduler=scheduler, timeout=timeout,
-                fresh=fresh, retry_failed=retry_failed, quiet=quiet, stream=stream,
+                study,
+                study_bytes,
+                spec,
+                registry,
+                root,
+                out_dir,
+                n_runs,
+                executor=executor,
+                workers=workers,
+                scheduler=scheduler,
+                timeout=timeout,
+                fresh=fresh,
+                retry_failed=retry_failed,
+                quiet=quiet,
+                stream=stream,
             )
         except sqlite3.Error as exc:
             wal, shm = companions
@@ -180,8 +193,22 @@ def run_study(
 
 
 def _run_locked(
-    study: Path, study_bytes: bytes, spec: StudySpec, registry, root, out_dir: Path,
-    n_runs: int, *, executor, workers, scheduler, timeout, fresh, retry_failed, quiet, stream,
+    study: Path,
+    study_bytes: bytes,
+    spec: StudySpec,
+    registry,
+    root,
+    out_dir: Path,
+    n_runs: int,
+    *,
+    executor,
+    workers,
+    scheduler,
+    timeout,
+    fresh,
+    retry_failed,
+    quiet,
+    stream,
 ) -> StudyRun:
     """What :func:`run_study` does once the output folder is locked."""
     import time

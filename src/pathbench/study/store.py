@@ -415,9 +415,7 @@ class Store:
     def _delete_reference(self, problem: str) -> None:
         for table in ("reference_problems", "reference_fronts"):
             self.conn.execute(f"DELETE FROM {table} WHERE problem = ?", (problem,))
-        self.conn.execute(
-            "DELETE FROM run_values WHERE problem = ? AND reference = 1", (problem,)
-        )
+        self.conn.execute("DELETE FROM run_values WHERE problem = ? AND reference = 1", (problem,))
 
     def ok_fronts(self, problem: str, *, missing_indicators: bool = False):
         """``{(algorithm, run): F}`` of the successful runs of ``problem``.
@@ -530,8 +528,11 @@ def store_error(path: Path, exc: BaseException) -> StoreError:
             "Move it aside (or run again with --fresh, which moves it into "
             "previous-<time>/), or choose another --out folder"
         )
-    if "readonly" in lowered or "read-only" in lowered or "unable to open" in lowered or (
-        isinstance(exc, PermissionError)
+    if (
+        "readonly" in lowered
+        or "read-only" in lowered
+        or "unable to open" in lowered
+        or (isinstance(exc, PermissionError))
     ):
         return StoreError(
             f"{path}: cannot be written ({text}); check the permissions of the file and of "

@@ -26,7 +26,10 @@ def _warm_label(label: str, grid: dict[str, Any], params: dict[str, Any]) -> str
 
 
 def _table_entries(
-    label: str, table: dict[str, Any], study_budget: Budget | None, registry: Registry | None,
+    label: str,
+    table: dict[str, Any],
+    study_budget: Budget | None,
+    registry: Registry | None,
     expander: Expander,
 ) -> list[AlgorithmEntry]:
     reasons = expander.reasons
@@ -51,7 +54,9 @@ def _table_entries(
 
 
 def parse_algorithms(
-    data: dict[str, Any], study_budget: Budget | None, registry: Registry | None,
+    data: dict[str, Any],
+    study_budget: Budget | None,
+    registry: Registry | None,
     reasons: Reasons,
 ) -> list[AlgorithmEntry]:
     """Every algorithm entry of the study, grids expanded; an entry's own ``budget`` wins

@@ -38,14 +38,16 @@ def entry_tables(value: Any, kind: str, reasons: Reasons) -> list[tuple[str, dic
                 seen.add(item)
                 pairs.append((item, {}))
         return pairs
-    reasons.add(
-        plural, f"must be a table of {plural} or an array of names, got {type_name(value)}"
-    )
+    reasons.add(plural, f"must be a table of {plural} or an array of names, got {type_name(value)}")
     return []
 
 
 def known_entry(
-    registry: Registry | None, kind: str, name: str, params: dict[str, Any], where: str,
+    registry: Registry | None,
+    kind: str,
+    name: str,
+    params: dict[str, Any],
+    where: str,
     reasons: Reasons,
 ) -> PluginEntry | None:
     """The registry entry of ``name`` when it and every parameter name are known, else None."""
@@ -71,7 +73,11 @@ def known_entry(
 
 
 def check_build(
-    entry: PluginEntry, kind: str, name: str, params: dict[str, Any], where: str,
+    entry: PluginEntry,
+    kind: str,
+    name: str,
+    params: dict[str, Any],
+    where: str,
     reasons: Reasons,
 ) -> list[str]:
     """Whatever the plugin's own checks refuse in ``params``, as reasons at ``where``
@@ -107,8 +113,14 @@ class Expander:
     seen: dict[str, str] = field(default_factory=dict)
 
     def expand(
-        self, label: str, name: str, params: dict[str, Any], plugin: PluginEntry | None,
-        *, relabel: Any = None, build_field: str = "",
+        self,
+        label: str,
+        name: str,
+        params: dict[str, Any],
+        plugin: PluginEntry | None,
+        *,
+        relabel: Any = None,
+        build_field: str = "",
     ) -> list[Combination]:
         """Every combination of the grids of entry ``label`` whose label is new, each
         built once by ``plugin`` (None: no registry) with its refusals reported.
@@ -135,9 +147,7 @@ class Expander:
             self.seen[expanded] = at if not grid else f"a combination of {where}"
             if plugin is not None:
                 build_at = f"{at}.{build_field}" if build_field else at
-                refusals = check_build(
-                    plugin, self.kind, name, combination, build_at, self.reasons
-                )
+                refusals = check_build(plugin, self.kind, name, combination, build_at, self.reasons)
                 if refusals and not hinted:
                     grid_hints(params, axes, refusals, where, self.reasons)
                     hinted = True

@@ -168,7 +168,10 @@ def grid_axes(
 
 
 def expand(
-    label: str, params: Mapping[str, Any], axes: Mapping[str, list[Any]], where: str,
+    label: str,
+    params: Mapping[str, Any],
+    axes: Mapping[str, list[Any]],
+    where: str,
     reasons: Reasons,
 ) -> list[tuple[str, dict[str, Any], dict[str, Any]]]:
     """``(label, grid, params)`` per combination of ``axes`` (file order)."""
@@ -190,7 +193,10 @@ def expand(
 
 
 def grid_hints(
-    params: Mapping[str, Any], axes: Mapping[str, Any], refusals: list[str], where: str,
+    params: Mapping[str, Any],
+    axes: Mapping[str, Any],
+    refusals: list[str],
+    where: str,
     reasons: Reasons,
 ) -> None:
     """After a plugin refused ``params``: for each array it was given (not a grid) that a

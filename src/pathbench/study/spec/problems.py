@@ -70,7 +70,10 @@ def _scenario_file(
 
 
 def _table_entries(
-    label: str, table: dict[str, Any], registry: Registry | None, expander: Expander,
+    label: str,
+    table: dict[str, Any],
+    registry: Registry | None,
+    expander: Expander,
 ) -> list[ProblemEntry]:
     """The entries of one problem table: a registered problem or a scenario file, expanded."""
     reasons = expander.reasons
@@ -85,8 +88,16 @@ def _table_entries(
             label, scenario.name, params, scenario.plugin, build_field="file"
         )
         return [
-            ProblemEntry(c.label, scenario.name, c.params, label, c.grid,
-                         file=scenario.given, sha256=scenario.sha256, hv_ref=hv_ref)
+            ProblemEntry(
+                c.label,
+                scenario.name,
+                c.params,
+                label,
+                c.grid,
+                file=scenario.given,
+                sha256=scenario.sha256,
+                hv_ref=hv_ref,
+            )
             for c in combinations
         ]
     name = table.get("name", label)
@@ -174,8 +185,10 @@ def suite_entries(
     """
     if not isinstance(value, dict) or not isinstance(value.get("suite"), str):
         if isinstance(value, dict) and "suite" in value and not isinstance(value["suite"], dict):
-            reasons.add("problems.suite", f"must be a suite's name such as \"pathbench-v1\", "
-                        f"got {type_name(value['suite'])}")
+            reasons.add(
+                "problems.suite",
+                f'must be a suite\'s name such as "pathbench-v1", got {type_name(value["suite"])}',
+            )
             return [], {k: v for k, v in value.items() if k not in SUITE_KEYS}
         return [], value
     from ...registry import get_registry
@@ -219,7 +232,7 @@ def parse_problems(
         if not (isinstance(value, dict) and "suite" in value):
             reasons.add("problems", "is empty: a study needs at least one problem")
     labels = [p.label for p in members]
-    for entry in problems[len(members):]:
+    for entry in problems[len(members) :]:
         if entry.label in labels:
             reasons.add(
                 f"problems.{entry.label}",
