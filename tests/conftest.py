@@ -1,5 +1,6 @@
 import os
 
+import pytest
 from hypothesis import HealthCheck, settings
 
 settings.register_profile(
@@ -9,3 +10,16 @@ settings.register_profile("ci", parent=settings.get_profile("default"), derandom
 settings.load_profile(
     os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "default")
 )
+
+
+@pytest.fixture(scope="session", autouse=True)
+def compiled_kernels():
+    """The path problem's compiled kernels, compiled (or loaded) once before any test.
+
+    A fresh install has no compiled cache yet; without this, the first command
+    line test that times its own start-up (Ctrl-C within seconds) would pay
+    numba's first compilation in its subprocess. Nothing when numba is absent.
+    """
+    from pathbench_plugins.problems.path_planning import kernels
+
+    kernels.warm_up()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from strategies import path_planning
@@ -396,7 +398,7 @@ def test_study_map_sources_follow_the_stated_seeded_rule(index):
     import tomllib
 
     stem, d_min, d_max = STUDY_MAPS[index - 1]
-    root = MAPS.parents[2] / "studies" / "maps"
+    root = Path(__file__).resolve().parents[1] / "studies" / "maps"  # the repository's
     data = tomllib.loads((root / f"{stem}.toml").read_text(encoding="utf-8"))
     problem = pathbench.load_problem(str(root / f"{stem}.toml"))
     raster = problem.world.raster
