@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import shutil
+import signal
 from pathlib import Path
 
-__all__ = ["WORKSPACE", "TOY_STUDY", "copy_workspace", "write"]
+__all__ = ["WORKSPACE", "TOY_STUDY", "copy_workspace", "default_sigint", "write"]
 
 WORKSPACE = Path(__file__).parent / "plugins_for_tests" / "workspace"
 
@@ -42,3 +43,13 @@ def write(folder: Path, text: str, name: str = "study.toml") -> Path:
     path = folder / name
     path.write_text(text)
     return path
+
+
+def default_sigint() -> None:
+    """Give a child process the default Ctrl-C handling (for ``preexec_fn``).
+
+    A job started in the background by a non-interactive shell inherits SIGINT
+    ignored, and Python then installs no KeyboardInterrupt handler: a test that
+    sends Ctrl-C to its child would wait for nothing.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers import default_sigint
 
 from pathbench.cli import EXIT_BROKEN_PIPE, EXIT_INTERRUPTED
 
@@ -86,6 +87,7 @@ def test_ctrl_c_ends_the_command_without_a_traceback(slow_workspace, args):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=default_sigint,
     )
     try:
         assert process.stderr.readline().strip() == "ready"

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from helpers import copy_workspace, write
+from helpers import copy_workspace, default_sigint, write
 
 from pathbench.study import load_results, run_study
 
@@ -60,6 +60,7 @@ def start(base: Path, study: Path, out: Path) -> subprocess.Popen:
         stderr=subprocess.PIPE,
         env=env,
         cwd=base,
+        preexec_fn=default_sigint,
     )
 
 
