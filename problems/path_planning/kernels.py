@@ -387,6 +387,11 @@ def _frame_rounding(problem) -> float:
 # -- blocked length inside convex obstacles ---------------------------------------------
 
 
+def _f64(values) -> np.ndarray:
+    """``values`` as a C-contiguous float64 array, as the compiled kernels take them."""
+    return np.ascontiguousarray(values, dtype=np.float64)
+
+
 def convex_length(a, b, d, seg_len, normals, offsets, bbox, tolerance, candidates=None):
     """Length of each segment ``a[i] -> b[i]`` inside the open interiors of convex parts, compiled.
 
@@ -411,13 +416,13 @@ def convex_length(a, b, d, seg_len, normals, offsets, bbox, tolerance, candidate
         ptr = np.zeros(m + 1, dtype=np.int64)
         np.cumsum(np.bincount(np.asarray(seg_idx), minlength=m), out=ptr[1:])
     _kernels().convex(
-        np.ascontiguousarray(a, dtype=np.float64),
-        np.ascontiguousarray(b, dtype=np.float64),
-        np.ascontiguousarray(d, dtype=np.float64),
-        np.ascontiguousarray(seg_len, dtype=np.float64),
-        np.ascontiguousarray(normals, dtype=np.float64),
-        np.ascontiguousarray(offsets, dtype=np.float64),
-        np.ascontiguousarray(bbox, dtype=np.float64),
+        _f64(a),
+        _f64(b),
+        _f64(d),
+        _f64(seg_len),
+        _f64(normals),
+        _f64(offsets),
+        _f64(bbox),
         float(tolerance),
         ptr,
         parts,
@@ -435,11 +440,11 @@ def near_lines(a, d, seg_len, points, directions, tolerance):
     """
     out = np.empty(len(a), dtype=np.bool_)
     _kernels().near_lines(
-        np.ascontiguousarray(a, dtype=np.float64),
-        np.ascontiguousarray(d, dtype=np.float64),
-        np.ascontiguousarray(seg_len, dtype=np.float64),
-        np.ascontiguousarray(points, dtype=np.float64),
-        np.ascontiguousarray(directions, dtype=np.float64),
+        _f64(a),
+        _f64(d),
+        _f64(seg_len),
+        _f64(points),
+        _f64(directions),
         float(tolerance),
         out,
     )
