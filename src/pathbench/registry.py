@@ -38,7 +38,9 @@ import importlib.metadata
 import importlib.util
 import inspect
 import os
+import signal
 import sys
+import threading
 import tomllib
 import types
 from collections.abc import Callable, Iterator
@@ -584,6 +586,33 @@ def discover(workspace: Path | None = None, *, entry_points: bool = True) -> Reg
     See the module's documentation for the order and for the same module found twice.
     """
     root = Path(workspace).resolve() if workspace is not None else find_workspace()
+    with _sigint_held():
+        return _discover(root, entry_points)
+
+
+@contextlib.contextmanager
+def _sigint_held() -> Iterator[None]:
+    """Hold a Ctrl-C that arrives while plugins are imported; raise it when they are.
+
+    A KeyboardInterrupt raised inside a compiled extension's initialisation
+    (OMPL's bindings, scipy, shapely) does not unwind: it aborts the
+    interpreter or comes out as an ``ImportError``. Only in the main thread,
+    where Python runs signal handlers.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if caught and callable(previous):
+            previous(signal.SIGINT, None)
+
+
+def _discover(root: Path | None, entry_points: bool) -> Registry:
     registry = Registry(root)
     found = _entry_points() if entry_points else []
     installed = [loc for _, ep in found if (loc := _installed_location(ep.module)) is not None]
