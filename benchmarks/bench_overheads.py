@@ -7,6 +7,11 @@
   population 50, the same seed on both sides), in interleaved pairs whose
   order alternates; the median of the pairs' ratios, target adapter <= 1.02
   x raw pymoo.
+* The same two runs counted in instructions (``--instructions``, needs
+  valgrind): each side in its own process under callgrind, less a process
+  that does the same set-up and no run. Instruction counts do not depend on
+  the machine's load, so this ratio is the firm one on a shared machine;
+  the CPU-time pairs say the same thing only on a quiet one.
 * The adapter's own per-generation work (its history front), timed inside
   its runs, as a share of the run: a bound on what it adds that does not
   depend on two runs meeting the same load.
@@ -26,7 +31,10 @@ from __future__ import annotations
 import argparse
 import copy
 import os
+import re
+import shutil
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -96,6 +104,57 @@ def adapter_against_pymoo(repeats: int = 9, generations: int = 300) -> dict:
         "pair_range": (pairs[0], pairs[-1]),
         "repeats": repeats,
     }
+
+
+_SIDE = """
+import copy, sys
+import numpy as np
+import pathbench
+from pathbench import Budget
+from pymoo.optimize import minimize
+root, side, generations = sys.argv[1], sys.argv[2], int(sys.argv[3])
+problem = pathbench.get_registry(root).load_problem("paper-exp1")
+algorithm = pathbench.get_registry(root).load_algorithm("nsga2")
+pymoo_problem = problem.to_pymoo()
+algorithm.run(problem, seed=1, budget=Budget(generations=2))  # the same warm-up on every side
+pymoo_algorithm = copy.deepcopy(algorithm._pymoo_algorithm(problem))
+if side == "adapter":
+    algorithm.run(problem, seed=0, budget=Budget(generations=generations))
+elif side == "raw":
+    minimize(pymoo_problem, pymoo_algorithm, ("n_gen", generations), seed=np.random.default_rng(0))
+"""
+
+
+def _instructions(side: str, generations: int) -> int:
+    """Instructions a fresh interpreter executes for ``side`` ("none": the set-up only)."""
+    valgrind = shutil.which("valgrind")
+    assert valgrind is not None
+    env = {**os.environ, "PYTHONHASHSEED": "0"}  # the same dict and set orders on every side
+    done = subprocess.run(
+        [valgrind, "--tool=callgrind", "--callgrind-out-file=/dev/null"]
+        + [sys.executable, "-c", _SIDE, str(ROOT), side, str(generations)],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
+    )
+    found = re.search(r"Collected\s*:\s*(\d+)", done.stderr)
+    if found is None:
+        raise RuntimeError(f"no instruction count in callgrind's output:\n{done.stderr[-2000:]}")
+    return int(found.group(1))
+
+
+def adapter_instructions(generations: int = 100) -> dict:
+    """Instructions of NSGA-II through the adapter and through ``minimize``, set-up taken off.
+
+    Each side runs in its own interpreter under valgrind's callgrind, with
+    the same imports, problem, warm-up run and algorithm object; a third
+    process does all of that and no run. Both sides use seed 0, so they make
+    the same evaluations. The count is the process's, interpreter included.
+    """
+    counts = {side: _instructions(side, generations) for side in ("none", "adapter", "raw")}
+    adapter, raw = counts["adapter"] - counts["none"], counts["raw"] - counts["none"]
+    return {"adapter": adapter, "raw": raw, "ratio": adapter / raw, "generations": generations}
 
 
 def adapter_bookkeeping(repeats: int = 3, generations: int = 300) -> dict:
@@ -312,7 +371,28 @@ def markdown(result: dict) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument(
+        "--instructions",
+        action="store_true",
+        help="only the adapter against raw pymoo, counted in instructions (needs valgrind)",
+    )
+    parser.add_argument("--generations", type=int, default=100, help="with --instructions")
     args = parser.parse_args(argv)
+    if args.instructions:
+        if shutil.which("valgrind") is None:
+            print(
+                "--instructions needs valgrind (Debian: apt-get install valgrind)", file=sys.stderr
+            )
+            return 2
+        r = adapter_instructions(args.generations)
+        met = "met" if r["ratio"] <= ADAPTER_TARGET else "not met"
+        print(
+            f"| NSGA-II through the adapter against `pymoo.optimize.minimize` (paper-exp1, "
+            f"{r['generations']} generations of 50), instructions under callgrind, set-up taken "
+            f"off | {r['adapter'] / 1e9:.3f} G | {r['raw'] / 1e9:.3f} G | **{r['ratio']:.4f}** "
+            f"(target <= {ADAPTER_TARGET}: {met}) |"
+        )
+        return 0
     print(markdown(measure(args.quick)))
     return 0
 

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from test_pymoo_bridge import NAMES, BandedZDT1
 
 import pathbench
@@ -99,3 +103,23 @@ def test_the_paper_problem_gives_the_same_nsga2_run(monkeypatch):
     quick, plain = run_both("nsga2", problem, Budget(generations=60), 9, monkeypatch)
     assert_same_run(quick, plain)
     assert len(quick.F) > 0
+
+
+@given(
+    n=st.integers(min_value=1, max_value=12),
+    picks=st.lists(st.integers(min_value=0, max_value=14), min_size=1, max_size=8),
+    in_order=st.booleans(),
+)
+def test_positions_of_the_optimum_in_the_population(n, picks, in_order):
+    """The positions the quick gathering reads: ascending, each member once; None when a
+    chosen object is not a member (an index past ``n``) or is chosen twice, in any order."""
+    positions = sys.modules[type(pathbench.load_algorithm("nsga2"))._record.__module__]._positions
+    members = [object() for _ in range(n)]
+    outsider = object()
+    if in_order:  # as NSGA-II's optimum comes: a mask of the population (the quick walk)
+        picks = sorted(picks)
+    chosen = [members[i] if i < n else outsider for i in picks]
+    expected = None
+    if all(i < n for i in picks) and len(set(picks)) == len(picks):
+        expected = sorted(picks)
+    assert positions(members, chosen) == expected

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import abc
 import copy
-import math
+import operator
 from typing import Any, ClassVar
 
 import numpy as np
@@ -130,7 +130,7 @@ def _optimum_is_population_front(algorithm) -> bool:
     return known
 
 
-def _front_from_optimum(algorithm, n_obj: int, n_constr: int):
+def _front_from_optimum(algorithm, n_obj: int, n_constr: int) -> tuple[np.ndarray, int] | None:
     """``(F, population_feasible)`` of the history front read from pymoo's optimum, or None.
 
     The front is the optimum's members in population order, which is what the
@@ -145,14 +145,17 @@ def _front_from_optimum(algorithm, n_obj: int, n_constr: int):
         return None
     members = pop.tolist()
     n = len(members)
-    index = {id(ind): i for i, ind in enumerate(members)}
-    where = sorted([index.get(id(ind), -1) for ind in opt.tolist()])
-    repeated = any(a == b for a, b in zip(where, where[1:], strict=False))
-    if len(index) != n or where[0] < 0 or repeated:
-        return None  # an object twice in the population, or an optimum member outside it
+    if len(set(map(id, members))) != n:
+        return None  # an object twice in the population
+    where = _positions(members, opt.tolist())
+    if where is None:
+        return None  # an optimum member outside the population, or one twice
     if n_constr:
-        G = np.array([ind.G for ind in members], dtype=float).reshape(n, n_constr)
-        feasible = np.all(G <= 0.0, axis=1).tolist()
+        if n_constr == 1:  # one number per member: quicker read as Python floats
+            feasible = [g.tolist()[0] <= 0.0 for g in map(_G, members)]
+        else:
+            G = np.concatenate(list(map(_G, members))).reshape(n, n_constr)
+            feasible = np.all(G <= 0.0, axis=1).tolist()
         n_feasible = sum(feasible)
         if n_feasible == 0:
             return np.zeros((0, n_obj)), 0  # the optimum is the least infeasible member
@@ -160,13 +163,37 @@ def _front_from_optimum(algorithm, n_obj: int, n_constr: int):
             return None
     else:
         n_feasible = n
-    F = np.array([members[i].F for i in where], dtype=float).reshape(len(where), n_obj)
-    rows = F.tolist()
-    if len(set(map(tuple, rows))) != len(rows) or not all(
-        math.isfinite(v) for row in rows for v in row
-    ):
+    rows = [members[i].F.tolist() for i in where]
+    F = np.array(rows, dtype=float).reshape(len(where), n_obj)
+    if not np.isfinite(F).all() or len(set(map(tuple, rows))) != len(rows):
         return None
     return F, n_feasible
+
+
+_G = operator.attrgetter("G")
+
+
+def _positions(members: list, chosen: list) -> list[int] | None:
+    """The positions in ``members`` (distinct objects) of the objects ``chosen``, ascending.
+
+    None when one of them is not a member or is chosen twice. pymoo's
+    NSGA-II takes its optimum from the population with a mask, so the
+    chosen come in population order and one walk finds them; any other
+    order goes through an index.
+    """
+    where: list[int] = []
+    k, j = len(chosen), 0
+    for i, ind in enumerate(members):
+        if j < k and ind is chosen[j]:
+            where.append(i)
+            j += 1
+    if j == k:
+        return where
+    index = {id(ind): i for i, ind in enumerate(members)}
+    where = sorted([index.get(id(ind), -1) for ind in chosen])
+    if where[0] < 0 or any(a == b for a, b in zip(where, where[1:], strict=False)):
+        return None
+    return where
 
 
 def _under(errors: dict[str, Any], callback):

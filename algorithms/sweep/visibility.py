@@ -22,6 +22,8 @@ without turning into the obstacle is allowed. Everything is vectorised over
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import shapely
 from scipy.sparse import coo_matrix
@@ -179,7 +181,8 @@ def segments_blocked(a, b, rings) -> np.ndarray:
     # of a ring, or with an end inside an edge) and leaves that point in one direction. It
     # enters the blocked region there only if the direction is blocked for every ring piece
     # through that point (several rings may touch at one point: their free cones add up).
-    records = []  # (segment, x, y, direction: 0 forward / 1 backward, blocked)
+    # (segment, x, y, direction: 0 forward / 1 backward, blocked)
+    records: list[tuple[Any, ...]] = []
     t = (pax * ux + pay * uy) / length
     tl = tol / length
     on = (np.abs(sp) <= tol) & (t >= -tl) & (t <= 1 + tl)
