@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pathbench.report.figures import step_quantiles
+from pathbench.report.figures import column_quantiles, step_quantiles
 
 
 @st.composite
@@ -49,3 +49,32 @@ def test_before_its_first_point_a_run_counts_as_before():
     np.testing.assert_allclose(median, [1.0, 4.0])  # undefined: left out
     grid, (median,) = step_quantiles([late, early], quantiles=(0.5,), before=0.0)
     np.testing.assert_allclose(median, [0.5, 4.0])
+
+
+@given(
+    st.integers(min_value=1, max_value=9).flatmap(
+        lambda rows: st.lists(
+            st.lists(
+                st.one_of(
+                    st.just(float("nan")),
+                    st.floats(-1e6, 1e6, allow_nan=False),
+                    st.sampled_from([0.0, 1.0, 2.5]),
+                ),
+                min_size=rows,
+                max_size=rows,
+            ),
+            min_size=1,
+            max_size=6,
+        )
+    ),
+    st.lists(st.floats(0.0, 1.0), min_size=1, max_size=4),
+)
+def test_column_quantiles_are_numpys(columns, quantiles):
+    """All columns at once give the values of NumPy's nanquantile, one column at a time
+    (a zero's sign may differ where 0.0 and -0.0 tie)."""
+    values = np.array(columns, dtype=float).T
+    values[0, np.isnan(values).all(axis=0)] = 1.0  # every column holds a number
+    q = [*quantiles, 0.0, 0.25, 0.5, 0.75, 1.0]
+    np.testing.assert_array_equal(
+        column_quantiles(values, q), np.nanquantile(values, q, axis=0), strict=True
+    )

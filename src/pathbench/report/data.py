@@ -285,22 +285,44 @@ class ScenarioData:
         return int(self.results.best_run(self.label, algorithm))
 
     @cached_property
-    def _ok_front_points(self) -> dict[tuple[str, int], pd.DataFrame]:
-        """The rows of :attr:`ok_fronts` of each successful run, grouped once."""
+    def _ok_front_points(self) -> tuple[dict[tuple[str, int], tuple[int, int]], np.ndarray, list]:
+        """The rows of :attr:`ok_fronts` of each successful run, grouped once: each run's
+        ``(start, stop)`` in the sorted points, their objectives and their decision vectors."""
         fronts = self.ok_fronts.sort_values(["algorithm", "run", "point"], kind="stable")
-        return {(str(a), int(r)): rows for (a, r), rows in fronts.groupby(["algorithm", "run"])}
+        F = fronts[["f1", "f2"]].to_numpy(dtype=float).reshape(-1, 2)
+        xs = fronts["x"].tolist()
+        if len(fronts) == 0:
+            return {}, F, xs
+        algorithms = fronts["algorithm"].astype(str).to_numpy()
+        runs = fronts["run"].to_numpy().astype(np.int64)
+        change = np.flatnonzero((algorithms[1:] != algorithms[:-1]) | (runs[1:] != runs[:-1])) + 1
+        starts, stops = np.r_[0, change].tolist(), np.r_[change, len(fronts)].tolist()
+        spans = {
+            (str(algorithms[i]), int(runs[i])): (i, j) for i, j in zip(starts, stops, strict=True)
+        }
+        return spans, F, xs
 
     def front(self, algorithm: str, run: int) -> tuple[np.ndarray, np.ndarray]:
-        rows = self._ok_front_points.get((algorithm, int(run)))
-        if rows is None:  # an empty front, or a run that did not succeed: ask the store
-            X, F = self.results.front(self.label, algorithm, run)
-            return np.asarray(X, dtype=float), np.asarray(F, dtype=float).reshape(-1, 2)
-        X = np.stack([np.asarray(x, dtype=float) for x in rows["x"]])
-        return X, rows[["f1", "f2"]].to_numpy(dtype=float).reshape(-1, 2)
+        spans, F, xs = self._ok_front_points
+        span = spans.get((algorithm, int(run)))
+        if span is None:  # an empty front, or a run that did not succeed: ask the store
+            X, Fs = self.results.front(self.label, algorithm, run)
+            return np.asarray(X, dtype=float), np.asarray(Fs, dtype=float).reshape(-1, 2)
+        i, j = span
+        X = np.stack([np.asarray(x, dtype=float) for x in xs[i:j]])
+        return X, F[i:j].copy()
+
+    def front_objectives(self, algorithm: str, run: int) -> np.ndarray:
+        """The objectives of :meth:`front` (its decision vectors are not gathered)."""
+        spans, F, _ = self._ok_front_points
+        span = spans.get((algorithm, int(run)))
+        if span is None:
+            return self.front(algorithm, run)[1]
+        return F[span[0] : span[1]].copy()
 
     def fronts_by_run(self, algorithm: str) -> dict[int, np.ndarray]:
         """The final front (objectives) of each successful run, by run index."""
-        return {r: self.front(algorithm, r)[1] for r in self.ok_run_indices(algorithm)}
+        return {r: self.front_objectives(algorithm, r) for r in self.ok_run_indices(algorithm)}
 
     def fronts_of(self, algorithm: str) -> pd.DataFrame:
         """Every point of every successful run's final front."""

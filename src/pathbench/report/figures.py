@@ -43,10 +43,14 @@ __all__ = [
     "sensitivity_figure",
     "scenario_map",
     "step_quantiles",
+    "column_quantiles",
 ]
 
 FIGURE_FORMATS = ("png", "svg")
 PNG_DPI = 150
+#: zlib's level for the PNGs: 3 writes them in about two thirds of the time of Pillow's
+#: default (6), for files about 5 % larger; the pixels are the same.
+PNG_COMPRESSION = 3
 MAX_GRID_POINTS = 1000
 #: Half the width of the band over which a box plot's points are spread, and the seed of
 #: that spread (fixed: the files of a report do not change between builds).
@@ -112,6 +116,7 @@ def save_figure(fig: Figure, folder: Path, name: str) -> dict[str, Path]:
             origin="upper",
             dpi=fig.dpi,
             metadata=_metadata("png"),
+            pil_kwargs={"compress_level": PNG_COMPRESSION},
         )
         fig.savefig(paths["svg"], dpi=own_dpi, metadata=_metadata("svg"), bbox_inches=None)
     return paths
@@ -384,8 +389,37 @@ def step_quantiles(
         values[i, inside] = y[idx[inside]]
     defined = ~np.isnan(values).all(axis=0)
     out = np.full((len(quantiles), grid.size), np.nan)
-    out[:, defined] = np.nanquantile(values[:, defined], quantiles, axis=0)
+    out[:, defined] = column_quantiles(values[:, defined], quantiles)
     return grid, out
+
+
+def column_quantiles(values: np.ndarray, quantiles) -> np.ndarray:
+    """``np.nanquantile(values, quantiles, axis=0)`` (its "linear" method), bit for bit,
+    for columns that each hold at least one number.
+
+    NumPy computes a quantile of a 2-D array with NaNs one column at a time in
+    Python; here all columns go at once: each is sorted (NaNs last), and the
+    same virtual index ``(n - 1) q`` over its ``n`` numbers, the same
+    neighbours and the same interpolation formula as NumPy's are applied.
+    """
+    values = np.asarray(values, dtype=float)
+    q = np.asarray(quantiles, dtype=float).reshape(-1, 1)
+    ordered = np.sort(values, axis=0)
+    n = np.count_nonzero(~np.isnan(values), axis=0)
+    virtual = (n - 1) * q  # one row per quantile
+    below = np.floor(virtual)
+    last = np.broadcast_to(n - 1, virtual.shape)
+    above = virtual >= last  # NumPy takes the largest number there
+    lo = np.where(above, last, below).astype(np.intp)
+    hi = np.where(above, last, below + 1).astype(np.intp)
+    columns = np.arange(values.shape[1])
+    a, b = ordered[lo, columns], ordered[hi, columns]
+    gamma = virtual - np.where(above, -1.0, below)  # as NumPy's (its index -1 past the top)
+    diff = b - a
+    result = a + diff * gamma
+    upper = gamma >= 0.5
+    result[upper] = (b - diff * (1 - gamma))[upper]
+    return result
 
 
 def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
