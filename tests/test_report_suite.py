@@ -408,6 +408,41 @@ def test_against_refuses_a_problem_defined_differently(smoke_store, tmp_path, ca
     assert "no such folder" in capsys.readouterr().err
 
 
+def _set_reference_points(store, points: dict[str, list[float]], *, drop_global: bool) -> None:
+    """Give problems of a stored study their own ``hv_ref`` (and drop ``[indicators.hv]``)."""
+    with sqlite3.connect(store / "results.sqlite") as conn:
+        (text,) = conn.execute("SELECT value FROM meta WHERE key = 'spec'").fetchone()
+        spec = json.loads(text)
+        for label, point in points.items():
+            spec["problems"][label]["hv_ref"] = point
+        if drop_global:
+            spec["indicators"].pop("hv", None)
+        conn.execute("UPDATE meta SET value = ? WHERE key = 'spec'", (json.dumps(spec),))
+
+
+def test_against_compares_each_problems_own_reference_point(
+    smoke_store, tmp_path, capsys, tables_only
+):
+    """Stores whose problems carry their own points (no [indicators.hv]) merge when the
+    points agree, and are refused, naming the problem and both points, when one differs."""
+    new, old = tmp_path / "new", tmp_path / "archive"
+    for folder in (new, old):
+        shutil.copytree(smoke_store, folder, ignore=shutil.ignore_patterns("report"))
+        _set_reference_points(
+            folder, {"paper-exp1": [200.0, 2.0], "paper-exp2": [200.0, 2.0]}, drop_global=True
+        )
+    out = tmp_path / "merged"
+    assert _report([str(new), "--against", str(old), "--out", str(out)]) == 0
+    hv = _csv(out, "paper-exp2-hypervolume").set_index("algorithm")
+    assert hv.loc["mpso", "hv_mean"] == pytest.approx(hv.loc["mpso@archive", "hv_mean"], rel=1e-12)
+    _set_reference_points(old, {"paper-exp2": [150.0, 2.0]}, drop_global=True)
+    capsys.readouterr()
+    assert _report([str(new), "--against", str(old), "--out", str(tmp_path / "r")]) == 1
+    err = capsys.readouterr().err
+    assert "problem 'paper-exp2' has the hypervolume reference point [150.0, 2.0] there" in err
+    assert "[200.0, 2.0] in" in err and "Traceback" not in err
+
+
 # -- figures written in two processes -------------------------------------------------------
 
 

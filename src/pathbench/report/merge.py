@@ -10,8 +10,10 @@ baselines without running them again. What is checked, and decided:
   label with another definition, the merge is refused, naming the problem
   and both definitions. Problems of an archived store that the new study
   does not have are left out (and said).
-- The stores must share the hypervolume reference point, since the stored
-  hypervolumes are measured against it; otherwise the merge is refused.
+- Each shared problem must have the same hypervolume reference point in
+  both stores (its own ``hv_ref``, a suite member's, or the study's), since
+  its hypervolumes are measured against it; otherwise the merge is refused,
+  naming the problem and both points.
 - An archived algorithm keeps its label unless the label is taken (by the
   new study or an earlier archive): then it is suffixed with ``@`` and the
   archived store's folder name (``mpso@paper-2024``), and the report says so.
@@ -72,6 +74,17 @@ def problem_definitions(results) -> dict[str, tuple[str, str]]:
     return out
 
 
+def _reference_point(results, label: str) -> tuple[float, ...]:
+    """The hypervolume reference point of problem ``label`` in a store: the problem's own
+    (``hv_ref`` in its table, or a suite member's), else the study's."""
+    try:
+        return tuple(results.study.hv_ref_of(label))
+    except KeyError:  # no point of its own and no [indicators.hv]: the study was refused
+        raise PathbenchError(
+            f"{results.directory}: problem {label!r} has no hypervolume reference point"
+        ) from None
+
+
 def _store_name(results) -> str:
     return Path(results.directory).resolve().name or str(results.study.name)
 
@@ -82,8 +95,8 @@ def _recomputed_reference_indicators(runs, fronts, new) -> pd.DataFrame:
     runs = runs.copy()
     igd, ratio = [], []
     by_run = {key: rows for key, rows in fronts.groupby(["problem", "algorithm", "run"])}
-    ref = new.study.hv_ref
     for row in runs.itertuples():
+        ref = _reference_point(new, row.problem)
         R = new.reference_front(row.problem) if row.status == "ok" else None
         if R is None or not len(R):
             igd.append(np.nan)
@@ -124,12 +137,6 @@ def merge_results(new, archived: list):
     entries = list(new.study.algorithms)
     for old in archived:
         store = _store_name(old)
-        if tuple(old.study.hv_ref) != tuple(new.study.hv_ref):
-            raise PathbenchError(
-                f"--against {old.directory}: its hypervolume reference point "
-                f"{list(old.study.hv_ref)} differs from the new study's "
-                f"{list(new.study.hv_ref)}; their hypervolumes cannot be compared"
-            )
         theirs = problem_definitions(old)
         shared = [p for p in theirs if p in definitions]
         for p in shared:
@@ -138,6 +145,13 @@ def merge_results(new, archived: list):
                     f"--against {old.directory}: problem {p!r} is defined differently there "
                     f"({theirs[p][1]}, hash {theirs[p][0]}) than in {new.directory} "
                     f"({definitions[p][1]}, hash {definitions[p][0]})"
+                )
+            mine, their_ref = _reference_point(new, p), _reference_point(old, p)
+            if mine != their_ref:
+                raise PathbenchError(
+                    f"--against {old.directory}: problem {p!r} has the hypervolume reference "
+                    f"point {list(their_ref)} there and {list(mine)} in {new.directory}; "
+                    "their hypervolumes cannot be compared"
                 )
         left_out = [p for p in theirs if p not in definitions]
         if not shared:
