@@ -140,3 +140,79 @@ def test_a_worker_refuses_a_file_edited_after_the_study_was_read(tmp_path):
     edit_scenario(study)
     outcome = execute_job(job)
     assert outcome.status == "failed" and "changed since the study read it" in outcome.error
+
+
+# -- scenarios that read a map -------------------------------------------------------------
+
+MAPS = ROOT / "problems" / "path_planning" / "maps"
+MAP_SCENARIO = """
+map = "empty.map"
+start = [31.5, 3.5]
+target = [0.5, 10.5]
+encoding = "waypoints"
+waypoints = 2
+
+[danger]
+beta = 3.0
+
+[[danger.sources]]
+at = [12.5, 18.5]
+d_min = 1.0
+d_max = 3.0
+"""
+
+
+def map_study_folder(root: Path) -> Path:
+    text = STUDY.replace("lines = 5\n", "")
+    study = study_folder(root, text)
+    (study.parent / "maps" / "world.toml").write_text(MAP_SCENARIO)
+    shutil.copyfile(MAPS / "empty-32-32.map", study.parent / "maps" / "empty.map")
+    return study
+
+
+def block_a_cell(study: Path) -> None:
+    grid = study.parent / "maps" / "empty.map"
+    lines = grid.read_text().splitlines(keepends=True)
+    row = lines[10]
+    lines[10] = "@" + row[1:]
+    grid.write_text("".join(lines))
+
+
+def test_a_scenario_is_pinned_with_the_map_it_reads(tmp_path):
+    """The entry's name pins the map's content too: a worker refuses a map edited after the
+    study was read, naming it, and a resume sees a changed study."""
+    study = map_study_folder(tmp_path)
+    spec = load_study(study, REGISTRY)
+    (entry,) = spec.problems
+    world = (study.parent / "maps" / "world.toml").resolve()
+    assert entry.name.startswith(f"{world}@sha256:{entry.sha256}@files:")
+    assert [p.name for p in REGISTRY.scenario_files(world)] == ["empty.map"]
+    out = tmp_path / "out"
+    assert run_study(study, out=out, workers=1, quiet=True).counts == {"ok": 1}
+    (job,) = make_jobs(spec)
+    block_a_cell(study)
+    outcome = execute_job(job)
+    assert outcome.status == "failed"
+    assert "a file this scenario reads (empty.map) changed since the study read it" in (
+        outcome.error
+    )
+    with pytest.raises(ConfigurationChanged) as info:
+        run_study(study, out=out, workers=1, quiet=True)
+    assert "problems.world.files_sha256" in str(info.value)
+
+
+def test_a_scenario_without_other_files_keeps_its_plain_pin(tmp_path):
+    """A scenario that reads no other file is pinned by its own digest alone, as before."""
+    study = study_folder(tmp_path)
+    (entry,) = load_study(study, REGISTRY).problems
+    assert "@files:" not in entry.name and entry.name.endswith(f"@sha256:{entry.sha256}")
+
+
+def test_the_files_of_a_scen_file_and_of_a_ros_map(tmp_path):
+    """A .scen file reads the map beside it; a map_server YAML its image; a TOML naming the
+    YAML reads both."""
+    scen = REGISTRY.scenario_files(MAPS / "den312d-random-1.scen")
+    assert [p.name for p in scen] == ["den312d.map"]
+    assert [p.name for p in REGISTRY.scenario_files(MAPS / "house.yaml")] == ["house.pgm"]
+    house = ROOT / "studies" / "maps" / "house.toml"
+    assert [p.name for p in REGISTRY.scenario_files(house)] == ["house.yaml", "house.pgm"]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .loading import make_problem, read_problem_file
+from .loading import make_problem, read_problem_file, scenario_files
 from .model import DangerSources, PathPlanningProblem
 from .random_scenario import random_problem, random_scenario_data
 from .scenario import DEFAULTS, DangerSource, Scenario, parse_scenario
@@ -144,5 +144,5 @@ def register(registry) -> None:
 
     for suite in available_suites():
         registry.add_suite(suite, lambda suite=suite: load_suite(suite))
-    registry.add_scenario_reader(read_scenario_file)
+    registry.add_scenario_reader(read_scenario_file, files=scenario_files)
     registry.add_scenario_sketcher(_sketch_scenario_file)

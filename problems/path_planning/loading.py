@@ -27,12 +27,19 @@ from pathlib import Path
 
 from pathbench.errors import ValidationError
 
-from .mapfiles import read_map, read_scen_pair
+from .mapfiles import map_image_file, read_map, read_scen_pair, scen_map_files
 from .model import PathPlanningProblem
 from .scenario import Scenario, is_scenario_data, parse_scenario, read_toml
 from .waypoints import WaypointProblem
 
-__all__ = ["FILE_SUFFIXES", "MapWithoutEndpoints", "make_problem", "read_problem_file", "reencode"]
+__all__ = [
+    "FILE_SUFFIXES",
+    "MapWithoutEndpoints",
+    "make_problem",
+    "read_problem_file",
+    "reencode",
+    "scenario_files",
+]
 
 
 class MapWithoutEndpoints(ValidationError):
@@ -148,3 +155,43 @@ def _with_map_name(scenario: Scenario, name: str) -> Scenario:
     from dataclasses import replace
 
     return replace(scenario, map=name)
+
+
+def scenario_files(path) -> list[Path]:
+    """The other files read for the problem of ``path``: a scenario TOML's ``map`` (and a
+    map_server map's image), a ``.scen`` file's maps, a map_server YAML's image.
+
+    Lists what the file names, without validating it (reading the problem
+    does that); an unreadable file or a name that is not a string lists nothing.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    try:
+        if suffix == ".toml":
+            data = read_toml(path)
+            if not is_scenario_data(data):
+                return []
+            value = data.get("map")
+            file = value.get("file") if isinstance(value, dict) else value
+            if not isinstance(file, str) or not file:
+                return []
+            maps = [path.parent / file]
+        elif suffix == ".scen":
+            maps = scen_map_files(path)
+        elif suffix in (".yaml", ".yml"):
+            return [p for p in (map_image_file(path),) if p is not None]
+        else:
+            return []
+    except ValidationError:
+        return []
+    out: list[Path] = []
+    for map_path in maps:
+        out.append(map_path)
+        if map_path.suffix.lower() in (".yaml", ".yml") and map_path.is_file():
+            try:
+                image = map_image_file(map_path)
+            except ValidationError:
+                image = None
+            if image is not None:
+                out.append(image)
+    return out

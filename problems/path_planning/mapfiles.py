@@ -167,6 +167,17 @@ def scen_pair_count(path) -> int:
     return len(_scen_lines(Path(path)))
 
 
+def scen_map_files(path) -> list[Path]:
+    """The maps a ``.scen`` file names (each once, in order), as looked for beside it."""
+    path = Path(path)
+    names: dict[str, None] = {}
+    for line in _scen_lines(path):
+        fields = line.split("\t")
+        if len(fields) == 9:
+            names.setdefault(Path(fields[1]).name)
+    return [path.parent / name for name in names]
+
+
 def read_scen_pair(path, pair: int) -> MapPair:
     """The ``pair``-th start/goal (0-based) of a ``.scen`` file, with its map beside it."""
     path = Path(path)
@@ -238,6 +249,15 @@ def _read_flat_yaml(path: Path) -> dict:
         key, value = body.split(":", 1)
         data[key.strip()] = _yaml_value(value)
     return data
+
+
+def map_image_file(path) -> Path | None:
+    """The image a map_server YAML file names (beside it or relative to it), or None."""
+    path = Path(path)
+    image = _read_flat_yaml(path).get("image")
+    if not isinstance(image, str) or not image:
+        return None
+    return path.parent / image
 
 
 def read_pgm(path) -> tuple[np.ndarray, int]:

@@ -28,6 +28,9 @@ Scenario files are problems too: :meth:`Registry.load_problem` takes the path
 of a file that a problem plugin's scenario reader knows, with the same
 overrides as a registered scenario, and a path suffixed with
 ``@sha256:<hex digest>`` is only read when the file still has that content.
+A scenario that reads other files (a map, a map's image), as its plugin's
+reader says, is pinned by their content too: ``@files:<hex digest>`` follows,
+a digest of each of those files' names and contents.
 """
 
 from __future__ import annotations
@@ -136,6 +139,7 @@ class Registry:
         self.workspace = workspace
         self._entries: dict[str, dict[str, PluginEntry]] = {k: {} for k in KINDS}
         self._scenario_readers: list[tuple[Callable[..., Any], str]] = []
+        self._scenario_files: list[Callable[[Path], list[Path]]] = []
         self._scenario_sketchers: list[Callable[..., bool]] = []
         self._suites: dict[str, tuple[Callable[[], Any], str]] = {}
         self._source = "<direct>"
@@ -272,15 +276,22 @@ class Registry:
         """Every indicator, built-ins first, by name (name -> Indicator)."""
         return dict(self._indicators)
 
-    def add_scenario_reader(self, reader: Callable[..., Any]) -> None:
+    def add_scenario_reader(
+        self, reader: Callable[..., Any], *, files: Callable[[Path], list[Path]] | None = None
+    ) -> None:
         """Offer a reader of scenario files.
 
         ``reader(path, **overrides)`` returns a problem built from the file
         (with the overrides a registered scenario of the same plugin takes),
         returns None when the file is not of its format, and raises
         :class:`~pathbench.errors.ValidationError` when it is but is invalid.
+        ``files(path)``, if given, lists the other files the reader reads for
+        ``path`` (none for a file not of its format), so that a study pins
+        their content with the scenario's (:meth:`scenario_file_entry`).
         """
         self._scenario_readers.append((reader, self._source))
+        if files is not None:
+            self._scenario_files.append(files)
 
     def add_scenario_sketcher(self, sketcher: Callable[..., bool]) -> None:
         """Offer a drawing of invalid scenario files, for ``pathbench show``.
@@ -324,11 +335,13 @@ class Registry:
         """
         name = str(name)
         if name not in self._entries["problem"]:
-            path, digest = split_file_reference(name)
+            path, digest, files_digest = split_file_reference(name)
             if digest is not None or path.is_file():
                 if encoding is not None:
                     overrides["encoding"] = encoding
-                return self.read_scenario(path, digest=digest, **overrides)
+                return self.read_scenario(
+                    path, digest=digest, files_digest=files_digest, **overrides
+                )
             if path.suffix.lower() in (".toml", ".map", ".scen", ".yaml", ".yml") or (
                 "/" in name or os.sep in name
             ):
@@ -353,17 +366,27 @@ class Registry:
         """Build an algorithm by registered name with the given parameters."""
         return self.entry("algorithm", name).build(**params)
 
-    def read_scenario(self, path: Path, *, digest: str | None = None, **overrides):
+    def read_scenario(
+        self,
+        path: Path,
+        *,
+        digest: str | None = None,
+        files_digest: str | None = None,
+        **overrides,
+    ):
         """The problem a scenario file describes, from the first reader that knows its format.
 
         With ``digest``, the file must have that SHA-256 content digest, both
-        before and after it is read.
+        before and after it is read; with ``files_digest``, the files it reads
+        (:meth:`scenario_files`) must have that digest (:func:`digest_of_files`).
         """
         path = Path(path)
         if not path.is_file():
             raise ValidationError(f"{path}: no such file")
         if digest is not None:
             _check_digest(path, digest)
+        if files_digest is not None:
+            self._check_files(path, files_digest)
         for reader, source in self._scenario_readers:
             try:
                 problem = reader(path, **overrides) if overrides else reader(path)
@@ -377,13 +400,16 @@ class Registry:
             if problem is not None:
                 if digest is not None:
                     _check_digest(path, digest)
+                if files_digest is not None:
+                    self._check_files(path, files_digest)
                 return problem
         raise ValidationError(f"{path}: no problem plugin reads this kind of scenario file")
 
     def scenario_file_entry(self, path: str | Path) -> PluginEntry:
         """A problem entry for a scenario file, pinned to the file's current content.
 
-        Its name is the file's absolute path followed by ``@sha256:<digest>``:
+        Its name is the file's absolute path followed by ``@sha256:<digest>``
+        (and ``@files:<digest>`` of the files it reads, when it reads others):
         :meth:`load_problem` of that name (in this process or a worker's)
         builds the problem only from that content, so a file edited in
         between is refused instead of mixed in. Raises ValidationError when the
@@ -392,6 +418,9 @@ class Registry:
         path = Path(path).resolve()
         digest = file_digest(path)
         name = f"{path}{DIGEST_MARK}{digest}"
+        extra = self.scenario_files(path)
+        if extra:
+            name += f"{FILES_MARK}{digest_of_files(path, extra)}"
 
         def factory(**overrides):
             return self.load_problem(name, **overrides)
@@ -399,8 +428,44 @@ class Registry:
         factory.__doc__ = f"The problem of the scenario file {path.name}, with optional overrides."
         return PluginEntry("problem", name, factory, factory.__doc__, f"scenario file {path}")
 
+    def scenario_files(self, path: str | Path) -> list[Path]:
+        """The other files the scenario file ``path`` is read from, as its readers list them
+        (absolute paths, each once, in their order; files not found are left out: reading
+        the scenario says what is missing)."""
+        path = Path(path).resolve()
+        found: dict[Path, None] = {}
+        for files in self._scenario_files:
+            for dependency in files(path):
+                dependency = Path(dependency).resolve()
+                if dependency != path and dependency.is_file():
+                    found.setdefault(dependency)
+        return list(found)
+
+    def _check_files(self, path: Path, digest: str) -> None:
+        extra = self.scenario_files(path)
+        actual = digest_of_files(path, extra) if extra else None
+        if actual != digest:
+            names = ", ".join(p.name for p in extra) or "none found now"
+            raise ValidationError(
+                f"{path}: a file this scenario reads ({names}) changed since the study read "
+                f"it (files digest {digest[:12]}..., now "
+                f"{actual[:12] + '...' if actual else 'none'}); a study runs on one version "
+                "of its scenario files"
+            )
+
 
 DIGEST_MARK = "@sha256:"
+FILES_MARK = "@files:"
+
+
+def digest_of_files(scenario: Path, files: list[Path]) -> str:
+    """One SHA-256 hex digest of ``files`` (their paths relative to ``scenario``'s folder and
+    their contents), in order."""
+    h = hashlib.sha256()
+    for path in files:
+        h.update(os.path.relpath(path, Path(scenario).parent).encode() + b"\0")
+        h.update(file_digest(path).encode() + b"\0")
+    return h.hexdigest()
 
 
 def file_digest(path: Path) -> str:
@@ -413,12 +478,21 @@ def file_digest(path: Path) -> str:
         raise ValidationError(f"{path}: cannot be read: {exc.strerror or exc}") from None
 
 
-def split_file_reference(name: str) -> tuple[Path, str | None]:
-    """``(path, digest)`` of ``"path@sha256:digest"``, or ``(path, None)`` without a digest."""
-    head, mark, digest = name.rpartition(DIGEST_MARK)
-    if mark and digest and all(c in "0123456789abcdef" for c in digest):
-        return Path(head), digest
-    return Path(name), None
+def _is_hex(text: str) -> bool:
+    return bool(text) and all(c in "0123456789abcdef" for c in text)
+
+
+def split_file_reference(name: str) -> tuple[Path, str | None, str | None]:
+    """``(path, digest, files digest)`` of ``"path@sha256:digest[@files:digest]"``; None for
+    a part that is not there."""
+    rest, files = name, None
+    head, mark, tail = name.rpartition(FILES_MARK)
+    if mark and _is_hex(tail):
+        rest, files = head, tail
+    head, mark, digest = rest.rpartition(DIGEST_MARK)
+    if mark and _is_hex(digest):
+        return Path(head), digest, files
+    return Path(name), None, None
 
 
 def _check_digest(path: Path, digest: str) -> None:

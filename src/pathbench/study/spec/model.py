@@ -71,6 +71,12 @@ class AlgorithmEntry:
 
 def _file_fields(entry: ProblemEntry) -> dict[str, Any]:
     out: dict[str, Any] = {"file": entry.file, "sha256": entry.sha256} if entry.file else {}
+    if entry.file:
+        from ...registry import split_file_reference
+
+        files = split_file_reference(entry.name)[2]
+        if files is not None:  # the files the scenario reads (a map): in the hash too
+            out["files_sha256"] = files
     if entry.hv_ref is not None:
         out["hv_ref"] = list(entry.hv_ref)
     if entry.reference is not None:

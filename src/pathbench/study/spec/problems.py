@@ -24,12 +24,15 @@ SUITE_KEYS = ("suite", "classes", "encodings")
 @dataclass(frozen=True)
 class _ScenarioFile:
     given: str  # the path as the study gives it
-    name: str  # ``<absolute path>@sha256:<digest>``
+    name: str  # ``<absolute path>@sha256:<digest>[@files:<digest>]``
     plugin: PluginEntry | None  # None without a registry
 
     @property
     def sha256(self) -> str:
-        return self.name.rpartition("@sha256:")[2]
+        """The scenario file's own digest (the files it reads are pinned by the name)."""
+        from ...registry import split_file_reference
+
+        return split_file_reference(self.name)[1] or ""
 
 
 def _scenario_file(
