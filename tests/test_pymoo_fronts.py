@@ -111,8 +111,9 @@ def test_the_paper_problem_gives_the_same_nsga2_run(monkeypatch):
     in_order=st.booleans(),
 )
 def test_positions_of_the_optimum_in_the_population(n, picks, in_order):
-    """The positions the quick gathering reads: ascending, each member once; None when a
-    chosen object is not a member (an index past ``n``) or is chosen twice, in any order."""
+    """The positions the quick gathering reads: ascending, each member once, with the
+    chosen in that order; None when a chosen object is not a member (an index past ``n``)
+    or is chosen twice, in any order, or when the population holds an object twice."""
     positions = sys.modules[type(pathbench.load_algorithm("nsga2"))._record.__module__]._positions
     members = [object() for _ in range(n)]
     outsider = object()
@@ -122,4 +123,11 @@ def test_positions_of_the_optimum_in_the_population(n, picks, in_order):
     expected = None
     if all(i < n for i in picks) and len(set(picks)) == len(picks):
         expected = sorted(picks)
-    assert positions(members, chosen) == expected
+    found = positions(members, chosen)
+    if expected is None:
+        assert found is None
+    else:
+        assert found is not None and found[0] == expected
+        assert found[1] == [members[i] for i in expected]  # the chosen, in that order
+    duplicated = [members[0], *members]
+    assert positions(duplicated, [members[0]]) is None  # one object twice in the population

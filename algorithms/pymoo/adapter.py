@@ -143,57 +143,79 @@ def _front_from_optimum(algorithm, n_obj: int, n_constr: int) -> tuple[np.ndarra
     pop, opt = algorithm.pop, algorithm.opt
     if pop is None or opt is None or len(opt) == 0:
         return None
-    members = pop.tolist()
-    n = len(members)
-    if len(set(map(id, members))) != n:
-        return None  # an object twice in the population
-    where = _positions(members, opt.tolist())
-    if where is None:
-        return None  # an optimum member outside the population, or one twice
+    # Member by member through C-level maps (no Python loop over the population): the
+    # record is made every generation, on a few dozen members, and its share of a run
+    # is mostly the fixed cost of each Python step.
+    members, chosen = pop.tolist(), opt.tolist()
+    n, k = len(members), len(chosen)
+    found = _positions(members, chosen)
+    if found is None:
+        return None  # an object twice, or an optimum member outside the population or twice
+    where, chosen = found
+    get_G, get_F = _getters()
     if n_constr:
-        if n_constr == 1:  # one number per member: quicker read as Python floats
-            feasible = [g.tolist()[0] <= 0.0 for g in map(_G, members)]
+        G = list(map(get_G, members))
+        if n_constr == 1:  # one number per member: read as Python floats
+            values = list(map(_item, G))
+            n_feasible = sum(map(_ZERO.__ge__, values))  # G <= 0 (NaN: not feasible)
+            optimum_feasible = all(map(_ZERO.__ge__, map(values.__getitem__, where)))
         else:
-            G = np.concatenate(list(map(_G, members))).reshape(n, n_constr)
-            feasible = np.all(G <= 0.0, axis=1).tolist()
-        n_feasible = sum(feasible)
+            feasible = np.all(np.concatenate(G).reshape(n, n_constr) <= 0.0, axis=1)
+            n_feasible = int(np.count_nonzero(feasible))
+            optimum_feasible = bool(feasible[where].all())
         if n_feasible == 0:
             return np.zeros((0, n_obj)), 0  # the optimum is the least infeasible member
-        if not all([feasible[i] for i in where]):
+        if not optimum_feasible:
             return None
     else:
         n_feasible = n
-    rows = [members[i].F.tolist() for i in where]
-    F = np.array(rows, dtype=float).reshape(len(where), n_obj)
-    if not np.isfinite(F).all() or len(set(map(tuple, rows))) != len(rows):
+    rows = list(map(_tolist, map(get_F, chosen)))
+    F = np.array(rows, dtype=float).reshape(k, n_obj)
+    if not np.isfinite(F).all() or len(set(map(tuple, rows))) != k:
         return None
     return F, n_feasible
 
 
-_G = operator.attrgetter("G")
-
-
-def _positions(members: list, chosen: list) -> list[int] | None:
-    """The positions in ``members`` (distinct objects) of the objects ``chosen``, ascending.
-
-    None when one of them is not a member or is chosen twice. pymoo's
-    NSGA-II takes its optimum from the population with a mask, so the
-    chosen come in population order and one walk finds them; any other
-    order goes through an index.
-    """
-    where: list[int] = []
-    k, j = len(chosen), 0
-    for i, ind in enumerate(members):
-        if j < k and ind is chosen[j]:
-            where.append(i)
-            j += 1
-    if j == k:
-        return where
-    index = {id(ind): i for i, ind in enumerate(members)}
-    where = sorted([index.get(id(ind), -1) for ind in chosen])
-    if where[0] < 0 or any(a == b for a, b in zip(where, where[1:], strict=False)):
+def _positions(members: list, chosen: list) -> tuple[list[int], list] | None:
+    """The positions in ``members`` of the objects ``chosen``, ascending, and the chosen in
+    that order; None when two members are one object, or one chosen is not a member or is
+    chosen twice. (pymoo's NSGA-II takes its optimum from the population with a mask, so
+    it comes in population order.)"""
+    position = dict(zip(map(id, members), range(len(members)), strict=True))
+    if len(position) != len(members):
         return None
-    return where
+    try:
+        where = list(map(position.__getitem__, map(id, chosen)))
+    except KeyError:
+        return None
+    if len(set(where)) != len(where):
+        return None
+    if where != sorted(where):
+        order = sorted(range(len(where)), key=where.__getitem__)
+        return [where[i] for i in order], [chosen[i] for i in order]
+    return where, chosen
+
+
+_ZERO = 0.0
+_item = operator.methodcaller("item")
+_tolist = operator.methodcaller("tolist")
+_GETTERS: list[tuple[Any, Any]] = []
+
+
+def _getters() -> tuple[Any, Any]:
+    """Readers of an individual's ``G`` and ``F``: pymoo 0.6 keeps them in ``_G`` and
+    ``_F`` behind properties, read directly (no Python call per member) once a probe
+    shows the properties return exactly those; else the properties."""
+    if not _GETTERS:
+        from pymoo.core.individual import Individual
+
+        probe = Individual()
+        probe.set("G", np.array([1.0]))
+        probe.set("F", np.array([1.0, 2.0]))
+        direct = getattr(probe, "_G", None) is probe.G and getattr(probe, "_F", None) is probe.F
+        names = ("_G", "_F") if direct else ("G", "F")
+        _GETTERS.append((operator.attrgetter(names[0]), operator.attrgetter(names[1])))
+    return _GETTERS[0]
 
 
 def _under(errors: dict[str, Any], callback):
