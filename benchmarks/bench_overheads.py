@@ -8,10 +8,10 @@
   order alternates; the median of the pairs' ratios, target adapter <= 1.02
   x raw pymoo.
 * The same two runs counted in instructions (``--instructions``, needs
-  valgrind): each side in its own process under callgrind, less a process
-  that does the same set-up and no run. Instruction counts do not depend on
-  the machine's load, so this ratio is the firm one on a shared machine;
-  the CPU-time pairs say the same thing only on a quiet one.
+  valgrind, its headers and a C compiler): both sides in one interpreter
+  under callgrind, each run's count between two client requests. Counts do
+  not depend on the machine's load, so this ratio is the firm one on a
+  shared machine; the CPU-time pairs say the same only on a quiet one.
 * The adapter's own per-generation work (its history front), timed inside
   its runs, as a share of the run: a bound on what it adds that does not
   depend on two runs meeting the same load.
@@ -36,6 +36,7 @@ import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -106,55 +107,87 @@ def adapter_against_pymoo(repeats: int = 9, generations: int = 300) -> dict:
     }
 
 
-_SIDE = """
-import copy, sys
+_PHASES = """
+import copy, ctypes, sys
 import numpy as np
 import pathbench
 from pathbench import Budget
 from pymoo.optimize import minimize
-root, side, generations = sys.argv[1], sys.argv[2], int(sys.argv[3])
+control, root, generations = ctypes.CDLL(sys.argv[1]), sys.argv[2], int(sys.argv[3])
 problem = pathbench.get_registry(root).load_problem("paper-exp1")
 algorithm = pathbench.get_registry(root).load_algorithm("nsga2")
 pymoo_problem = problem.to_pymoo()
-algorithm.run(problem, seed=1, budget=Budget(generations=2))  # the same warm-up on every side
-pymoo_algorithm = copy.deepcopy(algorithm._pymoo_algorithm(problem))
-if side == "adapter":
+algorithm.run(problem, seed=1, budget=Budget(generations=2))  # warm-up of both ways
+minimize(pymoo_problem, copy.deepcopy(algorithm._pymoo_algorithm(problem)), ("n_gen", 2),
+         seed=np.random.default_rng(1))
+
+def adapter():
     algorithm.run(problem, seed=0, budget=Budget(generations=generations))
-elif side == "raw":
+
+def raw():
+    pymoo_algorithm = copy.deepcopy(algorithm._pymoo_algorithm(problem))
     minimize(pymoo_problem, pymoo_algorithm, ("n_gen", generations), seed=np.random.default_rng(0))
+
+for name, run in (("adapter", adapter), ("raw", raw), ("adapter", adapter), ("raw", raw)):
+    control.zero()
+    run()
+    control.dump(name.encode())
+"""
+
+_CONTROL = """
+#include <valgrind/callgrind.h>
+void zero(void) { CALLGRIND_ZERO_STATS; }
+void dump(const char *name) { CALLGRIND_DUMP_STATS_AT(name); }
 """
 
 
-def _instructions(side: str, generations: int) -> int:
-    """Instructions a fresh interpreter executes for ``side`` ("none": the set-up only)."""
-    valgrind = shutil.which("valgrind")
-    assert valgrind is not None
-    env = {**os.environ, "PYTHONHASHSEED": "0"}  # the same dict and set orders on every side
-    done = subprocess.run(
-        [valgrind, "--tool=callgrind", "--callgrind-out-file=/dev/null"]
-        + [sys.executable, "-c", _SIDE, str(ROOT), side, str(generations)],
-        capture_output=True,
-        text=True,
-        env=env,
-        check=True,
-    )
-    found = re.search(r"Collected\s*:\s*(\d+)", done.stderr)
-    if found is None:
-        raise RuntimeError(f"no instruction count in callgrind's output:\n{done.stderr[-2000:]}")
-    return int(found.group(1))
+def adapter_instructions(generations: int = 300) -> dict:
+    """Instructions of NSGA-II through the adapter and through ``minimize``, under callgrind.
 
-
-def adapter_instructions(generations: int = 100) -> dict:
-    """Instructions of NSGA-II through the adapter and through ``minimize``, set-up taken off.
-
-    Each side runs in its own interpreter under valgrind's callgrind, with
-    the same imports, problem, warm-up run and algorithm object; a third
-    process does all of that and no run. Both sides use seed 0, so they make
-    the same evaluations. The count is the process's, interpreter included.
+    One interpreter under valgrind's callgrind imports everything, builds
+    the problem and warms both ways up, then runs adapter, raw, adapter, raw
+    (seed 0 each, so both make the same evaluations), its counters zeroed
+    before each run and dumped after it through callgrind's client requests
+    (a small C helper compiled here). The counts are the interpreter's,
+    pymoo's and the problem's together; the two repeats of a side differ by
+    a few parts in ten thousand.
     """
-    counts = {side: _instructions(side, generations) for side in ("none", "adapter", "raw")}
-    adapter, raw = counts["adapter"] - counts["none"], counts["raw"] - counts["none"]
-    return {"adapter": adapter, "raw": raw, "ratio": adapter / raw, "generations": generations}
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    valgrind = shutil.which("valgrind")
+    assert compiler is not None and valgrind is not None
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        (folder / "control.c").write_text(_CONTROL)
+        library = folder / "control.so"
+        subprocess.run(
+            [compiler, "-O2", "-shared", "-fPIC", "-o", str(library), str(folder / "control.c")],
+            check=True,
+        )
+        subprocess.run(
+            [valgrind, "--tool=callgrind", f"--callgrind-out-file={folder / 'out'}"]
+            + [sys.executable, "-c", _PHASES, str(library), str(ROOT), str(generations)],
+            capture_output=True,
+            text=True,
+            env={**os.environ, "PYTHONHASHSEED": "0"},  # the same dict and set orders
+            check=True,
+        )
+        counts: dict[str, list[int]] = {"adapter": [], "raw": []}
+        for dump in sorted(folder.glob("out.*"), key=lambda p: int(p.suffix[1:])):
+            text = dump.read_text(errors="replace")
+            name = re.search(r"^desc: Trigger: Client Request: (\S+)", text, re.M)
+            total = re.search(r"^(?:summary|totals): (\d+)", text, re.M)
+            if name and total and name.group(1) in counts:
+                counts[name.group(1)].append(int(total.group(1)))
+    if not all(len(v) == 2 for v in counts.values()):
+        raise RuntimeError(f"callgrind gave counts {counts}, expected two runs of each side")
+    adapter, raw = statistics.mean(counts["adapter"]), statistics.mean(counts["raw"])
+    return {
+        "adapter": adapter,
+        "raw": raw,
+        "ratio": adapter / raw,
+        "spread": max(max(v) / min(v) - 1 for v in counts.values()),
+        "generations": generations,
+    }
 
 
 def adapter_bookkeeping(repeats: int = 3, generations: int = 300) -> dict:
@@ -376,7 +409,7 @@ def main(argv=None) -> int:
         action="store_true",
         help="only the adapter against raw pymoo, counted in instructions (needs valgrind)",
     )
-    parser.add_argument("--generations", type=int, default=100, help="with --instructions")
+    parser.add_argument("--generations", type=int, default=300, help="with --instructions")
     args = parser.parse_args(argv)
     if args.instructions:
         if shutil.which("valgrind") is None:
@@ -388,9 +421,10 @@ def main(argv=None) -> int:
         met = "met" if r["ratio"] <= ADAPTER_TARGET else "not met"
         print(
             f"| NSGA-II through the adapter against `pymoo.optimize.minimize` (paper-exp1, "
-            f"{r['generations']} generations of 50), instructions under callgrind, set-up taken "
-            f"off | {r['adapter'] / 1e9:.3f} G | {r['raw'] / 1e9:.3f} G | **{r['ratio']:.4f}** "
-            f"(target <= {ADAPTER_TARGET}: {met}) |"
+            f"{r['generations']} generations of 50), instructions under callgrind, mean of 2 "
+            f"runs each | {r['adapter'] / 1e9:.3f} G | {r['raw'] / 1e9:.3f} G | "
+            f"**{r['ratio']:.4f}** (repeats within {100 * r['spread']:.3f} %; target <= "
+            f"{ADAPTER_TARGET}: {met}) |"
         )
         return 0
     print(markdown(measure(args.quick)))
