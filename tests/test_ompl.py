@@ -420,3 +420,94 @@ def test_a_planners_path_on_the_room_map_is_fitted_into_k_waypoints_and_stays_fe
         X, ok = problem.encode([fitted])
         assert ok[0] and problem.evaluate(X).feasible[0]
     assert fitted_any >= 2
+
+
+# -- a solve that goes past its share while the front is empty ------------------------
+
+# A serpentine of corridors two cells wide (row 0 of the file at the top): S at the
+# bottom left, T at the top left, the way between them five times across the map.
+SERPENTINE = """type octile
+height 14
+width 16
+map
+................
+................
+@@@@@@@@@@@@@@..
+................
+................
+..@@@@@@@@@@@@@@
+................
+................
+@@@@@@@@@@@@@@..
+................
+................
+..@@@@@@@@@@@@@@
+................
+................
+"""
+
+
+@pytest.fixture(scope="module")
+def serpentine(tmp_path_factory):
+    """The serpentine as a waypoints problem (K = 8), a danger source in its middle corridor."""
+    folder = tmp_path_factory.mktemp("serpentine")
+    (folder / "serpentine.map").write_text(SERPENTINE, encoding="utf-8")
+    (folder / "serpentine.toml").write_text(
+        'name = "serpentine"\nmap = "serpentine.map"\nstart = [1.0, 1.0]\n'
+        'target = [1.0, 13.0]\nencoding = "waypoints"\nwaypoints = 8\n\n'
+        "[danger]\nbeta = 3.0\n\n[[danger.sources]]\nat = [8.0, 7.0]\nd_min = 0.5\nd_max = 1.0\n",
+        encoding="utf-8",
+    )
+    return REGISTRY.load_problem(str(folder / "serpentine.toml"))
+
+
+@pytest.mark.parametrize("name", ["bitstar", "fmt"])
+def test_a_solve_with_a_limit_goes_on_to_its_first_exact_solution(serpentine, name):
+    """Its 100 checks hold no path through the serpentine; with a limit it finds one and stops."""
+    space = solver.world_view(serpentine).space
+    short = planner.solve(space, name, seed=1, checks=100)
+    assert short.path is None and short.checks <= 100
+    longer = planner.solve(space, name, seed=1, checks=100, limit=4000)
+    assert longer.path is not None, longer.status
+    assert 100 < longer.checks < 4000
+    again = planner.solve(space, name, seed=1, checks=100, limit=4000)
+    np.testing.assert_array_equal(longer.path, again.path)
+    assert again.checks == longer.checks
+
+
+def test_the_first_solve_takes_the_later_ones_checks_until_the_front_holds_a_path(
+    serpentine, monkeypatch
+):
+    """Split evenly, no share gets through the serpentine; extended, the first solve does.
+
+    The front is then exact-feasible, the budget kept, the run the same from the same seed,
+    and the solves after the first feasible path keep to their even shares.
+    """
+    budget = Budget(evaluations=1000)
+    algorithm = pathbench.load_algorithm("ompl-bitstar", caps=8)
+    result = algorithm.run(serpentine, seed=1, budget=budget)
+    assert len(result.F) >= 1
+    ev = serpentine.evaluate(result.X)
+    assert np.all(ev.feasible)
+    np.testing.assert_array_equal(ev.F, result.F)
+    assert result.n_evals + result.info["checks"] <= 1000
+    solves = result.info["solves"]
+    assert solves[0].get("extended") and solves[0].get("feasible")
+    left = 1000 - len(solves)
+    for k, record in enumerate(solves):
+        if k > 0:
+            assert not record.get("extended")
+            assert record["checks"] <= left // (len(solves) - k)
+        left -= record["checks"]
+    again = algorithm.run(serpentine, seed=1, budget=budget)
+    np.testing.assert_array_equal(again.F, result.F)
+    assert again.info["checks"] == result.info["checks"]
+    # The same run with every solve held to its even share finds no path.
+    held = solver.solve
+
+    def even(space, name, *, seed, checks, limit=None):
+        return held(space, name, seed=seed, checks=checks)
+
+    monkeypatch.setattr(solver, "solve", even)
+    split = algorithm.run(serpentine, seed=1, budget=budget)
+    assert len(split.F) == 0 and not any(s.get("extended") for s in split.info["solves"])

@@ -16,6 +16,16 @@ counter reaches its limit, and any question asked after that (a planner
 finishes the iteration it is in) is answered "not free" without being
 computed or counted, so a solve never spends more checks than it was given.
 
+A solve has a *share* of checks (``checks``) and may be given a larger hard
+*limit*: past its share it goes on only while it holds no exact solution,
+and stops at its first one. Once the share is spent the objective's cost
+threshold is raised to infinity, so that any solution satisfies it: RRT*,
+Informed RRT*, BIT* and AORRTC then stop at the first solution they hold
+(they publish it to the problem definition only when they stop), FMT* and
+RRT-Connect stop at their first solution anyway; the termination condition
+also stops a planner whose problem definition already holds an exact
+solution. The batch sizes (FMT*'s samples, BIT*'s batch) follow the share.
+
 Determinism: OMPL draws every random number from generators seeded from one
 process-wide seed, set by :func:`solve` through ``ompl.util.RNG.setSeed``
 before it builds any OMPL object; the same seed and inputs give the same
@@ -108,7 +118,9 @@ def _configure(planner, name: str, limit: int, step: float | None) -> None:
         planner.setSamplesPerBatch(int(max(10, min(100, limit // 10))))
 
 
-def solve(space: PlanningSpace, planner: str, *, seed: int, checks: int) -> Solve:
+def solve(
+    space: PlanningSpace, planner: str, *, seed: int, checks: int, limit: int | None = None
+) -> Solve:
     """Plan from ``space.start`` to ``space.goal`` with planner ``planner`` and ``checks`` checks.
 
     ``seed`` must be a positive integer below 2**32. Returns the best exact
@@ -116,6 +128,10 @@ def solve(space: PlanningSpace, planner: str, *, seed: int, checks: int) -> Solv
     on its own, as RRT-Connect does at its first solution), or a
     :class:`Solve` with ``path=None`` when it holds none; an approximate
     solution (OMPL's fallback for an unreached goal) is never returned.
+    With ``limit`` (at least ``checks``), a planner that holds no exact
+    solution when its ``checks`` are spent goes on until it holds one, and
+    stops then, or until ``limit`` checks are spent (see the module's
+    docstring); the planner's batches are still sized on ``checks``.
     """
     if planner not in PLANNERS:
         raise ValueError(f"unknown OMPL planner {planner!r}; known: {sorted(PLANNERS)}")
@@ -129,8 +145,9 @@ def solve(space: PlanningSpace, planner: str, *, seed: int, checks: int) -> Solv
     ends_free = [bool(space.free(p[None], p[None])[0]) for p in (start, goal)]
     if not all(ends_free):
         return Solve(None, 0, "start or goal not free")
-    counter = CheckCounter(checks)
-    if checks < 1:
+    share = int(checks)
+    counter = CheckCounter(share if limit is None else max(share, int(limit)))
+    if share < 1:
         return Solve(None, 0, "no checks to spend")
 
     ou.RNG.setSeed(int(seed))
@@ -168,12 +185,28 @@ def solve(space: PlanningSpace, planner: str, *, seed: int, checks: int) -> Solv
     g[0], g[1] = float(goal[0]), float(goal[1])
     pdef = ob.ProblemDefinition(si)
     pdef.setStartAndGoalStates(s, g)
-    pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+    objective = ob.PathLengthOptimizationObjective(si)
+    pdef.setOptimizationObjective(objective)
     algorithm = PLANNERS[planner](si)
-    _configure(algorithm, planner, checks, space.range)
+    _configure(algorithm, planner, share, space.range)
     algorithm.setProblemDefinition(pdef)
     algorithm.setup()
-    status = algorithm.solve(ob.PlannerTerminationCondition(lambda: counter.spent))
+    past_share = False
+
+    def done() -> bool:
+        nonlocal past_share
+        if counter.spent:
+            return True
+        if counter.used < share:
+            return False
+        if not past_share:
+            # Any solution now satisfies the objective: a planner that holds
+            # one stops, one that holds none searches on for its first.
+            objective.setCostThreshold(ob.Cost(float("inf")))
+            past_share = True
+        return bool(pdef.hasExactSolution())
+
+    status = algorithm.solve(ob.PlannerTerminationCondition(done))
     path = None
     if pdef.hasExactSolution():
         geometric = pdef.getSolutionPath()

@@ -23,10 +23,24 @@ encoding can hold (at most K + 1 edges for K waypoints, moving forward for
 the lines), every pair of vertices tested in one batch (see ``_fit``).
 ``RunResult.n_evals`` (counted by pathbench) is the number of
 problem evaluations only; ``info["checks"]`` is the number of checks, and
-the two together never pass E. ``Budget(generations=G)`` makes each of G
-solves one generation (G caps, replacing ``caps``) with
-:data:`CHECKS_PER_GENERATION` checks each. The default budget is
+the two together never pass E, extended solves (below) included.
+``Budget(generations=G)`` makes each of G solves one generation (G caps,
+replacing ``caps``) with :data:`CHECKS_PER_GENERATION` checks each (an
+extended solve taking those of the generations after it). The default budget is
 ``Budget(evaluations=16_000)``: about 2 000 checks per solve at 8 caps.
+
+Extended solves. While the front holds no feasible point yet, a planner
+that holds no exact solution when its part of the share is spent goes on,
+into the checks of the solves after it, until it holds one (and stops
+there: see ``planner.solve``) or until it has spent 90% of all the checks
+left; the solve's share then grows to its planner's checks over 0.9 (within
+what is left), the rest of it again for shortening the path
+(``info["solves"]`` marks such a solve ``extended``). So on a map whose
+passages an even share does not get through (a maze), the first, loosest
+cap may take most of the budget, the caps after it sharing what it left;
+once the front holds a point every solve keeps to its share, so a tight cap
+with no path cannot take the budget of the caps after it. FMT*'s samples
+and BIT*'s batches are still sized on the share.
 
 Checks on raster maps. A raster screen (``geometry.RasterScreen``) settles
 most segments of a map made of cells alone, free or blocked, in plain
@@ -48,6 +62,7 @@ problem's simplification and keeps feasibility where that may not.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import ClassVar
@@ -308,7 +323,8 @@ class OmplAlgorithm(Algorithm):
         view = world_view(problem)
         caps, checks_left = self._sweep(view, budget)
         n_solves = len(caps)
-        found_X, found_F = [], []
+        found_X: list[np.ndarray] = []
+        found_F: list[np.ndarray] = []
         history: list[Generation] = []
         solves = []
         checks_total = 0
@@ -316,9 +332,18 @@ class OmplAlgorithm(Algorithm):
             share = checks_left // (n_solves - k)
             space = _with_discs(view.space, view.sources, radii)
             ompl_seed = int(rng.integers(1, 2**32 - 1))
-            result = solve(space, self.planner, seed=ompl_seed, checks=int(share * PLANNER_SHARE))
+            planner_checks = int(share * PLANNER_SHARE)
+            # Until the front holds a point, a solve may go past its share
+            # (into the later solves') to reach its first exact solution.
+            limit = planner_checks if found_F else int(checks_left * PLANNER_SHARE)
+            result = solve(space, self.planner, seed=ompl_seed, checks=planner_checks, limit=limit)
             used = result.checks
             record = {"tau": -1.0 if tau is None else float(tau), "status": result.status}
+            if used > planner_checks:
+                # An extended solve's share grows with it, the planner keeping
+                # its PLANNER_SHARE of it, within what is left.
+                share = min(checks_left, max(share, math.ceil(used / PLANNER_SHARE)))
+                record["extended"] = True
             path = None
             if result.path is not None:
                 path, tests = _fit(result.path, space.free, view, share - used)
