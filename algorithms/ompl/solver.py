@@ -32,9 +32,10 @@ extended solve taking those of the generations after it). The default budget is
 Extended solves. While the front holds no feasible point yet, a planner
 that holds no exact solution when its part of the share is spent goes on,
 into the checks of the solves after it, until it holds one (and stops
-there: see ``planner.solve``) or until it has spent 90% of all the checks
-left; the solve's share then grows to its planner's checks over 0.9 (within
-what is left), the rest of it again for shortening the path
+there: see ``planner.solve``) or until it has spent all the checks left
+but the 10% of its share meant for shortening; the solve's share then grows
+to its planner's checks over 0.9 (within what is left), the rest of it again
+for shortening the path
 (``info["solves"]`` marks such a solve ``extended``). So on a map whose
 passages an even share does not get through (a maze), the first, loosest
 cap may take most of the budget, the caps after it sharing what it left;
@@ -334,8 +335,9 @@ class OmplAlgorithm(Algorithm):
             ompl_seed = int(rng.integers(1, 2**32 - 1))
             planner_checks = int(share * PLANNER_SHARE)
             # Until the front holds a point, a solve may go past its share
-            # (into the later solves') to reach its first exact solution.
-            limit = planner_checks if found_F else int(checks_left * PLANNER_SHARE)
+            # (into the later solves') to reach its first exact solution,
+            # keeping the shortening part of its share for the path.
+            limit = planner_checks if found_F else checks_left - (share - planner_checks)
             result = solve(space, self.planner, seed=ompl_seed, checks=planner_checks, limit=limit)
             used = result.checks
             record = {"tau": -1.0 if tau is None else float(tau), "status": result.status}
