@@ -49,7 +49,13 @@ def problems(suite: bool) -> dict[str, tuple[str, dict]]:
         for member in registry.suite(SUITE).members(classes=["maps"]):
             overrides = dict(member["overrides"])
             overrides.setdefault("encoding", member["encoding"])
-            out[member["label"]] = (str(member["scenario"]), overrides)
+            entry = (str(Path(member["scenario"]).resolve()), overrides)
+            # A member the study has already (the same file and overrides) is run once.
+            same = [label for label, seen in out.items() if seen == entry]
+            if same:
+                out[f"{same[0]} = {member['label']}"] = out.pop(same[0])
+            else:
+                out[member["label"]] = entry
     return out
 
 
@@ -109,7 +115,7 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     chosen = problems(args.suite)
     if args.only:
-        chosen = {k: v for k, v in chosen.items() if k in args.only}
+        chosen = {k: v for k, v in chosen.items() if set(k.split(" = ")) & set(args.only)}
     tasks = [
         (label, scenario, overrides, planner, seed, args.caps, args.evaluations)
         for label, (scenario, overrides) in chosen.items()
