@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pathbench.dominance import dominates
+from pathbench.dominance import constrained_dominates, dominates
 
 __all__ = [
     "LEADERS",
@@ -22,11 +22,13 @@ __all__ = [
     "mutation_dimensions",
     "mutation_step",
     "mutation_candidates",
+    "forward_mutant",
     "pbest_replacement",
 ]
 
 LEADERS = ("crowding", "tournament")
 BOUNDS = ("reverse", "zero", "absorb")
+MUTANT_CHOICES = ("c-dominance", "feasibility")
 
 
 def inertia(t: int, tmax: int, w_max: float, w_min: float) -> float:
@@ -149,6 +151,24 @@ def mutation_candidates(X, dims, step, z, xl, xu):
     XM[rows, dims] = np.clip(X[rows, dims] + delta, lo, hi)
     XN[rows, dims] = np.clip(X[rows, dims] - delta, lo, hi)
     return XM, XN
+
+
+def forward_mutant(FM, crM, FN, crN, rule: str = "c-dominance") -> np.ndarray:
+    """Whether each mutating particle becomes its forward mutant ``XM`` (else ``XN``).
+
+    ``c-dominance`` (the paper's): iff ``XM`` c-dominates ``XN``; an
+    infeasible mutant whose objectives dominate a feasible one's is then
+    kept, and the feasible one is lost. ``feasibility``: the mutant of the
+    smaller violation ``cr``; between equal violations (both feasible, say)
+    the paper's rule.
+    """
+    paper = constrained_dominates(FM, crM, FN, crN)
+    if rule == "c-dominance":
+        return paper
+    if rule != "feasibility":
+        raise ValueError(f"mutant_choice must be one of {MUTANT_CHOICES}, got {rule!r}")
+    crM, crN = np.asarray(crM, dtype=float), np.asarray(crN, dtype=float)
+    return np.where(crM == crN, paper, crM < crN)
 
 
 def pbest_replacement(F, cr, PF, Pcr, rng: np.random.Generator) -> np.ndarray:

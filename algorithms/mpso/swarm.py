@@ -16,7 +16,6 @@ import inspect
 import numpy as np
 
 from pathbench import Algorithm, Budget, Generation, RunResult
-from pathbench.dominance import constrained_dominates
 from pathbench.params import Boolean, Integer, Optional, Options, Real
 from pathbench.warmstart import INITS, initial_population
 
@@ -24,7 +23,9 @@ from .archive import TRUNCATIONS, Archive, update_archive
 from .rules import (
     BOUNDS,
     LEADERS,
+    MUTANT_CHOICES,
     choose_leaders,
+    forward_mutant,
     inertia,
     move,
     mutation_candidates,
@@ -48,6 +49,10 @@ class MPSO(Algorithm):
     switches: ``mutation`` (off is WMPSO), ``infeasible_archive``, ``leader``
     (``crowding`` | ``tournament``), ``truncation`` (``iterative`` |
     ``one-shot``), ``bounds`` (``reverse`` | ``zero`` | ``absorb``).
+    ``mutant_choice``: which of a mutating particle's two mutants it becomes,
+    ``c-dominance`` (the paper's) or ``feasibility`` (the one of smaller
+    violation, the paper's rule between equal ones; see
+    :func:`~.rules.forward_mutant`).
     ``init``: ``random`` (the paper's uniform swarm) or ``seeded`` (the
     problem's ``seed_paths``, a warm start; see :mod:`pathbench.warmstart`).
 
@@ -82,6 +87,7 @@ class MPSO(Algorithm):
         "leader": Options(LEADERS),
         "truncation": Options(TRUNCATIONS),
         "bounds": Options(BOUNDS),
+        "mutant_choice": Options(MUTANT_CHOICES),
         "init": Options(INITS),
     }
 
@@ -103,6 +109,7 @@ class MPSO(Algorithm):
         leader: str = "crowding",
         truncation: str = "iterative",
         bounds: str = "reverse",
+        mutant_choice: str = "c-dominance",
         init: str = "random",
     ):
         self.swarm_size = swarm_size
@@ -120,6 +127,7 @@ class MPSO(Algorithm):
         self.leader = leader
         self.truncation = truncation
         self.bounds = bounds
+        self.mutant_choice = mutant_choice
         self.init = init
 
     @property
@@ -293,7 +301,7 @@ class MPSO(Algorithm):
         n = chosen.size
         FM, FN = both.F[:n], both.F[n:]
         crM, crN = both.violation[:n], both.violation[n:]
-        forward = constrained_dominates(FM, crM, FN, crN)
+        forward = forward_mutant(FM, crM, FN, crN, self.mutant_choice)
         X, F, cr = X.copy(), F.copy(), cr.copy()
         X[chosen] = np.where(forward[:, None], XM, XN)
         F[chosen] = np.where(forward[:, None], FM, FN)
