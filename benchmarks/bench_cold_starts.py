@@ -52,7 +52,7 @@ MAPS = [
     "house",
     "willow",
 ]
-DEFAULT_RESULTS = ROOT.parent / "runs" / "cold" / "cold_starts.jsonl"
+DEFAULT_RESULTS = ROOT / "results" / "bench" / "cold_starts.jsonl"
 
 
 def map_files() -> dict[str, tuple[Path, list[float], int]]:
