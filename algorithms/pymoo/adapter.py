@@ -143,9 +143,9 @@ def _front_from_optimum(algorithm, n_obj: int, n_constr: int) -> tuple[np.ndarra
     pop, opt = algorithm.pop, algorithm.opt
     if pop is None or opt is None or len(opt) == 0:
         return None
-    # Member by member through C-level maps (no Python loop over the population): the
-    # record is made every generation, on a few dozen members, and its share of a run
-    # is mostly the fixed cost of each Python step.
+    # The record is made every generation, on a few dozen members: its cost is
+    # mostly the fixed cost of each Python step, so the members' arrays are joined
+    # by one concatenation each and compared in NumPy, not read one by one.
     members, chosen = pop.tolist(), opt.tolist()
     n, k = len(members), len(chosen)
     found = _positions(members, chosen)
@@ -154,24 +154,22 @@ def _front_from_optimum(algorithm, n_obj: int, n_constr: int) -> tuple[np.ndarra
     where, chosen = found
     get_G, get_F = _getters()
     if n_constr:
-        G = list(map(get_G, members))
-        if n_constr == 1:  # one number per member: read as Python floats
-            values = list(map(_item, G))
-            n_feasible = sum(map(_ZERO.__ge__, values))  # G <= 0 (NaN: not feasible)
-            optimum_feasible = all(map(_ZERO.__ge__, map(values.__getitem__, where)))
-        else:
-            feasible = np.all(np.concatenate(G).reshape(n, n_constr) <= 0.0, axis=1)
-            n_feasible = int(np.count_nonzero(feasible))
-            optimum_feasible = bool(feasible[where].all())
+        G = np.concatenate(list(map(get_G, members)))
+        if G.shape != (n * n_constr,):
+            return None
+        feasible = G <= 0.0 if n_constr == 1 else np.all(G.reshape(n, n_constr) <= 0.0, axis=1)
+        n_feasible = int(np.count_nonzero(feasible))  # NaN is not feasible
         if n_feasible == 0:
             return np.zeros((0, n_obj)), 0  # the optimum is the least infeasible member
-        if not optimum_feasible:
+        if n_feasible < n and not feasible[where].all():
             return None
     else:
         n_feasible = n
-    rows = list(map(_tolist, map(get_F, chosen)))
-    F = np.array(rows, dtype=float).reshape(k, n_obj)
-    if not np.isfinite(F).all() or len(set(map(tuple, rows))) != k:
+    F = np.concatenate(list(map(get_F, chosen))).astype(float, copy=False)
+    if F.shape != (k * n_obj,):
+        return None
+    F = F.reshape(k, n_obj)
+    if not np.isfinite(F).all() or len(set(map(tuple, F.tolist()))) != k:
         return None
     return F, n_feasible
 
@@ -179,26 +177,33 @@ def _front_from_optimum(algorithm, n_obj: int, n_constr: int) -> tuple[np.ndarra
 def _positions(members: list, chosen: list) -> tuple[list[int], list] | None:
     """The positions in ``members`` of the objects ``chosen``, ascending, and the chosen in
     that order; None when two members are one object, or one chosen is not a member or is
-    chosen twice. (pymoo's NSGA-II takes its optimum from the population with a mask, so
-    it comes in population order.)"""
-    position = dict(zip(map(id, members), range(len(members)), strict=True))
-    if len(position) != len(members):
+    chosen twice.
+
+    pymoo's NSGA-II takes its optimum from the population with a mask, so it
+    comes in population order: often the whole population (one comparison of
+    the two lists), else one walk finds it; any other order goes through an
+    index.
+    """
+    n, k = len(members), len(chosen)
+    if len(set(map(id, members))) != n:
         return None
-    try:
-        where = list(map(position.__getitem__, map(id, chosen)))
-    except KeyError:
+    if k == n and all(map(operator.is_, members, chosen)):
+        return list(range(n)), chosen
+    where: list[int] = []
+    j = 0
+    for i, ind in enumerate(members):
+        if j < k and ind is chosen[j]:
+            where.append(i)
+            j += 1
+    if j == k:
+        return where, chosen
+    index = {id(ind): i for i, ind in enumerate(members)}
+    where = sorted([index.get(id(ind), -1) for ind in chosen])
+    if where[0] < 0 or any(a == b for a, b in zip(where, where[1:], strict=False)):
         return None
-    if len(set(where)) != len(where):
-        return None
-    if where != sorted(where):
-        order = sorted(range(len(where)), key=where.__getitem__)
-        return [where[i] for i in order], [chosen[i] for i in order]
-    return where, chosen
+    return where, [members[i] for i in where]
 
 
-_ZERO = 0.0
-_item = operator.methodcaller("item")
-_tolist = operator.methodcaller("tolist")
 _GETTERS: list[tuple[Any, Any]] = []
 
 
