@@ -511,3 +511,54 @@ def test_the_first_solve_takes_the_later_ones_checks_until_the_front_holds_a_pat
     monkeypatch.setattr(solver, "solve", even)
     split = algorithm.run(serpentine, seed=1, budget=budget)
     assert len(split.F) == 0 and not any(s.get("extended") for s in split.info["solves"])
+
+
+# -- solves in a child process (AORRTC) ------------------------------------------------
+
+
+def test_an_isolated_solve_gives_what_the_same_solve_in_process_gives():
+    """AORRTC's solves run in a forked child; the path, checks and status are the same."""
+    assert "aorrtc" in planner.ISOLATED
+    child = planner.solve(box_space(), "aorrtc", seed=7, checks=400)
+    here = planner._solve(box_space(), "aorrtc", 7, 400, None)
+    assert child.path is not None and child.status == here.status
+    np.testing.assert_array_equal(child.path, here.path)
+    assert child.checks == here.checks
+
+
+def test_a_crash_in_the_child_ends_that_solve_only(monkeypatch):
+    """A segmentation fault inside a solve is a solve without a path, charged the checks
+    the child had published, its status naming the signal; this process carries on."""
+    import os
+    import signal
+
+    def crashing(space, name, seed, checks, limit, published=None):
+        counter = planner.CheckCounter(checks, published)
+        for _ in range(37):
+            counter.take()
+        os.kill(os.getpid(), signal.SIGSEGV)
+
+    monkeypatch.setattr(planner, "_solve", crashing)
+    result = planner.solve(box_space(), "aorrtc", seed=3, checks=400)
+    assert result == planner.Solve(None, 37, "OMPL crashed (SIGSEGV)")
+
+
+def test_an_exception_in_the_child_is_raised_here():
+    """A bad argument found in the child (the seed) is the same ValueError here."""
+    with pytest.raises(ValueError, match="OMPL seed must be in 1"):
+        planner.solve(box_space(), "aorrtc", seed=0, checks=100)
+
+
+def test_aorrtc_on_the_boston_map_survives_its_crashing_solves():
+    """OMPL 2.0.1's AORRTC crashes (SIGSEGV in its neighbour search) on four of the eight
+    caps of this run; the run returns the front of the other caps, exact-feasible, within
+    its budget. (If a later OMPL no longer crashes, the run still has to hold.)"""
+    problem = REGISTRY.load_problem(str(ROOT / "studies" / "maps" / "Boston_0_256.toml"))
+    algorithm = REGISTRY.load_algorithm("ompl-aorrtc", caps=8)
+    result = algorithm.run(problem, seed=0, budget=Budget(evaluations=16_000))
+    assert len(result.F) >= 1
+    assert np.all(problem.evaluate(result.X).feasible)
+    assert result.info["checks"] + result.n_evals <= 16_000
+    for record in result.info["solves"]:
+        if record["status"].startswith("OMPL crashed"):
+            assert "feasible" not in record and record["checks"] > 0

@@ -36,6 +36,12 @@ a time).
 
 from __future__ import annotations
 
+import faulthandler
+import mmap
+import os
+import pickle
+import signal
+import traceback
 from dataclasses import dataclass
 from typing import Any
 
@@ -80,16 +86,21 @@ class PlanningSpace:
 class CheckCounter:
     """Checks spent against a limit; :meth:`take` refuses once the limit is reached."""
 
-    def __init__(self, limit: int):
+    def __init__(self, limit: int, published=None):
         self.limit = int(limit)
         self.used = 0
         self.refused = 0
+        #: Where the count is also written, check by check (a solve in a child
+        #: process publishes it to its parent, which reads it if the child dies).
+        self.published = published
 
     def take(self) -> bool:
         if self.used >= self.limit:
             self.refused += 1
             return False
         self.used += 1
+        if self.published is not None:
+            self.published[0] = self.used
         return True
 
     @property
@@ -132,7 +143,22 @@ def solve(
     solution when its ``checks`` are spent goes on until it holds one, and
     stops then, or until ``limit`` checks are spent (see the module's
     docstring); the planner's batches are still sized on ``checks``.
+
+    For the planners in :data:`ISOLATED`, where the platform can fork, the
+    solve runs in a child process (see :func:`_isolated`): a crash inside
+    OMPL then ends that solve only, as one that found no path, with the
+    checks it had spent and a status naming the signal, and the run goes on
+    with its other solves.
     """
+    if planner in ISOLATED and hasattr(os, "fork"):
+        return _isolated(space, planner, seed, checks, limit)
+    return _solve(space, planner, seed, checks, limit)
+
+
+def _solve(
+    space: PlanningSpace, planner: str, seed: int, checks: int, limit: int | None, published=None
+) -> Solve:
+    """:func:`solve` in this process; the counter's count also written to ``published``."""
     if planner not in PLANNERS:
         raise ValueError(f"unknown OMPL planner {planner!r}; known: {sorted(PLANNERS)}")
     if not 0 < seed < 2**32:
@@ -146,7 +172,7 @@ def solve(
     if not all(ends_free):
         return Solve(None, 0, "start or goal not free")
     share = int(checks)
-    counter = CheckCounter(share if limit is None else max(share, int(limit)))
+    counter = CheckCounter(share if limit is None else max(share, int(limit)), published)
     if share < 1:
         return Solve(None, 0, "no checks to spend")
 
@@ -215,3 +241,83 @@ def solve(
         # The path ends exactly at S and T (OMPL keeps the goal state given).
         path[0], path[-1] = start, goal
     return Solve(path, counter.used, str(status))
+
+
+#: The planners whose solves run in a forked child (where ``os.fork`` exists):
+#: AORRTC, the one seen to crash. A fork costs about 15 ms a solve on this
+#: project's test machine, a sixth of a fast run at 8 caps, so the planners
+#: that have not crashed run in the process itself.
+ISOLATED: frozenset[str] = frozenset({"aorrtc"})
+
+
+def _isolated(space: PlanningSpace, planner: str, seed, checks, limit) -> Solve:
+    """:func:`_solve` in a forked child; its result (or its exception) comes back pickled.
+
+    OMPL 2.0.1's AORRTC can crash with a segmentation fault inside its
+    neighbour search (seen on the Boston map, deterministic for a seed). A
+    crash in the child leaves this process as it was: the solve counts as
+    one without a path, charged the checks the child had published (its
+    counter writes each one to a shared page), with the status
+    ``"OMPL crashed (SIGSEGV)"``; being deterministic, a rerun crashes at the
+    same check. A Python exception in the child (one raised by a callback,
+    or a Ctrl-C, which reaches both processes) is raised here again. The
+    child asks to be killed if this process dies, and is killed and reaped
+    if this process stops waiting for it.
+    """
+    page = mmap.mmap(-1, mmap.PAGESIZE)
+    published = memoryview(page).cast("q")
+    published[0] = 0
+    reader, writer = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: solve, write the outcome, leave at once
+        try:
+            os.close(reader)
+            _kill_on_parent_death()
+            faulthandler.disable()  # a crash is reported by its status, not a dump
+            try:
+                data = pickle.dumps(("ok", _solve(space, planner, seed, checks, limit, published)))
+            except BaseException as exc:  # every exception goes to the parent
+                try:
+                    data = pickle.dumps(("raise", exc))
+                except Exception:  # an exception that does not pickle
+                    text = "".join(traceback.format_exception(exc))
+                    data = pickle.dumps(("raise", RuntimeError(f"in the OMPL solve: {text}")))
+            with os.fdopen(writer, "wb") as out:
+                out.write(data)
+        finally:
+            os._exit(0)
+    os.close(writer)
+    reaped = False
+    try:
+        with os.fdopen(reader, "rb") as source:
+            data = source.read()
+        _, status = os.waitpid(pid, 0)
+        reaped = True
+    finally:
+        if not reaped:  # interrupted while waiting: the child goes too
+            try:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+            except (ProcessLookupError, ChildProcessError):
+                pass
+    spent = int(published[0])
+    published.release()
+    page.close()
+    if data:
+        kind, value = pickle.loads(data)
+        if kind == "raise":
+            raise value
+        return value
+    if os.WIFSIGNALED(status):
+        how = signal.Signals(os.WTERMSIG(status)).name
+    else:
+        how = f"exit code {os.WEXITSTATUS(status)}"
+    return Solve(None, spent, f"OMPL crashed ({how})")
+
+
+def _kill_on_parent_death() -> None:
+    try:
+        from pathbench.study._lifeline import kill_on_parent_death
+    except ImportError:  # pragma: no cover - the framework is always installed with its plugins
+        return
+    kill_on_parent_death()
