@@ -9,7 +9,7 @@ in both encodings, the sample maps, the lines variants), and with
 encodings. The table gives, per problem and planner, the exact-feasible runs
 over the runs, with the load of the machine (``uptime``) beside it.
 
-    python benchmarks/bench_ompl_feasibility.py [--seeds 3] [--caps 8] [--evaluations 16000]
+    python benchmarks/bench_ompl_feasibility.py [--seeds 3] [--caps 8] [--evaluations E]
         [--suite] [--only NAME ...] [--planners NAME ...] [--jobs 2]
 """
 
@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import os
+import pickle
 import subprocess
 import sys
 import time
@@ -74,6 +75,32 @@ def _registry():
 
 
 def _run(task) -> tuple[str, str, int, bool, str]:
+    """One run in a forked child of the pool's worker, so that a run that crashes its
+    process is a failed run in the table, not a pool waiting for it forever."""
+    label, _, _, planner, seed, _, _ = task
+    reader, writer = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        try:
+            os.close(reader)
+            try:
+                outcome = _run_here(task)
+            except Exception as exc:  # the table says what went wrong
+                outcome = (label, planner, seed, False, f"{type(exc).__name__}: {exc}")
+            with os.fdopen(writer, "wb") as out:
+                pickle.dump(outcome, out)
+        finally:
+            os._exit(0)
+    os.close(writer)
+    with os.fdopen(reader, "rb") as source:
+        data = source.read()
+    _, status = os.waitpid(pid, 0)
+    if not data:
+        return label, planner, seed, False, f"the run's process died (wait status {status})"
+    return pickle.loads(data)
+
+
+def _run_here(task) -> tuple[str, str, int, bool, str]:
     """One run: ``(label, planner, seed, exact-feasible, note)``."""
     import numpy as np
 
@@ -84,12 +111,17 @@ def _run(task) -> tuple[str, str, int, bool, str]:
     problem = registry.load_problem(scenario, **overrides)
     algorithm = registry.load_algorithm(planner, caps=caps)
     start = time.perf_counter()
+    if evaluations is None:  # the planner's default budget on this problem
+        evaluations = int(algorithm.default_budget(problem).evaluations)
     result = algorithm.run(problem, seed=seed, budget=Budget(evaluations=evaluations))
     seconds = time.perf_counter() - start
     checks = int(result.info.get("checks", 0))
     within = checks + result.n_evals <= evaluations
     feasible = len(result.F) > 0 and bool(np.all(problem.evaluate(result.X).feasible))
-    note = f"{len(result.F)} pts, {checks} checks, {seconds:.1f} s"
+    crashed = sum(str(s["status"]).startswith("OMPL crashed") for s in result.info["solves"])
+    note = f"E {evaluations}, {len(result.F)} pts, {checks} checks, {seconds:.1f} s"
+    if crashed:
+        note += f", {crashed} solves crashed inside OMPL"
     if not within:
         note += f", OVER BUDGET ({checks} + {result.n_evals})"
     return label, planner, seed, feasible and within, note
@@ -106,7 +138,9 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--caps", type=int, default=8)
-    parser.add_argument("--evaluations", type=int, default=16_000)
+    parser.add_argument(
+        "--evaluations", type=int, default=None, help="default: each problem's default budget"
+    )
     parser.add_argument("--suite", action="store_true", help=f"add {SUITE}'s map instances")
     parser.add_argument("--only", nargs="*", help="problem labels to run (default: all)")
     parser.add_argument("--planners", nargs="*", default=list(PLANNERS))
@@ -137,7 +171,8 @@ def main(argv=None) -> None:
     wall = time.perf_counter() - start
     short = [p.removeprefix("ompl-") for p in args.planners]
     lines = [
-        f"Exact-feasible runs / runs, Budget(evaluations={args.evaluations}), caps={args.caps}, "
+        f"Exact-feasible runs / runs, Budget(evaluations={args.evaluations or 'the default'}), "
+        f"caps={args.caps}, "
         f"seeds 0..{args.seeds - 1}",
         "",
         "| problem | " + " | ".join(short) + " |",
