@@ -27,7 +27,14 @@ the two together never pass E, extended solves (below) included.
 ``Budget(generations=G)`` makes each of G solves one generation (G caps,
 replacing ``caps``) with :data:`CHECKS_PER_GENERATION` checks each (an
 extended solve taking those of the generations after it). The default budget is
-``Budget(evaluations=16_000)``: about 2 000 checks per solve at 8 caps.
+every algorithm's (:meth:`pathbench.Algorithm.default_budget`): the evaluations
+of a population of 50 over the problem's default generations, so that the
+planners and the population-based algorithms get the same number by default
+(15,000 on the paper's scenarios, 26,700 for K = 8 waypoints, 53,350 for
+K = 16, 106,700 for K = 32: about 1,900, 3,300, 6,700 and 13,300 checks per
+solve at 8 caps). It was 16,000 for every problem before; RRT* spends a
+few dozen checks on each sample (its neighbours), and on maze-32-32-4
+(K = 16, seed 0) its first path took 28,388.
 
 Extended solves. While the front holds no feasible point yet, a planner
 that holds no exact solution when its part of the share is spent goes on,
@@ -290,9 +297,6 @@ class OmplAlgorithm(Algorithm):
 
     def __init__(self, *, caps: int = 8):
         self.caps = int(caps)
-
-    def default_budget(self, problem) -> Budget:
-        return Budget(evaluations=16_000)
 
     def _sweep(self, view: WorldView, budget: Budget):
         """The solves' caps ``[(tau, radii)]`` and the checks for all of them under ``budget``.
