@@ -422,6 +422,32 @@ def test_a_planners_path_on_the_room_map_is_fitted_into_k_waypoints_and_stays_fe
     assert fitted_any >= 2
 
 
+def test_a_path_that_steps_back_is_fitted_to_the_lines_through_points_on_its_edges():
+    """On the room map in the lines encoding, RRT-Connect's paths step back somewhere: no
+    forward sub-polyline of their own vertices is free. Points along their edges give one
+    that moves forward all the way, is no longer, encodes and is feasible by the problem."""
+    problem = REGISTRY.load_problem(
+        str(ROOT / "problems/path_planning/suites/pathbench-v1/instances/maps-1.toml"),
+        encoding="lines",
+    )
+    view = solver.world_view(problem)
+    assert view.max_edges is None and view.forward is not None
+    length = lambda p: np.linalg.norm(np.diff(p, axis=0), axis=1).sum()  # noqa: E731
+    for seed in (6, 10, 11):
+        found = planner.solve(view.space, "rrtconnect", seed=seed, checks=20_000)
+        assert found.path is not None, found.status
+        plain, _ = geometry.best_subsequence(
+            found.path, view.space.free, forward=view.forward(found.path)
+        )
+        assert plain is None
+        fitted, tests = solver._fit(found.path, view.space.free, view, allowance=0)
+        assert fitted is not None and tests == 0
+        assert np.all(np.diff(view.forward(fitted)) > 0)
+        assert length(fitted) <= length(found.path) + 1e-9
+        X, ok = view.encode([fitted])
+        assert ok[0] and problem.evaluate(X).feasible[0]
+
+
 # -- a solve that goes past its share while the front is empty ------------------------
 
 # A serpentine of corridors two cells wide (row 0 of the file at the top): S at the

@@ -398,7 +398,10 @@ def _fit(path, free, view: WorldView, allowance: int) -> tuple[np.ndarray | None
     solve's own test; with the pairs of its greedy shortcut instead when
     ``allowance`` does not cover the pairs of all its vertices. When no
     sub-polyline of those vertices fits in the waypoints' K + 1 edges (a
-    wiggly path has more turns than the encoding holds), the path is fitted
+    wiggly path has more turns than the encoding holds) or, for the lines,
+    none moves forward all the way (the planner's path steps back somewhere,
+    and only a shortcut between points along its edges skips that), the path
+    is fitted
     as ``problem.encode`` would simplify it, and like the encoding that is
     not charged: the same search over the planner's path with points added
     every :data:`FIT_SPACING` of the map's size (at most
@@ -418,7 +421,7 @@ def _fit(path, free, view: WorldView, allowance: int) -> tuple[np.ndarray | None
         forward=None if keys is None else keys(path),
         allowance=allowance - tests,
     )
-    if fitted is None and view.max_edges is not None:
+    if fitted is None and (view.max_edges is not None or keys is not None):
         xmin, ymin, xmax, ymax = view.space.bounds
         spacing = FIT_SPACING * max(xmax - xmin, ymax - ymin)
         dense = densify(raw, spacing, FIT_VERTICES)
