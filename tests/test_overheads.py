@@ -115,3 +115,27 @@ def test_history_records_of_a_run(name):
     records = history_records(result.history, ref)
     expected = [indicators.hypervolume(g.F, ref) for g in result.history]
     assert [r["hv"] for r in records] == expected
+
+
+def test_a_checked_batch_through_the_counter_is_counted_and_evaluated_as_before():
+    """``evaluate_checked`` gives what ``evaluate`` gives, counts the rows, and goes through
+    the inner problem's own ``evaluate`` when that is overridden."""
+    from pathbench.problem import CountingProblem, Problem
+
+    problem = pathbench.load_problem("paper-exp1")
+    X = np.random.default_rng(3).uniform(problem.xl, problem.xu, (7, problem.n_var))
+    counted = CountingProblem(problem)
+    quick, plain = counted.evaluate_checked(X), problem.evaluate(X)
+    np.testing.assert_array_equal(quick.F, plain.F)
+    np.testing.assert_array_equal(quick.G, plain.G)
+    assert (counted.count, counted.calls) == (7, 1)
+
+    class Own(type(problem)):
+        def evaluate(self, X):
+            self.seen = len(X)
+            return Problem.evaluate(self, X)
+
+    own = object.__new__(Own)
+    own.__dict__.update(problem.__dict__)
+    CountingProblem(own).evaluate_checked(X)
+    assert own.seen == 7

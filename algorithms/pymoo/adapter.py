@@ -69,8 +69,9 @@ class _BudgetGuard(Problem):
                 f"would pass the budget of {self.limit}"
             )
         with np.errstate(**self.errors):  # the problem under the caller's settings
-            # X was checked by this problem's evaluate: count it and hand it to the problem.
-            return self.counted._evaluate(X)
+            # X was checked by this problem's evaluate, which checks the result too:
+            # counted, it goes to the problem's own _evaluate.
+            return self.counted.evaluate_checked(X)
 
 
 def _distinct_members(*groups) -> tuple[list, int]:

@@ -146,6 +146,17 @@ class CountingProblem(Problem):
         self.calls += 1
         return self.inner.evaluate(X)
 
+    def evaluate_checked(self, X: np.ndarray) -> Evaluation:
+        """Count and evaluate a batch that a caller's :meth:`Problem.evaluate` has checked
+        and whose result it will check: the inner problem's ``_evaluate`` directly, the
+        batch not checked a second time (a wrapper of this problem saves that per batch).
+        An inner problem that overrides ``evaluate`` itself is evaluated through it."""
+        self.count += X.shape[0]
+        self.calls += 1
+        if type(self.inner).evaluate is not Problem.evaluate:
+            return self.inner.evaluate(X)
+        return self.inner._evaluate(X)
+
     def __getattr__(self, name):
         # Problem-specific helpers (drawing, geometry) stay reachable through the wrapper.
         if name == "inner":
