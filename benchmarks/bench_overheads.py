@@ -128,7 +128,10 @@ def raw():
     pymoo_algorithm = copy.deepcopy(algorithm._pymoo_algorithm(problem))
     minimize(pymoo_problem, pymoo_algorithm, ("n_gen", generations), seed=np.random.default_rng(0))
 
-for name, run in (("adapter", adapter), ("raw", raw), ("adapter", adapter), ("raw", raw)):
+# A first whole run of each way is left out: the first run in a process costs about 1 %
+# more than the ones after it (whichever way it is), which is not the adapter's cost.
+phases = [("warm-up", adapter), ("warm-up", raw)] + [("adapter", adapter), ("raw", raw)] * 2
+for name, run in phases:
     control.zero()
     run()
     control.dump(name.encode())
@@ -145,7 +148,9 @@ def adapter_instructions(generations: int = 300) -> dict:
     """Instructions of NSGA-II through the adapter and through ``minimize``, under callgrind.
 
     One interpreter under valgrind's callgrind imports everything, builds
-    the problem and warms both ways up, then runs adapter, raw, adapter, raw
+    the problem and warms both ways up (a whole run of each, not counted:
+    the first whole run in a process costs about 1 % more, whichever way it
+    is), then runs adapter, raw, adapter, raw
     (seed 0 each, so both make the same evaluations), its counters zeroed
     before each run and dumped after it through callgrind's client requests
     (a small C helper compiled here). The counts are the interpreter's,
