@@ -338,3 +338,22 @@ def test_nsga2_on_paper_exp2_at_the_default_budget():
     assert result.n_evals == 15_000 and result.n_generations == 300
     _assert_valid_front(problem, result)
     assert len(result.F) > 0
+
+
+@pytest.mark.parametrize("name", ["spea2", "rvea"])
+def test_under_settings_that_raise_pymoo_still_runs_and_the_problem_still_raises(name):
+    """With np.seterr(all="raise") pymoo's own divisions by a zero range are still ignored
+    (it runs under np.errstate there), and the problem is evaluated under "raise"."""
+
+    class Dividing(FlatWhereFeasible):
+        def _evaluate(self, X):
+            np.ones(1) / np.zeros(1)
+            return super()._evaluate(X)
+
+    with np.errstate(all="raise"):
+        result = pathbench.load_algorithm(name).run(
+            FlatWhereFeasible(), seed=0, budget=Budget(generations=12)
+        )
+        assert result.n_generations == 12 and np.all(result.F == 1.0)
+        with pytest.raises(FloatingPointError, match="divide by zero"):
+            pathbench.load_algorithm(name).run(Dividing(), seed=0, budget=Budget(generations=1))
