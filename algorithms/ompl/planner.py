@@ -254,7 +254,11 @@ def _isolated(space: PlanningSpace, planner: str, seed, checks, limit) -> Solve:
     """:func:`_solve` in a forked child; its result (or its exception) comes back pickled.
 
     OMPL 2.0.1's AORRTC can crash with a segmentation fault inside its
-    neighbour search (seen on the Boston map, deterministic for a seed). A
+    neighbour search (seen on the Boston map, deterministic for a seed; at
+    its default budget there, 5 to 8 of a run's 8 solves crash). VAMP's
+    AORRTC, from which OMPL's comes, fixed a segmentation fault "when no
+    neighbors are within the specified distance threshold" in its pull
+    request 79 (KavrakiLab/vamp, December 2025); the same cause is likely. A
     crash in the child leaves this process as it was: the solve counts as
     one without a path, charged the checks the child had published (its
     counter writes each one to a shared page), with the status
