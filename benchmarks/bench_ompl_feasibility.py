@@ -118,7 +118,7 @@ def _run_here(task) -> tuple[str, str, int, bool, str]:
     checks = int(result.info.get("checks", 0))
     within = checks + result.n_evals <= evaluations
     feasible = len(result.F) > 0 and bool(np.all(problem.evaluate(result.X).feasible))
-    crashed = sum(str(s["status"]).startswith("OMPL crashed") for s in result.info["solves"])
+    crashed = sum("OMPL crashed" in str(s["status"]) for s in result.info["solves"])
     note = f"E {evaluations}, {len(result.F)} pts, {checks} checks, {seconds:.1f} s"
     if crashed:
         note += f", {crashed} solves crashed inside OMPL"

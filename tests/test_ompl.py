@@ -552,21 +552,43 @@ def test_an_isolated_solve_gives_what_the_same_solve_in_process_gives():
     assert child.checks == here.checks
 
 
-def test_a_crash_in_the_child_ends_that_solve_only(monkeypatch):
-    """A segmentation fault inside a solve is a solve without a path, charged the checks
-    the child had published, its status naming the signal; this process carries on."""
+def test_a_crash_in_the_child_is_replayed_to_the_check_before_it(monkeypatch):
+    """A segmentation fault inside a solve ends its child only; the solve is replayed from
+    the same seed, stopped one check before the crash, and returns what it then holds. Both
+    children's checks are charged; a replay that crashes too gives no path."""
     import os
     import signal
 
-    def crashing(space, name, seed, checks, limit, published=None):
+    def crashing_at(when):
+        def fake(space, name, seed, checks, limit, published=None, stop=None):
+            counter = planner.CheckCounter(checks if stop is None else stop, published)
+            while counter.take():
+                if counter.used == when:
+                    os.kill(os.getpid(), signal.SIGSEGV)
+            return planner.Solve(np.array([[0.0, 0.0], [100.0, 0.0]]), counter.used, "Exact")
+
+        return fake
+
+    monkeypatch.setattr(planner, "_solve", crashing_at(37))
+    result = planner.solve(box_space(), "aorrtc", seed=3, checks=400)
+    np.testing.assert_array_equal(result.path, [[0.0, 0.0], [100.0, 0.0]])
+    assert result.checks == 37 + 36
+    assert result.status == "Exact, replayed to check 36 after OMPL crashed (SIGSEGV) at check 37"
+
+    def always(space, name, seed, checks, limit, published=None, stop=None):
         counter = planner.CheckCounter(checks, published)
-        for _ in range(37):
+        for _ in range(5):
             counter.take()
         os.kill(os.getpid(), signal.SIGSEGV)
 
-    monkeypatch.setattr(planner, "_solve", crashing)
+    monkeypatch.setattr(planner, "_solve", always)
     result = planner.solve(box_space(), "aorrtc", seed=3, checks=400)
-    assert result == planner.Solve(None, 37, "OMPL crashed (SIGSEGV)")
+    assert result.path is None and result.checks == 10
+    assert result.status.startswith("OMPL crashed (SIGSEGV), replayed to check 4")
+    # A crash that leaves no room for a replay within the limit is the crash alone.
+    monkeypatch.setattr(planner, "_solve", crashing_at(300))
+    result = planner.solve(box_space(), "aorrtc", seed=3, checks=300)
+    assert result == planner.Solve(None, 300, "OMPL crashed (SIGSEGV)")
 
 
 def test_an_exception_in_the_child_is_raised_here():
@@ -576,15 +598,17 @@ def test_an_exception_in_the_child_is_raised_here():
 
 
 def test_aorrtc_on_the_boston_map_survives_its_crashing_solves():
-    """OMPL 2.0.1's AORRTC crashes (SIGSEGV in its neighbour search) on four of the eight
-    caps of this run; the run returns the front of the other caps, exact-feasible, within
-    its budget. (If a later OMPL no longer crashes, the run still has to hold.)"""
+    """OMPL 2.0.1's AORRTC crashes (SIGSEGV in its neighbour search) in four of the eight
+    solves of this run; replayed, they and the others give an exact-feasible front within
+    the budget. (If a later OMPL no longer crashes, the run still has to hold.)"""
     problem = REGISTRY.load_problem(str(ROOT / "studies" / "maps" / "Boston_0_256.toml"))
     algorithm = REGISTRY.load_algorithm("ompl-aorrtc", caps=8)
     result = algorithm.run(problem, seed=0, budget=Budget(evaluations=16_000))
     assert len(result.F) >= 1
     assert np.all(problem.evaluate(result.X).feasible)
     assert result.info["checks"] + result.n_evals <= 16_000
-    for record in result.info["solves"]:
-        if record["status"].startswith("OMPL crashed"):
-            assert "feasible" not in record and record["checks"] > 0
+    crashed = [r for r in result.info["solves"] if "OMPL crashed" in r["status"]]
+    for record in crashed:
+        assert record["checks"] > 0
+        if record["status"].startswith("OMPL crashed"):  # the replay crashed too
+            assert "feasible" not in record

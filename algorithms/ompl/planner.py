@@ -146,19 +146,43 @@ def solve(
 
     For the planners in :data:`ISOLATED`, where the platform can fork, the
     solve runs in a child process (see :func:`_isolated`): a crash inside
-    OMPL then ends that solve only, as one that found no path, with the
-    checks it had spent and a status naming the signal, and the run goes on
-    with its other solves.
+    OMPL then ends that child only. The solve is then replayed, in a new
+    child, from the same seed and inputs, stopped one check before the
+    crash: it retraces the crashed solve up to there (OMPL being
+    deterministic) and returns what the planner held, often a path it had
+    found before it crashed while improving it. Both children's checks are
+    charged, within the solve's limit (the replay stops earlier when the
+    limit leaves it fewer); a replay that crashes too is a solve without a
+    path, its status naming the signal.
     """
-    if planner in ISOLATED and hasattr(os, "fork"):
-        return _isolated(space, planner, seed, checks, limit)
-    return _solve(space, planner, seed, checks, limit)
+    if not (planner in ISOLATED and hasattr(os, "fork")):
+        return _solve(space, planner, seed, checks, limit)
+    first = _isolated(space, planner, seed, checks, limit, None)
+    if not first.status.startswith(CRASHED):
+        return first
+    hard = int(checks) if limit is None else max(int(checks), int(limit))
+    stop = min(first.checks - 1, hard - first.checks)
+    if stop < 1:
+        return first
+    again = _isolated(space, planner, seed, checks, limit, stop)
+    status = (
+        f"{again.status}, replayed to check {stop} after {first.status} at check {first.checks}"
+    )
+    return Solve(again.path, first.checks + again.checks, status)
 
 
 def _solve(
-    space: PlanningSpace, planner: str, seed: int, checks: int, limit: int | None, published=None
+    space: PlanningSpace,
+    planner: str,
+    seed: int,
+    checks: int,
+    limit: int | None,
+    published=None,
+    stop: int | None = None,
 ) -> Solve:
-    """:func:`solve` in this process; the counter's count also written to ``published``."""
+    """:func:`solve` in this process; the counter's count also written to ``published``;
+    with ``stop``, the planner stops once it has spent that many checks, whatever its
+    share and limit."""
     if planner not in PLANNERS:
         raise ValueError(f"unknown OMPL planner {planner!r}; known: {sorted(PLANNERS)}")
     if not 0 < seed < 2**32:
@@ -172,7 +196,8 @@ def _solve(
     if not all(ends_free):
         return Solve(None, 0, "start or goal not free")
     share = int(checks)
-    counter = CheckCounter(share if limit is None else max(share, int(limit)), published)
+    hard = share if limit is None else max(share, int(limit))
+    counter = CheckCounter(hard if stop is None else min(hard, int(stop)), published)
     if share < 1:
         return Solve(None, 0, "no checks to spend")
 
@@ -248,9 +273,11 @@ def _solve(
 #: project's test machine, a sixth of a fast run at 8 caps, so the planners
 #: that have not crashed run in the process itself.
 ISOLATED: frozenset[str] = frozenset({"aorrtc"})
+#: How the status of a solve whose child crashed begins.
+CRASHED = "OMPL crashed"
 
 
-def _isolated(space: PlanningSpace, planner: str, seed, checks, limit) -> Solve:
+def _isolated(space: PlanningSpace, planner: str, seed, checks, limit, stop) -> Solve:
     """:func:`_solve` in a forked child; its result (or its exception) comes back pickled.
 
     OMPL 2.0.1's AORRTC can crash with a segmentation fault inside its
@@ -279,7 +306,8 @@ def _isolated(space: PlanningSpace, planner: str, seed, checks, limit) -> Solve:
             _kill_on_parent_death()
             faulthandler.disable()  # a crash is reported by its status, not a dump
             try:
-                data = pickle.dumps(("ok", _solve(space, planner, seed, checks, limit, published)))
+                solved = _solve(space, planner, seed, checks, limit, published, stop)
+                data = pickle.dumps(("ok", solved))
             except BaseException as exc:  # every exception goes to the parent
                 try:
                     data = pickle.dumps(("raise", exc))
@@ -316,7 +344,7 @@ def _isolated(space: PlanningSpace, planner: str, seed, checks, limit) -> Solve:
         how = signal.Signals(os.WTERMSIG(status)).name
     else:
         how = f"exit code {os.WEXITSTATUS(status)}"
-    return Solve(None, spent, f"OMPL crashed ({how})")
+    return Solve(None, spent, f"{CRASHED} ({how})")
 
 
 def _kill_on_parent_death() -> None:
