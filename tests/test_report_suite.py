@@ -507,3 +507,23 @@ def test_a_figure_failing_in_the_other_process_is_raised(tmp_path):
     with pytest.raises(RuntimeError, match="no such data"):
         write_figures([("fine", Figure), ("broken", broken)], tmp_path, workers=2)
     assert (tmp_path / "fine.svg").is_file()
+
+
+def test_an_eaf_difference_with_no_50_percent_surface_names_none():
+    """Each side feasible in one run of four: the EAFs differ, no 50 % surface exists, and
+    the figure is drawn without an empty legend (matplotlib warns of one; warnings fail)."""
+    import warnings
+
+    from pathbench.report.suite_figures import eafdiff_figure
+
+    class OneRunInFour:
+        problem = None
+
+        def fronts_by_run(self, algorithm):
+            F = np.array([[1.0, 0.5], [2.0, 0.2]]) if algorithm == "A" else np.array([[1.5, 0.4]])
+            return {0: F, 1: np.zeros((0, 2)), 2: np.zeros((0, 2)), 3: np.zeros((0, 2))}
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        figure = eafdiff_figure(OneRunInFour(), {"A": "black", "B": "red"}, "A", ["B"])
+    assert figure.axes[0].get_legend() is None

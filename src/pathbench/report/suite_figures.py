@@ -249,7 +249,8 @@ def eafdiff_figure(
                 ax.set_xlim(x0, x1)
                 ax.set_ylim(y0, y1)
             row[0].set_ylabel(ylabel)
-            row[0].legend(frameon=False, loc="upper right", fontsize=7)
+            if row[0].get_legend_handles_labels()[0]:  # no surfaces: nothing to name
+                row[0].legend(frameon=False, loc="upper right", fontsize=7)
         for ax in axes[-1]:
             ax.set_xlabel(xlabel)
         fig.colorbar(
