@@ -514,7 +514,7 @@ def test_an_eaf_difference_with_no_50_percent_surface_names_none():
     the figure is drawn without an empty legend (matplotlib warns of one; warnings fail)."""
     import warnings
 
-    from pathbench.report.suite_figures import eafdiff_figure
+    from pathbench.report.suite_figures import eaf_figure, eafdiff_figure
 
     class OneRunInFour:
         problem = None
@@ -523,7 +523,16 @@ def test_an_eaf_difference_with_no_50_percent_surface_names_none():
             F = np.array([[1.0, 0.5], [2.0, 0.2]]) if algorithm == "A" else np.array([[1.5, 0.4]])
             return {0: F, 1: np.zeros((0, 2)), 2: np.zeros((0, 2)), 3: np.zeros((0, 2))}
 
+    class NoFeasiblePoint:
+        problem, label, algorithms = None, "none", ["A", "B"]
+
+        def fronts_by_run(self, algorithm):
+            return {0: np.zeros((0, 2)), 1: np.zeros((0, 2))}
+
+    colors = {"A": "black", "B": "red"}
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        figure = eafdiff_figure(OneRunInFour(), {"A": "black", "B": "red"}, "A", ["B"])
+        figure = eafdiff_figure(OneRunInFour(), colors, "A", ["B"])
+        empty = eaf_figure(NoFeasiblePoint(), colors)
     assert figure.axes[0].get_legend() is None
+    assert empty.axes[0].get_legend() is None

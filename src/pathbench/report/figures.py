@@ -153,6 +153,12 @@ def _note(ax, text: str) -> None:
     )
 
 
+def _legend(ax, **options) -> None:
+    """The axes' legend, when something in it has a label (matplotlib warns of an empty one)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**options)
+
+
 def _grid_shape(n: int, max_cols: int = 3) -> tuple[int, int]:
     cols = max(1, min(n, max_cols))
     return math.ceil(max(n, 1) / cols), cols
@@ -347,7 +353,7 @@ def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
             _note(ax, "no feasible point in any run")
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
-        ax.legend(frameon=False, loc="upper right")
+        _legend(ax, frameon=False, loc="upper right")
     return fig
 
 
@@ -459,7 +465,7 @@ def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
             _note(ax, "no history recorded")
         ax.set_xlabel("evaluations")
         ax.set_ylabel(f"hypervolume of feasible front\n(ref = {data.ref_text})")
-        ax.legend(frameon=False, loc="best")
+        _legend(ax, frameon=False, loc="best")
         ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
     return fig
 

@@ -19,7 +19,7 @@ from matplotlib.ticker import FuncFormatter, LogLocator
 
 from .attainment import attainment_surface, eaf_difference
 from .data import ScenarioData, objective_labels
-from .figures import _note
+from .figures import _legend, _note
 from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style, tight_layout
 from .runtime import ecdf
 
@@ -90,7 +90,7 @@ def ecdf_figure(
             ax.set_ylim(-0.02, 1.02)
             ax.grid(True, linewidth=0.3, alpha=0.5)
         axes[0].set_ylabel("fraction of (run, target) pairs")
-        axes[0].legend(frameon=False, loc="upper left")
+        _legend(axes[0], frameon=False, loc="upper left")
         fig.suptitle(title)
     return fig
 
@@ -166,7 +166,7 @@ def eaf_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
         ax.set_title(f"{data.label}: 50 % attainment surfaces")
-        ax.legend(frameon=False, loc="upper right")
+        _legend(ax, frameon=False, loc="upper right")
     return fig
 
 
@@ -249,8 +249,7 @@ def eafdiff_figure(
                 ax.set_xlim(x0, x1)
                 ax.set_ylim(y0, y1)
             row[0].set_ylabel(ylabel)
-            if row[0].get_legend_handles_labels()[0]:  # no surfaces: nothing to name
-                row[0].legend(frameon=False, loc="upper right", fontsize=7)
+            _legend(row[0], frameon=False, loc="upper right", fontsize=7)
         for ax in axes[-1]:
             ax.set_xlabel(xlabel)
         fig.colorbar(
