@@ -41,16 +41,11 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 STUDY = ROOT / "studies" / "maps.toml"
+# The study's map problems (those whose scenario file is one of studies/maps/), in its order.
 MAPS = [
-    "empty-32-32",
-    "random-32-32-10",
-    "room-32-32-4",
-    "maze-32-32-4",
-    "warehouse-10-20-10-2-1",
-    "den312d",
-    "Boston_0_256",
-    "house",
-    "willow",
+    name
+    for name, entry in tomllib.loads(STUDY.read_text())["problems"].items()
+    if entry["file"].startswith("maps/")
 ]
 DEFAULT_RESULTS = ROOT / "results" / "bench" / "cold_starts.jsonl"
 

@@ -25,15 +25,9 @@ import time
 import tomllib
 from pathlib import Path
 
+from bench_ompl import PLANNERS  # the six planners, as bench_ompl.py runs them
+
 ROOT = Path(__file__).resolve().parents[1]
-PLANNERS = (
-    "ompl-rrtstar",
-    "ompl-informed-rrtstar",
-    "ompl-bitstar",
-    "ompl-aorrtc",
-    "ompl-fmt",
-    "ompl-rrtconnect",
-)
 SUITE = "pathbench-v2"
 
 

@@ -50,6 +50,7 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
+from pathbench.study._lifeline import kill_on_parent_death
 
 from .geometry import SegmentTest
 
@@ -303,7 +304,7 @@ def _isolated(space: PlanningSpace, planner: str, seed, checks, limit, stop) -> 
     if pid == 0:  # the child: solve, write the outcome, leave at once
         try:
             os.close(reader)
-            _kill_on_parent_death()
+            kill_on_parent_death()
             faulthandler.disable()  # a crash is reported by its status, not a dump
             try:
                 solved = _solve(space, planner, seed, checks, limit, published, stop)
@@ -345,11 +346,3 @@ def _isolated(space: PlanningSpace, planner: str, seed, checks, limit, stop) -> 
     else:
         how = f"exit code {os.WEXITSTATUS(status)}"
     return Solve(None, spent, f"{CRASHED} ({how})")
-
-
-def _kill_on_parent_death() -> None:
-    try:
-        from pathbench.study._lifeline import kill_on_parent_death
-    except ImportError:  # pragma: no cover - the framework is always installed with its plugins
-        return
-    kill_on_parent_death()

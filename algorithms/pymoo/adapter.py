@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import abc
 import copy
+import functools
 import operator
 import warnings
 from typing import Any, ClassVar
@@ -208,27 +209,27 @@ def _positions(members: list, chosen: list) -> tuple[list[int], list] | None:
     return where, [members[i] for i in where]
 
 
-_GETTERS: list[tuple[Any, Any]] = []
-_ONLY_WARN = ("warn", "ignore")
-# NumPy's messages for a division by zero and an invalid value, in pymoo's modules.
-_FP_MESSAGES = r"(divide by zero|invalid value) encountered"
-_PYMOO_MODULES = r"pymoo(\.|$)"
-
-
+@functools.cache
 def _getters() -> tuple[Any, Any]:
     """Readers of an individual's ``G`` and ``F``: pymoo 0.6 keeps them in ``_G`` and
     ``_F`` behind properties, read directly (no Python call per member) once a probe
     shows the properties return exactly those; else the properties."""
-    if not _GETTERS:
-        from pymoo.core.individual import Individual
+    from pymoo.core.individual import Individual
 
-        probe = Individual()
-        probe.set("G", np.array([1.0]))
-        probe.set("F", np.array([1.0, 2.0]))
-        direct = getattr(probe, "_G", None) is probe.G and getattr(probe, "_F", None) is probe.F
-        names = ("_G", "_F") if direct else ("G", "F")
-        _GETTERS.append((operator.attrgetter(names[0]), operator.attrgetter(names[1])))
-    return _GETTERS[0]
+    probe = Individual()
+    probe.set("G", np.array([1.0]))
+    probe.set("F", np.array([1.0, 2.0]))
+    direct = getattr(probe, "_G", None) is probe.G and getattr(probe, "_F", None) is probe.F
+    names = ("_G", "_F") if direct else ("G", "F")
+    return operator.attrgetter(names[0]), operator.attrgetter(names[1])
+
+
+# The caller's NumPy settings under which pymoo's own floating-point warnings are
+# filtered (see PymooAlgorithm._run), NumPy's messages for a division by zero and an
+# invalid value, and pymoo's modules.
+_ONLY_WARN = ("warn", "ignore")
+_FP_MESSAGES = r"(divide by zero|invalid value) encountered"
+_PYMOO_MODULES = r"pymoo(\.|$)"
 
 
 def _under(errors: dict[str, Any], callback):
