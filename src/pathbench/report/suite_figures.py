@@ -166,7 +166,8 @@ def eaf_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
         ax.set_title(f"{data.label}: 50 % attainment surfaces")
-        _legend(ax, frameon=False, loc="upper right")
+        # On a white box: the legend may lie over the surfaces.
+        _legend(ax, loc="best", fontsize=7, framealpha=0.9, edgecolor="none")
     return fig
 
 
@@ -227,8 +228,11 @@ def eafdiff_figure(
         for row, other in zip(axes, others, strict=False):
             base_runs, other_runs = fronts[baseline], fronts[other]
             diff = eaf_difference(base_runs, other_runs)
-            for ax, sign, winner in ((row[0], 1.0, baseline), (row[1], -1.0, other)):
-                ax.set_title(f"{winner} better ({baseline} vs {other})")
+            for ax, sign, winner, loser in (
+                (row[0], 1.0, baseline, other),
+                (row[1], -1.0, other, baseline),
+            ):
+                ax.set_title(f"{winner} better\nthan {loser}", fontsize=8)
                 if limits is None or not len(diff):
                     _note(ax, "no feasible point on one side")
                     continue
@@ -249,7 +253,8 @@ def eafdiff_figure(
                 ax.set_xlim(x0, x1)
                 ax.set_ylim(y0, y1)
             row[0].set_ylabel(ylabel)
-            _legend(row[0], frameon=False, loc="upper right", fontsize=7)
+            # On a white box: the regions under it may be black.
+            _legend(row[0], loc="upper right", fontsize=7, framealpha=0.9, edgecolor="none")
         for ax in axes[-1]:
             ax.set_xlabel(xlabel)
         fig.colorbar(
