@@ -328,6 +328,44 @@ def test_visibility_keeps_off_the_bounds_past_an_obstacle_on_them():
     assert not free(np.array([0.0, 0.0]), np.array([7.0, 0.0]))
 
 
+def test_polygon_check_forgives_rounding_at_a_corner_but_not_a_cut():
+    """A segment through the point where two cells meet corner to corner touches both only
+    there; on these rounded coordinates shapely sees it enter one by about 1e-16. With a depth
+    tolerance the check lets it pass; one moved 1e-6 into a cell is still refused."""
+    w, h, x0, y0 = 0.3087249982930846, 0.3870144847575537, 4.263414216486129, 1.0109540006805924
+    cx, cy = x0 + w, y0 + h
+    lower_right = np.array([[cx, cy - h], [cx + w, cy - h], [cx + w, cy], [cx, cy]])
+    upper_left = np.array([[cx - w, cy], [cx, cy], [cx, cy + h], [cx - w, cy + h]])
+    bounds = (0.0, 0.0, 10.0, 10.0)
+    path = np.array([[cx - 3 * w, cy - 3 * h], [cx + 2 * w, cy + 2 * h]])
+    cells = [lower_right, upper_left]
+    assert not sweep.polygon_checker(bounds, cells)(path)  # the rounding this test is about
+    assert sweep.polygon_checker(bounds, cells, 1e-11)(path)
+    assert not sweep.polygon_checker(bounds, cells, 1e-11)(path + [1e-6, -1e-6])
+
+
+def test_lines_sweep_on_a_room_map_is_feasible_and_beats_the_lattice():
+    """The suite's room instance (maps-1) in the lines encoding: its grid's occupied cells
+    form staircases whose lowered corners once made every planned path graze a cell by 1e-8
+    (refused, so the front was empty). Now the front is non-empty, feasible by the grid rule
+    and not dominated by the suite's stored lattice front (it dominates it: the lattice's
+    ordinates are the rows' centres)."""
+    import json
+
+    instance = ROOT / "problems/path_planning/suites/pathbench-v1/instances/maps-1.toml"
+    problem = pathbench.load_problem(str(instance), encoding="lines")
+    result = REGISTRY.load_algorithm("danger-sweep", levels=0, sides=8).run(problem, seed=0)
+    assert len(result.F) >= 1 and result.info["rejected"] == 0
+    assert np.all(problem.evaluate(result.X).feasible) and np.all(problem.exact_check(result.X))
+    stored = json.loads((instance.parents[1] / "fronts" / "maps-1.lines.json").read_text())
+    lattice = np.asarray(stored["F"], float)
+    dominated = np.all(lattice[:, None] <= result.F[None], axis=2) & np.any(
+        lattice[:, None] < result.F[None], axis=2
+    )
+    assert not dominated.any()
+    assert result.F[:, 0].min() < lattice[:, 0].min()
+
+
 # -- discs on rasters: exact, against a fine grid -------------------------------------------
 
 

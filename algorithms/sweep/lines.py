@@ -24,6 +24,8 @@ from .worlds import PlainWorld
 __all__ = [
     "POLISH_MARGIN",
     "encode_lines",
+    "grid_checker",
+    "rounding_depth",
     "grid_world",
     "lines_danger",
     "lines_feasible",
@@ -37,8 +39,15 @@ POLISH_MARGIN = 1e-7
 # Relative depth by which an occupied cell of the paper's grid is extended
 # downward: a row's lower edge belongs to that row (r(y) = floor), so a path
 # touching an occupied cell from below is infeasible there; one touching it
-# from above is not.
-_ROW_EDGE = 1e-7
+# from above is not. The depth must stand well above the visibility planner's
+# tolerance (``ANGLE_TOL`` times the coordinates' scale, about 1e-8 of a row on
+# the suite's maps): a segment from a lowered corner across a diagonal of n
+# cells passes the lattice corners between by depth / n, and at 1e-7 of a row
+# the planner took that for touching while the grid rule saw a cell entered
+# (every planned path of the room map in the lines encoding was refused). At
+# 1e-4 of a row the planned paths keep that much below occupied cells, which
+# the polishing (exact free intervals) takes back.
+_ROW_EDGE = 1e-4
 
 
 def grid_world(problem) -> PlainWorld:
@@ -142,6 +151,33 @@ def lines_feasible(problem, y) -> bool:
         if occ[c, lo : hi + 1].any():
             return False
     return True
+
+
+def rounding_depth(world: PlainWorld) -> float:
+    """The polygon check's tolerance on a grid world: 1e-12 of its coordinates' scale, far
+    above rounding and far below ``_ROW_EDGE`` of a row divided by a diagonal's cells."""
+    return 1e-12 * max(1.0, *(abs(float(v)) for v in world.bounds))
+
+
+def grid_checker(problem):
+    """The exact check of a planned S-T path in the paper's model: within the band, bending
+    only on the lines (so that it is its own encoding), and feasible by the grid rule."""
+    xs = np.asarray(problem.x_lines, dtype=float)
+    low, up = problem.y_bounds
+    tol = 1e-9 * float(xs[-1] - xs[0])
+
+    def check(path) -> bool:
+        path = np.asarray(path, dtype=float)
+        if len(path) < 2 or np.any(np.diff(path[:, 0]) <= 0):
+            return False
+        if np.any(path[:, 1] < low) or np.any(path[:, 1] > up):
+            return False
+        on_line = np.abs(path[:, 0, None] - xs[None]).min(axis=1) <= tol
+        if not on_line.all():
+            return False
+        return lines_feasible(problem, np.interp(xs[1:-1], path[:, 0], path[:, 1]))
+
+    return check
 
 
 def lines_danger(problem, y) -> float:

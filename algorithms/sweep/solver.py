@@ -10,10 +10,17 @@ from pathbench.params import Integer
 from pathbench.problem import CountingProblem
 
 from .front import DISC_MARGIN, admissible_radii, danger_levels, sweep
-from .lines import column_boxes, encode_lines, grid_world, lines_candidates
+from .lines import (
+    column_boxes,
+    encode_lines,
+    grid_checker,
+    grid_world,
+    lines_candidates,
+    rounding_depth,
+)
 from .simplify import disc_free, reduce_vertices
 from .visibility import shortest_path
-from .worlds import free_path_front, plain_world, polygon_checker
+from .worlds import free_path_front, plain_world
 
 __all__ = ["DangerSweep"]
 
@@ -102,7 +109,10 @@ class DangerSweep(Algorithm):
     def free_front(self, problem):
         """The sweep's front in the planning frame (S-T for "lines", world otherwise)."""
         if _is_lines(problem):
-            return free_path_front(grid_world(problem), levels=self.levels, sides=self.sides)
+            world = grid_world(problem)
+            return free_path_front(
+                world, levels=self.levels, sides=self.sides, depth=rounding_depth(world)
+            )
         world = problem.world
 
         def exact(path) -> bool:
@@ -127,7 +137,7 @@ class DangerSweep(Algorithm):
 
         return sweep(
             planner,
-            polygon_checker(world.bounds, obstacles),
+            grid_checker(problem),
             (world.positions, world.d_min, world.d_max),
             world.beta,
             danger_levels(world.beta, self.levels),

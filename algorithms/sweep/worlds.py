@@ -46,22 +46,28 @@ class PlainWorld:
     beta: float
 
 
-def polygon_checker(bounds, polygons):
+def polygon_checker(bounds, polygons, depth: float = 0.0):
     """Exact check (shapely): the polyline stays in ``bounds`` and enters no polygon's interior.
 
     The polygons are united first, with the outside of the bounds
     (:func:`frame_polygons`), so a path along the edge two obstacles share,
     or along an obstacle's edge on the bounds, is refused (it runs inside
-    their union).
+    their union). With ``depth > 0`` a path is refused only where it enters
+    the union shrunk by ``depth``: shapely's predicates on rounded
+    coordinates see a path through a point where two obstacles' corners
+    meet as entering them by 1e-16, which a tolerance far below any real
+    feature of the world forgives.
     """
     box = shapely.box(*bounds)
     union = shapely.unary_union([shapely.Polygon(p) for p in (*polygons, *frame_polygons(bounds))])
+    core = union if depth <= 0 else shapely.buffer(union, -depth, join_style="mitre")
+    shapely.prepare(core)
 
     def check(path) -> bool:
         line = shapely.LineString(np.asarray(path, float))
         if not shapely.covers(box, line):
             return False
-        return not shapely.relate_pattern(line, union, "T********")
+        return not shapely.relate_pattern(line, core, "T********")
 
     return check
 
@@ -88,7 +94,7 @@ def plain_world(world) -> PlainWorld:
 
 
 def free_path_front(
-    world: PlainWorld, *, levels: int = 64, sides: int = 64, checker=None
+    world: PlainWorld, *, levels: int = 64, sides: int = 64, checker=None, depth: float = 0.0
 ) -> SweepFront:
     """The non-dominated (length, danger) paths of ``world`` found by the danger sweep.
 
@@ -100,6 +106,7 @@ def free_path_front(
     (:func:`danger_levels`).
     ``checker(path) -> bool``, when given, is required of every path on top
     of this module's own exact check (a World's ``exact_feasible``, say).
+    ``depth`` is the polygon check's tolerance (:func:`polygon_checker`).
     """
     start, target = np.asarray(world.start, float), np.asarray(world.target, float)
     caps = danger_levels(world.beta, levels)
@@ -129,7 +136,7 @@ def free_path_front(
             discs = circumscribed_polygons(centres, radii, sides)
             return shortest_path(start, target, world.bounds, obstacles + tuple(discs))
 
-        own = polygon_checker(world.bounds, obstacles)
+        own = polygon_checker(world.bounds, obstacles, depth)
 
     def check(path) -> bool:
         return bool(own(path)) and (checker is None or bool(checker(path)))
