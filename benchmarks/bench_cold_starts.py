@@ -12,7 +12,9 @@ table gives the mean hypervolume over all runs (an empty front counts 0; the
 reference point is the map's ``hv_ref`` of ``studies/maps.toml``), the
 smallest constraint violation (length inside obstacles) any evaluation of a
 run reached, as a median over the runs, and the evaluations spent before
-the first feasible one (median over the feasible runs).
+the first feasible one (median over the feasible runs). ``--violation detour``
+runs the problems with the detour-graded constraint (same feasible paths;
+"min G" is then that measure).
 
 Every run is a subprocess of its own with a time limit, at most
 ``--workers`` at a time; results are appended to a JSON-lines file
@@ -21,7 +23,8 @@ be run in parts (``--maps``) and the table printed from everything recorded.
 
     python benchmarks/bench_cold_starts.py [--maps room-32-32-4 ...] [--k map 8]
         [--algorithms mpso nsga2] [--seeds 5] [--workers 2] [--timeout 900]
-        [--evaluations E] [--param mpso:name=value ...] [--results FILE]
+        [--evaluations E] [--param mpso:name=value ...] [--violation detour]
+        [--results FILE]
         [--table-only]
 """
 
@@ -84,7 +87,13 @@ def parse_params(items: list[str]) -> dict[str, dict]:
 
 
 def one_run(
-    map_name: str, algo: str, k: str, seed: int, evaluations: int | None, params: dict
+    map_name: str,
+    algo: str,
+    k: str,
+    seed: int,
+    evaluations: int | None,
+    params: dict,
+    violation: str = "length",
 ) -> dict:
     """Run once in this process; the record of the run."""
     import pathbench
@@ -111,7 +120,9 @@ def one_run(
             return ev
 
     file, hv_ref, _ = map_files()[map_name]
-    overrides = {} if k == "map" else {"waypoints": int(k)}
+    overrides: dict = {} if k == "map" else {"waypoints": int(k)}
+    if violation != "length":
+        overrides["violation"] = violation
     problem = pathbench.load_problem(str(file), **overrides)
     algorithm = pathbench.load_algorithm(algo, **params)
     budget = Budget(evaluations=evaluations) if evaluations else algorithm.default_budget(problem)
@@ -127,6 +138,7 @@ def one_run(
         "budget": str(budget),
         "evaluations_option": evaluations,
         "params": params,
+        "violation": violation,
         "n_evals": int(result.n_evals),
         "wall_time": result.wall_time,
         "front": int(result.F.shape[0]),
@@ -146,6 +158,7 @@ def key(rec: dict) -> tuple:
         rec["seed"],
         rec["evaluations_option"],
         json.dumps(rec["params"], sort_keys=True),
+        rec.get("violation", "length"),
     )
 
 
@@ -166,6 +179,8 @@ def table(records: list[dict]) -> str:
     groups: dict[tuple, list[dict]] = {}
     for rec in records:
         label = rec["algorithm"] + "".join(f" {n}={v}" for n, v in sorted(rec["params"].items()))
+        if rec.get("violation", "length") != "length":
+            label += f" (violation={rec['violation']})"
         budget = rec["budget"]
         groups.setdefault((rec["map"], rec["K"], label, budget), []).append(rec)
     order = {m: i for i, m in enumerate(MAPS)}
@@ -199,6 +214,12 @@ def main(argv=None) -> int:
     parser.add_argument("--timeout", type=float, default=900, help="seconds per run (900)")
     parser.add_argument("--evaluations", type=int, default=None, help="budget (default: own)")
     parser.add_argument("--param", action="append", default=[], help="algo:name=value")
+    parser.add_argument(
+        "--violation",
+        choices=("length", "detour"),
+        default="length",
+        help="the waypoint problem's constraint measure (default: length)",
+    )
     parser.add_argument("--results", type=Path, default=DEFAULT_RESULTS)
     parser.add_argument("--table-only", action="store_true")
     parser.add_argument("--one", help=argparse.SUPPRESS)
@@ -207,7 +228,7 @@ def main(argv=None) -> int:
 
     if args.one:  # a child: one run, its record on stdout
         m, algo, k, seed = json.loads(args.one)
-        rec = one_run(m, algo, k, seed, args.evaluations, params.get(algo, {}))
+        rec = one_run(m, algo, k, seed, args.evaluations, params.get(algo, {}), args.violation)
         print(json.dumps(rec))
         return 0
 
@@ -229,6 +250,7 @@ def main(argv=None) -> int:
                             "seed": seed,
                             "evaluations_option": args.evaluations,
                             "params": params.get(algo, {}),
+                            "violation": args.violation,
                         }
                         if key(probe) not in done:
                             todo.append((m, algo, k, seed))
@@ -237,6 +259,7 @@ def main(argv=None) -> int:
 
         def child(job):
             cmd = [sys.executable, __file__, "--one", json.dumps(job)]
+            cmd += ["--violation", args.violation]
             if args.evaluations:
                 cmd += ["--evaluations", str(args.evaluations)]
             for p in args.param:
@@ -273,6 +296,7 @@ def main(argv=None) -> int:
         and r["algorithm"] in args.algorithms
         and r["evaluations_option"] == args.evaluations
         and r["params"] == params.get(r["algorithm"], {})
+        and r.get("violation", "length") == args.violation
     ]
     print()
     print(table(selected))

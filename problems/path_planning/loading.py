@@ -61,26 +61,44 @@ def make_problem(scenario: Scenario):
 
 
 def reencode(scenario: Scenario, encoding: str, **options):
-    """The problem of ``scenario`` in ``encoding``; ``options`` may hold ``waypoints=K``."""
+    """The problem of ``scenario`` in ``encoding``; ``options`` may hold ``waypoints=K`` and
+    ``violation`` (``"length"`` or ``"detour"``, the waypoint encoding's)."""
     from dataclasses import replace
 
     from pathbench.errors import check_known_keys
 
-    from .scenario import ENCODINGS
+    from .scenario import ENCODINGS, VIOLATIONS
 
     reasons = check_known_keys(
-        options, ("waypoints",), what="encoding option", where=scenario.origin
+        options, ("waypoints", "violation"), what="encoding option", where=scenario.origin
     )
     if encoding not in ENCODINGS:
         reasons += check_known_keys([encoding], ENCODINGS, what="encoding", where=scenario.origin)
     waypoints = options.get("waypoints", scenario.waypoints)
     if isinstance(waypoints, bool) or not isinstance(waypoints, int) or waypoints < 1:
         reasons.append(f"{scenario.origin}: waypoints: must be an integer >= 1, got {waypoints!r}")
+    violation = options.get(
+        "violation", scenario.violation if encoding == "waypoints" else "length"
+    )
+    if violation not in VIOLATIONS:
+        reasons += check_known_keys(
+            [str(violation)], VIOLATIONS, what="violation", where=scenario.origin
+        )
+    elif violation != "length" and encoding != "waypoints":
+        reasons.append(
+            f"{scenario.origin}: violation: {violation!r} applies to the waypoints encoding only"
+        )
     if reasons:
         raise ValidationError(reasons)
     overridden = tuple(sorted(set(scenario.overridden) | {"encoding"} | set(options)))
     return make_problem(
-        replace(scenario, encoding=encoding, waypoints=waypoints, overridden=overridden)
+        replace(
+            scenario,
+            encoding=encoding,
+            waypoints=waypoints,
+            violation=violation,
+            overridden=overridden,
+        )
     )
 
 

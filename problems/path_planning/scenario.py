@@ -32,7 +32,11 @@ A scenario file looks like::
 * ``bounds = [xmin, ymin, xmax, ymax]``: the rectangle paths must stay in
   (default: the map's extent, else the rectangle around the grid's band);
 * ``encoding = "lines"`` (the paper's, default) or ``"waypoints"``, and
-  ``waypoints = 8``, the number K of free waypoints of that encoding.
+  ``waypoints = 8``, the number K of free waypoints of that encoding;
+* ``violation = "length"`` (default) or ``"detour"``, the waypoint
+  encoding's constraint measure: the length inside obstacles, or that
+  graded by how far each blocked segment is from a free way round (same
+  feasible paths, see ``detour.py``).
 
 Every reason a file is invalid is collected and raised at once as a
 :class:`pathbench.ValidationError` whose lines name the file, the field and
@@ -95,6 +99,7 @@ OVERRIDES = {
     "target": "target",
     "encoding": "encoding",
     "waypoints": "waypoints",
+    "violation": "violation",
     "bounds": "bounds",
     "unknown": "map.unknown",
 }
@@ -111,10 +116,12 @@ TOP_KEYS = (
     "bounds",
     "encoding",
     "waypoints",
+    "violation",
 )
 MAP_KEYS = ("file", "unknown")
 ENCODINGS = ("lines", "waypoints")
 DEFAULT_WAYPOINTS = 8
+VIOLATIONS = ("length", "detour")
 GRID_KEYS = ("lines", "rows", "y_bounds")
 DANGER_KEYS = ("beta", "sources")
 SOURCE_KEYS = ("at", "d_min", "d_max")
@@ -157,6 +164,7 @@ class Scenario:
     raster: Any = field(default=None, compare=False, repr=False)
     encoding: str = "lines"
     waypoints: int = DEFAULT_WAYPOINTS
+    violation: str = "length"
     extra: dict = field(default_factory=dict, compare=False)
 
     def field_label(self, name: str) -> str:
@@ -185,6 +193,7 @@ class Scenario:
                 if self.encoding != "lines"
                 else {}
             ),
+            **({"violation": self.violation} if self.violation != "length" else {}),
             **self.extra,
         }
 
@@ -522,6 +531,22 @@ def parse_scenario(
         1,
         "K >= 1 waypoints",
     )
+    violation = pick(data, "violation", "violation", "length")
+    if violation not in VIOLATIONS:
+        from pathbench.errors import did_you_mean
+
+        hint = did_you_mean(str(violation), VIOLATIONS, " (did you mean {!r}?)")
+        reasons.add(
+            label("violation", "violation"),
+            f"must be one of {', '.join(VIOLATIONS)}, got {_describe(violation)}" + hint,
+        )
+        violation = "length"
+    elif violation != "length" and encoding != "waypoints":
+        reasons.add(
+            label("violation", "violation"),
+            f"{violation!r} applies to the waypoints encoding only (this scenario's is "
+            f"{encoding!r}; the lines encoding's constraint is the paper's grid count)",
+        )
 
     if not reasons.items:
         _check_overflow(
@@ -557,6 +582,7 @@ def parse_scenario(
         raster=raster,
         encoding=encoding,
         waypoints=waypoints,
+        violation=violation,
         extra=dict(extra or {}),
     )
 

@@ -7,10 +7,14 @@ world bounds; ``F = (length, danger degree)`` from the same evaluator as the
 paper's encoding; one constraint ``G`` = the length of the path inside
 obstacles or outside the bounds (exact, :meth:`World.blocked_length`),
 feasible iff 0 and graded otherwise, so constraint-handling algorithms have
-a slope. The extra ``waypoint_collisions`` ``(N, K)`` marks the waypoints
-that end a segment with positive blocked length; ``collisions`` ``(N, 2K)``
-repeats each waypoint's flag on its two coordinates, the per-dimension form
-MPSO's mutation reads (it mutates a coordinate of a colliding waypoint).
+a slope. With ``violation = "detour"`` (a scenario key or an option of
+``with_encoding``/``load_problem``) G is instead graded by how far each
+blocked segment is from a free way round (``detour.py``): the same feasible
+paths, objectives and ``exact_check``, a different slope. The extra
+``waypoint_collisions`` ``(N, K)`` marks the waypoints that end a segment
+with positive blocked length; ``collisions`` ``(N, 2K)`` repeats each
+waypoint's flag on its two coordinates, the per-dimension form MPSO's
+mutation reads (it mutates a coordinate of a colliding waypoint).
 """
 
 from __future__ import annotations
@@ -65,6 +69,12 @@ class WaypointProblem(Problem):
         # default_generations_for): it depends on the number of decision
         # variables, never on how the obstacles are cut.
         self.default_generations = default_generations_for(self.n_var)
+        self.violation = scenario.violation
+        self._detour = None
+        if self.violation == "detour":
+            from .detour import DetourField
+
+            self._detour = DetourField(self)
         _kernels.warm_up("world")  # load or compile the kernels now, outside any run's timer
 
     # -- encoding -----------------------------------------------------------
@@ -139,7 +149,10 @@ class WaypointProblem(Problem):
             pts = self.to_world(X[lo:hi])
             F[lo:hi, 0], F[lo:hi, 1] = self.world.objectives(pts)
             blocked = self.world.segments_blocked(pts)  # (rows, K + 1)
-            G[lo:hi, 0] = blocked.sum(axis=1)
+            if self._detour is None:
+                G[lo:hi, 0] = blocked.sum(axis=1)
+            else:
+                G[lo:hi, 0] = self._detour.violation(pts, blocked)
             hit = blocked > 0
             # Waypoint k (1..K) ends segments k - 1 and k.
             np.logical_or(hit[:, :-1], hit[:, 1:], out=waypoint_hits[lo:hi])
@@ -147,8 +160,8 @@ class WaypointProblem(Problem):
         return Evaluation(F, G, {"collisions": collisions, "waypoint_collisions": waypoint_hits})
 
     def with_encoding(self, encoding: str, **options):
-        """The same scenario in another encoding (``"lines"`` or ``"waypoints"``; option
-        ``waypoints=K`` for the latter)."""
+        """The same scenario in another encoding (``"lines"`` or ``"waypoints"``; options
+        ``waypoints=K`` and ``violation`` for the latter)."""
         from .loading import reencode
 
         return reencode(self.scenario, encoding, **options)
