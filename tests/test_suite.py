@@ -371,3 +371,101 @@ def test_a_study_names_v2_and_list_prints_it(tmp_path, capsys):
     assert main(["--workspace", str(ROOT), "list", "--suite", "pathbench-v2"]) == 0
     out = capsys.readouterr().out
     assert all(i.id in out for i in V2.instances)
+
+
+# -- pathbench-v3 ---------------------------------------------------------------------------
+
+V3 = suite_module.load_suite("pathbench-v3")
+#: Lines fronts re-evaluated in every run: all but the maps' (PATHBENCH_SUITE_ALL=1 adds them).
+V3_LINES = [i for i in V3.instances if "lines" in i.encodings and (ALL or i.cls != "maps")]
+#: SHA-256 over pathbench-v2's files: v2 is frozen as well.
+V2_DIGEST = "9f132919a2537bac04562a97ad39ee997cd7804c4b7f8f8dc960b74943782a7e"
+
+
+def test_v2_is_byte_identical():
+    assert _folder_digest(suite_module.SUITES_DIR / "pathbench-v2") == V2_DIGEST
+
+
+def test_v3_has_v2s_instances_waypoints_fronts_and_reference_points():
+    """v3 changes only the lines fronts: same scenarios, waypoints fronts and points."""
+    assert "pathbench-v3" in suite_module.available_suites()
+    assert [i.name for i in V3.instances] == [i.name for i in V2.instances]
+    for new, old in zip(V3.instances, V2.instances, strict=True):
+        assert new.id == f"pathbench-v3/{old.name}"
+        assert (new.cls, new.note, new.hv_ref, new.straight, new.waypoints) == (
+            old.cls,
+            old.note,
+            old.hv_ref,
+            old.straight,
+            old.waypoints,
+        )
+        assert new.scenario.resolve() == old.scenario.resolve()
+        assert new.encodings == old.encodings and new.excluded == old.excluded
+        if "waypoints" in old.encodings:
+            assert new.fronts["waypoints"].resolve() == old.fronts["waypoints"].resolve()
+        if "lines" in old.encodings:
+            assert new.fronts["lines"].parent.parent.name == "pathbench-v3"
+        shortest = [new.reference(e)["F"][0, 0] for e in new.encodings]
+        assert new.hv_ref == pytest.approx(
+            suite_module.hv_reference(new.straight, min(shortest)), abs=1e-6
+        )
+    assert V3.providers["lines"]["algorithm"] == "best-known"
+    assert V3.providers["waypoints"] == V2.providers["waypoints"]
+
+
+@pytest.mark.parametrize("instance", V3_LINES, ids=[i.name for i in V3_LINES])
+def test_v3_lines_fronts_are_exact_with_provenance_and_cover_the_lattice(instance):
+    """Every v3 lines point re-evaluates to its objectives, is feasible (also exactly) and
+    non-dominated, names its source; every point of v1's lattice front is weakly dominated
+    by one of v3's, so no run can beat a lattice point that v3 does not answer."""
+    ref = instance.reference("lines")
+    problem = instance.load_problem("lines")
+    ev = problem.evaluate(ref["X"])
+    np.testing.assert_allclose(ev.F, ref["F"], rtol=1e-9, atol=1e-12)
+    assert ev.feasible.all() and problem.exact_check(ref["X"]).all()
+    assert non_dominated(ref["F"]).all()
+    assert ref["hv"] == pytest.approx(hypervolume(ref["F"], instance.hv_ref), rel=1e-12)
+    assert len(ref["source"]) == len(ref["F"])
+    assert all(0 <= s < len(ref["sources"]) for s in ref["source"])
+    assert {s["fit"] for s in ref["sources"]} <= {"run", "v1-front"}
+    lattice = next(i for i in SUITE.instances if i.name == instance.name).reference("lines")
+    covered = np.all(ref["F"][None] <= lattice["F"][:, None] * (1 + 1e-12), axis=2).any(axis=1)
+    assert covered.all()
+    assert ref["hv"] >= lattice["hv"] - 1e-9
+
+
+#: v3 lines points recomputed from a cheap sweep setting in every run.
+V3_FAST = (("paper-exp1", (8, 16)), ("passages-2", (8, 16)))
+
+
+@pytest.mark.parametrize("name,setting", V3_FAST, ids=[n for n, _ in V3_FAST])
+def test_v3_points_are_recomputed_from_their_source(name, setting):
+    instance = next(i for i in V3.instances if i.name == name)
+    ref = instance.reference("lines")
+    front = suite_module.best_known_lines_front(instance.load_problem("lines"), sweeps=(setting,))
+    again = np.asarray(front["F"]).reshape(-1, 2)
+    levels, sides = setting
+    mine = [
+        k
+        for k, s in enumerate(ref["sources"])
+        if s["algorithm"] == "danger-sweep" and s["params"] == {"levels": levels, "sides": sides}
+    ]
+    stored = ref["F"][np.isin(ref["source"], mine)]
+    assert len(stored), f"{name}: no point of danger-sweep {setting} in the v3 front"
+    for point in stored:
+        assert np.isclose(again, point, rtol=RTOL, atol=0).all(axis=1).any(), point
+
+
+#: v3 lines fronts recomputed in full: traps-1 in every run, all with PATHBENCH_SUITE_ALL=1.
+V3_REGENERATE = [i for i in V3.instances if "lines" in i.encodings and (ALL or i.name == "traps-1")]
+
+
+@pytest.mark.parametrize("instance", V3_REGENERATE, ids=[i.name for i in V3_REGENERATE])
+def test_v3_lines_fronts_recomputed_equal_the_stored_ones(instance):
+    stored = instance.reference("lines")
+    old = next(i for i in SUITE.instances if i.name == instance.name)
+    again = suite_module.best_known_lines_front(
+        instance.load_problem("lines"), known=[suite_module.v1_lattice_known(old)]
+    )
+    np.testing.assert_allclose(np.asarray(again["F"]).reshape(-1, 2), stored["F"], rtol=RTOL)
+    assert again["source"] == stored["source"]

@@ -1085,6 +1085,173 @@ def write_v2_manifest(folder: Path | None = None) -> Path:
     return folder
 
 
+# -- pathbench-v3: best-known lines fronts ----------------------------------------------------
+
+V3 = "pathbench-v3"
+#: The danger-sweep settings (levels, sides) whose lines fronts pathbench-v3's lines
+#: reference unites with the lattice's: the sweep's default (32, 64), finer caps (64, 64)
+#: and the suite study's own (8, 16).
+V3_LINES_SWEEPS = ((32, 64), (64, 64), (8, 16))
+
+
+def best_known_lines_front(
+    problem, *, sweeps=V3_LINES_SWEEPS, known=(), registry=None, log=None
+) -> dict[str, Any]:
+    """pathbench-v3's reference front of a lines problem, with each point's provenance.
+
+    The candidates: the front of danger-sweep's run at every setting of
+    ``sweeps`` (``fit = "run"``: shortest free paths on the problem's grid
+    model, put into the encoding and polished by SLSQP within the free rows,
+    see ``algorithms/sweep/lines.py``), then the ``known`` ``(source, X)``
+    pairs (pathbench-v3 passes v1's lattice front, exact on its lattice of
+    ordinates). Every candidate is evaluated by the problem and kept only if
+    feasible and exactly feasible; the front is their non-dominated union
+    (:func:`union_front`), so it weakly dominates every known front.
+    """
+    import time
+
+    from pathbench.registry import get_registry
+    from pathbench.study.jobs import versions
+
+    registry = registry or get_registry()
+    started = time.perf_counter()
+    sources: list[dict[str, Any]] = []
+    Xs: list[np.ndarray] = []
+    tags: list[np.ndarray] = []
+
+    def add(source: dict[str, Any], X) -> None:
+        X = np.asarray(X, dtype=np.float64).reshape(-1, problem.n_var)
+        sources.append(source)
+        Xs.append(X)
+        tags.append(np.full(len(X), len(sources) - 1))
+
+    for levels, sides in sweeps:
+        algorithm = registry.load_algorithm("danger-sweep", levels=levels, sides=sides)
+        params = {"levels": levels, "sides": sides}
+        X = algorithm.run(problem, seed=0).X
+        add({"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "run"}, X)
+        if log:
+            log(f"  danger-sweep {params}: {len(X)} points")
+    for source, X in known:
+        add(dict(source), X)
+    X, F, tag = union_front(problem, Xs, tags)
+    return {
+        "provider": "best-known",
+        "params": {},
+        "sources": sources,
+        "source": [int(t) for t in tag],
+        "seconds": round(time.perf_counter() - started, 2),
+        "versions": versions(),
+        "F": F.tolist(),
+        "X": X.tolist(),
+    }
+
+
+def v1_lattice_known(instance) -> tuple[dict[str, Any], np.ndarray]:
+    """pathbench-v1's lines front of ``instance`` (the lattice's) as a known source."""
+    return (
+        {
+            "algorithm": "pathbench-v1",
+            "params": {"front": f"fronts/{instance.name}.lines.json"},
+            "seed": 0,
+            "fit": "v1-front",
+        },
+        instance.reference("lines")["X"],
+    )
+
+
+def write_v3_front(name: str, folder: Path | None = None, *, log=print, **options) -> Path:
+    """Compute pathbench-v3's lines front of instance ``name`` (:func:`best_known_lines_front`)
+    into ``folder/fronts/<name>.lines.json``, with v1's reference point; its path."""
+    from pathbench.indicators import hypervolume
+
+    folder = Path(folder) if folder is not None else SUITES_DIR / V3
+    (folder / "fronts").mkdir(parents=True, exist_ok=True)
+    instance = {i.name: i for i in load_suite("pathbench-v1").instances}[name]
+    front = best_known_lines_front(
+        instance.load_problem("lines"), log=log, known=[v1_lattice_known(instance)], **options
+    )
+    front["hv_ref"] = list(instance.hv_ref)
+    front["hv"] = float(hypervolume(np.asarray(front["F"]), instance.hv_ref)) if front["F"] else 0.0
+    path = folder / "fronts" / f"{name}.lines.json"
+    path.write_text(json.dumps(front, indent=None) + "\n", encoding="utf-8")
+    log(f"{name} lines: {len(front['F'])} points, HV {front['hv']:.6f} in {front['seconds']} s")
+    return path
+
+
+def write_v3_manifest(folder: Path | None = None) -> Path:
+    """pathbench-v3's ``suite.toml``: v2's instances and waypoints fronts (their files, by
+    relative path), the lines fronts of ``folder/fronts``; refuses a front that moves a
+    reference point by the suite's rule."""
+    folder = Path(folder) if folder is not None else SUITES_DIR / V3
+    v2 = tomllib.loads((SUITES_DIR / V2 / "suite.toml").read_text(encoding="utf-8"))
+    up = Path("..") / V2
+    reasons = []
+    lines = [
+        f"# {V3}: a frozen suite of path-planning instances. Never edited in place:",
+        "# a change of instance, model or reference solver makes the next version.",
+        f'name = "{V3}"',
+        f"description = \"pathbench-v1's {len(v2['instances'])} instances with best-known "
+        'reference fronts in both encodings"',
+        "",
+        "[rules]",
+        'instances = "pathbench-v1\'s scenario files, unchanged"',
+        "lines = \"reference front: the non-dominated union of danger-sweep's lines front at "
+        "(levels, sides) in " + ", ".join(f"({a}, {b})" for a, b in V3_LINES_SWEEPS) + " and "
+        "pathbench-v1's lattice front (levels = 201, rows = true); every point feasible and "
+        'exactly feasible"',
+        "waypoints = \"pathbench-v2's, unchanged (" + v2["rules"]["waypoints"] + ')"',
+        f'hv_ref = "{v2["rules"]["hv_ref"]}"',
+        f'map_danger = "{v2["rules"]["map_danger"]}"',
+        "",
+        "[providers.lines]",
+        'algorithm = "best-known"',
+        "params = {}",
+        "",
+        "[providers.waypoints]",
+        'algorithm = "best-known"',
+        "params = { waypoints = 8, map_waypoints = 16 }",
+    ]
+    for entry in v2["instances"]:
+        entry = dict(entry)
+        name = entry["name"]
+        # v2's scenario paths lead into pathbench-v1 from a sibling folder: the same from here.
+        if "front" in entry["waypoints"]:
+            front_file = (up / entry["waypoints"]["front"]).as_posix()
+            entry["waypoints"] = {**entry["waypoints"], "front": front_file}
+        file = folder / "fronts" / f"{name}.lines.json"
+        if "front" in entry["lines"]:
+            if not file.is_file():
+                reasons.append(f"{file}: missing (write_v3_front({name!r}))")
+                continue
+            front = json.loads(file.read_text(encoding="utf-8"))
+            shortest = [front["F"][0][0]] + (
+                [entry["waypoints"]["shortest"]] if "shortest" in entry["waypoints"] else []
+            )
+            ref = hv_reference(entry["straight"], min(shortest))
+            if abs(ref[0] - entry["hv_ref"][0]) > 1e-6 or front["hv_ref"] != entry["hv_ref"]:
+                reasons.append(f"{name}: the v3 front moves the reference point to {ref}")
+            entry["lines"] = {
+                "front": f"fronts/{name}.lines.json",
+                "points": len(front["F"]),
+                "hv": round(front["hv"], 6),
+                "shortest": round(front["F"][0][0], 6),
+            }
+        lines += ["", "[[instances]]"]
+        for key in ("name", "class", "note", "scenario", "straight", "waypoint_count", "hv_ref"):
+            lines.append(f"{key} = {_toml_value(entry[key])}")
+        for encoding in ENCODINGS:
+            lines.append(
+                f"{encoding} = {{ "
+                + ", ".join(f"{k} = {_toml_value(v)}" for k, v in entry[encoding].items())
+                + " }"
+            )
+    if reasons:
+        raise ValidationError(reasons)
+    (folder / "suite.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return folder
+
+
 if __name__ == "__main__":
     import sys
 
@@ -1092,5 +1259,9 @@ if __name__ == "__main__":
         for name in sys.argv[2:]:
             write_v2_front(name)
         write_v2_manifest()
+    elif sys.argv[1:2] == ["v3"]:
+        for name in sys.argv[2:]:
+            write_v3_front(name)
+        write_v3_manifest()
     else:
         write_v1(only=sys.argv[1:] or None)
