@@ -536,3 +536,39 @@ def test_an_eaf_difference_with_no_50_percent_surface_names_none():
         empty = eaf_figure(NoFeasiblePoint(), colors)
     assert figure.axes[0].get_legend() is None
     assert empty.axes[0].get_legend() is None
+
+
+@pytest.mark.parametrize("n", [3, 11])
+def test_a_long_fronts_legend_goes_beside_the_axes(n):
+    """Up to LEGEND_INSIDE entries the legend sits in the axes; more (a suite study's eleven
+    algorithms and the reference) would cover the fronts, so they go beside the axes, in a
+    wider figure. With no feasible point the note keeps off the axes' centre, where a
+    one-point reference front is drawn."""
+    from pathbench.report import figures
+
+    class Fronts:
+        problem = None
+        reference = np.array([[2.0, 0.0]])
+        reference_provider = "union"
+        algorithms = [f"algo-{i}" for i in range(n)]
+
+        def fronts_of(self, label):
+            return pd.DataFrame({"f1": [], "f2": []})
+
+        def best_run(self, label):
+            return None
+
+    colors = {label: "C0" for label in Fronts.algorithms}
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = figures.fronts_figure(Fronts(), colors)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    ax = fig.axes[0]
+    legend = ax.get_legend()
+    renderer = canvas.get_renderer()
+    beside = legend.get_window_extent(renderer).x0 >= ax.get_window_extent(renderer).x1
+    assert beside == (n + 1 > figures.LEGEND_INSIDE)
+    assert fig.get_size_inches()[0] > figures.COLUMN_WIDTH * 1.5 if beside else True
+    note = [t for t in ax.texts if t.get_text() == "no feasible point in any run"]
+    assert len(note) == 1 and note[0].get_position()[1] > 0.8

@@ -140,10 +140,10 @@ def _metadata(ext: str) -> dict:
     return {}
 
 
-def _note(ax, text: str) -> None:
+def _note(ax, text: str, y: float = 0.5) -> None:
     ax.text(
         0.5,
-        0.5,
+        y,
         text,
         transform=ax.transAxes,
         ha="center",
@@ -151,6 +151,10 @@ def _note(ax, text: str) -> None:
         fontsize=8,
         bbox={"boxstyle": "round", "facecolor": "white", "edgecolor": "0.6", "alpha": 0.9},
     )
+
+
+#: Legend entries drawn inside a fronts figure's axes; more go beside them.
+LEGEND_INSIDE = 6
 
 
 def _legend(ax, **options) -> None:
@@ -350,10 +354,16 @@ def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
             else:
                 ax.plot([], [], color=color, label=f"{label}: no feasible point")
         if not drawn:
-            _note(ax, "no feasible point in any run")
+            # Near the top: a reference of one point sits at the centre of the axes.
+            _note(ax, "no feasible point in any run", y=0.9)
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
-        _legend(ax, frameon=False, loc="upper right")
+        if len(ax.get_legend_handles_labels()[0]) > LEGEND_INSIDE:
+            # A long legend inside would hide the fronts: beside the axes, the figure wider.
+            fig.set_size_inches(COLUMN_WIDTH * 1.75, PANEL_HEIGHT)
+            _legend(ax, frameon=False, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+        else:
+            _legend(ax, frameon=False, loc="upper right")
     return fig
 
 
