@@ -865,23 +865,12 @@ def best_known_front(
     sorted by length. ``sources`` lists the settings, ``source`` gives each
     point's index into it.
     """
-    import time
-
     from pathbench.algorithm import Budget
     from pathbench.registry import get_registry
-    from pathbench.study.jobs import versions
 
     registry = registry or get_registry()
-    started = time.perf_counter()
-    sources: list[dict[str, Any]] = []
-    Xs: list[np.ndarray] = []
-    tags: list[np.ndarray] = []
-
-    def add(source: dict[str, Any], X) -> None:
-        X = np.asarray(X, dtype=np.float64).reshape(-1, problem.n_var)
-        sources.append(source)
-        Xs.append(X)
-        tags.append(np.full(len(X), len(sources) - 1))
+    candidates = _Candidates(problem)
+    add, Xs = candidates.add, candidates.Xs
 
     for levels, sides in sweeps:
         algorithm = registry.load_algorithm("danger-sweep", levels=levels, sides=sides)
@@ -935,17 +924,44 @@ def best_known_front(
                 log(f"  {name} seed {seed}: {len(result.X)} points")
     for source, X in known:
         add(dict(source), X)
-    X, F, tag = union_front(problem, Xs, tags)
-    return {
-        "provider": "best-known",
-        "params": {"waypoints": int(problem.k)},
-        "sources": sources,
-        "source": [int(t) for t in tag],
-        "seconds": round(time.perf_counter() - started, 2),
-        "versions": versions(),
-        "F": F.tolist(),
-        "X": X.tolist(),
-    }
+    return candidates.front({"waypoints": int(problem.k)})
+
+
+class _Candidates:
+    """Blocks of candidate decision vectors, each with its source, for a best-known front."""
+
+    def __init__(self, problem):
+        import time
+
+        self.problem = problem
+        self.started = time.perf_counter()
+        self.sources: list[dict[str, Any]] = []
+        self.Xs: list[np.ndarray] = []
+        self.tags: list[np.ndarray] = []
+
+    def add(self, source: dict[str, Any], X) -> None:
+        X = np.asarray(X, dtype=np.float64).reshape(-1, self.problem.n_var)
+        self.sources.append(source)
+        self.Xs.append(X)
+        self.tags.append(np.full(len(X), len(self.sources) - 1))
+
+    def front(self, params: dict[str, Any]) -> dict[str, Any]:
+        """The non-dominated union (:func:`union_front`) as a front file's data."""
+        import time
+
+        from pathbench.study.jobs import versions
+
+        X, F, tag = union_front(self.problem, self.Xs, self.tags)
+        return {
+            "provider": "best-known",
+            "params": params,
+            "sources": self.sources,
+            "source": [int(t) for t in tag],
+            "seconds": round(time.perf_counter() - self.started, 2),
+            "versions": versions(),
+            "F": F.tolist(),
+            "X": X.tolist(),
+        }
 
 
 def union_front(problem, Xs, tags):
@@ -993,20 +1009,28 @@ def write_v2_front(name: str, folder: Path | None = None, *, log=print, **option
     The reference point is v1's: the rule's shortest length comes from both encodings'
     fronts, and :func:`write_v2_manifest` checks that the new front leaves it unchanged.
     """
-    from pathbench.indicators import hypervolume
-
-    folder = Path(folder) if folder is not None else SUITES_DIR / V2
-    (folder / "fronts").mkdir(parents=True, exist_ok=True)
-    v1 = {i.name: i for i in load_suite("pathbench-v1").instances}
-    instance = v1[name]
+    instance = {i.name: i for i in load_suite("pathbench-v1").instances}[name]
     front = best_known_front(
         instance.load_problem("waypoints"), log=log, known=[v1_known(instance)], **options
     )
+    return _write_front(front, instance, "waypoints", folder or SUITES_DIR / V2, log)
+
+
+def _write_front(front: dict[str, Any], instance, encoding: str, folder, log) -> Path:
+    """``front`` with ``instance``'s reference point and its hypervolume there, written to
+    ``folder/fronts/<name>.<encoding>.json``; its path."""
+    from pathbench.indicators import hypervolume
+
+    folder = Path(folder)
+    (folder / "fronts").mkdir(parents=True, exist_ok=True)
     front["hv_ref"] = list(instance.hv_ref)
     front["hv"] = float(hypervolume(np.asarray(front["F"]), instance.hv_ref)) if front["F"] else 0.0
-    path = folder / "fronts" / f"{name}.waypoints.json"
+    path = folder / "fronts" / f"{instance.name}.{encoding}.json"
     path.write_text(json.dumps(front, indent=None) + "\n", encoding="utf-8")
-    log(f"{name} waypoints: {len(front['F'])} points, HV {front['hv']:.6f} in {front['seconds']} s")
+    log(
+        f"{instance.name} {encoding}: {len(front['F'])} points, HV {front['hv']:.6f} "
+        f"in {front['seconds']} s"
+    )
     return path
 
 
@@ -1018,7 +1042,7 @@ def write_v2_manifest(folder: Path | None = None) -> Path:
     v1_folder = SUITES_DIR / "pathbench-v1"
     v1 = tomllib.loads((v1_folder / "suite.toml").read_text(encoding="utf-8"))
     up = Path("..") / "pathbench-v1"
-    reasons = []
+    reasons: list[str] = []
     lines = [
         f"# {V2}: a frozen suite of path-planning instances. Never edited in place:",
         "# a change of instance, model or reference solver makes the next version.",
@@ -1048,41 +1072,57 @@ def write_v2_manifest(folder: Path | None = None) -> Path:
     ]
     for entry in v1["instances"]:
         entry = dict(entry)
-        name = entry["name"]
         entry["scenario"] = (up / entry["scenario"]).as_posix()
         if "front" in entry["lines"]:
             entry["lines"] = {**entry["lines"], "front": (up / entry["lines"]["front"]).as_posix()}
-        file = folder / "fronts" / f"{name}.waypoints.json"
-        if "front" in entry["waypoints"]:
-            if not file.is_file():
-                reasons.append(f"{file}: missing (write_v2_front({name!r}))")
-                continue
-            front = json.loads(file.read_text(encoding="utf-8"))
-            shortest = [front["F"][0][0]] + (
-                [entry["lines"]["shortest"]] if "shortest" in entry["lines"] else []
-            )
-            ref = hv_reference(entry["straight"], min(shortest))
-            if abs(ref[0] - entry["hv_ref"][0]) > 1e-6 or front["hv_ref"] != entry["hv_ref"]:
-                reasons.append(f"{name}: the v2 front moves the reference point to {ref}")
-            entry["waypoints"] = {
-                "front": f"fronts/{name}.waypoints.json",
-                "points": len(front["F"]),
-                "hv": round(front["hv"], 6),
-                "shortest": round(front["F"][0][0], 6),
-            }
-        lines += ["", "[[instances]]"]
-        for key in ("name", "class", "note", "scenario", "straight", "waypoint_count", "hv_ref"):
-            lines.append(f"{key} = {_toml_value(entry[key])}")
-        for encoding in ENCODINGS:
-            lines.append(
-                f"{encoding} = {{ "
-                + ", ".join(f"{k} = {_toml_value(v)}" for k, v in entry[encoding].items())
-                + " }"
-            )
+        if not _take_new_front(entry, "waypoints", folder, "v2", reasons):
+            continue
+        lines += _instance_toml(entry)
     if reasons:
         raise ValidationError(reasons)
     (folder / "suite.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
     return folder
+
+
+def _take_new_front(entry: dict, encoding: str, folder: Path, version: str, reasons) -> bool:
+    """Point ``entry``'s table of ``encoding`` at the new front in ``folder/fronts`` (when the
+    encoding has one), after checking that it leaves the instance's reference point as the
+    rule gives it with the other encoding's shortest length; False (and a reason) when the
+    front file is missing."""
+    if "front" not in entry[encoding]:
+        return True
+    name = entry["name"]
+    file = folder / "fronts" / f"{name}.{encoding}.json"
+    if not file.is_file():
+        reasons.append(f"{file}: missing (write_{version}_front({name!r}))")
+        return False
+    front = json.loads(file.read_text(encoding="utf-8"))
+    other = entry["lines" if encoding == "waypoints" else "waypoints"]
+    shortest = [front["F"][0][0]] + ([other["shortest"]] if "shortest" in other else [])
+    ref = hv_reference(entry["straight"], min(shortest))
+    if abs(ref[0] - entry["hv_ref"][0]) > 1e-6 or front["hv_ref"] != entry["hv_ref"]:
+        reasons.append(f"{name}: the {version} front moves the reference point to {ref}")
+    entry[encoding] = {
+        "front": f"fronts/{name}.{encoding}.json",
+        "points": len(front["F"]),
+        "hv": round(front["hv"], 6),
+        "shortest": round(front["F"][0][0], 6),
+    }
+    return True
+
+
+def _instance_toml(entry: dict) -> list[str]:
+    """The ``[[instances]]`` table of a manifest entry, as TOML lines."""
+    out = ["", "[[instances]]"]
+    for key in ("name", "class", "note", "scenario", "straight", "waypoint_count", "hv_ref"):
+        out.append(f"{key} = {_toml_value(entry[key])}")
+    for encoding in ENCODINGS:
+        out.append(
+            f"{encoding} = {{ "
+            + ", ".join(f"{k} = {_toml_value(v)}" for k, v in entry[encoding].items())
+            + " }"
+        )
+    return out
 
 
 # -- pathbench-v3: best-known lines fronts ----------------------------------------------------
@@ -1108,43 +1148,20 @@ def best_known_lines_front(
     feasible and exactly feasible; the front is their non-dominated union
     (:func:`union_front`), so it weakly dominates every known front.
     """
-    import time
-
     from pathbench.registry import get_registry
-    from pathbench.study.jobs import versions
 
     registry = registry or get_registry()
-    started = time.perf_counter()
-    sources: list[dict[str, Any]] = []
-    Xs: list[np.ndarray] = []
-    tags: list[np.ndarray] = []
-
-    def add(source: dict[str, Any], X) -> None:
-        X = np.asarray(X, dtype=np.float64).reshape(-1, problem.n_var)
-        sources.append(source)
-        Xs.append(X)
-        tags.append(np.full(len(X), len(sources) - 1))
-
+    candidates = _Candidates(problem)
     for levels, sides in sweeps:
         algorithm = registry.load_algorithm("danger-sweep", levels=levels, sides=sides)
         params = {"levels": levels, "sides": sides}
         X = algorithm.run(problem, seed=0).X
-        add({"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "run"}, X)
+        candidates.add({"algorithm": "danger-sweep", "params": params, "seed": 0, "fit": "run"}, X)
         if log:
             log(f"  danger-sweep {params}: {len(X)} points")
     for source, X in known:
-        add(dict(source), X)
-    X, F, tag = union_front(problem, Xs, tags)
-    return {
-        "provider": "best-known",
-        "params": {},
-        "sources": sources,
-        "source": [int(t) for t in tag],
-        "seconds": round(time.perf_counter() - started, 2),
-        "versions": versions(),
-        "F": F.tolist(),
-        "X": X.tolist(),
-    }
+        candidates.add(dict(source), X)
+    return candidates.front({})
 
 
 def v1_lattice_known(instance) -> tuple[dict[str, Any], np.ndarray]:
@@ -1163,20 +1180,11 @@ def v1_lattice_known(instance) -> tuple[dict[str, Any], np.ndarray]:
 def write_v3_front(name: str, folder: Path | None = None, *, log=print, **options) -> Path:
     """Compute pathbench-v3's lines front of instance ``name`` (:func:`best_known_lines_front`)
     into ``folder/fronts/<name>.lines.json``, with v1's reference point; its path."""
-    from pathbench.indicators import hypervolume
-
-    folder = Path(folder) if folder is not None else SUITES_DIR / V3
-    (folder / "fronts").mkdir(parents=True, exist_ok=True)
     instance = {i.name: i for i in load_suite("pathbench-v1").instances}[name]
     front = best_known_lines_front(
         instance.load_problem("lines"), log=log, known=[v1_lattice_known(instance)], **options
     )
-    front["hv_ref"] = list(instance.hv_ref)
-    front["hv"] = float(hypervolume(np.asarray(front["F"]), instance.hv_ref)) if front["F"] else 0.0
-    path = folder / "fronts" / f"{name}.lines.json"
-    path.write_text(json.dumps(front, indent=None) + "\n", encoding="utf-8")
-    log(f"{name} lines: {len(front['F'])} points, HV {front['hv']:.6f} in {front['seconds']} s")
-    return path
+    return _write_front(front, instance, "lines", folder or SUITES_DIR / V3, log)
 
 
 def write_v3_manifest(folder: Path | None = None) -> Path:
@@ -1186,7 +1194,7 @@ def write_v3_manifest(folder: Path | None = None) -> Path:
     folder = Path(folder) if folder is not None else SUITES_DIR / V3
     v2 = tomllib.loads((SUITES_DIR / V2 / "suite.toml").read_text(encoding="utf-8"))
     up = Path("..") / V2
-    reasons = []
+    reasons: list[str] = []
     lines = [
         f"# {V3}: a frozen suite of path-planning instances. Never edited in place:",
         "# a change of instance, model or reference solver makes the next version.",
@@ -1214,38 +1222,13 @@ def write_v3_manifest(folder: Path | None = None) -> Path:
     ]
     for entry in v2["instances"]:
         entry = dict(entry)
-        name = entry["name"]
         # v2's scenario paths lead into pathbench-v1 from a sibling folder: the same from here.
         if "front" in entry["waypoints"]:
             front_file = (up / entry["waypoints"]["front"]).as_posix()
             entry["waypoints"] = {**entry["waypoints"], "front": front_file}
-        file = folder / "fronts" / f"{name}.lines.json"
-        if "front" in entry["lines"]:
-            if not file.is_file():
-                reasons.append(f"{file}: missing (write_v3_front({name!r}))")
-                continue
-            front = json.loads(file.read_text(encoding="utf-8"))
-            shortest = [front["F"][0][0]] + (
-                [entry["waypoints"]["shortest"]] if "shortest" in entry["waypoints"] else []
-            )
-            ref = hv_reference(entry["straight"], min(shortest))
-            if abs(ref[0] - entry["hv_ref"][0]) > 1e-6 or front["hv_ref"] != entry["hv_ref"]:
-                reasons.append(f"{name}: the v3 front moves the reference point to {ref}")
-            entry["lines"] = {
-                "front": f"fronts/{name}.lines.json",
-                "points": len(front["F"]),
-                "hv": round(front["hv"], 6),
-                "shortest": round(front["F"][0][0], 6),
-            }
-        lines += ["", "[[instances]]"]
-        for key in ("name", "class", "note", "scenario", "straight", "waypoint_count", "hv_ref"):
-            lines.append(f"{key} = {_toml_value(entry[key])}")
-        for encoding in ENCODINGS:
-            lines.append(
-                f"{encoding} = {{ "
-                + ", ".join(f"{k} = {_toml_value(v)}" for k, v in entry[encoding].items())
-                + " }"
-            )
+        if not _take_new_front(entry, "lines", folder, "v3", reasons):
+            continue
+        lines += _instance_toml(entry)
     if reasons:
         raise ValidationError(reasons)
     (folder / "suite.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
