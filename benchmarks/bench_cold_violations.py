@@ -52,46 +52,17 @@ class TooLarge(ValueError):
     """The all-pairs distances of a map are too large to keep."""
 
 
-def _fields(problem):
-    """The search grid, its free-cell graph and a map from every cell to a cell joined to T."""
-    from problems.path_planning import seeding
-    from scipy import ndimage
-    from scipy.sparse.csgraph import dijkstra
-
-    search = seeding.search_of(problem)
-    grid = search.grid
-    graph = seeding.grid_graph(~grid.blocked, grid.cell)
-    cols = grid.shape[1]
-
-    def node(point) -> int:
-        r, c = grid.cell_of(point)
-        return r * cols + c
-
-    s, t = node(search.start), node(search.target)
-    from_t = dijkstra(graph, directed=True, indices=t)
-    joined = np.isfinite(from_t).reshape(grid.shape)
-    _, near = ndimage.distance_transform_edt(~joined, return_indices=True)
-    nearest = (near[0] * cols + near[1]).ravel()
-    return grid, graph, nearest, s, t
-
-
-def _cells(grid, nearest, pts):
-    (ox, oy), (w, h) = grid.origin, grid.cell
-    rows, cols = grid.shape
-    c = np.clip(np.floor((pts[..., 0] - ox) / w).astype(int), 0, cols - 1)
-    r = np.clip(np.floor((pts[..., 1] - oy) / h).astype(int), 0, rows - 1)
-    return nearest[r * cols + c]
-
-
 def with_violation(problem, mode: str):
     """``problem`` with its G replaced by ``mode``'s measure (in place); returns it."""
+    from problems.path_planning.detour import DetourField
     from scipy.sparse.csgraph import dijkstra
 
     from pathbench.problem import Evaluation
 
     if mode in ("length", "detour"):
         return problem  # the problem's own measures (detour: loaded with violation="detour")
-    grid, graph, nearest, _, t = _fields(problem)
+    field = DetourField(problem)  # its grid, graph and cell-to-joined-cell map
+    grid, graph = field.grid, field.graph
     if mode == "all-pairs":
         free = int((~grid.blocked).sum())
         if free > DETOUR_CELLS:
@@ -104,7 +75,7 @@ def with_violation(problem, mode: str):
         def distance(a, b):
             return sub[where[a], where[b]]
     elif mode == "progress":
-        to_t = dijkstra(graph, directed=True, indices=t)
+        to_t = field.to_target
     else:
         raise SystemExit(f"unknown mode {mode!r}; one of {', '.join(MODES)}")
     inner = problem._evaluate
@@ -114,7 +85,7 @@ def with_violation(problem, mode: str):
         pts = problem.to_world(X)
         seg = problem.world.segments_blocked(pts)
         blocked = seg > 0
-        node = _cells(grid, nearest, pts)
+        node = field.nearest[field.cells(pts)]
         if mode == "progress":
             last = np.where(blocked.any(axis=1), blocked.argmax(axis=1), pts.shape[1] - 1)
             g = to_t[node[np.arange(len(X)), last]] + seg.sum(axis=1)

@@ -569,6 +569,7 @@ def test_a_long_fronts_legend_goes_beside_the_axes(n):
     renderer = canvas.get_renderer()
     beside = legend.get_window_extent(renderer).x0 >= ax.get_window_extent(renderer).x1
     assert beside == (n + 1 > figures.LEGEND_INSIDE)
-    assert fig.get_size_inches()[0] > figures.COLUMN_WIDTH * 1.5 if beside else True
+    wide = fig.get_size_inches()[0] > figures.COLUMN_WIDTH * 1.5
+    assert wide == beside
     note = [t for t in ax.texts if t.get_text() == "no feasible point in any run"]
     assert len(note) == 1 and note[0].get_position()[1] > 0.8

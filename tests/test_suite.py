@@ -246,17 +246,15 @@ def _folder_digest(folder):
     return digest.hexdigest()
 
 
-def test_v1_is_byte_identical():
-    """Every file of pathbench-v1 is as released (a new front makes a new version)."""
-    assert _folder_digest(suite_module.SUITES_DIR / "pathbench-v1") == V1_DIGEST
-
-
-def test_v2_has_v1s_instances_scenarios_lines_fronts_and_reference_points():
-    """v2 changes only the waypoints fronts: same scenario files, lines fronts and points."""
-    assert "pathbench-v2" in suite_module.available_suites()
-    assert [i.name for i in V2.instances] == [i.name for i in SUITE.instances]
-    for new, old in zip(V2.instances, SUITE.instances, strict=True):
-        assert new.id == f"pathbench-v2/{old.name}"
+def _same_instances(new_suite, old_suite):
+    """The (new, old) instance pairs of two versions, after checking what a new version keeps:
+    names, ids, classes, notes, reference points, scenario files, encodings, and each
+    reference point as the rule gives it from the new version's own fronts."""
+    assert new_suite.name in suite_module.available_suites()
+    assert [i.name for i in new_suite.instances] == [i.name for i in old_suite.instances]
+    pairs = list(zip(new_suite.instances, old_suite.instances, strict=True))
+    for new, old in pairs:
+        assert new.id == f"{new_suite.name}/{old.name}"
         assert (new.cls, new.note, new.hv_ref, new.straight, new.waypoints) == (
             old.cls,
             old.note,
@@ -266,12 +264,23 @@ def test_v2_has_v1s_instances_scenarios_lines_fronts_and_reference_points():
         )
         assert new.scenario.resolve() == old.scenario.resolve()
         assert new.encodings == old.encodings and new.excluded == old.excluded
-        if "lines" in old.encodings:
-            assert new.fronts["lines"].resolve() == old.fronts["lines"].resolve()
         shortest = [new.reference(e)["F"][0, 0] for e in new.encodings]
         assert new.hv_ref == pytest.approx(
             suite_module.hv_reference(new.straight, min(shortest)), abs=1e-6
         )
+    return pairs
+
+
+def test_v1_is_byte_identical():
+    """Every file of pathbench-v1 is as released (a new front makes a new version)."""
+    assert _folder_digest(suite_module.SUITES_DIR / "pathbench-v1") == V1_DIGEST
+
+
+def test_v2_has_v1s_instances_scenarios_lines_fronts_and_reference_points():
+    """v2 changes only the waypoints fronts: same scenario files, lines fronts and points."""
+    for new, old in _same_instances(V2, SUITE):
+        if "lines" in old.encodings:
+            assert new.fronts["lines"].resolve() == old.fronts["lines"].resolve()
     assert V2.providers["waypoints"]["algorithm"] == "best-known"
     assert V2.providers["lines"] == suite_module.REFERENCE_PROVIDERS["lines"]
 
@@ -388,27 +397,11 @@ def test_v2_is_byte_identical():
 
 def test_v3_has_v2s_instances_waypoints_fronts_and_reference_points():
     """v3 changes only the lines fronts: same scenarios, waypoints fronts and points."""
-    assert "pathbench-v3" in suite_module.available_suites()
-    assert [i.name for i in V3.instances] == [i.name for i in V2.instances]
-    for new, old in zip(V3.instances, V2.instances, strict=True):
-        assert new.id == f"pathbench-v3/{old.name}"
-        assert (new.cls, new.note, new.hv_ref, new.straight, new.waypoints) == (
-            old.cls,
-            old.note,
-            old.hv_ref,
-            old.straight,
-            old.waypoints,
-        )
-        assert new.scenario.resolve() == old.scenario.resolve()
-        assert new.encodings == old.encodings and new.excluded == old.excluded
+    for new, old in _same_instances(V3, V2):
         if "waypoints" in old.encodings:
             assert new.fronts["waypoints"].resolve() == old.fronts["waypoints"].resolve()
         if "lines" in old.encodings:
             assert new.fronts["lines"].parent.parent.name == "pathbench-v3"
-        shortest = [new.reference(e)["F"][0, 0] for e in new.encodings]
-        assert new.hv_ref == pytest.approx(
-            suite_module.hv_reference(new.straight, min(shortest)), abs=1e-6
-        )
     assert V3.providers["lines"]["algorithm"] == "best-known"
     assert V3.providers["waypoints"] == V2.providers["waypoints"]
 

@@ -47,12 +47,10 @@ from scipy.sparse.csgraph import dijkstra
 
 from .seeding import grid_graph, search_of
 
-__all__ = ["LANDMARKS", "VIOLATIONS", "DetourField"]
+__all__ = ["LANDMARKS", "DetourField"]
 
 #: Landmarks chosen farthest-first, besides the target and the start.
 LANDMARKS = 16
-#: The violation measures of the waypoint encoding: its own G, and the graded one here.
-VIOLATIONS = ("length", "detour")
 
 
 def _from(graph, node: int) -> np.ndarray:
@@ -96,6 +94,12 @@ class DetourField:
             ~joined.reshape(rows, cols), return_indices=True
         )
         nearest = (near_r * cols + near_c).ravel()
+        #: The search grid and its graph of free cells (flat cell index = row * cols + col).
+        self.grid, self.graph = grid, graph
+        #: Per flat cell, the cell of the target's part it reads.
+        self.nearest = nearest
+        #: Grid distance from the target's cell to every cell (inf outside its part).
+        self.to_target = fields[0]
         self.landmarks = len(fields)
         self.distances = np.asarray(fields)[:, nearest].astype(np.float32)
 

@@ -121,6 +121,7 @@ TOP_KEYS = (
 MAP_KEYS = ("file", "unknown")
 ENCODINGS = ("lines", "waypoints")
 DEFAULT_WAYPOINTS = 8
+#: The waypoint encoding's constraint measures: its own G, and the graded one of detour.py.
 VIOLATIONS = ("length", "detour")
 GRID_KEYS = ("lines", "rows", "y_bounds")
 DANGER_KEYS = ("beta", "sources")
@@ -514,16 +515,12 @@ def parse_scenario(
         bounds = _rectangle(
             pick(data, "bounds", "bounds", None), label("bounds", "bounds"), reasons
         )
-    encoding = pick(data, "encoding", "encoding", "lines")
-    if encoding not in ENCODINGS:
-        from pathbench.errors import did_you_mean
-
-        hint = did_you_mean(str(encoding), ENCODINGS, " (did you mean {!r}?)")
-        reasons.add(
-            label("encoding", "encoding"),
-            f"must be one of {', '.join(ENCODINGS)}, got {_describe(encoding)}" + hint,
-        )
-        encoding = "lines"
+    encoding = _choice(
+        pick(data, "encoding", "encoding", "lines"),
+        ENCODINGS,
+        label("encoding", "encoding"),
+        reasons,
+    )
     waypoints = _integer(
         pick(data, "waypoints", "waypoints", DEFAULT_WAYPOINTS),
         label("waypoints", "waypoints"),
@@ -531,17 +528,13 @@ def parse_scenario(
         1,
         "K >= 1 waypoints",
     )
-    violation = pick(data, "violation", "violation", "length")
-    if violation not in VIOLATIONS:
-        from pathbench.errors import did_you_mean
-
-        hint = did_you_mean(str(violation), VIOLATIONS, " (did you mean {!r}?)")
-        reasons.add(
-            label("violation", "violation"),
-            f"must be one of {', '.join(VIOLATIONS)}, got {_describe(violation)}" + hint,
-        )
-        violation = "length"
-    elif violation != "length" and encoding != "waypoints":
+    violation = _choice(
+        pick(data, "violation", "violation", "length"),
+        VIOLATIONS,
+        label("violation", "violation"),
+        reasons,
+    )
+    if violation != "length" and encoding != "waypoints":
         reasons.add(
             label("violation", "violation"),
             f"{violation!r} applies to the waypoints encoding only (this scenario's is "
@@ -585,6 +578,18 @@ def parse_scenario(
         violation=violation,
         extra=dict(extra or {}),
     )
+
+
+def _choice(value, choices: tuple[str, ...], where: str, reasons: _Reasons) -> str:
+    """``value`` if it is one of ``choices``; else a reason naming the closest, and the first
+    choice (the default) in its place."""
+    if value in choices:
+        return value
+    from pathbench.errors import did_you_mean
+
+    hint = did_you_mean(str(value), choices, " (did you mean {!r}?)")
+    reasons.add(where, f"must be one of {', '.join(choices)}, got {_describe(value)}" + hint)
+    return choices[0]
 
 
 def _rectangle(value, where: str, reasons: _Reasons):
