@@ -193,6 +193,18 @@ def test_overlapping_polygons_count_their_common_part_once():
     assert world.blocked_length(line)[0] == pytest.approx(6.0)
 
 
+def test_a_subnormal_coordinate_is_read_as_zero():
+    # Found by hypothesis: GEOS overflowed in simplifying the union of these pieces
+    # (a RuntimeWarning, an error under the tests' warning filter).
+    square = [[1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0]]
+    tiny = 2.225073858507e-311
+    flat = [[1.0, tiny], [3.0, tiny], [3.0, 0.5], [1.0, 0.5]]
+    world = World((0, -3), (12, -3), (0, -4, 12, 4), polygons=[square, square, square, flat])
+    assert world.polygons[3][0].tolist() == [1.0, 0.0]
+    line = np.array([[[0.0, 0.25], [12.0, 0.25]]])
+    assert world.blocked_length(line)[0] == pytest.approx(2.0)
+
+
 def test_the_common_edge_of_touching_polygons_is_blocked():
     a = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], dtype=float)
     b = a + [2.0, 0.0]

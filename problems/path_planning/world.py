@@ -547,6 +547,17 @@ class _ConvexSet:
         return t_lo, t_hi
 
 
+def _normal(values: np.ndarray) -> np.ndarray:
+    """``values`` with every subnormal number (magnitude below 2.2e-308) set to 0, in place.
+
+    GEOS overflows on such coordinates (seen in simplifying a union), and they
+    lie far below the world's tolerance, so reading them as 0 moves nothing a
+    path can tell apart.
+    """
+    values[np.abs(values) < np.finfo(float).tiny] = 0.0
+    return values
+
+
 def _disjoint_pieces(polygons) -> np.ndarray:
     """The obstacles as polygons with disjoint interiors: touching or overlapping ones united."""
     polygons = np.asarray(polygons, dtype=object)
@@ -666,7 +677,7 @@ class World:
                 f"ymin < ymax, got {tuple(bounds)}"
             )
         self.bounds = (xmin, ymin, xmax, ymax)
-        self.polygons = tuple(np.array(p, dtype=float).reshape(-1, 2) for p in polygons)
+        self.polygons = tuple(_normal(np.array(p, dtype=float).reshape(-1, 2)) for p in polygons)
         self.raster = raster
         if sources is None:
             sources = DangerSources(np.zeros((0, 2)), np.zeros(0), np.zeros(0))
