@@ -3,8 +3,10 @@ import os
 import pytest
 from hypothesis import HealthCheck, settings
 
+# No deadline: a per-example time limit is a wall-clock assertion, and it fails on a
+# loaded machine (speed is measured in benchmarks/, as ratios).
 settings.register_profile(
-    "default", deadline=2000, max_examples=100, suppress_health_check=[HealthCheck.too_slow]
+    "default", deadline=None, max_examples=100, suppress_health_check=[HealthCheck.too_slow]
 )
 settings.register_profile("ci", parent=settings.get_profile("default"), derandomize=True)
 settings.load_profile(

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -126,9 +125,7 @@ def test_bad_parameters_are_refused(params, match):
         random_problem(**params)
 
 
-def test_scales_to_600_obstacles():
-    start = time.perf_counter()
+def test_builds_600_obstacles():
+    # Its set-up time is measured in benchmarks/bench_scaling.py, not asserted here.
     problem = random_problem(obstacles=600, seed=3)
-    elapsed = time.perf_counter() - start
     assert_valid(problem, 600, 2)
-    assert elapsed < 5.0, f"600 obstacles took {elapsed:.2f} s"
