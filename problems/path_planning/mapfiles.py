@@ -29,7 +29,14 @@ ROS map_server ``.yaml`` + PGM
     ``p < free_thresh`` and unknown otherwise; unknown cells are blocked
     unless ``unknown = "free"``. The image is a binary (P5) or plain (P2)
     PGM; image row 0 is the top. The YAML is read as the flat ``key: value``
-    lines map_server writes (no YAML library needed).
+    lines map_server writes (no YAML library needed). Every number is finite;
+    a plain PGM's pixels are integers in ``0 .. maxval``. The numbers of the
+    map's geometry are bounded so that the model's arithmetic on them stays
+    exact enough: ``resolution`` is at least :data:`MIN_RESOLUTION`, the map
+    ``[x0, x0 + W res] x [y0, y0 + H res]`` lies within
+    ``+-``:data:`MAX_COORDINATE`, and a cell's side is at least
+    :data:`MIN_RELATIVE_RESOLUTION` times the largest magnitude of those
+    coordinates (so neighbouring cell edges stay far apart in floating point).
 
 Maps larger than :data:`MAX_CELLS` cells on a side are refused before any
 grid is allocated.
@@ -50,6 +57,9 @@ from .world import Raster
 __all__ = [
     "MAP_SUFFIXES",
     "MAX_CELLS",
+    "MAX_COORDINATE",
+    "MIN_RELATIVE_RESOLUTION",
+    "MIN_RESOLUTION",
     "MapPair",
     "read_map",
     "read_movingai_map",
@@ -59,6 +69,16 @@ __all__ = [
 ]
 
 MAX_CELLS = 4096
+# A map_server map's geometry (world units): the world's tolerance is 1e-9 of its size, or
+# 1e-9 for worlds smaller than 1, so a cell of at least MIN_RESOLUTION is a thousand
+# tolerances wide; coordinates within MAX_COORDINATE keep squared distances below 1e19; a cell
+# of MIN_RELATIVE_RESOLUTION times the largest coordinate spans about 2**22 units in the last
+# place of that coordinate.
+MIN_RESOLUTION = 1e-6
+MAX_COORDINATE = 1e9
+MIN_RELATIVE_RESOLUTION = 1e-9
+# Digits of a plain PGM pixel read at once (int64 holds 18): a longer one exceeds any maxval.
+PIXEL_DIGITS = 18
 MAP_SUFFIXES = (".map", ".yaml", ".yml")
 PASSABLE = frozenset(".GS")
 BLOCKED = frozenset("@OTW")
@@ -75,14 +95,20 @@ def _read_text(path: Path) -> str:
         raise ValidationError(f"{path.name}: is not a text file") from None
 
 
+def _shown(value) -> str:
+    """``value`` for a message, cut to 40 characters."""
+    text = value.decode("ascii", "replace") if isinstance(value, bytes) else str(value)
+    return text if len(text) <= 40 else f"{text[:37]}..."
+
+
 def _check_size(path: Path, width: int, height: int) -> None:
     if width < 1 or height < 1:
         raise ValidationError(
-            f"{path.name}: map size must be at least 1 x 1, got {width} x {height}"
+            f"{path.name}: map size must be at least 1 x 1, got {_shown(width)} x {_shown(height)}"
         )
     if width > MAX_CELLS or height > MAX_CELLS:
         raise ValidationError(
-            f"{path.name}: map of {width} x {height} cells exceeds the limit of "
+            f"{path.name}: map of {_shown(width)} x {_shown(height)} cells exceeds the limit of "
             f"{MAX_CELLS} x {MAX_CELLS} cells"
         )
 
@@ -309,11 +335,29 @@ def read_pgm(path) -> tuple[np.ndarray, int]:
         body = b" ".join(line.split(b"#", 1)[0] for line in raw[pos:].splitlines()).split()
         if len(body) < width * height:
             raise ValidationError(f"{path.name}: {len(body)} pixels, {width} x {height} needed")
-        pixels = np.array(body[: width * height], dtype=np.int64)
+        pixels = _plain_pixels(path, body[: width * height], width, maxval)
     pixels = pixels.reshape(height, width).astype(np.int64)
-    if pixels.max(initial=0) > maxval:
-        raise ValidationError(f"{path.name}: a pixel exceeds maxval {maxval}")
+    over = np.flatnonzero(pixels > maxval)
+    if over.size:
+        k = int(over[0])
+        raise ValidationError(
+            f"{path.name}: pixel at image row {k // width}, column {k % width}: "
+            f"{pixels.flat[k]} exceeds maxval {maxval}"
+        )
     return pixels, maxval
+
+
+def _plain_pixels(path: Path, tokens: list[bytes], width: int, maxval: int) -> np.ndarray:
+    """The pixels of a plain PGM from their tokens: each an integer in ``0 .. maxval``."""
+    text = np.array(tokens)  # dtype S<n>, n the longest token
+    if text.dtype.itemsize <= PIXEL_DIGITS and b"".join(tokens).isdigit():
+        return text.astype(np.int64)
+    k = next(k for k, t in enumerate(tokens) if not t.isdigit() or len(t) > PIXEL_DIGITS)
+    token = tokens[k]
+    raise ValidationError(
+        f"{path.name}: pixel at image row {k // width}, column {k % width}: "
+        f"{_shown(token)!r} is not an integer in 0 .. {maxval}"
+    )
 
 
 def read_ros_map(path, *, unknown: str = "blocked") -> Raster:
@@ -330,15 +374,12 @@ def read_ros_map(path, *, unknown: str = "blocked") -> Raster:
         raise ValidationError(reasons)
 
     def number(key):
-        value = data[key]
-        if (
-            isinstance(value, bool)
-            or not isinstance(value, int | float)
-            or not math.isfinite(value)
-        ):
-            reasons.append(f"{path.name}: {key}: must be a number, got {value!r}")
-            return None
-        return float(value)
+        value = _finite(data[key])
+        if value is None:
+            reasons.append(
+                f"{path.name}: {key}: must be a finite number, got {_shown(repr(data[key]))}"
+            )
+        return value
 
     resolution = number("resolution")
     occupied_thresh = number("occupied_thresh")
@@ -346,18 +387,21 @@ def read_ros_map(path, *, unknown: str = "blocked") -> Raster:
     negate = data["negate"]
     origin = data["origin"]
     mode = data.get("mode", "trinary")
-    if resolution is not None and not resolution > 0:
-        reasons.append(f"{path.name}: resolution: must be > 0, got {resolution}")
+    if resolution is not None and not resolution >= MIN_RESOLUTION:
+        reasons.append(
+            f"{path.name}: resolution: must be at least {MIN_RESOLUTION:g} (world units per "
+            f"cell), got {resolution!r}"
+        )
     if negate not in (0, 1):
         reasons.append(f"{path.name}: negate: must be 0 or 1, got {negate!r}")
-    if not (
-        isinstance(origin, list)
-        and len(origin) == 3
-        and all(isinstance(v, int | float) for v in origin)
-    ):
-        reasons.append(f"{path.name}: origin: must be [x, y, yaw], got {origin!r}")
-    elif origin[2] != 0:
-        reasons.append(f"{path.name}: origin: a rotated map (yaw {origin[2]}) is not supported")
+    corner = [_finite(v) for v in origin] if isinstance(origin, list) else []
+    x0, y0, yaw = corner if len(corner) == 3 else (None, None, None)
+    if x0 is None or y0 is None or yaw is None:
+        reasons.append(
+            f"{path.name}: origin: must be [x, y, yaw] of finite numbers, got {_shown(origin)}"
+        )
+    elif yaw != 0:
+        reasons.append(f"{path.name}: origin: a rotated map (yaw {yaw}) is not supported")
     if mode not in ("trinary", "scale"):
         reasons.append(f"{path.name}: mode: {mode!r} is not supported (trinary or scale)")
     if (
@@ -379,11 +423,45 @@ def read_ros_map(path, *, unknown: str = "blocked") -> Raster:
             f"{path.name}: image: {data['image']!r} not found (looked for {image})"
         )
     pixels, maxval = read_pgm(image)
+    # Each check above that gives None also adds a reason, so none is None here.
+    assert resolution is not None and x0 is not None and y0 is not None
+    _check_geometry(path, x0, y0, resolution, pixels.shape)
     p = pixels / maxval if negate else (maxval - pixels) / maxval
     occupied = p > occupied_thresh
     free = p < free_thresh
     blocked = occupied if unknown == "free" else ~free
-    return Raster(blocked[::-1], origin=(float(origin[0]), float(origin[1])), resolution=resolution)
+    return Raster(blocked[::-1], origin=(x0, y0), resolution=resolution)
+
+
+def _finite(value) -> float | None:
+    """``value`` as a finite float, or None (not a number, a bool, infinite, NaN, too large)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return None
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond double precision
+        return None
+    return number if math.isfinite(number) else None
+
+
+def _check_geometry(path: Path, x0: float, y0: float, resolution: float, shape) -> None:
+    """Refuse a map whose corners or cells the model's floating point cannot represent."""
+    rows, cols = shape
+    x1, y1 = x0 + cols * resolution, y0 + rows * resolution  # inf when it overflows
+    largest = max(abs(x0), abs(y0), abs(x1), abs(y1))
+    if not largest <= MAX_COORDINATE:
+        raise ValidationError(
+            f"{path.name}: origin and resolution: the map spans [{x0:g}, {x1:g}] x "
+            f"[{y0:g}, {y1:g}] ({cols} x {rows} cells of side {resolution:g}), beyond "
+            f"pathbench's limit of +-{MAX_COORDINATE:g} world units"
+        )
+    if resolution < MIN_RELATIVE_RESOLUTION * largest:
+        raise ValidationError(
+            f"{path.name}: resolution: {resolution:g} is too fine for a map {largest:g} from "
+            f"(0, 0): a cell's side must be at least {MIN_RELATIVE_RESOLUTION:g} of the map's "
+            f"largest coordinate ({MIN_RELATIVE_RESOLUTION * largest:g}) for its edges to be "
+            "represented apart"
+        )
 
 
 def read_map(path, *, unknown: str = "blocked") -> Raster:

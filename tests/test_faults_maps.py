@@ -1,0 +1,133 @@
+"""Hostile map files (Moving AI .map and .scen, map_server YAML + PGM) get one clear line
+from ``pathbench validate`` naming the file, the field or line, the value and what is
+allowed; never a traceback, and never "valid" for a map the model cannot represent."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from pathbench.cli import main
+
+YAML = {
+    "image": "m.pgm",
+    "resolution": "0.5",
+    "origin": "[1.0, 2.0, 0.0]",
+    "negate": "0",
+    "occupied_thresh": "0.65",
+    "free_thresh": "0.196",
+}
+
+
+def validate(capsys, path: Path, *argv: str) -> tuple[int, str, str]:
+    """Exit code, standard output and standard error of ``pathbench validate path``."""
+    code = main(["validate", str(path), *argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_clear_line(err: str, *needles: str) -> None:
+    assert "Traceback" not in err, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    for needle in needles:
+        assert needle in lines[0], (needle, err)
+    assert len(lines[0]) < 600, lines[0]
+
+
+def ros_map(folder: Path, pixels: str = "0 255 255 0", size: str = "2 2", **fields) -> Path:
+    """A map_server YAML and its plain (P2) PGM in ``folder``; ``fields`` replace YAML's."""
+    (folder / "m.pgm").write_text(f"P2\n{size}\n255\n{pixels}\n")
+    path = folder / "m.yaml"
+    path.write_text("".join(f"{k}: {v}\n" for k, v in {**YAML, **fields}.items()))
+    return path
+
+
+def test_a_well_formed_plain_pgm_map_is_valid(tmp_path, capsys):
+    code, out, err = validate(capsys, ros_map(tmp_path))
+    assert code == 0 and "valid map (2 x 2 cells of side 0.5, 2 blocked)" in out, (out, err)
+
+
+# -- a plain PGM's pixels ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "pixel, shown",
+    [
+        ("x7", "'x7'"),  # was a ValueError traceback
+        ("1" * 40, "'" + "1" * 40 + "'"),  # was an OverflowError traceback
+        ("-300", "'-300'"),  # was accepted (a negative pixel with maxval 255)
+        ("2.5", "'2.5'"),
+    ],
+)
+def test_a_plain_pgm_pixel_that_is_no_integer_in_0_to_maxval_is_named(
+    tmp_path, capsys, pixel, shown
+):
+    path = ros_map(tmp_path, pixels=f"0 255\n255 {pixel}")
+    code, out, err = validate(capsys, path)
+    assert code == 1, (out, err)
+    one_clear_line(err, "m.pgm: pixel at image row 1, column 1: ", shown, "0 .. 255")
+
+
+def test_a_pixel_above_maxval_is_named_by_its_row_and_column(tmp_path, capsys):
+    code, _, err = validate(capsys, ros_map(tmp_path, pixels="0 255 256 0"))
+    assert code == 1
+    one_clear_line(err, "m.pgm: pixel at image row 1, column 0: 256 exceeds maxval 255")
+
+
+# -- a scenario on a map_server map with a non-finite origin -------------------------------
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
+def test_a_scenario_on_a_map_with_a_non_finite_origin_gets_one_line(tmp_path, capsys, value):
+    ros_map(tmp_path, origin=f"[{value}, 0.0, 0.0]")
+    toml = tmp_path / "s.toml"
+    toml.write_text('map = "m.yaml"\nstart = [0.25, 0.25]\ntarget = [0.75, 0.25]\n')
+    code, out, err = validate(capsys, toml)  # was a ValueError traceback
+    assert code == 1, (out, err)
+    one_clear_line(err, "s.toml", "m.yaml: origin: must be [x, y, yaw] of finite numbers", value)
+
+
+# -- map_server numbers that the model cannot represent ------------------------------------
+
+
+@pytest.mark.parametrize(
+    "fields, needles",
+    [
+        ({"origin": "[nan, 0.0, 0.0]"}, ["origin: must be [x, y, yaw] of finite numbers", "nan"]),
+        ({"origin": "[0.0, inf, 0.0]"}, ["origin: must be [x, y, yaw] of finite numbers", "inf"]),
+        ({"origin": "[0.0, 0.0, nan]"}, ["origin: must be [x, y, yaw] of finite numbers", "nan"]),
+        (
+            {"origin": "[1e308, 0.0, 0.0]"},
+            ["origin and resolution: the map spans [1e+308, 1e+308]", "limit of +-1e+09"],
+        ),
+        (
+            {"resolution": "1e306", "size": "200 1", "pixels": "0 " * 200},  # 2e308: inf
+            ["the map spans [1, inf] x [2, 1e+306]", "200 x 1 cells of side 1e+306", "+-1e+09"],
+        ),
+        ({"resolution": "1e-320"}, ["resolution: must be at least 1e-06", "got 1e-320"]),
+        ({"resolution": "1" + "0" * 400}, ["resolution: must be a finite number, got 1000"]),
+        ({"resolution": "nan"}, ["resolution: must be a finite number, got nan"]),
+        ({"free_thresh": "inf"}, ["free_thresh: must be a finite number, got inf"]),
+        (
+            {"origin": "[100000.0, 0.0, 0.0]", "resolution": "1e-5"},
+            ["resolution: 1e-05 is too fine for a map 100000 from (0, 0)", "(0.0001)"],
+        ),
+    ],
+)
+def test_map_server_numbers_beyond_the_stated_bounds_are_refused(tmp_path, capsys, fields, needles):
+    code, out, err = validate(capsys, ros_map(tmp_path, **fields))
+    assert code == 1, (out, err)  # each of these was "valid map"
+    one_clear_line(err, "m.yaml: ", *needles)
+
+
+def test_map_server_numbers_at_the_bounds_are_accepted(tmp_path, capsys):
+    # Two cells of 1e-6 at the origin, and two of 1e-4 ending 1e5 from it (1e-4 >= 1e-9 * 1e5).
+    code, out, err = validate(
+        capsys, ros_map(tmp_path, resolution="1e-6", size="2 1", pixels="0 0")
+    )
+    assert code == 0 and "valid map (2 x 1 cells of side 1e-06" in out, err
+    fields = {"origin": "[99999.9998, -1e5, 0.0]", "resolution": "1e-4"}
+    code, out, err = validate(capsys, ros_map(tmp_path, size="2 1", pixels="0 0", **fields))
+    assert code == 0 and "valid map" in out, err
