@@ -131,3 +131,59 @@ def test_map_server_numbers_at_the_bounds_are_accepted(tmp_path, capsys):
     fields = {"origin": "[99999.9998, -1e5, 0.0]", "resolution": "1e-4"}
     code, out, err = validate(capsys, ros_map(tmp_path, size="2 1", pixels="0 0", **fields))
     assert code == 0 and "valid map" in out, err
+
+
+# -- a .scen pair's optimal length and map size --------------------------------------------
+
+MAP = "type octile\nheight 2\nwidth 2\nmap\n..\n..\n"
+
+
+def scen(folder: Path, line: str) -> Path:
+    (folder / "m.map").write_text(MAP)
+    path = folder / "m.scen"
+    path.write_text("version 1\n" + line + "\n")
+    return path
+
+
+@pytest.mark.parametrize("optimal", ["nan", "inf", "-1", "abc"])
+def test_a_scen_optimal_length_must_be_a_finite_number_at_least_0(tmp_path, capsys, optimal):
+    path = scen(tmp_path, f"0\tm.map\t2\t2\t0\t0\t1\t1\t{optimal}")
+    code, out, err = validate(capsys, path, "--pair", "0")  # nan, inf and -1 were valid
+    assert code == 1, (out, err)
+    one_clear_line(err, "m.scen: line 2: optimal length must be a finite number >= 0", optimal)
+
+
+def test_a_scen_map_size_beyond_the_map_limit_is_refused(tmp_path, capsys):
+    big = "1" + "0" * 400
+    path = scen(tmp_path, f"0\tm.map\t{big}\t2\t{big[:-1]}\t0\t1\t1\t1.0")
+    code, out, err = validate(capsys, path, "--pair", "0")  # was an OverflowError traceback
+    assert code == 1, (out, err)
+    one_clear_line(err, "m.scen: line 2: map size 1000", "must be 1 .. 4096 cells a side")
+
+
+# -- a .map's rows and columns against its header ------------------------------------------
+
+
+def test_a_moving_ai_map_with_rows_beyond_its_height_is_refused_naming_the_line(tmp_path, capsys):
+    path = tmp_path / "m.map"
+    path.write_text("type octile\nheight 1\nwidth 2\nmap\n..\n@@\n")
+    code, out, err = validate(capsys, path)  # was "valid map (2 x 1 ...)", a row dropped
+    assert code == 1, (out, err)
+    one_clear_line(
+        err, "m.map: line 6: a map row beyond the header's height 1 (the file has 2 rows"
+    )
+    path.write_text("type octile\nheight 1\nwidth 2\nmap\n..\n\n  \n")  # blank lines at the end
+    code, out, err = validate(capsys, path)
+    assert code == 0 and "valid map (2 x 1 cells" in out, err
+
+
+def test_a_moving_ai_map_with_fewer_rows_or_other_widths_is_refused(tmp_path, capsys):
+    path = tmp_path / "m.map"
+    path.write_text("type octile\nheight 2\nwidth 2\nmap\n..\n")
+    code, _, err = validate(capsys, path)
+    assert code == 1
+    one_clear_line(err, "m.map: 1 map rows, the header says 2")
+    path.write_text("type octile\nheight 2\nwidth 2\nmap\n..\n...\n")
+    code, _, err = validate(capsys, path)
+    assert code == 1
+    one_clear_line(err, "m.map: line 6: 3 cells, the header says width 2")

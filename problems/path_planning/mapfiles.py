@@ -5,19 +5,22 @@ the raster is the bottom) and raises :class:`pathbench.ValidationError`
 naming the file (and line or field) when the file is malformed.
 
 Moving AI ``.map`` (octile grids, one world unit per cell)
-    ``type octile`` / ``height H`` / ``width W`` / ``map`` and H rows of W
-    characters. ``.``, ``G`` and ``S`` (swamp) are passable; ``@``, ``O``,
-    ``T`` (trees) and ``W`` (water) are blocked. Axis convention: file row
-    0 is the TOP of the map, so the cell in file row i, column j is the unit
-    square ``[j, j + 1] x [H - 1 - i, H - i]``; its centre is
-    ``(j + 0.5, H - i - 0.5)``. The map covers ``[0, W] x [0, H]``.
+    ``type octile`` / ``height H`` / ``width W`` / ``map`` and exactly H rows
+    of W characters (blank lines after the last row are ignored; any other
+    line beyond the H-th row is an error). ``.``, ``G`` and ``S`` (swamp) are
+    passable; ``@``, ``O``, ``T`` (trees) and ``W`` (water) are blocked.
+    Axis convention: file row 0 is the TOP of the map, so the cell in file
+    row i, column j is the unit square ``[j, j + 1] x [H - 1 - i, H - i]``;
+    its centre is ``(j + 0.5, H - i - 0.5)``. The map covers ``[0, W] x [0, H]``.
 
 Moving AI ``.scen`` (scenario files)
     ``version 1`` and lines of 9 tab-separated fields (bucket, map, width,
     height, start x, start y, goal x, goal y, optimal length), x being the
-    column and y the file row. ``pair = K`` picks the K-th line after the
-    header, counting from 0; start and goal are the centres of their cells.
-    The map is the file of that name beside the ``.scen`` file.
+    column and y the file row; the optimal length is a finite number >= 0 and
+    the width and height are those of a map of at most :data:`MAX_CELLS` a
+    side. ``pair = K`` picks the K-th line after the header, counting from
+    0; start and goal are the centres of their cells. The map is the file of
+    that name beside the ``.scen`` file.
 
 ROS map_server ``.yaml`` + PGM
     ``image``, ``resolution`` (world units per cell), ``origin`` ``[x, y,
@@ -144,9 +147,17 @@ def read_movingai_map(path) -> Raster:
     except ValueError:
         raise ValidationError(f"{path.name}: height and width must be integers") from None
     _check_size(path, width, height)
-    rows = lines[i + 1 : i + 1 + height]
-    if len(rows) < height:
-        raise ValidationError(f"{path.name}: {len(rows)} map rows, the header says {height}")
+    body = lines[i + 1 :]
+    while body and not body[-1].strip():
+        body.pop()  # blank lines at the end of the file
+    if len(body) < height:
+        raise ValidationError(f"{path.name}: {len(body)} map rows, the header says {height}")
+    if len(body) > height:
+        raise ValidationError(
+            f"{path.name}: line {i + 2 + height}: a map row beyond the header's height "
+            f"{height} (the file has {len(body)} rows after 'map')"
+        )
+    rows = body
     reasons = []
     for r, row in enumerate(rows):
         if len(row) != width:
@@ -221,9 +232,21 @@ def read_scen_pair(path, pair: int) -> MapPair:
         raise ValidationError(f"{where}: expected 9 tab-separated fields, got {len(fields)}")
     try:
         width, height, sx, sy, gx, gy = (int(f) for f in fields[2:8])
-        optimal = float(fields[8])
     except ValueError:
         raise ValidationError(f"{where}: width, height and coordinates must be integers") from None
+    try:
+        optimal = float(fields[8])
+    except ValueError:
+        optimal = math.nan
+    if not (math.isfinite(optimal) and optimal >= 0):
+        raise ValidationError(
+            f"{where}: optimal length must be a finite number >= 0, got {fields[8][:40]!r}"
+        )
+    if not (1 <= width <= MAX_CELLS and 1 <= height <= MAX_CELLS):
+        raise ValidationError(
+            f"{where}: map size {_shown(width)} x {_shown(height)} must be 1 .. {MAX_CELLS} "
+            "cells a side"
+        )
     map_path = path.parent / Path(fields[1]).name
     if not map_path.is_file():
         raise ValidationError(
