@@ -161,6 +161,13 @@ def test_a_scen_map_size_beyond_the_map_limit_is_refused(tmp_path, capsys):
     one_clear_line(err, "m.scen: line 2: map size 1000", "must be 1 .. 4096 cells a side")
 
 
+def test_a_scen_pair_for_a_map_of_another_size_is_refused(tmp_path, capsys):
+    path = scen(tmp_path, "0\tm.map\t3\t2\t0\t0\t1\t1\t1.0")  # m.map is 2 x 2
+    code, out, err = validate(capsys, path, "--pair", "0")  # was valid (its cells misplaced)
+    assert code == 1, (out, err)
+    one_clear_line(err, "m.scen: line 2: gives a 3 x 2 map (width x height), but m.map is 2 x 2")
+
+
 # -- a .map's rows and columns against its header ------------------------------------------
 
 

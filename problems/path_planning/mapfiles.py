@@ -16,11 +16,11 @@ Moving AI ``.map`` (octile grids, one world unit per cell)
 Moving AI ``.scen`` (scenario files)
     ``version 1`` and lines of 9 tab-separated fields (bucket, map, width,
     height, start x, start y, goal x, goal y, optimal length), x being the
-    column and y the file row; the optimal length is a finite number >= 0 and
-    the width and height are those of a map of at most :data:`MAX_CELLS` a
-    side. ``pair = K`` picks the K-th line after the header, counting from
-    0; start and goal are the centres of their cells. The map is the file of
-    that name beside the ``.scen`` file.
+    column and y the file row; the optimal length is a finite number >= 0,
+    and the width and height are at most :data:`MAX_CELLS` and those of the
+    map (of a ``.map``'s header). ``pair = K`` picks the K-th line after the
+    header, counting from 0; start and goal are the centres of their cells.
+    The map is the file of that name beside the ``.scen`` file.
 
 ROS map_server ``.yaml`` + PGM
     ``image``, ``resolution`` (world units per cell), ``origin`` ``[x, y,
@@ -119,10 +119,8 @@ def _check_size(path: Path, width: int, height: int) -> None:
 # -- Moving AI ----------------------------------------------------------------------
 
 
-def read_movingai_map(path) -> Raster:
-    """The raster of a Moving AI ``.map`` file (one world unit per cell, origin (0, 0))."""
-    path = Path(path)
-    lines = _read_text(path).splitlines()
+def _movingai_header(path: Path, lines: list[str]) -> tuple[int, int, int]:
+    """The index of a ``.map`` file's ``map`` line, and the width and height its header gives."""
     header = {}
     i = 0
     while i < len(lines) and lines[i].strip() != "map":
@@ -147,6 +145,14 @@ def read_movingai_map(path) -> Raster:
     except ValueError:
         raise ValidationError(f"{path.name}: height and width must be integers") from None
     _check_size(path, width, height)
+    return i, width, height
+
+
+def read_movingai_map(path) -> Raster:
+    """The raster of a Moving AI ``.map`` file (one world unit per cell, origin (0, 0))."""
+    path = Path(path)
+    lines = _read_text(path).splitlines()
+    i, width, height = _movingai_header(path, lines)
     body = lines[i + 1 :]
     while body and not body[-1].strip():
         body.pop()  # blank lines at the end of the file
@@ -252,6 +258,13 @@ def read_scen_pair(path, pair: int) -> MapPair:
         raise ValidationError(
             f"{where}: its map {fields[1]!r} is not beside it (looked for {map_path})"
         )
+    if map_path.suffix.lower() == ".map":
+        _, map_width, map_height = _movingai_header(map_path, _read_text(map_path).splitlines())
+        if (map_width, map_height) != (width, height):
+            raise ValidationError(
+                f"{where}: gives a {width} x {height} map (width x height), but "
+                f"{map_path.name} is {map_width} x {map_height}: the pair is not on this map"
+            )
     for name, (x, y) in (("start", (sx, sy)), ("goal", (gx, gy))):
         if not (0 <= x < width and 0 <= y < height):
             raise ValidationError(
