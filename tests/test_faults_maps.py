@@ -4,11 +4,15 @@ allowed; never a traceback, and never "valid" for a map the model cannot represe
 
 from __future__ import annotations
 
+import tracemalloc
 from pathlib import Path
 
 import pytest
+from strategies import path_planning
 
 from pathbench.cli import main
+
+mapfiles = path_planning("mapfiles")
 
 YAML = {
     "image": "m.pgm",
@@ -74,6 +78,23 @@ def test_a_pixel_above_maxval_is_named_by_its_row_and_column(tmp_path, capsys):
     code, _, err = validate(capsys, ros_map(tmp_path, pixels="0 255 256 0"))
     assert code == 1
     one_clear_line(err, "m.pgm: pixel at image row 1, column 0: 256 exceeds maxval 255")
+
+
+def test_a_plain_pgm_is_read_without_a_python_object_per_pixel(tmp_path):
+    """A 4096 x 4096 plain PGM (the largest map) took 950 MB to read as a list of tokens."""
+    side = 512
+    rows = "\n".join(" ".join(["254"] * side) for _ in range(side))
+    path = ros_map(tmp_path, pixels=rows, size=f"{side} {side}", resolution="0.05")
+    tracemalloc.start()
+    try:
+        raster = mapfiles.read_map(path)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert raster.shape == (side, side) and not raster.occupied.any()
+    # The file's bytes, int64 pixels and a bool raster are about 17 bytes a pixel (a list of
+    # tokens was 65).
+    assert peak < 32 * side * side, f"{peak / side**2:.1f} bytes a pixel"
 
 
 # -- a scenario on a map_server map with a non-finite origin -------------------------------

@@ -48,6 +48,7 @@ grid is allocated.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -82,6 +83,11 @@ MAX_COORDINATE = 1e9
 MIN_RELATIVE_RESOLUTION = 1e-9
 # Digits of a plain PGM pixel read at once (int64 holds 18): a longer one exceeds any maxval.
 PIXEL_DIGITS = 18
+PGM_SPACE = b" \t\n\r\v\f"
+IS_PGM_SPACE = np.isin(np.arange(256), np.frombuffer(PGM_SPACE, dtype=np.uint8))
+# A byte that is neither a digit nor PGM whitespace; a run of digits too long for a pixel.
+NOT_A_DIGIT = re.compile(rb"[^0-9 \t\n\r\v\f]")
+TOO_LONG = re.compile(rb"[0-9]{%d}" % (PIXEL_DIGITS + 1))
 MAP_SUFFIXES = (".map", ".yaml", ".yml")
 PASSABLE = frozenset(".GS")
 BLOCKED = frozenset("@OTW")
@@ -368,11 +374,11 @@ def read_pgm(path) -> tuple[np.ndarray, int]:
             )
         pixels = np.frombuffer(raw, dtype=dtype, count=width * height, offset=pos)
     else:
-        body = b" ".join(line.split(b"#", 1)[0] for line in raw[pos:].splitlines()).split()
-        if len(body) < width * height:
-            raise ValidationError(f"{path.name}: {len(body)} pixels, {width} x {height} needed")
-        pixels = _plain_pixels(path, body[: width * height], width, maxval)
-    pixels = pixels.reshape(height, width).astype(np.int64)
+        body = raw[pos:]
+        if b"#" in body:
+            body = re.sub(rb"#[^\r\n]*", b"", body)  # a comment runs to the end of its line
+        pixels = _plain_pixels(path, body, width, height, maxval)
+    pixels = pixels.reshape(height, width).astype(np.int64, copy=False)
     over = np.flatnonzero(pixels > maxval)
     if over.size:
         k = int(over[0])
@@ -383,17 +389,45 @@ def read_pgm(path) -> tuple[np.ndarray, int]:
     return pixels, maxval
 
 
-def _plain_pixels(path: Path, tokens: list[bytes], width: int, maxval: int) -> np.ndarray:
-    """The pixels of a plain PGM from their tokens: each an integer in ``0 .. maxval``."""
-    text = np.array(tokens)  # dtype S<n>, n the longest token
-    if text.dtype.itemsize <= PIXEL_DIGITS and b"".join(tokens).isdigit():
-        return text.astype(np.int64)
-    k = next(k for k, t in enumerate(tokens) if not t.isdigit() or len(t) > PIXEL_DIGITS)
-    token = tokens[k]
+def _plain_pixels(path: Path, body: bytes, width: int, height: int, maxval: int) -> np.ndarray:
+    """The first ``width * height`` pixels of a plain PGM's body (its comments removed).
+
+    Each is an integer in ``0 .. maxval`` (what follows them is not read). Parsed
+    by numpy from the bytes, never as a list of tokens: a 4096 x 4096 image is
+    16.7 million of them.
+    """
+    need = width * height
+    found = [TOO_LONG.search(body)]
+    if body.translate(None, b"0123456789" + PGM_SPACE):  # a byte that is neither
+        found.append(NOT_A_DIGIT.search(body))
+    bad = min((m.start() for m in found if m is not None), default=None)
+    if bad is None:
+        pixels = np.fromstring(body, dtype=np.int64, sep=" ")
+        if pixels.size < need:
+            raise ValidationError(f"{path.name}: {pixels.size} pixels, {width} x {height} needed")
+        return pixels[:need]
+    end = _token_start(body, bad)
+    count = _tokens(body[:end])  # the index of the token at ``bad``
+    if count >= need:  # after the pixels: not read
+        return np.fromstring(body[:end], dtype=np.int64, sep=" ")[:need]
+    token = re.match(rb"[^ \t\n\r\v\f]*", body[end:])
     raise ValidationError(
-        f"{path.name}: pixel at image row {k // width}, column {k % width}: "
-        f"{_shown(token)!r} is not an integer in 0 .. {maxval}"
+        f"{path.name}: pixel at image row {count // width}, column {count % width}: "
+        f"{_shown(token.group() if token else b'')!r} is not an integer in 0 .. {maxval}"
     )
+
+
+def _token_start(body: bytes, at: int) -> int:
+    """The index in ``body`` where the whitespace-separated token holding ``body[at]`` starts."""
+    return max(body.rfind(bytes([c]), 0, at) for c in PGM_SPACE) + 1
+
+
+def _tokens(body: bytes) -> int:
+    """The number of whitespace-separated tokens in ``body``."""
+    if not body:
+        return 0
+    space = IS_PGM_SPACE[np.frombuffer(body, dtype=np.uint8)]
+    return int(np.count_nonzero(space[:-1] & ~space[1:])) + (not space[0])
 
 
 def read_ros_map(path, *, unknown: str = "blocked") -> Raster:
@@ -462,10 +496,12 @@ def read_ros_map(path, *, unknown: str = "blocked") -> Raster:
     # Each check above that gives None also adds a reason, so none is None here.
     assert resolution is not None and x0 is not None and y0 is not None
     _check_geometry(path, x0, y0, resolution, pixels.shape)
-    p = pixels / maxval if negate else (maxval - pixels) / maxval
+    # Each of the maxval + 1 pixel values classified once, then looked up per pixel.
+    levels = np.arange(maxval + 1)
+    p = levels / maxval if negate else (maxval - levels) / maxval
     occupied = p > occupied_thresh
     free = p < free_thresh
-    blocked = occupied if unknown == "free" else ~free
+    blocked = (occupied if unknown == "free" else ~free)[pixels]
     return Raster(blocked[::-1], origin=(x0, y0), resolution=resolution)
 
 
