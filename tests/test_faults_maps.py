@@ -132,8 +132,8 @@ def test_a_scenario_on_a_map_with_a_non_finite_origin_gets_one_line(tmp_path, ca
         ({"resolution": "nan"}, ["resolution: must be a finite number, got nan"]),
         ({"free_thresh": "inf"}, ["free_thresh: must be a finite number, got inf"]),
         (
-            {"origin": "[100000.0, 0.0, 0.0]", "resolution": "1e-5"},
-            ["resolution: 1e-05 is too fine for a map 100000 from (0, 0)", "(0.0001)"],
+            {"origin": "[100000.0, 0.0, 0.0]", "resolution": "0.05"},
+            ["resolution: 0.05 is too fine for a map 100000 from (0, 0)", "(0.1)", "nearer"],
         ),
     ],
 )
@@ -144,14 +144,15 @@ def test_map_server_numbers_beyond_the_stated_bounds_are_refused(tmp_path, capsy
 
 
 def test_map_server_numbers_at_the_bounds_are_accepted(tmp_path, capsys):
-    # Two cells of 1e-6 at the origin, and two of 1e-4 ending 1e5 from it (1e-4 >= 1e-9 * 1e5).
-    code, out, err = validate(
-        capsys, ros_map(tmp_path, resolution="1e-6", size="2 1", pixels="0 0")
-    )
-    assert code == 0 and "valid map (2 x 1 cells of side 1e-06" in out, err
-    fields = {"origin": "[99999.9998, -1e5, 0.0]", "resolution": "1e-4"}
+    # Two cells of 1e-6 at (0, 0), two of 1e-4 at 100 from it (1e-4 >= 1e-6 * 100), and two of
+    # 1000 ending 1e9 from it.
+    for origin, resolution in [(0.0, "1e-6"), (-100.0, "1e-4"), (1e9 - 2000, "1000")]:
+        fields = {"origin": f"[{origin}, 0.0, 0.0]", "resolution": resolution}
+        code, out, err = validate(capsys, ros_map(tmp_path, size="2 1", pixels="0 0", **fields))
+        assert code == 0 and f"valid map (2 x 1 cells of side {float(resolution):g}" in out, err
+    fields = {"origin": f"[{1e9 - 1999}, 0.0, 0.0]", "resolution": "1000"}
     code, out, err = validate(capsys, ros_map(tmp_path, size="2 1", pixels="0 0", **fields))
-    assert code == 0 and "valid map" in out, err
+    assert code == 1 and "beyond pathbench's limit of +-1e+09" in err, (out, err)
 
 
 # -- a .scen pair's optimal length and map size --------------------------------------------

@@ -39,7 +39,8 @@ ROS map_server ``.yaml`` + PGM
     ``[x0, x0 + W res] x [y0, y0 + H res]`` lies within
     ``+-``:data:`MAX_COORDINATE`, and a cell's side is at least
     :data:`MIN_RELATIVE_RESOLUTION` times the largest magnitude of those
-    coordinates (so neighbouring cell edges stay far apart in floating point).
+    coordinates (so rounding a coordinate moves it by far less than the
+    model's tolerance of 1e-9 of a cell).
 
 Maps larger than :data:`MAX_CELLS` cells on a side are refused before any
 grid is allocated.
@@ -73,14 +74,15 @@ __all__ = [
 ]
 
 MAX_CELLS = 4096
-# A map_server map's geometry (world units): the world's tolerance is 1e-9 of its size, or
-# 1e-9 for worlds smaller than 1, so a cell of at least MIN_RESOLUTION is a thousand
-# tolerances wide; coordinates within MAX_COORDINATE keep squared distances below 1e19; a cell
-# of MIN_RELATIVE_RESOLUTION times the largest coordinate spans about 2**22 units in the last
-# place of that coordinate.
+# A map_server map's geometry (world units). The world's tolerance is 1e-9 of its size (1e-9
+# for worlds smaller than 1) and 1e-9 of a cell on a raster. A cell of at least MIN_RESOLUTION
+# is a thousand of those tolerances wide; coordinates within MAX_COORDINATE keep squared
+# distances below 1e19; with a cell of at least MIN_RELATIVE_RESOLUTION times the largest
+# coordinate M, rounding a coordinate (1.1e-16 M at most) moves it by at most 1.1e-10 of a
+# cell, a ninth of the tolerance.
 MIN_RESOLUTION = 1e-6
 MAX_COORDINATE = 1e9
-MIN_RELATIVE_RESOLUTION = 1e-9
+MIN_RELATIVE_RESOLUTION = 1e-6
 # Digits of a plain PGM pixel read at once (int64 holds 18): a longer one exceeds any maxval.
 PIXEL_DIGITS = 18
 PGM_SPACE = b" \t\n\r\v\f"
@@ -531,8 +533,8 @@ def _check_geometry(path: Path, x0: float, y0: float, resolution: float, shape) 
         raise ValidationError(
             f"{path.name}: resolution: {resolution:g} is too fine for a map {largest:g} from "
             f"(0, 0): a cell's side must be at least {MIN_RELATIVE_RESOLUTION:g} of the map's "
-            f"largest coordinate ({MIN_RELATIVE_RESOLUTION * largest:g}) for its edges to be "
-            "represented apart"
+            f"largest coordinate ({MIN_RELATIVE_RESOLUTION * largest:g}), or rounding moves its "
+            "edges by more than the model's tolerance; move the origin nearer (0, 0)"
         )
 
 
