@@ -8,7 +8,7 @@ have no world: algorithms that plan in one refuse them.
 
 from __future__ import annotations
 
-from .problems import PROBLEMS, CMOP
+from .problems import CMOP, PROBLEMS
 from .suite import available_suites, load_suite, read_problem_file
 
 __all__ = ["CMOP", "PROBLEMS", "load_suite", "read_problem_file", "register"]

@@ -116,9 +116,7 @@ class OSY(CMOP):
 
     def objectives_constraints(self, X):
         x1, x2, x3, x4, x5, x6 = X.T
-        f1 = -(
-            25 * (x1 - 2) ** 2 + (x2 - 2) ** 2 + (x3 - 1) ** 2 + (x4 - 4) ** 2 + (x5 - 1) ** 2
-        )
+        f1 = -(25 * (x1 - 2) ** 2 + (x2 - 2) ** 2 + (x3 - 1) ** 2 + (x4 - 4) ** 2 + (x5 - 1) ** 2)
         f2 = (X**2).sum(axis=1)
         c = np.column_stack(
             [

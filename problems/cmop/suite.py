@@ -21,7 +21,7 @@ import numpy as np
 
 from pathbench.errors import UnknownNameError, ValidationError
 
-from .problems import PROBLEMS, CMOP
+from .problems import CMOP, PROBLEMS
 
 __all__ = [
     "ENCODING",
