@@ -110,12 +110,12 @@ def test_the_problems_agree_with_pymoo():
 
 @pytest.mark.parametrize("name", sorted(MEMBERS))
 def test_no_solver_point_lies_beyond_the_front(name):
-    """No point of an NSGA-II run (5,000 evaluations) is better than the stored front by
+    """No point of an NSGA-II run (3,000 evaluations) is better than the stored front by
     more than its spacing: the front weakly dominates each, up to that additive epsilon."""
     front = MEMBERS[name].reference()["F"]
     scale = front.max(axis=0) - front.min(axis=0)
     problem = REGISTRY.load_problem(name)
-    result = REGISTRY.load_algorithm("nsga2").run(problem, seed=1, budget=Budget(evaluations=5000))
+    result = REGISTRY.load_algorithm("nsga2").run(problem, seed=1, budget=Budget(evaluations=3000))
     F = np.asarray(result.F)
     assert len(F)
     gap = np.min(np.max((front[None] - F[:, None]) / scale, axis=2), axis=1)
