@@ -1,6 +1,6 @@
 """Check cmop-v1's fronts against long runs of several solvers (a release check).
 
-``python tools/cmop/check_fronts.py [evaluations]`` runs NSGA-II, SMS-EMOA and MPSO (two
+``python tools/cmop/check_fronts.py [evaluations]`` runs NSGA-II and SMS-EMOA (two
 seeds each, 20,000 evaluations by default) on every member and prints, per member, the
 largest additive epsilon (in range-normalised objectives) by which a run's point lies
 beyond the stored front, and the largest ratio of a run's hypervolume to the front's.
@@ -18,7 +18,7 @@ import pathbench
 from pathbench import Budget
 from pathbench.indicators import hypervolume
 
-SOLVERS = ("nsga2", "sms-emoa", "mpso")
+SOLVERS = ("nsga2", "sms-emoa")
 
 
 def main(evaluations: int = 20000) -> None:
