@@ -25,13 +25,12 @@ MEMBERS = {m.name: m for m in SUITE.problems}
 SPACING = 3e-3
 
 
-def _generator():
-    spec = importlib.util.spec_from_file_location(
-        "make_cmop_suite", ROOT / "tools/cmop/make_suite.py"
-    )
+def _tool(name: str):
+    """A module of tools/cmop (release tooling, not installed)."""
+    spec = importlib.util.spec_from_file_location(f"cmop_{name}", ROOT / f"tools/cmop/{name}.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("make_cmop_suite", module)
+    sys.modules.setdefault(f"cmop_{name}", module)
     spec.loader.exec_module(module)
     return module
 
@@ -80,7 +79,7 @@ def test_front_points_off_the_unconstrained_front_lie_on_a_constraint_boundary(n
 def test_the_analytic_fronts_regenerate_to_the_stored_ones():
     """The generator's fronts of BNH, SRN, TNK, OSY and CTP1 (formulas, no search) are the
     stored ones, point for point."""
-    generator = _generator()
+    generator = _tool("make_suite")
     for name in ("bnh", "srn", "tnk", "osy", "ctp1"):
         X, F = generator.front_of(name)
         stored = MEMBERS[name].reference()
@@ -168,3 +167,27 @@ def test_the_reader_takes_cmop_files_only(tmp_path):
     assert type(read_problem_file(right)) is PROBLEMS["bnh"]
     with pytest.raises(ValidationError, match="takes no options"):
         read_problem_file(right, n_var=3)
+
+
+def test_the_best_subset_bound_is_the_best_of_every_subset():
+    """The k-point bound of the report's summary equals the best hypervolume over every
+    k-subset of a small front (brute force)."""
+    from itertools import combinations
+
+    rng = np.random.default_rng(3)
+    f1 = np.sort(rng.random(9))
+    F = np.column_stack([f1, 1 - np.sqrt(f1) + 0.05 * rng.random(9)])
+    F = F[non_dominated(F)]
+    ref = (1.1, 1.2)
+    brute = max(hypervolume(F[list(c)], ref) for c in combinations(range(len(F)), 3))
+    bound = _tool("docs_report").best_subset_ratio(F, ref, 3)
+    assert bound == pytest.approx(brute / hypervolume(F, ref), rel=1e-12)
+
+
+def test_the_summary_flags_a_run_beyond_its_front():
+    """The report summary's check says so when a run's HV ratio is above 1."""
+    docs_report = _tool("docs_report")
+    good = {("bnh", "mpso"): [0.9, 0.95], ("bnh", "nsga2"): [0.99]}
+    assert "no run exceeds its reference front" in docs_report.ratio_table(good)
+    bad = {("bnh", "mpso"): [0.9, 1.001], ("bnh", "nsga2"): [0.99]}
+    assert "a run exceeds its front" in docs_report.ratio_table(bad)

@@ -236,14 +236,23 @@ def front_of(name: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _spaced(F: np.ndarray, step: float) -> np.ndarray:
-    """Indices of the points of ``F`` (sorted by f1) kept when walking along it: the first,
-    each one at least ``step`` (in the front's range-normalised objectives, by the largest
-    coordinate difference) from the last kept, and the last."""
+    """Indices of the points of ``F`` (non-dominated, sorted by f1) kept when walking along
+    it: the first, each one at least ``step`` (in the front's range-normalised objectives, by
+    the largest coordinate difference) from the last kept, and the last. Along such a front
+    f1 rises and f2 falls, so that difference grows with the index: the next kept point is
+    found by two binary searches."""
     Z = (F - F.min(axis=0)) / np.maximum(F.max(axis=0) - F.min(axis=0), 1e-300)
+    rising, falling = Z[:, 0], -Z[:, 1]
     chosen = [0]
-    for i in range(1, len(Z)):
-        if np.max(np.abs(Z[i] - Z[chosen[-1]])) >= step:
-            chosen.append(i)
+    while True:
+        i = chosen[-1]
+        nxt = min(
+            int(np.searchsorted(rising, rising[i] + step, side="left")),
+            int(np.searchsorted(falling, falling[i] + step, side="left")),
+        )
+        if nxt >= len(Z):
+            break
+        chosen.append(max(nxt, i + 1))
     if chosen[-1] != len(Z) - 1:
         chosen.append(len(Z) - 1)
     return np.asarray(chosen)
