@@ -162,6 +162,9 @@ def test_the_reader_takes_cmop_files_only(tmp_path):
     wrong.write_text('[cmop]\nproblem = "ctp9"\n', encoding="utf-8")
     with pytest.raises(ValidationError, match="wrong.toml: unknown cmop problem 'ctp9'"):
         read_problem_file(wrong)
+    nested = tmp_path / "nested.toml"
+    nested.write_bytes(b"start = " + b"[" * 5000)
+    assert read_problem_file(nested) is None  # too deep to parse: the other readers explain
     right = tmp_path / "right.toml"
     right.write_text('[cmop]\nproblem = "ctp9"\n'.replace("ctp9", "bnh"), encoding="utf-8")
     assert type(read_problem_file(right)) is PROBLEMS["bnh"]

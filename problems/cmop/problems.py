@@ -7,6 +7,7 @@ OSY's are divided by their constants, as in pymoo, the others are as defined).
 
 from __future__ import annotations
 
+import abc
 import math
 from types import MappingProxyType
 
@@ -51,9 +52,9 @@ class CMOP(Problem):
         F, G = self.objectives_constraints(X)
         return Evaluation(F, G)
 
+    @abc.abstractmethod
     def objectives_constraints(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(F, G)`` of a validated batch ``X``."""
-        raise NotImplementedError
 
 
 class BNH(CMOP):

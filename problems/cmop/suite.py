@@ -144,8 +144,8 @@ def read_problem_file(path, **overrides) -> CMOP | None:
         return None
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-        return None  # not this reader's to explain
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, RecursionError):
+        return None  # not this reader's to explain: the other readers say what is wrong
     table = data.get("cmop")
     if not isinstance(table, dict):
         return None
