@@ -14,7 +14,13 @@ import shapely
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
-from strategies import feasible_path_sample, path_scenario_data, polygon_worlds
+from strategies import (
+    feasible_path_sample,
+    lattice_polylines,
+    occupancy_rasters,
+    path_scenario_data,
+    polygon_worlds,
+)
 
 import pathbench
 from pathbench import Budget, ValidationError
@@ -251,6 +257,114 @@ def test_polygon_kernels_with_many_parts_match_the_numpy_clip():
     union = shapely.union_all(world.shapely_polygons)
     entering = shapely.relate_pattern(shapely.linestrings(lines[free]), union, "T********")
     assert 0 < free.sum() < len(lines) and not entering.any()
+
+
+@st.composite
+def many_part_worlds(draw):
+    """Worlds of 33 to 90 convex parts: rectangles on a jittered lattice (some touching or
+    overlapping a neighbour, so united and triangulated) and polylines between their corners,
+    along their edges, across the whole world, beyond the parts' extent and of zero length."""
+    cols, rows = draw(st.integers(4, 10)), draw(st.integers(4, 9))
+    size = draw(st.sampled_from([0.3, 0.6, 1.0, 1.2]))  # 1.0 touches, 1.2 overlaps
+    jitter = st.floats(0.0, 0.5).map(lambda x: round(x, 3))
+    polygons = []
+    for c in range(cols):
+        for r in range(rows):
+            x0, y0 = c * 10.0 + draw(jitter), r * 10.0 + draw(jitter)
+            w, h = 10.0 * size * draw(st.floats(0.5, 1.0)), 10.0 * size * draw(st.floats(0.5, 1.0))
+            polygons.append(np.array([[x0, y0], [x0 + w, y0], [x0 + w, y0 + h], [x0, y0 + h]]))
+    bounds = (-15.0, -15.0, cols * 10.0 + 15.0, rows * 10.0 + 15.0)
+    world = World(bounds[:2], bounds[2:], bounds, polygons=polygons)
+    assume(world._n_parts > 32)
+    corners = np.vstack(polygons)
+    n, v = draw(st.integers(1, 8)), draw(st.integers(2, 5))
+    vertex = st.one_of(
+        st.integers(0, len(corners) - 1).map(lambda k: tuple(corners[k])),
+        st.tuples(
+            st.floats(bounds[0] - 5, bounds[2] + 5).map(lambda x: round(x, 6)),
+            st.floats(bounds[1] - 5, bounds[3] + 5).map(lambda x: round(x, 6)),
+        ),
+    )
+    lines = np.array([[draw(vertex) for _ in range(v)] for _ in range(n)], dtype=float)
+    if draw(st.booleans()):  # along a rectangle's edge and on to the next
+        k = draw(st.integers(0, len(polygons) - 1))
+        p = polygons[k]
+        lines[0, :2] = [p[0], p[0] + (p[1] - p[0]) * draw(st.floats(0.0, 3.0))]
+    return world, lines
+
+
+@needs_numba
+@settings(max_examples=40, deadline=None)
+@given(many_part_worlds())
+def test_indexed_polygon_clip_matches_the_numpy_clip(case):
+    """With more than 32 convex parts the compiled clip takes its candidates from a uniform
+    grid over the parts: every segment's blocked length is the NumPy code's (R-tree
+    candidates), bit for bit, and a polyline it finds free enters no obstacle (shapely)."""
+    world, lines = case
+    got = blocked_with(world, lines, "numba")
+    np.testing.assert_array_equal(got, blocked_with(world, lines, "numpy"))
+    free = got.sum(axis=1) <= 0.0
+    union = shapely.union_all(world.shapely_polygons)
+    geoms = shapely.linestrings(lines[free]) if free.any() else []
+    assert not np.any(shapely.relate_pattern(geoms, union, "T********"))
+
+
+def test_the_part_grid_lists_every_part_its_box_meets():
+    """Each part is listed, once per cell, in every cell its widened bounding box meets, and
+    in increasing order within a cell."""
+    rng = np.random.default_rng(2)
+    lo = rng.uniform(0, 50, (200, 2))
+    bbox = np.hstack([lo, lo + rng.uniform(0.1, 8, (200, 2))])
+    normals, offsets = np.zeros((200, 1, 2)), np.ones((200, 1))
+    grid = kernels.part_grid(bbox, 1e-7, normals, offsets)
+    x0, y0, side, cols, rows = grid.frame[:5]
+    for cell in range(int(cols * rows)):
+        listed = grid.parts[grid.ptr[cell] : grid.ptr[cell + 1]]
+        assert np.all(np.diff(listed) > 0)
+        r, c = divmod(cell, int(cols))
+        meets = (
+            (bbox[:, 0] - 1e-7 <= x0 + (c + 1) * side)
+            & (bbox[:, 2] + 1e-7 >= x0 + c * side)
+            & (bbox[:, 1] - 1e-7 <= y0 + (r + 1) * side)
+            & (bbox[:, 3] + 1e-7 >= y0 + r * side)
+        )
+        assert set(np.flatnonzero(meets)) <= set(listed.tolist())
+
+
+# -- the raster walk ---------------------------------------------------------------------
+
+Raster = sys.modules[pp.__name__ + ".world"].Raster
+
+
+@needs_numba
+@settings(max_examples=80, deadline=None)
+@given(case=occupancy_rasters(max_side=9), data=st.data())
+def test_compiled_raster_walk_matches_the_numpy_walk(case, data):
+    """On random rasters (any origin and resolution) and polylines on the half-cell lattice
+    (along grid lines, through corners and contacts, beyond the map) or anywhere, the compiled
+    walk gives the NumPy walk's blocked length of every segment, bit for bit."""
+    raster = case
+    world = World((0, 0), (1, 1), (-100, -100, 100, 100), raster=raster)
+    lines = data.draw(lattice_polylines(raster, max_rows=8))
+    np.testing.assert_array_equal(
+        blocked_with(world, lines, "numba"), blocked_with(world, lines, "numpy")
+    )
+
+
+@needs_numba
+def test_compiled_raster_walk_on_a_large_map():
+    """A 300 x 200 random map, long segments anywhere and on the lattice (crossing hundreds of
+    lines, the pairwise order of the sum included): the NumPy walk's bits."""
+    rng = np.random.default_rng(4)
+    raster = Raster(rng.random((200, 300)) < 0.3, (-7.0, 3.0), 0.5)
+    world = World((0, 0), (1, 1), raster.extent, raster=raster)
+    x0, y0, x1, y1 = raster.extent
+    lines = rng.uniform((x0 - 5, y0 - 5), (x1 + 5, y1 + 5), (2_000, 4, 2))
+    lines[:500] = np.round(lines[:500] * 4) / 4
+    lines[500:700, :, 1] = np.round(lines[500:700, :, 1])  # some along grid lines
+    np.testing.assert_array_equal(
+        blocked_with(world, lines, "numba"), blocked_with(world, lines, "numpy")
+    )
 
 
 @needs_numba

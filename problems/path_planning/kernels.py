@@ -53,6 +53,7 @@ import sys
 import threading
 import types
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -61,6 +62,9 @@ __all__ = [
     "ENV",
     "backend",
     "convex_length",
+    "band_walk",
+    "convex_length_indexed",
+    "part_grid",
     "near_lines",
     "evaluate_lines",
     "numba_available",
@@ -182,6 +186,41 @@ def warm_up(*groups: str) -> None:
                 np.empty(1),
             )
             k.near_lines(seg, seg, np.zeros(1), seg, seg, 0.0, np.empty(1, dtype=np.bool_))
+            one = np.zeros((2, 2), dtype=np.bool_)
+            k.band_walk(
+                np.full((1, 2), 0.5),
+                np.full((1, 2), 0.5),
+                1,
+                1,
+                np.zeros(3, dtype=np.float32),
+                np.zeros(3, dtype=np.int8),
+                np.zeros(6, dtype=np.int16),
+                np.zeros(6, dtype=np.int8),
+                one[:, :1].copy(),
+                np.zeros((2, 2), dtype=np.float32),
+                one,
+                np.zeros((2, 3), dtype=np.int32),
+                0.0,
+                np.empty(1),
+                np.empty(1),
+            )
+            grid = part_grid(
+                np.array([[0.0, 0.0, 1.0, 1.0]]), 0.0, np.zeros((1, 1, 2)), np.ones((1, 1))
+            )
+            k.convex_grid(
+                seg,
+                seg,
+                seg,
+                np.zeros(1),
+                0.0,
+                grid.frame,
+                grid.ptr,
+                grid.parts,
+                grid.boxes,
+                grid.normals,
+                grid.offsets,
+                np.empty(1),
+            )
             k.warm.add("world")
 
 
@@ -429,6 +468,151 @@ def convex_length(a, b, d, seg_len, normals, offsets, bbox, tolerance, candidate
         out,
     )
     return out
+
+
+class PartGrid(NamedTuple):
+    """A uniform grid over the convex parts' bounding boxes: which parts each cell meets.
+
+    ``frame``: the grid's lower-left corner x, y, its cell side, its columns
+    and rows, the margin its cells were widened by and the number of parts;
+    ``ptr`` ``(cells + 1,)`` and ``parts`` the parts of cell ``row * columns +
+    column``, in increasing order, as ``parts[ptr[c] : ptr[c + 1]]`` (a CSR
+    list). Per listed part, in the same order (read in sequence as the cells
+    are): ``boxes`` the centre and half sides ``(cx, cy, hx, hy)`` of its
+    bounding box widened by the margin, ``normals`` and ``offsets`` its
+    half-planes (copies of the parts' own, so the clip is the same).
+    """
+
+    frame: np.ndarray
+    ptr: np.ndarray
+    parts: np.ndarray
+    boxes: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+
+
+# Grid cells per convex part (about; measured in benchmarks/bench_polygons.py), and the
+# largest grid built.
+_GRID_CELLS_PER_PART = 0.0625
+_GRID_MAX_CELLS = 1 << 22
+
+
+def part_grid(bbox, margin: float, normals, offsets) -> PartGrid:
+    """The :class:`PartGrid` of parts with bounding boxes ``bbox`` ``(P, 4)``.
+
+    ``normals`` ``(P, E, 2)`` and ``offsets`` ``(P, E)``: the parts'
+    half-planes (``_ConvexSet``). A part is listed in every cell its
+    bounding box, widened by ``margin``, meets (closed), so a segment that
+    enters a part's interior passes a cell that lists it. The cells are
+    squares, about ``P / 16`` of them over the boxes' extent.
+    """
+    bbox = np.asarray(bbox, dtype=np.float64).reshape(-1, 4)
+    normals = _f64(normals)
+    offsets = _f64(offsets)
+    n = len(bbox)
+    if n == 0:
+        return PartGrid(
+            np.array([0.0, 0.0, 1.0, 1.0, 1.0, float(margin), 0.0]),
+            np.zeros(2, dtype=np.int64),
+            np.zeros(0, dtype=np.int64),
+            np.zeros((0, 4)),
+            normals[:0],
+            offsets[:0],
+        )
+    x0, y0 = bbox[:, 0].min() - margin, bbox[:, 1].min() - margin
+    x1, y1 = bbox[:, 2].max() + margin, bbox[:, 3].max() + margin
+    width, height = max(x1 - x0, 1e-300), max(y1 - y0, 1e-300)
+    cells = min(max(_GRID_CELLS_PER_PART * n, 1.0), _GRID_MAX_CELLS)
+    side = math.sqrt(width * height / cells)
+    # Not thinner than the extent allows (a long thin extent still gets square cells).
+    side = max(side, width / cells, height / cells)
+    cols = max(1, min(int(math.ceil(width / side)), _GRID_MAX_CELLS))
+    rows = max(1, min(int(math.ceil(height / side)), _GRID_MAX_CELLS // cols))
+    side = max(width / cols, height / rows)
+    c0 = np.clip(np.floor((bbox[:, 0] - margin - x0) / side), 0, cols - 1).astype(np.int64)
+    c1 = np.clip(np.floor((bbox[:, 2] + margin - x0) / side), 0, cols - 1).astype(np.int64)
+    r0 = np.clip(np.floor((bbox[:, 1] - margin - y0) / side), 0, rows - 1).astype(np.int64)
+    r1 = np.clip(np.floor((bbox[:, 3] + margin - y0) / side), 0, rows - 1).astype(np.int64)
+    nc, nr = c1 - c0 + 1, r1 - r0 + 1
+    count = nc * nr
+    part = np.repeat(np.arange(n, dtype=np.int64), count)
+    first = np.zeros(n, dtype=np.int64)
+    np.cumsum(count[:-1], out=first[1:])
+    k = np.arange(int(count.sum()), dtype=np.int64) - np.repeat(first, count)
+    col = np.repeat(c0, count) + k % np.repeat(nc, count)
+    row = np.repeat(r0, count) + k // np.repeat(nc, count)
+    cell = row * cols + col
+    order = np.argsort(cell, kind="stable")  # parts stay in increasing order within a cell
+    ptr = np.zeros(rows * cols + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cell, minlength=rows * cols), out=ptr[1:])
+    frame = np.array([x0, y0, side, float(cols), float(rows), float(margin), float(n)])
+    listed = np.ascontiguousarray(part[order])
+    centre = (bbox[:, :2] + bbox[:, 2:]) / 2
+    half = (bbox[:, 2:] - bbox[:, :2]) / 2 + margin
+    boxes = np.ascontiguousarray(np.hstack([centre, half])[listed])
+    return PartGrid(frame, ptr, listed, boxes, normals[listed], offsets[listed])
+
+
+def convex_length_indexed(a, b, d, seg_len, tolerance, grid: PartGrid):
+    """:func:`convex_length` with candidates from a :class:`PartGrid`, compiled.
+
+    Each segment visits the grid cells it passes (widened by the grid's
+    margin), clips against the parts they list whose boxes its line meets,
+    and sums the fractions in the parts' order, so the result is
+    :func:`convex_length`'s bit for bit (a part the segment does not enter
+    adds nothing either way). Its cost grows with the cells a segment passes
+    and the parts listed there, not with the parts whose bounding boxes meet
+    the segment's.
+    """
+    out = np.empty(len(a))
+    _kernels().convex_grid(
+        _f64(a),
+        _f64(b),
+        _f64(d),
+        _f64(seg_len),
+        float(tolerance),
+        grid.frame,
+        grid.ptr,
+        grid.parts,
+        grid.boxes,
+        grid.normals,
+        grid.offsets,
+        out,
+    )
+    return out
+
+
+def band_walk(pa, pb, tables, tolerance):
+    """``Raster._band_walk`` compiled: ``(measure, contacts)`` of segments with ``|dv| <= |du|``.
+
+    ``pa``, ``pb`` ``(M, 2)`` the clipped segments in cell units (NaN rows
+    empty), ``tables`` the raster's row tables (``Raster._row_tables``).
+    Segment by segment, the NumPy walk's arithmetic in its order (the end
+    terms from the prefix sums, the crossed lines' terms summed as
+    ``np.add.reduceat`` sums them: the first plus the pairwise sum of the
+    others; the same contacts), so
+    the same bits.
+    """
+    m = len(pa)
+    measure, contacts = np.empty(m), np.empty(m)
+    _kernels().band_walk(
+        _f64(pa),
+        _f64(pb),
+        tables["rows"],
+        tables["cols"],
+        tables["pre"],
+        tables["occ"],
+        tables["qpre"],
+        tables["qocc"],
+        tables["both"],
+        tables["line_pre"],
+        tables["contact_c"],
+        tables["contact_pre"],
+        float(tolerance),
+        measure,
+        contacts,
+    )
+    return measure, contacts
 
 
 def near_lines(a, d, seg_len, points, directions, tolerance):
@@ -729,6 +913,169 @@ def _convex_kernel(a, b, d, seg_len, normals, offsets, bbox, tol, ptr, parts, ou
         out[i] = total * seg_len[i]
 
 
+def _band_walk_kernel(
+    pa, pb, rows, cols, pre, occ, qpre, qocc, both, line_pre, contact, contact_pre, tol, out, hits
+):
+    """The row-band walk of ``Raster._band_walk``, one segment at a time (see :func:`band_walk`)."""
+    width = cols + 2
+    q = np.empty(rows + 2)
+    for j in range(pa.shape[0]):
+        ua, va, ub, vb = pa[j, 0], pa[j, 1], pb[j, 0], pb[j, 1]
+        if math.isnan(ua):
+            out[j] = 0.0
+            hits[j] = 0.0
+            continue
+        if va > vb:  # walk from the end with the smaller v
+            ua, va, ub, vb = ub, vb, ua, va
+        dv = vb - va
+        flat = dv == 0
+        slope = 0.0 if flat else (ub - ua) / dv
+        row0 = min(math.floor(va), rows - 1.0)
+        kmin = row0 + 1.0
+        crossings = 0 if flat else int(max(math.ceil(vb) - kmin, 0.0))
+        # End terms: P_last(u_end) - P_first(u_start).
+        up = ub + 1.0
+        c = int(up)
+        f = int(row0 + crossings) * width + c
+        last = pre[f] + (up - c) * occ[f]
+        up = ua + 1.0
+        c = int(up)
+        f = int(row0) * width + c
+        measure = last - (pre[f] + (up - c) * occ[f])
+        count = 0.0
+        if crossings > 0:
+            if crossings > q.shape[0]:  # not inside the raster: the clip puts it there
+                q = np.empty(crossings)
+            base = (ua + (kmin - va) * slope) + 1.0
+            k0 = int(kmin)
+            for i in range(crossings):
+                k = k0 + i
+                u = base + i * slope
+                u = min(max(u, 0.0), width - 1.0)
+                c = int(u)
+                frac = u - c
+                f = k * width + c
+                q[i] = qpre[f] + frac * qocc[f]
+                if abs(frac - 0.5) >= 0.5 - tol:
+                    if contact[k, int(np.rint(u)) - 1]:
+                        count += 1.0
+            # np.add.reduceat's order: the first term, plus the pairwise sum of the others.
+            measure += q[0] + _pairwise_sum(q[1:], crossings - 1)
+        measure = abs(measure)
+        if measure <= tol:
+            measure = 0.0
+        on_line = flat and va == np.rint(va)
+        if on_line:
+            # On a grid line: the interior is where both neighbouring rows are occupied.
+            k = int(va)
+            lo_u, hi_u = min(ua, ub), max(ua, ub)
+            c = min(int(hi_u), cols - 1)
+            at_hi = line_pre[k, c] + (hi_u - c) * both[k, c]
+            c = min(int(lo_u), cols - 1)
+            measure = at_hi - (line_pre[k, c] + (lo_u - c) * both[k, c])
+            c_lo = int(math.ceil(lo_u))
+            c_hi = int(math.floor(hi_u)) + 1
+            count = float(contact_pre[k, c_hi] - contact_pre[k, min(c_lo, c_hi)])
+        else:
+            # End points on a grid point that is a corner contact.
+            if ua == np.rint(ua) and va == np.rint(va) and contact[int(va), int(ua)]:
+                count += 1.0
+            if ub == np.rint(ub) and vb == np.rint(vb) and contact[int(vb), int(ub)]:
+                count += 1.0
+        out[j] = measure
+        hits[j] = count
+
+
+def _cell_index(x, n):
+    """``floor(x)`` as an integer clamped to ``-1 .. n`` (x finite or not)."""
+    if not x >= 0.0:  # below the grid, or NaN
+        return -1
+    if x >= n:
+        return n
+    return int(math.floor(x))
+
+
+def _convex_grid_kernel(a, b, d, seg_len, tol, frame, ptr, parts, boxes, normals, offsets, out):
+    """The clip of :func:`_convex_kernel` on the parts listed in the cells each segment passes.
+
+    Column by column of the grid, the rows the segment spans there (its ends'
+    x widened by the margin, the y it has at them, widened again); each part
+    is clipped once per segment (``seen``), and the fractions of the parts
+    it enters are summed in increasing part order, as the sorted candidates
+    of :func:`convex_length` are.
+    """
+    m = a.shape[0]
+    x0, y0, side = frame[0], frame[1], frame[2]
+    cols, rows, margin, n_parts = int(frame[3]), int(frame[4]), frame[5], int(frame[6])
+    inverse = 1.0 / side
+    seen = np.full(n_parts, -1, dtype=np.int64)
+    hit_part = np.empty(n_parts, dtype=np.int64)
+    hit_frac = np.empty(n_parts)
+    for i in range(m):
+        ax, ay, dx, dy = a[i, 0], a[i, 1], d[i, 0], d[i, 1]
+        lox, hix = min(ax, b[i, 0]), max(ax, b[i, 0])
+        loy, hiy = min(ay, b[i, 1]), max(ay, b[i, 1])
+        hits = 0
+        slack = margin * seg_len[i]  # round-off in the line test, far above it
+        gx0 = _cell_index((lox - margin - x0) * inverse, cols)
+        gx1 = _cell_index((hix + margin - x0) * inverse, cols)
+        gy0 = _cell_index((loy - margin - y0) * inverse, rows)
+        gy1 = _cell_index((hiy + margin - y0) * inverse, rows)
+        finite = math.isfinite(lox + hix + loy + hiy)  # else no part (as the R-tree finds)
+        if finite and gx1 >= 0 and gx0 < cols and gy1 >= 0 and gy0 < rows:
+            c_lo, c_hi = max(gx0, 0), min(gx1, cols - 1)
+            slope = dy / dx if dx != 0.0 else 0.0
+            for c in range(c_lo, c_hi + 1):
+                # The segment's y over this column (widened by the margin), within its extent.
+                if dx != 0.0 and c_lo < c_hi:
+                    xa = max(x0 + c * side - margin, lox)
+                    xb = min(x0 + (c + 1) * side + margin, hix)
+                    ya = ay + (xa - ax) * slope
+                    yb = ay + (xb - ax) * slope
+                    ylo = max(min(ya, yb) - margin, loy)
+                    yhi = min(max(ya, yb) + margin, hiy)
+                else:
+                    ylo, yhi = loy, hiy
+                r_lo = max(_cell_index((ylo - margin - y0) * inverse, rows), 0)
+                r_hi = min(_cell_index((yhi + margin - y0) * inverse, rows), rows - 1)
+                for r in range(r_lo, r_hi + 1):
+                    cell = r * cols + c
+                    for q in range(ptr[cell], ptr[cell + 1]):
+                        # A part whose widened box the segment's line or extent misses is not
+                        # entered: its clip would give nothing (within the tolerance).
+                        cx, cy, hx, hy = boxes[q, 0], boxes[q, 1], boxes[q, 2], boxes[q, 3]
+                        if (
+                            abs((cx - ax) * dy - (cy - ay) * dx)
+                            > hx * abs(dy) + hy * abs(dx) + slack
+                            or cx - hx > hix
+                            or cx + hx < lox
+                            or cy - hy > hiy
+                            or cy + hy < loy
+                        ):
+                            continue
+                        j = parts[q]
+                        if seen[j] == i:
+                            continue
+                        seen[j] = i
+                        frac = _clip_fraction(ax, ay, dx, dy, normals, offsets, q, tol)
+                        # Round-off along an edge (parallel only up to an ulp): touching.
+                        if frac * seg_len[i] <= tol:
+                            continue
+                        # Kept sorted by part (few hits per segment): insertion.
+                        h = hits
+                        while h > 0 and hit_part[h - 1] > j:
+                            hit_part[h] = hit_part[h - 1]
+                            hit_frac[h] = hit_frac[h - 1]
+                            h -= 1
+                        hit_part[h] = j
+                        hit_frac[h] = frac
+                        hits += 1
+        total = 0.0
+        for h in range(hits):
+            total += hit_frac[h]
+        out[i] = total * seg_len[i]
+
+
 def _near_lines_kernel(a, d, seg_len, points, directions, tol, out):
     for i in range(a.shape[0]):
         hit = False
@@ -783,6 +1130,7 @@ class _Compiled:
         ns._to_world = jit(ns._to_world)
         ns._grade_row = jit(ns._grade_row)
         ns._clip_fraction = jit(ns._clip_fraction)
+        ns._cell_index = jit(ns._cell_index)
         self.grade_arguments = jit(ns._grade_arguments)
         self.largest_grade = jit(ns._largest_grade)
         self.largest_grade_into = jit(ns._largest_grade_into)
@@ -790,6 +1138,8 @@ class _Compiled:
         self.frame_points = jit(ns._frame_points)
         self.lines = jit(ns._lines_kernel)
         self.convex = jit(ns._convex_kernel)
+        self.convex_grid = jit(ns._convex_grid_kernel)
+        self.band_walk = jit(ns._band_walk_kernel)
         self.near_lines = jit(ns._near_lines_kernel)
         self.warm: set[str] = set()  # the groups of warm_up done
 

@@ -372,6 +372,21 @@ class Raster:
     def _band_walk(self, pa: np.ndarray, pb: np.ndarray, transposed: bool):
         """Blocked measure along u (cell units) and contact count of segments with |dv| <= |du|.
 
+        Compiled where ``PATHBENCH_KERNELS`` allows it (``kernels.band_walk``, the same bits),
+        else :meth:`_band_walk_numpy`.
+        """
+        from . import kernels
+
+        if kernels.backend() == "numba":
+            tb = self._row_tables(transposed)
+            if "contact_c" not in tb:
+                tb["contact_c"] = np.ascontiguousarray(tb["contact"])
+            return kernels.band_walk(pa, pb, tb, TOLERANCE)
+        return self._band_walk_numpy(pa, pb, transposed)
+
+    def _band_walk_numpy(self, pa: np.ndarray, pb: np.ndarray, transposed: bool):
+        """Blocked measure along u (cell units) and contact count of segments with |dv| <= |du|.
+
         The segments lie inside the raster (clipped; NaN rows are empty).
         Cut at the horizontal grid lines it crosses, a segment stays in one
         row per piece, where the occupied measure of its u-range is a
@@ -951,12 +966,11 @@ class World:
         # Convex obstacles: clip against half-planes, obstacle by obstacle.
         from . import kernels
 
-        if kernels.backend() == "numba":  # the compiled twin of the clip below, bit for bit
-            candidates = None
-            if self._n_parts > 32:
-                assert self._tree is not None  # built whenever there are parts
-                boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
-                candidates = self._tree.query(boxes)
+        if kernels.backend() == "numba" and self._n_parts > 32:
+            # The compiled clip on the parts listed in the grid cells each segment passes: the
+            # clip below, bit for bit, at a cost that grows with the cells a segment passes.
+            out = kernels.convex_length_indexed(a, b, d, seg_len, self.tolerance, self._part_grid())
+        elif kernels.backend() == "numba":  # the compiled twin of the clip below, bit for bit
             out = kernels.convex_length(
                 a,
                 b,
@@ -966,7 +980,6 @@ class World:
                 self._convex.offsets,
                 self._bbox,
                 self.tolerance,
-                candidates,
             )
         else:
             out = np.zeros(m)
@@ -996,6 +1009,17 @@ class World:
                 inside |= shapely.contains_properly(piece, points)
             out[still[inside]] = POINT_PENALTY
         return out
+
+    def _part_grid(self):
+        """The uniform grid of the convex parts (``kernels.part_grid``), built on first use."""
+        grid = self.__dict__.get("_part_grid_index")
+        if grid is None:
+            from . import kernels
+
+            grid = self.__dict__["_part_grid_index"] = kernels.part_grid(
+                self._bbox, self.tolerance, self._convex.normals, self._convex.offsets
+            )
+        return grid
 
     def _convex_length(self, a, d, seg_len, lo, hi):
         """Per segment, its length inside the convex parts (half-plane clips, NumPy)."""
