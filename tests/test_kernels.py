@@ -90,6 +90,36 @@ def test_lines_kernel_matches_the_numpy_evaluation(case):
 
 
 @needs_numba
+@settings(max_examples=40, deadline=None)
+@given(scenario_and_batch())
+def test_fast_rounding_of_the_lines_kernel_stays_within_1e15(case):
+    """PATHBENCH_LINES_ROUNDING=fast (lengths by sqrt, exp inline): the NumPy evaluation's G
+    and collisions bit for bit, its F within 1e-15 relative."""
+    problem, X = case
+    ref = evaluate_with(problem, X, "numpy")
+    saved = os.environ.get(kernels.ROUNDING_ENV)
+    os.environ[kernels.ROUNDING_ENV] = "fast"
+    try:
+        got = evaluate_with(problem, X, "numba")
+    finally:
+        if saved is None:
+            del os.environ[kernels.ROUNDING_ENV]
+        else:
+            os.environ[kernels.ROUNDING_ENV] = saved
+    np.testing.assert_array_equal(got.G, ref.G)
+    np.testing.assert_array_equal(got.extras["collisions"], ref.extras["collisions"])
+    np.testing.assert_allclose(got.F, ref.F, rtol=1e-15, atol=0.0)
+
+
+def test_an_unknown_rounding_is_an_error_naming_it(monkeypatch):
+    monkeypatch.setenv(kernels.ROUNDING_ENV, "fsat")
+    with pytest.raises(ValidationError, match="did you mean 'fast'"):
+        kernels.lines_rounding()
+    monkeypatch.delenv(kernels.ROUNDING_ENV)
+    assert kernels.lines_rounding() == "numpy"
+
+
+@needs_numba
 @pytest.mark.parametrize("name", ["paper-exp1", "paper-exp2"])
 @pytest.mark.parametrize("lines", [9, 49])
 def test_lines_kernel_on_the_paper_scenarios(name, lines):

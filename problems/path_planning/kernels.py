@@ -67,6 +67,7 @@ __all__ = [
     "part_grid",
     "near_lines",
     "evaluate_lines",
+    "lines_rounding",
     "numba_available",
     "polyline_length_danger",
     "polyline_length_danger_numpy",
@@ -125,6 +126,32 @@ def backend() -> str:
     return chosen
 
 
+ROUNDING_ENV = "PATHBENCH_LINES_ROUNDING"
+ROUNDINGS = ("numpy", "fast")
+
+
+def lines_rounding() -> str:
+    """How the compiled lines kernel rounds: ``"numpy"`` or ``"fast"`` (the environment).
+
+    ``PATHBENCH_LINES_ROUNDING``: ``numpy`` (the default), NumPy's bits (the
+    module note); ``fast``, the segment lengths by ``sqrt`` and ``exp`` in
+    the kernel's own pass (see :func:`evaluate_lines`): G and collisions
+    the same, F within 1e-15 relative of NumPy's, up to about twice as fast
+    (``benchmarks/bench_bound.py``). Read at every call, as
+    ``PATHBENCH_KERNELS`` is.
+    """
+    raw = os.environ.get(ROUNDING_ENV, "")
+    choice = raw.strip().lower() or "numpy"
+    if choice not in ROUNDINGS:
+        from pathbench.errors import ValidationError, did_you_mean
+
+        hint = did_you_mean(choice, ROUNDINGS)
+        raise ValidationError(
+            [f"{ROUNDING_ENV}={raw!r} is not one of {', '.join(repr(r) for r in ROUNDINGS)}{hint}"]
+        )
+    return choice
+
+
 WARM_GROUPS = ("lines", "world")
 
 
@@ -165,6 +192,7 @@ def warm_up(*groups: str) -> None:
                 col,
                 graded,
                 case,
+                False,
             )
             k.largest_grade_into(graded, case, F)
             k.frame_points(points, np.eye(2), np.zeros(2), 1.0, np.empty_like(points))
@@ -348,6 +376,13 @@ def evaluate_lines(problem, X):
     ordinates and the grid's prefix sums, as the NumPy code of
     :meth:`PathPlanningProblem._evaluate` does; the danger degree follows
     with NumPy's ``exp`` (see :func:`_compiled_danger`).
+
+    With ``PATHBENCH_LINES_ROUNDING=fast`` (:func:`lines_rounding`) the same
+    pass takes each segment's length as ``sqrt(dx^2 + dy^2)`` instead of
+    the C library's ``hypot`` and the grades' ``exp`` from the C library in
+    the pass, instead of NumPy's: G and the collisions are the same, F
+    differs from NumPy's in the last bits (each length and ``exp`` within
+    an ulp or two; within 1e-15 relative).
     """
     X = np.ascontiguousarray(X, dtype=np.float64)
     n, m = X.shape
@@ -358,10 +393,14 @@ def evaluate_lines(problem, X):
     F = np.empty((n, 2))
     G = np.empty((n, 1))
     collisions = np.empty((n, m), dtype=np.bool_)
+    k = _kernels()
+    if lines_rounding() == "fast":
+        unused, no_case = np.empty((0, sources.shape[1])), np.empty((0, 0), dtype=np.int8)
+        k.lines(X, x_lines, frame, sources, prefix, F, G, collisions, unused, no_case, True)
+        return F, G, collisions
     graded = np.empty((n, sources.shape[1]))
     case = np.empty((n, sources.shape[1]), dtype=np.int8)
-    k = _kernels()
-    k.lines(X, x_lines, frame, sources, prefix, F, G, collisions, graded, case)
+    k.lines(X, x_lines, frame, sources, prefix, F, G, collisions, graded, case, False)
     if sources.shape[1]:
         np.exp(graded, out=graded)
         k.largest_grade_into(graded, case, F)
@@ -773,14 +812,15 @@ def _frame_points(local, rotation, origin, fused, out):
             )
 
 
-def _lines_kernel(X, x_lines, frame, sources, prefix, F, G, col, graded, case):
+def _lines_kernel(X, x_lines, frame, sources, prefix, F, G, col, graded, case, fast):
     """The paper's encoding, path by path: see :func:`evaluate_lines`.
 
     Per segment: its world ends, its length (summed in NumPy's pairwise
     order), the squared distance from each source (the reference's
     arithmetic of :func:`polyline_length_danger_numpy`), and the occupied
     cells of its grid column between its ends' rows. Per path, the
-    arguments of ``exp`` and the cases of each source (:func:`_grade_row`).
+    arguments of ``exp`` and the cases of each source (:func:`_grade_row`);
+    ``fast``: lengths by ``sqrt`` and the danger degree itself, into ``F``.
     """
     n, m = X.shape
     k = sources.shape[1]
@@ -805,8 +845,8 @@ def _lines_kernel(X, x_lines, frame, sources, prefix, F, G, col, graded, case):
             wx1, wy1 = _to_world(x_lines[s + 1], y1, r00, r01, r10, r11, ox, oy, fused)
             dx = wx1 - wx0
             dy = wy1 - wy0
-            seg[s] = math.hypot(dx, dy)
             denom = dx * dx + dy * dy
+            seg[s] = math.sqrt(denom) if fast else math.hypot(dx, dy)
             for j in range(k):
                 px = sources[0, j] - wx0
                 py = sources[1, j] - wy0
@@ -829,7 +869,10 @@ def _lines_kernel(X, x_lines, frame, sources, prefix, F, G, col, graded, case):
             wx0, wy0 = wx1, wy1
         F[i, 0] = _pairwise_sum(seg, m + 1)
         G[i, 0] = occupied_total / passed_total
-        _grade_row(best, sources[2], sources[3], beta, graded[i], case[i])
+        if fast:
+            F[i, 1] = _danger_row(best, sources[2], sources[3], beta)
+        else:
+            _grade_row(best, sources[2], sources[3], beta, graded[i], case[i])
 
 
 def _grade_row(best, d_min, d_max, beta, graded, case):
@@ -845,6 +888,22 @@ def _grade_row(best, d_min, d_max, beta, graded, case):
         else:
             case[j] = 2
             graded[j] = -beta * (d - d_min[j]) / (d_max[j] - d_min[j])
+
+
+def _danger_row(best, d_min, d_max, beta):
+    """The danger degree from the squared distances ``best`` (K,), ``exp`` inline (0 if K = 0)."""
+    top = 0.0
+    for j in range(best.shape[0]):
+        d = math.sqrt(best[j])
+        if d <= d_min[j]:
+            f = 1.0
+        elif d >= d_max[j]:
+            f = 0.0
+        else:
+            f = math.exp(-beta * (d - d_min[j]) / (d_max[j] - d_min[j]))
+        if j == 0 or f > top:
+            top = f
+    return top
 
 
 def _largest_grade_into(graded, case, F):
@@ -1129,6 +1188,7 @@ class _Compiled:
         ns._row_of = jit(ns._row_of)
         ns._to_world = jit(ns._to_world)
         ns._grade_row = jit(ns._grade_row)
+        ns._danger_row = jit(ns._danger_row)
         ns._clip_fraction = jit(ns._clip_fraction)
         ns._cell_index = jit(ns._cell_index)
         self.grade_arguments = jit(ns._grade_arguments)
