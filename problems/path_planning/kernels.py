@@ -1,9 +1,15 @@
 """Compiled evaluation kernels of the path problem, each with a NumPy reference.
 
-Two kernels:
+The kernels:
 
 * :func:`polyline_length_danger`: length and danger degree of general
   polylines ``(N, V, 2)`` in world coordinates (any encoding);
+* :func:`convex_length` and :func:`convex_length_indexed`: the length of
+  segments inside convex parts (the polygon worlds' half-plane clip), the
+  second with candidates from a uniform grid over the parts
+  (:func:`part_grid`), whose cost grows with the grid cells a segment
+  passes rather than with the parts whose bounding boxes meet its own;
+* :func:`band_walk`: the raster's row-band walk (``Raster._band_walk``);
 * :func:`evaluate_lines`: the whole evaluation of the paper's encoding
   (ordinates on the lines of the S-T frame) in one pass over each path:
   its vertices in world coordinates, their length and the squared distance
@@ -12,7 +18,8 @@ Two kernels:
   without temporaries (the danger grade then takes one NumPy ``exp`` over
   the ``(N, K)`` arguments). Its reference is the NumPy code of
   :meth:`PathPlanningProblem._evaluate` (the world's evaluator on
-  ``to_world``, and the grid).
+  ``to_world``, and the grid). ``PATHBENCH_LINES_ROUNDING=fast`` trades
+  NumPy's bits for speed there (:func:`lines_rounding`).
 
 The compiled twins need numba (``pip install "pathbench[fast]"``). Which
 implementation runs is chosen by the environment variable

@@ -73,9 +73,10 @@ How it is computed
   segments of a block of rows at once.
 
 Where numba is installed (``PATHBENCH_KERNELS``, see ``kernels.py``) the
-length and danger, the half-plane clip against the convex parts and the
-first test of the inner-edge check run compiled, with the same results bit
-for bit; the rest is NumPy either way.
+length and danger, the half-plane clip against the convex parts (beyond 32
+parts with candidates from a uniform grid over them instead of the R-tree),
+the first test of the inner-edge check and the raster walk run compiled,
+with the same results bit for bit; the rest is NumPy either way.
 """
 
 from __future__ import annotations
