@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import sys
 import time
@@ -138,7 +139,13 @@ def measure(counts=COUNTS, batch: int = 10_000, repeats: int = 5, backend: str =
     base = rows[0]["per_path"]
     for r in rows:
         r["ratio"] = r["per_path"] / base
-    return {"rows": rows, "batch": batch, "backend": used, "load": os.getloadavg()}
+    return {
+        "rows": rows,
+        "batch": batch,
+        "backend": used,
+        "load": os.getloadavg(),
+        "max_rss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+    }
 
 
 def markdown(result: dict) -> str:
@@ -162,7 +169,9 @@ def markdown(result: dict) -> str:
         "",
         f"At {last['n']:,} rectangles: {last['ratio']:.2f}x the cost at {result['rows'][0]['n']:,} "
         f"(target <= {RATIO_TARGET:g}x) and {last['peak'] / 1e6:.0f} MB "
-        f"(target <= {MEMORY_TARGET / 1e6:.0f} MB): {'met' if met else 'not met'}.",
+        f"(target <= {MEMORY_TARGET / 1e6:.0f} MB): {'met' if met else 'not met'}. The "
+        f"process's largest resident set (every world built, the evaluations): "
+        f"{result['max_rss'] / 1e6:.0f} MB.",
     ]
     return "\n".join(lines)
 

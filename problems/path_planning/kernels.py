@@ -135,6 +135,10 @@ def backend() -> str:
 
 ROUNDING_ENV = "PATHBENCH_LINES_ROUNDING"
 ROUNDINGS = ("numpy", "fast")
+_rounding: tuple[str | None, str] = (None, "")  # the last value read and what it chose
+# Stand-ins for the grade arrays the fast rounding does not use.
+_NO_GRADES = np.empty((0, 0))
+_NO_CASES = np.empty((0, 0), dtype=np.int8)
 
 
 def lines_rounding() -> str:
@@ -147,7 +151,10 @@ def lines_rounding() -> str:
     (``benchmarks/bench_bound.py``). Read at every call, as
     ``PATHBENCH_KERNELS`` is.
     """
+    global _rounding
     raw = os.environ.get(ROUNDING_ENV, "")
+    if raw == _rounding[0]:
+        return _rounding[1]
     choice = raw.strip().lower() or "numpy"
     if choice not in ROUNDINGS:
         from pathbench.errors import ValidationError, did_you_mean
@@ -156,6 +163,7 @@ def lines_rounding() -> str:
         raise ValidationError(
             [f"{ROUNDING_ENV}={raw!r} is not one of {', '.join(repr(r) for r in ROUNDINGS)}{hint}"]
         )
+    _rounding = (raw, choice)
     return choice
 
 
@@ -402,8 +410,7 @@ def evaluate_lines(problem, X):
     collisions = np.empty((n, m), dtype=np.bool_)
     k = _kernels()
     if lines_rounding() == "fast":
-        unused, no_case = np.empty((0, sources.shape[1])), np.empty((0, 0), dtype=np.int8)
-        k.lines(X, x_lines, frame, sources, prefix, F, G, collisions, unused, no_case, True)
+        k.lines(X, x_lines, frame, sources, prefix, F, G, collisions, _NO_GRADES, _NO_CASES, True)
         return F, G, collisions
     graded = np.empty((n, sources.shape[1]))
     case = np.empty((n, sources.shape[1]), dtype=np.int8)
