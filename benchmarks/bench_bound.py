@@ -164,8 +164,8 @@ def walk_rows(quick: bool, seed: int = 0) -> list[dict]:
                     ua, ub, occupied
                 ),
             },
-            3 if quick else 7,
-            3 if quick else 10,
+            3 if quick else 9,
+            5 if quick else 40,
         )
         rows.append(
             {"what": "raster walk", "case": f"Boston_0_256, {label}", "batch": len(ua), **t}
