@@ -10,7 +10,8 @@
 * The raster walk (``kernels.band_walk``, what ``Raster._band_walk`` runs
   under numba) against ``yardsticks.dda_blocked``, a cell-by-cell grid
   traversal, on the same clipped segments of Boston_0_256 (waypoint-like
-  segments with uniform ends, and short ones of up to 8 cells).
+  segments with uniform ends, and short ones of up to 8 cells); the NumPy
+  walk (the fallback without numba) is timed beside them.
 
 The two sides take turns in one process; each figure is the median of the
 repeats' CPU time (this process's). The ratio is the yardstick's time over
@@ -160,6 +161,7 @@ def walk_rows(quick: bool, seed: int = 0) -> list[dict]:
                 "kernel": lambda ua=ua, ub=ub, tables=tables: kernels.band_walk(
                     ua, ub, tables, world_module.TOLERANCE
                 ),
+                "numpy": lambda ua=ua, ub=ub: raster._band_walk_numpy(ua, ub, False),
                 "yardstick": lambda ua=ua, ub=ub, occupied=occupied: yardsticks.dda_blocked(
                     ua, ub, occupied
                 ),
@@ -167,8 +169,24 @@ def walk_rows(quick: bool, seed: int = 0) -> list[dict]:
             3 if quick else 9,
             5 if quick else 40,
         )
+        case = f"Boston_0_256, {label}"
         rows.append(
-            {"what": "raster walk", "case": f"Boston_0_256, {label}", "batch": len(ua), **t}
+            {
+                "what": "raster walk",
+                "case": case,
+                "batch": len(ua),
+                "kernel": t["kernel"],
+                "yardstick": t["yardstick"],
+            }
+        )
+        rows.append(
+            {
+                "what": "raster walk (NumPy, the fallback)",
+                "case": case,
+                "batch": len(ua),
+                "kernel": t["numpy"],
+                "yardstick": t["yardstick"],
+            }
         )
     return rows
 
