@@ -1,0 +1,25 @@
+"""Every released path suite loads what it loaded when it was recorded (tests/suite_digests.py)."""
+
+import json
+from pathlib import Path
+
+from suite_digests import ROOT, suite_digests
+
+from pathbench.registry import get_registry
+
+RECORD = Path(__file__).parent / "data" / "suite_digests.json"
+SUITES = ROOT / "problems" / "path_planning" / "suites"
+
+
+def test_every_released_suite_loads_the_recorded_members_files_and_problems():
+    recorded = json.loads(RECORD.read_text(encoding="utf-8"))
+    assert {key.split("/")[0] for key in recorded} >= {
+        "pathbench-v1",
+        "pathbench-v2",
+        "pathbench-v3",
+    }
+    now = suite_digests(get_registry(ROOT), SUITES)
+    changed = sorted(
+        key for key in recorded.keys() | now.keys() if recorded.get(key) != now.get(key)
+    )
+    assert not changed, f"loaded differently from the record: {changed}"
