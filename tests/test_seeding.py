@@ -18,6 +18,7 @@ from hypothesis.extra import numpy as hnp
 from strategies import path_scenario_data
 
 import pathbench
+from pathbench.abilities import Planar
 from pathbench.errors import ValidationError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -374,7 +375,7 @@ def test_raster_world_routes_avoid_blocked_cells_and_go_round_a_wall():
     assert np.allclose(X[0].reshape(4, 2), seeding._resample(first, 4))
 
 
-def test_world_encode_is_used_when_the_problem_has_one():
+def test_world_encode_is_used_when_the_problem_is_planar():
     world = raster_world(np.zeros((6, 6), bool), (0.5, 0.5), (5.5, 5.5), sources=())
     problem = waypoint_problem(world, 2)
     calls = []
@@ -384,6 +385,8 @@ def test_world_encode_is_used_when_the_problem_has_one():
         return np.full((len(polylines), 4), 3.0), np.ones(len(polylines), bool)
 
     problem.encode = encode
+    problem.to_world = lambda X: np.asarray(X, float).reshape(len(X), -1, 2)
+    assert isinstance(problem, Planar)
     X = seeding.Seeder(problem).sample(3, np.random.default_rng(0))
     assert calls == [1] and np.all(X[0] == 3.0)
 

@@ -78,6 +78,7 @@ from typing import ClassVar
 import numpy as np
 
 from pathbench import Algorithm, Budget, Generation, RunResult, ValidationError
+from pathbench.abilities import Planar
 from pathbench.dominance import non_dominated
 from pathbench.params import Integer
 
@@ -169,7 +170,8 @@ def _grid_boxes(problem) -> np.ndarray:
 
 def _encoding_grid(problem):
     """For the lines encoding: the band of the S-T frame and its occupied cells, else None."""
-    if getattr(problem, "encoding", "lines") != "lines":
+    encoding = problem.encoding if isinstance(problem, Planar) else None
+    if encoding != "lines":
         return None
     needed = ("frame", "length", "y_bounds", "occupancy", "x_lines", "y_edges")
     if not all(hasattr(problem, name) for name in needed):
@@ -204,11 +206,11 @@ def world_view(problem) -> WorldView:
     encoding the band of the S-T frame and the grid's occupied cells are
     obstacles too.
     """
-    world = getattr(problem, "world", None)
-    if world is None or not hasattr(problem, "encode"):
+    if not isinstance(problem, Planar):
         raise ValidationError(
             f"{problem.name}: OMPL planners need a path problem (one with a world and an encode)"
         )
+    world = problem.world
     xmin, ymin, xmax, ymax = (float(v) for v in world.bounds)
     bounds = (xmin, ymin, xmax, ymax)
     free = world.segments_free
@@ -231,7 +233,7 @@ def world_view(problem) -> WorldView:
         def forward(points):
             return to_local(np.asarray(points, float)).reshape(-1, 2)[:, 0]
 
-    k = getattr(problem, "k", None) if getattr(problem, "encoding", "") == "waypoints" else None
+    k = getattr(problem, "k", None) if problem.encoding == "waypoints" else None
     raster = getattr(world, "raster", None)
     space = PlanningSpace(
         bounds,

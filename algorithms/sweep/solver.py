@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from pathbench import Algorithm, Generation, RunResult, ValidationError
+from pathbench.abilities import Planar
 from pathbench.dominance import non_dominated
 from pathbench.params import Integer
 from pathbench.problem import CountingProblem
@@ -30,11 +31,9 @@ def _path_problem(problem):
     inner = problem
     while isinstance(inner, CountingProblem):
         inner = inner.inner
-    needed: tuple[str, ...]
-    if _is_lines(inner):
+    needed: tuple[str, ...] = ()
+    if _is_lines(inner):  # the paper's grid; a problem of another encoding is Planar
         needed = ("occupancy", "x_lines", "y_edges", "y_bounds", "sources_st", "frame")
-    else:
-        needed = ("world", "encode")
     missing = [name for name in needed if not hasattr(inner, name)]
     if missing:
         raise ValidationError(
@@ -46,7 +45,7 @@ def _path_problem(problem):
 
 
 def _is_lines(problem) -> bool:
-    return getattr(problem, "encoding", "lines") == "lines"
+    return not isinstance(problem, Planar) or problem.encoding == "lines"
 
 
 class DangerSweep(Algorithm):
@@ -145,7 +144,8 @@ class DangerSweep(Algorithm):
 
     def _encode(self, problem, paths, caps=None):
         if _is_lines(problem):
-            if hasattr(problem, "encode"):
+            planar = isinstance(problem, Planar)
+            if planar:
                 to_world = problem.frame.to_world
                 return problem.encode([to_world(p) for p in paths])
             return encode_lines(problem, paths)

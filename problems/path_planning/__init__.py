@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .loading import make_problem, read_problem_file, scenario_files
+from .base import PathProblem, make_problem
+from .loading import read_problem_file, scenario_files
 from .model import DangerSources, PathPlanningProblem
 from .random_scenario import random_problem, random_scenario_data
 from .scenario import DEFAULTS, DangerSource, Scenario, parse_scenario
@@ -21,6 +22,7 @@ __all__ = [
     "DangerSource",
     "DangerSources",
     "PathPlanningProblem",
+    "PathProblem",
     "Raster",
     "WaypointProblem",
     "World",

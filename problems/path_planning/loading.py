@@ -23,14 +23,14 @@ Keyword overrides are those of :data:`.scenario.OVERRIDES` (``pair`` for
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from pathbench.errors import ValidationError
 
+from .base import make_problem, reencode
 from .mapfiles import map_image_file, read_map, read_scen_pair, scen_map_files
-from .model import PathPlanningProblem
 from .scenario import Scenario, is_scenario_data, parse_scenario, read_toml
-from .waypoints import WaypointProblem
 
 __all__ = [
     "FILE_SUFFIXES",
@@ -51,55 +51,6 @@ class MapWithoutEndpoints(ValidationError):
 
 
 FILE_SUFFIXES = (".toml", ".scen", ".map", ".yaml", ".yml")
-
-
-def make_problem(scenario: Scenario):
-    """The problem of a scenario in its encoding."""
-    if scenario.encoding == "waypoints":
-        return WaypointProblem(scenario)
-    return PathPlanningProblem(scenario)
-
-
-def reencode(scenario: Scenario, encoding: str, **options):
-    """The problem of ``scenario`` in ``encoding``; ``options`` may hold ``waypoints=K`` and
-    ``violation`` (``"length"`` or ``"detour"``, the waypoint encoding's)."""
-    from dataclasses import replace
-
-    from pathbench.errors import check_known_keys
-
-    from .scenario import ENCODINGS, VIOLATIONS
-
-    reasons = check_known_keys(
-        options, ("waypoints", "violation"), what="encoding option", where=scenario.origin
-    )
-    if encoding not in ENCODINGS:
-        reasons += check_known_keys([encoding], ENCODINGS, what="encoding", where=scenario.origin)
-    waypoints = options.get("waypoints", scenario.waypoints)
-    if isinstance(waypoints, bool) or not isinstance(waypoints, int) or waypoints < 1:
-        reasons.append(f"{scenario.origin}: waypoints: must be an integer >= 1, got {waypoints!r}")
-    violation = options.get(
-        "violation", scenario.violation if encoding == "waypoints" else "length"
-    )
-    if violation not in VIOLATIONS:
-        reasons += check_known_keys(
-            [str(violation)], VIOLATIONS, what="violation", where=scenario.origin
-        )
-    elif violation != "length" and encoding != "waypoints":
-        reasons.append(
-            f"{scenario.origin}: violation: {violation!r} applies to the waypoints encoding only"
-        )
-    if reasons:
-        raise ValidationError(reasons)
-    overridden = tuple(sorted(set(scenario.overridden) | {"encoding"} | set(options)))
-    return make_problem(
-        replace(
-            scenario,
-            encoding=encoding,
-            waypoints=waypoints,
-            violation=violation,
-            overridden=overridden,
-        )
-    )
 
 
 def read_problem_file(path, **overrides):
@@ -170,8 +121,6 @@ def read_problem_file(path, **overrides):
 
 
 def _with_map_name(scenario: Scenario, name: str) -> Scenario:
-    from dataclasses import replace
-
     return replace(scenario, map=name)
 
 

@@ -10,15 +10,14 @@ segment through an occupied cell.
 
 from __future__ import annotations
 
-from types import MappingProxyType
-
 import numpy as np
 import shapely
 
 from pathbench.errors import ValidationError
-from pathbench.problem import Evaluation, Problem
+from pathbench.problem import Evaluation
 
 from . import kernels as _kernels
+from .base import PathProblem, default_generations_for, endpoint_reasons, world_of
 from .geometry import AREA_TOLERANCE, Frame, occupancy_grid
 from .gridcache import cached_occupancy_grid
 from .scenario import Scenario
@@ -27,6 +26,7 @@ from .world import DangerSources, World, polyline_length_danger, source_danger
 __all__ = [
     "DangerSources",
     "PathPlanningProblem",
+    "PathProblem",
     "default_generations_for",
     "endpoint_reasons",
     "polyline_length_danger",
@@ -36,20 +36,13 @@ __all__ = [
 _BLOCK_ROWS = 4096
 
 
-class PathPlanningProblem(Problem):
+class PathPlanningProblem(PathProblem):
     """Minimise path length and danger degree subject to crossing no occupied grid cell."""
 
-    n_obj = 2
-    n_constr = 1
-    objective_labels = ("path length (map units)", "danger degree")
     encoding = "lines"
 
     def __init__(self, scenario: Scenario):
-        self.scenario = scenario
-        self.name = scenario.name
-        self.description = scenario.description
-        self.parameters = MappingProxyType(scenario.as_parameters())
-
+        super().__init__(scenario)
         self.start = np.array(scenario.start, dtype=float)
         self.target = np.array(scenario.target, dtype=float)
         self.frame = Frame(self.start, self.target)
@@ -242,27 +235,7 @@ class PathPlanningProblem(Problem):
         occupied = self._occupied_cells(column * (self.n_rows + 1), lo, hi)
         return length, danger, occupied
 
-    def seed_paths(self, n: int, rng) -> np.ndarray:
-        """``n`` decision vectors drawn around grid routes of the scenario (see ``seeding``)."""
-        from .seeding import seed_paths
-
-        return seed_paths(self, n, rng)
-
-    # -- exact geometry and drawing ------------------------------------------
-    def with_encoding(self, encoding: str, **options):
-        """The same scenario in another encoding (``"lines"`` or ``"waypoints"``; option
-        ``waypoints=K`` for the latter)."""
-        from .loading import reencode
-
-        return reencode(self.scenario, encoding, **options)
-
-    def exact_check(self, X) -> np.ndarray:
-        """True for each path whose polyline enters no obstacle's interior.
-
-        Exact geometry, in the world frame (:meth:`World.exact_feasible`).
-        """
-        return self.world.exact_feasible(self.to_world(X))
-
+    # -- encoding -----------------------------------------------------------
     def encode(self, polylines):
         """Decision vectors of world polylines from S to T: ``(X (N, m), ok (N,) bool)``.
 
@@ -292,68 +265,6 @@ class PathPlanningProblem(Problem):
                 X[i], ok[i] = ordinates, True
         return X, ok
 
-    def draw(self, ax, X=None, *, grid: bool = False, path_kwargs=None):
-        """Draw the scenario (and paths ``X``, if given) on a matplotlib Axes; returns ``ax``."""
-        from .drawing import draw_problem
-
-        return draw_problem(self, ax, X, grid=grid, path_kwargs=path_kwargs)
-
-
-#: The paper's budget: 300 generations (15,000 evaluations at population 50) at m = 9.
-PAPER_GENERATIONS, PAPER_LINES = 300, 9
-
-
-def default_generations_for(n_var: int) -> int:
-    """The default generation budget of a path problem with ``n_var`` decision variables.
-
-    An assumption, not the paper's rule: ``ceil(300 * n_var / 9)``, linear in
-    the number of decision variables (the lines m) like the common budgets of
-    a fixed number of evaluations per dimension, and the paper's 300
-    generations at its m = 9. It depends on the problem's size only, never on
-    how many polygons its obstacles are cut into.
-    """
-    return max(1, -(-PAPER_GENERATIONS * int(n_var) // PAPER_LINES))
-
-
-def world_of(scenario: Scenario, band_bounds=None) -> World:
-    """The World of a scenario: its obstacles, map raster, sources and bounds.
-
-    The bounds are the scenario's ``bounds``, else the map's extent, else
-    ``band_bounds`` (the rectangle around the grid's band in the S-T frame).
-    """
-    positions = np.array([s.at for s in scenario.sources], dtype=float).reshape(-1, 2)
-    sources = DangerSources(
-        positions,
-        np.array([s.d_min for s in scenario.sources], dtype=float),
-        np.array([s.d_max for s in scenario.sources], dtype=float),
-    )
-    raster = scenario.raster
-    if scenario.bounds is not None:
-        bounds = scenario.bounds
-    elif raster is not None:
-        bounds = raster.extent
-    else:
-        bounds = band_bounds if band_bounds is not None else _band_rectangle(scenario)
-    return World(
-        scenario.start,
-        scenario.target,
-        bounds,
-        polygons=[np.array(v, dtype=float) for v in scenario.obstacles],
-        raster=raster,
-        sources=sources,
-        beta=scenario.beta,
-    )
-
-
-def _band_rectangle(scenario: Scenario):
-    frame = Frame(np.array(scenario.start, float), np.array(scenario.target, float))
-    low, up = scenario.y_bounds
-    corners = frame.to_world(
-        np.array([[0.0, low], [0.0, up], [frame.length, low], [frame.length, up]])
-    )
-    (xmin, ymin), (xmax, ymax) = corners.min(axis=0), corners.max(axis=0)
-    return (float(xmin), float(ymin), float(xmax), float(ymax))
-
 
 def _extra_obstacles(scenario: Scenario, world: World) -> list:
     """Shapely geometries (world coordinates) that occupy grid cells beyond the polygons:
@@ -372,20 +283,3 @@ def _extra_obstacles(scenario: Scenario, world: World) -> list:
         )
         extra.append(outside)
     return extra
-
-
-def endpoint_reasons(scenario: Scenario, world: World) -> list[str]:
-    """Why S or T is not a valid end of a path in the world (outside the bounds, or blocked)."""
-    reasons = []
-    xmin, ymin, xmax, ymax = world.bounds
-    for key, point in (("start", world.start), ("target", world.target)):
-        label = f"{scenario.origin}: {scenario.field_label(key)}"
-        x, y = point
-        if not (xmin <= x <= xmax and ymin <= y <= ymax):
-            reasons.append(
-                f"{label}: {point.tolist()} lies outside the bounds {list(world.bounds)}"
-            )
-        elif world.raster is not None and not world.points_free(point[None])[0]:
-            where = scenario.map or "the map"
-            reasons.append(f"{label}: {point.tolist()} lies in a blocked cell of {where}")
-    return reasons

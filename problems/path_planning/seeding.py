@@ -76,6 +76,8 @@ import shapely
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from pathbench.abilities import Planar
+
 __all__ = [
     "CAP_FRACTIONS",
     "NOISE_CELLS",
@@ -596,9 +598,8 @@ class Seeder:
         n_var = problem.n_var
         if not polylines:
             return np.zeros((0, n_var))
-        encode = getattr(problem, "encode", None)
-        if encode is not None:
-            X, ok = encode(polylines)
+        if isinstance(problem, Planar):
+            X, ok = problem.encode(polylines)
             X = np.array(X, dtype=float).reshape(len(polylines), n_var)
             ok = np.asarray(ok, bool).reshape(len(polylines))
         else:

@@ -19,15 +19,13 @@ mutation reads (it mutates a coordinate of a colliding waypoint).
 
 from __future__ import annotations
 
-from types import MappingProxyType
-
 import numpy as np
 
 from pathbench.errors import ValidationError
-from pathbench.problem import Evaluation, Problem
+from pathbench.problem import Evaluation
 
 from . import kernels as _kernels
-from .model import default_generations_for, endpoint_reasons, world_of
+from .base import PathProblem, default_generations_for, endpoint_reasons, world_of
 from .scenario import Scenario
 from .world import World
 
@@ -37,19 +35,13 @@ __all__ = ["WaypointProblem"]
 _BLOCK_ROWS = 8192
 
 
-class WaypointProblem(Problem):
+class WaypointProblem(PathProblem):
     """Minimise path length and danger degree over K free waypoints, subject to G = 0."""
 
-    n_obj = 2
-    n_constr = 1
-    objective_labels = ("path length (map units)", "danger degree")
     encoding = "waypoints"
 
     def __init__(self, scenario: Scenario, world: World | None = None):
-        self.scenario = scenario
-        self.name = scenario.name
-        self.description = scenario.description
-        self.parameters = MappingProxyType(scenario.as_parameters())
+        super().__init__(scenario)
         self.world = world if world is not None else world_of(scenario)
         reasons = endpoint_reasons(scenario, self.world)
         if reasons:
@@ -72,7 +64,7 @@ class WaypointProblem(Problem):
         self.violation = scenario.violation
         self._detour = None
         if self.violation == "detour":
-            from .detour import DetourField
+            from .detour import DetourField  # scipy's graph search, loaded when first used
 
             self._detour = DetourField(self)
         _kernels.warm_up("world")  # load or compile the kernels now, outside any run's timer
@@ -158,26 +150,3 @@ class WaypointProblem(Problem):
             np.logical_or(hit[:, :-1], hit[:, 1:], out=waypoint_hits[lo:hi])
         collisions = np.repeat(waypoint_hits, 2, axis=1)
         return Evaluation(F, G, {"collisions": collisions, "waypoint_collisions": waypoint_hits})
-
-    def with_encoding(self, encoding: str, **options):
-        """The same scenario in another encoding (``"lines"`` or ``"waypoints"``; options
-        ``waypoints=K`` and ``violation`` for the latter)."""
-        from .loading import reencode
-
-        return reencode(self.scenario, encoding, **options)
-
-    def seed_paths(self, n: int, rng) -> np.ndarray:
-        """``n`` decision vectors drawn around grid routes of the world (see ``seeding``)."""
-        from .seeding import seed_paths
-
-        return seed_paths(self, n, rng)
-
-    def exact_check(self, X) -> np.ndarray:
-        """True for each path that is exactly feasible (:meth:`World.exact_feasible`)."""
-        return self.world.exact_feasible(self.to_world(X))
-
-    def draw(self, ax, X=None, *, grid: bool = False, path_kwargs=None):
-        """Draw the world (and paths ``X``, if given) on a matplotlib Axes; returns ``ax``."""
-        from .drawing import draw_problem
-
-        return draw_problem(self, ax, X, grid=grid, path_kwargs=path_kwargs)

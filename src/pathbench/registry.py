@@ -51,6 +51,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .abilities import Reencodable
 from .errors import PathbenchError, UnknownNameError, ValidationError, check_known_keys
 from .params import declared_constraints, validate_params
 
@@ -355,7 +356,7 @@ class Registry:
         accepted = entry.parameter_names()
         options = {k: v for k, v in overrides.items() if accepted is not None and k not in accepted}
         problem = entry.build(**{k: v for k, v in overrides.items() if k not in options})
-        if not callable(getattr(problem, "with_encoding", None)):
+        if not isinstance(problem, Reencodable):
             raise ValidationError(
                 f"{name}: problem {type(problem).__name__} has only one "
                 f"encoding (no with_encoding method)"

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from .abilities import Seedable
 from .errors import ValidationError
 
 __all__ = ["INITS", "WARM", "initial_population", "is_warm", "refuse_unseedable"]
@@ -36,7 +37,7 @@ def is_warm(params: Mapping[str, Any] | None) -> bool:
 
 def refuse_unseedable(problem, where: str) -> None:
     """Raise :class:`ValidationError` when ``problem`` cannot seed a population."""
-    if not callable(getattr(problem, "seed_paths", None)):
+    if not isinstance(problem, Seedable):
         name = getattr(problem, "name", "") or type(problem).__name__
         raise ValidationError(
             f"{where}: init='seeded' needs a problem that offers seed_paths(n, rng); "

@@ -140,12 +140,13 @@ def add_show_arguments(parser: argparse.ArgumentParser) -> None:
 
 def show_command(args: argparse.Namespace) -> int:
     """Draw the map of a scenario or a problem into an image file; 0 on success."""
+    from ..abilities import Drawable
     from ..registry import get_registry
     from .figures import scenario_map
 
     pair = {} if getattr(args, "pair", None) is None else {"pair": args.pair}
     problem = get_registry(getattr(args, "workspace", None)).load_problem(args.scenario, **pair)
-    if not callable(getattr(problem, "draw", None)):
+    if not isinstance(problem, Drawable):
         print(
             f"error: {args.scenario}: problem {type(problem).__name__} has no map to draw "
             "(no draw method)",
