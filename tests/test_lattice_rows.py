@@ -172,7 +172,6 @@ def test_an_even_lattice_can_miss_the_only_corridor():
 
 def test_the_study_reference_front_is_a_complete_lattice():
     """reference_front = "lattice" finds the corridor even with levels = 5."""
-    from pathbench.study.references import lattice_front
     from pathbench.study.spec import ProblemEntry
 
     class Registry:  # the real lattice, on the corridor problem
@@ -182,7 +181,8 @@ def test_the_study_reference_front_is_a_complete_lattice():
         def load_algorithm(self, name, **params):
             return REGISTRY.load_algorithm(name, **params)
 
-    X, F = lattice_front(Registry(), ProblemEntry("corridor", "corridor"), 5)
+    lattice = REGISTRY.reference_providers()["lattice"]
+    X, F = lattice.compute(Registry(), ProblemEntry("corridor", "corridor"), {"levels": 5})
     assert len(F) > 0 and np.all(corridor().evaluate(X).feasible)
 
 

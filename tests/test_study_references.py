@@ -171,7 +171,7 @@ BAD = [
     (
         '"union"',
         '"latice"',
-        "reference_front: unknown reference-front provider 'latice'; did you mean 'lattice'?",
+        "reference_front: unknown reference-front provider 'latice' (known: union, suite)",
     ),
     (
         '"union"',
@@ -180,8 +180,9 @@ BAD = [
     ),
     ('"union"', "{ levels = 5 }", "reference_front.provider: is missing"),
     ('"union"', '{ provider = "union", levels = 5 }', "unknown parameter of provider 'union'"),
-    ('"union"', "3", "reference_front: must be a provider name"),
-    ('"union"', '"lattice"', "provider 'lattice' needs the algorithm 'lattice'"),
+    ('"union"', "3", "reference_front: must be a provider's name"),
+    # The lattice plugin offers the provider: a workspace without it knows no such provider.
+    ('"union"', '"lattice"', "unknown reference-front provider 'lattice'"),
 ]
 
 
@@ -195,6 +196,9 @@ def test_bad_reference_front_is_named(tmp_path, workspace, old, new, message):
 
 
 def test_bad_lattice_levels_is_named(tmp_path):
+    text = LATTICE.format(reference='"latice"')
+    with pytest.raises(ValidationError, match="did you mean 'lattice'"):
+        load_study(write(tmp_path, text), workspace=ROOT)
     for bad, message in [
         ("1", "reference_front.levels: must be an integer of at least 2"),
         ("2.5", "reference_front.levels: must be an integer"),

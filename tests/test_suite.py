@@ -163,13 +163,12 @@ def test_a_bad_suite_selection_names_the_field_and_the_closest_name(tmp_path):
 def test_a_suite_study_uses_the_stored_fronts_and_each_instances_reference_point(
     tmp_path, monkeypatch
 ):
-    from pathbench.study import references
+    from pathbench.study import providers
 
     def refuse(*args, **kwargs):
         raise AssertionError("a suite's reference front is never recomputed")
 
-    monkeypatch.setattr(references, "lattice_front", refuse)
-    monkeypatch.setattr(references, "sweep_front", refuse)
+    monkeypatch.setattr(providers, "algorithm_front", refuse)
     study = write(
         tmp_path, STUDY.format(select='classes = ["paper", "maps"]\nencodings = ["waypoints"]')
     )

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from pathbench.study import providers
+from pathbench.study.providers import ReferenceProvider, needs_algorithm
+
 from .front import SweepFront, admissible_radii, danger_levels, length_danger, sweep
 from .grid import RasterPlanner
 from .lines import grid_world
@@ -31,5 +34,19 @@ __all__ = [
 ]
 
 
+def _sweep_front(registry, entry, config):
+    params = {k: v for k, v in config.items() if k != "provider"}
+    return providers.algorithm_front(registry, entry, "danger-sweep", **params)
+
+
 def register(registry) -> None:
     registry.add_algorithm("danger-sweep", DangerSweep)
+    registry.add_reference_provider(
+        ReferenceProvider(
+            "sweep",
+            {"levels": 64, "sides": 64},
+            _sweep_front,
+            lambda config, registry: needs_algorithm("sweep", "danger-sweep", registry),
+            "the best-known front of free paths, from shortest paths under a sweep of danger caps",
+        )
+    )

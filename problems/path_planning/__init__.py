@@ -8,8 +8,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .base import PathProblem, make_problem
-from .loading import read_problem_file, scenario_files
+from pathbench.algorithm import Budget
+
+from .base import PAPER_GENERATIONS, PathProblem, make_problem
+from .loading import FILE_SUFFIXES, read_problem_file, scenario_files
 from .model import DangerSources, PathPlanningProblem
 from .random_scenario import random_problem, random_scenario_data
 from .scenario import DEFAULTS, DangerSource, Scenario, parse_scenario
@@ -137,8 +139,16 @@ def _factory_for(path: Path):
     return factory
 
 
+def paper_budget(problem: PathProblem) -> Budget:
+    """The paper's default run: a population of 50 over the problem's default generations
+    (300 at the paper's m = 9, so 15,000 evaluations; see ``default_generations_for``)."""
+    return Budget(evaluations=50 * int(problem.default_generations or PAPER_GENERATIONS))
+
+
 def register(registry) -> None:
-    """Offer every bundled scenario and the random family as problems, and read scenario files."""
+    """Offer every bundled scenario and the random family as problems, read scenario files
+    (TOML, Moving AI .map and .scen, map_server .yaml) and give path problems the paper's
+    default budget."""
     for path in sorted(SCENARIO_DIR.glob("*.toml")):
         registry.add_problem(path.stem, _factory_for(path), description=_first_comment(path))
     registry.add_problem("random", random_problem)
@@ -146,5 +156,6 @@ def register(registry) -> None:
 
     for suite in available_suites():
         registry.add_suite(suite, lambda suite=suite: load_suite(suite))
-    registry.add_scenario_reader(read_scenario_file, files=scenario_files)
+    registry.add_scenario_reader(read_scenario_file, suffixes=FILE_SUFFIXES, files=scenario_files)
+    registry.add_default_budget(PathProblem, paper_budget)
     registry.add_scenario_sketcher(_sketch_scenario_file)

@@ -53,9 +53,10 @@ class PathProblem(Problem):
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
-        if cls.encoding in PathProblem._classes:
-            raise TypeError(f"two path problem classes of encoding {cls.encoding!r}")
-        PathProblem._classes[cls.encoding] = cls
+        # The first class to name an encoding builds it; a subclass of it (which
+        # inherits the name) builds nothing new.
+        if "encoding" in vars(cls):
+            PathProblem._classes.setdefault(cls.encoding, cls)
 
     def __init__(self, scenario: Scenario):
         self.scenario = scenario

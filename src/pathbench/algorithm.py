@@ -256,11 +256,19 @@ class Algorithm(abc.ABC, metaclass=_Declared):
     def default_budget(self, problem: Problem) -> Budget:
         """The budget used when ``run`` is given none.
 
-        The evaluations of a population of 50 over the problem's
-        ``default_generations``, else 15,000 (50 x 300, the paper's).
+        The one a plugin registered for the problem's kind
+        (:meth:`~pathbench.registry.Registry.add_default_budget`), else the
+        evaluations of a population of 50 over the problem's
+        ``default_generations``, else
+        :data:`~pathbench.extensions.DEFAULT_EVALUATIONS`.
         """
+        from .extensions import DEFAULT_EVALUATIONS, default_budget_of
+
+        registered = default_budget_of(problem)
+        if registered is not None:
+            return registered
         generations = getattr(problem, "default_generations", None)
-        return Budget(evaluations=50 * int(generations) if generations else 15_000)
+        return Budget(evaluations=50 * int(generations) if generations else DEFAULT_EVALUATIONS)
 
     def run(
         self,

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from .errors import PathbenchError, ValidationError
+from .extensions import DEFAULT_EVALUATIONS
 from .registry import WORKSPACE_ENV, get_registry
 
 
@@ -28,11 +29,12 @@ def default_budget_text(entry) -> str:
     generations = getattr(problem, "default_generations", None)
     if generations:
         return f"{int(generations):,} gen"
-    return "15,000 evals"
+    return f"{DEFAULT_EVALUATIONS:,} evals"
 
 
 def list_suite(registry, name: str) -> int:
-    """Each instance of a suite: id, class, encodings, hypervolume reference point, note."""
+    """Each instance of a suite: id, class, its members' variants (the part of their labels
+    after the instance's name, if any), hypervolume reference point, note."""
     suite = registry.suite(name)
     members = suite.members()
     print(f"{name}: {getattr(suite, 'description', '')}")
@@ -42,18 +44,18 @@ def list_suite(registry, name: str) -> int:
     width = max((len(i) for i in by_id), default=0)
     for ident, group in by_id.items():
         first = group[0]
-        encodings = ",".join(m["encoding"] for m in group)
+        variants = ",".join(m["label"].partition(".")[2] or m["label"] for m in group)
         ref = "(" + ", ".join(f"{v:g}" for v in first["hv_ref"]) + ")"
         print(
-            f"  {ident:<{width}}  {first['class']:<9}  {encodings:<15}  ref {ref:<16}  "
-            f"{first['note']}"
+            f"  {ident:<{width}}  {first.get('class', ''):<9}  {variants:<15}  ref {ref:<16}  "
+            f"{first.get('note', '')}"
         )
     excluded = getattr(suite, "excluded", None)
     if callable(excluded):
         for line in excluded():
             print(f"  left out: {line}")
     print(
-        f"{len(by_id)} instances, {len(members)} problems (instance x encoding); a study "
+        f"{len(by_id)} instances, {len(members)} problems; a study "
         f'takes them with [problems] suite = "{name}"'
     )
     return 0
@@ -146,18 +148,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--suite",
         default=None,
         metavar="NAME",
-        help="list the instances of a suite (e.g. pathbench-v1) instead",
+        help="list the members of a suite (pathbench list names the suites) instead",
     )
     p.set_defaults(handler=list_command)
 
     p = sub.add_parser("validate", help="check a scenario or a study file")
-    p.add_argument("file", help="a scenario or study TOML file, or a map (.map, .yaml, .scen)")
+    p.add_argument("file", help="a study TOML file, or a file a problem plugin reads")
     p.add_argument(
         "--pair",
         type=int,
         default=None,
         metavar="K",
-        help="the start/goal pair of a .scen file (0-based)",
+        help="which problem of a file that holds several (0-based)",
     )
     p.set_defaults(handler=validate_command)
 

@@ -25,12 +25,17 @@ folder has no Python file the installed copy lacks: a plain install of the
 workspace, unchanged since).
 
 Scenario files are problems too: :meth:`Registry.load_problem` takes the path
-of a file that a problem plugin's scenario reader knows, with the same
+of a file that a problem plugin's scenario reader knows (readers are chosen
+by the file's suffix, as each declares), with the same
 overrides as a registered scenario, and a path suffixed with
 ``@sha256:<hex digest>`` is only read when the file still has that content.
 A scenario that reads other files (a map, a map's image), as its plugin's
 reader says, is pinned by their content too: ``@files:<hex digest>`` follows,
 a digest of each of those files' names and contents.
+
+Plugins also offer what the core runs without naming: suites, indicators,
+reference-front providers, default budgets of their problems, figure kinds
+and executors (the ``add_*`` methods of :class:`Registry`).
 """
 
 from __future__ import annotations
@@ -51,6 +56,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from . import extensions
 from .abilities import Reencodable
 from .errors import PathbenchError, UnknownNameError, ValidationError, check_known_keys
 from .params import declared_constraints, validate_params
@@ -139,10 +145,14 @@ class Registry:
     def __init__(self, workspace: Path | None = None):
         self.workspace = workspace
         self._entries: dict[str, dict[str, PluginEntry]] = {k: {} for k in KINDS}
-        self._scenario_readers: list[tuple[Callable[..., Any], str]] = []
+        self._scenario_readers: list[tuple[Callable[..., Any], str, tuple[str, ...]]] = []
         self._scenario_files: list[Callable[[Path], list[Path]]] = []
         self._scenario_sketchers: list[Callable[..., bool]] = []
         self._suites: dict[str, tuple[Callable[[], Any], str]] = {}
+        #: name -> (the addition, its source), for providers, figure kinds and executors.
+        self._providers: dict[str, tuple[Any, str]] = {}
+        self._figure_kinds: dict[str, tuple[str, str]] = {}
+        self._executors: dict[str, tuple[Callable[..., Any], str]] = {}
         self._source = "<direct>"
         self.notes: list[str] = []
         #: The built-in indicators first, then those plugins add (name -> Indicator);
@@ -190,11 +200,13 @@ class Registry:
     def add_suite(self, name: str, loader: Callable[[], Any]) -> None:
         """Offer a frozen suite of problems under ``name``; ``loader()`` returns it.
 
-        The suite has ``members(classes, encodings, where=...)``: one mapping
-        per problem with ``label``, ``id``, ``class``, ``note``, ``scenario``
-        (a scenario file), ``overrides``, ``hv_ref`` and ``front`` (a JSON
-        file with the reference front's ``F`` and ``X``); see
-        ``problems/path_planning/suite.py``.
+        The suite has ``members(classes, encodings, where=...)`` (a study's
+        ``[problems]`` selection; each None for all): one mapping per problem
+        with ``label`` (unique in the suite), ``id``, ``scenario`` (a file a
+        scenario reader reads), ``overrides``, ``hv_ref`` and ``front`` (a
+        JSON file with the reference front's ``F`` and ``X``), and optionally
+        ``class``, ``note`` and ``provider`` (what computed the front). It
+        may have ``description`` and ``excluded()`` (lines on what was left out).
         """
         if name in self._suites:
             raise DuplicatePluginError(
@@ -277,11 +289,91 @@ class Registry:
         """Every indicator, built-ins first, by name (name -> Indicator)."""
         return dict(self._indicators)
 
+    def _add_named(self, table: dict, what: str, name: str, value) -> None:
+        if not isinstance(name, str) or not name:
+            raise PluginLoadError(f"{self._source}: a {what} needs a non-empty name")
+        if name in table:
+            raise DuplicatePluginError(
+                f"two {what}s named {name!r}: one from {table[name][1]}, one from {self._source}"
+            )
+        table[name] = (value, self._source)
+
+    def add_reference_provider(self, provider) -> None:
+        """Offer a source of reference fronts that a study's ``reference_front`` names.
+
+        ``provider`` is a :class:`~pathbench.study.providers.ReferenceProvider`;
+        the built-ins (:data:`~pathbench.study.providers.PROVIDERS`) keep their names.
+        """
+        from .study.providers import PROVIDERS, ReferenceProvider
+
+        if not isinstance(provider, ReferenceProvider):
+            raise PluginLoadError(
+                f"{self._source}: a reference-front provider must be a ReferenceProvider, "
+                f"got {type(provider).__name__}"
+            )
+        if provider.name in PROVIDERS:
+            raise DuplicatePluginError(
+                f"two reference-front providers named {provider.name!r}: one of pathbench, "
+                f"one from {self._source}"
+            )
+        self._add_named(self._providers, "reference-front provider", provider.name, provider)
+
+    def reference_providers(self) -> dict:
+        """Every reference-front provider by name: pathbench's, then those plugins added."""
+        from .study.providers import PROVIDERS
+
+        return dict(PROVIDERS) | {name: p for name, (p, _) in self._providers.items()}
+
+    def add_default_budget(self, kind: type, rule: Callable[[Any], Any]) -> None:
+        """Give the problems of ``kind`` (their class, or a runtime-checkable Protocol) the
+        budget ``rule(problem)`` (a :class:`~pathbench.Budget`) when a run is given none and
+        the algorithm has no default of its own (:meth:`pathbench.Algorithm.default_budget`)."""
+        if not isinstance(kind, type) or not callable(rule):
+            raise PluginLoadError(
+                f"{self._source}: a default budget needs a class and a callable rule"
+            )
+        extensions.add_default_budget(kind, rule)
+
+    def add_figure_kind(self, name: str, description: str) -> None:
+        """Offer a kind of report figure (a plugin's section draws it), accepted by ``figures=``."""
+        self._add_named(self._figure_kinds, "figure kind", name, str(description))
+        extensions.add_figure_kind(name, str(description))
+
+    def figure_kinds(self) -> dict[str, str]:
+        """The figure kinds plugins offered, by name, with their descriptions."""
+        return {name: text for name, (text, _) in self._figure_kinds.items()}
+
+    def add_executor(self, name: str, factory: Callable[..., Any]) -> None:
+        """Offer an executor for ``pathbench run --executor NAME``.
+
+        ``factory(workers=, scheduler=, workspace=, timeout=)`` builds a
+        :class:`~pathbench.study.executors.Executor`; pathbench's own keep their names.
+        """
+        from .study.executors import EXECUTORS
+
+        if name in EXECUTORS:
+            raise DuplicatePluginError(
+                f"two executors named {name!r}: one of pathbench, one from {self._source}"
+            )
+        if not callable(factory):
+            raise PluginLoadError(f"{self._source}: executor {name!r} has no callable factory")
+        self._add_named(self._executors, "executor", name, factory)
+
+    def executors(self) -> dict[str, Callable[..., Any]]:
+        """The executors plugins offered, by name."""
+        return {name: factory for name, (factory, _) in self._executors.items()}
+
     def add_scenario_reader(
-        self, reader: Callable[..., Any], *, files: Callable[[Path], list[Path]] | None = None
+        self,
+        reader: Callable[..., Any],
+        *,
+        suffixes: tuple[str, ...] | list[str] = (),
+        files: Callable[[Path], list[Path]] | None = None,
     ) -> None:
         """Offer a reader of scenario files.
 
+        ``suffixes`` (such as ``".toml"``) are those of the files it reads; it is
+        asked only about those (about every file when none are given).
         ``reader(path, **overrides)`` returns a problem built from the file
         (with the overrides a registered scenario of the same plugin takes),
         returns None when the file is not of its format, and raises
@@ -290,9 +382,18 @@ class Registry:
         ``path`` (none for a file not of its format), so that a study pins
         their content with the scenario's (:meth:`scenario_file_entry`).
         """
-        self._scenario_readers.append((reader, self._source))
+        known = tuple(str(s).lower() for s in suffixes)
+        if not all(s.startswith(".") and len(s) > 1 for s in known):
+            raise PluginLoadError(
+                f"{self._source}: a scenario reader's suffixes start with a dot, got {known}"
+            )
+        self._scenario_readers.append((reader, self._source, known))
         if files is not None:
             self._scenario_files.append(files)
+
+    def scenario_suffixes(self) -> list[str]:
+        """The file suffixes the scenario readers declare, each once, in their order."""
+        return list(dict.fromkeys(s for _, _, known in self._scenario_readers for s in known))
 
     def add_scenario_sketcher(self, sketcher: Callable[..., bool]) -> None:
         """Offer a drawing of invalid scenario files, for ``pathbench show``.
@@ -343,9 +444,7 @@ class Registry:
                 return self.read_scenario(
                     path, digest=digest, files_digest=files_digest, **overrides
                 )
-            if path.suffix.lower() in (".toml", ".map", ".scen", ".yaml", ".yml") or (
-                "/" in name or os.sep in name
-            ):
+            if path.suffix.lower() in self.scenario_suffixes() or ("/" in name or os.sep in name):
                 known = ", ".join(self.names("problem")) or "none"
                 raise ValidationError(
                     f"{name}: no such file, and no problem of that name (known: {known})"
@@ -388,7 +487,10 @@ class Registry:
             _check_digest(path, digest)
         if files_digest is not None:
             self._check_files(path, files_digest)
-        for reader, source in self._scenario_readers:
+        suffix = path.suffix.lower()
+        for reader, source, suffixes in self._scenario_readers:
+            if suffixes and suffix not in suffixes:
+                continue
             try:
                 problem = reader(path, **overrides) if overrides else reader(path)
             except TypeError as exc:

@@ -67,15 +67,23 @@ FIGURE_KINDS = (
 )
 
 
+def known_figure_kinds() -> list[str]:
+    """:data:`FIGURE_KINDS`, then the kinds plugins added (``Registry.add_figure_kind``)."""
+    from ..extensions import figure_kinds
+
+    return list(FIGURE_KINDS) + [k for k in figure_kinds() if k not in FIGURE_KINDS]
+
+
 def _figure_kinds(figures) -> frozenset[str]:
+    known = known_figure_kinds()
     if figures is True:
-        return frozenset(FIGURE_KINDS)
+        return frozenset(known)
     if figures is False or figures is None:
         return frozenset()
     kinds = [figures] if isinstance(figures, str) else list(figures)
     for kind in kinds:
-        if kind not in FIGURE_KINDS:
-            raise UnknownNameError("figure kind", str(kind), list(FIGURE_KINDS), where="figures")
+        if kind not in known:
+            raise UnknownNameError("figure kind", str(kind), known, where="figures")
     return frozenset(kinds)
 
 
@@ -118,8 +126,8 @@ class _Writer:
     def figure(self, report: Report, kind: str, figure, name: str, caption: str) -> None:
         """Link a figure of ``kind`` (one of :data:`FIGURE_KINDS`) saved as ``name``, which
         :meth:`flush` builds (when ``figure`` is callable) and writes later."""
-        if kind not in FIGURE_KINDS:
-            raise UnknownNameError("figure kind", str(kind), list(FIGURE_KINDS), where=name)
+        if kind not in known_figure_kinds():
+            raise UnknownNameError("figure kind", str(kind), known_figure_kinds(), where=name)
         if not self.wants(kind):
             return
         self.pending.append((name, figure))

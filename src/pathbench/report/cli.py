@@ -134,7 +134,7 @@ def add_show_arguments(parser: argparse.ArgumentParser) -> None:
         type=int,
         default=None,
         metavar="K",
-        help="the start/goal pair of a .scen file (0-based)",
+        help="which problem of a file that holds several (0-based)",
     )
 
 

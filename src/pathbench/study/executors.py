@@ -421,12 +421,18 @@ EXECUTORS: dict[str, Callable[..., Executor]] = {
 }
 
 
-def executor_factory(kind: str) -> Callable[..., Executor]:
-    """The factory of the executor named ``kind``; UnknownNameError (with the closest) else."""
-    try:
+def executor_factory(kind: str, workspace: str | None = None) -> Callable[..., Executor]:
+    """The factory of the executor named ``kind``, pathbench's own or one a plugin of the
+    workspace registered; UnknownNameError (with the closest) else."""
+    if isinstance(kind, str) and kind in EXECUTORS:
         return EXECUTORS[kind]
+    from ..registry import get_registry
+
+    known = EXECUTORS | get_registry(workspace).executors()
+    try:
+        return known[kind]
     except (KeyError, TypeError):
-        raise UnknownNameError("executor", str(kind), list(EXECUTORS)) from None
+        raise UnknownNameError("executor", str(kind), list(known)) from None
 
 
 def make_executor(
@@ -438,6 +444,6 @@ def make_executor(
     timeout: float | None = None,
 ) -> Executor:
     """The executor named ``kind`` (a key of :data:`EXECUTORS`)."""
-    return executor_factory(kind)(
+    return executor_factory(kind, workspace)(
         workers=workers, scheduler=scheduler, workspace=workspace, timeout=timeout
     )

@@ -7,15 +7,18 @@ front of one problem entry (rows of ``F`` sorted by the first objective).
 A provider ``after_runs`` depends on the runs themselves and is computed
 after them (``union``, see :mod:`pathbench.study.references`).
 
-Study validation (:mod:`pathbench.study.spec`) and the runner
-(:mod:`pathbench.study.references`) read :data:`PROVIDERS`; more are added
-with :func:`add_reference_provider`. The built-ins: ``lattice`` (the
-``lattice`` algorithm's exact front on a lattice of ordinates), ``sweep``
-(the ``danger-sweep`` algorithm's front of free paths), ``union`` and
-``suite`` (a frozen suite member's stored front, configured by the suite's
-members, never by a study's ``reference_front``); all but ``union`` get
-their ``compute`` from :mod:`pathbench.study.references` when it is
-imported (:func:`set_compute`), which the runner does before any job.
+pathbench's own, in :data:`PROVIDERS`: ``union`` (the non-dominated union of
+every run's final front) and ``suite`` (a frozen suite member's stored
+front, configured by the suite's members, never by a study's
+``reference_front``; its ``compute`` comes from
+:mod:`pathbench.study.references`, :func:`set_compute`). Plugins add theirs
+with :meth:`Registry.add_reference_provider
+<pathbench.registry.Registry.add_reference_provider>` (a path plugin's exact
+lattice front, say); study validation and the runner read
+:meth:`Registry.reference_providers
+<pathbench.registry.Registry.reference_providers>`. :func:`algorithm_front`
+is the front of one seeded run of a registered algorithm, the usual
+``compute`` of a provider that an algorithm plugin adds.
 """
 
 from __future__ import annotations
@@ -25,7 +28,14 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["ReferenceProvider", "PROVIDERS", "add_reference_provider", "set_compute"]
+__all__ = [
+    "ReferenceProvider",
+    "PROVIDERS",
+    "add_reference_provider",
+    "algorithm_front",
+    "needs_algorithm",
+    "set_compute",
+]
 
 
 def _no_check(config: Mapping[str, Any], registry) -> list[tuple[str, str]]:
@@ -50,7 +60,8 @@ class ReferenceProvider:
     after_runs: bool = False
 
 
-def _needs_algorithm(provider: str, algorithm: str, registry) -> list[tuple[str, str]]:
+def needs_algorithm(provider: str, algorithm: str, registry) -> list[tuple[str, str]]:
+    """The reason a provider that runs ``algorithm`` cannot work in ``registry``, if any."""
     if registry is not None and algorithm not in registry.names("algorithm"):
         return [
             (
@@ -62,22 +73,29 @@ def _needs_algorithm(provider: str, algorithm: str, registry) -> list[tuple[str,
     return []
 
 
-def _check_lattice(config, registry) -> list[tuple[str, str]]:
-    levels = config["levels"]
-    reasons = []
-    if isinstance(levels, bool) or not isinstance(levels, int) or levels < 2:
-        reasons.append(("levels", f"must be an integer of at least 2, got {levels!r}"))
-    return reasons + _needs_algorithm("lattice", "lattice", registry)
+def algorithm_front(registry, entry, algorithm: str, **params) -> tuple[Any, Any]:
+    """``(X, F)`` of one run (seed 0) of ``algorithm`` with ``params`` on ``entry``'s problem,
+    sorted by the first objective, then the second."""
+    import numpy as np
+
+    problem = registry.load_problem(entry.name, **entry.overrides)
+    result = registry.load_algorithm(algorithm, **params).run(problem, seed=0)
+    F = np.asarray(result.F, dtype=np.float64).reshape(-1, 2)
+    X = np.asarray(result.X, dtype=np.float64)
+    X = X.reshape(F.shape[0], -1) if F.shape[0] else np.empty((0, problem.n_var))
+    order = np.lexsort((F[:, 1], F[:, 0]))
+    return X[order], F[order]
 
 
 def _check_suite(config, registry) -> list[tuple[str, str]]:
     # The suite's members carry this provider in their own configuration (with the
-    # suite, member, encoding and front file's SHA-256); a study does not name it.
+    # suite, member and front file's SHA-256); a study does not name it.
+    others = sorted(set(registry.reference_providers() if registry else PROVIDERS) - {"suite"})
     return [
         (
             "",
-            'provider "suite" comes with [problems] suite = "pathbench-v1", not from '
-            "reference_front; name lattice, sweep or union for the other problems",
+            'provider "suite" comes with [problems] suite = "<name>", not from '
+            f"reference_front; name one of {', '.join(others)} for the other problems",
         )
     ]
 
@@ -101,26 +119,12 @@ def set_compute(name: str, compute: Callable[..., tuple[Any, Any]]) -> None:
 
 for _provider in (
     ReferenceProvider(
-        "lattice",
-        {"levels": 201},
-        None,
-        _check_lattice,
-        "the exact (length, danger) front of each problem on a lattice of ordinates",
-    ),
-    ReferenceProvider(
         "union",
         {},
         None,
         _no_check,
         "the non-dominated union of every run's final front, per problem",
         after_runs=True,
-    ),
-    ReferenceProvider(
-        "sweep",
-        {"levels": 64, "sides": 64},
-        None,
-        _no_check,  # parameters of danger-sweep
-        "the best-known front of free paths, from shortest paths under a sweep of danger caps",
     ),
     ReferenceProvider(
         "suite",

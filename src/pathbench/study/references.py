@@ -7,22 +7,12 @@ run's final front against the reference; NaN for an empty front) and
 ``hv_ratio`` (hypervolume of the run's front over that of the reference,
 both at the study's reference point; NaN when the reference has none).
 
-Providers:
+Providers (:mod:`pathbench.study.providers`; plugins add more, such as an
+exact front on a lattice of a path problem's ordinates, computed in the
+runner's own process before any job is sent out, once per label: a resumed
+study reuses it, and each run's indicators are written in the same
+transaction as the run itself):
 
-``lattice``
-    The exact Pareto front of the problem with its ordinates restricted to
-    ``levels`` evenly spaced values plus the midpoint of every grid row that
-    holds none of them (the ``lattice`` algorithm with ``rows=True``, run
-    with seed 0): a lattice with an ordinate in every row, so an empty
-    reference front proves that no path of the problem is feasible.
-    Computed in the runner's own process before any job is sent out, once
-    per label: a resumed study reuses it, and each run's
-    indicators are written in the same transaction as the run itself.
-``sweep``
-    The front of the ``danger-sweep`` algorithm (shortest paths under a
-    sweep of danger caps, ``levels`` caps and discs as ``sides``-gons; run
-    with seed 0): the best-known front of free paths, put into the
-    problem's encoding. Computed like the lattice front, before any job.
 ``suite``
     A member of a frozen suite (``[problems] suite = "pathbench-v1"``)
     brings its own reference front, stored with the suite: it is read from
@@ -38,8 +28,8 @@ Providers:
 
 The provider configuration is outside the configuration hash: when it
 changes, the stored references and indicators are recomputed and no run is
-repeated. A problem on which the lattice cannot run (not a path problem) is
-refused before any job starts.
+repeated. A problem a provider cannot compute a front for is refused before any job
+starts.
 """
 
 from __future__ import annotations
@@ -56,13 +46,12 @@ import numpy as np
 from .. import indicators as _indicators
 from ..dominance import non_dominated
 from ..errors import ValidationError
-from .providers import PROVIDERS, set_compute
+from .providers import PROVIDERS, ReferenceProvider, set_compute
 from .spec import ProblemEntry, StudySpec
 from .store import Store
 
 __all__ = [
-    "lattice_front",
-    "sweep_front",
+    "stored_front",
     "union_front",
     "run_indicators",
     "reference_values",
@@ -75,45 +64,21 @@ def _now() -> str:
     return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
 
 
-def lattice_front(registry, entry: ProblemEntry, levels: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(X, F)`` of the lattice front of ``entry``'s problem, sorted by the first objective."""
-    problem = registry.load_problem(entry.name, **entry.overrides)
-    result = registry.load_algorithm("lattice", levels=levels, rows=True).run(problem, seed=0)
-    F = np.asarray(result.F, dtype=np.float64).reshape(-1, 2)
-    X = np.asarray(result.X, dtype=np.float64)
-    X = X.reshape(F.shape[0], -1) if F.shape[0] else np.empty((0, problem.n_var))
-    order = np.lexsort((F[:, 1], F[:, 0]))
-    return X[order], F[order]
-
-
-def sweep_front(registry, entry: ProblemEntry, config) -> tuple[np.ndarray, np.ndarray]:
-    """``(X, F)`` of the danger-sweep front of ``entry``'s problem, sorted by length."""
-    problem = registry.load_problem(entry.name, **entry.overrides)
-    params = {k: v for k, v in config.items() if k != "provider"}
-    result = registry.load_algorithm("danger-sweep", **params).run(problem, seed=0)
-    F = np.asarray(result.F, dtype=np.float64).reshape(-1, 2)
-    X = np.asarray(result.X, dtype=np.float64).reshape(F.shape[0], problem.n_var)
-    order = np.lexsort((F[:, 1], F[:, 0]))
-    return X[order], F[order]
-
-
 def stored_front(registry, config: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     """``(X, F)`` of a suite member's stored reference front, checked against its pinned digest."""
     from ..registry import file_digest
 
     suite = registry.suite(config["suite"])
-    for member in suite.members(encodings=[config["encoding"]]):
-        if member["id"] == config["id"]:
+    for member in suite.members():
+        if member["label"] == config["member"]:
             path = member["front"]
             break
     else:
-        raise ValidationError(
-            f"suite {config['suite']}: no member {config['id']} ({config['encoding']})"
-        )
+        raise ValidationError(f"suite {config['suite']}: no member {config['member']}")
     digest = file_digest(path)
     if digest != config["sha256"]:
         raise ValidationError(
-            f"{path}: the stored reference front of {config['id']} ({config['encoding']}) has "
+            f"{path}: the stored reference front of {config['member']} has "
             f"changed since the study was read (sha256 {digest[:12]}, expected "
             f"{config['sha256'][:12]}); a released suite is never edited: reinstall it"
         )
@@ -123,17 +88,17 @@ def stored_front(registry, config: Mapping[str, Any]) -> tuple[np.ndarray, np.nd
     return X, F
 
 
-def _lattice_provider(registry, entry: ProblemEntry, config) -> tuple[np.ndarray, np.ndarray]:
-    return lattice_front(registry, entry, int(config["levels"]))
-
-
 def _suite_provider(registry, entry: ProblemEntry, config) -> tuple[np.ndarray, np.ndarray]:
     return stored_front(registry, config)  # the member's own configuration names its front
 
 
-set_compute("lattice", _lattice_provider)
-set_compute("sweep", sweep_front)
 set_compute("suite", _suite_provider)
+
+
+def _provider(registry, name: str) -> ReferenceProvider | None:
+    """The provider ``name`` of ``registry`` (pathbench's own without one), or None."""
+    table = registry.reference_providers() if registry is not None else PROVIDERS
+    return table.get(name)
 
 
 def union_front(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -206,10 +171,10 @@ def prepare_references(
     """Bring the stored references in line with the study before its jobs run.
 
     Drops references computed with another configuration (or all, when the
-    study has none), computes each missing lattice front, fills in the
-    indicators of stored runs that lack them, and returns the lattice
-    references by label, for :func:`indicators_of` as runs arrive.
-    Raises ValidationError naming every problem the lattice refuses.
+    study has none), computes each missing front, fills in the
+    indicators of stored runs that lack them, and returns the references
+    computed before the runs by label, for :func:`indicators_of` as runs arrive.
+    Raises ValidationError naming every problem a provider refuses.
     """
     stored = store.reference_configs()
     labels = [p.label for p in spec.problems]
@@ -227,7 +192,13 @@ def prepare_references(
         config = spec.reference_of(entry.label)
         if config is None:
             continue
-        provider = PROVIDERS[config["provider"]]
+        provider = _provider(registry, config["provider"])
+        if provider is None:
+            where = f"{source}: " if source else ""
+            reasons.append(
+                f"{where}reference_front: no provider {config['provider']!r} in this workspace"
+            )
+            continue
         if provider.after_runs:  # computed from the runs, after them
             continue
         computed.append(entry.label)
@@ -292,7 +263,8 @@ def finish_references(
         config = spec.reference_of(label)
         if config is None:
             continue
-        if PROVIDERS[config["provider"]].after_runs:  # the union of the runs' fronts
+        provider = _provider(registry, config["provider"])
+        if provider is not None and provider.after_runs:  # the union of the runs' fronts
             X, F = union_front(*store.union_points(label))
             store.set_reference(
                 label,

@@ -11,7 +11,7 @@ from .model import AlgorithmEntry
 
 __all__ = ["parse_claims"]
 
-SHAPE = 'must be a list of [subject, rival] algorithm groups such as [["mpso", "wmpso"]]'
+SHAPE = 'must be a list of [subject, rival] algorithm groups such as [["new", "baseline"]]'
 
 
 def _claim(

@@ -160,11 +160,12 @@ def _member_entry(name: str, member: dict[str, Any]) -> ProblemEntry:
         "provider": "suite",
         "suite": name,
         "id": member["id"],
-        "encoding": member["encoding"],
-        "algorithm": member["provider"],
+        "member": member["label"],
         "front": f"{front.parent.name}/{front.name}",
         "sha256": file_digest(front),
     }
+    if "provider" in member:  # who computed the stored front, when the suite says
+        reference["algorithm"] = member["provider"]
     return ProblemEntry(
         member["label"],
         f"{scenario}{DIGEST_MARK}{digest}",
@@ -190,7 +191,8 @@ def suite_entries(
         if isinstance(value, dict) and "suite" in value and not isinstance(value["suite"], dict):
             reasons.add(
                 "problems.suite",
-                f'must be a suite\'s name such as "pathbench-v1", got {type_name(value["suite"])}',
+                f"must be the name of a suite (pathbench list names them), "
+                f"got {type_name(value['suite'])}",
             )
             return [], {k: v for k, v in value.items() if k not in SUITE_KEYS}
         return [], value

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from ...errors import check_known_keys, did_you_mean
-from ..providers import PROVIDERS
+from ..providers import PROVIDERS, ReferenceProvider
 from ._base import Reasons, type_name
 from .model import ProblemEntry
 
@@ -15,27 +15,38 @@ if TYPE_CHECKING:
 
 __all__ = ["REFERENCE_PROVIDERS", "parse_reference_front", "study_reference"]
 
-#: Providers of reference fronts by name (see :mod:`pathbench.study.providers`).
+#: pathbench's own providers of reference fronts by name (see :mod:`pathbench.study.providers`);
+#: a registry adds its plugins' (:meth:`~pathbench.registry.Registry.reference_providers`).
 REFERENCE_PROVIDERS = PROVIDERS
+
+
+def providers_of(registry: Registry | None) -> dict[str, ReferenceProvider]:
+    """The providers a study can name: ``registry``'s, else those of the workspace's registry."""
+    if registry is None:
+        from ...registry import get_registry
+
+        registry = get_registry()
+    return registry.reference_providers()
+
 
 WHERE = "reference_front"
 
 
-def _as_table(value: Any, reasons: Reasons) -> dict[str, Any] | None:
+def _as_table(value: Any, known: Sequence[str], reasons: Reasons) -> dict[str, Any] | None:
     """A provider name or a table, as a table holding ``provider``; None after a reason."""
     if isinstance(value, str):
         return {"provider": value}
     if not isinstance(value, dict):
         reasons.add(
             WHERE,
-            'must be a provider name such as "lattice" or a table '
-            f'{{ provider = "lattice", levels = 201 }}, got {type_name(value)}',
+            "must be a provider's name or a table with provider and its parameters "
+            f"(known providers: {', '.join(known)}), got {type_name(value)}",
         )
         return None
     if "provider" not in value:
         reasons.add(
             f"{WHERE}.provider",
-            "is missing: name one of " + ", ".join(repr(p) for p in REFERENCE_PROVIDERS),
+            "is missing: name one of " + ", ".join(repr(p) for p in known),
         )
         return None
     return dict(value)
@@ -44,29 +55,30 @@ def _as_table(value: Any, reasons: Reasons) -> dict[str, Any] | None:
 def parse_reference_front(
     value: Any, registry: Registry | None, reasons: Reasons
 ) -> dict[str, Any] | None:
-    """``"lattice"``, ``"union"`` or a table with ``provider`` and its parameters, made explicit."""
+    """A provider's name (``"union"``) or a table with ``provider`` and its parameters, made
+    explicit."""
     if value is None:
         return None
-    table = _as_table(value, reasons)
+    providers = providers_of(registry)
+    table = _as_table(value, list(providers), reasons)
     if table is None:
         return None
     provider = table.pop("provider")
-    if provider not in REFERENCE_PROVIDERS:
-        hint = did_you_mean(provider, REFERENCE_PROVIDERS)  # "" for a provider that is no string
+    if provider not in providers:
+        hint = did_you_mean(provider, providers)  # "" for a provider that is no string
         reasons.add(
             f"{WHERE}.provider" if isinstance(value, dict) else WHERE,
-            f"unknown reference-front provider {provider!r}{hint} "
-            f"(known: {', '.join(REFERENCE_PROVIDERS)})",
+            f"unknown reference-front provider {provider!r}{hint} (known: {', '.join(providers)})",
         )
         return None
-    defaults = REFERENCE_PROVIDERS[provider].defaults
+    defaults = providers[provider].defaults
     reasons.extend_sourced(
         check_known_keys(table, defaults, what=f"parameter of provider {provider!r}", where=WHERE)
     )
     out: dict[str, Any] = {"provider": provider}
     for key, default in defaults.items():
         out[key] = table.get(key, default)
-    for key, reason in REFERENCE_PROVIDERS[provider].check(out, registry):
+    for key, reason in providers[provider].check(out, registry):
         reasons.add(f"{WHERE}.{key}" if key else WHERE, reason)
     return out
 
