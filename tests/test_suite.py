@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import math
 import os
+import shutil
+import sys
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,6 +29,12 @@ from pathbench.study.spec import load_study
 from pathbench_plugins.problems.path_planning import suite as suite_module  # isort: skip
 
 ROOT = suite_module.SUITES_DIR.parents[2]
+sys.path.insert(0, str(ROOT))  # the release tooling, tools/path_suites, is not installed
+from tools.path_suites import v1 as v1_tools  # noqa: E402  # isort: skip
+from tools.path_suites import v2 as v2_tools  # noqa: E402  # isort: skip
+from tools.path_suites import v3 as v3_tools  # noqa: E402  # isort: skip
+from tools.path_suites.common import scenario_toml  # noqa: E402  # isort: skip
+
 SUITE = suite_module.load_suite("pathbench-v1")
 PAIRS = [(i, e) for i in SUITE.instances for e in i.encodings]
 #: Recomputed in every test run (about 3 s together); the rest with PATHBENCH_SUITE_ALL=1.
@@ -56,12 +65,10 @@ def test_the_suite_has_its_classes_ids_notes_and_both_encodings_where_feasible()
 
 def test_the_instance_files_are_what_the_generator_makes():
     """The stored scenarios are exactly the generator's output (the suite is frozen)."""
-    for (cls, note, data), instance in zip(
-        suite_module.generate_v1(), SUITE.instances, strict=True
-    ):
+    for (cls, note, data), instance in zip(v1_tools.generate_v1(), SUITE.instances, strict=True):
         stored = tomllib.loads(instance.scenario.read_text(encoding="utf-8"))
         assert (cls, note, data["name"]) == (instance.cls, instance.note, instance.name)
-        assert tomllib.loads(suite_module.scenario_toml(data, "")) == stored
+        assert tomllib.loads(scenario_toml(data, "")) == stored
 
 
 def test_hv_reference_rule_gives_the_papers_point_and_scales_on_maps():
@@ -106,7 +113,7 @@ REGENERATE = [
 )
 def test_recomputed_fronts_equal_the_stored_ones(instance, encoding):
     stored = instance.reference(encoding)
-    again = suite_module.compute_front(instance.load_problem(encoding), encoding)
+    again = v1_tools.compute_front(instance.load_problem(encoding), encoding)
     np.testing.assert_allclose(np.asarray(again["F"]).reshape(-1, 2), stored["F"], rtol=RTOL)
 
 
@@ -317,7 +324,7 @@ def test_v2_points_are_recomputed_from_their_source(name, setting):
     ref = instance.reference("waypoints")
     problem = instance.load_problem("waypoints")
     levels, sides = setting
-    front = suite_module.best_known_front(problem, sweeps=(setting,), planners=())
+    front = v2_tools.best_known_front(problem, sweeps=(setting,), planners=())
     again = np.asarray(front["F"]).reshape(-1, 2)
     mine = [
         k
@@ -339,8 +346,8 @@ V2_REGENERATE = V2_WAYPOINTS if ALL else [i for i in V2_WAYPOINTS if i.name == "
 def test_v2_fronts_recomputed_equal_the_stored_ones(instance):
     stored = instance.reference("waypoints")
     old = next(i for i in SUITE.instances if i.name == instance.name)
-    again = suite_module.best_known_front(
-        instance.load_problem("waypoints"), planners=(), known=[suite_module.v1_known(old)]
+    again = v2_tools.best_known_front(
+        instance.load_problem("waypoints"), planners=(), known=[v2_tools.v1_known(old)]
     )
     np.testing.assert_allclose(np.asarray(again["F"]).reshape(-1, 2), stored["F"], rtol=RTOL)
     assert again["source"] == stored["source"]
@@ -355,8 +362,7 @@ def test_fit_waypoints_keeps_the_danger_where_encode_raises_it():
     free = get_registry(ROOT).load_algorithm("danger-sweep", levels=8, sides=16).free_front(problem)
     assert max(len(p) - 2 for p in free.paths) > problem.k
     fitted = [
-        suite_module.fit_waypoints(problem, p, d)
-        for p, d in zip(free.paths, free.F[:, 1], strict=True)
+        v2_tools.fit_waypoints(problem, p, d) for p, d in zip(free.paths, free.F[:, 1], strict=True)
     ]
     assert all(x is not None for x in fitted)
     ev = problem.evaluate(np.asarray(fitted))
@@ -434,7 +440,7 @@ V3_FAST = (("paper-exp1", (8, 16)), ("passages-2", (8, 16)))
 def test_v3_points_are_recomputed_from_their_source(name, setting):
     instance = next(i for i in V3.instances if i.name == name)
     ref = instance.reference("lines")
-    front = suite_module.best_known_lines_front(instance.load_problem("lines"), sweeps=(setting,))
+    front = v3_tools.best_known_lines_front(instance.load_problem("lines"), sweeps=(setting,))
     again = np.asarray(front["F"]).reshape(-1, 2)
     levels, sides = setting
     mine = [
@@ -456,8 +462,35 @@ V3_REGENERATE = [i for i in V3.instances if "lines" in i.encodings and (ALL or i
 def test_v3_lines_fronts_recomputed_equal_the_stored_ones(instance):
     stored = instance.reference("lines")
     old = next(i for i in SUITE.instances if i.name == instance.name)
-    again = suite_module.best_known_lines_front(
-        instance.load_problem("lines"), known=[suite_module.v1_lattice_known(old)]
+    again = v3_tools.best_known_lines_front(
+        instance.load_problem("lines"), known=[v3_tools.v1_lattice_known(old)]
     )
     np.testing.assert_allclose(np.asarray(again["F"]).reshape(-1, 2), stored["F"], rtol=RTOL)
     assert again["source"] == stored["source"]
+
+
+@pytest.mark.parametrize("name", ["pathbench-v2", "pathbench-v3"])
+def test_the_recipes_manifests_regenerate_the_released_ones_byte_for_byte(tmp_path, name):
+    """From its stored fronts, each release's tool writes the suite.toml that was released."""
+    released = suite_module.SUITES_DIR / name
+    folder = tmp_path / name
+    shutil.copytree(released / "fronts", folder / "fronts")
+    build = {"pathbench-v2": v2_tools.build, "pathbench-v3": v3_tools.build}[name]
+    assert build(None, folder) == folder
+    assert (folder / "suite.toml").read_bytes() == (released / "suite.toml").read_bytes()
+
+
+def test_no_release_tool_is_imported_at_run_time():
+    import ast
+
+    plugin = Path(suite_module.__file__).parent
+    imported = {
+        (path.name, node.module if isinstance(node, ast.ImportFrom) else alias.name)
+        for path in plugin.glob("*.py")
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        if isinstance(node, (ast.Import, ast.ImportFrom))
+        for alias in node.names
+    }
+    assert [(f, m) for f, m in imported if m and m.split(".")[0] == "tools"] == []
+    assert ("__init__.py", "suite") in imported  # the loader is what the plugin imports
+    assert len((plugin / "suite.py").read_text(encoding="utf-8").splitlines()) <= 300

@@ -16,6 +16,7 @@ from .model import DangerSources, PathPlanningProblem
 from .random_scenario import random_problem, random_scenario_data
 from .scenario import DEFAULTS, DangerSource, Scenario, parse_scenario
 from .scenario import read_scenario as _read_scenario_file
+from .suite import available_suites, load_suite
 from .waypoints import WaypointProblem
 from .world import Raster, World, polyline_length_danger
 
@@ -152,8 +153,6 @@ def register(registry) -> None:
     for path in sorted(SCENARIO_DIR.glob("*.toml")):
         registry.add_problem(path.stem, _factory_for(path), description=_first_comment(path))
     registry.add_problem("random", random_problem)
-    from .suite import available_suites, load_suite
-
     for suite in available_suites():
         registry.add_suite(suite, lambda suite=suite: load_suite(suite))
     registry.add_scenario_reader(read_scenario_file, suffixes=FILE_SUFFIXES, files=scenario_files)
