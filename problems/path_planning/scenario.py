@@ -55,9 +55,11 @@ from typing import Any
 import numpy as np
 import shapely
 
-from pathbench.errors import ValidationError, check_known_keys
+from pathbench.errors import Reasons, ValidationError, did_you_mean
+from pathbench.params import show_value
 
 from .geometry import polygon_defects
+from .mapfiles import read_map
 
 __all__ = [
     "DEFAULTS",
@@ -199,33 +201,9 @@ class Scenario:
         }
 
 
-class _Reasons:
-    """Collects messages about one origin, each naming a field."""
-
-    def __init__(self, origin: str):
-        self.origin = origin
-        self.items: list[str] = []
-
-    def add(self, where: str, message: str) -> None:
-        self.items.append(f"{self.origin}: {where}: {message}")
-
-    def keys(self, table: dict, known, where: str, what: str) -> None:
-        label = f"{self.origin}: {where}" if where else self.origin
-        self.items.extend(check_known_keys(table, known, what=what, where=label))
-
-    def raise_if_any(self) -> None:
-        if self.items:
-            raise ValidationError(self.items)
-
-
-def _describe(value) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _number(value, where: str, reasons: _Reasons) -> float | None:
+def _number(value, where: str, reasons: Reasons) -> float | None:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        reasons.add(where, f"must be a number, got {_describe(value)}")
+        reasons.add(where, f"must be a number, got {show_value(value)}")
         return None
     value = float(value)
     if not math.isfinite(value):
@@ -234,9 +212,9 @@ def _number(value, where: str, reasons: _Reasons) -> float | None:
     return value
 
 
-def _integer(value, where: str, reasons: _Reasons, minimum: int, meaning: str) -> int | None:
+def _integer(value, where: str, reasons: Reasons, minimum: int, meaning: str) -> int | None:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        reasons.add(where, f"must be an integer, got {_describe(value)}")
+        reasons.add(where, f"must be an integer, got {show_value(value)}")
         return None
     if value < minimum:
         reasons.add(where, f"must be at least {minimum} ({meaning}), got {value}")
@@ -244,32 +222,32 @@ def _integer(value, where: str, reasons: _Reasons, minimum: int, meaning: str) -
     return int(value)
 
 
-def _pair(value, where: str, reasons: _Reasons, expected: str) -> tuple[float, float] | None:
+def _pair(value, where: str, reasons: Reasons, expected: str) -> tuple[float, float] | None:
     """Two finite numbers given as a list, tuple or array; ``expected`` names the form."""
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if not isinstance(value, list | tuple) or len(value) != 2:
-        reasons.add(where, f"must be {expected}, got {_describe(value)}")
+        reasons.add(where, f"must be {expected}, got {show_value(value)}")
         return None
     first = _number(value[0], f"{where}[0]", reasons)
     second = _number(value[1], f"{where}[1]", reasons)
     return None if first is None or second is None else (first, second)
 
 
-def _point(value, where: str, reasons: _Reasons) -> tuple[float, float] | None:
+def _point(value, where: str, reasons: Reasons) -> tuple[float, float] | None:
     return _pair(value, where, reasons, "a point [x, y]")
 
 
-def _table(value, where: str, reasons: _Reasons) -> dict | None:
+def _table(value, where: str, reasons: Reasons) -> dict | None:
     if not isinstance(value, dict):
-        reasons.add(where, f"must be a table, got {_describe(value)}")
+        reasons.add(where, f"must be a table, got {show_value(value)}")
         return None
     return value
 
 
-def _tables(value, where: str, reasons: _Reasons) -> list[dict]:
+def _tables(value, where: str, reasons: Reasons) -> list[dict]:
     if not isinstance(value, list):
-        reasons.add(where, f"must be an array of tables, got {_describe(value)}")
+        reasons.add(where, f"must be an array of tables, got {show_value(value)}")
         return []
     out = []
     for i, item in enumerate(value):
@@ -278,22 +256,22 @@ def _tables(value, where: str, reasons: _Reasons) -> list[dict]:
     return out
 
 
-def _vertices(value, where: str, reasons: _Reasons):
+def _vertices(value, where: str, reasons: Reasons):
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if not isinstance(value, list | tuple):
-        reasons.add(where, f"must be a list of [x, y] points, got {_describe(value)}")
+        reasons.add(where, f"must be a list of [x, y] points, got {show_value(value)}")
         return None
-    before = len(reasons.items)
+    before = len(reasons)
     points = [_point(v, f"{where}[{i}]", reasons) for i, v in enumerate(value)]
-    if len(reasons.items) > before:
+    if len(reasons) > before:
         return None
     for defect in polygon_defects(np.asarray(points, dtype=float).reshape(-1, 2)):
         reasons.add(where, defect)
-    return tuple(points) if len(reasons.items) == before else None
+    return tuple(points) if len(reasons) == before else None
 
 
-def _check_bounds(bounds, where: str, reasons: _Reasons):
+def _check_bounds(bounds, where: str, reasons: Reasons):
     pair = _pair(bounds, where, reasons, "[y_low, y_up]")
     if pair is None:
         return None
@@ -304,7 +282,7 @@ def _check_bounds(bounds, where: str, reasons: _Reasons):
     return (low, up)
 
 
-def _check_size(lines, rows, lines_at: str, rows_at: str, reasons: _Reasons) -> None:
+def _check_size(lines, rows, lines_at: str, rows_at: str, reasons: Reasons) -> None:
     """Reasons for a grid beyond :data:`MAX_LINES`, :data:`MAX_ROWS` or :data:`MAX_CELLS`."""
     if lines is not None and lines > MAX_LINES:
         reasons.add(lines_at, f"must be at most {MAX_LINES:,} (pathbench's limit), got {lines:,}")
@@ -398,150 +376,28 @@ def parse_scenario(
     problem is built.
     """
     overrides = {k: v for k, v in (overrides or {}).items() if v is not None}
-    reasons = _Reasons(origin)
-    unknown_overrides = check_known_keys(overrides, OVERRIDES, what="override", where=origin)
-    reasons.items.extend(unknown_overrides)
+    reasons = Reasons(origin)
+    reasons.unknown_keys(overrides, OVERRIDES, what="override")
     if not isinstance(data, dict):
         reasons.add("(top level)", "must be a table")
         reasons.raise_if_any()
-    reasons.keys(data, TOP_KEYS, "", "key")
-
-    def label(name: str, override: str | None = None) -> str:
-        return (
-            f"{name} (override {override}={_describe(overrides[override])})"
-            if (override in overrides)
-            else name
-        )
-
-    def pick(table: dict, key: str, override: str | None, default):
-        if override is not None and override in overrides:
-            return overrides[override]
-        return table.get(key, default)
-
-    name = data.get("name", default_name)
-    if not isinstance(name, str) or not name:
-        reasons.add("name", f"must be a non-empty string, got {_describe(name)}")
-        name = default_name
-    description = data.get("description", "")
-    if not isinstance(description, str):
-        reasons.add("description", f"must be a string, got {_describe(description)}")
-        description = ""
-
-    points: dict[str, tuple[float, float] | None] = {}
-    for key in ("start", "target"):
-        if key not in data and key not in overrides:
-            reasons.add(key, "is required")
-            points[key] = None
-        else:
-            points[key] = _point(pick(data, key, key, None), label(key, key), reasons)
-    start, target = points["start"], points["target"]
-    if start is not None and target is not None and start == target:
-        reasons.add(label("target", "target"), f"equals start {list(start)}; S and T must differ")
-
-    grid = _table(data.get("grid", {}), "grid", reasons) or {}
-    reasons.keys(grid, GRID_KEYS, "grid", "key")
-    lines = _integer(
-        pick(grid, "lines", "lines", DEFAULTS["lines"]),
-        label("grid.lines", "lines"),
-        reasons,
-        1,
-        "m >= 1 inner lines",
-    )
-    rows = _integer(
-        pick(grid, "rows", "rows", DEFAULTS["rows"]),
-        label("grid.rows", "rows"),
-        reasons,
-        1,
-        "rows = n + 1 with n >= 0",
-    )
-    y_bounds = _check_bounds(
-        pick(grid, "y_bounds", "y_bounds", DEFAULTS["y_bounds"]),
-        label("grid.y_bounds", "y_bounds"),
-        reasons,
-    )
-    _check_size(lines, rows, label("grid.lines", "lines"), label("grid.rows", "rows"), reasons)
-
-    danger = _table(data.get("danger", {}), "danger", reasons) or {}
-    reasons.keys(danger, DANGER_KEYS, "danger", "key")
-    beta = _number(
-        pick(danger, "beta", "beta", DEFAULTS["beta"]), label("danger.beta", "beta"), reasons
-    )
-    if beta is not None and not beta > 0.0:
-        reasons.add(label("danger.beta", "beta"), f"must be > 0, got {beta}")
-    sources = []
-    for j, table in enumerate(_tables(danger.get("sources", []), "danger.sources", reasons)):
-        where = f"danger.sources[{j}]"
-        reasons.keys(table, SOURCE_KEYS, where, "key")
-        if "at" not in table:
-            reasons.add(f"{where}.at", "is required")
-            at = None
-        else:
-            at = _point(table["at"], f"{where}.at", reasons)
-        d_min, d_max = (
-            _number(pick(table, key, key, DEFAULTS[key]), label(f"{where}.{key}", key), reasons)
-            for key in ("d_min", "d_max")
-        )
-        if d_min is not None and d_min < 0.0:
-            reasons.add(label(f"{where}.d_min", "d_min"), f"must be >= 0 (a distance), got {d_min}")
-        if d_min is not None and d_max is not None and not d_min < d_max:
-            reasons.add(
-                label(f"{where}.d_max", "d_max")
-                if "d_max" in overrides
-                else label(f"{where}.d_min", "d_min"),
-                f"d_min must be < d_max, got d_min={d_min} and d_max={d_max}",
-            )
-        if at is not None and d_min is not None and d_max is not None:
-            sources.append(DangerSource(at, d_min, d_max))
-
-    obstacles = []
-    for k, table in enumerate(_tables(data.get("obstacles", []), "obstacles", reasons)):
-        where = f"obstacles[{k}]"
-        reasons.keys(table, OBSTACLE_KEYS, where, "key")
-        if "vertices" not in table:
-            reasons.add(f"{where}.vertices", "is required")
-            continue
-        vertices = _vertices(table["vertices"], f"{where}.vertices", reasons)
-        if vertices is None:
-            continue
-        obstacles.append(vertices)
-        polygon = shapely.Polygon(vertices)
-        for key, point in (("start", start), ("target", target)):
-            if point is not None and polygon.contains(shapely.Point(point)):
-                reasons.add(label(key, key), f"lies inside {where}")
-
+    reasons.unknown_keys(data, TOP_KEYS, what="key")
+    fields = _Fields(overrides, reasons)
+    name, description = _read_names(data, default_name, fields)
+    start, target = _read_endpoints(data, fields)
+    lines, rows, y_bounds = _read_grid(data, fields)
+    beta, sources = _read_danger(data, fields)
+    obstacles = _read_obstacles(data, start, target, fields)
     map_name, raster = _parse_map(data, overrides, base_dir, raster, reasons)
     bounds = None
     if "bounds" in data or "bounds" in overrides:
         bounds = _rectangle(
-            pick(data, "bounds", "bounds", None), label("bounds", "bounds"), reasons
+            fields.pick(data, "bounds", "bounds", None), fields.label("bounds", "bounds"), reasons
         )
-    encoding = _choice(
-        pick(data, "encoding", "encoding", "lines"),
-        ENCODINGS,
-        label("encoding", "encoding"),
-        reasons,
-    )
-    waypoints = _integer(
-        pick(data, "waypoints", "waypoints", DEFAULT_WAYPOINTS),
-        label("waypoints", "waypoints"),
-        reasons,
-        1,
-        "K >= 1 waypoints",
-    )
-    violation = _choice(
-        pick(data, "violation", "violation", "length"),
-        VIOLATIONS,
-        label("violation", "violation"),
-        reasons,
-    )
-    if violation != "length" and encoding != "waypoints":
-        reasons.add(
-            label("violation", "violation"),
-            f"{violation!r} applies to the waypoints encoding only (this scenario's is "
-            f"{encoding!r}; the lines encoding's constraint is the paper's grid count)",
-        )
+    encoding, waypoints, violation = _read_encoding(data, fields)
+    label = fields.label
 
-    if not reasons.items:
+    if not reasons:
         _check_overflow(
             start,
             target,
@@ -580,27 +436,194 @@ def parse_scenario(
     )
 
 
-def _choice(value, choices: tuple[str, ...], where: str, reasons: _Reasons) -> str:
+class _Fields:
+    """A scenario's overrides and reasons, shared by the readers of its sections."""
+
+    def __init__(self, overrides: dict[str, Any], reasons: Reasons):
+        self.overrides = overrides
+        self.reasons = reasons
+
+    def label(self, name: str, override: str | None = None) -> str:
+        """The field ``name``, and the override that gave its value, if one did."""
+        if override in self.overrides:
+            return f"{name} (override {override}={show_value(self.overrides[override])})"
+        return name
+
+    def pick(self, table: dict, key: str, override: str | None, default):
+        """The override's value if given, else ``table[key]``, else ``default``."""
+        if override is not None and override in self.overrides:
+            return self.overrides[override]
+        return table.get(key, default)
+
+
+def _read_names(data: dict, default_name: str, fields: _Fields) -> tuple[str, str]:
+    """``name`` (the file's stem by default) and ``description``."""
+    reasons = fields.reasons
+    name = data.get("name", default_name)
+    if not isinstance(name, str) or not name:
+        reasons.add("name", f"must be a non-empty string, got {show_value(name)}")
+        name = default_name
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        reasons.add("description", f"must be a string, got {show_value(description)}")
+        description = ""
+    return name, description
+
+
+def _read_endpoints(data: dict, fields: _Fields):
+    """``start`` and ``target`` (each None after a reason); they must differ."""
+    points: dict[str, tuple[float, float] | None] = {}
+    for key in ("start", "target"):
+        if key not in data and key not in fields.overrides:
+            fields.reasons.add(key, "is required")
+            points[key] = None
+        else:
+            value = fields.pick(data, key, key, None)
+            points[key] = _point(value, fields.label(key, key), fields.reasons)
+    start, target = points["start"], points["target"]
+    if start is not None and target is not None and start == target:
+        fields.reasons.add(
+            fields.label("target", "target"), f"equals start {list(start)}; S and T must differ"
+        )
+    return start, target
+
+
+def _read_grid(data: dict, fields: _Fields):
+    """``[grid]``: ``lines`` m, ``rows`` n + 1 and ``y_bounds`` (each None after a reason)."""
+    reasons, label, pick = fields.reasons, fields.label, fields.pick
+    grid = _table(data.get("grid", {}), "grid", reasons) or {}
+    reasons.unknown_keys(grid, GRID_KEYS, what="key", where="grid")
+    lines = _integer(
+        pick(grid, "lines", "lines", DEFAULTS["lines"]),
+        label("grid.lines", "lines"),
+        reasons,
+        1,
+        "m >= 1 inner lines",
+    )
+    rows = _integer(
+        pick(grid, "rows", "rows", DEFAULTS["rows"]),
+        label("grid.rows", "rows"),
+        reasons,
+        1,
+        "rows = n + 1 with n >= 0",
+    )
+    y_bounds = _check_bounds(
+        pick(grid, "y_bounds", "y_bounds", DEFAULTS["y_bounds"]),
+        label("grid.y_bounds", "y_bounds"),
+        reasons,
+    )
+    _check_size(lines, rows, label("grid.lines", "lines"), label("grid.rows", "rows"), reasons)
+    return lines, rows, y_bounds
+
+
+def _read_danger(data: dict, fields: _Fields):
+    """``[danger]``: ``beta`` (None after a reason) and the valid ``sources``."""
+    reasons, label, pick = fields.reasons, fields.label, fields.pick
+    danger = _table(data.get("danger", {}), "danger", reasons) or {}
+    reasons.unknown_keys(danger, DANGER_KEYS, what="key", where="danger")
+    beta = _number(
+        pick(danger, "beta", "beta", DEFAULTS["beta"]), label("danger.beta", "beta"), reasons
+    )
+    if beta is not None and not beta > 0.0:
+        reasons.add(label("danger.beta", "beta"), f"must be > 0, got {beta}")
+    sources = []
+    for j, table in enumerate(_tables(danger.get("sources", []), "danger.sources", reasons)):
+        where = f"danger.sources[{j}]"
+        reasons.unknown_keys(table, SOURCE_KEYS, what="key", where=where)
+        if "at" not in table:
+            reasons.add(f"{where}.at", "is required")
+            at = None
+        else:
+            at = _point(table["at"], f"{where}.at", reasons)
+        d_min, d_max = (
+            _number(pick(table, key, key, DEFAULTS[key]), label(f"{where}.{key}", key), reasons)
+            for key in ("d_min", "d_max")
+        )
+        if d_min is not None and d_min < 0.0:
+            reasons.add(label(f"{where}.d_min", "d_min"), f"must be >= 0 (a distance), got {d_min}")
+        if d_min is not None and d_max is not None and not d_min < d_max:
+            reasons.add(
+                label(f"{where}.d_max", "d_max")
+                if "d_max" in fields.overrides
+                else label(f"{where}.d_min", "d_min"),
+                f"d_min must be < d_max, got d_min={d_min} and d_max={d_max}",
+            )
+        if at is not None and d_min is not None and d_max is not None:
+            sources.append(DangerSource(at, d_min, d_max))
+    return beta, sources
+
+
+def _read_obstacles(data: dict, start, target, fields: _Fields) -> list:
+    """``[[obstacles]]``: the valid polygons' vertices; S and T must lie outside each."""
+    reasons = fields.reasons
+    obstacles = []
+    for k, table in enumerate(_tables(data.get("obstacles", []), "obstacles", reasons)):
+        where = f"obstacles[{k}]"
+        reasons.unknown_keys(table, OBSTACLE_KEYS, what="key", where=where)
+        if "vertices" not in table:
+            reasons.add(f"{where}.vertices", "is required")
+            continue
+        vertices = _vertices(table["vertices"], f"{where}.vertices", reasons)
+        if vertices is None:
+            continue
+        obstacles.append(vertices)
+        polygon = shapely.Polygon(vertices)
+        for key, point in (("start", start), ("target", target)):
+            if point is not None and polygon.contains(shapely.Point(point)):
+                reasons.add(fields.label(key, key), f"lies inside {where}")
+    return obstacles
+
+
+def _read_encoding(data: dict, fields: _Fields):
+    """``encoding``, ``waypoints`` K (None after a reason) and ``violation``."""
+    reasons, label, pick = fields.reasons, fields.label, fields.pick
+    encoding = _choice(
+        pick(data, "encoding", "encoding", "lines"),
+        ENCODINGS,
+        label("encoding", "encoding"),
+        reasons,
+    )
+    waypoints = _integer(
+        pick(data, "waypoints", "waypoints", DEFAULT_WAYPOINTS),
+        label("waypoints", "waypoints"),
+        reasons,
+        1,
+        "K >= 1 waypoints",
+    )
+    violation = _choice(
+        pick(data, "violation", "violation", "length"),
+        VIOLATIONS,
+        label("violation", "violation"),
+        reasons,
+    )
+    if violation != "length" and encoding != "waypoints":
+        reasons.add(
+            label("violation", "violation"),
+            f"{violation!r} applies to the waypoints encoding only (this scenario's is "
+            f"{encoding!r}; the lines encoding's constraint is the paper's grid count)",
+        )
+    return encoding, waypoints, violation
+
+
+def _choice(value, choices: tuple[str, ...], where: str, reasons: Reasons) -> str:
     """``value`` if it is one of ``choices``; else a reason naming the closest, and the first
     choice (the default) in its place."""
     if value in choices:
         return value
-    from pathbench.errors import did_you_mean
-
     hint = did_you_mean(str(value), choices, " (did you mean {!r}?)")
-    reasons.add(where, f"must be one of {', '.join(choices)}, got {_describe(value)}" + hint)
+    reasons.add(where, f"must be one of {', '.join(choices)}, got {show_value(value)}" + hint)
     return choices[0]
 
 
-def _rectangle(value, where: str, reasons: _Reasons):
+def _rectangle(value, where: str, reasons: Reasons):
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if not isinstance(value, list | tuple) or len(value) != 4:
-        reasons.add(where, f"must be [xmin, ymin, xmax, ymax], got {_describe(value)}")
+        reasons.add(where, f"must be [xmin, ymin, xmax, ymax], got {show_value(value)}")
         return None
-    before = len(reasons.items)
+    before = len(reasons)
     numbers = [_number(v, f"{where}[{i}]", reasons) for i, v in enumerate(value)]
-    if len(reasons.items) > before:
+    if len(reasons) > before:
         return None
     # _number adds a reason for each None, so all four are numbers here.
     xmin, ymin, xmax, ymax = (n for n in numbers if n is not None)
@@ -610,10 +633,8 @@ def _rectangle(value, where: str, reasons: _Reasons):
     return (xmin, ymin, xmax, ymax)
 
 
-def _parse_map(data: dict, overrides: dict, base_dir: Path | None, raster, reasons: _Reasons):
+def _parse_map(data: dict, overrides: dict, base_dir: Path | None, raster, reasons: Reasons):
     """The ``map`` key: (the file name as given, its Raster), or (None, ``raster``)."""
-    from .mapfiles import read_map
-
     value = data.get("map")
     unknown = overrides.get("unknown")
     if value is None:
@@ -621,7 +642,7 @@ def _parse_map(data: dict, overrides: dict, base_dir: Path | None, raster, reaso
             reasons.add("unknown (override)", "applies to a map, and this scenario has none")
         return None, raster
     if isinstance(value, dict):
-        reasons.keys(value, MAP_KEYS, "map", "key")
+        reasons.unknown_keys(value, MAP_KEYS, what="key", where="map")
         file = value.get("file")
         unknown = unknown if unknown is not None else value.get("unknown", "blocked")
         where = "map.file"
@@ -630,7 +651,7 @@ def _parse_map(data: dict, overrides: dict, base_dir: Path | None, raster, reaso
         unknown = unknown if unknown is not None else "blocked"
         where = "map"
     if not isinstance(file, str) or not file:
-        reasons.add(where, f"must be a map file name, got {_describe(file)}")
+        reasons.add(where, f"must be a map file name, got {show_value(file)}")
         return None, None
     path = (base_dir or Path(".")) / file
     if not path.is_file():

@@ -55,6 +55,7 @@ __all__ = [
     "Optional",
     "validate_params",
     "declared_constraints",
+    "show_value",
 ]
 
 #: The longest rendering of a refused value in a reason, in characters.
@@ -64,6 +65,10 @@ VALUE_WIDTH = 60
 def _show(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= VALUE_WIDTH else text[: VALUE_WIDTH - 3] + "..."
+
+
+#: The one rendering of a refused value in a reason (at most VALUE_WIDTH characters).
+show_value = _show
 
 
 def _is_bool(value: Any) -> bool:
