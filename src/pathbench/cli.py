@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from .errors import PathbenchError, ValidationError
-from .extensions import DEFAULT_EVALUATIONS
+from .extensions import DEFAULT_EVALUATIONS, default_budget_of
 from .registry import WORKSPACE_ENV, get_registry
 
 
@@ -20,7 +20,8 @@ def default_budget_text(entry) -> str:
     """A problem's default budget, as ``pathbench list`` shows it ("?" when it cannot be built).
 
     Algorithms that count generations (the swarms) run the problem's
-    ``default_generations``; the others, by default, 50 times as many evaluations.
+    ``default_generations``; the others, by default, the budget a plugin registered for
+    the problem's kind, else 50 times as many evaluations.
     """
     try:
         problem = entry.build()
@@ -29,6 +30,10 @@ def default_budget_text(entry) -> str:
     generations = getattr(problem, "default_generations", None)
     if generations:
         return f"{int(generations):,} gen"
+    registered = default_budget_of(problem)
+    if registered is not None:
+        unit = {"generations": "gen", "evaluations": "evals"}.get(registered.kind, registered.kind)
+        return f"{registered.value:,} {unit}"
     return f"{DEFAULT_EVALUATIONS:,} evals"
 
 

@@ -28,6 +28,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 __all__ = [
     "ReferenceProvider",
     "PROVIDERS",
@@ -76,8 +78,6 @@ def needs_algorithm(provider: str, algorithm: str, registry) -> list[tuple[str, 
 def algorithm_front(registry, entry, algorithm: str, **params) -> tuple[Any, Any]:
     """``(X, F)`` of one run (seed 0) of ``algorithm`` with ``params`` on ``entry``'s problem,
     sorted by the first objective, then the second."""
-    import numpy as np
-
     problem = registry.load_problem(entry.name, **entry.overrides)
     result = registry.load_algorithm(algorithm, **params).run(problem, seed=0)
     F = np.asarray(result.F, dtype=np.float64).reshape(-1, 2)
