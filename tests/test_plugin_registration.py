@@ -92,6 +92,17 @@ def test_figure_kinds_and_executors_are_found_by_name(registry):
         executor_factory("local-agian", str(FAMILY))
 
 
+def test_an_executor_named_like_pathbenchs_own_is_refused(monkeypatch):
+    import pathbench.registry
+
+    registry = Registry()
+    with registry._loading("workspace shadow.py"):
+        registry.add_executor("local", print)
+    monkeypatch.setattr(pathbench.registry, "get_registry", lambda workspace=None: registry)
+    with pytest.raises(DuplicatePluginError, match="'local': one of pathbench, one from work"):
+        executor_factory("local")
+
+
 def test_a_name_offered_twice_is_refused_with_both_sources():
     registry = Registry()
     provider = ReferenceProvider("corners", {}, None)
@@ -100,8 +111,6 @@ def test_a_name_offered_twice_is_refused_with_both_sources():
         registry.add_reference_provider(provider)
     with pytest.raises(DuplicatePluginError, match="one of pathbench"):
         registry.add_reference_provider(ReferenceProvider("union", {}, None))
-    with pytest.raises(DuplicatePluginError, match="two executors named 'local'"):
-        registry.add_executor("local", print)
     registry.add_figure_kind("extra", "an extra figure")
     with pytest.raises(DuplicatePluginError, match="two figure kinds"):
         registry.add_figure_kind("extra", "again")

@@ -11,10 +11,7 @@ plugin discovered again (by a second registry) adds nothing new.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from .algorithm import Budget
+from typing import Any
 
 __all__ = [
     "DEFAULT_EVALUATIONS",
@@ -28,19 +25,20 @@ __all__ = [
 DEFAULT_EVALUATIONS = 15_000
 
 #: ``(kind, rule)``: problems that are instances of ``kind`` get ``rule(problem)``.
-_BUDGETS: list[tuple[type, Callable[[Any], Budget]]] = []
+_BUDGETS: list[tuple[type, Callable[[Any], Any]]] = []
 #: Figure kinds added by plugins, by name, with their one-line descriptions.
 _FIGURE_KINDS: dict[str, str] = {}
 
 
-def add_default_budget(kind: type, rule: Callable[[Any], Budget]) -> None:
+def add_default_budget(kind: type, rule: Callable[[Any], Any]) -> None:
     """Give problems of ``kind`` (a class or a runtime-checkable Protocol) the default budget
-    ``rule(problem)``; the first rule added for a kind is kept."""
+    ``rule(problem)`` (a :class:`~pathbench.Budget`); the first rule added for a kind is
+    kept."""
     if not any(known is kind for known, _ in _BUDGETS):
         _BUDGETS.append((kind, rule))
 
 
-def default_budget_of(problem: Any) -> Budget | None:
+def default_budget_of(problem: Any) -> Any:
     """The budget of the first rule whose kind ``problem`` (or the problem a counting wrapper
     holds) is, or None."""
     while True:

@@ -347,14 +347,9 @@ class Registry:
         """Offer an executor for ``pathbench run --executor NAME``.
 
         ``factory(workers=, scheduler=, workspace=, timeout=)`` builds a
-        :class:`~pathbench.study.executors.Executor`; pathbench's own keep their names.
+        :class:`~pathbench.study.executors.Executor`; pathbench's own keep their names (a
+        plugin's of the same name is refused when executors are looked up).
         """
-        from .study.executors import EXECUTORS
-
-        if name in EXECUTORS:
-            raise DuplicatePluginError(
-                f"two executors named {name!r}: one of pathbench, one from {self._source}"
-            )
         if not callable(factory):
             raise PluginLoadError(f"{self._source}: executor {name!r} has no callable factory")
         self._add_named(self._executors, "executor", name, factory)
@@ -362,6 +357,10 @@ class Registry:
     def executors(self) -> dict[str, Callable[..., Any]]:
         """The executors plugins offered, by name."""
         return {name: factory for name, (factory, _) in self._executors.items()}
+
+    def executor_source(self, name: str) -> str:
+        """Where the executor ``name`` that a plugin offered came from."""
+        return self._executors[name][1]
 
     def add_scenario_reader(
         self,

@@ -424,11 +424,17 @@ EXECUTORS: dict[str, Callable[..., Executor]] = {
 def executor_factory(kind: str, workspace: str | None = None) -> Callable[..., Executor]:
     """The factory of the executor named ``kind``, pathbench's own or one a plugin of the
     workspace registered; UnknownNameError (with the closest) else."""
-    if isinstance(kind, str) and kind in EXECUTORS:
-        return EXECUTORS[kind]
-    from ..registry import get_registry
+    from ..registry import DuplicatePluginError, get_registry
 
-    known = EXECUTORS | get_registry(workspace).executors()
+    registry = get_registry(workspace)
+    registered = registry.executors()
+    for name in registered:
+        if name in EXECUTORS:
+            raise DuplicatePluginError(
+                f"two executors named {name!r}: one of pathbench, one from "
+                f"{registry.executor_source(name)}"
+            )
+    known = EXECUTORS | registered
     try:
         return known[kind]
     except (KeyError, TypeError):
