@@ -421,12 +421,24 @@ EXECUTORS: dict[str, Callable[..., Executor]] = {
 }
 
 
-def executor_factory(kind: str) -> Callable[..., Executor]:
-    """The factory of the executor named ``kind``; UnknownNameError (with the closest) else."""
+def executor_factory(kind: str, workspace: str | None = None) -> Callable[..., Executor]:
+    """The factory of the executor named ``kind``, pathbench's own or one a plugin of the
+    workspace registered; UnknownNameError (with the closest) else."""
+    from ..registry import DuplicatePluginError, get_registry
+
+    registry = get_registry(workspace)
+    registered = registry.executors()
+    for name in registered:
+        if name in EXECUTORS:
+            raise DuplicatePluginError(
+                f"two executors named {name!r}: one of pathbench, one from "
+                f"{registry.executor_source(name)}"
+            )
+    known = EXECUTORS | registered
     try:
-        return EXECUTORS[kind]
+        return known[kind]
     except (KeyError, TypeError):
-        raise UnknownNameError("executor", str(kind), list(EXECUTORS)) from None
+        raise UnknownNameError("executor", str(kind), list(known)) from None
 
 
 def make_executor(
@@ -438,6 +450,6 @@ def make_executor(
     timeout: float | None = None,
 ) -> Executor:
     """The executor named ``kind`` (a key of :data:`EXECUTORS`)."""
-    return executor_factory(kind)(
+    return executor_factory(kind, workspace)(
         workers=workers, scheduler=scheduler, workspace=workspace, timeout=timeout
     )
