@@ -32,12 +32,15 @@ def _digest(value) -> str:
     return hashlib.sha256(json.dumps(value, sort_keys=True, default=repr).encode()).hexdigest()
 
 
-def suite_digests(registry, base: Path) -> dict[str, str]:
+def suite_digests(registry, base: Path, names=None) -> dict[str, str]:
     """``{"<suite>/<label>": digest}`` of each member (its mapping, the bytes of the files it
     names, the parameters of the problem it loads), and of each suite's description and
-    exclusions."""
+    exclusions; of the suites ``names`` (default: the path suites, those whose files lie
+    under ``base``)."""
     out = {}
-    for name in registry.suite_names():
+    if names is None:
+        names = [n for n in registry.suite_names() if (base / n).is_dir()]
+    for name in names:
         suite = registry.suite(name)
         for member in suite.members():
             problem = registry.load_problem(str(member["scenario"]), **member["overrides"])

@@ -18,7 +18,9 @@ def test_every_released_suite_loads_the_recorded_members_files_and_problems():
         "pathbench-v2",
         "pathbench-v3",
     }
-    now = suite_digests(get_registry(ROOT), SUITES)
+    # The suites of the record: a suite released later (or of another family) is not in it.
+    names = sorted({key.split("/")[0] for key in recorded})
+    now = suite_digests(get_registry(ROOT), SUITES, names)
     changed = sorted(
         key for key in recorded.keys() | now.keys() if recorded.get(key) != now.get(key)
     )
