@@ -653,7 +653,7 @@ def test_ablation_table_reads_each_variant_against_the_baseline(grid_built):
     # the baseline beats every variant here, significantly on the hypervolume
     assert set(_csv(out, "plain-ablation")["hv_mark"].dropna()) == {"\u2212"}
     tex = (out / "tables" / "plain-ablation.tex").read_text()
-    assert r"\multicolumn{4}{c}{HV ratio}" in tex and r"\cmidrule(lr){3-6}" in tex
+    assert r"\multicolumn{4}{c}{HV ratio}" in tex and r"\cmidrule(lr){5-8}" in tex
 
 
 def test_ranks_include_the_reference_indicators(grid_built):

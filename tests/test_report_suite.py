@@ -28,7 +28,7 @@ from pathbench import indicators
 from pathbench.report import build_report
 from pathbench.report.attainment import attainment_surface, eaf_difference
 from pathbench.report.data import ScenarioData
-from pathbench.report.runtime import TARGET_LEVELS, ecdf, first_hits, targets_of
+from pathbench.report.runtime import TARGET_LEVELS, clock_known, ecdf, first_hits, targets_of
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -128,19 +128,23 @@ def test_first_hits_equal_a_scan_of_the_history(toy):
                 assert row["reference"] == "union"
 
 
-def test_without_a_stored_time_it_is_approximated_and_said(toy):
+def test_without_a_stored_cpu_time_the_cpu_views_say_so(toy):
+    """A store written before CPU time was recorded: no CPU clock, and every view that needs
+    one says so instead of drawing or averaging nothing."""
     results, out, report = toy
     data = ScenarioData(results, "open")
     hits = first_hits(data, targets_of(data))
-    assert hits["time_approximate"].all()
-    reached = hits.dropna(subset=["evals"])
-    np.testing.assert_allclose(
-        reached["time"], reached["budget_time"] * reached["evals"] / reached["budget_evals"]
-    )
+    assert hits["cpu"].isna().all() and not clock_known(hits, "cpu")
+    assert not hits["cpu_approximate"].any()
     text = (out / "report.md").read_text()
-    assert "linear in evaluations" in text and "union of all runs' final fronts" in text
+    assert "No CPU time is recorded for A, B, C" in text
+    assert "union of all runs' final fronts" in text
+    assert "HV at the common CPU time" in text and "the store records no CPU time" in text
     assert {"open-ecdf", "trap-ecdf", "all-problems-ecdf"} <= set(report.figures)
-    assert "(no per-generation time stored)" in report.figures["open-ecdf"]["svg"].read_text()
+    svg = report.figures["open-ecdf"]["svg"].read_text()
+    assert "A: no CPU time stored" in svg and "(written before it was recorded)" in svg
+    table = _csv(out, "open-fixed-target")
+    assert table["ert_cpu"].isna().all() and not table["cpu_recorded"].any()
 
 
 def test_ecdf_is_the_share_of_pairs_reached():
@@ -160,9 +164,6 @@ def test_a_real_store_records_the_wall_time_of_each_generation(smoke_store):
         assert np.all(np.diff(times) >= 0) and times[0] >= 0
         total = results.runs.set_index(["problem", "algorithm", "run"]).loc[(p, a, r), "wall_time"]
         assert times[-1] <= total + 1e-6
-    data = ScenarioData(results, "paper-exp1")
-    hits = first_hits(data, targets_of(data))
-    assert not hits["time_approximate"].any()
 
 
 def test_hv_at_the_common_budget_equals_recomputation(toy):
@@ -183,9 +184,10 @@ def test_hv_at_the_common_budget_equals_recomputation(toy):
                 ]
                 values.append(h.sort_values("n_evals")["hv"].iloc[-1])
             row = summary.loc[("hv", algorithm)]
-            assert row["common_budget"] == budget
-            np.testing.assert_allclose(row["at_common_budget"], np.median(values), rtol=1e-12)
-            assert np.isnan(summary.loc[("spacing", algorithm), "at_common_budget"])
+            assert row["common_evals"] == budget
+            np.testing.assert_allclose(row["at_common_evals"], np.median(values), rtol=1e-12)
+            assert np.isnan(summary.loc[("spacing", algorithm), "at_common_evals"])
+            assert np.isnan(row["at_common_cpu"])  # the store records no CPU time
 
 
 def test_hv_ratio_at_the_common_budget_is_against_the_reference_front(tmp_path):
@@ -202,7 +204,7 @@ def test_hv_ratio_at_the_common_budget_is_against_the_reference_front(tmp_path):
             .last()
         )
         np.testing.assert_allclose(
-            summary.loc[("hv_ratio", algorithm), "at_common_budget"],
+            summary.loc[("hv_ratio", algorithm), "at_common_evals"],
             np.median(last) / whole,
             rtol=1e-12,
         )

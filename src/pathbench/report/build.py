@@ -19,15 +19,19 @@ from .data import (
     ScenarioData,
     algorithm_labels,
     algorithm_variants,
+    deterministic_algorithms,
     grid_text,
     has_grids,
+    one_run_of_deterministic,
     params_text,
     problem_labels,
     problem_variants,
     reference_provider,
 )
 from .formats import Table
+from .machine import machine_lines
 from .palette import algorithm_colors
+from .runtime import run_curves
 from .suite import (
     _attainment,
     _critical_difference,
@@ -198,6 +202,7 @@ def _build_report(
 ) -> Report:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    results, once_notes = one_run_of_deterministic(results)
     algorithms = algorithm_labels(results)
     problems = problem_labels(results)
     if not algorithms or not problems:
@@ -216,10 +221,10 @@ def _build_report(
     for line in incomplete_lines(counts):
         w(line, "")
         report.notes.append(line.replace("**", ""))
-    for line in results.merge_notes:
+    for line in [*results.merge_notes, *once_notes]:
         w(f"- {line}")
         report.notes.append(line)
-    if results.merge_notes:
+    if results.merge_notes or once_notes:
         w("")
     if study.description:
         w(study.description, "")
@@ -270,7 +275,15 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     counts = runs["status"].value_counts()
     status = ", ".join(f"{counts[s]} {s}" for s in counts.index) or "none"
     w("## Study", "")
-    w(f"- Runs per algorithm and problem: {study.runs}; base seed: {study.seed}")
+    once = sorted(deterministic_algorithms(results))
+    w(
+        f"- Runs per algorithm and problem: {study.runs}; base seed: {study.seed}"
+        + (
+            f"; 1 run (deterministic) of {', '.join(once)}, whose front depends on no seed"
+            if once
+            else ""
+        )
+    )
     w(f"- Jobs in the store: {len(runs)} ({status})")
     ref = ScenarioData(results, problems[0]).ref_text
     w(f"- Hypervolume reference point: {ref}")
@@ -284,6 +297,8 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
         f"- Baseline of the tests: {baseline}; significance level {alpha:g}, Holm-corrected "
         "over each family of comparisons"
     )
+    for line in machine_lines(results):
+        w(line)
     w("", "| algorithm | plugin | parameters | budget |", "|---|---|---|---|")
     entries = {a.label: a for a in study.algorithms}
     for label in algorithms:
@@ -322,11 +337,22 @@ def _failures(w, report, results) -> None:
     if table.data.empty:
         w("Every run finished with status ok.", "")
         return
-    w(
-        f"{len(table.data)} run(s) did not finish; they are left out of every table and figure "
-        "below (the tables count them in *runs (ok / all)*).",
-        "",
-    )
+    timeouts = int((table.data["status"] == "timeout").sum())
+    failed = len(table.data) - timeouts
+    parts = []
+    if failed:
+        parts.append(
+            f"{failed} run(s) failed with an error; they are left out of every table and "
+            "figure below (the tables count them in *runs (ok / all)*)."
+        )
+    if timeouts:
+        parts.append(
+            f"{timeouts} run(s) were stopped at the study's timeout. They are censored, not "
+            "scored: every summary table counts them in its *timeouts* column and in no mean "
+            "or median, and the runtime views count them as not reaching the targets they "
+            "had not reached, with the time they spent."
+        )
+    w(" ".join(parts), "")
     w.table(report, table, heading="###")
 
 
@@ -383,7 +409,8 @@ def _scenario(
     w.table(report, tables.hypervolume_table(data, tidy))
     tests, notes = tables.baseline_tests(data, tidy, baseline=baseline, alpha=alpha)
     summary, _ = tables.summary_table(data, tidy, baseline=baseline, alpha=alpha, tests=tests)
-    common_budget_column(summary, data)
+    curves = run_curves(data)
+    common_budget_column(summary, data, curves)
     w.table(report, summary)
     for note in notes:
         w(f"_{note}_", "")
@@ -431,7 +458,7 @@ def _scenario(
             f"{slug}-coverage",
             f"{data.label}: set coverage C(row, column)",
         )
-    hits = _fixed_target(w, report, data, colors)
+    hits = _fixed_target(w, report, data, colors, curves)
     _attainment(w, report, data, colors, baseline)
     return hits
 

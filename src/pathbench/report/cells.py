@@ -6,14 +6,16 @@ status is "failed" or "timeout"); a run the study asks for that the store
 does not hold was *not run* (the study was interrupted, or run with fewer
 ``--runs``). Runs the store holds beyond the study's number (a larger
 ``--runs``) count as they are. Runs merged from an archived store are
-expected as many times as that store's study asks.
+expected as many times as that store's study asks. A deterministic
+algorithm is run once per problem, whatever the study's number: one run
+of it is expected.
 """
 
 from __future__ import annotations
 
 import pandas as pd
 
-from .data import algorithm_labels, problem_labels
+from .data import algorithm_labels, deterministic_algorithms, problem_labels
 
 __all__ = ["cell_counts", "incomplete_lines", "cell_state"]
 
@@ -24,10 +26,11 @@ def cell_counts(results) -> pd.DataFrame:
     runs = results.runs
     study_runs = int(results.study.runs)
     per_algorithm = results.expected_runs  # merged stores: per algorithm
+    once = deterministic_algorithms(results)
     rows = []
     for p in problem_labels(results):
         for a in algorithm_labels(results):
-            expected_runs = int(per_algorithm.get(a, study_runs))
+            expected_runs = 1 if a in once else int(per_algorithm.get(a, study_runs))
             own = runs[(runs["problem"] == p) & (runs["algorithm"] == a)]
             status = own["status"].value_counts()
             present = set(int(r) for r in own["run"])
@@ -84,6 +87,12 @@ def incomplete_lines(counts: pd.DataFrame) -> list[str]:
         )
         lines.append(
             f"**{int(failed['failed'].sum())} run(s) failed, in {len(failed)} "
-            f"cell(s)** — {cells}. Failed runs are left out of every table and figure."
+            f"cell(s)** — {cells}. Failed runs are left out of every table and figure"
+            + (
+                "; timed-out runs are censored, not scored: counted apart in every summary "
+                "table, and as not reaching the targets in the runtime views."
+                if int(failed["timeout"].sum())
+                else "."
+            )
         )
     return lines

@@ -31,6 +31,8 @@ __all__ = [
     "algorithm_variants",
     "problem_variants",
     "has_grids",
+    "deterministic_algorithms",
+    "one_run_of_deterministic",
 ]
 
 GENERIC_OBJECTIVES = ("objective $f_1$", "objective $f_2$")
@@ -204,6 +206,98 @@ def _value_text(value) -> str:
     return str(value)
 
 
+def _declared(results, name: str, trait: str):
+    """What the plugin registered as ``name`` declares of ``trait`` (a class attribute), or
+    None when the registry or the plugin cannot be found (a report of an archive)."""
+    from ..registry import get_registry
+
+    try:
+        factory = get_registry(getattr(results, "workspace", None)).entry("algorithm", name).factory
+    except Exception:  # the plugin is not installed here: nothing is declared
+        return None
+    return getattr(factory, trait, None)
+
+
+def deterministic_algorithms(results) -> frozenset[str]:
+    """The labels of the study's algorithms whose plugin declares ``deterministic = True``:
+    as the store records it (the study's declarations, else the runs' ``deterministic``
+    column), else, for a store written before it was recorded, as the plugin declares it
+    now (through the registry)."""
+    runs = results.runs
+    declared = getattr(results, "declarations", None) or {}
+    out = set()
+    for label in algorithm_labels(results):
+        if label in declared and declared[label].get("deterministic") is not None:
+            if declared[label]["deterministic"]:
+                out.add(label)
+            continue
+        rows = runs[runs["algorithm"] == label]
+        if "deterministic" in rows.columns and rows["deterministic"].notna().any():
+            if bool(rows["deterministic"].dropna().astype(bool).any()):
+                out.add(label)
+            continue
+        entry = next((a for a in results.study.algorithms if a.label == label), None)
+        name = entry.name if entry is not None else None
+        if name is None and "algorithm_name" in rows.columns and len(rows):
+            name = str(rows["algorithm_name"].iloc[0])
+        if name is not None and _declared(results, name, "deterministic") is True:
+            out.add(label)
+    return frozenset(out)
+
+
+def one_run_of_deterministic(results) -> tuple[Any, list[str]]:
+    """``results`` with one run per problem of each deterministic algorithm (its first
+    successful run, else its first run), and sentences saying what was left out.
+
+    A store written before deterministic algorithms were run once holds as many runs of
+    them as the study asked for, each the same front: counted as runs, they would weigh
+    one front many times in the medians and tests. Runs that differ (hypervolumes not all
+    equal) are kept, and the sentence says the claim did not hold.
+    """
+    import copy
+
+    runs = results.runs
+    drop = np.zeros(len(runs), dtype=bool)
+    notes = []
+    for label in sorted(deterministic_algorithms(results)):
+        own = runs[runs["algorithm"] == label]
+        repeated = own.groupby("problem", sort=False)["run"].transform("size") > 1
+        if not repeated.any():
+            continue
+        ok = own[own["status"] == "ok"]
+        spread = ok.groupby("problem")["hv"].agg(lambda v: v.max() - v.min())
+        differing = [str(p) for p, d in spread.items() if d > 1e-12 * max(1.0, abs(d))]
+        kept = (
+            own.assign(_ok=own["status"] != "ok")
+            .sort_values(["_ok", "run"], kind="stable")
+            .groupby("problem", sort=False)
+            .head(1)
+        )
+        extra = own.index.difference(kept.index)
+        extra = extra[~own.loc[extra, "problem"].isin(differing)]
+        if len(extra):
+            drop |= runs.index.isin(extra)
+            notes.append(
+                f"{label} is deterministic: of the {len(own)} runs stored on "
+                f"{own['problem'].nunique()} problem(s), one per problem is reported "
+                f"({len(extra)} repeats of the same front left out)."
+            )
+        if differing:
+            notes.append(
+                f"{label} is declared deterministic, but its runs differ on "
+                f"{', '.join(differing)}: all of them are reported there."
+            )
+    if not drop.any():
+        return results, notes
+    kept_runs = runs[~drop]
+    keys = kept_runs[["problem", "algorithm", "run"]]
+    out = copy.copy(results)
+    out.runs = kept_runs
+    out.fronts = results.fronts.merge(keys, on=["problem", "algorithm", "run"])
+    out.history = results.history.merge(keys, on=["problem", "algorithm", "run"])
+    return out, notes
+
+
 @dataclass
 class ScenarioData:
     """The results of one problem label, for all algorithms of the study."""
@@ -220,6 +314,23 @@ class ScenarioData:
     def runs(self) -> pd.DataFrame:
         runs = self.results.runs
         return runs[runs["problem"] == self.label].sort_values(["algorithm", "run"])
+
+    @cached_property
+    def deterministic(self) -> frozenset[str]:
+        """The algorithms that declare themselves deterministic (one run per problem)."""
+        return deterministic_algorithms(self.results)
+
+    def n_timeouts(self, algorithm: str) -> int:
+        """The runs of ``algorithm`` on this problem censored by a timeout."""
+        own = self.runs[self.runs["algorithm"] == algorithm]
+        return int((own["status"] == "timeout").sum())
+
+    def runs_text(self, algorithm: str) -> str:
+        """The runs of ``algorithm`` for a table: ``ok / all``, or "1 run (deterministic)"."""
+        total = int((self.runs["algorithm"] == algorithm).sum())
+        if algorithm in self.deterministic and total == 1:
+            return "1 run (deterministic)"
+        return f"{self.n_ok(algorithm)} / {total}"
 
     @cached_property
     def ok_runs(self) -> pd.DataFrame:

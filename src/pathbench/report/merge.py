@@ -199,8 +199,8 @@ def merge_results(new, archived: list):
                 if left_out
                 else ""
             )
-            + ". Problem definitions checked equal (plugin and stored parameters); wall times "
-            "come from that store's machine."
+            + ". Problem definitions checked equal (plugin and stored parameters); wall and "
+            "CPU times come from that store's machine."
         )
     columns = list(dict.fromkeys(c for frame in runs for c in frame.columns))
     merged_runs = pd.concat([f.reindex(columns=columns) for f in runs], ignore_index=True)

@@ -24,13 +24,15 @@ __all__ = ["fixed_target_table", "problem_classes"]
 
 
 def fixed_target_table(data: ScenarioData, targets: runtime.Targets, hits: pd.DataFrame) -> Table:
-    """Per target and algorithm: the runs that reached it, the expected running time in
-    evaluations and in seconds, and the median evaluations of the runs that reached it."""
+    """Per target and algorithm: the runs that reached it and those censored by a timeout,
+    the expected running time in CPU seconds and in evaluations (with their unit), and the
+    median evaluations of the runs that reached it."""
     rows = []
     for level, target in zip(targets.levels, targets.values, strict=True):
         for a in data.algorithms:
             own = hits[(hits["algorithm"] == a) & (hits["level"] == level)]
             reached = own["evals"].notna()
+            units = sorted(set(own["unit"]))
             rows.append(
                 {
                     "problem": data.label,
@@ -40,60 +42,103 @@ def fixed_target_table(data: ScenarioData, targets: runtime.Targets, hits: pd.Da
                     "algorithm": a,
                     "runs": len(own),
                     "reached": int(reached.sum()),
+                    "timeouts": int((own["status"] == runtime.CENSORED).sum()),
+                    "ert_cpu": runtime.ert(own, "cpu"),
                     "ert_evals": runtime.ert(own, "evals"),
-                    "ert_time": runtime.ert(own, "time"),
+                    "cost_unit": " / ".join(units),
                     "median_evals_reached": float(own.loc[reached, "evals"].median())
                     if reached.any()
                     else np.nan,
-                    "time_approximate": bool(own["time_approximate"].any()),
+                    "cpu_approximate": bool(own["cpu_approximate"].any()),
+                    "cpu_recorded": runtime.clock_known(own, "cpu") if len(own) else True,
                 }
             )
     frame = pd.DataFrame(rows)
+    once = data.deterministic
     display = pd.DataFrame(
         {
             "target (HV ratio)": [f"{v:g}" for v in frame["level"]],
             "algorithm": frame["algorithm"],
-            "reached (runs)": [f"{r.reached} / {r.runs}" for r in frame.itertuples()],
-            "ERT (evaluations)": [fmt(v, 5) for v in frame["ert_evals"]],
-            "ERT (s)": [
-                fmt(v, 3) + (" ≈" if approx and np.isfinite(v) else "")
-                for v, approx in zip(frame["ert_time"], frame["time_approximate"], strict=True)
+            "reached / runs": [
+                f"{r.reached} / "
+                + ("1 run (deterministic)" if r.algorithm in once and r.runs == 1 else str(r.runs))
+                for r in frame.itertuples()
             ],
+            "timeouts": [str(n) for n in frame["timeouts"]],
+            "ERT (CPU s)": [
+                fmt(v, 3) + (" ≈" if approx and np.isfinite(v) else "")
+                for v, approx in zip(frame["ert_cpu"], frame["cpu_approximate"], strict=True)
+            ],
+            "ERT (evaluations)": [fmt(v, 5) for v in frame["ert_evals"]],
+            "cost unit": [u or DASH for u in frame["cost_unit"]],
             "median evaluations (reached)": [fmt(v, 5) for v in frame["median_evals_reached"]],
         }
     )
-    approx = frame["time_approximate"].any()
+    note = (
+        "A run reaches a target at the first generation whose feasible front has at "
+        f"least that share of the reference's hypervolume ({fmt(targets.reference_hv)}). "
+        "ERT: what every run spent on the target (up to its first hit; all it spent when it "
+        "did not reach it) over the number of runs that reached it (∞: none did). Runs "
+        "stopped at the study's timeout are censored, after COCO: they count as not reaching "
+        "the targets they had not reached by their last stored generation, with all they "
+        "spent charged to the ERT (— where what a censored run spent on that clock is not "
+        "recorded). CPU seconds compare every algorithm; evaluations compare only algorithms "
+        "of the same cost unit."
+    )
+    if frame["cpu_approximate"].any():
+        note += (
+            " ≈: the store records no CPU time per generation, so a generation's CPU time "
+            "is approximated as linear in evaluations (the run's CPU time × the share of its "
+            "evaluations spent)."
+        )
+    if not frame["cpu_recorded"].all():
+        missing = sorted(set(frame.loc[~frame["cpu_recorded"], "algorithm"]))
+        note += (
+            f" No CPU time is recorded for {', '.join(missing)} (a store written before it "
+            "was), so their ERT in CPU seconds is —."
+        )
     return Table(
         name=f"{_slug(data.label)}-fixed-target",
         title=f"{data.label}: runtimes to reach each target ({targets.text})",
         data=frame,
         display=display,
-        note="A run reaches a target at the first generation whose feasible front has at "
-        "least that share of the reference's hypervolume "
-        f"({fmt(targets.reference_hv)}). ERT: the evaluations (seconds) of every run on the "
-        "target, its whole budget when unreached, over the number of runs that reached it "
-        "(∞: none did). Over the successful runs."
-        + (
-            " ≈: the store records no wall time per generation, so a generation's time is "
-            "approximated as linear in evaluations (the run's wall time × the share of its "
-            "evaluations spent)."
-            if approx
-            else ""
-        ),
+        note=note,
     )
 
 
-def _time_note(hits: pd.DataFrame) -> str:
-    if hits.empty or not hits["time_approximate"].any():
+def _cpu_note(hits: pd.DataFrame) -> str:
+    if hits.empty or not hits["cpu_approximate"].any():
         return ""
-    return "approximated as linear in evaluations\n(no per-generation time stored)"
+    return "approximated as linear in evaluations\n(no per-generation CPU time stored)"
 
 
 def _by_algorithm(hits: pd.DataFrame, algorithms: list[str]) -> dict[str, pd.DataFrame]:
     return {a: hits[hits["algorithm"] == a] for a in algorithms}
 
 
-def _fixed_target(w, report, data: ScenarioData, colors) -> pd.DataFrame | None:
+def _units(hits: pd.DataFrame, algorithms: list[str]) -> dict[str, list[str]]:
+    """The algorithms of ``hits`` grouped by the cost unit of their evaluations."""
+    return runtime.unit_groups(
+        {a: list(pd.unique(hits.loc[hits["algorithm"] == a, "unit"])) for a in algorithms}
+    )
+
+
+def units_text(units: dict[str, list[str]]) -> str:
+    """A sentence saying how the evaluations view groups the algorithms."""
+    if list(units) == [runtime.UNKNOWN_UNIT]:
+        return (
+            "The store records no cost unit (it was written before units were recorded), "
+            "so every algorithm's evaluations are drawn on one axis: they compare only as "
+            "far as the algorithms count the same thing."
+        )
+    parts = "; ".join(f"{unit}: {', '.join(members)}" for unit, members in units.items())
+    return (
+        "Evaluations are compared only among algorithms whose evaluations count the same "
+        f"thing, one panel per cost unit ({parts}); CPU seconds compare them all."
+    )
+
+
+def _fixed_target(w, report, data: ScenarioData, colors, curves) -> pd.DataFrame | None:
     w("### Runtimes to targets", "")
     targets = runtime.targets_of(data)
     if targets is None:
@@ -104,9 +149,11 @@ def _fixed_target(w, report, data: ScenarioData, colors) -> pd.DataFrame | None:
         )
         w(f"_No fixed-target view: {reason}._", "")
         return None
-    hits = runtime.first_hits(data, targets)
+    hits = runtime.first_hits(data, targets, curves)
     w.table(report, fixed_target_table(data, targets, hits))
     slug = _slug(data.label)
+    units = _units(hits, data.algorithms)
+    w(f"_{units_text(units)}_", "")
     w.figure(
         report,
         "ecdf",
@@ -115,12 +162,14 @@ def _fixed_target(w, report, data: ScenarioData, colors) -> pd.DataFrame | None:
             colors,
             title=f"{data.label}: targets {', '.join(f'{q:g}' for q in targets.levels)}\n"
             f"{targets.text}",
-            time_note=_time_note(hits),
+            units=units,
+            cpu_note=_cpu_note(hits),
         ),
         f"{slug}-ecdf",
-        f"{data.label}: fraction of (run, target) pairs reached against evaluations (left) "
-        f"and wall time (right), targets as {targets.text}; × and the dotted line mark each "
-        "algorithm's largest budget",
+        f"{data.label}: fraction of (run, target) pairs reached against CPU seconds (every "
+        "algorithm) and against evaluations (one panel per cost unit), targets as "
+        f"{targets.text}; timed-out runs count as not reaching what they had not reached; "
+        "× and the dotted line mark each algorithm's largest spending",
     )
     return hits
 
@@ -231,6 +280,8 @@ def _suite_ecdfs(w, report, results, hits: dict, algorithms: list[str], colors) 
         members = [m for m in members if m in present]
         if len(members) >= 2 and len(members) < len(present):
             groups[f"class {name}"] = members
+    everything = pd.concat(list(present.values()), ignore_index=True)
+    w(f"_{units_text(_units(everything, algorithms))}_", "")
     for title, members in groups.items():
         pooled = pd.concat([present[m] for m in members], ignore_index=True)
         slug = "all-problems" if title == "all problems" else f"{_slug(title[6:])}-class"
@@ -247,12 +298,13 @@ def _suite_ecdfs(w, report, results, hits: dict, algorithms: list[str], colors) 
                     if (pooled["reference"] == "union").any()
                     else ""
                 ),
-                time_note=_time_note(pooled),
+                units=_units(pooled, algorithms),
+                cpu_note=_cpu_note(pooled),
             ),
             f"{slug}-ecdf",
             f"{title} ({', '.join(members)}): fraction of (run, target) pairs reached against "
-            "evaluations and wall time, pooled over the problems; each problem's targets are "
-            "relative to its own reference",
+            "CPU seconds (every algorithm) and evaluations (per cost unit), pooled over the "
+            "problems; each problem's targets are relative to its own reference",
         )
 
 
@@ -263,41 +315,76 @@ def _sections(results, problems: list[str]) -> dict[str, str]:
     return {f"Scenario {p}": of.get(p, "") for p in problems}
 
 
-def common_budget_column(summary: Table, data: ScenarioData) -> None:
-    """Add "HV at the common budget" to a summary table, in place (see
-    :func:`pathbench.report.tables.add_common_budget`)."""
-    budget = runtime.common_budget(data)
+def common_budget_column(summary: Table, data: ScenarioData, curves=None) -> None:
+    """Add "HV at the common budget" to a summary table, in place: at a CPU time common to
+    every algorithm, and at an evaluation count common to the algorithms of each cost unit
+    (see :func:`pathbench.report.runtime.common_budget`)."""
+    curves = runtime.run_curves(data) if curves is None else curves
     frame, display = summary.data, summary.display
-    frame["common_budget"] = budget
-    values = (
-        runtime.hv_at_budget(data, budget)
-        if np.isfinite(budget)
-        else pd.DataFrame(columns=["algorithm", "run", "hv"])
-    )
-    medians = values.groupby("algorithm")["hv"].median()
     reference = data.reference
     reference_hv = (
         indicators.hypervolume(reference, data.ref)
         if reference is not None and len(reference) and data.ref
         else np.nan
     )
-    column = []
-    for row in frame.itertuples():
-        value = float(medians.get(row.algorithm, np.nan))
-        if row.indicator == "hv":
-            column.append(value)
-        elif row.indicator == "hv_ratio" and reference_hv > 0:
-            column.append(value / reference_hv)
-        else:
-            column.append(np.nan)
-    frame["at_common_budget"] = column
-    display["HV at the common budget"] = [
-        fmt(v) if np.isfinite(v) else DASH for v in frame["at_common_budget"]
+    cpu_budget = runtime.common_budget(curves, "cpu")
+    at_cpu = _medians_at(curves, "cpu", cpu_budget)
+    by_unit: dict[str, list] = {}
+    for c in curves:
+        by_unit.setdefault(c.unit, []).append(c)
+    eval_budget: dict[str, float] = {}
+    at_evals: dict[str, float] = {}
+    for unit, members in by_unit.items():
+        eval_budget[unit] = runtime.common_budget(members, "evals")
+        at_evals |= _medians_at(members, "evals", eval_budget[unit])
+    unit_of = {c.algorithm: c.unit for c in curves}
+
+    def column(values: dict[str, float]) -> list[float]:
+        out = []
+        for row in frame.itertuples():
+            value = values.get(row.algorithm, np.nan)
+            if row.indicator == "hv":
+                out.append(value)
+            elif row.indicator == "hv_ratio" and reference_hv > 0:
+                out.append(value / reference_hv)
+            else:
+                out.append(np.nan)
+        return out
+
+    frame["common_cpu"] = cpu_budget
+    frame["at_common_cpu"] = column(at_cpu)
+    frame["cost_unit"] = [unit_of.get(a, "") for a in frame["algorithm"]]
+    frame["common_evals"] = [
+        eval_budget.get(unit_of.get(a, ""), np.nan) for a in frame["algorithm"]
+    ]
+    frame["at_common_evals"] = column(at_evals)
+    display["HV at the common CPU time"] = [
+        fmt(v) if np.isfinite(v) else DASH for v in frame["at_common_cpu"]
+    ]
+    display["HV at the common evaluations"] = [
+        fmt(v) if np.isfinite(v) else DASH for v in frame["at_common_evals"]
     ]
     ratio = " (and HV ratio)" if (frame["indicator"] == "hv_ratio").any() else ""
-    summary.note += (
-        f" HV at the common budget: median over the runs of the hypervolume{ratio} "
-        f"of the front at the last generation within {fmt(budget, 6)} evaluations, the "
-        "smallest final evaluation count of any successful run on this problem, so that "
-        "algorithms of different budgets are compared at the same spending."
+    budgets = "; ".join(
+        f"{fmt(b, 6)} {unit} ({', '.join(sorted({c.algorithm for c in by_unit[unit]}))})"
+        for unit, b in eval_budget.items()
     )
+    if np.isfinite(cpu_budget):
+        cpu_text = f"{fmt(cpu_budget, 3)} CPU seconds for every algorithm"
+    else:
+        cpu_text = "not given: the store records no CPU time for some run (written before it was)"
+    summary.note += (
+        f" HV at the common budget: median over the finished runs of the hypervolume{ratio} "
+        "of the front each held at a spending common to all runs compared: the smallest "
+        "total any of them spent, or the latest first record of any when that comes later (a "
+        "run that finished earlier holds its final front). At the common CPU time: "
+        f"{cpu_text}. At the common evaluations, within each cost unit: {budgets or '—'}."
+    )
+
+
+def _medians_at(curves, clock: str, budget: float) -> dict[str, float]:
+    """The median over each algorithm's finished runs of the hypervolume at ``budget``."""
+    if not np.isfinite(budget):
+        return {}
+    values = runtime.hv_at_budget(curves, clock, budget)
+    return {str(a): float(v) for a, v in values.groupby("algorithm")["hv"].median().items()}

@@ -8,6 +8,7 @@ and :mod:`pathbench.stats` computed.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any, cast
 
@@ -21,11 +22,9 @@ from .attainment import attainment_surface, eaf_difference
 from .data import ScenarioData, objective_labels
 from .figures import _legend, _note
 from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style, tight_layout
-from .runtime import ecdf
+from .runtime import CENSORED, clock_known, ecdf
 
 __all__ = ["ecdf_figure", "eaf_figure", "eafdiff_figure", "cd_figure"]
-
-_BUDGETS = {"evals": "evaluations", "time": "wall time (s)"}
 
 
 def ecdf_figure(
@@ -33,47 +32,31 @@ def ecdf_figure(
     colors: Mapping[str, tuple],
     *,
     title: str,
-    time_note: str = "",
+    units: Mapping[str, list[str]],
+    cpu_note: str = "",
 ) -> Figure:
-    """Fraction of (run, target) pairs reached against budget (log axis), one curve per
-    algorithm; left panel in evaluations, right panel in wall time.
+    """Fraction of (run, target) pairs reached against spending (log axis), one curve per
+    algorithm: the first panel in CPU seconds with every algorithm, then one panel per
+    cost unit (``units`` maps a unit to its algorithms) in evaluations, with only the
+    algorithms whose evaluations count that unit.
 
-    Each curve ends at the algorithm's largest budget, marked with a cross.
+    Each curve ends at the algorithm's largest spending (censored runs' included), marked
+    with a cross. An algorithm whose store records no CPU time is named in the CPU panel's
+    legend and not drawn there.
     """
+    panels = [("cpu", "CPU time (s)", "every algorithm", list(hits))]
+    panels += [
+        ("evals", unit, f"only the algorithms counting {unit}", members)
+        for unit, members in units.items()
+    ]
+    rows = math.ceil(len(panels) / 2)
     with paper_style():
-        fig = Figure(figsize=(2 * COLUMN_WIDTH, PANEL_HEIGHT), layout=tight_layout())
-        axes = fig.subplots(1, 2, sharey=True)
-        for ax, column in zip(axes, _BUDGETS, strict=True):
-            budget_column = f"budget_{column}"
+        fig = Figure(figsize=(2 * COLUMN_WIDTH, PANEL_HEIGHT * rows), layout=tight_layout())
+        axes = np.atleast_1d(fig.subplots(rows, 2, squeeze=False)).reshape(-1)
+        for ax, (column, xlabel, heading, members) in zip(axes, panels, strict=False):
             drawn = False
-            for label, own in hits.items():
-                color = colors[label]
-                if own.empty:
-                    ax.plot([], [], color=color, label=f"{label}: no run")
-                    continue
-                x, y = ecdf(own, column)
-                budgets = own[budget_column].to_numpy(dtype=float)
-                budgets = budgets[np.isfinite(budgets) & (budgets > 0)]
-                end = float(budgets.max()) if budgets.size else (float(x[-1]) if x.size else np.nan)
-                positive = x > 0
-                x, y = x[positive], y[positive]
-                start = float(x[0]) if x.size else end
-                xs = np.concatenate([[start], x, [end]])
-                ys = np.concatenate([[0.0], y, [y[-1] if y.size else 0.0]])
-                if not np.isfinite(end) or end <= 0:
-                    continue
-                n_runs = len(own[[c for c in ("problem", "run") if c in own]].drop_duplicates())
-                ax.plot(
-                    xs,
-                    ys,
-                    drawstyle="steps-post",
-                    color=color,
-                    linewidth=1.2,
-                    label=f"{label} ({n_runs} runs)",
-                )
-                ax.plot([end], [ys[-1]], marker="x", color=color, markersize=6, markeredgewidth=1.5)
-                ax.axvline(end, color=color, linewidth=0.6, linestyle=":")
-                drawn = True
+            for label in members:
+                drawn |= _ecdf_curve(ax, hits[label], column, label, colors[label])
             if drawn:
                 ax.set_xscale("log")
                 # Plain numbers (mathtext labels, 10^k, cost a parse per file written);
@@ -83,16 +66,52 @@ def ecdf_figure(
                 ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
                 ax.xaxis.set_minor_formatter(FuncFormatter(_minor_label(ax)))
             else:
-                _note(ax, "no run to draw")
-            ax.set_xlabel(
-                _BUDGETS[column] + (f"\n{time_note}" if column == "time" and time_note else "")
-            )
+                _note(
+                    ax,
+                    "the store records no CPU time\n(written before it was recorded)"
+                    if column == "cpu"
+                    else "no run to draw",
+                )
+            ax.set_xlabel(xlabel + (f"\n{cpu_note}" if column == "cpu" and cpu_note else ""))
+            ax.set_title(heading, fontsize=7)
             ax.set_ylim(-0.02, 1.02)
             ax.grid(True, linewidth=0.3, alpha=0.5)
-        axes[0].set_ylabel("fraction of (run, target) pairs")
-        _legend(axes[0], frameon=False, loc="upper left")
+            ax.set_ylabel("fraction of (run, target) pairs")
+            _legend(ax, frameon=False, loc="upper left", fontsize=6)
+        for ax in axes[len(panels) :]:
+            ax.set_visible(False)
         fig.suptitle(title)
     return fig
+
+
+def _ecdf_curve(ax, own: pd.DataFrame, column: str, label: str, color) -> bool:
+    """Draw one algorithm's ECDF on clock ``column``; whether a curve was drawn."""
+    if own.empty:
+        ax.plot([], [], color=color, label=f"{label}: no run")
+        return False
+    if not clock_known(own, column):
+        ax.plot([], [], color=color, linestyle=":", label=f"{label}: no CPU time stored")
+        return False
+    x, y = ecdf(own, column)
+    spent = own[f"spent_{column}"].to_numpy(dtype=float)
+    spent = spent[np.isfinite(spent) & (spent > 0)]
+    end = float(spent.max()) if spent.size else (float(x[-1]) if x.size else np.nan)
+    if not np.isfinite(end) or end <= 0:
+        return False
+    positive = x > 0
+    x, y = x[positive], y[positive]
+    start = float(x[0]) if x.size else end
+    xs = np.concatenate([[start], x, [end]])
+    ys = np.concatenate([[0.0], y, [y[-1] if y.size else 0.0]])
+    runs = own[[c for c in ("problem", "run") if c in own]].drop_duplicates()
+    censored = own[own["status"] == CENSORED][["problem", "run"]].drop_duplicates()
+    text = f"{label} ({len(runs)} runs" + (
+        f", {len(censored)} timed out)" if len(censored) else ")"
+    )
+    ax.plot(xs, ys, drawstyle="steps-post", color=color, linewidth=1.2, label=text)
+    ax.plot([end], [ys[-1]], marker="x", color=color, markersize=6, markeredgewidth=1.5)
+    ax.axvline(end, color=color, linewidth=0.6, linestyle=":")
+    return True
 
 
 def _minor_label(ax):

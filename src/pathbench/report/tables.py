@@ -44,6 +44,7 @@ SUMMARY_INDICATORS = {
     "front_size": "front size",
     "n_evals": "evaluations",
     "wall_time": "run time (s)",
+    "cpu_time": "CPU time (s)",
 }
 
 #: Indicators measured against a reference front, shown when the study has one.
@@ -60,8 +61,10 @@ def present_indicators(tidy: pd.DataFrame, names) -> list[str]:
     return [name for name in names if name in have]
 
 
-#: The run measures the summary shows after the indicators.
-RUN_MEASURES = {"n_evals": "evaluations", "wall_time": "run time (s)"}
+#: The run measures the summary shows after the indicators (CPU time where the store has it).
+RUN_MEASURES = {"n_evals": "evaluations", "wall_time": "run time (s)", "cpu_time": "CPU time (s)"}
+#: The run measures every store holds.
+ALWAYS_MEASURED = ("n_evals", "wall_time")
 
 
 def registered(results) -> dict:
@@ -85,7 +88,12 @@ def summary_indicators(tidy: pd.DataFrame, table=None) -> dict[str, str]:
         for name in pd.unique(tidy["indicator"])
         if name not in out and name not in RUN_MEASURES and name in have
     }
-    return out | RUN_MEASURES
+    present = set(pd.unique(tidy["indicator"]))
+    return out | {
+        name: label
+        for name, label in RUN_MEASURES.items()
+        if name in ALWAYS_MEASURED or name in present
+    }
 
 
 def directions(table=None) -> dict[str, bool]:
@@ -233,6 +241,7 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
     """Hypervolume maximum, minimum and mean over the successful runs, and the mean run time."""
     hv = _summary_rows(tidy, data.label, "hv")
     time = _summary_rows(tidy, data.label, "wall_time")
+    cpu = _summary_rows(tidy, data.label, "cpu_time")
     rows = []
     for a in data.algorithms:
         has = a in hv.index
@@ -242,10 +251,13 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
                 "algorithm": a,
                 "runs": int((data.runs["algorithm"] == a).sum()),
                 "ok": data.n_ok(a),
+                "timeouts": data.n_timeouts(a),
+                "deterministic": a in data.deterministic,
                 "hv_max": float(hv.loc[a, "max"]) if has else np.nan,
                 "hv_min": float(hv.loc[a, "min"]) if has else np.nan,
                 "hv_mean": float(hv.loc[a, "mean"]) if has else np.nan,
                 "time_mean": float(time.loc[a, "mean"]) if a in time.index else np.nan,
+                "cpu_mean": float(cpu.loc[a, "mean"]) if a in cpu.index else np.nan,
             }
         )
     frame = pd.DataFrame(rows)
@@ -253,11 +265,13 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
     display = pd.DataFrame(
         {
             "algorithm": names,
-            "runs (ok / all)": [f"{r.ok} / {r.runs}" for r in frame.itertuples()],
+            "runs (ok / all)": [data.runs_text(a) for a in frame["algorithm"]],
+            "timeouts": [str(n) for n in frame["timeouts"]],
             "HV max": [fmt(v) for v in frame["hv_max"]],
             "HV min": [fmt(v) for v in frame["hv_min"]],
             "HV mean": [fmt(v) for v in frame["hv_mean"]],
             "time per run (s)": [fmt(v, 3) for v in frame["time_mean"]],
+            "CPU per run (s)": [fmt(v, 3) for v in frame["cpu_mean"]],
         }
     )
     return Table(
@@ -265,14 +279,29 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
         title=f"{data.label}: hypervolume (ref = {data.ref_text}) and run time",
         data=frame,
         display=display,
-        note="Over the successful runs; an empty front has hypervolume 0." + warm_note,
+        note="Over the successful runs; an empty front has hypervolume 0. Time per run: wall "
+        "seconds; CPU per run: CPU seconds of the run (— for a store written before CPU time "
+        "was recorded). " + TIMEOUT_NOTE + warm_note,
     )
 
 
 # -- summary against the baseline ----------------------------------------------------
 
+#: How every summary table treats the runs censored by a timeout.
+TIMEOUT_NOTE = (
+    "Timeouts: runs stopped at the study's timeout, counted apart and in no mean, median "
+    "or test (they are censored, not scored)."
+)
+
+
+def single_runs(data: ScenarioData) -> set[str]:
+    """The deterministic algorithms with at most one successful run on ``data``'s problem:
+    a rank test of one value against another algorithm's runs says nothing, so none is made."""
+    return {a for a in data.deterministic if data.n_ok(a) <= 1}
+
+
 #: Directions of the recorded quantities that are not registered indicators.
-DIRECTIONS = {"n_evals": False, "wall_time": False}
+DIRECTIONS = {"n_evals": False, "wall_time": False, "cpu_time": False}
 
 
 def _higher(indicator: str) -> bool:
@@ -296,8 +325,15 @@ def baseline_tests(
     own = own[own["indicator"].isin(list(known))]
     notes = []
     tests = pd.DataFrame(columns=["indicator", "algorithm"])
+    single = single_runs(data)
+    own = own[~own["algorithm"].isin(single - {baseline})]
     if data.n_ok(baseline) == 0:
         notes.append(f"{data.label}: no test against {baseline}, which has no successful run here.")
+    elif baseline in single:
+        notes.append(
+            f"{data.label}: no test against {baseline}, which is deterministic (one run): "
+            "a rank test of one value says nothing; compare the medians."
+        )
     elif own["algorithm"].nunique() >= 2:
         tests = stats.pairwise(own, alpha=alpha, baseline=baseline, higher_is_better=known)
     return tests.set_index(["indicator", "algorithm"]), notes
@@ -341,6 +377,7 @@ def summary_table(
                     "indicator": indicator,
                     "algorithm": a,
                     "runs_ok": data.n_ok(a),
+                    "timeouts": data.n_timeouts(a),
                     "count": int(d["count"]) if d is not None else 0,
                     "median": d["median"] if d is not None else np.nan,
                     "q1": d["q1"] if d is not None else np.nan,
@@ -357,12 +394,15 @@ def summary_table(
                 }
             )
     frame = pd.DataFrame(rows)
+    single = single_runs(data)
     names, warm_note = _warm_text(data, baseline)
     marked = dict(zip(data.algorithms, names, strict=True))
     display = pd.DataFrame(
         {
             "indicator": [shown[i] for i in frame["indicator"]],
             "algorithm": [marked[a] for a in frame["algorithm"]],
+            "runs (ok / all)": [data.runs_text(a) for a in frame["algorithm"]],
+            "timeouts": [str(n) for n in frame["timeouts"]],
             "median (IQR)": [
                 f"{fmt(r.median)} ({fmt(r.q3 - r.q1)})" if r.count else DASH
                 for r in frame.itertuples()
@@ -375,7 +415,7 @@ def summary_table(
             ],
             "evaluations": [fmt(v, 5) for v in frame["evaluations"]],
             f"vs {baseline}": [
-                m or ("(baseline)" if a == baseline else DASH)
+                m or _untested(a, baseline, single)
                 for m, a in zip(frame["mark"], frame["algorithm"], strict=True)
             ],
             "p (Holm)": [fmt(v, 3) for v in frame["p_holm"]],
@@ -388,7 +428,7 @@ def summary_table(
         for i in shown
         if i in table_ and table_[i].higher_is_better is False
     ]
-    smaller += ["evaluations", "run time"]
+    smaller += ["evaluations", "run time", *(["CPU time"] if "cpu_time" in shown else [])]
     reference = (
         " HV ratio and IGD+ are measured against the study's reference front."
         if "hv_ratio" in shown or "igd_plus" in shown
@@ -404,10 +444,23 @@ def summary_table(
         f"comparisons of one indicator, level {alpha:g}); A12 is the Vargha–Delaney "
         f"probability that the algorithm's value exceeds {baseline}'s. Feasible runs: share "
         "of runs with a non-empty front (a feasible path). Evaluations: mean per run. "
-        f"Smaller is better for {', '.join(smaller[:-1])} and {smaller[-1]}.{reference}"
-        f"{warm_note}",
+        f"Smaller is better for {', '.join(smaller[:-1])} and {smaller[-1]}.{reference} "
+        f"{TIMEOUT_NOTE}"
+        + (
+            " A deterministic algorithm has one run per problem: its median is its value, and "
+            "it is not tested (one run)."
+            if single
+            else ""
+        )
+        + warm_note,
     )
     return table, notes
+
+
+def _untested(algorithm: str, baseline: str, single: set[str]) -> str:
+    if algorithm == baseline:
+        return "(baseline)"
+    return "not tested (1 run)" if algorithm in single else DASH
 
 
 # -- ablation: each variant against the baseline ---------------------------------------
@@ -453,6 +506,7 @@ def ablation_table(
             "algorithm": a,
             "versus": baseline,
             "is_baseline": a == baseline,
+            "timeouts": data.n_timeouts(a),
             "differs": "(baseline)"
             if a == baseline
             else _entry_difference(entries.get(a), entries.get(baseline)),
@@ -471,9 +525,14 @@ def ablation_table(
         rows.append(row)
     frame = pd.DataFrame(rows)
     display = pd.DataFrame(
-        {"algorithm": frame["algorithm"], "differs from baseline": frame["differs"]}
+        {
+            "algorithm": frame["algorithm"],
+            "differs from baseline": frame["differs"],
+            "runs (ok / all)": [data.runs_text(a) for a in frame["algorithm"]],
+            "timeouts": [str(n) for n in frame["timeouts"]],
+        }
     )
-    groups = [("", 2)]
+    groups = [("", 4)]
     for ind in shown:
         name = ABLATION_INDICATORS[ind]
         display[f"{name}: median"] = [fmt(v) for v in frame[f"{ind}_median"]]
@@ -500,7 +559,7 @@ def ablation_table(
         f"significantly better / worse than {baseline} / neither (two-sided Mann–Whitney U, "
         f"Holm over the variants of one indicator, level {alpha:g}); A12 is the probability "
         f"that the variant's value exceeds {baseline}'s, its magnitude after Vargha and "
-        f"Delaney. Better is {directions}.",
+        f"Delaney. Better is {directions}. {TIMEOUT_NOTE}",
     )
 
 
@@ -532,6 +591,8 @@ def sensitivity_means(
     ``group``, algorithm) cell; the table and the matrix (problems × algorithms)."""
     values = tidy[tidy["indicator"] == indicator]
     cells = values.groupby(["problem", "algorithm"])["value"].agg(["count", "mean"])
+    runs = results.runs
+    timeouts = runs[runs["status"] == "timeout"].groupby(["problem", "algorithm"]).size()
     rows = []
     for p in problems.members(group):
         for a in algorithms.labels:
@@ -545,20 +606,29 @@ def sensitivity_means(
                     "algorithm_group": algorithms.group[a],
                     "algorithm_grid": grid_text(algorithms.grid[a]),
                     "n": int(cells.loc[(p, a), "count"]) if has else 0,
+                    "timeouts": int(timeouts.get((p, a), 0)),
                     "mean": float(cells.loc[(p, a), "mean"]) if has else np.nan,
                 }
             )
     frame = pd.DataFrame(rows)
     matrix = frame.pivot(index="problem", columns="algorithm", values="mean")
     matrix = matrix.loc[problems.members(group), list(algorithms.labels)]
-    display = matrix.map(fmt).rename_axis(None, axis=1).reset_index()
+    shown = frame.assign(
+        text=[
+            fmt(m) + (f" ({k} timed out)" if k else "")
+            for m, k in zip(frame["mean"], frame["timeouts"], strict=True)
+        ]
+    ).pivot(index="problem", columns="algorithm", values="text")
+    shown = shown.loc[problems.members(group), list(algorithms.labels)]
+    display = shown.rename_axis(None, axis=1).reset_index()
     name = SENSITIVITY_NAMES[indicator]
     table = Table(
         name=f"{_slug(group)}-sensitivity-{indicator}",
         title=f"{group}: mean {name} per problem variant (rows) and algorithm (columns)",
         data=frame,
         display=display,
-        note="Mean over the successful runs of each cell. "
+        note="Mean over the successful runs of each cell; (k timed out): runs of the cell "
+        "stopped at the study's timeout, in no mean (censored, not scored). "
         + (
             "HV ratio: hypervolume of the run's front over that of the reference front."
             if indicator == "hv_ratio"

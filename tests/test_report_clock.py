@@ -1,0 +1,276 @@
+"""The anytime views on a common clock, against cases computed by hand.
+
+ERT and the ECDF with a censored run (COCO's rule: not reached, with what it spent),
+the hypervolume at a common budget when one algorithm records its only front late, the
+grouping of evaluations by cost unit, timeouts counted apart in the summary tables, and
+a deterministic algorithm reported as one run.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+from test_report import make_results
+
+from pathbench.report import build_report
+from pathbench.report.runtime import (
+    CENSORED,
+    FINISHED,
+    UNKNOWN_UNIT,
+    RunCurve,
+    Targets,
+    common_budget,
+    ecdf,
+    ert,
+    first_hits,
+    hv_at_budget,
+    unit_groups,
+)
+
+
+def _curve(algorithm, run, status, evals, cpu, hv, spent_evals, spent_cpu, unit="u"):
+    return RunCurve(
+        algorithm,
+        run,
+        status,
+        unit,
+        np.asarray(evals, dtype=float),
+        np.asarray(cpu, dtype=float),
+        np.asarray(hv, dtype=float),
+        float(spent_evals),
+        float(spent_cpu),
+        False,
+    )
+
+
+#: Three runs of one algorithm on targets 0.5 and 0.9 (a reference of hypervolume 1):
+#: run 0 reaches both (at 20 evaluations / 0.2 s and 40 / 0.4 s), run 1 reaches 0.5 only
+#: (30 / 0.5 s, its last record), run 2 timed out after 25 evaluations and 1.0 s of CPU
+#: having reached neither.
+HAND = [
+    _curve("A", 0, FINISHED, [10, 20, 40], [0.1, 0.2, 0.4], [0.3, 0.6, 0.95], 40, 0.4),
+    _curve("A", 1, FINISHED, [10, 20, 30], [0.1, 0.3, 0.5], [0.2, 0.4, 0.55], 30, 0.5),
+    _curve("A", 2, CENSORED, [10, 20], [0.2, 0.6], [0.1, 0.2], 25, 1.0),
+]
+TARGETS = Targets("p", "reference", 1.0, (0.5, 0.9))
+
+
+def _hits(curves=HAND):
+    return first_hits(SimpleNamespace(label="p"), TARGETS, curves)
+
+
+def test_ert_charges_a_censored_run_all_it_spent():
+    """ERT = what all three runs spent on the target over the runs that reached it:
+    target 0.5: (0.2 + 0.5 + 1.0) / 2 s and (20 + 30 + 25) / 2 evaluations; target 0.9:
+    (0.4 + 0.5 + 1.0) / 1 s and (40 + 30 + 25) / 1 evaluations."""
+    hits = _hits()
+    half, most = hits[hits["level"] == 0.5], hits[hits["level"] == 0.9]
+    assert ert(half, "cpu") == pytest.approx(0.85, rel=1e-12)
+    assert ert(half, "evals") == pytest.approx(37.5, rel=1e-12)
+    assert ert(most, "cpu") == pytest.approx(1.9, rel=1e-12)
+    assert ert(most, "evals") == pytest.approx(95.0, rel=1e-12)
+    assert hits.loc[hits["run"] == 2, ["evals", "cpu"]].isna().all().all()
+
+
+def test_ert_is_unknown_when_a_censored_run_has_no_record_of_its_spending():
+    """The timed-out run's evaluations are not recorded: its share of the ERT in
+    evaluations is unknown (NaN), in CPU seconds it is known; with no run reaching the
+    target, the ERT is infinite whatever was spent."""
+    censored = _curve("A", 2, CENSORED, [10, 20], [0.2, 0.6], [0.1, 0.2], np.nan, 1.0)
+    hits = _hits([*HAND[:2], censored])
+    half = hits[hits["level"] == 0.5]
+    assert np.isnan(ert(half, "evals")) and ert(half, "cpu") == pytest.approx(0.85)
+    never = first_hits(SimpleNamespace(label="p"), Targets("p", "reference", 10.0, (0.5,)), HAND)
+    assert ert(never, "cpu") == np.inf and ert(never, "evals") == np.inf
+
+
+def test_ecdf_counts_a_censored_run_as_not_reaching():
+    """Six (run, target) pairs, three reached, at 0.2, 0.4 and 0.5 s: the ECDF steps to
+    1/6, 2/6 and 3/6 (leaving the censored run out would end it at 3/4)."""
+    x, y = ecdf(_hits(), "cpu")
+    np.testing.assert_allclose(x, [0.2, 0.4, 0.5])
+    np.testing.assert_allclose(y, [1 / 6, 2 / 6, 3 / 6])
+    x, y = ecdf(_hits(), "evals")
+    np.testing.assert_allclose(x, [20, 30, 40])
+    np.testing.assert_allclose(y, [1 / 6, 2 / 6, 3 / 6])
+
+
+def test_the_common_budget_is_never_before_an_algorithm_holds_a_front():
+    """A solver that spends one evaluation and records its front then (S), beside an
+    algorithm whose first generation costs 50 (A): the smallest total spent is 1, but A
+    holds no front before 50, so the common budget is 50, where S holds its final front
+    (0.9) and A's runs their first (0.2, 0.1). The timed-out run is left out."""
+    curves = [
+        _curve("A", 0, FINISHED, [50, 100, 150], [1, 2, 3], [0.2, 0.5, 0.7], 150, 3),
+        _curve("A", 1, FINISHED, [50, 100, 200], [1, 2, 4], [0.1, 0.4, 0.8], 200, 4),
+        _curve("S", 0, FINISHED, [1], [0.5], [0.9], 1, 0.5),
+        _curve("T", 0, CENSORED, [], [], [], np.nan, 10.0),
+    ]
+    assert common_budget(curves, "evals") == 50.0
+    at = hv_at_budget(curves, "evals", 50.0)
+    assert at.values.tolist() == [["A", 0, 0.2], ["A", 1, 0.1], ["S", 0, 0.9]]
+    # on the CPU clock the smallest total (0.5 s) is before A's first record (1 s)
+    assert common_budget(curves, "cpu") == 1.0
+    assert hv_at_budget(curves, "cpu", 1.0)["hv"].tolist() == [0.2, 0.1, 0.9]
+
+
+def test_the_common_budget_is_the_smallest_total_when_every_run_holds_a_front_by_then():
+    """B spends 120 in all, its first record at 100; A's runs are at 100 and 100 by then:
+    the budget is 120, where A's runs hold 0.5 and 0.4 and B its final 0.6."""
+    curves = [
+        _curve("A", 0, FINISHED, [50, 100, 150], [1, 2, 3], [0.2, 0.5, 0.7], 150, 3),
+        _curve("A", 1, FINISHED, [50, 100, 200], [1, 2, 4], [0.1, 0.4, 0.8], 200, 4),
+        _curve("B", 0, FINISHED, [100, 120], [1.5, 2.5], [0.3, 0.6], 120, 2.5),
+    ]
+    assert common_budget(curves, "evals") == 120.0
+    assert hv_at_budget(curves, "evals", 120.0)["hv"].tolist() == [0.5, 0.4, 0.6]
+    no_cpu = [*curves[:2], _curve("B", 0, FINISHED, [100], [np.nan], [0.3], 100, np.nan)]
+    assert np.isnan(common_budget(no_cpu, "cpu"))
+
+
+def test_units_group_the_algorithms_in_order():
+    units = {"a": ["path evaluations"], "b": ["motion checks"], "c": ["path evaluations"]}
+    assert unit_groups(units | {"d": ["x", "y"], "e": []}) == {
+        "path evaluations": ["a", "c"],
+        "motion checks": ["b"],
+        "x / y": ["d"],
+    }
+
+
+# -- in the report ------------------------------------------------------------------------
+
+
+def _csv(out, name):
+    return pd.read_csv(out / "tables" / f"{name}.csv")
+
+
+def test_evaluations_are_compared_only_within_a_cost_unit(tmp_path):
+    """C counts motion checks, A and B path evaluations: the common evaluations are C's own
+    smallest total for C, A's and B's for them; the text says how the view is grouped."""
+    results = make_results()
+    results.runs["cost_unit"] = np.where(
+        results.runs["algorithm"] == "C", "motion checks", "path evaluations"
+    )
+    build_report(results, tmp_path, figures=False)
+    text = (tmp_path / "report.md").read_text()
+    assert "path evaluations: A, B; motion checks: C" in text
+    summary = _csv(tmp_path, "open-summary").set_index(["indicator", "algorithm"])
+    ok = results.runs[(results.runs["problem"] == "open") & (results.runs["status"] == "ok")]
+    for a, members in (("A", ["A", "B"]), ("B", ["A", "B"]), ("C", ["C"])):
+        row = summary.loc[("hv", a)]
+        assert row["common_evals"] == ok.loc[ok["algorithm"].isin(members), "n_evals"].min()
+        assert row["cost_unit"] == ("motion checks" if a == "C" else "path evaluations")
+    table = _csv(tmp_path, "open-fixed-target")
+    assert set(table.loc[table["algorithm"] == "C", "cost_unit"]) == {"motion checks"}
+
+
+def test_an_old_store_has_one_unknown_unit_and_says_so(tmp_path):
+    build_report(make_results(), tmp_path, figures=False)
+    text = (tmp_path / "report.md").read_text()
+    assert "The store records no cost unit" in text
+    assert set(_csv(tmp_path, "open-summary")["cost_unit"]) == {UNKNOWN_UNIT}
+
+
+def test_timeouts_are_counted_apart_in_every_summary_table(tmp_path):
+    """Run 1 of A on open timed out: the tables count it as a timeout, and every mean and
+    median is over A's three finished runs (not four with an HV of 0)."""
+    results = make_results()
+    runs = results.runs
+    stopped = (runs["problem"] == "open") & (runs["algorithm"] == "A") & (runs["run"] == 1)
+    results.runs.loc[stopped, ["status", "error"]] = ["timeout", "timed out after 10 s"]
+    finished = runs[(runs["problem"] == "open") & (runs["algorithm"] == "A") & ~stopped]
+    build_report(results, tmp_path, figures=False)
+    hv = _csv(tmp_path, "open-hypervolume").set_index("algorithm")
+    assert hv.loc["A", "timeouts"] == 1 and hv.loc["B", "timeouts"] == 0
+    assert hv.loc["A", "hv_mean"] == pytest.approx(finished["hv"].mean(), rel=1e-12)
+    summary = _csv(tmp_path, "open-summary").set_index(["indicator", "algorithm"])
+    assert summary.loc[("hv", "A"), "timeouts"] == 1
+    assert summary.loc[("hv", "A"), "median"] == pytest.approx(finished["hv"].median())
+    ablation = _csv(tmp_path, "open-ablation").set_index("algorithm")
+    assert ablation.loc["A", "timeouts"] == 1
+    target = _csv(tmp_path, "open-fixed-target")
+    row = target[(target["algorithm"] == "A") & (target["level"] == 0.5)].iloc[0]
+    assert row["runs"] == 4 and row["timeouts"] == 1  # censored, counted as not reached
+    text = (tmp_path / "report.md").read_text()
+    assert "1 run(s) were stopped at the study's timeout. They are censored" in text
+    assert text.count("counted apart and in no mean") >= 3  # the tables' captions
+
+
+def _markdown(report, name):
+    (table,) = [t for t in report.tables if t.name == name]
+    return table.markdown()
+
+
+def _deterministic_c(results, runs=None):
+    """Declare C deterministic, its runs on each problem one front (run 0's)."""
+    results.runs["deterministic"] = results.runs["algorithm"] == "C"
+    if runs is not None:
+        keep = (results.runs["algorithm"] != "C") | (results.runs["run"] < runs)
+        results.runs = results.runs[keep].copy()
+    for p in ("open", "trap"):
+        c = (results.runs["algorithm"] == "C") & (results.runs["problem"] == p)
+        first = results.runs.loc[c & (results.runs["run"] == 0), "hv"].iloc[0]
+        results.runs.loc[c, "hv"] = first
+    return results
+
+
+def test_a_deterministic_algorithm_is_one_run_not_a_sample(tmp_path):
+    """C stored four times per problem (a store from before it was run once): the report
+    keeps run 0, says "1 run (deterministic)", asks for no more runs, and tests it
+    against nothing; its median is run 0's value."""
+    results = _deterministic_c(make_results())
+    report = build_report(results, tmp_path, figures=False)
+    text = report.path.read_text()
+    assert "C is deterministic: of the 8 runs stored on 2 problem(s), one per problem" in text
+    assert "Incomplete store" not in text and "1 run (deterministic) of C" in text
+    hv = _csv(tmp_path, "open-hypervolume").set_index("algorithm")
+    assert hv.loc["C", "runs"] == 1 and hv.loc["A", "runs"] == 4
+    summary = _csv(tmp_path, "open-summary").set_index(["indicator", "algorithm"])
+    run0 = results.runs[(results.runs["algorithm"] == "C") & (results.runs["problem"] == "open")]
+    assert summary.loc[("hv", "C"), "median"] == pytest.approx(run0["hv"].iloc[0])
+    assert pd.isna(summary.loc[("hv", "C"), "p_holm"]) and pd.isna(summary.loc[("hv", "C"), "mark"])
+    md = _markdown(report, "open-summary")
+    assert "| 1 run (deterministic) |" in md and "not tested (1 run)" in md
+
+
+def test_a_store_with_one_run_of_a_deterministic_algorithm_is_complete(tmp_path):
+    results = _deterministic_c(make_results(), runs=1)
+    report = build_report(results, tmp_path, figures=False)
+    text = report.path.read_text()
+    assert "Incomplete store" not in text and "C is deterministic: of the" not in text
+    assert "1 run (deterministic)" in _markdown(report, "trap-hypervolume")
+
+
+def test_runs_of_a_deterministic_algorithm_that_differ_are_all_kept(tmp_path):
+    results = make_results()
+    results.runs["deterministic"] = results.runs["algorithm"] == "C"
+    text = build_report(results, tmp_path, figures=False).path.read_text()
+    assert "C is declared deterministic, but its runs differ on open" in text
+    assert _csv(tmp_path, "open-hypervolume").set_index("algorithm").loc["C", "runs"] == 4
+
+
+def test_the_machine_is_printed_and_a_seconds_budget_names_the_reproducible_view(tmp_path):
+    results = make_results()
+    text = build_report(results, tmp_path / "old", figures=False).path.read_text()
+    assert "- Machine: not recorded in the store" in text and "reproducible" not in text
+    results.machines = [
+        {
+            "cpu": "Test CPU 3000",
+            "cores": 2,
+            "memory_bytes": 8 * 2**30,
+            "load_start": [0.5, 0.25, 0.1],
+            "load_end": [2.0, 1.5, 1.0],
+            "versions": {"pathbench": "9.9"},
+            "packages": {"numpy": "2.0"},
+        }
+    ]
+    results.runs["budget_kind"] = "seconds"
+    text = build_report(results, tmp_path / "new", figures=False).path.read_text()
+    assert (
+        "- Machine: CPU Test CPU 3000; cores 2; memory 8.0 GiB; load average (1, 5, 15 min) "
+        "at the start 0.5, 0.25, 0.1; at the end 2, 1.5, 1; versions: pathbench 9.9" in text
+    )
+    assert "numpy" not in text and "The evaluations view is the reproducible one" in text
