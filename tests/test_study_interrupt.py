@@ -91,9 +91,11 @@ def wait_for(proc: subprocess.Popen, out: Path, n: int, limit: float = 30.0) -> 
 
 
 def same(a, b) -> None:
-    drop = ["wall_time", "finished_at", "versions"]
+    drop = ["wall_time", "cpu_time", "finished_at", "versions"]
     pd.testing.assert_frame_equal(a.runs.drop(columns=drop), b.runs.drop(columns=drop))
-    pd.testing.assert_frame_equal(a.history, b.history)
+    pd.testing.assert_frame_equal(
+        a.history.drop(columns="cpu_time"), b.history.drop(columns="cpu_time")
+    )
     pd.testing.assert_frame_equal(
         a.fronts.assign(x=[x.tobytes() for x in a.fronts["x"]]),
         b.fronts.assign(x=[x.tobytes() for x in b.fronts["x"]]),

@@ -44,8 +44,8 @@ def workspace(tmp_path_factory):
 
 def comparable(results):
     """The numbers of a study that must not depend on how it was run."""
-    runs = results.runs.drop(columns=["wall_time", "finished_at", "versions"])
-    history = results.history
+    runs = results.runs.drop(columns=["wall_time", "cpu_time", "finished_at", "versions"])
+    history = results.history.drop(columns=["cpu_time"])
     fronts = results.fronts.assign(x=[x.tobytes() for x in results.fronts["x"]])
     return runs, fronts, history
 
@@ -89,6 +89,8 @@ def test_results_follow_the_contract(serial):
     np.testing.assert_array_equal(merged["hv_h"], merged["hv"])
     tidy = serial.tidy()
     assert set(tidy["indicator"]) == {"hv", "spacing", "front_size", "n_evals", "wall_time"}
+    assert (runs["cpu_time"] > 0).all() and runs["cost_unit"].notna().all()
+    assert hist["cpu_time"].notna().all()
     assert len(tidy) == 12 * 5
     best = serial.best_run("toy", "search")
     toy = runs[(runs["problem"] == "toy") & (runs["algorithm"] == "search")]

@@ -313,16 +313,18 @@ class OmplAlgorithm(Algorithm):
                 return np.zeros(len(view.sources))
             return np.asarray(view.radius(tau), float)
 
-        if budget.kind == "generations":
-            levels = cap_levels(budget.value, view.breakpoints)
-            return [(t, radii(t)) for t in levels], budget.value * CHECKS_PER_GENERATION
-        n = max(1, min(self.caps, budget.value // 2))
+        if budget.generations is not None:
+            levels = cap_levels(budget.generations, view.breakpoints)
+            return [(t, radii(t)) for t in levels], budget.generations * CHECKS_PER_GENERATION
+        if budget.evaluations is None:
+            raise ValueError(f"{self.name}: a budget of {budget} is not supported")
+        n = max(1, min(self.caps, budget.evaluations // 2))
         caps: list[tuple[float | None, np.ndarray]] = []
         for tau in cap_levels(n, view.breakpoints):
             r = radii(tau)
             if not any(np.array_equal(r, seen) for _, seen in caps):
                 caps.append((tau, r))
-        return caps, budget.value - len(caps)
+        return caps, budget.evaluations - len(caps)
 
     def _run(self, problem, *, rng, seed, budget, callback):
         view = world_view(problem)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import abc
 import inspect
+import math
 import time
 import weakref
 from collections.abc import Callable, Mapping
@@ -47,34 +48,101 @@ FRONT_ATOL = 1e-9
 
 @dataclass(frozen=True)
 class Budget:
-    """How long a run may go: a number of generations or of evaluations (exactly one)."""
+    """How long a run may go, in exactly one of three kinds.
+
+    * ``Budget(generations=G)``: G generations (iterations, rounds, steps:
+      what the algorithm calls one step of its loop), a positive integer.
+    * ``Budget(evaluations=E)``: E evaluations, counted by
+      :class:`~pathbench.problem.CountingProblem` (never by the algorithm
+      itself) and never exceeded: :meth:`Algorithm.run` raises
+      :class:`BudgetExceeded` for a run that spends more.
+    * ``Budget(seconds=S)``: S CPU seconds of the run, a positive finite
+      number, read from :meth:`CountingProblem.cpu_time` (the CPU of the
+      algorithm's process from the start of the run, and of the child
+      processes the run waited for). An algorithm checks it once per
+      generation or step (:meth:`exhausted`), so a run may overrun it by at
+      most one of them. Such a run depends on the machine; the other two
+      kinds do not.
+    """
 
     generations: int | None = None
     evaluations: int | None = None
+    seconds: float | None = None
 
     def __post_init__(self):
-        given = [v for v in (self.generations, self.evaluations) if v is not None]
+        given = [
+            (kind, v)
+            for kind, v in (
+                ("generations", self.generations),
+                ("evaluations", self.evaluations),
+                ("seconds", self.seconds),
+            )
+            if v is not None
+        ]
         if len(given) != 1:
-            raise ValueError("Budget takes exactly one of generations=… or evaluations=…")
-        (value,) = given
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-            kind = "generations" if self.generations is not None else "evaluations"
+            raise ValueError(
+                "Budget takes exactly one of generations=…, evaluations=… or seconds=…"
+            )
+        ((kind, value),) = given
+        if kind == "seconds":
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float, np.integer, np.floating))
+                or not math.isfinite(value)
+                or value <= 0
+            ):
+                raise ValueError(f"Budget seconds must be a positive finite number, got {value!r}")
+            object.__setattr__(self, "seconds", float(value))
+        elif isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise ValueError(f"Budget {kind} must be a positive integer, got {value!r}")
 
     @property
     def kind(self) -> str:
-        return "generations" if self.generations is not None else "evaluations"
+        """``"generations"``, ``"evaluations"`` or ``"seconds"``."""
+        if self.generations is not None:
+            return "generations"
+        return "evaluations" if self.evaluations is not None else "seconds"
 
     @property
-    def value(self) -> int:
+    def value(self) -> int | float:
+        """The count of generations or evaluations (an int), or the CPU seconds (a float)."""
+        if self.seconds is not None:
+            return float(self.seconds)
         value = self.generations if self.generations is not None else self.evaluations
-        assert value is not None  # exactly one of the two, by __post_init__
+        assert value is not None  # exactly one of the three, by __post_init__
         return int(value)
 
-    def as_dict(self) -> dict[str, int]:
+    def exhausted(self, problem: CountingProblem, generations: int = 0) -> bool:
+        """Whether a run on ``problem`` (the counting wrapper :meth:`Algorithm.run` passes
+        to ``_run``) has spent this budget after ``generations`` generations: its
+        evaluations, its CPU seconds or its generations, by kind. Called once per
+        generation or step, it keeps a run within one of them of the budget."""
+        if self.evaluations is not None:
+            return problem.count >= self.evaluations
+        if self.seconds is not None:
+            return problem.cpu_time() >= self.seconds
+        assert self.generations is not None
+        return generations >= self.generations
+
+    def as_dict(self) -> dict[str, int | float]:
+        """``{kind: value}``, which :meth:`from_dict` reads back."""
         return {self.kind: self.value}
 
+    @classmethod
+    def from_dict(cls, data: Mapping[str, int | float]) -> Budget:
+        """The budget of ``{kind: value}`` (what :meth:`as_dict` gives)."""
+        if not isinstance(data, Mapping) or len(data) != 1:
+            raise ValueError(f"a budget is one {{kind: value}} pair, got {data!r}")
+        ((kind, value),) = data.items()
+        if kind not in ("generations", "evaluations", "seconds"):
+            raise ValueError(
+                f"unknown budget kind {kind!r}; known: generations, evaluations, seconds"
+            )
+        return cls(**{kind: value})  # type: ignore[arg-type]
+
     def __str__(self) -> str:
+        if self.seconds is not None:
+            return f"{self.seconds:g} seconds"
         return f"{self.value} {self.kind}"
 
 
@@ -85,13 +153,18 @@ class Generation:
     ``F`` holds the objective vectors of the feasible non-dominated solutions
     the algorithm knew at the end of the generation (its feasible archive, or
     the feasible non-dominated members of its population); ``n_evals`` is
-    cumulative; ``info`` carries algorithm-specific numbers (archive sizes).
+    cumulative; ``info`` carries algorithm-specific numbers (archive sizes);
+    ``cpu_time`` is the run's CPU seconds at the end of the generation
+    (:meth:`CountingProblem.cpu_time`), cumulative too. A plugin fills it
+    in; :meth:`Algorithm.run` stamps the generations it reports through
+    the callback and left without one.
     """
 
     index: int
     n_evals: int
     F: np.ndarray
     info: Mapping[str, float] = field(default_factory=dict)
+    cpu_time: float | None = None
 
 
 @dataclass
@@ -102,6 +175,9 @@ class RunResult:
     F: np.ndarray
     n_evals: int = 0
     wall_time: float = 0.0
+    #: CPU seconds of the run (see :meth:`CountingProblem.cpu_time`), filled in by
+    #: :meth:`Algorithm.run`: not the set-up before it, not the check of the front.
+    cpu_time: float = 0.0
     history: list[Generation] = field(default_factory=list)
     budget: Budget | None = None
     n_generations: int = 0
@@ -190,6 +266,13 @@ class Algorithm(abc.ABC, metaclass=_Declared):
     """
 
     name: ClassVar[str] = ""
+    #: Whether a run's front depends on nothing but the problem, the budget and the
+    #: parameters (never on the seed): a study then runs it once per problem, budget and
+    #: parameter set, and the conformance suite checks the claim (two seeds, one front).
+    deterministic: ClassVar[bool] = False
+    #: What one evaluation of this algorithm counts, for views that compare evaluations
+    #: only among algorithms that count the same thing.
+    cost_unit: ClassVar[str] = "problem evaluations"
     #: What each parameter of ``__init__`` may be, by name (see :mod:`pathbench.params`).
     #: The conformance suite refuses a plugin that takes a parameter it does not declare.
     parameter_constraints: ClassVar[Mapping[str, Constraint]] = {}
@@ -279,8 +362,18 @@ class Algorithm(abc.ABC, metaclass=_Declared):
             raise TypeError(f"budget must be a pathbench.Budget, got {type(budget).__name__}")
         counted = CountingProblem(problem)
         rng = np.random.default_rng(seed)
+
+        def stamp(generation: Generation) -> Any:
+            # A generation reported without its CPU time gets the clock's reading now
+            # (Generation is frozen for its readers; this is its one late field).
+            if generation.cpu_time is None:
+                object.__setattr__(generation, "cpu_time", counted.cpu_time())
+            return callback(generation) if callback is not None else None
+
         start = time.perf_counter()
-        result = self._run(counted, rng=rng, seed=int(seed), budget=budget, callback=callback)
+        counted.start_clock()
+        result = self._run(counted, rng=rng, seed=int(seed), budget=budget, callback=stamp)
+        cpu = counted.cpu_time()
         wall = time.perf_counter() - start
         if budget.evaluations is not None and counted.count > budget.evaluations:
             raise BudgetExceeded(
@@ -288,6 +381,7 @@ class Algorithm(abc.ABC, metaclass=_Declared):
             )
         result.n_evals = counted.count
         result.wall_time = wall
+        result.cpu_time = cpu
         result.budget = budget
         # Through the problem itself, past any counting wrapper (the caller's
         # too): the check is not charged to the budget nor to any count.

@@ -10,6 +10,7 @@ Subclasses implement :meth:`Problem._evaluate`; the public
 from __future__ import annotations
 
 import abc
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -17,7 +18,12 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Evaluation", "Problem", "CountingProblem", "as_pymoo"]
+try:
+    import resource
+except ImportError:  # not POSIX: child processes' CPU is not known
+    resource = None  # type: ignore[assignment]
+
+__all__ = ["Evaluation", "Problem", "CountingProblem", "as_pymoo", "children_cpu_time"]
 
 
 @dataclass(frozen=True)
@@ -128,6 +134,10 @@ class CountingProblem(Problem):
 
     Used by the conformance checks and by adapters that must count
     evaluations themselves rather than trust a library's counter.
+
+    It also keeps the run's CPU clock (:meth:`cpu_time`), started by
+    :meth:`start_clock` when :meth:`Algorithm.run` hands the problem to the
+    algorithm.
     """
 
     def __init__(self, inner: Problem):
@@ -140,6 +150,21 @@ class CountingProblem(Problem):
         self.objective_labels = inner.objective_labels
         self.count = 0
         self.calls = 0
+        self._clock: tuple[float, float] | None = None
+
+    # -- the run's CPU clock ---------------------------------------------------
+    def start_clock(self) -> None:
+        """Start (or restart) the run's CPU clock from now."""
+        self._clock = (time.process_time(), children_cpu_time())
+
+    def cpu_time(self) -> float:
+        """CPU seconds spent since :meth:`start_clock` (0 before it): this process's
+        (``time.process_time()``, every thread of it) plus that of the child processes
+        it started and waited for in that time (``RUSAGE_CHILDREN``)."""
+        if self._clock is None:
+            return 0.0
+        own, children = self._clock
+        return (time.process_time() - own) + (children_cpu_time() - children)
 
     def _evaluate(self, X: np.ndarray) -> Evaluation:
         self.count += X.shape[0]
@@ -162,6 +187,15 @@ class CountingProblem(Problem):
         if name == "inner":
             raise AttributeError(name)
         return getattr(self.inner, name)
+
+
+def children_cpu_time() -> float:
+    """User and system CPU seconds of this process's children that ended and were waited
+    for (0 where the platform does not say: no ``resource`` module)."""
+    if resource is None:
+        return 0.0
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def as_pymoo(problem: Problem):

@@ -101,11 +101,35 @@ def _worker_main(conn, lifeline, workspace: str | None) -> None:
             return  # the parent is gone
         if job is None:
             return
-        outcome = execute_job(job)
+
+        def started() -> None:
+            # The run's clock starts now, after the plugins' imports and the problem's
+            # build: the runner's timeout counts from the moment sent here.
+            conn.send(("started", (time.monotonic(), _own_cpu_time())))
+
+        outcome = execute_job(job, on_start=started)
         try:
             conn.send(("done", outcome))
         except (BrokenPipeError, OSError):
             return
+
+
+def _own_cpu_time() -> float:
+    times = os.times()
+    return times.user + times.system
+
+
+def process_cpu_time(pid: int) -> float | None:
+    """User and system CPU seconds of process ``pid`` so far (None where not readable:
+    no ``/proc``, or the process is gone)."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as stat:
+            text = stat.read().decode(errors="replace")
+        fields = text[text.rindex(")") + 2 :].split()
+        ticks = os.sysconf("SC_CLK_TCK")
+        return (int(fields[11]) + int(fields[12])) / ticks  # utime and stime
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 class _Worker:
@@ -124,8 +148,21 @@ class _Worker:
         lifeline.close()
         self.ready = False
         self.job: Job | None = None
+        self.timeout: float | None = None
         self.deadline = float("inf")
-        self.started = 0.0
+        self.dispatched = 0.0
+        #: When the run of :attr:`job` started (monotonic) and the worker's CPU seconds
+        #: then, from its "started" message (None before it).
+        self.started: float | None = None
+        self.cpu_at_start = 0.0
+
+    def spent(self, now: float) -> tuple[float, float | None]:
+        """Wall and CPU seconds of the current run (from its start, else its dispatch)."""
+        since = self.started if self.started is not None else self.dispatched
+        cpu = process_cpu_time(self.process.pid) if self.process.pid else None
+        if cpu is not None and self.started is not None:
+            return now - since, max(0.0, cpu - self.cpu_at_start)
+        return now - since, None
 
     def kill(self) -> None:
         if self.process.is_alive():
@@ -138,10 +175,15 @@ class _Worker:
 class ProcessPoolExecutor:
     """A pool of processes (forkserver, else spawn), each running one job at a time.
 
-    Each process builds the registry from the workspace path once. A job past
-    its timeout is recorded as "timeout" and its process is killed and
-    replaced; a process that dies mid-job is recorded as a failed run and
-    replaced, so the pool always recovers. Each process holds the reading end
+    Each process builds the registry from the workspace path once. A job's
+    timeout (its own, else the executor's) counts from the moment the run
+    starts in its process, once the problem and the algorithm are built: the
+    imports of a process's first job, and the start of a process that
+    replaces a killed one, are never charged to a run. A job past its
+    timeout is recorded as "timeout" with the wall and CPU seconds it had
+    spent, and its process is killed and replaced; a process that dies
+    mid-job is recorded as a failed run and replaced, so the pool always
+    recovers. Each process holds the reading end
     of a pipe whose writing end only this executor holds: when the runner
     ends in any way (SIGKILL included) every process of the pool kills
     itself, even mid-job (see :mod:`pathbench.study._lifeline`).
@@ -186,10 +228,13 @@ class ProcessPoolExecutor:
         while pending or any(w.job is not None for w in self._pool):
             for worker in self._pool:
                 if worker.ready and worker.job is None and pending:
-                    worker.job = pending.popleft()
-                    worker.started = time.monotonic()
-                    worker.deadline = worker.started + (self.timeout or float("inf"))
-                    worker.conn.send(worker.job)
+                    given = pending.popleft()
+                    worker.job = given
+                    worker.timeout = given.timeout if given.timeout is not None else self.timeout
+                    worker.dispatched = time.monotonic()
+                    worker.started = None
+                    worker.deadline = float("inf")  # until the run starts
+                    worker.conn.send(given)
             waits = [w.deadline for w in self._pool if w.job is not None]
             wait_for = max(0.0, min(waits) - time.monotonic()) if waits else None
             if wait_for == float("inf"):
@@ -209,6 +254,10 @@ class ProcessPoolExecutor:
                     kind, payload = message
                     if kind == "ready":
                         worker.ready = True
+                    elif kind == "started":
+                        worker.started, worker.cpu_at_start = payload
+                        assert worker.started is not None
+                        worker.deadline = worker.started + (worker.timeout or float("inf"))
                     elif kind == "init-error":
                         last = [ln for ln in str(payload).strip().splitlines() if ln.strip()]
                         raise InfrastructureError(
@@ -222,6 +271,7 @@ class ProcessPoolExecutor:
                     continue
                 if not worker.process.is_alive():
                     code = worker.process.exitcode
+                    wall, _ = worker.spent(now)
                     self._retire(worker)
                     if job is not None:
                         yield (
@@ -229,7 +279,7 @@ class ProcessPoolExecutor:
                             failed(
                                 job,
                                 f"the worker process died (exit code {code}) during the run",
-                                wall_time=now - worker.started,
+                                wall_time=wall,
                             ),
                         )
                     elif not worker.ready:
@@ -240,14 +290,17 @@ class ProcessPoolExecutor:
                         self._spawn()
                     continue
                 if job is not None and now >= worker.deadline:
+                    wall, cpu = worker.spent(now)
                     self._retire(worker)
                     yield (
                         job,
                         failed(
                             job,
-                            f"timed out after {self.timeout:g} s; its worker process was killed",
+                            f"timed out after {worker.timeout:g} s from the start of the run; "
+                            "its worker process was killed",
                             status="timeout",
-                            wall_time=now - worker.started,
+                            wall_time=wall,
+                            cpu_time=cpu,
                         ),
                     )
                     if pending:
@@ -332,7 +385,7 @@ class DaskExecutor:
             future = self.client.submit(
                 execute_job_isolated,
                 job,
-                self.timeout,
+                job.timeout if job.timeout is not None else self.timeout,
                 pure=False,
                 key=f"pathbench-{job.config_hash}-{job.problem}-{job.algorithm}-{job.run}-{time.time_ns()}",
             )

@@ -18,7 +18,7 @@ import subprocess
 import sys
 import time
 import traceback
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -29,7 +29,16 @@ from ..algorithm import Budget
 from .seeds import job_seed
 from .spec import StudySpec
 
-__all__ = ["Job", "RunOutcome", "make_jobs", "execute_job", "execute_job_isolated", "versions"]
+__all__ = [
+    "Job",
+    "RunOutcome",
+    "make_jobs",
+    "declarations",
+    "machine",
+    "execute_job",
+    "execute_job_isolated",
+    "versions",
+]
 
 #: The key of a history row's ``info`` holding the wall time (s) from the start of the run to
 #: the end of that generation, taken when the algorithm reports the generation, and shifted
@@ -49,12 +58,18 @@ class Job:
     algorithm: str
     algorithm_name: str
     algorithm_params: Mapping[str, Any]
-    budget: Mapping[str, int] | None
+    budget: Mapping[str, int | float] | None
     run: int
     seed: int
     hv_ref: tuple[float, ...]
     workspace: str | None = None
     config_hash: str = ""
+    #: Seconds the run may take from its start in the worker (None: no limit).
+    timeout: float | None = None
+    #: The algorithm's declarations (see :class:`pathbench.Algorithm`), as the runner read
+    #: them; the worker records those of the algorithm it builds.
+    deterministic: bool = False
+    cost_unit: str | None = None
 
     @property
     def key(self) -> tuple[str, str, int]:
@@ -65,11 +80,23 @@ class Job:
 
 
 def make_jobs(
-    spec: StudySpec, *, runs: int | None = None, workspace: str | None = None
+    spec: StudySpec,
+    *,
+    runs: int | None = None,
+    workspace: str | None = None,
+    timeout: float | None = None,
+    declarations: Mapping[str, tuple[bool, str]] | None = None,
 ) -> list[Job]:
-    """Every job of a study, problem by problem, algorithm by algorithm, run by run."""
+    """Every job of a study, problem by problem, algorithm by algorithm, run by run.
+
+    ``declarations`` maps an algorithm label to its ``(deterministic, cost_unit)``
+    (see :func:`declarations`); a deterministic algorithm runs once (run 0) per
+    problem, whatever ``runs`` says. ``timeout`` overrides every entry's own and the
+    study's.
+    """
     runs = spec.runs if runs is None else runs
     config_hash = spec.config_hash()
+    declared = dict(declarations or {})
     return [
         Job(
             problem=p.label,
@@ -84,11 +111,27 @@ def make_jobs(
             hv_ref=spec.hv_ref_of(p.label),
             workspace=workspace,
             config_hash=config_hash,
+            timeout=timeout if timeout is not None else spec.timeout_of(a.label),
+            deterministic=declared.get(a.label, (False, None))[0],
+            cost_unit=declared.get(a.label, (False, None))[1],
         )
         for p in spec.problems
         for a in spec.algorithms
-        for run in range(runs)
+        for run in range(1 if declared.get(a.label, (False, None))[0] else runs)
     ]
+
+
+def declarations(spec: StudySpec, registry) -> dict[str, tuple[bool, str]]:
+    """``(deterministic, cost_unit)`` of each algorithm label of ``spec``, read from the
+    algorithm built from ``registry`` with the entry's parameters."""
+    out = {}
+    for entry in spec.algorithms:
+        algorithm = registry.load_algorithm(entry.name, **entry.params)
+        out[entry.label] = (
+            bool(getattr(algorithm, "deterministic", False)),
+            str(getattr(algorithm, "cost_unit", "")),
+        )
+    return out
 
 
 def versions() -> dict[str, str]:
@@ -100,6 +143,63 @@ def versions() -> dict[str, str]:
         except importlib.metadata.PackageNotFoundError:
             out[package] = "not installed"
     return out
+
+
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as lines:
+            for line in lines:
+                if line.lower().startswith(("model name", "hardware", "cpu model")):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine() or "unknown"
+
+
+def _memory_bytes() -> int | None:
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def load_average() -> list[float] | None:
+    """The 1, 5 and 15 minute load averages of the machine (None where not known)."""
+    try:
+        return [round(v, 2) for v in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
+
+
+def machine() -> dict[str, Any]:
+    """The machine a study runs on, as plain data: what a result in seconds depends on.
+
+    ``cpu`` (the model), ``cores`` (``os.cpu_count()``), ``usable_cores`` (those
+    this process may run on), ``memory_bytes``, ``host``, ``system``, ``python``,
+    ``versions`` (:func:`versions`), ``packages`` (every installed distribution and its
+    version) and ``load_start``, the load averages now; the runner adds ``load_end``.
+    """
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        usable = os.cpu_count() or 1
+    packages = {}
+    for dist in importlib.metadata.distributions():
+        name = dist.metadata["Name"]
+        if name:
+            packages[str(name)] = str(dist.version)
+    return {
+        "cpu": _cpu_model(),
+        "cores": os.cpu_count(),
+        "usable_cores": usable,
+        "memory_bytes": _memory_bytes(),
+        "host": platform.node(),
+        "system": f"{platform.system()} {platform.release()} ({platform.machine()})",
+        "python": f"{platform.python_implementation()} {platform.python_version()}",
+        "versions": versions(),
+        "packages": dict(sorted(packages.items(), key=lambda kv: kv[0].lower())),
+        "load_start": load_average(),
+    }
 
 
 def _now() -> str:
@@ -114,7 +214,12 @@ class RunOutcome:
     name: every registered indicator that needs no reference front); those
     against a reference front are added by the runner. ``history`` holds one
     dict per generation (``generation``, ``n_evals``, ``hv``, ``front_size``,
-    ``info``).
+    ``info``, ``cpu_time``).
+
+    ``wall_time`` and ``cpu_time`` are the run's own (see
+    :attr:`pathbench.RunResult.cpu_time`); for a run that timed out, what it
+    had spent when it was stopped (``cpu_time`` None where that is not known).
+    ``cost_unit`` and ``deterministic`` are the algorithm's declarations.
     """
 
     status: str
@@ -123,7 +228,10 @@ class RunOutcome:
     n_evals: int | None = None
     n_generations: int | None = None
     budget_kind: str | None = None
-    budget_value: int | None = None
+    budget_value: int | float | None = None
+    cpu_time: float | None = None
+    cost_unit: str | None = None
+    deterministic: bool | None = None
     values: dict[str, float] = field(default_factory=dict)
     front_size: int = 0
     X: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
@@ -142,6 +250,8 @@ def _blank(job: Job, status: str, error: str | None, wall_time: float) -> RunOut
         wall_time=wall_time,
         budget_kind=kind,
         budget_value=value,
+        cost_unit=job.cost_unit,
+        deterministic=job.deterministic,
         versions=versions(),
         finished_at=_now(),
     )
@@ -161,9 +271,18 @@ def run_values(indicators, F: np.ndarray, ref) -> dict[str, float]:
     return out
 
 
-def failed(job: Job, error: str, *, status: str = "failed", wall_time: float = float("nan")):
+def failed(
+    job: Job,
+    error: str,
+    *,
+    status: str = "failed",
+    wall_time: float = float("nan"),
+    cpu_time: float | None = None,
+):
     """The outcome of a job that did not finish (raised, timed out, lost its worker)."""
-    return _blank(job, status, error, wall_time)
+    outcome = _blank(job, status, error, wall_time)
+    outcome.cpu_time = cpu_time
+    return outcome
 
 
 def _numeric_info(info: Mapping[str, Any]) -> dict[str, float]:
@@ -203,6 +322,7 @@ def history_records(
                 "n_evals": int(gen.n_evals),
                 "hv": hv,
                 "front_size": int(GF.shape[0]),
+                "cpu_time": None if gen.cpu_time is None else float(gen.cpu_time),
                 "info": _numeric_info(gen.info)
                 | (
                     {HISTORY_WALL_TIME: elapsed[int(gen.index)]}
@@ -214,16 +334,35 @@ def history_records(
     return records
 
 
-def execute_job(job: Job) -> RunOutcome:
-    """Run one job and measure it; an exception becomes a "failed" outcome with its traceback."""
+def _warm_up(problem) -> None:
+    """Evaluate one point of the problem (the centre of its bounds), uncounted, so that
+    what a problem does once per process on its first evaluation (loading compiled code,
+    building caches) is not charged to the run's clocks."""
+    xl, xu = np.asarray(problem.xl, dtype=float), np.asarray(problem.xu, dtype=float)
+    try:
+        problem.evaluate(((xl + xu) / 2).reshape(1, -1))
+    except Exception:  # the run itself meets and records whatever this is
+        pass
+
+
+def execute_job(job: Job, on_start: Callable[[], Any] | None = None) -> RunOutcome:
+    """Run one job and measure it; an exception becomes a "failed" outcome with its traceback.
+
+    ``on_start`` is called once the problem and the algorithm are built (their plugins
+    imported) and warmed up, just before the run starts: a timeout is measured from there.
+    """
     from ..registry import get_registry
 
     start = time.perf_counter()
+    algorithm = None
     try:
         registry = get_registry(job.workspace)
         problem = registry.load_problem(job.problem_name, **job.problem_overrides)
         algorithm = registry.load_algorithm(job.algorithm_name, **job.algorithm_params)
-        budget = Budget(**job.budget) if job.budget else None
+        budget = Budget.from_dict(job.budget) if job.budget else None
+        _warm_up(problem)
+        if on_start is not None:
+            on_start()
         elapsed: dict[int, float] = {}  # generation index -> seconds since the run started
         started = time.perf_counter()
 
@@ -243,6 +382,9 @@ def execute_job(job: Job) -> RunOutcome:
         ref = np.asarray(job.hv_ref, dtype=float)
         history = history_records(result.history, ref, elapsed)
         outcome = _blank(job, "ok", None, float(result.wall_time))
+        outcome.cpu_time = float(result.cpu_time)
+        outcome.cost_unit = str(algorithm.cost_unit)
+        outcome.deterministic = bool(algorithm.deterministic)
         outcome.n_evals = int(result.n_evals)
         outcome.n_generations = int(result.n_generations or len(result.history))
         outcome.budget_kind = result.budget.kind
@@ -252,7 +394,11 @@ def execute_job(job: Job) -> RunOutcome:
         outcome.X, outcome.F, outcome.history = X, F, history
         return outcome
     except Exception:
-        return failed(job, traceback.format_exc(), wall_time=time.perf_counter() - start)
+        outcome = failed(job, traceback.format_exc(), wall_time=time.perf_counter() - start)
+        if algorithm is not None:
+            outcome.cost_unit = str(algorithm.cost_unit)
+            outcome.deterministic = bool(algorithm.deterministic)
+        return outcome
 
 
 def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:

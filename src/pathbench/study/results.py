@@ -14,9 +14,23 @@ reference is not computed yet); its points are in
 in registry order, then the unknown ones by name, then ``n_evals`` and
 ``wall_time``.
 
+Every run row has ``cpu_time`` (the run's CPU seconds, see
+:attr:`pathbench.RunResult.cpu_time`; for a timed-out run what it had spent
+when stopped; NaN where unknown and in stores written before it was
+recorded), ``cost_unit`` (what the algorithm's evaluations count; None in
+older stores) and ``deterministic`` (a "boolean" column: True for an
+algorithm run once per problem because it declares itself deterministic,
+<NA> in older stores). ``budget_value`` is an "Int64" column, or float when a
+study has a ``seconds`` budget. :attr:`Results.machines` lists the machine
+records of the runner invocations that ran the study (see
+:func:`load_machines`); :attr:`Results.declarations` the stored declarations
+per algorithm label, and :attr:`Results.expected_runs` holds 1 for each
+deterministic one.
+
 The history has one row per generation: ``n_evals``, ``hv`` and
 ``front_size`` of the feasible front, the algorithm's info numbers as
-columns, and ``wall_time``, the seconds from the start of the run to the end
+columns, ``cpu_time`` (the run's CPU seconds at the end of the generation,
+NaN in older stores), and ``wall_time``, the seconds from the start of the run to the end
 of the generation, in stores written since it is recorded (the column is
 absent, or NaN, for older stores).
 
@@ -41,7 +55,7 @@ from ..errors import PathbenchError
 from .spec import StudySpec
 from .store import STORE_NAME, connect_readonly, is_schema2
 
-__all__ = ["Results", "load_results"]
+__all__ = ["Results", "load_results", "load_machines"]
 
 #: Measures of every run that tidy() lists after the indicators.
 RUN_MEASURES = ("n_evals", "wall_time")
@@ -87,6 +101,16 @@ class Results:
         #: and the runs expected per algorithm label (else the study's ``runs``).
         self.merge_notes: list[str] = []
         self.expected_runs: dict[str, int] = {}
+        #: One record per runner invocation that ran runs of the study (the machine, the
+        #: load at its start and end, library versions: see
+        #: :func:`pathbench.study.jobs.machine`); empty for stores written before.
+        self.machines: list[dict] = []
+        #: Per algorithm label: ``deterministic``, ``cost_unit`` and ``runs`` (the runs
+        #: the study makes of it), as the runner stored them; empty for older stores.
+        self.declarations: dict[str, dict] = {}
+        #: Whether the store holds CPU times (any run's, written from schema 4 on); an
+        #: older store's runs have NaN in ``cpu_time``.
+        self.cpu_time_recorded: bool = "cpu_time" in runs.columns
         #: The names of the indicators in :attr:`runs`: registered ones first, then
         #: those the store holds that no installed plugin registers.
         self.indicator_names: list[str] = [
@@ -285,6 +309,29 @@ def _with_values(runs: pd.DataFrame, values: pd.DataFrame, spec: StudySpec, work
     return out, [n for n in names if n in out.columns]
 
 
+def _machines(meta: dict[str, str]) -> list[dict]:
+    records = json.loads(meta.get("machines", "[]"))
+    return [dict(r) for r in records] if isinstance(records, list) else []
+
+
+def load_machines(directory: str | Path) -> list[dict]:
+    """The machine records stored in a study output folder (see :attr:`Results.machines`):
+    one per runner invocation that ran runs, oldest first; empty for older stores."""
+    path = Path(directory) / STORE_NAME
+    if not path.is_file():
+        raise PathbenchError(f"{directory}: no {STORE_NAME} here; is it a study output folder?")
+    conn = connect_readonly(path)
+    try:
+        rows = dict(conn.execute("SELECT key, value FROM meta WHERE key = 'machines'").fetchall())
+    except sqlite3.Error as exc:
+        raise PathbenchError(
+            f"{path}: cannot be read as a results store ({exc}); it was left as it is"
+        ) from None
+    finally:
+        conn.close()
+    return _machines(rows)
+
+
 def load_results(directory: str | Path, *, workspace: str | Path | None = None) -> Results:
     """The results in a study output folder (``results.sqlite`` and ``study.toml``)."""
     directory = Path(directory)
@@ -328,14 +375,29 @@ def _load(directory: Path, path: Path, workspace) -> Results:
     spec = StudySpec.from_normalised(json.loads(meta["spec"]), source=str(directory / "study.toml"))
     runs = runs.drop(columns=[c for c in ("hv", "spacing") if c in runs.columns])
     runs["wall_time"] = runs["wall_time"].astype(float)
+    # Columns of schema 4, absent from older stores.
+    runs["cpu_time"] = runs["cpu_time"].astype(float) if "cpu_time" in runs.columns else np.nan
+    # A store written before CPU times were recorded, migrated or not, has none.
+    cpu_time_recorded = bool(runs["cpu_time"].notna().any())
+    if "cost_unit" not in runs.columns:
+        runs["cost_unit"] = None
+    runs["cost_unit"] = runs["cost_unit"].astype(object).where(runs["cost_unit"].notna(), None)
+    flags = runs["deterministic"] if "deterministic" in runs.columns else [None] * len(runs)
+    runs["deterministic"] = pd.Series(
+        [pd.NA if v is None or pd.isna(v) else bool(v) for v in flags],
+        index=runs.index,
+        dtype="boolean",
+    )
     runs, names = _with_values(
         runs,
         values,
         spec,
         workspace if workspace is not None else json.loads(meta.get("workspace", "null")),
     )
-    for column in ("n_evals", "n_generations", "budget_value"):
+    for column in ("n_evals", "n_generations"):
         runs[column] = runs[column].astype("Int64")
+    seconds = (runs["budget_kind"] == "seconds").any()
+    runs["budget_value"] = runs["budget_value"].astype(float if seconds else "Int64")
     runs["run"] = runs["run"].astype(int)
     runs["seed"] = runs["seed"].astype("int64")
     runs["error"] = runs["error"].astype(object).where(runs["error"].notna(), None)
@@ -347,6 +409,9 @@ def _load(directory: Path, path: Path, workspace) -> Results:
         extra = extra[[c for c in extra.columns if c not in history.columns]]
         history = pd.concat([history, extra.astype(float)], axis=1)
     history["hv"] = history["hv"].astype(float)
+    history["cpu_time"] = (
+        history["cpu_time"].astype(float) if "cpu_time" in history.columns else np.nan
+    )
     runs = _with_grid_columns(runs, spec)
     references = references.astype({"point": int, "f1": float, "f2": float})
     references["x"] = [  # as fronts["x"] above
@@ -366,5 +431,12 @@ def _load(directory: Path, path: Path, workspace) -> Results:
         references,
     )
     results._reference_sizes = {str(k): int(v) for k, v in sizes.items()}
+    results.cpu_time_recorded = cpu_time_recorded
+    results.machines = _machines(meta)
+    declared = json.loads(meta.get("declarations", "{}"))
+    results.declarations = {str(k): dict(v) for k, v in declared.items()}
+    results.expected_runs = {
+        label: 1 for label, d in results.declarations.items() if d.get("deterministic")
+    }
     results.indicator_names = names
     return results

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from ..errors import PathbenchError
 from .executors import make_executor
-from .jobs import make_jobs
+from .jobs import declarations, load_average, machine, make_jobs
 from .progress import Progress
 from .references import finish_references, indicators_of, prepare_references
 from .spec import MAX_JOBS, MAX_RUNS, StudySpec, load_study, resolve_workspace, spec_diff
@@ -115,10 +115,11 @@ def run_study(
 ) -> StudyRun:
     """Run (or resume) the study in the file ``study``; returns what was done.
 
-    ``runs`` overrides the study's number of runs; ``timeout`` (seconds per
-    run) overrides the study's own. ``fresh`` moves earlier results aside
-    into ``previous-<time>/`` inside the output folder. ``retry_failed`` runs
-    again the runs recorded as failed or timed out.
+    ``runs`` overrides the study's number of runs (an algorithm that declares itself
+    deterministic runs once per problem whatever it is); ``timeout`` (seconds per run,
+    from the run's start in its worker) overrides the study's and each algorithm's own.
+    ``fresh`` moves earlier results aside into ``previous-<time>/`` inside the
+    output folder. ``retry_failed`` runs again the runs recorded as failed or timed out.
     """
     from ..registry import get_registry
 
@@ -143,7 +144,8 @@ def run_study(
             f"{len(spec.algorithms)} algorithm(s) make {n_jobs:,} runs, beyond the limit of "
             f"{MAX_JOBS:,} runs per study; split the study or give fewer runs"
         )
-    timeout = timeout if timeout is not None else spec.timeout
+    # The CLI's timeout wins over every entry's own and the study's (see make_jobs).
+    declared = declarations(spec, registry)
     out_dir = Path(out) if out is not None else default_out_dir(spec)
     try:
         study_bytes = study.read_bytes()  # the copy is written from these (see below)
@@ -174,6 +176,7 @@ def run_study(
                 root,
                 out_dir,
                 n_runs,
+                declared,
                 executor=executor,
                 workers=workers,
                 scheduler=scheduler,
@@ -200,6 +203,7 @@ def _run_locked(
     root,
     out_dir: Path,
     n_runs: int,
+    declared: dict[str, tuple[bool, str]],
     *,
     executor,
     workers,
@@ -228,6 +232,14 @@ def _run_locked(
             spec=normalised,
             study_file=str(study),
             workspace=str(root) if root else None,
+            declarations={
+                label: {
+                    "deterministic": det,
+                    "cost_unit": unit,
+                    "runs": 1 if det else normalised["runs"],
+                }
+                for label, (det, unit) in declared.items()
+            },
         )
         copy = out_dir / STUDY_COPY
         # From the bytes read at the start: the study may be this very copy,
@@ -239,7 +251,13 @@ def _run_locked(
                 raise store_error(copy, exc) from None
         references = prepare_references(spec, store, registry, source=str(study))
 
-        jobs = make_jobs(spec, runs=n_runs, workspace=str(root) if root else None)
+        jobs = make_jobs(
+            spec,
+            runs=n_runs,
+            workspace=str(root) if root else None,
+            timeout=timeout,
+            declarations=declared,
+        )
         keys = {job.key for job in jobs}
         statuses = ("ok",) if retry_failed else ("ok", "failed", "timeout")
         finished = store.finished(statuses) & keys
@@ -257,8 +275,10 @@ def _run_locked(
                 workers=workers,
                 scheduler=scheduler,
                 workspace=str(root) if root else None,
-                timeout=timeout,
+                timeout=timeout if timeout is not None else spec.timeout,
             )
+            record = machine()
+            record["started_at"] = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
             try:
                 with Progress(len(todo), label=spec.name, quiet=quiet, stream=stream) as bar:
                     for job, outcome in pool.run(todo):
@@ -272,6 +292,10 @@ def _run_locked(
                 result.terminated = isinstance(exc, Terminated)
             finally:
                 pool.close()
+                record["load_end"] = load_average()
+                record["ended_at"] = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
+                record["runs"] = result.done
+                store.add_machine(record)
         finish_references(spec, store, registry=registry)
         result.wall_time = time.perf_counter() - start
         result.counts = store.status_counts(keys)

@@ -15,6 +15,20 @@ reference front. With a reference front: ``reference_fronts`` (its points
 per problem label, ``x`` as a blob) and ``reference_problems`` (per label:
 the provider configuration it was computed with, as JSON, and its size).
 
+Schema 4 added the CPU clock and the algorithm's declarations: ``runs``
+gained ``cpu_time`` (CPU seconds of the run; for a timed-out run what it had
+spent when stopped, NULL where unknown), ``cost_unit`` (what its evaluations
+count) and ``deterministic`` (1 for an algorithm that declares it, run once
+per problem); ``history`` gained ``cpu_time`` (cumulative, at the end of the
+generation); ``budget_value`` holds a float for a ``seconds`` budget. The
+meta key ``machines`` holds one record per runner invocation that ran runs
+(see :func:`pathbench.study.jobs.machine`, with ``load_end``,
+``started_at``, ``ended_at`` and ``runs``), and ``declarations`` each
+algorithm label's ``deterministic``, ``cost_unit`` and ``runs`` (the runs a
+study makes of it). A store of schema 3 gains the columns (NULL for its
+runs) when a :class:`Store` opens it, and is read as it is by
+:func:`pathbench.study.load_results`.
+
 Schema 3 replaced the ``hv`` and ``spacing`` columns of ``runs`` and the
 ``run_indicators`` table (``igd_plus``, ``hv_ratio``) of schema 2 by
 ``run_values``; a store of schema 2 is migrated when a :class:`Store` opens
@@ -53,7 +67,7 @@ __all__ = [
 STORE_NAME = "results.sqlite"
 #: The lock file beside the store, held by the one runner writing to it.
 LOCK_NAME = "results.sqlite.lock"
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -77,6 +91,9 @@ CREATE TABLE IF NOT EXISTS runs (
     config_hash TEXT NOT NULL,
     versions TEXT NOT NULL,
     finished_at TEXT NOT NULL,
+    cpu_time REAL,
+    cost_unit TEXT,
+    deterministic INTEGER,
     PRIMARY KEY (problem, algorithm, run)
 );
 CREATE TABLE IF NOT EXISTS fronts (
@@ -98,6 +115,7 @@ CREATE TABLE IF NOT EXISTS history (
     hv REAL,
     front_size INTEGER NOT NULL,
     info TEXT NOT NULL,
+    cpu_time REAL,
     PRIMARY KEY (problem, algorithm, run, generation)
 );
 CREATE TABLE IF NOT EXISTS reference_problems (
@@ -133,6 +151,11 @@ RUN_TABLES = ("runs", "fronts", "history", "run_values")
 #: The run columns and the table of schema 2 that schema 3 keeps in ``run_values``.
 _SCHEMA2_RUN_COLUMNS = ("hv", "spacing")
 _SCHEMA2_REFERENCE_COLUMNS = ("igd_plus", "hv_ratio")
+#: The columns schema 4 added, by table: added (NULL) to a store of an older schema.
+SCHEMA4_COLUMNS = {
+    "runs": (("cpu_time", "REAL"), ("cost_unit", "TEXT"), ("deterministic", "INTEGER")),
+    "history": (("cpu_time", "REAL"),),
+}
 
 
 def _columns(conn: sqlite3.Connection, table: str) -> list[str]:
@@ -183,6 +206,26 @@ def _migrate_schema2(conn: sqlite3.Connection) -> None:
         raise
 
 
+def _add_schema4_columns(conn: sqlite3.Connection) -> None:
+    """Add the columns of schema 4 that the tables lack (NULL in every existing row)."""
+    missing = [
+        (table, name, kind)
+        for table, columns in SCHEMA4_COLUMNS.items()
+        for name, kind in columns
+        if name not in _columns(conn, table)
+    ]
+    if not missing:
+        return
+    conn.execute("BEGIN IMMEDIATE")
+    try:
+        for table, name, kind in missing:
+            conn.execute(f"ALTER TABLE {table} ADD COLUMN {name} {kind}")
+        conn.execute("COMMIT")
+    except BaseException:
+        conn.execute("ROLLBACK")
+        raise
+
+
 def _nan_to_none(value):
     if value is None:
         return None
@@ -226,6 +269,7 @@ class Store:
         self.conn.executescript(_SCHEMA)
         if is_schema2(self.conn):
             _migrate_schema2(self.conn)
+        _add_schema4_columns(self.conn)
         if (self.get_meta("schema_version") or 0) < SCHEMA_VERSION:
             self.set_meta(schema_version=SCHEMA_VERSION)
 
@@ -240,6 +284,10 @@ class Store:
                 "INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)",
                 [(k, json.dumps(v)) for k, v in values.items()],  # key order kept: labels
             )
+
+    def add_machine(self, record: Mapping[str, Any]) -> None:
+        """Append ``record`` (see :func:`pathbench.study.jobs.machine`) to meta ``machines``."""
+        self.set_meta(machines=[*(self.get_meta("machines") or []), dict(record)])
 
     # -- runs ------------------------------------------------------------------
     def finished(self, statuses: tuple[str, ...] = ("ok", "failed", "timeout")) -> set[tuple]:
@@ -281,7 +329,8 @@ class Store:
         columns = (
             "problem, algorithm, run, seed, status, error, n_evals, n_generations, wall_time, "
             "budget_kind, budget_value, front_size, problem_name, algorithm_name, "
-            "problem_params, algorithm_params, config_hash, versions, finished_at"
+            "problem_params, algorithm_params, config_hash, versions, finished_at, "
+            "cpu_time, cost_unit, deterministic"
         )
         row = (
             *key,
@@ -301,6 +350,9 @@ class Store:
             job.config_hash,
             json.dumps(outcome.versions, sort_keys=True),
             outcome.finished_at,
+            _nan_to_none(outcome.cpu_time),
+            outcome.cost_unit,
+            None if outcome.deterministic is None else int(outcome.deterministic),
         )
         with self._transaction():
             for table in RUN_TABLES:
@@ -317,7 +369,8 @@ class Store:
                 ],
             )
             self.conn.executemany(
-                "INSERT INTO history VALUES (?,?,?,?,?,?,?,?)",
+                "INSERT INTO history (problem, algorithm, run, generation, n_evals, hv, "
+                "front_size, info, cpu_time) VALUES (?,?,?,?,?,?,?,?,?)",
                 [
                     (
                         *key,
@@ -326,6 +379,7 @@ class Store:
                         _nan_to_none(g["hv"]),
                         g["front_size"],
                         json.dumps(g["info"], sort_keys=True),
+                        _nan_to_none(g.get("cpu_time")),
                     )
                     for g in outcome.history
                 ],

@@ -7,8 +7,9 @@ number of runs, the base seed, the budget and the indicators::
     name = "paper"
     runs = 30
     seed = 2011
-    budget = { generations = 300 }   # optional; per algorithm below wins
-    timeout = 600                    # optional, seconds per run
+    budget = { generations = 300 }   # optional; per algorithm below wins; or
+                                     # { evaluations = N } or { seconds = S } (CPU)
+    timeout = 600                    # optional, seconds per run from its start
 
     [problems.paper-exp1]            # a bare label is its own registry name
     [problems.exp1-fine]
@@ -17,7 +18,8 @@ number of runs, the base seed, the budget and the indicators::
 
     [algorithms.nsga2]
     budget = { evaluations = 15000 }
-    pop_size = 50                    # every key but name and budget is a parameter
+    timeout = 60                     # optional; this algorithm's own, wins too
+    pop_size = 50                    # every key but name, budget and timeout is a parameter
 
     [indicators.hv]
     ref = [200.0, 2.0]

@@ -6,11 +6,11 @@ from typing import TYPE_CHECKING, Any
 
 from ...algorithm import Budget
 from ...warmstart import WARM, is_warm
-from ._base import Reasons, type_name
+from ._base import Reasons, is_number, type_name
 from .entries import Expander, entry_tables, known_entry
 from .grids import grid_label
 from .model import AlgorithmEntry
-from .settings import parse_budget
+from .settings import check_timeout, parse_budget
 
 if TYPE_CHECKING:
     from ...registry import Registry
@@ -38,7 +38,7 @@ def _table_entries(
     if not isinstance(name, str):
         reasons.add(f"{where}.name", f"must be a string, got {type_name(name)}")
         return []
-    params = {k: v for k, v in table.items() if k not in ("name", "budget")}
+    params = {k: v for k, v in table.items() if k not in ("name", "budget", "timeout")}
     plugin = known_entry(registry, "algorithm", name, params, where, reasons)
     if registry is not None and plugin is None:
         return []
@@ -50,7 +50,13 @@ def _table_entries(
         if "budget" in table
         else study_budget
     )
-    return [AlgorithmEntry(c.label, name, c.params, budget, label, c.grid) for c in combinations]
+    given = table.get("timeout")
+    check_timeout(given, f"{where}.timeout", reasons)
+    timeout = float(given) if given is not None and is_number(given) else None
+    return [
+        AlgorithmEntry(c.label, name, c.params, budget, label, c.grid, timeout)
+        for c in combinations
+    ]
 
 
 def parse_algorithms(

@@ -54,7 +54,8 @@ class ProblemEntry:
 class AlgorithmEntry:
     """An algorithm of a study: label, registry name, parameters and budget (None: its default).
 
-    ``group`` and ``grid`` as for :class:`ProblemEntry`.
+    ``group`` and ``grid`` as for :class:`ProblemEntry`; ``timeout`` is the entry's own
+    limit in seconds per run (None: the study's).
     """
 
     label: str
@@ -63,6 +64,7 @@ class AlgorithmEntry:
     budget: Budget | None = None
     group: str = ""
     grid: dict[str, Any] = field(default_factory=dict)
+    timeout: float | None = None
 
     def __post_init__(self) -> None:
         if not self.group:
@@ -117,6 +119,13 @@ class StudySpec:
         """The study's hypervolume reference point (``[indicators.hv] ref``)."""
         return tuple(float(v) for v in self.indicators["hv"]["ref"])
 
+    def timeout_of(self, label: str) -> float | None:
+        """The timeout of algorithm ``label``: the entry's own, else the study's."""
+        for entry in self.algorithms:
+            if entry.label == label and entry.timeout is not None:
+                return entry.timeout
+        return self.timeout
+
     def hv_ref_of(self, label: str) -> tuple[float, ...]:
         """The reference point of problem ``label``: a suite member's own, else the study's."""
         for entry in self.problems:
@@ -157,6 +166,8 @@ class StudySpec:
                     "params": a.params,
                     "budget": a.budget.as_dict() if a.budget is not None else None,
                     **_grid_fields(a),
+                    # Left out when not given, as the grid fields are.
+                    **({"timeout": a.timeout} if a.timeout is not None else {}),
                 }
                 for a in self.algorithms
             },
@@ -177,6 +188,8 @@ class StudySpec:
             if problem.get("file"):  # the content decides, not where the file lies
                 del problem["name"]
             problem.pop("problem_class", None)  # a label for the report, not what a run holds
+        for algorithm in data["algorithms"].values():
+            algorithm.pop("timeout", None)  # as the study's: a limit, not what a run holds
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -209,9 +222,10 @@ class StudySpec:
                     label,
                     a["name"],
                     dict(a["params"]),
-                    Budget(**a["budget"]) if a["budget"] else None,
+                    Budget.from_dict(a["budget"]) if a["budget"] else None,
                     a.get("group", ""),
                     dict(a.get("grid", {})),
+                    a.get("timeout"),
                 )
                 for label, a in data["algorithms"].items()
             ],

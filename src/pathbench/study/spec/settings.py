@@ -20,6 +20,7 @@ __all__ = [
     "merge_study_table",
     "parse_settings",
     "parse_budget",
+    "check_timeout",
     "parse_baseline",
     "check_job_count",
 ]
@@ -50,7 +51,7 @@ SETTINGS_KEYS = (
     "baseline",
     "claims",
 )
-BUDGET_KEYS = ("generations", "evaluations")
+BUDGET_KEYS = ("generations", "evaluations", "seconds")
 
 
 @dataclass(frozen=True)
@@ -123,14 +124,20 @@ def parse_settings(data: Mapping[str, Any], reasons: Reasons) -> Settings:
     seed = data.get("seed", 0)
     _check_seed(seed, reasons)
     timeout = data.get("timeout")
-    if timeout is not None and (not is_number(timeout) or not timeout > 0 or math.isinf(timeout)):
-        reasons.add("timeout", f"must be a positive number of seconds, got {timeout!r}")
+    check_timeout(timeout, "timeout", reasons)
     budget = parse_budget(data["budget"], "budget", reasons) if "budget" in data else None
     return Settings(data.get("name"), description, runs, seed, timeout, budget)
 
 
+def check_timeout(value: Any, where: str, reasons: Reasons) -> None:
+    """A reason unless ``value`` is None or a positive finite number of seconds."""
+    if value is not None and (not is_number(value) or not value > 0 or math.isinf(value)):
+        reasons.add(where, f"must be a positive number of seconds, got {value!r}")
+
+
 def parse_budget(value: Any, where: str, reasons: Reasons) -> Budget | None:
-    """``{ generations = N }`` or ``{ evaluations = N }`` as a :class:`~pathbench.Budget`."""
+    """``{ generations = N }``, ``{ evaluations = N }`` or ``{ seconds = S }`` (CPU seconds of
+    a run) as a :class:`~pathbench.Budget`."""
     if not isinstance(value, dict):
         reasons.add(
             where, f"must be a table such as {{ generations = 300 }}, got {type_name(value)}"
@@ -139,10 +146,15 @@ def parse_budget(value: Any, where: str, reasons: Reasons) -> Budget | None:
     reasons.extend_sourced(check_known_keys(value, BUDGET_KEYS, what="budget key", where=where))
     given = [k for k in BUDGET_KEYS if k in value]
     if len(given) != 1:
-        reasons.add(where, "needs exactly one of generations or evaluations")
+        reasons.add(where, "needs exactly one of generations, evaluations or seconds")
         return None
     (kind,) = given
     count = value[kind]
+    if kind == "seconds":
+        if not is_number(count) or not count > 0 or math.isinf(count):
+            reasons.add(f"{where}.seconds", f"must be a positive number of seconds, got {count!r}")
+            return None
+        return Budget(seconds=float(count))
     if not is_int(count) or count < 1:
         reasons.add(f"{where}.{kind}", f"must be a positive integer, got {count!r}")
         return None

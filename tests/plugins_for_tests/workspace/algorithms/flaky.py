@@ -29,15 +29,16 @@ class Search(Algorithm):
         if self.mode == "hang":
             while True:
                 time.sleep(0.05)
-        if budget.generations is not None:
-            generations = budget.generations
-        else:
+        if budget.evaluations is not None:
             generations = budget.evaluations // self.pop_size
+        else:  # generations, or as many as the seconds allow
+            generations = budget.generations
         span = problem.xu - problem.xl
         X = np.empty((0, problem.n_var))
         F = np.empty((0, 2))
         history = []
-        for g in range(generations):
+        g = 0
+        while g < generations if generations is not None else not budget.exhausted(problem):
             if self.delay:
                 time.sleep(self.delay)
             Xn = problem.xl + rng.random((self.pop_size, problem.n_var)) * span
@@ -46,13 +47,15 @@ class Search(Algorithm):
             F = np.vstack([F, ev.F[ev.feasible]])
             keep = non_dominated(F)
             X, F = X[keep], F[keep]
-            history.append(Generation(g, problem.count, F.copy(), {"archive": float(len(F))}))
+            info = {"archive": float(len(F))}
+            history.append(Generation(g, problem.count, F.copy(), info, problem.cpu_time()))
             if self.mode == "raise" and g == 1:
                 raise RuntimeError("flaky search gave up on purpose")
+            g += 1
         if self.mode == "nan":
             F = F.copy()
             F[0, 0] = np.nan
-        return RunResult(X=X, F=F, history=history, n_generations=generations)
+        return RunResult(X=X, F=F, history=history, n_generations=g)
 
 
 def register(registry):
