@@ -29,9 +29,10 @@ def stored_results(spec, runs, fronts, history, *, reference=None):
     """Write the rows into a new store of ``spec`` and read it back as Results.
 
     ``runs`` rows carry ``problem, algorithm, run, seed, status, error, n_evals,
-    n_generations, wall_time, front_size``; ``fronts`` rows ``problem, algorithm,
-    run, point, f1, f2, x``; ``history`` rows ``problem, algorithm, run, generation,
-    n_evals, hv, front_size``. ``reference`` is the reference front of every problem
+    n_generations, wall_time, front_size`` and may carry ``cpu_time, cost_unit,
+    deterministic``; ``fronts`` rows ``problem, algorithm, run, point, f1, f2, x``;
+    ``history`` rows ``problem, algorithm, run, generation, n_evals, hv, front_size``
+    and may carry ``cpu_time``. ``reference`` is the reference front of every problem
     (the study's reference point bounds its hypervolume).
     """
     out = Path(tempfile.mkdtemp(dir=_ROOT))
@@ -81,6 +82,9 @@ def stored_results(spec, runs, fronts, history, *, reference=None):
                 wall_time=row["wall_time"],
                 n_evals=row["n_evals"],
                 n_generations=row["n_generations"],
+                cpu_time=row.get("cpu_time"),
+                cost_unit=row.get("cost_unit"),
+                deterministic=row.get("deterministic"),
                 values=(
                     {
                         "hv": indicators.hypervolume(F, ref),

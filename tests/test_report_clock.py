@@ -274,3 +274,142 @@ def test_the_machine_is_printed_and_a_seconds_budget_names_the_reproducible_view
         "at the start 0.5, 0.25, 0.1; at the end 2, 1.5, 1; versions: pathbench 9.9" in text
     )
     assert "numpy" not in text and "The evaluations view is the reproducible one" in text
+
+
+# -- a store with the CPU clock, cost units, a timeout and a deterministic algorithm --------
+
+#: (algorithm, run, unit, final point, history as (evals, cpu, hv)); every final front is one
+#: point weakly dominated by S's (100, 0.5), so the union's hypervolume is S's: 150.
+STORE = [
+    ("A", 0, "path evaluations", (100, 0.9), [(50, 0.1, 60), (100, 0.2, 80), (150, 0.3, 110)]),
+    ("A", 1, "path evaluations", (110, 1.0), [(50, 0.1, 50), (100, 0.25, 70), (150, 0.4, 90)]),
+    ("P", 0, "motion checks", (100, 1.0), [(10, 0.2, 80), (20, 0.5, 100)]),
+    ("P", 1, "motion checks", (140, 1.0), [(10, 0.3, 40), (20, 0.45, 60)]),
+    ("P", 2, "motion checks", (160, 1.0), [(10, 0.2, 30), (20, 0.35, 40)]),
+    ("S", 0, "path evaluations", (100, 0.5), [(5, 0.05, 150)]),
+]
+
+
+def _clock_store():
+    from report_stores import stored_results
+    from test_report import REF
+
+    from pathbench.study.spec import AlgorithmEntry, ProblemEntry, StudySpec
+
+    runs, fronts, history = [], [], []
+    for a, r, unit, point, steps in STORE:
+        last = steps[-1]
+        runs.append(
+            {
+                "problem": "p",
+                "algorithm": a,
+                "run": r,
+                "seed": r,
+                "status": "ok",
+                "error": None,
+                "n_evals": last[0],
+                "n_generations": len(steps),
+                "wall_time": last[1] * 1.5,
+                "cpu_time": last[1],
+                "cost_unit": unit,
+                "deterministic": a == "S",
+                "front_size": 1,
+            }
+        )
+        fronts.append(
+            {"problem": "p", "algorithm": a, "run": r, "point": 0, "f1": point[0]}
+            | {"f2": point[1], "x": np.zeros(2)}
+        )
+        history += [
+            {"problem": "p", "algorithm": a, "run": r, "generation": g, "n_evals": e}
+            | {"cpu_time": c, "hv": h, "front_size": 1}
+            for g, (e, c, h) in enumerate(steps)
+        ]
+    runs.append(  # stopped at the timeout after 0.6 s of CPU, its evaluations unknown
+        runs[0]
+        | {"run": 2, "seed": 2, "status": "timeout", "error": "timed out after 1 s"}
+        | {"n_evals": None, "n_generations": None, "wall_time": 1.0, "cpu_time": 0.6}
+        | {"front_size": 0}
+    )
+    study = StudySpec(
+        name="clock",
+        description="",
+        runs=3,
+        seed=1,
+        indicators={"hv": {"ref": REF}},
+        reference_front=None,
+        problems=[ProblemEntry("p", "toy-map", {})],
+        algorithms=[AlgorithmEntry(a, a.lower(), {}, None) for a in "APS"],
+    )
+    results = stored_results(study, runs, fronts, history)
+    results.declarations = {a: {"deterministic": a == "S"} for a in "APS"}
+    return results
+
+
+@pytest.fixture(scope="module")
+def clock_report(tmp_path_factory):
+    results = _clock_store()
+    out = tmp_path_factory.mktemp("clock")
+    return results, out, build_report(results, out, figures=("ecdf",))
+
+
+def test_the_store_gives_every_run_its_cpu_clock_and_unit(clock_report):
+    from pathbench.report.data import ScenarioData
+    from pathbench.report.runtime import run_curves
+
+    results, _, _ = clock_report
+    curves = {(c.algorithm, c.run): c for c in run_curves(ScenarioData(results, "p"))}
+    assert len(curves) == 7 and curves[("A", 2)].status == CENSORED
+    assert curves[("A", 2)].spent_cpu == 0.6 and np.isnan(curves[("A", 2)].spent_evals)
+    np.testing.assert_array_equal(curves[("P", 1)].cpu, [0.3, 0.45])
+    assert not any(c.cpu_approximate for c in curves.values())
+    assert curves[("P", 0)].unit == "motion checks" and curves[("S", 0)].unit == "path evaluations"
+
+
+def test_the_fixed_target_table_equals_the_hand_computed_case(clock_report):
+    """Targets 0.5 and 0.7 of the union's 150: 75 and 105. A: run 0 reaches 75 at 0.2 s and
+    105 at 0.3 s, run 1 reaches 75 at 0.4 s (its end) and never 105, run 2 timed out after
+    0.6 s: ERT (0.2 + 0.4 + 0.6) / 2 = 0.6 s and (0.3 + 0.4 + 0.6) / 1 = 1.3 s, in
+    evaluations unknown (run 2's are not recorded). P: only run 0 reaches 75, at 0.2 s and
+    10 checks: (0.2 + 0.45 + 0.35) / 1 = 1.0 s, (10 + 20 + 20) / 1 = 50 checks. S: 0.05 s."""
+    _, out, _ = clock_report
+    table = _csv(out, "p-fixed-target").set_index(["level", "algorithm"])
+    expected = {
+        (0.5, "A"): (2, 3, 1, 0.6, np.nan),
+        (0.7, "A"): (1, 3, 1, 1.3, np.nan),
+        (0.5, "P"): (1, 3, 0, 1.0, 50.0),
+        (0.5, "S"): (1, 1, 0, 0.05, 5.0),
+    }
+    for key, (reached, runs, timeouts, cpu, evals) in expected.items():
+        row = table.loc[key]
+        assert (row["reached"], row["runs"], row["timeouts"]) == (reached, runs, timeouts), key
+        assert row["ert_cpu"] == pytest.approx(cpu, rel=1e-12), key
+        np.testing.assert_allclose(row["ert_evals"], evals, rtol=1e-12)
+
+
+def test_hv_at_the_common_budget_equals_the_hand_computed_case(clock_report):
+    """CPU: the smallest total is S's 0.05 s, the latest first record P1's 0.3 s, so at
+    0.3 s: A's runs hold 110 and 70 (median 90), P's 80, 40 and 30 (40), S its 150. Path
+    evaluations: at 50 (A's first generation; S spent 5): A 60 and 50 (55), S 150. Motion
+    checks: at 20: P 100, 60, 40 (60). Nothing is blank."""
+    _, out, report = clock_report
+    summary = _csv(out, "p-summary").set_index(["indicator", "algorithm"])
+    for a, cpu, evals, budget in (("A", 90, 55, 50), ("P", 40, 60, 20), ("S", 150, 150, 50)):
+        row = summary.loc[("hv", a)]
+        assert row["common_cpu"] == pytest.approx(0.3) and row["at_common_cpu"] == cpu, a
+        assert row["common_evals"] == budget and row["at_common_evals"] == evals, a
+    md = _markdown(report, "p-summary")
+    assert "| A | 2 / 3 | 1 |" in md and "| S | 1 run (deterministic) | 0 |" in md
+    hv_rows = [line for line in md.splitlines() if line.startswith("| hypervolume |")]
+    assert len(hv_rows) == 3 and not any(line.rstrip().endswith("— |") for line in hv_rows)
+
+
+def test_the_cpu_ecdf_draws_every_algorithm_and_the_evaluations_one_per_unit(clock_report):
+    _, out, report = clock_report
+    svg = report.figures["p-ecdf"]["svg"].read_text()
+    assert "A (3 runs, 1 timed out)" in svg and "P (3 runs)" in svg and "S (1 run)" in svg
+    assert "only the algorithms counting motion checks" in svg
+    assert "only the algorithms counting path evaluations" in svg
+    text = (out / "report.md").read_text()
+    assert "path evaluations: A, S; motion checks: P" in text
+    assert "Incomplete store" not in text

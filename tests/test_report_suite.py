@@ -166,6 +166,22 @@ def test_a_real_store_records_the_wall_time_of_each_generation(smoke_store):
         assert times[-1] <= total + 1e-6
 
 
+def test_a_real_store_gives_the_cpu_clock_and_the_cost_unit(smoke_store):
+    """The smoke study's store: a CPU time per generation (cumulative, within the run's),
+    so no view approximates it, and each run's cost unit."""
+    from pathbench.study import load_results
+
+    results = load_results(smoke_store, workspace=ROOT)
+    runs = results.runs.set_index(["problem", "algorithm", "run"])
+    assert runs["cost_unit"].notna().all() and (runs["cpu_time"] > 0).all()
+    for (p, a, r), rows in results.history.groupby(["problem", "algorithm", "run"]):
+        cpu = rows.sort_values("generation")["cpu_time"].to_numpy()
+        assert np.all(np.diff(cpu) >= 0) and cpu[-1] <= runs.loc[(p, a, r), "cpu_time"] + 1e-9
+    data = ScenarioData(results, "paper-exp1")
+    hits = first_hits(data, targets_of(data))
+    assert clock_known(hits, "cpu") and not hits["cpu_approximate"].any()
+
+
 def test_hv_at_the_common_budget_equals_recomputation(toy):
     results, out, _ = toy
     runs, history = results.runs, results.history

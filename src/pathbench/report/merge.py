@@ -135,6 +135,7 @@ def merge_results(new, archived: list):
     notes = []
     runs, fronts, history = [new.runs.assign(store=_store_name(new))], [new.fronts], [new.history]
     entries = list(new.study.algorithms)
+    renames: list[dict[str, str]] = []
     for old in archived:
         store = _store_name(old)
         theirs = problem_definitions(old)
@@ -175,6 +176,7 @@ def merge_results(new, archived: list):
                     entry, label=label, group=label if entry.group == entry.label else entry.group
                 )
             )
+        renames.append(rename)
         old_runs, old_fronts, old_history = (
             _kept(frame, shared, rename) for frame in (old.runs, old.fronts, old.history)
         )
@@ -226,5 +228,20 @@ def merge_results(new, archived: list):
         if n in merged_runs.columns
     ]
     results.merge_notes = notes
-    results.expected_runs = expected
+    results.expected_runs = expected | {
+        rename_of.get(label, label): n
+        for store_results, rename_of in ((new, {}), *zip(archived, renames, strict=True))
+        for label, n in store_results.expected_runs.items()
+    }
+    results.machines = [
+        {**record, "store": _store_name(store_results)}
+        for store_results in (new, *archived)
+        for record in store_results.machines
+    ]
+    results.declarations = {
+        rename_of.get(label, label): declared
+        for store_results, rename_of in ((new, {}), *zip(archived, renames, strict=True))
+        for label, declared in store_results.declarations.items()
+    }
+    results.cpu_time_recorded = bool(merged_runs["cpu_time"].notna().any())
     return results

@@ -261,7 +261,11 @@ def first_hits(data: ScenarioData, targets: Targets, curves=None) -> pd.DataFram
     values = targets.values
     for c in run_curves(data) if curves is None else curves:
         reached = c.hv[None, :] >= values[:, None]  # (targets, generations)
-        first = np.where(reached.any(axis=1), reached.argmax(axis=1), -1)
+        first = (
+            np.where(reached.any(axis=1), reached.argmax(axis=1), -1)
+            if len(c.hv)
+            else np.full(len(values), -1)  # a censored run with nothing stored of its way
+        )
         for level, target, g in zip(targets.levels, values, first, strict=True):
             rows.append(
                 (

@@ -105,7 +105,7 @@ def _ecdf_curve(ax, own: pd.DataFrame, column: str, label: str, color) -> bool:
     ys = np.concatenate([[0.0], y, [y[-1] if y.size else 0.0]])
     runs = own[[c for c in ("problem", "run") if c in own]].drop_duplicates()
     censored = own[own["status"] == CENSORED][["problem", "run"]].drop_duplicates()
-    text = f"{label} ({len(runs)} runs" + (
+    text = f"{label} ({len(runs)} run{'' if len(runs) == 1 else 's'}" + (
         f", {len(censored)} timed out)" if len(censored) else ")"
     )
     ax.plot(xs, ys, drawstyle="steps-post", color=color, linewidth=1.2, label=text)
