@@ -400,6 +400,7 @@ def test_against_merges_archived_runs_with_suffixed_labels(smoke_store, tmp_path
     assert _report([str(smoke_store), "--against", str(old), "--out", str(out)]) == 0
     text = (out / "report.md").read_text()
     assert "suffixed with @archive" in text and "mpso as mpso@archive" in text
+    assert "- Machine (2 of 2), store archive: CPU " in text  # each store's machine
     own = load_results(smoke_store, workspace=ROOT)
     hv = _csv(out, "paper-exp1-hypervolume").set_index("algorithm")
     for label in ("mpso", "wmpso", "nsga2"):

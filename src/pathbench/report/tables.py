@@ -241,7 +241,12 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
     """Hypervolume maximum, minimum and mean over the successful runs, and the mean run time."""
     hv = _summary_rows(tidy, data.label, "hv")
     time = _summary_rows(tidy, data.label, "wall_time")
-    cpu = _summary_rows(tidy, data.label, "cpu_time")
+    ok = data.ok_runs
+    cpu = (
+        ok.groupby("algorithm")["cpu_time"].mean()
+        if "cpu_time" in ok.columns
+        else pd.Series(dtype=float)
+    )
     rows = []
     for a in data.algorithms:
         has = a in hv.index
@@ -257,7 +262,7 @@ def hypervolume_table(data: ScenarioData, tidy: pd.DataFrame) -> Table:
                 "hv_min": float(hv.loc[a, "min"]) if has else np.nan,
                 "hv_mean": float(hv.loc[a, "mean"]) if has else np.nan,
                 "time_mean": float(time.loc[a, "mean"]) if a in time.index else np.nan,
-                "cpu_mean": float(cpu.loc[a, "mean"]) if a in cpu.index else np.nan,
+                "cpu_mean": float(cpu.get(a, np.nan)),
             }
         )
     frame = pd.DataFrame(rows)
