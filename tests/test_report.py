@@ -760,12 +760,15 @@ def test_a_study_without_reference_or_grids_reports_as_before(built, smoke):
         assert not any(name.endswith("sensitivity") for name in report.figures)
         for p in _labels(results)[0]:
             summary = _csv(out, f"{slug(p)}-summary")
+            # the smoke study's store records CPU time, the synthetic one does not
+            cpu = {"cpu_time"} if results is smoke[0] else set()
             assert set(summary["indicator"]) == {
                 "hv",
                 "spacing",
                 "front_size",
                 "n_evals",
                 "wall_time",
+                *cpu,
             }
             assert "reference (" not in report.figures[f"{slug(p)}-fronts"]["svg"].read_text()
 

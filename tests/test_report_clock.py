@@ -413,3 +413,35 @@ def test_the_cpu_ecdf_draws_every_algorithm_and_the_evaluations_one_per_unit(clo
     text = (out / "report.md").read_text()
     assert "path evaluations: A, S; motion checks: P" in text
     assert "Incomplete store" not in text
+
+
+def test_the_cpu_time_of_the_finished_runs_is_summarised(clock_report):
+    """A's finished runs spent 0.3 and 0.4 s (its timed-out run's 0.6 s is in no mean)."""
+    _, out, _ = clock_report
+    hv = _csv(out, "p-hypervolume").set_index("algorithm")
+    assert hv.loc["A", "cpu_mean"] == pytest.approx(0.35) and hv.loc["S", "cpu_mean"] == 0.05
+    summary = _csv(out, "p-summary").set_index(["indicator", "algorithm"])
+    assert summary.loc[("cpu_time", "A"), "median"] == pytest.approx(0.35)
+    assert summary.loc[("cpu_time", "P"), "count"] == 3
+
+
+def test_a_generation_without_cpu_time_is_placed_by_its_evaluations(clock_report):
+    """Without per-generation CPU time, A1's generations at 50, 100 and 150 of its 150
+    evaluations and 0.4 s are at 0.4/3, 0.8/3 and 0.4 s (marked approximate); a run that
+    counts no evaluation has its one front at its end."""
+    import copy
+
+    from pathbench.report.data import ScenarioData
+    from pathbench.report.runtime import run_curves
+
+    results = copy.copy(clock_report[0])
+    history, runs = results.history.copy(), results.runs.copy()
+    history["cpu_time"] = np.nan
+    history.loc[history["algorithm"] == "S", "n_evals"] = 0
+    runs.loc[runs["algorithm"] == "S", "n_evals"] = 0
+    results.history, results.runs = history, runs
+    curves = {(c.algorithm, c.run): c for c in run_curves(ScenarioData(results, "p"))}
+    np.testing.assert_allclose(curves[("A", 1)].cpu, [0.4 / 3, 0.8 / 3, 0.4])
+    assert curves[("A", 1)].cpu_approximate
+    np.testing.assert_array_equal(curves[("S", 0)].cpu, [0.05])
+    assert np.isnan(curves[("A", 2)].cpu).all() or len(curves[("A", 2)].cpu) == 0

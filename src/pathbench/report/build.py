@@ -211,7 +211,7 @@ def _build_report(
         baseline = results.study.baseline
     baseline = _check_baseline(baseline, algorithms)
     colors = algorithm_colors(algorithms)
-    tidy = results.tidy()
+    tidy = tables.with_cpu_time(results, results.tidy())
     report = Report(out / "report.md")
     w = _Writer(out, figures=figures)
     study = results.study

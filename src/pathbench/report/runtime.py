@@ -215,8 +215,10 @@ def run_curves(data: ScenarioData) -> list[RunCurve]:
             spent_evals = float(evals[-1])
         approximate = False
         if len(cpu) and np.isnan(cpu).any():
-            if np.isfinite(spent_cpu) and spent_evals > 0 and status == FINISHED:
-                cpu, approximate = spent_cpu * evals / spent_evals, True
+            if np.isfinite(spent_cpu) and status == FINISHED:
+                # Linear in evaluations; a run that counts none has it all at its end.
+                share = evals / spent_evals if spent_evals > 0 else np.ones(len(evals))
+                cpu, approximate = spent_cpu * np.minimum(share, 1.0), True
             else:
                 cpu = evals * np.nan
         curves.append(

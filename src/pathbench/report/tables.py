@@ -67,6 +67,21 @@ RUN_MEASURES = {"n_evals": "evaluations", "wall_time": "run time (s)", "cpu_time
 ALWAYS_MEASURED = ("n_evals", "wall_time")
 
 
+def with_cpu_time(results, tidy: pd.DataFrame) -> pd.DataFrame:
+    """``tidy`` with a ``cpu_time`` row per successful run, where the store records CPU time
+    and ``tidy`` holds none, so that the summary shows it beside the wall time."""
+    runs = results.runs
+    if "cpu_time" not in runs.columns or (tidy["indicator"] == "cpu_time").any():
+        return tidy
+    ok = runs[(runs["status"] == "ok") & runs["cpu_time"].notna()]
+    if ok.empty:
+        return tidy
+    rows = ok[["problem", "algorithm", "run"]].assign(
+        indicator="cpu_time", value=ok["cpu_time"].astype(float)
+    )
+    return pd.concat([tidy, rows[tidy.columns]], ignore_index=True)
+
+
 def registered(results) -> dict:
     """The indicators registered where ``results`` were made (name -> Indicator)."""
     return results.indicators()
