@@ -12,10 +12,17 @@ import numpy as np
 import pytest
 from helpers import copy_workspace, write
 
-from pathbench import Budget, Evaluation, Problem, ValidationError
+from pathbench import Algorithm, Budget, Evaluation, Generation, Problem, RunResult, ValidationError
+from pathbench.dominance import non_dominated
+from pathbench.params import Boolean, Options
 from pathbench.problem import CountingProblem
 from pathbench.registry import discover
 from pathbench.study.spec import load_study
+from pathbench.testing import (
+    check_algorithm_history,
+    check_algorithm_seconds_budget,
+    check_algorithm_seed_matters,
+)
 
 
 class Quadrants(Problem):
@@ -152,3 +159,70 @@ def test_bad_budgets_and_timeouts_are_named(tmp_path, registry, search, reason):
         load_study(write(tmp_path, STUDY.format(search=search)), registry)
     assert reason in str(caught.value)
     assert "study.toml" in str(caught.value) or str(tmp_path) in str(caught.value)
+
+
+# -- the conformance checks of budgets and declarations ------------------------------------
+
+
+class Spinner(Algorithm):
+    """Random search spending a little CPU per generation; ``honours`` the seconds or not."""
+
+    name = "spinner"
+    spin = 0.01  # CPU seconds per generation
+    parameter_constraints = {
+        "honours": Boolean(),
+        "seeded": Boolean(),
+        "stamps": Options(["clock", "none", "backwards"]),
+    }
+
+    def __init__(self, *, honours: bool = True, seeded: bool = True, stamps: str = "clock"):
+        self.honours, self.seeded, self.stamps = honours, seeded, stamps
+
+    def _run(self, problem, *, rng, seed, budget, callback):
+        rng = rng if self.seeded else np.random.default_rng(0)
+        history, X, F = [], np.empty((0, 2)), np.empty((0, 2))
+        g = 0
+        while g < 40 and not (self.honours and budget.exhausted(problem, g)):
+            _spin(self.spin)
+            Xn = rng.random((4, 2))
+            ev = problem.evaluate(Xn)
+            X, F = np.vstack([X, Xn[ev.feasible]]), np.vstack([F, ev.F[ev.feasible]])
+            keep = non_dominated(F)
+            X, F = X[keep], F[keep]
+            stamp = {"clock": problem.cpu_time(), "none": None, "backwards": 1.0 / (g + 1)}
+            generation = Generation(g, problem.count, F.copy(), {}, stamp[self.stamps])
+            history.append(generation)
+            callback(generation)
+            g += 1
+        return RunResult(X=X, F=F, history=history, n_generations=g)
+
+
+def test_the_seconds_check_fails_a_plugin_that_ignores_the_budget(toy_problem):
+    check_algorithm_seconds_budget(Spinner(), toy_problem)
+    with pytest.raises(AssertionError, match="budget is not checked each generation"):
+        check_algorithm_seconds_budget(Spinner(honours=False), toy_problem)
+
+
+def test_every_generation_carries_the_cpu_time_of_its_end(toy_problem):
+    """A generation reported without its CPU time gets the clock's reading when it is
+    reported; one that goes back in time fails the history check."""
+    result = Spinner(stamps="none").run(toy_problem, seed=0, budget=Budget(generations=5))
+    times = [g.cpu_time for g in result.history]
+    assert all(t is not None for t in times) and times == sorted(times)
+    assert 0.04 <= times[-1] <= result.cpu_time  # five generations of 0.01 s each
+    check_algorithm_history(Spinner(), toy_problem)
+    with pytest.raises(AssertionError, match="cpu_time must not decrease"):
+        check_algorithm_history(Spinner(stamps="backwards"), toy_problem)
+
+
+def test_a_deterministic_claim_is_checked_with_two_seeds(toy_problem):
+    class Quick(Spinner):
+        spin = 0.0
+
+    class Claims(Quick):
+        deterministic = True
+
+    check_algorithm_seed_matters(Claims(seeded=False), toy_problem)
+    with pytest.raises(AssertionError, match="declares deterministic = True"):
+        check_algorithm_seed_matters(Claims(), toy_problem)
+    check_algorithm_seed_matters(Quick(), toy_problem)  # not claimed: seeds differ

@@ -560,7 +560,7 @@ def test_a_crash_in_the_child_is_replayed_to_the_check_before_it(monkeypatch):
     import signal
 
     def crashing_at(when):
-        def fake(space, name, seed, checks, limit, published=None, stop=None):
+        def fake(space, name, seed, checks, limit, published=None, stop=None, seconds=None):
             counter = planner.CheckCounter(checks if stop is None else stop, published)
             while counter.take():
                 if counter.used == when:
@@ -575,7 +575,7 @@ def test_a_crash_in_the_child_is_replayed_to_the_check_before_it(monkeypatch):
     assert result.checks == 37 + 36
     assert result.status == "Exact, replayed to check 36 after OMPL crashed (SIGSEGV) at check 37"
 
-    def always(space, name, seed, checks, limit, published=None, stop=None):
+    def always(space, name, seed, checks, limit, published=None, stop=None, seconds=None):
         counter = planner.CheckCounter(checks, published)
         for _ in range(5):
             counter.take()

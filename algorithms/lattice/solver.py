@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from pathbench import Algorithm, Generation, RunResult
+from pathbench.dominance import non_dominated
 from pathbench.params import AnyOf, Boolean, Integer, Options
 
 from .sweep import pareto_sweep
@@ -43,11 +44,20 @@ class LatticeSolver(Algorithm):
     and the front is returned with the search's objectives
     (``info["verified"]`` is then False); a generation budget is ignored.
     A run records one generation.
+
+    Under a seconds budget it refines: the lattices of 3, 5, 9, 17, ...
+    (``2 m - 1`` after ``m``) levels below ``levels``, then ``levels``, each
+    solved exactly (one generation each) while CPU seconds are left, so a
+    run stops between lattices (overrunning by at most one) and returns the
+    non-dominated union of the fronts it solved, exact for the finest lattice
+    reached (``info["levels"]``). With ``levels = "rows"`` there is one
+    lattice, solved whatever the budget.
     """
 
     name = "lattice"
+    deterministic = True
+    cost_unit = "front re-evaluations"
     conformance_xfail = {
-        "seed_matters": "deterministic by design: the exact front does not depend on the seed",
         "generation_budget": "an exact solver runs to completion; it has no generations to count",
     }
 
@@ -63,7 +73,41 @@ class LatticeSolver(Algorithm):
 
     def _run(self, problem, *, rng, seed, budget, callback):
         model = path_model(problem)
-        values = lattice_values(model, self.levels, rows=self.rows)
+        history: list[Generation] = []
+        Xs, Fs = [np.empty((0, problem.n_var))], [np.empty((0, 2))]
+        info: dict = {}
+        for index, levels in enumerate(self._refinements(budget)):
+            if index and budget.exhausted(problem):
+                break
+            X, F, info = self._solve(problem, model, levels, budget)
+            Xs.append(X)
+            Fs.append(F)
+            X, F = _union(np.concatenate(Xs), np.concatenate(Fs))
+            Xs, Fs = [X], [F]
+            generation = Generation(
+                index, getattr(problem, "count", 0), F.copy(), info, problem.cpu_time()
+            )
+            history.append(generation)
+            if callback is not None:
+                callback(generation)
+        X, F = Xs[0], Fs[0]
+        info = {**info, "front_size": len(F), "lattices": len(history)}
+        return RunResult(X=X, F=F, history=history, n_generations=len(history), info=info)
+
+    def _refinements(self, budget) -> list:
+        """The lattices a run solves in turn: ``levels`` alone, unless the budget is in
+        seconds (see the class docstring)."""
+        if budget.seconds is None or self.levels == "rows":
+            return [self.levels]
+        out, levels = [], 3
+        while levels < int(self.levels):
+            out.append(levels)
+            levels = 2 * levels - 1
+        return [*out, self.levels]
+
+    def _solve(self, problem, model, levels, budget):
+        """The exact front of the lattice of ``levels`` ordinates: ``(X, F, info)``."""
+        values = lattice_values(model, levels, rows=self.rows)
         tables = segment_tables(model, values)
         scale = max(1.0, float(model.length))
         front = pareto_sweep(tables, tol=1e-12 * scale)
@@ -88,7 +132,15 @@ class LatticeSolver(Algorithm):
             "front_size": len(F),
             "verified": bool(affordable),
         }
-        generation = Generation(0, getattr(problem, "count", 0), F.copy(), info)
-        if callback is not None:
-            callback(generation)
-        return RunResult(X=X, F=F, history=[generation], n_generations=1, info=info)
+        return X, F, info
+
+
+def _union(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The non-dominated points of ``(X, F)``, each objective vector once, by length."""
+    if len(F) == 0:
+        return X, F
+    keep = np.flatnonzero(non_dominated(F))
+    _, first = np.unique(F[keep], axis=0, return_index=True)
+    keep = keep[np.sort(first)]
+    keep = keep[np.argsort(F[keep, 0], kind="stable")]
+    return X[keep], F[keep]

@@ -7,6 +7,10 @@ repeat): the initial swarm is generation 1 and steps 3 to 7 run for
 ``Tmax`` generations (history index 0 is the initialisation, index ``t`` the
 iteration at ``t``). ``Budget(generations=G)`` sets ``Tmax = G``, the same
 count pymoo's ``n_gen`` gives, where the initial population is generation 1.
+Under ``Budget(seconds=S)`` the schedules' ``t / Tmax`` is the share of the
+S CPU seconds spent when the iteration starts, and iterations go on while
+CPU time is left (checked before each one, so a run overruns S by at most
+one iteration).
 """
 
 from __future__ import annotations
@@ -38,6 +42,9 @@ from .rules import (
 __all__ = ["MPSO", "WMPSO"]
 
 FALLBACK_GENERATIONS = 300
+#: The resolution of the inertia and mutation-step schedules under a seconds budget,
+#: whose ``t / Tmax`` is the share of the CPU seconds spent.
+SCHEDULE_STEPS = 10_000
 
 
 class MPSO(Algorithm):
@@ -63,6 +70,8 @@ class MPSO(Algorithm):
     is cut to the first mutating particles (by index) whose two evaluations
     fit, so a run never spends more than ``E``. MPSO may therefore stop
     before ``Tmax``; WMPSO spends ``swarm_size * (E // swarm_size)``.
+    ``Budget(seconds=S)``: iterations while the run's CPU time is below S,
+    the schedules following the share of S spent (see the module note).
 
     Mutation on a problem that reports no ``collisions`` extra picks the
     mutated dimension uniformly among all dimensions. When no archive has a
@@ -157,10 +166,14 @@ class MPSO(Algorithm):
         xu = np.asarray(problem.xu, dtype=float)
         span = xu - xl
         vmax = self.vmax * span
+        seconds = budget.seconds
         if budget.generations is not None:
-            tmax, cap = budget.value, None
+            tmax, cap = budget.generations, None
+        elif seconds is not None:
+            tmax, cap = SCHEDULE_STEPS, None
         else:
-            cap = budget.value
+            assert budget.evaluations is not None
+            cap = budget.evaluations
             tmax = cap // N
             if tmax < 1:
                 raise ValueError(
@@ -170,6 +183,15 @@ class MPSO(Algorithm):
 
         def left() -> int | None:
             return None if cap is None else cap - problem.count
+
+        def position(t: int) -> int:
+            """Where iteration ``t`` is in the schedules of ``tmax`` steps."""
+            if seconds is None:
+                return t
+            return min(tmax - 1, int(problem.cpu_time() / seconds * tmax))
+
+        def go_on(t: int) -> bool:
+            return t < tmax if seconds is None else not budget.exhausted(problem)
 
         # Step 2: uniform (or seeded) positions, zero velocities, personal best = self.
         X = initial_population(problem, N, rng, self.init, where=self.label)
@@ -185,13 +207,14 @@ class MPSO(Algorithm):
         total_mutations = 0
 
         t = 1
-        while t < tmax:
+        while go_on(t):
             if cap is not None and cap - problem.count < N:
                 break
+            at = position(t)
             # Step 3: leaders.
             G = self._leaders(feasible, infeasible, P, rng)
             # Step 4: fly and evaluate.
-            w = inertia(t, tmax, self.w_max, self.w_min)
+            w = inertia(at, tmax, self.w_max, self.w_min)
             X, V = move(
                 X,
                 V,
@@ -212,7 +235,7 @@ class MPSO(Algorithm):
             n_mutated = 0
             if self.mutation:
                 X, F, cr, n_mutated = self._mutate(
-                    problem, X, F, cr, ev, t, tmax, span, xl, xu, rng, left()
+                    problem, X, F, cr, ev, at, tmax, span, xl, xu, rng, left()
                 )
                 total_mutations += n_mutated
             # Step 6: personal bests.
@@ -231,7 +254,7 @@ class MPSO(Algorithm):
             info={
                 "algorithm": self.label,
                 "init": self.init,
-                "tmax": tmax,
+                "tmax": tmax if seconds is None else len(history),
                 "mutations": total_mutations,
                 "infeasible_archive": len(infeasible),
             },
@@ -312,6 +335,7 @@ class MPSO(Algorithm):
         generation = Generation(
             index=index,
             n_evals=int(problem.count),
+            cpu_time=problem.cpu_time(),
             F=feasible.F.copy(),
             info={
                 "feasible_archive": len(feasible),

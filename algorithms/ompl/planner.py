@@ -41,6 +41,7 @@ import mmap
 import os
 import pickle
 import signal
+import time
 import traceback
 from dataclasses import dataclass
 from typing import Any
@@ -50,6 +51,7 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
+from pathbench.problem import children_cpu_time
 from pathbench.study._lifeline import kill_on_parent_death
 
 from .geometry import SegmentTest
@@ -84,6 +86,10 @@ class PlanningSpace:
     range: float | None = None
 
 
+#: The check limit of a solve limited by time instead.
+UNLIMITED = 2**62
+
+
 class CheckCounter:
     """Checks spent against a limit; :meth:`take` refuses once the limit is reached."""
 
@@ -116,6 +122,8 @@ class Solve:
     path: np.ndarray | None
     checks: int
     status: str
+    #: The planner held no exact solution when its share was spent and went on.
+    extended: bool = False
 
 
 def _configure(planner, name: str, limit: int, step: float | None) -> None:
@@ -130,8 +138,24 @@ def _configure(planner, name: str, limit: int, step: float | None) -> None:
         planner.setSamplesPerBatch(int(max(10, min(100, limit // 10))))
 
 
+@dataclass(frozen=True)
+class TimeLimit:
+    """A solve's CPU seconds instead of checks: ``share`` plays the part of ``checks``
+    and ``limit`` that of ``limit`` (None: the share), read on the CPU clock of the
+    process that runs the planner."""
+
+    share: float
+    limit: float | None = None
+
+
 def solve(
-    space: PlanningSpace, planner: str, *, seed: int, checks: int, limit: int | None = None
+    space: PlanningSpace,
+    planner: str,
+    *,
+    seed: int,
+    checks: int,
+    limit: int | None = None,
+    seconds: TimeLimit | None = None,
 ) -> Solve:
     """Plan from ``space.start`` to ``space.goal`` with planner ``planner`` and ``checks`` checks.
 
@@ -144,6 +168,9 @@ def solve(
     solution when its ``checks`` are spent goes on until it holds one, and
     stops then, or until ``limit`` checks are spent (see the module's
     docstring); the planner's batches are still sized on ``checks``.
+    With ``seconds``, the same in CPU seconds of the planner's process: the
+    share and the limit are ``seconds.share`` and ``seconds.limit``, checks
+    are counted but not limited, and ``checks`` only sizes the batches.
 
     For the planners in :data:`ISOLATED`, where the platform can fork, the
     solve runs in a child process (see :func:`_isolated`): a crash inside
@@ -157,19 +184,26 @@ def solve(
     path, its status naming the signal.
     """
     if not (planner in ISOLATED and hasattr(os, "fork")):
-        return _solve(space, planner, seed, checks, limit)
-    first = _isolated(space, planner, seed, checks, limit, None)
+        return _solve(space, planner, seed, checks, limit, seconds=seconds)
+    before = children_cpu_time()
+    first = _isolated(space, planner, seed, checks, limit, None, seconds)
     if not first.status.startswith(CRASHED):
         return first
-    hard = int(checks) if limit is None else max(int(checks), int(limit))
-    stop = min(first.checks - 1, hard - first.checks)
+    if seconds is None:
+        hard = int(checks) if limit is None else max(int(checks), int(limit))
+        stop = min(first.checks - 1, hard - first.checks)
+    else:  # the replay has what the crashed solve left of the time
+        spent = children_cpu_time() - before
+        left = max(seconds.share, seconds.limit or 0.0) - spent
+        seconds = TimeLimit(min(seconds.share, left), left)
+        stop = first.checks - 1 if left > 0 else 0
     if stop < 1:
         return first
-    again = _isolated(space, planner, seed, checks, limit, stop)
+    again = _isolated(space, planner, seed, checks, limit, stop, seconds)
     status = (
         f"{again.status}, replayed to check {stop} after {first.status} at check {first.checks}"
     )
-    return Solve(again.path, first.checks + again.checks, status)
+    return Solve(again.path, first.checks + again.checks, status, again.extended)
 
 
 def _solve(
@@ -180,6 +214,7 @@ def _solve(
     limit: int | None,
     published=None,
     stop: int | None = None,
+    seconds: TimeLimit | None = None,
 ) -> Solve:
     """:func:`solve` in this process; the counter's count also written to ``published``;
     with ``stop``, the planner stops once it has spent that many checks, whatever its
@@ -198,9 +233,13 @@ def _solve(
         return Solve(None, 0, "start or goal not free")
     share = int(checks)
     hard = share if limit is None else max(share, int(limit))
+    if seconds is not None:
+        share = max(share, 1)  # sizes the batches only
+        hard = UNLIMITED
     counter = CheckCounter(hard if stop is None else min(hard, int(stop)), published)
     if share < 1:
         return Solve(None, 0, "no checks to spend")
+    clock = time.process_time()
 
     ou.RNG.setSeed(int(seed))
     state_space = ob.RealVectorStateSpace(2)
@@ -244,18 +283,27 @@ def _solve(
     algorithm.setProblemDefinition(pdef)
     algorithm.setup()
     past_share = False
+    extended = False
 
     def done() -> bool:
-        nonlocal past_share
+        nonlocal past_share, extended
         if counter.spent:
             return True
-        if counter.used < share:
+        if seconds is None:
+            within_share = counter.used < share
+        else:
+            elapsed = time.process_time() - clock
+            if elapsed >= (seconds.share if seconds.limit is None else seconds.limit):
+                return True
+            within_share = elapsed < seconds.share
+        if within_share:
             return False
         if not past_share:
             # Any solution now satisfies the objective: a planner that holds
             # one stops, one that holds none searches on for its first.
             objective.setCostThreshold(ob.Cost(float("inf")))
             past_share = True
+            extended = not pdef.hasExactSolution()
         return bool(pdef.hasExactSolution())
 
     status = algorithm.solve(ob.PlannerTerminationCondition(done))
@@ -266,7 +314,7 @@ def _solve(
         path = np.array([[geometric.getState(i)[0], geometric.getState(i)[1]] for i in range(n)])
         # The path ends exactly at S and T (OMPL keeps the goal state given).
         path[0], path[-1] = start, goal
-    return Solve(path, counter.used, str(status))
+    return Solve(path, counter.used, str(status), extended)
 
 
 #: The planners whose solves run in a forked child (where ``os.fork`` exists):
@@ -278,7 +326,7 @@ ISOLATED: frozenset[str] = frozenset({"aorrtc"})
 CRASHED = "OMPL crashed"
 
 
-def _isolated(space: PlanningSpace, planner: str, seed, checks, limit, stop) -> Solve:
+def _isolated(space: PlanningSpace, planner: str, seed, checks, limit, stop, seconds=None) -> Solve:
     """:func:`_solve` in a forked child; its result (or its exception) comes back pickled.
 
     OMPL 2.0.1's AORRTC can crash with a segmentation fault inside its
@@ -307,7 +355,7 @@ def _isolated(space: PlanningSpace, planner: str, seed, checks, limit, stop) -> 
             kill_on_parent_death()
             faulthandler.disable()  # a crash is reported by its status, not a dump
             try:
-                solved = _solve(space, planner, seed, checks, limit, published, stop)
+                solved = _solve(space, planner, seed, checks, limit, published, stop, seconds)
                 data = pickle.dumps(("ok", solved))
             except BaseException as exc:  # every exception goes to the parent
                 try:

@@ -26,7 +26,17 @@ problem evaluations only; ``info["checks"]`` is the number of checks, and
 the two together never pass E, extended solves (below) included.
 ``Budget(generations=G)`` makes each of G solves one generation (G caps,
 replacing ``caps``) with :data:`CHECKS_PER_GENERATION` checks each (an
-extended solve taking those of the generations after it). The default budget is
+extended solve taking those of the generations after it).
+``Budget(seconds=S)`` shares CPU seconds as an evaluation budget shares
+checks: the ``caps`` solves in order, each taking an even share of the
+seconds left when it starts (read on the run's clock, so an AORRTC solve's
+child process is charged), 90% of it for the planner (on the CPU clock of the
+process that runs it); the path's shortening gets a tenth of the planner's
+checks on top, as under checks. A solve starts only while seconds are left, so
+a run overruns S by at most one solve; the caps not reached are not solved.
+The extended-solve rule below holds in seconds as it does in checks. FMT*
+and BIT* size their samples on the checks the share would hold at the run's
+pace so far (:data:`CHECKS_PER_SECOND` before the first solve). The default budget is
 every algorithm's (:meth:`pathbench.Algorithm.default_budget`): the evaluations
 of a population of 50 over the problem's default generations, so that the
 planners and the population-based algorithms get the same number by default
@@ -91,7 +101,7 @@ from .geometry import (
     segments_inside_bounds,
     shortcut,
 )
-from .planner import PlanningSpace, solve
+from .planner import PlanningSpace, TimeLimit, solve
 from .sweep import cap_levels
 
 __all__ = [
@@ -105,6 +115,10 @@ __all__ = [
 
 CHECKS_PER_GENERATION = 1_000
 PLANNER_SHARE = 0.9
+#: Under a seconds budget, the checks a CPU second is taken to hold before a run has
+#: measured its own pace (about what the planners spend on the paper's scenarios here:
+#: 8,000 to 10,000): FMT* and BIT* size their samples on checks.
+CHECKS_PER_SECOND = 10_000
 # Occupied grid cells are grown by this fraction of the frame's length, so that
 # a path touching a cell's edge, which the grid's floor() rounding may put in
 # that cell, is refused.
@@ -292,6 +306,7 @@ class OmplAlgorithm(Algorithm):
     """
 
     planner: ClassVar[str] = ""
+    cost_unit: ClassVar[str] = "motion checks"
 
     parameter_constraints = {"caps": Integer(ge=1)}  # danger levels of the sweep
 
@@ -316,14 +331,18 @@ class OmplAlgorithm(Algorithm):
         if budget.generations is not None:
             levels = cap_levels(budget.generations, view.breakpoints)
             return [(t, radii(t)) for t in levels], budget.generations * CHECKS_PER_GENERATION
-        if budget.evaluations is None:
-            raise ValueError(f"{self.name}: a budget of {budget} is not supported")
-        n = max(1, min(self.caps, budget.evaluations // 2))
+        if budget.seconds is not None:
+            n = self.caps
+        else:
+            assert budget.evaluations is not None
+            n = max(1, min(self.caps, budget.evaluations // 2))
         caps: list[tuple[float | None, np.ndarray]] = []
         for tau in cap_levels(n, view.breakpoints):
             r = radii(tau)
             if not any(np.array_equal(r, seen) for _, seen in caps):
                 caps.append((tau, r))
+        if budget.evaluations is None:
+            return caps, 0  # seconds: no checks to share
         return caps, budget.evaluations - len(caps)
 
     def _run(self, problem, *, rng, seed, budget, callback):
@@ -335,7 +354,17 @@ class OmplAlgorithm(Algorithm):
         history: list[Generation] = []
         solves = []
         checks_total = 0
+        seconds = budget.seconds
         for k, (tau, radii) in enumerate(caps):
+            if seconds is not None:
+                time_left = seconds - problem.cpu_time()
+                if time_left <= 0:
+                    break  # the caps not reached yet are not solved
+                # Checks stand in for time where a planner sizes its batches on them:
+                # the pace of the solves so far, else CHECKS_PER_SECOND.
+                spent = problem.cpu_time()
+                pace = checks_total / spent if checks_total and spent > 0 else CHECKS_PER_SECOND
+                checks_left = max(1, int(time_left * pace))
             share = checks_left // (n_solves - k)
             space = _with_discs(view.space, view.sources, radii)
             ompl_seed = int(rng.integers(1, 2**32 - 1))
@@ -344,10 +373,35 @@ class OmplAlgorithm(Algorithm):
             # (into the later solves') to reach its first exact solution,
             # keeping the shortening part of its share for the path.
             limit = planner_checks if found_F else checks_left - (share - planner_checks)
-            result = solve(space, self.planner, seed=ompl_seed, checks=planner_checks, limit=limit)
+            timed = None
+            if seconds is not None:
+                time_share = time_left / (n_solves - k)
+                planner_time = time_share * PLANNER_SHARE
+                timed = TimeLimit(
+                    planner_time,
+                    planner_time if found_F else time_left - (time_share - planner_time),
+                )
+            if timed is None:
+                result = solve(
+                    space, self.planner, seed=ompl_seed, checks=planner_checks, limit=limit
+                )
+            else:
+                result = solve(
+                    space,
+                    self.planner,
+                    seed=ompl_seed,
+                    checks=max(planner_checks, 1),
+                    seconds=timed,
+                )
             used = result.checks
             record = {"tau": -1.0 if tau is None else float(tau), "status": result.status}
-            if used > planner_checks:
+            if timed is not None:
+                # Shortening gets the checks of the planner's over PLANNER_SHARE, as a
+                # share of checks would (time is not split inside the step).
+                share = math.ceil(used / PLANNER_SHARE)
+                if result.extended:
+                    record["extended"] = True
+            elif used > planner_checks:
                 # An extended solve's share grows with it, the planner keeping
                 # its PLANNER_SHARE of it, within what is left.
                 share = min(checks_left, max(share, math.ceil(used / PLANNER_SHARE)))
@@ -376,6 +430,7 @@ class OmplAlgorithm(Algorithm):
                 getattr(problem, "count", 0),
                 front_F.copy(),
                 {"checks": float(checks_total), "front_size": float(len(front_F))},
+                problem.cpu_time(),
             )
             history.append(generation)
             if callback is not None:

@@ -16,6 +16,10 @@ batch back. The budget is the adapter's, never pymoo's:
   evaluates before its first generation is completed is refused with a
   ValueError. Any evaluation pymoo makes on its own (MOPSO-CD evaluates one
   swarm in ``setup``) is counted and charged to the budget.
+* ``Budget(seconds=S)``: rounds go on while the run's CPU time is below S
+  (pymoo's termination is :class:`CpuTermination`, which reads the run's
+  clock, and the adapter checks it before each round), so a run overruns S
+  by at most one round. The initial population is always completed.
 
 Seeding: pymoo 0.6.2 draws all its randomness from the algorithm's
 ``random_state`` generator, which the adapter sets to the run's generator;
@@ -232,6 +236,39 @@ _FP_MESSAGES = r"(divide by zero|invalid value) encountered"
 _PYMOO_MODULES = r"pymoo(\.|$)"
 
 
+def cpu_termination(problem, seconds: float):
+    """A pymoo termination that ends once ``problem``'s run has spent ``seconds`` of CPU
+    (see :meth:`pathbench.problem.CountingProblem.cpu_time`); its progress is the share
+    spent.
+
+    It is a generation termination whose ``n_max_gen`` is the generations the run
+    would reach at its pace so far (generations / share of the seconds spent), so an
+    algorithm whose schedule reads ``n_gen / n_max_gen`` (RVEA's penalty and its
+    adaptation period) follows the share of the CPU seconds spent, as MPSO's does.
+    """
+    from pymoo.termination.max_gen import MaximumGenerationTermination
+
+    class CpuTermination(MaximumGenerationTermination):
+        def __init__(self) -> None:
+            self.n_gen = 0
+            super().__init__()
+
+        @property
+        def n_max_gen(self) -> float:
+            share = problem.cpu_time() / seconds
+            return self.n_gen / share if self.n_gen and share > 0 else float("inf")
+
+        @n_max_gen.setter
+        def n_max_gen(self, value) -> None:
+            pass  # set by the base class's constructor; read from the clock instead
+
+        def _update(self, algorithm) -> float:
+            self.n_gen = int(getattr(algorithm, "n_gen", None) or 0)
+            return max(0.0, problem.cpu_time() / seconds)
+
+    return CpuTermination()
+
+
 def _under(errors: dict[str, Any], callback):
     """``callback`` run under the floating-point error settings ``errors``."""
 
@@ -296,7 +333,9 @@ class PymooAlgorithm(Algorithm):
         # A deep copy: pymoo's default operator objects are shared between
         # instances and some keep state from one run to the next.
         algorithm = copy.deepcopy(self._pymoo_algorithm(problem))
-        if limit is None:
+        if budget.seconds is not None:
+            termination = cpu_termination(problem, budget.seconds)
+        elif limit is None:
             termination = get_termination("n_gen", budget.generations)
         else:
             termination = get_termination("n_eval", limit)
@@ -310,9 +349,11 @@ class PymooAlgorithm(Algorithm):
         history: list[Generation] = []
         untold = None  # a last, partial batch: evaluated, not told to pymoo
         stop = "budget"
-        rounds = budget.generations  # None: as many as the evaluations allow
+        rounds = budget.generations  # None: as many as the evaluations or seconds allow
         while rounds is None or len(history) < rounds:
             if limit is not None and problem.count >= limit:
+                break
+            if budget.seconds is not None and history and termination.update(algorithm) >= 1.0:
                 break
             infills = algorithm.ask()
             if infills is None or len(infills) == 0:
@@ -400,6 +441,7 @@ class PymooAlgorithm(Algorithm):
             n_evals=problem.count,
             F=F,
             info={"population_feasible": n_pop_feasible},
+            cpu_time=problem.cpu_time(),
         )
         if callback is not None:
             callback(generation)

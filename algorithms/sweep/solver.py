@@ -91,12 +91,17 @@ class DangerSweep(Algorithm):
     The search makes no evaluation; the front is evaluated once by the
     problem (one evaluation per candidate path). Under an evaluation budget
     smaller than the number of candidates, that many candidates, evenly
-    spread along the sweep's front, are evaluated.
+    spread along the sweep's front, are evaluated. Under a seconds budget it
+    sweeps 0, 1, 3, 7, ... (``2 m + 1`` after ``m``) levels below ``levels``,
+    then ``levels``, one generation each, while CPU seconds are left, and
+    returns the non-dominated union of their fronts: it stops between
+    sweeps, overrunning by at most one.
     """
 
     name = "danger-sweep"
+    deterministic = True
+    cost_unit = "sweep candidates"
     conformance_xfail = {
-        "seed_matters": "deterministic by design: the front does not depend on the seed",
         "generation_budget": "a sweep runs to completion; it has no generations to count",
     }
 
@@ -183,6 +188,33 @@ class DangerSweep(Algorithm):
         return out
 
     def _run(self, problem, *, rng, seed, budget, callback):
+        if budget.seconds is None:
+            return self._sweep_once(problem, budget, callback)
+        steps, levels = [], 0
+        while levels < self.levels:
+            steps.append(levels)
+            levels = 2 * levels + 1
+        history, X, F = [], np.empty((0, problem.n_var)), np.empty((0, 2))
+        result = None
+        for index, levels in enumerate([*steps, self.levels]):
+            if index and budget.exhausted(problem):
+                break
+            result = DangerSweep(levels=levels, sides=self.sides)._sweep_once(problem, budget)
+            X, F = np.vstack([X, result.X]), np.vstack([F, result.F])
+            keep = np.flatnonzero(non_dominated(F))
+            _, first = np.unique(F[keep], axis=0, return_index=True)
+            keep = keep[np.sort(first)]
+            keep = keep[np.argsort(F[keep, 0], kind="stable")]
+            X, F = X[keep], F[keep]
+            generation = Generation(index, problem.count, F.copy(), result.info, problem.cpu_time())
+            history.append(generation)
+            if callback is not None:
+                callback(generation)
+        assert result is not None  # the first sweep always runs
+        info = {**result.info, "front_size": len(F), "passes": len(history)}
+        return RunResult(X=X, F=F, history=history, n_generations=len(history), info=info)
+
+    def _sweep_once(self, problem, budget, callback=None):
         inner = _path_problem(problem)
         lines = _is_lines(inner)
         front = self.free_front(inner)

@@ -51,6 +51,9 @@ __all__ = [
 ]
 
 SMALL_BUDGET = Budget(evaluations=800)
+#: The CPU seconds of the seconds-budget check: a small part of what an algorithm
+#: that ignored it would spend at its default budget.
+SMALL_SECONDS = 0.1
 
 
 def _sample(problem: Problem, n: int, seed: int = 0) -> np.ndarray:
@@ -166,6 +169,7 @@ def check_algorithm_result(algorithm: Algorithm, problem: Problem) -> None:
         )
         assert np.all(non_dominated(result.F)), "the front must be mutually non-dominated"
     assert result.wall_time > 0
+    assert result.cpu_time > 0, "the run's CPU time must be recorded"
     assert result.n_generations >= 1, "a run does at least one generation"
 
 
@@ -179,6 +183,19 @@ def check_algorithm_history(algorithm: Algorithm, problem: Problem) -> None:
     assert evals[-1] <= result.n_evals
     for g in result.history:
         assert g.F.ndim == 2 and g.F.shape[1] == 2
+    _check_cpu_times(result)
+
+
+def _check_cpu_times(result: RunResult) -> list[float]:
+    times = [g.cpu_time for g in result.history]
+    assert all(t is not None for t in times), "every generation must carry its cpu_time"
+    cpu = [float(t) for t in times if t is not None]
+    assert all(a <= b for a, b in zip(cpu, cpu[1:], strict=False)), "cpu_time must not decrease"
+    assert cpu[-1] <= result.cpu_time + 1e-9, (
+        f"the last generation's cpu_time ({cpu[-1]:.6g} s) passes the run's "
+        f"({result.cpu_time:.6g} s)"
+    )
+    return cpu
 
 
 def check_algorithm_deterministic(algorithm: Algorithm, problem: Problem) -> None:
@@ -191,9 +208,46 @@ def check_algorithm_deterministic(algorithm: Algorithm, problem: Problem) -> Non
 
 
 def check_algorithm_seed_matters(algorithm: Algorithm, problem: Problem) -> None:
+    """Two seeds give two fronts; for an algorithm that declares itself deterministic, the
+    same one (the claim that lets a study run it once)."""
     a, b = _run(algorithm, problem, seed=1), _run(algorithm, problem, seed=2)
     same = a.F.shape == b.F.shape and np.array_equal(a.F, b.F) and np.array_equal(a.X, b.X)
+    if algorithm.deterministic:
+        assert same, (
+            "declares deterministic = True, but seeds 1 and 2 gave different fronts "
+            f"({len(a.F)} and {len(b.F)} points)"
+        )
+        return
     assert not same or len(a.F) == 0, "two seeds gave identical fronts: is the seed used?"
+
+
+def check_algorithm_declarations(algorithm: Algorithm, problem: Problem) -> None:
+    """``deterministic`` is a bool and ``cost_unit`` names what an evaluation counts."""
+    assert isinstance(algorithm.deterministic, bool), "deterministic must be True or False"
+    unit = algorithm.cost_unit
+    assert isinstance(unit, str) and unit.strip(), "cost_unit must be a non-empty string"
+
+
+def check_algorithm_seconds_budget(algorithm: Algorithm, problem: Problem) -> None:
+    """Under ``Budget(seconds=S)`` no generation starts once S CPU seconds are spent.
+
+    The run may overrun S by its last generation (a step is not cut short), so
+    the check reads the history: the CPU time at the end of the last generation
+    but one, where the last one started, must be below S. An algorithm that
+    ignores the budget runs its generations past S and fails; a run of one
+    generation is within one generation of any budget.
+    """
+    budget = Budget(seconds=SMALL_SECONDS)
+    result = algorithm.run(problem, seed=6, budget=budget)
+    assert result.budget == budget
+    assert result.n_generations >= 1, "a run does at least one generation"
+    cpu = _check_cpu_times(result)
+    if len(cpu) >= 2:
+        assert cpu[-2] < SMALL_SECONDS, (
+            f"under a budget of {budget} a generation started at {cpu[-2]:.3f} CPU seconds "
+            f"(the run did {len(cpu)} generations in {result.cpu_time:.3f} s): the seconds "
+            "budget is not checked each generation"
+        )
 
 
 def check_algorithm_global_random_state(algorithm: Algorithm, problem: Problem) -> None:
@@ -233,6 +287,8 @@ ALGORITHM_CHECKS: dict[str, Callable[[Algorithm, Problem], None]] = {
     "global_random_state": check_algorithm_global_random_state,
     "counts_evaluations": check_algorithm_counts_evaluations,
     "generation_budget": check_algorithm_generation_budget,
+    "seconds_budget": check_algorithm_seconds_budget,
+    "declarations": check_algorithm_declarations,
 }
 
 
@@ -401,3 +457,9 @@ class AlgorithmConformance:
 
     def test_generation_budget(self, algorithm_entry, conformance_problem):
         self._do(algorithm_entry, conformance_problem, "generation_budget")
+
+    def test_seconds_budget(self, algorithm_entry, conformance_problem):
+        self._do(algorithm_entry, conformance_problem, "seconds_budget")
+
+    def test_declarations(self, algorithm_entry, conformance_problem):
+        self._do(algorithm_entry, conformance_problem, "declarations")
