@@ -24,7 +24,15 @@ from typing import Protocol
 
 from ..errors import PathbenchError, UnknownNameError
 from ._lifeline import watch_pipe
-from .jobs import Job, RunOutcome, execute_job, execute_job_isolated, failed
+from .jobs import (
+    Job,
+    RunOutcome,
+    execute_job,
+    execute_job_isolated,
+    failed,
+    own_cpu_time,
+    process_cpu_time,
+)
 
 __all__ = [
     "InProcessExecutor",
@@ -105,31 +113,13 @@ def _worker_main(conn, lifeline, workspace: str | None) -> None:
         def started() -> None:
             # The run's clock starts now, after the plugins' imports and the problem's
             # build: the runner's timeout counts from the moment sent here.
-            conn.send(("started", (time.monotonic(), _own_cpu_time())))
+            conn.send(("started", (time.monotonic(), own_cpu_time())))
 
         outcome = execute_job(job, on_start=started)
         try:
             conn.send(("done", outcome))
         except (BrokenPipeError, OSError):
             return
-
-
-def _own_cpu_time() -> float:
-    times = os.times()
-    return times.user + times.system
-
-
-def process_cpu_time(pid: int) -> float | None:
-    """User and system CPU seconds of process ``pid`` so far (None where not readable:
-    no ``/proc``, or the process is gone)."""
-    try:
-        with open(f"/proc/{pid}/stat", "rb") as stat:
-            text = stat.read().decode(errors="replace")
-        fields = text[text.rindex(")") + 2 :].split()
-        ticks = os.sysconf("SC_CLK_TCK")
-        return (int(fields[11]) + int(fields[12])) / ticks  # utime and stime
-    except (OSError, ValueError, IndexError):
-        return None
 
 
 class _Worker:
@@ -333,7 +323,8 @@ class DaskExecutor:
     workspace path that travels with each job (the path must be valid on the
     workers). With a timeout each job runs in a child interpreter on its
     worker, killed at the deadline, since Dask cannot stop a running task;
-    the limit then also covers the start of that child (a second or two).
+    the limit counts from the start of the run in that child, as in the
+    local pool (not the child's start nor its imports).
     """
 
     def __init__(

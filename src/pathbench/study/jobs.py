@@ -37,6 +37,8 @@ __all__ = [
     "machine",
     "execute_job",
     "execute_job_isolated",
+    "own_cpu_time",
+    "process_cpu_time",
     "versions",
 ]
 
@@ -401,32 +403,78 @@ def execute_job(job: Job, on_start: Callable[[], Any] | None = None) -> RunOutco
         return outcome
 
 
+def own_cpu_time() -> float:
+    """User and system CPU seconds of this process so far."""
+    times = os.times()
+    return times.user + times.system
+
+
+def process_cpu_time(pid: int) -> float | None:
+    """User and system CPU seconds of process ``pid`` so far (None where not readable:
+    no ``/proc``, or the process is gone)."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as stat:
+            text = stat.read().decode(errors="replace")
+        fields = text[text.rindex(")") + 2 :].split()
+        ticks = os.sysconf("SC_CLK_TCK")
+        return (int(fields[11]) + int(fields[12])) / ticks  # utime and stime
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:
     """Run a job in a child interpreter that is killed past ``timeout`` seconds.
 
     For executors whose workers cannot be killed one at a time (Dask runs
     tasks in threads): the child is a plain subprocess, so this also works
-    inside daemonic worker processes.
+    inside daemonic worker processes. The timeout counts from the moment the
+    run starts in the child (it writes that moment and its CPU seconds to a
+    pipe), so the child's start and imports are not charged.
     """
     if timeout is None:
         return execute_job(job)
+    import threading
+
     start = time.perf_counter()
-    try:
-        done = subprocess.run(
-            [sys.executable, "-m", "pathbench.study._child"],
-            env={**os.environ, "PATHBENCH_PARENT_PID": str(os.getpid())},
-            input=pickle.dumps(job),
-            capture_output=True,
-            timeout=timeout,
-            check=False,
-        )
-    except subprocess.TimeoutExpired:
-        return failed(job, f"timed out after {timeout:g} s", status="timeout", wall_time=timeout)
-    if done.returncode != 0:
+    reader, writer = os.pipe()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pathbench.study._child", str(writer)],
+        env={**os.environ, "PATHBENCH_PARENT_PID": str(os.getpid())},
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        pass_fds=(writer,),
+    )
+    os.close(writer)
+    done: dict[str, bytes] = {}
+
+    def talk() -> None:
+        done["out"], done["err"] = proc.communicate(pickle.dumps(job))
+
+    talker = threading.Thread(target=talk, daemon=True)
+    talker.start()
+    with os.fdopen(reader, "rb") as starts:
+        line = starts.readline()  # the run's start, or b"" once the child has gone
+    if line:
+        started, cpu_at_start = (float(v) for v in line.split())
+        talker.join(max(0.0, started + timeout - time.monotonic()))
+        if talker.is_alive():
+            cpu = process_cpu_time(proc.pid)
+            proc.kill()
+            talker.join()
+            return failed(
+                job,
+                f"timed out after {timeout:g} s from the start of the run",
+                status="timeout",
+                wall_time=time.monotonic() - started,
+                cpu_time=None if cpu is None else max(0.0, cpu - cpu_at_start),
+            )
+    talker.join()
+    if proc.returncode != 0:
         return failed(
             job,
-            f"worker interpreter exited with code {done.returncode}:\n"
-            + done.stderr.decode(errors="replace"),
+            f"worker interpreter exited with code {proc.returncode}:\n"
+            + done.get("err", b"").decode(errors="replace"),
             wall_time=time.perf_counter() - start,
         )
-    return pickle.loads(done.stdout)
+    return pickle.loads(done["out"])
