@@ -196,6 +196,9 @@ def test_timeouts_are_counted_apart_in_every_summary_table(tmp_path):
     assert row["runs"] == 4 and row["timeouts"] == 1  # censored, counted as not reached
     text = (tmp_path / "report.md").read_text()
     assert "1 run(s) were stopped at the study's timeout. They are censored" in text
+    assert "**1 run(s) timed out, in 1 cell(s)** — open × A: 1 of 4 timed out." in text
+    # the timeout is not a failure: B's error is the one failed run
+    assert "**1 run(s) failed, in 1 cell(s)** — open × B: 1 failed." in text
     assert text.count("counted apart and in no mean") >= 3  # the tables' captions
 
 
@@ -445,3 +448,14 @@ def test_a_generation_without_cpu_time_is_placed_by_its_evaluations(clock_report
     assert curves[("A", 1)].cpu_approximate
     np.testing.assert_array_equal(curves[("S", 0)].cpu, [0.05])
     assert np.isnan(curves[("A", 2)].cpu).all() or len(curves[("A", 2)].cpu) == 0
+
+
+def test_eleven_algorithms_have_eleven_colours():
+    """A suite study's eleven algorithms share one ECDF panel: no two get one colour."""
+    from pathbench.report.palette import algorithm_colors
+
+    colors = algorithm_colors([f"a{i}" for i in range(20)])
+    assert len(set(colors.values())) == 20
+    assert list(colors.values())[:10] == list(
+        algorithm_colors([f"b{i}" for i in range(10)]).values()
+    )

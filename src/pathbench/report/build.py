@@ -378,10 +378,15 @@ def _scenario(
                 w(f"- **{a} was not run on this scenario (the store holds no run of it).**")
             else:
                 row = counts[(counts["problem"] == data.label) & (counts["algorithm"] == a)]
-                w(
-                    f"- **{a} has no successful run on this scenario: all "
-                    f"{int(row['failed'].iloc[0])} of its runs failed.**"
+                failed, stopped = int(row["failed"].iloc[0]), int(row["timeout"].iloc[0])
+                how = (
+                    f"all {failed} of its runs failed"
+                    if not stopped
+                    else "its run timed out"
+                    if failed == 1
+                    else f"all {failed} of its runs failed or timed out ({stopped} timed out)"
                 )
+                w(f"- **{a} has no successful run on this scenario: {how}.**")
     if empty or any(data.n_ok(a) == 0 for a in data.algorithms):
         w("")
 

@@ -62,8 +62,8 @@ def cell_state(counts: pd.DataFrame, problem: str, algorithm: str) -> str:
 
 
 def incomplete_lines(counts: pd.DataFrame) -> list[str]:
-    """Sentences for the top of a report: how many runs are missing, and which failed, in
-    which cells. Empty when every cell has all its runs and none failed."""
+    """Sentences for the top of a report: how many runs are missing, which failed and which
+    timed out, in which cells. Empty when every cell has all its runs and all finished."""
     lines = []
     missing = counts[counts["not_run"] > 0]
     if len(missing):
@@ -78,21 +78,25 @@ def incomplete_lines(counts: pd.DataFrame) -> list[str]:
             f"the study asks for are not in it, in {len(missing)} of {len(counts)} "
             f"cells** — {cells}."
         )
-    failed = counts[counts["failed"] > 0]
+    errors = counts.assign(errors=counts["failed"] - counts["timeout"])
+    failed = errors[errors["errors"] > 0]
     if len(failed):
         cells = "; ".join(
-            f"{r.problem} × {r.algorithm}: {r.failed} failed"
-            + (f" ({r.timeout} timed out)" if r.timeout else "")
-            for r in failed.itertuples()
+            f"{r.problem} × {r.algorithm}: {r.errors} failed" for r in failed.itertuples()
         )
         lines.append(
-            f"**{int(failed['failed'].sum())} run(s) failed, in {len(failed)} "
-            f"cell(s)** — {cells}. Failed runs are left out of every table and figure"
-            + (
-                "; timed-out runs are censored, not scored: counted apart in every summary "
-                "table, and as not reaching the targets in the runtime views."
-                if int(failed["timeout"].sum())
-                else "."
-            )
+            f"**{int(failed['errors'].sum())} run(s) failed, in {len(failed)} "
+            f"cell(s)** — {cells}. Failed runs are left out of every table and figure."
+        )
+    stopped = counts[counts["timeout"] > 0]
+    if len(stopped):
+        cells = "; ".join(
+            f"{r.problem} × {r.algorithm}: {r.timeout} of {r.ok + r.failed} timed out"
+            for r in stopped.itertuples()
+        )
+        lines.append(
+            f"**{int(stopped['timeout'].sum())} run(s) timed out, in {len(stopped)} "
+            f"cell(s)** — {cells}. They are censored, not scored: counted apart in every "
+            "summary table, in no mean, and as not reaching the targets in the runtime views."
         )
     return lines

@@ -326,11 +326,15 @@ class ScenarioData:
         return int((own["status"] == "timeout").sum())
 
     def runs_text(self, algorithm: str) -> str:
-        """The runs of ``algorithm`` for a table: ``ok / all``, or "1 run (deterministic)"."""
-        total = int((self.runs["algorithm"] == algorithm).sum())
-        if algorithm in self.deterministic and total == 1:
-            return "1 run (deterministic)"
-        return f"{self.n_ok(algorithm)} / {total}"
+        """The runs of ``algorithm`` for a table: ``ok / all``, or "1 run (deterministic)" (and
+        how it ended when it did not finish)."""
+        own = self.runs[self.runs["algorithm"] == algorithm]
+        if algorithm in self.deterministic and len(own) == 1:
+            status = str(own["status"].iloc[0])
+            return "1 run (deterministic)" + {"ok": "", "timeout": ", timed out"}.get(
+                status, f", {status}"
+            )
+        return f"{self.n_ok(algorithm)} / {len(own)}"
 
     @cached_property
     def ok_runs(self) -> pd.DataFrame:

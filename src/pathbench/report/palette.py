@@ -2,7 +2,8 @@
 
 The mapping label → colour is fixed by the order of the algorithms in the
 study, so MPSO is the same colour in the map, the box plot, the fronts and
-the convergence curves. The palette is seaborn's colour-blind-safe one.
+the convergence curves. The palette is seaborn's colour-blind-safe one (ten
+colours), then darker hues.
 """
 
 from __future__ import annotations
@@ -38,10 +39,19 @@ _RC: dict[Any, Any] = {
 }
 
 
+#: The colours after the colour-blind palette's ten, from seaborn's "dark" palette: dark
+#: red, cyan, olive and purple first, the hues farthest from the first ten.
+_EXTRA = (3, 9, 8, 4, 0, 1, 2, 5, 6, 7)
+
+
 def algorithm_colors(labels: Sequence[str]) -> dict[str, tuple[float, float, float]]:
-    """A colour for each algorithm label, in the given order, colour-blind safe."""
+    """A colour for each algorithm label, in the given order: colour-blind safe up to ten;
+    an eleventh and later take darker hues, so no two labels share a colour up to twenty
+    (a suite study has eleven algorithms)."""
     labels = list(dict.fromkeys(labels))
-    colors = sns.color_palette("colorblind", n_colors=max(len(labels), 1))
+    colors = list(sns.color_palette("colorblind", n_colors=10))
+    dark = sns.color_palette("dark", n_colors=10)
+    colors += [dark[i] for i in _EXTRA]
     rgb = [(float(r), float(g), float(b)) for r, g, b in colors]
     return {label: rgb[i % len(rgb)] for i, label in enumerate(labels)}
 

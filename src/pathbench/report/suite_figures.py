@@ -41,15 +41,17 @@ def ecdf_figure(
     algorithms whose evaluations count that unit.
 
     Each curve ends at the algorithm's largest spending (censored runs' included), marked
-    with a cross. An algorithm whose store records no CPU time is named in the CPU panel's
-    legend and not drawn there.
+    with a cross. The legend, in a panel of its own, is the CPU panel's: every algorithm,
+    with its runs and timeouts; one whose store records no CPU time is named there and not
+    drawn.
     """
     panels = [("cpu", "CPU time (s)", "every algorithm", list(hits))]
     panels += [
         ("evals", unit, f"only the algorithms counting {unit}", members)
         for unit, members in units.items()
     ]
-    rows = math.ceil(len(panels) / 2)
+    # The legend in a panel of its own (after the last), so that it covers no curve.
+    rows = math.ceil((len(panels) + 1) / 2)
     with paper_style():
         fig = Figure(figsize=(2 * COLUMN_WIDTH, PANEL_HEIGHT * rows), layout=tight_layout())
         axes = np.atleast_1d(fig.subplots(rows, 2, squeeze=False)).reshape(-1)
@@ -77,8 +79,12 @@ def ecdf_figure(
             ax.set_ylim(-0.02, 1.02)
             ax.grid(True, linewidth=0.3, alpha=0.5)
             ax.set_ylabel("fraction of (run, target) pairs")
-            _legend(ax, frameon=False, loc="upper left", fontsize=6)
-        for ax in axes[len(panels) :]:
+        key = axes[len(panels)]
+        key.axis("off")
+        handles, names = axes[0].get_legend_handles_labels()
+        if handles:
+            key.legend(handles, names, loc="upper left", frameon=False, fontsize=7)
+        for ax in axes[len(panels) + 1 :]:
             ax.set_visible(False)
         fig.suptitle(title)
     return fig
