@@ -459,3 +459,21 @@ def test_eleven_algorithms_have_eleven_colours():
     assert list(colors.values())[:10] == list(
         algorithm_colors([f"b{i}" for i in range(10)]).values()
     )
+
+
+def test_an_algorithm_whose_runs_all_timed_out_is_said_so_at_the_common_budget(tmp_path):
+    results = make_results()
+    runs = results.runs
+    stopped = (runs["problem"] == "open") & (runs["algorithm"] == "A")
+    results.runs.loc[stopped, ["status", "error"]] = ["timeout", "timed out after 10 s"]
+    report = build_report(results, tmp_path, figures=False)
+    rows = {
+        line.split("|")[1].strip(): line
+        for line in _markdown(report, "open-summary").splitlines()
+        if "| A |" in line
+    }
+    assert rows["hypervolume"].rstrip().endswith("| timed out | timed out |")
+    assert rows["spacing SP"].rstrip().endswith("| — | — |")
+    assert "A has no successful run on this scenario: all 4 of its runs failed or timed out" in (
+        report.path.read_text()
+    )

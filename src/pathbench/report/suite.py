@@ -358,12 +358,19 @@ def common_budget_column(summary: Table, data: ScenarioData, curves=None) -> Non
         eval_budget.get(unit_of.get(a, ""), np.nan) for a in frame["algorithm"]
     ]
     frame["at_common_evals"] = column(at_evals)
-    display["HV at the common CPU time"] = [
-        fmt(v) if np.isfinite(v) else DASH for v in frame["at_common_cpu"]
-    ]
-    display["HV at the common evaluations"] = [
-        fmt(v) if np.isfinite(v) else DASH for v in frame["at_common_evals"]
-    ]
+    # An algorithm whose every run timed out holds no front at any budget: said, not blank.
+    stopped = {a for a in data.algorithms if data.n_ok(a) == 0 and data.n_timeouts(a)}
+
+    hv_rows = frame["indicator"].isin(["hv", "hv_ratio"]).to_numpy()
+
+    def cells(values) -> list[str]:
+        return [
+            fmt(v) if np.isfinite(v) else ("timed out" if a in stopped and hv else DASH)
+            for v, a, hv in zip(values, frame["algorithm"], hv_rows, strict=True)
+        ]
+
+    display["HV at the common CPU time"] = cells(frame["at_common_cpu"])
+    display["HV at the common evaluations"] = cells(frame["at_common_evals"])
     ratio = " (and HV ratio)" if (frame["indicator"] == "hv_ratio").any() else ""
     budgets = "; ".join(
         f"{fmt(b, 6)} {unit} ({', '.join(sorted({c.algorithm for c in by_unit[unit]}))})"
