@@ -477,3 +477,24 @@ def test_an_algorithm_whose_runs_all_timed_out_is_said_so_at_the_common_budget(t
     assert "A has no successful run on this scenario: all 4 of its runs failed or timed out" in (
         report.path.read_text()
     )
+
+
+def test_convergence_is_drawn_on_the_cpu_clock_when_the_store_has_it(clock_report):
+    """A's finished runs on the CPU clock: run 0 at 60, 80, 110 at 0.1, 0.2, 0.3 s, run 1 at
+    50, 70, 90 at 0.1, 0.25, 0.4 s; the median steps 55, 65, 75, 90, 100. The toy store
+    has no CPU time: its curves stay on evaluations."""
+    from pathbench.report.data import ScenarioData
+    from pathbench.report.figures import convergence_clock, convergence_figure
+    from pathbench.report.palette import algorithm_colors
+    from pathbench.report.runtime import run_curves
+
+    results = clock_report[0]
+    data = ScenarioData(results, "p")
+    figure = convergence_figure(data, algorithm_colors(data.algorithms))
+    ax = figure.axes[0]
+    (line,) = [x for x in ax.get_lines() if x.get_label() == "A (2 runs)"]
+    np.testing.assert_allclose(line.get_xdata(), [0.1, 0.2, 0.25, 0.3, 0.4])
+    np.testing.assert_allclose(line.get_ydata(), [55, 65, 75, 90, 100])
+    assert ax.get_xlabel() == "CPU time (s)"
+    toy = ScenarioData(make_results(), "open")
+    assert convergence_clock(run_curves(toy)) == "evals"

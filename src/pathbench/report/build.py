@@ -447,13 +447,19 @@ def _scenario(
         f"{data.label}: the front of each algorithm's best run over all runs' points "
         f"(faded){reference}",
     )
+    over = (
+        "CPU seconds"
+        if fig.convergence_clock(curves) == "cpu"
+        else "evaluations (the store records no CPU time; evaluations of different cost "
+        "units compare only as far as they count the same thing)"
+    )
     w.figure(
         report,
         "convergence",
-        lambda: fig.convergence_figure(data, colors),
+        lambda: fig.convergence_figure(data, colors, curves),
         f"{slug}-convergence",
-        f"{data.label}: hypervolume of the feasible front against evaluations, median "
-        "and interquartile range over the runs",
+        f"{data.label}: hypervolume of the feasible front against {over}, median "
+        "and interquartile range over the finished runs",
     )
     if len(data.algorithms) >= 2:
         w.figure(

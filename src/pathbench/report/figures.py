@@ -438,26 +438,42 @@ def column_quantiles(values: np.ndarray, quantiles) -> np.ndarray:
     return result
 
 
-def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
-    """Hypervolume of the feasible front against evaluations: median and IQR over runs.
+def convergence_clock(curves) -> str:
+    """The clock of the convergence curves: ``"cpu"`` when every finished run of
+    ``curves`` (:func:`pathbench.report.runtime.run_curves`) has its CPU time, a clock
+    common to every algorithm; else ``"evals"`` (a store written before CPU time was)."""
+    from .runtime import FINISHED
+
+    finished = [c for c in curves if c.status == FINISHED]
+    known = all(len(c.cpu) and np.isfinite(c.cpu).all() for c in finished)
+    return "cpu" if finished and known else "evals"
+
+
+def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple], curves=None) -> Figure:
+    """Hypervolume of the feasible front against CPU seconds (evaluations for a store without
+    CPU time; see :func:`convergence_clock`): median and IQR over the finished runs.
 
     A run counts from the start (hypervolume 0 before its first generation) to the
     end of the longest run (its final value after its own last generation), so
     that a quantile is always over every run.
     """
-    history = data.ok_history
+    from .runtime import FINISHED, run_curves
+
+    curves = run_curves(data) if curves is None else curves
+    clock = convergence_clock(curves)
+    approximate = clock == "cpu" and any(c.cpu_approximate for c in curves)
     with paper_style():
         fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout=tight_layout())
         ax = fig.add_subplot()
         drawn = False
         for label in data.algorithms:
-            own = history[history["algorithm"] == label]
-            curves = [
-                (g["n_evals"].to_numpy(), g["hv"].to_numpy())
-                for _, g in own.sort_values("n_evals").groupby("run", sort=True)
+            own = [
+                (c.clock(clock), c.hv)
+                for c in curves
+                if c.algorithm == label and c.status == FINISHED and len(c.hv)
             ]
             # Before its first generation a run knows no front: hypervolume 0.
-            grid, (q1, median, q3) = step_quantiles(curves, before=0.0)
+            grid, (q1, median, q3) = step_quantiles(own, before=0.0)
             if grid.size == 0:
                 ax.plot([], [], color=colors[label], label=f"{label}: no history")
                 continue
@@ -468,14 +484,24 @@ def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
                 drawstyle="steps-post",
                 color=colors[label],
                 linewidth=1.2,
-                label=f"{label} ({len(curves)} runs)",
+                label=f"{label} ({len(own)} run{'' if len(own) == 1 else 's'})",
             )
             drawn = True
         if not drawn:
             _note(ax, "no history recorded")
-        ax.set_xlabel("evaluations")
+        ax.set_xlabel(
+            "CPU time (s)"
+            + ("\n(some approximated as linear in evaluations)" if approximate else "")
+            if clock == "cpu"
+            else "evaluations"
+        )
         ax.set_ylabel(f"hypervolume of feasible front\n(ref = {data.ref_text})")
-        _legend(ax, frameon=False, loc="best")
+        if len(ax.get_legend_handles_labels()[0]) > LEGEND_INSIDE:
+            # As in the fronts figure: a long legend goes beside the curves it would hide.
+            fig.set_size_inches(COLUMN_WIDTH * 1.75, PANEL_HEIGHT)
+            _legend(ax, frameon=False, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+        else:
+            _legend(ax, frameon=False, loc="best")
         ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
     return fig
 
