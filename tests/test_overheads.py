@@ -87,7 +87,11 @@ def test_history_records_equal_one_hypervolume_per_generation(history):
     ref = np.array([200.0, 2.0])
     generations = [
         Generation(
-            i, 50 * (i + 1), np.array(F, dtype=float).reshape(-1, 2), {"size": float(len(F))}
+            i,
+            50 * (i + 1),
+            np.array(F, dtype=float).reshape(-1, 2),
+            {"size": float(len(F))},
+            None if i % 2 else 0.01 * i,
         )
         for i, F in enumerate(history)
     ]
@@ -100,6 +104,7 @@ def test_history_records_equal_one_hypervolume_per_generation(history):
             "n_evals": gen.n_evals,
             "hv": indicators.hypervolume(F, ref),
             "front_size": F.shape[0],
+            "cpu_time": gen.cpu_time,
             "info": {"size": float(gen.F.shape[0])},
         }
 

@@ -1,8 +1,9 @@
 """The child interpreter of :func:`pathbench.study.jobs.execute_job_isolated`.
 
 Reads a pickled job on stdin, writes the pickled outcome on stdout, and the
-moment its run starts (monotonic seconds and its CPU seconds) to the pipe
-whose descriptor is its first argument. It dies with its parent (the Dask
+moment its run starts (monotonic seconds and its CPU seconds), then "done"
+once the outcome is written, to the pipe whose descriptor is its first
+argument. It dies with its parent (the Dask
 worker), so a lost worker leaves no job running.
 """
 
@@ -27,6 +28,8 @@ if __name__ == "__main__":
 
     job = pickle.loads(sys.stdin.buffer.read())
     outcome = execute_job(job, on_start=started)
-    if starts is not None:
-        starts.close()
     sys.stdout.buffer.write(pickle.dumps(outcome))
+    sys.stdout.buffer.flush()
+    if starts is not None:
+        starts.write("done\n")  # the run is over: the interpreter's exit is not charged
+        starts.close()

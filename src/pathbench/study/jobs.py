@@ -422,6 +422,24 @@ def process_cpu_time(pid: int) -> float | None:
         return None
 
 
+def _line(pipe, deadline: float | None) -> bytes:
+    """The next line from the unbuffered ``pipe``, or b"" at its end or past ``deadline``
+    (monotonic seconds; None: no limit)."""
+    import select
+
+    out = b""
+    while not out.endswith(b"\n"):
+        if deadline is not None:
+            ready, _, _ = select.select([pipe], [], [], max(0.0, deadline - time.monotonic()))
+            if not ready:
+                return b""
+        byte = pipe.read(1)
+        if not byte:
+            return b""
+        out += byte
+    return out
+
+
 def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:
     """Run a job in a child interpreter that is killed past ``timeout`` seconds.
 
@@ -429,7 +447,8 @@ def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:
     tasks in threads): the child is a plain subprocess, so this also works
     inside daemonic worker processes. The timeout counts from the moment the
     run starts in the child (it writes that moment and its CPU seconds to a
-    pipe), so the child's start and imports are not charged.
+    pipe) to the moment its outcome is written (a second line), so the
+    child's start, imports and exit are not charged.
     """
     if timeout is None:
         return execute_job(job)
@@ -453,22 +472,22 @@ def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:
 
     talker = threading.Thread(target=talk, daemon=True)
     talker.start()
-    with os.fdopen(reader, "rb") as starts:
-        line = starts.readline()  # the run's start, or b"" once the child has gone
-    if line:
-        started, cpu_at_start = (float(v) for v in line.split())
-        talker.join(max(0.0, started + timeout - time.monotonic()))
-        if talker.is_alive():
-            cpu = process_cpu_time(proc.pid)
-            proc.kill()
-            talker.join()
-            return failed(
-                job,
-                f"timed out after {timeout:g} s from the start of the run",
-                status="timeout",
-                wall_time=time.monotonic() - started,
-                cpu_time=None if cpu is None else max(0.0, cpu - cpu_at_start),
-            )
+    with os.fdopen(reader, "rb", buffering=0) as pipe:
+        line = _line(pipe, None)  # the run's start, or b"" once the child has gone
+        if line:
+            started, cpu_at_start = (float(v) for v in line.split())
+            # The run ends when the child says its outcome is written, not when it exits.
+            if not _line(pipe, started + timeout):
+                cpu = process_cpu_time(proc.pid)
+                proc.kill()
+                talker.join()
+                return failed(
+                    job,
+                    f"timed out after {timeout:g} s from the start of the run",
+                    status="timeout",
+                    wall_time=time.monotonic() - started,
+                    cpu_time=None if cpu is None else max(0.0, cpu - cpu_at_start),
+                )
     talker.join()
     if proc.returncode != 0:
         return failed(
