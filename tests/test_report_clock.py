@@ -498,3 +498,25 @@ def test_convergence_is_drawn_on_the_cpu_clock_when_the_store_has_it(clock_repor
     assert ax.get_xlabel() == "CPU time (s)"
     toy = ScenarioData(make_results(), "open")
     assert convergence_clock(run_curves(toy)) == "evals"
+
+
+def test_an_old_store_reads_determinism_from_the_plugin(tmp_path):
+    """A store written before algorithms' declarations were recorded: C's entry names
+    danger-sweep, whose plugin declares itself deterministic, so its repeated runs (one
+    front) are reported as one."""
+    import dataclasses
+
+    results = make_results()
+    assert results.declarations == {} and results.runs["deterministic"].isna().all()
+    results.study = dataclasses.replace(
+        results.study,
+        algorithms=[
+            dataclasses.replace(e, name="danger-sweep") if e.label == "C" else e
+            for e in results.study.algorithms
+        ],
+    )
+    for p in ("open", "trap"):
+        c = (results.runs["algorithm"] == "C") & (results.runs["problem"] == p)
+        results.runs.loc[c, "hv"] = results.runs.loc[c, "hv"].iloc[0]
+    text = build_report(results, tmp_path, figures=False).path.read_text()
+    assert "C is deterministic: of the 8 runs stored on 2 problem(s), one per problem" in text

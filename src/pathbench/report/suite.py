@@ -378,6 +378,8 @@ def common_budget_column(summary: Table, data: ScenarioData, curves=None) -> Non
     )
     if np.isfinite(cpu_budget):
         cpu_text = f"{fmt(cpu_budget, 3)} CPU seconds for every algorithm"
+    elif not any(c.status == runtime.FINISHED for c in curves):
+        cpu_text = "not given: no run finished"
     else:
         cpu_text = "not given: the store records no CPU time for some run (written before it was)"
     summary.note += (
