@@ -520,3 +520,23 @@ def test_an_old_store_reads_determinism_from_the_plugin(tmp_path):
         results.runs.loc[c, "hv"] = results.runs.loc[c, "hv"].iloc[0]
     text = build_report(results, tmp_path, figures=False).path.read_text()
     assert "C is deterministic: of the 8 runs stored on 2 problem(s), one per problem" in text
+
+
+def test_a_sensitivity_cell_counts_its_timeouts_apart(tmp_path):
+    """Run 0 of nsga2 on exp[lines=4] timed out: its cell's mean is over the other runs,
+    and the cell says one timed out."""
+    from test_report import make_grid_results
+
+    results = make_grid_results()
+    runs = results.runs
+    stopped = (
+        (runs["problem"] == "exp[lines=4]") & (runs["algorithm"] == "nsga2") & (runs["run"] == 0)
+    )
+    results.runs.loc[stopped, ["status", "error"]] = ["timeout", "timed out after 10 s"]
+    cell = runs[(runs["problem"] == "exp[lines=4]") & (runs["algorithm"] == "nsga2")]
+    report = build_report(results, tmp_path, baseline="nsga2", figures=False)
+    means = _csv(tmp_path, "exp-sensitivity-hv_ratio").set_index(["problem", "algorithm"])
+    row = means.loc[("exp[lines=4]", "nsga2")]
+    assert row["timeouts"] == 1 and row["n"] == len(cell) - 1
+    assert row["mean"] == pytest.approx(cell.loc[~stopped[cell.index], "hv_ratio"].mean())
+    assert " (1 timed out) |" in _markdown(report, "exp-sensitivity-hv_ratio")
