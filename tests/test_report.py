@@ -653,7 +653,7 @@ def test_ablation_table_reads_each_variant_against_the_baseline(grid_built):
     # the baseline beats every variant here, significantly on the hypervolume
     assert set(_csv(out, "plain-ablation")["hv_mark"].dropna()) == {"\u2212"}
     tex = (out / "tables" / "plain-ablation.tex").read_text()
-    assert r"\multicolumn{4}{c}{HV ratio}" in tex and r"\cmidrule(lr){3-6}" in tex
+    assert r"\multicolumn{4}{c}{HV ratio}" in tex and r"\cmidrule(lr){5-8}" in tex
 
 
 def test_ranks_include_the_reference_indicators(grid_built):
@@ -760,12 +760,15 @@ def test_a_study_without_reference_or_grids_reports_as_before(built, smoke):
         assert not any(name.endswith("sensitivity") for name in report.figures)
         for p in _labels(results)[0]:
             summary = _csv(out, f"{slug(p)}-summary")
+            # the smoke study's store records CPU time, the synthetic one does not
+            cpu = {"cpu_time"} if results is smoke[0] else set()
             assert set(summary["indicator"]) == {
                 "hv",
                 "spacing",
                 "front_size",
                 "n_evals",
                 "wall_time",
+                *cpu,
             }
             assert "reference (" not in report.figures[f"{slug(p)}-fronts"]["svg"].read_text()
 

@@ -19,15 +19,19 @@ from .data import (
     ScenarioData,
     algorithm_labels,
     algorithm_variants,
+    deterministic_algorithms,
     grid_text,
     has_grids,
+    one_run_of_deterministic,
     params_text,
     problem_labels,
     problem_variants,
     reference_provider,
 )
 from .formats import Table
+from .machine import machine_lines
 from .palette import algorithm_colors
+from .runtime import run_curves
 from .suite import (
     _attainment,
     _critical_difference,
@@ -206,6 +210,7 @@ def _build_report(
 ) -> Report:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    results, once_notes = one_run_of_deterministic(results)
     algorithms = algorithm_labels(results)
     problems = problem_labels(results)
     if not algorithms or not problems:
@@ -214,7 +219,7 @@ def _build_report(
         baseline = results.study.baseline
     baseline = _check_baseline(baseline, algorithms)
     colors = algorithm_colors(algorithms)
-    tidy = results.tidy()
+    tidy = tables.with_cpu_time(results, results.tidy())
     report = Report(out / "report.md")
     w = _Writer(out, figures=figures)
     study = results.study
@@ -224,10 +229,10 @@ def _build_report(
     for line in incomplete_lines(counts):
         w(line, "")
         report.notes.append(line.replace("**", ""))
-    for line in results.merge_notes:
+    for line in [*results.merge_notes, *once_notes]:
         w(f"- {line}")
         report.notes.append(line)
-    if results.merge_notes:
+    if results.merge_notes or once_notes:
         w("")
     if study.description:
         w(study.description, "")
@@ -278,7 +283,15 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
     counts = runs["status"].value_counts()
     status = ", ".join(f"{counts[s]} {s}" for s in counts.index) or "none"
     w("## Study", "")
-    w(f"- Runs per algorithm and problem: {study.runs}; base seed: {study.seed}")
+    once = sorted(deterministic_algorithms(results))
+    w(
+        f"- Runs per algorithm and problem: {study.runs}; base seed: {study.seed}"
+        + (
+            f"; 1 run (deterministic) of {', '.join(once)}, whose front depends on no seed"
+            if once
+            else ""
+        )
+    )
     w(f"- Jobs in the store: {len(runs)} ({status})")
     ref = ScenarioData(results, problems[0]).ref_text
     w(f"- Hypervolume reference point: {ref}")
@@ -292,6 +305,8 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
         f"- Baseline of the tests: {baseline}; significance level {alpha:g}, Holm-corrected "
         "over each family of comparisons"
     )
+    for line in machine_lines(results):
+        w(line)
     w("", "| algorithm | plugin | parameters | budget |", "|---|---|---|---|")
     entries = {a.label: a for a in study.algorithms}
     for label in algorithms:
@@ -330,11 +345,22 @@ def _failures(w, report, results) -> None:
     if table.data.empty:
         w("Every run finished with status ok.", "")
         return
-    w(
-        f"{len(table.data)} run(s) did not finish; they are left out of every table and figure "
-        "below (the tables count them in *runs (ok / all)*).",
-        "",
-    )
+    timeouts = int((table.data["status"] == "timeout").sum())
+    failed = len(table.data) - timeouts
+    parts = []
+    if failed:
+        parts.append(
+            f"{failed} run(s) failed with an error; they are left out of every table and "
+            "figure below (the tables count them in *runs (ok / all)*)."
+        )
+    if timeouts:
+        parts.append(
+            f"{timeouts} run(s) were stopped at the study's timeout. They are censored, not "
+            "scored: every summary table counts them in its *timeouts* column and in no mean "
+            "or median, and the runtime views count them as not reaching the targets they "
+            "had not reached, with the time they spent."
+        )
+    w(" ".join(parts), "")
     w.table(report, table, heading="###")
 
 
@@ -360,10 +386,15 @@ def _scenario(
                 w(f"- **{a} was not run on this scenario (the store holds no run of it).**")
             else:
                 row = counts[(counts["problem"] == data.label) & (counts["algorithm"] == a)]
-                w(
-                    f"- **{a} has no successful run on this scenario: all "
-                    f"{int(row['failed'].iloc[0])} of its runs failed.**"
+                failed, stopped = int(row["failed"].iloc[0]), int(row["timeout"].iloc[0])
+                how = (
+                    f"all {failed} of its runs failed"
+                    if not stopped
+                    else "its run timed out"
+                    if failed == 1
+                    else f"all {failed} of its runs failed or timed out ({stopped} timed out)"
                 )
+                w(f"- **{a} has no successful run on this scenario: {how}.**")
     if empty or any(data.n_ok(a) == 0 for a in data.algorithms):
         w("")
 
@@ -391,7 +422,8 @@ def _scenario(
     w.table(report, tables.hypervolume_table(data, tidy))
     tests, notes = tables.baseline_tests(data, tidy, baseline=baseline, alpha=alpha)
     summary, _ = tables.summary_table(data, tidy, baseline=baseline, alpha=alpha, tests=tests)
-    common_budget_column(summary, data)
+    curves = run_curves(data)
+    common_budget_column(summary, data, curves)
     w.table(report, summary)
     for note in notes:
         w(f"_{note}_", "")
@@ -423,13 +455,19 @@ def _scenario(
         f"{data.label}: the front of each algorithm's best run over all runs' points "
         f"(faded){reference}",
     )
+    over = (
+        "CPU seconds"
+        if fig.convergence_clock(curves) == "cpu"
+        else "evaluations (the store records no CPU time; evaluations of different cost "
+        "units compare only as far as they count the same thing)"
+    )
     w.figure(
         report,
         "convergence",
-        lambda: fig.convergence_figure(data, colors),
+        lambda: fig.convergence_figure(data, colors, curves),
         f"{slug}-convergence",
-        f"{data.label}: hypervolume of the feasible front against evaluations, median "
-        "and interquartile range over the runs",
+        f"{data.label}: hypervolume of the feasible front against {over}, median "
+        "and interquartile range over the finished runs",
     )
     if len(data.algorithms) >= 2:
         w.figure(
@@ -439,7 +477,7 @@ def _scenario(
             f"{slug}-coverage",
             f"{data.label}: set coverage C(row, column)",
         )
-    hits = _fixed_target(w, report, data, colors)
+    hits = _fixed_target(w, report, data, colors, curves)
     _attainment(w, report, data, colors, baseline)
     return hits
 
