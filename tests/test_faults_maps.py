@@ -11,6 +11,8 @@ import pytest
 from strategies import path_planning
 
 from pathbench.cli import main
+from pathbench.errors import ValidationError
+from pathbench.registry import get_registry
 
 mapfiles = path_planning("mapfiles")
 
@@ -216,3 +218,39 @@ def test_a_moving_ai_map_with_fewer_rows_or_other_widths_is_refused(tmp_path, ca
     code, _, err = validate(capsys, path)
     assert code == 1
     one_clear_line(err, "m.map: line 6: 3 cells, the header says width 2")
+
+
+# -- scenarios of many obstacles ---------------------------------------------------------
+
+
+def _squares(n: int) -> list[dict]:
+    return [
+        {"vertices": [[i % 90 + 0.1, 1.0], [i % 90 + 0.4, 1.0], [i % 90 + 0.4, 1.3]]}
+        for i in range(n)
+    ]
+
+
+def test_a_scenario_beyond_the_obstacle_limit_is_refused_before_any_polygon_is_built(
+    monkeypatch,
+):
+    scenario = path_planning("scenario")
+    data = {"start": [0.0, 0.0], "target": [100.0, 0.0], "obstacles": _squares(10_001)}
+    built = []
+    monkeypatch.setattr(scenario.shapely, "Polygon", lambda *a: built.append(a))
+    with pytest.raises(ValidationError) as info:
+        scenario.parse_scenario(data, origin="many.toml")
+    assert "10,001 obstacles" in str(info.value) and "10,000" in str(info.value)
+    assert built == []
+
+
+def test_a_scenario_file_beyond_the_size_limit_is_refused_unread(tmp_path):
+    scenario = path_planning("scenario")
+    path = tmp_path / "huge.toml"
+    path.write_bytes(b"# " + b"x" * scenario.MAX_FILE_BYTES + b"\n")
+    with pytest.raises(ValidationError, match=r"huge\.toml: .* bytes, beyond .* limit"):
+        scenario.read_toml(path)
+
+
+def test_the_random_family_is_held_to_the_obstacle_limit():
+    with pytest.raises(ValidationError, match="at most 10,000"):
+        get_registry().load_problem("random", obstacles=100_000)

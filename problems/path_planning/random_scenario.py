@@ -23,7 +23,7 @@ import shapely
 from pathbench.errors import ValidationError
 
 from .model import PathPlanningProblem
-from .scenario import DEFAULTS, parse_scenario
+from .scenario import DEFAULTS, MAX_OBSTACLES, parse_scenario
 
 __all__ = ["random_scenario_data", "random_problem"]
 
@@ -112,6 +112,12 @@ def random_scenario_data(
     """The scenario data (the TOML structure) of one member of the family."""
     reasons: list[str] = []
     n_obstacles = _count(obstacles, "obstacles", reasons)
+    if n_obstacles > MAX_OBSTACLES:
+        reasons.append(
+            f"random: parameter obstacles must be at most {MAX_OBSTACLES:,} (pathbench's "
+            f"limit), got {n_obstacles:,}"
+        )
+        n_obstacles = 0
     n_sources = _count(sources, "sources", reasons)
     seed = _count(seed, "seed", reasons)
     lines = _count(lines, "lines", reasons, minimum=1)

@@ -88,6 +88,13 @@ DEFAULTS: dict[str, Any] = {
 MAX_LINES = 1_000
 MAX_ROWS = 100_000
 MAX_CELLS = 1_000_000
+# Obstacles too are bounded beyond any scenario we know of (the suites' largest has 90):
+# building the world costs about 0.25 ms of CPU per obstacle, and reading a file of
+# 100,000 of them took about a minute and 690 MB before it could be refused. The file
+# size is checked before parsing, the counts before any polygon is built.
+MAX_OBSTACLES = 10_000
+MAX_VERTICES = 100_000
+MAX_FILE_BYTES = 4 * 2**20
 
 # Keyword overrides accepted by the factories, and the field each replaces.
 OVERRIDES = {
@@ -339,6 +346,12 @@ def read_toml(path: Path) -> dict:
     """The parsed TOML of ``path``; a syntax error becomes a ValidationError naming the file."""
     path = Path(path)
     try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ValidationError(
+                f"{path.name}: {size:,} bytes, beyond pathbench's limit of {MAX_FILE_BYTES:,} "
+                "bytes for a scenario file"
+            )
         with path.open("rb") as fh:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
@@ -556,8 +569,19 @@ def _read_danger(data: dict, fields: _Fields):
 def _read_obstacles(data: dict, start, target, fields: _Fields) -> list:
     """``[[obstacles]]``: the valid polygons' vertices; S and T must lie outside each."""
     reasons = fields.reasons
-    obstacles = []
-    for k, table in enumerate(_tables(data.get("obstacles", []), "obstacles", reasons)):
+    obstacles: list = []
+    tables = _tables(data.get("obstacles", []), "obstacles", reasons)
+    vertices_given = sum(
+        len(t["vertices"]) for t in tables if isinstance(t.get("vertices"), (list, tuple))
+    )
+    if len(tables) > MAX_OBSTACLES or vertices_given > MAX_VERTICES:
+        reasons.add(
+            "obstacles",
+            f"{len(tables):,} obstacles with {vertices_given:,} vertices in all, beyond "
+            f"pathbench's limits of {MAX_OBSTACLES:,} obstacles and {MAX_VERTICES:,} vertices",
+        )
+        return obstacles
+    for k, table in enumerate(tables):
         where = f"obstacles[{k}]"
         reasons.unknown_keys(table, OBSTACLE_KEYS, what="key", where=where)
         if "vertices" not in table:
