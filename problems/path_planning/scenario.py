@@ -88,7 +88,7 @@ DEFAULTS: dict[str, Any] = {
 MAX_LINES = 1_000
 MAX_ROWS = 100_000
 MAX_CELLS = 1_000_000
-# Obstacles too are bounded beyond any scenario we know of (the suites' largest has 90):
+# Obstacles too are bounded beyond any scenario we know of (the suites' largest has 45):
 # building the world costs about 0.25 ms of CPU per obstacle, and reading a file of
 # 100,000 of them took about a minute and 690 MB before it could be refused. The file
 # size is checked before parsing, the counts before any polygon is built.
