@@ -2,12 +2,19 @@
 
 from __future__ import annotations
 
-from .front import SweepFront, admissible_radii, danger_levels, length_danger, sweep
+from .front import (
+    SweepFront,
+    admissible_radii,
+    anytime_order,
+    danger_levels,
+    length_danger,
+    sweep,
+)
 from .grid import RasterPlanner
 from .lines import grid_world
 from .simplify import reduce_vertices
 from .solver import DangerSweep
-from .visibility import circumscribed_polygons, shortest_path
+from .visibility import VisibilityGraph, circumscribed_polygons, shortest_path
 from .worlds import PlainWorld, RasterData, free_path_front, plain_world, polygon_checker
 
 __all__ = [
@@ -16,7 +23,9 @@ __all__ = [
     "RasterData",
     "RasterPlanner",
     "SweepFront",
+    "VisibilityGraph",
     "admissible_radii",
+    "anytime_order",
     "circumscribed_polygons",
     "danger_levels",
     "free_path_front",

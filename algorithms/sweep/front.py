@@ -28,6 +28,7 @@ __all__ = [
     "DISC_MARGIN",
     "SweepFront",
     "admissible_radii",
+    "anytime_order",
     "danger_levels",
     "length_danger",
     "sweep",
@@ -113,13 +114,47 @@ Planner = Callable[[np.ndarray, np.ndarray], "np.ndarray | None"]
 Checker = Callable[[np.ndarray], bool]
 
 
-def sweep(planner: Planner, checker: Checker, sources, beta: float, caps) -> SweepFront:
+def anytime_order(n: int) -> list[int]:
+    """The order in which the ``n`` sorted caps are visited: both ends first, then bisection.
+
+    The last cap (1: no disc, the shortest path) and the first (0: no danger)
+    come first; then, breadth first, the middle cap of each gap between caps
+    already visited. Stopped after any number of caps, the caps visited are
+    spread over the whole range, so the front found spans it.
+    """
+    if n <= 0:
+        return []
+    order = [n - 1] if n == 1 else [n - 1, 0]
+    gaps = [(0, n - 1)]
+    while gaps:
+        nxt = []
+        for lo, hi in gaps:
+            if hi - lo < 2:
+                continue
+            mid = (lo + hi) // 2
+            order.append(mid)
+            nxt += [(lo, mid), (mid, hi)]
+        gaps = nxt
+    return order
+
+
+def sweep(
+    planner: Planner,
+    checker: Checker,
+    sources,
+    beta: float,
+    caps,
+    stop: Callable[[], bool] | None = None,
+) -> SweepFront:
     """Run ``planner(centres, radii)`` for every cap and keep the non-dominated checked paths.
 
     ``planner`` returns a polyline avoiding the open discs (or None);
     ``checker(path)`` is the exact feasibility check of the world (obstacles
     and bounds; the discs need no check, the danger is evaluated exactly).
-    ``sources`` is ``(positions (K, 2), d_min (K,), d_max (K,))``.
+    ``sources`` is ``(positions (K, 2), d_min (K,), d_max (K,))``. The caps
+    are visited in :func:`anytime_order`; ``stop()``, when given, is asked
+    before each cap after the first, and a True ends the sweep there (the
+    front of the caps visited is returned; ``info["stopped"]`` says so).
     """
     positions, d_min, d_max = (np.asarray(a, dtype=float) for a in sources)
     positions = positions.reshape(-1, 2)
@@ -128,7 +163,15 @@ def sweep(planner: Planner, checker: Checker, sources, beta: float, caps) -> Swe
     found_caps: list[float] = []
     infeasible = unreachable = 0
     planned: dict[bytes, np.ndarray | None] = {}  # caps with the same discs share one search
-    for tau in caps:
+    caps = np.asarray(caps, dtype=float)
+    visited = 0
+    stopped = False
+    for index in anytime_order(len(caps)):
+        if visited and stop is not None and stop():
+            stopped = True
+            break
+        visited += 1
+        tau = caps[index]
         radii = admissible_radii(float(tau), d_min, d_max, beta)
         active = radii > 0
         key = np.where(active, radii, 0.0).tobytes()
@@ -144,9 +187,16 @@ def sweep(planner: Planner, checker: Checker, sources, beta: float, caps) -> Swe
         paths.append(path)
         rows.append(length_danger(path, positions, d_min, d_max, beta))
         found_caps.append(float(tau))
+    # Back in the caps' order, so that the front does not depend on the order of the visits.
+    by_cap = np.argsort(np.asarray(found_caps, dtype=float), kind="stable")
+    paths = [paths[i] for i in by_cap]
+    rows = [rows[i] for i in by_cap]
+    found_caps = [found_caps[i] for i in by_cap]
     F = np.asarray(rows, dtype=float).reshape(-1, 2)
     info = {
         "caps": len(caps),
+        "caps_visited": visited,
+        "stopped": stopped,
         "searches": len(planned),
         "unreachable": unreachable,
         "rejected": infeasible,

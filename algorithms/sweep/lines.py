@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize
 
+from .blas import one_blas_thread
 from .front import DISC_MARGIN, admissible_radii, length_danger
 from .worlds import PlainWorld
 
@@ -305,7 +306,8 @@ def lines_candidates(problem, X, caps) -> np.ndarray:
             if done:  # a local optimum the cap never constrained: a higher cap keeps it
                 results.append((y0, True))
                 continue
-            y = polish_lines(problem, y0, float(tau))
+            with one_blas_thread():
+                y = polish_lines(problem, y0, float(tau))
             if y is None or not lines_feasible(problem, y):
                 results.append((y0, False))
             else:

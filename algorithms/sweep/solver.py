@@ -19,7 +19,7 @@ from .lines import (
     rounding_depth,
 )
 from .simplify import disc_free, reduce_vertices
-from .visibility import shortest_path
+from .visibility import VisibilityGraph
 from .worlds import free_path_front, plain_world
 
 __all__ = ["DangerSweep"]
@@ -106,12 +106,21 @@ class DangerSweep(Algorithm):
         self.levels = int(levels)
         self.sides = int(sides)
 
-    def free_front(self, problem):
-        """The sweep's front in the planning frame (S-T for "lines", world otherwise)."""
+    def free_front(self, problem, graph: VisibilityGraph | None = None, stop=None):
+        """The sweep's front in the planning frame (S-T for "lines", world otherwise).
+
+        ``graph`` is the planning world's visibility graph when already built
+        (:meth:`planning_graph`), ``stop`` the early stop between caps.
+        """
         if _is_lines(problem):
             world = grid_world(problem)
             return free_path_front(
-                world, levels=self.levels, sides=self.sides, depth=rounding_depth(world)
+                world,
+                levels=self.levels,
+                sides=self.sides,
+                depth=rounding_depth(world),
+                graph=graph,
+                stop=stop,
             )
         world = problem.world
 
@@ -119,21 +128,39 @@ class DangerSweep(Algorithm):
             return bool(world.exact_feasible(np.asarray(path, float)[None])[0])
 
         return free_path_front(
-            plain_world(world), levels=self.levels, sides=self.sides, checker=exact
+            plain_world(world),
+            levels=self.levels,
+            sides=self.sides,
+            checker=exact,
+            graph=graph,
+            stop=stop,
         )
 
-    def box_front(self, problem):
+    @staticmethod
+    def planning_graph(problem) -> VisibilityGraph | None:
+        """The visibility graph of the world the sweep plans in (None on a raster): built once
+        per run, shared by every cap (and, on "lines" problems, by both sweeps)."""
+        if _is_lines(problem):
+            world = grid_world(problem)
+        else:
+            world = plain_world(problem.world)
+            if world.raster is not None:
+                return None
+        return VisibilityGraph(world.start, world.target, world.bounds, world.polygons)
+
+    def box_front(self, problem, graph: VisibilityGraph | None = None, stop=None):
         """On a "lines" problem: the sweep with each disc replaced by its column boxes.
 
         Those paths bend only on the lines, so they are encoded exactly and
         their chords avoid the discs; they start the polishing (``lines.py``).
         """
         world = grid_world(problem)
-        obstacles = world.polygons
+        if graph is None:
+            graph = VisibilityGraph(world.start, world.target, world.bounds, world.polygons)
+        vis = graph
 
         def planner(centres, radii):
-            boxes = column_boxes(problem, centres, radii)
-            return shortest_path(world.start, world.target, world.bounds, obstacles + tuple(boxes))
+            return vis.shortest_path(column_boxes(problem, centres, radii))
 
         return sweep(
             planner,
@@ -141,7 +168,21 @@ class DangerSweep(Algorithm):
             (world.positions, world.d_min, world.d_max),
             world.beta,
             danger_levels(world.beta, self.levels),
+            stop=stop,
         )
+
+    @staticmethod
+    def stop_rule(problem, budget):
+        """The early stop of a run: a predicate asked between caps, True once the run's seconds
+        budget (``budget.kind == "seconds"``) is spent in CPU time (``problem.cpu_time()``);
+        None under any other budget (the sweep then visits every cap)."""
+        seconds = getattr(budget, "seconds", None)
+        if getattr(budget, "kind", None) != "seconds" or seconds is None:
+            return None
+        clock = getattr(problem, "cpu_time", None)
+        if clock is None:
+            return None
+        return lambda: clock() >= seconds
 
     def _encode(self, problem, paths, caps=None):
         if _is_lines(problem):
@@ -185,7 +226,9 @@ class DangerSweep(Algorithm):
     def _run(self, problem, *, rng, seed, budget, callback):
         inner = _path_problem(problem)
         lines = _is_lines(inner)
-        front = self.free_front(inner)
+        stop = self.stop_rule(problem, budget)
+        graph = self.planning_graph(inner)
+        front = self.free_front(inner, graph, stop)
         X = np.empty((0, problem.n_var))
         caps = front.caps
         if front.paths:
@@ -195,7 +238,7 @@ class DangerSweep(Algorithm):
             caps = caps[ok]
         encoded = len(X)
         if lines:
-            boxed = self.box_front(inner)
+            boxed = self.box_front(inner, graph, stop)
             if boxed.paths:
                 Xb, okb = encode_lines(inner, boxed.paths)
                 X = np.vstack([X, Xb[okb]])

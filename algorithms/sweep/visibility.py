@@ -128,7 +128,16 @@ def _strictly_in_blocked_cone(vx, vy, w, prev, nxt):
     return np.where(ab > ANGLE_TOL, narrow, np.where(ab < -ANGLE_TOL, wide, straight & (dot < 0)))
 
 
-def segments_blocked(a, b, rings) -> np.ndarray:
+def edge_index(rings):
+    """``(w, prev, nxt, tree)`` of ``rings``: their vertices and an R-tree of their edges, for
+    :func:`segments_blocked` (built once when the same rings are tested many times)."""
+    w, prev, nxt = _boundary(rings)
+    edges = shapely.linestrings(np.stack([w, nxt], axis=1)) if len(w) else np.empty(0, object)
+    assert isinstance(edges, np.ndarray)  # coordinates (n, 2, 2) give n lines, not one
+    return w, prev, nxt, shapely.STRtree(edges)
+
+
+def segments_blocked(a, b, rings, index=None) -> np.ndarray:
     """``(M,)`` True where segment ``a[i] -> b[i]`` enters the blocked side of ``rings``.
 
     ``rings`` are oriented with the free side on the left (see :func:`blocked_rings`).
@@ -138,10 +147,11 @@ def segments_blocked(a, b, rings) -> np.ndarray:
     leaves that end toward the blocked side; one shorter than the tolerance
     never is (its ends are free). Segments lying wholly inside the
     blocked region are not detected here: their ends are never free. Only
-    (segment, edge) pairs whose bounding boxes meet are examined.
+    (segment, edge) pairs whose bounding boxes meet are examined. ``index``
+    is :func:`edge_index` of ``rings`` when already built.
     """
     a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
-    w, prev, nxt = _boundary(rings)
+    w, prev, nxt, tree = edge_index(rings) if index is None else index
     blocked = np.zeros(len(a), dtype=bool)
     if len(a) == 0 or len(w) == 0:
         return blocked
@@ -149,9 +159,6 @@ def segments_blocked(a, b, rings) -> np.ndarray:
     tol = ANGLE_TOL * scale
     slo, shi = np.minimum(a, b) - tol, np.maximum(a, b) + tol
     # (segment, edge) pairs whose bounding boxes meet, from an R-tree of the edges.
-    edges = shapely.linestrings(np.stack([w, nxt], axis=1))
-    assert isinstance(edges, np.ndarray)  # coordinates (n, 2, 2) give n lines, not one
-    tree = shapely.STRtree(edges)
     si, ei = tree.query(shapely.box(slo[:, 0], slo[:, 1], shi[:, 0], shi[:, 1]))
     order = np.lexsort((ei, si))
     si, ei = si[order], ei[order]
@@ -314,3 +321,190 @@ def shortest_path(start, target, bounds, polygons) -> np.ndarray | None:
     while order[-1] != 0:
         order.append(int(pred[order[-1]]))
     return nodes[order[::-1]].copy()
+
+
+def _reflex(w, prev, nxt, bounds) -> np.ndarray:
+    """Which ring vertices are reflex vertices of the free space inside the closed bounds."""
+    turn = _cross(*(w - prev).T, *(nxt - w).T)
+    reflex = turn < -ANGLE_TOL * np.hypot(*(w - prev).T) * np.hypot(*(nxt - w).T)
+    xmin, ymin, xmax, ymax = bounds
+    slack = ANGLE_TOL * max(1.0, abs(xmin), abs(ymin), abs(xmax), abs(ymax))
+    reflex &= (w[:, 0] >= xmin - slack) & (w[:, 0] <= xmax + slack)
+    reflex &= (w[:, 1] >= ymin - slack) & (w[:, 1] <= ymax + slack)
+    return reflex
+
+
+def _core(blocked, scale: float):
+    """``blocked`` shrunk by a margin (so that rounding on a boundary edge never counts), for
+    the quick necessary test of :func:`_visible`."""
+    core = shapely.buffer(blocked, -1e-7 * max(1.0, scale), join_style="mitre")
+    shapely.prepare(core)
+    return core
+
+
+def _visible(a, b, core, rings, index) -> np.ndarray:
+    """``(M,)`` True where segment ``a[i] -> b[i]`` enters no interior of the blocked region.
+
+    A quick necessary test first: a segment that meets ``core`` (the region
+    shrunk by a margin) is not free; the others are tested exactly
+    (:func:`segments_blocked`).
+    """
+    if len(a) == 0:
+        return np.zeros(0, dtype=bool)
+    inside = shapely.intersects(core, shapely.linestrings(np.stack([a, b], axis=1)))
+    visible = np.zeros(len(a), dtype=bool)
+    rest = np.flatnonzero(~inside)
+    chunk = 20_000
+    for lo in range(0, len(rest), chunk):
+        sl = rest[lo : lo + chunk]
+        visible[sl] = ~segments_blocked(a[sl], b[sl], rings, index)
+    return visible
+
+
+def _tangent_at(w, prev, nxt, other) -> np.ndarray:
+    """Whether segment ``w[k] -> other[k]`` is tangent at the boundary vertex ``w[k]`` (its ring
+    neighbours ``prev[k]``, ``nxt[k]`` on one closed side of the segment's line)."""
+    v = other - w
+    v = v / np.hypot(v[:, 0], v[:, 1])[:, None]
+    p, q = prev - w, nxt - w
+    sp = _cross(v[:, 0], v[:, 1], p[:, 0], p[:, 1]) / np.hypot(p[:, 0], p[:, 1])
+    sq = _cross(v[:, 0], v[:, 1], q[:, 0], q[:, 1]) / np.hypot(q[:, 0], q[:, 1])
+    return ~(((sp > ANGLE_TOL) & (sq < -ANGLE_TOL)) | ((sp < -ANGLE_TOL) & (sq > ANGLE_TOL)))
+
+
+def _dijkstra_path(nodes, i, j) -> np.ndarray | None:
+    """The shortest path from node 0 to node 1 over the undirected edges ``(i, j)``."""
+    n = len(nodes)
+    weight = np.hypot(*(nodes[j] - nodes[i]).T)
+    graph = coo_matrix((weight, (i, j)), shape=(n, n)).tocsr()
+    # scipy-stubs' dijkstra takes no int ``indices``; scipy does (a scalar source).
+    dist, pred = dijkstra(  # type: ignore[call-overload]
+        graph, directed=False, indices=0, return_predecessors=True
+    )
+    if not np.isfinite(dist[1]):
+        return None
+    order = [1]
+    while order[-1] != 0:
+        order.append(int(pred[order[-1]]))
+    return nodes[order[::-1]].copy()
+
+
+class VisibilityGraph:
+    """The reduced visibility graph of one world's obstacles, built once; a shortest path for
+    any set of extra polygons (the discs of a cap) by adding only what they change.
+
+    The map's part -- the union of the obstacles with the blocked outside, its
+    reflex vertices, S and T, and the visible pairs among them tangent at both
+    ends -- is built in the constructor (and an R-tree of its edges). For a
+    set of extra polygons (:meth:`shortest_path`), the nodes are the map's
+    nodes outside the extras' union and the reflex vertices of that union
+    outside the map's blocked region (the free space of the union of both has
+    no other reflex vertex: where a boundary of one crosses the other's, the
+    blocked angle is above 180 degrees); the edges are the map's edges that no
+    extra polygon blocks (only those whose segment meets the extras' union are
+    tested) and the pairs with an extra node that are tangent at both ends and
+    blocked neither by the map nor by the extras. Each test is that of
+    :func:`shortest_path` (``segments_blocked`` on the one region or the
+    other), so the path is the same as from :func:`shortest_path` on the
+    obstacles and the extras together, except where an extra polygon and an
+    obstacle touch along an edge or at a point, which the two regions' tests
+    see apart (a segment may then pass between them): every path found is
+    checked exactly by the caller.
+    """
+
+    def __init__(self, start, target, bounds, polygons):
+        self.start = np.asarray(start, float).reshape(2)
+        self.target = np.asarray(target, float).reshape(2)
+        xmin, ymin, xmax, ymax = (float(v) for v in bounds)
+        self.bounds = (xmin, ymin, xmax, ymax)
+        blocked, rings = blocked_rings(list(polygons) + frame_polygons(self.bounds))
+        self.blocked = blocked
+        shapely.prepare(self.blocked)
+        self.rings = rings
+        self.index = edge_index(rings)
+        w, prev, nxt = self.index[:3]
+        ends = shapely.points(np.vstack([self.start, self.target]))
+        box = shapely.box(*self.bounds)
+        self.ends_free = bool(
+            shapely.covers(box, ends).all() and not shapely.contains(blocked, ends).any()
+        )
+        reflex = _reflex(w, prev, nxt, self.bounds)
+        self.nodes = np.vstack([self.start, self.target, w[reflex]])
+        self.prev = np.vstack([self.start, self.target, prev[reflex]])
+        self.next = np.vstack([self.start, self.target, nxt[reflex]])
+        self.is_vertex = np.r_[False, False, np.ones(int(reflex.sum()), dtype=bool)]
+        self.scale = max(1.0, float(np.abs(w).max(initial=0.0)))
+        self.core = _core(blocked, self.scale)
+        n = len(self.nodes)
+        i, j = np.triu_indices(n, k=1)
+        distinct = np.hypot(*(self.nodes[j] - self.nodes[i]).T) > 0
+        i, j = i[distinct], j[distinct]
+        keep = _tangent(self.nodes, self.is_vertex, self.prev, self.next, i, j)
+        keep &= _tangent(self.nodes, self.is_vertex, self.prev, self.next, j, i)
+        i, j = i[keep], j[keep]
+        visible = _visible(self.nodes[i], self.nodes[j], self.core, rings, self.index)
+        self.edges = (i[visible], j[visible])
+        lines = shapely.linestrings(
+            np.stack([self.nodes[self.edges[0]], self.nodes[self.edges[1]]], 1)
+        )
+        self.edge_tree = shapely.STRtree(np.asarray(lines).reshape(-1))
+
+    def shortest_path(self, extras=()) -> np.ndarray | None:
+        """The shortest polyline from S to T avoiding the obstacles and the ``extras`` polygons'
+        interiors, or None (S or T not free, or no path)."""
+        if not self.ends_free:
+            return None
+        if np.array_equal(self.start, self.target):
+            return np.vstack([self.start, self.target])
+        extras = [np.asarray(p, float) for p in extras if len(p) >= 3]
+        if not extras:
+            return _dijkstra_path(self.nodes, *self.edges)
+        ext_blocked, ext_rings = blocked_rings(extras)
+        shapely.prepare(ext_blocked)
+        if shapely.contains_xy(ext_blocked, *np.vstack([self.start, self.target]).T).any():
+            return None
+        ext_index = edge_index(ext_rings)
+        ew, eprev, enxt = ext_index[:3]
+        ext_core = _core(ext_blocked, self.scale)
+        # The map's nodes and edges that stay.
+        alive = ~shapely.contains_xy(ext_blocked, *self.nodes.T)
+        alive[:2] = True
+        i, j = self.edges
+        ok = alive[i] & alive[j]
+        near = self.edge_tree.query(ext_blocked, predicate="intersects")
+        near = near[ok[near]]
+        ok[near] = _visible(
+            self.nodes[i[near]], self.nodes[j[near]], ext_core, ext_rings, ext_index
+        )
+        i, j = i[ok], j[ok]
+        # The extras' reflex vertices outside the map's blocked region.
+        reflex = _reflex(ew, eprev, enxt, self.bounds)
+        reflex &= ~shapely.contains_xy(self.blocked, *ew.T)
+        xw, xp, xn = ew[reflex], eprev[reflex], enxt[reflex]
+        n, m = len(self.nodes), len(xw)
+        if m:
+            base = np.flatnonzero(alive)
+            # Extra node a -> map node b, and extra node a -> extra node b (a < b).
+            ea, eb = np.repeat(np.arange(m), len(base)), np.tile(base, m)
+            pa, pb = np.triu_indices(m, k=1)
+            a_idx = np.concatenate([ea, pa])
+            b_all = np.concatenate([eb, n + pb])
+            nodes = np.vstack([self.nodes, xw])
+            prev = np.vstack([self.prev, xp])
+            nxt = np.vstack([self.next, xn])
+            is_vertex = np.r_[self.is_vertex, np.ones(m, dtype=bool)]
+            a_all = n + a_idx
+            distinct = np.hypot(*(nodes[b_all] - nodes[a_all]).T) > 0
+            a_all, b_all = a_all[distinct], b_all[distinct]
+            keep = _tangent(nodes, is_vertex, prev, nxt, a_all, b_all)
+            keep &= _tangent(nodes, is_vertex, prev, nxt, b_all, a_all)
+            a_all, b_all = a_all[keep], b_all[keep]
+            A, B = nodes[a_all], nodes[b_all]
+            vis = _visible(A, B, ext_core, ext_rings, ext_index)
+            sel = np.flatnonzero(vis)
+            vis[sel] = _visible(A[sel], B[sel], self.core, self.rings, self.index)
+            i = np.concatenate([i, a_all[vis]])
+            j = np.concatenate([j, b_all[vis]])
+        else:
+            nodes = self.nodes
+        return _dijkstra_path(nodes, i, j)

@@ -17,7 +17,7 @@ from pathbench import ValidationError
 
 from .front import SweepFront, danger_levels, sweep
 from .grid import RasterPlanner
-from .visibility import circumscribed_polygons, frame_polygons, shortest_path
+from .visibility import VisibilityGraph, circumscribed_polygons, frame_polygons
 
 __all__ = ["PlainWorld", "RasterData", "free_path_front", "plain_world", "polygon_checker"]
 
@@ -94,7 +94,14 @@ def plain_world(world) -> PlainWorld:
 
 
 def free_path_front(
-    world: PlainWorld, *, levels: int = 64, sides: int = 64, checker=None, depth: float = 0.0
+    world: PlainWorld,
+    *,
+    levels: int = 64,
+    sides: int = 64,
+    checker=None,
+    depth: float = 0.0,
+    graph: VisibilityGraph | None = None,
+    stop=None,
 ) -> SweepFront:
     """The non-dominated (length, danger) paths of ``world`` found by the danger sweep.
 
@@ -107,6 +114,9 @@ def free_path_front(
     ``checker(path) -> bool``, when given, is required of every path on top
     of this module's own exact check (a World's ``exact_feasible``, say).
     ``depth`` is the polygon check's tolerance (:func:`polygon_checker`).
+    ``graph`` is the world's :class:`VisibilityGraph` when already built (a
+    polygon world; it is built here otherwise), ``stop`` the sweep's early stop
+    (:func:`front.sweep`).
     """
     start, target = np.asarray(world.start, float), np.asarray(world.target, float)
     caps = danger_levels(world.beta, levels)
@@ -131,17 +141,19 @@ def free_path_front(
             return bool(inside and raster.segments_free(path[:-1], path[1:]).all())
     else:
         obstacles = tuple(np.asarray(p, float) for p in world.polygons)
+        vis = (
+            graph if graph is not None else VisibilityGraph(start, target, world.bounds, obstacles)
+        )
 
         def planner(centres, radii):
-            discs = circumscribed_polygons(centres, radii, sides)
-            return shortest_path(start, target, world.bounds, obstacles + tuple(discs))
+            return vis.shortest_path(circumscribed_polygons(centres, radii, sides))
 
         own = polygon_checker(world.bounds, obstacles, depth)
 
     def check(path) -> bool:
         return bool(own(path)) and (checker is None or bool(checker(path)))
 
-    front = sweep(planner, check, sources, world.beta, caps)
+    front = sweep(planner, check, sources, world.beta, caps, stop=stop)
     front.info.update(
         levels=levels, sides=sides, planner="raster" if world.raster is not None else "visibility"
     )
