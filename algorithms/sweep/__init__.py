@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .certify import certify, hv_upper_bound, inscribed_polygons, lower_lengths
 from .front import (
     SweepFront,
     admissible_radii,
@@ -25,12 +26,16 @@ __all__ = [
     "SweepFront",
     "VisibilityGraph",
     "admissible_radii",
+    "certify",
     "anytime_order",
     "circumscribed_polygons",
     "danger_levels",
     "free_path_front",
+    "hv_upper_bound",
+    "inscribed_polygons",
     "grid_world",
     "length_danger",
+    "lower_lengths",
     "plain_world",
     "polygon_checker",
     "reduce_vertices",

@@ -51,7 +51,7 @@ POLISH_MARGIN = 1e-7
 _ROW_EDGE = 1e-4
 
 
-def grid_world(problem) -> PlainWorld:
+def grid_world(problem, drop: float = _ROW_EDGE) -> PlainWorld:
     """The paper's grid model of a "lines" problem as a polygon world, in the S-T frame.
 
     The obstacles are the occupied cells (runs of occupied rows in a column
@@ -59,12 +59,13 @@ def grid_world(problem) -> PlainWorld:
     edge), the bounds are ``[0, L] x [y_low, y_up]``. A polyline avoiding
     them, put into the encoding (its ordinates at the lines), passes only
     free cells: within a column the chord between two lines spans no row the
-    polyline did not cross inside that column.
+    polyline did not cross inside that column. ``drop`` is that reach, in
+    rows (0: the occupied cells themselves, as the certificate needs).
     """
     occ = np.asarray(problem.occupancy, dtype=bool)  # (columns, rows)
     xs = np.asarray(problem.x_lines, dtype=float)
     ys = np.asarray(problem.y_edges, dtype=float)
-    drop = _ROW_EDGE * float(ys[1] - ys[0])
+    drop = float(drop) * float(ys[1] - ys[0])
     polygons = []
     for c in range(occ.shape[0]):
         column = np.r_[False, occ[c], False].astype(np.int8)
