@@ -10,7 +10,6 @@ rebuilt the whole graph for every cap (hypervolumes recorded from it).
 from __future__ import annotations
 
 import itertools
-import types
 
 import numpy as np
 import pytest
@@ -19,6 +18,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from test_sweep import REGISTRY, brute_shortest, path_length, shapely_free, sweep
 
+from pathbench import Budget
 from pathbench.indicators import hypervolume
 
 TOL = 1e-9
@@ -120,14 +120,21 @@ def test_a_sweep_stopped_early_keeps_both_ends_of_the_front():
     assert early.F[-1, 1] == 0.0 and early.F[-1, 0] == pytest.approx(full.F[-1, 0], rel=1e-12)
 
 
-def test_stop_rule_asks_the_cpu_clock_only_under_a_seconds_budget():
-    solver = REGISTRY.load_algorithm("danger-sweep")
-    clock = types.SimpleNamespace(cpu_time=lambda: 2.0)
-    assert solver.stop_rule(clock, types.SimpleNamespace(kind="generations", seconds=None)) is None
-    spent = solver.stop_rule(clock, types.SimpleNamespace(kind="seconds", seconds=1.5))
-    left = solver.stop_rule(clock, types.SimpleNamespace(kind="seconds", seconds=2.5))
-    assert spent is not None and spent() is True
-    assert left is not None and left() is False
+def test_a_seconds_budget_stops_the_sweep_between_caps():
+    from pathbench_plugins.problems.path_planning.suite import load_suite
+
+    (instance,) = [i for i in load_suite("pathbench-v3").instances if i.name == "paper-exp1"]
+    problem = instance.load_problem("waypoints")
+    solver = REGISTRY.load_algorithm("danger-sweep", levels=8, sides=16)
+    assert solver.stop_rule(problem, Budget(generations=3)) is None
+    full = solver.run(problem, seed=0)
+    roomy = solver.run(problem, seed=0, budget=Budget(seconds=1e6))
+    np.testing.assert_array_equal(full.F, roomy.F)
+    assert not roomy.info["stopped"] and roomy.info["caps_visited"] == roomy.info["caps"]
+    # Spent before the second cap: only the first (no cap: the shortest path) is visited.
+    spent = solver.run(problem, seed=0, budget=Budget(seconds=1e-9))
+    assert spent.info["stopped"] and spent.info["caps_visited"] == 1
+    assert len(spent.F) == 1 and spent.F[0, 0] == pytest.approx(full.F[0, 0], rel=1e-9)
 
 
 # Hypervolumes at each instance's reference point of danger-sweep (levels 8, sides 16: the suite

@@ -173,16 +173,12 @@ class DangerSweep(Algorithm):
 
     @staticmethod
     def stop_rule(problem, budget):
-        """The early stop of a run: a predicate asked between caps, True once the run's seconds
-        budget (``budget.kind == "seconds"``) is spent in CPU time (``problem.cpu_time()``);
-        None under any other budget (the sweep then visits every cap)."""
-        seconds = getattr(budget, "seconds", None)
-        if getattr(budget, "kind", None) != "seconds" or seconds is None:
+        """The early stop of a run: a predicate asked between caps, True once a seconds budget
+        (``budget.kind == "seconds"``) is spent (``budget.exhausted(problem)``: the run's CPU
+        seconds, ``problem.cpu_time()``); None under any other budget (every cap is visited)."""
+        if budget is None or getattr(budget, "kind", None) != "seconds":
             return None
-        clock = getattr(problem, "cpu_time", None)
-        if clock is None:
-            return None
-        return lambda: clock() >= seconds
+        return lambda: bool(budget.exhausted(problem))
 
     def _encode(self, problem, paths, caps=None):
         if _is_lines(problem):
