@@ -159,3 +159,21 @@ def test_fronts_at_the_suite_settings_are_no_worse_than_before(label):
     problem = instance.load_problem(encoding)
     result = REGISTRY.load_algorithm("danger-sweep", levels=8, sides=16).run(problem, seed=0)
     assert hypervolume(result.F, instance.hv_ref) >= BEFORE[label] * (1 - 1e-9)
+
+
+def test_finer_settings_give_no_worse_front_on_danger_2_waypoints():
+    """The paths round many discs have more vertices than K = 8 waypoints; the encoding's
+    simplification cut into the discs (levels 32, sides 32 reached 0.942 of the reference where
+    levels 4, sides 8 reached 0.979). Reduced off the discs, each finer setting is no worse."""
+    from pathbench_plugins.problems.path_planning.suite import load_suite
+
+    (instance,) = [i for i in load_suite("pathbench-v3").instances if i.name == "danger-2"]
+    problem = instance.load_problem("waypoints")
+    hv = []
+    for levels, sides in [(4, 8), (8, 16), (16, 16), (32, 32)]:
+        run = REGISTRY.load_algorithm("danger-sweep", levels=levels, sides=sides).run(
+            problem, seed=0
+        )
+        hv.append(hypervolume(run.F, instance.hv_ref))
+    assert all(b >= a for a, b in itertools.pairwise(hv))
+    assert hv[-1] >= 0.99 * instance.reference("waypoints")["hv"]

@@ -19,7 +19,7 @@ from .lines import (
     rounding_depth,
 )
 from .simplify import disc_free, reduce_vertices
-from .visibility import VisibilityGraph
+from .visibility import VisibilityGraph, circumscribed_polygons
 from .worlds import free_path_front, plain_world
 
 __all__ = ["DangerSweep"]
@@ -186,22 +186,69 @@ class DangerSweep(Algorithm):
                 to_world = problem.frame.to_world
                 return problem.encode([to_world(p) for p in paths])
             return encode_lines(problem, paths)
-        if caps is not None:
+        if caps is not None and getattr(problem.world, "raster", None) is not None:
             paths = self._within_k(problem, paths, caps)
         return problem.encode(paths)
 
+    def _reduced(self, problem, paths, caps, graph):
+        """On a polygon world, decision vectors of the paths with more than ``k`` inner
+        vertices brought to ``k`` off their caps' discs (:meth:`_within_k`), beside the
+        encoding's own simplification (which keeps off obstacles only: round a disc it cuts
+        in, and the finer the polygons, the more vertices it drops, so that finer settings
+        gave worse fronts).
+
+        A path that cannot be reduced (round many discs, its merges run into
+        other discs or obstacles) is planned again at its cap with polygons of
+        half as many sides, then a quarter, down to 8 (each still contains its
+        disc; fewer vertices to drop), and the first one reduced is taken: at a
+        cap that two settings share, the finer one thus also finds the coarser
+        one's path.
+        """
+        k = getattr(problem, "k", None)
+        reduced = self._within_k(problem, paths, caps)
+        world = problem.world
+        s = world.sources
+        positions = np.asarray(s.positions, float).reshape(-1, 2)
+        for n, (path, cap) in enumerate(zip(paths, caps, strict=True)):
+            if graph is None or not isinstance(k, int) or len(path) - 2 <= k:
+                continue
+            if reduced[n] is not path:
+                continue
+            radii = admissible_radii(float(cap), s.d_min, s.d_max, float(world.beta))
+            active = radii > 0
+            sides = self.sides // 2
+            while sides >= 8:
+                polygons = circumscribed_polygons(
+                    positions[active], radii[active] * (1.0 + DISC_MARGIN), sides
+                )
+                coarse = graph.shortest_path(polygons)
+                sides //= 2
+                if coarse is None or not world.exact_feasible(coarse[None])[0]:
+                    continue
+                (again,) = self._within_k(problem, [coarse], [cap])
+                if len(again) - 2 <= k:
+                    reduced[n] = again
+                    break
+        extra = [r for r, p in zip(reduced, paths, strict=True) if r is not p]
+        if not extra:
+            return np.empty((0, problem.n_var))
+        X, ok = problem.encode(extra)
+        return np.asarray(X, dtype=float).reshape(len(extra), -1)[np.asarray(ok, bool)]
+
     def _within_k(self, problem, paths, caps) -> list[np.ndarray]:
-        """On a raster world, each path brought to ``k`` inner vertices off its cap's discs.
+        """Each path brought to ``k`` inner vertices off its cap's discs.
 
         The encoding's own simplification keeps off obstacles only, so a path
         round a disc (one vertex per polygon side) could lose its danger cap;
-        ``simplify.reduce_vertices`` keeps it. A path it cannot reduce is
-        left to the encoding.
+        ``simplify.reduce_vertices`` keeps it. A path it cannot reduce (or
+        with at most ``k`` inner vertices) is returned as it is (the same
+        object). On a raster world the reduced paths replace the paths; on a
+        polygon world they join them (:meth:`_reduced`).
         """
         k = getattr(problem, "k", None)
         world = problem.world
-        if not isinstance(k, int) or getattr(world, "raster", None) is None:
-            return list(paths)  # polygon worlds: the encoding's own simplification, as before
+        if not isinstance(k, int):
+            return list(paths)
         s = world.sources
         out = []
         for path, cap in zip(paths, caps, strict=True):
@@ -232,6 +279,9 @@ class DangerSweep(Algorithm):
             ok = np.asarray(ok, bool)
             X = np.asarray(X, dtype=float).reshape(len(front.paths), -1)[ok]
             caps = caps[ok]
+            if not lines and getattr(inner.world, "raster", None) is None:
+                Xr = self._reduced(inner, front.paths, front.caps, graph)
+                X = np.vstack([X, Xr])
         encoded = len(X)
         if lines:
             boxed = self.box_front(inner, graph, stop)
