@@ -231,6 +231,16 @@ def polish_lines(problem, y0, tau: float) -> np.ndarray | None:
         gx, gy, _ = parts(y)
         return ((gx * gx + gy * gy) - radii[None, :] ** 2).ravel()
 
+    # A segment's abscissae are fixed, so one whose column lies farther than the radius from a
+    # source in x can never come closer: the solver is given only the other (segment, source)
+    # pairs (the same problem, with far fewer constraints on a fine grid).
+    gap = np.maximum(x[:-1, None] - centres[None, :, 0], centres[None, :, 0] - x[1:, None])
+    gap = np.maximum(gap, 0.0)
+    near = (gap < radii[None, :] * (1.0 + 1e-6)).ravel()
+
+    def near_clearance(y):
+        return clearance(y)[near]
+
     def clearance_jac(y):
         # d|g|^2 / d(start y) = -2 g_y (1 - t), d|g|^2 / d(end y) = -2 g_y t (S, T are fixed).
         _, gy, t = parts(y)
@@ -238,7 +248,7 @@ def polish_lines(problem, y0, tau: float) -> np.ndarray | None:
         seg = np.arange(m + 1)
         jac[seg, :, seg] = -2.0 * gy * (1.0 - t)
         jac[seg, :, seg + 1] = -2.0 * gy * t
-        return jac[:, :, 1:-1].reshape((m + 1) * k, m)
+        return jac[:, :, 1:-1].reshape((m + 1) * k, m)[near]
 
     result = minimize(
         length,
@@ -246,7 +256,11 @@ def polish_lines(problem, y0, tau: float) -> np.ndarray | None:
         jac=True,
         method="SLSQP",
         bounds=list(zip(lo, hi, strict=True)),
-        constraints=[{"type": "ineq", "fun": clearance, "jac": clearance_jac}] if k else [],
+        constraints=(
+            [{"type": "ineq", "fun": near_clearance, "jac": clearance_jac}]
+            if k and near.any()
+            else []
+        ),
         options={"ftol": 1e-11, "maxiter": 200},
     )
     y = np.clip(result.x, lo, hi)
