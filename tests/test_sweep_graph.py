@@ -128,11 +128,15 @@ def test_a_seconds_budget_stops_the_sweep_between_caps():
     solver = REGISTRY.load_algorithm("danger-sweep", levels=8, sides=16)
     assert solver.stop_rule(problem, Budget(generations=3)) is None
     full = solver.run(problem, seed=0)
+    # Roomy: the passes at levels 0, 1, 3, 7 and 8, every cap of each; their union is no worse.
     roomy = solver.run(problem, seed=0, budget=Budget(seconds=1e6))
-    np.testing.assert_array_equal(full.F, roomy.F)
-    assert not roomy.info["stopped"] and roomy.info["caps_visited"] == roomy.info["caps"]
+    assert roomy.info["passes"] == 5 and not roomy.info["stopped"]
+    assert roomy.info["caps_visited"] == roomy.info["caps"]
+    ref = instance.hv_ref
+    assert hypervolume(roomy.F, ref) >= hypervolume(full.F, ref) * (1 - 1e-12)
     # Spent before the second cap: only the first (no cap: the shortest path) is visited.
     spent = solver.run(problem, seed=0, budget=Budget(seconds=1e-9))
+    assert spent.info["passes"] == 1
     assert spent.info["stopped"] and spent.info["caps_visited"] == 1
     assert len(spent.F) == 1 and spent.F[0, 0] == pytest.approx(full.F[0, 0], rel=1e-9)
 

@@ -145,6 +145,7 @@ def sweep(
     beta: float,
     caps,
     stop: Callable[[], bool] | None = None,
+    planned: dict | None = None,
 ) -> SweepFront:
     """Run ``planner(centres, radii)`` for every cap and keep the non-dominated checked paths.
 
@@ -155,6 +156,8 @@ def sweep(
     are visited in :func:`anytime_order`; ``stop()``, when given, is asked
     before each cap after the first, and a True ends the sweep there (the
     front of the caps visited is returned; ``info["stopped"]`` says so).
+    ``planned`` caches the planner's paths by discs: given, it is read and
+    filled, so that sweeps of one run sharing caps plan each only once.
     """
     positions, d_min, d_max = (np.asarray(a, dtype=float) for a in sources)
     positions = positions.reshape(-1, 2)
@@ -162,7 +165,9 @@ def sweep(
     rows: list[tuple[float, float]] = []
     found_caps: list[float] = []
     infeasible = unreachable = 0
-    planned: dict[bytes, np.ndarray | None] = {}  # caps with the same discs share one search
+    # Caps with the same discs share one search.
+    planned = {} if planned is None else planned
+    searches = 0
     caps = np.asarray(caps, dtype=float)
     visited = 0
     stopped = False
@@ -176,6 +181,7 @@ def sweep(
         active = radii > 0
         key = np.where(active, radii, 0.0).tobytes()
         if key not in planned:
+            searches += 1
             planned[key] = planner(positions[active], radii[active] * (1.0 + DISC_MARGIN))
         path = planned[key]
         if path is None:
@@ -197,7 +203,7 @@ def sweep(
         "caps": len(caps),
         "caps_visited": visited,
         "stopped": stopped,
-        "searches": len(planned),
+        "searches": searches,
         "unreachable": unreachable,
         "rejected": infeasible,
         "paths": len(paths),

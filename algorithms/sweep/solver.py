@@ -94,8 +94,13 @@ class DangerSweep(Algorithm):
     spread along the sweep's front, are evaluated. Under a seconds budget it
     sweeps 0, 1, 3, 7, ... (``2 m + 1`` after ``m``) levels below ``levels``,
     then ``levels``, one generation each, while CPU seconds are left, and
-    returns the non-dominated union of their fronts: it stops between
-    sweeps, overrunning by at most one.
+    returns the non-dominated union of their fronts. The passes share one
+    visibility graph and the paths planned so far (their caps are nested:
+    each pass bisects every gap of the one before, so it plans only its new
+    caps), and within a pass the caps are visited from both ends, then by
+    bisection (``front.anytime_order``), with the budget checked before each
+    cap: a run overruns its seconds by at most one cap's search (and the
+    evaluation, and on "lines" problems the polishing, of the pass it stopped).
     """
 
     name = "danger-sweep"
@@ -111,11 +116,12 @@ class DangerSweep(Algorithm):
         self.levels = int(levels)
         self.sides = int(sides)
 
-    def free_front(self, problem, graph: VisibilityGraph | None = None, stop=None):
+    def free_front(self, problem, graph: VisibilityGraph | None = None, stop=None, planned=None):
         """The sweep's front in the planning frame (S-T for "lines", world otherwise).
 
         ``graph`` is the planning world's visibility graph when already built
-        (:meth:`planning_graph`), ``stop`` the early stop between caps.
+        (:meth:`planning_graph`), ``stop`` the early stop between caps,
+        ``planned`` the run's cache of planned paths (``front.sweep``).
         """
         if _is_lines(problem):
             world = grid_world(problem)
@@ -126,6 +132,7 @@ class DangerSweep(Algorithm):
                 depth=rounding_depth(world),
                 graph=graph,
                 stop=stop,
+                planned=planned,
             )
         world = problem.world
 
@@ -139,6 +146,7 @@ class DangerSweep(Algorithm):
             checker=exact,
             graph=graph,
             stop=stop,
+            planned=planned,
         )
 
     @staticmethod
@@ -153,7 +161,7 @@ class DangerSweep(Algorithm):
                 return None
         return VisibilityGraph(world.start, world.target, world.bounds, world.polygons)
 
-    def box_front(self, problem, graph: VisibilityGraph | None = None, stop=None):
+    def box_front(self, problem, graph: VisibilityGraph | None = None, stop=None, planned=None):
         """On a "lines" problem: the sweep with each disc replaced by its column boxes.
 
         Those paths bend only on the lines, so they are encoded exactly and
@@ -174,6 +182,7 @@ class DangerSweep(Algorithm):
             world.beta,
             danger_levels(world.beta, self.levels),
             stop=stop,
+            planned=planned,
         )
 
     @staticmethod
@@ -280,10 +289,16 @@ class DangerSweep(Algorithm):
             levels = 2 * levels + 1
         history, X, F = [], np.empty((0, problem.n_var)), np.empty((0, 2))
         result = None
+        # One graph and one cache of planned paths for every pass: the levels 0, 1, 3, 7, ...
+        # give nested caps (each pass bisects every gap of the one before), so a pass plans
+        # only its new caps, visited in the anytime order between stops.
+        shared: dict = {}
         for index, levels in enumerate([*steps, self.levels]):
             if index and budget.exhausted(problem):
                 break
-            result = DangerSweep(levels=levels, sides=self.sides)._sweep_once(problem, budget)
+            result = DangerSweep(levels=levels, sides=self.sides)._sweep_once(
+                problem, budget, shared=shared
+            )
             X, F = np.vstack([X, result.X]), np.vstack([F, result.F])
             keep = np.flatnonzero(non_dominated(F))
             _, first = np.unique(F[keep], axis=0, return_index=True)
@@ -298,12 +313,17 @@ class DangerSweep(Algorithm):
         info = {**result.info, "front_size": len(F), "passes": len(history)}
         return RunResult(X=X, F=F, history=history, n_generations=len(history), info=info)
 
-    def _sweep_once(self, problem, budget, callback=None):
+    def _sweep_once(self, problem, budget, callback=None, shared: dict | None = None):
+        """One sweep at ``self.levels``; ``shared`` (kept by the caller across sweeps of one
+        run) holds the planning graph and the planned paths of both sweeps."""
         inner = _path_problem(problem)
         lines = _is_lines(inner)
         stop = self.stop_rule(problem, budget)
-        graph = self.planning_graph(inner)
-        front = self.free_front(inner, graph, stop)
+        shared = {} if shared is None else shared
+        if "graph" not in shared:
+            shared["graph"] = self.planning_graph(inner)
+        graph = shared["graph"]
+        front = self.free_front(inner, graph, stop, shared.setdefault("free", {}))
         X = np.empty((0, problem.n_var))
         caps = front.caps
         if front.paths:
@@ -316,7 +336,7 @@ class DangerSweep(Algorithm):
                 X = np.vstack([X, Xr])
         encoded = len(X)
         if lines:
-            boxed = self.box_front(inner, graph, stop)
+            boxed = self.box_front(inner, graph, stop, shared.setdefault("box", {}))
             if boxed.paths:
                 Xb, okb = encode_lines(inner, boxed.paths)
                 X = np.vstack([X, Xb[okb]])

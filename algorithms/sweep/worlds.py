@@ -102,6 +102,7 @@ def free_path_front(
     depth: float = 0.0,
     graph: VisibilityGraph | None = None,
     stop=None,
+    planned: dict | None = None,
 ) -> SweepFront:
     """The non-dominated (length, danger) paths of ``world`` found by the danger sweep.
 
@@ -116,7 +117,7 @@ def free_path_front(
     ``depth`` is the polygon check's tolerance (:func:`polygon_checker`).
     ``graph`` is the world's :class:`VisibilityGraph` when already built (a
     polygon world; it is built here otherwise), ``stop`` the sweep's early stop
-    (:func:`front.sweep`).
+    and ``planned`` its cache of paths (:func:`front.sweep`).
     """
     start, target = np.asarray(world.start, float), np.asarray(world.target, float)
     caps = danger_levels(world.beta, levels)
@@ -153,7 +154,7 @@ def free_path_front(
     def check(path) -> bool:
         return bool(own(path)) and (checker is None or bool(checker(path)))
 
-    front = sweep(planner, check, sources, world.beta, caps, stop=stop)
+    front = sweep(planner, check, sources, world.beta, caps, stop=stop, planned=planned)
     front.info.update(
         levels=levels, sides=sides, planner="raster" if world.raster is not None else "visibility"
     )
