@@ -5,12 +5,20 @@ from __future__ import annotations
 from pathbench.study import providers
 from pathbench.study.providers import ReferenceProvider, needs_algorithm
 
-from .front import SweepFront, admissible_radii, danger_levels, length_danger, sweep
+from .certify import certify, hv_upper_bound, inscribed_polygons, lower_lengths
+from .front import (
+    SweepFront,
+    admissible_radii,
+    anytime_order,
+    danger_levels,
+    length_danger,
+    sweep,
+)
 from .grid import RasterPlanner
 from .lines import grid_world
 from .simplify import reduce_vertices
 from .solver import DangerSweep
-from .visibility import circumscribed_polygons, shortest_path
+from .visibility import VisibilityGraph, circumscribed_polygons, shortest_path
 from .worlds import PlainWorld, RasterData, free_path_front, plain_world, polygon_checker
 
 __all__ = [
@@ -19,12 +27,18 @@ __all__ = [
     "RasterData",
     "RasterPlanner",
     "SweepFront",
+    "VisibilityGraph",
     "admissible_radii",
+    "certify",
+    "anytime_order",
     "circumscribed_polygons",
     "danger_levels",
     "free_path_front",
+    "hv_upper_bound",
+    "inscribed_polygons",
     "grid_world",
     "length_danger",
+    "lower_lengths",
     "plain_world",
     "polygon_checker",
     "reduce_vertices",

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize
 
+from .blas import one_blas_thread
 from .front import DISC_MARGIN, admissible_radii, length_danger
 from .worlds import PlainWorld
 
@@ -50,7 +51,7 @@ POLISH_MARGIN = 1e-7
 _ROW_EDGE = 1e-4
 
 
-def grid_world(problem) -> PlainWorld:
+def grid_world(problem, drop: float = _ROW_EDGE) -> PlainWorld:
     """The paper's grid model of a "lines" problem as a polygon world, in the S-T frame.
 
     The obstacles are the occupied cells (runs of occupied rows in a column
@@ -58,12 +59,13 @@ def grid_world(problem) -> PlainWorld:
     edge), the bounds are ``[0, L] x [y_low, y_up]``. A polyline avoiding
     them, put into the encoding (its ordinates at the lines), passes only
     free cells: within a column the chord between two lines spans no row the
-    polyline did not cross inside that column.
+    polyline did not cross inside that column. ``drop`` is that reach, in
+    rows (0: the occupied cells themselves, as the certificate needs).
     """
     occ = np.asarray(problem.occupancy, dtype=bool)  # (columns, rows)
     xs = np.asarray(problem.x_lines, dtype=float)
     ys = np.asarray(problem.y_edges, dtype=float)
-    drop = _ROW_EDGE * float(ys[1] - ys[0])
+    drop = float(drop) * float(ys[1] - ys[0])
     polygons = []
     for c in range(occ.shape[0]):
         column = np.r_[False, occ[c], False].astype(np.int8)
@@ -229,6 +231,16 @@ def polish_lines(problem, y0, tau: float) -> np.ndarray | None:
         gx, gy, _ = parts(y)
         return ((gx * gx + gy * gy) - radii[None, :] ** 2).ravel()
 
+    # A segment's abscissae are fixed, so one whose column lies farther than the radius from a
+    # source in x can never come closer: the solver is given only the other (segment, source)
+    # pairs (the same problem, with far fewer constraints on a fine grid).
+    gap = np.maximum(x[:-1, None] - centres[None, :, 0], centres[None, :, 0] - x[1:, None])
+    gap = np.maximum(gap, 0.0)
+    near = (gap < radii[None, :] * (1.0 + 1e-6)).ravel()
+
+    def near_clearance(y):
+        return clearance(y)[near]
+
     def clearance_jac(y):
         # d|g|^2 / d(start y) = -2 g_y (1 - t), d|g|^2 / d(end y) = -2 g_y t (S, T are fixed).
         _, gy, t = parts(y)
@@ -236,7 +248,7 @@ def polish_lines(problem, y0, tau: float) -> np.ndarray | None:
         seg = np.arange(m + 1)
         jac[seg, :, seg] = -2.0 * gy * (1.0 - t)
         jac[seg, :, seg + 1] = -2.0 * gy * t
-        return jac[:, :, 1:-1].reshape((m + 1) * k, m)
+        return jac[:, :, 1:-1].reshape((m + 1) * k, m)[near]
 
     result = minimize(
         length,
@@ -244,7 +256,11 @@ def polish_lines(problem, y0, tau: float) -> np.ndarray | None:
         jac=True,
         method="SLSQP",
         bounds=list(zip(lo, hi, strict=True)),
-        constraints=[{"type": "ineq", "fun": clearance, "jac": clearance_jac}] if k else [],
+        constraints=(
+            [{"type": "ineq", "fun": near_clearance, "jac": clearance_jac}]
+            if k and near.any()
+            else []
+        ),
         options={"ftol": 1e-11, "maxiter": 200},
     )
     y = np.clip(result.x, lo, hi)
@@ -305,7 +321,8 @@ def lines_candidates(problem, X, caps) -> np.ndarray:
             if done:  # a local optimum the cap never constrained: a higher cap keeps it
                 results.append((y0, True))
                 continue
-            y = polish_lines(problem, y0, float(tau))
+            with one_blas_thread():
+                y = polish_lines(problem, y0, float(tau))
             if y is None or not lines_feasible(problem, y):
                 results.append((y0, False))
             else:

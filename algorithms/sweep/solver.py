@@ -20,7 +20,7 @@ from .lines import (
     rounding_depth,
 )
 from .simplify import disc_free, reduce_vertices
-from .visibility import shortest_path
+from .visibility import VisibilityGraph, circumscribed_polygons
 from .worlds import free_path_front, plain_world
 
 __all__ = ["DangerSweep"]
@@ -93,8 +93,13 @@ class DangerSweep(Algorithm):
     spread along the sweep's front, are evaluated. Under a seconds budget it
     sweeps 0, 1, 3, 7, ... (``2 m + 1`` after ``m``) levels below ``levels``,
     then ``levels``, one generation each, while CPU seconds are left, and
-    returns the non-dominated union of their fronts: it stops between
-    sweeps, overrunning by at most one.
+    returns the non-dominated union of their fronts. The passes share one
+    visibility graph and the paths planned so far (their caps are nested:
+    each pass bisects every gap of the one before, so it plans only its new
+    caps), and within a pass the caps are visited from both ends, then by
+    bisection (``front.anytime_order``), with the budget checked before each
+    cap: a run overruns its seconds by at most one cap's search (and the
+    evaluation, and on "lines" problems the polishing, of the pass it stopped).
     """
 
     name = "danger-sweep"
@@ -110,12 +115,23 @@ class DangerSweep(Algorithm):
         self.levels = int(levels)
         self.sides = int(sides)
 
-    def free_front(self, problem):
-        """The sweep's front in the planning frame (S-T for "lines", world otherwise)."""
+    def free_front(self, problem, graph: VisibilityGraph | None = None, stop=None, planned=None):
+        """The sweep's front in the planning frame (S-T for "lines", world otherwise).
+
+        ``graph`` is the planning world's visibility graph when already built
+        (:meth:`planning_graph`), ``stop`` the early stop between caps,
+        ``planned`` the run's cache of planned paths (``front.sweep``).
+        """
         if _is_lines(problem):
             world = grid_world(problem)
             return free_path_front(
-                world, levels=self.levels, sides=self.sides, depth=rounding_depth(world)
+                world,
+                levels=self.levels,
+                sides=self.sides,
+                depth=rounding_depth(world),
+                graph=graph,
+                stop=stop,
+                planned=planned,
             )
         world = problem.world
 
@@ -123,21 +139,40 @@ class DangerSweep(Algorithm):
             return bool(world.exact_feasible(np.asarray(path, float)[None])[0])
 
         return free_path_front(
-            plain_world(world), levels=self.levels, sides=self.sides, checker=exact
+            plain_world(world),
+            levels=self.levels,
+            sides=self.sides,
+            checker=exact,
+            graph=graph,
+            stop=stop,
+            planned=planned,
         )
 
-    def box_front(self, problem):
+    @staticmethod
+    def planning_graph(problem) -> VisibilityGraph | None:
+        """The visibility graph of the world the sweep plans in (None on a raster): built once
+        per run, shared by every cap (and, on "lines" problems, by both sweeps)."""
+        if _is_lines(problem):
+            world = grid_world(problem)
+        else:
+            world = plain_world(problem.world)
+            if world.raster is not None:
+                return None
+        return VisibilityGraph(world.start, world.target, world.bounds, world.polygons)
+
+    def box_front(self, problem, graph: VisibilityGraph | None = None, stop=None, planned=None):
         """On a "lines" problem: the sweep with each disc replaced by its column boxes.
 
         Those paths bend only on the lines, so they are encoded exactly and
         their chords avoid the discs; they start the polishing (``lines.py``).
         """
         world = grid_world(problem)
-        obstacles = world.polygons
+        if graph is None:
+            graph = VisibilityGraph(world.start, world.target, world.bounds, world.polygons)
+        vis = graph
 
         def planner(centres, radii):
-            boxes = column_boxes(problem, centres, radii)
-            return shortest_path(world.start, world.target, world.bounds, obstacles + tuple(boxes))
+            return vis.shortest_path(column_boxes(problem, centres, radii))
 
         return sweep(
             planner,
@@ -145,7 +180,18 @@ class DangerSweep(Algorithm):
             (world.positions, world.d_min, world.d_max),
             world.beta,
             danger_levels(world.beta, self.levels),
+            stop=stop,
+            planned=planned,
         )
+
+    @staticmethod
+    def stop_rule(problem, budget):
+        """The early stop of a run: a predicate asked between caps, True once a seconds budget
+        (``budget.kind == "seconds"``) is spent (``budget.exhausted(problem)``: the run's CPU
+        seconds, ``problem.cpu_time()``); None under any other budget (every cap is visited)."""
+        if budget is None or getattr(budget, "kind", None) != "seconds":
+            return None
+        return lambda: bool(budget.exhausted(problem))
 
     def _encode(self, problem, paths, caps=None):
         if _is_lines(problem):
@@ -154,22 +200,69 @@ class DangerSweep(Algorithm):
                 to_world = problem.frame.to_world
                 return problem.encode([to_world(p) for p in paths])
             return encode_lines(problem, paths)
-        if caps is not None:
+        if caps is not None and getattr(problem.world, "raster", None) is not None:
             paths = self._within_k(problem, paths, caps)
         return problem.encode(paths)
 
+    def _reduced(self, problem, paths, caps, graph):
+        """On a polygon world, decision vectors of the paths with more than ``k`` inner
+        vertices brought to ``k`` off their caps' discs (:meth:`_within_k`), beside the
+        encoding's own simplification (which keeps off obstacles only: round a disc it cuts
+        in, and the finer the polygons, the more vertices it drops, so that finer settings
+        gave worse fronts).
+
+        A path that cannot be reduced (round many discs, its merges run into
+        other discs or obstacles) is planned again at its cap with polygons of
+        half as many sides, then a quarter, down to 8 (each still contains its
+        disc; fewer vertices to drop), and the first one reduced is taken: at a
+        cap that two settings share, the finer one thus also finds the coarser
+        one's path.
+        """
+        k = getattr(problem, "k", None)
+        reduced = self._within_k(problem, paths, caps)
+        world = problem.world
+        s = world.sources
+        positions = np.asarray(s.positions, float).reshape(-1, 2)
+        for n, (path, cap) in enumerate(zip(paths, caps, strict=True)):
+            if graph is None or not isinstance(k, int) or len(path) - 2 <= k:
+                continue
+            if reduced[n] is not path:
+                continue
+            radii = admissible_radii(float(cap), s.d_min, s.d_max, float(world.beta))
+            active = radii > 0
+            sides = self.sides // 2
+            while sides >= 8:
+                polygons = circumscribed_polygons(
+                    positions[active], radii[active] * (1.0 + DISC_MARGIN), sides
+                )
+                coarse = graph.shortest_path(polygons)
+                sides //= 2
+                if coarse is None or not world.exact_feasible(coarse[None])[0]:
+                    continue
+                (again,) = self._within_k(problem, [coarse], [cap])
+                if len(again) - 2 <= k:
+                    reduced[n] = again
+                    break
+        extra = [r for r, p in zip(reduced, paths, strict=True) if r is not p]
+        if not extra:
+            return np.empty((0, problem.n_var))
+        X, ok = problem.encode(extra)
+        return np.asarray(X, dtype=float).reshape(len(extra), -1)[np.asarray(ok, bool)]
+
     def _within_k(self, problem, paths, caps) -> list[np.ndarray]:
-        """On a raster world, each path brought to ``k`` inner vertices off its cap's discs.
+        """Each path brought to ``k`` inner vertices off its cap's discs.
 
         The encoding's own simplification keeps off obstacles only, so a path
         round a disc (one vertex per polygon side) could lose its danger cap;
-        ``simplify.reduce_vertices`` keeps it. A path it cannot reduce is
-        left to the encoding.
+        ``simplify.reduce_vertices`` keeps it. A path it cannot reduce (or
+        with at most ``k`` inner vertices) is returned as it is (the same
+        object). On a raster world the reduced paths replace the paths; on a
+        polygon world they join them (:meth:`_reduced`).
         """
         k = getattr(problem, "k", None)
         world = problem.world
-        if not isinstance(k, int) or getattr(world, "raster", None) is None:
-            return list(paths)  # polygon worlds: the encoding's own simplification, as before
+        if not isinstance(k, int):
+            return list(paths)
         s = world.sources
         out = []
         for path, cap in zip(paths, caps, strict=True):
@@ -196,10 +289,16 @@ class DangerSweep(Algorithm):
             levels = 2 * levels + 1
         history, X, F = [], np.empty((0, problem.n_var)), np.empty((0, 2))
         result = None
+        # One graph and one cache of planned paths for every pass: the levels 0, 1, 3, 7, ...
+        # give nested caps (each pass bisects every gap of the one before), so a pass plans
+        # only its new caps, visited in the anytime order between stops.
+        shared: dict = {}
         for index, levels in enumerate([*steps, self.levels]):
             if index and budget.exhausted(problem):
                 break
-            result = DangerSweep(levels=levels, sides=self.sides)._sweep_once(problem, budget)
+            result = DangerSweep(levels=levels, sides=self.sides)._sweep_once(
+                problem, budget, shared=shared
+            )
             X, F = np.vstack([X, result.X]), np.vstack([F, result.F])
             keep = np.flatnonzero(non_dominated(F))
             _, first = np.unique(F[keep], axis=0, return_index=True)
@@ -214,10 +313,17 @@ class DangerSweep(Algorithm):
         info = {**result.info, "front_size": len(F), "passes": len(history)}
         return RunResult(X=X, F=F, history=history, n_generations=len(history), info=info)
 
-    def _sweep_once(self, problem, budget, callback=None):
+    def _sweep_once(self, problem, budget, callback=None, shared: dict | None = None):
+        """One sweep at ``self.levels``; ``shared`` (kept by the caller across sweeps of one
+        run) holds the planning graph and the planned paths of both sweeps."""
         inner = _path_problem(problem)
         lines = _is_lines(inner)
-        front = self.free_front(inner)
+        stop = self.stop_rule(problem, budget)
+        shared = {} if shared is None else shared
+        if "graph" not in shared:
+            shared["graph"] = self.planning_graph(inner)
+        graph = shared["graph"]
+        front = self.free_front(inner, graph, stop, shared.setdefault("free", {}))
         X = np.empty((0, problem.n_var))
         caps = front.caps
         if front.paths:
@@ -225,9 +331,12 @@ class DangerSweep(Algorithm):
             ok = np.asarray(ok, bool)
             X = np.asarray(X, dtype=float).reshape(len(front.paths), -1)[ok]
             caps = caps[ok]
+            if not lines and getattr(inner.world, "raster", None) is None:
+                Xr = self._reduced(inner, front.paths, front.caps, graph)
+                X = np.vstack([X, Xr])
         encoded = len(X)
         if lines:
-            boxed = self.box_front(inner)
+            boxed = self.box_front(inner, graph, stop, shared.setdefault("box", {}))
             if boxed.paths:
                 Xb, okb = encode_lines(inner, boxed.paths)
                 X = np.vstack([X, Xb[okb]])
