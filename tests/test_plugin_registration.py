@@ -75,12 +75,12 @@ def test_files_are_read_by_the_reader_of_their_suffix(tmp_path, registry):
 
 
 def test_a_registered_default_budget_applies_to_its_problems(capsys, registry):
-    problem = registry.load_problem("bnh")
+    problem = registry.load_problem("toy-bnh")
     assert load_algorithm("nsga2").default_budget(problem) == Budget(evaluations=400)
     assert main(["--workspace", str(FAMILY), "list"]) == 0
-    assert [line.split() for line in capsys.readouterr().out.splitlines() if "bnh" in line][0][
+    assert [line.split() for line in capsys.readouterr().out.splitlines() if "toy-bnh" in line][0][
         :3
-    ] == ["bnh", "400", "evals"]
+    ] == ["toy-bnh", "400", "evals"]
 
 
 def test_figure_kinds_and_executors_are_found_by_name(registry):

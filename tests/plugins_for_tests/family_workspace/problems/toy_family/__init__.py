@@ -77,7 +77,7 @@ def local_again(**options):
 
 
 def register(registry):
-    registry.add_problem("bnh", BNH)
+    registry.add_problem("toy-bnh", BNH)
     registry.add_suite("toy-v1", Suite)
     registry.add_scenario_reader(read_bnh, suffixes=(".bnh",))
     registry.add_reference_provider(ReferenceProvider("corners", {}, corner_front))
