@@ -260,3 +260,55 @@ indicators = { hv = { ref = [4, 4] } }
     spin = execute_job_isolated(jobs["spin"], 0.3)
     assert spin.status == "timeout" and spin.wall_time >= 0.3
     assert spin.cpu_time is not None and 0 < spin.cpu_time <= spin.wall_time + 0.05
+
+
+STUCK = '''
+"""An algorithm whose construction never ends in a worker process."""
+
+import multiprocessing
+import time
+
+from pathbench import Algorithm
+
+
+class Stuck(Algorithm):
+    """Hangs when built in a worker."""
+
+    name = "stuck"
+
+    def __init__(self):
+        if multiprocessing.parent_process() is not None:
+            time.sleep(1000)
+
+    def _run(self, problem, *, rng, seed, budget, callback):
+        raise AssertionError("never reached")
+
+
+def register(registry):
+    registry.add_algorithm("stuck", Stuck)
+'''
+
+
+def test_a_run_that_never_starts_is_stopped(tmp_path_factory, tmp_path, monkeypatch):
+    """Building a run's problem and algorithm is not charged to its timeout, but a build
+    that hangs is stopped START_LIMIT seconds past it and recorded as a timeout."""
+    from pathbench.study import executors
+
+    workspace = copy_workspace(tmp_path_factory, "stuck")  # a registry of its own
+    (workspace / "algorithms" / "stuck.py").write_text(textwrap.dedent(STUCK))
+    monkeypatch.setattr(executors, "START_LIMIT", 0.5)
+    study = write(
+        tmp_path,
+        """
+name = "stuck"
+runs = 1
+timeout = 0.5
+problems = ["toy"]
+algorithms = ["stuck"]
+indicators = { hv = { ref = [4, 4] } }
+""",
+    )
+    result = run_study(study, out=tmp_path / "out", workers=1, workspace=workspace, quiet=True)
+    assert result.counts == {"timeout": 1}
+    (error,) = load_results(tmp_path / "out").runs["error"]
+    assert "did not start within 1 s of its dispatch" in error

@@ -25,6 +25,7 @@ from typing import Protocol
 from ..errors import PathbenchError, UnknownNameError
 from ._lifeline import watch_pipe
 from .jobs import (
+    START_LIMIT,
     Job,
     RunOutcome,
     execute_job,
@@ -223,7 +224,13 @@ class ProcessPoolExecutor:
                     worker.timeout = given.timeout if given.timeout is not None else self.timeout
                     worker.dispatched = time.monotonic()
                     worker.started = None
-                    worker.deadline = float("inf")  # until the run starts
+                    # Until the run starts: building its problem and algorithm is not
+                    # charged, but a build that hangs is stopped (START_LIMIT).
+                    worker.deadline = (
+                        worker.dispatched + START_LIMIT + worker.timeout
+                        if worker.timeout
+                        else float("inf")
+                    )
                     worker.conn.send(given)
             waits = [w.deadline for w in self._pool if w.job is not None]
             wait_for = max(0.0, min(waits) - time.monotonic()) if waits else None
@@ -281,13 +288,20 @@ class ProcessPoolExecutor:
                     continue
                 if job is not None and now >= worker.deadline:
                     wall, cpu = worker.spent(now)
+                    never_started = worker.started is None
                     self._retire(worker)
+                    assert worker.timeout is not None  # a deadline is set by a timeout
+                    why = (
+                        f"did not start within {START_LIMIT + worker.timeout:g} s of its "
+                        "dispatch (building its problem and algorithm)"
+                        if never_started
+                        else f"timed out after {worker.timeout:g} s from the start of the run"
+                    )
                     yield (
                         job,
                         failed(
                             job,
-                            f"timed out after {worker.timeout:g} s from the start of the run; "
-                            "its worker process was killed",
+                            f"{why}; its worker process was killed",
                             status="timeout",
                             wall_time=wall,
                             cpu_time=cpu,

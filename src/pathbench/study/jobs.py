@@ -422,8 +422,13 @@ def process_cpu_time(pid: int) -> float | None:
         return None
 
 
-def _line(pipe, deadline: float | None) -> bytes:
-    """The next line from the unbuffered ``pipe``, or b"" at its end or past ``deadline``
+#: With a timeout, the seconds a run may take to start in its worker (its problem and
+#: algorithm built, their plugins imported) beyond the timeout itself, not charged to it.
+START_LIMIT = 120.0
+
+
+def _line(pipe, deadline: float | None) -> bytes | None:
+    """The next line from the unbuffered ``pipe``, b"" at its end, None past ``deadline``
     (monotonic seconds; None: no limit)."""
     import select
 
@@ -432,7 +437,7 @@ def _line(pipe, deadline: float | None) -> bytes:
         if deadline is not None:
             ready, _, _ = select.select([pipe], [], [], max(0.0, deadline - time.monotonic()))
             if not ready:
-                return b""
+                return None
         byte = pipe.read(1)
         if not byte:
             return b""
@@ -473,11 +478,22 @@ def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:
     talker = threading.Thread(target=talk, daemon=True)
     talker.start()
     with os.fdopen(reader, "rb", buffering=0) as pipe:
-        line = _line(pipe, None)  # the run's start, or b"" once the child has gone
+        # The run's start; b"" once the child has gone, None past START_LIMIT.
+        line = _line(pipe, time.monotonic() + START_LIMIT + timeout)
+        if line is None:
+            proc.kill()
+            talker.join()
+            return failed(
+                job,
+                f"did not start within {START_LIMIT + timeout:g} s (building its problem "
+                "and algorithm)",
+                status="timeout",
+                wall_time=time.perf_counter() - start,
+            )
         if line:
             started, cpu_at_start = (float(v) for v in line.split())
             # The run ends when the child says its outcome is written, not when it exits.
-            if not _line(pipe, started + timeout):
+            if _line(pipe, started + timeout) is None:  # b"": it died, reported below
                 cpu = process_cpu_time(proc.pid)
                 proc.kill()
                 talker.join()
