@@ -402,11 +402,14 @@ class Algorithm(abc.ABC, metaclass=_Declared):
         budget: Budget,
         callback: Callback | None,
     ) -> RunResult:
-        """Do the run. ``problem.count`` is the number of evaluations spent so far.
+        """Do the run. ``problem.count`` is the number of evaluations spent so far and
+        ``problem.cpu_time()`` the run's CPU seconds; ``budget.exhausted(problem, g)``
+        says whether the budget, of whichever kind, is spent after ``g`` generations.
 
-        Return a :class:`RunResult` with the final feasible front (``X``,
-        ``F``), the history and the number of generations; ``n_evals``,
-        ``wall_time`` and ``budget`` are filled in by :meth:`run`.
+        Call ``callback`` (never None here) with each generation as it ends. Return a
+        :class:`RunResult` with the final feasible front (``X``, ``F``), the history
+        and the number of generations; ``n_evals``, ``wall_time``, ``cpu_time`` and
+        ``budget`` are filled in by :meth:`run`.
         """
 
 
