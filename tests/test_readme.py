@@ -1,4 +1,4 @@
-"""The README's examples work as written."""
+"""The README's and the plugin guide's examples work as written."""
 
 from __future__ import annotations
 
@@ -9,10 +9,11 @@ from pathbench.registry import discover
 from pathbench.testing import check_algorithm, check_algorithm_entry, check_algorithm_parameters
 
 README = Path(__file__).resolve().parents[1] / "README.md"
+PLUGINS = README.parent / "docs" / "plugins.md"
 
 
-def code_blocks(language: str) -> list[str]:
-    return re.findall(rf"```{language}\n(.*?)```", README.read_text(), flags=re.S)
+def code_blocks(language: str, page: Path = README) -> list[str]:
+    return re.findall(rf"```{language}\n(.*?)```", page.read_text(), flags=re.S)
 
 
 def test_the_readme_opens_with_the_two_commands():
@@ -26,8 +27,8 @@ def test_the_readme_opens_with_the_two_commands():
 
 
 def test_the_plugin_example_passes_the_conformance_suite(tmp_path):
-    """The algorithm plugin shown in the README is found by name and conforms."""
-    (example,) = [b for b in code_blocks("python") if b.startswith("# algorithms/")]
+    """The algorithm plugin shown in docs/plugins.md is found by name and conforms."""
+    (example,) = [b for b in code_blocks("python", PLUGINS) if b.startswith("# algorithms/")]
     (tmp_path / "pyproject.toml").write_text("[project]\nname = 'mine'\n[tool.pathbench]\n")
     (tmp_path / "algorithms").mkdir()
     (tmp_path / "algorithms" / "random_search.py").write_text(example)
