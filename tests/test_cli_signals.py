@@ -23,6 +23,9 @@ import time
 import numpy as np
 import pathbench
 
+# Slow: it sends signals to command-line subprocesses (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 
 class Slow(pathbench.Problem):
     """A problem that takes a minute to build."""

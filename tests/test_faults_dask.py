@@ -19,6 +19,9 @@ from test_study_interrupt import committed
 from pathbench.study import load_results
 from pathbench.study.cli import add_run_arguments, run_command
 
+# Slow: it starts Dask schedulers and workers (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 distributed = pytest.importorskip("distributed")
 
 RUNS = 8

@@ -18,7 +18,11 @@ from pathbench.study import load_results, run_study
 from pathbench.study.cli import add_run_arguments, run_command
 from pathbench.study.store import StoreBusy, StoreLock
 
-pytestmark = pytest.mark.skipif(sys.platform != "linux", reason="reads /proc")
+# Slow: it kills and signals real runner processes (skipped by `pytest -m "not slow"`).
+pytestmark = [
+    pytest.mark.skipif(sys.platform != "linux", reason="reads /proc"),
+    pytest.mark.slow,
+]
 
 CRASHES = """
 name = "crashes"

@@ -22,6 +22,10 @@ import pytest
 import pathbench
 from pathbench.registry import DuplicatePluginError, discover, same_plugin
 
+# Slow: it installs the package into fresh virtual environments (skipped by
+# `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 BUILTIN_PROBLEMS = ("paper-exp1", "paper-exp2", "random")
 BUILTIN_ALGORITHMS = ("mpso", "wmpso", "nsga2", "lattice")

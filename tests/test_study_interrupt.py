@@ -16,6 +16,9 @@ from helpers import copy_workspace, default_sigint, write
 
 from pathbench.study import load_results, run_study
 
+# Slow: it interrupts real study processes with signals (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 RUNS = 16
 
 STUDY = f"""

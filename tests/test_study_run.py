@@ -105,6 +105,7 @@ def test_two_workers_give_the_same_results_as_one(serial, workspace, tmp_path):
     assert_same_results(serial, load_results(tmp_path / "r"))
 
 
+@pytest.mark.slow
 def test_dask_cluster_gives_the_same_results(serial, workspace, tmp_path):
     distributed = pytest.importorskip("distributed")
     import dask

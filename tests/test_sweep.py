@@ -344,6 +344,7 @@ def test_polygon_check_forgives_rounding_at_a_corner_but_not_a_cut():
     assert not sweep.polygon_checker(bounds, cells, 1e-11)(path + [1e-6, -1e-6])
 
 
+@pytest.mark.slow
 def test_lines_sweep_on_a_room_map_is_feasible_and_beats_the_lattice():
     """The suite's room instance (maps-1) in the lines encoding: its grid's occupied cells
     form staircases whose lowered corners once made every planned path graze a cell by 1e-8
