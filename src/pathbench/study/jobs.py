@@ -9,7 +9,9 @@ front as arrays, and the history reduced to indicator values.
 
 from __future__ import annotations
 
+import collections
 import datetime as _dt
+import functools
 import importlib.metadata
 import os
 import pickle
@@ -137,14 +139,59 @@ def declarations(spec: StudySpec, registry) -> dict[str, tuple[bool, str]]:
 
 
 def versions() -> dict[str, str]:
-    """Versions of the interpreter and of the libraries that decide a run's numbers."""
+    """Versions of the interpreter and of the libraries that decide a run's numbers.
+
+    Read once per process (installed versions do not change under a running
+    worker): reading package metadata cost about a quarter of a short job.
+    """
+    return dict(_versions())
+
+
+@functools.cache
+def _versions() -> tuple[tuple[str, str], ...]:
     out = {"python": platform.python_version()}
     for package in ("numpy", "pymoo", "pathbench"):
         try:
             out[package] = importlib.metadata.version(package)
         except importlib.metadata.PackageNotFoundError:
             out[package] = "not installed"
-    return out
+    return tuple(out.items())
+
+
+#: How many problems a worker keeps built (the most recently used ones).
+PROBLEM_CACHE_SIZE = 8
+_PROBLEMS: collections.OrderedDict[tuple, Any] = collections.OrderedDict()
+
+
+def _problem_key(job: Job) -> tuple | None:
+    """The key of a job's problem definition, or None when its overrides cannot be keyed."""
+    try:
+        overrides = pickle.dumps(sorted(job.problem_overrides.items()), protocol=4)
+    except Exception:  # an override that does not pickle: build it every time
+        return None
+    return (job.workspace, job.config_hash, job.problem_name, overrides)
+
+
+def built_problem(job: Job, registry) -> Any:
+    """The job's problem, built once per problem definition in this process.
+
+    Keyed by the workspace, the study's configuration hash (which pins the
+    scenario and map files by digest) and the problem's name and overrides; the
+    :data:`PROBLEM_CACHE_SIZE` most recently used are kept. A run sees the
+    problem through its own counting wrapper, so runs share nothing but the
+    built problem; building it (reading files, triangulating obstacles, grid
+    tables) was about 40 % of a short job.
+    """
+    key = _problem_key(job)
+    if key is not None and key in _PROBLEMS:
+        _PROBLEMS.move_to_end(key)
+        return _PROBLEMS[key]
+    problem = registry.load_problem(job.problem_name, **job.problem_overrides)
+    if key is not None:
+        _PROBLEMS[key] = problem
+        while len(_PROBLEMS) > PROBLEM_CACHE_SIZE:
+            _PROBLEMS.popitem(last=False)
+    return problem
 
 
 def _cpu_model() -> str:
@@ -359,7 +406,7 @@ def execute_job(job: Job, on_start: Callable[[], Any] | None = None) -> RunOutco
     algorithm = None
     try:
         registry = get_registry(job.workspace)
-        problem = registry.load_problem(job.problem_name, **job.problem_overrides)
+        problem = built_problem(job, registry)
         algorithm = registry.load_algorithm(job.algorithm_name, **job.algorithm_params)
         budget = Budget.from_dict(job.budget) if job.budget else None
         _warm_up(problem)
