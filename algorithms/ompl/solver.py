@@ -308,7 +308,11 @@ class OmplAlgorithm(Algorithm):
     """
 
     planner: ClassVar[str] = ""
-    cost_unit: ClassVar[str] = "motion checks"
+    # What the run's counted evaluations are: the problem's evaluations of the paths the
+    # planner hands back, one or a few per solve. The planner's own cost, its motion
+    # checks, happens inside OMPL and is recorded per solve in info["solves"], not in
+    # the count, so these evaluations are compared with nobody else's.
+    cost_unit: ClassVar[str] = "planned-path evaluations"
 
     parameter_constraints = {"caps": Integer(ge=1)}  # danger levels of the sweep
 
