@@ -22,7 +22,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .errors import InvalidFront
+from .errors import InvalidFront, InvalidHistory
 from .params import Constraint, validate_params
 from .problem import CountingProblem, Problem
 
@@ -33,7 +33,9 @@ __all__ = [
     "Algorithm",
     "BudgetExceeded",
     "InvalidFront",
+    "InvalidHistory",
     "check_front",
+    "check_history",
     "FRONT_RTOL",
     "FRONT_ATOL",
 ]
@@ -387,6 +389,7 @@ class Algorithm(abc.ABC, metaclass=_Declared):
             raise BudgetExceeded(
                 f"{self.name}: spent {counted.count} evaluations, budget was {budget.evaluations}"
             )
+        check_history(result.history, counted.count, who=self.name)
         result.n_evals = counted.count
         result.wall_time = wall
         result.cpu_time = cpu
@@ -419,6 +422,41 @@ class Algorithm(abc.ABC, metaclass=_Declared):
         and the number of generations; ``n_evals``, ``wall_time``, ``cpu_time`` and
         ``budget`` are filled in by :meth:`run`.
         """
+
+
+def check_history(history, counted: int, *, who: str = "the algorithm") -> None:
+    """Refuse a history whose evaluations disagree with the ``counted`` total.
+
+    Each generation's cumulative ``n_evals`` must be an integer, never below the
+    one before it, never above ``counted``, and the last one must equal
+    ``counted`` (an empty history says nothing and passes). Otherwise
+    :class:`~pathbench.errors.InvalidHistory` names the first generation at fault.
+    """
+    previous = 0
+    for i, generation in enumerate(history):
+        n = generation.n_evals
+        if isinstance(n, bool) or not (
+            isinstance(n, (int, np.integer)) or (isinstance(n, float) and n.is_integer())
+        ):
+            raise InvalidHistory(
+                f"{who}: history generation {i} gives n_evals = {n!r}, not an integer"
+            )
+        if n < previous:
+            raise InvalidHistory(
+                f"{who}: history generation {i} gives {int(n)} evaluations, fewer than the "
+                f"{previous} of the generation before (n_evals is cumulative)"
+            )
+        if n > counted:
+            raise InvalidHistory(
+                f"{who}: history generation {i} gives {int(n)} evaluations, more than the "
+                f"{counted} the run spent"
+            )
+        previous = int(n)
+    if history and previous != counted:
+        raise InvalidHistory(
+            f"{who}: the history's last generation gives {previous} evaluations, but the run "
+            f"spent {counted}"
+        )
 
 
 def _row(values: np.ndarray) -> str:

@@ -10,6 +10,7 @@ __all__ = [
     "ValidationError",
     "UnknownNameError",
     "InvalidFront",
+    "InvalidHistory",
     "Reasons",
     "closest",
     "did_you_mean",
@@ -57,6 +58,16 @@ class InvalidFront(PathbenchError, RuntimeError):
     shape, non-finite values, points outside the bounds, objectives that
     re-evaluating its decision vectors does not reproduce, infeasible points
     or dominated points.
+    """
+
+
+class InvalidHistory(PathbenchError, RuntimeError):
+    """An algorithm's history disagrees with the evaluations the framework counted.
+
+    Raised by :meth:`pathbench.Algorithm.run` when a generation's cumulative
+    ``n_evals`` decreases, exceeds the counted total, or the last generation's
+    is not the counted total: the fixed-target views read costs from the
+    history, so a history that lies would make them lie.
     """
 
 
