@@ -7,6 +7,7 @@ import os
 import sys
 from pathlib import Path
 
+from . import __version__
 from .errors import PathbenchError, ValidationError
 from .extensions import DEFAULT_EVALUATIONS, default_budget_of
 from .registry import WORKSPACE_ENV, get_registry
@@ -139,6 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="pathbench",
         description="Benchmark multi-objective algorithms on constrained problems.",
     )
+    parser.add_argument("--version", action="version", version=f"pathbench {__version__}")
     parser.add_argument(
         "--workspace",
         type=Path,
