@@ -57,12 +57,14 @@ def load_scenario(
     target=None,
     encoding=None,
     waypoints=None,
+    violation=None,
 ):
     """The problem of a scenario TOML file, with optional overrides (None keeps the file's value).
 
     ``lines`` is m, ``rows`` is n + 1, ``d_min`` and ``d_max`` apply to every
     danger source; ``encoding`` is ``"lines"`` (the paper's) or
-    ``"waypoints"`` with ``waypoints`` = K free waypoints. Raises
+    ``"waypoints"`` with ``waypoints`` = K free waypoints and ``violation``, its
+    constraint measure (``"length"`` or ``"detour"``). Raises
     :class:`pathbench.ValidationError` with every reason the file or the
     overrides are invalid.
     """
@@ -77,6 +79,7 @@ def load_scenario(
         target=target,
         encoding=encoding,
         waypoints=waypoints,
+        violation=violation,
     )
     return make_problem(_read_scenario_file(path, **overrides))
 
@@ -123,7 +126,15 @@ def _factory_for(path: Path):
         d_max=None,
         start=None,
         target=None,
-    ) -> PathPlanningProblem:
+        encoding=None,
+        waypoints=None,
+        violation=None,
+    ) -> PathProblem:
+        if encoding is None and violation not in (None, "length"):
+            # A graded violation is an option of the waypoints encoding only: asked for
+            # without an encoding (as ``load_problem(name, encoding=...)`` passes it,
+            # re-encoding afterwards), it selects that encoding.
+            encoding = "waypoints"
         return load_scenario(
             path,
             lines=lines,
@@ -134,6 +145,9 @@ def _factory_for(path: Path):
             d_max=d_max,
             start=start,
             target=target,
+            encoding=encoding,
+            waypoints=waypoints,
+            violation=violation,
         )
 
     factory.__doc__ = f"The path-planning problem of {path.name}, with optional overrides."

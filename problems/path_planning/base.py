@@ -113,9 +113,8 @@ def reencode(scenario: Scenario, encoding: str, **options) -> PathProblem:
     waypoints = options.get("waypoints", scenario.waypoints)
     if isinstance(waypoints, bool) or not isinstance(waypoints, int) or waypoints < 1:
         reasons.append(f"{scenario.origin}: waypoints: must be an integer >= 1, got {waypoints!r}")
-    violation = options.get(
-        "violation", scenario.violation if encoding == "waypoints" else "length"
-    )
+    asked = scenario.violation if "violation" in scenario.overridden else "length"
+    violation = options.get("violation", scenario.violation if encoding == "waypoints" else asked)
     if violation not in VIOLATIONS:
         reasons += check_known_keys(
             [str(violation)], VIOLATIONS, what="violation", where=scenario.origin
