@@ -50,3 +50,23 @@ def test_a_registered_scenario_takes_its_encoding_in_a_study(tmp_path):
         _study(tmp_path, 'encoding = "lines"\nviolation = "detour"')
     with pytest.raises(ValidationError, match=r"applies to the waypoints encoding only"):
         pathbench.load_problem("paper-exp1", encoding="lines", violation="detour")
+
+
+@pytest.mark.parametrize("suite", ["pathbench-v1", "pathbench-v3"])
+def test_the_suite_listing_never_says_a_listed_encoding_cannot_express_the_path(suite, capsys):
+    from pathbench_plugins.problems.path_planning.suite import load_suite
+
+    assert main(["list", "--suite", suite]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if "/maps-" in line]
+    assert len(rows) >= 6
+    for line in rows:
+        lines_listed = " lines,waypoints " in line or " lines " in line
+        assert not (lines_listed and "cannot express" in line), line
+    # What the listing says instead holds: the lines front's shortest path is the longer.
+    suite_ = load_suite(suite)
+    instances = {i.id: i for i in suite_.instances}
+    for member in suite_.members():
+        instance = instances[member["id"]]
+        if "(paths that never turn back) is feasible" in suite_.listed_note(member):
+            lines, waypoints = (instance.reference(e)["F"][:, 0].min() for e in instance.encodings)
+            assert lines > waypoints

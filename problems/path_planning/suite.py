@@ -62,6 +62,13 @@ REFERENCE_PROVIDERS: dict[str, dict[str, Any]] = {
 #: shortest paths turn more than 8 times.
 WAYPOINTS = 8
 MAP_WAYPOINTS = 16
+#: A clause of the released map instances' notes, and what it says where the paper's
+#: encoding has a stored front.
+_CANNOT_EXPRESS = "walls force turning back; the paper's encoding cannot express the path"
+_EXPRESSES_SOME = (
+    "the paper's encoding (paths that never turn back) is feasible, its shortest path "
+    "longer than the waypoints'"
+)
 
 
 def hv_reference(straight: float, shortest: float | None) -> tuple[float, float]:
@@ -183,6 +190,19 @@ class Suite:
                 }
             )
         return out
+
+    def listed_note(self, member: dict[str, Any]) -> str:
+        """A member's note as ``pathbench list --suite`` shows it.
+
+        The released notes of the map instances say the paper's encoding cannot express
+        the path, also where that encoding has a stored front; the data files never
+        change (nor do the members, which studies hash), so the listing corrects it.
+        """
+        note = str(member.get("note", ""))
+        instance = next((i for i in self.instances if i.id == member.get("id")), None)
+        if instance is None or instance.fronts.get("lines") is None:
+            return note
+        return note.replace(_CANNOT_EXPRESS, _EXPRESSES_SOME)
 
     def excluded(self) -> list[str]:
         """One line per (instance, encoding) left out of the suite, with the reason."""

@@ -48,13 +48,15 @@ def list_suite(registry, name: str) -> int:
     for member in members:
         by_id.setdefault(member["id"], []).append(member)
     width = max((len(i) for i in by_id), default=0)
+    listed_note = getattr(suite, "listed_note", None)  # the suite's own wording, if it has one
     for ident, group in by_id.items():
         first = group[0]
+        note = listed_note(first) if callable(listed_note) else first.get("note", "")
         variants = ",".join(m["label"].partition(".")[2] or m["label"] for m in group)
         ref = "(" + ", ".join(f"{v:g}" for v in first["hv_ref"]) + ")"
         print(
             f"  {ident:<{width}}  {first.get('class', ''):<9}  {variants:<15}  ref {ref:<16}  "
-            f"{first.get('note', '')}"
+            f"{note}"
         )
     excluded = getattr(suite, "excluded", None)
     if callable(excluded):
