@@ -3,6 +3,8 @@ study, problems without danger sources, the suites' listing, the default encodin
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 import pathbench
@@ -70,3 +72,43 @@ def test_the_suite_listing_never_says_a_listed_encoding_cannot_express_the_path(
         if "(paths that never turn back) is feasible" in suite_.listed_note(member):
             lines, waypoints = (instance.reference(e)["F"][:, 0].min() for e in instance.encodings)
             assert lines > waypoints
+
+
+ROOM_MAP = Path(pathbench.__file__).resolve().parents[2] / "problems/path_planning/maps"
+
+
+def _room_scenario(tmp_path, k: int, sources: str = "") -> Path:
+    """pathbench-v1/maps-2's start and target on the room map, without its danger sources."""
+    path = tmp_path / f"room-k{k}.toml"
+    path.write_text(
+        f'map = "{ROOM_MAP / "room-32-32-4.map"}"\nstart = [15.5, 29.5]\ntarget = [30.5, 2.5]\n'
+        f'encoding = "waypoints"\nwaypoints = {k}\n{sources}'
+    )
+    return path
+
+
+def test_validate_says_a_problem_has_no_danger_sources_and_k_is_below_the_turns(tmp_path, capsys):
+    assert main(["validate", str(_room_scenario(tmp_path, 8))]) == 0
+    out = capsys.readouterr().out
+    assert "note: no danger sources" in out and "a single point" in out
+    assert "note: K = 8 waypoints, fewer than the 9 turns" in out
+    source = "[[danger.sources]]\nat = [20.5, 10.5]\n"
+    assert main(["validate", str(_room_scenario(tmp_path, 16, source))]) == 0
+    assert "note:" not in capsys.readouterr().out
+
+
+def test_run_and_report_say_a_problem_has_no_danger_sources(tmp_path, capsys):
+    from pathbench.report.build import build_report
+    from pathbench.study import load_results
+
+    _room_scenario(tmp_path, 16)
+    study = tmp_path / "study.toml"
+    study.write_text(
+        'name = "room"\nruns = 1\nbudget = { evaluations = 100 }\n'
+        '[problems.room]\nfile = "room-k16.toml"\nhv_ref = [60.0, 2.0]\n[algorithms.nsga2]\n'
+    )
+    out = tmp_path / "results"
+    assert main(["run", str(study), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    assert "note: room: no danger sources" in capsys.readouterr().err
+    text = build_report(load_results(out), tmp_path / "report", figures=False).path.read_text()
+    assert "_Note: no danger sources" in text

@@ -72,6 +72,22 @@ class PathProblem(Problem):
         """Decision vectors of world polylines from S to T: ``(X, ok (N,) bool)``."""
         raise NotImplementedError
 
+    def notes(self) -> list[str]:
+        """What a reader of this problem's results should know, one sentence each (``pathbench
+        validate``, ``run`` and the report print them): no danger sources, and in the
+        waypoints encoding a K below the turns of the world's shortest path."""
+        cached = self.__dict__.get("_notes_found")
+        if cached is None:
+            cached = self.__dict__["_notes_found"] = tuple(self._notes())
+        return list(cached)
+
+    def _notes(self):
+        if not self.scenario.sources:
+            yield (
+                "no danger sources: every path has danger degree 0, so the front is a single "
+                "point (the shortest feasible path, at danger 0)"
+            )
+
     def seed_paths(self, n: int, rng) -> np.ndarray:
         """``n`` decision vectors drawn around grid routes of the world (see ``seeding``)."""
         from .seeding import seed_paths  # scipy's graph search, loaded when first seeded

@@ -35,6 +35,21 @@ __all__ = ["WaypointProblem"]
 _BLOCK_ROWS = 8192
 
 
+def _fewest_turns(points: np.ndarray, segments_free) -> int:
+    """The fewest interior vertices of a polyline through a subsequence of ``points`` (first
+    and last kept) whose every segment is free: a shortest-path count over the visible pairs."""
+    n = len(points)
+    i, j = np.triu_indices(n, 1)
+    visible = np.zeros((n, n), dtype=bool)
+    visible[i, j] = np.asarray(segments_free(points[i], points[j]), dtype=bool)
+    visible[np.arange(n - 1), np.arange(1, n)] = True  # neighbouring cells always join
+    segments = np.full(n, n, dtype=int)
+    segments[0] = 0
+    for b in range(1, n):
+        segments[b] = segments[:b][visible[:b, b]].min() + 1
+    return int(segments[-1]) - 1
+
+
 class WaypointProblem(PathProblem):
     """Minimise path length and danger degree over K free waypoints, subject to G = 0."""
 
@@ -70,6 +85,40 @@ class WaypointProblem(PathProblem):
         _kernels.warm_up("world")  # load or compile the kernels now, outside any run's timer
 
     # -- encoding -----------------------------------------------------------
+    def path_turns(self) -> int | None:
+        """The turns (interior vertices) of the world grid's shortest path from S to T once
+        pulled taut, or None when the grid search finds no path.
+
+        The grid is the seeding's (:func:`.seeding.search_of`: the map's cells, or the
+        polygons rasterised conservatively); pulling is greedy (:func:`.seeding.string_pull`),
+        so the count bounds the turns of that path from above, not of every shortest path.
+        """
+        from .seeding import grid_shortest_path, search_of
+
+        search = search_of(self)
+        grid = search.grid
+        start, goal = grid.cell_of(search.start), grid.cell_of(search.target)
+        if start is None or goal is None:
+            return None
+        found = grid_shortest_path(~grid.blocked, start, goal, cell=grid.cell)
+        if found is None:
+            return None
+        # Every cell's centre, not only the turns': the fewest segments joining them in order.
+        points = np.vstack([search.start, grid.centres(found[0]), search.target])
+        return _fewest_turns(points, self.world.segments_free)
+
+    def _notes(self):
+        yield from super()._notes()
+        if self.world.raster is None:
+            return  # checked on maps only: polygon worlds' rasterising costs ~0.1 s a problem
+        turns = self.path_turns()
+        if turns is not None and turns > self.k:
+            yield (
+                f"K = {self.k} waypoints, fewer than the {turns} turns of the grid's shortest "
+                f"path pulled taut: the encoding may not hold a shortest path of this world "
+                f"(give waypoints = {turns} or more)"
+            )
+
     def to_world(self, X) -> np.ndarray:
         """The polylines ``(N, K + 2, 2)`` of a batch, S and T included."""
         X = np.atleast_2d(np.asarray(X, dtype=float))

@@ -111,6 +111,25 @@ def list_command(args) -> int:
     return 0
 
 
+def problem_notes(problem) -> list[str]:
+    """The notes a problem offers on itself (its ``notes()``, one sentence each), if any."""
+    notes = getattr(problem, "notes", None)
+    return [str(note) for note in notes()] if callable(notes) else []
+
+
+def study_problem_notes(spec, registry) -> list[str]:
+    """``<label>: <note>`` for each problem of a study that offers notes (problems that
+    cannot be built are left to the study's own checks)."""
+    lines: list[str] = []
+    for entry in spec.problems:
+        try:
+            problem = registry.load_problem(entry.name, **entry.overrides)
+        except Exception:  # noqa: BLE001 - reported by whatever builds it for the runs
+            continue
+        lines.extend(f"{entry.label}: {note}" for note in problem_notes(problem))
+    return lines
+
+
 def validate_command(args) -> int:
     registry = _registry(args)
     path = Path(args.file)
@@ -122,10 +141,14 @@ def validate_command(args) -> int:
         if study_spec.is_study_file(path):
             study = study_spec.load_study(path, registry=registry)
             print(f"{path}: valid study {study.name!r}")
+            notes = study_problem_notes(study, registry)
         else:
             pair = {} if args.pair is None else {"pair": args.pair}
             problem = registry.read_scenario(path, **pair)
             print(f"{path}: valid scenario {problem.name!r}")
+            notes = problem_notes(problem)
+        for note in notes:
+            print(f"note: {note}")
     except ValidationError as exc:
         summary = getattr(exc, "valid_summary", None)
         if summary:  # a valid file that is no problem by itself
@@ -177,7 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="run a study (parallel, resumable)")
     study_cli.add_run_arguments(p)
-    p.set_defaults(handler=study_cli.run_command)
+    p.set_defaults(handler=run_command)
 
     p = sub.add_parser("report", help="tables and figures of a study's results")
     report_cli.add_report_arguments(p)
@@ -187,6 +210,23 @@ def build_parser() -> argparse.ArgumentParser:
     report_cli.add_show_arguments(p)
     p.set_defaults(handler=show_command)
     return parser
+
+
+def run_command(args) -> int:
+    """``pathbench run``, after the notes the study's problems offer on themselves."""
+    from .study import cli as study_cli
+    from .study.spec import load_study
+    from .study.spec.reading import resolve_workspace
+
+    study = Path(args.study)
+    try:
+        registry = get_registry(resolve_workspace(study, getattr(args, "workspace", None)))
+        notes = study_problem_notes(load_study(study, registry), registry)
+    except PathbenchError:  # the run itself says what is wrong with the study
+        notes = []
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
+    return study_cli.run_command(args)
 
 
 def show_command(args) -> int:

@@ -371,6 +371,9 @@ def _scenario(
     targets), for the ECDFs across scenarios."""
     slug = tables._slug(data.label)
     w(f"## Scenario {data.label}", "")
+    notes = getattr(data.problem, "notes", None)  # what the problem says of itself, if anything
+    for note in notes() if callable(notes) else ():
+        w(f"_Note: {note}._", "")
     empty = [
         a
         for a in data.algorithms
