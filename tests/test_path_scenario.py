@@ -111,6 +111,9 @@ def test_registered_problems_and_descriptions():
         "d_max",
         "start",
         "target",
+        "encoding",
+        "waypoints",
+        "violation",
     }
 
 
