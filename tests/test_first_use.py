@@ -112,3 +112,19 @@ def test_run_and_report_say_a_problem_has_no_danger_sources(tmp_path, capsys):
     assert "note: room: no danger sources" in capsys.readouterr().err
     text = build_report(load_results(out), tmp_path / "report", figures=False).path.read_text()
     assert "_Note: no danger sources" in text
+
+
+def test_one_rule_for_the_default_encoding_waypoints_on_a_map_else_lines(tmp_path):
+    room = ROOM_MAP / "room-32-32-4.map"
+    ends = "start = [15.5, 29.5]\ntarget = [30.5, 2.5]\n"
+    (tmp_path / "with-map.toml").write_text(f'map = "{room}"\n{ends}')
+    (tmp_path / "plain.toml").write_text("start = [0.0, 0.0]\ntarget = [100.0, 0.0]\n")
+    on_map = pathbench.load_problem(str(tmp_path / "with-map.toml"))
+    bare = pathbench.load_problem(str(room), start=[15.5, 29.5], target=[30.5, 2.5])
+    scen = pathbench.load_problem(str(ROOM_MAP / "room-32-32-4-random-1.scen"), pair=0)
+    assert on_map.encoding == bare.encoding == scen.encoding == "waypoints"
+    assert on_map.n_var == bare.n_var == 16  # K = 8
+    assert pathbench.load_problem(str(tmp_path / "plain.toml")).encoding == "lines"
+    assert pathbench.load_problem("paper-exp1").encoding == "lines"
+    asked = pathbench.load_problem(str(tmp_path / "plain.toml"), encoding="waypoints")
+    assert asked.encoding == "waypoints"

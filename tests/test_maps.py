@@ -218,7 +218,7 @@ def test_the_paper_encoding_on_a_map_counts_map_cells_and_the_outside_as_occupie
         "type octile\nheight 20\nwidth 20\nmap\n" + "\n".join(rows) + "\n"
     )
     (tmp_path / "block.toml").write_text(
-        'map = "block.map"\nstart = [1.5, 10.0]\ntarget = [18.5, 10.0]\n'
+        'map = "block.map"\nstart = [1.5, 10.0]\ntarget = [18.5, 10.0]\nencoding = "lines"\n'
         "[grid]\nlines = 9\nrows = 40\ny_bounds = [-12.0, 12.0]\n"
     )
     problem = pathbench.load_problem(str(tmp_path / "block.toml"))

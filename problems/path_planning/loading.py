@@ -12,10 +12,11 @@ reads any of the supported files:
   :class:`MapWithoutEndpoints` (a ValidationError that says the map itself
   is valid, so ``pathbench validate`` accepts the file) is raised.
 
-A ``.scen`` file or a bare map is in the waypoint encoding unless
-``encoding="lines"`` is asked for: on room and maze maps most start/target
-pairs have no path the paper's encoding can express, and its S-T grid is
-coarse against the map's cells. A scenario TOML keeps the paper's default.
+One rule gives the encoding of a problem that names none: on a map (a
+``.scen`` pair, a bare map, a scenario TOML with ``map =``) it is ``waypoints``,
+else the paper's ``lines`` (:func:`.scenario.default_encoding`): on room and
+maze maps most start/target pairs have no path the paper's encoding can
+express, and its S-T grid is coarse against the map's cells.
 
 Keyword overrides are those of :data:`.scenario.OVERRIDES` (``pair`` for
 ``.scen`` files only).
@@ -73,8 +74,6 @@ def read_problem_file(path, **overrides):
             base_dir=path.parent,
         )
         return make_problem(scenario)
-    if suffix in (".scen", ".map", ".yaml", ".yml"):
-        overrides.setdefault("encoding", "waypoints")
     if suffix == ".scen":
         if pair is None:
             raise ValidationError(

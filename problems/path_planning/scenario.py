@@ -31,8 +31,9 @@ A scenario file looks like::
   map are blocked by default);
 * ``bounds = [xmin, ymin, xmax, ymax]``: the rectangle paths must stay in
   (default: the map's extent, else the rectangle around the grid's band);
-* ``encoding = "lines"`` (the paper's, default) or ``"waypoints"``, and
-  ``waypoints = 8``, the number K of free waypoints of that encoding;
+* ``encoding = "lines"`` (the paper's) or ``"waypoints"``, and ``waypoints = 8``,
+  the number K of free waypoints of that encoding; a scenario that names no
+  encoding is in ``waypoints`` when it has a map, else in ``lines``;
 * ``violation = "length"`` (default) or ``"detour"``, the waypoint
   encoding's constraint measure: the length inside obstacles, or that
   graded by how far each blocked segment is from a free way round (same
@@ -407,7 +408,8 @@ def parse_scenario(
         bounds = _rectangle(
             fields.pick(data, "bounds", "bounds", None), fields.label("bounds", "bounds"), reasons
         )
-    encoding, waypoints, violation = _read_encoding(data, fields)
+    on_map = "map" in data or raster is not None
+    encoding, waypoints, violation = _read_encoding(data, fields, on_map)
     label = fields.label
 
     if not reasons:
@@ -598,11 +600,18 @@ def _read_obstacles(data: dict, start, target, fields: _Fields) -> list:
     return obstacles
 
 
-def _read_encoding(data: dict, fields: _Fields):
-    """``encoding``, ``waypoints`` K (None after a reason) and ``violation``."""
+def default_encoding(on_map: bool) -> str:
+    """The encoding of a scenario that names none: ``waypoints`` on a map, else the paper's
+    ``lines`` (docs/model.md, "Encodings")."""
+    return "waypoints" if on_map else "lines"
+
+
+def _read_encoding(data: dict, fields: _Fields, on_map: bool):
+    """``encoding`` (by default :func:`default_encoding`), ``waypoints`` K (None after a
+    reason) and ``violation``."""
     reasons, label, pick = fields.reasons, fields.label, fields.pick
     encoding = _choice(
-        pick(data, "encoding", "encoding", "lines"),
+        pick(data, "encoding", "encoding", default_encoding(on_map)),
         ENCODINGS,
         label("encoding", "encoding"),
         reasons,
