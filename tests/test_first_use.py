@@ -91,7 +91,7 @@ def test_validate_says_a_problem_has_no_danger_sources_and_k_is_below_the_turns(
     assert main(["validate", str(_room_scenario(tmp_path, 8))]) == 0
     out = capsys.readouterr().out
     assert "note: no danger sources" in out and "a single point" in out
-    assert "note: K = 8 waypoints, fewer than the 9 turns" in out
+    assert "note: K = 8 waypoints, fewer than the 9 turns" in out and "waypoints = 9" in out
     source = "[[danger.sources]]\nat = [20.5, 10.5]\n"
     assert main(["validate", str(_room_scenario(tmp_path, 16, source))]) == 0
     assert "note:" not in capsys.readouterr().out

@@ -35,6 +35,10 @@ __all__ = ["WaypointProblem"]
 _BLOCK_ROWS = 8192
 
 
+#: The most route cells :meth:`WaypointProblem.path_turns` counts turns through.
+_TURN_POINTS = 600
+
+
 def _fewest_turns(points: np.ndarray, segments_free) -> int:
     """The fewest interior vertices of a polyline through a subsequence of ``points`` (first
     and last kept) whose every segment is free: a shortest-path count over the visible pairs."""
@@ -42,7 +46,7 @@ def _fewest_turns(points: np.ndarray, segments_free) -> int:
     i, j = np.triu_indices(n, 1)
     visible = np.zeros((n, n), dtype=bool)
     visible[i, j] = np.asarray(segments_free(points[i], points[j]), dtype=bool)
-    visible[np.arange(n - 1), np.arange(1, n)] = True  # neighbouring cells always join
+    visible[np.arange(n - 1), np.arange(1, n)] = True  # consecutive points always join
     segments = np.full(n, n, dtype=int)
     segments[0] = 0
     for b in range(1, n):
@@ -86,12 +90,14 @@ class WaypointProblem(PathProblem):
 
     # -- encoding -----------------------------------------------------------
     def path_turns(self) -> int | None:
-        """The turns (interior vertices) of the world grid's shortest path from S to T once
-        pulled taut, or None when the grid search finds no path.
+        """An estimate of the turns of a shortest path from S to T, or None when the grid
+        search finds no path: the fewest interior vertices of a free polyline through the
+        centres of the cells of the grid's shortest route, in order (at most
+        :data:`_TURN_POINTS` of them, evenly spaced along the route).
 
         The grid is the seeding's (:func:`.seeding.search_of`: the map's cells, or the
-        polygons rasterised conservatively); pulling is greedy (:func:`.seeding.string_pull`),
-        so the count bounds the turns of that path from above, not of every shortest path.
+        polygons rasterised conservatively). The route's cells need not hold the any-angle
+        shortest path, so this is an estimate, not a bound.
         """
         from .seeding import grid_shortest_path, search_of
 
@@ -103,8 +109,10 @@ class WaypointProblem(PathProblem):
         found = grid_shortest_path(~grid.blocked, start, goal, cell=grid.cell)
         if found is None:
             return None
-        # Every cell's centre, not only the turns': the fewest segments joining them in order.
-        points = np.vstack([search.start, grid.centres(found[0]), search.target])
+        cells = found[0]
+        if len(cells) > _TURN_POINTS:  # the count's pairs grow as the square of the points
+            cells = cells[np.linspace(0, len(cells) - 1, _TURN_POINTS).round().astype(int)]
+        points = np.vstack([search.start, grid.centres(cells), search.target])
         return _fewest_turns(points, self.world.segments_free)
 
     def _notes(self):
@@ -114,9 +122,9 @@ class WaypointProblem(PathProblem):
         turns = self.path_turns()
         if turns is not None and turns > self.k:
             yield (
-                f"K = {self.k} waypoints, fewer than the {turns} turns of the grid's shortest "
-                f"path pulled taut: the encoding may not hold a shortest path of this world "
-                f"(give waypoints = {turns} or more)"
+                f"K = {self.k} waypoints, fewer than the {turns} turns a path through the "
+                f"cells of the map's shortest grid route needs: the encoding may not hold a "
+                f"shortest path of this map (give waypoints = {turns} or more)"
             )
 
     def to_world(self, X) -> np.ndarray:

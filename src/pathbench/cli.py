@@ -222,7 +222,7 @@ def run_command(args) -> int:
     try:
         registry = get_registry(resolve_workspace(study, getattr(args, "workspace", None)))
         notes = study_problem_notes(load_study(study, registry), registry)
-    except PathbenchError:  # the run itself says what is wrong with the study
+    except (PathbenchError, OSError):  # the run itself says what is wrong with the study
         notes = []
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
