@@ -20,7 +20,7 @@ import inspect
 import numpy as np
 
 from pathbench import Algorithm, Budget, Generation, RunResult
-from pathbench.params import Boolean, Integer, Optional, Options, Real
+from pathbench.params import Boolean, Integer, Optional, Options, Real, Size
 from pathbench.warmstart import INITS, initial_population
 
 from .archive import TRUNCATIONS, Archive, update_archive
@@ -81,14 +81,16 @@ class MPSO(Algorithm):
 
     name = "mpso"
     parameter_constraints = {
-        "swarm_size": Integer(ge=1),
+        # Sizes up to pathbench.params.SIZE_LIMIT: the swarm's memory and the 2-D archive
+        # updates grow linearly with them.
+        "swarm_size": Size(),
         "c1": Real(ge=0),
         "c2": Real(ge=0),
         "w_max": Real(),
         "w_min": Real(),
         "gamma": Real(gt=0),
-        "archive_size": Integer(ge=1),
-        "infeasible_archive_size": Integer(ge=1),
+        "archive_size": Size(),
+        "infeasible_archive_size": Size(),
         "vmax": Real(gt=0),
         "generations": Optional(Integer(ge=1)),
         "mutation": Boolean(),

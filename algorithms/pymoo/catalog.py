@@ -26,7 +26,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from pathbench.params import Boolean, Integer, Optional, Options, Real
+from pathbench.params import Boolean, Optional, Options, Real, Size
 from pathbench.warmstart import INITS
 
 from .adapter import PymooAlgorithm
@@ -54,10 +54,17 @@ def _reference_directions(n_obj: int, n_points: int) -> np.ndarray:
     return get_reference_directions("energy", n_obj, n_points, seed=1)
 
 
+#: The largest population (and offspring, archive or elite) a pymoo algorithm accepts:
+#: pymoo's non-dominated sorting holds a matrix of every pair of the merged parents and
+#: offspring, so 2,000 of each are 16 million pairs (a few hundred MB), and the memory grows
+#: with the square of the size (a population of 10^8 asked for 6.7 GiB before its first
+#: generation).
+POPULATION_LIMIT = 2_000
+
 #: The parameters of the genetic algorithms, declared once (each class takes some of them).
 _GENETIC = {
-    "pop_size": Integer(ge=2),
-    "n_offsprings": Optional(Integer(ge=1)),
+    "pop_size": Size(ge=2, le=POPULATION_LIMIT),
+    "n_offsprings": Optional(Size(le=POPULATION_LIMIT)),
     "crossover_prob": Real(ge=0.0, le=1.0),
     "crossover_eta": Real(gt=0.0),
     "mutation_eta": Real(gt=0.0),
@@ -202,7 +209,7 @@ class RVEA(PymooAlgorithm):
     name = "rvea"
     parameter_constraints = {
         "init": Options(INITS),
-        "pop_size": Integer(ge=2),
+        "pop_size": Size(ge=2, le=POPULATION_LIMIT),
         "alpha": Real(gt=0.0),
         "adapt_freq": Real(gt=0.0, le=1.0),
         "crossover_eta": Real(gt=0.0),
@@ -252,7 +259,7 @@ class GDE3(PymooAlgorithm):
     name = "gde3"
     parameter_constraints = {
         "init": Options(INITS),
-        "pop_size": Integer(ge=6),
+        "pop_size": Size(ge=6, le=POPULATION_LIMIT),
         "variant": Options(_DE_VARIANTS),
         "cr": Real(ge=0.0, le=1.0),
         "scale_low": Real(ge=0.0),
@@ -307,12 +314,12 @@ class MOPSOCD(PymooAlgorithm):
     name = "mopso-cd"
     parameter_constraints = {
         "init": Options(INITS),
-        "pop_size": Integer(ge=2),
+        "pop_size": Size(ge=2, le=POPULATION_LIMIT),
         "w": Real(ge=0.0),
         "c1": Real(ge=0.0),
         "c2": Real(ge=0.0),
         "max_velocity_rate": Real(gt=0.0, le=1.0),
-        "archive_size": Integer(ge=1),
+        "archive_size": Size(le=POPULATION_LIMIT),
     }
 
     def __init__(
@@ -354,9 +361,9 @@ class CMOPSO(PymooAlgorithm):
     name = "cmopso"
     parameter_constraints = {
         "init": Options(INITS),
-        "pop_size": Integer(ge=2),
+        "pop_size": Size(ge=2, le=POPULATION_LIMIT),
         "max_velocity_rate": Real(gt=0.0, le=1.0),
-        "elite_size": Integer(ge=1),
+        "elite_size": Size(le=POPULATION_LIMIT),
         "initial_velocity": Options(("random", "zero")),
         "mutation_rate": Real(ge=0.0, le=1.0),
     }

@@ -30,6 +30,14 @@ Conventions, chosen to match what a study file can hold: booleans are not
 numbers (``True`` is not an integer, nor a real); an integer is any
 ``numbers.Integral`` (Python's or NumPy's); a real is any finite
 ``numbers.Real`` (integers included; NaN and infinities refused).
+
+Sizes. A parameter that sets how many solutions an algorithm holds at once (a
+population, a swarm, an archive) is declared with an upper bound, so that a
+typo such as ``swarm_size = 1000000000`` is refused by name when the study is
+validated instead of allocating gigabytes when its first run starts.
+:data:`SIZE_LIMIT` is the bound of a size whose memory grows linearly with it;
+a plugin whose memory grows faster (a matrix of every pair of solutions)
+declares a smaller bound of its own and says why.
 """
 
 from __future__ import annotations
@@ -56,7 +64,14 @@ __all__ = [
     "validate_params",
     "declared_constraints",
     "show_value",
+    "SIZE_LIMIT",
+    "Size",
 ]
+
+#: The largest population, swarm or archive a plugin's size parameter accepts when its
+#: memory grows linearly with the size: 100,000 solutions of a few hundred variables are
+#: some hundreds of MB, 2,000 times the paper's swarm of 50.
+SIZE_LIMIT = 100_000
 
 #: The longest rendering of a refused value in a reason, in characters.
 VALUE_WIDTH = 60
@@ -144,6 +159,12 @@ class Integer(Constraint):
         inside = self.ge if self.ge is not None else (self.le if self.le is not None else 0)
         examples += [inside + 0.5, float(inside), True, str(inside), None]
         return examples
+
+
+def Size(*, ge: int = 1, le: int = SIZE_LIMIT) -> Integer:  # noqa: N802 -- reads as a type
+    """How many solutions an algorithm holds at once: an integer in ``[ge, le]`` (at most
+    :data:`SIZE_LIMIT` unless given a smaller bound)."""
+    return Integer(ge=ge, le=le)
 
 
 class Real(Constraint):
