@@ -103,7 +103,7 @@ def test_a_bad_value_inside_a_grid_names_its_combination(tmp_path, registry):
         (
             "[4, 8, 16]",
             "[4, 4]",
-            "algorithms.search[pop_size=4]: label 'search[pop_size=4]' is also",
+            "algorithms.search.pop_size: the grid holds 4 more than once",
         ),
         (
             "pop_size = { grid = [4, 8, 16] }",

@@ -48,11 +48,17 @@ is one pair of bounds and ``y_bounds = { grid = [[-50, 50], [-60, 60]] }`` a
 grid of two. An array for a parameter whose default is a single value
 (``vmax = [0.02, 0.05]``, the earlier spelling of a grid) is refused with the
 grid spelling to write; where a plugin's signature gives no default, its own
-check refuses the array and the reason adds the grid spelling. Every
-combination is validated, each reason naming its expanded label. Each
+check refuses the array and the reason adds the grid spelling. A reason
+about one combination names its expanded label. Each
 expanded entry keeps its ``group`` (the label before expansion) and its
 ``grid`` (the varied values); seeds follow the expanded labels. See
-:mod:`pathbench.study.spec.grids`.
+:mod:`pathbench.study.spec.grids`. An entry holds at most ``MAX_GRID``
+(10,000) combinations. A problem is validated by building it: while the
+study's problem builds stay within ``MAX_PROBLEM_BUILDS`` (200) every
+combination is built; beyond, each distinct value of a grid is built once (in
+its entry's first combination) and the other combinations only by their
+runs, and a study whose distinct problem values alone are more than 200 is
+refused before anything is built. The same value twice in a grid is refused.
 
 An algorithm entry with ``init = "seeded"`` (a warm start, see
 :mod:`pathbench.warmstart`) always shows it in its label, grid or not:
@@ -88,7 +94,7 @@ normalised form and the configuration hash), :mod:`~.diff` and
 
 from __future__ import annotations
 
-from ._base import INT64, MAX_GRID, MAX_JOBS, MAX_RUNS
+from ._base import INT64, MAX_GRID, MAX_JOBS, MAX_PROBLEM_BUILDS, MAX_RUNS
 from .diff import spec_diff
 from .grids import format_value, grid_label
 from .indicators import INDICATORS
@@ -113,6 +119,7 @@ __all__ = [
     "MAX_RUNS",
     "MAX_GRID",
     "MAX_JOBS",
+    "MAX_PROBLEM_BUILDS",
     "INT64",
     "UNHASHED",
     "INDICATORS",

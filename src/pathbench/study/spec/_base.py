@@ -10,6 +10,7 @@ __all__ = [
     "MAX_RUNS",
     "MAX_GRID",
     "MAX_JOBS",
+    "MAX_PROBLEM_BUILDS",
     "INT64",
     "Reasons",
     "is_int",
@@ -25,6 +26,14 @@ __all__ = [
 MAX_RUNS = 10_000
 MAX_GRID = 10_000
 MAX_JOBS = 200_000
+#: Validating a study builds each problem combination its grids make, to have the plugin
+#: check it, while the study's problem builds stay within this many (a build reads the
+#: scenario and lays out its grid: up to about a second each for a large one). Beyond, each
+#: distinct value of a grid is built once (its entry's first combination with that value),
+#: the other combinations only by their runs; a study whose distinct values alone are more
+#: is refused. Algorithms are built for every combination (up to MAX_GRID per entry): an
+#: algorithm's construction only stores its parameters.
+MAX_PROBLEM_BUILDS = 200
 INT64 = (-(2**63), 2**63 - 1)
 
 

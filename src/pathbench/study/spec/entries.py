@@ -1,14 +1,15 @@
 """What the ``problems`` and ``algorithms`` sections share: their entries, the names and
-parameters checked against the registry, grids expanded, every combination built once."""
+parameters checked against the registry, grids expanded, combinations built to validate them."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from ...errors import UnknownNameError, ValidationError, did_you_mean
-from ._base import Reasons, type_name
-from .grids import expand, grid_axes, grid_hints, signature_defaults
+from ._base import MAX_GRID, Reasons, type_name
+from .grids import expand, format_value, grid_axes, grid_hints, signature_defaults
 
 if TYPE_CHECKING:
     from ...registry import PluginEntry, Registry
@@ -105,12 +106,24 @@ class Combination:
 
 @dataclass
 class Expander:
-    """Expands the entries of one section, keeping their labels apart."""
+    """Expands the entries of one section, keeping their labels apart.
+
+    Every combination is validated by building it (the plugin's own checks)
+    while the section's builds stay within ``max_builds``; an entry whose
+    combinations would go beyond is validated once per distinct value of each
+    grid instead (its first combination with that one value changed), the
+    others being built only by their runs; an entry whose distinct values alone
+    would go beyond is refused, before anything is built.
+    """
 
     kind: str
     reasons: Reasons
+    #: The most plugin builds validating the section may take (see the class's docstring).
+    max_builds: int = MAX_GRID
     #: label -> what it is the label of (for the message on a repeated label)
     seen: dict[str, str] = field(default_factory=dict)
+    #: the builds taken so far
+    builds: int = 0
 
     def expand(
         self,
@@ -122,8 +135,8 @@ class Expander:
         relabel: Any = None,
         build_field: str = "",
     ) -> list[Combination]:
-        """Every combination of the grids of entry ``label`` whose label is new, each
-        built once by ``plugin`` (None: no registry) with its refusals reported.
+        """Every combination of the grids of entry ``label`` whose label is new, validated
+        by ``plugin`` (None: no registry) with its refusals reported.
 
         ``relabel(label, grid, params)`` may give a combination another label;
         ``build_field`` names the field a refusal is reported at (after the label).
@@ -134,8 +147,11 @@ class Expander:
         axes = grid_axes(params, defaults, where, self.reasons)
         if axes is None:
             return []
+        built = self._chosen_builds(axes, where, plugin)
         out, hinted = [], False
-        for expanded, grid, combination in expand(label, params, axes, where, self.reasons):
+        for index, (expanded, grid, combination) in enumerate(
+            expand(label, params, axes, where, self.reasons)
+        ):
             if relabel is not None:
                 expanded = relabel(label, grid, combination) or expanded
             at = f"{plural}.{expanded}"
@@ -145,7 +161,8 @@ class Expander:
                 )
                 continue
             self.seen[expanded] = at if not grid else f"a combination of {where}"
-            if plugin is not None:
+            if plugin is not None and (built is None or index in built):
+                self.builds += 1
                 build_at = f"{at}.{build_field}" if build_field else at
                 refusals = check_build(plugin, self.kind, name, combination, build_at, self.reasons)
                 if refusals and not hinted:
@@ -153,3 +170,39 @@ class Expander:
                     hinted = True
             out.append(Combination(expanded, grid, combination))
         return out
+
+    def _chosen_builds(
+        self, axes: dict[str, list[Any]], where: str, plugin: PluginEntry | None
+    ) -> set[int] | None:
+        """Which combinations (by index in :func:`expand`'s order) to build: None for all,
+        else the first and those of one value changed from it (none after a reason)."""
+        combinations = math.prod(len(v) for v in axes.values())
+        if (
+            plugin is None
+            or combinations > MAX_GRID
+            or self.builds + combinations <= self.max_builds
+        ):
+            return None  # expand refuses more than MAX_GRID combinations
+        # Index of a combination in itertools.product order: the last axis varies fastest.
+        strides = [
+            math.prod(len(v) for v in list(axes.values())[i + 1 :]) for i in range(len(axes))
+        ]
+        chosen = {0}
+        for stride, values in zip(strides, axes.values(), strict=True):
+            seen = {format_value(values[0])}
+            for k, value in enumerate(values):
+                text = format_value(value)
+                if text not in seen:
+                    seen.add(text)
+                    chosen.add(k * stride)
+        if self.builds + len(chosen) > self.max_builds:
+            before = f" ({self.builds:,} built for the entries before it)" if self.builds else ""
+            self.reasons.add(
+                where,
+                f"its grids hold {len(chosen):,} distinct values, and validating builds a "
+                f"{self.kind} once per distinct value: beyond pathbench's limit of "
+                f"{self.max_builds:,} {self.kind}s built to validate a study{before}; "
+                "give fewer values or split the study",
+            )
+            return set()
+        return chosen

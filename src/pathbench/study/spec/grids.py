@@ -128,6 +128,19 @@ def _grid_values(table: dict[str, Any], where: str, reasons: Reasons) -> list[An
     if not values:
         reasons.add(where, "is an empty grid: give at least one value")
         return None
+    seen: set[str] = set()
+    twice: dict[str, None] = {}
+    for text in map(format_value, values):  # as the labels show them
+        if text in seen:
+            twice[text] = None
+        seen.add(text)
+    if twice:
+        reasons.add(
+            where,
+            f"the grid holds {', '.join(twice)} more than once (each value is one entry): "
+            "give each value once",
+        )
+        return None
     return values
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ...errors import UnknownNameError, ValidationError
-from ._base import Reasons, type_name
+from ._base import MAX_PROBLEM_BUILDS, Reasons, type_name
 from .entries import Expander, entry_tables, known_entry
 from .indicators import reference_point_problem
 from .model import ProblemEntry
@@ -230,7 +230,7 @@ def parse_problems(
     members, rest = suite_entries(value, registry, reasons)
     problems = list(members)
     if not members or rest:
-        expander = Expander("problem", reasons)
+        expander = Expander("problem", reasons, max_builds=MAX_PROBLEM_BUILDS)
         for label, table in entry_tables(rest, "problem", reasons):
             problems.extend(_table_entries(label, table, registry, expander))
     if not problems and isinstance(rest, (dict, list)) and not rest and not members:

@@ -1,0 +1,174 @@
+"""Hostile studies and archives: sizes beyond what a machine holds, grids that would build
+thousands of problems, archives merged twice or on problems they never ran, and the
+smaller messages that pointed the wrong way."""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import pytest
+from helpers import copy_workspace, write
+
+from pathbench.errors import ValidationError
+from pathbench.params import SIZE_LIMIT
+from pathbench.registry import PluginEntry, discover, get_registry
+from pathbench.study.spec import MAX_PROBLEM_BUILDS, load_study
+
+SMALL = """
+name = "small"
+runs = 2
+budget = { generations = 2 }
+[problems.toy]
+[algorithms.search]
+[indicators.hv]
+ref = [4.0, 4.0]
+"""
+
+PAPER = """
+name = "sizes"
+runs = 1
+budget = { generations = 2 }
+[problems.paper-exp1]
+[algorithms.under-test]
+name = "ALGORITHM"
+KEY = VALUE
+[indicators.hv]
+ref = [200.0, 2.0]
+"""
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory):
+    return copy_workspace(tmp_path_factory, "studies")
+
+
+@pytest.fixture(scope="module")
+def registry(workspace):
+    return discover(workspace, entry_points=False)
+
+
+def refusal(path, registry) -> list[str]:
+    with pytest.raises(ValidationError) as info:
+        load_study(path, registry)
+    return list(info.value.reasons)
+
+
+# -- 3. sizes that no machine holds are refused at validate ---------------------------------
+
+
+@pytest.mark.parametrize(
+    "algorithm, key, value, needle",
+    [
+        ("mpso", "swarm_size", 10**9, f"swarm_size must be an integer in [1, {SIZE_LIMIT}]"),
+        ("mpso", "swarm_size", 10**7, f"swarm_size must be an integer in [1, {SIZE_LIMIT}], got"),
+        ("wmpso", "archive_size", 10**9, f"archive_size must be an integer in [1, {SIZE_LIMIT}]"),
+        ("nsga2", "pop_size", 10**8, "pop_size must be an integer in [2, 2000]"),
+        ("sms-emoa", "n_offsprings", 10**8, "n_offsprings must be None or an integer in [1, 2000]"),
+        ("mopso-cd", "archive_size", 10**6, "archive_size must be an integer in [1, 2000]"),
+    ],
+)
+def test_algorithm_sizes_beyond_their_cap_are_refused_at_validate_without_allocating(
+    tmp_path, algorithm, key, value, needle
+):
+    installed = get_registry()
+    if algorithm not in installed.names("algorithm"):
+        pytest.skip(f"{algorithm} is not installed")
+    text = PAPER.replace("ALGORITHM", algorithm).replace("KEY", key).replace("VALUE", str(value))
+    path = write(tmp_path, text)
+    installed.load_problem("paper-exp1")  # its first build (kernels, caches) is not counted
+    tracemalloc.start()
+    try:
+        reasons = refusal(path, installed)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(reasons) == 1 and f"algorithms.under-test: {algorithm}: {needle}" in reasons[0]
+    assert peak < 50 * 2**20
+
+
+def test_the_largest_sizes_are_accepted():
+    installed = get_registry()
+    assert installed.load_algorithm("mpso", swarm_size=SIZE_LIMIT).swarm_size == SIZE_LIMIT
+    if "nsga2" in installed.names("algorithm"):
+        assert installed.load_algorithm("nsga2", pop_size=2000).pop_size == 2000
+
+
+# -- 4. a grid of many problem values builds each at most once, within a stated limit ------
+
+
+@pytest.fixture
+def builds(monkeypatch):
+    """The problems built while a test runs (by their parameters)."""
+    built: list[dict] = []
+    original = PluginEntry.build
+
+    def counted(self, **params):
+        if self.kind == "problem":
+            built.append(params)
+        return original(self, **params)
+
+    monkeypatch.setattr(PluginEntry, "build", counted)
+    return built
+
+
+def test_a_grid_of_more_problem_values_than_the_limit_is_refused_before_any_build(
+    tmp_path, registry, builds
+):
+    values = ", ".join(f"{0.001 * i:.3f}" for i in range(MAX_PROBLEM_BUILDS + 1))
+    text = SMALL.replace("[problems.toy]", f"[problems.toy]\nshift = {{ grid = [{values}] }}")
+    reasons = refusal(write(tmp_path, text), registry)
+    assert len(reasons) == 1, reasons
+    assert f"problems.toy: its grids hold {MAX_PROBLEM_BUILDS + 1:,} distinct values" in reasons[0]
+    assert f"limit of {MAX_PROBLEM_BUILDS:,} problems built" in reasons[0]
+    assert builds == []
+
+
+def test_a_large_product_of_problem_grids_builds_each_distinct_value_once(
+    tmp_path, registry, builds
+):
+    shifts = [round(0.01 * i, 2) for i in range(16)]
+    n_vars = list(range(2, 18))  # 16 x 16 = 256 combinations, beyond the limit of builds
+    assert len(shifts) * len(n_vars) > MAX_PROBLEM_BUILDS
+    text = SMALL.replace(
+        "[problems.toy]",
+        f"[problems.toy]\nshift = {{ grid = {shifts} }}\nn_var = {{ grid = {n_vars} }}",
+    )
+    spec = load_study(write(tmp_path, text), registry)
+    assert len(spec.problems) == 256
+    assert len(builds) == 1 + 15 + 15
+    assert {(b["shift"], b["n_var"]) for b in builds} == {
+        *((s, 2) for s in shifts),
+        *((0.0, n) for n in n_vars),
+    }
+
+
+def test_a_bad_value_of_a_large_grid_is_named_by_the_combination_built_for_it(tmp_path, registry):
+    n_vars = [*range(2, 17), 1]  # n_var = 1 is refused by the toy problem
+    text = SMALL.replace(
+        "[problems.toy]",
+        f"[problems.toy]\nshift = {{ grid = {[0.01 * i for i in range(16)]} }}\n"
+        f"n_var = {{ grid = {n_vars} }}",
+    )
+    reasons = refusal(write(tmp_path, text), registry)
+    assert len(reasons) == 1 and "problems.toy[shift=0.0,n_var=1]:" in reasons[0], reasons
+
+
+def test_a_small_grid_still_builds_every_combination(tmp_path, registry, builds):
+    text = SMALL.replace(
+        "[problems.toy]", "[problems.toy]\nshift = { grid = [0.0, 0.5] }\nn_var = { grid = [2, 3] }"
+    )
+    load_study(write(tmp_path, text), registry)
+    assert len(builds) == 4
+
+
+# -- 10. smaller messages ---------------------------------------------------------------------
+
+
+def test_a_value_given_twice_in_a_grid_is_named_as_such_not_as_a_label_collision(
+    tmp_path, registry
+):
+    text = SMALL.replace("[problems.toy]", "[problems.toy]\nshift = { grid = [0.5, 0.0, 0.5] }")
+    reasons = refusal(write(tmp_path, text), registry)
+    assert len(reasons) == 1, reasons
+    assert "problems.toy.shift: the grid holds 0.5 more than once" in reasons[0]
+    assert "label" not in reasons[0]
