@@ -172,3 +172,47 @@ def test_a_value_given_twice_in_a_grid_is_named_as_such_not_as_a_label_collision
     assert len(reasons) == 1, reasons
     assert "problems.toy.shift: the grid holds 0.5 more than once" in reasons[0]
     assert "label" not in reasons[0]
+
+
+def test_a_scenario_file_given_as_name_is_told_to_use_file(tmp_path):
+    scenario = tmp_path / "maps" / "world.toml"
+    scenario.parent.mkdir()
+    scenario.write_text("start = [0, 0]\n")
+    for given in ("maps/world.toml", "world.toml"):
+        if given == "world.toml":
+            (tmp_path / "world.toml").write_text("start = [0, 0]\n")
+        text = PAPER.replace("[problems.paper-exp1]", f'[problems.w]\nname = "{given}"')
+        text = text.replace('name = "ALGORITHM"\nKEY = VALUE\n', 'name = "mpso"\n')
+        reasons = refusal(write(tmp_path, text), get_registry())
+        assert reasons == [
+            f"{tmp_path / 'study.toml'}: problems.w.name: {given!r} is not a registered problem; "
+            f'a scenario file is given with file = "{given}"'
+        ]
+
+
+# -- 6. a reference point that no feasible point can dominate --------------------------------
+
+
+@pytest.mark.parametrize(
+    "ref, own", [("[-1, -1]", False), ("[200.0, 0.0]", False), ("[99.0, 2.0]", True)]
+)
+def test_a_reference_point_no_path_can_dominate_is_refused(tmp_path, ref, own):
+    text = PAPER.replace('name = "ALGORITHM"\nKEY = VALUE\n', 'name = "mpso"\n')
+    if own:
+        text = text.replace("[problems.paper-exp1]", f"[problems.paper-exp1]\nhv_ref = {ref}")
+    else:
+        text = text.replace("ref = [200.0, 2.0]", f"ref = {ref}")
+    reasons = refusal(write(tmp_path, text), get_registry())
+    field = "problems.paper-exp1.hv_ref" if own else "indicators.hv.ref"
+    assert len(reasons) == 1 and f"{field}: " in reasons[0], reasons
+    assert "is dominated by no feasible point of problem 'paper-exp1'" in reasons[0]
+    assert "at least 100 long" in reasons[0] and "every hypervolume would be 0" in reasons[0]
+
+
+def test_a_reference_point_beyond_the_straight_line_is_accepted(tmp_path):
+    text = PAPER.replace('name = "ALGORITHM"\nKEY = VALUE\n', 'name = "mpso"\n')
+    text = text.replace("ref = [200.0, 2.0]", "ref = [100.5, 0.1]")
+    assert load_study(write(tmp_path, text), get_registry()).indicators["hv"]["ref"] == [
+        100.5,
+        0.1,
+    ]

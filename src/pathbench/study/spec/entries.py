@@ -4,6 +4,7 @@ parameters checked against the registry, grids expanded, combinations built to v
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -80,12 +81,15 @@ def check_build(
     params: dict[str, Any],
     where: str,
     reasons: Reasons,
+    on_built: Callable[[Any], None] | None = None,
 ) -> list[str]:
     """Whatever the plugin's own checks refuse in ``params``, as reasons at ``where``
-    (also returned)."""
+    (also returned); ``on_built`` is handed what was built, when it was."""
     refusals: list[str] = []
     try:
-        entry.build(**params)
+        built = entry.build(**params)
+        if on_built is not None:
+            on_built(built)
     except ValidationError as exc:
         refusals = list(exc.reasons)
     except Exception as exc:  # a plugin's own refusal, reported as a reason
@@ -124,6 +128,8 @@ class Expander:
     seen: dict[str, str] = field(default_factory=dict)
     #: the builds taken so far
     builds: int = 0
+    #: called with each combination's label and what it built, when it was built
+    on_built: Callable[[str, Any], None] | None = None
 
     def expand(
         self,
@@ -164,7 +170,14 @@ class Expander:
             if plugin is not None and (built is None or index in built):
                 self.builds += 1
                 build_at = f"{at}.{build_field}" if build_field else at
-                refusals = check_build(plugin, self.kind, name, combination, build_at, self.reasons)
+                handed = (
+                    None
+                    if self.on_built is None
+                    else lambda built, label=expanded: self.on_built(label, built)  # type: ignore[misc]
+                )
+                refusals = check_build(
+                    plugin, self.kind, name, combination, build_at, self.reasons, handed
+                )
                 if refusals and not hinted:
                     grid_hints(params, axes, refusals, where, self.reasons)
                     hinted = True

@@ -9,7 +9,7 @@ from typing import Any
 from ...errors import check_known_keys
 from ._base import Reasons, is_number, type_name
 
-__all__ = ["INDICATORS", "parse_indicators"]
+__all__ = ["INDICATORS", "parse_indicators", "check_reachable_references"]
 
 #: Indicators a study may configure, with their parameters. Spacing and the
 #: front size are always recorded; the hypervolume needs its reference point.
@@ -94,3 +94,39 @@ def parse_indicators(
     else:
         out["hv"]["ref"] = [float(v) for v in ref]
     return out
+
+
+def check_reachable_references(
+    problems: list[Any],
+    indicators: dict[str, dict[str, Any]],
+    floors: dict[str, tuple[float, float]],
+    reasons: Reasons,
+) -> None:
+    """A reason per problem (one per entry of a grid) whose hypervolume reference point no
+    feasible point can dominate: every hypervolume would be 0 without a word.
+
+    ``floors`` holds, per problem label, what no feasible point is below in both
+    objectives (see :func:`~.problems.objective_floor`); a problem without one is not
+    checked.
+    """
+    study_ref = indicators.get("hv", {}).get("ref")
+    named: set[str] = set()
+    for entry in problems:
+        floor = floors.get(entry.label)
+        ref = entry.hv_ref if entry.hv_ref is not None else study_ref
+        if floor is None or ref is None or entry.group in named:
+            continue
+        if all(float(r) > f for r, f in zip(ref, floor, strict=True)):
+            continue
+        named.add(entry.group)
+        field = (
+            f"problems.{entry.group}.hv_ref" if entry.hv_ref is not None else "indicators.hv.ref"
+        )
+        reasons.add(
+            field,
+            f"{[float(v) for v in ref]} is dominated by no feasible point of problem "
+            f"{entry.label!r} (every path is at least {floor[0]:.6g} long, the straight line "
+            f"from start to target, with a danger degree of at least {floor[1]:g}), so every "
+            f"hypervolume would be 0: give a point above both, such as "
+            f"[{2 * floor[0]:.6g}, 1.0]",
+        )

@@ -9,7 +9,7 @@ from ...errors import ValidationError
 from ._base import Reasons, check_integers
 from .algorithms import parse_algorithms
 from .claims import parse_claims
-from .indicators import parse_indicators
+from .indicators import check_reachable_references, parse_indicators
 from .model import StudySpec
 from .problems import parse_problems
 from .reference_front import study_reference
@@ -31,11 +31,14 @@ def parse_study(
         raise ValidationError(list(reasons))
     data = merge_study_table(data, reasons)
     settings = parse_settings(data, reasons)
-    problems = parse_problems(data, registry, reasons)
+    floors: dict[str, tuple[float, float]] = {}
+    problems = parse_problems(data, registry, reasons, floors)
     algorithms = parse_algorithms(data, settings.budget, registry, reasons)
     # Suite members bring their own reference points: the study's may then be left out.
     own_refs = bool(problems) and all(p.hv_ref is not None for p in problems)
     indicators = parse_indicators(data.get("indicators"), reasons, required=not own_refs)
+    if not reasons:
+        check_reachable_references(problems, indicators, floors, reasons)
     reference = study_reference(data.get("reference_front"), problems, registry, reasons)
     baseline = parse_baseline(data.get("baseline"), algorithms, reasons)
     claims = parse_claims(data.get("claims"), algorithms, reasons)

@@ -3,6 +3,7 @@ of a suite (``suite =``), each with its overrides and grids."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -10,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 from ...errors import UnknownNameError, ValidationError
 from ._base import MAX_PROBLEM_BUILDS, Reasons, type_name
 from .entries import Expander, entry_tables, known_entry
+from .grids import toml_value
 from .indicators import reference_point_problem
 from .model import ProblemEntry
 
@@ -107,6 +109,13 @@ def _table_entries(
     if not isinstance(name, str):
         reasons.add(f"{where}.name", f"must be a string, got {type_name(name)}")
         return []
+    if registry is not None and _looks_like_a_file(name, registry, reasons):
+        reasons.add(
+            f"{where}.name",
+            f"{name!r} is not a registered problem; a scenario file is given with "
+            f"file = {toml_value(name)}",
+        )
+        return []
     plugin = known_entry(registry, "problem", name, params, where, reasons)
     if registry is not None and plugin is None:
         return []
@@ -114,6 +123,19 @@ def _table_entries(
     return [
         ProblemEntry(c.label, name, c.params, label, c.grid, hv_ref=hv_ref) for c in combinations
     ]
+
+
+def _looks_like_a_file(name: str, registry: Registry, reasons: Reasons) -> bool:
+    """Whether ``name``, not a registered problem, is the path of a scenario file (the
+    earlier spelling ``name = "<path>"``): a folder in it, a scenario file's suffix, or a
+    file of that name next to the study."""
+    if name in registry.names("problem"):
+        return False
+    path = Path(name)
+    if "/" in name or "\\" in name or path.suffix.lower() in registry.scenario_suffixes():
+        return True
+    source = Path(reasons.source)
+    return source.is_file() and (source.parent / path).is_file()
 
 
 def _own_reference_point(
@@ -219,10 +241,31 @@ def suite_entries(
     return [_member_entry(name, member) for member in members], rest
 
 
+def objective_floor(problem: Any) -> tuple[float, float] | None:
+    """What no feasible point of ``problem`` can be below in both objectives, when known: for
+    a path problem (:class:`~pathbench.abilities.Planar`, length then danger degree), the
+    straight line from start to target and no danger."""
+    from ...abilities import Planar
+
+    if not isinstance(problem, Planar) or getattr(problem, "n_obj", 2) != 2:
+        return None
+    try:
+        start, target = problem.world.start, problem.world.target
+        straight = math.dist([float(v) for v in start], [float(v) for v in target])
+    except (AttributeError, TypeError, ValueError):
+        return None
+    return (straight, 0.0) if math.isfinite(straight) else None
+
+
 def parse_problems(
-    data: dict[str, Any], registry: Registry | None, reasons: Reasons
+    data: dict[str, Any],
+    registry: Registry | None,
+    reasons: Reasons,
+    floors: dict[str, tuple[float, float]] | None = None,
 ) -> list[ProblemEntry]:
-    """Every problem entry of the study: a suite's members, then the tables, grids expanded."""
+    """Every problem entry of the study: a suite's members, then the tables, grids expanded.
+
+    ``floors``, when given, receives the :func:`objective_floor` of each problem built."""
     if "problems" not in data:
         reasons.add("problems", "is missing: a study needs at least one problem")
         return []
@@ -231,6 +274,14 @@ def parse_problems(
     problems = list(members)
     if not members or rest:
         expander = Expander("problem", reasons, max_builds=MAX_PROBLEM_BUILDS)
+        if floors is not None:
+
+            def record(label: str, problem: Any) -> None:
+                floor = objective_floor(problem)
+                if floor is not None:
+                    floors[label] = floor
+
+            expander.on_built = record
         for label, table in entry_tables(rest, "problem", reasons):
             problems.extend(_table_entries(label, table, registry, expander))
     if not problems and isinstance(rest, (dict, list)) and not rest and not members:
