@@ -216,3 +216,106 @@ def test_a_reference_point_beyond_the_straight_line_is_accepted(tmp_path):
         100.5,
         0.1,
     ]
+
+
+# -- 9. archives merged: only the cells they have, never twice, differences named ------------
+
+TWO_PROBLEMS = """
+name = "NAME"
+runs = 2
+budget = { generations = GENERATIONS }
+[problems.toy]
+[problems.toy-shift]
+name = "toy"
+shift = 0.2
+[algorithms.search]
+[indicators.hv]
+ref = [4.0, 4.0]
+"""
+
+
+def _run(folder, text, workspace):
+    from pathbench.study import load_results, run_study
+
+    run_study(
+        write(folder.parent, text, f"{folder.name}.toml"),
+        out=folder,
+        workers=1,
+        workspace=workspace,
+        quiet=True,
+    )
+    return load_results(folder, workspace=workspace)
+
+
+@pytest.fixture(scope="module")
+def stores(workspace, tmp_path_factory):
+    """A study on two problems, and an archive that ran one of them with another budget."""
+    base = tmp_path_factory.mktemp("archives")
+    new = _run(
+        base / "new", TWO_PROBLEMS.replace("NAME", "new").replace("GENERATIONS", "2"), workspace
+    )
+    old_text = TWO_PROBLEMS.replace("NAME", "old").replace("GENERATIONS", "3")
+    old_text = old_text.replace('[problems.toy-shift]\nname = "toy"\nshift = 0.2\n', "")
+    old = _run(base / "old", old_text, workspace)
+    return new, old
+
+
+def test_a_store_merged_with_itself_is_refused(stores, workspace):
+    from pathbench.errors import PathbenchError
+    from pathbench.report.merge import merge_results
+    from pathbench.study import load_results
+
+    new, old = stores
+    with pytest.raises(PathbenchError, match="it is the store being reported .* count twice"):
+        merge_results(new, [load_results(new.directory, workspace=workspace)])
+    with pytest.raises(PathbenchError, match="it is the store given before it"):
+        merge_results(new, [old, load_results(old.directory, workspace=workspace)])
+
+
+def test_an_archive_contributes_only_its_cells_and_its_other_budget_is_named(stores, tmp_path):
+    from pathbench.report.build import build_report
+    from pathbench.report.cells import cell_counts, incomplete_lines
+    from pathbench.report.data import ScenarioData
+    from pathbench.report.merge import merge_results
+
+    new, old = stores
+    merged = merge_results(new, [old])
+    counts = cell_counts(merged)
+    assert set(zip(counts["problem"], counts["algorithm"], strict=True)) == {
+        ("toy", "search"),
+        ("toy-shift", "search"),
+        ("toy", "search@old"),
+    }
+    assert incomplete_lines(counts) == []
+    assert ScenarioData(merged, "toy-shift").algorithms == ["search"]
+    assert ScenarioData(merged, "toy").algorithms == ["search", "search@old"]
+    report = build_report(merged, tmp_path / "r", figures=False)
+    text = report.path.read_text()
+    assert "not run" not in text and "Incomplete store" not in text
+    assert "**Budgets differ**: " in text and "ran with 3 generations, this study with 2" in text
+    assert (
+        "**search@old is not search**: old ran search with its defaults for 3 generations, "
+        "this study search with its defaults for 2 generations." in text
+    )
+    assert "it holds no run on toy-shift" in text
+
+
+# -- 10. the report of an empty store ---------------------------------------------------------
+
+
+def test_the_report_of_an_empty_store_does_not_say_every_run_finished(workspace, tmp_path):
+    from pathbench.report.build import build_report
+    from pathbench.study import load_results
+    from pathbench.study.store import STORE_NAME, Store
+
+    spec = load_study(write(tmp_path, SMALL), discover(workspace, entry_points=False))
+    folder = tmp_path / "empty"
+    folder.mkdir()
+    with Store(folder / STORE_NAME) as store:
+        store.set_meta(
+            spec=spec.normalised(), config_hash=spec.config_hash(), workspace=str(workspace)
+        )
+    results = load_results(folder, workspace=workspace)
+    text = build_report(results, tmp_path / "r", figures=False).path.read_text()
+    assert "Every run finished with status ok" not in text
+    assert "The store holds no run" in text

@@ -343,7 +343,12 @@ def _failures(w, report, results) -> None:
     w("## Failures", "")
     table = tables.failures_table(results)
     if table.data.empty:
-        w("Every run finished with status ok.", "")
+        w(
+            "Every run finished with status ok."
+            if len(results.runs)
+            else "The store holds no run.",
+            "",
+        )
         return
     timeouts = int((table.data["status"] == "timeout").sum())
     failed = len(table.data) - timeouts

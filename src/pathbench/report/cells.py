@@ -27,9 +27,12 @@ def cell_counts(results) -> pd.DataFrame:
     study_runs = int(results.study.runs)
     per_algorithm = results.expected_runs  # merged stores: per algorithm
     once = deterministic_algorithms(results)
+    absent: frozenset = getattr(results, "absent_cells", frozenset())  # see report.merge
     rows = []
     for p in problem_labels(results):
         for a in algorithm_labels(results):
+            if (p, a) in absent:
+                continue
             expected_runs = 1 if a in once else int(per_algorithm.get(a, study_runs))
             own = runs[(runs["problem"] == p) & (runs["algorithm"] == a)]
             status = own["status"].value_counts()

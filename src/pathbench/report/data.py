@@ -308,7 +308,8 @@ class ScenarioData:
 
     @cached_property
     def algorithms(self) -> list[str]:
-        return algorithm_labels(self.results)
+        absent: frozenset = getattr(self.results, "absent_cells", frozenset())  # report.merge
+        return [a for a in algorithm_labels(self.results) if (self.label, a) not in absent]
 
     @cached_property
     def runs(self) -> pd.DataFrame:

@@ -14,9 +14,18 @@ baselines without running them again. What is checked, and decided:
   both stores (its own ``hv_ref``, a suite member's, or the study's), since
   its hypervolumes are measured against it; otherwise the merge is refused,
   naming the problem and both points.
+- The same store twice (the new study's folder given with ``--against``, or
+  one archive given twice) is refused: every run would count twice.
 - An archived algorithm keeps its label unless the label is taken (by the
   new study or an earlier archive): then it is suffixed with ``@`` and the
   archived store's folder name (``mpso@paper-2024``), and the report says so.
+- An archived algorithm contributes only the cells it has: it is expected on
+  the shared problems only (``absent_cells`` holds the other cells, which the
+  report neither counts as not run nor shows), and the report says so.
+- Budgets and algorithm definitions that differ are named in the report: an
+  archived algorithm whose budget differs from the new study's algorithms'
+  (each budget as its store gives it; "its default" when none), and one
+  whose label the new study also has with other parameters or budget.
 - The new study's reference front, if any, is the reference of every run:
   the archived runs' IGD+ and HV ratio are recomputed against it with
   :mod:`pathbench.indicators` (their stored values were against their own
@@ -39,7 +48,7 @@ import pandas as pd
 from .. import indicators
 from ..errors import PathbenchError
 
-__all__ = ["problem_hash", "problem_definitions", "merge_results"]
+__all__ = ["problem_hash", "problem_definitions", "merge_results", "same_store"]
 
 
 def problem_hash(name: str, params) -> str:
@@ -83,6 +92,51 @@ def _reference_point(results, label: str) -> tuple[float, ...]:
         raise PathbenchError(
             f"{results.directory}: problem {label!r} has no hypervolume reference point"
         ) from None
+
+
+def same_store(a, b) -> bool:
+    """Whether two results come from the one store folder (by its resolved path, or the same
+    file under two names)."""
+    first, second = Path(a.directory), Path(b.directory)
+    if first.resolve() == second.resolve():
+        return True
+    try:
+        return first.samefile(second)
+    except OSError:
+        return False
+
+
+def _budget_text(entry) -> str:
+    return str(entry.budget) if entry.budget is not None else "its default budget"
+
+
+def _definition_text(entry) -> str:
+    params = json.dumps(dict(entry.params), sort_keys=True, default=str)
+    return f"{entry.name} with {params if entry.params else 'its defaults'} for " + (
+        _budget_text(entry)
+    )
+
+
+def _differences(new, old, store: str, rename: dict[str, str]) -> list[str]:
+    """Sentences naming the budgets and algorithm definitions of ``old`` that differ from
+    the new study's."""
+    notes = []
+    ours = {e.label: e for e in new.study.algorithms}
+    our_budgets = sorted({_budget_text(e) for e in new.study.algorithms})
+    their_budgets = sorted({_budget_text(e) for e in old.study.algorithms})
+    if our_budgets != their_budgets:
+        notes.append(
+            f"**Budgets differ**: {old.directory} ran with {', '.join(their_budgets)}, this "
+            f"study with {', '.join(our_budgets)}; its runs are compared at their own budget."
+        )
+    for entry in old.study.algorithms:
+        mine = ours.get(entry.label)
+        if mine is not None and _definition_text(mine) != _definition_text(entry):
+            notes.append(
+                f"**{rename[entry.label]} is not {entry.label}**: {store} ran "
+                f"{_definition_text(entry)}, this study {_definition_text(mine)}."
+            )
+    return notes
 
 
 def _store_name(results) -> str:
@@ -136,7 +190,15 @@ def merge_results(new, archived: list):
     runs, fronts, history = [new.runs.assign(store=_store_name(new))], [new.fronts], [new.history]
     entries = list(new.study.algorithms)
     renames: list[dict[str, str]] = []
-    for old in archived:
+    absent: set[tuple[str, str]] = set()
+    for i, old in enumerate(archived):
+        for other in (new, *archived[:i]):
+            if same_store(old, other):
+                raise PathbenchError(
+                    f"--against {old.directory}: it is the store "
+                    f"{'being reported' if other is new else 'given before it'} "
+                    f"({other.directory}); every run would count twice"
+                )
         store = _store_name(old)
         theirs = problem_definitions(old)
         shared = [p for p in theirs if p in definitions]
@@ -177,6 +239,9 @@ def merge_results(new, archived: list):
                 )
             )
         renames.append(rename)
+        not_there = [p for p in definitions if p not in shared]
+        absent.update((p, label) for p in not_there for label in rename.values())
+        differences = _differences(new, old, store, rename)
         old_runs, old_fronts, old_history = (
             _kept(frame, shared, rename) for frame in (old.runs, old.fronts, old.history)
         )
@@ -201,9 +266,16 @@ def merge_results(new, archived: list):
                 if left_out
                 else ""
             )
+            + (
+                f"; it holds no run on {', '.join(not_there)}, where its algorithms are "
+                "neither expected nor shown"
+                if not_there
+                else ""
+            )
             + ". Problem definitions checked equal (plugin and stored parameters); wall and "
             "CPU times come from that store's machine."
         )
+        notes.extend(differences)
     columns = list(dict.fromkeys(c for frame in runs for c in frame.columns))
     merged_runs = pd.concat([f.reindex(columns=columns) for f in runs], ignore_index=True)
     merged_runs["algorithm_group"] = merged_runs["algorithm"].map(
@@ -228,6 +300,7 @@ def merge_results(new, archived: list):
         if n in merged_runs.columns
     ]
     results.merge_notes = notes
+    results.absent_cells = frozenset(absent)
     results.expected_runs = expected | {
         rename_of.get(label, label): n
         for store_results, rename_of in ((new, {}), *zip(archived, renames, strict=True))

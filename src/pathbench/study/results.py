@@ -100,6 +100,8 @@ class Results:
         #: Set by :func:`pathbench.report.merge.merge_results`: sentences for the report,
         #: and the runs expected per algorithm label (else the study's ``runs``).
         self.merge_notes: list[str] = []
+        #: (problem, algorithm) cells a merged archive has no run of (see report.merge)
+        self.absent_cells: frozenset[tuple[str, str]] = frozenset()
         self.expected_runs: dict[str, int] = {}
         #: One record per runner invocation that ran runs of the study (the machine, the
         #: load at its start and end, library versions: see
