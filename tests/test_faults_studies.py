@@ -118,8 +118,11 @@ def test_a_grid_of_more_problem_values_than_the_limit_is_refused_before_any_buil
     text = SMALL.replace("[problems.toy]", f"[problems.toy]\nshift = {{ grid = [{values}] }}")
     reasons = refusal(write(tmp_path, text), registry)
     assert len(reasons) == 1, reasons
-    assert f"problems.toy: its grids hold {MAX_PROBLEM_BUILDS + 1:,} distinct values" in reasons[0]
-    assert f"limit of {MAX_PROBLEM_BUILDS:,} problems built" in reasons[0]
+    n = MAX_PROBLEM_BUILDS + 1
+    assert f"problems.toy: its grids make {n:,} combinations" in reasons[0]
+    assert (
+        f"{n:,} builds, beyond pathbench's limit of {MAX_PROBLEM_BUILDS:,} problems" in reasons[0]
+    )
     assert builds == []
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 from ...errors import UnknownNameError, ValidationError, did_you_mean
@@ -170,11 +171,7 @@ class Expander:
             if plugin is not None and (built is None or index in built):
                 self.builds += 1
                 build_at = f"{at}.{build_field}" if build_field else at
-                handed = (
-                    None
-                    if self.on_built is None
-                    else lambda built, label=expanded: self.on_built(label, built)  # type: ignore[misc]
-                )
+                handed = None if self.on_built is None else partial(self.on_built, expanded)
                 refusals = check_build(
                     plugin, self.kind, name, combination, build_at, self.reasons, handed
                 )
@@ -192,6 +189,7 @@ class Expander:
         combinations = math.prod(len(v) for v in axes.values())
         if (
             plugin is None
+            or not axes
             or combinations > MAX_GRID
             or self.builds + combinations <= self.max_builds
         ):
@@ -212,10 +210,10 @@ class Expander:
             before = f" ({self.builds:,} built for the entries before it)" if self.builds else ""
             self.reasons.add(
                 where,
-                f"its grids hold {len(chosen):,} distinct values, and validating builds a "
-                f"{self.kind} once per distinct value: beyond pathbench's limit of "
-                f"{self.max_builds:,} {self.kind}s built to validate a study{before}; "
-                "give fewer values or split the study",
+                f"its grids make {combinations:,} combinations, and validating them builds "
+                f"a {self.kind} once per distinct value of a grid: {len(chosen):,} builds, "
+                f"beyond pathbench's limit of {self.max_builds:,} {self.kind}s built to "
+                f"validate a study{before}; give fewer values or split the study",
             )
             return set()
         return chosen
