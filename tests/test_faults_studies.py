@@ -209,7 +209,11 @@ def test_a_reference_point_no_path_can_dominate_is_refused(tmp_path, ref, own):
     field = "problems.paper-exp1.hv_ref" if own else "indicators.hv.ref"
     assert len(reasons) == 1 and f"{field}: " in reasons[0], reasons
     assert "is dominated by no feasible point of problem 'paper-exp1'" in reasons[0]
-    assert "at least 100 long" in reasons[0] and "every hypervolume would be 0" in reasons[0]
+    assert "none is below [100, 0] in both objectives" in reasons[0]
+    assert (
+        "every hypervolume would be 0: give a point above it in both, such as [200, 1]"
+        in (reasons[0])
+    )
 
 
 def test_a_reference_point_beyond_the_straight_line_is_accepted(tmp_path):

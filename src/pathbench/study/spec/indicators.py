@@ -96,6 +96,11 @@ def parse_indicators(
     return out
 
 
+def _above(value: float) -> str:
+    """A round number above ``value`` (twice it, or 1 above it when it is not positive)."""
+    return f"{2 * value:.6g}" if value > 0 else f"{value + 1:.6g}"
+
+
 def check_reachable_references(
     problems: list[Any],
     indicators: dict[str, dict[str, Any]],
@@ -107,7 +112,8 @@ def check_reachable_references(
 
     ``floors`` holds, per problem label, what no feasible point is below in both
     objectives (see :func:`~.problems.objective_floor`); a problem without one is not
-    checked.
+    checked. Strictly above in both: a point of the floor on the reference point's
+    boundary adds no area either.
     """
     study_ref = indicators.get("hv", {}).get("ref")
     named: set[str] = set()
@@ -125,8 +131,7 @@ def check_reachable_references(
         reasons.add(
             field,
             f"{[float(v) for v in ref]} is dominated by no feasible point of problem "
-            f"{entry.label!r} (every path is at least {floor[0]:.6g} long, the straight line "
-            f"from start to target, with a danger degree of at least {floor[1]:g}), so every "
-            f"hypervolume would be 0: give a point above both, such as "
-            f"[{2 * floor[0]:.6g}, 1.0]",
+            f"{entry.label!r} (none is below [{floor[0]:.6g}, {floor[1]:.6g}] in both "
+            "objectives), so every hypervolume would be 0: give a point above it in both, "
+            f"such as [{_above(floor[0])}, {_above(floor[1])}]",
         )

@@ -242,11 +242,24 @@ def suite_entries(
 
 
 def objective_floor(problem: Any) -> tuple[float, float] | None:
-    """What no feasible point of ``problem`` can be below in both objectives, when known: for
-    a path problem (:class:`~pathbench.abilities.Planar`, length then danger degree), the
-    straight line from start to target and no danger."""
+    """What no feasible point of ``problem`` is below in both objectives, when known.
+
+    A problem may say it in an ``objective_floor`` attribute (two finite numbers, or a
+    method returning them). Otherwise, for a :class:`~pathbench.abilities.Planar` problem
+    of two objectives, its first objective is taken to be the length of its polyline (at
+    least the straight segment from start to target) and its second to be nonnegative.
+    """
     from ...abilities import Planar
 
+    declared = getattr(problem, "objective_floor", None)
+    if callable(declared):
+        declared = declared()
+    if declared is not None:
+        try:
+            floor = tuple(float(v) for v in declared)
+        except (TypeError, ValueError):
+            return None
+        return (floor[0], floor[1]) if len(floor) == 2 and all(map(math.isfinite, floor)) else None
     if not isinstance(problem, Planar) or getattr(problem, "n_obj", 2) != 2:
         return None
     try:
