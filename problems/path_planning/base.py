@@ -88,6 +88,12 @@ class PathProblem(Problem):
                 "point (the shortest feasible path, at danger 0)"
             )
 
+    def objective_floor(self) -> tuple[float, float]:
+        """No path is shorter than the straight segment from S to T, and no danger degree is
+        below 0 (the :class:`~pathbench.abilities.Floored` ability)."""
+        start, target = self.scenario.start, self.scenario.target
+        return (float(np.hypot(*(np.asarray(target, float) - np.asarray(start, float)))), 0.0)
+
     def seed_paths(self, n: int, rng) -> np.ndarray:
         """``n`` decision vectors drawn around grid routes of the world (see ``seeding``)."""
         from .seeding import seed_paths  # scipy's graph search, loaded when first seeded

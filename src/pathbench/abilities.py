@@ -9,6 +9,7 @@ Each is a runtime-checkable Protocol, declared once here and read with
 * :class:`Reencodable`: the same problem in another encoding of its decision vectors
   (``load_problem(name, encoding=...)``);
 * :class:`ExactCheckable`: an exact feasibility test beside the evaluated constraints;
+* :class:`Floored`: a point no feasible point is below in every objective;
 * :class:`Planar`: decision vectors that are polylines in a plane, with the world they
   lie in (planners that work in that world, and put their polylines back into the
   problem's encoding).
@@ -23,7 +24,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Drawable", "ExactCheckable", "Planar", "Reencodable", "Seedable"]
+__all__ = ["Drawable", "ExactCheckable", "Floored", "Planar", "Reencodable", "Seedable"]
 
 
 @runtime_checkable
@@ -74,3 +75,11 @@ class Planar(Protocol):
     def to_world(self, X: Any) -> np.ndarray: ...
 
     def encode(self, polylines: Any) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+@runtime_checkable
+class Floored(Protocol):
+    """Knows a point that no feasible point is below in every objective (a study refuses a
+    hypervolume reference point at or under it: every hypervolume would be 0)."""
+
+    def objective_floor(self) -> tuple[float, ...]: ...

@@ -242,32 +242,18 @@ def suite_entries(
 
 
 def objective_floor(problem: Any) -> tuple[float, float] | None:
-    """What no feasible point of ``problem`` is below in both objectives, when known.
+    """What no feasible point of ``problem`` is below in both objectives, when the problem
+    says (:class:`~pathbench.abilities.Floored`); None otherwise, or when what it says is
+    not two finite numbers."""
+    from ...abilities import Floored
 
-    A problem may say it in an ``objective_floor`` attribute (two finite numbers, or a
-    method returning them). Otherwise, for a :class:`~pathbench.abilities.Planar` problem
-    of two objectives, its first objective is taken to be the length of its polyline (at
-    least the straight segment from start to target) and its second to be nonnegative.
-    """
-    from ...abilities import Planar
-
-    declared = getattr(problem, "objective_floor", None)
-    if callable(declared):
-        declared = declared()
-    if declared is not None:
-        try:
-            floor = tuple(float(v) for v in declared)
-        except (TypeError, ValueError):
-            return None
-        return (floor[0], floor[1]) if len(floor) == 2 and all(map(math.isfinite, floor)) else None
-    if not isinstance(problem, Planar) or getattr(problem, "n_obj", 2) != 2:
+    if not isinstance(problem, Floored):
         return None
     try:
-        start, target = problem.world.start, problem.world.target
-        straight = math.dist([float(v) for v in start], [float(v) for v in target])
-    except (AttributeError, TypeError, ValueError):
+        floor = tuple(float(v) for v in problem.objective_floor())
+    except (TypeError, ValueError):
         return None
-    return (straight, 0.0) if math.isfinite(straight) else None
+    return (floor[0], floor[1]) if len(floor) == 2 and all(map(math.isfinite, floor)) else None
 
 
 def parse_problems(
