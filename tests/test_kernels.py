@@ -329,14 +329,17 @@ def many_part_worlds(draw):
 def test_indexed_polygon_clip_matches_the_numpy_clip(case):
     """With more than 32 convex parts the compiled clip takes its candidates from a uniform
     grid over the parts: every segment's blocked length is the NumPy code's (R-tree
-    candidates), bit for bit, and a polyline it finds free enters no obstacle (shapely)."""
+    candidates), bit for bit, and a polyline it finds free runs inside the obstacles for
+    no more than the world's tolerance (shapely; the model forgives less than that, e.g.
+    a 5e-11 step into a corner of the union, which hypothesis found)."""
     world, lines = case
     got = blocked_with(world, lines, "numba")
     np.testing.assert_array_equal(got, blocked_with(world, lines, "numpy"))
     free = got.sum(axis=1) <= 0.0
     union = shapely.union_all(world.shapely_polygons)
     geoms = shapely.linestrings(lines[free]) if free.any() else []
-    assert not np.any(shapely.relate_pattern(geoms, union, "T********"))
+    inside = shapely.length(shapely.intersection(geoms, union)) if free.any() else np.zeros(0)
+    assert np.all(inside <= world.tolerance), inside.max()
 
 
 def test_the_part_grid_lists_every_part_its_box_meets():
