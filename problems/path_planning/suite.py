@@ -22,12 +22,23 @@ recomputes fronts and checks them. A better solver, a fixed model or new instanc
 a new version beside it. The generators, best-known front builders, manifests and
 thumbnails that wrote them are release tooling, in the repository's
 ``tools/path_suites/`` (one recipe per release), never imported at run time.
+
+``pathbench-v4`` keeps v3's instances and reference points, unites each v3 front with
+today's danger-sweep where that adds hypervolume, and certifies every front: its file and
+its ``[[instances]]`` entry carry ``hv``, ``hv_upper`` (an upper bound of the hypervolume
+any set of feasible paths reaches at ``hv_ref``, docs/certificate.md) and the certified
+``gap = 1 - hv / hv_upper``; :meth:`Suite.members` passes ``hv_upper`` and ``gap`` on, and
+the member's note ends with the instance's gaps (the suite listing prints it).
+
+Every file a release reads is checked against the SHA-256 its release records
+(``suites/digests.json``, see :mod:`.suite_files`) each time it is read.
 """
 
 from __future__ import annotations
 
 import json
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,13 +48,16 @@ import numpy as np
 from pathbench.errors import UnknownNameError, ValidationError
 
 from .loading import read_problem_file
+from .suite_files import DIGESTS_FILE, SuiteFileError, _checked_bytes, _recorded, read_digests
 
 __all__ = [
     "SUITES_DIR",
     "ENCODINGS",
     "CLASSES",
+    "DIGESTS_FILE",
     "Instance",
     "Suite",
+    "SuiteFileError",
     "available_suites",
     "load_suite",
     "hv_reference",
@@ -96,6 +110,16 @@ class Instance:
     excluded: dict[str, str] = field(default_factory=dict)
     straight: float = 0.0
     waypoints: int = WAYPOINTS
+    #: encoding -> the certified upper bound of the hypervolume at ``hv_ref`` (v4 on).
+    hv_upper: dict[str, float] = field(default_factory=dict)
+    #: encoding -> the certified gap ``1 - hv / hv_upper`` of the stored front (v4 on).
+    gaps: dict[str, float] = field(default_factory=dict)
+    #: The release's record of its files' digests, and the suites folder it is relative to.
+    digests: Mapping[str, str] = field(default_factory=dict, repr=False, compare=False)
+    root: Path = SUITES_DIR
+
+    def _read(self, path: Path) -> bytes:
+        return _checked_bytes(path, self.digests, self.root, self.suite)
 
     @property
     def id(self) -> str:
@@ -111,8 +135,17 @@ class Instance:
             return {"encoding": "waypoints", "waypoints": self.waypoints}
         return {"encoding": "lines"}
 
+    def gap_note(self) -> str:
+        """The certified gaps of the instance's fronts as a phrase, or "" without any."""
+        gaps = [f"{e} {100 * self.gaps[e]:.2f} %" for e in self.encodings if e in self.gaps]
+        return "certified gap " + ", ".join(gaps) if gaps else ""
+
     def load_problem(self, encoding: str):
-        """The instance's problem in ``encoding``."""
+        """The instance's problem in ``encoding``, its scenario and map checked first."""
+        data = self._read(self.scenario)
+        table = tomllib.loads(data.decode("utf-8"))
+        if isinstance(table.get("map"), str):
+            self._read(self.scenario.parent / table["map"])
         return read_problem_file(self.scenario, **self.problem_overrides(encoding))
 
     def reference(self, encoding: str) -> dict[str, Any]:
@@ -123,7 +156,7 @@ class Instance:
                 f"{self.id}: no reference front for encoding {encoding!r}"
                 + (f" ({self.excluded[encoding]})" if encoding in self.excluded else "")
             )
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(self._read(path).decode("utf-8"))
         data["F"] = np.asarray(data["F"], dtype=np.float64).reshape(-1, 2)
         data["X"] = np.asarray(data["X"], dtype=np.float64).reshape(data["F"].shape[0], -1)
         return data
@@ -164,24 +197,29 @@ class Suite:
         """One problem per chosen (instance, encoding): what a study needs to run and judge it.
 
         ``label`` is ``<instance>.<encoding>`` (``traps-3.lines``); the
-        reference is the stored front (``front``), never recomputed.
+        reference is the stored front (``front``), never recomputed. A certified
+        suite's members also carry ``hv_upper`` and ``gap``, and their note ends
+        with the instance's gaps.
         """
         out = []
         for instance, encoding in self.select(classes, encodings, where=where):
-            out.append(
-                {
-                    "label": f"{instance.name}.{encoding}",
-                    "id": instance.id,
-                    "class": instance.cls,
-                    "note": instance.note,
-                    "encoding": encoding,
-                    "scenario": instance.scenario,
-                    "overrides": instance.problem_overrides(encoding),
-                    "hv_ref": list(instance.hv_ref),
-                    "front": instance.fronts[encoding],
-                    "provider": self.providers[encoding]["algorithm"],
-                }
-            )
+            member = {
+                "label": f"{instance.name}.{encoding}",
+                "id": instance.id,
+                "class": instance.cls,
+                "note": instance.note,
+                "encoding": encoding,
+                "scenario": instance.scenario,
+                "overrides": instance.problem_overrides(encoding),
+                "hv_ref": list(instance.hv_ref),
+                "front": instance.fronts[encoding],
+                "provider": self.providers[encoding]["algorithm"],
+            }
+            if encoding in instance.hv_upper:
+                member["note"] = f"{instance.note}; {instance.gap_note()}"
+                member["hv_upper"] = instance.hv_upper[encoding]
+                member["gap"] = instance.gaps[encoding]
+            out.append(member)
         return out
 
     def excluded(self) -> list[str]:
@@ -193,24 +231,39 @@ class Suite:
         ]
 
 
-def available_suites() -> list[str]:
-    return sorted(p.name for p in SUITES_DIR.glob("*") if (p / "suite.toml").is_file())
+def available_suites(root: Path = SUITES_DIR) -> list[str]:
+    return sorted(p.name for p in Path(root).glob("*") if (p / "suite.toml").is_file())
 
 
-def load_suite(name: str) -> Suite:
-    """The suite called ``name`` (e.g. ``"pathbench-v1"``), read from its data files."""
-    known = available_suites()
+def load_suite(name: str, root: Path = SUITES_DIR) -> Suite:
+    """The suite called ``name`` (e.g. ``"pathbench-v1"``), read from its data files in the
+    suites folder ``root``, each checked against the digests its release records."""
+    root = Path(root)
+    known = available_suites(root)
     if name not in known:
         raise UnknownNameError("suite", name, known)
-    folder = SUITES_DIR / name
-    data = tomllib.loads((folder / "suite.toml").read_text(encoding="utf-8"))
+    folder = root / name
+    digests = read_digests(root).get(name)
+    if not isinstance(digests, dict):
+        raise SuiteFileError(
+            f"{folder}: suite {name} has no digests recorded in {root / DIGESTS_FILE}"
+        )
+    manifest = _checked_bytes(folder / "suite.toml", digests, root, name)
+    for key in digests:  # every file of the release: scenarios, maps, fronts
+        _checked_bytes(root / key, digests, root, name)
+    data = tomllib.loads(manifest.decode("utf-8"))
     instances = []
     for item in data["instances"]:
         fronts, excluded = {}, {}
+        hv_upper, gaps = {}, {}
         for encoding in ENCODINGS:
             table = item.get(encoding, {})
             if "front" in table:
                 fronts[encoding] = folder / table["front"]
+                _recorded(fronts[encoding], digests, root, name)  # checked above
+                if "hv_upper" in table:
+                    hv_upper[encoding] = float(table["hv_upper"])
+                    gaps[encoding] = float(table["gap"])
             else:
                 fronts[encoding] = None
                 excluded[encoding] = table.get("excluded", "not in the suite")
@@ -226,8 +279,13 @@ def load_suite(name: str) -> Suite:
                 excluded=excluded,
                 straight=float(item["straight"]),
                 waypoints=int(item["waypoint_count"]),
+                hv_upper=hv_upper,
+                gaps=gaps,
+                digests=digests,
+                root=root,
             )
         )
+        _recorded(instances[-1].scenario, digests, root, name)
     providers = {
         **REFERENCE_PROVIDERS,
         **{

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from pathbench.errors import UnknownNameError
 
-from .common import RECIPES, recipe
+from .common import RECIPES, recipe, record_digests
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -18,7 +18,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--out", type=Path, default=None, help="folder to write (default: the suite's)"
     )
+    parser.add_argument(
+        "--digests-only",
+        action="store_true",
+        help="only record the SHA-256 of the release's files as they are, in digests.json "
+        "beside the suite's folder (a release's own build records them too)",
+    )
     args = parser.parse_args(argv)
+    if args.digests_only:
+        print(record_digests(args.suite, args.out.parent if args.out else None))
+        return 0
     known = sorted(p.stem for p in RECIPES.glob("*.toml"))
     if args.suite not in known:
         raise SystemExit(f"error: {UnknownNameError('suite recipe', args.suite, known)}")

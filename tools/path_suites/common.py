@@ -198,3 +198,44 @@ def draw_thumbnails(suite: Suite, out: Path, *, size: float = 2.6) -> list[Path]
         plt.close(fig)
         written.append(path)
     return written
+
+
+def release_files(name: str, root: Path | None = None) -> list[Path]:
+    """Every file the release ``name`` reads: its manifest, each instance's scenario file and
+    the map it names (``map =``), each front file; in that order, each once."""
+    from pathbench_plugins.problems.path_planning.suite import SUITES_DIR  # isort: skip
+
+    folder = Path(root or SUITES_DIR) / name
+    manifest = tomllib.loads((folder / "suite.toml").read_text(encoding="utf-8"))
+    files = [folder / "suite.toml"]
+    for item in manifest["instances"]:
+        scenario = folder / item["scenario"]
+        files.append(scenario)
+        table = tomllib.loads(scenario.read_text(encoding="utf-8"))
+        if isinstance(table.get("map"), str):
+            files.append(scenario.parent / table["map"])
+        files += [folder / item[e]["front"] for e in ENCODINGS if "front" in item.get(e, {})]
+    return list(dict.fromkeys(files))
+
+
+def record_digests(name: str, root: Path | None = None) -> Path:
+    """Record the SHA-256 of every file of the release ``name`` (:func:`release_files`) in the
+    suites' record (``digests.json``), the other releases' entries kept; its path."""
+    import hashlib
+
+    from pathbench_plugins.problems.path_planning.suite import (  # isort: skip
+        DIGESTS_FILE,
+        SUITES_DIR,
+        _file_key,
+    )
+
+    root = Path(root or SUITES_DIR)
+    record_file = root / DIGESTS_FILE
+    record = json.loads(record_file.read_text(encoding="utf-8")) if record_file.is_file() else {}
+    record[name] = {
+        _file_key(path, root): hashlib.sha256(path.read_bytes()).hexdigest()
+        for path in release_files(name, root)
+    }
+    record = {key: record[key] for key in sorted(record)}
+    record_file.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+    return record_file
