@@ -137,7 +137,7 @@ class Instance:
 
     def gap_note(self) -> str:
         """The certified gaps of the instance's fronts as a phrase, or "" without any."""
-        gaps = [f"{e} {100 * self.gaps[e]:.2f} %" for e in self.encodings if e in self.gaps]
+        gaps = [f"{e} {100 * self.gaps[e]:.3f} %" for e in self.encodings if e in self.gaps]
         return "certified gap " + ", ".join(gaps) if gaps else ""
 
     def load_problem(self, encoding: str):

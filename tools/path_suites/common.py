@@ -223,9 +223,9 @@ def record_digests(name: str, root: Path | None = None) -> Path:
     suites' record (``digests.json``), the other releases' entries kept; its path."""
     import hashlib
 
-    from pathbench_plugins.problems.path_planning.suite import (  # isort: skip
+    from pathbench_plugins.problems.path_planning.suite import SUITES_DIR  # isort: skip
+    from pathbench_plugins.problems.path_planning.suite_files import (  # isort: skip
         DIGESTS_FILE,
-        SUITES_DIR,
         _file_key,
     )
 
