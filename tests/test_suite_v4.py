@@ -158,3 +158,8 @@ def test_a_study_names_v4_and_judges_each_member_against_its_v4_front(tmp_path):
         assert reference["suite"] == "pathbench-v4"
         assert reference["front"] == f"fronts/{instance.name}.{encoding}.json"
         assert spec.hv_ref_of(entry.label) == instance.hv_ref
+
+
+def test_the_docs_table_is_the_suites():
+    docs = (ROOT / "docs" / "suite.md").read_text(encoding="utf-8")
+    assert v4_tools.gaps_table(V4) in docs
