@@ -74,15 +74,15 @@ def test_the_instance_files_are_what_the_generator_makes():
 def test_hv_reference_rule_gives_the_papers_point_and_scales_on_maps():
     for instance in SUITE.instances:
         shortest = [instance.reference(e)["F"][0, 0] for e in instance.encodings]
-        expected = suite_module.hv_reference(instance.straight, min(shortest))
+        expected = v1_tools.hv_reference(instance.straight, min(shortest))
         assert instance.hv_ref == pytest.approx(expected, abs=1e-6)
         assert instance.hv_ref[0] >= 2 * instance.straight - 1e-5  # both rounded to 1e-6
         assert instance.hv_ref[0] > min(shortest)
     for name in ("paper-exp1", "paper-exp2"):
         (paper,) = [i for i in SUITE.instances if i.name == name]
         assert paper.hv_ref == (200.0, 2.0)
-    assert suite_module.hv_reference(10.0, 30.0) == (50.0, 2.0)
-    assert suite_module.hv_reference(10.0, 15.0) == (20.0, 2.0)  # where both branches meet
+    assert v1_tools.hv_reference(10.0, 30.0) == (50.0, 2.0)
+    assert v1_tools.hv_reference(10.0, 15.0) == (20.0, 2.0)  # where both branches meet
 
 
 @pytest.mark.parametrize("instance,encoding", CONFIRM, ids=[f"{i.name}.{e}" for i, e in CONFIRM])
@@ -272,7 +272,7 @@ def _same_instances(new_suite, old_suite):
         assert new.encodings == old.encodings and new.excluded == old.excluded
         shortest = [new.reference(e)["F"][0, 0] for e in new.encodings]
         assert new.hv_ref == pytest.approx(
-            suite_module.hv_reference(new.straight, min(shortest)), abs=1e-6
+            v1_tools.hv_reference(new.straight, min(shortest)), abs=1e-6
         )
     return pairs
 

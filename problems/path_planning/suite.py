@@ -13,15 +13,14 @@ A suite is a folder ``suites/<name>/`` of data files:
   parameters (and, for a best-known front, each point's source), the versions it was
   computed with, the reference point, its hypervolume, ``F`` and ``X``.
 
-Released: ``pathbench-v1`` (22 instances in six classes; the lattice's fronts in the
-paper's ``lines`` encoding, danger-sweep's in ``waypoints``), ``pathbench-v2`` (v1's
-instances and lines fronts, best-known waypoints fronts) and ``pathbench-v3`` (v1's
-instances, v2's waypoints fronts, best-known lines fronts). A released suite never
-changes: the data files are what a study measures against, and ``tests/test_suite.py``
-recomputes fronts and checks them. A better solver, a fixed model or new instances make
-a new version beside it. The generators, best-known front builders, manifests and
-thumbnails that wrote them are release tooling, in the repository's
-``tools/path_suites/`` (one recipe per release), never imported at run time.
+Released: ``pathbench-v1`` (22 instances in six classes; the lattice's fronts in
+``lines``, danger-sweep's in ``waypoints``), ``pathbench-v2`` (v1's instances and lines
+fronts, best-known waypoints fronts) and ``pathbench-v3`` (v1's instances, v2's waypoints
+fronts, best-known lines fronts). A released suite never changes (``tests/test_suite.py``
+recomputes fronts and checks them); a better solver, a fixed model or new instances make
+a new version. The generators, front builders, manifests, thumbnails and the rule of the
+reference points (``hv_reference``) are release tooling, in ``tools/path_suites/`` (one
+recipe per release), never imported at run time.
 
 ``pathbench-v4`` keeps v3's instances and reference points, unites each v3 front with
 today's danger-sweep where that adds hypervolume, and certifies every front: its file and
@@ -60,7 +59,6 @@ __all__ = [
     "SuiteFileError",
     "available_suites",
     "load_suite",
-    "hv_reference",
     "REFERENCE_PROVIDERS",
 ]
 
@@ -83,22 +81,6 @@ _EXPRESSES_SOME = (
     "the paper's encoding (paths that never turn back) is feasible, its shortest path "
     "longer than the waypoints'"
 )
-
-
-def hv_reference(straight: float, shortest: float | None) -> tuple[float, float]:
-    """The hypervolume reference point of an instance: ``(max(2L, 2l - L), 2)``.
-
-    ``L`` is the straight start-target distance and ``l`` the shortest length
-    on the instance's reference fronts (both encodings together; ``None``
-    when both are empty, then ``l = L``). Up to ``l = 1.5 L`` the point is
-    ``(2L, 2)``, the paper's (200, 2) for its S-T distance of 100; beyond, it
-    is the shortest path plus its detour once more (``l + (l - L)``), so that
-    on maps where the shortest path is several times ``L`` a path up to about
-    twice the shortest still counts. The danger degree lies in [0, 1], so 2
-    bounds it with the same margin on every instance.
-    """
-    low = float(straight) if shortest is None else float(shortest)
-    return (max(2.0 * straight, 2.0 * low - straight), 2.0)
 
 
 @dataclass(frozen=True)

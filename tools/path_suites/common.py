@@ -19,9 +19,25 @@ from pathbench.indicators import hypervolume
 from pathbench.study.jobs import versions
 
 from pathbench_plugins.problems.path_planning.drawing import draw_problem  # isort: skip
-from pathbench_plugins.problems.path_planning.suite import ENCODINGS, Suite, hv_reference  # isort: skip
+from pathbench_plugins.problems.path_planning.suite import ENCODINGS, Suite  # isort: skip
 
 RECIPES = Path(__file__).resolve().parent / "recipes"
+
+
+def hv_reference(straight: float, shortest: float | None) -> tuple[float, float]:
+    """The hypervolume reference point of an instance: ``(max(2L, 2l - L), 2)``.
+
+    ``L`` is the straight start-target distance and ``l`` the shortest length
+    on the instance's reference fronts (both encodings together; ``None``
+    when both are empty, then ``l = L``). Up to ``l = 1.5 L`` the point is
+    ``(2L, 2)``, the paper's (200, 2) for its S-T distance of 100; beyond, it
+    is the shortest path plus its detour once more (``l + (l - L)``), so that
+    on maps where the shortest path is several times ``L`` a path up to about
+    twice the shortest still counts. The danger degree lies in [0, 1], so 2
+    bounds it with the same margin on every instance.
+    """
+    low = float(straight) if shortest is None else float(shortest)
+    return (max(2.0 * straight, 2.0 * low - straight), 2.0)
 
 
 def recipe(name: str) -> dict[str, Any]:

@@ -32,10 +32,9 @@ from pathbench_plugins.problems.path_planning.suite import (  # isort: skip
     REFERENCE_PROVIDERS,
     SUITES_DIR,
     WAYPOINTS,
-    hv_reference,
 )
 
-from .common import _toml_value, recipe, scenario_toml
+from .common import _toml_value, hv_reference, recipe, scenario_toml
 
 RECIPE = recipe("pathbench-v1")
 
