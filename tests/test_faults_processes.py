@@ -198,3 +198,43 @@ def test_sigterm_stops_like_ctrl_c_keeps_finished_runs_and_leaves_no_process(wor
     assert wait_gone(family) == set(), "processes outlived the terminated runner"
     runs = load_results(out).runs
     assert set(runs["algorithm"]) == {"honest"} and set(runs["status"]) == {"ok"}
+
+
+SPAWNS = """
+name = "spawns"
+runs = 2
+[problems.toy]
+[algorithms.spawns]
+name = "search"
+mode = "spawn"
+pidfile = "{pidfile}"
+[indicators.hv]
+ref = [4.0, 4.0]
+"""
+
+
+def left_behind(pidfile: Path) -> tuple[set[int], set[int]]:
+    """The pids a run wrote (its child and its grandchild), and those still alive."""
+    pids = {int(p) for p in pidfile.read_text().split()}
+    return pids, wait_gone(pids, limit=5.0)
+
+
+def test_a_runs_child_and_grandchild_end_with_the_run(workspace, tmp_path):
+    """A plugin that starts `sleep 400`, and through a shell a grandchild, leaves nothing
+    running once its run is over, in the pool's workers and in the child interpreter."""
+    from pathbench.study.jobs import execute_job_isolated, make_jobs
+    from pathbench.study.spec import load_study
+
+    pidfile = tmp_path / "pids"
+    study = write(tmp_path, SPAWNS.format(pidfile=pidfile))
+    done = run_study(study, out=tmp_path / "r", workers=1, workspace=workspace, quiet=True)
+    assert done.counts == {"ok": 2}
+    pids, alive_now = left_behind(pidfile)
+    assert len(pids) == 4 and alive_now == set()
+    # The child interpreter of the Dask executor's timeouts: the same.
+    pidfile.unlink()
+    spec = load_study(study, workspace=workspace)
+    job = make_jobs(spec, runs=1, workspace=str(workspace))[0]
+    assert execute_job_isolated(job, 60.0).status == "ok"
+    pids, alive_now = left_behind(pidfile)
+    assert len(pids) == 2 and alive_now == set()

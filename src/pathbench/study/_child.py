@@ -13,9 +13,10 @@ import sys
 import time
 
 if __name__ == "__main__":
-    from pathbench.study._lifeline import watch_parent
+    from pathbench.study._lifeline import become_subreaper, end_children, watch_parent
 
     watch_parent(int(os.environ.get("PATHBENCH_PARENT_PID", os.getppid())))
+    become_subreaper()  # the run's orphans come back here, to be ended with the run
     from pathbench.study.jobs import execute_job, own_cpu_time
 
     # The parent's timeout counts from the moment written to this pipe (argv[1]).
@@ -28,6 +29,7 @@ if __name__ == "__main__":
 
     job = pickle.loads(sys.stdin.buffer.read())
     outcome = execute_job(job, on_start=started)
+    end_children()
     sys.stdout.buffer.write(pickle.dumps(outcome))
     sys.stdout.buffer.flush()
     if starts is not None:

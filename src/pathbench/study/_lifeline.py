@@ -16,12 +16,89 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Collection
 
-__all__ = ["watch_pipe", "watch_parent", "kill_on_parent_death"]
+__all__ = [
+    "watch_pipe",
+    "watch_parent",
+    "kill_on_parent_death",
+    "lead_process_group",
+    "become_subreaper",
+    "children",
+    "end_children",
+]
 
 
 def _die() -> None:
+    # A process that leads its own process group (a pool worker, a child interpreter)
+    # takes what its runs started with it.
+    if hasattr(os, "killpg") and os.getpgid(0) == os.getpid():
+        os.killpg(os.getpid(), signal.SIGKILL)
     os.kill(os.getpid(), signal.SIGKILL)
+
+
+def lead_process_group() -> None:
+    """Make this process the leader of a new process group (where the system has them), so
+    that the processes its runs start, and theirs, can be ended together."""
+    if hasattr(os, "setpgid"):
+        try:
+            os.setpgid(0, 0)
+        except OSError:
+            pass
+
+
+def become_subreaper() -> bool:
+    """Ask Linux to re-parent this process's orphaned descendants to it (instead of init),
+    so that what a run left behind can still be found and ended; False where unavailable."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        PR_SET_CHILD_SUBREAPER = 36
+        return libc.prctl(PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def children() -> set[int]:
+    """The pids of this process's children (Linux's /proc; empty elsewhere)."""
+    me = os.getpid()
+    found: set[int] = set()
+    try:
+        tasks = os.listdir(f"/proc/{me}/task")
+    except OSError:
+        return found
+    for task in tasks:
+        try:
+            with open(f"/proc/{me}/task/{task}/children") as fh:
+                found.update(int(pid) for pid in fh.read().split())
+        except (OSError, ValueError):
+            continue
+    return found
+
+
+def end_children(keep: Collection[int] = ()) -> int:
+    """Kill and reap every child of this process but those in ``keep``, again until none is
+    left (a killed child's own children come back to a subreaper); how many were ended."""
+    ended = 0
+    for _ in range(64):
+        extra = children() - set(keep)
+        if not extra:
+            break
+        for pid in extra:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        for pid in extra:
+            try:
+                os.waitpid(pid, 0)
+            except ChildProcessError:
+                pass
+        ended += len(extra)
+    return ended
 
 
 def kill_on_parent_death() -> bool:

@@ -23,7 +23,7 @@ from collections.abc import Callable, Iterable, Iterator
 from typing import Protocol
 
 from ..errors import PathbenchError, UnknownNameError
-from ._lifeline import watch_pipe
+from ._lifeline import become_subreaper, children, end_children, lead_process_group, watch_pipe
 from .jobs import (
     START_LIMIT,
     Job,
@@ -92,7 +92,12 @@ def _worker_main(conn, lifeline, workspace: str | None) -> None:
     """A pool process: build the registry once, then run jobs until told to stop."""
     # Dies with the runner however it ends, even mid-job (see _lifeline).
     watch_pipe(lifeline)
-    # Ctrl-C reaches the whole process group; only the parent decides what stops.
+    # A run's processes end with the run: the worker leads its own process group (killed
+    # whole with the worker) and takes in their orphans, which it ends after each job.
+    lead_process_group()
+    become_subreaper()
+    own = children()
+    # Ctrl-C reaches the runner's process group; only the parent decides what stops.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:
@@ -117,10 +122,22 @@ def _worker_main(conn, lifeline, workspace: str | None) -> None:
             conn.send(("started", (time.monotonic(), own_cpu_time())))
 
         outcome = execute_job(job, on_start=started)
+        end_children(keep=own)
         try:
             conn.send(("done", outcome))
         except (BrokenPipeError, OSError):
             return
+
+
+def _kill_group(pid: int | None) -> None:
+    """SIGKILL the process group that ``pid`` leads (a worker and what its run started)."""
+    if pid is None or not hasattr(os, "killpg"):
+        return
+    try:
+        if os.getpgid(pid) == pid:
+            os.killpg(pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
 
 
 class _Worker:
@@ -157,6 +174,7 @@ class _Worker:
 
     def kill(self) -> None:
         if self.process.is_alive():
+            _kill_group(self.process.pid)
             self.process.kill()
         self.process.join(5)
         self.conn.close()

@@ -16,6 +16,7 @@ import importlib.metadata
 import os
 import pickle
 import platform
+import signal
 import subprocess
 import sys
 import time
@@ -492,6 +493,14 @@ def _line(pipe, deadline: float | None) -> bytes | None:
     return out
 
 
+def _kill_group(proc: subprocess.Popen) -> None:
+    """SIGKILL a child interpreter and its process group (what its run started)."""
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError, AttributeError):
+        proc.kill()
+
+
 def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:
     """Run a job in a child interpreter that is killed past ``timeout`` seconds.
 
@@ -515,6 +524,7 @@ def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         pass_fds=(writer,),
+        start_new_session=True,  # its own process group: killed whole with what it started
     )
     os.close(writer)
     done: dict[str, bytes] = {}
@@ -528,7 +538,7 @@ def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:
         # The run's start; b"" once the child has gone, None past START_LIMIT.
         line = _line(pipe, time.monotonic() + START_LIMIT + timeout)
         if line is None:
-            proc.kill()
+            _kill_group(proc)
             talker.join()
             return failed(
                 job,
@@ -542,7 +552,7 @@ def execute_job_isolated(job: Job, timeout: float | None) -> RunOutcome:
             # The run ends when the child says its outcome is written, not when it exits.
             if _line(pipe, started + timeout) is None:  # b"": it died, reported below
                 cpu = process_cpu_time(proc.pid)
-                proc.kill()
+                _kill_group(proc)
                 talker.join()
                 return failed(
                     job,

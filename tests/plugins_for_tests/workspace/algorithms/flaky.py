@@ -1,5 +1,6 @@
-"""A random search whose runs can be made to raise, return NaN or hang."""
+"""A random search whose runs can be made to raise, return NaN, hang or leave processes."""
 
+import subprocess
 import time
 
 import numpy as np
@@ -7,7 +8,7 @@ import numpy as np
 from pathbench import Algorithm, Budget, Generation, RunResult
 from pathbench.dominance import non_dominated
 
-MODES = ("ok", "raise", "nan", "hang")
+MODES = ("ok", "raise", "nan", "hang", "spawn")
 
 
 class Search(Algorithm):
@@ -15,17 +16,24 @@ class Search(Algorithm):
 
     name = "search"
 
-    def __init__(self, pop_size: int = 8, mode: str = "ok", delay: float = 0.0):
+    def __init__(self, pop_size: int = 8, mode: str = "ok", delay: float = 0.0, pidfile: str = ""):
         if mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
         if not isinstance(pop_size, int) or pop_size < 1:
             raise ValueError(f"pop_size must be a positive integer, got {pop_size!r}")
         self.pop_size, self.mode, self.delay = pop_size, mode, float(delay)
+        self.pidfile = pidfile
 
     def default_budget(self, problem):
         return Budget(generations=problem.default_generations or 5)
 
     def _run(self, problem, *, rng, seed, budget, callback):
+        if self.mode == "spawn":  # a child and, through a shell, a grandchild, both left running
+            child = subprocess.Popen(["sleep", "400"])
+            shell = subprocess.Popen(["sh", "-c", "sleep 400 & echo $!"], stdout=subprocess.PIPE)
+            grandchild = int(shell.stdout.readline())
+            with open(self.pidfile, "a") as fh:
+                fh.write(f"{child.pid} {grandchild}\n")
         if self.mode == "hang":
             while True:
                 time.sleep(0.05)
