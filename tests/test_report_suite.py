@@ -276,7 +276,7 @@ def test_attainment_figures_are_drawn(toy):
     _, out, report = toy
     assert {"open-eaf", "open-eafdiff", "trap-eaf", "trap-eafdiff"} <= set(report.figures)
     svg = report.figures["trap-eafdiff"]["svg"].read_text()
-    assert "A better" in svg and "C better" in svg
+    assert "A (solid) better" in svg and "C (dashed) better" in svg
 
 
 # -- ranks across problems --------------------------------------------------------------
@@ -462,6 +462,28 @@ def test_against_compares_each_problems_own_reference_point(
     assert "[200.0, 2.0] in" in err and "Traceback" not in err
 
 
+def test_the_header_lists_each_problems_own_reference_point(smoke_store, tmp_path, tables_only):
+    """Problems with different points: the header says so and the problems' table gives
+    each one's point; with one point for all, the header states it once."""
+    store = tmp_path / "own"
+    shutil.copytree(smoke_store, store, ignore=shutil.ignore_patterns("report"))
+    _set_reference_points(
+        store, {"paper-exp1": [200.0, 2.0], "paper-exp2": [30.0, 2.0]}, drop_global=True
+    )
+    assert _report([str(store), "--out", str(tmp_path / "r")]) == 0
+    text = (tmp_path / "r" / "report.md").read_text()
+    assert "- Hypervolume reference points: each problem's own (2 different" in text
+    assert "| problem | plugin | overrides | HV reference point |" in text
+    rows = [line for line in text.splitlines() if line.startswith("| paper-exp")]
+    assert any(r.startswith("| paper-exp1 |") and r.endswith(" (200, 2) |") for r in rows)
+    assert any(r.startswith("| paper-exp2 |") and r.endswith(" (30, 2) |") for r in rows)
+    _set_reference_points(store, {"paper-exp2": [200.0, 2.0]}, drop_global=True)
+    assert _report([str(store), "--out", str(tmp_path / "s")]) == 0
+    text = (tmp_path / "s" / "report.md").read_text()
+    assert "- Hypervolume reference point: (200, 2)" in text
+    assert "HV reference point |" not in text
+
+
 # -- figures written in two processes -------------------------------------------------------
 
 
@@ -558,11 +580,10 @@ def test_an_eaf_difference_with_no_50_percent_surface_names_none():
 
 
 @pytest.mark.parametrize("n", [3, 11])
-def test_a_long_fronts_legend_goes_beside_the_axes(n):
-    """Up to LEGEND_INSIDE entries the legend sits in the axes; more (a suite study's eleven
-    algorithms and the reference) would cover the fronts, so they go beside the axes, in a
-    wider figure. With no feasible point the note keeps off the axes' centre, where a
-    one-point reference front is drawn."""
+def test_the_fronts_legend_goes_beside_the_axes(n):
+    """The legend sits beside the axes, outside the data area, in a figure made wider by
+    its width, however many entries it has. With no feasible point the note keeps off the
+    axes' centre, where a one-point reference front is drawn."""
     from pathbench.report import figures
 
     class Fronts:
@@ -587,8 +608,7 @@ def test_a_long_fronts_legend_goes_beside_the_axes(n):
     legend = ax.get_legend()
     renderer = canvas.get_renderer()
     beside = legend.get_window_extent(renderer).x0 >= ax.get_window_extent(renderer).x1
-    assert beside == (n + 1 > figures.LEGEND_INSIDE)
-    wide = fig.get_size_inches()[0] > figures.COLUMN_WIDTH * 1.5
-    assert wide == beside
+    assert beside
+    assert fig.get_size_inches()[0] > figures.COLUMN_WIDTH + 0.5
     note = [t for t in ax.texts if t.get_text() == "no feasible point in any run"]
     assert len(note) == 1 and note[0].get_position()[1] > 0.8

@@ -19,7 +19,10 @@ __all__ = ["draw_problem"]
 
 
 def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
-    """Obstacles, danger sources with their d_min and d_max rings, S, T, optional grid and paths."""
+    """Obstacles, danger sources with their d_min and d_max rings, S, T, optional grid and paths.
+
+    The rings and the sources carry the labels ``d_min``, ``d_max`` and ``danger source``
+    (and S, T theirs), for a legend of the figure the axes is in."""
     world = problem.world
     raster = world.raster
     if raster is not None:
@@ -91,8 +94,6 @@ def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
 
     ax.plot(*world.start, "o", color="tab:green", markersize=7, label="S", zorder=5)
     ax.plot(*world.target, "*", color="tab:purple", markersize=10, label="T", zorder=5)
-    ax.annotate("S", world.start, textcoords="offset points", xytext=(-10, -12))
-    ax.annotate("T", world.target, textcoords="offset points", xytext=(4, -12))
 
     # Frame the band of the grid (lines encoding) or the bounds, and everything drawn.
     if hasattr(problem, "frame"):
@@ -114,6 +115,22 @@ def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
     ax.set_xlim(allpts[:, 0].min() - pad, allpts[:, 0].max() + pad)
     ax.set_ylim(allpts[:, 1].min() - pad, allpts[:, 1].max() + pad)
     ax.set_aspect("equal")
+    # The letters S and T beside their markers, on the side of the map's centre, so that
+    # they stay inside the axes however close to an edge the points are.
+    centre = allpts.min(axis=0) + np.ptp(allpts, axis=0) / 2
+    for name, point in (("S", world.start), ("T", world.target)):
+        dx = 6 if point[0] <= centre[0] else -6
+        dy = 6 if point[1] <= centre[1] else -6
+        ax.annotate(
+            name,
+            point,
+            textcoords="offset points",
+            xytext=(dx, dy),
+            ha="left" if dx > 0 else "right",
+            va="bottom" if dy > 0 else "top",
+            fontsize=8,
+            zorder=6,
+        )
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.set_title(problem.name)

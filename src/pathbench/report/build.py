@@ -293,8 +293,15 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
         )
     )
     w(f"- Jobs in the store: {len(runs)} ({status})")
-    ref = ScenarioData(results, problems[0]).ref_text
-    w(f"- Hypervolume reference point: {ref}")
+    refs = {label: ScenarioData(results, label).ref_text for label in problems}
+    distinct = set(refs.values())
+    if len(distinct) == 1:
+        w(f"- Hypervolume reference point: {refs[problems[0]]}")
+    else:
+        w(
+            f"- Hypervolume reference points: each problem's own ({len(distinct)} different; "
+            "see the problems' table below)"
+        )
     provider = reference_provider(results)
     if provider is not None:
         w(
@@ -318,7 +325,14 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
             f"| {label} | {entry.name} | {params_text(entry.params) or '—'} | "
             f"{entry.budget if entry.budget is not None else 'default'} |"
         )
-    w("", "| problem | plugin | overrides |", "|---|---|---|")
+    if len(distinct) == 1:
+        w("", "| problem | plugin | overrides |", "|---|---|---|")
+    else:
+        w(
+            "",
+            "| problem | plugin | overrides | HV reference point |",
+            "|---|---|---|---|",
+        )
     pentries = {p.label: p for p in study.problems}
     for label in problems:
         entry = pentries.get(label)
@@ -326,7 +340,8 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
         if entry is not None and entry.file:  # a scenario file, as named
             name = f"file {entry.file} (sha256 {entry.sha256[:12]})"
         over = params_text(entry.overrides) if entry is not None else ""
-        w(f"| {label} | {name} | {over or '—'} |")
+        ref_cell = f" {refs[label]} |" if len(distinct) > 1 else ""
+        w(f"| {label} | {name} | {over or '—'} |{ref_cell}")
     w("")
 
 
@@ -525,7 +540,6 @@ def _sensitivity(w, report, results, tidy, alpha, claims) -> None:
             "sensitivity",
             lambda matrix=matrix, group=group: fig.sensitivity_figure(
                 matrix,
-                title=f"{group}: mean {name}",
                 value_label=f"mean {name}",
                 vmin=0.0 if indicator == "hv_ratio" else None,
                 vmax=max(1.0, float(np.nanmax(matrix.to_numpy(dtype=float), initial=0.0)))

@@ -29,11 +29,18 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.layout_engine import TightLayoutEngine  # noqa: E402
 
 from .data import ScenarioData, objective_labels  # noqa: E402
-from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style, tight_layout  # noqa: E402
+from .palette import (  # noqa: E402
+    COLUMN_WIDTH,
+    PANEL_HEIGHT,
+    algorithm_marker,
+    paper_style,
+    tight_layout,
+)
 
 __all__ = [
     "FIGURE_FORMATS",
     "save_figure",
+    "draw_laid_out",
     "map_figure",
     "map_drawable",
     "hypervolume_figure",
@@ -81,33 +88,7 @@ def save_figure(fig: Figure, folder: Path, name: str) -> dict[str, Path]:
     paths = {ext: folder / f"{name}.{ext}" for ext in FIGURE_FORMATS}
     own_dpi = fig.dpi  # the SVG's (and its rasterized parts') resolution, as before
     with matplotlib.rc_context(_SAVE_RC):
-        fig.set_dpi(PNG_DPI)
-        canvas = FigureCanvasAgg(fig)
-        if isinstance(fig.get_layout_engine(), TightLayoutEngine):
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                canvas.draw()  # runs the layout engine first, then draws
-            failed = [w for w in caught if _TIGHT_FAILED in str(w.message).lower()]
-            redrawn = False
-            if failed:
-                try:  # not possible once a colour bar was made for tight layout
-                    fig.set_layout_engine("constrained")
-                except RuntimeError:
-                    pass
-                else:
-                    canvas.draw()
-                    redrawn = True
-            for warning in caught:  # passed on: any other warning, and a failure not mended
-                if not (redrawn and warning in failed):
-                    warnings.warn_explicit(
-                        warning.message, warning.category, warning.filename, warning.lineno
-                    )
-        else:
-            canvas.draw()
-        with matplotlib.rc_context(
-            {"figure.autolayout": False, "figure.constrained_layout.use": False}
-        ):
-            fig.set_layout_engine(None)  # None, not "none": the SVG is drawn once, as laid out
+        canvas = draw_laid_out(fig, PNG_DPI)
         # What savefig does for a PNG after its own draw (backend_agg's print_png).
         matplotlib.image.imsave(
             paths["png"],
@@ -120,6 +101,44 @@ def save_figure(fig: Figure, folder: Path, name: str) -> dict[str, Path]:
         )
         fig.savefig(paths["svg"], dpi=own_dpi, metadata=_metadata("svg"), bbox_inches=None)
     return paths
+
+
+def draw_laid_out(fig: Figure, dpi: float = PNG_DPI) -> FigureCanvasAgg:
+    """Lay ``fig`` out and draw it once on an Agg canvas at ``dpi``; the layout engine is
+    then switched off (a later draw, such as the SVG's, keeps that layout).
+
+    A figure whose tight layout fails (its texts larger than the figure) is laid out
+    again by constrained layout and drawn once more. The canvas's renderer measures
+    the figure's texts as they are in its files.
+    """
+    fig.set_dpi(dpi)
+    canvas = FigureCanvasAgg(fig)
+    if isinstance(fig.get_layout_engine(), TightLayoutEngine):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            canvas.draw()  # runs the layout engine first, then draws
+        failed = [w for w in caught if _TIGHT_FAILED in str(w.message).lower()]
+        redrawn = False
+        if failed:
+            try:  # not possible once a colour bar was made for tight layout
+                fig.set_layout_engine("constrained")
+            except RuntimeError:
+                pass
+            else:
+                canvas.draw()
+                redrawn = True
+        for warning in caught:  # passed on: any other warning, and a failure not mended
+            if not (redrawn and warning in failed):
+                warnings.warn_explicit(
+                    warning.message, warning.category, warning.filename, warning.lineno
+                )
+    else:
+        canvas.draw()
+    with matplotlib.rc_context(
+        {"figure.autolayout": False, "figure.constrained_layout.use": False}
+    ):
+        fig.set_layout_engine(None)  # None, not "none": drawn again as laid out
+    return canvas
 
 
 #: Settings read when a file is written (not when the figure is drawn): text stays text
@@ -153,14 +172,66 @@ def _note(ax, text: str, y: float = 0.5) -> None:
     )
 
 
-#: Legend entries drawn inside a fronts figure's axes; more go beside them.
-LEGEND_INSIDE = 6
+#: Inches per character of a legend entry or tick label at 7 to 8 points (DejaVu Sans).
+CHAR_WIDTH = 0.058
 
 
 def _legend(ax, **options) -> None:
     """The axes' legend, when something in it has a label (matplotlib warns of an empty one)."""
     if ax.get_legend_handles_labels()[0]:
         ax.legend(**options)
+
+
+def legend_beside(fig: Figure, ax, width: float, height: float) -> None:
+    """The axes' legend beside it on the right, outside the data area, the figure of
+    ``width`` × ``height`` inches made wider by the legend's width (and taller when the
+    entries need it): the rule of every figure whose legend would otherwise cover its
+    curves or points."""
+    handles, names = ax.get_legend_handles_labels()
+    if not handles:
+        return
+    longest = max(len(n) for n in names)
+    extra = 0.55 + CHAR_WIDTH * 0.9 * longest
+    fig.set_size_inches(width + extra, max(height, 0.6 + 0.16 * len(names)))
+    ax.legend(
+        handles,
+        names,
+        frameon=False,
+        loc="upper left",
+        bbox_to_anchor=(1.02, 1.0),
+        fontsize=7,
+        borderaxespad=0.0,
+    )
+
+
+def _tick_labels_x(ax, labels: Sequence[str]) -> None:
+    """Category labels under the x axis, slanted when they would run into each other."""
+    ax.set_xticks(range(len(labels)), labels)
+    if sum(len(label) for label in labels) > 40:
+        ax.tick_params(axis="x", rotation=40)
+        for tick in ax.get_xticklabels():
+            tick.set_horizontalalignment("right")
+            tick.set_rotation_mode("anchor")
+
+
+def label_inches(labels) -> float:
+    """About the width in inches of the longest of ``labels`` at 8 points."""
+    return CHAR_WIDTH * max((len(str(label)) for label in labels), default=1)
+
+
+def nonnegative_axis(ax, axis: str, values) -> None:
+    """An objective that is never negative (a length, a danger) has its axis start at 0 or
+    above it; all values 0 (a map without danger sources) gives the axis 0 to 1."""
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    if not values.size or values.min() < 0:
+        return
+    get, set_ = (ax.get_xlim, ax.set_xlim) if axis == "x" else (ax.get_ylim, ax.set_ylim)
+    lo, hi = get()
+    if values.max() <= 0:
+        set_(0.0, 1.0)
+    elif lo < 0:
+        set_(0.0, hi)
 
 
 def _grid_shape(n: int, max_cols: int = 3) -> tuple[int, int]:
@@ -174,11 +245,13 @@ def _grid_shape(n: int, max_cols: int = 3) -> tuple[int, int]:
 def scenario_map(problem, *, grid: bool = False, title: str | None = None) -> Figure:
     """The map of a problem (obstacles, danger sources, start and target) alone."""
     with paper_style():
-        fig = Figure(figsize=(COLUMN_WIDTH, COLUMN_WIDTH), layout=tight_layout())
+        aspect = _map_aspect(problem)
+        fig = Figure(figsize=(COLUMN_WIDTH, COLUMN_WIDTH * aspect + 0.6), layout="constrained")
         ax = fig.add_subplot()
         problem.draw(ax, None, grid=grid)
         _units_on_map_axes(ax)
         ax.set_title(title or getattr(problem, "name", "") or "")
+        _map_key(fig, [ax])
     return fig
 
 
@@ -191,10 +264,16 @@ def map_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure | None
         return None
     problem = data.problem
     labels = data.algorithms
-    rows, cols = _grid_shape(len(labels))
+    rows, cols = _grid_shape(len(labels), max_cols=4)
+    aspect = _map_aspect(problem)  # height / width of the map
+    # Each panel as wide as a column at most, as tall as the map's aspect asks, with room
+    # for its two-line heading and its axis labels.
+    panel = 3.0 if cols > 3 else COLUMN_WIDTH
     with paper_style():
         fig = Figure(
-            figsize=(COLUMN_WIDTH * cols, COLUMN_WIDTH * 0.95 * rows), layout=tight_layout()
+            figsize=(panel * cols, (panel - 0.5) * aspect * rows + 0.75 * rows + 0.3),
+            # Constrained: it keeps room for the key of the map under the panels.
+            layout="constrained",
         )
         axes = fig.subplots(rows, cols, squeeze=False).ravel()
         for ax, label in zip(axes, labels, strict=False):
@@ -210,20 +289,63 @@ def map_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure | None
                     path_kwargs={"color": colors[label], "linewidth": 1.0, "alpha": 0.85},
                 )
                 hv = data.run_value(label, best, "hv")
-                ax.set_title(
-                    f"{label}: run {best}, HV = {hv:.4g}, {len(X)} path{'' if len(X) == 1 else 's'}"
-                )
+                paths = f"{len(X)} path{'' if len(X) == 1 else 's'}"
+                ax.set_title(f"{label}\nrun {best}, HV = {hv:.4g}, {paths}", fontsize=7)
             else:
                 problem.draw(ax, None, grid=False)
-                ax.set_title(label)
+                ax.set_title(f"{label}\n", fontsize=7)
+                # Under the map's top edge, clear of S and T (which sit at mid-height or
+                # near the corners of the maps drawn here).
                 _note(
                     ax,
                     "no successful run" if data.n_ok(label) == 0 else "no feasible path in any run",
+                    y=0.92,
                 )
             _units_on_map_axes(ax)
+            ax.tick_params(labelsize=7)
         for ax in axes[len(labels) :]:
             ax.set_visible(False)
+        _map_key(fig, list(axes[: len(labels)]))
     return fig
+
+
+#: The entries of a map's key, as the problem's ``draw`` labels them.
+MAP_KEY = ("S", "T", "danger source", "d_min", "d_max")
+
+
+def _map_key(fig: Figure, axes) -> None:
+    """One key under the map's panels: S, T and, where the map has danger sources, the
+    sources and their d_min and d_max radii."""
+    found: dict[str, Any] = {}
+    for ax in axes:
+        for handle, name in zip(*ax.get_legend_handles_labels(), strict=True):
+            if name in MAP_KEY:
+                found.setdefault(name, handle)
+    names = [n for n in MAP_KEY if n in found]
+    if not names:
+        return
+    text = {"d_min": "d_min radius", "d_max": "d_max radius"}
+    fig.legend(
+        [found[n] for n in names],
+        [text.get(n, n) for n in names],
+        loc="outside lower center",
+        ncols=len(names),
+        frameon=False,
+        fontsize=7,
+    )
+
+
+def _map_aspect(problem) -> float:
+    """Height over width of the problem's map (its world's bounds), 1 when unknown."""
+    world = getattr(problem, "world", None)
+    bounds = getattr(world, "bounds", None)
+    try:
+        xmin, ymin, xmax, ymax = (float(v) for v in bounds)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        return 1.0
+    if not (xmax > xmin and ymax > ymin):
+        return 1.0
+    return float(np.clip((ymax - ymin) / (xmax - xmin), 0.3, 2.0))
 
 
 def map_drawable(data: ScenarioData) -> bool:
@@ -246,8 +368,13 @@ def hypervolume_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
     """Box plot of the final hypervolume of each algorithm's runs, the runs as points."""
     runs = data.ok_runs[["algorithm", "hv"]].dropna()
     labels = data.algorithms
+    slanted = sum(len(label) for label in labels) > 40
     with paper_style():
-        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout=tight_layout())
+        width = max(COLUMN_WIDTH, 1.0 + 0.32 * len(labels)) + (
+            0.8 * label_inches(labels[:1]) if slanted else 0.0
+        )
+        height = PANEL_HEIGHT + (0.6 * label_inches(labels) if slanted else 0.0)
+        fig = Figure(figsize=(width, height), layout=tight_layout())
         ax = fig.add_subplot()
         if runs.empty:
             _note(ax, "no successful run")
@@ -272,7 +399,8 @@ def hypervolume_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
                 ax.scatter(
                     i + rng.uniform(-JITTER, JITTER, len(values)),
                     values,
-                    s=9,
+                    s=10,
+                    marker=algorithm_marker(colors, labels[i]),
                     color=colors[labels[i]],
                     edgecolors="0.2",
                     linewidths=0.3,
@@ -289,7 +417,7 @@ def hypervolume_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
                     ha="center",
                     fontsize=8,
                 )
-        ax.set_xticks(range(len(labels)), labels)
+        _tick_labels_x(ax, labels)
         ax.set_xlim(-0.5, len(labels) - 0.5)
         ax.set_xlabel("algorithm")
         ax.set_ylabel(f"hypervolume (ref = {data.ref_text})")
@@ -301,8 +429,14 @@ def hypervolume_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
 
 def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
     """The best run's front of each algorithm over the faded points of all its runs,
-    and the study's reference front in black when it has one."""
+    and the study's reference front in black when it has one.
+
+    The axes are set by the best fronts and the reference (the points of all runs beyond
+    them are clipped, so that a few poor runs do not squeeze the fronts into a corner);
+    an objective that is never negative keeps its axis at 0 or above; the legend is
+    beside the axes."""
     xlabel, ylabel = objective_labels(data.problem)
+    shown: list[np.ndarray] = []
     with paper_style():
         fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout=tight_layout())
         ax = fig.add_subplot()
@@ -321,6 +455,7 @@ def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
                 zorder=1,
                 label=f"reference ({data.reference_provider or 'given'})",
             )
+            shown.append(R)
         for label in data.algorithms:
             points = data.fronts_of(label)
             color = colors[label]
@@ -333,6 +468,7 @@ def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
                     alpha=0.18,
                     linewidths=0,
                     rasterized=len(points) > 5000,
+                    clip_on=True,
                 )
             best = data.best_run(label)
             F = data.front(label, best)[1] if best is not None else np.empty((0, 2))
@@ -344,12 +480,13 @@ def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
                     drawstyle="steps-post",
                     color=color,
                     linewidth=1.0,
-                    marker="o",
-                    markersize=3,
+                    marker=algorithm_marker(colors, label),
+                    markersize=3.5,
                     markeredgecolor="0.15",
                     markeredgewidth=0.3,
                     label=f"{label} (run {best})",
                 )
+                shown.append(F)
                 drawn = True
             else:
                 ax.plot([], [], color=color, label=f"{label}: no feasible point")
@@ -358,13 +495,21 @@ def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
             _note(ax, "no feasible point in any run", y=0.9)
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
-        if len(ax.get_legend_handles_labels()[0]) > LEGEND_INSIDE:
-            # A long legend inside would hide the fronts: beside the axes, the figure wider.
-            fig.set_size_inches(COLUMN_WIDTH * 1.75, PANEL_HEIGHT)
-            _legend(ax, frameon=False, loc="upper left", bbox_to_anchor=(1.02, 1.0))
-        else:
-            _legend(ax, frameon=False, loc="upper right")
+        if shown:
+            _fit_axes(ax, np.vstack(shown))
+        legend_beside(fig, ax, COLUMN_WIDTH, PANEL_HEIGHT)
     return fig
+
+
+def _fit_axes(ax, points: np.ndarray, pad: float = 0.06) -> None:
+    """The axes' limits around ``points`` (a margin of ``pad`` of their span each side),
+    never below 0 for an objective whose points are all at or above 0."""
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    span = np.where(hi > lo, hi - lo, np.maximum(np.abs(hi), 1.0))
+    low, high = lo - pad * span, hi + pad * span
+    for k, set_ in enumerate((ax.set_xlim, ax.set_ylim)):
+        bottom = max(low[k], 0.0) if lo[k] >= 0 else low[k]
+        set_(bottom, high[k])
 
 
 # -- convergence ------------------------------------------------------------------
@@ -484,6 +629,11 @@ def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple], curves=N
                 drawstyle="steps-post",
                 color=colors[label],
                 linewidth=1.2,
+                marker=algorithm_marker(colors, label),
+                markevery=[len(grid) - 1],  # the marker at the curve's end only
+                markersize=4,
+                markeredgecolor="0.15",
+                markeredgewidth=0.3,
                 label=f"{label} ({len(own)} run{'' if len(own) == 1 else 's'})",
             )
             drawn = True
@@ -496,13 +646,8 @@ def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple], curves=N
             else "evaluations"
         )
         ax.set_ylabel(f"hypervolume of feasible front\n(ref = {data.ref_text})")
-        if len(ax.get_legend_handles_labels()[0]) > LEGEND_INSIDE:
-            # As in the fronts figure: a long legend goes beside the curves it would hide.
-            fig.set_size_inches(COLUMN_WIDTH * 1.75, PANEL_HEIGHT)
-            _legend(ax, frameon=False, loc="upper left", bbox_to_anchor=(1.02, 1.0))
-        else:
-            _legend(ax, frameon=False, loc="best")
-        ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
+        ax.set_ylim(bottom=0.0)
+        legend_beside(fig, ax, COLUMN_WIDTH, PANEL_HEIGHT)
     return fig
 
 
@@ -536,9 +681,15 @@ def _annotated_heatmap(
 def coverage_figure(matrices: Mapping[str, pd.DataFrame]) -> Figure:
     """Heatmaps of C(row, column), one panel per reading (all run pairs, best runs)."""
     n = max(len(matrices), 1)
+    names = [str(a) for m in matrices.values() for a in [*m.index, *m.columns]]
+    margin = label_inches(names)  # the slanted and the row labels
     with paper_style():
-        size = max(COLUMN_WIDTH * 0.9, 0.75 * max((len(m) for m in matrices.values()), default=1))
-        fig = Figure(figsize=(size * n, size * 0.85), layout=tight_layout())
+        cells = max((len(m) for m in matrices.values()), default=1)
+        size = max(COLUMN_WIDTH * 0.9 - margin, 0.42 * cells)
+        fig = Figure(
+            figsize=(n * (size + margin + 0.5) + 1.0, size + 0.8 * margin + 0.7),
+            layout=tight_layout(),
+        )
         axes = fig.subplots(1, n, squeeze=False).ravel()
         for ax, (title, matrix) in zip(axes, matrices.items(), strict=False):
             _annotated_heatmap(
@@ -555,7 +706,10 @@ def coverage_figure(matrices: Mapping[str, pd.DataFrame]) -> Figure:
             ax.set_title(title)
             ax.set_xlabel("B (covered)")
             ax.set_ylabel("A (covering)")
-            ax.tick_params(axis="x", rotation=30)
+            ax.tick_params(axis="x", rotation=40)
+            for tick in ax.get_xticklabels():
+                tick.set_horizontalalignment("right")
+                tick.set_rotation_mode("anchor")
             ax.tick_params(axis="y", rotation=0)
     return fig
 
@@ -566,7 +720,6 @@ def coverage_figure(matrices: Mapping[str, pd.DataFrame]) -> Figure:
 def sensitivity_figure(
     matrix: pd.DataFrame,
     *,
-    title: str,
     value_label: str,
     vmin: float | None = None,
     vmax: float | None = None,
@@ -579,18 +732,19 @@ def sensitivity_figure(
     values = matrix.to_numpy(dtype=float)
     rows, cols = values.shape
     with paper_style():
-        width = max(COLUMN_WIDTH, 1.6 + 0.62 * cols)
-        height = max(1.8, 1.3 + 0.42 * rows)
+        columns, index = label_inches(matrix.columns), label_inches(matrix.index)
+        width = max(COLUMN_WIDTH, 1.6 + 0.62 * cols + index + 0.5 * columns)
+        height = max(1.8, 1.3 + 0.42 * rows + 0.75 * columns)
         fig = Figure(figsize=(width, height), layout=tight_layout())
         ax = fig.add_subplot()
         _annotated_heatmap(
             ax, matrix, ".3g", annot_size=7, vmin=vmin, vmax=vmax, cbar_kws={"label": value_label}
         )
-        ax.set_title(title)
         ax.set_xlabel("algorithm variant")
         ax.set_ylabel("problem variant")
         ax.tick_params(axis="x", rotation=45)
         for tick in ax.get_xticklabels():
             tick.set_horizontalalignment("right")
+            tick.set_rotation_mode("anchor")
         ax.tick_params(axis="y", rotation=0)
     return fig

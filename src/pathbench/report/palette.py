@@ -1,22 +1,35 @@
 """One colour per algorithm across every figure, and the figure style.
 
-The mapping label → colour is fixed by the order of the algorithms in the
-study, so MPSO is the same colour in the map, the box plot, the fronts and
-the convergence curves. The palette is seaborn's colour-blind-safe one (ten
-colours), then darker hues.
+The mapping label → (colour, marker) is fixed by the order of the algorithms in
+the study, so MPSO is the same colour and marker in the map, the box plot, the
+fronts and the convergence curves. The colours are seaborn's colour-blind-safe
+ten, then six to ten darker hues; each of the twenty pairs has its own marker as
+well, so that two algorithms are told apart by shape where colours come close
+(the eleventh and later) or are not seen (a print in grey).
+
+Tick labels are plain numbers: no offset ("1e4" over the axis) and no
+scientific notation below a million.
 """
 
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import matplotlib as mpl
 import seaborn as sns
 from matplotlib.layout_engine import TightLayoutEngine
 
-__all__ = ["COLUMN_WIDTH", "PANEL_HEIGHT", "tight_layout", "algorithm_colors", "paper_style"]
+__all__ = [
+    "COLUMN_WIDTH",
+    "PANEL_HEIGHT",
+    "MARKERS",
+    "tight_layout",
+    "algorithm_colors",
+    "algorithm_marker",
+    "paper_style",
+]
 
 #: Width of one panel in inches: a column of a two-column paper.
 COLUMN_WIDTH = 3.5
@@ -36,6 +49,8 @@ _RC: dict[Any, Any] = {
     "savefig.pad_inches": 0.03,
     "svg.fonttype": "none",  # text stays text in the SVG
     "svg.hashsalt": "pathbench",  # reproducible SVG ids
+    "axes.formatter.useoffset": False,
+    "axes.formatter.limits": (-4, 6),
 }
 
 
@@ -44,16 +59,52 @@ _RC: dict[Any, Any] = {
 _EXTRA = (3, 9, 8, 4, 0, 1, 2, 5, 6, 7)
 
 
+#: One marker per position in the palette, all distinct over its twenty colours.
+MARKERS = (
+    "o",
+    "s",
+    "^",
+    "D",
+    "v",
+    "P",
+    "X",
+    "<",
+    ">",
+    "p",
+    "h",
+    "*",
+    "d",
+    "8",
+    "H",
+    "o",
+    "s",
+    "^",
+    "D",
+    "v",
+)
+
+
 def algorithm_colors(labels: Sequence[str]) -> dict[str, tuple[float, float, float]]:
     """A colour for each algorithm label, in the given order: colour-blind safe up to ten;
     an eleventh and later take darker hues, so no two labels share a colour up to twenty
-    (a suite study has eleven algorithms)."""
+    (a suite study has eleven algorithms). Each label's marker is
+    :func:`algorithm_marker` of this mapping."""
     labels = list(dict.fromkeys(labels))
     colors = list(sns.color_palette("colorblind", n_colors=10))
     dark = sns.color_palette("dark", n_colors=10)
     colors += [dark[i] for i in _EXTRA]
     rgb = [(float(r), float(g), float(b)) for r, g, b in colors]
     return {label: rgb[i % len(rgb)] for i, label in enumerate(labels)}
+
+
+def algorithm_marker(colors: Mapping[str, object], label: str) -> str:
+    """The marker of ``label``: that of its position in ``colors`` (the mapping
+    :func:`algorithm_colors` made, in the study's order), so colour and marker go together."""
+    try:
+        index = list(colors).index(label)
+    except ValueError:
+        return "o"
+    return MARKERS[index % len(MARKERS)]
 
 
 def tight_layout() -> TightLayoutEngine:

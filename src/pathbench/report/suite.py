@@ -160,16 +160,15 @@ def _fixed_target(w, report, data: ScenarioData, colors, curves) -> pd.DataFrame
         lambda: sfig.ecdf_figure(
             _by_algorithm(hits, data.algorithms),
             colors,
-            title=f"{data.label}: targets {', '.join(f'{q:g}' for q in targets.levels)}\n"
-            f"{targets.text}",
             units=units,
             cpu_note=_cpu_note(hits),
         ),
         f"{slug}-ecdf",
         f"{data.label}: fraction of (run, target) pairs reached against CPU seconds (every "
-        "algorithm) and against evaluations (one panel per cost unit), targets as "
-        f"{targets.text}; timed-out runs count as not reaching what they had not reached; "
-        "× and the dotted line mark each algorithm's largest spending",
+        "algorithm) and against evaluations (one panel per cost unit), targets "
+        f"{', '.join(f'{q:g}' for q in targets.levels)} as {targets.text}; timed-out runs "
+        "count as not reaching what they had not reached; the algorithm's marker and the "
+        "dotted line mark its largest spending",
     )
     return hits
 
@@ -247,12 +246,13 @@ def _critical_difference(
                 result.posthoc.astype(float),
                 alpha=alpha,
                 colors=colors,
-                title=f"Mean ranks of {name} over {len(result.problems)} problems",
+                n_problems=len(result.problems),
             ),
             f"{indicator.replace('_', '-')}-cd",
             f"Critical-difference diagram of {name}: mean ranks over "
             f"{len(result.problems)} problems (1 = best); algorithms joined by a bar are not "
-            f"significantly different (Nemenyi after Friedman, level {alpha:g})",
+            f"significantly different (Nemenyi after Friedman, level {alpha:g}); the bar "
+            "above the axis is the critical difference",
         )
 
 
@@ -291,20 +291,20 @@ def _suite_ecdfs(w, report, results, hits: dict, algorithms: list[str], colors) 
             lambda pooled=pooled, title=title, members=members: sfig.ecdf_figure(
                 _by_algorithm(pooled, algorithms),
                 colors,
-                title=f"{title}: {len(members)} problems, targets pooled"
-                + (
-                    "\nHV ratio to the union of all runs' final fronts where a problem has no "
-                    "reference front"
-                    if (pooled["reference"] == "union").any()
-                    else ""
-                ),
                 units=_units(pooled, algorithms),
                 cpu_note=_cpu_note(pooled),
             ),
             f"{slug}-ecdf",
-            f"{title} ({', '.join(members)}): fraction of (run, target) pairs reached against "
-            "CPU seconds (every algorithm) and evaluations (per cost unit), pooled over the "
-            "problems; each problem's targets are relative to its own reference",
+            f"{title} ({len(members)} problems: {', '.join(members)}): fraction of (run, "
+            "target) pairs reached against CPU seconds (every algorithm) and evaluations (per "
+            "cost unit), targets pooled over the problems; each problem's targets are relative "
+            "to its own reference"
+            + (
+                " (the HV ratio to the union of all runs' final fronts where a problem has no "
+                "reference front)"
+                if (pooled["reference"] == "union").any()
+                else ""
+            ),
         )
 
 

@@ -20,8 +20,8 @@ from matplotlib.ticker import FuncFormatter, LogLocator
 
 from .attainment import attainment_surface, eaf_difference
 from .data import ScenarioData, objective_labels
-from .figures import _legend, _note
-from .palette import COLUMN_WIDTH, PANEL_HEIGHT, paper_style, tight_layout
+from .figures import _note, legend_beside
+from .palette import COLUMN_WIDTH, PANEL_HEIGHT, algorithm_marker, paper_style, tight_layout
 from .runtime import CENSORED, clock_known, ecdf
 
 __all__ = ["ecdf_figure", "eaf_figure", "eafdiff_figure", "cd_figure"]
@@ -31,7 +31,6 @@ def ecdf_figure(
     hits: Mapping[str, pd.DataFrame],
     colors: Mapping[str, tuple],
     *,
-    title: str,
     units: Mapping[str, list[str]],
     cpu_note: str = "",
 ) -> Figure:
@@ -41,9 +40,10 @@ def ecdf_figure(
     algorithms whose evaluations count that unit.
 
     Each curve ends at the algorithm's largest spending (censored runs' included), marked
-    with a cross. The legend, in a panel of its own, is the CPU panel's: every algorithm,
+    with its marker. The legend, in a panel of its own, is the CPU panel's: every algorithm,
     with its runs and timeouts; one whose store records no CPU time is named there and not
-    drawn.
+    drawn. Like every figure of the report it has no title of its own (the caption says
+    what it shows); its panels are headed by what differs between them.
     """
     panels = [("cpu", "CPU time (s)", "every algorithm", list(hits))]
     panels += [
@@ -52,13 +52,18 @@ def ecdf_figure(
     ]
     # The legend in a panel of its own (after the last), so that it covers no curve.
     rows = math.ceil((len(panels) + 1) / 2)
+    # The key panel as tall as its entries need (two rows of panels may not hold 17 of them).
+    entries = len(hits) + 1
+    height = max(PANEL_HEIGHT * rows, 0.5 + 0.15 * entries + PANEL_HEIGHT * (rows - 1))
     with paper_style():
-        fig = Figure(figsize=(2 * COLUMN_WIDTH, PANEL_HEIGHT * rows), layout=tight_layout())
+        fig = Figure(figsize=(2 * COLUMN_WIDTH, height), layout=tight_layout())
         axes = np.atleast_1d(fig.subplots(rows, 2, squeeze=False)).reshape(-1)
         for ax, (column, xlabel, heading, members) in zip(axes, panels, strict=False):
             drawn = False
             for label in members:
-                drawn |= _ecdf_curve(ax, hits[label], column, label, colors[label])
+                drawn |= _ecdf_curve(
+                    ax, hits[label], column, label, colors[label], algorithm_marker(colors, label)
+                )
             if drawn:
                 ax.set_xscale("log")
                 # Plain numbers (mathtext labels, 10^k, cost a parse per file written);
@@ -83,14 +88,15 @@ def ecdf_figure(
         key.axis("off")
         handles, names = axes[0].get_legend_handles_labels()
         if handles:
-            key.legend(handles, names, loc="upper left", frameon=False, fontsize=7)
+            key.legend(
+                handles, names, loc="upper left", frameon=False, fontsize=7, borderaxespad=0.0
+            )
         for ax in axes[len(panels) + 1 :]:
             ax.set_visible(False)
-        fig.suptitle(title)
     return fig
 
 
-def _ecdf_curve(ax, own: pd.DataFrame, column: str, label: str, color) -> bool:
+def _ecdf_curve(ax, own: pd.DataFrame, column: str, label: str, color, marker: str) -> bool:
     """Draw one algorithm's ECDF on clock ``column``; whether a curve was drawn."""
     if own.empty:
         ax.plot([], [], color=color, label=f"{label}: no run")
@@ -114,8 +120,19 @@ def _ecdf_curve(ax, own: pd.DataFrame, column: str, label: str, color) -> bool:
     text = f"{label} ({len(runs)} run{'' if len(runs) == 1 else 's'}" + (
         f", {len(censored)} timed out)" if len(censored) else ")"
     )
-    ax.plot(xs, ys, drawstyle="steps-post", color=color, linewidth=1.2, label=text)
-    ax.plot([end], [ys[-1]], marker="x", color=color, markersize=6, markeredgewidth=1.5)
+    ax.plot(
+        xs,
+        ys,
+        drawstyle="steps-post",
+        color=color,
+        linewidth=1.2,
+        marker=marker,
+        markevery=[len(xs) - 1],
+        markersize=5,
+        markeredgecolor="0.15",
+        markeredgewidth=0.4,
+        label=text,
+    )
     ax.axvline(end, color=color, linewidth=0.6, linestyle=":")
     return True
 
@@ -159,7 +176,7 @@ def eaf_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
     points = [F for runs in fronts.values() for F in runs if len(F)]
     xlabel, ylabel = objective_labels(data.problem)
     with paper_style():
-        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT * 1.1), layout=tight_layout())
+        fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout=tight_layout())
         ax = fig.add_subplot()
         if not points:
             _note(ax, "no feasible point in any run")
@@ -175,6 +192,10 @@ def eaf_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
                         y1,
                         color=colors[label],
                         linewidth=1.2,
+                        marker=algorithm_marker(colors, label),
+                        markersize=3.5,
+                        markeredgecolor="0.15",
+                        markeredgewidth=0.3,
                         label=f"{label} ({len(runs)} runs)",
                     )
                 else:
@@ -186,14 +207,17 @@ def eaf_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
                         if runs
                         else f"{label}: no successful run",
                     )
-            ax.set_xlim(x0, x1)
-            ax.set_ylim(y0, y1)
+            ax.set_xlim(max(x0, 0.0) if _nonnegative(points, 0) else x0, x1)
+            ax.set_ylim(max(y0, 0.0) if _nonnegative(points, 1) else y0, y1)
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
-        ax.set_title(f"{data.label}: 50 % attainment surfaces")
-        # On a white box: the legend may lie over the surfaces.
-        _legend(ax, loc="best", fontsize=7, framealpha=0.9, edgecolor="none")
+        legend_beside(fig, ax, COLUMN_WIDTH, PANEL_HEIGHT)
     return fig
+
+
+def _nonnegative(fronts, column: int) -> bool:
+    """Whether every point of ``fronts`` is at or above 0 in objective ``column``."""
+    return all((np.asarray(F)[:, column] >= 0).all() for F in fronts if len(F))
 
 
 def _rectangles(ax, rect: np.ndarray, x1: float, y1: float, cmap, norm) -> None:
@@ -257,7 +281,11 @@ def eafdiff_figure(
                 (row[0], 1.0, baseline, other),
                 (row[1], -1.0, other, baseline),
             ):
-                ax.set_title(f"{winner} better\nthan {loser}", fontsize=8)
+                ax.set_title(
+                    f"{winner} ({'solid' if winner == baseline else 'dashed'}) better\n"
+                    f"than {loser} ({'dashed' if winner == baseline else 'solid'})",
+                    fontsize=7,
+                )
                 if limits is None or not len(diff):
                     _note(ax, "no feasible point on one side")
                     continue
@@ -275,11 +303,10 @@ def eafdiff_figure(
                         label=f"{label} 50 %",
                         zorder=3,
                     )
-                ax.set_xlim(x0, x1)
-                ax.set_ylim(y0, y1)
+                ax.set_xlim(max(x0, 0.0) if _nonnegative(points, 0) else x0, x1)
+                ax.set_ylim(max(y0, 0.0) if _nonnegative(points, 1) else y0, y1)
             row[0].set_ylabel(ylabel)
-            # On a white box: the regions under it may be black.
-            _legend(row[0], loc="upper right", fontsize=7, framealpha=0.9, edgecolor="none")
+            # No legend over the regions: the headings say which line is which.
         for ax in axes[-1]:
             ax.set_xlabel(xlabel)
         fig.colorbar(
@@ -290,28 +317,104 @@ def eafdiff_figure(
     return fig
 
 
+def nemenyi_cd(k: int, n_problems: int, alpha: float) -> float:
+    """The critical difference of mean ranks of ``k`` algorithms over ``n_problems``
+    problems at level ``alpha`` (Nemenyi; Demšar 2006): ``q_alpha sqrt(k (k+1) / (6 N))``,
+    ``q_alpha`` the studentized range's quantile over ``sqrt 2``."""
+    from scipy.stats import studentized_range
+
+    if k < 2 or n_problems < 1:
+        return float("nan")
+    q = float(studentized_range.ppf(1.0 - alpha, k, 1e6)) / math.sqrt(2.0)
+    return q * math.sqrt(k * (k + 1) / (6.0 * n_problems))
+
+
+def cliques(order: list[str], pvalues: pd.DataFrame, alpha: float) -> list[tuple[int, int]]:
+    """The maximal runs ``(first, last)`` of ``order`` (algorithms by mean rank) in which no
+    pair differs significantly (every p-value above ``alpha``), of two or more members."""
+    runs: list[tuple[int, int]] = []
+    for i in range(len(order)):
+        j = i
+        while j + 1 < len(order) and all(
+            float(pvalues.loc[order[m], order[j + 1]]) > alpha for m in range(i, j + 1)
+        ):
+            j += 1
+        if j > i and not any(a <= i and j <= b for a, b in runs):
+            runs.append((i, j))
+    return runs
+
+
 def cd_figure(
     ranks: pd.Series,
     pvalues: pd.DataFrame,
     *,
     alpha: float,
-    title: str,
     colors: Mapping[str, tuple],
+    n_problems: int,
 ) -> Figure:
-    """The critical-difference diagram of scikit-posthocs: mean ranks on the axis, algorithms
-    not significantly different (Nemenyi, level ``alpha``) joined by a bar."""
-    import scikit_posthocs as sp
-
+    """The critical-difference diagram: the rank axis from 1 to k, each algorithm's mean
+    rank marked in its colour and marker and named (better half on the left, the other on
+    the right), algorithms not significantly different (Nemenyi, level ``alpha``, from
+    ``pvalues``) joined by a bar, and the critical difference over ``n_problems`` drawn
+    as a bar of its length with its value."""
+    order = [str(a) for a in ranks.sort_values(kind="stable").index]
+    k = len(order)
+    half = math.ceil(k / 2)
+    groups = cliques(order, pvalues, alpha)
+    cd = nemenyi_cd(k, n_problems, alpha)
     with paper_style():
-        fig = Figure(figsize=(2 * COLUMN_WIDTH, 0.9 + 0.28 * len(ranks)), layout="constrained")
+        height = 1.0 + 0.17 * (half + len(groups))
+        fig = Figure(figsize=(2 * COLUMN_WIDTH, height), layout="constrained")
         ax = fig.add_subplot()
-        sp.critical_difference_diagram(
-            ranks,
-            pvalues,
-            alpha=alpha,
-            ax=ax,
-            color_palette={a: colors[a] for a in ranks.index if a in colors},
-            label_props={"fontsize": 8},
-        )
-        ax.set_title(title)
+        ax.set_axis_off()
+        top = 0.0
+        ax.plot([1, k], [top, top], color="0.2", linewidth=0.8)
+        for r in range(1, k + 1):
+            ax.plot([r, r], [top, top + 0.12], color="0.2", linewidth=0.8)
+            ax.text(r, top + 0.18, str(r), ha="center", va="bottom", fontsize=7)
+        if np.isfinite(cd):
+            ax.plot([1, 1 + cd], [top + 0.75, top + 0.75], color="0.1", linewidth=1.2)
+            for end in (1, 1 + cd):
+                ax.plot([end, end], [top + 0.67, top + 0.83], color="0.1", linewidth=0.8)
+            ax.text(
+                1 + cd / 2,
+                top + 0.88,
+                f"CD = {cd:.2f} (N = {n_problems})",
+                ha="center",
+                va="bottom",
+                fontsize=7,
+            )
+        for g, (i, j) in enumerate(groups):
+            y = top - 0.25 - 0.22 * g
+            lo, hi = float(ranks[order[i]]), float(ranks[order[j]])
+            ax.plot([lo - 0.03, hi + 0.03], [y, y], color="0.1", linewidth=2.0)
+        base = top - 0.25 - 0.22 * len(groups)
+        for n, label in enumerate(order):
+            rank = float(ranks[label])
+            left = n < half
+            row = n if left else k - 1 - n
+            y = base - 0.3 * (row + 1)
+            x = 0.6 if left else k + 0.4
+            ax.plot([rank, rank, x], [top, y, y], color="0.45", linewidth=0.7, zorder=1)
+            ax.plot(
+                [rank],
+                [top],
+                marker=algorithm_marker(colors, label),
+                color=colors.get(label, "0.3"),
+                markeredgecolor="0.15",
+                markeredgewidth=0.4,
+                markersize=5,
+                linestyle="none",
+                zorder=3,
+            )
+            ax.text(
+                x + (-0.08 if left else 0.08),
+                y,
+                f"{label} ({rank:.2f})" if left else f"({rank:.2f}) {label}",
+                ha="right" if left else "left",
+                va="center",
+                fontsize=7,
+            )
+        ax.set_xlim(0.6, k + 0.4)
+        ax.set_ylim(base - 0.3 * (half + 0.6), top + 1.2)
     return fig
