@@ -38,6 +38,8 @@ KINDS = (
     "eaf",
     "eafdiff",
     "cd",
+    "class-fronts",
+    "class-hypervolume",
 )
 #: Pixels a text may pass the figure's edge by (antialiasing of a glyph's bounding box).
 SLACK = 1.0
@@ -162,6 +164,10 @@ def build(kind: str, n: int):
             columns=names,
         )
         return sfig.cd_figure(ranks, pvalues, alpha=0.05, colors=colors, n_problems=12)
+    if kind == "class-fronts":
+        return fig.fronts_grid_figure([data] * 7, colors)
+    if kind == "class-hypervolume":
+        return fig.hypervolume_grid_figure([data] * 7, colors)
     raise AssertionError(kind)
 
 

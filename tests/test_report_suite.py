@@ -484,6 +484,34 @@ def test_the_header_lists_each_problems_own_reference_point(smoke_store, tmp_pat
     assert "HV reference point |" not in text
 
 
+def test_a_study_of_many_problems_draws_each_class_as_small_multiples(tmp_path, monkeypatch):
+    """Above SUITE_SCALE problems the per-problem figures give way to one fronts figure and
+    one hypervolume figure per class, a panel per problem; per_problem_figures=True draws
+    both, and False draws only the classes' whatever the number of problems."""
+    from pathbench.report import build
+
+    results = make_results(seed=4)
+    kinds = ("fronts", "hypervolume", "eaf")
+    small = build_report(results, tmp_path / "small", figures=kinds, workers=1)
+    assert {"open-fronts", "trap-hypervolume", "open-eaf"} <= set(small.figures)
+    assert not any("class" in name for name in small.figures)
+    monkeypatch.setattr(build, "SUITE_SCALE", 1)
+    many = build_report(results, tmp_path / "many", figures=kinds, workers=1)
+    assert sorted(many.figures) == ["all-problems-class-fronts", "all-problems-class-hypervolume"]
+    text = (tmp_path / "many" / "report.md").read_text()
+    assert "## Problems by class" in text and "--per-problem-figures" in text
+    both = build_report(
+        results, tmp_path / "both", figures=kinds, workers=1, per_problem_figures=True
+    )
+    assert set(small.figures) == set(both.figures)
+    assert not any("class" in name for name in both.figures)
+    monkeypatch.setattr(build, "SUITE_SCALE", 12)
+    never = build_report(
+        results, tmp_path / "never", figures=kinds, workers=1, per_problem_figures=False
+    )
+    assert set(never.figures) == set(many.figures)
+
+
 # -- figures written in two processes -------------------------------------------------------
 
 

@@ -71,6 +71,15 @@ FIGURE_KINDS = (
 )
 
 
+#: The kinds of figure drawn once per problem; a study of more than :data:`SUITE_SCALE`
+#: problems draws the fronts and final hypervolumes of each class of problems as small
+#: multiples instead (``per_problem_figures=True`` draws them per problem as well).
+PER_PROBLEM_KINDS = frozenset(
+    {"map", "hypervolume", "fronts", "convergence", "coverage", "ecdf", "eaf", "eafdiff"}
+)
+SUITE_SCALE = 12
+
+
 def known_figure_kinds() -> list[str]:
     """:data:`FIGURE_KINDS`, then the kinds plugins added (``Registry.add_figure_kind``)."""
     from ..extensions import figure_kinds
@@ -168,6 +177,7 @@ def build_report(
     claims=None,
     figures=True,
     workers: int | None = None,
+    per_problem_figures: bool | None = None,
 ) -> Report:
     """Write the report of ``results`` (a :class:`~pathbench.report.data.ReportResults`,
     such as what :func:`pathbench.study.load_results` returns) into the folder ``out``.
@@ -182,7 +192,11 @@ def build_report(
     writes the text and tables only; a collection of kinds of
     :data:`FIGURE_KINDS` draws only those. The figures are written by
     ``workers`` processes (default: two where two cores are there and one is
-    idle; see :mod:`pathbench.report.writing`). ``report.html`` is written beside
+    idle; see :mod:`pathbench.report.writing`). A study of more than
+    :data:`SUITE_SCALE` problems draws the fronts and final hypervolumes of each class of
+    problems as small multiples, one panel per problem, in place of the per-problem figures
+    (:data:`PER_PROBLEM_KINDS`); ``per_problem_figures`` True draws those for every problem
+    too, False never (default: by the number of problems). ``report.html`` is written beside
     ``report.md`` (its path in ``Report.html``). The top of the report says
     which (problem, algorithm) cells have runs missing or failed.
     """
@@ -195,6 +209,7 @@ def build_report(
             claims=claims,
             figures=figures,
             workers=workers,
+            per_problem_figures=per_problem_figures,
         )
 
 
@@ -207,6 +222,7 @@ def _build_report(
     claims,
     figures,
     workers: int | None,
+    per_problem_figures: bool | None = None,
 ) -> Report:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -239,10 +255,19 @@ def _build_report(
     _overview(w, results, algorithms, problems, baseline, alpha)
     _failures(w, report, results)
 
-    hits = {}
+    per_problem = (
+        len(problems) <= SUITE_SCALE if per_problem_figures is None else per_problem_figures
+    )
+    kinds = w.kinds
+    if not per_problem:
+        w.kinds = kinds - PER_PROBLEM_KINDS
+    hits, datas = {}, {}
     for label in problems:
-        data = ScenarioData(results, label)
+        data = datas[label] = ScenarioData(results, label)
         hits[label] = _scenario(w, report, data, tidy, colors, baseline, alpha, counts)
+    w.kinds = kinds
+    if not per_problem:
+        _class_figures(w, report, results, datas, colors)
 
     if has_grids(results):
         _sensitivity(
@@ -343,6 +368,47 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
         ref_cell = f" {refs[label]} |" if len(distinct) > 1 else ""
         w(f"| {label} | {name} | {over or '—'} |{ref_cell}")
     w("")
+
+
+def _class_figures(w, report, results, datas: dict[str, ScenarioData], colors) -> None:
+    """The small multiples of each class of problems (the problems in no class of two or
+    more together): fronts of the best runs and final hypervolumes, a panel per problem."""
+    if not w.kinds & {"fronts", "hypervolume"}:
+        return
+    from .suite import problem_classes
+
+    problems = list(datas)
+    classes = problem_classes(results, problems)
+    placed = {p for members in classes.values() for p in members}
+    rest = [p for p in problems if p not in placed]
+    if rest:
+        classes["other problems" if classes else "all problems"] = rest
+    w("## Problems by class", "")
+    w(
+        f"_{len(problems)} problems: their fronts and hypervolumes are drawn as small "
+        "multiples, a panel per problem, in place of figures per problem (`pathbench "
+        "report --per-problem-figures` draws those too)._",
+        "",
+    )
+    for name, members in classes.items():
+        w(f"### {name} ({len(members)} problems)", "")
+        slug = tables._slug(name)
+        group = [datas[p] for p in members]
+        w.figure(
+            report,
+            "fronts",
+            lambda group=group: fig.fronts_grid_figure(group, colors),
+            f"{slug}-class-fronts",
+            f"{name}: the front of each algorithm's best run on each problem",
+        )
+        w.figure(
+            report,
+            "hypervolume",
+            lambda group=group: fig.hypervolume_grid_figure(group, colors),
+            f"{slug}-class-hypervolume",
+            f"{name}: final hypervolume of each algorithm on each problem, median (marker) "
+            "and range of its runs (line)",
+        )
 
 
 def _provider_text(provider: str) -> str:

@@ -62,6 +62,13 @@ def add_report_arguments(parser: argparse.ArgumentParser) -> None:
         "merged in (problem definitions must match; a label taken already "
         "is suffixed with @<folder name>)",
     )
+    parser.add_argument(
+        "--per-problem-figures",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="draw the figures of every problem (default: only up to 12 problems; a larger "
+        "study draws each class of problems as small multiples)",
+    )
 
 
 def report_command(args: argparse.Namespace) -> int:
@@ -104,7 +111,13 @@ def report_command(args: argparse.Namespace) -> int:
             return 1
     out = Path(args.out) if args.out is not None else results_dir / "report"
     try:
-        report = build_report(results, out, baseline=args.baseline, alpha=args.alpha)
+        report = build_report(
+            results,
+            out,
+            baseline=args.baseline,
+            alpha=args.alpha,
+            per_problem_figures=getattr(args, "per_problem_figures", None),
+        )
     except PathbenchError as exc:  # an unknown baseline label, among others
         print(f"error: {exc}", file=sys.stderr)
         return 1

@@ -294,12 +294,10 @@ def map_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure | None
             else:
                 problem.draw(ax, None, grid=False)
                 ax.set_title(f"{label}\n", fontsize=7)
-                # Under the map's top edge, clear of S and T (which sit at mid-height or
-                # near the corners of the maps drawn here).
                 _note(
                     ax,
                     "no successful run" if data.n_ok(label) == 0 else "no feasible path in any run",
-                    y=0.92,
+                    y=_note_height(ax, problem),
                 )
             _units_on_map_axes(ax)
             ax.tick_params(labelsize=7)
@@ -333,6 +331,23 @@ def _map_key(fig: Figure, axes) -> None:
         frameon=False,
         fontsize=7,
     )
+
+
+def _note_height(ax, problem) -> float:
+    """The height (axes fraction) of a note across a map that keeps it farthest from S and T:
+    near the top, at mid-height or near the bottom."""
+    world = getattr(problem, "world", None)
+    points = [getattr(world, name, None) for name in ("start", "target")]
+    y0, y1 = ax.get_ylim()
+    heights = []
+    for point in points:
+        try:
+            heights.append((float(point[1]) - y0) / (y1 - y0))  # type: ignore[index]
+        except (TypeError, IndexError, ValueError, ZeroDivisionError):
+            continue
+    if not heights:
+        return 0.92
+    return max((0.92, 0.5, 0.08), key=lambda y: min(abs(y - h) for h in heights))
 
 
 def _map_aspect(problem) -> float:
@@ -747,4 +762,133 @@ def sensitivity_figure(
             tick.set_horizontalalignment("right")
             tick.set_rotation_mode("anchor")
         ax.tick_params(axis="y", rotation=0)
+    return fig
+
+
+# -- small multiples of a class of problems -------------------------------------------
+
+
+#: Panels per row of a class's small multiples, and the size of one panel in inches.
+GRID_COLUMNS = 5
+GRID_PANEL = (2.0, 1.6)
+
+
+def _grid_figure(datas: Sequence[ScenarioData], colors: Mapping[str, tuple]):
+    """A figure of one small panel per problem of ``datas`` and the key of the algorithms
+    under them (constrained layout keeps its room)."""
+    rows, cols = math.ceil(max(len(datas), 1) / GRID_COLUMNS), min(len(datas), GRID_COLUMNS)
+    cols = max(cols, 1)
+    width = max(GRID_PANEL[0] * cols, 2 * COLUMN_WIDTH)
+    key_rows = math.ceil(len(colors) / _key_columns(colors, width))
+    fig = Figure(
+        figsize=(width, GRID_PANEL[1] * rows + 0.2 + 0.16 * key_rows), layout="constrained"
+    )
+    axes = fig.subplots(rows, cols, squeeze=False).ravel()
+    for ax in axes[len(datas) :]:
+        ax.set_visible(False)
+    return fig, axes
+
+
+def _key_columns(labels, width: float) -> int:
+    """The columns of a key of ``labels`` that fit in ``width`` inches."""
+    entry = 0.5 + CHAR_WIDTH * 0.9 * max((len(str(label)) for label in labels), default=1)
+    return max(1, min(len(labels), int(width / entry)))
+
+
+def _grid_key(fig: Figure, colors: Mapping[str, tuple], labels: Sequence[str]) -> None:
+    from matplotlib.lines import Line2D
+
+    handles = [
+        Line2D(
+            [],
+            [],
+            color=colors[label],
+            marker=algorithm_marker(colors, label),
+            markersize=4,
+            markeredgecolor="0.15",
+            markeredgewidth=0.3,
+            linewidth=1.0,
+        )
+        for label in labels
+    ]
+    fig.legend(
+        handles,
+        list(labels),
+        loc="outside lower center",
+        ncols=_key_columns(labels, fig.get_size_inches()[0]),
+        frameon=False,
+        fontsize=7,
+    )
+
+
+def fronts_grid_figure(datas: Sequence[ScenarioData], colors: Mapping[str, tuple]) -> Figure:
+    """The best run's front of each algorithm on each problem of a class, a small panel per
+    problem (headed by its label), the axes set by those fronts and one key under them."""
+    with paper_style():
+        fig, axes = _grid_figure(datas, colors)
+        labels = list(datas[0].algorithms) if datas else []
+        for ax, data in zip(axes, datas, strict=False):
+            shown = []
+            for label in data.algorithms:
+                best = data.best_run(label)
+                F = data.front(label, best)[1] if best is not None else np.empty((0, 2))
+                if not len(F):
+                    continue
+                F = F[np.argsort(F[:, 0], kind="stable")]
+                ax.plot(
+                    F[:, 0],
+                    F[:, 1],
+                    drawstyle="steps-post",
+                    color=colors[label],
+                    linewidth=0.8,
+                    marker=algorithm_marker(colors, label),
+                    markersize=2.5,
+                    markeredgewidth=0.2,
+                    markeredgecolor="0.15",
+                )
+                shown.append(F)
+            if shown:
+                _fit_axes(ax, np.vstack(shown))
+            else:
+                _note(ax, "no feasible point")
+            ax.set_title(data.label, fontsize=7)
+            ax.tick_params(labelsize=6)
+        if datas:
+            xlabel, ylabel = objective_labels(datas[0].problem)
+            fig.supxlabel(xlabel, fontsize=8)
+            fig.supylabel(ylabel, fontsize=8)
+        _grid_key(fig, colors, labels)
+    return fig
+
+
+def hypervolume_grid_figure(datas: Sequence[ScenarioData], colors: Mapping[str, tuple]) -> Figure:
+    """The final hypervolume of every run of each algorithm on each problem of a class, a
+    small panel per problem: the median as the algorithm's marker, the range of its runs as
+    a line; one key under the panels."""
+    with paper_style():
+        fig, axes = _grid_figure(datas, colors)
+        labels = list(datas[0].algorithms) if datas else []
+        for ax, data in zip(axes, datas, strict=False):
+            runs = data.ok_runs[["algorithm", "hv"]].dropna()
+            for i, label in enumerate(data.algorithms):
+                values = runs.loc[runs["algorithm"] == label, "hv"].to_numpy(dtype=float)
+                if not values.size:
+                    continue
+                ax.plot([i, i], [values.min(), values.max()], color=colors[label], linewidth=0.8)
+                ax.plot(
+                    [i],
+                    [float(np.median(values))],
+                    marker=algorithm_marker(colors, label),
+                    color=colors[label],
+                    markersize=3.5,
+                    markeredgecolor="0.15",
+                    markeredgewidth=0.3,
+                    linestyle="none",
+                )
+            ax.set_xticks([])
+            ax.set_xlim(-0.7, len(data.algorithms) - 0.3)
+            ax.set_title(data.label, fontsize=7)
+            ax.tick_params(labelsize=6)
+        fig.supylabel("final hypervolume", fontsize=8)
+        _grid_key(fig, colors, labels)
     return fig
