@@ -239,3 +239,20 @@ def test_texts_inside_and_legends_clear_of_data(kind, n):
             assert not over.any(), (
                 f"{kind}, {n} algorithms: a legend covers {int(over.sum())} data point(s)"
             )
+
+
+@pytest.mark.parametrize("n", COUNTS)
+def test_the_cd_diagram_has_the_whole_rank_axis_and_the_critical_difference(n):
+    """Every rank from 1 to k is written on the axis, and the critical difference (Nemenyi,
+    over the problems ranked) is drawn with its value."""
+    from pathbench.report.suite_figures import nemenyi_cd
+
+    figure = build("cd", n)
+    fig.draw_laid_out(figure, dpi=60)
+    texts = [t.get_text() for t in figure.axes[0].texts]
+    assert [str(r) for r in range(1, n + 1)] == [t for t in texts if t.isdigit()]
+    cd = nemenyi_cd(n, 12, 0.05)
+    assert f"CD = {cd:.2f} (N = 12)" in texts
+    # Demšar (2006), table 5: q_0.05 = 1.960 for two algorithms, 3.219 for eleven.
+    assert nemenyi_cd(2, 12, 0.05) == pytest.approx(1.960 * (2 * 3 / 72) ** 0.5, rel=1e-3)
+    assert nemenyi_cd(11, 12, 0.05) == pytest.approx(3.219 * (11 * 12 / 72) ** 0.5, rel=1e-3)
