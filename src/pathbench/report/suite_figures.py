@@ -196,7 +196,7 @@ def eaf_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
                         markersize=3.5,
                         markeredgecolor="0.15",
                         markeredgewidth=0.3,
-                        label=f"{label} ({len(runs)} runs)",
+                        label=f"{label} ({len(runs)} run{'' if len(runs) == 1 else 's'})",
                     )
                 else:
                     ax.plot(
