@@ -21,8 +21,8 @@ __all__ = ["draw_problem"]
 def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
     """Obstacles, danger sources with their d_min and d_max rings, S, T, optional grid and paths.
 
-    The rings and the sources carry the labels ``d_min``, ``d_max`` and ``danger source``
-    (and S, T theirs), for a legend of the figure the axes is in."""
+    The rings and the sources carry the labels ``d_min radius``, ``d_max radius`` and
+    ``danger source`` (S, T, obstacles and paths theirs), for a key of the figure."""
     world = problem.world
     raster = world.raster
     if raster is not None:
@@ -60,7 +60,7 @@ def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
                 facecolor="tab:red",
                 alpha=0.25,
                 edgecolor="tab:red",
-                label="d_min" if j == 0 else None,
+                label="d_min radius" if j == 0 else None,
                 zorder=2,
             )
         )
@@ -72,7 +72,7 @@ def draw_problem(problem, ax, X=None, *, grid: bool = False, path_kwargs=None):
                 edgecolor="tab:red",
                 linestyle="--",
                 linewidth=0.8,
-                label="d_max" if j == 0 else None,
+                label="d_max radius" if j == 0 else None,
                 zorder=2,
             )
         )

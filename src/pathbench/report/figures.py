@@ -303,34 +303,46 @@ def map_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure | None
             ax.tick_params(labelsize=7)
         for ax in axes[len(labels) :]:
             ax.set_visible(False)
-        _map_key(fig, list(axes[: len(labels)]))
+        _map_key(fig, list(axes[: len(labels)]), colors)
     return fig
 
 
-#: The entries of a map's key, as the problem's ``draw`` labels them.
-MAP_KEY = ("S", "T", "danger source", "d_min", "d_max")
-
-
-def _map_key(fig: Figure, axes) -> None:
-    """One key under the map's panels: S, T and, where the map has danger sources, the
-    sources and their d_min and d_max radii."""
+def _map_key(fig: Figure, axes, colors: Mapping[str, tuple] | None = None) -> None:
+    """One key under the map's panels: every artist the problem's ``draw`` labelled (its
+    points, regions and marks), each label once, in the order drawn; those drawn in an
+    algorithm's colour (its paths, which each panel's heading names) are left out."""
+    own = {tuple(round(float(v), 4) for v in c[:3]) for c in (colors or {}).values()}
     found: dict[str, Any] = {}
     for ax in axes:
         for handle, name in zip(*ax.get_legend_handles_labels(), strict=True):
-            if name in MAP_KEY:
-                found.setdefault(name, handle)
-    names = [n for n in MAP_KEY if n in found]
-    if not names:
+            if own and _rgb(handle) in own:
+                continue
+            found.setdefault(name, handle)
+    if not found:
         return
-    text = {"d_min": "d_min radius", "d_max": "d_max radius"}
     fig.legend(
-        [found[n] for n in names],
-        [text.get(n, n) for n in names],
+        list(found.values()),
+        list(found),
         loc="outside lower center",
-        ncols=len(names),
+        ncols=min(len(found), 6),
         frameon=False,
         fontsize=7,
     )
+
+
+def _rgb(handle) -> tuple | None:
+    """The colour of a key's handle (a line's, or a collection's first edge colour)."""
+    from matplotlib.colors import to_rgb
+
+    try:
+        if hasattr(handle, "get_color") and not hasattr(handle, "get_edgecolor"):
+            color = handle.get_color()
+        else:
+            edges = np.asarray(handle.get_edgecolor(), dtype=float).reshape(-1, 4)
+            color = tuple(edges[0][:3]) if len(edges) else None
+        return None if color is None else tuple(round(float(v), 4) for v in to_rgb(color))
+    except (TypeError, ValueError, AttributeError):
+        return None
 
 
 def _note_height(ax, problem) -> float:
