@@ -461,6 +461,19 @@ class Registry:
             )
         return problem.with_encoding(encoding, **options)
 
+    def check_pinned(self, name: str) -> None:
+        """For a problem name pinned to file contents (``path@sha256:...``), refuse with a
+        ValidationError if the file, or a file it reads, no longer has that content; a
+        registered name passes. A worker that keeps built problems checks this on reuse."""
+        name = str(name)
+        if name in self._entries["problem"]:
+            return
+        path, digest, files_digest = split_file_reference(name)
+        if digest is not None:
+            _check_digest(path, digest)
+        if files_digest is not None:
+            self._check_files(path, files_digest)
+
     def load_algorithm(self, name: str, **params):
         """Build an algorithm by registered name with the given parameters."""
         return self.entry("algorithm", name).build(**params)

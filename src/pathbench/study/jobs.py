@@ -181,10 +181,13 @@ def built_problem(job: Job, registry) -> Any:
     :data:`PROBLEM_CACHE_SIZE` most recently used are kept. A run sees the
     problem through its own counting wrapper, so runs share nothing but the
     built problem; building it (reading files, triangulating obstacles, grid
-    tables) was about 40 % of a short job.
+    tables) was about 40 % of a short job. A problem pinned to file contents is reused
+    only while its files still have them (their digests are checked on every reuse).
     """
     key = _problem_key(job)
     if key is not None and key in _PROBLEMS:
+        # A file edited since the study read it is refused as on a fresh build.
+        registry.check_pinned(job.problem_name)
         _PROBLEMS.move_to_end(key)
         return _PROBLEMS[key]
     problem = registry.load_problem(job.problem_name, **job.problem_overrides)
