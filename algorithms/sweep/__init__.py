@@ -2,24 +2,39 @@
 
 from __future__ import annotations
 
+import importlib
+from typing import Any
+
 from pathbench.study import providers
 from pathbench.study.providers import ReferenceProvider, needs_algorithm
 
-from .certify import certify, hv_upper_bound, inscribed_polygons, lower_lengths
-from .front import (
-    SweepFront,
-    admissible_radii,
-    anytime_order,
-    danger_levels,
-    length_danger,
-    sweep,
-)
-from .grid import RasterPlanner
-from .lines import grid_world
-from .simplify import reduce_vertices
-from .solver import DangerSweep
-from .visibility import VisibilityGraph, circumscribed_polygons, shortest_path
-from .worlds import PlainWorld, RasterData, free_path_front, plain_world, polygon_checker
+# Each public name and its submodule, imported when the name is first read (the
+# submodules import scipy's optimisers and sparse graphs, which discovering the
+# plugin does not need).
+_SUBMODULES = {
+    "certify": "certify",
+    "hv_upper_bound": "certify",
+    "inscribed_polygons": "certify",
+    "lower_lengths": "certify",
+    "SweepFront": "front",
+    "admissible_radii": "front",
+    "anytime_order": "front",
+    "danger_levels": "front",
+    "length_danger": "front",
+    "sweep": "front",
+    "RasterPlanner": "grid",
+    "grid_world": "lines",
+    "reduce_vertices": "simplify",
+    "DangerSweep": "solver",
+    "VisibilityGraph": "visibility",
+    "circumscribed_polygons": "visibility",
+    "shortest_path": "visibility",
+    "PlainWorld": "worlds",
+    "RasterData": "worlds",
+    "free_path_front": "worlds",
+    "plain_world": "worlds",
+    "polygon_checker": "worlds",
+}
 
 __all__ = [
     "DangerSweep",
@@ -48,13 +63,29 @@ __all__ = [
 ]
 
 
+def __getattr__(name: str) -> Any:
+    if name not in _SUBMODULES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_SUBMODULES[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_SUBMODULES))
+
+
 def _sweep_front(registry, entry, config):
     params = {k: v for k, v in config.items() if k != "provider"}
     return providers.algorithm_front(registry, entry, "danger-sweep", **params)
 
 
 def register(registry) -> None:
-    registry.add_algorithm("danger-sweep", DangerSweep)
+    registry.add_algorithm(
+        "danger-sweep",
+        f"{__name__}.solver:DangerSweep",
+        description="Best-known front of free paths: shortest paths under a sweep of danger caps.",
+    )
     registry.add_reference_provider(
         ReferenceProvider(
             "sweep",

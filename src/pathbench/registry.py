@@ -87,13 +87,24 @@ class DuplicatePluginError(PathbenchError):
 
 @dataclass(frozen=True)
 class PluginEntry:
-    """One named plugin: how to build it, what it is, and where it came from."""
+    """One named plugin: how to build it, what it is, and where it came from.
+
+    ``target`` is the factory, or a reference ``"module:attribute"`` to it
+    (see :meth:`Registry.add_problem`) that :attr:`factory` imports on first use.
+    """
 
     kind: str
     name: str
-    factory: Callable[..., Any]
+    target: Callable[..., Any] | str
     description: str
     source: str
+
+    @property
+    def factory(self) -> Callable[..., Any]:
+        """The factory (imported now if it was registered by reference)."""
+        if isinstance(self.target, str):
+            return _resolve(self.target, f"{self.kind} {self.name!r} of {self.source}")
+        return self.target
 
     def parameter_names(self) -> list[str] | None:
         """The keyword parameters the factory accepts, or None if it takes ``**kwargs``."""
@@ -123,15 +134,39 @@ class PluginEntry:
             )
             if reasons:
                 raise ValidationError(reasons)
-        constraints = declared_constraints(self.factory)
-        if constraints is not None and not hasattr(self.factory, "check_parameters"):
+        factory = self.factory
+        constraints = declared_constraints(factory)
+        if constraints is not None and not hasattr(factory, "check_parameters"):
             validate_params(constraints, params, where=self.name)
         try:
-            return self.factory(**params)
+            return factory(**params)
         except (ValidationError, UnknownNameError):
             raise
         except (TypeError, ValueError) as exc:
             raise ValidationError(f"{self.name}: {exc}") from exc
+
+
+def _resolve(reference: str, what: str) -> Callable[..., Any]:
+    """The object a ``"module:attribute"`` reference names, its module imported if need be."""
+    module_name, _, attribute = reference.partition(":")
+    try:
+        target = getattr(importlib.import_module(module_name), attribute)
+    except Exception as exc:
+        raise PluginLoadError(f"{what}: {reference}: {type(exc).__name__}: {exc}") from exc
+    if not callable(target):
+        raise PluginLoadError(f"{what}: {reference} is not callable")
+    return target
+
+
+def _is_reference(factory: object) -> bool:
+    if not isinstance(factory, str):
+        return False
+    module_name, colon, attribute = factory.partition(":")
+    return (
+        bool(colon)
+        and all(part.isidentifier() for part in module_name.split("."))
+        and (attribute.isidentifier())
+    )
 
 
 def _first_line(doc: str | None) -> str:
@@ -172,7 +207,18 @@ class Registry:
     def _add(self, kind: str, name: str, factory, description: str | None):
         if not isinstance(name, str) or not name:
             raise PluginLoadError(f"{self._source}: a {kind} needs a non-empty name")
-        if not callable(factory):
+        if isinstance(factory, str):
+            if not _is_reference(factory):
+                raise PluginLoadError(
+                    f"{self._source}: {kind} {name!r}: a factory given by name is "
+                    f"'module:attribute', got {factory!r}"
+                )
+            if not description:
+                raise PluginLoadError(
+                    f"{self._source}: {kind} {name!r} is given by name ({factory}) and needs "
+                    "a description (its module is imported only when it is built)"
+                )
+        elif not callable(factory):
             raise PluginLoadError(f"{self._source}: {kind} {name!r} has no callable factory")
         existing = self._entries[kind].get(name)
         if existing is not None:
@@ -189,12 +235,26 @@ class Registry:
         description = description or _first_line(getattr(factory, "__doc__", None))
         self._entries[kind][name] = PluginEntry(kind, name, factory, description, self._source)
 
-    def add_problem(self, name: str, factory: Callable[..., Any], *, description=None) -> None:
-        """Offer a problem under ``name``; ``factory(**overrides)`` builds it."""
+    def add_problem(
+        self, name: str, factory: Callable[..., Any] | str, *, description=None
+    ) -> None:
+        """Offer a problem under ``name``; ``factory(**overrides)`` builds it.
+
+        The description (one line for ``pathbench list``) defaults to the first
+        line of the factory's docstring. ``factory`` may also be given as
+        ``"module:attribute"`` (an absolute module name, such as
+        ``f"{__name__}.model:MyProblem"`` in a plugin package), with a
+        ``description``: the module is then imported only when the entry's
+        factory is first needed (to build it, or to read its parameters), so
+        that discovering the plugins does not import what they run on.
+        """
         self._add("problem", name, factory, description)
 
-    def add_algorithm(self, name: str, factory: Callable[..., Any], *, description=None) -> None:
-        """Offer an algorithm under ``name``; ``factory(**params)`` builds it."""
+    def add_algorithm(
+        self, name: str, factory: Callable[..., Any] | str, *, description=None
+    ) -> None:
+        """Offer an algorithm under ``name``; ``factory(**params)`` builds it (and may be a
+        ``"module:attribute"`` reference, as for :meth:`add_problem`)."""
         self._add("algorithm", name, factory, description)
 
     def add_suite(self, name: str, loader: Callable[[], Any]) -> None:
