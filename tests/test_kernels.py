@@ -466,12 +466,45 @@ def test_a_fresh_interpreter_without_numba_runs():
 
 
 @needs_numba
-def test_building_a_problem_warms_the_kernels(monkeypatch):
-    """After a problem is built, the compiled kernels are loaded: no run pays for it."""
+@pytest.mark.parametrize("encoding, group", [(None, "lines"), ("waypoints", "world")])
+def test_a_run_warms_the_kernels_before_its_clocks(monkeypatch, encoding, group):
+    """Algorithm.run loads the compiled kernels a problem uses before it starts the run's
+    clocks, so no run pays for them (building the problem does not load them)."""
     monkeypatch.setenv(kernels.ENV, "auto")
-    assert kernels.backend() == "numba"
-    pp.load_scenario(pp.SCENARIO_DIR / "paper-exp2.toml")
-    assert kernels._kernels().warm
+    problem = pathbench.get_registry(ROOT).load_problem("paper-exp2", encoding=encoding)
+    events: list[tuple] = []
+    warm_up, start_clock = kernels.warm_up, pathbench.CountingProblem.start_clock
+
+    def watched_warm_up(*groups):
+        events.append(("warm", groups))
+        warm_up(*groups)
+
+    def watched_start_clock(self):
+        events.append(("clock",))
+        start_clock(self)
+
+    monkeypatch.setattr(kernels, "warm_up", watched_warm_up)
+    monkeypatch.setattr(pathbench.CountingProblem, "start_clock", watched_start_clock)
+    pathbench.load_algorithm("mpso").run(problem, seed=1, budget=Budget(generations=1))
+    assert events[:2] == [("warm", (group,)), ("clock",)]
+    assert group in kernels._kernels().warm
+
+
+def test_building_a_path_problem_imports_no_numba():
+    """Listing and validating problems builds them; that needs no compiled kernels."""
+    code = (
+        "import sys, pathbench\n"
+        f"r = pathbench.get_registry({str(ROOT)!r})\n"
+        "r.load_problem('paper-exp1'); r.load_problem('paper-exp2', encoding='waypoints')\n"
+        "r.load_problem('room-32-32-4')\n"
+        "print('numba' in sys.modules)\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != kernels.ENV}
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["False"]
 
 
 @needs_numba

@@ -129,3 +129,10 @@ def test_every_description_given_with_a_reference_is_its_factory_s_first_docstri
     for entry in by_reference:
         doc = inspect.cleandoc(entry.factory.__doc__ or "")
         assert entry.description == doc.splitlines()[0], entry.name
+
+
+def test_building_paper_exp1_imports_none_of_the_heavy_libraries_nor_numba():
+    modules = _imported_after(
+        f"import pathbench; pathbench.get_registry({str(ROOT)!r}).load_problem('paper-exp1')"
+    )
+    assert _heavy(modules, (*HEAVY, "numba")) == []

@@ -46,9 +46,10 @@ Compilation is cached on disk (numba's ``cache=True``; when the package
 folder is read-only numba writes to its user-wide cache folder, and when no
 folder is writable the kernels are compiled in memory for the process). The
 first use in a process loads or compiles them: :func:`warm_up` does that
-ahead of time (the path problem calls it when it is built, so no run's
-measured wall time includes it). The kernels run on one thread: studies run
-jobs in parallel processes already.
+ahead of time (a path problem's ``warm_up``, which
+:meth:`pathbench.Algorithm.run` calls before a run's clocks start, so no
+run's measured time includes it; building a problem does not import numba).
+The kernels run on one thread: studies run jobs in parallel processes already.
 """
 
 from __future__ import annotations

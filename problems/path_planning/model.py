@@ -100,7 +100,12 @@ class PathPlanningProblem(PathProblem):
         self._prefix_flat = prefix.ravel()
         self._column_offset = np.arange(self.m + 1) * (self.n_rows + 1)
         self._check_endpoints()
-        _kernels.warm_up("lines")  # load or compile the kernels now, outside any run's timer
+
+    def warm_up(self) -> None:
+        """Load (or compile) the kernels of this encoding's evaluation if this process has not
+        yet: :meth:`pathbench.Algorithm.run` calls it before a run's clocks start (building
+        the problem does not, so listing or validating problems needs no numba)."""
+        _kernels.warm_up("lines")
 
     # -- construction checks ------------------------------------------------
     def _check_endpoints(self) -> None:

@@ -67,7 +67,11 @@ class WaypointProblem(PathProblem):
             from .detour import DetourField  # scipy's graph search, loaded when first used
 
             self._detour = DetourField(self)
-        _kernels.warm_up("world")  # load or compile the kernels now, outside any run's timer
+
+    def warm_up(self) -> None:
+        """Load (or compile) the kernels of the world's evaluator if this process has not yet
+        (see :meth:`PathPlanningProblem.warm_up`)."""
+        _kernels.warm_up("world")
 
     # -- encoding -----------------------------------------------------------
     def to_world(self, X) -> np.ndarray:

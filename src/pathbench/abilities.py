@@ -11,7 +11,9 @@ Each is a runtime-checkable Protocol, declared once here and read with
 * :class:`ExactCheckable`: an exact feasibility test beside the evaluated constraints;
 * :class:`Planar`: decision vectors that are polylines in a plane, with the world they
   lie in (planners that work in that world, and put their polylines back into the
-  problem's encoding).
+  problem's encoding);
+* :class:`WarmsUp`: loads what its evaluation needs once per process (compiled code)
+  when asked, which :meth:`~pathbench.Algorithm.run` does before a run's clocks start.
 
 A wrapper that forwards attributes to the problem it wraps
 (:class:`~pathbench.problem.CountingProblem`) has the abilities of that problem.
@@ -23,7 +25,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Drawable", "ExactCheckable", "Planar", "Reencodable", "Seedable"]
+__all__ = ["Drawable", "ExactCheckable", "Planar", "Reencodable", "Seedable", "WarmsUp"]
 
 
 @runtime_checkable
@@ -74,3 +76,12 @@ class Planar(Protocol):
     def to_world(self, X: Any) -> np.ndarray: ...
 
     def encode(self, polylines: Any) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+@runtime_checkable
+class WarmsUp(Protocol):
+    """A problem whose first evaluation in a process loads something (compiled kernels):
+    ``warm_up()`` loads it now, and does nothing once it is loaded. Building the problem
+    need not load it, so that a process that only builds or lists problems does not pay."""
+
+    def warm_up(self) -> None: ...

@@ -22,6 +22,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .abilities import WarmsUp
 from .errors import InvalidFront
 from .params import Constraint, validate_params
 from .problem import CountingProblem, Problem
@@ -368,6 +369,8 @@ class Algorithm(abc.ABC, metaclass=_Declared):
             budget = self.default_budget(problem)
         elif not isinstance(budget, Budget):
             raise TypeError(f"budget must be a pathbench.Budget, got {type(budget).__name__}")
+        if isinstance(problem, WarmsUp):
+            problem.warm_up()  # what its evaluation loads once per process, before the clocks
         counted = CountingProblem(problem)
         rng = np.random.default_rng(seed)
 
