@@ -16,7 +16,11 @@ prints, is given before and after). The cases:
 
 Targets: import + paper-exp1 <= 0.5 s of CPU, ``pathbench list`` <= 1 s.
 
-    python benchmarks/bench_startup.py [--repeats 7] [--importtime]
+    python benchmarks/bench_startup.py [--repeats 7] [--importtime] [--compare DIR]
+
+``--compare DIR`` measures another checkout too (its ``.venv``'s python, from
+DIR), in the same rounds, each case of the two in turn: a change's effect
+side by side under the same load.
 
 ``--importtime`` then prints the 25 costliest imports of import + paper-exp1
 (``python -X importtime``, cumulative microseconds, wall time) to show where
@@ -53,11 +57,11 @@ def _load() -> str:
     return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
-def measure(code: str) -> tuple[float, float]:
-    """CPU seconds (user + system) and peak RSS in MiB of ``python -c code`` from the root."""
+def measure(code: str, python: str = sys.executable, root: Path = ROOT) -> tuple[float, float]:
+    """CPU seconds (user + system) and peak RSS in MiB of ``python -c code`` run in ``root``."""
     proc = subprocess.Popen(
-        [sys.executable, "-c", code],
-        cwd=ROOT,
+        [python, "-c", code],
+        cwd=root,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
     )
@@ -91,32 +95,42 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--importtime", action="store_true")
+    parser.add_argument("--compare", type=Path, metavar="DIR", default=None)
     args = parser.parse_args(argv)
 
-    measure(CASES["import + paper-exp1"])  # bytecode and numba's disk cache written first
+    checkouts = [("this checkout", sys.executable, ROOT)]
+    if args.compare is not None:
+        other = args.compare.resolve()
+        checkouts.append((str(other), str(other / ".venv" / "bin" / "python"), other))
+    for _, python, root in checkouts:  # bytecode and numba's disk cache written first
+        measure(CASES["import + paper-exp1"], python, root)
+        measure(CASES["pathbench list"], python, root)
     load_before = _load()
-    samples: dict[str, list[tuple[float, float]]] = {name: [] for name in CASES}
+    samples = {(label, name): [] for label, _, _ in checkouts for name in CASES}
     for _ in range(args.repeats):
         for name, code in CASES.items():
-            samples[name].append(measure(code))
+            for label, python, root in checkouts:
+                samples[label, name].append(measure(code, python, root))
     load_after = _load()
 
-    cpu = {name: statistics.median(c for c, _ in rows) for name, rows in samples.items()}
-    rss = {name: statistics.median(r for _, r in rows) for name, rows in samples.items()}
-    print(f"start-up, median of {args.repeats} fresh interpreters ({sys.executable})")
+    print(f"start-up, median of {args.repeats} fresh interpreters per case")
     print(f"load average (1, 5, 15 min): {load_before} before, {load_after} after")
-    print(f"{'case':<22} {'CPU s':>7} {'x numpy':>8} {'peak RSS':>9}  target")
-    for name in CASES:
-        target = TARGETS.get(name)
-        verdict = ""
-        if target is not None:
-            verdict = f"<= {target:g} s: {'holds' if cpu[name] <= target else 'MISSED'}"
-        print(
-            f"{name:<22} {cpu[name]:>7.3f} {cpu[name] / cpu['numpy']:>8.2f} "
-            f"{rss[name]:>6.0f} MiB  {verdict}"
-        )
+    for label, python, _ in checkouts:
+        cpu = {name: statistics.median(c for c, _ in samples[label, name]) for name in CASES}
+        rss = {name: statistics.median(r for _, r in samples[label, name]) for name in CASES}
+        print(f"\n{label} ({python})")
+        print(f"{'case':<22} {'CPU s':>7} {'x numpy':>8} {'peak RSS':>9}  target")
+        for name in CASES:
+            target = TARGETS.get(name)
+            verdict = ""
+            if target is not None:
+                verdict = f"<= {target:g} s: {'holds' if cpu[name] <= target else 'MISSED'}"
+            print(
+                f"{name:<22} {cpu[name]:>7.3f} {cpu[name] / cpu['numpy']:>8.2f} "
+                f"{rss[name]:>6.0f} MiB  {verdict}"
+            )
     if args.importtime:
-        print("\ncostliest imports of import + paper-exp1 (cumulative us, wall):")
+        print("\ncostliest imports of import + paper-exp1 in this checkout (cumulative us, wall):")
         for us, module in importtime(CASES["import + paper-exp1"]):
             print(f"{us:>10,}  {module}")
     return 0
