@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import moocore
 import numpy as np
+from scipy.spatial import KDTree
 
 from .errors import UnknownNameError
 
@@ -190,8 +191,6 @@ def spacing(F, normalise=None) -> float:
         return float("nan")
     # The nearest neighbour of a point other than itself is the second hit;
     # for a duplicate both hits are at distance 0, whichever comes first.
-    from scipy.spatial import KDTree  # slow to import, and only this indicator needs it
-
     distances, _ = KDTree(F).query(F, k=2, p=1)
     d = np.asarray(distances)[:, 1]
     return float(np.sqrt(np.sum((d - d.mean()) ** 2) / (n - 1)))
