@@ -136,3 +136,17 @@ def test_building_paper_exp1_imports_none_of_the_heavy_libraries_nor_numba():
         f"import pathbench; pathbench.get_registry({str(ROOT)!r}).load_problem('paper-exp1')"
     )
     assert _heavy(modules, (*HEAVY, "numba")) == []
+
+
+def test_the_sweep_package_s_certify_is_the_function_whichever_is_imported_first():
+    """The sweep package imports its submodules on first use; its ``certify`` (a function of
+    the submodule ``certify``) stays the function once that submodule is imported."""
+    import importlib
+
+    from pathbench import get_registry
+
+    module = get_registry(ROOT).entry("algorithm", "danger-sweep").factory.__module__
+    package = sys.modules[module.rsplit(".", 1)[0]]
+    assert callable(package.hv_upper_bound)  # imports the submodule certify
+    submodule = importlib.import_module(f"{package.__name__}.certify")
+    assert package.certify is submodule.certify and inspect.isfunction(package.certify)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 from typing import Any
 
 from pathbench.study import providers
@@ -61,6 +63,19 @@ __all__ = [
     "shortest_path",
     "sweep",
 ]
+
+
+class _Package(types.ModuleType):
+    """This package, whose ``certify`` is the function even once its submodule ``certify`` is
+    imported (importing a submodule sets the package's attribute of its name)."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name == "certify" and isinstance(value, types.ModuleType):
+            value = value.certify
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
 
 
 def __getattr__(name: str) -> Any:
