@@ -12,7 +12,9 @@ Each is a runtime-checkable Protocol, declared once here and read with
 * :class:`Floored`: a point no feasible point is below in every objective;
 * :class:`Planar`: decision vectors that are polylines in a plane, with the world they
   lie in (planners that work in that world, and put their polylines back into the
-  problem's encoding).
+  problem's encoding);
+* :class:`WarmsUp`: loads what its evaluation needs once per process (compiled code)
+  when asked, which :meth:`~pathbench.Algorithm.run` does before a run's clocks start.
 
 A wrapper that forwards attributes to the problem it wraps
 (:class:`~pathbench.problem.CountingProblem`) has the abilities of that problem.
@@ -24,7 +26,15 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Drawable", "ExactCheckable", "Floored", "Planar", "Reencodable", "Seedable"]
+__all__ = [
+    "Drawable",
+    "ExactCheckable",
+    "Floored",
+    "Planar",
+    "Reencodable",
+    "Seedable",
+    "WarmsUp",
+]
 
 
 @runtime_checkable
@@ -83,3 +93,12 @@ class Floored(Protocol):
     hypervolume reference point at or under it: every hypervolume would be 0)."""
 
     def objective_floor(self) -> tuple[float, ...]: ...
+
+
+@runtime_checkable
+class WarmsUp(Protocol):
+    """A problem whose first evaluation in a process loads something (compiled kernels):
+    ``warm_up()`` loads it now, and does nothing once it is loaded. Building the problem
+    need not load it, so that a process that only builds or lists problems does not pay."""
+
+    def warm_up(self) -> None: ...
