@@ -14,6 +14,9 @@ from helpers import default_sigint
 
 from pathbench.cli import EXIT_BROKEN_PIPE, EXIT_INTERRUPTED
 
+# Slow: it sends signals to command-line subprocesses (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # A problem whose construction takes long enough to be interrupted.
@@ -22,9 +25,6 @@ import time
 
 import numpy as np
 import pathbench
-
-# Slow: it sends signals to command-line subprocesses (skipped by `pytest -m "not slow"`).
-pytestmark = pytest.mark.slow
 
 
 class Slow(pathbench.Problem):

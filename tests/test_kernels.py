@@ -338,7 +338,13 @@ def test_indexed_polygon_clip_matches_the_numpy_clip(case):
     free = got.sum(axis=1) <= 0.0
     union = shapely.union_all(world.shapely_polygons)
     geoms = shapely.linestrings(lines[free]) if free.any() else []
-    inside = shapely.length(shapely.intersection(geoms, union)) if free.any() else np.zeros(0)
+    # The length strictly inside: along an edge is free, so the boundary's share is taken off.
+    inside = (
+        shapely.length(shapely.intersection(geoms, union))
+        - shapely.length(shapely.intersection(geoms, union.boundary))
+        if free.any()
+        else np.zeros(0)
+    )
     assert np.all(inside <= world.tolerance), inside.max()
 
 
