@@ -17,7 +17,7 @@ from report_stores import stored_results
 
 from pathbench import indicators, load_problem
 from pathbench.report import figures as fig
-from pathbench.report import suite as suite_views
+from pathbench.report import sections as suite_views
 from pathbench.report import suite_figures as sfig
 from pathbench.report import tables
 from pathbench.report.data import ScenarioData

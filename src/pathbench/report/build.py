@@ -32,13 +32,13 @@ from .formats import Table
 from .machine import machine_lines
 from .palette import algorithm_colors
 from .runtime import run_curves
-from .suite import (
-    _attainment,
-    _critical_difference,
-    _fixed_target,
-    _sections,
-    _suite_ecdfs,
+from .sections import (
     common_budget_column,
+    problem_sections,
+    write_attainment,
+    write_critical_difference,
+    write_fixed_target,
+    write_pooled_ecdfs,
 )
 from .writing import default_workers, figure_paths, gc_paused, write_figures
 
@@ -286,8 +286,8 @@ def _build_report(
     w("")
     for table in ranked:
         w.table(report, table, heading="###")
-    _critical_difference(w, report, tidy, colors, alpha, len(problems))
-    _suite_ecdfs(w, report, results, hits, algorithms, colors)
+    write_critical_difference(w, report, tidy, colors, alpha, len(problems))
+    write_pooled_ecdfs(w, report, results, hits, algorithms, colors)
 
     w.flush(default_workers() if workers is None else workers)
     report.path.write_text("\n".join(w.lines).rstrip() + "\n", encoding="utf-8")
@@ -297,7 +297,7 @@ def _build_report(
         w.items,
         out / "report.html",
         title=f"Study report: {study.name}",
-        sections=_sections(results, problems),
+        sections=problem_sections(results, problems),
     )
     return report
 
@@ -375,7 +375,7 @@ def _class_figures(w, report, results, datas: dict[str, ScenarioData], colors) -
     more together): fronts of the best runs and final hypervolumes, a panel per problem."""
     if not w.kinds & {"fronts", "hypervolume"}:
         return
-    from .suite import problem_classes
+    from .sections import problem_classes
 
     problems = list(datas)
     classes = problem_classes(results, problems)
@@ -566,8 +566,8 @@ def _scenario(
             f"{slug}-coverage",
             f"{data.label}: set coverage C(row, column)",
         )
-    hits = _fixed_target(w, report, data, colors, curves)
-    _attainment(w, report, data, colors, baseline)
+    hits = write_fixed_target(w, report, data, colors, curves)
+    write_attainment(w, report, data, colors, baseline)
     return hits
 
 

@@ -159,7 +159,7 @@ def _metadata(ext: str) -> dict:
     return {}
 
 
-def _note(ax, text: str, y: float = 0.5) -> None:
+def axes_note(ax, text: str, y: float = 0.5) -> None:
     ax.text(
         0.5,
         y,
@@ -294,7 +294,7 @@ def map_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure | None
             else:
                 problem.draw(ax, None, grid=False)
                 ax.set_title(f"{label}\n", fontsize=7)
-                _note(
+                axes_note(
                     ax,
                     "no successful run" if data.n_ok(label) == 0 else "no feasible path in any run",
                     y=_note_height(ax, problem),
@@ -404,7 +404,7 @@ def hypervolume_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figur
         fig = Figure(figsize=(width, height), layout=tight_layout())
         ax = fig.add_subplot()
         if runs.empty:
-            _note(ax, "no successful run")
+            axes_note(ax, "no successful run")
         else:
             # Matplotlib's own box plot: seaborn 0.13 passes an argument matplotlib 3.11 deprecates.
             present = [i for i, label in enumerate(labels) if (runs["algorithm"] == label).any()]
@@ -519,7 +519,7 @@ def fronts_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
                 ax.plot([], [], color=color, label=f"{label}: no feasible point")
         if not drawn:
             # Near the top: a reference of one point sits at the centre of the axes.
-            _note(ax, "no feasible point in any run", y=0.9)
+            axes_note(ax, "no feasible point in any run", y=0.9)
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
         if shown:
@@ -665,7 +665,7 @@ def convergence_figure(data: ScenarioData, colors: Mapping[str, tuple], curves=N
             )
             drawn = True
         if not drawn:
-            _note(ax, "no history recorded")
+            axes_note(ax, "no history recorded")
         ax.set_xlabel(
             "CPU time (s)"
             + ("\n(some approximated as linear in evaluations)" if approximate else "")
@@ -862,7 +862,7 @@ def fronts_grid_figure(datas: Sequence[ScenarioData], colors: Mapping[str, tuple
             if shown:
                 _fit_axes(ax, np.vstack(shown))
             else:
-                _note(ax, "no feasible point")
+                axes_note(ax, "no feasible point")
             ax.set_title(data.label, fontsize=7)
             ax.tick_params(labelsize=6)
         if datas:

@@ -20,7 +20,7 @@ from matplotlib.ticker import FuncFormatter, LogLocator
 
 from .attainment import attainment_surface, eaf_difference
 from .data import ScenarioData, objective_labels
-from .figures import _note, legend_beside
+from .figures import axes_note, legend_beside
 from .palette import COLUMN_WIDTH, PANEL_HEIGHT, algorithm_marker, paper_style, tight_layout
 from .runtime import CENSORED, clock_known, ecdf
 
@@ -73,7 +73,7 @@ def ecdf_figure(
                 ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
                 ax.xaxis.set_minor_formatter(FuncFormatter(_minor_label(ax)))
             else:
-                _note(
+                axes_note(
                     ax,
                     "the store records no CPU time\n(written before it was recorded)"
                     if column == "cpu"
@@ -179,7 +179,7 @@ def eaf_figure(data: ScenarioData, colors: Mapping[str, tuple]) -> Figure:
         fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT), layout=tight_layout())
         ax = fig.add_subplot()
         if not points:
-            _note(ax, "no feasible point in any run")
+            axes_note(ax, "no feasible point in any run")
         else:
             (x0, x1), (y0, y1) = _limits(np.vstack(points))
             for label, runs in fronts.items():
@@ -287,7 +287,7 @@ def eafdiff_figure(
                     fontsize=7,
                 )
                 if limits is None or not len(diff):
-                    _note(ax, "no feasible point on one side")
+                    axes_note(ax, "no feasible point on one side")
                     continue
                 (x0, x1), (y0, y1) = limits
                 _rectangles(ax, diff[sign * diff[:, 4] > 0], x1, y1, cmap, norm)

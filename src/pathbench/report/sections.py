@@ -138,7 +138,7 @@ def units_text(units: dict[str, list[str]]) -> str:
     )
 
 
-def _fixed_target(w, report, data: ScenarioData, colors, curves) -> pd.DataFrame | None:
+def write_fixed_target(w, report, data: ScenarioData, colors, curves) -> pd.DataFrame | None:
     w("### Runtimes to targets", "")
     targets = runtime.targets_of(data)
     if targets is None:
@@ -173,7 +173,7 @@ def _fixed_target(w, report, data: ScenarioData, colors, curves) -> pd.DataFrame
     return hits
 
 
-def _attainment(w, report, data: ScenarioData, colors, baseline: str) -> None:
+def write_attainment(w, report, data: ScenarioData, colors, baseline: str) -> None:
     if not w.kinds & {"eaf", "eafdiff"}:
         return
     w("### Attainment", "")
@@ -211,7 +211,7 @@ _CD_INDICATORS = {"hv": "hypervolume", **REFERENCE_INDICATORS}
 MIN_CD_PROBLEMS = 3
 
 
-def _critical_difference(
+def write_critical_difference(
     w, report, tidy: pd.DataFrame, colors, alpha: float, n_problems: int
 ) -> None:
     if not w.wants("cd"):
@@ -268,7 +268,7 @@ def problem_classes(results, problems: list[str]) -> dict[str, list[str]]:
     return {c: members for c, members in classes.items() if len(members) >= 2}
 
 
-def _suite_ecdfs(w, report, results, hits: dict, algorithms: list[str], colors) -> None:
+def write_pooled_ecdfs(w, report, results, hits: dict, algorithms: list[str], colors) -> None:
     if not w.wants("ecdf"):
         return
     present = {p: h for p, h in hits.items() if h is not None}
@@ -308,7 +308,7 @@ def _suite_ecdfs(w, report, results, hits: dict, algorithms: list[str], colors) 
         )
 
 
-def _sections(results, problems: list[str]) -> dict[str, str]:
+def problem_sections(results, problems: list[str]) -> dict[str, str]:
     """The class of each scenario section's heading, for the HTML page's navigation."""
     classes = problem_classes(results, problems)
     of = {m: c for c, members in classes.items() for m in members}
