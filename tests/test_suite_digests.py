@@ -7,8 +7,11 @@ from suite_digests import ROOT, suite_digests
 
 from pathbench.registry import get_registry
 
+from pathbench_plugins.problems.path_planning import suite as suite_module  # isort: skip
+
 RECORD = Path(__file__).parent / "data" / "suite_digests.json"
-SUITES = ROOT / "problems" / "path_planning" / "suites"
+# The suites as the installed plugin reads them (a plain install reads its own copy).
+SUITES = suite_module.SUITES_DIR
 
 
 def test_every_released_suite_loads_the_recorded_members_files_and_problems():
