@@ -74,7 +74,7 @@ def test_the_suite_listing_never_says_a_listed_encoding_cannot_express_the_path(
             assert lines > waypoints
 
 
-ROOM_MAP = Path(pathbench.__file__).resolve().parents[2] / "problems/path_planning/maps"
+ROOM_MAP = Path(__file__).resolve().parents[1] / "problems/path_planning/maps"
 
 
 def _room_scenario(tmp_path, k: int, sources: str = "") -> Path:
