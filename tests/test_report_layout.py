@@ -20,6 +20,7 @@ from pathbench.report import figures as fig
 from pathbench.report import sections as suite_views
 from pathbench.report import suite_figures as sfig
 from pathbench.report import tables
+from pathbench.report.build import FIGURE_KINDS
 from pathbench.report.data import ScenarioData
 from pathbench.report.palette import algorithm_colors
 from pathbench.report.runtime import first_hits, run_curves, targets_of
@@ -27,20 +28,9 @@ from pathbench.study.spec import AlgorithmEntry, ProblemEntry, StudySpec
 
 REF = [200.0, 2.0]
 COUNTS = (2, 11, 16)
-KINDS = (
-    "map",
-    "hypervolume",
-    "fronts",
-    "convergence",
-    "coverage",
-    "sensitivity",
-    "ecdf",
-    "eaf",
-    "eafdiff",
-    "cd",
-    "class-fronts",
-    "class-hypervolume",
-)
+# Every kind a report draws, and the suite-scale small multiples: a kind added to the
+# report without a case here fails below.
+KINDS = (*FIGURE_KINDS, "class-fronts", "class-hypervolume")
 #: Pixels a text may pass the figure's edge by (antialiasing of a glyph's bounding box).
 SLACK = 1.0
 
