@@ -53,3 +53,15 @@ def default_sigint() -> None:
     sends Ctrl-C to its child would wait for nothing.
     """
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def one_clear_line(err: str, *needles: str, only: bool = False) -> None:
+    """``err`` is a message, not a traceback: its first line is under 600 characters and the
+    ``needles`` are in it (with ``only``, in its one and only line)."""
+    assert "Traceback" not in err, err
+    lines = err.strip().splitlines()
+    if only:
+        assert len(lines) == 1, err
+    for needle in needles:
+        assert needle in (lines[0] if only else err), (needle, err)
+    assert len(lines[0]) < 600, lines[0]

@@ -17,7 +17,7 @@ import tracemalloc
 from pathlib import Path
 
 import pytest
-from helpers import copy_workspace, write
+from helpers import copy_workspace, one_clear_line, write
 
 from pathbench.errors import ValidationError
 from pathbench.registry import get_registry
@@ -73,14 +73,6 @@ def digest(folder: Path) -> dict[str, str]:
         for p in sorted(folder.iterdir())
         if p.is_file() and not p.name.endswith(".lock")
     }
-
-
-def one_clear_line(err: str, *needles: str) -> None:
-    assert "Traceback" not in err, err
-    first = err.strip().splitlines()[0]
-    for needle in needles:
-        assert needle in err, (needle, err)
-    assert len(first) < 600, first
 
 
 # -- sizes -----------------------------------------------------------------------------

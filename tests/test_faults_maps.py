@@ -8,6 +8,7 @@ import tracemalloc
 from pathlib import Path
 
 import pytest
+from helpers import one_clear_line as clear_line
 from strategies import path_planning
 
 from pathbench.cli import main
@@ -34,12 +35,8 @@ def validate(capsys, path: Path, *argv: str) -> tuple[int, str, str]:
 
 
 def one_clear_line(err: str, *needles: str) -> None:
-    assert "Traceback" not in err, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    for needle in needles:
-        assert needle in lines[0], (needle, err)
-    assert len(lines[0]) < 600, lines[0]
+    """Exactly one line, holding every needle (helpers.one_clear_line with ``only``)."""
+    clear_line(err, *needles, only=True)
 
 
 def ros_map(folder: Path, pixels: str = "0 255 255 0", size: str = "2 2", **fields) -> Path:
