@@ -6,7 +6,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -21,6 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # A problem whose construction takes long enough to be interrupted.
 SLOW_PLUGIN = '''
+import sys
 import time
 
 import numpy as np
@@ -31,6 +31,7 @@ class Slow(pathbench.Problem):
     """A problem that takes a minute to build."""
 
     def __init__(self):
+        print("building", file=sys.stderr, flush=True)
         time.sleep(60)
         self.name, self.n_var, self.n_constr = "slow", 2, 0
         self.xl, self.xu = np.zeros(2), np.ones(2)
@@ -94,11 +95,14 @@ def test_ctrl_c_ends_the_command_without_a_traceback(slow_workspace, args):
     )
     try:
         assert process.stderr.readline().strip() == "ready"
-        time.sleep(0.5)  # well inside the command: building the slow problem takes a minute
+        # Inside the command: the slow problem says when its minute-long build starts
+        # (a signal sent at a fixed delay could land in an import on a loaded machine).
+        assert process.stderr.readline().strip() == "building"
         process.send_signal(signal.SIGINT)
         out, err = process.communicate(timeout=30)
     finally:
         process.kill()
+        process.communicate()
     assert process.returncode == EXIT_INTERRUPTED, err
     assert "Traceback" not in err and "interrupted" in err
 

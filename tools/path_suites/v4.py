@@ -8,8 +8,8 @@ the manifest and the release's digests.
 
 from __future__ import annotations
 
+import importlib
 import json
-import sys
 import time
 import tomllib
 from pathlib import Path
@@ -40,8 +40,9 @@ V4_CERTIFICATE = {k: int(RECIPE["certificate"][k]) for k in ("levels", "refine",
 def _certify(registry):
     """``algorithms/sweep/certify.py``'s ``certify``, from the registered danger-sweep."""
     module = registry.entry("algorithm", "danger-sweep").factory.__module__
-    package = sys.modules[module.rsplit(".", 1)[0]]
-    return sys.modules[package.__name__ + ".certify"].certify
+    # Imported here: plugins load lazily, so whether another module imported it first
+    # depends on what ran before in this process.
+    return importlib.import_module(module.rsplit(".", 1)[0] + ".certify").certify
 
 
 def v4_front(instance, encoding: str, *, registry=None, log=print) -> dict[str, Any]:
