@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))  # the release tooling, tools/path_suites, is not 
 from tools.path_suites import v1 as v1_tools  # noqa: E402  # isort: skip
 from tools.path_suites import v2 as v2_tools  # noqa: E402  # isort: skip
 from tools.path_suites import v3 as v3_tools  # noqa: E402  # isort: skip
-from tools.path_suites.common import scenario_toml  # noqa: E402  # isort: skip
+from tools.path_suites.common import scenario_toml, v1_front_source  # noqa: E402  # isort: skip
 
 SUITE = suite_module.load_suite("pathbench-v1")
 PAIRS = [(i, e) for i in SUITE.instances for e in i.encodings]
@@ -347,7 +347,7 @@ def test_v2_fronts_recomputed_equal_the_stored_ones(instance):
     stored = instance.reference("waypoints")
     old = next(i for i in SUITE.instances if i.name == instance.name)
     again = v2_tools.best_known_front(
-        instance.load_problem("waypoints"), planners=(), known=[v2_tools.v1_known(old)]
+        instance.load_problem("waypoints"), planners=(), known=[v1_front_source(old, "waypoints")]
     )
     np.testing.assert_allclose(np.asarray(again["F"]).reshape(-1, 2), stored["F"], rtol=RTOL)
     assert again["source"] == stored["source"]
@@ -463,7 +463,7 @@ def test_v3_lines_fronts_recomputed_equal_the_stored_ones(instance):
     stored = instance.reference("lines")
     old = next(i for i in SUITE.instances if i.name == instance.name)
     again = v3_tools.best_known_lines_front(
-        instance.load_problem("lines"), known=[v3_tools.v1_lattice_known(old)]
+        instance.load_problem("lines"), known=[v1_front_source(old, "lines")]
     )
     np.testing.assert_allclose(np.asarray(again["F"]).reshape(-1, 2), stored["F"], rtol=RTOL)
     assert again["source"] == stored["source"]

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from pathbench.dominance import non_dominated
+from pathbench.errors import ValidationError
 from pathbench.indicators import hypervolume
 from pathbench.study.jobs import versions
 
@@ -169,6 +170,42 @@ def _take_new_front(entry: dict, encoding: str, folder: Path, version: str, reas
         "shortest": round(front["F"][0][0], 6),
     }
     return True
+
+
+def v1_front_source(instance, encoding: str) -> tuple[dict[str, Any], np.ndarray]:
+    """pathbench-v1's front of ``instance`` in ``encoding`` (the lattice's for the lines) as a
+    known source of a later release's union: its provenance and its points."""
+    return (
+        {
+            "algorithm": "pathbench-v1",
+            "params": {"front": f"fronts/{instance.name}.{encoding}.json"},
+            "seed": 0,
+            "fit": "v1-front",
+        },
+        instance.reference(encoding)["X"],
+    )
+
+
+#: The ``[providers]`` tables of a manifest whose fronts in both encodings are best-known
+#: unions (v3's and v4's), as TOML lines.
+BEST_KNOWN_PROVIDERS = [
+    "[providers.lines]",
+    'algorithm = "best-known"',
+    "params = {}",
+    "",
+    "[providers.waypoints]",
+    'algorithm = "best-known"',
+    "params = { waypoints = 8, map_waypoints = 16 }",
+]
+
+
+def write_manifest(folder: Path, lines: list[str], reasons: list[str]) -> Path:
+    """``lines`` as ``folder/suite.toml``, unless ``reasons`` says why not (raised as one
+    :class:`~pathbench.errors.ValidationError`, nothing written); the folder."""
+    if reasons:
+        raise ValidationError(reasons)
+    (folder / "suite.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return folder
 
 
 def _instance_toml(entry: dict) -> list[str]:

@@ -14,12 +14,19 @@ from typing import Any
 import numpy as np
 
 from pathbench.algorithm import Budget
-from pathbench.errors import ValidationError
 from pathbench.registry import get_registry
 
 from pathbench_plugins.problems.path_planning.suite import SUITES_DIR, load_suite  # isort: skip
 
-from .common import _Candidates, _instance_toml, _take_new_front, _write_front, recipe
+from .common import (
+    _Candidates,
+    _instance_toml,
+    _take_new_front,
+    _write_front,
+    recipe,
+    v1_front_source,
+    write_manifest,
+)
 
 RECIPE = recipe("pathbench-v2")
 
@@ -202,19 +209,6 @@ def best_known_front(
 V2 = "pathbench-v2"
 
 
-def v1_known(instance) -> tuple[dict[str, Any], np.ndarray]:
-    """pathbench-v1's waypoints front of ``instance`` as a known source of the v2 union."""
-    return (
-        {
-            "algorithm": "pathbench-v1",
-            "params": {"front": f"fronts/{instance.name}.waypoints.json"},
-            "seed": 0,
-            "fit": "v1-front",
-        },
-        instance.reference("waypoints")["X"],
-    )
-
-
 def write_v2_front(name: str, folder: Path | None = None, *, log=print, **options) -> Path:
     """Compute pathbench-v2's waypoints front of instance ``name`` (:func:`best_known_front`)
     into ``folder/fronts/<name>.waypoints.json``, with v1's reference point; its path.
@@ -224,7 +218,10 @@ def write_v2_front(name: str, folder: Path | None = None, *, log=print, **option
     """
     instance = {i.name: i for i in load_suite("pathbench-v1").instances}[name]
     front = best_known_front(
-        instance.load_problem("waypoints"), log=log, known=[v1_known(instance)], **options
+        instance.load_problem("waypoints"),
+        log=log,
+        known=[v1_front_source(instance, "waypoints")],
+        **options,
     )
     return _write_front(front, instance, "waypoints", folder or SUITES_DIR / V2, log)
 
@@ -273,10 +270,7 @@ def write_v2_manifest(folder: Path | None = None) -> Path:
         if not _take_new_front(entry, "waypoints", folder, "v2", reasons):
             continue
         lines += _instance_toml(entry)
-    if reasons:
-        raise ValidationError(reasons)
-    (folder / "suite.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return folder
+    return write_manifest(folder, lines, reasons)
 
 
 def build(only: list[str] | None = None, folder: Path | None = None) -> Path:

@@ -11,14 +11,20 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from pathbench.errors import ValidationError
 from pathbench.registry import get_registry
 
 from pathbench_plugins.problems.path_planning.suite import SUITES_DIR, load_suite  # isort: skip
 
-from .common import _Candidates, _instance_toml, _take_new_front, _write_front, recipe
+from .common import (
+    BEST_KNOWN_PROVIDERS,
+    _Candidates,
+    _instance_toml,
+    _take_new_front,
+    _write_front,
+    recipe,
+    v1_front_source,
+    write_manifest,
+)
 from .v2 import V2
 
 RECIPE = recipe("pathbench-v3")
@@ -57,25 +63,15 @@ def best_known_lines_front(
     return candidates.front({})
 
 
-def v1_lattice_known(instance) -> tuple[dict[str, Any], np.ndarray]:
-    """pathbench-v1's lines front of ``instance`` (the lattice's) as a known source."""
-    return (
-        {
-            "algorithm": "pathbench-v1",
-            "params": {"front": f"fronts/{instance.name}.lines.json"},
-            "seed": 0,
-            "fit": "v1-front",
-        },
-        instance.reference("lines")["X"],
-    )
-
-
 def write_v3_front(name: str, folder: Path | None = None, *, log=print, **options) -> Path:
     """Compute pathbench-v3's lines front of instance ``name`` (:func:`best_known_lines_front`)
     into ``folder/fronts/<name>.lines.json``, with v1's reference point; its path."""
     instance = {i.name: i for i in load_suite("pathbench-v1").instances}[name]
     front = best_known_lines_front(
-        instance.load_problem("lines"), log=log, known=[v1_lattice_known(instance)], **options
+        instance.load_problem("lines"),
+        log=log,
+        known=[v1_front_source(instance, "lines")],
+        **options,
     )
     return _write_front(front, instance, "lines", folder or SUITES_DIR / V3, log)
 
@@ -105,13 +101,7 @@ def write_v3_manifest(folder: Path | None = None) -> Path:
         f'hv_ref = "{v2["rules"]["hv_ref"]}"',
         f'map_danger = "{v2["rules"]["map_danger"]}"',
         "",
-        "[providers.lines]",
-        'algorithm = "best-known"',
-        "params = {}",
-        "",
-        "[providers.waypoints]",
-        'algorithm = "best-known"',
-        "params = { waypoints = 8, map_waypoints = 16 }",
+        *BEST_KNOWN_PROVIDERS,
     ]
     for entry in v2["instances"]:
         entry = dict(entry)
@@ -122,10 +112,7 @@ def write_v3_manifest(folder: Path | None = None) -> Path:
         if not _take_new_front(entry, "lines", folder, "v3", reasons):
             continue
         lines += _instance_toml(entry)
-    if reasons:
-        raise ValidationError(reasons)
-    (folder / "suite.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return folder
+    return write_manifest(folder, lines, reasons)
 
 
 def build(only: list[str] | None = None, folder: Path | None = None) -> Path:

@@ -24,7 +24,14 @@ from pathbench.study.jobs import versions
 
 from pathbench_plugins.problems.path_planning.suite import SUITES_DIR, load_suite  # isort: skip
 
-from .common import _Candidates, _instance_toml, recipe, record_digests
+from .common import (
+    BEST_KNOWN_PROVIDERS,
+    _Candidates,
+    _instance_toml,
+    recipe,
+    record_digests,
+    write_manifest,
+)
 
 RECIPE = recipe("pathbench-v4")
 
@@ -160,13 +167,7 @@ def write_v4_manifest(folder: Path | None = None) -> Path:
         "hv_ref = \"pathbench-v3's, unchanged (" + v3["rules"]["hv_ref"] + ')"',
         f'map_danger = "{v3["rules"]["map_danger"]}"',
         "",
-        "[providers.lines]",
-        'algorithm = "best-known"',
-        "params = {}",
-        "",
-        "[providers.waypoints]",
-        'algorithm = "best-known"',
-        "params = { waypoints = 8, map_waypoints = 16 }",
+        *BEST_KNOWN_PROVIDERS,
     ]
     for entry in v3["instances"]:
         entry = dict(entry)
@@ -195,10 +196,7 @@ def write_v4_manifest(folder: Path | None = None) -> Path:
             }
         # v3's scenario paths lead into pathbench-v1 from a sibling folder: the same from here.
         lines += _instance_toml(entry)
-    if reasons:
-        raise ValidationError(reasons)
-    (folder / "suite.toml").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return folder
+    return write_manifest(folder, lines, reasons)
 
 
 def build(only: list[str] | None = None, folder: Path | None = None) -> Path:
