@@ -18,7 +18,13 @@ transaction as the run itself):
     brings its own reference front, stored with the suite: it is read from
     the suite's front file (whose SHA-256 the study pins), never recomputed,
     and judged at the member's own hypervolume reference point. Other
-    problems of the same study use the study's ``reference_front``.
+    problems of the same study use the study's ``reference_front``. A
+    member whose suite states ``hv_upper`` (a proven upper bound of the
+    hypervolume any feasible point set can reach at the member's reference
+    point) carries it in its configuration, which the store keeps with the
+    reference (``reference_problems.config``); the report checks every run
+    against it. The bound is outside the configuration hash, as the rest of
+    the provider configuration is; a store written without it has no bound.
 ``union``
     The non-dominated points (each distinct point once) of the union of the
     final fronts of every successful run of the problem, all algorithms and

@@ -40,7 +40,9 @@ class ProblemEntry:
     #: A suite member's own hypervolume reference point (None: the study's).
     hv_ref: tuple[float, ...] | None = None
     #: A suite member's stored reference front: the provider configuration,
-    #: with the front file's path and SHA-256 (None: the study's reference_front).
+    #: with the front file's path and SHA-256 (None: the study's reference_front),
+    #: and ``hv_upper``, a proven upper bound of the hypervolume any feasible point
+    #: set can reach at ``hv_ref``, when the problem's provider states one.
     reference: dict[str, Any] | None = None
     #: A suite member's class (``traps``), which the report groups by ("": none).
     problem_class: str = ""
@@ -188,6 +190,11 @@ class StudySpec:
             if problem.get("file"):  # the content decides, not where the file lies
                 del problem["name"]
             problem.pop("problem_class", None)  # a label for the report, not what a run holds
+            if "hv_upper" in problem.get("reference", {}):  # a bound the report checks runs
+                # against, not what a run holds (and a store written before it resumes)
+                problem["reference"] = {
+                    k: v for k, v in problem["reference"].items() if k != "hv_upper"
+                }
         for algorithm in data["algorithms"].values():
             algorithm.pop("timeout", None)  # as the study's: a limit, not what a run holds
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ...errors import UnknownNameError, ValidationError
-from ._base import MAX_PROBLEM_BUILDS, Reasons, type_name
+from ._base import MAX_PROBLEM_BUILDS, Reasons, is_number, type_name
 from .entries import Expander, entry_tables, known_entry
 from .grids import toml_value
 from .indicators import reference_point_problem
@@ -18,7 +18,7 @@ from .model import ProblemEntry
 if TYPE_CHECKING:
     from ...registry import PluginEntry, Registry
 
-__all__ = ["SUITE_KEYS", "parse_problems", "suite_entries"]
+__all__ = ["SUITE_KEYS", "member_bound_problem", "parse_problems", "suite_entries"]
 
 SUITE_KEYS = ("suite", "classes", "encodings")
 
@@ -170,9 +170,24 @@ def _suite_selection(value: dict[str, Any], reasons: Reasons) -> dict[str, list[
     return chosen
 
 
+def member_bound_problem(member: dict[str, Any]) -> str:
+    """Why a suite member's ``hv_upper`` cannot be a bound of the hypervolume ("" when it
+    can, or when the member states none): it must be a finite number above 0."""
+    value = member.get("hv_upper")
+    if value is None:
+        return ""
+    if not is_number(value):
+        return f"hv_upper must be a number, got {type_name(value)} {value!r}"
+    if not math.isfinite(value) or value <= 0:
+        return f"hv_upper must be a finite number above 0, got {value!r}"
+    return ""
+
+
 def _member_entry(name: str, member: dict[str, Any]) -> ProblemEntry:
     """A suite member as an entry: its scenario file pinned by content, its own reference
-    point and its stored reference front."""
+    point and its stored reference front. A member whose suite states ``hv_upper``, a proven
+    upper bound of the hypervolume any feasible point set reaches at the member's ``hv_ref``,
+    carries it in the reference configuration (the report checks every run against it)."""
     from ...registry import DIGEST_MARK, file_digest
 
     scenario = Path(member["scenario"])
@@ -188,6 +203,8 @@ def _member_entry(name: str, member: dict[str, Any]) -> ProblemEntry:
     }
     if "provider" in member:  # who computed the stored front, when the suite says
         reference["algorithm"] = member["provider"]
+    if member.get("hv_upper") is not None:  # checked by member_bound_problem
+        reference["hv_upper"] = float(member["hv_upper"])
     return ProblemEntry(
         member["label"],
         f"{scenario}{DIGEST_MARK}{digest}",
@@ -238,6 +255,12 @@ def suite_entries(
         return [], rest
     if not members:
         reasons.add("problems", f"the selection from suite {name!r} holds no problem")
+    bad = [(m.get("label", "?"), member_bound_problem(m)) for m in members]
+    for label, problem in bad:
+        if problem:
+            reasons.add("problems.suite", f"suite {name!r}, member {label}: {problem}")
+    if any(problem for _, problem in bad):
+        return [], rest
     return [_member_entry(name, member) for member in members], rest
 
 
