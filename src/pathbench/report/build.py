@@ -13,6 +13,7 @@ import pandas as pd
 from ..errors import UnknownNameError
 from . import figures as fig
 from . import tables
+from .bounds import bound_violations, bounds_table, violations_table, with_bound_ratios
 from .cells import cell_counts, cell_state, incomplete_lines
 from .data import (
     ReportResults,
@@ -54,6 +55,9 @@ class Report:
     tables: list[Table] = field(default_factory=list)
     figures: dict[str, dict[str, Path]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    #: What makes the report an error (``pathbench report`` then ends with status 1): one
+    #: line per kind, naming the count and where the list is.
+    errors: list[str] = field(default_factory=list)
 
 
 #: The kinds of figure a report draws (each figure says its kind; ``figures=`` picks kinds).
@@ -235,7 +239,7 @@ def _build_report(
         baseline = results.study.baseline
     baseline = _check_baseline(baseline, algorithms)
     colors = algorithm_colors(algorithms)
-    tidy = tables.with_cpu_time(results, results.tidy())
+    tidy = with_bound_ratios(results, tables.with_cpu_time(results, results.tidy()))
     report = Report(out / "report.md")
     w = _Writer(out, figures=figures)
     study = results.study
@@ -250,9 +254,13 @@ def _build_report(
         report.notes.append(line)
     if results.merge_notes or once_notes:
         w("")
+    datas = {label: ScenarioData(results, label) for label in problems}
+    above = bound_violations(datas)
+    if len(above):
+        _bound_errors(w, report, above)
     if study.description:
         w(study.description, "")
-    _overview(w, results, algorithms, problems, baseline, alpha)
+    _overview(w, results, algorithms, problems, baseline, alpha, _bounds_lines(datas, above))
     _failures(w, report, results)
 
     per_problem = (
@@ -261,9 +269,9 @@ def _build_report(
     kinds = w.kinds
     if not per_problem:
         w.kinds = kinds - PER_PROBLEM_KINDS
-    hits, datas = {}, {}
+    hits = {}
     for label in problems:
-        data = datas[label] = ScenarioData(results, label)
+        data = datas[label]
         hits[label] = _scenario(w, report, data, tidy, colors, baseline, alpha, counts)
     w.kinds = kinds
     if not per_problem:
@@ -280,6 +288,9 @@ def _build_report(
         )
 
     w("## Across scenarios", "")
+    ratios = bounds_table(datas, tidy)
+    if ratios is not None:
+        w.table(report, ratios, heading="###")
     ranked, notes = tables.ranks_table(results, tidy)
     for note in notes:
         w(f"- {note}")
@@ -302,7 +313,56 @@ def _build_report(
     return report
 
 
-def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
+def _bound_errors(w, report: Report, above: pd.DataFrame) -> None:
+    """The error section at the top: every run and reference front above its problem's
+    certified bound, and the report's error line."""
+    table = violations_table(above)
+    fronts = int((above["run"] < 0).sum())
+    runs = len(above) - fronts
+    what = " and ".join(
+        part
+        for part in (
+            f"{runs} run(s)" if runs else "",
+            f"{fronts} reference front(s)" if fronts else "",
+        )
+        if part
+    )
+    w(
+        "## Errors: hypervolume above the certified bound",
+        "",
+        f"**{what} have a hypervolume above their problem's hv_upper, a proven upper bound "
+        "of the hypervolume any feasible point set can reach: the bound or the front is "
+        "wrong. The rest of the report is written as usual; read these problems' numbers "
+        "with that in mind.**",
+        "",
+    )
+    w.table(report, table, heading="###")
+    report.errors.append(
+        f"{what} above the certified bound hv_upper: listed at the top of "
+        f"{report.path} and in {table.files['csv']}"
+    )
+
+
+def _bounds_lines(datas: dict[str, ScenarioData], above: pd.DataFrame) -> list[str]:
+    """The overview's line on the problems' certified bounds (none when no problem has one)."""
+    bounded = [label for label, data in datas.items() if data.hv_upper is not None]
+    if not bounded:
+        return []
+    others = " (the others: no bound)" if len(bounded) < len(datas) else ""
+    state = (
+        "every successful run and every reference front lies at or below its bound"
+        if above.empty
+        else f"**{len(above)} hypervolume(s) lie above it (see the errors at the top)**"
+    )
+    return [
+        f"- Certified bounds: {len(bounded)} of {len(datas)} problems state hv_upper, a "
+        "proven upper bound of the hypervolume any feasible point set reaches at their "
+        f"reference point{others}; {state}. Each run's HV ratio to hv_upper "
+        "is in its problem's summary and in the table of HV ratios across scenarios."
+    ]
+
+
+def _overview(w, results, algorithms, problems, baseline, alpha, bounds=()) -> None:
     study = results.study
     runs = results.runs
     counts = runs["status"].value_counts()
@@ -333,6 +393,8 @@ def _overview(w, results, algorithms, problems, baseline, alpha) -> None:
             f"- Reference front: {provider} ({_provider_text(provider)}); "
             "IGD+ and the HV ratio of each run are measured against it"
         )
+    for line in bounds:
+        w(line)
     w(
         f"- Baseline of the tests: {baseline}; significance level {alpha:g}, Holm-corrected "
         "over each family of comparisons"

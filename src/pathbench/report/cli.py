@@ -72,7 +72,9 @@ def add_report_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def report_command(args: argparse.Namespace) -> int:
-    """Build the report of a study's results folder; 0 on success."""
+    """Build the report of a study's results folder; 0 on success, 1 when it cannot be
+    built or when it lists an error (a hypervolume above its problem's certified bound:
+    everything is written all the same)."""
     from ..errors import PathbenchError
     from .build import build_report
 
@@ -126,7 +128,9 @@ def report_command(args: argparse.Namespace) -> int:
     print(f"  {len(report.figures)} figures (PNG and SVG) in {out / 'figures'}")
     for note in report.notes:
         print(f"  note: {note}")
-    return 0
+    for error in report.errors:  # everything is written; the report holds an error
+        print(f"error: {error}", file=sys.stderr)
+    return 1 if report.errors else 0
 
 
 def add_show_arguments(parser: argparse.ArgumentParser) -> None:

@@ -27,6 +27,10 @@ __all__ = [
     "algorithm_labels",
     "problem_labels",
     "reference_provider",
+    "hv_upper_of",
+    "BOUND_RATIO",
+    "BOUND_LABEL",
+    "BOUND_TOLERANCE",
     "Variants",
     "algorithm_variants",
     "problem_variants",
@@ -111,6 +115,31 @@ def reference_point(results: ReportResults) -> list[float] | None:
     """The study's hypervolume reference point, if it declares one."""
     ref = (results.study.indicators.get("hv") or {}).get("ref")
     return [float(v) for v in ref] if ref is not None else None
+
+
+#: The per-run indicator the report derives from a problem's certified bound: the run's
+#: hypervolume over ``hv_upper`` (:func:`hv_upper_of`), and its display name.
+BOUND_RATIO = "hv_upper_ratio"
+BOUND_LABEL = "HV ratio to hv_upper"
+#: How far above ``hv_upper`` (relative) a hypervolume may lie before it is an error.
+BOUND_TOLERANCE = 1e-9
+
+
+def hv_upper_of(results: ReportResults, label: str) -> float | None:
+    """The certified bound of problem ``label``: ``hv_upper`` of its reference
+    configuration, a proven upper bound of the hypervolume any feasible point set can reach
+    at the problem's reference point, when the problem's provider states one; else None
+    (and for a store written before the bound was recorded)."""
+    for entry in getattr(results.study, "problems", ()):
+        if entry.label != label:
+            continue
+        reference = getattr(entry, "reference", None) or {}
+        value = reference.get("hv_upper") if isinstance(reference, Mapping) else None
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if np.isfinite(value) and value > 0:
+                return float(value)
+        return None
+    return None
 
 
 def reference_provider(results: ReportResults) -> str | None:
@@ -382,6 +411,11 @@ class ScenarioData:
     @cached_property
     def reference_provider(self) -> str | None:
         return reference_provider(self.results)
+
+    @cached_property
+    def hv_upper(self) -> float | None:
+        """The problem's certified bound of the hypervolume (:func:`hv_upper_of`), or None."""
+        return hv_upper_of(self.results, self.label)
 
     @property
     def ref_text(self) -> str:

@@ -16,7 +16,7 @@ import pandas as pd
 from .. import indicators, stats
 from . import runtime
 from . import suite_figures as sfig
-from .data import ScenarioData, problem_variants
+from .data import BOUND_RATIO, ScenarioData, problem_variants
 from .formats import DASH, Table, fmt
 from .tables import DIRECTIONS, REFERENCE_INDICATORS, _slug, present_indicators
 
@@ -347,6 +347,8 @@ def common_budget_column(summary: Table, data: ScenarioData, curves=None) -> Non
                 out.append(value)
             elif row.indicator == "hv_ratio" and reference_hv > 0:
                 out.append(value / reference_hv)
+            elif row.indicator == BOUND_RATIO and data.hv_upper is not None:
+                out.append(value / data.hv_upper)
             else:
                 out.append(np.nan)
         return out
@@ -361,7 +363,7 @@ def common_budget_column(summary: Table, data: ScenarioData, curves=None) -> Non
     # An algorithm whose every run timed out holds no front at any budget: said, not blank.
     stopped = {a for a in data.algorithms if data.n_ok(a) == 0 and data.n_timeouts(a)}
 
-    hv_rows = frame["indicator"].isin(["hv", "hv_ratio"]).to_numpy()
+    hv_rows = frame["indicator"].isin(["hv", "hv_ratio", BOUND_RATIO]).to_numpy()
 
     def cells(values) -> list[str]:
         return [
@@ -371,7 +373,7 @@ def common_budget_column(summary: Table, data: ScenarioData, curves=None) -> Non
 
     display["HV at the common CPU time"] = cells(frame["at_common_cpu"])
     display["HV at the common evaluations"] = cells(frame["at_common_evals"])
-    ratio = " (and HV ratio)" if (frame["indicator"] == "hv_ratio").any() else ""
+    ratio = " (and HV ratio)" if frame["indicator"].isin(["hv_ratio", BOUND_RATIO]).any() else ""
     budgets = "; ".join(
         f"{fmt(b, 6)} {unit} ({', '.join(sorted({c.algorithm for c in by_unit[unit]}))})"
         for unit, b in eval_budget.items()

@@ -16,7 +16,16 @@ from scipy import stats as sps
 
 from .. import indicators, stats
 from ..warmstart import is_warm
-from .data import ScenarioData, Variants, error_summary, grid_text, problem_labels
+from .data import (
+    BOUND_LABEL,
+    BOUND_RATIO,
+    ScenarioData,
+    Variants,
+    error_summary,
+    grid_text,
+    hv_upper_of,
+    problem_labels,
+)
 from .formats import DASH, Table, fmt
 
 __all__ = [
@@ -98,11 +107,18 @@ def summary_indicators(tidy: pd.DataFrame, table=None) -> dict[str, str]:
         for name, info in table.items()
         if info.compute is not None and (not info.needs_reference_front or name in have)
     }
+    derived = {BOUND_RATIO: BOUND_LABEL}  # what the report derives, by its display name
     out |= {
-        name: name
+        name: derived.get(name, name)
         for name in pd.unique(tidy["indicator"])
         if name not in out and name not in RUN_MEASURES and name in have
     }
+    if BOUND_RATIO in out:  # beside the HV ratio to the reference (else the hypervolume)
+        after = "hv_ratio" if "hv_ratio" in out else "hv"
+        label = out.pop(BOUND_RATIO)
+        items = list(out.items())
+        at = next((i + 1 for i, (n, _) in enumerate(items) if n == after), len(items))
+        out = dict(items[:at] + [(BOUND_RATIO, label)] + items[at:])
     present = set(pd.unique(tidy["indicator"]))
     return out | {
         name: label
@@ -321,7 +337,7 @@ def single_runs(data: ScenarioData) -> set[str]:
 
 
 #: Directions of the recorded quantities that are not registered indicators.
-DIRECTIONS = {"n_evals": False, "wall_time": False, "cpu_time": False}
+DIRECTIONS = {"n_evals": False, "wall_time": False, "cpu_time": False, BOUND_RATIO: True}
 
 
 def _higher(indicator: str) -> bool:
@@ -454,6 +470,17 @@ def summary_table(
         if "hv_ratio" in shown or "igd_plus" in shown
         else ""
     )
+    if data.hv_upper is not None:
+        reference += (
+            f" {BOUND_LABEL}: the run's hypervolume over hv_upper = {fmt(data.hv_upper, 10)}, "
+            "a proven upper bound of the hypervolume any feasible point set reaches at this "
+            "problem's reference point (no run can pass 1)."
+        )
+    elif any(hv_upper_of(data.results, p) is not None for p in problem_labels(data.results)):
+        reference += (
+            f" {BOUND_LABEL}: no bound (this problem's reference provider states no "
+            "upper bound of the hypervolume)."
+        )
     table = Table(
         name=f"{_slug(data.label)}-summary",
         title=f"{data.label}: indicators per algorithm, tested against {baseline}",
