@@ -259,6 +259,8 @@ def test_a_store_without_bounds_reads_as_no_bound_and_resumes(study, tmp_path):
             "SELECT config FROM reference_problems WHERE problem = ?", (MEMBERS[0],)
         ).fetchone()[0]
     assert "hv_upper" in json.loads(config)
+    resumed = build_report(load_results(copy), tmp_path / "resumed", figures=False)
+    assert "Certified bounds: 4 of 5 problems" in resumed.path.read_text(encoding="utf-8")
 
 
 @pytest.mark.parametrize(
@@ -273,6 +275,28 @@ def test_a_store_without_bounds_reads_as_no_bound_and_resumes(study, tmp_path):
 )
 def test_a_bound_that_cannot_be_one_is_refused(value, reason):
     assert reason in member_bound_problem({"hv_upper": value})
+
+
+def test_a_suite_whose_member_states_a_bad_bound_is_refused_with_one_reason():
+    from pathbench.errors import Reasons
+    from pathbench.study.spec.problems import suite_entries
+
+    member = get_registry(ROOT).suite("pathbench-v4").members(["danger"], ["waypoints"])[0]
+
+    class Suite:
+        def members(self, classes=None, encodings=None, *, where=""):
+            return [{**member, "hv_upper": -2.0}]
+
+    class Registry:
+        def suite(self, name):
+            return Suite()
+
+    reasons = Reasons("study.toml")
+    entries, _ = suite_entries({"suite": "bounded"}, Registry(), reasons)
+    assert entries == [] and len(reasons) == 1
+    one_clear_line(
+        reasons[0], "study.toml: problems.suite", member["label"], "hv_upper", "-2.0", only=True
+    )
 
 
 def test_a_member_without_a_bound_or_with_a_number_passes():

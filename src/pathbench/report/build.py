@@ -202,7 +202,10 @@ def build_report(
     (:data:`PER_PROBLEM_KINDS`); ``per_problem_figures`` True draws those for every problem
     too, False never (default: by the number of problems). ``report.html`` is written beside
     ``report.md`` (its path in ``Report.html``). The top of the report says
-    which (problem, algorithm) cells have runs missing or failed.
+    which (problem, algorithm) cells have runs missing or failed, and lists every
+    successful run and reference front whose hypervolume is above its problem's certified
+    bound ``hv_upper`` (see :mod:`pathbench.report.bounds`), an error also kept in
+    ``Report.errors``.
     """
     with gc_paused():  # see pathbench.report.writing
         return _build_report(
