@@ -124,8 +124,20 @@ def shortcut(path, free: SegmentTest, allowance: int) -> tuple[np.ndarray, int]:
     return path[kept], tests
 
 
+#: Under a stop rule, :func:`best_subsequence` tests its pairs in batches of this many,
+#: asking the rule before each (a batch on a fine lines grid is a few hundredths of a
+#: second here).
+PAIR_BATCH = 256
+
+
 def best_subsequence(
-    path, free: SegmentTest, *, max_edges: int | None = None, forward=None, allowance=None
+    path,
+    free: SegmentTest,
+    *,
+    max_edges: int | None = None,
+    forward=None,
+    allowance=None,
+    stop: Callable[[], bool] | None = None,
 ) -> tuple[np.ndarray | None, int]:
     """The shortest sub-polyline of a free polyline with at most ``max_edges`` edges.
 
@@ -142,6 +154,14 @@ def best_subsequence(
     ``(path, tests)``, or ``(None, tests)`` when no sub-polyline fits;
     with ``allowance`` below the number of pairs to test, nothing is
     tested and the input is judged on its own edges.
+
+    With ``stop`` (a predicate, True once the time for the search is spent)
+    the pairs that ``forward`` allows are tested, shortest spans first, in
+    batches of :data:`PAIR_BATCH`, ``stop()`` asked before each; once it says
+    so the rest count as blocked, and the programme runs on the pairs tested
+    (its path is as feasible, perhaps longer, or None). When it never says so,
+    the result is the one without ``stop``: the same pairs end up free. The
+    pairs left out by ``forward`` are not tested (nor counted) then.
     """
     path = np.asarray(path, dtype=float).reshape(-1, 2)
     v = len(path)
@@ -152,7 +172,9 @@ def best_subsequence(
     ok[idx, idx + 1] = True
     i, j = np.triu_indices(v, k=2)
     tests = 0
-    if len(i) and (allowance is None or len(i) <= allowance):
+    if stop is not None:
+        tests = _test_until(path, free, i, j, keys, ok, allowance, stop)
+    elif len(i) and (allowance is None or len(i) <= allowance):
         ok[i, j] = np.asarray(free(path[i], path[j]), dtype=bool)
         tests = len(i)
     if keys is not None:
@@ -177,6 +199,25 @@ def best_subsequence(
         order.append(int(came[h, order[-1]]))
         h -= 1
     return path[order[::-1]], tests
+
+
+def _test_until(path, free, i, j, keys, ok, allowance, stop) -> int:
+    """The pairs ``(i, j)`` tested into ``ok`` in batches until ``stop()``; the tests made."""
+    if keys is not None:
+        ahead = keys[j] > keys[i]
+        i, j = i[ahead], j[ahead]
+    if allowance is not None and len(i) > allowance:
+        return 0
+    order = np.argsort(j - i, kind="stable")
+    i, j = i[order], j[order]
+    tests = 0
+    for lo in range(0, len(i), PAIR_BATCH):
+        if stop():
+            break
+        a, b = i[lo : lo + PAIR_BATCH], j[lo : lo + PAIR_BATCH]
+        ok[a, b] = np.asarray(free(path[a], path[b]), dtype=bool)
+        tests += len(a)
+    return tests
 
 
 class RasterScreen:

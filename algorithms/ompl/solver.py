@@ -34,6 +34,10 @@ child process is charged), 90% of it for the planner (on the CPU clock of the
 process that runs it); the path's shortening gets a tenth of the planner's
 checks on top, as under checks. A solve starts only while seconds are left, so
 a run overruns S by at most one solve; the caps not reached are not solved.
+The fitting of a path through points added on its edges (``_fit``, thousands
+of pair tests, seconds on a fine lines grid) reads the clock between batches
+of pairs: it keeps to what is left of its solve's share of the seconds (while
+the front is empty, of the run's), and fits over the pairs tested by then.
 The extended-solve rule below holds in seconds as it does in checks. FMT*
 and BIT* size their samples on the checks the share would hold at the run's
 pace so far (:data:`CHECKS_PER_SECOND` before the first solve). The default budget is
@@ -413,8 +417,14 @@ class OmplAlgorithm(Algorithm):
                 share = min(checks_left, max(share, math.ceil(used / PLANNER_SHARE)))
                 record["extended"] = True
             path = None
+            fit_stop = None
+            if seconds is not None:
+                # The fit keeps to what is left of the solve's share of the seconds; while
+                # the front is empty, to what is left of the run's (as an extended solve).
+                until = seconds - time_left + time_share if found_F else seconds
+                fit_stop = _clock_past(problem, until)
             if result.path is not None:
-                path, tests = _fit(result.path, space.free, view, share - used)
+                path, tests = _fit(result.path, space.free, view, share - used, fit_stop)
                 used += tests
             if path is not None:
                 record["vertices"] = len(path)
@@ -452,7 +462,9 @@ class OmplAlgorithm(Algorithm):
         )
 
 
-def _fit(path, free, view: WorldView, allowance: int) -> tuple[np.ndarray | None, int]:
+def _fit(
+    path, free, view: WorldView, allowance: int, stop: Callable[[], bool] | None = None
+) -> tuple[np.ndarray | None, int]:
     """A planner's path made as short as its own vertices allow and fitted to the encoding.
 
     First, charged to the budget: the shortest sub-polyline of the planner's
@@ -470,6 +482,12 @@ def _fit(path, free, view: WorldView, allowance: int) -> tuple[np.ndarray | None
     every :data:`FIT_SPACING` of the map's size (at most
     :data:`FIT_VERTICES` vertices), which may turn at points along its
     edges. Returns ``(path or None, tests charged)``.
+
+    ``stop`` (under a seconds budget: True once the fit's time is spent)
+    bounds that search over the added points, which is up to 12,720 pair
+    tests, seconds on a fine lines grid: its pairs are tested in batches
+    while ``stop()`` is False (``best_subsequence``), and the fit is the best
+    over the pairs tested (or None).
     """
     keys = view.forward
     raw = path
@@ -489,9 +507,18 @@ def _fit(path, free, view: WorldView, allowance: int) -> tuple[np.ndarray | None
         spacing = FIT_SPACING * max(xmax - xmin, ymax - ymin)
         dense = densify(raw, spacing, FIT_VERTICES)
         fitted, _ = best_subsequence(
-            dense, free, max_edges=view.max_edges, forward=None if keys is None else keys(dense)
+            dense,
+            free,
+            max_edges=view.max_edges,
+            forward=None if keys is None else keys(dense),
+            stop=stop,
         )
     return fitted, tests + more
+
+
+def _clock_past(problem, until: float) -> Callable[[], bool]:
+    """Whether the run's CPU seconds (``problem.cpu_time()``) have reached ``until``."""
+    return lambda: problem.cpu_time() >= until
 
 
 def _front(X_list, F_list, n_var) -> tuple[np.ndarray, np.ndarray]:
