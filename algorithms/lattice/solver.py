@@ -8,7 +8,7 @@ from pathbench import Algorithm, Generation, RunResult
 from pathbench.dominance import non_dominated
 from pathbench.params import AnyOf, Boolean, Integer, Options
 
-from .sweep import pareto_sweep
+from .sweep import Stopped, pareto_sweep
 from .tables import covers_every_row, lattice_values, path_model, segment_tables
 
 __all__ = ["LatticeSolver"]
@@ -47,11 +47,16 @@ class LatticeSolver(Algorithm):
 
     Under a seconds budget it refines: the lattices of 3, 5, 9, 17, ...
     (``2 m - 1`` after ``m``) levels below ``levels``, then ``levels``, each
-    solved exactly (one generation each) while CPU seconds are left, so a
-    run stops between lattices (overrunning by at most one) and returns the
-    non-dominated union of the fronts it solved, exact for the finest lattice
-    reached (``info["levels"]``). With ``levels = "rows"`` there is one
-    lattice, solved whatever the budget.
+    solved exactly (one generation each) while CPU seconds are left, and
+    returns the non-dominated union of the fronts it solved, exact for the
+    finest lattice reached (``info["levels"]``) unless that lattice's sweep was
+    cut short (``info["stopped"]``, below). The clock is read
+    column by column inside a lattice too (its tables, its sorting, each
+    programme of its sweep), so a run stops within one column's work of its
+    seconds: a lattice stopped while built adds nothing, one stopped inside
+    its sweep adds the front points found before (its most dangerous ones),
+    and the run ends there. With ``levels = "rows"``
+    there is one lattice, solved whatever the budget.
     """
 
     name = "lattice"
@@ -76,10 +81,17 @@ class LatticeSolver(Algorithm):
         history: list[Generation] = []
         Xs, Fs = [np.empty((0, problem.n_var))], [np.empty((0, 2))]
         info: dict = {}
+        stop = None
+        if budget.seconds is not None and self.levels != "rows":
+            stop = lambda: bool(budget.exhausted(problem))  # noqa: E731
         for index, levels in enumerate(self._refinements(budget)):
             if index and budget.exhausted(problem):
                 break
-            X, F, info = self._solve(problem, model, levels, budget)
+            try:
+                X, F, lattice_info = self._solve(problem, model, levels, budget, stop)
+            except Stopped:  # stopped while the lattice was built: it adds nothing
+                break
+            info = lattice_info
             Xs.append(X)
             Fs.append(F)
             X, F = _union(np.concatenate(Xs), np.concatenate(Fs))
@@ -105,12 +117,14 @@ class LatticeSolver(Algorithm):
             levels = 2 * levels - 1
         return [*out, self.levels]
 
-    def _solve(self, problem, model, levels, budget):
-        """The exact front of the lattice of ``levels`` ordinates: ``(X, F, info)``."""
+    def _solve(self, problem, model, levels, budget, stop=None):
+        """The exact front of the lattice of ``levels`` ordinates: ``(X, F, info)``; with
+        ``stop``, its first points only when the sweep was stopped (:class:`Stopped` when
+        stopped before)."""
         values = lattice_values(model, levels, rows=self.rows)
-        tables = segment_tables(model, values)
+        tables = segment_tables(model, values, stop)
         scale = max(1.0, float(model.length))
-        front = pareto_sweep(tables, tol=1e-12 * scale)
+        front = pareto_sweep(tables, tol=1e-12 * scale, stop=stop)
         X = tables.values[front.indices]
         F = np.column_stack([front.length, front.danger])
         affordable = budget.evaluations is None or budget.evaluations >= len(X)
@@ -132,6 +146,8 @@ class LatticeSolver(Algorithm):
             "front_size": len(F),
             "verified": bool(affordable),
         }
+        if front.stopped:
+            info["stopped"] = True
         return X, F, info
 
 

@@ -16,13 +16,14 @@ summed in another order; two lengths within ``tol`` count as tied.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from .tables import SegmentTables
+from .tables import SegmentTables, Stopped, check
 
-__all__ = ["CappedLattice", "LatticeFront", "shortest_under_cap", "pareto_sweep"]
+__all__ = ["CappedLattice", "LatticeFront", "Stopped", "shortest_under_cap", "pareto_sweep"]
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,9 @@ class LatticeFront:
     length: np.ndarray
     danger: np.ndarray
     sweeps: int
+    #: The sweep was stopped (its stop rule) before its last programme: the points are
+    #: front points, the most dangerous ones, but the front may go on below them.
+    stopped: bool = False
 
 
 def _relax(best_len, best_bot, seg_len, seg_danger, tol):
@@ -71,16 +75,27 @@ class CappedLattice:
     The masked lengths are kept per column and only the segments newly over
     the cap are masked at each lowering, so across a whole sweep every
     segment is masked once.
+
+    ``stop`` (a predicate, True once the time is spent) is asked column by
+    column while the lattice is built, lowered or searched; once it says so,
+    :class:`Stopped` is raised. Without it the work is the same, in one go.
     """
 
-    def __init__(self, tables: SegmentTables):
+    def __init__(self, tables: SegmentTables, stop: Callable[[], bool] | None = None):
         self.tables = tables
+        self.stop = stop
         self.first = tables.first_length.copy()
         self.last = tables.last_length[:, None].copy()
         self.inner = tables.inner_length.copy()
         inner_danger = tables.inner_danger.reshape(len(self.inner), tables.levels**2)
         # Per column, flat indices of its segments by decreasing danger (blocked first).
-        self._order = np.argsort(-inner_danger, axis=1, kind="stable")
+        if stop is None:
+            self._order = np.argsort(-inner_danger, axis=1, kind="stable")
+        else:  # the same sort, a column at a time
+            self._order = np.empty(inner_danger.shape, dtype=np.intp)
+            for c in range(len(inner_danger)):
+                check(stop)
+                self._order[c] = np.argsort(-inner_danger[c], kind="stable")
         self._negated = -np.take_along_axis(inner_danger, self._order, axis=1)  # ascending
         self._masked = np.zeros(len(self.inner), dtype=np.intp)
         self.cap = np.inf
@@ -96,6 +111,7 @@ class CappedLattice:
         self.last[t.last_danger > cap, 0] = np.inf
         flat = self.inner.reshape(len(self.inner), t.levels**2)
         for c in range(len(flat)):
+            check(self.stop)
             over = int(np.searchsorted(self._negated[c], -cap, side="left"))
             if over > self._masked[c]:
                 flat[c, self._order[c, self._masked[c] : over]] = np.inf
@@ -110,6 +126,7 @@ class CappedLattice:
         best_len, best_bot = self.first, t.first_danger
         tight = []
         for c in range(len(self.inner)):
+            check(self.stop)
             best_len, best_bot, edges = _relax(
                 best_len, best_bot, self.inner[c], t.inner_danger[c], tol
             )
@@ -135,17 +152,29 @@ def shortest_under_cap(tables: SegmentTables, tau: float, tol: float):
     return lattice.shortest(tol)
 
 
-def pareto_sweep(tables: SegmentTables, tol: float) -> LatticeFront:
-    """The exact Pareto front of (length, danger) over the feasible lattice paths."""
+def pareto_sweep(
+    tables: SegmentTables, tol: float, stop: Callable[[], bool] | None = None
+) -> LatticeFront:
+    """The exact Pareto front of (length, danger) over the feasible lattice paths.
+
+    With ``stop`` (see :class:`CappedLattice`), a sweep stopped inside a
+    programme returns the points found before it (``stopped`` True); one
+    stopped while the lattice is built raises :class:`Stopped`.
+    """
     thresholds = tables.thresholds()
     found_indices, lengths, dangers = [], [], []
     sweeps = 0
     position = len(thresholds) - 1
-    lattice = CappedLattice(tables)
+    lattice = CappedLattice(tables, stop)
+    stopped = False
     while position >= 0:
         sweeps += 1
-        lattice.lower(thresholds[position])
-        best = lattice.shortest(tol)
+        try:
+            lattice.lower(thresholds[position])
+            best = lattice.shortest(tol)
+        except Stopped:
+            stopped = True
+            break
         if best is None:
             break
         indices, length, danger = best
@@ -155,11 +184,13 @@ def pareto_sweep(tables: SegmentTables, tol: float) -> LatticeFront:
         position = int(np.searchsorted(thresholds, danger, side="left")) - 1
     m = tables.n_lines
     if not lengths:
-        return LatticeFront(np.empty((0, m), dtype=np.intp), np.empty(0), np.empty(0), sweeps)
+        return LatticeFront(
+            np.empty((0, m), dtype=np.intp), np.empty(0), np.empty(0), sweeps, stopped
+        )
     length = np.array(lengths)
     danger = np.array(dangers)
     # A point is dropped when a later (less dangerous) point is no longer, up to tol.
     later_shortest = np.minimum.accumulate(length[::-1])[::-1]
     keep = np.ones(len(length), dtype=bool)
     keep[:-1] = length[:-1] < later_shortest[1:] - tol
-    return LatticeFront(np.array(found_indices)[keep], length[keep], danger[keep], sweeps)
+    return LatticeFront(np.array(found_indices)[keep], length[keep], danger[keep], sweeps, stopped)

@@ -10,6 +10,7 @@ problem's own :meth:`segment_quantities`, so they are the model's.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,12 +19,24 @@ from pathbench import CountingProblem, ValidationError
 
 __all__ = [
     "SegmentTables",
+    "Stopped",
+    "check",
     "covers_every_row",
     "lattice_values",
     "path_model",
     "row_midpoints",
     "segment_tables",
 ]
+
+
+class Stopped(Exception):  # noqa: N818 - a signal, not an error
+    """A lattice's work was stopped by its stop rule (a seconds budget spent)."""
+
+
+def check(stop: Callable[[], bool] | None) -> None:
+    """Raise :class:`Stopped` when ``stop`` is given and says the time is spent."""
+    if stop is not None and stop():
+        raise Stopped
 
 
 @dataclass(frozen=True)
@@ -128,11 +141,14 @@ def covers_every_row(model, values: np.ndarray) -> bool:
     return bool(np.unique(model.rows_of(values)).size == model.n_rows)
 
 
-def segment_tables(model, levels: int | np.ndarray) -> SegmentTables:
+def segment_tables(
+    model, levels: int | np.ndarray, stop: Callable[[], bool] | None = None
+) -> SegmentTables:
     """The segment tables of a path-planning problem on a lattice.
 
     ``levels`` is a number of evenly spaced ordinates from ``y_low`` to ``y_up``,
-    or the ordinates themselves (ascending).
+    or the ordinates themselves (ascending). ``stop`` is asked before each
+    column's table (:class:`Stopped` is raised once it says the time is spent).
     """
     low, up = model.y_bounds
     if np.ndim(levels) == 0:
@@ -145,6 +161,7 @@ def segment_tables(model, levels: int | np.ndarray) -> SegmentTables:
     inner_length = np.empty((m - 1, len(values), len(values)))
     inner_danger = np.empty((m - 1, len(values), len(values)))
     for c in range(1, m):  # one vectorised table per column
+        check(stop)
         inner_length[c - 1], inner_danger[c - 1] = _with_blocked(
             *model.segment_quantities(c, values[:, None], values[None, :])
         )
