@@ -110,7 +110,7 @@ def test_a_sweep_stopped_early_keeps_both_ends_of_the_front():
 
     def stop() -> bool:
         asked.append(1)
-        return len(asked) >= 2  # asked before the 2nd and 3rd caps: two caps are visited
+        return len(asked) >= 3  # asked before each cap: two caps are visited
 
     early = sweep.free_path_front(world, levels=12, sides=32, stop=stop)
     assert early.info["stopped"] and early.info["caps_visited"] == 2
@@ -134,11 +134,12 @@ def test_a_seconds_budget_stops_the_sweep_between_caps():
     assert roomy.info["caps_visited"] == roomy.info["caps"]
     ref = instance.hv_ref
     assert hypervolume(roomy.F, ref) >= hypervolume(full.F, ref) * (1 - 1e-12)
-    # Spent before the second cap: only the first (no cap: the shortest path) is visited.
+    # Spent before the first cap: none is visited (the stop is asked before each, the first
+    # included), and the run returns an empty front.
     spent = solver.run(problem, seed=0, budget=Budget(seconds=1e-9))
     assert spent.info["passes"] == 1
-    assert spent.info["stopped"] and spent.info["caps_visited"] == 1
-    assert len(spent.F) == 1 and spent.F[0, 0] == pytest.approx(full.F[0, 0], rel=1e-9)
+    assert spent.info["stopped"] and spent.info["caps_visited"] == 0
+    assert len(spent.F) == 0
 
 
 # Hypervolumes at each instance's reference point of danger-sweep (levels 8, sides 16: the suite

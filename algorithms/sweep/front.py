@@ -154,8 +154,8 @@ def sweep(
     and bounds; the discs need no check, the danger is evaluated exactly).
     ``sources`` is ``(positions (K, 2), d_min (K,), d_max (K,))``. The caps
     are visited in :func:`anytime_order`; ``stop()``, when given, is asked
-    before each cap after the first, and a True ends the sweep there (the
-    front of the caps visited is returned; ``info["stopped"]`` says so).
+    before each cap, and a True ends the sweep there (the front of the caps
+    visited, perhaps none, is returned; ``info["stopped"]`` says so).
     ``planned`` caches the planner's paths by discs: given, it is read and
     filled, so that sweeps of one run sharing caps plan each only once.
     """
@@ -172,7 +172,7 @@ def sweep(
     visited = 0
     stopped = False
     for index in anytime_order(len(caps)):
-        if visited and stop is not None and stop():
+        if stop is not None and stop():
             stopped = True
             break
         visited += 1

@@ -278,7 +278,7 @@ SLACK = 1e-6
 JOIN_TOLERANCE = 1e-6
 
 
-def lines_candidates(problem, X, caps) -> np.ndarray:
+def lines_candidates(problem, X, caps, stop=None) -> np.ndarray:
     """Polished lines paths from the planned paths ``X`` (planned under ``caps``); feasible only.
 
     The caps are visited from the most cautious up. A planned path joins at
@@ -293,6 +293,10 @@ def lines_candidates(problem, X, caps) -> np.ndarray:
     that ended clear of its cap (all clearance constraints slack) is carried
     on without polishing again, as a higher cap leaves it optimal. No
     evaluation of the problem is made; the result is deduplicated.
+
+    ``stop`` (a predicate, True once the time is spent), when given, is asked
+    before each polishing; once it says so the caps polished to the end are
+    returned (the cap being polished adds nothing).
     """
     caps = np.asarray(caps, dtype=float)
     if len(caps) == 0:
@@ -314,6 +318,7 @@ def lines_candidates(problem, X, caps) -> np.ndarray:
     carried: list[np.ndarray] = []
     settled: list[bool] = []  # polished under an earlier cap without touching it
     out = []
+    stopped = False
     for k, tau in enumerate(grid):
         results = []
         starts = [*zip(carried, settled, strict=True), *((y, False) for y in X[joins == k])]
@@ -321,12 +326,17 @@ def lines_candidates(problem, X, caps) -> np.ndarray:
             if done:  # a local optimum the cap never constrained: a higher cap keeps it
                 results.append((y0, True))
                 continue
+            if stop is not None and stop():
+                stopped = True
+                break
             with one_blas_thread():
                 y = polish_lines(problem, y0, float(tau))
             if y is None or not lines_feasible(problem, y):
                 results.append((y0, False))
             else:
                 results.append((y, lines_danger(problem, y) < float(tau) - SLACK))
+        if stopped:
+            break
         results.sort(key=lambda r: length(r[0]))
         carried, settled = [], []
         for y, done in results:
@@ -337,4 +347,6 @@ def lines_candidates(problem, X, caps) -> np.ndarray:
                 break
         if carried:
             out.append(carried[0])
+    if not out:
+        return np.empty((0, X.shape[1]))
     return np.unique(np.asarray(out), axis=0)

@@ -20,7 +20,7 @@ from .lines import (
     rounding_depth,
 )
 from .simplify import disc_free, reduce_vertices
-from .visibility import VisibilityGraph, circumscribed_polygons
+from .visibility import Stopped, VisibilityGraph, circumscribed_polygons
 from .worlds import free_path_front, plain_world
 
 __all__ = ["DangerSweep"]
@@ -98,8 +98,13 @@ class DangerSweep(Algorithm):
     each pass bisects every gap of the one before, so it plans only its new
     caps), and within a pass the caps are visited from both ends, then by
     bisection (``front.anytime_order``), with the budget checked before each
-    cap: a run overruns its seconds by at most one cap's search (and the
-    evaluation, and on "lines" problems the polishing, of the pass it stopped).
+    cap, the first included. The building of the visibility graph (on a fine
+    "lines" grid, most of a second here) is stopped too, between batches of
+    node pairs, and on "lines" problems the polishing before each SLSQP
+    solve; a run stopped there returns what the passes before held (nothing,
+    if the graph was not built). So a run overruns its seconds by at most one
+    cap's search, one polishing solve or one batch of pairs, plus the
+    encoding and evaluation of the pass it stopped.
     """
 
     name = "danger-sweep"
@@ -149,16 +154,17 @@ class DangerSweep(Algorithm):
         )
 
     @staticmethod
-    def planning_graph(problem) -> VisibilityGraph | None:
+    def planning_graph(problem, stop=None) -> VisibilityGraph | None:
         """The visibility graph of the world the sweep plans in (None on a raster): built once
-        per run, shared by every cap (and, on "lines" problems, by both sweeps)."""
+        per run, shared by every cap (and, on "lines" problems, by both sweeps). ``stop``
+        makes its building stoppable (``VisibilityGraph``: :class:`Stopped` is raised)."""
         if _is_lines(problem):
             world = grid_world(problem)
         else:
             world = plain_world(problem.world)
             if world.raster is not None:
                 return None
-        return VisibilityGraph(world.start, world.target, world.bounds, world.polygons)
+        return VisibilityGraph(world.start, world.target, world.bounds, world.polygons, stop)
 
     def box_front(self, problem, graph: VisibilityGraph | None = None, stop=None, planned=None):
         """On a "lines" problem: the sweep with each disc replaced by its column boxes.
@@ -313,6 +319,18 @@ class DangerSweep(Algorithm):
         info = {**result.info, "front_size": len(F), "passes": len(history)}
         return RunResult(X=X, F=F, history=history, n_generations=len(history), info=info)
 
+    def _nothing(self, problem) -> RunResult:
+        """The result of a sweep stopped before its graph was built: no path, one generation."""
+        info = {"stopped": True, "caps_visited": 0, "free_front_size": 0, "front_size": 0}
+        generation = Generation(0, getattr(problem, "count", 0), np.empty((0, 2)), info)
+        return RunResult(
+            X=np.empty((0, problem.n_var)),
+            F=np.empty((0, 2)),
+            history=[generation],
+            n_generations=1,
+            info=info,
+        )
+
     def _sweep_once(self, problem, budget, callback=None, shared: dict | None = None):
         """One sweep at ``self.levels``; ``shared`` (kept by the caller across sweeps of one
         run) holds the planning graph and the planned paths of both sweeps."""
@@ -321,7 +339,10 @@ class DangerSweep(Algorithm):
         stop = self.stop_rule(problem, budget)
         shared = {} if shared is None else shared
         if "graph" not in shared:
-            shared["graph"] = self.planning_graph(inner)
+            try:
+                shared["graph"] = self.planning_graph(inner, stop)
+            except Stopped:  # the seconds were spent before the graph was built
+                return self._nothing(problem)
         graph = shared["graph"]
         front = self.free_front(inner, graph, stop, shared.setdefault("free", {}))
         X = np.empty((0, problem.n_var))
@@ -341,7 +362,7 @@ class DangerSweep(Algorithm):
                 Xb, okb = encode_lines(inner, boxed.paths)
                 X = np.vstack([X, Xb[okb]])
                 caps = np.concatenate([caps, boxed.caps[okb]])
-            X = lines_candidates(inner, X, caps)
+            X = lines_candidates(inner, X, caps, stop)
         candidates = len(X)
         if budget.evaluations is not None and budget.evaluations < len(X):
             pick = np.unique(np.linspace(0, len(X) - 1, budget.evaluations).round().astype(int))

@@ -22,6 +22,7 @@ without turning into the obstacle is allowed. Everything is vectorised over
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -30,6 +31,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 __all__ = [
+    "Stopped",
     "ANGLE_TOL",
     "circumscribed_polygons",
     "blocked_rings",
@@ -40,6 +42,14 @@ __all__ = [
 
 # Sine of the smallest angle told apart from zero by the orientation tests.
 ANGLE_TOL = 1e-10
+
+
+class Stopped(Exception):  # noqa: N818 - a signal, not an error
+    """The building of a :class:`VisibilityGraph` was stopped by its stop rule."""
+
+
+#: Pairs of nodes tested at a time while a graph is built under a stop rule.
+PAIR_BATCH = 20_000
 
 
 def circumscribed_polygons(centres, radii, sides: int) -> list[np.ndarray]:
@@ -410,9 +420,15 @@ class VisibilityGraph:
     obstacle touch along an edge or at a point, which the two regions' tests
     see apart (a segment may then pass between them): every path found is
     checked exactly by the caller.
+
+    ``stop`` (a predicate, True once the time is spent) makes the building
+    of the map's part stoppable: its node pairs are then tested in batches
+    of :data:`PAIR_BATCH`, ``stop()`` asked before each, and :class:`Stopped`
+    is raised once it says so. Every test is per pair, so a graph built to
+    the end is the one built without ``stop``.
     """
 
-    def __init__(self, start, target, bounds, polygons):
+    def __init__(self, start, target, bounds, polygons, stop: Callable[[], bool] | None = None):
         self.start = np.asarray(start, float).reshape(2)
         self.target = np.asarray(target, float).reshape(2)
         xmin, ymin, xmax, ymax = (float(v) for v in bounds)
@@ -437,17 +453,33 @@ class VisibilityGraph:
         self.core = _core(blocked, self.scale)
         n = len(self.nodes)
         i, j = np.triu_indices(n, k=1)
+        if stop is None:
+            self.edges = self._visible_pairs(i, j)
+        else:
+            parts = []
+            for lo in range(0, len(i), PAIR_BATCH):
+                if stop():
+                    raise Stopped
+                parts.append(self._visible_pairs(i[lo : lo + PAIR_BATCH], j[lo : lo + PAIR_BATCH]))
+            self.edges = (
+                np.concatenate([p[0] for p in parts] or [i[:0]]),
+                np.concatenate([p[1] for p in parts] or [j[:0]]),
+            )
+        lines = shapely.linestrings(
+            np.stack([self.nodes[self.edges[0]], self.nodes[self.edges[1]]], 1)
+        )
+        self.edge_tree = shapely.STRtree(np.asarray(lines).reshape(-1))
+
+    def _visible_pairs(self, i, j) -> tuple[np.ndarray, np.ndarray]:
+        """The node pairs ``(i, j)`` that are edges of the map's graph: distinct, tangent at
+        both ends and visible."""
         distinct = np.hypot(*(self.nodes[j] - self.nodes[i]).T) > 0
         i, j = i[distinct], j[distinct]
         keep = _tangent(self.nodes, self.is_vertex, self.prev, self.next, i, j)
         keep &= _tangent(self.nodes, self.is_vertex, self.prev, self.next, j, i)
         i, j = i[keep], j[keep]
-        visible = _visible(self.nodes[i], self.nodes[j], self.core, rings, self.index)
-        self.edges = (i[visible], j[visible])
-        lines = shapely.linestrings(
-            np.stack([self.nodes[self.edges[0]], self.nodes[self.edges[1]]], 1)
-        )
-        self.edge_tree = shapely.STRtree(np.asarray(lines).reshape(-1))
+        visible = _visible(self.nodes[i], self.nodes[j], self.core, self.rings, self.index)
+        return i[visible], j[visible]
 
     def shortest_path(self, extras=()) -> np.ndarray | None:
         """The shortest polyline from S to T avoiding the obstacles and the ``extras`` polygons'
