@@ -15,7 +15,13 @@ table gives, per algorithm, over all its runs:
 * the largest step (the CPU seconds of one generation, from the history),
   which bounds the overrun of an algorithm that checks its budget each step;
 * how many generations started once S was spent (0 for an algorithm that
-  honours the budget).
+  honours the budget);
+* the stated overrun (:data:`STATED_OVERRUN`, the promise that
+  ``benchmarks/results.md`` records and ``check_overruns.py`` holds a study's
+  runs to) and whether every run kept to it.
+
+An algorithm that does not apply to a member (the lattice on the waypoints
+encoding) is counted under "not applicable", not as a failure.
 
 CPU seconds are the run's own clock (``RunResult.cpu_time``: this process's
 CPU from the start of the run and that of the child processes it waited for),
@@ -34,6 +40,32 @@ from dataclasses import dataclass, field
 
 import pathbench
 from pathbench import Budget
+
+#: The most a run under ``Budget(seconds=S)`` may take past S, in CPU seconds, per
+#: registry name: the promise, measured by this benchmark on every member of the
+#: classes "paper" and "maps" of pathbench-v3 at S = 0.5 and 0.25 (the largest overrun
+#: seen there was 0.07 s; see benchmarks/results.md). Population algorithms stop
+#: between generations (a few milliseconds each on these problems); the OMPL planners,
+#: danger-sweep and the lattice read the clock inside their steps too.
+STATED_OVERRUN: dict[str, float] = {
+    "cmopso": 0.1,
+    "danger-sweep": 0.1,
+    "gde3": 0.1,
+    "lattice": 0.1,
+    "mopso-cd": 0.1,
+    "mpso": 0.1,
+    "nsga2": 0.1,
+    "ompl-aorrtc": 0.1,
+    "ompl-bitstar": 0.1,
+    "ompl-fmt": 0.1,
+    "ompl-informed-rrtstar": 0.1,
+    "ompl-rrtconnect": 0.1,
+    "ompl-rrtstar": 0.1,
+    "rvea": 0.1,
+    "sms-emoa": 0.1,
+    "spea2": 0.1,
+    "wmpso": 0.1,
+}
 
 SUITE = "pathbench-v3"
 CLASSES = ("paper", "maps")
@@ -70,6 +102,7 @@ class Overruns:
     late_starts: int = 0
     worst: str = ""
     failures: list[str] = field(default_factory=list)
+    not_applicable: int = 0
 
     def add(self, label: str, seconds: float, result) -> None:
         self.runs += 1
@@ -96,6 +129,9 @@ def measure(names, problems, budgets, n_seeds, progress) -> dict[str, Overruns]:
                     label = f"{member['label']}, S = {seconds:g}, seed {seed}"
                     try:
                         result = algorithm.run(problem, seed=seed, budget=Budget(seconds=seconds))
+                    except pathbench.ValidationError:  # the algorithm refuses this problem
+                        out[name].not_applicable += 1
+                        continue
                     except Exception as exc:  # recorded, and the others go on
                         out[name].failures.append(f"{label}: {type(exc).__name__}: {exc}")
                         continue
@@ -113,17 +149,23 @@ def markdown(result: dict[str, Overruns], problems, budgets, n_seeds, before, af
         f"Budget(seconds=S) for S in {', '.join(f'{s:g}' for s in budgets)} on {labels} "
         f"({SUITE}); {n_seeds} seed(s), one for a deterministic algorithm",
         "",
-        "| algorithm | runs | largest overrun | largest cpu / S | largest step "
-        "| steps started past S | worst run |",
-        "|---|---:|---:|---:|---:|---:|---|",
+        "| algorithm | runs | largest overrun | stated overrun | kept | largest cpu / S "
+        "| largest step | steps started past S | not applicable | worst run |",
+        "|---|---:|---:|---:|---|---:|---:|---:|---:|---|",
     ]
     for name, r in sorted(result.items()):
+        stated = STATED_OVERRUN.get(name)
+        promise = "none stated" if stated is None else f"{stated:.3f} s"
         if not r.runs:
-            lines.append(f"| {name} | 0 | — | — | — | — | {len(r.failures)} failed |")
+            lines.append(
+                f"| {name} | 0 | — | {promise} | — | — | — | — | {r.not_applicable} "
+                f"| {len(r.failures)} failed |"
+            )
             continue
+        kept = "—" if stated is None else ("yes" if r.overrun <= stated else "**no**")
         lines.append(
-            f"| {name} | {r.runs} | {r.overrun:+.3f} s | {r.ratio:.2f} | {r.step:.3f} s "
-            f"| {r.late_starts} | {r.worst} |"
+            f"| {name} | {r.runs} | {r.overrun:+.3f} s | {promise} | {kept} | {r.ratio:.2f} "
+            f"| {r.step:.3f} s | {r.late_starts} | {r.not_applicable} | {r.worst} |"
         )
     failures = [f for r in result.values() for f in r.failures]
     if failures:
