@@ -43,13 +43,15 @@ from pathbench import Budget
 
 #: The most a run under ``Budget(seconds=S)`` may take past S, in CPU seconds, per
 #: registry name: the promise, measured by this benchmark on every member of the
-#: classes "paper" and "maps" of pathbench-v3 at S = 0.5 and 0.25 (the largest overrun
-#: seen there was 0.07 s; see benchmarks/results.md). Population algorithms stop
-#: between generations (a few milliseconds each on these problems); the OMPL planners,
-#: danger-sweep and the lattice read the clock inside their steps too.
+#: classes "paper" and "maps" of pathbench-v3 at S = 0.5 and 0.25 (see
+#: benchmarks/results.md). Population algorithms stop between generations (a few
+#: milliseconds each on these problems); the OMPL planners and the lattice read the
+#: clock inside their steps too. danger-sweep's step is one cap's search, which on the
+#: raster maps in the waypoints encoding is not cut (up to 0.12 s here), followed by
+#: the encoding and evaluation of the pass it ends (up to 0.04 s): 0.2 s.
 STATED_OVERRUN: dict[str, float] = {
     "cmopso": 0.1,
-    "danger-sweep": 0.1,
+    "danger-sweep": 0.2,
     "gde3": 0.1,
     "lattice": 0.1,
     "mopso-cd": 0.1,

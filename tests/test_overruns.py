@@ -290,3 +290,36 @@ def test_the_checker_says_so_in_one_line_when_the_folder_is_no_study(tmp_path, c
     assert check.main([str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "no results.sqlite here" in err[0]
+
+
+def test_a_pass_reuses_the_reductions_of_the_passes_before(monkeypatch):
+    """Under a seconds budget each pass encodes its whole front again; the reductions to
+    k inner vertices (a search per path) are kept by cap and path, so a path reduced by
+    one pass is not reduced again by the next."""
+    problem = REGISTRY.load_problem("paper-exp1", encoding="waypoints")
+    world = problem.world
+    k = problem.k
+    # A free path with more inner vertices than k: the straight line S-T cut into pieces
+    # is not free here, so take the sweep's own shortest path and add points on its edges.
+    algorithm = REGISTRY.load_algorithm("danger-sweep", levels=2, sides=16)
+    front = algorithm.free_front(problem)
+    base = front.paths[0]
+    path = geometry.densify(base, 1e-3, k + 12)
+    assert len(path) - 2 > k and world.exact_feasible(path[None])[0]
+    calls = []
+    reduce = sweep_solver.reduce_vertices
+
+    def counting(*args, **kwargs):
+        calls.append(1)
+        return reduce(*args, **kwargs)
+
+    monkeypatch.setattr(sweep_solver, "reduce_vertices", counting)
+    cap = float(front.caps[0])
+    plain = algorithm._within_k(problem, [path], [cap])
+    assert len(calls) == 1
+    algorithm._memo = {}
+    first = algorithm._within_k(problem, [path], [cap])
+    again = algorithm._within_k(problem, [path.copy()], [cap])
+    assert len(calls) == 2  # the second call found the first's reduction
+    np.testing.assert_array_equal(first[0], plain[0])
+    np.testing.assert_array_equal(again[0], plain[0])

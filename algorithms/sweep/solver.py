@@ -104,7 +104,9 @@ class DangerSweep(Algorithm):
     solve; a run stopped there returns what the passes before held (nothing,
     if the graph was not built). So a run overruns its seconds by at most one
     cap's search, one polishing solve or one batch of pairs, plus the
-    encoding and evaluation of the pass it stopped.
+    encoding and evaluation of the pass it stopped; a pass reuses the earlier
+    passes' reductions to ``k`` inner vertices (by cap and path), so that its
+    encoding costs only its new paths.
     """
 
     name = "danger-sweep"
@@ -119,6 +121,10 @@ class DangerSweep(Algorithm):
     def __init__(self, *, levels: int = 32, sides: int = 64):
         self.levels = int(levels)
         self.sides = int(sides)
+        #: Under a seconds budget, the reductions to ``k`` inner vertices made by the passes
+        #: of a run so far, by cap and path (:meth:`_within_k`, :meth:`_reduced`), so that
+        #: a pass redoes none of an earlier pass's; None otherwise (nothing is kept).
+        self._memo: dict | None = None
 
     def free_front(self, problem, graph: VisibilityGraph | None = None, stop=None, planned=None):
         """The sweep's front in the planning frame (S-T for "lines", world otherwise).
@@ -234,6 +240,11 @@ class DangerSweep(Algorithm):
                 continue
             if reduced[n] is not path:
                 continue
+            key = ("coarse", float(cap), path.shape, path.tobytes())
+            if self._memo is not None and key in self._memo:
+                if self._memo[key] is not None:
+                    reduced[n] = self._memo[key]
+                continue
             radii = admissible_radii(float(cap), s.d_min, s.d_max, float(world.beta))
             active = radii > 0
             sides = self.sides // 2
@@ -249,6 +260,8 @@ class DangerSweep(Algorithm):
                 if len(again) - 2 <= k:
                     reduced[n] = again
                     break
+            if self._memo is not None:
+                self._memo[key] = reduced[n] if reduced[n] is not path else None
         extra = [r for r, p in zip(reduced, paths, strict=True) if r is not p]
         if not extra:
             return np.empty((0, problem.n_var))
@@ -275,14 +288,20 @@ class DangerSweep(Algorithm):
             if len(path) - 2 <= k:
                 out.append(path)
                 continue
-            radii = admissible_radii(float(cap), s.d_min, s.d_max, float(world.beta))
-            active = radii > 0
-            test = disc_free(
-                world.segments_free,
-                np.asarray(s.positions).reshape(-1, 2)[active],
-                radii[active] * (1.0 + DISC_MARGIN),
-            )
-            reduced = reduce_vertices(path, k, test)
+            key = (float(cap), path.shape, path.tobytes())
+            if self._memo is not None and key in self._memo:
+                reduced = self._memo[key]
+            else:
+                radii = admissible_radii(float(cap), s.d_min, s.d_max, float(world.beta))
+                active = radii > 0
+                test = disc_free(
+                    world.segments_free,
+                    np.asarray(s.positions).reshape(-1, 2)[active],
+                    radii[active] * (1.0 + DISC_MARGIN),
+                )
+                reduced = reduce_vertices(path, k, test)
+                if self._memo is not None:
+                    self._memo[key] = reduced
             out.append(path if reduced is None else reduced)
         return out
 
@@ -302,9 +321,9 @@ class DangerSweep(Algorithm):
         for index, levels in enumerate([*steps, self.levels]):
             if index and budget.exhausted(problem):
                 break
-            result = DangerSweep(levels=levels, sides=self.sides)._sweep_once(
-                problem, budget, shared=shared
-            )
+            sweeper = DangerSweep(levels=levels, sides=self.sides)
+            sweeper._memo = shared.setdefault("reduced", {})
+            result = sweeper._sweep_once(problem, budget, shared=shared)
             X, F = np.vstack([X, result.X]), np.vstack([F, result.F])
             keep = np.flatnonzero(non_dominated(F))
             _, first = np.unique(F[keep], axis=0, return_index=True)
