@@ -323,3 +323,34 @@ def test_a_pass_reuses_the_reductions_of_the_passes_before(monkeypatch):
     assert len(calls) == 2  # the second call found the first's reduction
     np.testing.assert_array_equal(first[0], plain[0])
     np.testing.assert_array_equal(again[0], plain[0])
+
+
+def test_a_cap_search_stopped_inside_counts_as_not_visited():
+    """The search of one cap on a polygon world asks the stop between its batches of pair
+    tests; a search stopped there raises Stopped, which ends the sweep with that cap not
+    visited (and nothing of it cached)."""
+    problem = REGISTRY.load_problem("paper-exp1", encoding="waypoints")
+    algorithm = REGISTRY.load_algorithm("danger-sweep", levels=4, sides=16)
+    graph = algorithm.planning_graph(problem)
+    full = algorithm.free_front(problem, graph)
+    planned: dict = {}
+    asked = Asks(after=1)  # before cap 1, then inside its search (no extras: not asked)...
+    part = algorithm.free_front(problem, graph, stop=asked, planned=planned)
+    assert part.info["stopped"]
+    assert part.info["caps_visited"] == len(planned) <= 1
+    assert len(part.F) <= len(planned)
+    never = algorithm.free_front(problem, graph, stop=lambda: False)
+    np.testing.assert_array_equal(never.F, full.F)
+
+
+def test_a_search_among_discs_raises_stopped_when_told_and_is_unchanged_otherwise():
+    problem = REGISTRY.load_problem("paper-exp1", encoding="waypoints")
+    algorithm = REGISTRY.load_algorithm("danger-sweep")
+    graph = algorithm.planning_graph(problem)
+    centres = np.asarray(problem.world.sources.positions, float).reshape(-1, 2)
+    extras = visibility.circumscribed_polygons(centres, np.full(len(centres), 10.0), 16)
+    plain = graph.shortest_path(extras)
+    assert plain is not None
+    np.testing.assert_array_equal(graph.shortest_path(extras, stop=lambda: False), plain)
+    with pytest.raises(visibility.Stopped):
+        graph.shortest_path(extras, stop=lambda: True)

@@ -106,13 +106,13 @@ def test_a_sweep_stopped_early_keeps_both_ends_of_the_front():
     full = sweep.free_path_front(world, levels=12, sides=32)
     never = sweep.free_path_front(world, levels=12, sides=32, stop=lambda: False)
     np.testing.assert_array_equal(full.F, never.F)
-    asked = []
+    planned: dict = {}
 
     def stop() -> bool:
-        asked.append(1)
-        return len(asked) >= 3  # asked before each cap: two caps are visited
+        # Asked before each cap and inside each search: True once two caps are planned.
+        return len(planned) >= 2
 
-    early = sweep.free_path_front(world, levels=12, sides=32, stop=stop)
+    early = sweep.free_path_front(world, levels=12, sides=32, stop=stop, planned=planned)
     assert early.info["stopped"] and early.info["caps_visited"] == 2
     assert not full.info["stopped"] and full.info["caps_visited"] == full.info["caps"]
     # The two caps visited are 1 and 0: the shortest path and the shortest path of no danger.

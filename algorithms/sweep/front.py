@@ -24,6 +24,8 @@ import numpy as np
 
 from pathbench.dominance import non_dominated
 
+from .visibility import Stopped
+
 __all__ = [
     "DISC_MARGIN",
     "SweepFront",
@@ -155,7 +157,9 @@ def sweep(
     ``sources`` is ``(positions (K, 2), d_min (K,), d_max (K,))``. The caps
     are visited in :func:`anytime_order`; ``stop()``, when given, is asked
     before each cap, and a True ends the sweep there (the front of the caps
-    visited, perhaps none, is returned; ``info["stopped"]`` says so).
+    visited, perhaps none, is returned; ``info["stopped"]`` says so). A
+    planner may also raise :class:`Stopped` (its own reading of the stop,
+    inside a search): that cap then counts as not visited and the sweep ends.
     ``planned`` caches the planner's paths by discs: given, it is read and
     filled, so that sweeps of one run sharing caps plan each only once.
     """
@@ -182,7 +186,12 @@ def sweep(
         key = np.where(active, radii, 0.0).tobytes()
         if key not in planned:
             searches += 1
-            planned[key] = planner(positions[active], radii[active] * (1.0 + DISC_MARGIN))
+            try:
+                planned[key] = planner(positions[active], radii[active] * (1.0 + DISC_MARGIN))
+            except Stopped:
+                visited -= 1
+                stopped = True
+                break
         path = planned[key]
         if path is None:
             unreachable += 1

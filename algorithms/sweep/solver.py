@@ -184,7 +184,7 @@ class DangerSweep(Algorithm):
         vis = graph
 
         def planner(centres, radii):
-            return vis.shortest_path(column_boxes(problem, centres, radii))
+            return vis.shortest_path(column_boxes(problem, centres, radii), stop=stop)
 
         return sweep(
             planner,

@@ -481,9 +481,14 @@ class VisibilityGraph:
         visible = _visible(self.nodes[i], self.nodes[j], self.core, self.rings, self.index)
         return i[visible], j[visible]
 
-    def shortest_path(self, extras=()) -> np.ndarray | None:
+    def shortest_path(self, extras=(), stop: Callable[[], bool] | None = None) -> np.ndarray | None:
         """The shortest polyline from S to T avoiding the obstacles and the ``extras`` polygons'
-        interiors, or None (S or T not free, or no path)."""
+        interiors, or None (S or T not free, or no path).
+
+        With ``stop``, the pairs with an extra node are tested against the map in
+        batches of :data:`PAIR_BATCH`, ``stop()`` asked before each (and before the map's
+        edges near the extras are tested); :class:`Stopped` is raised once it says so.
+        The path of a search not stopped is the one without ``stop``."""
         if not self.ends_free:
             return None
         if np.array_equal(self.start, self.target):
@@ -505,6 +510,8 @@ class VisibilityGraph:
         ok = alive[i] & alive[j]
         near = self.edge_tree.query(ext_blocked, predicate="intersects")
         near = near[ok[near]]
+        if stop is not None and stop():
+            raise Stopped
         ok[near] = _visible(
             self.nodes[i[near]], self.nodes[j[near]], ext_core, ext_rings, ext_index
         )
@@ -534,7 +541,14 @@ class VisibilityGraph:
             A, B = nodes[a_all], nodes[b_all]
             vis = _visible(A, B, ext_core, ext_rings, ext_index)
             sel = np.flatnonzero(vis)
-            vis[sel] = _visible(A[sel], B[sel], self.core, self.rings, self.index)
+            if stop is None:
+                vis[sel] = _visible(A[sel], B[sel], self.core, self.rings, self.index)
+            else:
+                for lo in range(0, len(sel), PAIR_BATCH):
+                    if stop():
+                        raise Stopped
+                    part = sel[lo : lo + PAIR_BATCH]
+                    vis[part] = _visible(A[part], B[part], self.core, self.rings, self.index)
             i = np.concatenate([i, a_all[vis]])
             j = np.concatenate([j, b_all[vis]])
         else:

@@ -147,7 +147,7 @@ def free_path_front(
         )
 
         def planner(centres, radii):
-            return vis.shortest_path(circumscribed_polygons(centres, radii, sides))
+            return vis.shortest_path(circumscribed_polygons(centres, radii, sides), stop=stop)
 
         own = polygon_checker(world.bounds, obstacles, depth)
 
