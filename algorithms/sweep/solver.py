@@ -126,12 +126,20 @@ class DangerSweep(Algorithm):
         #: a pass redoes none of an earlier pass's; None otherwise (nothing is kept).
         self._memo: dict | None = None
 
-    def free_front(self, problem, graph: VisibilityGraph | None = None, stop=None, planned=None):
+    def free_front(
+        self,
+        problem,
+        graph: VisibilityGraph | None = None,
+        stop=None,
+        planned=None,
+        checkers: dict | None = None,
+    ):
         """The sweep's front in the planning frame (S-T for "lines", world otherwise).
 
         ``graph`` is the planning world's visibility graph when already built
         (:meth:`planning_graph`), ``stop`` the early stop between caps,
-        ``planned`` the run's cache of planned paths (``front.sweep``).
+        ``planned`` the run's cache of planned paths (``front.sweep``),
+        ``checkers`` that of its exact check (``worlds.free_path_front``).
         """
         if _is_lines(problem):
             world = grid_world(problem)
@@ -143,6 +151,7 @@ class DangerSweep(Algorithm):
                 graph=graph,
                 stop=stop,
                 planned=planned,
+                checkers=checkers,
             )
         world = problem.world
 
@@ -157,6 +166,7 @@ class DangerSweep(Algorithm):
             graph=graph,
             stop=stop,
             planned=planned,
+            checkers=checkers,
         )
 
     @staticmethod
@@ -363,7 +373,9 @@ class DangerSweep(Algorithm):
             except Stopped:  # the seconds were spent before the graph was built
                 return self._nothing(problem)
         graph = shared["graph"]
-        front = self.free_front(inner, graph, stop, shared.setdefault("free", {}))
+        front = self.free_front(
+            inner, graph, stop, shared.setdefault("free", {}), shared.setdefault("checkers", {})
+        )
         X = np.empty((0, problem.n_var))
         caps = front.caps
         if front.paths:

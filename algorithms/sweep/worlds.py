@@ -103,6 +103,7 @@ def free_path_front(
     graph: VisibilityGraph | None = None,
     stop=None,
     planned: dict | None = None,
+    checkers: dict | None = None,
 ) -> SweepFront:
     """The non-dominated (length, danger) paths of ``world`` found by the danger sweep.
 
@@ -117,7 +118,10 @@ def free_path_front(
     ``depth`` is the polygon check's tolerance (:func:`polygon_checker`).
     ``graph`` is the world's :class:`VisibilityGraph` when already built (a
     polygon world; it is built here otherwise), ``stop`` the sweep's early stop
-    and ``planned`` its cache of paths (:func:`front.sweep`).
+    and ``planned`` its cache of paths (:func:`front.sweep`). On a polygon
+    world the exact check (the union of the obstacles, a tenth of a second on
+    a fine lines grid) is built when the first path is checked, and kept in
+    ``checkers`` when given (a run's sweeps share it).
     """
     start, target = np.asarray(world.start, float), np.asarray(world.target, float)
     caps = danger_levels(world.beta, levels)
@@ -149,7 +153,12 @@ def free_path_front(
         def planner(centres, radii):
             return vis.shortest_path(circumscribed_polygons(centres, radii, sides), stop=stop)
 
-        own = polygon_checker(world.bounds, obstacles, depth)
+        kept = {} if checkers is None else checkers
+
+        def own(path) -> bool:
+            if "polygons" not in kept:
+                kept["polygons"] = polygon_checker(world.bounds, obstacles, depth)
+            return bool(kept["polygons"](path))
 
     def check(path) -> bool:
         return bool(own(path)) and (checker is None or bool(checker(path)))
