@@ -106,13 +106,13 @@ def test_a_sweep_stopped_early_keeps_both_ends_of_the_front():
     full = sweep.free_path_front(world, levels=12, sides=32)
     never = sweep.free_path_front(world, levels=12, sides=32, stop=lambda: False)
     np.testing.assert_array_equal(full.F, never.F)
-    asked = []
+    planned: dict = {}
 
     def stop() -> bool:
-        asked.append(1)
-        return len(asked) >= 2  # asked before the 2nd and 3rd caps: two caps are visited
+        # Asked before each cap and inside each search: True once two caps are planned.
+        return len(planned) >= 2
 
-    early = sweep.free_path_front(world, levels=12, sides=32, stop=stop)
+    early = sweep.free_path_front(world, levels=12, sides=32, stop=stop, planned=planned)
     assert early.info["stopped"] and early.info["caps_visited"] == 2
     assert not full.info["stopped"] and full.info["caps_visited"] == full.info["caps"]
     # The two caps visited are 1 and 0: the shortest path and the shortest path of no danger.
@@ -134,11 +134,12 @@ def test_a_seconds_budget_stops_the_sweep_between_caps():
     assert roomy.info["caps_visited"] == roomy.info["caps"]
     ref = instance.hv_ref
     assert hypervolume(roomy.F, ref) >= hypervolume(full.F, ref) * (1 - 1e-12)
-    # Spent before the second cap: only the first (no cap: the shortest path) is visited.
+    # Spent before the first cap: none is visited (the stop is asked before each, the first
+    # included), and the run returns an empty front.
     spent = solver.run(problem, seed=0, budget=Budget(seconds=1e-9))
     assert spent.info["passes"] == 1
-    assert spent.info["stopped"] and spent.info["caps_visited"] == 1
-    assert len(spent.F) == 1 and spent.F[0, 0] == pytest.approx(full.F[0, 0], rel=1e-9)
+    assert spent.info["stopped"] and spent.info["caps_visited"] == 0
+    assert len(spent.F) == 0
 
 
 # Hypervolumes at each instance's reference point of danger-sweep (levels 8, sides 16: the suite

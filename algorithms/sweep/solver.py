@@ -20,7 +20,7 @@ from .lines import (
     rounding_depth,
 )
 from .simplify import disc_free, reduce_vertices
-from .visibility import VisibilityGraph, circumscribed_polygons
+from .visibility import Stopped, VisibilityGraph, circumscribed_polygons
 from .worlds import free_path_front, plain_world
 
 __all__ = ["DangerSweep"]
@@ -98,8 +98,15 @@ class DangerSweep(Algorithm):
     each pass bisects every gap of the one before, so it plans only its new
     caps), and within a pass the caps are visited from both ends, then by
     bisection (``front.anytime_order``), with the budget checked before each
-    cap: a run overruns its seconds by at most one cap's search (and the
-    evaluation, and on "lines" problems the polishing, of the pass it stopped).
+    cap, the first included. The building of the visibility graph (on a fine
+    "lines" grid, most of a second here) is stopped too, between batches of
+    node pairs, and on "lines" problems the polishing before each SLSQP
+    solve; a run stopped there returns what the passes before held (nothing,
+    if the graph was not built). So a run overruns its seconds by at most one
+    cap's search, one polishing solve or one batch of pairs, plus the
+    encoding and evaluation of the pass it stopped; a pass reuses the earlier
+    passes' reductions to ``k`` inner vertices (by cap and path), so that its
+    encoding costs only its new paths.
     """
 
     name = "danger-sweep"
@@ -114,13 +121,25 @@ class DangerSweep(Algorithm):
     def __init__(self, *, levels: int = 32, sides: int = 64):
         self.levels = int(levels)
         self.sides = int(sides)
+        #: Under a seconds budget, the reductions to ``k`` inner vertices made by the passes
+        #: of a run so far, by cap and path (:meth:`_within_k`, :meth:`_reduced`), so that
+        #: a pass redoes none of an earlier pass's; None otherwise (nothing is kept).
+        self._memo: dict | None = None
 
-    def free_front(self, problem, graph: VisibilityGraph | None = None, stop=None, planned=None):
+    def free_front(
+        self,
+        problem,
+        graph: VisibilityGraph | None = None,
+        stop=None,
+        planned=None,
+        checkers: dict | None = None,
+    ):
         """The sweep's front in the planning frame (S-T for "lines", world otherwise).
 
         ``graph`` is the planning world's visibility graph when already built
         (:meth:`planning_graph`), ``stop`` the early stop between caps,
-        ``planned`` the run's cache of planned paths (``front.sweep``).
+        ``planned`` the run's cache of planned paths (``front.sweep``),
+        ``checkers`` that of its exact check (``worlds.free_path_front``).
         """
         if _is_lines(problem):
             world = grid_world(problem)
@@ -132,6 +151,7 @@ class DangerSweep(Algorithm):
                 graph=graph,
                 stop=stop,
                 planned=planned,
+                checkers=checkers,
             )
         world = problem.world
 
@@ -146,19 +166,21 @@ class DangerSweep(Algorithm):
             graph=graph,
             stop=stop,
             planned=planned,
+            checkers=checkers,
         )
 
     @staticmethod
-    def planning_graph(problem) -> VisibilityGraph | None:
+    def planning_graph(problem, stop=None) -> VisibilityGraph | None:
         """The visibility graph of the world the sweep plans in (None on a raster): built once
-        per run, shared by every cap (and, on "lines" problems, by both sweeps)."""
+        per run, shared by every cap (and, on "lines" problems, by both sweeps). ``stop``
+        makes its building stoppable (``VisibilityGraph``: :class:`Stopped` is raised)."""
         if _is_lines(problem):
             world = grid_world(problem)
         else:
             world = plain_world(problem.world)
             if world.raster is not None:
                 return None
-        return VisibilityGraph(world.start, world.target, world.bounds, world.polygons)
+        return VisibilityGraph(world.start, world.target, world.bounds, world.polygons, stop)
 
     def box_front(self, problem, graph: VisibilityGraph | None = None, stop=None, planned=None):
         """On a "lines" problem: the sweep with each disc replaced by its column boxes.
@@ -172,7 +194,7 @@ class DangerSweep(Algorithm):
         vis = graph
 
         def planner(centres, radii):
-            return vis.shortest_path(column_boxes(problem, centres, radii))
+            return vis.shortest_path(column_boxes(problem, centres, radii), stop=stop)
 
         return sweep(
             planner,
@@ -228,6 +250,11 @@ class DangerSweep(Algorithm):
                 continue
             if reduced[n] is not path:
                 continue
+            key = ("coarse", float(cap), path.shape, path.tobytes())
+            if self._memo is not None and key in self._memo:
+                if self._memo[key] is not None:
+                    reduced[n] = self._memo[key]
+                continue
             radii = admissible_radii(float(cap), s.d_min, s.d_max, float(world.beta))
             active = radii > 0
             sides = self.sides // 2
@@ -243,6 +270,8 @@ class DangerSweep(Algorithm):
                 if len(again) - 2 <= k:
                     reduced[n] = again
                     break
+            if self._memo is not None:
+                self._memo[key] = reduced[n] if reduced[n] is not path else None
         extra = [r for r, p in zip(reduced, paths, strict=True) if r is not p]
         if not extra:
             return np.empty((0, problem.n_var))
@@ -269,14 +298,20 @@ class DangerSweep(Algorithm):
             if len(path) - 2 <= k:
                 out.append(path)
                 continue
-            radii = admissible_radii(float(cap), s.d_min, s.d_max, float(world.beta))
-            active = radii > 0
-            test = disc_free(
-                world.segments_free,
-                np.asarray(s.positions).reshape(-1, 2)[active],
-                radii[active] * (1.0 + DISC_MARGIN),
-            )
-            reduced = reduce_vertices(path, k, test)
+            key = (float(cap), path.shape, path.tobytes())
+            if self._memo is not None and key in self._memo:
+                reduced = self._memo[key]
+            else:
+                radii = admissible_radii(float(cap), s.d_min, s.d_max, float(world.beta))
+                active = radii > 0
+                test = disc_free(
+                    world.segments_free,
+                    np.asarray(s.positions).reshape(-1, 2)[active],
+                    radii[active] * (1.0 + DISC_MARGIN),
+                )
+                reduced = reduce_vertices(path, k, test)
+                if self._memo is not None:
+                    self._memo[key] = reduced
             out.append(path if reduced is None else reduced)
         return out
 
@@ -296,9 +331,9 @@ class DangerSweep(Algorithm):
         for index, levels in enumerate([*steps, self.levels]):
             if index and budget.exhausted(problem):
                 break
-            result = DangerSweep(levels=levels, sides=self.sides)._sweep_once(
-                problem, budget, shared=shared
-            )
+            sweeper = DangerSweep(levels=levels, sides=self.sides)
+            sweeper._memo = shared.setdefault("reduced", {})
+            result = sweeper._sweep_once(problem, budget, shared=shared)
             X, F = np.vstack([X, result.X]), np.vstack([F, result.F])
             keep = np.flatnonzero(non_dominated(F))
             _, first = np.unique(F[keep], axis=0, return_index=True)
@@ -313,6 +348,18 @@ class DangerSweep(Algorithm):
         info = {**result.info, "front_size": len(F), "passes": len(history)}
         return RunResult(X=X, F=F, history=history, n_generations=len(history), info=info)
 
+    def _nothing(self, problem) -> RunResult:
+        """The result of a sweep stopped before its graph was built: no path, one generation."""
+        info = {"stopped": True, "caps_visited": 0, "free_front_size": 0, "front_size": 0}
+        generation = Generation(0, getattr(problem, "count", 0), np.empty((0, 2)), info)
+        return RunResult(
+            X=np.empty((0, problem.n_var)),
+            F=np.empty((0, 2)),
+            history=[generation],
+            n_generations=1,
+            info=info,
+        )
+
     def _sweep_once(self, problem, budget, callback=None, shared: dict | None = None):
         """One sweep at ``self.levels``; ``shared`` (kept by the caller across sweeps of one
         run) holds the planning graph and the planned paths of both sweeps."""
@@ -321,9 +368,14 @@ class DangerSweep(Algorithm):
         stop = self.stop_rule(problem, budget)
         shared = {} if shared is None else shared
         if "graph" not in shared:
-            shared["graph"] = self.planning_graph(inner)
+            try:
+                shared["graph"] = self.planning_graph(inner, stop)
+            except Stopped:  # the seconds were spent before the graph was built
+                return self._nothing(problem)
         graph = shared["graph"]
-        front = self.free_front(inner, graph, stop, shared.setdefault("free", {}))
+        front = self.free_front(
+            inner, graph, stop, shared.setdefault("free", {}), shared.setdefault("checkers", {})
+        )
         X = np.empty((0, problem.n_var))
         caps = front.caps
         if front.paths:
@@ -341,7 +393,7 @@ class DangerSweep(Algorithm):
                 Xb, okb = encode_lines(inner, boxed.paths)
                 X = np.vstack([X, Xb[okb]])
                 caps = np.concatenate([caps, boxed.caps[okb]])
-            X = lines_candidates(inner, X, caps)
+            X = lines_candidates(inner, X, caps, stop)
         candidates = len(X)
         if budget.evaluations is not None and budget.evaluations < len(X):
             pick = np.unique(np.linspace(0, len(X) - 1, budget.evaluations).round().astype(int))
