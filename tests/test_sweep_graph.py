@@ -67,7 +67,11 @@ def test_graph_built_once_gives_the_brute_force_shortest_path_for_each_cap(world
             assert path is None
             continue
         assert path is not None
-        assert all(free(a, b) for a, b in itertools.pairwise(path))
+        # Within the graph's orientation tolerance (1e-10) an edge may graze a polygon (an
+        # end 1e-10 off a corner, a nearly level edge along a side): each edge is free of
+        # the polygons shrunk by 1e-7, as shapely tests it exactly.
+        grazing = shapely_free(bounds, shapely.buffer(union, -1e-7))
+        assert all(grazing(a, b) for a, b in itertools.pairwise(path))
         assert path_length(path) == pytest.approx(expected, rel=TOL, abs=TOL)
 
 
