@@ -6,7 +6,9 @@ Each cell: the mean over the class's problems and their finished runs of the HV
 ratio (a run's hypervolume over its reference front's, at the instance's point); a
 deterministic algorithm's one run counts once per problem. Timed-out and failed
 runs are not in the mean: their count is given apart (none is ever scored 0).
-Used to write the README's and docs/suite-report.md's summaries.
+Used to write the README's and docs/suite-report.md's summaries: ``--readme`` prints
+the README's one table (per class and encoding: the best algorithm, the best OMPL
+planner and the four population-based algorithms).
 """
 
 from __future__ import annotations
@@ -70,12 +72,64 @@ def tables(df: pd.DataFrame, order: list[str]) -> str:
     return "\n".join(out)
 
 
+#: The README's names of the algorithms it shows.
+NAMES = {
+    "mpso": "MPSO",
+    "wmpso": "WMPSO",
+    "nsga2": "NSGA-II",
+    "sms-emoa": "SMS-EMOA",
+    "danger-sweep": "danger-sweep",
+    "ompl-rrtstar": "RRT*",
+    "ompl-informed-rrtstar": "informed RRT*",
+    "ompl-bitstar": "BIT*",
+    "ompl-aorrtc": "AORRTC",
+    "ompl-fmt": "FMT*",
+    "ompl-rrtconnect": "RRT-Connect",
+}
+POPULATION = ("mpso", "wmpso", "nsga2", "sms-emoa")
+CLASSES = ("paper", "scattered", "traps", "passages", "danger", "maps")
+
+
+def readme_table(df: pd.DataFrame) -> str:
+    """One row per class and encoding: the best algorithm and its mean HV ratio, the best
+    OMPL planner, and MPSO, WMPSO, NSGA-II and SMS-EMOA (means as in :func:`tables`)."""
+    done = df[df["status"] == "ok"]
+    per_problem = done.groupby(["encoding", "class", "problem", "algorithm"])["hv_ratio"].mean()
+    by_class = per_problem.groupby(["encoding", "class", "algorithm"]).mean()
+    head = "| class (encoding) | best | its HV ratio | best OMPL planner | "
+    out = [head + " | ".join(NAMES[a] for a in POPULATION) + " |"]
+    out.append("|---|---|---|---|" + "---|" * len(POPULATION))
+    for encoding in ("lines", "waypoints"):
+        for cls in CLASSES:
+            if (encoding, cls) not in by_class.index.droplevel("algorithm"):
+                continue
+            row = by_class.loc[(encoding, cls)].round(3)
+            best = row.idxmax()
+            planners = row[[a for a in row.index if a.startswith("ompl-")]]
+            planner = (
+                f"{NAMES.get(planners.idxmax(), planners.idxmax())} {planners.max():.3f}"
+                if len(planners)
+                else "-"
+            )
+            cells = [f"{row[a]:.3f}" if a in row.index else "-" for a in POPULATION]
+            out.append(
+                f"| {cls} ({encoding}) | {NAMES.get(best, best)} | {row[best]:.3f} | {planner} | "
+                + " | ".join(cells)
+                + " |"
+            )
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("results", type=Path)
     parser.add_argument("--suite", default="pathbench-v3")
+    parser.add_argument("--readme", action="store_true", help="the README's table only")
     args = parser.parse_args(argv)
     df = frame(args.results, args.suite)
+    if args.readme:
+        print(readme_table(df))
+        return 0
     order = list(dict.fromkeys(df["algorithm"]))
     print(tables(df, order))
     cpu = df[df["status"] == "ok"].groupby("algorithm")["cpu_time"].agg(["mean", "max"])
