@@ -9,8 +9,9 @@ uniform in the bounds) is evaluated as the waypoint encoding does: length
 and danger (``World.objectives``), the blocked length of every segment
 (``World.segments_blocked``), in blocks of 4,096 paths. Reported per n: the
 median CPU time per path (this process's, so other processes on a shared
-machine delay it without being counted), its ratio to the smallest n of the
-same run, and the peak memory the evaluation of one batch allocates
+machine delay it without being counted; the worlds take turns in every
+repeat, so a change of the machine's load reaches them alike), its ratio to
+the smallest n of the same run, and the peak memory the evaluation of one batch allocates
 (tracemalloc). With numba installed the polygon clip runs compiled
 (``PATHBENCH_KERNELS``); ``--backend numpy`` times the NumPy reference.
 
@@ -95,14 +96,18 @@ def evaluate(world, pts):
     return out
 
 
-def _cpu_per_call(fn, repeats: int) -> float:
-    fn()  # warm
-    times = []
+def _cpu_per_call(fns: list, repeats: int) -> list[float]:
+    """Median CPU time of each of ``fns``, the functions taking turns in every repeat (so a
+    change of the machine's load reaches them all alike)."""
+    for fn in fns:
+        fn()  # warm
+    times: list[list[float]] = [[] for _ in fns]
     for _ in range(repeats):
-        start = time.process_time()
-        fn()
-        times.append(time.process_time() - start)
-    return statistics.median(times)
+        for fn, t in zip(fns, times, strict=True):
+            start = time.process_time()
+            fn()
+            t.append(time.process_time() - start)
+    return [statistics.median(t) for t in times]
 
 
 def _peak_bytes(fn) -> int:
@@ -114,7 +119,7 @@ def _peak_bytes(fn) -> int:
         tracemalloc.stop()
 
 
-def measure(counts=COUNTS, batch: int = 10_000, repeats: int = 5, backend: str = "auto") -> dict:
+def measure(counts=COUNTS, batch: int = 10_000, repeats: int = 9, backend: str = "auto") -> dict:
     _, kernels = _world_module()
     saved = os.environ.get(kernels.ENV)
     os.environ[kernels.ENV] = backend
@@ -122,14 +127,14 @@ def measure(counts=COUNTS, batch: int = 10_000, repeats: int = 5, backend: str =
     try:
         kernels.warm_up()
         pts = paths(batch)
-        for n in counts:
-            world = build_world(n)
-            reps = repeats if n < 10_000 or backend != "numpy" else 1
-            seconds = _cpu_per_call(lambda world=world: evaluate(world, pts), reps)
+        worlds = [build_world(n) for n in counts]
+        reps = repeats if max(counts) < 10_000 or backend != "numpy" else 1
+        seconds = _cpu_per_call(
+            [lambda world=world: evaluate(world, pts) for world in worlds], reps
+        )
+        for n, world, s in zip(counts, worlds, seconds, strict=True):
             peak = _peak_bytes(lambda world=world: evaluate(world, pts))
-            rows.append(
-                {"n": n, "parts": world._n_parts, "per_path": seconds / batch, "peak": peak}
-            )
+            rows.append({"n": n, "parts": world._n_parts, "per_path": s / batch, "peak": peak})
         used = kernels.backend()
     finally:
         if saved is None:
@@ -183,7 +188,7 @@ def main(argv=None) -> int:
     parser.add_argument("--backend", default="auto", choices=("auto", "numpy", "numba"))
     args = parser.parse_args(argv)
     batch = 2_000 if args.quick else 10_000
-    print(markdown(measure(args.counts, batch, 3 if args.quick else 5, args.backend)))
+    print(markdown(measure(args.counts, batch, 3 if args.quick else 9, args.backend)))
     return 0
 
 

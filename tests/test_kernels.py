@@ -292,7 +292,8 @@ def test_polygon_kernels_with_many_parts_match_the_numpy_clip():
 @st.composite
 def many_part_worlds(draw):
     """Worlds of 33 to 90 convex parts: rectangles on a jittered lattice (some touching or
-    overlapping a neighbour, so united and triangulated) and polylines between their corners,
+    overlapping a neighbour, so united and triangulated), in lattice or random order, and
+    polylines between their corners,
     along their edges, across the whole world, beyond the parts' extent and of zero length."""
     cols, rows = draw(st.integers(4, 10)), draw(st.integers(4, 9))
     size = draw(st.sampled_from([0.3, 0.6, 1.0, 1.2]))  # 1.0 touches, 1.2 overlaps
@@ -303,6 +304,8 @@ def many_part_worlds(draw):
             x0, y0 = c * 10.0 + draw(jitter), r * 10.0 + draw(jitter)
             w, h = 10.0 * size * draw(st.floats(0.5, 1.0)), 10.0 * size * draw(st.floats(0.5, 1.0))
             polygons.append(np.array([[x0, y0], [x0 + w, y0], [x0 + w, y0 + h], [x0, y0 + h]]))
+    if draw(st.booleans()):  # numbered in no spatial order (the grid renumbers them)
+        polygons = [polygons[k] for k in draw(st.permutations(range(len(polygons))))]
     bounds = (-15.0, -15.0, cols * 10.0 + 15.0, rows * 10.0 + 15.0)
     world = World(bounds[:2], bounds[2:], bounds, polygons=polygons)
     assume(world._n_parts > 32)
@@ -348,26 +351,78 @@ def test_indexed_polygon_clip_matches_the_numpy_clip(case):
     assert np.all(inside <= world.tolerance), inside.max()
 
 
+@needs_numba
+def test_indexed_polygon_clip_sums_many_hits_in_the_parts_order():
+    """5,000 small rectangles numbered in random order and long segments that enter dozens of
+    them: the fractions are summed in the parts' order (not the order the grid meets them),
+    so the blocked lengths are the NumPy code's bit for bit; summing them in the order the
+    segments meet the parts changes some in the last bits, so the order is what is tested."""
+    rng = np.random.default_rng(5)
+    cols = rows = 71
+    cells = rng.permutation(cols * rows)[:5_000]
+    lo = np.column_stack([cells % cols, cells // cols]) + rng.uniform(0.05, 0.4, (5_000, 2))
+    hi = lo + rng.uniform(0.2, 0.55, (5_000, 2))
+    polygons = [
+        np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+        for (x0, y0), (x1, y1) in zip(lo, hi, strict=True)
+    ]
+    world = World((-1.0, -1.0), (72.0, 72.0), (-2.0, -2.0, 73.0, 73.0), polygons=polygons)
+    assert world._n_parts == 5_000
+    lines = rng.uniform(-2.0, 73.0, (300, 4, 2))
+    lines[:50, :, 1] = np.round(lines[:50, :, 1])  # along lattice lines, past many edges
+    got = blocked_with(world, lines, "numba")
+    np.testing.assert_array_equal(got, blocked_with(world, lines, "numpy"))
+    # The segments enter many parts, and the order of the sum shows in the bits.
+    a, b = lines[:, :-1].reshape(-1, 2), lines[:, 1:].reshape(-1, 2)
+    segs = shapely.linestrings(np.stack([a, b], axis=1))
+    tree = shapely.STRtree(world.shapely_polygons)
+    seg_idx, part_idx = tree.query(segs, predicate="crosses")
+    assert np.bincount(seg_idx, minlength=len(a)).max() > 32
+    d = b - a
+    length = np.hypot(d[:, 0], d[:, 1])
+    frac = np.zeros(len(a))
+    grid = world._part_grid()
+    new_number = np.argsort(grid.rank)
+    met = np.lexsort((new_number[part_idx], seg_idx))  # the parts in grid order instead
+    for i, j in zip(seg_idx[met], part_idx[met], strict=True):
+        t_lo, t_hi = world._convex.intervals(a[i : i + 1], d[i : i + 1], j)
+        frac[i] += max(t_hi[0] - t_lo[0], 0.0)
+    assert np.any(frac * length != got.ravel())
+
+
 def test_the_part_grid_lists_every_part_its_box_meets():
-    """Each part is listed, once per cell, in every cell its widened bounding box meets, and
-    in increasing order within a cell."""
+    """Each part is listed, once per cell, in every cell its widened bounding box meets, in
+    increasing order of its new number within a cell; the new numbers follow the grid's
+    columns, and each carries its part's own box and half-planes (``rank``: the original
+    part)."""
     rng = np.random.default_rng(2)
     lo = rng.uniform(0, 50, (200, 2))
     bbox = np.hstack([lo, lo + rng.uniform(0.1, 8, (200, 2))])
-    normals, offsets = np.zeros((200, 1, 2)), np.ones((200, 1))
+    normals = rng.normal(size=(200, 3, 2))
+    offsets = rng.normal(size=(200, 3))
     grid = kernels.part_grid(bbox, 1e-7, normals, offsets)
+    assert sorted(grid.rank.tolist()) == list(range(200))
+    np.testing.assert_array_equal(grid.normals, normals[grid.rank])
+    np.testing.assert_array_equal(grid.offsets, offsets[grid.rank])
     x0, y0, side, cols, rows = grid.frame[:5]
+    first_column = np.floor((bbox[grid.rank, 0] - 1e-7 - x0) / side)
+    assert np.all(np.diff(first_column) >= 0)
     for cell in range(int(cols * rows)):
         listed = grid.parts[grid.ptr[cell] : grid.ptr[cell + 1]]
         assert np.all(np.diff(listed) > 0)
-        r, c = divmod(cell, int(cols))
+        c, r = divmod(cell, int(rows))
         meets = (
             (bbox[:, 0] - 1e-7 <= x0 + (c + 1) * side)
             & (bbox[:, 2] + 1e-7 >= x0 + c * side)
             & (bbox[:, 1] - 1e-7 <= y0 + (r + 1) * side)
             & (bbox[:, 3] + 1e-7 >= y0 + r * side)
         )
-        assert set(np.flatnonzero(meets)) <= set(listed.tolist())
+        assert set(np.flatnonzero(meets)) <= set(grid.rank[listed].tolist())
+        box = bbox[grid.rank[listed]]
+        np.testing.assert_array_equal(
+            grid.boxes[grid.ptr[cell] : grid.ptr[cell + 1]],
+            np.hstack([(box[:, :2] + box[:, 2:]) / 2, (box[:, 2:] - box[:, :2]) / 2 + 1e-7]),
+        )
 
 
 # -- the raster walk ---------------------------------------------------------------------

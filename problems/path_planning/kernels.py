@@ -261,6 +261,7 @@ def warm_up(*groups: str) -> None:
                 grid.ptr,
                 grid.parts,
                 grid.boxes,
+                grid.rank,
                 grid.normals,
                 grid.offsets,
                 np.empty(1),
@@ -528,26 +529,32 @@ class PartGrid(NamedTuple):
     """A uniform grid over the convex parts' bounding boxes: which parts each cell meets.
 
     ``frame``: the grid's lower-left corner x, y, its cell side, its columns
-    and rows, the margin its cells were widened by and the number of parts;
-    ``ptr`` ``(cells + 1,)`` and ``parts`` the parts of cell ``row * columns +
-    column``, in increasing order, as ``parts[ptr[c] : ptr[c + 1]]`` (a CSR
-    list). Per listed part, in the same order (read in sequence as the cells
-    are): ``boxes`` the centre and half sides ``(cx, cy, hx, hy)`` of its
-    bounding box widened by the margin, ``normals`` and ``offsets`` its
-    half-planes (copies of the parts' own, so the clip is the same).
+    and rows, the margin its cells were widened by and the number of parts.
+    The parts are renumbered along the grid (by the column, then the row, of
+    their boxes' lower-left corner), so the parts near each other in the world
+    are near each other in memory: ``rank`` ``(P,)`` gives each renumbered
+    part's original index, ``normals`` and ``offsets`` its half-planes (the
+    parts' own, so the clip is the same). The cells are stored column by
+    column (cell ``column * rows + row``), so the cells a segment passes in a
+    column are one run of the lists: ``ptr`` ``(cells + 1,)`` and ``parts``
+    the renumbered parts each cell lists, as ``parts[ptr[c] : ptr[c + 1]]``
+    (a CSR list, in increasing order), and per listed part, in the same
+    order, ``boxes``: the centre and half sides ``(cx, cy, hx, hy)`` of its
+    bounding box widened by the margin.
     """
 
     frame: np.ndarray
     ptr: np.ndarray
     parts: np.ndarray
     boxes: np.ndarray
+    rank: np.ndarray
     normals: np.ndarray
     offsets: np.ndarray
 
 
 # Grid cells per convex part (about; measured in benchmarks/bench_polygons.py), and the
 # largest grid built.
-_GRID_CELLS_PER_PART = 0.0625
+_GRID_CELLS_PER_PART = 0.25
 _GRID_MAX_CELLS = 1 << 22
 
 
@@ -558,7 +565,7 @@ def part_grid(bbox, margin: float, normals, offsets) -> PartGrid:
     half-planes (``_ConvexSet``). A part is listed in every cell its
     bounding box, widened by ``margin``, meets (closed), so a segment that
     enters a part's interior passes a cell that lists it. The cells are
-    squares, about ``P / 16`` of them over the boxes' extent.
+    squares, about ``P / 4`` of them over the boxes' extent.
     """
     bbox = np.asarray(bbox, dtype=np.float64).reshape(-1, 4)
     normals = _f64(normals)
@@ -570,6 +577,7 @@ def part_grid(bbox, margin: float, normals, offsets) -> PartGrid:
             np.zeros(2, dtype=np.int64),
             np.zeros(0, dtype=np.int64),
             np.zeros((0, 4)),
+            np.zeros(0, dtype=np.int64),
             normals[:0],
             offsets[:0],
         )
@@ -587,24 +595,36 @@ def part_grid(bbox, margin: float, normals, offsets) -> PartGrid:
     c1 = np.clip(np.floor((bbox[:, 2] + margin - x0) / side), 0, cols - 1).astype(np.int64)
     r0 = np.clip(np.floor((bbox[:, 1] - margin - y0) / side), 0, rows - 1).astype(np.int64)
     r1 = np.clip(np.floor((bbox[:, 3] + margin - y0) / side), 0, rows - 1).astype(np.int64)
+    # Renumbered along the grid: new part k is original part rank[k].
+    rank = np.lexsort((np.arange(n), r0, c0)).astype(np.int64)
+    c0, c1, r0, r1 = c0[rank], c1[rank], r0[rank], r1[rank]
     nc, nr = c1 - c0 + 1, r1 - r0 + 1
     count = nc * nr
     part = np.repeat(np.arange(n, dtype=np.int64), count)
     first = np.zeros(n, dtype=np.int64)
     np.cumsum(count[:-1], out=first[1:])
     k = np.arange(int(count.sum()), dtype=np.int64) - np.repeat(first, count)
-    col = np.repeat(c0, count) + k % np.repeat(nc, count)
-    row = np.repeat(r0, count) + k // np.repeat(nc, count)
-    cell = row * cols + col
+    row = np.repeat(r0, count) + k % np.repeat(nr, count)
+    col = np.repeat(c0, count) + k // np.repeat(nr, count)
+    cell = col * rows + row
     order = np.argsort(cell, kind="stable")  # parts stay in increasing order within a cell
     ptr = np.zeros(rows * cols + 1, dtype=np.int64)
     np.cumsum(np.bincount(cell, minlength=rows * cols), out=ptr[1:])
     frame = np.array([x0, y0, side, float(cols), float(rows), float(margin), float(n)])
     listed = np.ascontiguousarray(part[order])
-    centre = (bbox[:, :2] + bbox[:, 2:]) / 2
-    half = (bbox[:, 2:] - bbox[:, :2]) / 2 + margin
+    box = bbox[rank]
+    centre = (box[:, :2] + box[:, 2:]) / 2
+    half = (box[:, 2:] - box[:, :2]) / 2 + margin
     boxes = np.ascontiguousarray(np.hstack([centre, half])[listed])
-    return PartGrid(frame, ptr, listed, boxes, normals[listed], offsets[listed])
+    return PartGrid(
+        frame,
+        ptr,
+        listed,
+        boxes,
+        rank,
+        np.ascontiguousarray(normals[rank]),
+        np.ascontiguousarray(offsets[rank]),
+    )
 
 
 def convex_length_indexed(a, b, d, seg_len, tolerance, grid: PartGrid):
@@ -629,6 +649,7 @@ def convex_length_indexed(a, b, d, seg_len, tolerance, grid: PartGrid):
         grid.ptr,
         grid.parts,
         grid.boxes,
+        grid.rank,
         grid.normals,
         grid.offsets,
         out,
@@ -1069,28 +1090,85 @@ def _cell_index(x, n):
     return int(math.floor(x))
 
 
-def _convex_grid_kernel(a, b, d, seg_len, tol, frame, ptr, parts, boxes, normals, offsets, out):
+def _trailing_zeros(x):
+    """The number of trailing zero bits of ``x > 0`` (LLVM's ``cttz`` in compiled code)."""
+    x = int(x)
+    return (x & -x).bit_length() - 1
+
+
+def _sum_by_rank(hit_rank, hit_frac, hits, words, summary, by_rank):
+    """The sum of ``hit_frac[:hits]`` in increasing ``hit_rank`` (distinct ranks), added in
+    that order: insertion for a few, else the ranks' bits, read in order, in two levels
+    (``words``: bit r of the ranks, ``summary``: bit w of the nonzero words; both left 0)."""
+    if hits <= 12:
+        for h in range(1, hits):
+            r, f = hit_rank[h], hit_frac[h]
+            g = h
+            while g > 0 and hit_rank[g - 1] > r:
+                hit_rank[g] = hit_rank[g - 1]
+                hit_frac[g] = hit_frac[g - 1]
+                g -= 1
+            hit_rank[g] = r
+            hit_frac[g] = f
+        total = 0.0
+        for h in range(hits):
+            total += hit_frac[h]
+        return total
+    one = np.uint64(1)
+    for h in range(hits):
+        r = hit_rank[h]
+        by_rank[r] = hit_frac[h]
+        w = r >> 6
+        words[w] |= one << np.uint64(r & 63)
+        summary[w >> 6] |= one << np.uint64(w & 63)
+    total = 0.0
+    for s in range(summary.shape[0]):
+        top = summary[s]
+        summary[s] = 0
+        while top:
+            w = s * 64 + int(_trailing_zeros(top))
+            top &= top - one
+            bits = words[w]
+            words[w] = 0
+            while bits:
+                total += by_rank[w * 64 + int(_trailing_zeros(bits))]
+                bits &= bits - one
+    return total
+
+
+def _convex_grid_kernel(
+    a, b, d, seg_len, tol, frame, ptr, parts, boxes, rank, normals, offsets, out
+):
     """The clip of :func:`_convex_kernel` on the parts listed in the cells each segment passes.
 
     Column by column of the grid, the rows the segment spans there (its ends'
-    x widened by the margin, the y it has at them, widened again); each part
-    is clipped once per segment (``seen``), and the fractions of the parts
-    it enters are summed in increasing part order, as the sorted candidates
-    of :func:`convex_length` are.
+    x widened by the margin, the y it has at them, widened again): one run of
+    the lists, as the cells are stored column by column. A part is a candidate
+    when the segment's line and extent meet its widened box (a property of the
+    part, the same in every cell that lists it) and the segment has not met it
+    in an earlier cell (``seen``); the candidates are clipped once each, and
+    the fractions of the parts the segment enters are summed in the parts'
+    original order (``rank``), as the sorted candidates of
+    :func:`convex_length` are.
     """
     m = a.shape[0]
     x0, y0, side = frame[0], frame[1], frame[2]
     cols, rows, margin, n_parts = int(frame[3]), int(frame[4]), frame[5], int(frame[6])
     inverse = 1.0 / side
     seen = np.full(n_parts, -1, dtype=np.int64)
-    hit_part = np.empty(n_parts, dtype=np.int64)
+    cand = np.empty(n_parts + 1, dtype=np.int64)
+    hit_rank = np.empty(n_parts, dtype=np.int64)
     hit_frac = np.empty(n_parts)
+    by_rank = np.empty(n_parts)
+    words = np.zeros((n_parts >> 6) + 1, dtype=np.uint64)
+    summary = np.zeros((words.shape[0] >> 6) + 1, dtype=np.uint64)
     for i in range(m):
         ax, ay, dx, dy = a[i, 0], a[i, 1], d[i, 0], d[i, 1]
         lox, hix = min(ax, b[i, 0]), max(ax, b[i, 0])
         loy, hiy = min(ay, b[i, 1]), max(ay, b[i, 1])
-        hits = 0
+        adx, ady = abs(dx), abs(dy)
         slack = margin * seg_len[i]  # round-off in the line test, far above it
+        k = 0
         gx0 = _cell_index((lox - margin - x0) * inverse, cols)
         gx1 = _cell_index((hix + margin - x0) * inverse, cols)
         gy0 = _cell_index((loy - margin - y0) * inverse, rows)
@@ -1112,42 +1190,37 @@ def _convex_grid_kernel(a, b, d, seg_len, tol, frame, ptr, parts, boxes, normals
                     ylo, yhi = loy, hiy
                 r_lo = max(_cell_index((ylo - margin - y0) * inverse, rows), 0)
                 r_hi = min(_cell_index((yhi + margin - y0) * inverse, rows), rows - 1)
-                for r in range(r_lo, r_hi + 1):
-                    cell = r * cols + c
-                    for q in range(ptr[cell], ptr[cell + 1]):
-                        # A part whose widened box the segment's line or extent misses is not
-                        # entered: its clip would give nothing (within the tolerance).
-                        cx, cy, hx, hy = boxes[q, 0], boxes[q, 1], boxes[q, 2], boxes[q, 3]
-                        if (
-                            abs((cx - ax) * dy - (cy - ay) * dx)
-                            > hx * abs(dy) + hy * abs(dx) + slack
-                            or cx - hx > hix
-                            or cx + hx < lox
-                            or cy - hy > hiy
-                            or cy + hy < loy
-                        ):
-                            continue
-                        j = parts[q]
-                        if seen[j] == i:
-                            continue
-                        seen[j] = i
-                        frac = _clip_fraction(ax, ay, dx, dy, normals, offsets, q, tol)
-                        # Round-off along an edge (parallel only up to an ulp): touching.
-                        if frac * seg_len[i] <= tol:
-                            continue
-                        # Kept sorted by part (few hits per segment): insertion.
-                        h = hits
-                        while h > 0 and hit_part[h - 1] > j:
-                            hit_part[h] = hit_part[h - 1]
-                            hit_frac[h] = hit_frac[h - 1]
-                            h -= 1
-                        hit_part[h] = j
-                        hit_frac[h] = frac
-                        hits += 1
-        total = 0.0
-        for h in range(hits):
-            total += hit_frac[h]
-        out[i] = total * seg_len[i]
+                if r_hi < r_lo:
+                    continue
+                for q in range(ptr[c * rows + r_lo], ptr[c * rows + r_hi + 1]):
+                    # A part whose widened box the segment's line or extent misses is not
+                    # entered: its clip would give nothing (within the tolerance). Without
+                    # branches: the test fails or passes for a part in every cell alike.
+                    cx, cy, hx, hy = boxes[q, 0], boxes[q, 1], boxes[q, 2], boxes[q, 3]
+                    meets = (
+                        (abs((cx - ax) * dy - (cy - ay) * dx) <= hx * ady + hy * adx + slack)
+                        & (cx - hx <= hix)
+                        & (cx + hx >= lox)
+                        & (cy - hy <= hiy)
+                        & (cy + hy >= loy)
+                    )
+                    j = parts[q]
+                    new = seen[j] != i
+                    seen[j] = i
+                    cand[k] = j
+                    k += meets & new
+        hits = 0
+        for h in range(k):
+            j = cand[h]
+            frac = _clip_fraction(ax, ay, dx, dy, normals, offsets, j, tol)
+            # Round-off along an edge (parallel only up to an ulp): touching.
+            if frac * seg_len[i] <= tol:
+                continue
+            hit_rank[hits] = rank[j]
+            hit_frac[hits] = frac
+            hits += 1
+        # The sum in the parts' original order.
+        out[i] = _sum_by_rank(hit_rank, hit_frac, hits, words, summary, by_rank) * seg_len[i]
 
 
 def _near_lines_kernel(a, d, seg_len, points, directions, tol, out):
@@ -1206,6 +1279,8 @@ class _Compiled:
         ns._danger_row = jit(ns._danger_row)
         ns._clip_fraction = jit(ns._clip_fraction)
         ns._cell_index = jit(ns._cell_index)
+        ns._trailing_zeros = _trailing_zeros_intrinsic()
+        ns._sum_by_rank = jit(ns._sum_by_rank)
         self.grade_arguments = jit(ns._grade_arguments)
         self.largest_grade = jit(ns._largest_grade)
         self.largest_grade_into = jit(ns._largest_grade_into)
@@ -1217,6 +1292,13 @@ class _Compiled:
         self.band_walk = jit(ns._band_walk_kernel)
         self.near_lines = jit(ns._near_lines_kernel)
         self.warm: set[str] = set()  # the groups of warm_up done
+
+
+def _trailing_zeros_intrinsic():
+    """``cttz``: the number of trailing zero bits of an integer, for compiled code."""
+    from numba.cpython.unsafe.numbers import trailing_zeros
+
+    return trailing_zeros
 
 
 def _fused_multiply_add(numba):
