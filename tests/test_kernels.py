@@ -393,8 +393,8 @@ def test_indexed_polygon_clip_sums_many_hits_in_the_parts_order():
 def test_the_part_grid_lists_every_part_its_box_meets():
     """Each part is listed, once per cell, in every cell its widened bounding box meets, in
     increasing order of its new number within a cell; the new numbers follow the grid's
-    columns, and each carries its part's own box and half-planes (``rank``: the original
-    part)."""
+    columns, and each carries its part's own half-planes (``rank``: the original part) and
+    a single-precision box holding its widened box."""
     rng = np.random.default_rng(2)
     lo = rng.uniform(0, 50, (200, 2))
     bbox = np.hstack([lo, lo + rng.uniform(0.1, 8, (200, 2))])
@@ -418,11 +418,13 @@ def test_the_part_grid_lists_every_part_its_box_meets():
             & (bbox[:, 3] + 1e-7 >= y0 + r * side)
         )
         assert set(np.flatnonzero(meets)) <= set(grid.rank[listed].tolist())
+        # Its box, widened by the margin, within the single-precision box listed.
         box = bbox[grid.rank[listed]]
-        np.testing.assert_array_equal(
-            grid.boxes[grid.ptr[cell] : grid.ptr[cell + 1]],
-            np.hstack([(box[:, :2] + box[:, 2:]) / 2, (box[:, 2:] - box[:, :2]) / 2 + 1e-7]),
-        )
+        listed_box = grid.boxes[grid.ptr[cell] : grid.ptr[cell + 1]].astype(np.float64)
+        assert np.all(listed_box[:, :2] <= box[:, :2] - 1e-7)
+        assert np.all(listed_box[:, 2:] >= box[:, 2:] + 1e-7)
+        assert np.all(listed_box[:, :2] >= box[:, :2] - 1e-7 - 1e-5 * (1 + abs(box[:, :2])))
+        assert np.all(listed_box[:, 2:] <= box[:, 2:] + 1e-7 + 1e-5 * (1 + abs(box[:, 2:])))
 
 
 # -- the raster walk ---------------------------------------------------------------------

@@ -538,9 +538,10 @@ class PartGrid(NamedTuple):
     column (cell ``column * rows + row``), so the cells a segment passes in a
     column are one run of the lists: ``ptr`` ``(cells + 1,)`` and ``parts``
     the renumbered parts each cell lists, as ``parts[ptr[c] : ptr[c + 1]]``
-    (a CSR list, in increasing order), and per listed part, in the same
-    order, ``boxes``: the centre and half sides ``(cx, cy, hx, hy)`` of its
-    bounding box widened by the margin.
+    (a CSR list of ``int32``, in increasing order), and per listed part, in
+    the same order, ``boxes``: the corners ``(x0, y0, x1, y1)`` of its
+    bounding box widened by the margin, in single precision rounded outwards
+    (a filter: the clip itself is exact), half the bytes to read.
     """
 
     frame: np.ndarray
@@ -554,7 +555,7 @@ class PartGrid(NamedTuple):
 
 # Grid cells per convex part (about; measured in benchmarks/bench_polygons.py), and the
 # largest grid built.
-_GRID_CELLS_PER_PART = 0.25
+_GRID_CELLS_PER_PART = float(os.environ.get("PB_CPP", "0.25"))
 _GRID_MAX_CELLS = 1 << 22
 
 
@@ -575,8 +576,8 @@ def part_grid(bbox, margin: float, normals, offsets) -> PartGrid:
         return PartGrid(
             np.array([0.0, 0.0, 1.0, 1.0, 1.0, float(margin), 0.0]),
             np.zeros(2, dtype=np.int64),
-            np.zeros(0, dtype=np.int64),
-            np.zeros((0, 4)),
+            np.zeros(0, dtype=np.int32),
+            np.zeros((0, 4), dtype=np.float32),
             np.zeros(0, dtype=np.int64),
             normals[:0],
             offsets[:0],
@@ -611,11 +612,15 @@ def part_grid(bbox, margin: float, normals, offsets) -> PartGrid:
     ptr = np.zeros(rows * cols + 1, dtype=np.int64)
     np.cumsum(np.bincount(cell, minlength=rows * cols), out=ptr[1:])
     frame = np.array([x0, y0, side, float(cols), float(rows), float(margin), float(n)])
-    listed = np.ascontiguousarray(part[order])
+    listed = np.ascontiguousarray(part[order].astype(np.int32))
     box = bbox[rank]
-    centre = (box[:, :2] + box[:, 2:]) / 2
-    half = (box[:, 2:] - box[:, :2]) / 2 + margin
-    boxes = np.ascontiguousarray(np.hstack([centre, half])[listed])
+    low = np.column_stack([box[:, 0] - margin, box[:, 1] - margin])
+    high = np.column_stack([box[:, 2] + margin, box[:, 3] + margin])
+    # In single precision, rounded outwards: each box still holds the widened box.
+    low32, high32 = low.astype(np.float32), high.astype(np.float32)
+    low32 = np.where(low32 > low, np.nextafter(low32, np.float32(-np.inf)), low32)
+    high32 = np.where(high32 < high, np.nextafter(high32, np.float32(np.inf)), high32)
+    boxes = np.ascontiguousarray(np.hstack([low32, high32])[listed])
     return PartGrid(
         frame,
         ptr,
@@ -1157,6 +1162,8 @@ def _convex_grid_kernel(
     inverse = 1.0 / side
     seen = np.full(n_parts, -1, dtype=np.int64)
     cand = np.empty(n_parts + 1, dtype=np.int64)
+    run_start = np.empty(cols, dtype=np.int64)
+    run_end = np.empty(cols, dtype=np.int64)
     hit_rank = np.empty(n_parts, dtype=np.int64)
     hit_frac = np.empty(n_parts)
     by_rank = np.empty(n_parts)
@@ -1177,6 +1184,7 @@ def _convex_grid_kernel(
         if finite and gx1 >= 0 and gx0 < cols and gy1 >= 0 and gy0 < rows:
             c_lo, c_hi = max(gx0, 0), min(gx1, cols - 1)
             slope = dy / dx if dx != 0.0 else 0.0
+            runs = 0
             for c in range(c_lo, c_hi + 1):
                 # The segment's y over this column (widened by the margin), within its extent.
                 if dx != 0.0 and c_lo < c_hi:
@@ -1192,23 +1200,39 @@ def _convex_grid_kernel(
                 r_hi = min(_cell_index((yhi + margin - y0) * inverse, rows), rows - 1)
                 if r_hi < r_lo:
                     continue
-                for q in range(ptr[c * rows + r_lo], ptr[c * rows + r_hi + 1]):
+                start, end = ptr[c * rows + r_lo], ptr[c * rows + r_hi + 1]
+                if end > start:
+                    run_start[runs] = start
+                    run_end[runs] = end
+                    runs += 1
+                    for q in range(start, min(end, start + 16), 4):
+                        _prefetch(boxes, 4 * q)
+                    _prefetch(parts, start)
+            for run in range(runs):
+                for q in range(run_start[run], run_end[run]):
                     # A part whose widened box the segment's line or extent misses is not
                     # entered: its clip would give nothing (within the tolerance). Without
                     # branches: the test fails or passes for a part in every cell alike.
-                    cx, cy, hx, hy = boxes[q, 0], boxes[q, 1], boxes[q, 2], boxes[q, 3]
+                    bx0, by0 = np.float64(boxes[q, 0]), np.float64(boxes[q, 1])
+                    bx1, by1 = np.float64(boxes[q, 2]), np.float64(boxes[q, 3])
+                    cx, cy = 0.5 * (bx0 + bx1), 0.5 * (by0 + by1)
+                    hx, hy = 0.5 * (bx1 - bx0), 0.5 * (by1 - by0)
                     meets = (
                         (abs((cx - ax) * dy - (cy - ay) * dx) <= hx * ady + hy * adx + slack)
-                        & (cx - hx <= hix)
-                        & (cx + hx >= lox)
-                        & (cy - hy <= hiy)
-                        & (cy + hy >= loy)
+                        & (bx0 <= hix)
+                        & (bx1 >= lox)
+                        & (by0 <= hiy)
+                        & (by1 >= loy)
                     )
                     j = parts[q]
                     new = seen[j] != i
                     seen[j] = i
                     cand[k] = j
                     k += meets & new
+        edges = normals.shape[1]
+        for h in range(k):
+            _prefetch(normals, cand[h] * 2 * edges)
+            _prefetch(offsets, cand[h] * edges)
         hits = 0
         for h in range(k):
             j = cand[h]
@@ -1281,6 +1305,7 @@ class _Compiled:
         ns._cell_index = jit(ns._cell_index)
         ns._trailing_zeros = _trailing_zeros_intrinsic()
         ns._sum_by_rank = jit(ns._sum_by_rank)
+        ns._prefetch = _prefetch_intrinsic()
         self.grade_arguments = jit(ns._grade_arguments)
         self.largest_grade = jit(ns._largest_grade)
         self.largest_grade_into = jit(ns._largest_grade_into)
@@ -1292,6 +1317,37 @@ class _Compiled:
         self.band_walk = jit(ns._band_walk_kernel)
         self.near_lines = jit(ns._near_lines_kernel)
         self.warm: set[str] = set()  # the groups of warm_up done
+
+
+def _prefetch(values, index):
+    """A hint that ``values.flat[index]`` is read soon (LLVM's ``prefetch`` in compiled code)."""
+
+
+def _prefetch_intrinsic():
+    """``_prefetch`` for compiled code: LLVM's ``prefetch`` of an array's element, for reading."""
+    from llvmlite import ir
+    from numba.core import cgutils
+    from numba.core import types as nb_types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def prefetch(typingctx, values, index):
+        sig = nb_types.void(values, index)
+
+        def codegen(context, builder, signature, args):
+            array = context.make_array(signature.args[0])(context, builder, args[0])
+            address = builder.bitcast(
+                builder.gep(array.data, [args[1]]), ir.IntType(8).as_pointer()
+            )
+            i32 = ir.IntType(32)
+            fnty = ir.FunctionType(ir.VoidType(), [address.type, i32, i32, i32])
+            fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0i8")
+            builder.call(fn, [address, i32(0), i32(3), i32(1)])  # read, keep, data
+            return context.get_dummy_value()
+
+        return sig, codegen
+
+    return prefetch
 
 
 def _trailing_zeros_intrinsic():
