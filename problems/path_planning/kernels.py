@@ -260,7 +260,7 @@ def warm_up(*groups: str) -> None:
                 grid.frame,
                 grid.ptr,
                 grid.parts,
-                grid.boxes,
+                grid.boxes.ravel(),
                 grid.rank,
                 grid.normals,
                 grid.offsets,
@@ -555,7 +555,7 @@ class PartGrid(NamedTuple):
 
 # Grid cells per convex part (about; measured in benchmarks/bench_polygons.py), and the
 # largest grid built.
-_GRID_CELLS_PER_PART = float(os.environ.get("PB_CPP", "0.25"))
+_GRID_CELLS_PER_PART = 0.25
 _GRID_MAX_CELLS = 1 << 22
 
 
@@ -653,7 +653,7 @@ def convex_length_indexed(a, b, d, seg_len, tolerance, grid: PartGrid):
         grid.frame,
         grid.ptr,
         grid.parts,
-        grid.boxes,
+        grid.boxes.ravel(),
         grid.rank,
         grid.normals,
         grid.offsets,
@@ -1154,14 +1154,19 @@ def _convex_grid_kernel(
     in an earlier cell (``seen``); the candidates are clipped once each, and
     the fractions of the parts the segment enters are summed in the parts'
     original order (``rank``), as the sorted candidates of
-    :func:`convex_length` are.
+    :func:`convex_length` are. ``boxes``: the grid's single-precision boxes,
+    flat (``PartGrid.boxes.ravel()``); the line test is the centre form
+    doubled, ``|(x0 + x1 - 2 ax) dy - (y0 + y1 - 2 ay) dx| <= (x1 - x0) |dy| +
+    (y1 - y0) |dx|`` (plus twice the slack). Indices are unsigned where they
+    index arrays, so the compiled loop carries no negative-index fix-ups.
     """
     m = a.shape[0]
     x0, y0, side = frame[0], frame[1], frame[2]
     cols, rows, margin, n_parts = int(frame[3]), int(frame[4]), frame[5], int(frame[6])
     inverse = 1.0 / side
+    one, two, three = np.uint64(1), np.uint64(2), np.uint64(3)
     seen = np.full(n_parts, -1, dtype=np.int64)
-    cand = np.empty(n_parts + 1, dtype=np.int64)
+    cand = np.empty(n_parts + 1, dtype=np.uint64)
     run_start = np.empty(cols, dtype=np.int64)
     run_end = np.empty(cols, dtype=np.int64)
     hit_rank = np.empty(n_parts, dtype=np.int64)
@@ -1175,6 +1180,7 @@ def _convex_grid_kernel(
         loy, hiy = min(ay, b[i, 1]), max(ay, b[i, 1])
         adx, ady = abs(dx), abs(dy)
         slack = margin * seg_len[i]  # round-off in the line test, far above it
+        ax2, ay2, slack2 = 2.0 * ax, 2.0 * ay, 2.0 * slack
         k = 0
         gx0 = _cell_index((lox - margin - x0) * inverse, cols)
         gx1 = _cell_index((hix + margin - x0) * inverse, cols)
@@ -1213,21 +1219,23 @@ def _convex_grid_kernel(
                     # A part whose widened box the segment's line or extent misses is not
                     # entered: its clip would give nothing (within the tolerance). Without
                     # branches: the test fails or passes for a part in every cell alike.
-                    bx0, by0 = np.float64(boxes[q, 0]), np.float64(boxes[q, 1])
-                    bx1, by1 = np.float64(boxes[q, 2]), np.float64(boxes[q, 3])
-                    cx, cy = 0.5 * (bx0 + bx1), 0.5 * (by0 + by1)
-                    hx, hy = 0.5 * (bx1 - bx0), 0.5 * (by1 - by0)
+                    u = np.uint64(4 * q)
+                    bx0, by0 = np.float64(boxes[u]), np.float64(boxes[u + one])
+                    bx1, by1 = np.float64(boxes[u + two]), np.float64(boxes[u + three])
                     meets = (
-                        (abs((cx - ax) * dy - (cy - ay) * dx) <= hx * ady + hy * adx + slack)
+                        (
+                            abs((bx0 + bx1 - ax2) * dy - (by0 + by1 - ay2) * dx)
+                            <= (bx1 - bx0) * ady + (by1 - by0) * adx + slack2
+                        )
                         & (bx0 <= hix)
                         & (bx1 >= lox)
                         & (by0 <= hiy)
                         & (by1 >= loy)
                     )
-                    j = parts[q]
+                    j = np.uint64(parts[np.uint64(q)])
                     new = seen[j] != i
                     seen[j] = i
-                    cand[k] = j
+                    cand[np.uint64(k)] = j
                     k += meets & new
         edges = normals.shape[1]
         for h in range(k):
