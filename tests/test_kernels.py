@@ -381,13 +381,72 @@ def test_indexed_polygon_clip_sums_many_hits_in_the_parts_order():
     d = b - a
     length = np.hypot(d[:, 0], d[:, 1])
     frac = np.zeros(len(a))
-    grid = world._part_grid()
+    grid = world._part_grid().columns
     new_number = np.argsort(grid.rank)
     met = np.lexsort((new_number[part_idx], seg_idx))  # the parts in grid order instead
     for i, j in zip(seg_idx[met], part_idx[met], strict=True):
         t_lo, t_hi = world._convex.intervals(a[i : i + 1], d[i : i + 1], j)
         frac[i] += max(t_hi[0] - t_lo[0], 0.0)
     assert np.any(frac * length != got.ravel())
+
+
+@needs_numba
+def test_the_part_index_walks_steep_segments_in_columns_and_the_others_in_rows():
+    """Each segment is measured in one grid of the index: ``columns`` for the steep ones (and
+    those with NaN), ``rows`` (x and y swapped) for the others; each grid alone gives the
+    clip of every part (``convex_length``, the NumPy clip's bits) on its own segments and
+    leaves the others' as they were."""
+    rng = np.random.default_rng(3)
+    lo = rng.uniform(0, 50, (60, 2))
+    hi = lo + rng.uniform(0.5, 4, (60, 2))
+    polygons = [
+        np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+        for (x0, y0), (x1, y1) in zip(lo, hi, strict=True)
+    ]
+    world = World((-1.0, -1.0), (60.0, 60.0), (-2.0, -2.0, 62.0, 62.0), polygons=polygons)
+    assert world._n_parts > 32
+    a = rng.uniform(0, 55, (400, 2))
+    b = a + rng.normal(0, 20, (400, 2))
+    b[:20, 1] = a[:20, 1]  # flat
+    b[20:40, 0] = a[20:40, 0]  # vertical
+    a[40:60] = np.round(a[40:60])
+    b[40:60] = a[40:60] + 7.0  # 45 degrees: steep
+    a[60] = np.nan
+    d = b - a
+    length = np.hypot(d[:, 0], d[:, 1])
+    convex = world._convex
+    want = kernels.convex_length(
+        a, b, d, length, convex.normals, convex.offsets, world._bbox, world.tolerance
+    )
+    steep = ~(np.abs(d[:, 0]) > np.abs(d[:, 1]))
+    assert steep[20:61].all() and not steep[:20].any() and 0 < (want > 0).sum() < 400
+    index = world._part_grid()
+    compiled = kernels._kernels()
+    for axis, grid, mine in ((0, index.columns, steep), (1, index.rows, ~steep)):
+        out = np.full(len(a), -1.0)
+        compiled.convex_grid(
+            a,
+            b,
+            d,
+            length,
+            world.tolerance,
+            axis,
+            grid.frame,
+            grid.ptr,
+            grid.parts,
+            grid.boxes.ravel(),
+            grid.rank,
+            grid.normals,
+            grid.offsets,
+            out,
+        )
+        np.testing.assert_array_equal(out[mine], want[mine])
+        assert np.all(out[~mine] == -1.0)
+    rows = kernels.part_grid(
+        world._bbox[:, [1, 0, 3, 2]], world.tolerance, convex.normals[..., ::-1], convex.offsets
+    )
+    for got, expected in zip(index.rows, rows, strict=True):
+        np.testing.assert_array_equal(got, expected)
 
 
 def test_the_part_grid_lists_every_part_its_box_meets():

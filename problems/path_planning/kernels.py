@@ -7,7 +7,7 @@ The kernels:
 * :func:`convex_length` and :func:`convex_length_indexed`: the length of
   segments inside convex parts (the polygon worlds' half-plane clip), the
   second with candidates from a uniform grid over the parts
-  (:func:`part_grid`), whose cost grows with the grid cells a segment
+  (:func:`part_index`, two :func:`part_grid`), whose cost grows with the grid cells a segment
   passes rather than with the parts whose bounding boxes meet its own;
 * :func:`band_walk`: the raster's row-band walk (``Raster._band_walk``);
 * :func:`evaluate_lines`: the whole evaluation of the paper's encoding
@@ -73,6 +73,7 @@ __all__ = [
     "band_walk",
     "convex_length_indexed",
     "part_grid",
+    "part_index",
     "near_lines",
     "evaluate_lines",
     "lines_rounding",
@@ -257,6 +258,7 @@ def warm_up(*groups: str) -> None:
                 seg,
                 np.zeros(1),
                 0.0,
+                0,
                 grid.frame,
                 grid.ptr,
                 grid.parts,
@@ -555,7 +557,7 @@ class PartGrid(NamedTuple):
 
 # Grid cells per convex part (about; measured in benchmarks/bench_polygons.py), and the
 # largest grid built.
-_GRID_CELLS_PER_PART = 0.25
+_GRID_CELLS_PER_PART = 0.5
 _GRID_MAX_CELLS = 1 << 22
 
 
@@ -566,7 +568,7 @@ def part_grid(bbox, margin: float, normals, offsets) -> PartGrid:
     half-planes (``_ConvexSet``). A part is listed in every cell its
     bounding box, widened by ``margin``, meets (closed), so a segment that
     enters a part's interior passes a cell that lists it. The cells are
-    squares, about ``P / 4`` of them over the boxes' extent.
+    squares, about ``P / 2`` of them over the boxes' extent.
     """
     bbox = np.asarray(bbox, dtype=np.float64).reshape(-1, 4)
     normals = _f64(normals)
@@ -632,33 +634,54 @@ def part_grid(bbox, margin: float, normals, offsets) -> PartGrid:
     )
 
 
-def convex_length_indexed(a, b, d, seg_len, tolerance, grid: PartGrid):
-    """:func:`convex_length` with candidates from a :class:`PartGrid`, compiled.
+class PartIndex(NamedTuple):
+    """Two :class:`PartGrid` of the same parts: ``columns`` over (x, y) and ``rows`` over
+    (y, x), its half-planes' normals swapped alike. A segment walks the one whose lists it
+    reads in fewer runs: ``columns`` when it is steeper than 45 degrees, else ``rows``."""
+
+    columns: PartGrid
+    rows: PartGrid
+
+
+def part_index(bbox, margin: float, normals, offsets) -> PartIndex:
+    """The :class:`PartIndex` of parts with bounding boxes ``bbox`` ``(P, 4)`` and half-planes
+    ``normals`` ``(P, E, 2)``, ``offsets`` ``(P, E)``."""
+    bbox = np.asarray(bbox, dtype=np.float64).reshape(-1, 4)
+    normals = _f64(normals)
+    return PartIndex(
+        part_grid(bbox, margin, normals, offsets),
+        part_grid(bbox[:, [1, 0, 3, 2]], margin, normals[..., ::-1], offsets),
+    )
+
+
+def convex_length_indexed(a, b, d, seg_len, tolerance, index: PartIndex):
+    """:func:`convex_length` with candidates from a :class:`PartIndex`, compiled.
 
     Each segment visits the grid cells it passes (widened by the grid's
-    margin), clips against the parts they list whose boxes its line meets,
-    and sums the fractions in the parts' order, so the result is
-    :func:`convex_length`'s bit for bit (a part the segment does not enter
-    adds nothing either way). Its cost grows with the cells a segment passes
-    and the parts listed there, not with the parts whose bounding boxes meet
-    the segment's.
+    margin), in the grid of ``index`` it reads in fewer runs, clips against
+    the parts they list whose boxes its line meets, and sums the fractions in
+    the parts' order, so the result is :func:`convex_length`'s bit for bit (a
+    part the segment does not enter adds nothing either way; in the ``rows``
+    grid the clip takes x and y the other way round, and a sum of two
+    products rounds the same in either order). Its cost grows with the cells
+    a segment passes and the parts listed there, not with the parts whose
+    bounding boxes meet the segment's.
     """
     out = np.empty(len(a))
-    _kernels().convex_grid(
-        _f64(a),
-        _f64(b),
-        _f64(d),
-        _f64(seg_len),
-        float(tolerance),
-        grid.frame,
-        grid.ptr,
-        grid.parts,
-        grid.boxes.ravel(),
-        grid.rank,
-        grid.normals,
-        grid.offsets,
-        out,
-    )
+    args = (_f64(a), _f64(b), _f64(d), _f64(seg_len), float(tolerance))
+    for axis, grid in enumerate(index):
+        _kernels().convex_grid(
+            *args,
+            axis,
+            grid.frame,
+            grid.ptr,
+            grid.parts,
+            grid.boxes.ravel(),
+            grid.rank,
+            grid.normals,
+            grid.offsets,
+            out,
+        )
     return out
 
 
@@ -1142,7 +1165,7 @@ def _sum_by_rank(hit_rank, hit_frac, hits, words, summary, by_rank):
 
 
 def _convex_grid_kernel(
-    a, b, d, seg_len, tol, frame, ptr, parts, boxes, rank, normals, offsets, out
+    a, b, d, seg_len, tol, axis, frame, ptr, parts, boxes, rank, normals, offsets, out
 ):
     """The clip of :func:`_convex_kernel` on the parts listed in the cells each segment passes.
 
@@ -1174,11 +1197,15 @@ def _convex_grid_kernel(
     by_rank = np.empty(n_parts)
     words = np.zeros((n_parts >> 6) + 1, dtype=np.uint64)
     summary = np.zeros((words.shape[0] >> 6) + 1, dtype=np.uint64)
+    sx, sy = axis, 1 - axis
     for i in range(m):
-        ax, ay, dx, dy = a[i, 0], a[i, 1], d[i, 0], d[i, 1]
-        lox, hix = min(ax, b[i, 0]), max(ax, b[i, 0])
-        loy, hiy = min(ay, b[i, 1]), max(ay, b[i, 1])
+        ax, ay, dx, dy = a[i, sx], a[i, sy], d[i, sx], d[i, sy]
         adx, ady = abs(dx), abs(dy)
+        # In the grid it crosses fewer columns of: x is the columns' axis here.
+        if (adx > ady) if axis == 0 else not (ady > adx):
+            continue  # the other grid's segment (NaN: in the first)
+        lox, hix = min(ax, b[i, sx]), max(ax, b[i, sx])
+        loy, hiy = min(ay, b[i, sy]), max(ay, b[i, sy])
         slack = margin * seg_len[i]  # round-off in the line test, far above it
         ax2, ay2, slack2 = 2.0 * ax, 2.0 * ay, 2.0 * slack
         k = 0

@@ -74,7 +74,7 @@ How it is computed
 
 Where numba is installed (``PATHBENCH_KERNELS``, see ``kernels.py``) the
 length and danger, the half-plane clip against the convex parts (beyond 32
-parts with candidates from a uniform grid over them instead of the R-tree),
+parts with candidates from uniform grids over them instead of the R-tree),
 the first test of the inner-edge check and the raster walk run compiled,
 with the same results bit for bit; the rest is NumPy either way.
 """
@@ -1012,12 +1012,12 @@ class World:
         return out
 
     def _part_grid(self):
-        """The uniform grid of the convex parts (``kernels.part_grid``), built on first use."""
+        """The grids of the convex parts (``kernels.part_index``), built on first use."""
         grid = self.__dict__.get("_part_grid_index")
         if grid is None:
             from . import kernels
 
-            grid = self.__dict__["_part_grid_index"] = kernels.part_grid(
+            grid = self.__dict__["_part_grid_index"] = kernels.part_index(
                 self._bbox, self.tolerance, self._convex.normals, self._convex.offsets
             )
         return grid
