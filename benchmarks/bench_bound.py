@@ -14,9 +14,10 @@
   walk (the fallback without numba) is timed beside them.
 
 The two sides take turns in one process; each figure is the median of the
-repeats' CPU time (this process's). The ratio is the yardstick's time over
-the kernel's: the kernel's speed as a fraction of the yardstick's (target
->= 0.8). Results are checked to agree before timing: the lines to 1e-12
+repeats' CPU time (this process's). The lines kernel's rounding is set
+before each turn, outside its timing (each call still reads it). The ratio
+is the yardstick's time over the kernel's: the kernel's speed as a fraction
+of the yardstick's (target >= 0.8). Results are checked to agree before timing: the lines to 1e-12
 relative (F; G and collisions exactly), the walk's blocked measure to 1e-9
 cells.
 """
@@ -47,12 +48,22 @@ def _cpu(fn, inner: int) -> float:
     return (time.process_time() - start) / inner
 
 
-def _alternate(fns: dict, repeats: int, inner: int) -> dict:
-    for fn in fns.values():
+def _no_setup() -> None:
+    return None
+
+
+def _alternate(fns: dict, repeats: int, inner: int, setups: dict | None = None) -> dict:
+    """Median CPU time per call of each of ``fns``, taking turns; ``setups[name]``, when
+    given, runs before each turn of ``name``, outside its timing (the lines kernel's
+    rounding is an environment variable, and writing it costs about a microsecond)."""
+    setups = setups or {}
+    for name, fn in fns.items():
+        setups.get(name, _no_setup)()
         fn()
     times: dict[str, list[float]] = {name: [] for name in fns}
     for _ in range(repeats):
         for name, fn in fns.items():
+            setups.get(name, _no_setup)()
             times[name].append(_cpu(fn, inner))
     return {name: statistics.median(t) for name, t in times.items()}
 
@@ -92,23 +103,27 @@ def lines_rows(quick: bool, seed: int = 0) -> list[dict]:
                 raise RuntimeError(f"the yardstick disagrees with the lines kernel at {m} lines")
         os.environ.pop(kernels.ROUNDING_ENV)
 
-        def kernel(batch, rounding, kernels=kernels, problem=problem):
-            os.environ[kernels.ROUNDING_ENV] = rounding
-            kernels.evaluate_lines(problem, batch)
+        def rounding_is(rounding, kernels=kernels):
+            return lambda: os.environ.__setitem__(kernels.ROUNDING_ENV, rounding)
 
         for n in (50, 1_000, 100_000):
             batch = X[:n]
             inner = max(1, (2_000 if quick else 20_000) // n)
             t = _alternate(
                 {
-                    "numpy": lambda batch=batch: kernel(batch, "numpy"),
-                    "fast": lambda batch=batch: kernel(batch, "fast"),
+                    "numpy": lambda batch=batch, problem=problem, kernels=kernels: (
+                        kernels.evaluate_lines(problem, batch)
+                    ),
+                    "fast": lambda batch=batch, problem=problem, kernels=kernels: (
+                        kernels.evaluate_lines(problem, batch)
+                    ),
                     "yardstick": lambda batch=batch, setup=setup: yardsticks.lines_tight(
                         batch, setup
                     ),
                 },
                 3 if quick else 7,
                 inner,
+                {"numpy": rounding_is("numpy"), "fast": rounding_is("fast")},
             )
             os.environ.pop(kernels.ROUNDING_ENV)
             for rounding in kernels.ROUNDINGS:
