@@ -1142,24 +1142,26 @@ def _sum_by_rank(hit_rank, hit_frac, hits, words, summary, by_rank):
         for h in range(hits):
             total += hit_frac[h]
         return total
-    one = np.uint64(1)
+    one, six, low_bits = np.uint64(1), np.uint64(6), np.uint64(63)
+    first, last = by_rank.shape[0], 0
     for h in range(hits):
-        r = hit_rank[h]
+        r = np.uint64(hit_rank[h])
         by_rank[r] = hit_frac[h]
-        w = r >> 6
-        words[w] |= one << np.uint64(r & 63)
-        summary[w >> 6] |= one << np.uint64(w & 63)
+        w = r >> six
+        words[w] |= one << (r & low_bits)
+        summary[w >> six] |= one << (w & low_bits)
+        first, last = min(first, hit_rank[h]), max(last, hit_rank[h])
     total = 0.0
-    for s in range(summary.shape[0]):
+    for s in range(first >> 12, (last >> 12) + 1):  # the summary words holding a bit
         top = summary[s]
         summary[s] = 0
         while top:
-            w = s * 64 + int(_trailing_zeros(top))
+            w = np.uint64(s * 64 + int(_trailing_zeros(top)))
             top &= top - one
             bits = words[w]
             words[w] = 0
             while bits:
-                total += by_rank[w * 64 + int(_trailing_zeros(bits))]
+                total += by_rank[(w << six) + np.uint64(_trailing_zeros(bits))]
                 bits &= bits - one
     return total
 
