@@ -119,6 +119,29 @@ def test_an_unknown_rounding_is_an_error_naming_it(monkeypatch):
     assert kernels.lines_rounding() == "numpy"
 
 
+def test_the_switches_follow_every_change_of_the_environment(monkeypatch):
+    """Both switches are read at every call: set, changed, set to blanks and unset again."""
+    monkeypatch.delenv(kernels.ROUNDING_ENV, raising=False)
+    monkeypatch.delenv(kernels.ENV, raising=False)
+    auto = "numba" if HAVE_NUMBA else "numpy"
+    seen = [(kernels.lines_rounding(), kernels.backend())]
+    for rounding, which in (("fast", "numpy"), (" FAST ", "NumPy"), ("", " "), ("numpy", "auto")):
+        monkeypatch.setenv(kernels.ROUNDING_ENV, rounding)
+        monkeypatch.setenv(kernels.ENV, which)
+        seen.append((kernels.lines_rounding(), kernels.backend()))
+    monkeypatch.delenv(kernels.ROUNDING_ENV)
+    monkeypatch.delenv(kernels.ENV)
+    seen.append((kernels.lines_rounding(), kernels.backend()))
+    assert seen == [
+        ("numpy", auto),
+        ("fast", "numpy"),
+        ("fast", "numpy"),
+        ("numpy", auto),
+        ("numpy", auto),
+        ("numpy", auto),
+    ]
+
+
 @needs_numba
 @pytest.mark.parametrize("name", ["paper-exp1", "paper-exp2"])
 @pytest.mark.parametrize("lines", [9, 49])

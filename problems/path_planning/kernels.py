@@ -91,7 +91,8 @@ _PAIRWISE_BLOCK = 128  # NumPy's block size of pairwise summation
 _lock = threading.Lock()
 _compiled = None  # the namespace of compiled functions once built, False when numba is missing
 # The last value of PATHBENCH_KERNELS read and what it chose.
-_resolved: tuple[str | None, str] = (None, "")
+_UNREAD = object()  # no entry read yet (an unset variable reads as None)
+_resolved: tuple[object, str] = (_UNREAD, "")
 
 
 # -- choosing the implementation ----------------------------------------------------
@@ -102,13 +103,35 @@ def numba_available() -> bool:
     return _kernels() is not None
 
 
+# The mapping behind os.environ and the switches' keys in it (CPython: encoded names).
+_ENVIRONMENT_DATA = getattr(os.environ, "_data", None)
+try:
+    _ENVIRONMENT_KEYS = {
+        name: os.environ.encodekey(name)  # type: ignore[attr-defined]
+        for name in (ENV, "PATHBENCH_LINES_ROUNDING")
+    }
+except AttributeError:  # another Python: os.environ.get
+    _ENVIRONMENT_KEYS = {}
+
+
+def _raw_environment(name: str):
+    """The entry ``name`` of the environment as ``os.environ`` holds it (None when unset): in
+    CPython from the mapping behind ``os.environ`` by its encoded key, a tenth of the time of
+    ``os.environ.get`` (which decodes), as these switches are read at every call."""
+    key = _ENVIRONMENT_KEYS.get(name)
+    if key is None or not isinstance(_ENVIRONMENT_DATA, dict):
+        return os.environ.get(name)
+    return _ENVIRONMENT_DATA.get(key)
+
+
 def backend() -> str:
     """The implementation that runs now: ``"numba"`` or ``"numpy"`` (see ``PATHBENCH_KERNELS``)."""
     global _resolved
-    raw = os.environ.get(ENV, "")
+    raw = _raw_environment(ENV)
     if raw == _resolved[0]:
         return _resolved[1]
-    choice = raw.strip().lower() or "auto"
+    value = os.environ.get(ENV, "")
+    choice = value.strip().lower() or "auto"
     if choice == "numpy":
         chosen = "numpy"
     elif choice == "auto":
@@ -129,7 +152,7 @@ def backend() -> str:
 
         hint = did_you_mean(choice, BACKENDS)
         raise ValidationError(
-            [f"{ENV}={raw!r} is not one of {', '.join(repr(b) for b in BACKENDS)}{hint}"]
+            [f"{ENV}={value!r} is not one of {', '.join(repr(b) for b in BACKENDS)}{hint}"]
         )
     _resolved = (raw, chosen)
     return chosen
@@ -137,7 +160,7 @@ def backend() -> str:
 
 ROUNDING_ENV = "PATHBENCH_LINES_ROUNDING"
 ROUNDINGS = ("numpy", "fast")
-_rounding: tuple[str | None, str] = (None, "")  # the last value read and what it chose
+_rounding: tuple[object, str] = (_UNREAD, "")  # the last entry read and what it chose
 # Stand-ins for the grade arrays the fast rounding does not use.
 _NO_GRADES = np.empty((0, 0))
 _NO_CASES = np.empty((0, 0), dtype=np.int8)
@@ -154,16 +177,20 @@ def lines_rounding() -> str:
     ``PATHBENCH_KERNELS`` is.
     """
     global _rounding
-    raw = os.environ.get(ROUNDING_ENV, "")
+    raw = _raw_environment(ROUNDING_ENV)
     if raw == _rounding[0]:
         return _rounding[1]
-    choice = raw.strip().lower() or "numpy"
+    value = os.environ.get(ROUNDING_ENV, "")
+    choice = value.strip().lower() or "numpy"
     if choice not in ROUNDINGS:
         from pathbench.errors import ValidationError, did_you_mean
 
         hint = did_you_mean(choice, ROUNDINGS)
         raise ValidationError(
-            [f"{ROUNDING_ENV}={raw!r} is not one of {', '.join(repr(r) for r in ROUNDINGS)}{hint}"]
+            [
+                f"{ROUNDING_ENV}={value!r} is not one of "
+                f"{', '.join(repr(r) for r in ROUNDINGS)}{hint}"
+            ]
         )
     _rounding = (raw, choice)
     return choice
