@@ -103,12 +103,10 @@ def numba_available() -> bool:
     return _kernels() is not None
 
 
-# The mapping behind os.environ and the switches' keys in it (CPython: encoded names).
-_ENVIRONMENT_DATA = getattr(os.environ, "_data", None)
+# The switches' keys in the mapping behind os.environ (CPython: encoded names).
 try:
     _ENVIRONMENT_KEYS = {
-        name: os.environ.encodekey(name)  # type: ignore[attr-defined]
-        for name in (ENV, "PATHBENCH_LINES_ROUNDING")
+        name: os.environ.encodekey(name) for name in (ENV, "PATHBENCH_LINES_ROUNDING")
     }
 except AttributeError:  # another Python: os.environ.get
     _ENVIRONMENT_KEYS = {}
@@ -119,9 +117,10 @@ def _raw_environment(name: str):
     CPython from the mapping behind ``os.environ`` by its encoded key, a tenth of the time of
     ``os.environ.get`` (which decodes), as these switches are read at every call."""
     key = _ENVIRONMENT_KEYS.get(name)
-    if key is None or not isinstance(_ENVIRONMENT_DATA, dict):
+    data = getattr(os.environ, "_data", None)
+    if key is None or not isinstance(data, dict):
         return os.environ.get(name)
-    return _ENVIRONMENT_DATA.get(key)
+    return data.get(key)
 
 
 def backend() -> str:
