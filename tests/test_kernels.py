@@ -119,6 +119,29 @@ def test_an_unknown_rounding_is_an_error_naming_it(monkeypatch):
     assert kernels.lines_rounding() == "numpy"
 
 
+def test_the_switches_follow_every_change_of_the_environment(monkeypatch):
+    """Both switches are read at every call: set, changed, set to blanks and unset again."""
+    monkeypatch.delenv(kernels.ROUNDING_ENV, raising=False)
+    monkeypatch.delenv(kernels.ENV, raising=False)
+    auto = "numba" if HAVE_NUMBA else "numpy"
+    seen = [(kernels.lines_rounding(), kernels.backend())]
+    for rounding, which in (("fast", "numpy"), (" FAST ", "NumPy"), ("", " "), ("numpy", "auto")):
+        monkeypatch.setenv(kernels.ROUNDING_ENV, rounding)
+        monkeypatch.setenv(kernels.ENV, which)
+        seen.append((kernels.lines_rounding(), kernels.backend()))
+    monkeypatch.delenv(kernels.ROUNDING_ENV)
+    monkeypatch.delenv(kernels.ENV)
+    seen.append((kernels.lines_rounding(), kernels.backend()))
+    assert seen == [
+        ("numpy", auto),
+        ("fast", "numpy"),
+        ("fast", "numpy"),
+        ("numpy", auto),
+        ("numpy", auto),
+        ("numpy", auto),
+    ]
+
+
 @needs_numba
 @pytest.mark.parametrize("name", ["paper-exp1", "paper-exp2"])
 @pytest.mark.parametrize("lines", [9, 49])
@@ -292,7 +315,8 @@ def test_polygon_kernels_with_many_parts_match_the_numpy_clip():
 @st.composite
 def many_part_worlds(draw):
     """Worlds of 33 to 90 convex parts: rectangles on a jittered lattice (some touching or
-    overlapping a neighbour, so united and triangulated) and polylines between their corners,
+    overlapping a neighbour, so united and triangulated), in lattice or random order, and
+    polylines between their corners,
     along their edges, across the whole world, beyond the parts' extent and of zero length."""
     cols, rows = draw(st.integers(4, 10)), draw(st.integers(4, 9))
     size = draw(st.sampled_from([0.3, 0.6, 1.0, 1.2]))  # 1.0 touches, 1.2 overlaps
@@ -303,6 +327,8 @@ def many_part_worlds(draw):
             x0, y0 = c * 10.0 + draw(jitter), r * 10.0 + draw(jitter)
             w, h = 10.0 * size * draw(st.floats(0.5, 1.0)), 10.0 * size * draw(st.floats(0.5, 1.0))
             polygons.append(np.array([[x0, y0], [x0 + w, y0], [x0 + w, y0 + h], [x0, y0 + h]]))
+    if draw(st.booleans()):  # numbered in no spatial order (the grid renumbers them)
+        polygons = [polygons[k] for k in draw(st.permutations(range(len(polygons))))]
     bounds = (-15.0, -15.0, cols * 10.0 + 15.0, rows * 10.0 + 15.0)
     world = World(bounds[:2], bounds[2:], bounds, polygons=polygons)
     assume(world._n_parts > 32)
@@ -348,26 +374,139 @@ def test_indexed_polygon_clip_matches_the_numpy_clip(case):
     assert np.all(inside <= world.tolerance), inside.max()
 
 
+@needs_numba
+def test_indexed_polygon_clip_sums_many_hits_in_the_parts_order():
+    """5,000 small rectangles numbered in random order and long segments that enter dozens of
+    them: the fractions are summed in the parts' order (not the order the grid meets them),
+    so the blocked lengths are the NumPy code's bit for bit; summing them in the order the
+    segments meet the parts changes some in the last bits, so the order is what is tested."""
+    rng = np.random.default_rng(5)
+    cols = rows = 71
+    cells = rng.permutation(cols * rows)[:5_000]
+    lo = np.column_stack([cells % cols, cells // cols]) + rng.uniform(0.05, 0.4, (5_000, 2))
+    hi = lo + rng.uniform(0.2, 0.55, (5_000, 2))
+    polygons = [
+        np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+        for (x0, y0), (x1, y1) in zip(lo, hi, strict=True)
+    ]
+    world = World((-1.0, -1.0), (72.0, 72.0), (-2.0, -2.0, 73.0, 73.0), polygons=polygons)
+    assert world._n_parts == 5_000
+    lines = rng.uniform(-2.0, 73.0, (300, 4, 2))
+    lines[:50, :, 1] = np.round(lines[:50, :, 1])  # along lattice lines, past many edges
+    got = blocked_with(world, lines, "numba")
+    np.testing.assert_array_equal(got, blocked_with(world, lines, "numpy"))
+    # The segments enter many parts, and the order of the sum shows in the bits.
+    a, b = lines[:, :-1].reshape(-1, 2), lines[:, 1:].reshape(-1, 2)
+    segs = shapely.linestrings(np.stack([a, b], axis=1))
+    tree = shapely.STRtree(world.shapely_polygons)
+    seg_idx, part_idx = tree.query(segs, predicate="crosses")
+    assert np.bincount(seg_idx, minlength=len(a)).max() > 32
+    d = b - a
+    length = np.hypot(d[:, 0], d[:, 1])
+    frac = np.zeros(len(a))
+    grid = world._part_grid().columns
+    new_number = np.argsort(grid.rank)
+    met = np.lexsort((new_number[part_idx], seg_idx))  # the parts in grid order instead
+    for i, j in zip(seg_idx[met], part_idx[met], strict=True):
+        t_lo, t_hi = world._convex.intervals(a[i : i + 1], d[i : i + 1], j)
+        frac[i] += max(t_hi[0] - t_lo[0], 0.0)
+    assert np.any(frac * length != got.ravel())
+
+
+@needs_numba
+def test_the_part_index_walks_steep_segments_in_columns_and_the_others_in_rows():
+    """Each segment is measured in one grid of the index: ``columns`` for the steep ones (and
+    those with NaN), ``rows`` (x and y swapped) for the others; each grid alone gives the
+    clip of every part (``convex_length``, the NumPy clip's bits) on its own segments and
+    leaves the others' as they were."""
+    rng = np.random.default_rng(3)
+    lo = rng.uniform(0, 50, (60, 2))
+    hi = lo + rng.uniform(0.5, 4, (60, 2))
+    polygons = [
+        np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+        for (x0, y0), (x1, y1) in zip(lo, hi, strict=True)
+    ]
+    world = World((-1.0, -1.0), (60.0, 60.0), (-2.0, -2.0, 62.0, 62.0), polygons=polygons)
+    assert world._n_parts > 32
+    a = rng.uniform(0, 55, (400, 2))
+    b = a + rng.normal(0, 20, (400, 2))
+    b[:20, 1] = a[:20, 1]  # flat
+    b[20:40, 0] = a[20:40, 0]  # vertical
+    a[40:60] = np.round(a[40:60])
+    b[40:60] = a[40:60] + 7.0  # 45 degrees: steep
+    a[60] = np.nan
+    d = b - a
+    length = np.hypot(d[:, 0], d[:, 1])
+    convex = world._convex
+    want = kernels.convex_length(
+        a, b, d, length, convex.normals, convex.offsets, world._bbox, world.tolerance
+    )
+    steep = ~(np.abs(d[:, 0]) > np.abs(d[:, 1]))
+    assert steep[20:61].all() and not steep[:20].any() and 0 < (want > 0).sum() < 400
+    index = world._part_grid()
+    compiled = kernels._kernels()
+    for axis, grid, mine in ((0, index.columns, steep), (1, index.rows, ~steep)):
+        out = np.full(len(a), -1.0)
+        compiled.convex_grid(
+            a,
+            b,
+            d,
+            length,
+            world.tolerance,
+            axis,
+            grid.frame,
+            grid.ptr,
+            grid.parts,
+            grid.boxes.ravel(),
+            grid.rank,
+            grid.normals,
+            grid.offsets,
+            out,
+        )
+        np.testing.assert_array_equal(out[mine], want[mine])
+        assert np.all(out[~mine] == -1.0)
+    rows = kernels.part_grid(
+        world._bbox[:, [1, 0, 3, 2]], world.tolerance, convex.normals[..., ::-1], convex.offsets
+    )
+    for got, expected in zip(index.rows, rows, strict=True):
+        np.testing.assert_array_equal(got, expected)
+
+
 def test_the_part_grid_lists_every_part_its_box_meets():
-    """Each part is listed, once per cell, in every cell its widened bounding box meets, and
-    in increasing order within a cell."""
+    """Each part is listed, once per cell, in every cell its widened bounding box meets, in
+    increasing order of its new number within a cell; the new numbers follow the grid's
+    columns, and each carries its part's own half-planes (``rank``: the original part) and
+    a single-precision box holding its widened box."""
     rng = np.random.default_rng(2)
     lo = rng.uniform(0, 50, (200, 2))
     bbox = np.hstack([lo, lo + rng.uniform(0.1, 8, (200, 2))])
-    normals, offsets = np.zeros((200, 1, 2)), np.ones((200, 1))
+    normals = rng.normal(size=(200, 3, 2))
+    offsets = rng.normal(size=(200, 3))
     grid = kernels.part_grid(bbox, 1e-7, normals, offsets)
+    assert sorted(grid.rank.tolist()) == list(range(200))
+    np.testing.assert_array_equal(grid.normals, normals[grid.rank])
+    np.testing.assert_array_equal(grid.offsets, offsets[grid.rank])
     x0, y0, side, cols, rows = grid.frame[:5]
+    first_column = np.floor((bbox[grid.rank, 0] - 1e-7 - x0) / side)
+    assert np.all(np.diff(first_column) >= 0)
     for cell in range(int(cols * rows)):
         listed = grid.parts[grid.ptr[cell] : grid.ptr[cell + 1]]
         assert np.all(np.diff(listed) > 0)
-        r, c = divmod(cell, int(cols))
+        c, r = divmod(cell, int(rows))
         meets = (
             (bbox[:, 0] - 1e-7 <= x0 + (c + 1) * side)
             & (bbox[:, 2] + 1e-7 >= x0 + c * side)
             & (bbox[:, 1] - 1e-7 <= y0 + (r + 1) * side)
             & (bbox[:, 3] + 1e-7 >= y0 + r * side)
         )
-        assert set(np.flatnonzero(meets)) <= set(listed.tolist())
+        assert set(np.flatnonzero(meets)) <= set(grid.rank[listed].tolist())
+        # Its box, widened by the margin, within the single-precision box listed.
+        box = bbox[grid.rank[listed]]
+        listed_box = grid.boxes[grid.ptr[cell] : grid.ptr[cell + 1]].astype(np.float64)
+        assert np.all(listed_box[:, :2] <= box[:, :2] - 1e-7)
+        assert np.all(listed_box[:, 2:] >= box[:, 2:] + 1e-7)
+        assert np.all(listed_box[:, :2] >= box[:, :2] - 1e-7 - 1e-5 * (1 + abs(box[:, :2])))
+        assert np.all(listed_box[:, 2:] <= box[:, 2:] + 1e-7 + 1e-5 * (1 + abs(box[:, 2:])))
 
 
 # -- the raster walk ---------------------------------------------------------------------

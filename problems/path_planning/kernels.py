@@ -7,7 +7,7 @@ The kernels:
 * :func:`convex_length` and :func:`convex_length_indexed`: the length of
   segments inside convex parts (the polygon worlds' half-plane clip), the
   second with candidates from a uniform grid over the parts
-  (:func:`part_grid`), whose cost grows with the grid cells a segment
+  (:func:`part_index`, two :func:`part_grid`), whose cost grows with the grid cells a segment
   passes rather than with the parts whose bounding boxes meet its own;
 * :func:`band_walk`: the raster's row-band walk (``Raster._band_walk``);
 * :func:`evaluate_lines`: the whole evaluation of the paper's encoding
@@ -73,6 +73,7 @@ __all__ = [
     "band_walk",
     "convex_length_indexed",
     "part_grid",
+    "part_index",
     "near_lines",
     "evaluate_lines",
     "lines_rounding",
@@ -90,7 +91,8 @@ _PAIRWISE_BLOCK = 128  # NumPy's block size of pairwise summation
 _lock = threading.Lock()
 _compiled = None  # the namespace of compiled functions once built, False when numba is missing
 # The last value of PATHBENCH_KERNELS read and what it chose.
-_resolved: tuple[str | None, str] = (None, "")
+_UNREAD = object()  # no entry read yet (an unset variable reads as None)
+_resolved: tuple[object, str] = (_UNREAD, "")
 
 
 # -- choosing the implementation ----------------------------------------------------
@@ -101,13 +103,34 @@ def numba_available() -> bool:
     return _kernels() is not None
 
 
+# The switches' keys in the mapping behind os.environ (CPython: encoded names).
+try:
+    _ENVIRONMENT_KEYS = {
+        name: os.environ.encodekey(name) for name in (ENV, "PATHBENCH_LINES_ROUNDING")
+    }
+except AttributeError:  # another Python: os.environ.get
+    _ENVIRONMENT_KEYS = {}
+
+
+def _raw_environment(name: str):
+    """The entry ``name`` of the environment as ``os.environ`` holds it (None when unset): in
+    CPython from the mapping behind ``os.environ`` by its encoded key, a tenth of the time of
+    ``os.environ.get`` (which decodes), as these switches are read at every call."""
+    key = _ENVIRONMENT_KEYS.get(name)
+    data = getattr(os.environ, "_data", None)
+    if key is None or not isinstance(data, dict):
+        return os.environ.get(name)
+    return data.get(key)
+
+
 def backend() -> str:
     """The implementation that runs now: ``"numba"`` or ``"numpy"`` (see ``PATHBENCH_KERNELS``)."""
     global _resolved
-    raw = os.environ.get(ENV, "")
+    raw = _raw_environment(ENV)
     if raw == _resolved[0]:
         return _resolved[1]
-    choice = raw.strip().lower() or "auto"
+    value = os.environ.get(ENV, "")
+    choice = value.strip().lower() or "auto"
     if choice == "numpy":
         chosen = "numpy"
     elif choice == "auto":
@@ -128,7 +151,7 @@ def backend() -> str:
 
         hint = did_you_mean(choice, BACKENDS)
         raise ValidationError(
-            [f"{ENV}={raw!r} is not one of {', '.join(repr(b) for b in BACKENDS)}{hint}"]
+            [f"{ENV}={value!r} is not one of {', '.join(repr(b) for b in BACKENDS)}{hint}"]
         )
     _resolved = (raw, chosen)
     return chosen
@@ -136,7 +159,7 @@ def backend() -> str:
 
 ROUNDING_ENV = "PATHBENCH_LINES_ROUNDING"
 ROUNDINGS = ("numpy", "fast")
-_rounding: tuple[str | None, str] = (None, "")  # the last value read and what it chose
+_rounding: tuple[object, str] = (_UNREAD, "")  # the last entry read and what it chose
 # Stand-ins for the grade arrays the fast rounding does not use.
 _NO_GRADES = np.empty((0, 0))
 _NO_CASES = np.empty((0, 0), dtype=np.int8)
@@ -153,16 +176,20 @@ def lines_rounding() -> str:
     ``PATHBENCH_KERNELS`` is.
     """
     global _rounding
-    raw = os.environ.get(ROUNDING_ENV, "")
+    raw = _raw_environment(ROUNDING_ENV)
     if raw == _rounding[0]:
         return _rounding[1]
-    choice = raw.strip().lower() or "numpy"
+    value = os.environ.get(ROUNDING_ENV, "")
+    choice = value.strip().lower() or "numpy"
     if choice not in ROUNDINGS:
         from pathbench.errors import ValidationError, did_you_mean
 
         hint = did_you_mean(choice, ROUNDINGS)
         raise ValidationError(
-            [f"{ROUNDING_ENV}={raw!r} is not one of {', '.join(repr(r) for r in ROUNDINGS)}{hint}"]
+            [
+                f"{ROUNDING_ENV}={value!r} is not one of "
+                f"{', '.join(repr(r) for r in ROUNDINGS)}{hint}"
+            ]
         )
     _rounding = (raw, choice)
     return choice
@@ -257,10 +284,12 @@ def warm_up(*groups: str) -> None:
                 seg,
                 np.zeros(1),
                 0.0,
+                0,
                 grid.frame,
                 grid.ptr,
                 grid.parts,
-                grid.boxes,
+                grid.boxes.ravel(),
+                grid.rank,
                 grid.normals,
                 grid.offsets,
                 np.empty(1),
@@ -528,26 +557,33 @@ class PartGrid(NamedTuple):
     """A uniform grid over the convex parts' bounding boxes: which parts each cell meets.
 
     ``frame``: the grid's lower-left corner x, y, its cell side, its columns
-    and rows, the margin its cells were widened by and the number of parts;
-    ``ptr`` ``(cells + 1,)`` and ``parts`` the parts of cell ``row * columns +
-    column``, in increasing order, as ``parts[ptr[c] : ptr[c + 1]]`` (a CSR
-    list). Per listed part, in the same order (read in sequence as the cells
-    are): ``boxes`` the centre and half sides ``(cx, cy, hx, hy)`` of its
-    bounding box widened by the margin, ``normals`` and ``offsets`` its
-    half-planes (copies of the parts' own, so the clip is the same).
+    and rows, the margin its cells were widened by and the number of parts.
+    The parts are renumbered along the grid (by the column, then the row, of
+    their boxes' lower-left corner), so the parts near each other in the world
+    are near each other in memory: ``rank`` ``(P,)`` gives each renumbered
+    part's original index, ``normals`` and ``offsets`` its half-planes (the
+    parts' own, so the clip is the same). The cells are stored column by
+    column (cell ``column * rows + row``), so the cells a segment passes in a
+    column are one run of the lists: ``ptr`` ``(cells + 1,)`` and ``parts``
+    the renumbered parts each cell lists, as ``parts[ptr[c] : ptr[c + 1]]``
+    (a CSR list of ``int32``, in increasing order), and per listed part, in
+    the same order, ``boxes``: the corners ``(x0, y0, x1, y1)`` of its
+    bounding box widened by the margin, in single precision rounded outwards
+    (a filter: the clip itself is exact), half the bytes to read.
     """
 
     frame: np.ndarray
     ptr: np.ndarray
     parts: np.ndarray
     boxes: np.ndarray
+    rank: np.ndarray
     normals: np.ndarray
     offsets: np.ndarray
 
 
 # Grid cells per convex part (about; measured in benchmarks/bench_polygons.py), and the
 # largest grid built.
-_GRID_CELLS_PER_PART = 0.0625
+_GRID_CELLS_PER_PART = 0.5
 _GRID_MAX_CELLS = 1 << 22
 
 
@@ -558,7 +594,7 @@ def part_grid(bbox, margin: float, normals, offsets) -> PartGrid:
     half-planes (``_ConvexSet``). A part is listed in every cell its
     bounding box, widened by ``margin``, meets (closed), so a segment that
     enters a part's interior passes a cell that lists it. The cells are
-    squares, about ``P / 16`` of them over the boxes' extent.
+    squares, about ``P / 2`` of them over the boxes' extent.
     """
     bbox = np.asarray(bbox, dtype=np.float64).reshape(-1, 4)
     normals = _f64(normals)
@@ -568,8 +604,9 @@ def part_grid(bbox, margin: float, normals, offsets) -> PartGrid:
         return PartGrid(
             np.array([0.0, 0.0, 1.0, 1.0, 1.0, float(margin), 0.0]),
             np.zeros(2, dtype=np.int64),
+            np.zeros(0, dtype=np.int32),
+            np.zeros((0, 4), dtype=np.float32),
             np.zeros(0, dtype=np.int64),
-            np.zeros((0, 4)),
             normals[:0],
             offsets[:0],
         )
@@ -587,52 +624,90 @@ def part_grid(bbox, margin: float, normals, offsets) -> PartGrid:
     c1 = np.clip(np.floor((bbox[:, 2] + margin - x0) / side), 0, cols - 1).astype(np.int64)
     r0 = np.clip(np.floor((bbox[:, 1] - margin - y0) / side), 0, rows - 1).astype(np.int64)
     r1 = np.clip(np.floor((bbox[:, 3] + margin - y0) / side), 0, rows - 1).astype(np.int64)
+    # Renumbered along the grid: new part k is original part rank[k].
+    rank = np.lexsort((np.arange(n), r0, c0)).astype(np.int64)
+    c0, c1, r0, r1 = c0[rank], c1[rank], r0[rank], r1[rank]
     nc, nr = c1 - c0 + 1, r1 - r0 + 1
     count = nc * nr
     part = np.repeat(np.arange(n, dtype=np.int64), count)
     first = np.zeros(n, dtype=np.int64)
     np.cumsum(count[:-1], out=first[1:])
     k = np.arange(int(count.sum()), dtype=np.int64) - np.repeat(first, count)
-    col = np.repeat(c0, count) + k % np.repeat(nc, count)
-    row = np.repeat(r0, count) + k // np.repeat(nc, count)
-    cell = row * cols + col
+    row = np.repeat(r0, count) + k % np.repeat(nr, count)
+    col = np.repeat(c0, count) + k // np.repeat(nr, count)
+    cell = col * rows + row
     order = np.argsort(cell, kind="stable")  # parts stay in increasing order within a cell
     ptr = np.zeros(rows * cols + 1, dtype=np.int64)
     np.cumsum(np.bincount(cell, minlength=rows * cols), out=ptr[1:])
     frame = np.array([x0, y0, side, float(cols), float(rows), float(margin), float(n)])
-    listed = np.ascontiguousarray(part[order])
-    centre = (bbox[:, :2] + bbox[:, 2:]) / 2
-    half = (bbox[:, 2:] - bbox[:, :2]) / 2 + margin
-    boxes = np.ascontiguousarray(np.hstack([centre, half])[listed])
-    return PartGrid(frame, ptr, listed, boxes, normals[listed], offsets[listed])
+    listed = np.ascontiguousarray(part[order].astype(np.int32))
+    box = bbox[rank]
+    low = np.column_stack([box[:, 0] - margin, box[:, 1] - margin])
+    high = np.column_stack([box[:, 2] + margin, box[:, 3] + margin])
+    # In single precision, rounded outwards: each box still holds the widened box.
+    low32, high32 = low.astype(np.float32), high.astype(np.float32)
+    low32 = np.where(low32 > low, np.nextafter(low32, np.float32(-np.inf)), low32)
+    high32 = np.where(high32 < high, np.nextafter(high32, np.float32(np.inf)), high32)
+    boxes = np.ascontiguousarray(np.hstack([low32, high32])[listed])
+    return PartGrid(
+        frame,
+        ptr,
+        listed,
+        boxes,
+        rank,
+        np.ascontiguousarray(normals[rank]),
+        np.ascontiguousarray(offsets[rank]),
+    )
 
 
-def convex_length_indexed(a, b, d, seg_len, tolerance, grid: PartGrid):
-    """:func:`convex_length` with candidates from a :class:`PartGrid`, compiled.
+class PartIndex(NamedTuple):
+    """Two :class:`PartGrid` of the same parts: ``columns`` over (x, y) and ``rows`` over
+    (y, x), its half-planes' normals swapped alike. A segment walks the one whose lists it
+    reads in fewer runs: ``columns`` when it is steeper than 45 degrees, else ``rows``."""
+
+    columns: PartGrid
+    rows: PartGrid
+
+
+def part_index(bbox, margin: float, normals, offsets) -> PartIndex:
+    """The :class:`PartIndex` of parts with bounding boxes ``bbox`` ``(P, 4)`` and half-planes
+    ``normals`` ``(P, E, 2)``, ``offsets`` ``(P, E)``."""
+    bbox = np.asarray(bbox, dtype=np.float64).reshape(-1, 4)
+    normals = _f64(normals)
+    return PartIndex(
+        part_grid(bbox, margin, normals, offsets),
+        part_grid(bbox[:, [1, 0, 3, 2]], margin, normals[..., ::-1], offsets),
+    )
+
+
+def convex_length_indexed(a, b, d, seg_len, tolerance, index: PartIndex):
+    """:func:`convex_length` with candidates from a :class:`PartIndex`, compiled.
 
     Each segment visits the grid cells it passes (widened by the grid's
-    margin), clips against the parts they list whose boxes its line meets,
-    and sums the fractions in the parts' order, so the result is
-    :func:`convex_length`'s bit for bit (a part the segment does not enter
-    adds nothing either way). Its cost grows with the cells a segment passes
-    and the parts listed there, not with the parts whose bounding boxes meet
-    the segment's.
+    margin), in the grid of ``index`` it reads in fewer runs, clips against
+    the parts they list whose boxes its line meets, and sums the fractions in
+    the parts' order, so the result is :func:`convex_length`'s bit for bit (a
+    part the segment does not enter adds nothing either way; in the ``rows``
+    grid the clip takes x and y the other way round, and a sum of two
+    products rounds the same in either order). Its cost grows with the cells
+    a segment passes and the parts listed there, not with the parts whose
+    bounding boxes meet the segment's.
     """
     out = np.empty(len(a))
-    _kernels().convex_grid(
-        _f64(a),
-        _f64(b),
-        _f64(d),
-        _f64(seg_len),
-        float(tolerance),
-        grid.frame,
-        grid.ptr,
-        grid.parts,
-        grid.boxes,
-        grid.normals,
-        grid.offsets,
-        out,
-    )
+    args = (_f64(a), _f64(b), _f64(d), _f64(seg_len), float(tolerance))
+    for axis, grid in enumerate(index):
+        _kernels().convex_grid(
+            *args,
+            axis,
+            grid.frame,
+            grid.ptr,
+            grid.parts,
+            grid.boxes.ravel(),
+            grid.rank,
+            grid.normals,
+            grid.offsets,
+            out,
+        )
     return out
 
 
@@ -1069,28 +1144,99 @@ def _cell_index(x, n):
     return int(math.floor(x))
 
 
-def _convex_grid_kernel(a, b, d, seg_len, tol, frame, ptr, parts, boxes, normals, offsets, out):
+def _trailing_zeros(x):
+    """The number of trailing zero bits of ``x > 0`` (LLVM's ``cttz`` in compiled code)."""
+    x = int(x)
+    return (x & -x).bit_length() - 1
+
+
+def _sum_by_rank(hit_rank, hit_frac, hits, words, summary, by_rank):
+    """The sum of ``hit_frac[:hits]`` in increasing ``hit_rank`` (distinct ranks), added in
+    that order: insertion for a few, else the ranks' bits, read in order, in two levels
+    (``words``: bit r of the ranks, ``summary``: bit w of the nonzero words; both left 0)."""
+    if hits <= 12:
+        for h in range(1, hits):
+            r, f = hit_rank[h], hit_frac[h]
+            g = h
+            while g > 0 and hit_rank[g - 1] > r:
+                hit_rank[g] = hit_rank[g - 1]
+                hit_frac[g] = hit_frac[g - 1]
+                g -= 1
+            hit_rank[g] = r
+            hit_frac[g] = f
+        total = 0.0
+        for h in range(hits):
+            total += hit_frac[h]
+        return total
+    one, six, low_bits = np.uint64(1), np.uint64(6), np.uint64(63)
+    first, last = by_rank.shape[0], 0
+    for h in range(hits):
+        r = np.uint64(hit_rank[h])
+        by_rank[r] = hit_frac[h]
+        w = r >> six
+        words[w] |= one << (r & low_bits)
+        summary[w >> six] |= one << (w & low_bits)
+        first, last = min(first, hit_rank[h]), max(last, hit_rank[h])
+    total = 0.0
+    for s in range(first >> 12, (last >> 12) + 1):  # the summary words holding a bit
+        top = summary[s]
+        summary[s] = 0
+        while top:
+            w = np.uint64(s * 64 + int(_trailing_zeros(top)))
+            top &= top - one
+            bits = words[w]
+            words[w] = 0
+            while bits:
+                total += by_rank[(w << six) + np.uint64(_trailing_zeros(bits))]
+                bits &= bits - one
+    return total
+
+
+def _convex_grid_kernel(
+    a, b, d, seg_len, tol, axis, frame, ptr, parts, boxes, rank, normals, offsets, out
+):
     """The clip of :func:`_convex_kernel` on the parts listed in the cells each segment passes.
 
     Column by column of the grid, the rows the segment spans there (its ends'
-    x widened by the margin, the y it has at them, widened again); each part
-    is clipped once per segment (``seen``), and the fractions of the parts
-    it enters are summed in increasing part order, as the sorted candidates
-    of :func:`convex_length` are.
+    x widened by the margin, the y it has at them, widened again): one run of
+    the lists, as the cells are stored column by column. A part is a candidate
+    when the segment's line and extent meet its widened box (a property of the
+    part, the same in every cell that lists it) and the segment has not met it
+    in an earlier cell (``seen``); the candidates are clipped once each, and
+    the fractions of the parts the segment enters are summed in the parts'
+    original order (``rank``), as the sorted candidates of
+    :func:`convex_length` are. ``boxes``: the grid's single-precision boxes,
+    flat (``PartGrid.boxes.ravel()``); the line test is the centre form
+    doubled, ``|(x0 + x1 - 2 ax) dy - (y0 + y1 - 2 ay) dx| <= (x1 - x0) |dy| +
+    (y1 - y0) |dx|`` (plus twice the slack). Indices are unsigned where they
+    index arrays, so the compiled loop carries no negative-index fix-ups.
     """
     m = a.shape[0]
     x0, y0, side = frame[0], frame[1], frame[2]
     cols, rows, margin, n_parts = int(frame[3]), int(frame[4]), frame[5], int(frame[6])
     inverse = 1.0 / side
+    one, two, three = np.uint64(1), np.uint64(2), np.uint64(3)
     seen = np.full(n_parts, -1, dtype=np.int64)
-    hit_part = np.empty(n_parts, dtype=np.int64)
+    cand = np.empty(n_parts + 1, dtype=np.uint64)
+    run_start = np.empty(cols, dtype=np.int64)
+    run_end = np.empty(cols, dtype=np.int64)
+    hit_rank = np.empty(n_parts, dtype=np.int64)
     hit_frac = np.empty(n_parts)
+    by_rank = np.empty(n_parts)
+    words = np.zeros((n_parts >> 6) + 1, dtype=np.uint64)
+    summary = np.zeros((words.shape[0] >> 6) + 1, dtype=np.uint64)
+    sx, sy = axis, 1 - axis
     for i in range(m):
-        ax, ay, dx, dy = a[i, 0], a[i, 1], d[i, 0], d[i, 1]
-        lox, hix = min(ax, b[i, 0]), max(ax, b[i, 0])
-        loy, hiy = min(ay, b[i, 1]), max(ay, b[i, 1])
-        hits = 0
+        ax, ay, dx, dy = a[i, sx], a[i, sy], d[i, sx], d[i, sy]
+        adx, ady = abs(dx), abs(dy)
+        # In the grid it crosses fewer columns of: x is the columns' axis here.
+        if (adx > ady) if axis == 0 else not (ady > adx):
+            continue  # the other grid's segment (NaN: in the first)
+        lox, hix = min(ax, b[i, sx]), max(ax, b[i, sx])
+        loy, hiy = min(ay, b[i, sy]), max(ay, b[i, sy])
         slack = margin * seg_len[i]  # round-off in the line test, far above it
+        ax2, ay2, slack2 = 2.0 * ax, 2.0 * ay, 2.0 * slack
+        k = 0
         gx0 = _cell_index((lox - margin - x0) * inverse, cols)
         gx1 = _cell_index((hix + margin - x0) * inverse, cols)
         gy0 = _cell_index((loy - margin - y0) * inverse, rows)
@@ -1099,6 +1245,7 @@ def _convex_grid_kernel(a, b, d, seg_len, tol, frame, ptr, parts, boxes, normals
         if finite and gx1 >= 0 and gx0 < cols and gy1 >= 0 and gy0 < rows:
             c_lo, c_hi = max(gx0, 0), min(gx1, cols - 1)
             slope = dy / dx if dx != 0.0 else 0.0
+            runs = 0
             for c in range(c_lo, c_hi + 1):
                 # The segment's y over this column (widened by the margin), within its extent.
                 if dx != 0.0 and c_lo < c_hi:
@@ -1112,42 +1259,55 @@ def _convex_grid_kernel(a, b, d, seg_len, tol, frame, ptr, parts, boxes, normals
                     ylo, yhi = loy, hiy
                 r_lo = max(_cell_index((ylo - margin - y0) * inverse, rows), 0)
                 r_hi = min(_cell_index((yhi + margin - y0) * inverse, rows), rows - 1)
-                for r in range(r_lo, r_hi + 1):
-                    cell = r * cols + c
-                    for q in range(ptr[cell], ptr[cell + 1]):
-                        # A part whose widened box the segment's line or extent misses is not
-                        # entered: its clip would give nothing (within the tolerance).
-                        cx, cy, hx, hy = boxes[q, 0], boxes[q, 1], boxes[q, 2], boxes[q, 3]
-                        if (
-                            abs((cx - ax) * dy - (cy - ay) * dx)
-                            > hx * abs(dy) + hy * abs(dx) + slack
-                            or cx - hx > hix
-                            or cx + hx < lox
-                            or cy - hy > hiy
-                            or cy + hy < loy
-                        ):
-                            continue
-                        j = parts[q]
-                        if seen[j] == i:
-                            continue
-                        seen[j] = i
-                        frac = _clip_fraction(ax, ay, dx, dy, normals, offsets, q, tol)
-                        # Round-off along an edge (parallel only up to an ulp): touching.
-                        if frac * seg_len[i] <= tol:
-                            continue
-                        # Kept sorted by part (few hits per segment): insertion.
-                        h = hits
-                        while h > 0 and hit_part[h - 1] > j:
-                            hit_part[h] = hit_part[h - 1]
-                            hit_frac[h] = hit_frac[h - 1]
-                            h -= 1
-                        hit_part[h] = j
-                        hit_frac[h] = frac
-                        hits += 1
-        total = 0.0
-        for h in range(hits):
-            total += hit_frac[h]
-        out[i] = total * seg_len[i]
+                if r_hi < r_lo:
+                    continue
+                start, end = ptr[c * rows + r_lo], ptr[c * rows + r_hi + 1]
+                if end > start:
+                    run_start[runs] = start
+                    run_end[runs] = end
+                    runs += 1
+                    for q in range(start, min(end, start + 16), 4):
+                        _prefetch(boxes, 4 * q)
+                    _prefetch(parts, start)
+            for run in range(runs):
+                for q in range(run_start[run], run_end[run]):
+                    # A part whose widened box the segment's line or extent misses is not
+                    # entered: its clip would give nothing (within the tolerance). Without
+                    # branches: the test fails or passes for a part in every cell alike.
+                    u = np.uint64(4 * q)
+                    bx0, by0 = np.float64(boxes[u]), np.float64(boxes[u + one])
+                    bx1, by1 = np.float64(boxes[u + two]), np.float64(boxes[u + three])
+                    meets = (
+                        (
+                            abs((bx0 + bx1 - ax2) * dy - (by0 + by1 - ay2) * dx)
+                            <= (bx1 - bx0) * ady + (by1 - by0) * adx + slack2
+                        )
+                        & (bx0 <= hix)
+                        & (bx1 >= lox)
+                        & (by0 <= hiy)
+                        & (by1 >= loy)
+                    )
+                    j = np.uint64(parts[np.uint64(q)])
+                    new = seen[j] != i
+                    seen[j] = i
+                    cand[np.uint64(k)] = j
+                    k += meets & new
+        edges = normals.shape[1]
+        for h in range(k):
+            _prefetch(normals, cand[h] * 2 * edges)
+            _prefetch(offsets, cand[h] * edges)
+        hits = 0
+        for h in range(k):
+            j = cand[h]
+            frac = _clip_fraction(ax, ay, dx, dy, normals, offsets, j, tol)
+            # Round-off along an edge (parallel only up to an ulp): touching.
+            if frac * seg_len[i] <= tol:
+                continue
+            hit_rank[hits] = rank[j]
+            hit_frac[hits] = frac
+            hits += 1
+        # The sum in the parts' original order.
+        out[i] = _sum_by_rank(hit_rank, hit_frac, hits, words, summary, by_rank) * seg_len[i]
 
 
 def _near_lines_kernel(a, d, seg_len, points, directions, tol, out):
@@ -1206,6 +1366,9 @@ class _Compiled:
         ns._danger_row = jit(ns._danger_row)
         ns._clip_fraction = jit(ns._clip_fraction)
         ns._cell_index = jit(ns._cell_index)
+        ns._trailing_zeros = _trailing_zeros_intrinsic()
+        ns._sum_by_rank = jit(ns._sum_by_rank)
+        ns._prefetch = _prefetch_intrinsic()
         self.grade_arguments = jit(ns._grade_arguments)
         self.largest_grade = jit(ns._largest_grade)
         self.largest_grade_into = jit(ns._largest_grade_into)
@@ -1217,6 +1380,44 @@ class _Compiled:
         self.band_walk = jit(ns._band_walk_kernel)
         self.near_lines = jit(ns._near_lines_kernel)
         self.warm: set[str] = set()  # the groups of warm_up done
+
+
+def _prefetch(values, index):
+    """A hint that ``values.flat[index]`` is read soon (LLVM's ``prefetch`` in compiled code)."""
+
+
+def _prefetch_intrinsic():
+    """``_prefetch`` for compiled code: LLVM's ``prefetch`` of an array's element, for reading."""
+    from llvmlite import ir
+    from numba.core import cgutils
+    from numba.core import types as nb_types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def prefetch(typingctx, values, index):
+        sig = nb_types.void(values, index)
+
+        def codegen(context, builder, signature, args):
+            array = context.make_array(signature.args[0])(context, builder, args[0])
+            address = builder.bitcast(
+                builder.gep(array.data, [args[1]]), ir.IntType(8).as_pointer()
+            )
+            i32 = ir.IntType(32)
+            fnty = ir.FunctionType(ir.VoidType(), [address.type, i32, i32, i32])
+            fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0i8")
+            builder.call(fn, [address, i32(0), i32(3), i32(1)])  # read, keep, data
+            return context.get_dummy_value()
+
+        return sig, codegen
+
+    return prefetch
+
+
+def _trailing_zeros_intrinsic():
+    """``cttz``: the number of trailing zero bits of an integer, for compiled code."""
+    from numba.cpython.unsafe.numbers import trailing_zeros
+
+    return trailing_zeros
 
 
 def _fused_multiply_add(numba):
