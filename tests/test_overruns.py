@@ -14,6 +14,7 @@ from __future__ import annotations
 import importlib.util
 import math
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -354,3 +355,37 @@ def test_a_search_among_discs_raises_stopped_when_told_and_is_unchanged_otherwis
     np.testing.assert_array_equal(graph.shortest_path(extras, stop=lambda: False), plain)
     with pytest.raises(visibility.Stopped):
         graph.shortest_path(extras, stop=lambda: True)
+
+
+def test_a_check_counter_past_its_deadline_refuses_and_is_spent():
+    """Under a seconds budget the checks themselves stop a planner that polls its
+    termination seldom; without a deadline the counter counts as before."""
+    late = planner.CheckCounter(1_000, deadline=time.process_time() - 1.0)
+    assert not late.take() and late.spent and late.used == 0 and late.refused == 1
+    plain = planner.CheckCounter(1_000)
+    assert all(plain.take() for _ in range(1_000)) and plain.spent and not plain.take()
+    ahead = planner.CheckCounter(1_000, deadline=time.process_time() + 3600.0)
+    assert all(ahead.take() for _ in range(1_000)) and ahead.used == 1_000
+
+
+def test_a_solve_under_seconds_gives_its_checks_the_deadline_and_others_none(
+    stepping_back, monkeypatch
+):
+    """The solve's checks carry its CPU deadline (its start plus its limit) under a
+    seconds budget, and none under a budget of checks (which then runs as before)."""
+    _, view, _ = stepping_back
+    made = []
+
+    class Spy(planner.CheckCounter):
+        def __init__(self, limit, published=None, deadline=None):
+            super().__init__(limit, published, deadline)
+            made.append((deadline, time.process_time()))
+
+    monkeypatch.setattr(planner, "CheckCounter", Spy)
+    found = planner.solve(
+        view.space, "rrtstar", seed=3, checks=200, seconds=planner.TimeLimit(0.05, 0.2)
+    )
+    deadline, built = made[-1]
+    assert found.checks > 0 and deadline is not None and built < deadline <= built + 0.2
+    planner.solve(view.space, "rrtstar", seed=3, checks=200)
+    assert made[-1][0] is None

@@ -91,18 +91,34 @@ UNLIMITED = 2**62
 
 
 class CheckCounter:
-    """Checks spent against a limit; :meth:`take` refuses once the limit is reached."""
+    """Checks spent against a limit; :meth:`take` refuses once the limit is reached.
 
-    def __init__(self, limit: int, published=None):
+    With ``deadline`` (a value of ``time.process_time``), the limit is also reached
+    when that CPU time has passed, read every :data:`CLOCK_EVERY` checks: a planner
+    that polls its termination condition seldom (AORRTC runs many checks between
+    polls) then meets refused checks instead, and stops within a few checks of the
+    deadline.
+    """
+
+    def __init__(self, limit: int, published=None, deadline: float | None = None):
         self.limit = int(limit)
         self.used = 0
         self.refused = 0
         #: Where the count is also written, check by check (a solve in a child
         #: process publishes it to its parent, which reads it if the child dies).
         self.published = published
+        self.deadline = deadline
 
     def take(self) -> bool:
         if self.used >= self.limit:
+            self.refused += 1
+            return False
+        if (
+            self.deadline is not None
+            and self.used % CLOCK_EVERY == 0
+            and time.process_time() >= self.deadline
+        ):
+            self.limit = self.used  # spent: the planner's termination condition sees it
             self.refused += 1
             return False
         self.used += 1
@@ -113,6 +129,10 @@ class CheckCounter:
     @property
     def spent(self) -> bool:
         return self.used >= self.limit
+
+
+#: Under a seconds budget, a solve reads the CPU clock once every this many checks.
+CLOCK_EVERY = 8
 
 
 @dataclass(frozen=True)
@@ -236,10 +256,13 @@ def _solve(
     if seconds is not None:
         share = max(share, 1)  # sizes the batches only
         hard = UNLIMITED
-    counter = CheckCounter(hard if stop is None else min(hard, int(stop)), published)
+    clock = time.process_time()
+    deadline = None
+    if seconds is not None:
+        deadline = clock + (seconds.share if seconds.limit is None else seconds.limit)
+    counter = CheckCounter(hard if stop is None else min(hard, int(stop)), published, deadline)
     if share < 1:
         return Solve(None, 0, "no checks to spend")
-    clock = time.process_time()
 
     ou.RNG.setSeed(int(seed))
     state_space = ob.RealVectorStateSpace(2)

@@ -104,8 +104,12 @@ class PathPlanningProblem(PathProblem):
     def warm_up(self) -> None:
         """Load (or compile) the kernels of this encoding's evaluation if this process has not
         yet: :meth:`pathbench.Algorithm.run` calls it before a run's clocks start (building
-        the problem does not, so listing or validating problems needs no numba)."""
-        _kernels.warm_up("lines")
+        the problem does not, so listing or validating problems needs no numba). The world's
+        kernels too: algorithms that test segments against the world (``world.segments_free``:
+        the OMPL planners' motion checks, danger-sweep's fits) call them on a lines problem,
+        and their first call would otherwise compile or load them inside the run (about
+        1.4 s of a planner's first 0.25 s run in a fresh process)."""
+        _kernels.warm_up("lines", "world")
 
     # -- construction checks ------------------------------------------------
     def _check_endpoints(self) -> None:
