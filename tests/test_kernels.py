@@ -447,22 +447,7 @@ def test_the_part_index_walks_steep_segments_in_columns_and_the_others_in_rows()
     compiled = kernels._kernels()
     for axis, grid, mine in ((0, index.columns, steep), (1, index.rows, ~steep)):
         out = np.full(len(a), -1.0)
-        compiled.convex_grid(
-            a,
-            b,
-            d,
-            length,
-            world.tolerance,
-            axis,
-            grid.frame,
-            grid.ptr,
-            grid.parts,
-            grid.boxes.ravel(),
-            grid.rank,
-            grid.normals,
-            grid.offsets,
-            out,
-        )
+        compiled.convex_grid(a, b, d, length, world.tolerance, axis, *grid.kernel_args(), out)
         np.testing.assert_array_equal(out[mine], want[mine])
         assert np.all(out[~mine] == -1.0)
     rows = kernels.part_grid(
@@ -614,10 +599,13 @@ def test_a_fresh_interpreter_without_numba_runs():
 
 
 @needs_numba
-@pytest.mark.parametrize("encoding, group", [(None, "lines"), ("waypoints", "world")])
-def test_a_run_warms_the_kernels_before_its_clocks(monkeypatch, encoding, group):
+@pytest.mark.parametrize(
+    "encoding, groups", [(None, ("lines", "world")), ("waypoints", ("world",))]
+)
+def test_a_run_warms_the_kernels_before_its_clocks(monkeypatch, encoding, groups):
     """Algorithm.run loads the compiled kernels a problem uses before it starts the run's
-    clocks, so no run pays for them (building the problem does not load them)."""
+    clocks, so no run pays for them (building the problem does not load them): a lines
+    problem its pass and its world's (which planners' segment tests call)."""
     monkeypatch.setenv(kernels.ENV, "auto")
     problem = pathbench.get_registry(ROOT).load_problem("paper-exp2", encoding=encoding)
     events: list[tuple] = []
@@ -634,8 +622,8 @@ def test_a_run_warms_the_kernels_before_its_clocks(monkeypatch, encoding, group)
     monkeypatch.setattr(kernels, "warm_up", watched_warm_up)
     monkeypatch.setattr(pathbench.CountingProblem, "start_clock", watched_start_clock)
     pathbench.load_algorithm("mpso").run(problem, seed=1, budget=Budget(generations=1))
-    assert events[:2] == [("warm", (group,)), ("clock",)]
-    assert group in kernels._kernels().warm
+    assert events[:2] == [("warm", groups), ("clock",)]
+    assert set(groups) <= kernels._kernels().warm
 
 
 def test_building_a_path_problem_imports_no_numba():

@@ -278,22 +278,7 @@ def warm_up(*groups: str) -> None:
             grid = part_grid(
                 np.array([[0.0, 0.0, 1.0, 1.0]]), 0.0, np.zeros((1, 1, 2)), np.ones((1, 1))
             )
-            k.convex_grid(
-                seg,
-                seg,
-                seg,
-                np.zeros(1),
-                0.0,
-                0,
-                grid.frame,
-                grid.ptr,
-                grid.parts,
-                grid.boxes.ravel(),
-                grid.rank,
-                grid.normals,
-                grid.offsets,
-                np.empty(1),
-            )
+            k.convex_grid(seg, seg, seg, np.zeros(1), 0.0, 0, *grid.kernel_args(), np.empty(1))
             k.warm.add("world")
 
 
@@ -580,6 +565,19 @@ class PartGrid(NamedTuple):
     normals: np.ndarray
     offsets: np.ndarray
 
+    def kernel_args(self) -> tuple[np.ndarray, ...]:
+        """The grid as the compiled ``convex_grid`` takes it, after the segments and the
+        axis: frame, ptr, parts, the boxes flat, rank, normals, offsets."""
+        return (
+            self.frame,
+            self.ptr,
+            self.parts,
+            self.boxes.ravel(),
+            self.rank,
+            self.normals,
+            self.offsets,
+        )
+
 
 # Grid cells per convex part (about; measured in benchmarks/bench_polygons.py), and the
 # largest grid built.
@@ -696,18 +694,7 @@ def convex_length_indexed(a, b, d, seg_len, tolerance, index: PartIndex):
     out = np.empty(len(a))
     args = (_f64(a), _f64(b), _f64(d), _f64(seg_len), float(tolerance))
     for axis, grid in enumerate(index):
-        _kernels().convex_grid(
-            *args,
-            axis,
-            grid.frame,
-            grid.ptr,
-            grid.parts,
-            grid.boxes.ravel(),
-            grid.rank,
-            grid.normals,
-            grid.offsets,
-            out,
-        )
+        _kernels().convex_grid(*args, axis, *grid.kernel_args(), out)
     return out
 
 
