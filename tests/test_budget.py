@@ -226,3 +226,39 @@ def test_a_deterministic_claim_is_checked_with_two_seeds(toy_problem):
     with pytest.raises(AssertionError, match="declares deterministic = True"):
         check_algorithm_seed_matters(Claims(), toy_problem)
     check_algorithm_seed_matters(Quick(), toy_problem)  # not claimed: seeds differ
+
+
+def test_a_run_keeps_the_heap_before_it_out_of_the_collector_and_gives_it_back():
+    """During a run the objects that existed before it are frozen out of the garbage
+    collector (a full collection then scans only the run's own), and after it they are
+    back; a process that froze objects itself is left as it was."""
+    import gc
+
+    import pathbench
+
+    during = []
+    problem = pathbench.load_problem("paper-exp1")
+    algorithm = pathbench.load_algorithm("mpso")
+    assert gc.get_freeze_count() == 0
+    algorithm.run(
+        problem,
+        seed=1,
+        budget=Budget(generations=2),
+        callback=lambda g: during.append(gc.get_freeze_count()),
+    )
+    assert during and min(during) > 0 and gc.get_freeze_count() == 0
+    gc.freeze()
+    try:
+        mine = gc.get_freeze_count()
+        during.clear()
+        algorithm.run(
+            problem,
+            seed=1,
+            budget=Budget(generations=2),
+            callback=lambda g: during.append(gc.get_freeze_count()),
+        )
+        # Not frozen again (a count above this process's own) nor lifted (a count of 0);
+        # frozen objects freed by their references meanwhile lower it.
+        assert 0 < min(during) <= max(during) <= mine and 0 < gc.get_freeze_count() <= mine
+    finally:
+        gc.unfreeze()

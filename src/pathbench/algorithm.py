@@ -12,11 +12,14 @@ front is feasible.
 from __future__ import annotations
 
 import abc
+import contextlib
+import gc
 import inspect
 import math
+import threading
 import time
 import weakref
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -383,11 +386,12 @@ class Algorithm(abc.ABC, metaclass=_Declared):
                 object.__setattr__(generation, "cpu_time", counted.cpu_time())
             return callback(generation) if callback is not None else None
 
-        start = time.perf_counter()
-        counted.start_clock()
-        result = self._run(counted, rng=rng, seed=int(seed), budget=budget, callback=stamp)
-        cpu = counted.cpu_time()
-        wall = time.perf_counter() - start
+        with heap_frozen():
+            start = time.perf_counter()
+            counted.start_clock()
+            result = self._run(counted, rng=rng, seed=int(seed), budget=budget, callback=stamp)
+            cpu = counted.cpu_time()
+            wall = time.perf_counter() - start
         if budget.evaluations is not None and counted.count > budget.evaluations:
             raise BudgetExceeded(
                 f"{self.name}: spent {counted.count} evaluations, budget was {budget.evaluations}"
@@ -425,6 +429,41 @@ class Algorithm(abc.ABC, metaclass=_Declared):
         and the number of generations; ``n_evals``, ``wall_time``, ``cpu_time`` and
         ``budget`` are filled in by :meth:`run`.
         """
+
+
+_frozen_lock = threading.Lock()
+_frozen_depth = 0
+_froze = False
+
+
+@contextlib.contextmanager
+def heap_frozen() -> Iterator[None]:
+    """While a run's clocks run, the objects that existed before it are out of the garbage
+    collector's reach (:func:`gc.freeze`; back with :func:`gc.unfreeze` when it ends).
+
+    A full collection during a run then scans what the run made, not the worker's
+    long-lived heap (its cached problems, its modules): one over 47,000 objects took
+    0.08 s of CPU, charged to whichever run it fell in, past its seconds budget.
+    Nested and concurrent runs share one freeze (the last to end lifts it). Freezing
+    and unfreezing move lists and cost no scan; nothing is collected that would not
+    be, only later. A process that froze objects itself (before forking, say) or
+    runs without the collector is left as it is.
+    """
+    global _frozen_depth, _froze
+    with _frozen_lock:
+        if _frozen_depth == 0:
+            _froze = gc.isenabled() and gc.get_freeze_count() == 0
+            if _froze:
+                gc.freeze()
+        _frozen_depth += 1
+    try:
+        yield
+    finally:
+        with _frozen_lock:
+            _frozen_depth -= 1
+            if _frozen_depth == 0 and _froze:
+                gc.unfreeze()
+                _froze = False
 
 
 def check_history(history, counted: int, *, who: str = "the algorithm") -> None:
