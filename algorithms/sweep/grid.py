@@ -29,6 +29,10 @@ within two cells of that path (with exact line of sight) gives the shortest
 path in that corridor. Line of sight (:meth:`RasterPlanner.segments_free`)
 is exact: it checks every piece of the segment between consecutive grid
 lines and every grid corner it passes, and the true distance to each disc.
+With numba installed (and ``PATHBENCH_KERNELS`` not ``numpy``) its raster
+part runs compiled, one segment at a time (:func:`_raster_walk`, the same
+arithmetic, so the same answers); numpy's vectorised version is kept for
+when it is not.
 The result is a feasible path whose length is an upper bound of the
 shortest one. Without discs it is optimal when the shortest path lies in
 the corridor (the shortest path bends only at convex corners of the blocked
@@ -39,6 +43,10 @@ narrower than what the polygons leave (they stand ``r (1 / cos(pi / sides)
 
 from __future__ import annotations
 
+import math
+import os
+import threading
+
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
@@ -46,6 +54,148 @@ from scipy.sparse.csgraph import dijkstra
 __all__ = ["RasterPlanner", "segment_disc_distance"]
 
 _ON_LINE = 1e-9  # in cells: a coordinate this close to an integer lies on a grid line
+
+
+def _raster_walk(ga, gb, lo, hi, padded, rows, cols):  # pragma: no cover - compiled
+    """The raster part of the line-of-sight test, one segment at a time (compiled by numba).
+
+    The same arithmetic as :meth:`RasterPlanner._raster_free` (the parameters of the grid
+    lines' crossings, clipped to [0, 1], the pieces' midpoints, the corners), so the same
+    answer: the crossings of the vertical and of the horizontal lines are each monotone in
+    their index, so they are merged instead of sorted, and a segment stops at its first hit.
+    """
+    m = ga.shape[0]
+    free = np.ones(m, dtype=np.bool_)
+    tx = np.empty(cols + 2)
+    ty = np.empty(rows + 2)
+    ts = np.empty(rows + cols + 6)
+    for s in range(m):
+        ax, ay = ga[s, 0], ga[s, 1]
+        bx, by = gb[s, 0], gb[s, 1]
+        # The quick test of RasterPlanner._samples_blocked first (the same 16 points).
+        sampled = False
+        for k in range(1, 17):
+            t = k / 17.0
+            px = ax + t * (bx - ax)
+            py = ay + t * (by - ay)
+            if abs(px - np.rint(px)) > 1e-9 and abs(py - np.rint(py)) > 1e-9:
+                c = int(math.floor(px))
+                r = int(math.floor(py))
+                if 0 <= c < cols and 0 <= r < rows and padded[r + 1, c + 1]:
+                    sampled = True
+                    break
+        if sampled:
+            free[s] = False
+            continue
+        dx, dy = bx - ax, by - ay
+        nx = 0
+        if dx != 0.0:
+            x = np.ceil(lo[s, 0])
+            while x <= hi[s, 0]:
+                t = (x - ax) / dx
+                tx[nx] = min(max(t, 0.0), 1.0)
+                nx += 1
+                x += 1.0
+            if dx < 0.0:
+                tx[:nx] = tx[:nx][::-1].copy()
+        ny = 0
+        if dy != 0.0:
+            y = np.ceil(lo[s, 1])
+            while y <= hi[s, 1]:
+                t = (y - ay) / dy
+                ty[ny] = min(max(t, 0.0), 1.0)
+                ny += 1
+                y += 1.0
+            if dy < 0.0:
+                ty[:ny] = ty[:ny][::-1].copy()
+        # 0, the merged crossings, 1 (every crossing lies in [0, 1]).
+        ts[0] = 0.0
+        n, i, j = 1, 0, 0
+        while i < nx or j < ny:
+            if j >= ny or (i < nx and tx[i] <= ty[j]):
+                ts[n] = tx[i]
+                i += 1
+            else:
+                ts[n] = ty[j]
+                j += 1
+            n += 1
+        ts[n] = 1.0
+        n += 1
+        ok = True
+        for k in range(n - 1):
+            t0, t1 = ts[k], ts[k + 1]
+            if not (t1 - t0 > 0.0):
+                continue
+            tm = 0.5 * (t0 + t1)
+            px = ax + tm * dx
+            py = ay + tm * dy
+            rx, ry = np.rint(px), np.rint(py)
+            on_vx = abs(px - rx) < 1e-9
+            on_hy = abs(py - ry) < 1e-9
+            if on_vx and on_hy:
+                continue
+            cx = int(math.floor(px))
+            cy = int(math.floor(py))
+            if on_vx:
+                c = int(rx)
+                r = min(max(cy + 1, 0), rows + 1)
+                hit = (
+                    padded[r, min(max(c, 0), cols + 1)] and padded[r, min(max(c + 1, 0), cols + 1)]
+                )
+            elif on_hy:
+                r = int(ry)
+                c = min(max(cx + 1, 0), cols + 1)
+                hit = (
+                    padded[min(max(r, 0), rows + 1), c] and padded[min(max(r + 1, 0), rows + 1), c]
+                )
+            else:
+                hit = padded[min(max(cy + 1, 0), rows + 1), min(max(cx + 1, 0), cols + 1)]
+            if hit:
+                ok = False
+                break
+        if ok:
+            for k in range(n):
+                t = ts[k]
+                qx = ax + t * dx
+                qy = ay + t * dy
+                qxr, qyr = np.rint(qx), np.rint(qy)
+                if abs(qx - qxr) < 1e-9 and abs(qy - qyr) < 1e-9:
+                    ci = min(max(int(qyr), 0), rows)
+                    cj = min(max(int(qxr), 0), cols)
+                    bl, br = padded[ci, cj], padded[ci, cj + 1]
+                    tl, tr = padded[ci + 1, cj], padded[ci + 1, cj + 1]
+                    inside = bl and br and tl and tr
+                    pinch = (bl and tr and not br and not tl) or (br and tl and not bl and not tr)
+                    if inside or pinch:
+                        ok = False
+                        break
+        free[s] = ok
+    return free
+
+
+_compiled_lock = threading.Lock()
+_compiled_walk: list = []  # [the compiled _raster_walk, or None without numba], once built
+
+
+def compiled_walk():
+    """The compiled :func:`_raster_walk`, or None: numba is missing, or ``PATHBENCH_KERNELS``
+    is ``numpy`` (the path problem's switch between its numpy and numba kernels)."""
+    if os.environ.get("PATHBENCH_KERNELS", "").strip().lower() == "numpy":
+        return None
+    if not _compiled_walk:
+        with _compiled_lock:
+            if not _compiled_walk:
+                try:
+                    import numba
+                except ImportError:
+                    _compiled_walk.append(None)
+                else:
+                    try:
+                        fn = numba.njit(cache=True, nogil=True)(_raster_walk)
+                    except RuntimeError:  # no writable cache folder: compile in memory
+                        fn = numba.njit(nogil=True)(_raster_walk)
+                    _compiled_walk.append(fn)
+    return _compiled_walk[0]
 
 
 def segment_disc_distance(a, b, centres) -> np.ndarray:
@@ -81,6 +231,7 @@ class RasterPlanner:
             raise ValueError(f"sides must be an integer >= 8, got {sides!r}")
         self.sides = int(sides)
         self._base: tuple[np.ndarray, ...] | None = None  # the map's corner graph, built once
+        self._by_node: tuple[np.ndarray, np.ndarray] | None = None  # its edges by their src
 
     # -- geometry --------------------------------------------------------
     def to_grid(self, points) -> np.ndarray:
@@ -145,6 +296,20 @@ class RasterPlanner:
         free &= (lo[:, 0] >= -_ON_LINE) & (lo[:, 1] >= -_ON_LINE)
         free &= (hi[:, 0] <= self.cols + _ON_LINE) & (hi[:, 1] <= self.rows + _ON_LINE)
         centres = np.asarray(centres, float).reshape(-1, 2)
+        walk = compiled_walk()
+        if walk is not None:
+            # The same tests, compiled: the raster's first (it is cheap there), the discs' on
+            # the segments it leaves.
+            idx = np.flatnonzero(free)
+            if len(idx):
+                free[idx] = walk(
+                    ga[idx], gb[idx], lo[idx], hi[idx], self._padded, self.rows, self.cols
+                )
+            if len(centres):
+                idx = np.flatnonzero(free)
+                dist = segment_disc_distance(a[idx], b[idx], centres)
+                free[idx] = np.all(dist >= np.asarray(radii, float)[None, :], axis=1)
+            return free
         if len(centres):
             dist = segment_disc_distance(a, b, centres)
             free &= np.all(dist >= np.asarray(radii, float)[None, :], axis=1)
@@ -292,6 +457,32 @@ class RasterPlanner:
             self._base = (src, dst, w, ok, self.corners())
         return self._base
 
+    def _edges_near(self, centres, radii) -> np.ndarray:
+        """Sorted positions in the corner graph's edge list of every edge that may come closer
+        to a centre than its radius: those with an end within ``radius + 3`` cells of it (in
+        both coordinates; an edge spans at most one cell each way, so every edge within the
+        radius is among them), found by rows of corners in the edges sorted by their end."""
+        if self._by_node is None:
+            src = self._base_graph()[0]
+            order = np.argsort(src, kind="stable")
+            starts = np.searchsorted(src[order], np.arange((self.rows + 1) * (self.cols + 1) + 1))
+            self._by_node = (order, starts)
+        order, starts = self._by_node
+        width = self.cols + 1
+        pieces = []
+        g = self.to_grid(centres)
+        for (gx, gy), r in zip(g, np.asarray(radii, float) / self.res, strict=True):
+            j0, j1 = max(0, int(np.floor(gx - r)) - 3), min(self.cols, int(np.ceil(gx + r)) + 3)
+            i0, i1 = max(0, int(np.floor(gy - r)) - 3), min(self.rows, int(np.ceil(gy + r)) + 3)
+            if j0 > j1 or i0 > i1:  # a disc off the raster
+                continue
+            for i in range(i0, i1 + 1):
+                lo, hi = starts[i * width + j0], starts[i * width + j1 + 1]
+                pieces.append(order[lo:hi])
+        # An edge's other end is at most one row and one column from its src: the margin of 3
+        # cells covers an edge whose dst is the end near the disc.
+        return np.unique(np.concatenate(pieces)) if pieces else np.zeros(0, dtype=np.intp)
+
     def corners_of(self, nodes) -> np.ndarray:
         nodes = np.asarray(nodes, dtype=np.intp)
         i, j = np.divmod(nodes, self.cols + 1)
@@ -376,14 +567,8 @@ class RasterPlanner:
         src, dst, w, ok, xy = self._base_graph()
         if len(centres):
             # Drop the corner edges that enter a disc (exact distance; only edges near one).
-            a, b = xy[src], xy[dst]
-            close = np.zeros(len(src), dtype=bool)
-            for c, r in zip(centres, radii, strict=True):
-                lim = (r + self.res) ** 2
-                close |= ((a - c) ** 2).sum(axis=1) < lim
-                close |= ((b - c) ** 2).sum(axis=1) < lim
-            idx = np.flatnonzero(close)
-            dist = segment_disc_distance(a[idx], b[idx], centres)
+            idx = self._edges_near(centres, radii)
+            dist = segment_disc_distance(xy[src[idx]], xy[dst[idx]], centres)
             keep = np.ones(len(src), dtype=bool)
             keep[idx] = np.all(dist >= radii[None, :], axis=1)
             src, dst, w = src[keep], dst[keep], w[keep]
