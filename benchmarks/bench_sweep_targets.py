@@ -10,18 +10,25 @@ solver that rebuilt the visibility graph for every cap took 17.7, 42.0 and
 machine at load 3, 5 to 6.5 s loaded, most of it OpenBLAS threads spinning in
 SLSQP). With ``--maps``, the raster maps of studies/maps (Boston_0_256,
 den312d, warehouse, willow) in the waypoints encoding at the reference
-settings (``levels = 64``, ``sides = 64``). Each run is a whole
-``Algorithm.run``; the median CPU time (``time.process_time``) of the
-repeats is printed with the front's hypervolume at the instance's reference
-point (the suite's) and the ``uptime`` load before and after.
+settings (``levels = 64``, ``sides = 64``; target 15 s on Boston_0_256 and willow). Each run
+is a whole ``Algorithm.run``; the median CPU time (``time.process_time``) of the repeats is
+printed with the front's hypervolume at the instance's reference point (the suite's; for a map,
+its ``hv_ref`` in studies/maps.toml) and the ``uptime`` load before and after.
+
+On rasters the sweep's line of sight runs compiled when numba is installed
+(``PATHBENCH_KERNELS=numpy`` runs numpy's instead); it is compiled once and cached on disk,
+and that first compilation (several seconds) is done before the timings
+(``grid.compiled_walk``), as the problem's kernels are by their ``warm_up``.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import statistics
 import subprocess
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +46,7 @@ SUITE_TARGETS = {
     "danger-3.lines": 1.0,
     "danger-4.lines": 1.0,
 }
+MAP_TARGETS = {"Boston_0_256": 15.0, "willow-2010-02-18-0.10": 15.0}
 MAPS = ("Boston_0_256", "den312d", "warehouse-10-20-10-2-1", "willow-2010-02-18-0.10")
 
 
@@ -78,10 +86,23 @@ def main(argv=None) -> int:
         )
     if args.maps:
         reference = registry.load_algorithm("danger-sweep", levels=64, sides=64)
+        grid = importlib.import_module(type(reference).__module__.rsplit(".", 1)[0] + ".grid")
+        walk = grid.compiled_walk()  # compiled (or loaded from numba's cache) before timing
+        print("raster line of sight:", "numpy" if walk is None else "compiled (numba)")
+        study = tomllib.loads((ROOT / "studies" / "maps.toml").read_text(encoding="utf-8"))
+        refs = {
+            Path(entry["file"]).stem: tuple(entry["hv_ref"])
+            for entry in study["problems"].values()
+            if entry["file"].startswith("maps/")
+        }
         for name in MAPS:
             problem = registry.load_problem(str(ROOT / "studies" / "maps" / f"{name}.toml"))
-            cpu, F = _time(reference, problem, 1)
-            print(f"{name:24s} waypoints, levels 64, sides 64: cpu {cpu:6.2f} s  points {len(F)}")
+            cpu, F = _time(reference, problem, args.repeats)
+            target = f" (target {MAP_TARGETS[name]:g} s)" if name in MAP_TARGETS else ""
+            print(
+                f"{name:24s} waypoints, levels 64, sides 64: cpu {cpu:6.2f} s{target}  "
+                f"hv {hypervolume(F, refs[name]):.6f}  points {len(F)}"
+            )
     print("uptime:", _uptime())
     return 0
 

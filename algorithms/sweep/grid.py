@@ -179,7 +179,11 @@ _compiled_walk: list = []  # [the compiled _raster_walk, or None without numba],
 
 def compiled_walk():
     """The compiled :func:`_raster_walk`, or None: numba is missing, or ``PATHBENCH_KERNELS``
-    is ``numpy`` (the path problem's switch between its numpy and numba kernels)."""
+    is ``numpy`` (the path problem's switch between its numpy and numba kernels).
+
+    The first call compiles it (or loads it from numba's cache on disk, written by the first
+    compilation): a one-segment call on a one-cell raster, so that a caller may do it before
+    timing anything."""
     if os.environ.get("PATHBENCH_KERNELS", "").strip().lower() == "numpy":
         return None
     if not _compiled_walk:
@@ -194,6 +198,8 @@ def compiled_walk():
                         fn = numba.njit(cache=True, nogil=True)(_raster_walk)
                     except RuntimeError:  # no writable cache folder: compile in memory
                         fn = numba.njit(nogil=True)(_raster_walk)
+                    one = np.zeros((1, 2))
+                    fn(one, one, one, one, np.ones((3, 3), dtype=bool), 1, 1)
                     _compiled_walk.append(fn)
     return _compiled_walk[0]
 
