@@ -238,6 +238,7 @@ class RasterPlanner:
         self.sides = int(sides)
         self._base: tuple[np.ndarray, ...] | None = None  # the map's corner graph, built once
         self._by_node: tuple[np.ndarray, np.ndarray] | None = None  # its edges by their src
+        self._bends_of_map: np.ndarray | None = None  # refine's candidate corners, by the map
 
     # -- geometry --------------------------------------------------------
     def to_grid(self, points) -> np.ndarray:
@@ -621,13 +622,7 @@ class RasterPlanner:
                 i = np.clip(g[:, 1] + di, 0, self.rows)
                 j = np.clip(g[:, 0] + dj, 0, self.cols)
                 near[i, j] = True
-        bp = np.pad(blocked, 1, constant_values=True)
-        closed = bp[:-1, :-1].astype(int) + bp[:-1, 1:] + bp[1:, :-1] + bp[1:, 1:]
-        convex = (
-            near
-            & (closed == 1)
-            & self._corner_rule(self._padded, *np.mgrid[0 : self.rows + 1, 0 : self.cols + 1])
-        )
+        convex = near & self._bends(blocked)
         i, j = np.nonzero(convex)
         corners = self.origin + self.res * np.column_stack([j, i]).astype(float)
         if extra is not None and len(extra):
@@ -654,6 +649,21 @@ class RasterPlanner:
         while order[-1] != 0:
             order.append(int(pred[order[-1]]))
         return nodes[order[::-1]].copy()
+
+    def _bends(self, blocked) -> np.ndarray:
+        """``(rows + 1, cols + 1)`` True at the corners where exactly one of the four cells is
+        closed (``blocked``) and the map's corner rule lets a path pass; kept for the map's own
+        ``occupied`` (every cap's :meth:`refine` asks for it)."""
+        if blocked is self.occupied and self._bends_of_map is not None:
+            return self._bends_of_map
+        bp = np.pad(blocked, 1, constant_values=True)
+        closed = bp[:-1, :-1].astype(int) + bp[:-1, 1:] + bp[1:, :-1] + bp[1:, 1:]
+        bends = (closed == 1) & self._corner_rule(
+            self._padded, *np.mgrid[0 : self.rows + 1, 0 : self.cols + 1]
+        )
+        if blocked is self.occupied:
+            self._bends_of_map = bends
+        return bends
 
     # -- string pulling --------------------------------------------------
     def pull(self, path, centres=(), radii=(), passes: int = 2) -> np.ndarray:
