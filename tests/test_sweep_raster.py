@@ -192,3 +192,24 @@ def test_room_front_at_the_reference_settings_is_bit_identical(monkeypatch):
     np.testing.assert_array_equal(fast.F, slow.F)
     ref = (61.774, 2.0)  # studies/maps.toml's hv_ref of room-32-32-4
     assert hypervolume(fast.F, ref) == hypervolume(slow.F, ref) > 0
+
+
+def test_kept_verdicts_of_long_segments_give_the_same_answers(monkeypatch):
+    """numpy's line of sight keeps the raster verdicts of long segments across calls: asked
+    again (among other segments, with other discs), it answers as a planner that kept none."""
+    _kernels(monkeypatch, "numpy")
+    world = _crop_world(slice(150, 214), slice(0, 64))
+    r = world.raster
+    rng = np.random.default_rng(7)
+    a = np.asarray(r.origin) + rng.integers(0, 65, (4000, 2)).astype(float)
+    b = np.asarray(r.origin) + rng.integers(0, 65, (4000, 2)).astype(float)
+    kept = sweep.RasterPlanner(r.occupied, r.origin, r.resolution)
+    first = kept.segments_free(a, b)
+    assert first.any() and not first.all()
+    assert len(kept._verdicts) > 100
+    pick = rng.permutation(len(a))[:2500]
+    centres, radii = world.positions[:2], np.array([2.0, 1.5])
+    again = kept.segments_free(a[pick], b[pick], centres, radii)
+    fresh = sweep.RasterPlanner(r.occupied, r.origin, r.resolution)
+    np.testing.assert_array_equal(again, fresh.segments_free(a[pick], b[pick], centres, radii))
+    np.testing.assert_array_equal(kept.segments_free(a, b), first)

@@ -54,6 +54,7 @@ from scipy.sparse.csgraph import dijkstra
 __all__ = ["RasterPlanner", "segment_disc_distance"]
 
 _ON_LINE = 1e-9  # in cells: a coordinate this close to an integer lies on a grid line
+_KEPT_SPAN = 24  # numpy's line of sight keeps the verdicts of segments of this many crossings
 
 
 def _raster_walk(ga, gb, lo, hi, padded, rows, cols):  # pragma: no cover - compiled
@@ -239,6 +240,7 @@ class RasterPlanner:
         self._base: tuple[np.ndarray, ...] | None = None  # the map's corner graph, built once
         self._by_node: tuple[np.ndarray, np.ndarray] | None = None  # its edges by their src
         self._bends_of_map: np.ndarray | None = None  # refine's candidate corners, by the map
+        self._verdicts: dict[bytes, bool] = {}  # numpy's raster test of long segments, kept
 
     # -- geometry --------------------------------------------------------
     def to_grid(self, points) -> np.ndarray:
@@ -328,6 +330,23 @@ class RasterPlanner:
             idx = idx[~hit]
         # Chunks keep the (segments x crossings) arrays small.
         span = np.ceil(hi - lo).sum(axis=1) + 4
+        # The verdicts of long segments are kept (the caps' searches share most of their
+        # corners; the raster's part of the test does not depend on the discs).
+        long = idx[span[idx] >= _KEPT_SPAN]
+        known = {}
+        if len(long):
+            raw = np.hstack([ga[long], gb[long]]).tobytes()
+            width = 32  # four float64 per segment
+            keys = [raw[k * width : (k + 1) * width] for k in range(len(long))]
+            seen = self._verdicts
+            for n, key in zip(long.tolist(), keys, strict=True):
+                if key in seen:
+                    free[n] = seen[key]
+                    known[n] = True
+                else:
+                    known[n] = False
+            if any(known.values()):
+                idx = np.array([n for n in idx.tolist() if not known.get(n, False)], dtype=np.intp)
         start = 0
         while start < len(idx):
             budget, stop = 0.0, start
@@ -337,6 +356,12 @@ class RasterPlanner:
             sel = idx[start:stop]
             free[sel] = self._raster_free(ga[sel], gb[sel], lo[sel], hi[sel])
             start = stop
+        if known:
+            new = [n for n, hit in known.items() if not hit]
+            if new:
+                raw = np.hstack([ga[new], gb[new]]).tobytes()
+                for k, n in enumerate(new):
+                    self._verdicts[raw[k * 32 : (k + 1) * 32]] = bool(free[n])
         return free
 
     def _samples_blocked(self, ga, gb, samples: int = 16) -> np.ndarray:
