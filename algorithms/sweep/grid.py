@@ -32,7 +32,9 @@ lines and every grid corner it passes, and the true distance to each disc.
 With numba installed (and ``PATHBENCH_KERNELS`` not ``numpy``) its raster
 part runs compiled, one segment at a time (:func:`_raster_walk`, the same
 arithmetic, so the same answers); numpy's vectorised version is kept for
-when it is not.
+when it is not, and keeps the raster verdicts of long segments (the caps'
+searches test most of the same corner pairs; the verdict does not depend on
+the discs).
 The result is a feasible path whose length is an upper bound of the
 shortest one. Without discs it is optimal when the shortest path lies in
 the corridor (the shortest path bends only at convex corners of the blocked
