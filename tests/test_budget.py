@@ -262,3 +262,24 @@ def test_a_run_keeps_the_heap_before_it_out_of_the_collector_and_gives_it_back()
         assert 0 < min(during) <= max(during) <= mine and 0 < gc.get_freeze_count() <= mine
     finally:
         gc.unfreeze()
+
+
+def test_an_algorithms_warm_up_comes_before_the_runs_clocks(monkeypatch):
+    """Algorithm.run calls the algorithm's own warm_up on the problem before it starts the
+    run's clocks, so what a first run in a process loads is not charged to it."""
+    import pathbench
+
+    events: list[str] = []
+    start_clock = CountingProblem.start_clock
+
+    def watched_start_clock(self):
+        events.append("clock")
+        start_clock(self)
+
+    algorithm = pathbench.load_algorithm("mpso")
+    monkeypatch.setattr(CountingProblem, "start_clock", watched_start_clock)
+    monkeypatch.setattr(
+        type(algorithm), "warm_up", lambda self, problem: events.append(f"warm {problem.name}")
+    )
+    algorithm.run(pathbench.load_problem("paper-exp1"), seed=1, budget=Budget(generations=1))
+    assert events[:2] == ["warm paper-exp1", "clock"]

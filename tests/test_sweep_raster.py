@@ -213,3 +213,16 @@ def test_kept_verdicts_of_long_segments_give_the_same_answers(monkeypatch):
     fresh = sweep.RasterPlanner(r.occupied, r.origin, r.resolution)
     np.testing.assert_array_equal(again, fresh.segments_free(a[pick], b[pick], centres, radii))
     np.testing.assert_array_equal(kept.segments_free(a, b), first)
+
+
+def test_the_sweep_loads_its_line_of_sight_before_a_raster_runs_clocks(monkeypatch):
+    """danger-sweep's warm_up (called by Algorithm.run before the clocks) loads the compiled
+    line of sight on a raster world, where the first call would compile it inside the run,
+    and leaves it alone on a polygon world."""
+    calls = []
+    monkeypatch.setattr(grid, "compiled_walk", lambda: calls.append(1))
+    algorithm = REGISTRY.load_algorithm("danger-sweep")
+    algorithm.warm_up(REGISTRY.load_problem(str(ROOT / "studies" / "maps" / "room-32-32-4.toml")))
+    assert calls == [1]
+    algorithm.warm_up(REGISTRY.load_problem("paper-exp1", encoding="waypoints"))
+    assert calls == [1]

@@ -10,6 +10,7 @@ from pathbench.dominance import non_dominated
 from pathbench.params import Integer
 from pathbench.problem import CountingProblem
 
+from . import grid
 from .front import DISC_MARGIN, admissible_radii, danger_levels, sweep
 from .lines import (
     column_boxes,
@@ -314,6 +315,13 @@ class DangerSweep(Algorithm):
                     self._memo[key] = reduced
             out.append(path if reduced is None else reduced)
         return out
+
+    def warm_up(self, problem) -> None:
+        """On a raster world, the compiled line of sight loaded (or compiled, 5 to 8 s of CPU
+        the first time after an install) before the run's clocks start."""
+        world = getattr(problem, "world", None)
+        if getattr(world, "raster", None) is not None:
+            grid.compiled_walk()
 
     def _run(self, problem, *, rng, seed, budget, callback):
         if budget.seconds is None:

@@ -376,6 +376,7 @@ class Algorithm(abc.ABC, metaclass=_Declared):
             raise TypeError(f"budget must be a pathbench.Budget, got {type(budget).__name__}")
         if isinstance(problem, WarmsUp):
             problem.warm_up()  # what its evaluation loads once per process, before the clocks
+        self.warm_up(problem)
         counted = CountingProblem(problem)
         rng = np.random.default_rng(seed)
 
@@ -409,6 +410,12 @@ class Algorithm(abc.ABC, metaclass=_Declared):
         result.X, result.F = check_front(inner, result.X, result.F, who=self.name)
         result.n_check_evals = int(result.X.shape[0])
         return result
+
+    def warm_up(self, problem: Problem) -> None:
+        """Load what this algorithm's first run in a process would load on ``problem``
+        (compiled code, say), so that no run's clocks pay for it: :meth:`run` calls it
+        before it starts them. Nothing by default; it must not evaluate the problem in a
+        way a run depends on, and should return at once when already done."""
 
     @abc.abstractmethod
     def _run(
