@@ -47,8 +47,14 @@ def worlds_with_extras(draw):
     start = np.array([draw(st.floats(0.0, 10.0)), draw(st.floats(0.0, 10.0))])
     target = np.array([draw(st.floats(0.0, 10.0)), draw(st.floats(0.0, 10.0))])
     union = shapely.unary_union([shapely.Polygon(p) for p in obstacles + caps[0] + caps[1]])
+    box = shapely.box(0.0, 0.0, 10.0, 10.0)
     for p in (start, target):
-        assume(not shapely.covers(union, shapely.Point(p)))
+        # Clear of the polygons and the bounds' edges by more than the graph's tolerances:
+        # an end 1e-9 off the frame, with its segment along it, is a case the graph
+        # answers conservatively (a longer free path), not the exact shortest.
+        point = shapely.Point(p)
+        assume(shapely.distance(union, point) > 1e-6)
+        assume(shapely.distance(box.exterior, point) > 1e-6)
     return (0.0, 0.0, 10.0, 10.0), obstacles, caps, start, target
 
 
