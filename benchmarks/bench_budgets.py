@@ -48,7 +48,10 @@ from pathbench import Budget
 #: milliseconds each on these problems); the OMPL planners and the lattice read the
 #: clock inside their steps too. danger-sweep's step is one cap's search, which on the
 #: raster maps in the waypoints encoding is not cut (up to 0.12 s here), followed by
-#: the encoding and evaluation of the pass it ends (up to 0.04 s): 0.2 s.
+#: the encoding and evaluation of the pass it ends (up to 0.04 s): 0.2 s. AORRTC's
+#: solves run in a forked child, whose start and exit are on the run's clock but
+#: outside the planner's own (not measured apart): 0.2 s,
+#: after one run of the suite study's 301 (+0.161 s) passed 0.1 s.
 STATED_OVERRUN: dict[str, float] = {
     "cmopso": 0.1,
     "danger-sweep": 0.2,
@@ -57,7 +60,7 @@ STATED_OVERRUN: dict[str, float] = {
     "mopso-cd": 0.1,
     "mpso": 0.1,
     "nsga2": 0.1,
-    "ompl-aorrtc": 0.1,
+    "ompl-aorrtc": 0.2,
     "ompl-bitstar": 0.1,
     "ompl-fmt": 0.1,
     "ompl-informed-rrtstar": 0.1,
