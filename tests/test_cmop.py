@@ -16,6 +16,9 @@ from pathbench import Budget, ValidationError
 from pathbench.dominance import non_dominated
 from pathbench.indicators import hypervolume
 
+# Slow: the test problems' fronts regenerated and run (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 REGISTRY = pathbench.get_registry()
 SUITE = load_suite("cmop-v1")

@@ -7,6 +7,9 @@ import pytest
 import pathbench
 from pathbench.testing import AlgorithmConformance, ProblemConformance
 
+# Slow: every registered plugin through the conformance suite (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 REGISTRY = pathbench.get_registry()
 PROBLEMS = REGISTRY.names("problem")
 ALGORITHMS = REGISTRY.names("algorithm")

@@ -25,6 +25,9 @@ from pathbench.study import load_results, run_study
 from pathbench.study.cli import add_run_arguments, run_command
 from pathbench.study.spec import MAX_GRID, MAX_JOBS, MAX_RUNS
 
+# Slow: studies run against damaged inputs (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 SMALL = """
 name = "small"
 runs = 2

@@ -25,6 +25,10 @@ from strategies import (
 import pathbench
 from pathbench import Budget, ValidationError
 
+# Slow: the compiled kernels against the NumPy code, compiling each on first use
+# (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 pp = sys.modules[pathbench.get_registry(ROOT).entry("problem", "paper-exp1").factory.__module__]
 kernels = sys.modules[pp.__name__ + ".kernels"]

@@ -20,6 +20,9 @@ import pathbench
 import pathbench.cli as cli
 from pathbench import Budget, ValidationError
 
+# Slow: OMPL's planners on real maps (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 REGISTRY = pathbench.get_registry(ROOT)
 solver = sys.modules[REGISTRY.entry("algorithm", "ompl-rrtstar").factory.__module__]

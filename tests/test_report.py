@@ -25,6 +25,9 @@ from pathbench.report.formats import fmt, to_latex
 from pathbench.report.tables import slug
 from pathbench.study.spec import AlgorithmEntry, ProblemEntry, StudySpec
 
+# Slow: real studies reported, figures drawn (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 REF = [200.0, 2.0]
 ALGORITHMS = ["A", "B", "C"]
 PROBLEMS = ["open", "trap"]

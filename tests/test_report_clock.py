@@ -30,6 +30,9 @@ from pathbench.report.runtime import (
     unit_groups,
 )
 
+# Slow: studies reported on their clocks (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 
 def _curve(algorithm, run, status, evals, cpu, hv, spent_evals, spent_cpu, unit="u"):
     return RunCurve(

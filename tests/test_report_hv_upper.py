@@ -29,6 +29,9 @@ from pathbench.study import load_results, run_study
 from pathbench.study.spec import load_study
 from pathbench.study.spec.problems import member_bound_problem
 
+# Slow: a real suite study run and reported (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = (
     ROOT / "problems" / "path_planning" / "suites" / "pathbench-v1" / "instances" / "danger-1.toml"

@@ -26,6 +26,9 @@ from pathbench.report.palette import algorithm_colors
 from pathbench.report.runtime import first_hits, run_curves, targets_of
 from pathbench.study.spec import AlgorithmEntry, ProblemEntry, StudySpec
 
+# Slow: every figure kind drawn and measured (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 REF = [200.0, 2.0]
 COUNTS = (2, 11, 16)
 # Every kind a report draws, and the suite-scale small multiples: a kind added to the

@@ -30,6 +30,9 @@ from pathbench.report.attainment import attainment_surface, eaf_difference
 from pathbench.report.data import ScenarioData
 from pathbench.report.runtime import TARGET_LEVELS, clock_known, ecdf, first_hits, targets_of
 
+# Slow: real studies reported, figures drawn (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

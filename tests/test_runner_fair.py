@@ -15,6 +15,9 @@ from helpers import copy_workspace, write
 from pathbench.study import run_study
 from pathbench.study.results import load_machines, load_results
 
+# Slow: studies run in worker processes, on a loaded machine (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 # A random search built by a factory that imports a module sleeping 2 s: the import
 # happens when a worker builds the algorithm for its first run, before the run starts.
 LAZY = '''

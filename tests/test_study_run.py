@@ -16,6 +16,9 @@ from pathbench.study import load_results, run_study
 from pathbench.study.cli import add_run_arguments, run_command
 from pathbench.study.runner import ConfigurationChanged
 
+# Slow: studies run in worker processes and on Dask (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 FLAKY = """
 name = "flaky"
 runs = 2

@@ -28,6 +28,9 @@ from pathbench.study.spec import load_study
 
 from pathbench_plugins.problems.path_planning import suite as suite_module  # isort: skip
 
+# Slow: suite fronts recomputed (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 ROOT = suite_module.SUITES_DIR.parents[2]
 sys.path.insert(0, str(ROOT))  # the release tooling, tools/path_suites, is not installed
 from tools.path_suites import v1 as v1_tools  # noqa: E402  # isort: skip

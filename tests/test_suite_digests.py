@@ -3,11 +3,15 @@
 import json
 from pathlib import Path
 
+import pytest
 from suite_digests import ROOT, suite_digests
 
 from pathbench.registry import get_registry
 
 from pathbench_plugins.problems.path_planning import suite as suite_module  # isort: skip
+
+# Slow: every released suite read and its problems built (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
 
 RECORD = Path(__file__).parent / "data" / "suite_digests.json"
 # The suites as the installed plugin reads them (a plain install reads its own copy).

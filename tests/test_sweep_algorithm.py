@@ -18,6 +18,9 @@ from pathbench import Budget, ValidationError
 from pathbench.dominance import dominates, non_dominated
 from pathbench.study import load_results, run_study
 
+# Slow: danger-sweep run on whole problems (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 REGISTRY = pathbench.get_registry(ROOT)
 _module = REGISTRY.entry("algorithm", "danger-sweep").factory.__module__

@@ -21,6 +21,9 @@ from test_sweep import REGISTRY, ROOT, sweep
 
 from pathbench.indicators import hypervolume
 
+# Slow: danger-sweep on raster maps at the reference settings (skipped by `pytest -m "not slow"`).
+pytestmark = pytest.mark.slow
+
 grid = importlib.import_module(sweep.__name__ + ".grid")
 compiled = grid.compiled_walk
 needs_numba = pytest.mark.skipif(
