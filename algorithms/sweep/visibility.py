@@ -318,19 +318,7 @@ def shortest_path(start, target, bounds, polygons) -> np.ndarray | None:
     for lo in range(0, len(rest), chunk):
         sl = rest[lo : lo + chunk]
         visible[sl] = ~segments_blocked(nodes[i[sl]], nodes[j[sl]], rings)
-    i, j = i[visible], j[visible]
-    weight = np.hypot(*(nodes[j] - nodes[i]).T)
-    graph = coo_matrix((weight, (i, j)), shape=(n, n)).tocsr()
-    # scipy-stubs' dijkstra takes no int ``indices``; scipy does (a scalar source).
-    dist, pred = dijkstra(  # type: ignore[call-overload]
-        graph, directed=False, indices=0, return_predecessors=True
-    )
-    if not np.isfinite(dist[1]):
-        return None
-    order = [1]
-    while order[-1] != 0:
-        order.append(int(pred[order[-1]]))
-    return nodes[order[::-1]].copy()
+    return _dijkstra_path(nodes, i[visible], j[visible])
 
 
 def _reflex(w, prev, nxt, bounds) -> np.ndarray:
